@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "FDemElasticity.hpp"
+#include "FDemNode.hpp"
+#include "kernels/Cst.hpp"
+#include <core/Scene.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace yade {
+
+YADE_PLUGIN((FDemElasticity));
+CREATE_LOGGER(FDemElasticity);
+
+namespace {
+	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
+
+	Vector3r gravityOf(const Scene& scene)
+	{
+		for (const auto& e : scene.engines)
+			if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) return newton->gravity;
+		return Vector3r::Zero();
+	}
+}
+
+void FDemElasticity::rebuildCache()
+{
+	elements.clear();
+	meshNodes.clear();
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape) continue;
+		if (auto tri = dynamic_cast<FDemTriangle*>(b->shape.get())) {
+			tri->validate();
+			auto mat = dynamic_cast<const FDemMat*>(b->material.get());
+			if (!mat) throw std::invalid_argument("FDemElasticity: element body #" + std::to_string(b->id) + " has no FDemMat material");
+			mat->validate();
+			elements.push_back({ b.get(), tri, mat });
+		} else if (dynamic_cast<const FDemNode*>(b->shape.get())) {
+			meshNodes.push_back(b.get());
+		}
+	}
+	elementsCriticalDt = std::numeric_limits<Real>::infinity();
+	for (const auto& e : elements)
+		elementsCriticalDt = std::min(
+		        elementsCriticalDt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density));
+	criticalDt      = elementsCriticalDt;
+	cachedBodyCount = scene->bodies->size();
+	havePrevPower   = false;
+}
+
+Real FDemElasticity::criticalTimeStep()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	rebuildCache();
+	return criticalDt;
+}
+
+void FDemElasticity::requireStableTimeStep() const
+{
+	if (!checkTimeStep || elements.empty() || scene->dt <= elementsCriticalDt) return;
+	std::ostringstream msg;
+	msg << "FDemElasticity: time step O.dt = " << scene->dt << " s exceeds the critical step " << elementsCriticalDt
+	    << " s of the elements (central differences with lumped masses and viscosity); the run would go unstable. "
+	       "Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
+	throw std::runtime_error(msg.str());
+}
+
+void FDemElasticity::action()
+{
+	if (cachedBodyCount != scene->bodies->size()) rebuildCache();
+	requireStableTimeStep();
+	const bool track = trackEnergy;
+	if (track) viscousForces.resize(elements.size());
+
+	Real      strain = 0, minJ = std::numeric_limits<Real>::infinity();
+	long      badElement = -1;
+	const long n         = (long)elements.size();
+#pragma omp parallel for schedule(static) reduction(+ : strain) reduction(min : minJ)
+	for (long k = 0; k < n; ++k) {
+		const Element& e   = elements[k];
+		FDemTriangle&  tri = *e.shape;
+		const auto     ref = fdem::cstReference<Real>(tri.referenceNodes());
+		const auto     x   = tri.currentNodes();
+		const auto     v   = fdem::Tri2<Real> { tri.v(0), tri.v(1), tri.v(2) };
+		const Real     J   = fdem::twiceSignedArea<Real>(x[0], x[1], x[2]) / (2 * ref.area);
+		if (!(J > 0)) { // inverted, degenerate or NaN: stop below, outside the parallel loop
+#pragma omp critical
+			badElement = (badElement < 0 || k < badElement) ? k : badElement;
+			minJ = std::min(minJ, J);
+			continue;
+		}
+		const auto r = fdem::cstRespond<Real>(ref, lameOf(*e.mat), e.mat->damping, x, v);
+		for (int i = 0; i < 3; ++i)
+			scene->forces.addForce(tri.nodes[i]->id, Vector3r(r.force[i].x(), r.force[i].y(), 0));
+		if (track) viscousForces[k] = r.viscousForce;
+		tri.stress.setZero();
+		tri.stress.topLeftCorner<2, 2>() = r.sigma;
+		tri.strainEnergy                 = r.strainEnergy;
+		tri.jacobian                     = r.J;
+		e.body->state->pos               = Vector3r((x[0].x() + x[1].x() + x[2].x()) / 3, (x[0].y() + x[1].y() + x[2].y()) / 3, 0);
+		strain += r.strainEnergy;
+		minJ = std::min(minJ, r.J);
+	}
+	minJacobian = minJ;
+	if (badElement >= 0) {
+		const Element&     e = elements[badElement];
+		std::ostringstream msg;
+		msg << "FDemElasticity: element body #" << e.body->id << " (nodes " << e.shape->nodes[0]->id << ", " << e.shape->nodes[1]->id << ", "
+		    << e.shape->nodes[2]->id << ") has J = A/A0 = " << minJ << " at iteration " << scene->iter
+		    << ": the element inverted or the run went unstable (too large a time step or penetration?).";
+		throw std::runtime_error(msg.str());
+	}
+	strainEnergy = strain;
+	if (track) updateEnergy();
+}
+
+void FDemElasticity::updateEnergy()
+{
+	// Whole-step velocities v_n = v_{n-1/2} + dt/2 a_n need the total force on each node:
+	// contact forces from the InteractionLoop are already in the container, ours were just added.
+	scene->forces.sync();
+	const Vector3r g  = gravityOf(*scene);
+	const Real     dt = scene->dt;
+	Real           kinetic = 0, gravity = 0, boundaryPower = 0;
+	std::vector<Vector3r>& vWhole = wholeStepVelocities;
+	vWhole.resize(scene->bodies->size());
+	for (Body* node : meshNodes) {
+		const State&    s = *node->state;
+		const Vector3r& f = scene->forces.getForce(node->id);
+		Vector3r        v = s.vel;
+		for (int d = 0; d < 2; ++d) {
+			if (s.blockedDOFs & State::axisDOF(d, false)) boundaryPower -= (f[d] + s.mass * g[d]) * s.vel[d];
+			else
+				v[d] += dt / 2 * (f[d] / s.mass + g[d]);
+		}
+		vWhole[node->id] = v;
+		kinetic += s.mass * v.head<2>().squaredNorm() / 2;
+		gravity -= s.mass * g.head<2>().dot(s.pos.head<2>());
+	}
+	Real viscousPower = 0;
+	for (size_t k = 0; k < elements.size(); ++k)
+		for (int i = 0; i < 3; ++i)
+			viscousPower -= viscousForces[k][i].dot(vWhole[elements[k].shape->nodes[i]->id].head<2>());
+	// Trapezoidal accumulation keeps the ledger second-order accurate.
+	if (havePrevPower) {
+		viscousDissipation += dt / 2 * (prevViscousPower + viscousPower);
+		boundaryWork += dt / 2 * (prevBoundaryPower + boundaryPower);
+	}
+	prevViscousPower  = viscousPower;
+	prevBoundaryPower = boundaryPower;
+	havePrevPower     = true;
+	kineticEnergy     = kinetic;
+	gravityEnergy     = gravity;
+}
+
+} // namespace yade

@@ -1,0 +1,58 @@
+// Constant-strain triangle of an FDEM body: a massless YADE body whose shape references its
+// three node bodies and keeps the reference configuration.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include <core/Body.hpp>
+#include <core/Dispatching.hpp>
+#include <core/Shape.hpp>
+#include "kernels/Types.hpp"
+
+namespace yade {
+
+class FDemTriangle : public Shape {
+public:
+	virtual ~FDemTriangle();
+	// Current position of node i in the plane.
+	fdem::Vec2<Real> x(int i) const { return nodes[i]->state->pos.head<2>(); }
+	fdem::Vec2<Real> v(int i) const { return nodes[i]->state->vel.head<2>(); }
+	fdem::Tri2<Real> currentNodes() const { return { x(0), x(1), x(2) }; }
+	fdem::Tri2<Real> referenceNodes() const { return { refNodes[0], refNodes[1], refNodes[2] }; }
+	Real             referenceArea() const;
+	// True when the three node references are set (a default-constructed shape has none).
+	bool hasNodes() const { return nodes.size() == 3 && nodes[0] && nodes[1] && nodes[2]; }
+	// Throws std::invalid_argument naming the problem: missing nodes, non-finite or inverted reference.
+	void validate() const;
+	boost::python::tuple pyNodeIds() const;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemTriangle, Shape,
+		"Constant-strain triangle of an FDEM deformable body. The element's own body is massless with all DOFs blocked; "
+		":yref:`FDemElasticity` moves its position to the centroid. Its three nodes are :yref:`FDemNode` bodies, listed "
+		"counter-clockwise in the reference configuration :yref:`refNodes<FDemTriangle.refNodes>`. Stress and strain energy "
+		"are updated by :yref:`FDemElasticity` every step.",
+		((vector<shared_ptr<Body>>, nodes, , , "The three node bodies, counter-clockwise."))
+		((vector<Vector2r>, refNodes, , , "Reference (undeformed) positions of the three nodes [m], counter-clockwise."))
+		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact."))
+		((Matrix3r, stress, Matrix3r::Zero(), Attr::readonly, "Cauchy stress of the last step [Pa] (in-plane 2x2 block; elastic + viscous)."))
+		((Real, strainEnergy, 0, Attr::readonly, "Strain energy A0 W of the last step [J/m]."))
+		((Real, jacobian, 1, Attr::readonly, "J = det F = A/A0 of the last step.")),
+		/* ctor */ createIndex();,
+		/* py */ .def("nodeIds", &FDemTriangle::pyNodeIds, "Ids of the three node bodies.")
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(FDemTriangle, Shape);
+};
+REGISTER_SERIALIZABLE(FDemTriangle);
+
+class Bo1_FDemTriangle_Aabb : public BoundFunctor {
+public:
+	void go(const shared_ptr<Shape>&, shared_ptr<Bound>&, const Se3r&, const Body*) override;
+	FUNCTOR1D(FDemTriangle);
+	// clang-format off
+	YADE_CLASS_BASE_DOC(Bo1_FDemTriangle_Aabb, BoundFunctor,
+		"Bounds an :yref:`FDemTriangle` by the box of its three current nodes (thickness 0 in z). The dispatcher then "
+		"enlarges it by the sweep distance.");
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Bo1_FDemTriangle_Aabb);
+
+} // namespace yade

@@ -1,0 +1,91 @@
+// Python binding of the CST kernel (kernels/Cst.hpp).
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "bindings/Bindings.hpp"
+#include "kernels/Cst.hpp"
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <chrono>
+#include <stdexcept>
+
+namespace py = pybind11;
+
+namespace fdem::bindings {
+namespace {
+	using Nodes = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
+
+	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
+
+	Nodes fromTri(const Tri2<double>& t)
+	{
+		Nodes m;
+		for (int i = 0; i < 3; ++i)
+			m.row(i) = t[i].transpose();
+		return m;
+	}
+
+	py::dict respond(const Nodes& X, const Nodes& x, const Nodes& v, double lambda, double mu, double eta)
+	{
+		const auto ref = cstReference<double>(toTri(X));
+		if (!(ref.area > 0)) throw py::value_error("reference triangle has non-positive area " + std::to_string(ref.area) + " (inverted or degenerate)");
+		const auto r = cstRespond<double>(ref, { lambda, mu }, eta, toTri(x), toTri(v));
+		py::dict   d;
+		d["F"]             = r.F;
+		d["J"]             = r.J;
+		d["sigma"]         = r.sigma;
+		d["sigma_viscous"] = r.sigmaViscous;
+		d["strain_energy"] = r.strainEnergy;
+		d["viscous_power"] = r.viscousPower;
+		d["forces"]        = fromTri(r.force);
+		d["area0"]         = ref.area;
+		return d;
+	}
+
+	// Micro-benchmark: evaluate the law `repeats` times over M triangles given as (M, 3, 2)
+	// arrays; returns triangle evaluations per second of the kernel alone.
+	double benchmark(py::array_t<double, py::array::c_style> X, py::array_t<double, py::array::c_style> x, int repeats, double lambda, double mu, double eta)
+	{
+		if (X.ndim() != 3 || X.shape(1) != 3 || X.shape(2) != 2 || x.ndim() != 3 || x.shape(0) != X.shape(0) || x.shape(1) != 3 || x.shape(2) != 2)
+			throw py::value_error("X and x must both be (M, 3, 2) arrays");
+		const py::ssize_t        M = X.shape(0);
+		std::vector<CstReference<double>> refs(M);
+		std::vector<Tri2<double>>         cur(M);
+		const double*                     pX = X.data();
+		const double*                     px = x.data();
+		for (py::ssize_t e = 0; e < M; ++e) {
+			Tri2<double> Xe;
+			for (int i = 0; i < 3; ++i) {
+				Xe[i]     = Vec2<double>(pX[6 * e + 2 * i], pX[6 * e + 2 * i + 1]);
+				cur[e][i] = Vec2<double>(px[6 * e + 2 * i], px[6 * e + 2 * i + 1]);
+			}
+			refs[e] = cstReference<double>(Xe);
+		}
+		const Tri2<double> zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
+		double             sink = 0;
+		const auto         t0   = std::chrono::steady_clock::now();
+		for (int k = 0; k < repeats; ++k)
+			for (py::ssize_t e = 0; e < M; ++e)
+				sink += cstRespond<double>(refs[e], { lambda, mu }, eta, cur[e], zero).force[0].x();
+		const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+		if (!std::isfinite(sink)) throw std::runtime_error("non-finite forces in benchmark input");
+		return double(M) * repeats / seconds;
+	}
+}
+
+void bindCst(py::module_& m)
+{
+	m.def("lame_constants",
+	      [](double young, double poisson, bool planeStress) {
+		      const auto l = lameConstants<double>(young, poisson, planeStress);
+		      return py::make_tuple(l.lambda, l.mu);
+	      },
+	      py::arg("young"), py::arg("poisson"), py::arg("plane_stress") = false,
+	      "(lambda, mu) of the 2D law: plane strain, or plane stress with lambda* = 2 lambda mu/(lambda + 2 mu).");
+	m.def("cst_respond", &respond, py::arg("X"), py::arg("x"), py::arg("v"), py::arg("lam"), py::arg("mu"), py::arg("eta") = 0.0,
+	      "Response of one CST: reference nodes X, current nodes x, nodal velocities v (each 3x2, CCW). "
+	      "Returns a dict with F, J, sigma, sigma_viscous, strain_energy (A0 W), viscous_power, forces (3x2), area0.");
+	m.def("cst_benchmark", &benchmark, py::arg("X"), py::arg("x"), py::arg("repeats"), py::arg("lam"), py::arg("mu"), py::arg("eta") = 0.0,
+	      "Triangle evaluations per second of the CST kernel over (M,3,2) arrays X (reference) and x (current).");
+}
+
+} // namespace fdem::bindings

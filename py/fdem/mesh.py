@@ -1,0 +1,373 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Two-dimensional triangle meshes for the combined finite-discrete element method.
+
+A :class:`Mesh` is a set of nodes (``(N, 2)`` float64 coordinates, in metres) and of
+counter-clockwise triangles over them (``(M, 3)`` int64 node indices). It is checked when it is
+built and it is immutable: its arrays are read-only, and the transformations return new meshes.
+
+Meshes come from
+
+* :func:`rectangle` -- a rectangle, either unstructured ('delaunay') or structured
+  ('diagonal': two right triangles per cell, 'cross': four triangles around each cell centre);
+* :func:`polygon` -- a simple polygon with optional polygonal holes, unstructured;
+* :func:`read` -- a gmsh ``.msh`` file, or any file meshio reads that holds triangle cells.
+
+The unstructured meshes are quality constrained Delaunay triangulations by CGAL's 2D mesher (the
+compiled module ``_fdem_mesher``, imported only when one is made), with every angle at least about
+20.7 degrees away from sharp input corners.
+
+This module imports neither YADE nor, unless needed, ``_fdem_mesher``, meshio or matplotlib.
+
+Notes
+-----
+Size calibration. CGAL bounds the longest edge of every triangle. ``polygon(..., size=h)`` and
+``rectangle(..., size=h, pattern='delaunay')`` split every boundary edge into equal pieces no
+longer than ``h`` and give CGAL the edge bound ``EDGE_BOUND_FACTOR * h`` with
+``EDGE_BOUND_FACTOR = 1.45``, a factor fitted on rectangles so that the mean edge length (each
+edge counted once, see :meth:`Mesh.mean_edge_length`) comes out at ``h``. Measured on random
+rectangles, ``mean / h`` lies in [0.94, 1.11] with 2 to 5 elements across the short side, in
+[0.98, 1.06] with 5 to 10 and in [1.00, 1.04] beyond 10 (mean bias about +1.5 %); the 10 mm block at
+1 mm gives 1.014, the 60 mm equilateral triangle at 2.5 mm 1.016. Every edge is at most ``1.45 h``
+long (a guarantee), and in practice at least about ``0.7 h`` long unless the domain has features
+(short input edges, narrow parts) smaller than that.
+"""
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = ["Mesh", "rectangle", "polygon", "read", "PATTERNS", "EDGE_BOUND_FACTOR", "SHAPE_BOUND"]
+
+#: Ratio of CGAL's edge-length bound to the requested ``size`` (see the module notes).
+EDGE_BOUND_FACTOR = 1.45
+#: CGAL's default shape bound B = sin^2(minimum angle): 0.125 gives about 20.7 degrees.
+SHAPE_BOUND = 0.125
+#: The patterns :func:`rectangle` knows.
+PATTERNS = ("delaunay", "diagonal", "cross")
+
+
+def _mesher():
+    try:
+        import _fdem_mesher
+    except ImportError as err:
+        raise ImportError(
+            "fdem.mesh needs the compiled module _fdem_mesher for unstructured meshes: build the "
+            "CMake target _fdem_mesher and put <build>/py on sys.path") from err
+    return _fdem_mesher
+
+
+def _positive_length(name, value):
+    """Return ``value`` as a float, or raise ValueError unless it is a positive finite number."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a positive finite length [m], got {value!r}")
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive finite length [m], got {value!r}")
+    return v
+
+
+def _signed_areas(nodes, triangles):
+    p = nodes[triangles]
+    return 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                  - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+
+
+class Mesh:
+    """A checked, immutable 2D triangle mesh.
+
+    Parameters
+    ----------
+    nodes : (N, 2) array_like of float
+        Node coordinates [m].
+    triangles : (M, 3) array_like of int
+        Node indices of each triangle, counter-clockwise. Nodes used by no triangle are allowed
+        and kept as they are.
+
+    Attributes
+    ----------
+    nodes : (N, 2) float64 ndarray, read-only
+    triangles : (M, 3) int64 ndarray, read-only
+
+    Raises
+    ------
+    ValueError
+        If the arrays have the wrong shape or type, a coordinate is not finite, an index is out of
+        range, there is no triangle, or a triangle has a signed area that is not strictly positive
+        (clockwise or degenerate); the message names the first offending node or triangle.
+    """
+
+    def __init__(self, nodes, triangles):
+        nodes = np.array(nodes, dtype=np.float64)
+        if nodes.ndim != 2 or nodes.shape[1] != 2:
+            raise ValueError(f"nodes must have shape (N, 2), got {nodes.shape}")
+        triangles = np.array(triangles)
+        if triangles.size == 0:
+            raise ValueError(f"a Mesh needs at least one triangle, got triangles of shape {triangles.shape}")
+        if not np.issubdtype(triangles.dtype, np.integer):
+            raise ValueError(f"triangles must hold integer node indices, got dtype {triangles.dtype}")
+        if triangles.ndim != 2 or triangles.shape[1] != 3:
+            raise ValueError(f"triangles must have shape (M, 3), got {triangles.shape}")
+        triangles = triangles.astype(np.int64)
+
+        bad = np.flatnonzero(~np.isfinite(nodes).all(axis=1))
+        if bad.size:
+            i = bad[0]
+            raise ValueError(f"node {i} has a non-finite coordinate ({nodes[i, 0]!r}, {nodes[i, 1]!r})")
+        n = len(nodes)
+        bad = np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
+        if bad.size:
+            i = bad[0]
+            raise ValueError(f"triangle {i} has node indices {triangles[i].tolist()} out of range for {n} nodes")
+        areas = _signed_areas(nodes, triangles)
+        bad = np.flatnonzero(~(areas > 0))
+        if bad.size:
+            i = bad[0]
+            kind = "zero (degenerate)" if areas[i] == 0 else "negative (clockwise)"
+            raise ValueError(
+                f"triangle {i} (nodes {triangles[i].tolist()}) has signed area {areas[i]:.6g} m^2, {kind}; "
+                f"every triangle must be counter-clockwise with positive area ({bad.size} bad in all)")
+
+        nodes.setflags(write=False)
+        triangles.setflags(write=False)
+        self.nodes = nodes
+        self.triangles = triangles
+        self._areas = areas
+        self._areas.setflags(write=False)
+
+    # --- measures -------------------------------------------------------------------------------
+    def areas(self):
+        """Area of every triangle [m^2], shape (M,)."""
+        return self._areas
+
+    def area(self):
+        """Total area [m^2]."""
+        return float(self._areas.sum())
+
+    def edge_lengths(self):
+        """Edge lengths [m], shape (M, 3); column k is the edge from vertex k to vertex (k+1) % 3."""
+        p = self.nodes[self.triangles]
+        return np.linalg.norm(p[:, [1, 2, 0]] - p, axis=2)
+
+    def edges(self):
+        """Unique undirected edges, shape (E, 2), each as (i, j) with i < j, sorted."""
+        t = self.triangles
+        e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        return np.unique(np.sort(e, axis=1), axis=0)
+
+    def min_edge_length(self):
+        """Length of the shortest edge [m]."""
+        return float(self.edge_lengths().min())
+
+    def mean_edge_length(self):
+        """Mean length of the unique edges [m], each edge counted once (shared ones too)."""
+        e = self.edges()
+        return float(np.linalg.norm(self.nodes[e[:, 1]] - self.nodes[e[:, 0]], axis=1).mean())
+
+    def boundary_edges(self):
+        """Edges used by one triangle only, shape (E, 2), as directed node pairs (a, b).
+
+        The triangles being counter-clockwise, the domain lies to the left of a -> b: the outer
+        boundary runs counter-clockwise and hole boundaries clockwise.
+        """
+        t = self.triangles
+        half = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        n = np.int64(len(self.nodes))
+        key = half[:, 0] * n + half[:, 1]
+        reverse = half[:, 1] * n + half[:, 0]
+        return half[~np.isin(reverse, key)]
+
+    # --- transformations --------------------------------------------------------------------
+    def translated(self, dx, dy):
+        """Copy moved by (dx, dy) [m]."""
+        return Mesh(self.nodes + np.array([dx, dy], dtype=np.float64), self.triangles)
+
+    def rotated(self, angle, center=(0.0, 0.0)):
+        """Copy rotated counter-clockwise by ``angle`` [rad] about ``center`` [m]."""
+        c, s = math.cos(angle), math.sin(angle)
+        o = np.asarray(center, dtype=np.float64).reshape(2)
+        d = self.nodes - o
+        return Mesh(o + np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]), self.triangles)
+
+    # --- display ------------------------------------------------------------------------------
+    def plot(self, ax=None, **kw):
+        """Draw the edges with matplotlib's ``triplot`` on ``ax`` (default: the current axes).
+
+        Keyword arguments go to ``triplot``; the axes get an equal aspect ratio.
+        Returns what ``triplot`` returns (the edge and node line artists).
+        """
+        if ax is None:
+            import matplotlib.pyplot as plt
+            ax = plt.gca()
+        lines = ax.triplot(self.nodes[:, 0], self.nodes[:, 1], self.triangles, **kw)
+        ax.set_aspect("equal", adjustable="datalim")
+        return lines
+
+    def __len__(self):
+        return len(self.triangles)
+
+    def __repr__(self):
+        return f"Mesh({len(self.nodes)} nodes, {len(self.triangles)} triangles, area={self.area():.6g} m^2)"
+
+
+# --- generators ---------------------------------------------------------------------------------
+def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
+    """Mesh of the rectangle [x0, x0 + width] x [y0, y0 + height].
+
+    Parameters
+    ----------
+    width, height : float
+        Side lengths [m], positive.
+    size : float
+        Target edge length [m], positive. For 'delaunay' see the calibration in the module notes
+        (mean edge length ~ ``size``, longest edge <= ``EDGE_BOUND_FACTOR * size``). For the
+        structured patterns the rectangle is cut into ``nx = max(1, round(width / size))`` by
+        ``ny = max(1, round(height / size))`` equal cells (halves rounded up).
+    origin : (float, float)
+        Lower-left corner (x0, y0) [m].
+    pattern : {'delaunay', 'diagonal', 'cross'}
+        'delaunay': unstructured CGAL mesh, boundary split uniformly into pieces <= ``size``.
+        'diagonal': two right triangles per cell, cut by the diagonal from the lower-left corner.
+        'cross': four triangles per cell around an added cell-centre node; one cell
+        (``size >= width, height``) gives the four equal triangles of a single block.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    ValueError
+        For an unknown pattern or a non-positive or non-finite width, height, size or origin.
+    """
+    if pattern not in PATTERNS:
+        raise ValueError(f"unknown pattern {pattern!r}; valid patterns are {', '.join(map(repr, PATTERNS))}")
+    w = _positive_length("width", width)
+    h = _positive_length("height", height)
+    d = _positive_length("size", size)
+    o = np.asarray(origin, dtype=np.float64)
+    if o.shape != (2,) or not np.isfinite(o).all():
+        raise ValueError(f"origin must be two finite coordinates (x0, y0) [m], got {origin!r}")
+    x0, y0 = float(o[0]), float(o[1])
+
+    if pattern == "delaunay":
+        corners = [(x0, y0), (x0 + w, y0), (x0 + w, y0 + h), (x0, y0 + h)]
+        return polygon(corners, d)
+
+    nx = max(1, int(math.floor(w / d + 0.5)))
+    ny = max(1, int(math.floor(h / d + 0.5)))
+    xs = np.linspace(x0, x0 + w, nx + 1)
+    ys = np.linspace(y0, y0 + h, ny + 1)
+    gx, gy = np.meshgrid(xs, ys)  # node (i, j) at row j, column i: index j * (nx + 1) + i
+    nodes = [np.column_stack([gx.ravel(), gy.ravel()])]
+    jj, ii = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    n00 = (jj * (nx + 1) + ii).ravel()
+    n10, n01 = n00 + 1, n00 + nx + 1
+    n11 = n01 + 1
+    if pattern == "diagonal":
+        tris = np.concatenate([np.column_stack([n00, n10, n11]), np.column_stack([n00, n11, n01])])
+    else:  # cross
+        cx = 0.5 * (xs[:-1] + xs[1:])
+        cy = 0.5 * (ys[:-1] + ys[1:])
+        ccx, ccy = np.meshgrid(cx, cy)
+        nodes.append(np.column_stack([ccx.ravel(), ccy.ravel()]))
+        c = (nx + 1) * (ny + 1) + np.arange(nx * ny)
+        tris = np.concatenate([np.column_stack([n00, n10, c]), np.column_stack([n10, n11, c]),
+                               np.column_stack([n11, n01, c]), np.column_stack([n01, n00, c])])
+    return Mesh(np.concatenate(nodes), tris)
+
+
+def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, max_nodes=10_000_000):
+    """Unstructured mesh of a simple polygon with optional polygonal holes.
+
+    Parameters
+    ----------
+    points : (K, 2) array_like of float
+        Vertices of the outer boundary [m], K >= 3, in either orientation; a closing vertex equal
+        to the first one is ignored.
+    size : float
+        Target edge length [m]: every boundary and hole edge is split into equal pieces no longer
+        than ``size``, and the mean edge length comes out close to ``size`` (module notes).
+    holes : sequence of (K_i, 2) array_like
+        Hole boundaries [m], either orientation, each strictly inside the outer boundary and
+        disjoint from the other holes. Holes may be concave: no seed point is needed, the domain
+        is the set of faces inside an odd number of boundaries.
+    max_edge : float, optional
+        Bound on every edge length given to CGAL [m]; default ``EDGE_BOUND_FACTOR * size``.
+    shape_bound : float
+        CGAL's shape bound B = sin^2(minimum angle), in [0, 0.125]; 0.125 gives ~20.7 degrees.
+    max_nodes : int
+        Refinement fails with ValueError beyond this many nodes (guards against a tiny ``size``).
+
+    Returns
+    -------
+    Mesh
+        Counter-clockwise triangles over compactly numbered nodes; the input vertices are nodes.
+
+    Raises
+    ------
+    ValueError
+        For a non-positive or non-finite size, non-finite coordinates, fewer than 3 distinct
+        vertices, zero-length edges, boundaries that cross or touch, holes outside the outer
+        boundary or inside one another, or a mesh larger than ``max_nodes``.
+    """
+    d = _positive_length("size", size)
+    bound = EDGE_BOUND_FACTOR * d if max_edge is None else _positive_length("max_edge", max_edge)
+    holes = [] if holes is None else list(holes)
+    nodes, tris = _mesher().triangulate(points, holes, size=bound, shape_bound=float(shape_bound),
+                                        boundary_size=d, max_nodes=int(max_nodes))
+    return Mesh(nodes, tris)
+
+
+# --- import ---------------------------------------------------------------------------------------
+def read(path, file_format=None):
+    """Read the triangles of a mesh file into a :class:`Mesh`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A gmsh ``.msh`` file (formats 2.2 and 4.x) or any file meshio reads.
+    file_format : str, optional
+        meshio's format name, when the file extension does not tell it.
+
+    Returns
+    -------
+    Mesh
+        All linear ('triangle') cells, in file order, on the x, y coordinates; clockwise triangles
+        are reoriented counter-clockwise and nodes used by no triangle (gmsh's geometry points,
+        say) are dropped, the others keeping their relative order. Other cell types (vertices,
+        lines, quadrilaterals, ...) are ignored.
+
+    Raises
+    ------
+    ValueError
+        If the file has no triangle cells, the used nodes do not lie in one plane z = const, or a
+        triangle is degenerate (zero area).
+    """
+    import meshio
+
+    m = meshio.read(path, file_format=file_format)
+    blocks = [c.data for c in m.cells if c.type == "triangle"]
+    if not blocks:
+        found = sorted({c.type for c in m.cells})
+        raise ValueError(f"{path}: no linear triangle cells (found {', '.join(found) if found else 'no cells'})")
+    tris = np.concatenate(blocks).astype(np.int64)
+    points = np.asarray(m.points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] < 2:
+        raise ValueError(f"{path}: points of shape {points.shape}, expected (N, 2) or (N, 3)")
+    if tris.min() < 0 or tris.max() >= len(points):
+        raise ValueError(f"{path}: triangle node indices out of range for {len(points)} points")
+
+    used, tris = np.unique(tris.ravel(), return_inverse=True)
+    tris = tris.reshape(-1, 3)
+    points = points[used]
+    if points.shape[1] > 2:
+        z = points[:, 2:]
+        extent = float(np.ptp(points[:, :2], axis=0).max())
+        if np.ptp(z, axis=0).max() > 1e-9 * extent:
+            raise ValueError(f"{path}: the triangle nodes are not in a plane z = const "
+                             f"(z spans {float(np.ptp(z)):.6g} m); only 2D meshes are read")
+    xy = np.ascontiguousarray(points[:, :2])
+    flip = _signed_areas(xy, tris) < 0
+    tris[flip] = tris[flip][:, [0, 2, 1]]
+    return Mesh(xy, tris)

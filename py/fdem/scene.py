@@ -1,0 +1,233 @@
+"""Building FDEM scenes: materials and discrete deformable bodies."""
+import math
+
+import numpy as np
+from yade import O
+from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle, State
+from yade.minieigenHP import Vector2, Vector3
+
+from .mesh import Mesh
+
+# Collider mask scheme: bit 0 lets elements meet ordinary YADE bodies, bit 1 is the collider's
+# avoidSelfInteractionMask, and bits 2.. hold the discrete body index. Elements of one body thus
+# share one mask and never become interactions; nodes have mask 0 and never interact.
+SELF_MASK = 2
+MAX_BODIES = 1 << 28
+_NEXT_BODY_TAG = "fdem.nextBody"
+
+
+def _finite_number(name, value):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name} = {value} is not finite")
+    return value
+
+
+def material(young, poisson, density, damping=0.0, normal_penalty=None, shear_penalty=None, friction=0.0,
+             plane_stress=False, label=""):
+    """Create and register an :class:`FDemMat`.
+
+    Parameters
+    ----------
+    young : float
+        Young's modulus E [Pa], > 0.
+    poisson : float
+        Poisson's ratio, in (-1, 0.5).
+    density : float
+        Mass density [kg/m^3], > 0.
+    damping : float
+        Viscous coefficient eta of the element law [Pa s], >= 0 (the paper's eta).
+    normal_penalty, shear_penalty : float, optional
+        Contact penalties P_n, P_s [Pa]; default 10 E and P_n (the paper recommends 1-100 E).
+    friction : float
+        Coulomb friction coefficient, >= 0.
+    plane_stress : bool
+        Plane stress instead of the default plane strain.
+
+    Raises ValueError naming the first invalid value.
+    """
+    young = _finite_number("young", young)
+    poisson = _finite_number("poisson", poisson)
+    density = _finite_number("density", density)
+    damping = _finite_number("damping", damping)
+    friction = _finite_number("friction", friction)
+    if young <= 0:
+        raise ValueError(f"young = {young} must be positive")
+    if not -1 < poisson < 0.5:
+        raise ValueError(f"poisson = {poisson} must lie in (-1, 0.5)")
+    if density <= 0:
+        raise ValueError(f"density = {density} must be positive")
+    if damping < 0:
+        raise ValueError(f"damping = {damping} must be >= 0")
+    if friction < 0:
+        raise ValueError(f"friction = {friction} must be >= 0")
+    normal_penalty = 10 * young if normal_penalty is None else _finite_number("normal_penalty", normal_penalty)
+    shear_penalty = normal_penalty if shear_penalty is None else _finite_number("shear_penalty", shear_penalty)
+    if normal_penalty < 0:
+        raise ValueError(f"normal_penalty = {normal_penalty} must be >= 0")
+    if shear_penalty < 0:
+        raise ValueError(f"shear_penalty = {shear_penalty} must be >= 0")
+    mat = FDemMat(young=young, poisson=poisson, density=density, damping=damping, normalPenalty=normal_penalty,
+                  shearPenalty=shear_penalty, friction=friction, planeStress=bool(plane_stress), label=label)
+    O.materials.append(mat)
+    return mat
+
+
+def _next_body_index():
+    try:
+        k = int(O.tags[_NEXT_BODY_TAG])
+    except KeyError:
+        k = 0
+    if k >= MAX_BODIES:
+        raise ValueError(f"too many discrete bodies ({k}); the collider mask holds at most {MAX_BODIES}")
+    O.tags[_NEXT_BODY_TAG] = str(k + 1)
+    return k
+
+
+def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
+    """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
+    with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
+
+    Each node becomes a point-mass body (lumped mass rho A0/3 from every adjacent triangle, 2D:
+    z and rotations blocked); each triangle a massless :class:`FDemTriangle` body. ``velocity`` is
+    the initial velocity of every node; ``fixed=True`` blocks all nodes. Returns a
+    :class:`DiscreteBody`.
+    """
+    if not isinstance(material, FDemMat):
+        raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
+    if material.id < 0:
+        O.materials.append(material)
+    vx = _finite_number("velocity[0]", velocity[0])
+    vy = _finite_number("velocity[1]", velocity[1])
+    mesh = Mesh(mesh.nodes, mesh.triangles)  # validates coordinates, indices and orientation
+    nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
+    k = _next_body_index()
+
+    lumped = np.zeros(len(nodes))
+    np.add.at(lumped, tris.ravel(), np.repeat(material.density * areas / 3, 3))
+    if np.any(lumped == 0):
+        raise ValueError(f"mesh node {int(np.flatnonzero(lumped == 0)[0])} belongs to no triangle")
+
+    node_bodies = []
+    for (x, y), m in zip(nodes, lumped):
+        b = Body(shape=FDemNode(), material=material, groupMask=0)
+        b.state.pos = Vector3(x, y, 0)
+        b.state.mass = m
+        b.state.vel = Vector3(vx, vy, 0) if not fixed else Vector3(0, 0, 0)
+        b.state.blockedDOFs = "xyzXYZ" if fixed else "zXYZ"
+        node_bodies.append(b)
+    node_ids = np.array(O.bodies.append(node_bodies), dtype=np.int64)
+
+    mask = 1 | SELF_MASK | (k << 2)
+    tri_bodies = []
+    for t in tris:
+        ref = [Vector2(*nodes[i]) for i in t]
+        shape = FDemTriangle(nodes=[node_bodies[i] for i in t], refNodes=ref, discreteBody=k)
+        b = Body(shape=shape, material=material, groupMask=mask)
+        c = nodes[t].mean(axis=0)
+        b.state.pos = Vector3(c[0], c[1], 0)
+        b.state.mass = 0
+        b.state.blockedDOFs = "xyzXYZ"
+        tri_bodies.append(b)
+    tri_ids = np.array(O.bodies.append(tri_bodies), dtype=np.int64)
+    return DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
+
+
+class DiscreteBody:
+    """Handle on one deformable body of the scene: its node and triangle body ids and diagnostics.
+
+    Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
+    whole-step energy ledger of the scene.
+    """
+
+    def __init__(self, index, node_ids, triangle_ids, reference_nodes, triangles, material):
+        self.index = index
+        self.node_ids = node_ids
+        self.triangle_ids = triangle_ids
+        self.reference_nodes = reference_nodes
+        self.triangles = triangles
+        self.material = material
+
+    def __repr__(self):
+        return f"<fdem.DiscreteBody {self.index}: {len(self.node_ids)} nodes, {len(self.triangle_ids)} triangles>"
+
+    def _states(self, ids=None):
+        return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]
+
+    def masses(self):
+        return np.array([s.mass for s in self._states()])
+
+    def positions(self):
+        """Current node positions (N x 2) [m]."""
+        return np.array([(s.pos[0], s.pos[1]) for s in self._states()])
+
+    def velocities(self):
+        """Node velocities (N x 2) [m/s]."""
+        return np.array([(s.vel[0], s.vel[1]) for s in self._states()])
+
+    def mass(self):
+        """Total mass [kg/m]."""
+        return float(self.masses().sum())
+
+    def centroid(self):
+        """Centre of mass (2,) [m]."""
+        m = self.masses()
+        return m @ self.positions() / m.sum()
+
+    def momentum(self):
+        """Linear momentum (2,) [kg m/s per m]."""
+        return self.masses() @ self.velocities()
+
+    def velocity(self):
+        """Mass-weighted mean velocity (2,) [m/s]."""
+        return self.momentum() / self.mass()
+
+    def kinetic_energy(self):
+        """Kinetic energy of the nodes' current (half-step) velocities [J/m]."""
+        return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
+
+    def strain_energy(self):
+        """Strain energy of the body's elements at the last step [J/m]."""
+        return float(sum(O.bodies[int(i)].shape.strainEnergy for i in self.triangle_ids))
+
+    def stresses(self):
+        """Cauchy stress of every element (M x 2 x 2) at the last step [Pa]."""
+        return np.array([[[s[0][0], s[0][1]], [s[1][0], s[1][1]]]
+                         for s in (O.bodies[int(i)].shape.stress for i in self.triangle_ids)])
+
+    def nodes_where(self, condition):
+        """Ids of the nodes whose reference position satisfies ``condition(x, y)`` (numpy-vectorised)."""
+        x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
+        return self.node_ids[np.asarray(condition(x, y), dtype=bool)]
+
+    def set_velocity(self, velocity, nodes=None, axes="xy"):
+        """Prescribe a constant velocity on ``nodes`` (ids; default all): the DOFs in ``axes`` are
+        blocked and keep the given velocity components."""
+        if axes not in ("x", "y", "xy"):
+            raise ValueError(f"axes = {axes!r}: use 'x', 'y' or 'xy'")
+        v = (_finite_number("velocity[0]", velocity[0]), _finite_number("velocity[1]", velocity[1]))
+        for s in self._states(nodes):
+            vel = s.vel
+            if "x" in axes:
+                vel[0] = v[0]
+            if "y" in axes:
+                vel[1] = v[1]
+            s.vel = vel
+            s.blockedDOFs = axes + "zXYZ"
+
+    def fix(self, nodes=None):
+        """Hold ``nodes`` (default all) in place."""
+        self.set_velocity((0.0, 0.0), nodes)
+
+    def release(self, nodes=None):
+        """Free the in-plane DOFs of ``nodes`` (default all)."""
+        for s in self._states(nodes):
+            s.blockedDOFs = "zXYZ"
+
+
+def bodies():
+    """Indices of the discrete bodies in the scene (from the elements' ``discreteBody``)."""
+    return sorted({b.shape.discreteBody for b in O.bodies if isinstance(b.shape, FDemTriangle)})

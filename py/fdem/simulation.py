@@ -1,0 +1,151 @@
+"""The standard FDEM engine list, time steps (the paper's Eqs. 5-7) and the energy ledger."""
+import math
+
+import numpy as np
+from yade import O
+from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemElasticity, FDemTriangle,
+                          ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
+
+from .scene import SELF_MASK
+
+CONTACT_MODELS = (None,)
+
+
+def _elements():
+    return [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+
+
+def _element_geometry():
+    """Per element: reference edge lengths (M x 3), reference areas (M,), and its material."""
+    tris = _elements()
+    if not tris:
+        raise RuntimeError("the scene has no FDEM elements: add bodies with fdem.add_body first")
+    ref = np.array([[(v[0], v[1]) for v in b.shape.refNodes] for b in tris])
+    edges = np.linalg.norm(ref[:, [1, 2, 0]] - ref, axis=2)
+    d1, d2 = ref[:, 1] - ref[:, 0], ref[:, 2] - ref[:, 0]
+    areas = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    return tris, edges, areas
+
+
+def time_steps():
+    """Time-step bounds of the current scene [s], as a dict:
+
+    - ``fem``: the paper's Eq. 6, (h/10) sqrt(rho/E), h the shortest element edge;
+    - ``dem``: Eq. 7, (pi/5) sqrt(m/P_n), m the smallest element mass (absent without penalty);
+    - ``critical_elements``: the critical step of central differences for the elements (lumped
+      masses, viscosity included), which :class:`FDemElasticity` enforces;
+    - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
+      intrusion into the element (L its longest edge, A its area);
+    - ``recommended``: min(fem, dem), the paper's Eq. 5.
+    """
+    tris, edges, areas = _element_geometry()
+    out = {"fem": math.inf, "dem": math.inf, "critical_contact": math.inf}
+    for b, e, a in zip(tris, edges, areas):
+        m = b.material
+        out["fem"] = min(out["fem"], e.min() / 10 * math.sqrt(m.density / m.young))
+        if m.normalPenalty > 0:
+            out["dem"] = min(out["dem"], math.pi / 5 * math.sqrt(m.density * a / m.normalPenalty))
+            k = m.normalPenalty * e.max() ** 2 / a
+            out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
+    out["critical_elements"] = FDemElasticity().updateCriticalDt()
+    out["recommended"] = min(out["fem"], out["dem"])
+    return {k: v for k, v in out.items() if math.isfinite(v)}
+
+
+def stable_dt():
+    """The paper's time step min(Eq. 6, Eq. 7) for the current scene [s]; see :func:`time_steps`."""
+    return time_steps()["recommended"]
+
+
+def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None):
+    """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
+
+    Parameters
+    ----------
+    contact : None
+        Contact model between triangles of different bodies (None: no contact).
+    gravity : (gx, gy)
+        Gravitational acceleration [m/s^2].
+    dt : None, 'auto' or float
+        None leaves ``O.dt``; 'auto' sets it to :func:`stable_dt`; a number is checked against
+        the critical step and set.
+    track_energy : bool
+        Keep the energy ledger read by :func:`energy`.
+    verlet_dist : float, optional
+        Collider sweep distance [m]; default a tenth of the shortest element edge of the scene
+        (0, collider every step, if the scene has no elements yet).
+    """
+    if contact not in CONTACT_MODELS:
+        raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
+    gx, gy = (float(g) for g in gravity)
+    if not (math.isfinite(gx) and math.isfinite(gy)):
+        raise ValueError(f"gravity = {gravity} is not finite")
+    if verlet_dist is None:
+        verlet_dist = 0.1 * _element_geometry()[1].min() if _elements() else 0.0
+    if not verlet_dist >= 0:
+        raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
+    if dt is not None:
+        _set_time_step(dt)
+    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
+                                     verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK)
+    return [
+        ForceResetter(),
+        collider,
+        InteractionLoop([], [], []),
+        FDemElasticity(trackEnergy=bool(track_energy), label="fdemElasticity"),
+        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label="fdemNewton"),
+    ]
+
+
+def _set_time_step(dt):
+    if isinstance(dt, str):
+        if dt != "auto":
+            raise ValueError(f"dt = {dt!r}: give a number of seconds or 'auto'")
+        O.dt = stable_dt()
+        return
+    dt = float(dt)
+    critical = time_steps()["critical_elements"]
+    if not (0 < dt <= critical):
+        raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements; "
+                         f"fdem.stable_dt() = {stable_dt():.6g} s")
+    O.dt = dt
+
+
+def _elasticity_engine():
+    found = [e for e in O.engines if isinstance(e, FDemElasticity)]
+    if not found:
+        raise RuntimeError("no FDemElasticity engine in O.engines: use O.engines = fdem.engines(...)")
+    return found[0]
+
+
+def energy():
+    """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
+    ``contact``, ``gravity`` (potential), ``dissipated`` (cumulative viscous and friction work),
+    ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
+    contact + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
+    e = _elasticity_engine()
+    if not e.trackEnergy:
+        raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
+    out = {
+        "kinetic": e.kineticEnergy,
+        "strain": e.strainEnergy,
+        "contact": 0.0,
+        "gravity": e.gravityEnergy,
+        "dissipated": e.viscousDissipation,
+        "boundary_work": e.boundaryWork,
+    }
+    out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["gravity"]
+    return out
+
+
+def run(steps, every=0, callback=None):
+    """Advance the simulation ``steps`` time steps in the calling thread, calling ``callback()``
+    after every ``every`` steps (and after the last). Unlike ``O.run(n, True)``, which polls
+    every 40 ms, short chunks cost nothing, and an engine's error is raised here directly."""
+    steps, every = int(steps), int(every)
+    if steps < 0 or every < 0:
+        raise ValueError(f"steps = {steps} and every = {every} must be >= 0")
+    for i in range(1, steps + 1):
+        O.step()
+        if callback is not None and ((every and i % every == 0) or i == steps):
+            callback()

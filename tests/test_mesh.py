@@ -1,0 +1,358 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Geometry of the meshes of fdem.mesh: areas, orientation, boundaries, edge lengths, import."""
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fdem import mesh as fm
+
+# Round-off: sums of O(M) products of coordinates, relative to the domain's scale.
+RTOL = 1e-12
+# CGAL's shape bound 0.125 = sin^2 of the smallest angle it allows.
+MIN_ANGLE = math.degrees(math.asin(math.sqrt(fm.SHAPE_BOUND)))
+
+
+def ring_area(p):
+    """Signed (shoelace) area of a closed polygon."""
+    p = np.asarray(p, float)
+    q = np.roll(p, -1, axis=0)
+    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+
+
+def ring_perimeter(p):
+    p = np.asarray(p, float)
+    return float(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).sum())
+
+
+def boundary_lengths(m):
+    b = m.boundary_edges()
+    return np.linalg.norm(m.nodes[b[:, 1]] - m.nodes[b[:, 0]], axis=1)
+
+
+def boundary_shoelace(m):
+    """Sum over the directed boundary edges of (x_a y_b - x_b y_a) / 2: the area, when the domain lies to their left."""
+    b = m.boundary_edges()
+    a, c = m.nodes[b[:, 0]], m.nodes[b[:, 1]]
+    return 0.5 * float(np.sum(a[:, 0] * c[:, 1] - c[:, 0] * a[:, 1]))
+
+
+def min_angle_deg(m):
+    L = m.edge_lengths()  # column k: edge k -> k+1, opposite vertex k+2
+    s = np.sort(L, axis=1)
+    # smallest angle, opposite the shortest edge: sin = 2A / (l_mid l_max)
+    return math.degrees(float(np.arcsin(np.clip(2 * m.areas() / (s[:, 1] * s[:, 2]), 0, 1)).min()))
+
+
+def check_mesh(m, area, perimeter, scale):
+    """Geometry every valid mesh of a domain of the given area and boundary length must have."""
+    assert m.nodes.dtype == np.float64 and m.nodes.shape[1] == 2
+    assert m.triangles.dtype == np.int64 and m.triangles.shape[1] == 3
+    assert (m.areas() > 0).all()
+    # counter-clockwise, recomputed independently of Mesh
+    p = m.nodes[m.triangles]
+    cross = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+    assert (cross > 0).all()
+    assert np.unique(m.triangles).size == len(m.nodes), "every node is used"
+    assert m.area() == pytest.approx(area, rel=RTOL)
+    assert boundary_lengths(m).sum() == pytest.approx(perimeter, rel=RTOL)
+    assert boundary_shoelace(m) == pytest.approx(area, rel=RTOL, abs=RTOL * scale**2)
+
+
+def check_sizes(m, size):
+    L = m.edge_lengths()
+    assert L.max() <= fm.EDGE_BOUND_FACTOR * size * (1 + 1e-12)
+    assert boundary_lengths(m).max() <= size * (1 + 1e-12)
+    assert m.mean_edge_length() == pytest.approx(size, rel=0.05)
+    assert min_angle_deg(m) >= MIN_ANGLE - 1e-6
+
+
+# --- Delaunay meshes ----------------------------------------------------------------------------
+@pytest.mark.parametrize("w, h, size, origin", [
+    (10e-3, 10e-3, 1e-3, (0.0, 0.0)),      # the 10 mm block, 1 mm elements
+    (0.1, 0.02, 2.5e-3, (-0.3, 1.7)),      # elongated, off the origin
+    (1.0, 1.0, 0.05, (0.0, 0.0)),
+])
+def test_rectangle_delaunay(w, h, size, origin):
+    m = fm.rectangle(w, h, size, origin=origin)
+    check_mesh(m, w * h, 2 * (w + h), max(w, h))
+    check_sizes(m, size)
+    lo = m.nodes.min(axis=0)
+    hi = m.nodes.max(axis=0)
+    np.testing.assert_allclose(lo, origin, rtol=0, atol=1e-15 * (1 + abs(max(origin, key=abs))))
+    np.testing.assert_allclose(hi - lo, (w, h), rtol=RTOL)
+    # boundary nodes lie on the sides
+    b = np.unique(m.boundary_edges())
+    x, y = m.nodes[b, 0] - origin[0], m.nodes[b, 1] - origin[1]
+    on_side = np.minimum.reduce([np.abs(x), np.abs(x - w), np.abs(y), np.abs(y - h)])
+    assert on_side.max() <= 1e-14 * (1 + max(map(abs, origin)))
+
+
+@pytest.mark.parametrize("orient", [1, -1])
+def test_l_shape(orient):
+    a = 0.01
+    pts = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], float) * a
+    m = fm.polygon(pts[::orient], 1e-3)
+    check_mesh(m, 3 * a * a, 8 * a, 2 * a)
+    check_sizes(m, 1e-3)
+    # the reentrant corner is a node, and no triangle lies in the cut-out square
+    assert np.any(np.all(m.nodes == [a, a], axis=1))
+    c = m.nodes[m.triangles].mean(axis=1)
+    assert not np.any((c[:, 0] > a) & (c[:, 1] > a))
+
+
+def test_equilateral_triangle_60mm():
+    L = 60e-3
+    pts = [(0, 0), (L, 0), (L / 2, L * math.sqrt(3) / 2)]
+    m = fm.polygon(pts, 2.5e-3)
+    check_mesh(m, math.sqrt(3) / 4 * L * L, 3 * L, L)
+    check_sizes(m, 2.5e-3)
+
+
+def test_square_with_square_hole():
+    outer = [(0, 0), (0.04, 0), (0.04, 0.04), (0, 0.04)]
+    hole = [(0.01, 0.015), (0.01, 0.03), (0.025, 0.03), (0.025, 0.015)]  # clockwise: either is fine
+    m = fm.polygon(outer, 1e-3, holes=[hole])
+    check_mesh(m, 0.04**2 - 0.015**2, 4 * 0.04 + 4 * 0.015, 0.04)
+    check_sizes(m, 1e-3)
+    c = m.nodes[m.triangles].mean(axis=1)
+    assert not np.any((c[:, 0] > 0.01) & (c[:, 0] < 0.025) & (c[:, 1] > 0.015) & (c[:, 1] < 0.03))
+    # the hole's boundary runs clockwise (domain on the left), the outer one counter-clockwise
+    b = m.boundary_edges()
+    on_hole = np.all((m.nodes[b] >= 0.01 - 1e-15).all(axis=2) & (m.nodes[b] <= 0.03 + 1e-15).all(axis=2), axis=1)
+    hole_loop = m.nodes[b[on_hole]]
+    signed = 0.5 * np.sum(hole_loop[:, 0, 0] * hole_loop[:, 1, 1] - hole_loop[:, 1, 0] * hole_loop[:, 0, 1])
+    assert signed == pytest.approx(-0.015**2, rel=RTOL)
+
+
+def test_concave_hole_whose_centroid_is_outside_it():
+    # a U-shaped hole: its vertex centroid (0.5, ~0.43) lies in the notch, i.e. in the domain
+    outer = [(-1, -1), (2, -1), (2, 2), (-1, 2)]
+    hole = [(0, 0), (1, 0), (1, 1), (0.8, 1), (0.8, 0.2), (0.2, 0.2), (0.2, 1), (0, 1)]
+    m = fm.polygon(outer, 0.1, holes=[hole])
+    check_mesh(m, 9 - ring_area(hole), ring_perimeter(outer) + ring_perimeter(hole), 3)
+    check_sizes(m, 0.1)
+
+
+def test_two_holes_and_many_triangles():
+    outer = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    h1 = np.column_stack([0.3 + 0.15 * np.cos(t), 0.5 + 0.15 * np.sin(t)])
+    h2 = [(0.6, 0.2), (0.9, 0.2), (0.9, 0.8), (0.6, 0.8)]
+    m = fm.polygon(outer, 0.02, holes=[h1, h2])
+    check_mesh(m, 1 - ring_area(h1) - 0.18, 4 + ring_perimeter(h1) + 1.8, 1)
+    check_sizes(m, 0.02)
+
+
+# Integers scaled to lengths: Debian's hypothesis 6.67 fails its data_too_large health check on
+# several st.floats draws per example.
+@settings(max_examples=25, deadline=None)
+@given(wi=st.integers(200, 5000), hi=st.integers(200, 5000), n=st.integers(4, 30),
+       xi=st.integers(-10000, 10000), yi=st.integers(-10000, 10000))
+def test_rectangle_delaunay_random(wi, hi, n, xi, yi):
+    w, h, x0, y0 = wi * 1e-3, hi * 1e-3, xi * 1e-3, yi * 1e-3
+    size = min(w, h) / n * 3
+    m = fm.rectangle(w, h, size, origin=(x0, y0))
+    scale = max(w, h) + abs(x0) + abs(y0)  # round-off relative to the coordinates' magnitude
+    assert m.area() == pytest.approx(w * h, rel=0, abs=1e-13 * scale * scale)
+    assert boundary_lengths(m).sum() == pytest.approx(2 * (w + h), rel=RTOL)
+    assert (m.areas() > 0).all()
+    assert m.edge_lengths().max() <= fm.EDGE_BOUND_FACTOR * size * (1 + 1e-12)
+
+
+def test_mesher_module_directly():
+    import _fdem_mesher
+    # an acute triangle is already a quality mesh: one face; the closing point is dropped
+    nodes, tris = _fdem_mesher.triangulate([(0, 0), (1, 0), (0.5, 0.8), (0, 0)], size=10.0)
+    assert nodes.dtype == np.float64 and tris.dtype == np.int64
+    assert sorted(map(tuple, nodes)) == [(0, 0), (0.5, 0.8), (1, 0)]
+    m = fm.Mesh(nodes, tris)
+    assert len(m) == 1 and m.area() == pytest.approx(0.4, rel=1e-15)
+    with pytest.raises(ValueError, match="size must be a positive finite length, got nan"):
+        _fdem_mesher.triangulate([(0, 0), (1, 0), (0, 1)], size=float("nan"))
+    with pytest.raises(ValueError, match=r"max_nodes=1000 "):
+        _fdem_mesher.triangulate([(0, 0), (1, 0), (1, 1), (0, 1)], size=1e-3, max_nodes=1000)
+    with pytest.raises(ValueError, match=r"boundary_size 1e-300 is too small"):  # refused before allocating
+        _fdem_mesher.triangulate([(0, 0), (1, 0), (0, 1)], size=1.0, boundary_size=1e-300)
+
+
+# --- structured rectangles ----------------------------------------------------------------------
+def test_cross_single_cell_is_block_of_four():
+    w, h = 10e-3, 10e-3
+    m = fm.rectangle(w, h, 10e-3, origin=(1e-3, 2e-3), pattern="cross")
+    assert len(m) == 4 and len(m.nodes) == 5
+    np.testing.assert_allclose(m.areas(), w * h / 4, rtol=1e-14)
+    assert np.any(np.all(m.nodes == [1e-3 + w / 2, 2e-3 + h / 2], axis=1))
+    check_mesh(m, w * h, 2 * (w + h), w)
+    assert len(m.boundary_edges()) == 4
+
+
+@pytest.mark.parametrize("w, h, size, nx, ny", [(10e-3, 10e-3, 1e-3, 10, 10), (0.03, 0.01, 0.0035, 9, 3), (1.0, 0.2, 5.0, 1, 1)])
+def test_diagonal(w, h, size, nx, ny):
+    m = fm.rectangle(w, h, size, pattern="diagonal")
+    assert len(m) == 2 * nx * ny
+    assert len(m.nodes) == (nx + 1) * (ny + 1)
+    np.testing.assert_allclose(m.areas(), w * h / (2 * nx * ny), rtol=1e-12)
+    check_mesh(m, w * h, 2 * (w + h), max(w, h))
+    assert len(m.boundary_edges()) == 2 * (nx + ny)
+    assert m.edge_lengths().max() == pytest.approx(math.hypot(w / nx, h / ny), rel=1e-14)
+
+
+@pytest.mark.parametrize("w, h, size, nx, ny", [(10e-3, 10e-3, 1e-3, 10, 10), (0.03, 0.01, 0.0035, 9, 3)])
+def test_cross(w, h, size, nx, ny):
+    m = fm.rectangle(w, h, size, pattern="cross")
+    assert len(m) == 4 * nx * ny
+    assert len(m.nodes) == (nx + 1) * (ny + 1) + nx * ny
+    np.testing.assert_allclose(m.areas(), w * h / (4 * nx * ny), rtol=1e-12)
+    check_mesh(m, w * h, 2 * (w + h), max(w, h))
+
+
+# --- Mesh ---------------------------------------------------------------------------------------
+def test_mesh_measures_on_known_triangles():
+    # unit square from two triangles plus one unused node
+    m = fm.Mesh([(0, 0), (1, 0), (1, 1), (0, 1), (5, 5)], [(0, 1, 2), (0, 2, 3)])
+    assert len(m) == 2 and len(m.nodes) == 5  # the unused node is kept, not dropped silently
+    np.testing.assert_array_equal(m.areas(), [0.5, 0.5])
+    assert m.area() == 1.0
+    np.testing.assert_allclose(m.edge_lengths(), [[1, 1, math.sqrt(2)], [math.sqrt(2), 1, 1]], rtol=1e-15)
+    assert m.min_edge_length() == 1.0
+    assert m.mean_edge_length() == pytest.approx((4 + math.sqrt(2)) / 5, rel=1e-15)
+    np.testing.assert_array_equal(m.edges(), [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]])
+    b = {tuple(e) for e in m.boundary_edges().tolist()}
+    assert b == {(0, 1), (1, 2), (2, 3), (3, 0)}
+    assert "5 nodes" in repr(m) and "2 triangles" in repr(m)
+    with pytest.raises(ValueError):
+        m.nodes[0, 0] = 3.0  # read-only
+
+
+def test_translated_and_rotated():
+    m = fm.rectangle(2.0, 1.0, 0.25, pattern="diagonal")
+    t = m.translated(3.0, -1.0)
+    np.testing.assert_array_equal(t.nodes, m.nodes + [3.0, -1.0])
+    np.testing.assert_array_equal(t.triangles, m.triangles)
+    r = m.rotated(math.pi / 2, center=(1.0, 0.0))
+    i = int(np.flatnonzero(np.all(m.nodes == [2.0, 0.0], axis=1))[0])
+    np.testing.assert_allclose(r.nodes[i], [1.0, 1.0], atol=1e-15)
+    np.testing.assert_allclose(r.areas(), m.areas(), rtol=1e-14)
+    assert r.area() == pytest.approx(2.0, rel=RTOL)
+
+
+def test_plot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots()
+    lines = fm.rectangle(1.0, 1.0, 0.5, pattern="cross").plot(ax, color="k", lw=0.5)
+    assert len(lines) == 2 and lines[0].get_color() == "k"
+    plt.close(fig)
+
+
+# --- read ---------------------------------------------------------------------------------------
+def test_read_roundtrip_gmsh22(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    pts = np.array([[9.0, 9.0, 0.0],  # unused (a geometry point, say)
+                    [0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0], [1, 2, 0]], float)
+    tris = np.array([[1, 2, 3], [1, 4, 3], [4, 3, 5]])  # the second is clockwise
+    cells = [("vertex", np.array([[0]])), ("line", np.array([[1, 2], [2, 3]])), ("triangle", tris)]
+    path = tmp_path / "m.msh"
+    meshio.write(str(path), meshio.Mesh(pts, cells), file_format="gmsh22", binary=False)
+    m = fm.read(path)
+    assert len(m.nodes) == 5 and len(m) == 3
+    np.testing.assert_array_equal(m.nodes, pts[1:, :2])
+    np.testing.assert_allclose(m.areas(), [1.0, 1.0, 1.0], rtol=1e-15)
+    assert m.area() == 3.0
+    # same triangles as written, the clockwise one reoriented
+    expect = [[0, 1, 2], [0, 2, 3], [3, 2, 4]]
+    for got, want in zip(m.triangles.tolist(), expect):
+        assert got in [want[k:] + want[:k] for k in range(3)]
+    assert boundary_lengths(m).sum() == pytest.approx(2 + 1 + 1 + 2 * math.sqrt(2), rel=1e-15)
+    assert boundary_shoelace(m) == pytest.approx(3.0, rel=1e-15)
+
+
+def test_read_mesh_made_by_gmsh(tmp_path):
+    gmsh = shutil.which("gmsh")
+    if gmsh is None:
+        pytest.skip("no gmsh binary")
+    geo = tmp_path / "plate.geo"
+    geo.write_text(
+        "Point(1)={0,0,0,0.004}; Point(2)={0.03,0,0,0.004}; Point(3)={0.03,0.02,0,0.004}; Point(4)={0,0.02,0,0.004};\n"
+        "Point(5)={0.01,0.005,0,0.002}; Point(6)={0.02,0.005,0,0.002}; Point(7)={0.02,0.015,0,0.002}; Point(8)={0.01,0.015,0,0.002};\n"
+        "Line(1)={1,2}; Line(2)={2,3}; Line(3)={3,4}; Line(4)={4,1};\n"
+        "Line(5)={5,6}; Line(6)={6,7}; Line(7)={7,8}; Line(8)={8,5};\n"
+        "Curve Loop(1)={1,2,3,4}; Curve Loop(2)={5,6,7,8}; Plane Surface(1)={1,2};\n")
+    out = tmp_path / "plate.msh"
+    subprocess.run([gmsh, "-2", str(geo), "-o", str(out), "-format", "msh41"], check=True, capture_output=True, timeout=120)
+    m = fm.read(out)
+    check_mesh(m, 0.03 * 0.02 - 0.01 * 0.01, 2 * (0.03 + 0.02) + 4 * 0.01, 0.03)
+
+
+def test_read_errors(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0]], float)
+    lines = tmp_path / "lines.msh"
+    meshio.write(str(lines), meshio.Mesh(pts, [("line", np.array([[0, 1], [1, 2]]))]), file_format="gmsh22", binary=False)
+    with pytest.raises(ValueError, match="no linear triangle cells.*line"):
+        fm.read(lines)
+    bent = tmp_path / "bent.msh"
+    pts3 = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0.5]], float)
+    meshio.write(str(bent), meshio.Mesh(pts3, [("triangle", np.array([[0, 1, 2]]))]), file_format="gmsh22", binary=False)
+    with pytest.raises(ValueError, match="not in a plane z = const"):
+        fm.read(bent)
+
+
+# --- errors -------------------------------------------------------------------------------------
+def test_mesh_rejects_bad_input():
+    with pytest.raises(ValueError, match=r"node 1 has a non-finite coordinate \(nan, 0.0\)"):
+        fm.Mesh([(0, 0), (float("nan"), 0), (0, 1)], [(0, 1, 2)])
+    with pytest.raises(ValueError, match=r"triangle 1 \(nodes \[0, 1, 3\]\) has signed area 0 m\^2, zero"):
+        fm.Mesh([(0, 0), (1, 0), (0, 1), (2, 0)], [(0, 1, 2), (0, 1, 3)])
+    with pytest.raises(ValueError, match=r"triangle 0 \(nodes \[0, 2, 1\]\) has signed area -0.5 m\^2, negative"):
+        fm.Mesh([(0, 0), (1, 0), (0, 1)], [(0, 2, 1)])
+    with pytest.raises(ValueError, match=r"triangle 0 has node indices \[0, 1, 3\] out of range for 3 nodes"):
+        fm.Mesh([(0, 0), (1, 0), (0, 1)], [(0, 1, 3)])
+    with pytest.raises(ValueError, match="integer node indices, got dtype float64"):
+        fm.Mesh([(0, 0), (1, 0), (0, 1)], [(0.0, 1.0, 2.0)])
+    with pytest.raises(ValueError, match=r"shape \(N, 2\), got \(3, 3\)"):
+        fm.Mesh(np.zeros((3, 3)), [(0, 1, 2)])
+    with pytest.raises(ValueError, match="at least one triangle"):
+        fm.Mesh([(0, 0), (1, 0), (0, 1)], np.zeros((0, 3), int))
+
+
+def test_generators_reject_bad_input():
+    with pytest.raises(ValueError, match=r"size must be a positive finite length \[m\], got -0.001"):
+        fm.rectangle(0.01, 0.01, -1e-3)
+    with pytest.raises(ValueError, match=r"size must be a positive finite length \[m\], got -1"):
+        fm.polygon([(0, 0), (1, 0), (0, 1)], -1)
+    with pytest.raises(ValueError, match=r"width must be a positive finite length \[m\], got nan"):
+        fm.rectangle(float("nan"), 1.0, 0.1)
+    with pytest.raises(ValueError, match=r"height must be a positive finite length \[m\], got 0"):
+        fm.rectangle(1.0, 0, 0.1, pattern="diagonal")
+    with pytest.raises(ValueError, match=r"unknown pattern 'hexagonal'; valid patterns are 'delaunay', 'diagonal', 'cross'"):
+        fm.rectangle(1.0, 1.0, 0.1, pattern="hexagonal")
+    with pytest.raises(ValueError, match=r"outer boundary: point 2 has a non-finite coordinate \(nan, 1.0\)"):
+        fm.polygon([(0, 0), (1, 0), (float("nan"), 1)], 0.1)
+    with pytest.raises(ValueError, match=r"hole 0: point 1 has a non-finite coordinate \(0.5, inf\)"):
+        fm.polygon([(0, 0), (1, 0), (1, 1), (0, 1)], 0.1, holes=[[(0.2, 0.2), (0.5, float("inf")), (0.2, 0.5)]])
+    with pytest.raises(ValueError, match="needs at least 3 distinct points, got 2"):
+        fm.polygon([(0, 0), (1, 0), (0, 0)], 0.1)
+    with pytest.raises(ValueError, match="zero area"):
+        fm.polygon([(0, 0), (1, 0), (2, 0)], 0.1)
+
+
+@pytest.mark.parametrize("outer, holes, match", [
+    ([(0, 0), (1, 1), (1, 0), (0, 1)], [], r"outer boundary edge 2 \(1.0, 0.0\) - \(0.0, 1.0\) crosses"),
+    ([(0, 0), (1, 0), (1, 1), (0.5, 0), (0, 1)], [], r"touches itself: outer boundary edge 0 .* passes through"),
+    ([(0, 0), (1, 0), (1, 1), (0, 1)], [[(0, 0), (0.5, 0.2), (0.5, 0.5)]], r"hole 0 point 0 \(0.0, 0.0\) coincides with outer boundary point 0"),
+    ([(0, 0), (1, 0), (1, 1), (0, 1)], [[(0.5, 0.5), (1.5, 0.5), (1.5, 0.7)]], r"hole 0 edge .* crosses"),
+    ([(0, 0), (1, 0), (1, 1), (0, 1)], [[(2, 2), (3, 2), (3, 3)]], "hole 0 is not inside the outer boundary"),
+    ([(0, 0), (1, 0), (1, 1), (0, 1)], [[(0.1, 0.1), (0.9, 0.1), (0.9, 0.9), (0.1, 0.9)], [(0.2, 0.2), (0.3, 0.2), (0.3, 0.3)]],
+     "hole 1 lies inside another hole"),
+    ([(0.1, 0.1), (0.9, 0.1), (0.9, 0.9), (0.1, 0.9)], [[(0, 0), (1, 0), (1, 1), (0, 1)]], "outer boundary must enclose every hole"),
+])
+def test_polygon_rejects_bad_topology(outer, holes, match):
+    with pytest.raises(ValueError, match=match):
+        fm.polygon(outer, 0.1, holes=holes)
