@@ -122,3 +122,28 @@ def test_yade_own_test_suite_passes_with_plugin(tmp_path):
     out = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--test"], cwd=tmp_path, capture_output=True,
                          text=True, timeout=600)
     assert "ALL TESTS PASSED" in out.stdout + out.stderr, (out.stdout + out.stderr)[-3000:]
+
+
+def test_held_still_elements_keep_their_state_and_wake_up_when_released(scene):
+    """Elements whose nodes are all held still are not re-evaluated; the stored state must be the
+    one they would have, and releasing or moving a node brings them back."""
+    import fdem
+    from yade.minieigenHP import Vector3
+    mat = fdem.material(young=1e9, poisson=0.25, density=1000)
+    body = fdem.add_body(fdem.mesh.rectangle(0.1, 0.1, 0.05, pattern="diagonal"), mat, fixed=True)
+    for nid in body.node_ids:  # pre-stretch by 1 % in x, then hold
+        s = scene.bodies[int(nid)].state
+        s.pos = Vector3(1.01 * s.pos[0], s.pos[1], 0)
+    scene.engines = fdem.engines(dt="auto")
+    fdem.run(1)
+    first = body.strain_energy()
+    assert first > 0
+    fdem.run(5)
+    assert body.strain_energy() == first
+    moved = scene.bodies[int(body.node_ids[-1])].state
+    moved.pos = Vector3(moved.pos[0] + 1e-4, moved.pos[1], 0)  # a held node teleported: re-evaluate
+    fdem.run(1)
+    assert body.strain_energy() != first
+    body.release()
+    fdem.run(20)
+    assert body.kinetic_energy() > 0  # the stretched body springs back

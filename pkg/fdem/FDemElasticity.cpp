@@ -23,6 +23,18 @@ namespace {
 	}
 }
 
+bool FDemElasticity::unchanged(const Element& e)
+{
+	if (!e.evaluated) return false;
+	for (int i = 0; i < 3; ++i) {
+		const State& s = *e.shape->nodes[i]->state;
+		if ((s.blockedDOFs & (State::DOF_X | State::DOF_Y)) != (State::DOF_X | State::DOF_Y) || s.vel[0] != 0 || s.vel[1] != 0
+		    || s.pos[0] != e.evaluatedAt[i].x() || s.pos[1] != e.evaluatedAt[i].y())
+			return false;
+	}
+	return true;
+}
+
 void FDemElasticity::rebuildCache()
 {
 	elements.clear();
@@ -77,8 +89,14 @@ void FDemElasticity::action()
 	const long n         = (long)elements.size();
 #pragma omp parallel for schedule(static) reduction(+ : strain) reduction(min : minJ)
 	for (long k = 0; k < n; ++k) {
-		const Element& e   = elements[k];
-		FDemTriangle&  tri = *e.shape;
+		Element&      e   = elements[k];
+		FDemTriangle& tri = *e.shape;
+		if (unchanged(e)) {
+			if (track) viscousForces[k] = { fdem::Vec2<Real>::Zero(), fdem::Vec2<Real>::Zero(), fdem::Vec2<Real>::Zero() };
+			strain += tri.strainEnergy;
+			minJ = std::min(minJ, tri.jacobian);
+			continue;
+		}
 		const auto     ref = fdem::cstReference<Real>(tri.referenceNodes());
 		const auto     x   = tri.currentNodes();
 		const auto     v   = fdem::Tri2<Real> { tri.v(0), tri.v(1), tri.v(2) };
@@ -97,6 +115,8 @@ void FDemElasticity::action()
 		tri.stress.topLeftCorner<2, 2>() = r.sigma;
 		tri.strainEnergy                 = r.strainEnergy;
 		tri.jacobian                     = r.J;
+		e.evaluatedAt                    = x;
+		e.evaluated                      = true;
 		e.body->state->pos               = Vector3r((x[0].x() + x[1].x() + x[2].x()) / 3, (x[0].y() + x[1].y() + x[2].y()) / 3, 0);
 		strain += r.strainEnergy;
 		minJ = std::min(minJ, r.J);

@@ -17,10 +17,15 @@ public:
 
 private:
 	struct Element {
-		Body*         body;
-		FDemTriangle* shape;
-		const FDemMat* mat;
+		Body*            body;
+		FDemTriangle*    shape;
+		const FDemMat*   mat;
+		fdem::Tri2<Real> evaluatedAt; // node positions of the last evaluation
+		bool             evaluated = false;
 	};
+	// Nodes held still (x and y blocked, zero velocity) at the positions of the last evaluation:
+	// the element's state cannot have changed, so it need not be evaluated again.
+	static bool unchanged(const Element& e);
 	std::vector<Element>     elements;   // every FDemTriangle of the scene
 	std::vector<Body*>       meshNodes;  // every FDemNode body of the scene
 	std::vector<fdem::Tri2<Real>> viscousForces;       // per element, filled only while tracking energy
@@ -44,7 +49,11 @@ public:
 		"critical step of the elements (see :yref:`criticalDt<FDemElasticity.criticalDt>`).\n\n"
 		"With :yref:`trackEnergy<FDemElasticity.trackEnergy>` it also keeps the mesh's energy ledger, evaluated at whole "
 		"steps (velocities synchronised from the leapfrog half steps with the current total nodal forces), so "
-		"kinetic + strain + gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2).",
+		"kinetic + strain + gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2).\n\n"
+		"Elements whose three nodes are held still (x and y blocked, zero velocity) where they were at the element's last "
+		"evaluation are not evaluated again: their stress and energy cannot change, and forces on fully blocked nodes move "
+		"nothing. A fixed base thus costs (almost) nothing per step; its internal forces are then not re-added to the "
+		"nodes' force totals (contact forces are).",
 		((bool, trackEnergy, true, , "Keep the energy ledger (costs one pass over the nodes per step)."))
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds the critical step of the elements."))
 		((Real, strainEnergy, 0, Attr::readonly, "Total strain energy of the elements at the last step [J/m]."))

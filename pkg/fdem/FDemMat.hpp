@@ -12,7 +12,7 @@ public:
 	void validate() const;
 	void postLoad(FDemMat&) { validate(); }
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR(FDemMat, Material,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMat, Material,
 		"Material of a deformable FDEM body meshed with :yref:`FDemTriangle` elements. The elements follow the finite-strain "
 		"law of Cai et al. (2023), Eq. 8: sigma = lambda/2 (J - 1/J) I + mu/J (B - I) + eta D, in plane strain by default. "
 		"The penalties and the friction coefficient are used by the FDEM contact laws between triangles of different bodies. "
@@ -24,7 +24,9 @@ public:
 		((Real, normalPenalty, 0, Attr::triggerPostLoad, "Normal contact penalty P_n [Pa], >= 0 (0: no contact stiffness set)."))
 		((Real, shearPenalty, 0, Attr::triggerPostLoad, "Tangential contact penalty P_s [Pa], >= 0."))
 		((Real, friction, 0, Attr::triggerPostLoad, "Coulomb friction coefficient mu, >= 0.")),
-		/* ctor */ createIndex(); density = 2700;
+		/* ctor */ createIndex(); density = 2700;,
+		/* py */ .def("validate", &FDemMat::validate, "Raise ValueError naming the first invalid parameter (density included, "
+		                                             "which YADE's Material does not check on assignment).")
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(FDemMat, Material);

@@ -98,6 +98,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
+    material.validate()
     if material.id < 0:
         O.materials.append(material)
     vx = _finite_number("velocity[0]", velocity[0])

@@ -4,11 +4,14 @@ import math
 import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemElasticity, FDemTriangle,
-                          ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
+                          ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom, InsertionSortCollider,
+                          InteractionLoop, Ip2_FDemMat_FDemMat_FDemContactPhys,
+                          Law2_FDemContactGeom_FDemContactPhys_EnergyConserving, NewtonIntegrator)
 
 from .scene import SELF_MASK
 
-CONTACT_MODELS = (None,)
+CONTACT_MODELS = (None, "energy")
+DISTRIBUTIONS = ("paper", "variational")
 
 
 def _elements():
@@ -36,7 +39,8 @@ def time_steps():
       masses, viscosity included), which :class:`FDemElasticity` enforces;
     - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
       intrusion into the element (L its longest edge, A its area);
-    - ``recommended``: min(fem, dem), the paper's Eq. 5.
+    - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements:
+      heavy viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6.
     """
     tris, edges, areas = _element_geometry()
     out = {"fem": math.inf, "dem": math.inf, "critical_contact": math.inf}
@@ -48,22 +52,24 @@ def time_steps():
             k = m.normalPenalty * e.max() ** 2 / a
             out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
-    out["recommended"] = min(out["fem"], out["dem"])
+    out["recommended"] = min(out["fem"], out["dem"], 0.9 * out["critical_elements"])
     return {k: v for k, v in out.items() if math.isfinite(v)}
 
 
 def stable_dt():
-    """The paper's time step min(Eq. 6, Eq. 7) for the current scene [s]; see :func:`time_steps`."""
+    """The paper's time step min(Eq. 6, Eq. 7), capped at 0.9 x the elements' critical step, for the
+    current scene [s]; see :func:`time_steps`."""
     return time_steps()["recommended"]
 
 
-def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None):
+def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper"):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
     Parameters
     ----------
-    contact : None
-        Contact model between triangles of different bodies (None: no contact).
+    contact : None or 'energy'
+        Contact model between triangles of different bodies: None (no contact) or 'energy' (the
+        paper's energy-conserving overlap-area model with incremental Coulomb shear).
     gravity : (gx, gy)
         Gravitational acceleration [m/s^2].
     dt : None, 'auto' or float
@@ -74,9 +80,14 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     verlet_dist : float, optional
         Collider sweep distance [m]; default a tenth of the shortest element edge of the scene
         (0, collider every step, if the scene has no elements yet).
+    distribution : 'paper' or 'variational'
+        How the energy-conserving normal force reaches the nodes: the paper's scheme (at the
+        contact point, by shape functions) or the variationally exact -phi' dS/dx per node.
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
+    if distribution not in DISTRIBUTIONS:
+        raise ValueError(f"distribution = {distribution!r} is not one of {DISTRIBUTIONS}")
     gx, gy = (float(g) for g in gravity)
     if not (math.isfinite(gx) and math.isfinite(gy)):
         raise ValueError(f"gravity = {gravity} is not finite")
@@ -88,10 +99,17 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt)
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK)
+    if contact == "energy":
+        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
+                               [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
+                                   variational=distribution == "variational", label="fdemContactLaw")])
+    else:
+        loop = InteractionLoop([], [], [])
+    O.trackEnergy = bool(track_energy)
     return [
         ForceResetter(),
         collider,
-        InteractionLoop([], [], []),
+        loop,
         FDemElasticity(trackEnergy=bool(track_energy), label="fdemElasticity"),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label="fdemNewton"),
     ]
@@ -118,9 +136,17 @@ def _elasticity_engine():
     return found[0]
 
 
+def _tracked(name):
+    try:
+        return O.energy[name]
+    except KeyError:  # the law has not added this entry (yet)
+        return 0.0
+
+
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
-    ``contact``, ``gravity`` (potential), ``dissipated`` (cumulative viscous and friction work),
+    ``contact`` (contact potential and shear-spring energy), ``gravity`` (potential), ``dissipated``
+    (cumulative viscous and friction work), ``friction`` (its friction part),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
     contact + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
     e = _elasticity_engine()
@@ -129,9 +155,10 @@ def energy():
     out = {
         "kinetic": e.kineticEnergy,
         "strain": e.strainEnergy,
-        "contact": 0.0,
+        "contact": _tracked("fdemContact"),
         "gravity": e.gravityEnergy,
-        "dissipated": e.viscousDissipation,
+        "dissipated": e.viscousDissipation + _tracked("fdemFriction"),
+        "friction": _tracked("fdemFriction"),
         "boundary_work": e.boundaryWork,
     }
     out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["gravity"]

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "FDemContact.hpp"
+#include "kernels/EnergyContact.hpp"
+#include <core/Interaction.hpp>
+#include <core/Scene.hpp>
+#include <algorithm>
+
+namespace yade {
+
+YADE_PLUGIN((FDemContactGeom)(FDemContactPhys)(Ig2_FDemTriangle_FDemTriangle_FDemContactGeom)(Ip2_FDemMat_FDemMat_FDemContactPhys)(
+        Law2_FDemContactGeom_FDemContactPhys_EnergyConserving));
+CREATE_LOGGER(Law2_FDemContactGeom_FDemContactPhys_EnergyConserving);
+
+FDemContactGeom::~FDemContactGeom() { }
+FDemContactPhys::~FDemContactPhys() { }
+
+namespace {
+	Vector3r in3d(const fdem::Vec2<Real>& v) { return Vector3r(v.x(), v.y(), 0); }
+
+	fdem::Tri2<Real> nodeVelocities(const FDemTriangle& t) { return { t.v(0), t.v(1), t.v(2) }; }
+}
+
+bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
+        const shared_ptr<Shape>& s1, const shared_ptr<Shape>& s2, const State&, const State&, const Vector3r&, const bool&, const shared_ptr<Interaction>& I)
+{
+	const auto& con = static_cast<const FDemTriangle&>(*s1);
+	const auto& tar = static_cast<const FDemTriangle&>(*s2);
+	if (!con.hasNodes() || !tar.hasNodes()) return false;
+	auto overlap = fdem::triangleOverlap<Real>(con.currentNodes(), tar.currentNodes());
+	if (!(overlap.area > 0) && !I->isReal()) return false;
+	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemContactGeom);
+	auto& g        = static_cast<FDemContactGeom&>(*I->geom);
+	g.overlap      = overlap;
+	g.area         = overlap.area;
+	g.gradient     = in3d(overlap.grad);
+	g.normal       = in3d(overlap.normal);
+	g.tangent      = in3d(overlap.tangent);
+	g.contactPoint = in3d(overlap.point);
+	g.runs         = overlap.nRuns;
+	g.contained    = overlap.contained;
+	g.pointG       = overlap.nRuns > 0 ? in3d(overlap.G[0]) : Vector3r::Zero();
+	g.pointH       = overlap.nRuns > 0 ? in3d(overlap.H[0]) : Vector3r::Zero();
+	return true;
+}
+
+void Ip2_FDemMat_FDemMat_FDemContactPhys::go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
+{
+	if (I->phys) return; // called every step: keep the shear history
+	const auto& a    = static_cast<const FDemMat&>(*m1);
+	const auto& b    = static_cast<const FDemMat&>(*m2);
+	auto        phys = shared_ptr<FDemContactPhys>(new FDemContactPhys);
+	phys->normalPenalty          = std::min(a.normalPenalty, b.normalPenalty);
+	phys->shearPenalty           = std::min(a.shearPenalty, b.shearPenalty);
+	phys->tangensOfFrictionAngle = std::min(a.friction, b.friction);
+	const Scene* scene           = Omega::instance().getScene().get();
+	const auto&  t1              = static_cast<const FDemTriangle&>(*(*scene->bodies)[I->getId1()]->shape);
+	const auto&  t2              = static_cast<const FDemTriangle&>(*(*scene->bodies)[I->getId2()]->shape);
+	phys->referenceArea          = (t1.referenceArea() + t2.referenceArea()) / 2;
+	I->phys                      = phys;
+}
+
+bool Law2_FDemContactGeom_FDemContactPhys_EnergyConserving::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	const auto& g    = static_cast<const FDemContactGeom&>(*ig);
+	auto&       phys = static_cast<FDemContactPhys&>(*ip);
+	if (!(g.overlap.area > 0)) { // separated: end the interaction (and its shear history)
+		phys.shearScalar = 0;
+		return false;
+	}
+	const auto& con = static_cast<const FDemTriangle&>(*Body::byId(I->getId1(), scene)->shape);
+	const auto& tar = static_cast<const FDemTriangle&>(*Body::byId(I->getId2(), scene)->shape);
+	const fdem::EcParams<Real> params { phys.normalPenalty, phys.shearPenalty, phys.tangensOfFrictionAngle, phys.referenceArea };
+	const auto                 f = fdem::ecContactForces<Real>(g.overlap, nodeVelocities(con), nodeVelocities(tar), params, phys.shearScalar, scene->dt,
+                                               variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
+	if (f.contained) {
+#pragma omp atomic
+		++containedPairs;
+	}
+	phys.shearScalar     = f.Fs;
+	phys.normalMagnitude = f.Fn;
+	phys.potential       = f.potential;
+	phys.sliding         = f.sliding;
+	// YADE's convention: the force sustained by body 2.
+	phys.normalForce = -f.Fn * g.normal;
+	phys.shearForce  = -f.Fs * g.tangent;
+	for (int i = 0; i < 3; ++i) {
+		scene->forces.addForce(con.nodes[i]->id, in3d(f.con[i]));
+		scene->forces.addForce(tar.nodes[i]->id, in3d(f.tar[i]));
+	}
+	if (scene->trackEnergy) {
+		scene->energy->add(f.potential + f.shearEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
+		scene->energy->add(f.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
+	}
+	return true;
+}
+
+} // namespace yade

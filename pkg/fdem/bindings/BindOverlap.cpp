@@ -1,0 +1,190 @@
+// Python binding of the overlap geometry (kernels/Overlap.hpp) and of the energy-conserving
+// contact law (kernels/EnergyContact.hpp).
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "bindings/Bindings.hpp"
+#include "kernels/EnergyContact.hpp"
+#include "kernels/Overlap.hpp"
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace fdem::bindings {
+namespace {
+	using Nodes  = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
+	using Points = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
+
+	Nodes fromTri(const Tri2<double>& t)
+	{
+		Nodes m;
+		for (int i = 0; i < 3; ++i)
+			m.row(i) = t[i].transpose();
+		return m;
+	}
+
+	EcDistribution parseDistribution(const std::string& name)
+	{
+		if (name == "paper") return EcDistribution::Paper;
+		if (name == "variational") return EcDistribution::Variational;
+		throw py::value_error("unknown distribution '" + name + "' (expected 'paper' or 'variational')");
+	}
+
+	py::dict overlap(const Nodes& C, const Nodes& T)
+	{
+		const auto g = triangleOverlap<double>(toTri(C), toTri(T));
+		Points     poly(g.polygon.n, 2), G(g.nRuns, 2), H(g.nRuns, 2);
+		for (int i = 0; i < g.polygon.n; ++i)
+			poly.row(i) = g.polygon.v[i].transpose();
+		for (int k = 0; k < g.nRuns; ++k) {
+			G.row(k) = g.G[k].transpose();
+			H.row(k) = g.H[k].transpose();
+		}
+		py::list tags;
+		for (int i = 0; i < g.polygon.n; ++i)
+			tags.append(py::make_tuple(g.polygon.tag[i].onContactor ? "c" : "t", int(g.polygon.tag[i].edge)));
+		py::dict d;
+		d["area"]            = g.area;
+		d["grad"]            = g.grad;
+		d["normal"]          = g.normal;
+		d["tangent"]         = g.tangent;
+		d["point"]           = g.point;
+		d["centroid"]        = g.centroid;
+		d["G"]               = G;
+		d["H"]               = H;
+		d["runs"]            = g.nRuns;
+		d["intersections"]   = g.nIntersections;
+		d["contained"]       = g.contained;
+		d["N_con"]           = Eigen::Vector3d(g.Ncon[0], g.Ncon[1], g.Ncon[2]);
+		d["N_tar"]           = Eigen::Vector3d(g.Ntar[0], g.Ntar[1], g.Ntar[2]);
+		d["dS_dx_con"]       = fromTri(g.dSdxCon);
+		d["dS_dx_tar"]       = fromTri(g.dSdxTar);
+		d["dS_dtheta"]       = overlapDSdTheta<double>(g, Vec2<double>::Zero());
+		d["polygon"]         = poly;
+		d["tags"]            = tags;
+		return d;
+	}
+
+	py::dict contactForces(const Nodes& C, const Nodes& T, const Nodes& vC, const Nodes& vT, double Pn, double Ps, double mu, double Sd, double FsPrev, double dt, const std::string& distribution)
+	{
+		const EcDistribution dist = parseDistribution(distribution);
+		if (!(Sd > 0)) throw py::value_error("Sd must be positive, got " + std::to_string(Sd));
+		const auto g = triangleOverlap<double>(toTri(C), toTri(T));
+		const auto f = ecContactForces<double>(g, toTri(vC), toTri(vT), { Pn, Ps, mu, Sd }, FsPrev, dt, dist);
+		py::dict   d;
+		d["forces_con"]   = fromTri(f.con);
+		d["forces_tar"]   = fromTri(f.tar);
+		d["Fn"]           = f.Fn;
+		d["Fs"]           = f.Fs;
+		d["potential"]    = f.potential;
+		d["slip_work"]    = f.slipWork;
+		d["shear_energy"] = f.shearEnergy;
+		d["sliding"]      = f.sliding;
+		d["contained"]    = f.contained;
+		d["point"]        = g.point;
+		d["normal"]       = g.normal;
+		d["tangent"]      = g.tangent;
+		return d;
+	}
+
+	std::vector<Tri2<double>> toTris(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name)
+	{
+		if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2) throw py::value_error(std::string(name) + " must be an (M, 3, 2) array");
+		std::vector<Tri2<double>> out(a.shape(0));
+		const double*             p = a.data();
+		for (size_t e = 0; e < out.size(); ++e)
+			for (int i = 0; i < 3; ++i)
+				out[e][i] = Vec2<double>(p[6 * e + 2 * i], p[6 * e + 2 * i + 1]);
+		return out;
+	}
+
+	// Area, gradient and nodal derivatives of M pairs at once: for finite-difference tests.
+	py::dict overlapBatch(const py::array_t<double, py::array::c_style | py::array::forcecast>& Ca, const py::array_t<double, py::array::c_style | py::array::forcecast>& Ta)
+	{
+		const auto C = toTris(Ca, "C");
+		const auto T = toTris(Ta, "T");
+		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
+		const py::ssize_t   M = py::ssize_t(C.size());
+		py::array_t<double> area(M), grad({ M, py::ssize_t(2) }), dcon({ M, py::ssize_t(3), py::ssize_t(2) }), dtar({ M, py::ssize_t(3), py::ssize_t(2) });
+		py::array_t<int>    runs(M);
+		auto                A = area.mutable_unchecked<1>();
+		auto                Gd = grad.mutable_unchecked<2>();
+		auto                Dc = dcon.mutable_unchecked<3>();
+		auto                Dt = dtar.mutable_unchecked<3>();
+		auto                Rn = runs.mutable_unchecked<1>();
+		for (py::ssize_t e = 0; e < M; ++e) {
+			const auto g = triangleOverlap<double>(C[e], T[e]);
+			A(e)         = g.area;
+			Rn(e)        = g.nRuns;
+			for (int c = 0; c < 2; ++c) {
+				Gd(e, c) = g.grad[c];
+				for (int i = 0; i < 3; ++i) {
+					Dc(e, i, c) = g.dSdxCon[i][c];
+					Dt(e, i, c) = g.dSdxTar[i][c];
+				}
+			}
+		}
+		py::dict d;
+		d["area"]      = area;
+		d["grad"]      = grad;
+		d["dS_dx_con"] = dcon;
+		d["dS_dx_tar"] = dtar;
+		d["runs"]      = runs;
+		return d;
+	}
+
+	// Micro-benchmark: geometry plus force law of M pairs, `repeats` times; returns pair
+	// evaluations per second of the kernels alone. 'geometry' times triangleOverlap only.
+	double benchmark(const py::array_t<double, py::array::c_style | py::array::forcecast>& Ca, const py::array_t<double, py::array::c_style | py::array::forcecast>& Ta, int repeats, const std::string& distribution)
+	{
+		const bool           geometryOnly = distribution == "geometry";
+		const EcDistribution dist         = geometryOnly ? EcDistribution::Paper : parseDistribution(distribution);
+		const auto           C            = toTris(Ca, "C");
+		const auto           T            = toTris(Ta, "T");
+		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
+		if (repeats < 1) throw py::value_error("repeats must be >= 1");
+		const Tri2<double>     v { Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3) };
+		const Tri2<double>     zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
+		const EcParams<double> par { 1e10, 1e10, 0.5, 1.0 };
+		double                 sink = 0;
+		const auto             t0   = std::chrono::steady_clock::now();
+		for (int k = 0; k < repeats; ++k)
+			for (size_t e = 0; e < C.size(); ++e) {
+				const auto g = triangleOverlap<double>(C[e], T[e]);
+				if (geometryOnly) sink += g.area + g.point.x();
+				else
+					sink += ecContactForces<double>(g, v, zero, par, 0.0, 1e-6, dist).con[0].x();
+			}
+		const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+		if (!std::isfinite(sink)) throw std::runtime_error("non-finite result in benchmark input");
+		return double(C.size()) * repeats / seconds;
+	}
+}
+
+void bindOverlap(py::module_& m)
+{
+	m.def("triangle_overlap", &overlap, py::arg("C"), py::arg("T"),
+	      "Overlap geometry of contactor C and target T (3x2 CCW node matrices). Returns a dict: area S, grad "
+	      "(dS/d translation of C), normal r = -grad/|grad|, tangent t = (r_y, -r_x), point P, centroid, G and H "
+	      "(runs x 2: ends of each contactor run, CCW), runs, intersections, contained, N_con, N_tar (shape "
+	      "functions of P), dS_dx_con and dS_dx_tar (3x2 exact nodal derivatives), dS_dtheta (C rotating about "
+	      "the origin), polygon (K x 2) and tags (('c'|'t', edge) per polygon edge).");
+	m.def("ec_contact_forces", &contactForces, py::arg("C"), py::arg("T"), py::arg("vC"), py::arg("vT"), py::arg("Pn"), py::arg("Ps"),
+	      py::arg("mu"), py::arg("Sd"), py::arg("Fs_prev") = 0.0, py::arg("dt") = 0.0, py::arg("distribution") = "paper",
+	      "Energy-conserving contact of one pair for one step. distribution: 'paper' (F at P by shape functions) or "
+	      "'variational' (exact -phi' dS/dx normal part). Returns forces_con, forces_tar (3x2), Fn, Fs, potential, "
+	      "slip_work, shear_energy, sliding, contained, point, normal, tangent.");
+	m.def("overlap_batch", &overlapBatch, py::arg("C"), py::arg("T"),
+	      "area (M,), grad (M,2), dS_dx_con, dS_dx_tar (M,3,2) and runs (M,) of M pairs given as (M,3,2) arrays.");
+	m.def("overlap_benchmark", &benchmark, py::arg("C"), py::arg("T"), py::arg("repeats"), py::arg("distribution") = "paper",
+	      "Pair evaluations per second (geometry + force law) over (M,3,2) arrays C and T; distribution 'paper', "
+	      "'variational' or 'geometry' (overlap geometry alone).");
+}
+
+} // namespace fdem::bindings
