@@ -63,10 +63,10 @@ def one_step(scene, body, fix=True):
     """Evaluate the internal forces of the current configuration with one step. With fix, every node
     is held (blocked DOFs, zero velocity), so nothing moves; either way FDemElasticity sees the
     positions and velocities as set, and the force container keeps its forces after the step."""
+    scene.engines = fdem.engines()
+    scene.dt = 0.5 * fdem.time_steps()["critical_elements"]  # of the free body: held nodes set no limit
     if fix:
         body.fix()
-    scene.engines = fdem.engines()
-    scene.dt = 0.5 * fdem.time_steps()["critical_elements"]
     scene.step()
 
 

@@ -147,3 +147,21 @@ def test_held_still_elements_keep_their_state_and_wake_up_when_released(scene):
     body.release()
     fdem.run(20)
     assert body.kinetic_energy() > 0  # the stretched body springs back
+
+
+def test_prescribed_dofs_do_not_limit_the_time_step_until_released(scene):
+    import fdem
+    mat = fdem.material(young=30e9, poisson=0.25, density=2700, damping=1e4)
+    base = fdem.add_body(fdem.mesh.rectangle(0.02, 0.005, 0.0025, pattern="diagonal"), mat, fixed=True)
+    scene.engines = fdem.engines()
+    assert fdem.time_steps()["critical_elements"] == float("inf")  # nothing moves: no dynamics, no limit
+    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="diagonal", origin=(0, 0.01)), mat)
+    free_limit = fdem.time_steps()["critical_elements"]
+    block.set_velocity((0.0, -0.01))  # driven: no longer limits the step either
+    assert fdem.time_steps()["critical_elements"] == float("inf")
+    scene.dt = 3 * free_limit
+    fdem.run(3)
+    block.release()  # now it is dynamic again, and the same step would blow up
+    with pytest.raises(RuntimeError, match="exceeds the critical step"):
+        fdem.run(1)
+    assert base.mass() > 0

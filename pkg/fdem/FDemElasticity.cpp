@@ -56,22 +56,55 @@ void FDemElasticity::rebuildCache()
 		elementsCriticalDt = std::min(
 		        elementsCriticalDt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density));
 	criticalDt      = elementsCriticalDt;
+	maskSignature   = 0;
 	cachedBodyCount = scene->bodies->size();
 	havePrevPower   = false;
+}
+
+size_t FDemElasticity::blockedSignature() const
+{
+	size_t h = 1469598103934665603ull;
+	for (const Body* node : meshNodes)
+		h = (h ^ size_t(node->state->blockedDOFs & (State::DOF_X | State::DOF_Y))) * 1099511628211ull;
+	return h | 1; // never 0, the "not computed" value
+}
+
+Real FDemElasticity::computeMaskedCriticalDt() const
+{
+	Real dt = std::numeric_limits<Real>::infinity();
+	for (const auto& e : elements) {
+		std::array<bool, 6> free;
+		for (int i = 0; i < 3; ++i)
+			for (int d = 0; d < 2; ++d)
+				free[2 * i + d] = !(e.shape->nodes[i]->state->blockedDOFs & State::axisDOF(d, false));
+		dt = std::min(dt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density, free));
+	}
+	return dt;
 }
 
 Real FDemElasticity::criticalTimeStep()
 {
 	if (!scene) scene = Omega::instance().getScene().get();
 	rebuildCache();
+	maskedCriticalDt = computeMaskedCriticalDt();
+	maskSignature    = blockedSignature();
+	criticalDt       = maskedCriticalDt;
 	return criticalDt;
 }
 
-void FDemElasticity::requireStableTimeStep() const
+void FDemElasticity::requireStableTimeStep()
 {
+	// Cheap test first: the all-free bound holds whatever is prescribed.
 	if (!checkTimeStep || elements.empty() || scene->dt <= elementsCriticalDt) return;
+	const size_t signature = blockedSignature();
+	if (signature != maskSignature) {
+		maskedCriticalDt = computeMaskedCriticalDt();
+		maskSignature    = signature;
+		criticalDt       = maskedCriticalDt;
+	}
+	if (scene->dt <= maskedCriticalDt) return;
 	std::ostringstream msg;
-	msg << "FDemElasticity: time step O.dt = " << scene->dt << " s exceeds the critical step " << elementsCriticalDt
+	msg << "FDemElasticity: time step O.dt = " << scene->dt << " s exceeds the critical step " << maskedCriticalDt
 	    << " s of the elements (central differences with lumped masses and viscosity); the run would go unstable. "
 	       "Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
 	throw std::runtime_error(msg.str());

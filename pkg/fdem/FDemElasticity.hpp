@@ -31,12 +31,16 @@ private:
 	std::vector<fdem::Tri2<Real>> viscousForces;       // per element, filled only while tracking energy
 	std::vector<Vector3r>         wholeStepVelocities; // per body id, filled only while tracking energy
 	size_t                   cachedBodyCount = 0;
-	Real                     elementsCriticalDt = 0;
+	Real                     elementsCriticalDt = 0; // all DOFs free: a bound that holds whatever is prescribed
+	Real                     maskedCriticalDt   = 0; // only the DOFs the integrator moves
+	size_t                   maskSignature      = 0; // of the nodes' blocked x/y DOFs when maskedCriticalDt was computed
+	size_t                   blockedSignature() const;
+	Real                     computeMaskedCriticalDt() const;
 	Real                     prevViscousPower = 0, prevBoundaryPower = 0;
 	bool                     havePrevPower = false;
 
 	void rebuildCache();
-	void requireStableTimeStep() const;
+	void requireStableTimeStep();
 	void updateEnergy();
 
 public:
@@ -62,7 +66,10 @@ public:
 		((Real, viscousDissipation, 0, Attr::readonly, "Cumulative work dissipated by the viscous term eta D [J/m] (tracked only)."))
 		((Real, boundaryWork, 0, Attr::readonly, "Cumulative work done on the mesh through blocked (prescribed) node DOFs [J/m] (tracked only)."))
 		((Real, minJacobian, 1, Attr::readonly, "Smallest J = A/A0 over the elements at the last step."))
-		((Real, criticalDt, 0, Attr::readonly, "Smallest critical step of the elements (lumped masses, viscosity included) [s], computed when the mesh changes.")),
+		((Real, criticalDt, 0, Attr::readonly, "Critical step of the elements (lumped masses, viscosity included) used by the time-step check [s]: "
+		                                       "first the bound with every DOF free; once O.dt exceeds it, the bound over the DOFs the integrator "
+		                                       "moves (prescribed node DOFs drop out, +inf when all are prescribed), recomputed whenever the set of "
+		                                       "blocked DOFs changes. :yref:`updateCriticalDt<FDemElasticity.updateCriticalDt>` gives the latter.")),
 		/* ctor */,
 		/* py */ .def("updateCriticalDt", &FDemElasticity::criticalTimeStep, "Recompute and return :yref:`criticalDt<FDemElasticity.criticalDt>` for the current scene.")
 	);

@@ -36,7 +36,8 @@ def time_steps():
     - ``fem``: the paper's Eq. 6, (h/10) sqrt(rho/E), h the shortest element edge;
     - ``dem``: Eq. 7, (pi/5) sqrt(m/P_n), m the smallest element mass (absent without penalty);
     - ``critical_elements``: the critical step of central differences for the elements (lumped
-      masses, viscosity included), which :class:`FDemElasticity` enforces;
+      masses, viscosity included) over the DOFs the integrator moves, which
+      :class:`FDemElasticity` enforces (+inf when every DOF is prescribed);
     - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
       intrusion into the element (L its longest edge, A its area);
     - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements:
@@ -53,7 +54,9 @@ def time_steps():
             out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
     out["recommended"] = min(out["fem"], out["dem"], 0.9 * out["critical_elements"])
-    return {k: v for k, v in out.items() if math.isfinite(v)}
+    # Eq. 7 and the contact bound exist only where a penalty is set; the elements' critical step is
+    # +inf when every DOF is prescribed.
+    return {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
 
 
 def stable_dt():

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 
 namespace fdem {
 
@@ -101,8 +102,10 @@ template <class R> CstResponse<R> cstRespond(const CstReference<R>& ref, const L
 // eigenvalue of M^-1 K and gamma the largest of M^-1 C (C: the viscous term eta D), the damped
 // limit is dt = 2/omega (sqrt(1 + xi^2) - xi), xi = gamma/(2 omega): velocity-lagged viscosity
 // shortens the step. By Irons' element-eigenvalue bound the minimum over elements is a safe
-// step for the assembled mesh.
-template <class R> R cstCriticalTimeStep(const Tri2<R>& X, const Lame<R>& lame, R eta, R density)
+// step for the assembled mesh. `free` flags the element's DOFs (x0, y0, x1, y1, x2, y2) that the
+// integrator moves: prescribed ones drop out (their rows and columns are zeroed, leaving the
+// principal submatrices), and an element with none free sets no limit (+infinity).
+template <class R> R cstCriticalTimeStep(const Tri2<R>& X, const Lame<R>& lame, R eta, R density, const std::array<bool, 6>& free)
 {
 	using Mat36 = Eigen::Matrix<R, 3, 6>;
 	using Mat6  = Eigen::Matrix<R, 6, 6>;
@@ -122,13 +125,28 @@ template <class R> R cstCriticalTimeStep(const Tri2<R>& X, const Lame<R>& lame, 
 	elastic << lame.lambda + 2 * lame.mu, lame.lambda, 0, lame.lambda, lame.lambda + 2 * lame.mu, 0, 0, 0, lame.mu;
 	const Mat3 viscous   = Eigen::Matrix<R, 3, 1>(eta, eta, eta / 2).asDiagonal();
 	const R    nodalMass = density * area / 3;
-	const Mat6 K         = area * B.transpose() * elastic * B / nodalMass;
-	const Mat6 C         = area * B.transpose() * viscous * B / nodalMass;
+	Mat6       K         = area * B.transpose() * elastic * B / nodalMass;
+	Mat6       C         = area * B.transpose() * viscous * B / nodalMass;
+	bool       anyFree   = false;
+	for (int d = 0; d < 6; ++d) {
+		anyFree = anyFree || free[d];
+		if (free[d]) continue;
+		K.row(d).setZero();
+		K.col(d).setZero();
+		C.row(d).setZero();
+		C.col(d).setZero();
+	}
+	if (!anyFree) return std::numeric_limits<R>::infinity();
 	using std::sqrt;
 	const R omega = sqrt(Eigen::SelfAdjointEigenSolver<Mat6>(K, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff());
 	const R gamma = Eigen::SelfAdjointEigenSolver<Mat6>(C, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
 	const R xi    = gamma / (2 * omega);
 	return 2 / omega * (sqrt(1 + xi * xi) - xi);
+}
+
+template <class R> R cstCriticalTimeStep(const Tri2<R>& X, const Lame<R>& lame, R eta, R density)
+{
+	return cstCriticalTimeStep<R>(X, lame, eta, density, { true, true, true, true, true, true });
 }
 
 } // namespace fdem

@@ -1,0 +1,192 @@
+"""Paper section 3.5, tangential contact force under a pure normal approach (Fig. 10): Block-1, a 10 mm
+square of two triangles, driven down at a constant 0.01 m/s with x held, into the fixed Block-2, a
+20 mm wide x 5 mm high rectangle of two triangles (E = 30 GPa, nu = 0.2, rho = 2700 kg/m^3,
+eta = 2.5e5 kg/(m s), P_n = P_s = 30 GPa, mu = 0.2, no gravity, dt = 4e-7 s, 0.032 s simulated).
+
+There is no relative tangential motion, so the tangential force must stay zero: the paper's method
+gives 0 throughout, Munjiza's grows with time (its friction tangent is the contactor edge, and the
+diagonal of Block-1's upper triangle enters Block-2 at 45 degrees). Both blocks are cut by the diagonal
+from their lower-left corner; Block-1 is centred over Block-2 (x from 5 to 15 mm) with its base
+GAP = 0.02 mm above Block-2's top (not given in the paper), so that it touches at t = 2 ms and ends
+0.30 mm deep. Two pairs then touch: Block-1's lower triangle (its whole base) and the 45-degree corner
+of its upper triangle, both against Block-2's upper triangle.
+
+Time step. FDemElasticity computes the elements' critical step without regard to blocked DOFs:
+8.80e-8 s (set by the fixed Block-2; Block-1 alone gives 2.36e-7 s), below the paper's 4e-7 s, and
+refuses the paper's step. We run at that critical step (4.5x the paper's number of steps). With every
+node prescribed, as in the paper's test, no DOF is free and any step would be stable.
+
+Besides the paper's rigid drive (every node of Block-1 prescribed), a deformable variant drives only
+the top nodes of Block-1 (x held on all its nodes), so that the contact also deforms the block.
+
+Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR]
+"""
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
+import _common  # noqa: E402
+
+SIDE, W2, H2 = 0.01, 0.02, 0.005          # Block-1 side; Block-2 width and height [m]
+X1, GAP = 0.005, 2e-5                      # Block-1's left edge; initial gap [m]
+V0, DURATION, DT = 0.01, 0.032, 4e-7
+E, NU, RHO, PEN, ETA, MU = 30e9, 0.2, 2700.0, 30e9, 2.5e5, 0.2
+
+
+def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=800):
+    import fdem
+    from yade import O
+    O.reset()
+    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PEN, shear_penalty=PEN, friction=MU)
+    block1 = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(X1, H2 + GAP), pattern="diagonal"), mat,
+                           velocity=(0.0, -velocity))
+    critical1 = fdem.time_steps()["critical_elements"]
+    block2 = fdem.add_body(fdem.mesh.rectangle(W2, H2, W2, pattern="diagonal"), mat, fixed=True)
+    if deformable:
+        block1.set_velocity((0.0, 0.0), axes="x")
+        block1.set_velocity((0.0, -velocity), nodes=block1.nodes_where(lambda x, y: y > H2 + GAP + SIDE / 2), axes="xy")
+    else:
+        block1.set_velocity((0.0, -velocity))
+    steps_info = fdem.time_steps()
+    dt = min(dt, steps_info["critical_elements"])
+    O.engines = fdem.engines(contact="energy", dt=dt)
+    ids1 = {int(i) for i in block1.triangle_ids}
+    ids2 = {int(i) for i in block2.triangle_ids}
+    steps = int(round(duration / O.dt))
+    keys = ("t", "y1", "fnx", "fny", "fsx", "fsy", "fs_pair_max", "pairs", "sliding", "area")
+    series = {k: [] for k in keys}
+
+    def sample():
+        fn, fs, fs_pair, n, sliding, area = np.zeros(2), np.zeros(2), 0.0, 0, 0, 0.0
+        for I in O.interactions:
+            if not I.isReal or (I.id1 in ids1) == (I.id2 in ids1) or not {I.id1, I.id2} <= ids1 | ids2:
+                continue
+            sign = -1.0 if I.id1 in ids1 else 1.0          # phys holds the force on body 2
+            fn += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
+            fs += sign * np.array([I.phys.shearForce[0], I.phys.shearForce[1]])
+            fs_pair = max(fs_pair, abs(I.phys.shearScalar))
+            sliding += int(I.phys.sliding)
+            area += I.geom.area
+            n += 1
+        series["t"].append(O.time)
+        series["y1"].append(float(block1.positions()[:, 1].min()))
+        series["fnx"].append(fn[0])
+        series["fny"].append(fn[1])
+        series["fsx"].append(fs[0])
+        series["fsy"].append(fs[1])
+        series["fs_pair_max"].append(fs_pair)
+        series["pairs"].append(n)
+        series["sliding"].append(sliding)
+        series["area"].append(area)
+
+    fdem.run(1)
+    sample()
+    fdem.run(steps - 1, max(1, steps // samples), sample)
+    out = {k: np.array(v) for k, v in series.items()}
+    out.update(dt=O.dt, steps=steps, velocity=velocity, time_steps=steps_info, critical_block1=critical1,
+               triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
+               contained=O.engines[2].lawDispatcher.functors[0].containedPairs)
+    return out
+
+
+def rigid_normal_force(delta):
+    """Total normal force for a rigid penetration delta: the base pair (trapezoid S = d(2w - d)/2,
+    |GH| = w - d) plus the corner pair (triangle S = d^2/2, |GH| = d), S_d = 50 mm^2 for both."""
+    d = np.maximum(delta, 0.0)
+    w = SIDE
+    sd = (SIDE * SIDE / 2 + W2 * H2 / 2) / 2
+    return PEN / sd * (d * (2 * w - d) / 2 * (w - d) + d ** 3 / 2)
+
+
+def summarise(run):
+    fs = np.hypot(run["fsx"], run["fsy"])
+    touch = run["pairs"] > 0
+    first = float(run["t"][np.argmax(touch)]) if touch.any() else float("nan")
+    return dict(shear_max=float(fs.max()), shear_pair_max=float(run["fs_pair_max"].max()),
+                fn_final=float(run["fny"][-1]), fnx_max=float(np.max(np.abs(run["fnx"]))),
+                first_touch=first, depth_final=float(H2 - run["y1"][-1]), sliding=int(run["sliding"].max()),
+                pairs_max=int(run["pairs"].max()), area_final=float(run["area"][-1]))
+
+
+def main():
+    args = _common.parse_args(__doc__.splitlines()[0])
+    # quick: the same approach ten times faster (the rigid drive is pure kinematics)
+    kw = dict(velocity=10 * V0, duration=DURATION / 10) if args.quick else {}
+    rigid = simulate(**kw)
+    soft = simulate(deformable=True, **kw)
+    r, s = summarise(rigid), summarise(soft)
+    # the force of the last step was computed before the integrator's last move (v dt)
+    fn_ref = float(rigid_normal_force(r["depth_final"] - rigid["velocity"] * rigid["dt"]))
+    ts = rigid["time_steps"]
+    _common.report("Tangential force under pure normal approach (paper 3.5)", [
+        ("triangles", rigid["triangles"], 4, ""),
+        ("dt [s]", rigid["dt"], DT, "the elements' critical step: paper's dt refused"),
+        ("critical step, whole scene [s]", ts["critical_elements"], "", "set by the fixed Block-2"),
+        ("critical step, Block-1 alone [s]", rigid["critical_block1"], "", "eta = 2.5e5 included"),
+        ("Eq. 6 / Eq. 7 steps [s]", f"{ts['fem']:.3g}/{ts['dem']:.3g}", "", "fdem.time_steps()"),
+        ("steps", rigid["steps"], int(round(DURATION / DT)), ""),
+        ("first touch [ms]", r["first_touch"] * 1e3, GAP / rigid["velocity"] * 1e3, "gap / v (first sample)"),
+        ("pairs in contact (max)", r["pairs_max"], 2, "base and 45-degree corner"),
+        ("final depth [mm]", r["depth_final"] * 1e3, "", "rigid drive"),
+        ("final normal force [N/m]", r["fn_final"], fn_ref, f"P_n/S_d sum S |GH|, rel. error {r['fn_final'] / fn_ref - 1:+.1e}"),
+        ("max |F_x| of normal force [N/m]", r["fnx_max"], 0.0, ""),
+        ("max |total tangential force| [N/m]", r["shear_max"], 0.0, "paper: 0 (Munjiza grows)"),
+        ("max per-pair |F_s| [N/m]", r["shear_pair_max"], 0.0, ""),
+        ("deformable: final normal force [N/m]", s["fn_final"], "", "top nodes driven"),
+        ("deformable: final depth [mm]", s["depth_final"] * 1e3, "", "lowest node of Block-1"),
+        ("deformable: max |F_x| of normal force", s["fnx_max"], 0.0, ""),
+        ("deformable: max |total tangential| [N/m]", s["shear_max"], 0.0, ""),
+        ("deformable: max per-pair |F_s| [N/m]", s["shear_pair_max"], 0.0, ""),
+        ("pairs sliding (max)", max(r["sliding"], s["sliding"]), 0, "Coulomb cap never reached"),
+        ("contained pair-steps", rigid["contained"] + soft["contained"], 0, ""),
+    ])
+    _common.write_metrics(args.out, {
+        "shear_force_max": r["shear_max"], "shear_force_pair_max": r["shear_pair_max"],
+        "normal_force_final": r["fn_final"], "normal_force_final_rigid_analytical": fn_ref,
+        "depth_final": r["depth_final"], "first_touch": r["first_touch"],
+        "deformable_shear_force_max": s["shear_max"], "deformable_normal_force_final": s["fn_final"],
+        "deformable_depth_final": s["depth_final"],
+        "dt": float(rigid["dt"]), "dt_paper": DT, "critical_dt_elements": float(ts["critical_elements"]),
+        "critical_dt_block1": float(rigid["critical_block1"]),
+        "time_steps": {k: float(v) for k, v in ts.items()}, "gap": GAP, "quick": bool(args.quick),
+    })
+    plot(rigid, soft, args.out)
+
+
+def plot(rigid, soft, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import fdem
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
+    a = ax[0]
+    y1 = H2 + GAP
+    for mesh, color in ((fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(X1, y1), pattern="diagonal"), "tab:red"),
+                        (fdem.mesh.rectangle(W2, H2, W2, pattern="diagonal"), "tab:blue")):
+        fdem.mesh.Mesh(mesh.nodes * 1e3, mesh.triangles).plot(a, color=color)
+    a.annotate("", xy=(7, y1 * 1e3 + 4.5), xytext=(7, y1 * 1e3 + 7.5), arrowprops=dict(arrowstyle="->", color="r"))
+    a.text(7.3, y1 * 1e3 + 5.8, "v", color="r")
+    a.text(X1 * 1e3 + 0.5, y1 * 1e3 + 8.5, "Block-1", color="tab:red")
+    a.text(1, 4, "Block-2 (fixed)", color="tab:blue")
+    a.set(xlabel="x [mm]", ylabel="y [mm]", title="Geometry (Fig. 10a)")
+    for run, style, lab in ((rigid, "-", "rigid drive"), (soft, "--", "deformable Block-1")):
+        t = run["t"] * 1e3
+        ax[1].plot(t, np.hypot(run["fsx"], run["fsy"]), style, label=lab)
+        ax[2].plot(t, run["fny"] / 1e6, style, label=lab)
+    depth = H2 - rigid["y1"] - rigid["velocity"] * rigid["dt"]
+    ax[2].plot(rigid["t"] * 1e3, rigid_normal_force(depth) / 1e6, "k:", label="rigid, analytical")
+    ax[1].set(xlabel="t [ms]", ylabel="|tangential force| [N/m]", title="Tangential contact force (Fig. 10b)")
+    ax[1].set_ylim(-1, 10)
+    ax[1].legend()
+    ax[2].set(xlabel="t [ms]", ylabel="normal force on Block-1 [MN/m]", title="Normal contact force")
+    ax[2].legend()
+    fig.tight_layout()
+    path = _common.figure_path(out, "tangential_force")
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
