@@ -691,3 +691,44 @@ def test_benchmark_runs():
     Ts = np.array([T1, T1])
     for dist in ("paper", "variational", "geometry"):
         assert K.overlap_benchmark(Cs, Ts, 10, dist) > 0
+
+
+def _equilateral(center, side, angle):
+    c = np.asarray(center, float)
+    r = side / math.sqrt(3)
+    return np.array([c + r * np.array([math.cos(angle + k * 2 * math.pi / 3), math.sin(angle + k * 2 * math.pi / 3)])
+                     for k in range(3)])
+
+
+def test_six_intersection_points_hexagram():
+    """Two equilateral triangles turned 180 degrees about a common centre (a hexagram): six crossings,
+    three contactor runs, S = 2/3 of either area, and by symmetry S is stationary under translation,
+    so grad S = 0 and there is no force direction: zero force, not NaN, and not flagged as contained."""
+    T = _equilateral((0.3, -0.2), 1.0, math.pi / 2)
+    C = _equilateral((0.3, -0.2), 1.0, -math.pi / 2)
+    g = overlap(C, T)
+    assert g["intersections"] == 6 and g["runs"] == 3
+    assert g["area"] == pytest.approx(2 / 3 * tri_area(T), rel=1e-14)
+    assert np.abs(g["grad"]).max() < 1e-15
+    assert not g["contained"]
+    f = contact(C, T, Pn=1.0)
+    assert np.all(np.isfinite(f["forces_con"])) and np.abs(f["forces_con"]).max() < 1e-15
+    # Shifted off centre the gradient comes back and matches finite differences of S.
+    shift, h = np.array([0.013, -0.007]), 1e-7
+    g = overlap(C + shift, T)
+    assert g["intersections"] == 6
+    fd = [(overlap(C + shift + h * e, T)["area"] - overlap(C + shift - h * e, T)["area"]) / (2 * h) for e in np.eye(2)]
+    np.testing.assert_allclose(g["grad"], fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("depth", [0.0, 1e-300, 1e-17, 1e-15, 1e-12])
+def test_round_off_sized_overlaps_stay_finite_and_continuous(depth):
+    """A contactor apex sunk by a round-off depth into the target: S = 0.4 depth^2, a force that
+    vanishes continuously with the depth (~depth^3), never a NaN or a spurious large force."""
+    T = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]])
+    C = np.array([[0.6, -1.0], [1.4, -1.0], [1.0, depth]])  # apex pokes `depth` into T across its base
+    f = contact(C, T, Pn=1.0)
+    g = overlap(C, T)
+    assert np.all(np.isfinite(f["forces_con"])) and np.all(np.isfinite(f["forces_tar"]))
+    assert 0.0 <= g["area"] <= depth * depth + 1e-300  # a tip of height depth and width ~ depth
+    assert np.abs(f["forces_con"]).max() <= 10 * depth * depth  # Fn = Pn S |GH| / Sd ~ depth^3

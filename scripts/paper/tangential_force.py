@@ -11,10 +11,10 @@ GAP = 0.02 mm above Block-2's top (not given in the paper), so that it touches a
 0.30 mm deep. Two pairs then touch: Block-1's lower triangle (its whole base) and the 45-degree corner
 of its upper triangle, both against Block-2's upper triangle.
 
-Time step. FDemElasticity computes the elements' critical step without regard to blocked DOFs:
-8.80e-8 s (set by the fixed Block-2; Block-1 alone gives 2.36e-7 s), below the paper's 4e-7 s, and
-refuses the paper's step. We run at that critical step (4.5x the paper's number of steps). With every
-node prescribed, as in the paper's test, no DOF is free and any step would be stable.
+Time step: the paper's 4e-7 s. With every node of Block-1 prescribed and Block-2 fixed, as in the
+paper's test, no DOF is free, and FDemElasticity's critical step (which drops prescribed DOFs) sets
+no limit. A free Block-1 would be limited to 2.36e-7 s by its viscosity (eta = 2.5e5); the deformable
+variant runs at the smaller of the paper's step and its own critical step.
 
 Besides the paper's rigid drive (every node of Block-1 prescribed), a deformable variant drives only
 the top nodes of Block-1 (x held on all its nodes), so that the contact also deforms the block.
@@ -122,9 +122,9 @@ def main():
     ts = rigid["time_steps"]
     _common.report("Tangential force under pure normal approach (paper 3.5)", [
         ("triangles", rigid["triangles"], 4, ""),
-        ("dt [s]", rigid["dt"], DT, "the elements' critical step: paper's dt refused"),
-        ("critical step, whole scene [s]", ts["critical_elements"], "", "set by the fixed Block-2"),
-        ("critical step, Block-1 alone [s]", rigid["critical_block1"], "", "eta = 2.5e5 included"),
+        ("dt [s]", rigid["dt"], DT, "paper's dt" if rigid["dt"] == DT else "limited by the critical step"),
+        ("critical step, whole scene [s]", ts["critical_elements"], "", "prescribed DOFs set no limit"),
+        ("critical step, Block-1 free [s]", rigid["critical_block1"], "", "eta = 2.5e5 included"),
         ("Eq. 6 / Eq. 7 steps [s]", f"{ts['fem']:.3g}/{ts['dem']:.3g}", "", "fdem.time_steps()"),
         ("steps", rigid["steps"], int(round(DURATION / DT)), ""),
         ("first touch [ms]", r["first_touch"] * 1e3, GAP / rigid["velocity"] * 1e3, "gap / v (first sample)"),

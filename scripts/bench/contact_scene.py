@@ -1,0 +1,638 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Whole-step throughput of a pile of touching deformable FDEM blocks with the energy-conserving
+contact, against a pile of YADE's stock spheres on the same machine.
+
+    scripts/yade-fdem scripts/bench/contact_scene.py [--quick] [--out DIR] [--sizes N,N,...]
+        [--threads 1,2] [--rows R] [--cells K] [--distributions paper,variational] [--seconds S]
+        [--repeats R] [--settle-max K] [--settle-seconds S] [--no-spheres] [--no-kernel]
+
+For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2) and thread count, one worker
+process (``scripts/yade-fdem -jT`` on this script with ``--worker``; OpenMP threads are fixed at
+YADE's start) builds, settles and times
+
+* FDEM: N square blocks (side A = 10 mm, 'cross' pattern of K x K cells, default K = 2: 16
+  triangles and 13 nodes each) in R rows (default min(20, round(sqrt N))) of N/R blocks, laid in
+  running bond (every other row shifted by 0.37 A, so that no block edge or mesh line of one row
+  lines up with the row below: 6 neighbours per block, as in a hexagonal packing) in a container of
+  three fixed FDEM bodies (a base and two side walls; the walls stop A/10 above the base so that
+  they never pair with it). E = 30 GPa, nu = 0.25, rho = 2700 kg/m^3, eta = 1.8e4 Pa s (the
+  paper's), P_n = P_s = 10 E, friction 0.3, gravity -9.81 y, ``dt='auto'``. Neighbours in a row
+  and the walls overlap by 1e-11 m; the nodes start pre-strained to the gravity equilibrium of a
+  laterally confined column (plane-strain uniaxial compression plus a contact overlap
+  p A / (8 P_n) at each interface), so that every block touches its neighbours from the first step.
+  Settling: NewtonIntegrator damping 0.5 and the energy ledger on, in chunks of 100 steps until
+  the kinetic energy is below 1e-4 of (strain + contact) energy and the real-pair count changed by
+  less than 0.2 % over the chunk (at least 200 steps, at most ``--settle-max`` steps or
+  ``--settle-seconds``); then damping 0 (fdem.engines' default) and the ledger off
+  (``track_energy=False``) for the timed runs. Both distributions (``--distributions``) are timed
+  one after the other on the same settled scene (the law's ``variational`` flag is switched).
+* spheres: N spheres (r = A/2, FrictMat with the same E, nu, rho, friction angle atan 0.3) in the
+  same R x N/R running bond (a hexagonal packing, rows sqrt(3) r apart) in the x-z plane (y and
+  the rotations about x, z blocked) between three stock walls (floor and sides), YADE's standard
+  engine list (InsertionSortCollider with its default verletDist, Ig2_Sphere_Sphere_ScGeom,
+  Ig2_Wall_Sphere_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack,
+  NewtonIntegrator with its usual damping 0.2), gravity -9.81 z, ``O.dt = 0.5 PWaveTimeStep()``,
+  settled until utils.unbalancedForce() < 0.01 and a stable real-pair count.
+
+Reported per case: contact-steps/s (real contact pairs x steps / wall s, the real count the mean
+of its values before and after the timed runs), triangle-steps/s (all elements, the fixed
+container's included), block-steps/s, ms per step, real and candidate (potential + real) pairs,
+each engine's share of the loop from ``O.timingEnabled`` (InteractionLoop, collider,
+FDemElasticity, NewtonIntegrator), collider runs per 1000 steps (InsertionSortCollider.numAction
+over all timed runs); for the spheres contact-steps/s and body-steps/s, and the FDEM/sphere
+ratios. Timing as in elasticity.py: 5 warm-up steps, probes of doubling length to size the run to
+``--seconds`` (default 2 s, 0.3 s with ``--quick``), ``--repeats`` (default 2) timed runs with
+``O.timingEnabled = False`` (the fastest gives the rate: the machine may be shared), then one more
+of the same length with timing on (the engine shares).
+
+Kernel estimate (``--no-kernel`` to skip): up to 20000 of the scene's candidate and real pairs are
+handed, as they stand after the timed runs, to the stand-alone kernels of ``_fdem_kernels``
+(``overlap_benchmark``, one thread, no YADE): the overlap geometry on the candidates and
+geometry + force law on the real pairs give an estimate of what Ig2 (every candidate, every step)
+and Law2 (the real pairs) cost per step, against InteractionLoop's measured time; the rest is
+YADE's dispatch, interaction bookkeeping and force accumulation. InteractionLoop has no timing
+checkpoints of its own, so this is the only split of it available.
+
+The parent's own ``-j`` does not matter: the workers get ``--threads``.
+
+Writes DIR/contact_scene.json (default results/bench) and prints markdown tables.
+"""
+import argparse
+import math
+import os
+import sys
+import time
+
+SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
+sys.path.insert(0, os.path.dirname(SCRIPT))
+import _common  # noqa: E402
+
+FULL_SIZES = (100, 1000, 10000)
+QUICK_SIZES = (100,)
+A = 0.01                 # block side [m]; sphere radius A/2
+ROW_OFFSET = 0.37        # shift of every other row [A]
+LATERAL_OVERLAP = 1e-11  # overlap of neighbours in a row and of the walls [m]
+E, NU, RHO, ETA, MU, G = 30e9, 0.25, 2700.0, 1.8e4, 0.3, 9.81
+WARMUP_STEPS = 5
+SETTLE_CHUNK = 100
+SETTLE_MIN = 200
+KERNEL_PAIRS = 20000
+
+
+def _args(argv):
+    p = argparse.ArgumentParser(prog="contact_scene.py", description=__doc__.split("\n\n")[0])
+    p.add_argument("--quick", action="store_true", help="only 1e2 blocks, shorter runs (under a minute)")
+    p.add_argument("--out", default=os.path.join(_common.REPO, "results", "bench"), help="output folder")
+    p.add_argument("--sizes", help="comma-separated block (= sphere) counts")
+    p.add_argument("--threads", default="1,2", help="comma-separated OpenMP thread counts")
+    p.add_argument("--rows", type=int, help="rows of the pile (default min(20, round(sqrt N)))")
+    p.add_argument("--cells", type=int, default=2, help="cells per block side ('cross' pattern: 4 K^2 triangles)")
+    p.add_argument("--distributions", default="paper,variational", help="force distributions to time, in order")
+    p.add_argument("--seconds", type=float, help="target length of each timed run [s]")
+    p.add_argument("--repeats", type=int, default=2, help="timed runs per case; the fastest counts")
+    p.add_argument("--settle-max", type=int, help="most settling steps (default 3000; quick 1000)")
+    p.add_argument("--settle-seconds", type=float, help="most settling wall time per pile [s] (default 300; quick 15)")
+    p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
+    p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
+    p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--size", type=int, help=argparse.SUPPRESS)
+    return p.parse_args(argv)
+
+
+def layout(blocks, rows=None):
+    """(rows, columns) of the pile: ``rows`` (default min(20, round(sqrt N)), at least 2) by
+    round(N / rows) columns."""
+    r = rows if rows else min(20, max(2, int(round(math.sqrt(blocks)))))
+    r = max(1, min(r, blocks))
+    return r, max(1, int(round(blocks / r)))
+
+
+# --- worker: measurements -------------------------------------------------------------------------
+def _measure(target_s, probe_s, repeats, counters, warmup=WARMUP_STEPS):
+    """Warm up, size the run, time it ``repeats`` times with timing off (the best run gives the
+    rate), then once more with ``O.timingEnabled`` (the engine shares). ``counters()`` returns
+    (real pairs, candidate pairs, collider runs so far); it is read before and after. Returns a dict."""
+    from yade import O
+
+    O.timingEnabled = False
+    _common.timed_run(warmup)
+    real0, cand0, col0 = counters()
+    it0 = O.iter
+    steps, probe_steps, probe_t = _common.calibrate_steps(target_s, min_probe_s=probe_s)
+    walls = []
+    for _ in range(repeats):
+        i0 = O.iter
+        walls.append(_common.timed_run(steps))
+        assert O.iter - i0 == steps, (O.iter, i0, steps)
+    wall = min(walls)  # the least disturbed run on a shared machine
+
+    _common.reset_engine_times()
+    O.timingEnabled = True
+    wall_timed = _common.timed_run(steps)
+    O.timingEnabled = False
+    real1, cand1, col1 = counters()
+    engines = _common.engine_times()
+    loop = sum(e["time_s"] for e in engines)
+    for e in engines:
+        e["share"] = e["time_s"] / loop if loop > 0 else None
+        e["per_call_s"] = e["time_s"] / e["count"] if e["count"] else None
+        e["per_step_s"] = e["time_s"] / steps
+    real = 0.5 * (real0 + real1)
+    total_steps = O.iter - it0
+    return {
+        "steps": steps,
+        "probe": {"steps": probe_steps, "wall_s": probe_t},
+        "wall_s": wall,
+        "wall_s_all": walls,
+        "step_s": wall / steps,
+        "step_s_median": sorted(walls)[len(walls) // 2] / steps,
+        "timed_wall_s": wall_timed,
+        "timing_overhead": wall_timed / wall - 1,
+        "engines_total_s": loop,
+        "engines": engines,
+        "real_pairs": real,
+        "real_pairs_before_after": [real0, real1],
+        "candidate_pairs": 0.5 * (cand0 + cand1),
+        "candidate_pairs_before_after": [cand0, cand1],
+        "contact_steps_per_s": real * steps / wall,
+        "measured_steps": total_steps,
+        "collider_runs": col1 - col0,
+        "collider_runs_per_1000_steps": 1000.0 * (col1 - col0) / total_steps if total_steps else None,
+    }
+
+
+def _engine(record, cls):
+    found = [e for e in record["engines"] if e["class"] == cls]
+    return found[0] if found else None
+
+
+def _share(record, cls):
+    e = _engine(record, cls)
+    return e["share"] if e else None
+
+
+def _counters(collider):
+    from yade import O
+
+    return lambda: (O.interactions.countReal(), len(O.interactions), collider.numAction)
+
+
+def _settle(max_steps, max_seconds, done):
+    """Run chunks of SETTLE_CHUNK steps until ``done()`` (after SETTLE_MIN steps), ``max_steps``
+    or ``max_seconds``; returns (steps, wall s, settled?, trace)."""
+    from yade import O
+
+    it0, t0, trace = O.iter, time.perf_counter(), []
+    settled = False
+    while True:
+        _common.timed_run(SETTLE_CHUNK)
+        ok, info = done()
+        trace.append({"iter": O.iter - it0, **info})
+        if ok and O.iter - it0 >= SETTLE_MIN:
+            settled = True
+            break
+        if O.iter - it0 >= max_steps or time.perf_counter() - t0 >= max_seconds:
+            break
+    return O.iter - it0, time.perf_counter() - t0, settled, trace
+
+
+def build_blocks(blocks, rows, cells):
+    """The pile of FDEM blocks in its container, pre-strained; returns (blocks, build times)."""
+    import fdem
+    from yade import O
+    from yade.minieigenHP import Vector3
+
+    O.reset()
+    nrow, ncol = layout(blocks, rows)
+    dh = LATERAL_OVERLAP
+    build = {}
+    t = time.perf_counter()
+    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, friction=MU)
+    pn = mat.normalPenalty
+    c_uni = (1 + NU) * (1 - 2 * NU) / (1 - NU) / E  # vertical compliance of a laterally confined column (plane strain)
+
+    def sigma(y):  # vertical stress at reference height y (weight of what lies above)
+        return RHO * G * max(nrow * A - y, 0.0)
+
+    # settlement at the bottom of each row: contact overlaps below it and compression of the rows below
+    bottom = [0.0] * nrow
+    u = 0.0
+    for j in range(nrow):
+        u += sigma(j * A) * A / (8 * pn)
+        bottom[j] = u
+        u += c_uni * sigma((j + 0.5) * A) * A
+
+    def xs(j):
+        return [i * (A - dh) + (ROW_OFFSET * A if j % 2 else 0.0) for i in range(ncol)]
+
+    right = max(xs(j)[-1] for j in range(min(2, nrow))) + A
+    base = fdem.add_body(fdem.mesh.rectangle(right + 2 * A, A / 2, A / 2, origin=(-A, -A / 2), pattern="diagonal"), mat,
+                         fixed=True)
+    wall_h = nrow * A - A / 10
+    walls = [fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(-A / 2 + dh, A / 10), pattern="diagonal"),
+                           mat, fixed=True),
+             fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(right - dh, A / 10), pattern="diagonal"),
+                           mat, fixed=True)]
+    build["container_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    template = fdem.mesh.rectangle(A, A, A / cells, pattern="cross")
+    piles = []
+    for j in range(nrow):
+        for x in xs(j):
+            piles.append(fdem.add_body(template.translated(x, j * A), mat))
+    build["add_body_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    for j, b in zip((j for j in range(nrow) for _ in range(ncol)), piles):
+        cj = c_uni * sigma((j + 0.5) * A)
+        for i, (px, py) in zip(b.node_ids, b.reference_nodes):
+            O.bodies[int(i)].state.pos = Vector3(px, py - bottom[j] - cj * (py - j * A), 0)
+    build["prestrain_s"] = time.perf_counter() - t
+    info = {"rows": nrow, "columns": ncol, "blocks": len(piles),
+            "triangles_per_block": int(len(template.triangles)), "nodes_per_block": int(len(template.nodes)),
+            "block_triangles": int(len(template.triangles)) * len(piles),
+            "container_triangles": int(len(base.triangle_ids) + sum(len(w.triangle_ids) for w in walls)),
+            "normal_penalty": pn, "settlement_bottom_row_m": bottom[0], "settlement_top_row_m": bottom[-1]}
+    info["triangles"] = info["block_triangles"] + info["container_triangles"]
+    return piles, info, build
+
+
+def fdem_case(a, target_s, probe_s):
+    import fdem
+    from yade import O
+
+    nrow, _ = layout(a.size, a.rows)
+    piles, info, build = build_blocks(a.size, a.rows, a.cells)
+    t = time.perf_counter()
+    O.engines = fdem.engines(contact="energy", gravity=(0, -G), dt="auto", track_energy=True)
+    build["engines_s"] = time.perf_counter() - t
+    collider = [e for e in O.engines if type(e).__name__ == "InsertionSortCollider"][0]
+    newton = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator"][0]
+    elastic = [e for e in O.engines if type(e).__name__ == "FDemElasticity"][0]
+    law = [e for e in O.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
+    t = time.perf_counter()
+    O.step()
+    build["first_step_s"] = time.perf_counter() - t
+    build["total_s"] = sum(build.values())
+    real_first = O.interactions.countReal()
+
+    # settle
+    newton.damping = 0.5
+    last = [O.interactions.countReal()]
+
+    def done():
+        e = fdem.energy()
+        real = O.interactions.countReal()
+        ratio = e["kinetic"] / max(e["strain"] + e["contact"], 1e-300)
+        change = abs(real - last[0]) / max(last[0], 1)
+        last[0] = real
+        return ratio < 1e-4 and change < 2e-3, {"kinetic_ratio": ratio, "real_pairs": real, "strain_J": e["strain"],
+                                                  "contact_J": e["contact"]}
+
+    max_steps = a.settle_max if a.settle_max else (1000 if a.quick else 3000)
+    max_seconds = a.settle_seconds if a.settle_seconds else (15.0 if a.quick else 300.0)
+    steps, wall, settled, trace = _settle(max_steps, max_seconds, done)
+    newton.damping = 0.0
+    elastic.trackEnergy = False
+    O.trackEnergy = False
+    settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
+              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": 0.5, "real_pairs_first_step": real_first}
+
+    out = {"scene": "fdem", **info, "bodies": len(O.bodies), "dt": O.dt, "verlet_dist": collider.verletDist,
+           "build": build, "settle": settle, "cases": []}
+    for dist in [d.strip() for d in a.distributions.split(",") if d.strip()]:
+        law.variational = dist == "variational"
+        m = _measure(target_s, probe_s, a.repeats, _counters(collider))
+        m["distribution"] = dist
+        m["triangle_steps_per_s"] = info["triangles"] * m["steps"] / m["wall_s"]
+        m["block_steps_per_s"] = info["blocks"] * m["steps"] / m["wall_s"]
+        m["min_jacobian"] = elastic.minJacobian
+        m["contained_pairs"] = law.containedPairs
+        out["cases"].append(m)
+    if not a.no_kernel:
+        out["kernel_estimate"] = kernel_estimate()
+    return out
+
+
+def _pairs_xy(pairs):
+    """(M,3,2) contactor and target node coordinates of interaction ``pairs`` [(id1, id2)]."""
+    import numpy as np
+    from yade import O
+
+    def tri(i):
+        return [(n.state.pos[0], n.state.pos[1]) for n in O.bodies[i].shape.nodes]
+
+    C = np.array([tri(i) for i, _ in pairs], dtype=float).reshape(-1, 3, 2)
+    T = np.array([tri(j) for _, j in pairs], dtype=float).reshape(-1, 3, 2)
+    return C, T
+
+
+def _kernel_rate(K, C, T, dist, seconds=0.15):
+    """Evaluations per second of ``overlap_benchmark`` (best of 3, each about ``seconds``)."""
+    if len(C) == 0:
+        return None
+    t = time.perf_counter()
+    K.overlap_benchmark(C, T, 1, dist)
+    once = max(time.perf_counter() - t, 1e-7)
+    reps = max(1, int(seconds / once))
+    return max(K.overlap_benchmark(C, T, reps, dist) for _ in range(3))
+
+
+def kernel_estimate(max_pairs=KERNEL_PAIRS):
+    """The stand-alone kernels' cost on a sample of the scene's pairs (see the module notes)."""
+    import _fdem_kernels as K
+    from yade import O
+
+    t0 = time.perf_counter()
+    real, cand = [], []
+    for i in O.interactions.all():
+        cand.append((i.id1, i.id2))
+        if i.isReal:
+            real.append((i.id1, i.id2))
+    n_real, n_cand = len(real), len(cand)
+
+    def sample(lst):
+        return lst if len(lst) <= max_pairs else lst[:: int(math.ceil(len(lst) / max_pairs))]
+
+    Cc, Tc = _pairs_xy(sample(cand))
+    Cr, Tr = _pairs_xy(sample(real))
+    geom_cand = _kernel_rate(K, Cc, Tc, "geometry")
+    geom_real = _kernel_rate(K, Cr, Tr, "geometry")
+    out = {"real_pairs": n_real, "candidate_pairs": n_cand, "sampled_candidates": len(Cc), "sampled_real": len(Cr),
+           "geometry_ns_per_candidate": 1e9 / geom_cand if geom_cand else None,
+           "geometry_ns_per_real": 1e9 / geom_real if geom_real else None}
+    geom_step = n_cand / geom_cand if geom_cand else 0.0
+    out["ig2_kernel_s_per_step"] = geom_step
+    for dist in ("paper", "variational"):
+        full = _kernel_rate(K, Cr, Tr, dist)
+        out[f"{dist}_ns_per_real"] = 1e9 / full if full else None
+        law = n_real * (1 / full - 1 / geom_real) if full and geom_real else 0.0
+        out[f"{dist}_law_kernel_s_per_step"] = law
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def sphere_case(a, target_s, probe_s):
+    from yade import O, utils
+    from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom,
+                              Ig2_Wall_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
+
+    O.reset()
+    nrow, ncol = layout(a.size, a.rows)
+    r = A / 2
+    t = time.perf_counter()
+    mat = FrictMat(young=E, poisson=NU, density=RHO, frictionAngle=math.atan(MU))
+    O.materials.append(mat)
+    spheres = []
+    for j in range(nrow):
+        z = r + j * math.sqrt(3) * r
+        for i in range(ncol):
+            s = utils.sphere((2 * r * i + (2 * r if j % 2 else r), 0, z), r, material=mat)
+            s.state.blockedDOFs = "yXZ"
+            spheres.append(s)
+    ids = O.bodies.append(spheres)
+    right = 2 * r * ncol + (r if nrow > 1 else 0)
+    O.bodies.append([utils.wall(0.0, axis=2, material=mat), utils.wall(0.0, axis=0, material=mat),
+                     utils.wall(right, axis=0, material=mat)])
+    collider = InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()])
+    newton = NewtonIntegrator(damping=0.2, gravity=(0, 0, -G))
+    O.engines = [
+        ForceResetter(),
+        collider,
+        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+                        [Law2_ScGeom_FrictPhys_CundallStrack()]),
+        newton,
+    ]
+    O.dt = 0.5 * utils.PWaveTimeStep()
+    build = {"bodies_s": time.perf_counter() - t}
+    t = time.perf_counter()
+    O.step()
+    build["first_step_s"] = time.perf_counter() - t
+    build["total_s"] = sum(build.values())
+
+    last = [O.interactions.countReal()]
+
+    def done():
+        unb = utils.unbalancedForce()
+        real = O.interactions.countReal()
+        change = abs(real - last[0]) / max(last[0], 1)
+        last[0] = real
+        return unb < 1e-2 and change < 2e-3, {"unbalanced_force": unb, "real_pairs": real}
+
+    max_steps = a.settle_max if a.settle_max else (1000 if a.quick else 3000)
+    max_seconds = a.settle_seconds if a.settle_seconds else (15.0 if a.quick else 300.0)
+    steps, wall, settled, trace = _settle(max_steps, max_seconds, done)
+    settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
+              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": newton.damping}
+    m = _measure(target_s, probe_s, a.repeats, _counters(collider))
+    return {
+        "scene": "spheres",
+        "spheres": len(ids),
+        "bodies": len(O.bodies),
+        "rows": nrow,
+        "columns": ncol,
+        "dt": O.dt,
+        "verlet_dist": collider.verletDist,
+        "build": build,
+        "settle": settle,
+        **m,
+        "body_steps_per_s": len(ids) * m["steps"] / m["wall_s"],
+    }
+
+
+def worker(a):
+    from yade import O
+
+    target = a.seconds if a.seconds else (0.3 if a.quick else 2.0)
+    probe = min(0.2, target / 4)
+    load0 = os.getloadavg()
+    rec = {"size": a.size, "threads": O.numThreads, "loadavg_worker_start": load0,
+           "fdem": fdem_case(a, target, probe)}
+    if not a.no_spheres:
+        rec["spheres"] = sphere_case(a, target, probe)
+    rec["loadavg_worker_end"] = os.getloadavg()
+    _common.emit(rec)
+
+
+# --- parent: launch, collect, report ------------------------------------------------------------------
+def _ratio(x, y):
+    return f"{x / y:.2f}" if x and y else "-"
+
+
+def _rows(rec):
+    f, s = rec["fdem"], rec.get("spheres")
+    out = []
+    for c in f["cases"]:
+        out.append([
+            f"{f['blocks']:,}", rec["threads"], c["distribution"], f"{c['real_pairs']:,.0f}",
+            f"{c['candidate_pairs']:,.0f}", _common.fmt_rate(c["contact_steps_per_s"]),
+            _common.fmt_rate(c["triangle_steps_per_s"]), f"{c['step_s'] * 1e3:.3f}",
+            _common.fmt_rate(c["block_steps_per_s"]),
+            _common.fmt_rate(s["contact_steps_per_s"]) if s else "-",
+            _common.fmt_rate(s["body_steps_per_s"]) if s else "-",
+            _ratio(c["contact_steps_per_s"], s["contact_steps_per_s"] if s else None),
+            _ratio(c["block_steps_per_s"], s["body_steps_per_s"] if s else None),
+            f"{rec['loadavg'][0]:.1f}",
+        ])
+    return out
+
+
+def _detail_rows(rec):
+    f = rec["fdem"]
+    k = f.get("kernel_estimate")
+    out = []
+    for c in f["cases"]:
+        il = _engine(c, "InteractionLoop")
+        geo = law = "-"
+        if k and rec["threads"] == 1 and il and il["per_step_s"]:
+            geo = _common.fmt_pct(k["ig2_kernel_s_per_step"] / il["per_step_s"])
+            law = _common.fmt_pct(k[f"{c['distribution']}_law_kernel_s_per_step"] / il["per_step_s"])
+        elif k:
+            geo = f"({k['ig2_kernel_s_per_step'] * 1e3:.2f} ms)"
+            law = f"({k[c['distribution'] + '_law_kernel_s_per_step'] * 1e3:.2f} ms)"
+        out.append([
+            f"{f['blocks']:,}", rec["threads"], c["distribution"],
+            _common.fmt_pct(_share(c, "InteractionLoop")), _common.fmt_pct(_share(c, "InsertionSortCollider")),
+            _common.fmt_pct(_share(c, "FDemElasticity")), _common.fmt_pct(_share(c, "NewtonIntegrator")),
+            f"{c['collider_runs_per_1000_steps']:.2f}", f"{il['per_step_s'] / c['candidate_pairs'] * 1e9:.0f}" if il else "-",
+            geo, law, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
+            f"{f['build']['total_s']:.1f}",
+            f"{c['real_pairs_before_after'][0]:,}->{c['real_pairs_before_after'][1]:,}",
+        ])
+    return out
+
+
+def _sphere_rows(rec):
+    s = rec.get("spheres")
+    if not s:
+        return []
+    return [[f"{s['spheres']:,}", rec["threads"], f"{s['real_pairs']:,.0f}", f"{s['candidate_pairs']:,.0f}",
+             f"{s['step_s'] * 1e3:.3f}", _common.fmt_pct(_share(s, "InteractionLoop")),
+             _common.fmt_pct(_share(s, "InsertionSortCollider")), _common.fmt_pct(_share(s, "NewtonIntegrator")),
+             f"{s['collider_runs_per_1000_steps']:.2f}",
+             f"{s['settle']['steps']}" + ("" if s["settle"]["settled"] else " (cut)")]]
+
+
+def _kernel_rows(rec):
+    k = rec["fdem"].get("kernel_estimate")
+    if not k or rec["threads"] != rec.get("_first_threads"):
+        return []
+    f = lambda x: f"{x:.0f}" if x else "-"  # noqa: E731
+    return [[f"{rec['fdem']['blocks']:,}", f"{k['candidate_pairs']:,}", f"{k['real_pairs']:,}",
+             f(k["geometry_ns_per_candidate"]), f(k["geometry_ns_per_real"]), f(k["paper_ns_per_real"]),
+             f(k["variational_ns_per_real"]), f"{k['ig2_kernel_s_per_step'] * 1e3:.3f}",
+             f"{k['paper_law_kernel_s_per_step'] * 1e3:.3f}", f"{k['variational_law_kernel_s_per_step'] * 1e3:.3f}"]]
+
+
+def report(records):
+    main = _common.markdown_table(
+        ["blocks", "threads", "distribution", "real pairs", "candidates", "contact-steps/s", "triangle-steps/s",
+         "ms/step", "block-steps/s", "sphere contact-steps/s", "sphere body-steps/s", "ratio contact", "ratio body",
+         "load"],
+        [row for r in records for row in _rows(r)])
+    detail = _common.markdown_table(
+        ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
+         "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "timed steps",
+         "settle steps", "build s", "real pairs before->after"],
+        [row for r in records for row in _detail_rows(r)])
+    spheres = _common.markdown_table(
+        ["spheres", "threads", "real pairs", "candidates", "ms/step", "InteractionLoop", "collider", "Newton",
+         "collider runs /1000 steps", "settle steps"],
+        [row for r in records for row in _sphere_rows(r)])
+    krows = [row for r in records for row in _kernel_rows(r)]
+    kernel = _common.markdown_table(
+        ["blocks", "candidates", "real", "geometry ns/candidate", "geometry ns/real", "paper ns/real",
+         "variational ns/real", "Ig2 kernel ms/step", "paper Law2 ms/step", "variational Law2 ms/step"],
+        krows) if krows else None
+    return main, detail, spheres, kernel
+
+
+def parent(a):
+    sizes = [int(float(s)) for s in a.sizes.split(",")] if a.sizes else list(QUICK_SIZES if a.quick else FULL_SIZES)
+    threads = [int(t) for t in a.threads.split(",")]
+    info = _common.machine_info()
+    extra = ["--cells", a.cells, "--distributions", a.distributions, "--repeats", a.repeats]
+    for flag, value in (("--rows", a.rows), ("--seconds", a.seconds), ("--settle-max", a.settle_max),
+                        ("--settle-seconds", a.settle_seconds)):
+        if value:
+            extra += [flag, value]
+    for flag, on in (("--quick", a.quick), ("--no-spheres", a.no_spheres), ("--no-kernel", a.no_kernel)):
+        if on:
+            extra.append(flag)
+    records = []
+    t_all = time.perf_counter()
+    for n in sizes:
+        for j in threads:
+            t = time.perf_counter()
+            rec = _common.launch_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
+            rec["worker_wall_s"] = time.perf_counter() - t
+            rec["loadavg"] = os.getloadavg()  # 1-minute load right after the worker: contention
+            rec["_first_threads"] = threads[0]
+            records.append(rec)
+            f = rec["fdem"]
+            rates = ", ".join(f"{c['distribution']} {_common.fmt_rate(c['contact_steps_per_s'])}" for c in f["cases"])
+            print(f"blocks {n:>6} threads {j}: FDEM contact-steps/s {rates}"
+                  + (f"; spheres {_common.fmt_rate(rec['spheres']['contact_steps_per_s'])}" if "spheres" in rec else "")
+                  + f" ({rec['worker_wall_s']:.1f} s)", flush=True)
+    main, detail, spheres, kernel = report(records)
+    for r in records:
+        r.pop("_first_threads", None)
+    out = {
+        "benchmark": "contact_scene",
+        "description": "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
+                       "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
+        "command": " ".join(["scripts/yade-fdem", os.path.relpath(SCRIPT, _common.REPO)] + sys.argv[1:]),
+        "options": {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
+                    "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
+                    "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
+                    "kernel_estimate": not a.no_kernel},
+        "scene": {"block_side_m": A, "row_offset": ROW_OFFSET, "lateral_overlap_m": LATERAL_OVERLAP, "young": E,
+                  "poisson": NU, "density": RHO, "damping_eta": ETA, "friction": MU, "gravity": G},
+        "machine": info,
+        "total_wall_s": time.perf_counter() - t_all,
+        "results": records,
+    }
+    path = _common.write_json(os.path.join(a.out, "contact_scene.json"), out)
+    print()
+    print(main)
+    print(f"\nreal pairs: mean of the counts before and after the timed runs; triangles: all elements (the fixed "
+          f"container's too); ratios FDEM/sphere; best of {a.repeats} timed runs; load = 1-min load average after "
+          f"each worker ({info['nproc']} CPUs)\n")
+    print(detail)
+    print("\nshares from one more run with O.timingEnabled; kernel estimates: the stand-alone kernels (one thread) on "
+          "the scene's pairs, as a share of the 1-thread InteractionLoop time (ms per step in brackets for other "
+          "thread counts)\n")
+    if spheres.count("\n") > 1:
+        print(spheres)
+        print()
+    if kernel:
+        print(kernel)
+        print()
+    print(f"wrote {path} ({info['cpu_model']}, {info['nproc']} CPUs, {out['total_wall_s']:.0f} s)")
+
+
+def main(argv):
+    a = _args(argv)
+    if a.repeats < 1:
+        raise SystemExit("--repeats must be >= 1")
+    if a.cells < 1:
+        raise SystemExit("--cells must be >= 1")
+    bad = [d for d in a.distributions.split(",") if d.strip() not in ("paper", "variational")]
+    if bad or not a.distributions.strip():
+        raise SystemExit(f"--distributions: use paper and/or variational, not {bad}")
+    if a.worker:
+        worker(a)
+    else:
+        parent(a)
+
+
+try:
+    main(sys.argv[1:])
+except SystemExit:
+    raise
+except Exception:  # YADE would print it and open its interactive shell: fail instead
+    import traceback
+    traceback.print_exc()
+    sys.stdout.flush()
+    os._exit(1)
+sys.exit(0)  # without this, YADE would open its interactive shell

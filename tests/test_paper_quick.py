@@ -1,0 +1,45 @@
+"""The paper scripts' --quick runs reproduce the analytical or paper values they print."""
+import json
+import os
+import subprocess
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def quick_metrics(name, tmp_path):
+    out = tmp_path / name
+    run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python",
+                          os.path.join(REPO, "scripts", "paper", name + ".py"), "--quick", "--out", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    assert any(f.endswith(".png") for f in os.listdir(out)), "the script must write its figure"
+    with open(out / "metrics.json") as f:
+        return json.load(f)
+
+
+def test_elastic_bar(tmp_path):
+    m = quick_metrics("elastic_bar", tmp_path)
+    assert abs(m["period_rel_error"]) < 0.02  # measured +1.7e-3 on the coarse quick mesh
+    assert 1.8 < m["energy_drift_order"] < 2.2  # central differences: second order
+    assert m["momentum_error_rel"] < 1e-13
+
+
+def test_block_collision_3_1(tmp_path):
+    m = quick_metrics("block_collision", tmp_path)
+    assert m["momentum_error_rel"] < 1e-13  # round-off; the paper reports 2.7e-9 relative
+    # At the paper's dt (0.6 x the contact's critical step) the ledger closes to 2.7e-3: the
+    # integration error, which falls to 1.5e-5 at dt/4 (measured); a model error would not.
+    assert m["energy_ledger_error"] < 4e-3
+
+
+def test_normal_direction_3_4(tmp_path):
+    m = quick_metrics("normal_direction", tmp_path)
+    assert m["gamma_max_deviation_deg"] < 1e-9  # exactly 90 degrees: G and H lie on the target edge
+    assert m["munjiza_gamma_max_deviation_deg"] > 1.0  # the potential method's reference does deviate
+
+
+def test_tangential_force_3_5(tmp_path):
+    m = quick_metrics("tangential_force", tmp_path)
+    assert m["shear_force_max"] < 1e-12 * m["normal_force_final"]  # no spurious friction under pure approach
