@@ -1,0 +1,18 @@
+"""The README's minimal script runs as printed."""
+import os
+import re
+import subprocess
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def test_readme_minimal_script_runs(tmp_path):
+    with open(os.path.join(REPO, "README.md")) as f:
+        blocks = re.findall(r"```python\n(.*?)```", f.read(), flags=re.S)
+    assert blocks, "README.md must show a minimal script"
+    script = tmp_path / "minimal.py"
+    script.write_text(blocks[0])
+    run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", str(script)],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    assert "'total'" in run.stdout  # it printed the energy ledger
