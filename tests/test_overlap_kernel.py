@@ -732,3 +732,26 @@ def test_round_off_sized_overlaps_stay_finite_and_continuous(depth):
     assert np.all(np.isfinite(f["forces_con"])) and np.all(np.isfinite(f["forces_tar"]))
     assert 0.0 <= g["area"] <= depth * depth + 1e-300  # a tip of height depth and width ~ depth
     assert np.abs(f["forces_con"]).max() <= 10 * depth * depth  # Fn = Pn S |GH| / Sd ~ depth^3
+
+
+def test_sliver_below_round_off_is_no_contact_not_containment():
+    """Where a vertex of C sits (up to rounding) on a vertex of T, clipping can leave a sliver whose
+    every edge is below the round-off of the size: no contact, and not a 'contained' pair."""
+    T = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    C = np.array([[1.0 - 1e-17, 0.0], [2.0, -0.5], [2.0, 0.5]])
+    g = overlap(C, T)
+    assert g["area"] == 0.0
+    assert not g["contained"]
+    f = contact(C, T, Pn=1.0)
+    assert np.all(f["forces_con"] == 0) and np.all(f["forces_tar"] == 0)
+
+
+def test_corner_meeting_corner_sliver_is_no_contact():
+    """Measured in a brick pile where block corners meet: clipping left a 3-vertex sliver of area
+    4.7e-29 m^2 with no contactor run, which was flagged as a containment."""
+    C = np.array([[0.04999999996031185, 0.02499999828860325], [0.04499999995880871, 0.02499999829126762],
+                  [0.04749999996007729, 0.0224999984324252]])
+    T = np.array([[0.04999999995371331, 0.02999999801919099], [0.04999999996030215, 0.02499999828825178],
+                  [0.05249999995736853, 0.02749999815059212]])
+    g = overlap(C, T)
+    assert g["area"] == 0.0 and not g["contained"]

@@ -39,9 +39,10 @@ of its values before and after the timed runs), triangle-steps/s (all elements, 
 container's included), block-steps/s, ms per step, real and candidate (potential + real) pairs,
 each engine's share of the loop from ``O.timingEnabled`` (InteractionLoop, collider,
 FDemElasticity, NewtonIntegrator), collider runs per 1000 steps (InsertionSortCollider.numAction
-over all timed runs); for the spheres contact-steps/s and body-steps/s, and the FDEM/sphere
-ratios. Timing as in elasticity.py: 5 warm-up steps, probes of doubling length to size the run to
-``--seconds`` (default 2 s, 0.3 s with ``--quick``), ``--repeats`` (default 2) timed runs with
+over all timed runs), and the law's containedPairs per step (pairs with S > 0 but grad S = 0,
+given no force: in this pile, round-off slivers where block corners meet); for the spheres
+contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing as in elasticity.py: 5 warm-up steps, probes of doubling length to size the run to
+``--seconds`` (default 2 s, 0.5 s with ``--quick``), ``--repeats`` (default 2) timed runs with
 ``O.timingEnabled = False`` (the fastest gives the rate: the machine may be shared), then one more
 of the same length with timing on (the engine shares).
 
@@ -260,7 +261,6 @@ def fdem_case(a, target_s, probe_s):
     import fdem
     from yade import O
 
-    nrow, _ = layout(a.size, a.rows)
     piles, info, build = build_blocks(a.size, a.rows, a.cells)
     t = time.perf_counter()
     O.engines = fdem.engines(contact="energy", gravity=(0, -G), dt="auto", track_energy=True)
@@ -269,10 +269,14 @@ def fdem_case(a, target_s, probe_s):
     newton = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator"][0]
     elastic = [e for e in O.engines if type(e).__name__ == "FDemElasticity"][0]
     law = [e for e in O.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
+    O.timingEnabled = True  # for the cost of the collider's initial sort
     t = time.perf_counter()
     O.step()
     build["first_step_s"] = time.perf_counter() - t
-    build["total_s"] = sum(build.values())
+    O.timingEnabled = False
+    build["first_collider_run_s"] = collider.execTime * 1e-9
+    _common.reset_engine_times()
+    build["total_s"] = sum(v for k, v in build.items() if k != "first_collider_run_s")
     real_first = O.interactions.countReal()
 
     # settle
@@ -301,12 +305,14 @@ def fdem_case(a, target_s, probe_s):
            "build": build, "settle": settle, "cases": []}
     for dist in [d.strip() for d in a.distributions.split(",") if d.strip()]:
         law.variational = dist == "variational"
+        contained0, iter0 = law.containedPairs, O.iter
         m = _measure(target_s, probe_s, a.repeats, _counters(collider))
+        # pairs with S > 0 but no force direction (grad S = 0), given no force: round-off slivers here
+        m["contained_pairs_per_step"] = (law.containedPairs - contained0) / max(O.iter - iter0, 1)
         m["distribution"] = dist
         m["triangle_steps_per_s"] = info["triangles"] * m["steps"] / m["wall_s"]
         m["block_steps_per_s"] = info["blocks"] * m["steps"] / m["wall_s"]
         m["min_jacobian"] = elastic.minJacobian
-        m["contained_pairs"] = law.containedPairs
         out["cases"].append(m)
     if not a.no_kernel:
         out["kernel_estimate"] = kernel_estimate()
@@ -327,14 +333,14 @@ def _pairs_xy(pairs):
 
 
 def _kernel_rate(K, C, T, dist, seconds=0.15):
-    """Evaluations per second of ``overlap_benchmark`` (best of 3, each about ``seconds``)."""
+    """Evaluations per second of ``overlap_benchmark`` (best of 5, each about ``seconds``)."""
     if len(C) == 0:
         return None
     t = time.perf_counter()
     K.overlap_benchmark(C, T, 1, dist)
     once = max(time.perf_counter() - t, 1e-7)
     reps = max(1, int(seconds / once))
-    return max(K.overlap_benchmark(C, T, reps, dist) for _ in range(3))
+    return max(K.overlap_benchmark(C, T, reps, dist) for _ in range(5))
 
 
 def kernel_estimate(max_pairs=KERNEL_PAIRS):
@@ -443,7 +449,7 @@ def sphere_case(a, target_s, probe_s):
 def worker(a):
     from yade import O
 
-    target = a.seconds if a.seconds else (0.3 if a.quick else 2.0)
+    target = a.seconds if a.seconds else (0.5 if a.quick else 2.0)
     probe = min(0.2, target / 4)
     load0 = os.getloadavg()
     rec = {"size": a.size, "threads": O.numThreads, "loadavg_worker_start": load0,
@@ -496,8 +502,9 @@ def _detail_rows(rec):
             _common.fmt_pct(_share(c, "FDemElasticity")), _common.fmt_pct(_share(c, "NewtonIntegrator")),
             f"{c['collider_runs_per_1000_steps']:.2f}", f"{il['per_step_s'] / c['candidate_pairs'] * 1e9:.0f}" if il else "-",
             geo, law, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
-            f"{f['build']['total_s']:.1f}",
+            f"{f['build']['total_s']:.1f}", f"{f['build']['first_collider_run_s'] * 1e3:.1f}",
             f"{c['real_pairs_before_after'][0]:,}->{c['real_pairs_before_after'][1]:,}",
+            f"{c['contained_pairs_per_step']:.1f}",
         ])
     return out
 
@@ -510,7 +517,8 @@ def _sphere_rows(rec):
              f"{s['step_s'] * 1e3:.3f}", _common.fmt_pct(_share(s, "InteractionLoop")),
              _common.fmt_pct(_share(s, "InsertionSortCollider")), _common.fmt_pct(_share(s, "NewtonIntegrator")),
              f"{s['collider_runs_per_1000_steps']:.2f}",
-             f"{s['settle']['steps']}" + ("" if s["settle"]["settled"] else " (cut)")]]
+             f"{s['settle']['steps']}" + ("" if s["settle"]["settled"] else " (cut)"), f"{s['dt']:.3g}",
+             f"{rec['fdem']['dt']:.3g}"]]
 
 
 def _kernel_rows(rec):
@@ -533,11 +541,11 @@ def report(records):
     detail = _common.markdown_table(
         ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
          "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "timed steps",
-         "settle steps", "build s", "real pairs before->after"],
+         "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
     spheres = _common.markdown_table(
         ["spheres", "threads", "real pairs", "candidates", "ms/step", "InteractionLoop", "collider", "Newton",
-         "collider runs /1000 steps", "settle steps"],
+         "collider runs /1000 steps", "settle steps", "dt s", "FDEM dt s"],
         [row for r in records for row in _sphere_rows(r)])
     krows = [row for r in records for row in _kernel_rows(r)]
     kernel = _common.markdown_table(

@@ -10,7 +10,8 @@ Kinematics for mu = 0, 0.2, 0.4 (Fig. 5), contact forces for mu = 0.2 and 0.8 (F
 
 Measured quantities:
 - s(t): centroid displacement along the incline from the initial position (the block starts just
-  touching the incline, zero overlap; it settles by ~1e-9 m, negligible against s).
+  touching the incline, zero overlap; it settles into the incline by ~2.5e-11 m, with a penalty
+  penetration of ~1e-12 m, negligible against s).
 - v(t): mass-weighted mean node velocity along the incline (the integrator's half-step values).
 - F_n, F_s: the total force of Block-2 on Block-1, the vector sum over all real interactions between
   the triangles of the two bodies (normalForce + shearForce is the force on body 2 of a pair),
@@ -22,6 +23,8 @@ Measured quantities:
   s(T) [m].
 - Energy ledger (fdem.energy()): total + dissipated - boundary_work, friction work included in
   dissipated; its largest drift is given in J/m and relative to the gravity energy released.
+- At mu = 0.4 the first ~6 us (contact forming, elastic waves, some pairs briefly below the Coulomb
+  cap) leave a constant velocity offset of ~3.5e-6 m/s, hence relative errors decaying as 1/t.
 
 Deviations from the paper (stated in metrics.json too):
 - "The lateral length of Block-2 is 60 mm": we read it as the vertical leg (60 mm), giving a 120 mm
@@ -29,13 +32,14 @@ Deviations from the paper (stated in metrics.json too):
   (s = 79 mm in 0.18 s), and meshed at 2.5 mm it would give ~430 elements, not the paper's 1352;
   the vertical-leg reading meshed uniformly at 2.5 mm gives 1186 + 36 = 1222 elements.
 - Block-2 is fixed (all nodes blocked), so its interior mesh affects nothing but the cost: a band of
-  depth BAND = 5 mm under the incline is meshed at 2.5 mm (so the contact triangles are the
-  paper's), the rest of the triangle coarsely (20 mm), the two meshes conforming on the interface.
-- The paper's dt = 6e-8 s exceeds the critical step of some small elements of the fixed Block-2
-  (lumped masses, viscosity included) but not of any element of Block-1, whose nodes are the only
-  ones that move: we check dt against Block-1's elements and turn FDemElasticity.checkTimeStep off.
+  depth BAND = 5 mm under the incline is meshed at 2.5 mm (contact triangles of the paper's size
+  and shape), the rest coarsely (20 mm), the two meshes conforming on their interface: 337
+  elements instead of 1222, ~2.6 min per friction case, ~11 min for the full mode.
+- The paper's dt = 6e-8 s is above the unconstrained critical step of some small elements of the
+  fixed Block-2 (lumped masses, viscosity included); the plugin checks it against the DOFs the
+  integrator moves, i.e. Block-1's elements (critical step 1.04e-7 s), so dt is the paper's.
 - Block-1 starts with its up-slope lower corner 2.5 mm down the incline from Block-2's top vertex.
-- --quick: 0.015 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
+- --quick: 0.012 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
   same element size at the contact. The full mode simulates the paper's 0.18 s (3e6 steps per case).
 
 Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR]
@@ -57,7 +61,7 @@ E, NU, RHO, PN, PS, ETA, DT = 30e9, 0.2, 2700.0, 300e9, 300e9, 1.8e4, 6e-8
 HEIGHT, HEIGHT_QUICK = 0.06, 0.01   # vertical leg of Block-2 [m]
 BAND, CORE = 2 * SIZE, 0.02         # fine band under the incline, coarse rest of Block-2 [m]
 START = SIZE                        # Block-1's up-slope lower corner below Block-2's top vertex [m]
-DURATION, DURATION_QUICK = 0.18, 0.015
+DURATION, DURATION_QUICK = 0.18, 0.012
 T_SETTLE = 1e-3                     # settling interval left out of the error windows [s]
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 PAPER_TRIANGLES = 1352
@@ -135,14 +139,10 @@ def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, di
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN, shear_penalty=PS,
                         friction=mu)
     block1 = fdem.add_body(block_mesh(height), mat)
-    block1_critical = fdem.time_steps()  # Block-1 alone: the elements whose nodes move
-    if DT > block1_critical["critical_elements"]:
-        raise RuntimeError(f"dt = {DT} exceeds Block-1's critical step {block1_critical['critical_elements']:.4g} s")
     block2 = fdem.add_body(incline_mesh(height, band=band, core=core), mat, fixed=True)
-    O.engines = fdem.engines(contact="energy", gravity=(0.0, -G), distribution=distribution)
-    # Block-2 is fixed: its elements' critical step (some are below DT) does not bound the stability
-    O.engines[[type(e).__name__ for e in O.engines].index("FDemElasticity")].checkTimeStep = False
-    O.dt = DT
+    # checked against the critical step of the DOFs the integrator moves, i.e. of Block-1's elements
+    O.engines = fdem.engines(contact="energy", gravity=(0.0, -G), distribution=distribution, dt=DT)
+    critical = fdem.time_steps()["critical_elements"]
     ids1 = {int(i) for i in block1.triangle_ids}
     ids2 = {int(i) for i in block2.triangle_ids}
     x0 = block1.centroid()
@@ -192,7 +192,7 @@ def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, di
     out.update(mu=mu, mass=block1.mass(), steps=steps, wall=wall, step_cost=wall / steps,
                triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
                triangles_block1=len(block1.triangle_ids), triangles_block2=len(block2.triangle_ids),
-               incline_length=height / math.sin(PSI), block1_critical_dt=block1_critical["critical_elements"],
+               incline_length=height / math.sin(PSI), block1_critical_dt=critical,
                contained_pairs=int(O.engines[2].lawDispatcher.functors[0].containedPairs))
     return out
 
@@ -273,7 +273,7 @@ def main():
          f"{r0['triangles_block1']} + {r0['triangles_block2']}; Block-2 fine band + coarse core"),
         ("incline length [mm]", r0["incline_length"] * 1e3, "", "paper: 'lateral length 60 mm'"),
         ("simulated time [s]", duration, DURATION, f"{r0['steps']} steps of {DT:g} s"),
-        ("Block-1 critical dt [s]", r0["block1_critical_dt"], DT, "elements, viscosity included"),
+        ("critical dt, moving DOFs [s]", r0["block1_critical_dt"], DT, "Block-1's elements, viscosity included"),
     ]
     for mu in KINEMATIC_MU:
         m = res[mu]
@@ -348,7 +348,6 @@ def main():
             "Block-2 vertical leg 60 mm (incline 120 mm): 'lateral length 60 mm' read as the vertical leg"
             + ("; --quick: vertical leg 10 mm, incline 20 mm" if args.quick else ""),
             f"Block-2 fixed; meshed at {SIZE} m in a {BAND} m band under the incline, {CORE} m elsewhere",
-            "dt = 6e-8 s checked against Block-1's elements only (FDemElasticity.checkTimeStep off)",
             f"Block-1's up-slope lower corner starts {START} m down the incline from Block-2's top vertex",
         ] + ([f"--quick: {DURATION_QUICK} s per case instead of {DURATION} s"] if args.quick else []),
     })
@@ -389,25 +388,38 @@ def plot(runs, out):
     fig.savefig(path, dpi=120)
     plt.close(fig)
     print(f"wrote {path}")
-    # Fig. 6: contact forces, and the energy ledger of every case
-    fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
-    for a, mu, tag in zip(ax, FORCE_MU, "ab"):
+    # Fig. 6: contact forces (top) and their relative deviation from Eqs. 35-36 (bottom)
+    fig, ax = plt.subplots(2, 2, figsize=(12, 8), sharex="col")
+    for k, (mu, tag) in enumerate(zip(FORCE_MU, "ab")):
         r = runs[mu]
+        t = r["t"]
         fn_a, fs_a = analytical_forces(mu, r["mass"])
-        a.plot(r["t"], r["fn"], lw=0.6, label="FDEM normal")
-        a.plot(r["t"], r["fs"], lw=0.6, label="FDEM tangential")
-        a.axhline(fn_a, color="k", ls="--", label="Eq. 35")
-        a.axhline(fs_a, color="r", ls="--", label="Eq. 36")
-        a.set(xlabel="t [s]", ylabel="contact force [N/m]", title=f"({tag}) mu = {mu} (Fig. 6{tag})",
-              ylim=(0, 1.6 * fn_a))
-        a.legend(fontsize=8)
-    for mu, r in runs.items():
-        ledger = _ledger(r)
-        ax[2].plot(r["t"], (ledger - ledger[0]) * 1e6, label=f"mu = {mu}")
-    ax[2].set(xlabel="t [s]", ylabel="drift [uJ/m]", title="total + dissipated - boundary work, minus its start")
-    ax[2].legend(fontsize=8)
+        ax[0, k].plot(t, r["fn"], lw=1.5, label="FDEM normal")
+        ax[0, k].plot(t, r["fs"], lw=1.5, label="FDEM tangential")
+        ax[0, k].axhline(fn_a, color="k", ls=":", lw=1, label="Eq. 35")
+        ax[0, k].axhline(fs_a, color="r", ls=":", lw=1, label="Eq. 36")
+        ax[0, k].set(ylabel="contact force [N/m]", title=f"({tag}) mu = {mu} (Fig. 6{tag})", ylim=(0, 1.6 * fn_a))
+        ax[0, k].legend(fontsize=8)
+        w = t >= T_SETTLE
+        ax[1, k].plot(t[w], (r["fn"][w] - fn_a) / fn_a, lw=0.6, label="(F_n - Eq. 35) / Eq. 35")
+        ax[1, k].plot(t[w], (r["fs"][w] - fs_a) / fs_a, lw=0.6, label="(F_s - Eq. 36) / Eq. 36")
+        ax[1, k].set(xlabel="t [s]", ylabel="relative deviation", title=f"after the settling interval ({T_SETTLE:g} s)")
+        ax[1, k].legend(fontsize=8)
     fig.tight_layout()
     path = _common.figure_path(out, "incline_sliding_forces")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+    # energy ledger of every case
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for mu, r in runs.items():
+        ledger = _ledger(r)
+        ax.plot(r["t"], (ledger - ledger[0]) * 1e12, lw=0.8, label=f"mu = {mu}")
+    ax.set(xlabel="t [s]", ylabel="L(t) - L(0) [pJ/m]",
+           title="Energy ledger L = total + dissipated - boundary work")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = _common.figure_path(out, "incline_sliding_energy")
     fig.savefig(path, dpi=120)
     plt.close(fig)
     print(f"wrote {path}")

@@ -6,4 +6,5 @@
 namespace fdem::bindings {
 void bindCst(pybind11::module_& m);
 void bindOverlap(pybind11::module_& m);
+void bindMunjiza(pybind11::module_& m);
 }

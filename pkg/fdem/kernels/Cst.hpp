@@ -31,7 +31,8 @@ template <class R> Lame<R> lameConstants(R young, R poisson, bool planeStress)
 
 // What the law needs of the reference configuration.
 template <class R> struct CstReference {
-	Mat2<R> invDm; // inverse of [X1 - X0, X2 - X0]
+	Mat2<R> Dm;    // reference edge matrix [X1 - X0, X2 - X0]
+	Mat2<R> invDm; // its inverse
 	R       area;  // reference area A0 (positive for a valid counter-clockwise triangle)
 };
 
@@ -44,6 +45,7 @@ template <class R> CstReference<R> cstReference(const Tri2<R>& X)
 	Dm.col(1) = X[2] - X[0];
 	const R twoA = Dm.determinant();
 	CstReference<R> ref;
+	ref.Dm    = Dm;
 	ref.area  = twoA / 2;
 	ref.invDm = (twoA != 0) ? Mat2<R>(Dm.inverse()) : Mat2<R>::Zero();
 	return ref;
@@ -60,6 +62,23 @@ template <class R> struct CstResponse {
 	Tri2<R> viscousForce;  // the eta D part of force
 };
 
+namespace detail {
+	// j - ln(1 + j), accurate also for small j (the direct form loses all digits as j -> 0).
+	template <class R> R jMinusLog1p(R j)
+	{
+		using std::abs;
+		using std::log1p;
+		if (abs(j) > R(1e-3)) return j - log1p(j);
+		// j^2/2 - j^3/3 + ... + j^8/8: the first dropped term is below 1e-18 of the sum.
+		R sum = 0, power = j;
+		for (int k = 2; k <= 8; ++k) {
+			power *= j;
+			sum += (k % 2 == 0 ? power : -power) / k;
+		}
+		return sum;
+	}
+}
+
 // Response of one triangle with current nodes x and nodal velocities v. J <= 0 (an inverted
 // element) gives non-finite energy: the caller checks J first.
 template <class R> CstResponse<R> cstRespond(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Tri2<R>& x, const Tri2<R>& v)
@@ -70,20 +89,26 @@ template <class R> CstResponse<R> cstRespond(const CstReference<R>& ref, const L
 	Ds.col(1) = x[2] - x[0];
 	Dv.col(0) = v[1] - v[0];
 	Dv.col(1) = v[2] - v[0];
-	out.F           = Ds * ref.invDm;
-	out.J           = out.F.determinant();
-	const R       J = out.J;
+	// Everything in terms of the displacement gradient H = F - I and j = J - 1, so that small strains
+	// keep their relative accuracy (B - I and J - 1/J computed from F lose it to cancellation).
+	const Mat2<R> H = (Ds - ref.Dm) * ref.invDm;
 	const Mat2<R> I = Mat2<R>::Identity();
-	const Mat2<R> B = out.F * out.F.transpose();
+	out.F           = I + H;
+	const R j       = H.trace() + H.determinant();
+	out.J           = 1 + j;
+	const R       J = out.J;
+	const Mat2<R> BminusI = H + H.transpose() + H * H.transpose();
 
 	const Mat2<R> L = Dv * Ds.inverse(); // velocity gradient in the current configuration
 	const Mat2<R> D = (L + L.transpose()) / 2;
 	out.sigmaViscous = eta * D;
-	out.sigma        = lame.lambda / 2 * (J - 1 / J) * I + lame.mu / J * (B - I) + out.sigmaViscous;
+	out.sigma        = lame.lambda / 2 * (j * (2 + j) / J) * I + lame.mu / J * BminusI + out.sigmaViscous;
 
-	using std::log;
-	const R lnJ      = log(J);
-	out.strainEnergy = ref.area * (lame.mu / 2 * (B.trace() - 2 - 2 * lnJ) + lame.lambda / 4 * (J * J - 1 - 2 * lnJ));
+	// W = mu/2 (tr B - 2 - 2 ln J) + lambda/4 (J^2 - 1 - 2 ln J), rewritten without cancellation:
+	// tr B - 2 - 2 ln J = (H00 - H11)^2 + (H01 + H10)^2 + 2 g(j) and J^2 - 1 - 2 ln J = j^2 + 2 g(j).
+	const R g        = detail::jMinusLog1p<R>(j);
+	const R shear    = (H(0, 0) - H(1, 1)) * (H(0, 0) - H(1, 1)) + (H(0, 1) + H(1, 0)) * (H(0, 1) + H(1, 0));
+	out.strainEnergy = ref.area * (lame.mu / 2 * (shear + 2 * g) + lame.lambda / 4 * (j * j + 2 * g));
 	const R area     = J * ref.area;
 	out.viscousPower = area * eta * (D.array() * D.array()).sum();
 

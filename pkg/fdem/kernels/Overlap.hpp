@@ -223,9 +223,15 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 			++nRuns;
 		}
 	}
+	if (nRuns == 0 && g.area <= tol * scale) { // a round-off sliver (e.g. where two corners meet): no contact
+		g.area      = 0;
+		g.centroid  = g.origin;
+		g.polygon.n = 0;
+		return g;
+	}
 	g.nRuns          = nRuns;
 	g.nIntersections = 2 * nRuns;
-	g.contained      = nRuns == 0;
+	g.contained      = nRuns == 0; // a real containment: S is a whole triangle, far above tol x scale
 	// grad S = sum of b n over the contactor edges (notes A2), all of them, so that it is the exact
 	// derivative of the S computed here and equals the sum of dSdxCon. Per run it telescopes to
 	// R(H - G) up to the short edges ignored above.

@@ -1,0 +1,147 @@
+// Python binding of Munjiza's potential contact (kernels/Munjiza.hpp).
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "bindings/Bindings.hpp"
+#include "kernels/Munjiza.hpp"
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace fdem::bindings {
+namespace {
+	using Nodes = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
+	using Hist  = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>; // [pass][edge]
+	using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
+
+	Nodes fromTri(const Tri2<double>& t)
+	{
+		Nodes m;
+		for (int i = 0; i < 3; ++i)
+			m.row(i) = t[i].transpose();
+		return m;
+	}
+
+	Hist fromEdges(const std::array<std::array<double, 3>, 2>& a)
+	{
+		Hist h;
+		for (int q = 0; q < 2; ++q)
+			for (int k = 0; k < 3; ++k)
+				h(q, k) = a[q][k];
+		return h;
+	}
+
+	py::dict pass(const Nodes& C, const Nodes& T, double p)
+	{
+		const Tri2<double> c = toTri(C), t = toTri(T);
+		const auto         r = munjizaPass<double>(c, t, p);
+		Eigen::Matrix<double, 3, 2, Eigen::RowMajor> s, I;
+		Eigen::Vector3d                               active;
+		for (int k = 0; k < 3; ++k) {
+			s(k, 0) = r.edge[k].sMin;
+			s(k, 1) = r.edge[k].sMax;
+			I(k, 0) = r.edge[k].IA;
+			I(k, 1) = r.edge[k].IB;
+			active[k] = r.edge[k].active;
+		}
+		py::dict d;
+		d["forces_con"] = fromTri(r.con);
+		d["forces_tar"] = fromTri(r.tar);
+		d["resultant"]  = r.resultant();
+		d["energy"]     = munjizaPassEnergy<double>(c, t, p);
+		d["s_range"]    = s;
+		d["I"]          = I;
+		d["active"]     = active;
+		d["valid"]      = r.valid;
+		return d;
+	}
+
+	py::dict contact(const Nodes& C, const Nodes& T, const Nodes& vC, const Nodes& vT, double p, double pt, double mu, const Hist& slide, double dt)
+	{
+		MunjizaHistory<double> h;
+		for (int q = 0; q < 2; ++q)
+			for (int k = 0; k < 3; ++k)
+				h.slide[q][k] = slide(q, k);
+		const Tri2<double> c = toTri(C), t = toTri(T);
+		const auto         f = munjizaContact<double>(c, t, toTri(vC), toTri(vT), { p, pt, mu }, h, dt);
+		py::dict           d;
+		d["forces_con"]    = fromTri(f.con);
+		d["forces_tar"]    = fromTri(f.tar);
+		d["Fn"]            = f.Fn;
+		d["Ft"]            = f.Ft;
+		d["slide"]         = fromEdges(f.history.slide);
+		d["edge_Fn"]       = fromEdges(f.edgeFn);
+		d["edge_Ft"]       = fromEdges(f.edgeFt);
+		d["slip_work"]     = f.slipWork;
+		d["spring_energy"] = f.springEnergy;
+		d["energy"]        = munjizaEnergy<double>(c, t, p);
+		d["valid"]         = f.valid;
+		return d;
+	}
+
+	std::vector<Tri2<double>> toTris(const Array& a, const char* name)
+	{
+		if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2) throw py::value_error(std::string(name) + " must be an (M, 3, 2) array");
+		std::vector<Tri2<double>> out(a.shape(0));
+		const double*             p = a.data();
+		for (size_t e = 0; e < out.size(); ++e)
+			for (int i = 0; i < 3; ++i)
+				out[e][i] = Vec2<double>(p[6 * e + 2 * i], p[6 * e + 2 * i + 1]);
+		return out;
+	}
+
+	// Pair evaluations per second of the kernel alone over M pairs, `repeats` times. mode 'contact'
+	// (both passes + friction, default), 'normal' (both passes) or 'pass' (one pass).
+	double benchmark(const Array& Ca, const Array& Ta, int repeats, const std::string& mode)
+	{
+		if (mode != "contact" && mode != "normal" && mode != "pass") throw py::value_error("unknown mode '" + mode + "' (expected 'contact', 'normal' or 'pass')");
+		const auto C = toTris(Ca, "C");
+		const auto T = toTris(Ta, "T");
+		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
+		if (repeats < 1) throw py::value_error("repeats must be >= 1");
+		const Tri2<double>          v { Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3) };
+		const Tri2<double>          zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
+		const MunjizaParams<double> par { 1e10, 1e10, 0.5 };
+		MunjizaHistory<double>      h;
+		double                      sink = 0;
+		const auto                  t0   = std::chrono::steady_clock::now();
+		for (int r = 0; r < repeats; ++r)
+			for (size_t e = 0; e < C.size(); ++e) {
+				if (mode == "pass") sink += munjizaPass<double>(C[e], T[e], par.p).con[0].x();
+				else if (mode == "normal")
+					sink += munjizaNormal<double>(C[e], T[e], par.p).con[0].x();
+				else
+					sink += munjizaContact<double>(C[e], T[e], v, zero, par, h, 1e-6).con[0].x();
+			}
+		const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+		if (!std::isfinite(sink)) throw std::runtime_error("non-finite result in benchmark input");
+		return double(C.size()) * repeats / seconds;
+	}
+}
+
+void bindMunjiza(py::module_& m)
+{
+	m.def("munjiza_pass", &pass, py::arg("C"), py::arg("T"), py::arg("p"),
+	      "One pass of Munjiza's potential contact: the edges of contactor C (3x2, CCW) in the potential "
+	      "phi_T = 3 min(barycentric) of target T, penalty p. Returns forces_con, forces_tar (3x2 normal nodal "
+	      "forces), resultant (on C), energy (p int_{C cap T} phi_T dA), s_range and I (3x2 per contactor edge: "
+	      "[sMin, sMax] and [IA, IB]), active (3,), valid.");
+	m.def("munjiza_contact", &contact, py::arg("C"), py::arg("T"), py::arg("vC"), py::arg("vT"), py::arg("p"), py::arg("pt"),
+	      py::arg("mu"), py::arg("slide") = Hist::Zero(), py::arg("dt") = 0.0,
+	      "Munjiza's contact of one pair for one step, both passes plus friction. slide (2x3): the history, "
+	      "elastic sliding of contactor edge k in pass q (q = 0: C's edges, q = 1: T's edges). Returns forces_con, "
+	      "forces_tar (3x2 totals), Fn and Ft (resultants on C of the normal and tangential parts), slide (new "
+	      "history), edge_Fn and edge_Ft (2x3 per edge), slip_work, spring_energy, energy (p int_S (phi_C + phi_T) dA), "
+	      "valid.");
+	m.def("munjiza_benchmark", &benchmark, py::arg("C"), py::arg("T"), py::arg("repeats"), py::arg("mode") = "contact",
+	      "Pair evaluations per second over (M,3,2) arrays C and T; mode 'contact' (both passes + friction), "
+	      "'normal' (both passes) or 'pass' (one pass).");
+}
+
+} // namespace fdem::bindings
