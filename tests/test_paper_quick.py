@@ -43,3 +43,16 @@ def test_normal_direction_3_4(tmp_path):
 def test_tangential_force_3_5(tmp_path):
     m = quick_metrics("tangential_force", tmp_path)
     assert m["shear_force_max"] < 1e-12 * m["normal_force_final"]  # no spurious friction under pure approach
+
+
+def test_incline_sliding_3_2(tmp_path):
+    cases = quick_metrics("incline_sliding", tmp_path)["cases"]
+    for mu in ("0.0", "0.2", "0.4"):  # sliding: Eqs. 33-34 within 1 % (measured <= 4e-4 at t = T)
+        c = cases[f"mu={mu}"]
+        assert abs(c["displacement_rel_error"]) < 0.01
+        assert abs(c["velocity_rel_error"]) < 0.01
+    for mu in ("0.2", "0.8"):  # forces: Eqs. 35-36 within 1 % (measured ~1e-9)
+        c = cases[f"mu={mu}"]
+        assert abs(c["normal_force_rel_error"]) < 0.01
+        assert abs(c["shear_force_rel_error"]) < 0.01
+    assert abs(cases["mu=0.8"]["creep"]) < 1e-8  # sticks: only the elastic settling (1.6e-10 m) moves it
