@@ -4,13 +4,15 @@ import math
 import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemElasticity, FDemTriangle,
-                          ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom, InsertionSortCollider,
-                          InteractionLoop, Ip2_FDemMat_FDemMat_FDemContactPhys,
-                          Law2_FDemContactGeom_FDemContactPhys_EnergyConserving, NewtonIntegrator)
+                          ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
+                          Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
+                          Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
+                          Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
+                          Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
 from .scene import SELF_MASK
 
-CONTACT_MODELS = (None, "energy")
+CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
 
 
@@ -70,9 +72,10 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
 
     Parameters
     ----------
-    contact : None or 'energy'
-        Contact model between triangles of different bodies: None (no contact) or 'energy' (the
-        paper's energy-conserving overlap-area model with incremental Coulomb shear).
+    contact : None, 'energy' or 'munjiza'
+        Contact model between triangles of different bodies: None (no contact), 'energy' (the
+        paper's energy-conserving overlap-area model with incremental Coulomb shear) or 'munjiza'
+        (Munjiza's potential contact with its edge-slide friction, the paper's baseline).
     gravity : (gx, gy)
         Gravitational acceleration [m/s^2].
     dt : None, 'auto' or float
@@ -106,6 +109,9 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
                                [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
                                    variational=distribution == "variational", label="fdemContactLaw")])
+    elif contact == "munjiza":
+        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemPairGeom()], [Ip2_FDemMat_FDemMat_FDemMunjizaPhys()],
+                               [Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza(label="fdemContactLaw")])
     else:
         loop = InteractionLoop([], [], [])
     O.trackEnergy = bool(track_energy)
