@@ -37,12 +37,13 @@ def test_block_collision_3_1(tmp_path):
 def test_normal_direction_3_4(tmp_path):
     m = quick_metrics("normal_direction", tmp_path)
     assert m["gamma_max_deviation_deg"] < 1e-9  # exactly 90 degrees: G and H lie on the target edge
-    assert m["munjiza_gamma_max_deviation_deg"] > 1.0  # the potential method's reference does deviate
+    assert m["munjiza_gamma_max_deviation_deg"] > 1.0  # Munjiza's law does deviate (measured 4.64 deg)
 
 
 def test_tangential_force_3_5(tmp_path):
     m = quick_metrics("tangential_force", tmp_path)
     assert m["shear_force_max"] < 1e-12 * m["normal_force_final"]  # no spurious friction under pure approach
+    assert m["munjiza_shear_force_max"] > 1e-3 * m["munjiza_normal_force_final"]  # Munjiza's grows (Fig. 10)
 
 
 def test_incline_sliding_3_2(tmp_path):

@@ -12,13 +12,11 @@ Block-1 (centroid O). The paper does not give the overlap; we put Block-2 apex u
 DEPTH = 2 mm above Block-1's base BC and slide it symmetrically about the middle of BC (apex
 x from 2.14 to 7.86 mm), so that the apex crosses from ABO into BOC and from BOC into AOC at a quarter
 and three quarters of the run, as in Fig. 9b; the overlap is then a constant equilateral triangle of
-height DEPTH on BC. The Munjiza curve of the figure is a reference evaluated here in numpy
-(shared/notes/algorithms.md B, both passes, f_C = p int_S (grad phi_C - grad phi_T) dA), checked
-against the notes' test B-3; the plugin has no Munjiza contact.
+height DEPTH on BC. The same run is made with the plugin's Munjiza contact (contact='munjiza') for
+the figure's second curve.
 
 Both blocks have all their nodes prescribed (Block-1 fixed, Block-2 at (0.1, 0) m/s), so the run is
-pure kinematics; FDemElasticity nevertheless checks dt against the elements' critical step, which
-it computes without regard to blocked DOFs (2.67e-7 s here, so the paper's 2.6e-7 s passes).
+pure kinematics, and the elements set no limit on the step (FDemElasticity drops prescribed DOFs).
 
 Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR]
 """
@@ -51,66 +49,6 @@ def block2_nodes(apex_x):
     return np.array([(apex_x - L2 / 2, y0), (apex_x + L2 / 2, y0), (apex_x, DEPTH)])
 
 
-# --- reference: Munjiza's potential force (notes B), evaluated exactly in numpy -------------------
-def _clip(poly, a, b):
-    """Sutherland-Hodgman: the part of polygon ``poly`` to the left of the line a -> b."""
-    out = []
-    e = b - a
-    s = [e[0] * (p[1] - a[1]) - e[1] * (p[0] - a[0]) for p in poly]
-    for i, p in enumerate(poly):
-        q, sp, sq = poly[(i + 1) % len(poly)], s[i], s[(i + 1) % len(poly)]
-        if sp >= 0:
-            out.append(p)
-        if (sp >= 0) != (sq >= 0):
-            out.append(p + sp / (sp - sq) * (q - p))
-    return out
-
-
-def _clip_by_triangle(poly, tri):
-    for j in range(3):
-        if not poly:
-            break
-        poly = _clip(poly, tri[j], tri[(j + 1) % 3])
-    return poly
-
-
-def _area(poly):
-    if len(poly) < 3:
-        return 0.0
-    p = np.array(poly)
-    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
-
-
-def _grad_phi_integral(S, tri):
-    """int_S grad phi_X dA for the Munjiza potential phi_X = 3 min(barycentric) of triangle ``tri``
-    (CCW): grad phi = -3 n_j / h_j in the sub-triangle (O, X_j, X_j+1) next to edge j."""
-    o = tri.mean(axis=0)
-    area2 = abs(np.cross(tri[1] - tri[0], tri[2] - tri[0]))
-    total = np.zeros(2)
-    for j in range(3):
-        a, b = tri[j], tri[(j + 1) % 3]
-        edge = b - a
-        n = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
-        h = area2 / np.linalg.norm(edge)
-        total += _area(_clip_by_triangle(S, np.array([o, a, b]))) * (-3 * n / h)
-    return total
-
-
-def munjiza_force(contactor, target, penalty):
-    """Force on ``contactor`` of Munjiza's potential contact, both passes (notes B)."""
-    S = _clip_by_triangle([np.asarray(p, float) for p in contactor], np.asarray(target, float))
-    return penalty * (_grad_phi_integral(S, np.asarray(contactor, float)) - _grad_phi_integral(S, np.asarray(target, float)))
-
-
-def _check_munjiza_reference():
-    """Notes B-3: side-1 target, side-0.5 contactor apex up at (x_c, 0.03), p = 1."""
-    T = np.array([(0.0, 0.0), (1.0, 0.0), (0.5, SQ3 / 2)])
-    for xc, mag, ang in ((0.3, 3.600e-3, -90.0), (0.02, 2.539e-3, -105.15)):
-        C = np.array([(xc - 0.25, 0.03 - SQ3 / 4), (xc + 0.25, 0.03 - SQ3 / 4), (xc, 0.03)])
-        f = munjiza_force(C, T, 1.0)
-        assert abs(np.hypot(*f) / mag - 1) < 1e-3 and abs(math.degrees(math.atan2(f[1], f[0])) - ang) < 0.01, (xc, f)
-
-
 def sub_triangle(x, y):
     """Sub-triangle of Block-1 (ABO, BOC or AOC) holding the point (x, y)."""
     if y > x / SQ3 and x < L1 / 2:
@@ -121,7 +59,7 @@ def sub_triangle(x, y):
 
 
 # --- simulation ---------------------------------------------------------------------------------
-def simulate(duration=DURATION, velocity=V0, dt=DT, samples=600):
+def simulate(contact="energy", duration=DURATION, velocity=V0, dt=DT, samples=600):
     import fdem
     from yade import O
     O.reset()
@@ -133,11 +71,11 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, samples=600):
     block2.set_velocity((velocity, 0.0))          # x driven, y held: every DOF prescribed
     steps_info = fdem.time_steps()
     dt = min(dt, steps_info["critical_elements"])
-    O.engines = fdem.engines(contact="energy", dt=dt)
+    O.engines = fdem.engines(contact=contact, dt=dt)
     ids1 = {int(i) for i in block1.triangle_ids}
     ids2 = {int(i) for i in block2.triangle_ids}
     steps = int(round(duration / O.dt))
-    keys = ("t", "apex_x", "fx", "fy", "fn", "gamma", "px", "py", "pairs", "gamma_munjiza")
+    keys = ("t", "apex_x", "fx", "fy", "fn", "gamma", "px", "py", "pairs")
     series = {k: [] for k in keys}
 
     def sample():
@@ -147,7 +85,8 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, samples=600):
                 continue
             fn2 = np.array([I.phys.normalForce[0], I.phys.normalForce[1]])   # normal force on body 2
             f += -fn2 if I.id1 in ids1 else fn2                                # ... on Block-1
-            p += np.array([I.geom.contactPoint[0], I.geom.contactPoint[1]])
+            if contact == "energy":
+                p += np.array([I.geom.contactPoint[0], I.geom.contactPoint[1]])
             n += 1
         apex = block2.positions()[2]
         series["t"].append(O.time)
@@ -159,8 +98,6 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, samples=600):
         series["px"].append(p[0] / n if n else math.nan)
         series["py"].append(p[1] / n if n else math.nan)
         series["pairs"].append(n)
-        fm = -munjiza_force(block2.positions(), block1.positions(), PEN)   # on Block-1
-        series["gamma_munjiza"].append(math.degrees(math.atan2(fm[1], fm[0])))
 
     fdem.run(1)
     sample()
@@ -182,9 +119,10 @@ def analytical_fn():
 
 def main():
     args = _common.parse_args(__doc__.splitlines()[0])
-    _check_munjiza_reference()
     # quick: the same slide, ten times faster (frictionless, rigid: the path is all that counts)
-    run = simulate(velocity=10 * V0, duration=DURATION / 10) if args.quick else simulate()
+    speed = dict(velocity=10 * V0, duration=DURATION / 10) if args.quick else {}
+    run = simulate("energy", **speed)
+    munjiza = simulate("munjiza", **speed)
     touching = run["pairs"] > 0
     if not touching.any():
         raise RuntimeError("the blocks never touched")
@@ -193,15 +131,15 @@ def main():
     fn = run["fn"][touching]
     fn_ref = analytical_fn()
     fn_dev = float(np.max(np.abs(fn / fn_ref - 1)))
-    gm = run["gamma_munjiza"][touching]
+    gm = munjiza["gamma"][munjiza["pairs"] > 0]
     dev_m = float(np.max(np.abs(gm - 90.0)))
     regions = [sub_triangle(x, DEPTH) for x in run["apex_x"]]
     visited = "-".join(dict.fromkeys(regions))
     ts = run["time_steps"]
     _common.report("Normal force direction (paper 3.4)", [
         ("triangles", run["triangles"], 2, ""),
-        ("dt [s]", run["dt"], DT, "paper's dt, <= critical step of the elements"),
-        ("critical step of the elements [s]", ts["critical_elements"], "", "FDemElasticity, eta included"),
+        ("dt [s]", run["dt"], DT, "paper's dt"),
+        ("critical step of the elements [s]", ts["critical_elements"], "", "every DOF prescribed: no limit"),
         ("Eq. 6 / Eq. 7 steps [s]", f"{ts['fem']:.3g}/{ts['dem']:.3g}", "", "fdem.time_steps(); all DOFs prescribed"),
         ("steps", run["steps"], int(round(DURATION / DT)), ""),
         ("apex x start -> end [mm]", f"{run['x_start'] * 1e3:.3f}->{run['apex_x_end'] * 1e3:.3f}", "", "along BC"),
@@ -212,7 +150,7 @@ def main():
         ("F_n mean [N/m]", float(np.mean(fn)), fn_ref, "P_n S |GH| / S_d"),
         ("max |F_n / F_ref - 1|", fn_dev, 0.0, "constant overlap"),
         ("contact point y [mm]", float(np.nanmax(np.abs(run["py"][touching]))) * 1e3, 0.0, "max |P_y|: on BC"),
-        ("Munjiza max |gamma - 90| [deg]", dev_m, "", "numpy reference (notes B)"),
+        ("Munjiza max |gamma - 90| [deg]", dev_m, "", "contact='munjiza', same run"),
     ])
     _common.write_metrics(args.out, {
         "gamma_max_deviation_deg": dev, "gamma_mean_deg": float(np.mean(gamma)),
@@ -222,10 +160,10 @@ def main():
         "time_steps": {k: float(v) for k, v in ts.items()}, "depth": DEPTH, "sub_triangles": visited,
         "quick": bool(args.quick),
     })
-    plot(run, args.out)
+    plot(run, munjiza, args.out)
 
 
-def plot(run, out):
+def plot(run, munjiza, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -248,7 +186,7 @@ def plot(run, out):
     a.legend(loc="upper right", fontsize=8)
     t = run["t"] * 1e3
     ax[1].plot(t, run["gamma"], label="this code (energy-conserving)")
-    ax[1].plot(t, run["gamma_munjiza"], "--", label="Munjiza (numpy reference)")
+    ax[1].plot(munjiza["t"] * 1e3, munjiza["gamma"], "--", label="Munjiza")
     ax[1].axhline(90, color="k", lw=0.5)
     ax[1].set(xlabel="t [ms]", ylabel="gamma [deg]", title="Normal force direction on Block-1 (Fig. 9b)")
     ax[1].legend()

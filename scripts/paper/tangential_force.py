@@ -5,7 +5,7 @@ eta = 2.5e5 kg/(m s), P_n = P_s = 30 GPa, mu = 0.2, no gravity, dt = 4e-7 s, 0.0
 
 There is no relative tangential motion, so the tangential force must stay zero: the paper's method
 gives 0 throughout, Munjiza's grows with time (its friction tangent is the contactor edge, and the
-diagonal of Block-1's upper triangle enters Block-2 at 45 degrees). Both blocks are cut by the diagonal
+diagonal of Block-1's upper triangle enters Block-2 at 45 degrees); both are run here. Both blocks are cut by the diagonal
 from their lower-left corner; Block-1 is centred over Block-2 (x from 5 to 15 mm) with its base
 GAP = 0.02 mm above Block-2's top (not given in the paper), so that it touches at t = 2 ms and ends
 0.30 mm deep. Two pairs then touch: Block-1's lower triangle (its whole base) and the 45-degree corner
@@ -35,7 +35,7 @@ V0, DURATION, DT = 0.01, 0.032, 4e-7
 E, NU, RHO, PEN, ETA, MU = 30e9, 0.2, 2700.0, 30e9, 2.5e5, 0.2
 
 
-def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=800):
+def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=800, contact="energy"):
     import fdem
     from yade import O
     O.reset()
@@ -51,7 +51,7 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
         block1.set_velocity((0.0, -velocity))
     steps_info = fdem.time_steps()
     dt = min(dt, steps_info["critical_elements"])
-    O.engines = fdem.engines(contact="energy", dt=dt)
+    O.engines = fdem.engines(contact=contact, dt=dt)
     ids1 = {int(i) for i in block1.triangle_ids}
     ids2 = {int(i) for i in block2.triangle_ids}
     steps = int(round(duration / O.dt))
@@ -66,9 +66,10 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
             sign = -1.0 if I.id1 in ids1 else 1.0          # phys holds the force on body 2
             fn += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             fs += sign * np.array([I.phys.shearForce[0], I.phys.shearForce[1]])
-            fs_pair = max(fs_pair, abs(I.phys.shearScalar))
-            sliding += int(I.phys.sliding)
-            area += I.geom.area
+            fs_pair = max(fs_pair, float(np.linalg.norm(np.array(I.phys.shearForce))))
+            if contact == "energy":
+                sliding += int(I.phys.sliding)
+                area += I.geom.area
             n += 1
         series["t"].append(O.time)
         series["y1"].append(float(block1.positions()[:, 1].min()))
@@ -87,7 +88,7 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
     out = {k: np.array(v) for k, v in series.items()}
     out.update(dt=O.dt, steps=steps, velocity=velocity, time_steps=steps_info, critical_block1=critical1,
                triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
-               contained=O.engines[2].lawDispatcher.functors[0].containedPairs)
+               contained=O.engines[2].lawDispatcher.functors[0].containedPairs if contact == "energy" else 0)
     return out
 
 
@@ -116,7 +117,8 @@ def main():
     kw = dict(velocity=10 * V0, duration=DURATION / 10) if args.quick else {}
     rigid = simulate(**kw)
     soft = simulate(deformable=True, **kw)
-    r, s = summarise(rigid), summarise(soft)
+    munjiza = simulate(contact="munjiza", **kw)
+    r, s, m = summarise(rigid), summarise(soft), summarise(munjiza)
     # the force of the last step was computed before the integrator's last move (v dt)
     fn_ref = float(rigid_normal_force(r["depth_final"] - rigid["velocity"] * rigid["dt"]))
     ts = rigid["time_steps"]
@@ -140,6 +142,8 @@ def main():
         ("deformable: max |total tangential| [N/m]", s["shear_max"], 0.0, ""),
         ("deformable: max per-pair |F_s| [N/m]", s["shear_pair_max"], 0.0, ""),
         ("pairs sliding (max)", max(r["sliding"], s["sliding"]), 0, "Coulomb cap never reached"),
+        ("Munjiza: max |total tangential| [N/m]", m["shear_max"], "", "rigid drive, contact='munjiza': grows"),
+        ("Munjiza: final normal force [N/m]", m["fn_final"], "", ""),
         ("contained pair-steps", rigid["contained"] + soft["contained"], 0, ""),
     ])
     _common.write_metrics(args.out, {
@@ -148,14 +152,15 @@ def main():
         "depth_final": r["depth_final"], "first_touch": r["first_touch"],
         "deformable_shear_force_max": s["shear_max"], "deformable_normal_force_final": s["fn_final"],
         "deformable_depth_final": s["depth_final"],
+        "munjiza_shear_force_max": m["shear_max"], "munjiza_normal_force_final": m["fn_final"],
         "dt": float(rigid["dt"]), "dt_paper": DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
         "time_steps": {k: float(v) for k, v in ts.items()}, "gap": GAP, "quick": bool(args.quick),
     })
-    plot(rigid, soft, args.out)
+    plot(rigid, soft, munjiza, args.out)
 
 
-def plot(rigid, soft, out):
+def plot(rigid, soft, munjiza, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -171,14 +176,15 @@ def plot(rigid, soft, out):
     a.text(X1 * 1e3 + 0.5, y1 * 1e3 + 8.5, "Block-1", color="tab:red")
     a.text(1, 4, "Block-2 (fixed)", color="tab:blue")
     a.set(xlabel="x [mm]", ylabel="y [mm]", title="Geometry (Fig. 10a)")
-    for run, style, lab in ((rigid, "-", "rigid drive"), (soft, "--", "deformable Block-1")):
+    for run, style, lab in ((rigid, "-", "energy-conserving, rigid drive"), (soft, "--", "energy-conserving, deformable"),
+                            (munjiza, ":", "Munjiza, rigid drive")):
         t = run["t"] * 1e3
         ax[1].plot(t, np.hypot(run["fsx"], run["fsy"]), style, label=lab)
         ax[2].plot(t, run["fny"] / 1e6, style, label=lab)
     depth = H2 - rigid["y1"] - rigid["velocity"] * rigid["dt"]
     ax[2].plot(rigid["t"] * 1e3, rigid_normal_force(depth) / 1e6, "k:", label="rigid, analytical")
     ax[1].set(xlabel="t [ms]", ylabel="|tangential force| [N/m]", title="Tangential contact force (Fig. 10b)")
-    ax[1].set_ylim(-1, 10)
+    ax[1].set_yscale("symlog", linthresh=1e-6)
     ax[1].legend()
     ax[2].set(xlabel="t [ms]", ylabel="normal force on Block-1 [MN/m]", title="Normal contact force")
     ax[2].legend()
