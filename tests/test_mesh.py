@@ -356,3 +356,157 @@ def test_generators_reject_bad_input():
 def test_polygon_rejects_bad_topology(outer, holes, match):
     with pytest.raises(ValueError, match=match):
         fm.polygon(outer, 0.1, holes=holes)
+
+
+# --- graded meshes (size_regions) ---------------------------------------------------------------
+def edge_midpoints_and_lengths(m):
+    e = m.edges()
+    return m.nodes[e].mean(axis=1), np.linalg.norm(m.nodes[e[:, 1]] - m.nodes[e[:, 0]], axis=1)
+
+
+def check_conforming(m, euler=1):
+    """One conforming mesh: no node inside another element's edge (no hanging nodes), every interior
+    edge shared by exactly two triangles, and V - E + F = euler (1: simply connected)."""
+    e = m.edges()
+    a, b = m.nodes[e[:, 0]], m.nodes[e[:, 1]]
+    d = b - a
+    L2 = (d**2).sum(axis=1)
+    for i, p in enumerate(m.nodes):
+        t = ((p - a) @ np.eye(2) * d).sum(axis=1) / L2
+        inner = (t > 1e-9) & (t < 1 - 1e-9)
+        dist = np.abs(d[:, 0] * (p[1] - a[:, 1]) - d[:, 1] * (p[0] - a[:, 0])) / np.sqrt(L2)
+        assert not np.any(inner & (dist < 1e-9 * np.sqrt(L2))), f"node {i} hangs on an edge"
+    t = m.triangles
+    half = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, uses = np.unique(half, axis=0, return_counts=True)
+    assert uses.max() == 2
+    assert len(m.nodes) - len(e) + len(t) == euler
+
+
+def graded_edge_checks(m, size, regions, gradation=None):
+    """Every triangle's longest edge within EDGE_BOUND_FACTOR x the local size at its centroid, and
+    every boundary piece with both ends and its middle in the same size no longer than that size."""
+    c = m.nodes[m.triangles].mean(axis=1)
+    h = fm.local_size(c, size, regions, gradation)
+    assert (m.edge_lengths().max(axis=1) <= fm.EDGE_BOUND_FACTOR * h * (1 + 1e-12)).all()
+    b = m.boundary_edges()
+    p, q = m.nodes[b[:, 0]], m.nodes[b[:, 1]]
+    hp, hq, hm = (fm.local_size(x, size, regions, gradation) for x in (p, q, 0.5 * (p + q)))
+    lengths = np.linalg.norm(q - p, axis=1)
+    one = (hp == hq) & (hq == hm)
+    assert one.sum() > 0.8 * len(b)
+    assert (lengths[one] <= hm[one] * (1 + 1e-12)).all()
+    assert (lengths <= np.maximum(hp, hq) * (1 + 1e-12)).all()  # a piece across a border: the larger size
+
+
+TABLE_1 = [(2, 3, 5), (2, 5, 3), (3, 2, 5), (3, 5, 2), (5, 2, 3), (5, 3, 2)]  # [S] Table 1, mm
+
+
+@pytest.mark.parametrize("sizes_mm", TABLE_1)
+def test_graded_rectangle_three_segments(sizes_mm):
+    """[S] section 3.3: a 90 x 10 mm block in three 30 mm segments of different sizes."""
+    W, H, seg = 0.09, 0.01, 0.03
+    sizes = [s * 1e-3 for s in sizes_mm]
+    regions = [((seg * i, 0.0, seg * (i + 1), H), s) for i, s in enumerate(sizes)]
+    m = fm.rectangle(W, H, max(sizes), size_regions=regions)
+    check_mesh(m, W * H, 2 * (W + H), W)
+    check_conforming(m)
+    graded_edge_checks(m, max(sizes), regions)
+    assert min_angle_deg(m) >= MIN_ANGLE - 1e-6
+    mid, L = edge_midpoints_and_lengths(m)
+    for (box, s) in regions:
+        # away from the borders by the largest size, the mean edge length is the segment's size
+        core = (mid[:, 0] > box[0] + 5e-3) & (mid[:, 0] < box[2] - 5e-3)
+        assert L[core].mean() == pytest.approx(s, rel=0.1), (s, L[core].mean())  # measured 0.997-1.069
+    # the transition is graded: triangles that share an edge differ in size by less than the size ratio
+    t = m.triangles
+    half = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    face = np.tile(np.arange(len(t)), 3)
+    order = np.lexsort((half[:, 1], half[:, 0]))
+    k, f = half[order], face[order]
+    same = (k[1:] == k[:-1]).all(axis=1)
+    r = np.sqrt(m.areas())
+    ratio = np.maximum(r[f[:-1][same]], r[f[1:][same]]) / np.minimum(r[f[:-1][same]], r[f[1:][same]])
+    assert ratio.max() < 2.5  # measured 1.61-2.28
+    # the paper's model has 279 elements, 275 of them in this block; the meshers differ
+    assert 250 < len(m) < 320
+
+
+def test_graded_polygon_with_hole_and_overlapping_regions():
+    outer = [(0, 0), (0.04, 0), (0.04, 0.02), (0, 0.02)]
+    hole = [(0.025, 0.005), (0.035, 0.005), (0.035, 0.015), (0.025, 0.015)]
+    regions = [((0.0, 0.0, 0.02, 0.02), 1e-3), ((0.015, 0.0, 0.03, 0.01), 5e-4)]  # overlap: 0.5 mm wins
+    m = fm.polygon(outer, 2e-3, holes=[hole], size_regions=regions)
+    check_mesh(m, 0.04 * 0.02 - 0.01**2, 2 * (0.04 + 0.02) + 0.04, 0.04)
+    check_conforming(m, euler=0)
+    graded_edge_checks(m, 2e-3, regions)
+    np.testing.assert_array_equal(fm.local_size([(0.01, 0.01), (0.017, 0.005), (0.035, 0.018), (0.02, 0.01)], 2e-3, regions),
+                                  [1e-3, 5e-4, 2e-3, 5e-4])  # closed boxes: (0.02, 0.01) lies in both
+    mid, L = edge_midpoints_and_lengths(m)
+    for lo, hi, s in ((0.001, 0.012, 1e-3), (0.036, 0.04, 2e-3)):
+        band = (mid[:, 0] > lo) & (mid[:, 0] < hi) & (mid[:, 1] > 0.012)
+        assert L[band].mean() == pytest.approx(s, rel=0.1)
+    band = (mid[:, 0] > 0.0165) & (mid[:, 0] < 0.0235) & (mid[:, 1] < 0.0085)
+    assert L[band].mean() == pytest.approx(5e-4, rel=0.1)
+
+
+def test_graded_gradation_spreads_the_small_size():
+    W, H = 0.06, 0.01
+    regions = [((0.0, 0.0, 0.02, H), 1e-3)]
+    plain = fm.rectangle(W, H, 4e-3, size_regions=regions)
+    graded = fm.rectangle(W, H, 4e-3, size_regions=regions, gradation=0.3)
+    for m, g in ((plain, None), (graded, 0.3)):
+        check_mesh(m, W * H, 2 * (W + H), W)
+        check_conforming(m)
+        graded_edge_checks(m, 4e-3, regions, g)
+    np.testing.assert_allclose(fm.local_size([(0.01, 0.005), (0.025, 0.005), (0.05, 0.005)], 4e-3, regions, 0.3),
+                               [1e-3, 2.5e-3, 4e-3], rtol=1e-12)
+    assert len(graded) > len(plain)
+    for m, lo in ((plain, 3.4e-3), (graded, 2.0e-3)):
+        mid, L = edge_midpoints_and_lengths(m)
+        near = (mid[:, 0] > 0.022) & (mid[:, 0] < 0.03)  # the coarse side of the border
+        assert L[near].mean() == pytest.approx(lo, rel=0.25)
+
+
+def test_graded_size_regions_outside_and_everywhere():
+    # a box outside the domain changes nothing but the code path; a box covering it sets its size
+    m0 = fm.rectangle(0.01, 0.01, 1e-3)
+    m1 = fm.rectangle(0.01, 0.01, 1e-3, size_regions=[((1.0, 1.0, 2.0, 2.0), 1e-4)])
+    assert len(m1) == len(m0) and m1.mean_edge_length() == pytest.approx(m0.mean_edge_length(), rel=1e-6)
+    m2 = fm.rectangle(0.01, 0.01, 5e-3, size_regions=[((-1.0, -1.0, 1.0, 1.0), 1e-3)])
+    check_mesh(m2, 1e-4, 0.04, 0.01)
+    check_sizes(m2, 1e-3)
+
+
+def test_graded_rejects_bad_input():
+    rect = dict(width=0.01, height=0.01, size=1e-3)
+    with pytest.raises(ValueError, match=r"size_regions\[0\]: the box needs xmin < xmax"):
+        fm.rectangle(**rect, size_regions=[((0.0, 0.0, 0.0, 1.0), 1e-3)])
+    with pytest.raises(ValueError, match=r"size_regions\[1\] size must be a positive finite length \[m\], got 0"):
+        fm.rectangle(**rect, size_regions=[((0, 0, 1, 1), 1e-3), ((0, 0, 1, 1), 0)])
+    with pytest.raises(ValueError, match=r"size_regions\[0\]: the box must be four finite numbers"):
+        fm.polygon([(0, 0), (1, 0), (0, 1)], 0.1, size_regions=[((0, 0, 1, float("nan")), 0.1)])
+    with pytest.raises(ValueError, match=r"size_regions\[0\] must be \(\(xmin, ymin, xmax, ymax\), size\)"):
+        fm.polygon([(0, 0), (1, 0), (0, 1)], 0.1, size_regions=[(0, 0, 1, 1)])
+    with pytest.raises(ValueError, match="gradation must be None or a positive finite number, got 0"):
+        fm.rectangle(**rect, size_regions=[((0, 0, 1, 1), 1e-3)], gradation=0)
+    with pytest.raises(ValueError, match="size_regions and gradation need pattern='delaunay', not 'diagonal'"):
+        fm.rectangle(**rect, pattern="diagonal", size_regions=[((0, 0, 1, 1), 1e-3)])
+    import _fdem_mesher  # the compiled module checks on its own
+    square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    with pytest.raises(ValueError, match=r"size_regions\[0\]: the box needs xmin < xmax and ymin < ymax"):
+        _fdem_mesher.triangulate(square, size=0.5, size_regions=[((0, 1, 1, 0), 0.1)])
+    with pytest.raises(ValueError, match=r"size_regions\[0\]: the size must be a positive finite length, got -0.1"):
+        _fdem_mesher.triangulate(square, size=0.5, size_regions=[((0, 0, 1, 1), -0.1)])
+    with pytest.raises(ValueError, match=r"size_regions\[0\]: expected \(\(xmin, ymin, xmax, ymax\), size\)"):
+        _fdem_mesher.triangulate(square, size=0.5, size_regions=[("ab", 0.1, 3)])
+    with pytest.raises(ValueError, match="gradation must be a positive"):
+        _fdem_mesher.triangulate(square, size=0.5, size_regions=[((0, 0, 1, 1), 0.1)], gradation=-1.0)
+    with pytest.raises(ValueError, match=r"max_nodes=1000"):  # the graded boundary split is counted first
+        _fdem_mesher.triangulate(square, size=0.5, boundary_size=0.5, size_regions=[((0, 0, 1, 1), 1e-4)], max_nodes=1000)
+
+
+def test_check_conforming_detects_a_hanging_node():
+    m = fm.Mesh([(0, 0), (2, 0), (1, 1), (1, 0), (1, -1)], [(0, 1, 2), (0, 4, 3), (3, 4, 1)])
+    with pytest.raises(AssertionError, match="node 3 hangs on an edge"):
+        check_conforming(m)

@@ -536,10 +536,16 @@ def test_rotation_invariance(kp, angle, about, dist):
     a, b = geometry_outputs(C, T, dist), geometry_outputs(Cr, Tr, dist)
     Rm = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
     a[2:] = (a[2:].reshape(-1, 2) @ Rm.T).ravel()
-    feature = min(min_height(C), min_height(T), math.sqrt(g["area"]))
+    delta = 4 * U * (np.abs(np.vstack([C, T])).max() + np.abs(about).max())
+    # The smallest feature includes the gap between a vertex of C and one of T (vertex_vertex pairs);
+    # a gap within a few thousand roundings of the rotation is a topology the rounding may flip (the
+    # clip then orders the two vertices either way and dS/dx jumps), as for collinear edges above.
+    gap = min(np.linalg.norm(c - t) for c in C for t in T)
+    if gap < 1e4 * delta:
+        return
+    feature = min(min_height(C), min_height(T), math.sqrt(g["area"]), gap)
     probe = 1e-4 * feature
     kappa = max(sensitivity(lambda x, y: geometry_outputs(x, y, dist), X, Y, probe) for X, Y in ((C, T), (Cr, Tr)))
-    delta = 4 * U * (np.abs(np.vstack([C, T])).max() + np.abs(about).max())
     # floor: every b n carries the vertex rounding u L, in dS/dx and (times phi') in the forces
     L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
     dphi = g["area"] / ((tri_area(C) + tri_area(T)) / 2)

@@ -12,6 +12,9 @@ Meshes come from
 * :func:`polygon` -- a simple polygon with optional polygonal holes, unstructured;
 * :func:`read` -- a gmsh ``.msh`` file, or any file meshio reads that holds triangle cells.
 
+:func:`rectangle` ('delaunay') and :func:`polygon` also make graded meshes: ``size_regions``
+prescribes other sizes inside axis-aligned boxes (see :func:`local_size` for the size field).
+
 The unstructured meshes are quality constrained Delaunay triangulations by CGAL's 2D mesher (the
 compiled module ``_fdem_mesher``, imported only when one is made), with every angle at least about
 20.7 degrees away from sharp input corners.
@@ -30,6 +33,15 @@ rectangles, ``mean / h`` lies in [0.94, 1.11] with 2 to 5 elements across the sh
 1 mm gives 1.014, the 60 mm equilateral triangle at 2.5 mm 1.016. Every edge is at most ``1.45 h``
 long (a guarantee), and in practice at least about ``0.7 h`` long unless the domain has features
 (short input edges, narrow parts) smaller than that.
+
+Graded meshes. With ``size_regions`` the target size becomes a field h(x) (:func:`local_size`):
+the boundary is split into pieces following h (equal increments of the integral of ds/h, so a
+piece inside one box is at most that box's size), and CGAL bounds the longest edge of each
+triangle by ``EDGE_BOUND_FACTOR * h(centroid)``. The shape bound makes the element sizes grade
+over one to two elements across a border between boxes of different sizes; ``gradation`` spreads
+the smaller size further, linearly. Away from the borders (by about the larger size) the mean
+edge length of a box comes out at its size, with the uniform calibration above (tests:
+tests/test_mesh.py, graded section).
 """
 
 import math
@@ -37,7 +49,7 @@ import numbers
 
 import numpy as np
 
-__all__ = ["Mesh", "rectangle", "polygon", "read", "PATTERNS", "EDGE_BOUND_FACTOR", "SHAPE_BOUND"]
+__all__ = ["Mesh", "rectangle", "polygon", "read", "local_size", "PATTERNS", "EDGE_BOUND_FACTOR", "SHAPE_BOUND"]
 
 #: Ratio of CGAL's edge-length bound to the requested ``size`` (see the module notes).
 EDGE_BOUND_FACTOR = 1.45
@@ -71,6 +83,74 @@ def _signed_areas(nodes, triangles):
     p = nodes[triangles]
     return 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
                   - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+
+
+def _size_regions(size_regions):
+    """Check ``size_regions`` and return it as a list of ((xmin, ymin, xmax, ymax), size) of floats."""
+    out = []
+    for i, item in enumerate(() if size_regions is None else size_regions):
+        try:
+            box, s = item
+            box = tuple(float(v) for v in box)
+        except (TypeError, ValueError):
+            raise ValueError(f"size_regions[{i}] must be ((xmin, ymin, xmax, ymax), size), got {item!r}") from None
+        if len(box) != 4 or not all(math.isfinite(v) for v in box):
+            raise ValueError(f"size_regions[{i}]: the box must be four finite numbers (xmin, ymin, xmax, ymax), "
+                             f"got {box!r}")
+        if not (box[0] < box[2] and box[1] < box[3]):
+            raise ValueError(f"size_regions[{i}]: the box needs xmin < xmax and ymin < ymax, got {box!r}")
+        out.append((box, _positive_length(f"size_regions[{i}] size", s)))
+    return out
+
+
+def _gradation(gradation):
+    if gradation is None:
+        return math.inf
+    if (isinstance(gradation, bool) or not isinstance(gradation, numbers.Real)
+            or not (math.isfinite(gradation) and gradation > 0)):
+        raise ValueError(f"gradation must be None or a positive finite number, got {gradation!r}")
+    return float(gradation)
+
+
+def local_size(points, size, size_regions=(), gradation=None):
+    """The target element size of a graded mesh at ``points`` [m].
+
+    Parameters
+    ----------
+    points : (P, 2) array_like of float
+        Positions [m].
+    size : float
+        Size outside every box [m].
+    size_regions : sequence of ((xmin, ymin, xmax, ymax), size_i)
+        Axis-aligned boxes [m] (closed) and their sizes [m]; where boxes overlap the smallest
+        size holds.
+    gradation : float, optional
+        None: the size is piecewise constant. A number g > 0: it is also at most
+        ``size_i + g * dist(x, box_i)`` for every box, so that small sizes spread into the
+        neighbouring coarser parts with slope g (0.3 to 1 are usual values).
+
+    Returns
+    -------
+    (P,) float64 ndarray
+        The field that :func:`polygon` and :func:`rectangle` mesh to (the same formula as the
+        compiled mesher's).
+    """
+    d = _positive_length("size", size)
+    regions = _size_regions(size_regions)
+    g = _gradation(gradation)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    x, y = p[:, 0], p[:, 1]
+    inside = np.full(len(p), math.inf)
+    for (x0, y0, x1, y1), s in regions:
+        hit = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+        inside[hit] = np.minimum(inside[hit], s)
+    h = np.where(np.isfinite(inside), inside, d)
+    if math.isfinite(g):
+        for (x0, y0, x1, y1), s in regions:
+            dx = np.maximum(np.maximum(x0 - x, 0.0), x - x1)
+            dy = np.maximum(np.maximum(y0 - y, 0.0), y - y1)
+            h = np.minimum(h, s + g * np.hypot(dx, dy))
+    return h
 
 
 class Mesh:
@@ -211,7 +291,7 @@ class Mesh:
 
 
 # --- generators ---------------------------------------------------------------------------------
-def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
+def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay", size_regions=(), gradation=None):
     """Mesh of the rectangle [x0, x0 + width] x [y0, y0 + height].
 
     Parameters
@@ -230,6 +310,11 @@ def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
         'diagonal': two right triangles per cell, cut by the diagonal from the lower-left corner.
         'cross': four triangles per cell around an added cell-centre node; one cell
         (``size >= width, height``) gives the four equal triangles of a single block.
+    size_regions : sequence of ((xmin, ymin, xmax, ymax), size_i)
+        'delaunay' only: a graded mesh, with target size ``size_i`` inside each box [m]
+        (absolute coordinates) and ``size`` elsewhere; see :func:`polygon`.
+    gradation : float, optional
+        'delaunay' only: see :func:`local_size`.
 
     Returns
     -------
@@ -238,7 +323,8 @@ def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
     Raises
     ------
     ValueError
-        For an unknown pattern or a non-positive or non-finite width, height, size or origin.
+        For an unknown pattern or a non-positive or non-finite width, height, size or origin, or
+        ``size_regions`` with a structured pattern.
     """
     if pattern not in PATTERNS:
         raise ValueError(f"unknown pattern {pattern!r}; valid patterns are {', '.join(map(repr, PATTERNS))}")
@@ -252,7 +338,9 @@ def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
 
     if pattern == "delaunay":
         corners = [(x0, y0), (x0 + w, y0), (x0 + w, y0 + h), (x0, y0 + h)]
-        return polygon(corners, d)
+        return polygon(corners, d, size_regions=size_regions, gradation=gradation)
+    if size_regions or gradation is not None:
+        raise ValueError(f"size_regions and gradation need pattern='delaunay', not {pattern!r}")
 
     nx = max(1, int(math.floor(w / d + 0.5)))
     ny = max(1, int(math.floor(h / d + 0.5)))
@@ -277,7 +365,8 @@ def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay"):
     return Mesh(np.concatenate(nodes), tris)
 
 
-def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, max_nodes=10_000_000):
+def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, max_nodes=10_000_000, size_regions=(),
+            gradation=None):
     """Unstructured mesh of a simple polygon with optional polygonal holes.
 
     Parameters
@@ -298,6 +387,18 @@ def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, m
         CGAL's shape bound B = sin^2(minimum angle), in [0, 0.125]; 0.125 gives ~20.7 degrees.
     max_nodes : int
         Refinement fails with ValueError beyond this many nodes (guards against a tiny ``size``).
+    size_regions : sequence of ((xmin, ymin, xmax, ymax), size_i)
+        A graded mesh: target size ``size_i`` [m] inside each axis-aligned box (coordinates [m];
+        the smallest where boxes overlap), ``size`` elsewhere. The boundary is split following the
+        local size and CGAL's edge bound is ``max_edge / size`` times the local size at each
+        triangle's centroid; the result is one conforming mesh whose sizes grade across the box
+        borders (module notes). E.g. three segments of a 90 x 10 mm bar::
+
+            polygon([(0, 0), (0.09, 0), (0.09, 0.01), (0, 0.01)], 5e-3,
+                    size_regions=[((0, 0, 0.03, 0.01), 2e-3), ((0.03, 0, 0.06, 0.01), 3e-3)])
+    gradation : float, optional
+        None (default): piecewise-constant sizes. A number g > 0: sizes also at most
+        ``size_i + g * dist(x, box_i)`` (:func:`local_size`).
 
     Returns
     -------
@@ -309,13 +410,22 @@ def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, m
     ValueError
         For a non-positive or non-finite size, non-finite coordinates, fewer than 3 distinct
         vertices, zero-length edges, boundaries that cross or touch, holes outside the outer
-        boundary or inside one another, or a mesh larger than ``max_nodes``.
+        boundary or inside one another, a mesh larger than ``max_nodes``, or malformed
+        ``size_regions`` (an empty or non-finite box, a non-positive size) or ``gradation``.
     """
     d = _positive_length("size", size)
     bound = EDGE_BOUND_FACTOR * d if max_edge is None else _positive_length("max_edge", max_edge)
     holes = [] if holes is None else list(holes)
-    nodes, tris = _mesher().triangulate(points, holes, size=bound, shape_bound=float(shape_bound),
-                                        boundary_size=d, max_nodes=int(max_nodes))
+    regions = _size_regions(size_regions)
+    g = _gradation(gradation)
+    if not regions:
+        nodes, tris = _mesher().triangulate(points, holes, size=bound, shape_bound=float(shape_bound),
+                                            boundary_size=d, max_nodes=int(max_nodes))
+        return Mesh(nodes, tris)
+    factor = bound / d  # edge bound / target size, applied to every region
+    nodes, tris = _mesher().triangulate(points, holes, size=bound, shape_bound=float(shape_bound), boundary_size=d,
+                                        max_nodes=int(max_nodes), size_regions=[(b, factor * s) for b, s in regions],
+                                        gradation=factor * g)
     return Mesh(nodes, tris)
 
 

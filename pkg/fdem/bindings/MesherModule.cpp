@@ -12,6 +12,13 @@
 //      seed points are needed), and refine it with Delaunay_mesher_2 under
 //      Delaunay_mesh_size_criteria_2(shape_bound, size);
 //   4. return the in-domain faces, counter-clockwise, over compactly numbered vertices.
+//
+// Graded meshes (size_regions non-empty): the size bound becomes a field h(x) -- `size` outside the
+// axis-aligned boxes of size_regions, the smallest bound of the boxes holding x inside them, and,
+// with a finite gradation g, at most bound_i + g dist(x, box_i) for every box. The boundary edges
+// are split so that the pieces follow boundary_size * h(x) / size (equal increments of
+// int ds / h), and CGAL's size test is made at each triangle's centroid (GradedCriteria); the
+// shape bound then grades the elements across the borders of the boxes.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
@@ -26,6 +33,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -52,6 +60,88 @@ using VH    = Cdt::Vertex_handle;
 using FH    = Cdt::Face_handle;
 
 using Ring = std::vector<Point>;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// An axis-aligned box of a graded mesh and its size bound.
+struct Region {
+	double xmin, ymin, xmax, ymax, h;
+};
+
+// The size bound of a graded mesh as a function of position (see the header).
+struct SizeField {
+	double              base = 0;        // bound outside every box
+	std::vector<Region> regions;         // empty: the uniform bound `base`
+	double              gradation = inf; // slope of the spread of small bounds; inf: none
+
+	bool uniform() const { return regions.empty(); }
+
+	double at(double x, double y) const
+	{
+		double inside = inf;
+		for (const auto& r : regions)
+			if (x >= r.xmin && x <= r.xmax && y >= r.ymin && y <= r.ymax) inside = std::min(inside, r.h);
+		double h = inside < inf ? inside : base;
+		if (std::isfinite(gradation))
+			for (const auto& r : regions) {
+				const double dx = std::max({ r.xmin - x, 0.0, x - r.xmax }), dy = std::max({ r.ymin - y, 0.0, y - r.ymax });
+				h = std::min(h, r.h + gradation * std::hypot(dx, dy));
+			}
+		return h;
+	}
+};
+
+// Delaunay_mesh_size_criteria_2 with the size bound of a SizeField evaluated at the centroid of each
+// face (the quality is normalised by the local bound, as CGAL's refinement queue expects).
+class GradedCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdt> {
+	using SizeBase = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
+	const SizeField* field;
+
+public:
+	explicit GradedCriteria(double shapeBound = 0.125, const SizeField* f = nullptr)
+	        : CGAL::Delaunay_mesh_criteria_2<Cdt>(shapeBound) // the virtual base: set by the most derived class
+	        , SizeBase(shapeBound, f ? f->base : 0)
+	        , field(f)
+	{
+	}
+
+	class Is_bad : public SizeBase::Is_bad {
+		const SizeField* field;
+
+	public:
+		Is_bad(double shapeBound, const SizeField* f, const Geom_traits& traits)
+		        : SizeBase::Is_bad(shapeBound, f ? f->base : 0, traits)
+		        , field(f)
+		{
+		}
+		using SizeBase::Is_bad::operator(); // the Quality overload
+
+		CGAL::Mesh_2::Face_badness operator()(const FH& fh, Quality& q) const
+		{
+			const Point& pa = fh->vertex(0)->point();
+			const Point& pb = fh->vertex(1)->point();
+			const Point& pc = fh->vertex(2)->point();
+			double       l[3] = { CGAL::to_double(CGAL::squared_distance(pb, pc)), CGAL::to_double(CGAL::squared_distance(pc, pa)),
+                                    CGAL::to_double(CGAL::squared_distance(pa, pb)) };
+			std::sort(l, l + 3);
+			q.second = 0;
+			if (field) {
+				const double h = field->at((pa.x() + pb.x() + pc.x()) / 3, (pa.y() + pb.y() + pc.y()) / 3);
+				q.second       = l[2] / (h * h);
+				if (q.size() > 1) {
+					q.first = 1; // (the sine is not computed)
+					return CGAL::Mesh_2::IMPERATIVELY_BAD;
+				}
+			}
+			const double area2 = 2 * CGAL::to_double(CGAL::area(pa, pb, pc));
+			q.first            = area2 * area2 / (l[2] * l[1]); // squared sine of the smallest angle
+			return q.sine() < this->B ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
+		}
+	};
+
+	Is_bad is_bad_object() const { return Is_bad(this->bound(), field, this->traits); }
+};
+using GradedMesher = CGAL::Delaunay_mesher_2<Cdt, GradedCriteria>;
 
 // A ring of the domain: index 0 is the outer boundary, index k >= 1 is hole k-1.
 std::string ringName(std::size_t r)
@@ -220,7 +310,119 @@ Ring splitRing(const Ring& ring, double h)
 	return out;
 }
 
-py::tuple triangulate(const py::object& outer, const py::object& holes, double size, double shapeBound, double boundarySize, std::int64_t maxNodes)
+// Graded splitting of the edge a-b: piece lengths follow ratio * field.at(x). The edge is cut at its
+// crossings with the boxes' sides (between them the field without gradation is constant) and, with
+// a gradation, each part into 64 sub-intervals; 1/h is taken at the middle of each. The pieces are
+// equal increments of int ds / (ratio h): their number is ceil of that integral, so a piece inside
+// one box is no longer than ratio * h there. With `out`, appends the interior split points.
+double gradedPieces(const Point& a, const Point& b, const SizeField& field, double ratio, Ring* out = nullptr)
+{
+	if (!(ratio > 0)) return 1;
+	const double ax = CGAL::to_double(a.x()), ay = CGAL::to_double(a.y());
+	const double dx = CGAL::to_double(b.x()) - ax, dy = CGAL::to_double(b.y()) - ay;
+	const double L = std::hypot(dx, dy);
+	std::vector<double> cuts { 0.0, 1.0 };
+	auto cross = [&](double start, double delta, double value) {
+		if (delta == 0) return;
+		const double t = (value - start) / delta;
+		if (t > 0 && t < 1) cuts.push_back(t);
+	};
+	for (const auto& r : field.regions) {
+		cross(ax, dx, r.xmin);
+		cross(ax, dx, r.xmax);
+		cross(ay, dy, r.ymin);
+		cross(ay, dy, r.ymax);
+	}
+	std::sort(cuts.begin(), cuts.end());
+	cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+	const int sub = std::isfinite(field.gradation) ? 64 : 1;
+	// the parts [t0, t1] of the edge with their weight w = 1/(ratio h) per unit length
+	std::vector<std::pair<double, double>> parts; // (t1, w); t0 is the previous t1
+	double                                 total = 0;
+	for (std::size_t c = 0; c + 1 < cuts.size(); ++c)
+		for (int k = 0; k < sub; ++k) {
+			const double t0 = cuts[c] + (cuts[c + 1] - cuts[c]) * k / sub, t1 = cuts[c] + (cuts[c + 1] - cuts[c]) * (k + 1) / sub;
+			const double tm = 0.5 * (t0 + t1);
+			const double w  = 1 / (ratio * field.at(ax + tm * dx, ay + tm * dy));
+			parts.emplace_back(t1, w);
+			total += w * (t1 - t0) * L;
+		}
+	const double n = std::max(1.0, std::ceil(total * (1 - 1e-12)));
+	if (!out || n < 2) return n;
+	if (n > 1e9) throw py::value_error("_fdem_mesher: internal error, graded split of " + fmt(n) + " pieces");
+	double      t0 = 0, acc = 0; // acc: integral up to t0
+	std::size_t j  = 0;
+	for (std::int64_t k = 1; k < static_cast<std::int64_t>(n); ++k) {
+		const double target = total * static_cast<double>(k) / n;
+		for (;;) {
+			const double seg = parts[j].second * (parts[j].first - t0) * L;
+			if (acc + seg >= target || j + 1 == parts.size()) break;
+			acc += seg;
+			t0 = parts[j].first;
+			++j;
+		}
+		const double t = std::min(parts[j].first, t0 + (target - acc) / (parts[j].second * L));
+		out->emplace_back(ax + t * dx, ay + t * dy);
+	}
+	return n;
+}
+
+// Split every edge of a ring by gradedPieces.
+Ring splitRingGraded(const Ring& ring, const SizeField& field, double ratio)
+{
+	Ring out;
+	for (std::size_t i = 0; i < ring.size(); ++i) {
+		out.push_back(ring[i]);
+		gradedPieces(ring[i], ring[(i + 1) % ring.size()], field, ratio, &out);
+	}
+	return out;
+}
+
+// size_regions: a sequence of ((xmin, ymin, xmax, ymax), bound).
+std::vector<Region> readRegions(const py::object& obj)
+{
+	std::vector<Region> regions;
+	if (obj.is_none()) return regions;
+	std::size_t i = 0;
+	for (const py::handle& item : obj) {
+		const std::string name = "size_regions[" + std::to_string(i++) + "]";
+		std::vector<double> box;
+		double              h = 0;
+		try {
+			auto pair = item.cast<std::pair<py::object, double>>();
+			box       = pair.first.cast<std::vector<double>>();
+			h         = pair.second;
+		} catch (const py::cast_error&) {
+			throw py::value_error(name + ": expected ((xmin, ymin, xmax, ymax), size)");
+		}
+		if (box.size() != 4) throw py::value_error(name + ": the box must be (xmin, ymin, xmax, ymax), got " + std::to_string(box.size()) + " numbers");
+		for (double v : box)
+			if (!std::isfinite(v)) throw py::value_error(name + ": the box has a non-finite coordinate " + fmt(v));
+		if (!(box[0] < box[2]) || !(box[1] < box[3]))
+			throw py::value_error(name + ": the box needs xmin < xmax and ymin < ymax, got (" + fmt(box[0]) + ", " + fmt(box[1]) + ", "
+			                      + fmt(box[2]) + ", " + fmt(box[3]) + ")");
+		if (!std::isfinite(h) || !(h > 0)) throw py::value_error(name + ": the size must be a positive finite length, got " + fmt(h));
+		regions.push_back({ box[0], box[1], box[2], box[3], h });
+	}
+	return regions;
+}
+
+// Refine cdt (domain already marked) with mesher type M; max_nodes guard.
+template <class M, class C> void refine(Cdt& cdt, const C& criteria, std::int64_t maxNodes, double size)
+{
+	M mesher(cdt, criteria);
+	mesher.init(true); // keep our marks: the domain is the odd-depth faces
+	for (std::size_t step = 1; mesher.step_by_step_refine_mesh(); ++step) {
+		if (step % 4096 != 0) continue;
+		if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+		if (static_cast<std::int64_t>(cdt.number_of_vertices()) > maxNodes)
+			throw py::value_error("the mesh exceeds max_nodes=" + std::to_string(maxNodes) + " vertices; size " + fmt(size)
+			                      + " is too small for this domain");
+	}
+}
+
+py::tuple triangulate(const py::object& outer, const py::object& holes, double size, double shapeBound, double boundarySize, std::int64_t maxNodes,
+                      const py::object& sizeRegions, double gradation)
 {
 	if (!std::isfinite(size) || !(size > 0)) throw py::value_error("size must be a positive finite length, got " + fmt(size));
 	if (!std::isfinite(shapeBound) || shapeBound < 0 || shapeBound > 0.125)
@@ -229,6 +431,13 @@ py::tuple triangulate(const py::object& outer, const py::object& holes, double s
 	if (!std::isfinite(boundarySize) || boundarySize < 0)
 		throw py::value_error("boundary_size must be a finite length >= 0 (0: do not split the boundary), got " + fmt(boundarySize));
 	if (maxNodes < 3) throw py::value_error("max_nodes must be at least 3, got " + std::to_string(maxNodes));
+	if (std::isnan(gradation) || !(gradation > 0))
+		throw py::value_error("gradation must be a positive length ratio (inf: none), got " + fmt(gradation));
+	SizeField field;
+	field.base      = size;
+	field.regions   = readRegions(sizeRegions);
+	field.gradation = gradation;
+	const double ratio = boundarySize / size; // boundary piece length / size bound
 
 	std::vector<Ring> rings;
 	rings.push_back(readRing(outer, 0));
@@ -239,7 +448,8 @@ py::tuple triangulate(const py::object& outer, const py::object& holes, double s
 	double splitPoints = 0; // counted before splitting: a tiny boundary_size must not exhaust memory
 	for (const auto& ring : rings)
 		for (std::size_t i = 0; i < ring.size(); ++i)
-			splitPoints += pieces(ring[i], ring[(i + 1) % ring.size()], boundarySize);
+			splitPoints += field.uniform() ? pieces(ring[i], ring[(i + 1) % ring.size()], boundarySize)
+			                               : gradedPieces(ring[i], ring[(i + 1) % ring.size()], field, ratio);
 	if (splitPoints > static_cast<double>(maxNodes))
 		throw py::value_error("the split boundary alone has " + fmt(splitPoints) + " points, more than max_nodes="
 		                      + std::to_string(maxNodes) + "; boundary_size " + fmt(boundarySize) + " is too small");
@@ -251,22 +461,16 @@ py::tuple triangulate(const py::object& outer, const py::object& holes, double s
 
 	std::vector<Ring> meshed;
 	for (const auto& ring : rings)
-		meshed.push_back(splitRing(ring, boundarySize));
+		meshed.push_back(field.uniform() ? splitRing(ring, boundarySize) : splitRingGraded(ring, field, ratio));
 	Cdt cdt;
 	insertRings(cdt, meshed, false);
 	computeDepths(cdt);
 	for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f)
 		f->set_in_domain(!cdt.is_infinite(f) && f->info() % 2 == 1);
 
-	Mesher mesher(cdt, Crit(shapeBound, size));
-	mesher.init(true); // keep our marks: the domain is the odd-depth faces
-	for (std::size_t step = 1; mesher.step_by_step_refine_mesh(); ++step) {
-		if (step % 4096 != 0) continue;
-		if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-		if (static_cast<std::int64_t>(cdt.number_of_vertices()) > maxNodes)
-			throw py::value_error("the mesh exceeds max_nodes=" + std::to_string(maxNodes) + " vertices; size " + fmt(size)
-			                      + " is too small for this domain");
-	}
+	if (field.uniform()) refine<Mesher>(cdt, Crit(shapeBound, size), maxNodes, size);
+	else
+		refine<GradedMesher>(cdt, GradedCriteria(shapeBound, &field), maxNodes, size);
 
 	// Sanity: refinement keeps the domain, i.e. in-domain faces are exactly the odd-depth ones.
 	computeDepths(cdt);
@@ -315,7 +519,8 @@ PYBIND11_MODULE(_fdem_mesher, m)
 	m.doc() = "Quality constrained Delaunay triangulation of 2D polygonal domains (CGAL 2D mesher), for fdem.mesh.";
 	m.def("triangulate", &triangulate, py::arg("outer"), py::arg("holes") = py::list(), py::kw_only(), py::arg("size"),
 	      py::arg("shape_bound") = 0.125, py::arg("boundary_size") = 0.0, py::arg("max_nodes") = std::int64_t(10000000),
-	      R"doc(triangulate(outer, holes=[], *, size, shape_bound=0.125, boundary_size=0.0, max_nodes=10000000)
+	      py::arg("size_regions") = py::list(), py::arg("gradation") = inf,
+	      R"doc(triangulate(outer, holes=[], *, size, shape_bound=0.125, boundary_size=0.0, max_nodes=10000000, size_regions=[], gradation=inf)
 
 Quality triangulation of the polygon ``outer`` minus the polygons ``holes``.
 
@@ -334,6 +539,14 @@ boundary_size : float
     If > 0, every boundary edge is first split into equal pieces no longer than this [m].
 max_nodes : int
     Refinement stops with ValueError beyond this many vertices.
+size_regions : sequence of ((xmin, ymin, xmax, ymax), bound)
+    Graded mesh: inside each axis-aligned box the size bound is ``bound`` (the smallest of the boxes
+    holding a point), outside all of them ``size``; CGAL tests it at each triangle's centroid. The
+    boundary is then split into pieces following ``boundary_size * bound(x) / size``.
+gradation : float
+    With size_regions: the bound at x is also at most ``bound_i + gradation * dist(x, box_i)`` for
+    every box (the small sizes spread with this slope); ``inf`` (default): no spreading, a piecewise
+    constant bound.
 
 Returns
 -------
@@ -347,6 +560,7 @@ Raises
 ValueError
     On non-finite coordinates, rings with fewer than 3 distinct points, zero-length edges, rings
     that touch or cross each other or themselves, holes not nested in the outer boundary, or a
-    non-positive/non-finite ``size``.
+    non-positive/non-finite ``size``, or malformed ``size_regions`` (empty or non-finite box,
+    non-positive size) or a non-positive ``gradation``.
 )doc");
 }

@@ -1,0 +1,346 @@
+"""Paper section 3.3, sensitivity of the contact force to the mesh size (Figs. 7-8, Table 1): a 10 mm
+square Block-1 of four equal triangles (its diagonals) slides at a constant 5 m/s along x, its
+vertical position held, over a fixed 90 x 10 mm Block-2 whose three 30 mm segments are meshed
+unstructured (Delaunay) with the prescribed sizes of Table 1 (Case-1..6: permutations of 2, 3 and
+5 mm), with a small constant overlap (E = 30 GPa, nu = 0.1, rho = 2700 kg/m^3,
+P_n = P_s = 300 GPa, eta = 9e4 kg/(m s), dt = 6e-8 s, no gravity, no friction, 0.012 s
+simulated, i.e. a 60 mm slide). The paper: Munjiza's force fluctuates in all six cases, the
+energy-conserving force "remains nearly constant".
+
+Set-up (not in the paper, stated in metrics.json too):
+- The overlap: Block-1's bottom side lies DEPTH = 0.05 mm below Block-2's top side (2.5 % of the
+  2 mm, 1 % of the 5 mm elements; the depth of the notes' test A-8).
+- Block-1 starts with its left side at X_START = 10 mm and ends at 70 mm: it is always wholly over
+  Block-2, so there are no entry or exit transients. Both blocks have every DOF prescribed
+  (Block-1 at (5, 0) m/s, Block-2 at rest): the run is pure kinematics, the force a function of
+  Block-1's position only.
+- Block-2's segments: fdem.mesh.rectangle(..., size_regions=...) (CGAL, the size bound evaluated at
+  each triangle's centroid, sizes graded across the segment borders by the angle bound), 284-295
+  elements against the paper's 275 (279 - 4).
+- Also: structured Block-2 meshes (pattern 'diagonal', h = 2 and 5 mm) in two runs each, Block-2
+  shifted by 0 and h/2 along x, for both models.
+
+Measured: the total normal force F_n, the y component of the sum over the real interactions
+between the two bodies of the force on Block-1 (normalForce is the force on body 2 of a pair);
+the x component (F_x) is reported too. `fluctuation` = (max - min) / mean of F_n over the whole
+slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the
+energy-conserving interactions, the script also evaluates
+- the notes' flat-intrusion estimate (shared/notes/algorithms.md A3, caution 2):
+  F = P_n DEPTH sum_i w_i^2 / S_d,i, w_i the part of target element i's top side under Block-1
+  and S_d,i = (25 mm^2 + A_i)/2 (pairs are not additive, so F depends on how Block-1's side cuts
+  Block-2's mesh);
+- a body-level alternative (not implemented in the plugin): the potential of the summed overlap
+  S_tot = sum S_i of all element pairs of the two bodies, F = P_n S_tot |grad S_tot| / S_ref with
+  grad S_tot = sum grad S_i and S_ref = Block-1's area (a constant: only the constancy of this force
+  means something, its level scales with the arbitrary S_ref).
+
+Findings of the full run (4.7 min on one core; forces in MN/m, EC = energy-conserving):
+- No entry or exit transients (kinematic run, contact from the first step). Both forces are
+  mesh dependent. Over the whole slide, fluctuation EC 0.72-0.87, Munjiza 0.65-0.82.
+- Segment means (Block-1 wholly inside one segment): EC 19.9 (2 mm), 26.8 (3 mm), 31.8-33.4
+  (5 mm), i.e. rising with the size (F ~ sum w_i^2 / S_d,i); Munjiza 350-373 (2 mm),
+  246-255 (3 mm), 171-187 (5 mm), falling with it (pressure ~ 3 p DEPTH / H_i).
+- Within a segment EC oscillates with the position of Block-1's sides relative to the target
+  nodes, with the period of the top-side nodes: 8-11 % (2-3 mm), 31-47 % (5 mm), as on the
+  structured meshes (10.5 % and 30 %): the boundary pre-split spaces a segment's top nodes evenly.
+  Munjiza's force is additive over the target elements (an integral over the overlap); it varies
+  1-35 % within a segment, following the heights of the elements under Block-1 (most in the 5 mm
+  middle segments, whose ends hold the graded transition elements).
+- The flat-intrusion estimate follows the EC force to within 6.5 %; the summed-overlap force is
+  constant to 5e-11 (S_tot = 10 mm x DEPTH to 2e-11).
+- Structured 'diagonal' meshes reproduce the notes: EC F(t=0) 21.16/19.11 (h = 2 mm, offsets 0 and
+  h/2) and 38.96/29.26 (h = 5 mm) against A-8's 21.15/19.11 and 38.97/29.25; Munjiza 303.5 and
+  176.8, offset independent and constant during the slide (B-4: 303.5, 176.8; additive, over a
+  window of a whole number of periods). Over the 60 mm slide
+  (whole periods) the mean EC force is the same for both offsets (change < 3e-5).
+- On a common axis, the EC swings (~21) are ten times smaller than Munjiza's (~210) since its
+  level is ten times lower at this P_n; relative to its mean it fluctuates as much.
+
+--quick: Case-1 and Case-4, a 12 mm slide from X_START = 22 mm (across the first segment border)
+and the structured meshes over one element length each.
+
+Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR]
+"""
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
+import _common  # noqa: E402
+
+SIDE = 0.01                      # Block-1 [m]
+W2, H2, SEG = 0.09, 0.01, 0.03   # Block-2 and its segments [m]
+DEPTH = 5e-5                     # overlap of Block-1 into Block-2 [m] (not in the paper)
+X_START = 0.01                   # Block-1's left side at t = 0 [m] (not in the paper)
+V0, DURATION, DT = 5.0, 0.012, 6e-8
+E, NU, RHO, PEN, ETA = 30e9, 0.1, 2700.0, 300e9, 9e4
+CASES = {1: (2, 3, 5), 2: (2, 5, 3), 3: (3, 2, 5), 4: (3, 5, 2), 5: (5, 2, 3), 6: (5, 3, 2)}  # Table 1 [mm]
+MODELS = ("energy", "munjiza")
+STRUCTURED = (2e-3, 5e-3)
+EVERY = 20                       # sample every EVERY steps (6 um of slide)
+AREA_CONTACTOR = SIDE ** 2 / 4   # Block-1's bottom triangle [m^2]
+# notes A-8 and B-4 (P_n = 1, lengths in mm, DEPTH 0.05 mm): F_y of the flat punch on structured
+# right triangles, scaled here to P_n = 300 GPa and metres
+NOTES_A8 = {(2e-3, 0): 0.0705, (2e-3, 1): 0.0637, (5e-3, 0): 0.1299, (5e-3, 1): 0.0975}
+NOTES_B4 = {2e-3: 1.0117, 5e-3: 0.5893}
+
+
+def scale_notes(v):
+    return v * PEN * 1e-3
+
+
+def case_regions(sizes_mm):
+    return [((SEG * i, 0.0, SEG * (i + 1), H2), s * 1e-3) for i, s in enumerate(sizes_mm)]
+
+
+def block2_mesh(sizes_mm=None, structured=None, offset=0.0):
+    import fdem
+    if structured is not None:
+        return fdem.mesh.rectangle(W2, H2, structured, origin=(offset, 0.0), pattern="diagonal")
+    return fdem.mesh.rectangle(W2, H2, max(sizes_mm) * 1e-3, size_regions=case_regions(sizes_mm))
+
+
+def block1_mesh(x_left):
+    import fdem
+    return fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(x_left, H2 - DEPTH), pattern="cross")
+
+
+def top_edges(mesh, y_top):
+    """Boundary edges of ``mesh`` on y = y_top: (x_lo, x_hi, area of the element owning it)."""
+    t = mesh.triangles
+    half = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    owner = np.tile(np.arange(len(t)), 3)
+    b = {tuple(e) for e in mesh.boundary_edges().tolist()}
+    rows = []
+    for (i, j), k in zip(half.tolist(), owner):
+        if (i, j) in b and abs(mesh.nodes[i, 1] - y_top) < 1e-12 and abs(mesh.nodes[j, 1] - y_top) < 1e-12:
+            x0, x1 = sorted((mesh.nodes[i, 0], mesh.nodes[j, 0]))
+            rows.append((x0, x1, mesh.areas()[k]))
+    return np.array(sorted(rows))
+
+
+def flat_estimate(edges, x_left):
+    """Notes A3 caution 2: F = P_n DEPTH sum_i w_i^2 / S_d,i for the top sides under Block-1."""
+    w = np.clip(np.minimum(edges[:, 1], x_left + SIDE) - np.maximum(edges[:, 0], x_left), 0, None)
+    return float(PEN * DEPTH * np.sum(w ** 2 / (0.5 * (AREA_CONTACTOR + edges[:, 2]))))
+
+
+def simulate(mesh2, contact, duration, x_start, every=EVERY):
+    """Slide Block-1 over ``mesh2``; returns the sampled forces (on Block-1) and diagnostics."""
+    import fdem
+    from yade import O
+    O.reset()
+    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PEN, shear_penalty=PEN, friction=0.0)
+    block2 = fdem.add_body(mesh2, mat, fixed=True)
+    block1 = fdem.add_body(block1_mesh(x_start), mat)
+    block1.set_velocity((V0, 0.0))                     # every DOF prescribed: x driven, y held
+    O.engines = fdem.engines(contact=contact, dt=DT)
+    ids1 = {int(i) for i in block1.triangle_ids}
+    ids2 = {int(i) for i in block2.triangle_ids}
+    edges = top_edges(mesh2, H2)
+    steps = int(round(duration / O.dt))
+    keys = ("t", "x_left", "fx", "fy", "fs", "pairs", "s_total", "gx_total", "gy_total", "flat")
+    series = {k: [] for k in keys}
+
+    def sample():
+        f, gs, s_tot, fs, n = np.zeros(2), np.zeros(2), 0.0, 0.0, 0
+        for I in O.interactions:
+            if not I.isReal:
+                continue
+            one_is_1 = I.id1 in ids1
+            if one_is_1 == (I.id2 in ids1) or not ({I.id1, I.id2} <= ids1 | ids2):
+                continue
+            sign = -1.0 if one_is_1 else 1.0                    # normalForce acts on body 2
+            f += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
+            fs = max(fs, float(np.hypot(I.phys.shearForce[0], I.phys.shearForce[1])))
+            if contact == "energy":
+                s_tot += I.geom.area
+                # gradient of S w.r.t. a translation of body 1: of Block-1's translation if it is body 1
+                gs += (1.0 if one_is_1 else -1.0) * np.array([I.geom.gradient[0], I.geom.gradient[1]])
+            n += 1
+        x_left = float(block1.positions()[:, 0].min())
+        series["t"].append(O.time)
+        series["x_left"].append(x_left)
+        series["fx"].append(f[0])
+        series["fy"].append(f[1])
+        series["fs"].append(fs)
+        series["pairs"].append(n)
+        series["s_total"].append(s_tot)
+        series["gx_total"].append(gs[0])
+        series["gy_total"].append(gs[1])
+        series["flat"].append(flat_estimate(edges, x_left))
+
+    t0 = time.time()
+    fdem.run(1)
+    sample()
+    fdem.run(steps - 1, every, sample)
+    out = {k: np.array(v) for k, v in series.items()}
+    out["wall"] = time.time() - t0
+    out["steps"] = steps
+    out["triangles2"] = len(mesh2)
+    out["contained"] = int(getattr(O.engines[2].lawDispatcher.functors[0], "containedPairs", 0))
+    if contact == "energy":
+        g = np.hypot(out["gx_total"], out["gy_total"])
+        out["body_level"] = PEN * out["s_total"] * g / SIDE ** 2
+    return out
+
+
+def fluctuation(f):
+    return float((f.max() - f.min()) / f.mean())
+
+
+def segment_stats(run):
+    """Mean, min and max of F_n while Block-1 lies wholly inside each segment (None if never)."""
+    out = []
+    for k in range(3):
+        sel = (run["x_left"] >= SEG * k - 1e-12) & (run["x_left"] + SIDE <= SEG * (k + 1) + 1e-12)
+        f = run["fy"][sel]
+        out.append(None if sel.sum() < 2 else {"mean": float(f.mean()), "min": float(f.min()), "max": float(f.max()),
+                                               "fluctuation": fluctuation(f), "samples": int(sel.sum())})
+    return out
+
+
+def summarise(run, contact):
+    fy = run["fy"]
+    s = {"mean": float(fy.mean()), "min": float(fy.min()), "max": float(fy.max()), "range": float(fy.max() - fy.min()),
+         "fluctuation": fluctuation(fy),
+         "fx_max_over_mean": float(np.abs(run["fx"]).max() / fy.mean()), "shear_max": float(run["fs"].max()),
+         "segments": segment_stats(run), "wall_s": float(run["wall"]), "steps": int(run["steps"]),
+         "block2_triangles": int(run["triangles2"]), "pairs_max": int(run["pairs"].max()),
+         "initial": float(fy[0])}
+    if contact == "energy":
+        s["flat_estimate_max_rel_error"] = float(np.max(np.abs(run["flat"] / fy - 1)))
+        s["flat_estimate_fluctuation"] = fluctuation(run["flat"])
+        s["body_level_fluctuation"] = fluctuation(run["body_level"])
+        s["body_level_mean"] = float(run["body_level"].mean())
+        s["summed_overlap_rel_error"] = float(np.max(np.abs(run["s_total"] / (SIDE * DEPTH) - 1)))
+        s["contained_pair_steps"] = int(run["contained"])
+    return s
+
+
+def main():
+    args = _common.parse_args(__doc__.splitlines()[0])
+    if args.quick:
+        cases, duration, x_start = (1, 4), 0.0024, 0.022
+        structured_duration = {h: h / V0 for h in STRUCTURED}      # one element length
+    else:
+        cases, duration, x_start = tuple(CASES), DURATION, X_START
+        structured_duration = {h: DURATION for h in STRUCTURED}
+    t_all = time.time()
+    runs, metrics = {}, {"cases": {}, "structured": {}}
+    for c in cases:
+        mesh2 = block2_mesh(CASES[c])
+        entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(CASES[c]), "block2_triangles": len(mesh2)}
+        for model in MODELS:
+            r = simulate(mesh2, model, duration, x_start)
+            runs[(c, model)] = r
+            entry[model] = summarise(r, model)
+            print(f"case {c} {model}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, {r['wall']:.1f} s")
+    for h in STRUCTURED:
+        for k, offset in enumerate((0.0, h / 2)):
+            mesh2 = block2_mesh(structured=h, offset=offset)
+            entry = metrics["structured"][f"h={h * 1e3:g}mm,offset={offset * 1e3:g}mm"] = {"h": h, "offset": offset}
+            for model in MODELS:
+                # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
+                r = simulate(mesh2, model, structured_duration[h], X_START)
+                runs[("structured", h, k, model)] = r
+                entry[model] = summarise(r, model)
+    wall = time.time() - t_all
+
+    rows = []
+    for c in cases:
+        for model in MODELS:
+            s = metrics["cases"][f"case{c}"][model]
+            seg = "/".join("-" if g is None else f"{g['mean']:.3g}" for g in s["segments"])
+            rows.append((f"case {c} {CASES[c]} {model}: mean [N/m]", s["mean"], "", f"segment means {seg}"))
+            rows.append((f"case {c} {model}: fluctuation", s["fluctuation"], "small" if model == "energy" else "large",
+                         f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: "
+                         + ("nearly constant" if model == "energy" else "fluctuates")))
+        s = metrics["cases"][f"case{c}"]["energy"]
+        rows.append((f"case {c} EC: flat-intrusion estimate error", s["flat_estimate_max_rel_error"], 0.0, "notes A3 caution 2"))
+        rows.append((f"case {c} body-level (summed overlap) fluctuation", s["body_level_fluctuation"], 0.0, "not in the plugin"))
+    for h in STRUCTURED:
+        for model in MODELS:
+            a = metrics["structured"][f"h={h * 1e3:g}mm,offset=0mm"][model]
+            b = metrics["structured"][f"h={h * 1e3:g}mm,offset={h * 500:g}mm"][model]
+            ref = ((f"{scale_notes(NOTES_A8[(h, 0)]):.4g}/{scale_notes(NOTES_A8[(h, 1)]):.4g}") if model == "energy"
+                   else f"{scale_notes(NOTES_B4[h]):.4g}")
+            rows.append((f"structured h={h * 1e3:g} mm {model}: F(t=0) offset 0/h/2", f"{a['initial']:.4g}/{b['initial']:.4g}", ref,
+                         "notes A-8 (EC) / B-4 (Munjiza)"))
+            rows.append((f"structured h={h * 1e3:g} mm {model}: mean offset 0/h/2", f"{a['mean']:.4g}/{b['mean']:.4g}",
+                         "", f"change {b['mean'] / a['mean'] - 1:+.2e}; fluct {a['fluctuation']:.3f}/{b['fluctuation']:.3f}"))
+    rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
+    _common.report("Mesh-size sensitivity (paper 3.3)", rows)
+    metrics.update(quick=bool(args.quick), depth=DEPTH, x_start=x_start, duration=duration, dt=DT, velocity=V0,
+                   wall_s=wall, paper_triangles=279,
+                   notes={"A8_scaled": {f"h={h * 1e3:g}mm,offset={k}": scale_notes(v) for (h, k), v in NOTES_A8.items()},
+                          "B4_scaled": {f"h={h * 1e3:g}mm": scale_notes(v) for h, v in NOTES_B4.items()}})
+    _common.write_metrics(args.out, metrics)
+    np.savez_compressed(os.path.join(args.out, "mesh_sensitivity_series.npz"),
+                        **{"_".join(str(p) for p in key) + "_" + k: v for key, r in runs.items()
+                           for k, v in r.items() if isinstance(v, np.ndarray)})
+    plot(runs, cases, x_start, args.out)
+
+
+def plot(runs, cases, x_start, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    # Fig. 8: F_n(t) per case, both models
+    rows = 1 if len(cases) <= 3 else 2
+    cols = len(cases) if rows == 1 else 3
+    fig, axes = plt.subplots(rows, cols, figsize=(5.4 * cols, 4 * rows), squeeze=False)
+    for ax, c in zip(axes.ravel(), cases):
+        ax2 = ax.twinx()
+        e, m = runs[(c, "energy")], runs[(c, "munjiza")]
+        ax.plot(e["t"] * 1e3, e["fy"] / 1e6, color="tab:blue", label="proposed (energy-conserving)")
+        ax.plot(e["t"] * 1e3, e["body_level"] / 1e6, color="tab:green", ls=":", label="summed overlap (body level)")
+        ax2.plot(m["t"] * 1e3, m["fy"] / 1e6, color="tab:red", lw=0.8, label="Munjiza (right axis)")
+        for k in (1, 2):   # Block-1's right side reaches the border / its left side leaves it
+            for xb in (SEG * k - SIDE, SEG * k):
+                tb = (xb - x_start) / V0
+                if 0 < tb < e["t"][-1]:
+                    ax.axvline(tb * 1e3, color="0.7", lw=0.6)
+        ax.set(xlabel="t [ms]", ylabel="F_n, proposed [MN/m]",
+               title=f"({'abcdef'[c - 1]}) Case-{c}: {'/'.join(map(str, CASES[c]))} mm")
+        ax2.set_ylabel("F_n, Munjiza [MN/m]", color="tab:red")
+        ax.set_ylim(0, None)
+        ax2.set_ylim(0, None)
+        if c == cases[0]:
+            h1, l1 = ax.get_legend_handles_labels()
+            h2, l2 = ax2.get_legend_handles_labels()
+            ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
+    for ax in axes.ravel()[len(cases):]:
+        ax.axis("off")
+    fig.tight_layout()
+    path = _common.figure_path(out, "mesh_sensitivity")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+    # Fig. 7b: the meshes, and the structured offset runs
+    fig, ax = plt.subplots(len(cases) + 1, 1, figsize=(10, 1.9 * len(cases) + 3.5),
+                           gridspec_kw={"height_ratios": [1] * len(cases) + [2.2]})
+    for a, c in zip(ax, cases):
+        block2_mesh(CASES[c]).plot(a, color="tab:blue", lw=0.5)
+        block1_mesh(x_start).plot(a, color="tab:red", lw=0.8)
+        a.set_xlim(-1e-3, W2 + 1e-3)
+        a.set_title(f"Case-{c} ({'/'.join(map(str, CASES[c]))} mm): {len(block2_mesh(CASES[c]))} + 4 triangles", fontsize=9)
+    a = ax[-1]
+    for h, col in zip(STRUCTURED, ("tab:blue", "tab:orange")):
+        for k, ls in ((0, "-"), (1, "--")):
+            r = runs[("structured", h, k, "energy")]
+            a.plot((r["x_left"] - X_START) * 1e3, r["fy"] / 1e6, color=col, ls=ls,
+                   label=f"EC, diagonal h = {h * 1e3:g} mm, offset {'0' if k == 0 else 'h/2'}")
+    a.set(xlabel="slide [mm]", ylabel="F_n [MN/m]", title="Structured Block-2: energy-conserving force vs. mesh offset")
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    path = _common.figure_path(out, "mesh_sensitivity_meshes")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
