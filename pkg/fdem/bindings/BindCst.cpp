@@ -12,17 +12,7 @@ namespace py = pybind11;
 
 namespace fdem::bindings {
 namespace {
-	using Nodes = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
 
-	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
-
-	Nodes fromTri(const Tri2<double>& t)
-	{
-		Nodes m;
-		for (int i = 0; i < 3; ++i)
-			m.row(i) = t[i].transpose();
-		return m;
-	}
 
 	py::dict respond(const Nodes& X, const Nodes& x, const Nodes& v, double lambda, double mu, double eta)
 	{

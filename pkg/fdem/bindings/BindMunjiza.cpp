@@ -14,19 +14,9 @@ namespace py = pybind11;
 
 namespace fdem::bindings {
 namespace {
-	using Nodes = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
 	using Hist  = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>; // [pass][edge]
 	using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
-
-	Nodes fromTri(const Tri2<double>& t)
-	{
-		Nodes m;
-		for (int i = 0; i < 3; ++i)
-			m.row(i) = t[i].transpose();
-		return m;
-	}
 
 	Hist fromEdges(const std::array<std::array<double, 3>, 2>& a)
 	{

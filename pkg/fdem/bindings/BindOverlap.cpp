@@ -16,18 +16,8 @@ namespace py = pybind11;
 
 namespace fdem::bindings {
 namespace {
-	using Nodes  = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>; // one node per row
 	using Points = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
-	Tri2<double> toTri(const Nodes& m) { return { Vec2<double>(m.row(0).transpose()), Vec2<double>(m.row(1).transpose()), Vec2<double>(m.row(2).transpose()) }; }
-
-	Nodes fromTri(const Tri2<double>& t)
-	{
-		Nodes m;
-		for (int i = 0; i < 3; ++i)
-			m.row(i) = t[i].transpose();
-		return m;
-	}
 
 	EcDistribution parseDistribution(const std::string& name)
 	{
