@@ -12,8 +12,6 @@ namespace py = pybind11;
 
 namespace fdem::bindings {
 namespace {
-
-
 	py::dict respond(const Nodes& X, const Nodes& x, const Nodes& v, double lambda, double mu, double eta)
 	{
 		const auto ref = cstReference<double>(toTri(X));

@@ -17,7 +17,6 @@ namespace {
 	using Hist  = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>; // [pass][edge]
 	using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-
 	Hist fromEdges(const std::array<std::array<double, 3>, 2>& a)
 	{
 		Hist h;

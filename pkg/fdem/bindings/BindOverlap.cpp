@@ -18,7 +18,6 @@ namespace fdem::bindings {
 namespace {
 	using Points = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
-
 	EcDistribution parseDistribution(const std::string& name)
 	{
 		if (name == "paper") return EcDistribution::Paper;
