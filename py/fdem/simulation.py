@@ -32,6 +32,11 @@ def _element_geometry():
     return tris, edges, areas
 
 
+def _moves(state):
+    """The integrator moves this node in x or y (its DOFs there are not blocked)."""
+    return not ({"x", "y"} <= set(state.blockedDOFs))
+
+
 def time_steps():
     """Time-step bounds of the current scene [s], as a dict:
 
@@ -41,7 +46,8 @@ def time_steps():
       masses, viscosity included) over the DOFs the integrator moves, which
       :class:`FDemElasticity` enforces (+inf when every DOF is prescribed);
     - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
-      intrusion into the element (L its longest edge, A its area);
+      intrusion into the element (L its longest edge, A its area), over the elements with a node
+      the integrator moves (a fixed support has no contact dynamics of its own);
     - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements:
       heavy viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6.
     """
@@ -52,8 +58,9 @@ def time_steps():
         out["fem"] = min(out["fem"], e.min() / 10 * math.sqrt(m.density / m.young))
         if m.normalPenalty > 0:
             out["dem"] = min(out["dem"], math.pi / 5 * math.sqrt(m.density * a / m.normalPenalty))
-            k = m.normalPenalty * e.max() ** 2 / a
-            out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
+            if any(_moves(n.state) for n in b.shape.nodes):
+                k = m.normalPenalty * e.max() ** 2 / a
+                out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
     out["recommended"] = min(out["fem"], out["dem"], 0.9 * out["critical_elements"])
     # Eq. 7 and the contact bound exist only where a penalty is set; the elements' critical step is
