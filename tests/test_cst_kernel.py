@@ -10,6 +10,7 @@ import pytest
 from scipy.optimize import brentq
 
 import _fdem_kernels as K
+from kernel_helpers import assert_printed, cross
 
 EPS = np.finfo(float).eps  # 2.2e-16
 E, NU = 30e9, 0.25  # the notes' material: lambda = mu = 12 GPa, lambda* = 8 GPa
@@ -19,22 +20,6 @@ Z = np.zeros((3, 2))
 
 # ---------------------------------------------------------------------------------------------
 # helpers
-
-
-def printed(value, text):
-    """value equals the number printed as `text` in the notes: within half a unit of its last digit."""
-    mant = text.lower().split("e")[0]
-    exp = int(text.lower().split("e")[1]) if "e" in text.lower() else 0
-    decimals = len(mant.split(".")[1]) if "." in mant else 0
-    tol = 0.5 * 10.0 ** (exp - decimals) * (1 + 1e-9)
-    return abs(value - float(text)) <= tol
-
-
-def assert_printed(values, texts):
-    values = np.atleast_1d(np.asarray(values, float)).ravel()
-    assert len(values) == len(texts)
-    for v, t in zip(values, texts):
-        assert printed(v, t), f"{v!r} is not {t} as printed"
 
 
 def lame(plane_stress):
@@ -49,10 +34,6 @@ def respond(X, x, v=Z, plane_stress=False, eta=0.0):
 def deform(F, X=X1, c=(0.0, 0.0)):
     """x = F X + c, node by node."""
     return np.asarray(X, float) @ np.asarray(F, float).T + np.asarray(c, float)
-
-
-def cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def area(x):

@@ -12,6 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import _fdem_kernels as K
+from kernel_helpers import (assert_printed, cross, draw_pairs, edge_frame, make_tri, moment, pair_strategy, pair_triangles,
+                            printed, rot, sensitivity, tri_area)
 
 U = np.finfo(float).eps
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -21,40 +23,6 @@ H0 = np.zeros((2, 3))
 
 # ---------------------------------------------------------------------------------------------
 # helpers
-
-
-def tri_area(X):
-    X = np.asarray(X, float)
-    return 0.5 * ((X[1, 0] - X[0, 0]) * (X[2, 1] - X[0, 1]) - (X[2, 0] - X[0, 0]) * (X[1, 1] - X[0, 1]))
-
-
-def printed(value, text):
-    """value equals the number printed as `text` in the notes: within half a unit of its last digit."""
-    mant = text.lower().split("e")[0]
-    exp = int(text.lower().split("e")[1]) if "e" in text.lower() else 0
-    decimals = len(mant.split(".")[1]) if "." in mant else 0
-    tol = 0.5 * 10.0 ** (exp - decimals) * (1 + 1e-9)
-    return abs(value - float(text)) <= tol
-
-
-def assert_printed(values, texts):
-    values = np.atleast_1d(np.asarray(values, float)).ravel()
-    assert len(values) == len(texts)
-    for v, t in zip(values, texts):
-        assert printed(v, t), f"{v!r} is not {t} as printed"
-
-
-def cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def moment(X, f, p):
-    return float(np.sum(cross(X - p, f)))
-
-
-def rot(X, a, about=(0.0, 0.0)):
-    c, s = math.cos(a), math.sin(a)
-    return (np.asarray(X) - about) @ np.array([[c, -s], [s, c]]).T + about
 
 
 def pas(C, T, p=1.0):
@@ -238,30 +206,13 @@ NPAR = 14
 KINDS = ["generic", "sliver_c", "sliver_t", "vertex_edge", "small", "contained", "container"]
 
 
-def make_tri(cx, cy, size, ang, a, b):
-    X = np.array([[0.0, 0.0], [1.0, 0.0], [a, b]])  # b > 0: counter-clockwise
-    X -= X.mean(0)
-    c, s = math.cos(ang), math.sin(ang)
-    return X @ np.array([[c, s], [-s, c]]) * size + [cx, cy]
-
-
 def build_pair(kind, u):
-    """Contactor and target from NPAR uniforms in [0, 1]; T has edges of order 1 around the origin."""
-    aT, bT = -0.5 + 2 * u[1], 0.2 + 1.3 * u[2]
-    aC, bC = -0.5 + 2 * u[5], 0.2 + 1.3 * u[6]
-    sizeC = 10 ** (-0.7 + 1.2 * u[3])
-    if kind == "sliver_c":
-        bC = 10 ** (-2 - 3 * u[9])
-    if kind == "sliver_t":
-        bT = 10 ** (-2 - 3 * u[10])
-    if kind in ("small", "contained"):
-        sizeC = 10 ** (-2.5 + 1.5 * u[3])
-    T = make_tri(0.0, 0.0, 1.0, 2 * math.pi * u[0], aT, bT)
-    C = make_tri(1.2 * (u[7] - 0.5), 1.2 * (u[8] - 0.5), sizeC, 2 * math.pi * u[4], aC, bC)
+    """Contactor and target from NPAR uniforms in [0, 1]; T has edges of order 1 around the origin.
+    Slivers: apex height 10^(-2 - 3 u); small and contained contactors: size 10^(-2.5 + 1.5 u[3])."""
+    C, T, sizeC = pair_triangles(u, sliver_c=3 if kind == "sliver_c" else 0, sliver_t=3 if kind == "sliver_t" else 0,
+                                 small=kind in ("small", "contained"))
     if kind in ("vertex_edge", "small"):
-        i, j = int(3 * u[11]) % 3, int(3 * u[12]) % 3
-        e = T[(j + 1) % 3] - T[j]
-        inward = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        i, j, e, inward = edge_frame(T, u)
         if kind == "vertex_edge":
             target = T[j] + (0.02 + 0.96 * u[13]) * e + 0.05 * (u[10] - 0.3) * inward
             C = C + (target - C[i])
@@ -275,17 +226,12 @@ def build_pair(kind, u):
     return C, T
 
 
-pair_params = st.tuples(st.sampled_from(KINDS), st.lists(st.floats(0, 1, allow_nan=False), min_size=NPAR, max_size=NPAR))
+pair_params = pair_strategy(KINDS, NPAR)
 
 
 def random_pairs(n, seed, kinds=KINDS, touching=True):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < n:
-        C, T = build_pair(kinds[len(out) % len(kinds)], rng.random(NPAR))
-        if not touching or np.abs(contact(C, T)["Fn"]).max() > 0:
-            out.append((C, T))
-    return out
+    """n pairs (cycling through `kinds`) with a nonzero normal force unless not `touching`."""
+    return draw_pairs(build_pair, NPAR, n, seed, kinds, lambda C, T: not touching or np.abs(contact(C, T)["Fn"]).max() > 0)
 
 
 def test_pass_matches_quadrature_and_area_form():
@@ -369,18 +315,6 @@ def test_action_reaction_and_roles():
 def outputs(C, T):
     f = contact(C, T, vC=np.array([[0.1, 0.2], [0.0, 0.3], [-0.1, 0.1]]), p=1.0, pt=0.5, mu=0.3, slide=0.01 * np.ones((2, 3)), dt=0.01)
     return np.concatenate([[f["energy"]], f["forces_con"].ravel(), f["forces_tar"].ravel(), f["slide"].ravel()])
-
-
-def sensitivity(fn, C, T, delta):
-    """Largest change of fn per unit input perturbation, over random perturbations of size delta."""
-    rng = np.random.default_rng(1)
-    y0 = fn(C, T)
-    k = 0.0
-    for _ in range(6):
-        d = rng.standard_normal((6, 2))
-        d *= delta / np.abs(d).max()
-        k = max(k, np.abs(fn(C + d[:3], T + d[3:]) - y0).max() / delta)
-    return k
 
 
 def test_translation_invariance_far_away():

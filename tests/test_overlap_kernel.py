@@ -10,6 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import _fdem_kernels as K
+from kernel_helpers import (assert_printed, cross, draw_pairs, edge_frame, moment, pair_strategy, pair_triangles, printed,
+                            rot, sensitivity, tri_area)
 
 U = np.finfo(float).eps  # 2.2e-16
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -18,11 +20,6 @@ Z = np.zeros((3, 2))
 
 # ---------------------------------------------------------------------------------------------
 # helpers
-
-
-def tri_area(X):
-    X = np.asarray(X, float)
-    return 0.5 * ((X[1, 0] - X[0, 0]) * (X[2, 1] - X[0, 1]) - (X[2, 0] - X[0, 0]) * (X[1, 1] - X[0, 1]))
 
 
 def overlap(C, T):
@@ -35,30 +32,6 @@ def contact(C, T, vC=Z, vT=Z, Pn=1.0, Ps=0.0, mu=0.0, Sd=None, Fs_prev=0.0, dt=0
     return K.ec_contact_forces(np.asarray(C, float), np.asarray(T, float), np.asarray(vC, float), np.asarray(vT, float), Pn, Ps, mu, Sd, Fs_prev, dt, distribution)
 
 
-def printed(value, text):
-    """value equals the number printed as `text` in the notes: within half a unit of its last digit."""
-    mant = text.lower().split("e")[0]
-    exp = int(text.lower().split("e")[1]) if "e" in text.lower() else 0
-    decimals = len(mant.split(".")[1]) if "." in mant else 0
-    tol = 0.5 * 10.0 ** (exp - decimals) * (1 + 1e-9)
-    return abs(value - float(text)) <= tol
-
-
-def assert_printed(values, texts):
-    values = np.atleast_1d(np.asarray(values, float))
-    assert len(values) == len(texts)
-    for v, t in zip(values, texts):
-        assert printed(v, t), f"{v!r} is not {t} as printed"
-
-
-def cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def moment(X, f, p):
-    return float(np.sum(cross(X - p, f)))
-
-
 def fd_nodal(C, T, h):
     """Central differences of S with respect to the 12 node coordinates (6x2)."""
     out = np.zeros((6, 2))
@@ -69,12 +42,6 @@ def fd_nodal(C, T, h):
             (Cm if n < 3 else Tm)[n % 3, c] -= h
             out[n, c] = (overlap(Cp, Tp)["area"] - overlap(Cm, Tm)["area"]) / (2 * h)
     return out
-
-
-def rot(X, a, about=(0.0, 0.0)):
-    c, s = math.cos(a), math.sin(a)
-    R = np.array([[c, -s], [s, c]])
-    return (np.asarray(X) - about) @ R.T + about
 
 
 # ---------------------------------------------------------------------------------------------
@@ -271,30 +238,13 @@ NPAR = 16
 KINDS = ["generic", "sliver_c", "sliver_t", "sliver_both", "vertex_edge", "vertex_vertex", "small"]
 
 
-def make_tri(cx, cy, size, angle, a, b):
-    X = np.array([[0.0, 0.0], [1.0, 0.0], [a, b]])  # b > 0: counter-clockwise
-    X -= X.mean(0)
-    c, s = math.cos(angle), math.sin(angle)
-    return X @ np.array([[c, s], [-s, c]]) * size + [cx, cy]
-
-
 def build_pair(kind, u):
-    """Contactor and target from NPAR uniforms in [0, 1]; T has edges of order 1 around the origin."""
-    aT, bT = -0.5 + 2 * u[1], 0.2 + 1.3 * u[2]
-    aC, bC = -0.5 + 2 * u[5], 0.2 + 1.3 * u[6]
-    sizeC = 10 ** (-0.7 + 1.2 * u[3])
-    if kind in ("sliver_c", "sliver_both"):
-        bC = 10 ** (-2 - 4 * u[9])
-    if kind in ("sliver_t", "sliver_both"):
-        bT = 10 ** (-2 - 4 * u[10])
-    if kind == "small":
-        sizeC = 10 ** (-2.5 + 1.5 * u[3])
-    T = make_tri(0.0, 0.0, 1.0, 2 * math.pi * u[0], aT, bT)
-    C = make_tri(1.2 * (u[7] - 0.5), 1.2 * (u[8] - 0.5), sizeC, 2 * math.pi * u[4], aC, bC)
+    """Contactor and target from NPAR uniforms in [0, 1]; T has edges of order 1 around the origin.
+    Slivers: apex height 10^(-2 - 4 u); small contactors: size 10^(-2.5 + 1.5 u[3])."""
+    C, T, sizeC = pair_triangles(u, sliver_c=4 if kind in ("sliver_c", "sliver_both") else 0,
+                                 sliver_t=4 if kind in ("sliver_t", "sliver_both") else 0, small=kind == "small")
     if kind in ("vertex_edge", "vertex_vertex", "small"):
-        i, j = int(3 * u[11]) % 3, int(3 * u[12]) % 3
-        e = T[(j + 1) % 3] - T[j]
-        inward = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        i, j, e, inward = edge_frame(T, u)
         off = (1 if u[14] < 0.5 else -1) * 10 ** (-3 - 11 * u[13])
         if kind == "vertex_edge":
             target = T[j] + (0.02 + 0.96 * u[15]) * e + off * inward
@@ -401,7 +351,7 @@ def fd_check_batch(Cs, Ts, rng):
     return tol.max(1) / scale, base, smooth
 
 
-pair_params = st.tuples(st.sampled_from(KINDS), st.lists(st.floats(0, 1, allow_nan=False), min_size=NPAR, max_size=NPAR))
+pair_params = pair_strategy(KINDS, NPAR)
 
 
 @settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -437,14 +387,12 @@ def test_gradients_match_finite_differences_batch():
 
 
 def touching_pairs(n, seed, kinds=("generic",)):
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < n:
-        C, T = build_pair(kinds[len(out) % len(kinds)], rng.random(NPAR))
+    """n pairs (cycling through `kinds`) overlapping by more than 1e-6, neither inside the other."""
+    def keep(C, T):
         g = overlap(C, T)
-        if g["area"] > 1e-6 and not g["contained"]:
-            out.append((C, T))
-    return out
+        return g["area"] > 1e-6 and not g["contained"]
+
+    return draw_pairs(build_pair, NPAR, n, seed, kinds, keep)
 
 
 @settings(max_examples=400, deadline=None)
@@ -473,18 +421,6 @@ def test_total_force_and_moment_vanish(kp, r, dist):
     kappa = max(max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for k in range(3)) ** 2 / (2 * tri_area(Y)) for Y in (C, T))
     for p in (X.mean(0), np.array([0.0, 0.0]), np.array([37.0, -250.0])):
         assert abs(moment(X, F, p)) <= 16 * U * fmag * (kappa * size + np.abs(X - p).max())
-
-
-def sensitivity(fn, C, T, delta):
-    """Largest change of fn per unit input perturbation, over random perturbations of size delta."""
-    rng = np.random.default_rng(1)
-    y0 = fn(C, T)
-    k = 0.0
-    for _ in range(6):
-        d = rng.standard_normal((6, 2))
-        d *= delta / np.abs(d).max()
-        k = max(k, np.abs(fn(C + d[:3], T + d[3:]) - y0).max() / delta)
-    return k
 
 
 def outputs(C, T, dist="paper"):

@@ -10,6 +10,14 @@ workers can both use it:
 * :func:`timed_run` -- advance a YADE scene a given number of steps and time it, without the 40 ms
   polling granularity of ``O.run(n, True)``;
 * :func:`engine_times` -- the engines' ``execTime``/``execCount`` (with ``O.timingEnabled``);
+* :func:`measure` -- the timed measurement both throughput benchmarks make: warm-up, sized run,
+  repeated timed runs (the fastest counts), one more with timing on for the engine shares;
+  :func:`engine` picks one engine's entry from its record; :func:`timed_step` times one step;
+* :func:`bench_parser`, :func:`add_timing_options`, :func:`add_worker_options`,
+  :func:`run_lengths`, :func:`parse_counts`, :func:`run_worker`, :func:`command_line`,
+  :func:`write_results`, :func:`dispatch`, :func:`run_script` -- the plumbing the benchmark
+  scripts share (their common options, worker run lengths, option lists, launching a worker, the
+  command line and the JSON file, worker or parent, failing instead of YADE's shell);
 * :func:`markdown_table`, :func:`fmt_rate`, :func:`write_json`.
 
 A benchmark script run by ``scripts/yade-fdem`` imports this with
@@ -147,6 +155,178 @@ def reset_engine_times():
     for e in O.engines:
         e.execTime = 0
         e.execCount = 0
+
+
+def measure(target_s, probe_s, repeats, warmup, counters=None, rates=None):
+    """Time the current YADE scene: ``warmup`` steps, then :func:`calibrate_steps` sizes the run to
+    ``target_s`` (probes of at least ``probe_s``), ``repeats`` timed runs of that many steps with
+    ``O.timingEnabled`` off (the fastest gives the rate: the machine may be shared), then one more
+    of the same length with timing on (the engine shares).
+
+    Returns ``(record, counts)``. ``record``: steps, probe, wall_s, wall_s_all, step_s, the
+    entries of ``rates(record so far)`` if given (rates derived from the timed runs), then
+    timed_wall_s, timing_overhead, engines_total_s and engines (:func:`engine_times`, each with its
+    ``share`` of the loop and ``per_call_s``). ``counts`` is None without ``counters``; with it,
+    ``(counters() after the warm-up, counters() after the timed-on run, steps run in between)``."""
+    from yade import O
+
+    O.timingEnabled = False
+    timed_run(warmup)
+    before = counters() if counters else None
+    it0 = O.iter
+    steps, probe_steps, probe_t = calibrate_steps(target_s, min_probe_s=probe_s)
+    walls = []
+    for _ in range(repeats):
+        i0 = O.iter
+        walls.append(timed_run(steps))
+        assert O.iter - i0 == steps, (O.iter, i0, steps)
+    wall = min(walls)  # the least disturbed run on a shared machine
+
+    reset_engine_times()
+    O.timingEnabled = True
+    wall_timed = timed_run(steps)
+    O.timingEnabled = False
+    after = counters() if counters else None
+    engines = engine_times()
+    loop = sum(e["time_s"] for e in engines)
+    for e in engines:
+        e["share"] = e["time_s"] / loop if loop > 0 else None
+        e["per_call_s"] = e["time_s"] / e["count"] if e["count"] else None
+    record = {
+        "steps": steps,
+        "probe": {"steps": probe_steps, "wall_s": probe_t},
+        "wall_s": wall,
+        "wall_s_all": walls,
+        "step_s": wall / steps,
+    }
+    if rates:
+        record.update(rates(record))
+    record.update({
+        "timed_wall_s": wall_timed,
+        "timing_overhead": wall_timed / wall - 1,
+        "engines_total_s": loop,
+        "engines": engines,
+    })
+    return record, (None if counters is None else (before, after, O.iter - it0))
+
+
+def median_wall(record):
+    """The median (the upper one of an even count) of a :func:`measure` record's timed runs [s]."""
+    walls = sorted(record["wall_s_all"])
+    return walls[len(walls) // 2]
+
+
+def engine(record, cls):
+    """The entry of engine class ``cls`` in ``record['engines']`` (None if absent)."""
+    found = [e for e in record["engines"] if e["class"] == cls]
+    return found[0] if found else None
+
+
+def timed_step(build, key="first_step_s"):
+    """Run one step of the current YADE scene and store its wall time [s] as ``build[key]``."""
+    from yade import O
+
+    t = time.perf_counter()
+    O.step()
+    build[key] = time.perf_counter() - t
+
+
+def run_lengths(seconds, quick):
+    """(target, probe) [s] of a worker's timed runs: ``seconds`` or 0.5 (quick) or 2; probes of a
+    quarter of that, at most 0.2 s."""
+    target = seconds if seconds else (0.5 if quick else 2.0)
+    return target, min(0.2, target / 4)
+
+
+# --- benchmark scripts ----------------------------------------------------------------------------
+def bench_parser(prog, description, quick_help, sizes_help):
+    """An ArgumentParser with the options every throughput benchmark has first: --quick, --out
+    (default REPO/results/bench), --sizes, --threads (default 1,2)."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog=prog, description=description)
+    p.add_argument("--quick", action="store_true", help=quick_help)
+    p.add_argument("--out", default=os.path.join(REPO, "results", "bench"), help="output folder")
+    p.add_argument("--sizes", help=sizes_help)
+    p.add_argument("--threads", default="1,2", help="comma-separated OpenMP thread counts")
+    return p
+
+
+def add_timing_options(p):
+    """--seconds (target length of each timed run) and --repeats (default 2) for :func:`measure`."""
+    p.add_argument("--seconds", type=float, help="target length of each timed run [s]")
+    p.add_argument("--repeats", type=int, default=2, help="timed runs per case; the fastest counts")
+    return p
+
+
+def add_worker_options(p):
+    """The hidden --worker and --size with which a benchmark's parent launches its workers."""
+    import argparse
+
+    p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--size", type=int, help=argparse.SUPPRESS)
+    return p
+
+
+def parse_counts(text, default):
+    """Comma-separated integers (``1e3`` allowed) from ``text``, or ``list(default)`` without it."""
+    return [int(float(s)) for s in text.split(",")] if text else list(default)
+
+
+def run_worker(script, args, threads, timeout):
+    """:func:`launch_worker`, with the worker's wall time [s] and the load average right after it
+    (contention) added to its record as ``worker_wall_s`` and ``loadavg``."""
+    t = time.perf_counter()
+    rec = launch_worker(script, args, threads, timeout=timeout)
+    rec["worker_wall_s"] = time.perf_counter() - t
+    rec["loadavg"] = os.getloadavg()  # 1-minute load right after the worker: contention
+    return rec
+
+
+def command_line(script, argv=None):
+    """``scripts/yade-fdem SCRIPT ARGS`` as run (``argv``: default ``sys.argv[1:]``), for the JSON."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    return " ".join(["scripts/yade-fdem", os.path.relpath(script, REPO)] + args)
+
+
+def write_results(out_dir, name, description, script, options, machine, t_start, results, **sections):
+    """Write a benchmark's ``out_dir/<name>.json``: benchmark (``name``), description, command
+    (:func:`command_line` of ``script``), options, the further ``sections`` in their order, machine,
+    total_wall_s (``time.perf_counter()`` seconds since ``t_start``) and results.
+    Returns (that dict, the path)."""
+    out = {
+        "benchmark": name,
+        "description": description,
+        "command": command_line(script),
+        "options": options,
+        **sections,
+        "machine": machine,
+        "total_wall_s": time.perf_counter() - t_start,
+        "results": results,
+    }
+    return out, write_json(os.path.join(out_dir, name + ".json"), out)
+
+
+def dispatch(a, worker, parent):
+    """Check the options every benchmark has (--repeats >= 1, else SystemExit), then run
+    ``worker(a)`` in a worker process (--worker) and ``parent(a)`` otherwise."""
+    if a.repeats < 1:
+        raise SystemExit("--repeats must be >= 1")
+    (worker if a.worker else parent)(a)
+
+
+def run_script(main, argv=None):
+    """Run ``main(argv)`` (default ``sys.argv[1:]``) as a benchmark script under YADE and exit: 0
+    when it returns, its own code on SystemExit, 1 after printing the traceback on any other error
+    (YADE would print it and open its interactive shell instead)."""
+    try:
+        main(sys.argv[1:] if argv is None else argv)
+    except Exception:
+        import traceback
+        traceback.print_exc()
+        sys.stdout.flush()
+        os._exit(1)
+    sys.exit(0)  # without this, YADE would open its interactive shell
 
 
 # --- output ---------------------------------------------------------------------------------------

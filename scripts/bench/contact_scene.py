@@ -58,7 +58,6 @@ The parent's own ``-j`` does not matter: the workers get ``--threads``.
 
 Writes DIR/contact_scene.json (default results/bench) and prints markdown tables.
 """
-import argparse
 import math
 import os
 import sys
@@ -81,23 +80,17 @@ KERNEL_PAIRS = 20000
 
 
 def _args(argv):
-    p = argparse.ArgumentParser(prog="contact_scene.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="only 1e2 blocks, shorter runs (under a minute)")
-    p.add_argument("--out", default=os.path.join(_common.REPO, "results", "bench"), help="output folder")
-    p.add_argument("--sizes", help="comma-separated block (= sphere) counts")
-    p.add_argument("--threads", default="1,2", help="comma-separated OpenMP thread counts")
+    p = _common.bench_parser("contact_scene.py", __doc__.split("\n\n")[0],
+                             "only 1e2 blocks, shorter runs (under a minute)", "comma-separated block (= sphere) counts")
     p.add_argument("--rows", type=int, help="rows of the pile (default min(20, round(sqrt N)))")
     p.add_argument("--cells", type=int, default=2, help="cells per block side ('cross' pattern: 4 K^2 triangles)")
     p.add_argument("--distributions", default="paper,variational", help="force distributions to time, in order")
-    p.add_argument("--seconds", type=float, help="target length of each timed run [s]")
-    p.add_argument("--repeats", type=int, default=2, help="timed runs per case; the fastest counts")
+    _common.add_timing_options(p)
     p.add_argument("--settle-max", type=int, help="most settling steps (default 3000; quick 1000)")
     p.add_argument("--settle-seconds", type=float, help="most settling wall time per pile [s] (default 300; quick 15)")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
     p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
-    p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
-    p.add_argument("--size", type=int, help=argparse.SUPPRESS)
-    return p.parse_args(argv)
+    return _common.add_worker_options(p).parse_args(argv)
 
 
 def layout(blocks, rows=None):
@@ -110,47 +103,17 @@ def layout(blocks, rows=None):
 
 # --- worker: measurements -------------------------------------------------------------------------
 def _measure(target_s, probe_s, repeats, counters, warmup=WARMUP_STEPS):
-    """Warm up, size the run, time it ``repeats`` times with timing off (the best run gives the
-    rate), then once more with ``O.timingEnabled`` (the engine shares). ``counters()`` returns
-    (real pairs, candidate pairs, collider runs so far); it is read before and after. Returns a dict."""
-    from yade import O
-
-    O.timingEnabled = False
-    _common.timed_run(warmup)
-    real0, cand0, col0 = counters()
-    it0 = O.iter
-    steps, probe_steps, probe_t = _common.calibrate_steps(target_s, min_probe_s=probe_s)
-    walls = []
-    for _ in range(repeats):
-        i0 = O.iter
-        walls.append(_common.timed_run(steps))
-        assert O.iter - i0 == steps, (O.iter, i0, steps)
-    wall = min(walls)  # the least disturbed run on a shared machine
-
-    _common.reset_engine_times()
-    O.timingEnabled = True
-    wall_timed = _common.timed_run(steps)
-    O.timingEnabled = False
-    real1, cand1, col1 = counters()
-    engines = _common.engine_times()
-    loop = sum(e["time_s"] for e in engines)
-    for e in engines:
-        e["share"] = e["time_s"] / loop if loop > 0 else None
-        e["per_call_s"] = e["time_s"] / e["count"] if e["count"] else None
+    """:func:`_common.measure` (warm-up, sized run, ``repeats`` timed runs with timing off: the best
+    gives the rate; one more with ``O.timingEnabled``: the engine shares) with the pair counts.
+    ``counters()`` returns (real pairs, candidate pairs, collider runs so far); it is read after the
+    warm-up and after the last run. Returns a dict."""
+    m, ((real0, cand0, col0), (real1, cand1, col1), total_steps) = _common.measure(
+        target_s, probe_s, repeats, warmup, counters, rates=lambda m: {"step_s_median": _common.median_wall(m) / m["steps"]})
+    steps, wall = m["steps"], m["wall_s"]
+    for e in m["engines"]:
         e["per_step_s"] = e["time_s"] / steps
     real = 0.5 * (real0 + real1)
-    total_steps = O.iter - it0
-    return {
-        "steps": steps,
-        "probe": {"steps": probe_steps, "wall_s": probe_t},
-        "wall_s": wall,
-        "wall_s_all": walls,
-        "step_s": wall / steps,
-        "step_s_median": sorted(walls)[len(walls) // 2] / steps,
-        "timed_wall_s": wall_timed,
-        "timing_overhead": wall_timed / wall - 1,
-        "engines_total_s": loop,
-        "engines": engines,
+    m.update({
         "real_pairs": real,
         "real_pairs_before_after": [real0, real1],
         "candidate_pairs": 0.5 * (cand0 + cand1),
@@ -159,16 +122,12 @@ def _measure(target_s, probe_s, repeats, counters, warmup=WARMUP_STEPS):
         "measured_steps": total_steps,
         "collider_runs": col1 - col0,
         "collider_runs_per_1000_steps": 1000.0 * (col1 - col0) / total_steps if total_steps else None,
-    }
-
-
-def _engine(record, cls):
-    found = [e for e in record["engines"] if e["class"] == cls]
-    return found[0] if found else None
+    })
+    return m
 
 
 def _share(record, cls):
-    e = _engine(record, cls)
+    e = _common.engine(record, cls)
     return e["share"] if e else None
 
 
@@ -270,9 +229,7 @@ def fdem_case(a, target_s, probe_s):
     elastic = [e for e in O.engines if type(e).__name__ == "FDemElasticity"][0]
     law = [e for e in O.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
     O.timingEnabled = True  # for the cost of the collider's initial sort
-    t = time.perf_counter()
-    O.step()
-    build["first_step_s"] = time.perf_counter() - t
+    _common.timed_step(build)
     O.timingEnabled = False
     build["first_collider_run_s"] = collider.execTime * 1e-9
     _common.reset_engine_times()
@@ -411,9 +368,7 @@ def sphere_case(a, target_s, probe_s):
     ]
     O.dt = 0.5 * utils.PWaveTimeStep()
     build = {"bodies_s": time.perf_counter() - t}
-    t = time.perf_counter()
-    O.step()
-    build["first_step_s"] = time.perf_counter() - t
+    _common.timed_step(build)
     build["total_s"] = sum(build.values())
 
     last = [O.interactions.countReal()]
@@ -449,8 +404,7 @@ def sphere_case(a, target_s, probe_s):
 def worker(a):
     from yade import O
 
-    target = a.seconds if a.seconds else (0.5 if a.quick else 2.0)
-    probe = min(0.2, target / 4)
+    target, probe = _common.run_lengths(a.seconds, a.quick)
     load0 = os.getloadavg()
     rec = {"size": a.size, "threads": O.numThreads, "loadavg_worker_start": load0,
            "fdem": fdem_case(a, target, probe)}
@@ -488,7 +442,7 @@ def _detail_rows(rec):
     k = f.get("kernel_estimate")
     out = []
     for c in f["cases"]:
-        il = _engine(c, "InteractionLoop")
+        il = _common.engine(c, "InteractionLoop")
         geo = law = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
             geo = _common.fmt_pct(k["ig2_kernel_s_per_step"] / il["per_step_s"])
@@ -556,7 +510,7 @@ def report(records):
 
 
 def parent(a):
-    sizes = [int(float(s)) for s in a.sizes.split(",")] if a.sizes else list(QUICK_SIZES if a.quick else FULL_SIZES)
+    sizes = _common.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
     threads = [int(t) for t in a.threads.split(",")]
     info = _common.machine_info()
     extra = ["--cells", a.cells, "--distributions", a.distributions, "--repeats", a.repeats]
@@ -571,10 +525,7 @@ def parent(a):
     t_all = time.perf_counter()
     for n in sizes:
         for j in threads:
-            t = time.perf_counter()
-            rec = _common.launch_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
-            rec["worker_wall_s"] = time.perf_counter() - t
-            rec["loadavg"] = os.getloadavg()  # 1-minute load right after the worker: contention
+            rec = _common.run_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
             rec["_first_threads"] = threads[0]
             records.append(rec)
             f = rec["fdem"]
@@ -585,22 +536,17 @@ def parent(a):
     main, detail, spheres, kernel = report(records)
     for r in records:
         r.pop("_first_threads", None)
-    out = {
-        "benchmark": "contact_scene",
-        "description": "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
-                       "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
-        "command": " ".join(["scripts/yade-fdem", os.path.relpath(SCRIPT, _common.REPO)] + sys.argv[1:]),
-        "options": {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
-                    "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
-                    "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
-                    "kernel_estimate": not a.no_kernel},
-        "scene": {"block_side_m": A, "row_offset": ROW_OFFSET, "lateral_overlap_m": LATERAL_OVERLAP, "young": E,
-                  "poisson": NU, "density": RHO, "damping_eta": ETA, "friction": MU, "gravity": G},
-        "machine": info,
-        "total_wall_s": time.perf_counter() - t_all,
-        "results": records,
-    }
-    path = _common.write_json(os.path.join(a.out, "contact_scene.json"), out)
+    out, path = _common.write_results(
+        a.out, "contact_scene",
+        "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
+        "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s", SCRIPT,
+        {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
+         "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
+         "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
+         "kernel_estimate": not a.no_kernel},
+        info, t_all, records,
+        scene={"block_side_m": A, "row_offset": ROW_OFFSET, "lateral_overlap_m": LATERAL_OVERLAP, "young": E,
+               "poisson": NU, "density": RHO, "damping_eta": ETA, "friction": MU, "gravity": G})
     print()
     print(main)
     print(f"\nreal pairs: mean of the counts before and after the timed runs; triangles: all elements (the fixed "
@@ -621,26 +567,12 @@ def parent(a):
 
 def main(argv):
     a = _args(argv)
-    if a.repeats < 1:
-        raise SystemExit("--repeats must be >= 1")
     if a.cells < 1:
         raise SystemExit("--cells must be >= 1")
     bad = [d for d in a.distributions.split(",") if d.strip() not in ("paper", "variational")]
     if bad or not a.distributions.strip():
         raise SystemExit(f"--distributions: use paper and/or variational, not {bad}")
-    if a.worker:
-        worker(a)
-    else:
-        parent(a)
+    _common.dispatch(a, worker, parent)
 
 
-try:
-    main(sys.argv[1:])
-except SystemExit:
-    raise
-except Exception:  # YADE would print it and open its interactive shell: fail instead
-    import traceback
-    traceback.print_exc()
-    sys.stdout.flush()
-    os._exit(1)
-sys.exit(0)  # without this, YADE would open its interactive shell
+_common.run_script(main)

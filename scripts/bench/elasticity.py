@@ -37,7 +37,6 @@ The parent's own ``-j`` does not matter: the workers get ``--threads``.
 
 Writes DIR/elasticity.json (default results/bench) and prints markdown tables.
 """
-import argparse
 import math
 import os
 import sys
@@ -54,13 +53,9 @@ WARMUP_STEPS = 5
 
 
 def _args(argv):
-    p = argparse.ArgumentParser(prog="elasticity.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="only 1e3 and 1e4 triangles, shorter runs")
-    p.add_argument("--out", default=os.path.join(_common.REPO, "results", "bench"), help="output folder")
-    p.add_argument("--sizes", help="comma-separated triangle (= sphere) counts")
-    p.add_argument("--threads", default="1,2", help="comma-separated OpenMP thread counts")
-    p.add_argument("--seconds", type=float, help="target length of each timed run [s]")
-    p.add_argument("--repeats", type=int, default=2, help="timed runs per case; the fastest counts")
+    p = _common.bench_parser("elasticity.py", __doc__.split("\n\n")[0], "only 1e3 and 1e4 triangles, shorter runs",
+                             "comma-separated triangle (= sphere) counts")
+    _common.add_timing_options(p)
     p.add_argument("--collide-every", type=int, default=0,
                    help="in the throughput runs, the FDEM nodes drift so that the collider re-runs about every "
                         "K steps (default 0: no drift, no re-runs)")
@@ -68,9 +63,7 @@ def _args(argv):
                    help="collider re-run probe (first thread count only): R re-runs, one every K steps; "
                         "default 50,8 (quick: 50,4); 0 to skip")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
-    p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
-    p.add_argument("--size", type=int, help=argparse.SUPPRESS)
-    return p.parse_args(argv)
+    return _common.add_worker_options(p).parse_args(argv)
 
 
 # --- sizes ------------------------------------------------------------------------------------------
@@ -98,47 +91,14 @@ def sphere_grid(count):
 
 # --- worker: the measurements -------------------------------------------------------------------------
 def _measure(target_s, probe_s, bodies_per_step, repeats, warmup=WARMUP_STEPS):
-    """Warm up, size the run, time it ``repeats`` times with timing off (the best run gives the
-    rate), then once more with ``O.timingEnabled`` (the engine shares). Returns a dict."""
-    from yade import O
+    """:func:`_common.measure` (warm-up, sized run, ``repeats`` timed runs with timing off: the best
+    gives the rate; one more with ``O.timingEnabled``: the engine shares), with the rates of
+    ``bodies_per_step`` (best and median run). Returns a dict."""
+    def rates(m):
+        return {"rate": bodies_per_step * m["steps"] / m["wall_s"],
+                "rate_median": bodies_per_step * m["steps"] / _common.median_wall(m)}
 
-    O.timingEnabled = False
-    _common.timed_run(warmup)
-    steps, probe_steps, probe_t = _common.calibrate_steps(target_s, min_probe_s=probe_s)
-    walls = []
-    for _ in range(repeats):
-        it0 = O.iter
-        walls.append(_common.timed_run(steps))
-        assert O.iter - it0 == steps, (O.iter, it0, steps)
-    wall = min(walls)  # the least disturbed run on a shared machine
-
-    _common.reset_engine_times()
-    O.timingEnabled = True
-    wall_timed = _common.timed_run(steps)
-    O.timingEnabled = False
-    engines = _common.engine_times()
-    loop = sum(e["time_s"] for e in engines)
-    for e in engines:
-        e["share"] = e["time_s"] / loop if loop > 0 else None
-        e["per_call_s"] = e["time_s"] / e["count"] if e["count"] else None
-    return {
-        "steps": steps,
-        "probe": {"steps": probe_steps, "wall_s": probe_t},
-        "wall_s": wall,
-        "wall_s_all": walls,
-        "step_s": wall / steps,
-        "rate": bodies_per_step * steps / wall,
-        "rate_median": bodies_per_step * steps / sorted(walls)[len(walls) // 2],
-        "timed_wall_s": wall_timed,
-        "timing_overhead": wall_timed / wall - 1,
-        "engines_total_s": loop,
-        "engines": engines,
-    }
-
-
-def _engine(record, cls):
-    found = [e for e in record["engines"] if e["class"] == cls]
-    return found[0] if found else None
+    return _common.measure(target_s, probe_s, repeats, warmup, rates=rates)[0]
 
 
 def _build_fdem(triangles, node_bounds=True):
@@ -200,17 +160,15 @@ def fdem_case(triangles, target_s, probe_s, repeats, collide_every):
     t = time.perf_counter()
     _set_fdem_velocity(body, drift)
     build["set_velocity_s"] = time.perf_counter() - t
-    t = time.perf_counter()
-    O.step()
-    build["first_step_s"] = time.perf_counter() - t
+    _common.timed_step(build)
     build["total_s"] = sum(build.values())
 
     # With a drift, warm up past the collider's first re-run, which costs several times the later
     # ones (with stock spheres too).
     m = _measure(target_s, probe_s, len(mesh.triangles), repeats,
                  WARMUP_STEPS + (collide_every + 1 if collide_every else 0))
-    el = _engine(m, "FDemElasticity")
-    col = _engine(m, "InsertionSortCollider")
+    el = _common.engine(m, "FDemElasticity")
+    col = _common.engine(m, "InsertionSortCollider")
     return {
         "scene": "fdem",
         "triangles": int(len(mesh.triangles)),
@@ -320,9 +278,7 @@ def sphere_case(count, target_s, probe_s, repeats):
     ]
     O.dt = 0.5 * utils.PWaveTimeStep()
     build = {"bodies_s": time.perf_counter() - t}
-    t = time.perf_counter()
-    O.step()
-    build["first_step_s"] = time.perf_counter() - t
+    _common.timed_step(build)
     build["total_s"] = sum(build.values())
     m = _measure(target_s, probe_s, len(O.bodies), repeats)
     return {
@@ -340,8 +296,7 @@ def sphere_case(count, target_s, probe_s, repeats):
 def worker(a):
     from yade import O
 
-    target = a.seconds if a.seconds else (0.5 if a.quick else 2.0)
-    probe = min(0.2, target / 4)
+    target, probe = _common.run_lengths(a.seconds, a.quick)
     rec = {"size": a.size, "threads": O.numThreads,
            "fdem": fdem_case(a.size, target, probe, a.repeats, a.collide_every)}
     if not a.no_spheres:
@@ -364,7 +319,7 @@ def _row(rec):
 def _detail_row(rec):
     f, s = rec["fdem"], rec.get("spheres")
     b = f["build"]
-    newton = _engine(f, "NewtonIntegrator")
+    newton = _common.engine(f, "NewtonIntegrator")
     return [
         f"{f['triangles']:,}", rec["threads"], f"{f['step_s'] * 1e3:.3f}", f"{f['elasticity_ns_per_triangle']:.0f}",
         _common.fmt_pct(newton["share"]), _common.fmt_pct(f["collider_share"]),
@@ -402,7 +357,7 @@ def _probe_row(rec):
 
 
 def parent(a):
-    sizes = [int(float(s)) for s in a.sizes.split(",")] if a.sizes else list(QUICK_SIZES if a.quick else FULL_SIZES)
+    sizes = _common.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
     threads = [int(t) for t in a.threads.split(",")]
     info = _common.machine_info()
     extra = []
@@ -423,28 +378,20 @@ def parent(a):
     t_all = time.perf_counter()
     for n in sizes:
         for j in threads:
-            t = time.perf_counter()
             args = ["--worker", "--size", n, *extra] + (["--collider-probe", probe] if probe and j == threads[0] else [])
-            rec = _common.launch_worker(SCRIPT, args, j, timeout=1800)
-            rec["worker_wall_s"] = time.perf_counter() - t
-            rec["loadavg"] = os.getloadavg()  # 1-minute load right after the worker: contention
+            rec = _common.run_worker(SCRIPT, args, j, timeout=1800)
             records.append(rec)
             f = rec["fdem"]
             print(f"size {n:>7} threads {j}: FDEM {_common.fmt_rate(f['rate'])} triangle-steps/s"
                   + (f", spheres {_common.fmt_rate(rec['spheres']['rate'])} body-steps/s" if "spheres" in rec else "")
                   + f" ({rec['worker_wall_s']:.1f} s)", flush=True)
     main, detail, collider = report(records)
-    out = {
-        "benchmark": "elasticity",
-        "description": "triangle-steps/s of the FDEM elasticity-only engine loop (no contact) vs YADE sphere body-steps/s",
-        "command": " ".join(["scripts/yade-fdem", os.path.relpath(SCRIPT, _common.REPO)] + sys.argv[1:]),
-        "options": {"quick": a.quick, "repeats": a.repeats, "sizes": sizes, "threads": threads, "seconds": a.seconds,
-                    "collide_every": a.collide_every, "collider_probe": probe, "spheres": not a.no_spheres},
-        "machine": info,
-        "total_wall_s": time.perf_counter() - t_all,
-        "results": records,
-    }
-    path = _common.write_json(os.path.join(a.out, "elasticity.json"), out)
+    out, path = _common.write_results(
+        a.out, "elasticity",
+        "triangle-steps/s of the FDEM elasticity-only engine loop (no contact) vs YADE sphere body-steps/s", SCRIPT,
+        {"quick": a.quick, "repeats": a.repeats, "sizes": sizes, "threads": threads, "seconds": a.seconds,
+         "collide_every": a.collide_every, "collider_probe": probe, "spheres": not a.no_spheres},
+        info, t_all, records)
     print()
     print(main)
     print()
@@ -466,19 +413,7 @@ def main(argv):
     a = _args(argv)
     if a.collide_every < 0:
         raise SystemExit("--collide-every must be >= 0")
-    if a.repeats < 1:
-        raise SystemExit("--repeats must be >= 1")
-    if a.worker:
-        worker(a)
-    else:
-        parent(a)
+    _common.dispatch(a, worker, parent)
 
 
-try:
-    main(sys.argv[1:])
-except Exception:  # YADE would print it and open its interactive shell: fail instead
-    import traceback
-    traceback.print_exc()
-    sys.stdout.flush()
-    os._exit(1)
-sys.exit(0)  # without this, YADE would open its interactive shell
+_common.run_script(main)
