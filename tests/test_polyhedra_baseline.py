@@ -107,7 +107,7 @@ def test_sliding_prism_decelerates_at_mu_g(ph, scene):
     mu, g, v0 = 0.5, 9.81, 0.1
     mat = soft_material(ph, mu, g)
     d = ph.static_penetration(mat, RHO * SIDE * SIDE * g, SIDE)
-    base = ph.add_prism([(-0.02, -0.01), (0.08, -0.01), (0.08, 0), (-0.02, 0)], mat, fixed=True, thickness=SIDE)
+    ph.add_prism([(-0.02, -0.01), (0.08, -0.01), (0.08, 0), (-0.02, 0)], mat, fixed=True, thickness=SIDE)  # base
     block = ph.add_prism(square(0, -d), mat, velocity=(v0, 0))
     scene.engines = ph.engines(gravity=(0, -g), dt=1e-6)
     t, v = [], []

@@ -17,7 +17,7 @@ Typical use, inside ``scripts/yade-fdem script.py``::
 
 :mod:`fdem.mesh` needs no YADE; the other names import it on first use.
 """
-from . import mesh
+from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
 _SIMULATION_NAMES = {"engines", "stable_dt", "time_steps", "energy", "run"}

@@ -113,6 +113,7 @@ from yade.wrapper import (Body, Bo1_Polyhedra_Aabb, ForceResetter, Ig2_Polyhedra
 from yade.minieigenHP import Vector3
 
 from .mesh import Mesh
+from .scene import _finite_number as _finite, elastic_parameters
 
 LAW_LABEL = "polyhedraLaw"
 NEWTON_LABEL = "polyhedraNewton"
@@ -122,14 +123,6 @@ _THICKNESS_TAG = "fdem.polyhedra.thickness"
 _SHEAR_TAG = "fdem.polyhedra.ks."
 
 
-def _finite(name, value):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name} = {value} is not finite")
-    return value
 
 
 # --- outlines -----------------------------------------------------------------------------------
@@ -285,18 +278,7 @@ def material(young, poisson, density, friction=0.0, normal_penalty=None, shear_p
     :class:`fdem.mesh.Mesh` (or a tuple of them) passed to :func:`penalty_length` — the FDEM contact
     stiffness depends on the boundary elements, so no mesh-free value is honest.
     Raises ValueError naming the first invalid value."""
-    young = _finite("young", young)
-    poisson = _finite("poisson", poisson)
-    density = _finite("density", density)
-    friction = _finite("friction", friction)
-    if young <= 0:
-        raise ValueError(f"young = {young} must be positive")
-    if not -1 < poisson < 0.5:
-        raise ValueError(f"poisson = {poisson} must lie in (-1, 0.5)")
-    if density <= 0:
-        raise ValueError(f"density = {density} must be positive")
-    if friction < 0:
-        raise ValueError(f"friction = {friction} must be >= 0")
+    young, poisson, density, friction = elastic_parameters(young, poisson, density, friction)
     pn = 10 * young if normal_penalty is None else _finite("normal_penalty", normal_penalty)
     ps = pn if shear_penalty is None else _finite("shear_penalty", shear_penalty)
     if pn <= 0:

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 from yade import O
-from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle, State
+from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle
 from yade.minieigenHP import Vector2, Vector3
 
 from .mesh import Mesh
@@ -24,6 +24,23 @@ def _finite_number(name, value):
     if not math.isfinite(value):
         raise ValueError(f"{name} = {value} is not finite")
     return value
+
+
+def elastic_parameters(young, poisson, density, friction):
+    """(young, poisson, density, friction) as checked floats; ValueError names the first bad one."""
+    young = _finite_number("young", young)
+    poisson = _finite_number("poisson", poisson)
+    density = _finite_number("density", density)
+    friction = _finite_number("friction", friction)
+    if young <= 0:
+        raise ValueError(f"young = {young} must be positive")
+    if not -1 < poisson < 0.5:
+        raise ValueError(f"poisson = {poisson} must lie in (-1, 0.5)")
+    if density <= 0:
+        raise ValueError(f"density = {density} must be positive")
+    if friction < 0:
+        raise ValueError(f"friction = {friction} must be >= 0")
+    return young, poisson, density, friction
 
 
 def material(young, poisson, density, damping=0.0, normal_penalty=None, shear_penalty=None, friction=0.0,
@@ -49,21 +66,10 @@ def material(young, poisson, density, damping=0.0, normal_penalty=None, shear_pe
 
     Raises ValueError naming the first invalid value.
     """
-    young = _finite_number("young", young)
-    poisson = _finite_number("poisson", poisson)
-    density = _finite_number("density", density)
+    young, poisson, density, friction = elastic_parameters(young, poisson, density, friction)
     damping = _finite_number("damping", damping)
-    friction = _finite_number("friction", friction)
-    if young <= 0:
-        raise ValueError(f"young = {young} must be positive")
-    if not -1 < poisson < 0.5:
-        raise ValueError(f"poisson = {poisson} must lie in (-1, 0.5)")
-    if density <= 0:
-        raise ValueError(f"density = {density} must be positive")
     if damping < 0:
         raise ValueError(f"damping = {damping} must be >= 0")
-    if friction < 0:
-        raise ValueError(f"friction = {friction} must be >= 0")
     normal_penalty = 10 * young if normal_penalty is None else _finite_number("normal_penalty", normal_penalty)
     shear_penalty = normal_penalty if shear_penalty is None else _finite_number("shear_penalty", shear_penalty)
     if normal_penalty < 0:

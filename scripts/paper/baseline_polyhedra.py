@@ -55,6 +55,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
 import _common  # noqa: E402
+from incline_sliding import G, NORMAL, PSI, TANGENT, acceleration, analytical_forces  # noqa: E402  (geometry, Eqs. 33-36)
 
 SIDE = 0.01
 # 3.1
@@ -63,24 +64,12 @@ E31, NU31, RHO, PN31, DT31 = 30e9, 0.25, 2700.0, 90e9, 3e-8
 DURATION31, DURATION31_QUICK = 6e-3, 1.2e-3
 PAPER_MOMENTUM_ERROR = 3.7e-10
 # 3.2
-PSI, G = math.radians(30.0), 9.8
 HEIGHT, START, SIZE32 = 0.06, 0.0025, 0.0025
 E32, NU32, PN32, PS32, DT32 = 30e9, 0.2, 300e9, 300e9, 6e-8
 DURATION32, DURATION32_QUICK = 0.18, 1.2e-3
 CASES = (0.0, 0.2, 0.4, 0.8)
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 SOFT_PENETRATION_FACTOR = 100  # soft variant: static penetration = 100 x CGAL's DISTANCE_LIMIT
-TANGENT = np.array([math.cos(PSI), -math.sin(PSI)])  # down-slope
-NORMAL = np.array([math.sin(PSI), math.cos(PSI)])    # outward normal of the incline
-
-
-def acceleration(mu):
-    return max(0.0, G * (math.sin(PSI) - mu * math.cos(PSI)))
-
-
-def analytical_forces(mu, mass):
-    fn = mass * G * math.cos(PSI)
-    return fn, (mass * G * math.sin(PSI) if mu >= math.tan(PSI) else mu * fn)
 
 
 # --- the FDEM meshes' penalty lengths ------------------------------------------------------------
