@@ -123,8 +123,6 @@ _THICKNESS_TAG = "fdem.polyhedra.thickness"
 _SHEAR_TAG = "fdem.polyhedra.ks."
 
 
-
-
 # --- outlines -----------------------------------------------------------------------------------
 def _mesh_outline(mesh):
     """The boundary loop of a Mesh, counter-clockwise, as an (N, 2) array (one loop, no holes)."""
