@@ -74,3 +74,17 @@ def test_mesh_sensitivity_3_3(tmp_path):
     assert abs(s["h=5mm,offset=2.5mm"]["energy"]["initial"] / 2.925e7 - 1) < 2e-3  # notes A-8: 0.0975
     assert abs(s["h=2mm,offset=0mm"]["munjiza"]["initial"] / 3.035e8 - 1) < 2e-3   # notes B-4: 1.0117
     assert s["h=5mm,offset=0mm"]["munjiza"]["fluctuation"] < 1e-10  # additive over a whole number of elements
+
+
+def test_polyhedra_baseline_3_1_3_2(tmp_path):
+    """The stock rigid-polyhedra baseline: exact momentum, the analytical contact time of a rigid
+    face impact, and (softened so the stock intersection resolves the overlap) Eqs. 33-34."""
+    m = quick_metrics("baseline_polyhedra", tmp_path)
+    c = m["collision"]
+    assert c["momentum_error_max"] < 1e-13
+    assert abs(c["contact_time"] / c["contact_time_analytical"] - 1) < 0.05  # one-step resolution (dt/T = 5 %)
+    inc = m["incline"]
+    for mu in ("0.0", "0.2", "0.4"):  # measured 1e-10, 2e-4, 1e-3 in the quick run
+        assert abs(inc[f"soft/mu={mu}"]["displacement_rel_error"]) < 1e-2
+        assert abs(inc[f"soft/mu={mu}"]["velocity_rel_error"]) < 1e-2
+    assert abs(inc["soft/mu=0.8"]["creep"]) < 1e-9  # sticks (measured 3e-12 m)
