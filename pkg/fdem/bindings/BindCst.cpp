@@ -31,23 +31,15 @@ namespace {
 
 	// Micro-benchmark: evaluate the law `repeats` times over M triangles given as (M, 3, 2)
 	// arrays; returns triangle evaluations per second of the kernel alone.
-	double benchmark(py::array_t<double, py::array::c_style> X, py::array_t<double, py::array::c_style> x, int repeats, double lambda, double mu, double eta)
+	double benchmark(const TriangleArray& X, const TriangleArray& x, int repeats, double lambda, double mu, double eta)
 	{
-		if (X.ndim() != 3 || X.shape(1) != 3 || X.shape(2) != 2 || x.ndim() != 3 || x.shape(0) != X.shape(0) || x.shape(1) != 3 || x.shape(2) != 2)
-			throw py::value_error("X and x must both be (M, 3, 2) arrays");
-		const py::ssize_t        M = X.shape(0);
+		const auto ref = toTris(X, "X");
+		const auto cur = toTris(x, "x");
+		if (cur.size() != ref.size()) throw py::value_error("X and x must hold the same number of triangles");
+		const py::ssize_t                 M = py::ssize_t(ref.size());
 		std::vector<CstReference<double>> refs(M);
-		std::vector<Tri2<double>>         cur(M);
-		const double*                     pX = X.data();
-		const double*                     px = x.data();
-		for (py::ssize_t e = 0; e < M; ++e) {
-			Tri2<double> Xe;
-			for (int i = 0; i < 3; ++i) {
-				Xe[i]     = Vec2<double>(pX[6 * e + 2 * i], pX[6 * e + 2 * i + 1]);
-				cur[e][i] = Vec2<double>(px[6 * e + 2 * i], px[6 * e + 2 * i + 1]);
-			}
-			refs[e] = cstReference<double>(Xe);
-		}
+		for (py::ssize_t e = 0; e < M; ++e)
+			refs[e] = cstReference<double>(ref[e]);
 		const Tri2<double> zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
 		double             sink = 0;
 		const auto         t0   = std::chrono::steady_clock::now();

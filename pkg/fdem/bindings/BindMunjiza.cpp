@@ -74,16 +74,6 @@ namespace {
 		return d;
 	}
 
-	std::vector<Tri2<double>> toTris(const Array& a, const char* name)
-	{
-		if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2) throw py::value_error(std::string(name) + " must be an (M, 3, 2) array");
-		std::vector<Tri2<double>> out(a.shape(0));
-		const double*             p = a.data();
-		for (size_t e = 0; e < out.size(); ++e)
-			for (int i = 0; i < 3; ++i)
-				out[e][i] = Vec2<double>(p[6 * e + 2 * i], p[6 * e + 2 * i + 1]);
-		return out;
-	}
 
 	// Pair evaluations per second of the kernel alone over M pairs, `repeats` times. mode 'contact'
 	// (both passes + friction, default), 'normal' (both passes) or 'pass' (one pass).

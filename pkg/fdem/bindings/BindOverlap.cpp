@@ -82,16 +82,6 @@ namespace {
 		return d;
 	}
 
-	std::vector<Tri2<double>> toTris(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name)
-	{
-		if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2) throw py::value_error(std::string(name) + " must be an (M, 3, 2) array");
-		std::vector<Tri2<double>> out(a.shape(0));
-		const double*             p = a.data();
-		for (size_t e = 0; e < out.size(); ++e)
-			for (int i = 0; i < 3; ++i)
-				out[e][i] = Vec2<double>(p[6 * e + 2 * i], p[6 * e + 2 * i + 1]);
-		return out;
-	}
 
 	// Area, gradient and nodal derivatives of M pairs at once: for finite-difference tests.
 	py::dict overlapBatch(const py::array_t<double, py::array::c_style | py::array::forcecast>& Ca, const py::array_t<double, py::array::c_style | py::array::forcecast>& Ta)
