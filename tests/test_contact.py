@@ -7,18 +7,6 @@ import pytest
 fdem = pytest.importorskip("fdem")
 
 
-def total_contact_force_on(scene, body):
-    """Sum of the contact forces acting on `body` (normalForce/shearForce are the force on id2)."""
-    mine = set(int(i) for i in body.triangle_ids)
-    f = np.zeros(2)
-    for i in scene.interactions:
-        if not i.isReal:
-            continue
-        sign = 1.0 if i.id2 in mine else (-1.0 if i.id1 in mine else 0.0)
-        f += sign * (np.array(i.phys.normalForce)[:2] + np.array(i.phys.shearForce)[:2])
-    return f
-
-
 def test_resting_block_carries_its_weight(scene):
     mat = fdem.material(young=30e9, poisson=0.25, density=2700, damping=2e4, normal_penalty=300e9)
     fdem.add_body(fdem.mesh.rectangle(0.03, 0.005, 0.0025, origin=(-0.01, -0.005)), mat, fixed=True)
@@ -26,7 +14,7 @@ def test_resting_block_carries_its_weight(scene):
     scene.engines = fdem.engines(contact="energy", gravity=(0, -9.81), dt="auto")
     weight = block.mass() * 9.81
     forces = []
-    fdem.run(20000, 100, lambda: forces.append(total_contact_force_on(scene, block)))
+    fdem.run(20000, 100, lambda: forces.append(block.contact_force()))
     settled = np.array(forces[len(forces) // 2:])
     # Once the damped bounce has died out the contact carries the weight exactly; 1e-6 leaves room
     # for the residual oscillation (measured mean error 6e-10, scatter 5e-8).
@@ -74,7 +62,7 @@ def test_paper_distribution_drifts_independently_of_dt(scene):
     assert max(p1, p2) < 1e-15  # but it conserves momentum just as well
 
 
-def _block_impact(scene, distribution, angle=0.0, damping=0.0):
+def _block_impact(scene, distribution, angle=0.0, damping=0.0, potential="pair", dt=1e-8):
     scene.reset()
     mat = fdem.material(young=30e9, poisson=0.25, density=2700, damping=damping, normal_penalty=90e9)
     c, s = math.cos(angle), math.sin(angle)
@@ -82,11 +70,11 @@ def _block_impact(scene, distribution, angle=0.0, damping=0.0):
     m2 = fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross", origin=(0.01002, 0.002)).rotated(angle)
     a = fdem.add_body(m1, mat, velocity=(0.5 * c, 0.5 * s))
     b = fdem.add_body(m2, mat)
-    scene.engines = fdem.engines(contact="energy", distribution=distribution)
-    scene.dt = 1e-8
+    scene.engines = fdem.engines(contact="energy", distribution=distribution, potential=potential)
+    scene.dt = dt
     p0 = a.momentum() + b.momentum()
     totals, dp = [], []
-    fdem.run(8000, 20, lambda: (totals.append(fdem.energy()["total"]),
+    fdem.run(int(round(8e-5 / dt)), 20, lambda: (totals.append(fdem.energy()["total"]),
                                 dp.append(np.abs(a.momentum() + b.momentum() - p0).max())))
     totals = np.array(totals)
     return a, b, np.abs(totals - totals[0]).max() / totals[0], max(dp) / np.abs(p0).max()
@@ -171,3 +159,125 @@ def test_penetration_deep_enough_to_invert_an_element_stops_the_run(scene):
     scene.engines[3].checkTimeStep = False  # provoke it: far too stiff a penalty for this step
     with pytest.raises(RuntimeError, match="J = A/A0"):
         fdem.run(2000)
+
+
+# The body-level variant (FDemBodyLevelContact): one potential P_n S_ab^2/(2 S_d,ab) of the summed
+# overlap of two bodies, S_d,ab the mean of the bodies' areas.
+
+def _oblique_triangles(scene, potential):
+    scene.reset()
+    mat = fdem.material(young=2.5, poisson=0.25, density=1.0, normal_penalty=1.0, shear_penalty=1.0, friction=0.3)
+    a = fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0.4, 0.9]], [[0, 1, 2]]), mat, velocity=(0.05, 0.1))
+    b = fdem.add_body(fdem.mesh.Mesh([[0.1, 1.3], [0.9, 1.1], [0.7, 2.0]], [[0, 1, 2]]), mat, velocity=(-0.05, -0.1))
+    scene.engines = fdem.engines(contact="energy", potential=potential, verlet_dist=0.0)
+    scene.dt = 4e-3
+    fdem.run(3000)
+    assert fdem.energy()["friction"] > 0, "the triangles must have slid on each other"
+    return np.vstack([a.positions(), b.positions()])
+
+
+def test_body_level_potential_of_one_triangle_bodies_is_the_pair_potential(scene):
+    """With one element per body, S_ab = S_ij and S_d,ab = S_d,ij: the same law, step for step."""
+    np.testing.assert_allclose(_oblique_triangles(scene, "body"), _oblique_triangles(scene, "pair"), rtol=0, atol=1e-15)
+
+
+PUNCH_DEPTH, PUNCH_SIDE, BASE_W, BASE_H, PUNCH_PEN = 5e-5, 0.01, 0.03, 0.01, 300e9
+PUNCH_BASES = {
+    "diagonal h=2mm": dict(size=2e-3, pattern="diagonal"),
+    "diagonal h=2mm, offset h/2": dict(size=2e-3, pattern="diagonal", origin=(-1e-3, 0.0)),
+    "delaunay 3mm": dict(size=3e-3),
+    "graded 2/5 mm": dict(size=5e-3, size_regions=[((0.0, 0.0, 0.015, BASE_H), 2e-3)]),
+}
+
+
+def _flat_punch(scene, potential, distribution, base, tilt=0.0):
+    """A 10 mm square pressed PUNCH_DEPTH into a fixed 30 mm base (turned by ``tilt`` about the
+    middle of its bottom side c): the total contact force on it and its moment about c."""
+    scene.reset()
+    mat = fdem.material(young=30e9, poisson=0.1, density=2700, normal_penalty=PUNCH_PEN)
+    fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True)
+    c = np.array([0.015, BASE_H - PUNCH_DEPTH])
+    punch = fdem.add_body(fdem.mesh.rectangle(PUNCH_SIDE, PUNCH_SIDE, PUNCH_SIDE, pattern="cross", origin=(0.01, c[1]))
+                          .rotated(tilt, center=c), mat, fixed=True)
+    scene.engines = fdem.engines(contact="energy", potential=potential, distribution=distribution)
+    scene.dt = 1e-8
+    fdem.run(1)
+    # the punch is unstrained, so its nodes carry the contact forces only
+    arm = punch.positions() - c
+    f = np.array([[scene.forces.f(int(i))[0], scene.forces.f(int(i))[1]] for i in punch.node_ids])
+    return punch.contact_force(), float(np.sum(arm[:, 0] * f[:, 1] - arm[:, 1] * f[:, 0]))
+
+
+@pytest.mark.parametrize("distribution", ["paper", "variational"])
+def test_body_level_force_of_a_flat_punch_is_analytical_on_every_mesh(scene, distribution):
+    """S_ab = L d, |grad S_ab| = L, S_d,ab = (L^2 + W H)/2 whatever the meshes: F = P_n L^2 d / S_d,ab."""
+    expected = PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / ((PUNCH_SIDE ** 2 + BASE_W * BASE_H) / 2)
+    per_pair = []
+    for base in PUNCH_BASES:
+        f, _ = _flat_punch(scene, "body", distribution, base)
+        np.testing.assert_allclose(f, [0.0, expected], rtol=1e-9, atol=1e-9 * expected, err_msg=base)
+        per_pair.append(_flat_punch(scene, "pair", distribution, base)[0][1])
+    # ... while the per-pair force depends on how the base is meshed (notes A3, caution 2)
+    assert (max(per_pair) - min(per_pair)) / min(per_pair) > 0.05
+
+
+@pytest.mark.parametrize("distribution", ["paper", "variational"])
+def test_body_level_contact_resists_a_tilt_only_through_the_side_faces(scene, distribution):
+    """A limit of the body-level potential, exactly: turning the punch about c leaves the bottom
+    side's share of S_ab unchanged (its pressure is uniform, phi'), so the only moment comes from
+    the two side faces inside the base, dS_ab/dtheta = (s_l^2 - s_r^2)/2 = d L sin(theta)/cos^2(theta)
+    (s_l, s_r: their lengths below the base's top): M = -phi' dS_ab/dtheta, ~d/L of the per-pair
+    model's restoring moment."""
+    tilt, d, L = PUNCH_DEPTH / PUNCH_SIDE, PUNCH_DEPTH, PUNCH_SIDE
+    c = np.array([0.015, BASE_H - d])
+    turn = np.array([[math.cos(tilt), -math.sin(tilt)], [math.sin(tilt), math.cos(tilt)]])
+    s_l, s_r = (d + L / 2 * math.sin(tilt)) / math.cos(tilt), (d - L / 2 * math.sin(tilt)) / math.cos(tilt)
+    corners = [c + turn @ p for p in ([-L / 2, 0], [L / 2, 0], [L / 2, s_r], [-L / 2, s_l])]
+    x, y = np.array(corners).T
+    overlap = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    dphi = PUNCH_PEN * overlap / ((L ** 2 + BASE_W * BASE_H) / 2)
+    _, moment = _flat_punch(scene, "body", distribution, "delaunay 3mm", tilt=tilt)
+    np.testing.assert_allclose(moment, -dphi * d * L * math.sin(tilt) / math.cos(tilt) ** 2, rtol=1e-9)
+    _, moment_pair = _flat_punch(scene, "pair", distribution, "delaunay 3mm", tilt=tilt)
+    assert moment_pair < 1000 * moment  # both clockwise, against the tilt; measured -15507 and -1.875 N m/m
+
+
+def test_body_level_impact_conserves_momentum_and_energy_to_second_order(scene):
+    drifts = []
+    for dt in (2e-8, 1e-8):
+        a, b, drift, dp = _block_impact(scene, "variational", potential="body", dt=dt)
+        assert b.velocity()[0] > 0.2, "the blocks must have collided"
+        assert dp < 1e-13
+        drifts.append(drift)
+    assert 3.5 < drifts[0] / drifts[1] < 4.5, drifts
+
+
+def test_body_level_needs_its_engine_and_the_energy_model(scene):
+    with pytest.raises(ValueError, match="potential = 'body' needs contact = 'energy'"):
+        fdem.engines(contact="munjiza", potential="body")
+    with pytest.raises(ValueError, match="potential = 'bodies'"):
+        fdem.engines(contact="energy", potential="bodies")
+    from yade.wrapper import FDemBodyLevelContact
+    mat = fdem.material(young=1e9, poisson=0.25, density=1000, normal_penalty=1e9)
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 1.0), mat)
+    per_pair = fdem.engines(contact="energy")  # its law applies the forces itself: nothing to defer
+    scene.engines = per_pair[:3] + [FDemBodyLevelContact()] + per_pair[3:]
+    with pytest.raises(RuntimeError, match="bodyLevel=True"):
+        scene.step()
+
+
+def test_body_level_contact_survives_save_and_load_mid_impact(scene, tmp_path):
+    mat = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=90e9, friction=0.3)
+    a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross"), mat, velocity=(0.5, 0.1))
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross", origin=(0.00999, 0.002)), mat)
+    scene.engines = fdem.engines(contact="energy", potential="body")
+    scene.dt = 1e-8
+    fdem.run(200)
+    assert scene.engines[3].bodyPairs == 1, "the blocks must be in contact when saved"
+    path = str(tmp_path / "impact.yade.gz")
+    scene.save(path)
+    fdem.run(300)
+    straight = a.positions()
+    scene.load(path)
+    fdem.run(300)
+    np.testing.assert_array_equal(a.positions(), straight)

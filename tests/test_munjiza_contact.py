@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
-from test_contact import total_contact_force_on  # noqa: E402
 
 
 def _impact(scene, angle=0.0):
@@ -45,7 +44,7 @@ def test_resting_block_carries_its_weight(scene):
     block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025), mat)
     scene.engines = fdem.engines(contact="munjiza", gravity=(0, -9.81), dt="auto")
     forces = []
-    fdem.run(20000, 100, lambda: forces.append(total_contact_force_on(scene, block)))
+    fdem.run(20000, 100, lambda: forces.append(block.contact_force()))
     settled = np.array(forces[len(forces) // 2:])
     np.testing.assert_allclose(settled[:, 1].mean(), block.mass() * 9.81, rtol=1e-6)
 

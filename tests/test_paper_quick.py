@@ -59,21 +59,29 @@ def test_incline_sliding_3_2(tmp_path):
 
 
 def test_mesh_sensitivity_3_3(tmp_path):
-    """Measured honestly: the per-pair energy-conserving force is NOT mesh independent (notes A3,
-    caution 2: F_i = P_n delta w_i^2 / S_d per target element), while the summed overlap of the two
-    bodies would be; the structured cases reproduce the notes' A-8 (EC) and B-4 (Munjiza) values."""
+    """The issue's test, on the body-level variant: its energy-conserving force fluctuates less than
+    Munjiza's on the same mesh (in fact not at all), at the analytical P_n S |grad S| / S_d,ab
+    whatever the mesh. Measured honestly too: the per-pair force is NOT mesh independent (notes A3,
+    caution 2: F_i = P_n delta w_i^2 / S_d per target element; quick case 4 fluctuates 0.49 against
+    Munjiza's 0.27); the structured cases reproduce the notes' A-8 (EC) and B-4 (Munjiza) values."""
     m = quick_metrics("mesh_sensitivity", tmp_path)
     for case in m["cases"].values():
-        ec = case["energy"]
-        assert ec["body_level_fluctuation"] < 1e-9  # the summed overlap is constant while sliding
-        assert ec["flat_estimate_max_rel_error"] < 0.1  # the per-pair force follows sum w_i^2 (measured 4-6 %)
-        assert ec["fluctuation"] > 0.05  # ... and so fluctuates with the mesh (measured 0.28-0.49)
-        assert ec["shear_max"] == 0.0
+        body, pair, munjiza = case["energy-body"], case["energy"], case["munjiza"]
+        assert body["fluctuation"] < munjiza["fluctuation"]
+        assert body["fluctuation"] < 1e-9  # measured 7.7e-13
+        assert abs(body["mean"] / m["body_level_force_analytical"] - 1) < 1e-9
+        assert body["python_check_max_rel_error"] < 1e-12  # = P_n S |grad S| / S_d,ab from the interactions
+        assert body["summed_overlap_rel_error"] < 1e-9     # S_ab = L x depth while Block-1 slides
+        assert pair["flat_estimate_max_rel_error"] < 0.1  # the per-pair force follows sum w_i^2 (measured 4-6 %)
+        assert pair["fluctuation"] > 0.05  # ... and so fluctuates with the mesh (measured 0.28-0.49)
+        assert body["shear_max"] == pair["shear_max"] == 0.0
     s = m["structured"]
     assert abs(s["h=2mm,offset=0mm"]["energy"]["initial"] / 2.115e7 - 1) < 2e-3    # notes A-8: 0.0705 in units P_n = 1, mm
     assert abs(s["h=5mm,offset=2.5mm"]["energy"]["initial"] / 2.925e7 - 1) < 2e-3  # notes A-8: 0.0975
     assert abs(s["h=2mm,offset=0mm"]["munjiza"]["initial"] / 3.035e8 - 1) < 2e-3   # notes B-4: 1.0117
     assert s["h=5mm,offset=0mm"]["munjiza"]["fluctuation"] < 1e-10  # additive over a whole number of elements
+    for mesh in s.values():  # the body-level force does not see the element size or the offset
+        assert abs(mesh["energy-body"]["initial"] / m["body_level_force_analytical"] - 1) < 1e-9
 
 
 def test_polyhedra_baseline_3_1_3_2(tmp_path):

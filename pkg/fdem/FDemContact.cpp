@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemContact.hpp"
-#include "kernels/EnergyContact.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 #include <algorithm>
@@ -13,12 +12,6 @@ CREATE_LOGGER(Law2_FDemContactGeom_FDemContactPhys_EnergyConserving);
 
 FDemContactGeom::~FDemContactGeom() { }
 FDemContactPhys::~FDemContactPhys() { }
-
-namespace {
-	Vector3r in3d(const fdem::Vec2<Real>& v) { return Vector3r(v.x(), v.y(), 0); }
-
-	fdem::Tri2<Real> nodeVelocities(const FDemTriangle& t) { return { t.v(0), t.v(1), t.v(2) }; }
-}
 
 bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
         const shared_ptr<Shape>& s1, const shared_ptr<Shape>& s2, const State&, const State&, const Vector3r&, const bool&, const shared_ptr<Interaction>& I)
@@ -59,6 +52,21 @@ void Ip2_FDemMat_FDemMat_FDemContactPhys::go(const shared_ptr<Material>& m1, con
 	I->phys                      = phys;
 }
 
+void applyPairForces(Scene* scene, const FDemContactGeom& g, FDemContactPhys& phys, const FDemTriangle& con, const FDemTriangle& tar,
+                     const fdem::EcForces<Real>& f)
+{
+	phys.shearScalar     = f.Fs;
+	phys.normalMagnitude = f.Fn;
+	phys.potential       = f.potential;
+	phys.sliding         = f.sliding;
+	phys.normalForce     = -f.Fn * g.normal;
+	phys.shearForce      = -f.Fs * g.tangent;
+	for (int i = 0; i < 3; ++i) {
+		scene->forces.addForce(con.nodes[i]->id, in3d(f.con[i]));
+		scene->forces.addForce(tar.nodes[i]->id, in3d(f.tar[i]));
+	}
+}
+
 bool Law2_FDemContactGeom_FDemContactPhys_EnergyConserving::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	const auto& g    = static_cast<const FDemContactGeom&>(*ig);
@@ -67,26 +75,17 @@ bool Law2_FDemContactGeom_FDemContactPhys_EnergyConserving::go(shared_ptr<IGeom>
 		phys.shearScalar = 0;
 		return false;
 	}
+	if (bodyLevel) return true; // FDemBodyLevelContact applies the forces once every pair is known
 	const auto& con = static_cast<const FDemTriangle&>(*Body::byId(I->getId1(), scene)->shape);
 	const auto& tar = static_cast<const FDemTriangle&>(*Body::byId(I->getId2(), scene)->shape);
 	const fdem::EcParams<Real> params { phys.normalPenalty, phys.shearPenalty, phys.tangensOfFrictionAngle, phys.referenceArea };
-	const auto                 f = fdem::ecContactForces<Real>(g.overlap, nodeVelocities(con), nodeVelocities(tar), params, phys.shearScalar, scene->dt,
+	const auto                 f = fdem::ecContactForces<Real>(g.overlap, con.currentVelocities(), tar.currentVelocities(), params, phys.shearScalar, scene->dt,
                                                variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
 	if (f.contained) {
 #pragma omp atomic
 		++containedPairs;
 	}
-	phys.shearScalar     = f.Fs;
-	phys.normalMagnitude = f.Fn;
-	phys.potential       = f.potential;
-	phys.sliding         = f.sliding;
-	// YADE's convention: the force sustained by body 2.
-	phys.normalForce = -f.Fn * g.normal;
-	phys.shearForce  = -f.Fs * g.tangent;
-	for (int i = 0; i < 3; ++i) {
-		scene->forces.addForce(con.nodes[i]->id, in3d(f.con[i]));
-		scene->forces.addForce(tar.nodes[i]->id, in3d(f.tar[i]));
-	}
+	applyPairForces(scene, g, phys, con, tar, f);
 	if (scene->trackEnergy) {
 		scene->energy->add(f.potential + f.shearEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
 		scene->energy->add(f.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);

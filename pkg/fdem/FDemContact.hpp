@@ -7,6 +7,7 @@
 #include <pkg/dem/FrictPhys.hpp>
 #include "FDemMat.hpp"
 #include "FDemTriangle.hpp"
+#include "kernels/EnergyContact.hpp"
 #include "kernels/Overlap.hpp"
 
 namespace yade {
@@ -112,11 +113,19 @@ public:
 		((bool, variational, false, , "Spread the normal force variationally, f_a = -phi' dS/dx_a on each of the six nodes (exact "
 		                              "for deforming triangles), instead of the paper's scheme (the whole force at P spread by the "
 		                              "shape functions, exact for rigid motions only). The shear part is spread at P in both."))
+		((bool, bodyLevel, false, , "Leave the forces to :yref:`FDemBodyLevelContact`, which must follow the InteractionLoop: the law "
+		                            "then only keeps the touching pairs and ends the separated ones (the body-level variant, one "
+		                            "potential of the summed overlap of each pair of bodies)."))
 		((long, containedPairs, 0, Attr::readonly, "Pair-steps in which one triangle lay inside the other, so that no force could be computed."))
 	);
 	// clang-format on
 	DECLARE_LOGGER;
 };
 REGISTER_SERIALIZABLE(Law2_FDemContactGeom_FDemContactPhys_EnergyConserving);
+
+// Keeps the pair's forces f in phys (normalForce and shearForce on body 2, YADE's convention) and
+// adds them to the six nodes of the contactor con and the target tar. Thread-safe.
+void applyPairForces(Scene* scene, const FDemContactGeom& g, FDemContactPhys& phys, const FDemTriangle& con, const FDemTriangle& tar,
+                     const fdem::EcForces<Real>& f);
 
 } // namespace yade

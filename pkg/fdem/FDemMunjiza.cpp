@@ -14,11 +14,6 @@ YADE_PLUGIN((FDemPairGeom)(FDemMunjizaPhys)(Ig2_FDemTriangle_FDemTriangle_FDemPa
 FDemPairGeom::~FDemPairGeom() { }
 FDemMunjizaPhys::~FDemMunjizaPhys() { }
 
-namespace {
-	Vector3r in3d(const fdem::Vec2<Real>& v) { return Vector3r(v.x(), v.y(), 0); }
-	fdem::Tri2<Real> nodeVelocities(const FDemTriangle& t) { return { t.v(0), t.v(1), t.v(2) }; }
-}
-
 bool Ig2_FDemTriangle_FDemTriangle_FDemPairGeom::go(
         const shared_ptr<Shape>& s1, const shared_ptr<Shape>& s2, const State&, const State&, const Vector3r&, const bool&, const shared_ptr<Interaction>& I)
 {
@@ -56,7 +51,7 @@ bool Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza::go(shared_ptr<IGeom>& ig, shared
 			history.slide[q][k] = phys.slides[3 * q + k];
 	const fdem::Tri2<Real> x1 = t1.currentNodes(), x2 = t2.currentNodes();
 	const auto             f  = fdem::munjizaContact<Real>(
-                x1, x2, nodeVelocities(t1), nodeVelocities(t2), { phys.penalty, phys.shearPenalty, phys.tangensOfFrictionAngle }, history, scene->dt);
+                x1, x2, t1.currentVelocities(), t2.currentVelocities(), { phys.penalty, phys.shearPenalty, phys.tangensOfFrictionAngle }, history, scene->dt);
 	for (int q = 0; q < 2; ++q)
 		for (int k = 0; k < 3; ++k)
 			phys.slides[3 * q + k] = f.history.slide[q][k];

@@ -9,6 +9,9 @@
 
 namespace yade {
 
+// A plane vector of the kernels as a YADE vector (z = 0).
+inline Vector3r in3d(const fdem::Vec2<Real>& v) { return Vector3r(v.x(), v.y(), 0); }
+
 class FDemTriangle : public Shape {
 public:
 	virtual ~FDemTriangle();
@@ -16,6 +19,7 @@ public:
 	fdem::Vec2<Real> x(int i) const { return nodes[i]->state->pos.head<2>(); }
 	fdem::Vec2<Real> v(int i) const { return nodes[i]->state->vel.head<2>(); }
 	fdem::Tri2<Real> currentNodes() const { return { x(0), x(1), x(2) }; }
+	fdem::Tri2<Real> currentVelocities() const { return { v(0), v(1), v(2) }; }
 	fdem::Tri2<Real> referenceNodes() const { return { refNodes[0], refNodes[1], refNodes[2] }; }
 	Real             referenceArea() const;
 	// True when the three node references are set (a default-constructed shape has none).

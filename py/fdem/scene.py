@@ -205,6 +205,39 @@ class DiscreteBody:
         return np.array([[[s[0][0], s[0][1]], [s[1][0], s[1][1]]]
                          for s in (O.bodies[int(i)].shape.stress for i in self.triangle_ids)])
 
+    def contacts_with(self, other=None):
+        """The real contact interactions between this body's triangles and ``other``'s (a
+        :class:`DiscreteBody`; None: any other body's), as pairs (interaction, sign): sign times
+        ``interaction.phys.normalForce`` (or ``shearForce``) is the force on this body, since YADE's
+        contact physics holds the force on the interaction's body 2."""
+        mine = self._triangle_set()
+        theirs = None if other is None else other._triangle_set()
+        for I in O.interactions:
+            if not I.isReal:
+                continue
+            if I.id2 in mine and I.id1 not in mine:
+                sign, partner = 1.0, I.id1
+            elif I.id1 in mine and I.id2 not in mine:
+                sign, partner = -1.0, I.id2
+            else:
+                continue
+            if theirs is None or partner in theirs:
+                yield I, sign
+
+    def contact_force(self, other=None):
+        """Total contact force, normal + shear, of ``other`` (None: every other body) on this body
+        (2,) [N/m]."""
+        f = np.zeros(2)
+        for I, sign in self.contacts_with(other):
+            g = I.phys.normalForce + I.phys.shearForce
+            f += sign * np.array([g[0], g[1]])
+        return f
+
+    def _triangle_set(self):
+        if not hasattr(self, "_triangles"):
+            self._triangles = {int(i) for i in self.triangle_ids}
+        return self._triangles
+
     def nodes_where(self, condition):
         """Ids of the nodes whose reference position satisfies ``condition(x, y)`` (numpy-vectorised)."""
         x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]

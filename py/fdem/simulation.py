@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 from yade import O
-from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemElasticity, FDemTriangle,
+from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemBodyLevelContact, FDemElasticity,
+                          FDemTriangle,
                           ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
                           Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
@@ -14,6 +15,7 @@ from .scene import SELF_MASK
 
 CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
+POTENTIALS = ("pair", "body")
 
 
 def _elements():
@@ -74,7 +76,8 @@ def stable_dt():
     return time_steps()["recommended"]
 
 
-def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper"):
+def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper",
+            potential="pair"):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
     Parameters
@@ -96,11 +99,21 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     distribution : 'paper' or 'variational'
         How the energy-conserving normal force reaches the nodes: the paper's scheme (at the
         contact point, by shape functions) or the variationally exact -phi' dS/dx per node.
+    potential : 'pair' or 'body'
+        Energy-conserving contact only: the paper's potential P_n S^2/(2 S_d) of each element pair,
+        or one potential of the summed overlap of all element pairs between two bodies, with S_d
+        the mean of the two bodies' areas (:class:`FDemBodyLevelContact`): independent of how the
+        bodies are meshed, but stiffer for longer contacts, and separate patches of the same two
+        bodies share it.
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution = {distribution!r} is not one of {DISTRIBUTIONS}")
+    if potential not in POTENTIALS:
+        raise ValueError(f"potential = {potential!r} is not one of {POTENTIALS}")
+    if potential == "body" and contact != "energy":
+        raise ValueError(f"potential = 'body' needs contact = 'energy', not {contact!r}")
     gx, gy = (float(g) for g in gravity)
     if not (math.isfinite(gx) and math.isfinite(gy)):
         raise ValueError(f"gravity = {gravity} is not finite")
@@ -115,17 +128,20 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     if contact == "energy":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
                                [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
-                                   variational=distribution == "variational", label="fdemContactLaw")])
+                                   variational=distribution == "variational", bodyLevel=potential == "body",
+                                   label="fdemContactLaw")])
     elif contact == "munjiza":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemPairGeom()], [Ip2_FDemMat_FDemMat_FDemMunjizaPhys()],
                                [Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza(label="fdemContactLaw")])
     else:
         loop = InteractionLoop([], [], [])
     O.trackEnergy = bool(track_energy)
+    body_level = [FDemBodyLevelContact(label="fdemBodyLevelContact")] if potential == "body" else []
     return [
         ForceResetter(),
         collider,
         loop,
+        *body_level,
         FDemElasticity(trackEnergy=bool(track_energy), label="fdemElasticity"),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label="fdemNewton"),
     ]

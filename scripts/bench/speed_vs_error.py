@@ -11,6 +11,8 @@ Models (``--models``, default all):
 
 * ``energy/paper``: FDEM, the paper's energy-conserving contact, the paper's nodal distribution;
 * ``energy/variational``: the same with the variationally exact nodal forces -phi' dS/dx;
+* ``energy/body``: the body-level variant (fdem.engines(potential='body')): one potential of the
+  summed overlap of the two bodies, S_d the mean of the bodies' areas, the paper's distribution;
 * ``munjiza``: FDEM with Munjiza's potential contact and its edge-slide friction;
 * ``polyhedra``: YADE's stock rigid polyhedra through fdem.polyhedra (rigid prisms 10 mm thick,
   ``Law2_PolyhedraGeom_PolyhedraPhys_Volumetric``, volumePower 1), the penalty mapped as that module
@@ -101,7 +103,7 @@ import _common  # noqa: E402
 
 PAPER_DIR = os.path.join(_common.REPO, "scripts", "paper")
 
-MODELS = ("energy/paper", "energy/variational", "munjiza", "polyhedra", "polyhedra/soft")
+MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza", "polyhedra", "polyhedra/soft")
 POLYHEDRA = ("polyhedra", "polyhedra/soft")
 CASES = ("incline", "collision", "resting")
 SWEEPS = {"dt": (1.0, 0.5, 0.25), "penalty": (0.3, 1.0, 3.0), "mesh": (2.0, 1.0, 0.5)}
@@ -232,7 +234,9 @@ def _fdem_engines(model, dt, gravity=(0.0, 0.0), track_energy=False):
     import fdem
     contact = "munjiza" if model == "munjiza" else "energy"
     distribution = "variational" if model == "energy/variational" else "paper"
-    return fdem.engines(contact=contact, gravity=gravity, dt=dt, track_energy=track_energy, distribution=distribution)
+    potential = "body" if model == "energy/body" else "pair"
+    return fdem.engines(contact=contact, gravity=gravity, dt=dt, track_energy=track_energy, distribution=distribution,
+                        potential=potential)
 
 
 def _body_force(node_ids):
@@ -643,7 +647,33 @@ def tables(records, failures):
     return out
 
 
-MARKERS = {"energy/paper": ("tab:blue", "o"), "energy/variational": ("tab:green", "s"),
+SUMMARY = {"incline": ("velocity_error", "normal_force_error"), "collision": ("momentum_error", "energy_ledger_error"),
+           "resting": ("normal_force_error",)}
+
+
+def summary_table(records):
+    """One row per model at the paper's parameters: the cost and the main errors of every case."""
+    head, cols = ["model"], []
+    for case, keys in SUMMARY.items():
+        if any(r["case"] == case for r in records):
+            titles = {k: t for k, t, _ in ERRORS[case]}
+            head += [f"{case}: wall s / sim s"] + [f"{case}: {titles[k]}" for k in keys]
+            cols.append((case, keys))
+    rows = []
+    for model in MODELS:
+        at_paper = {r["case"]: r for r in records if r["model"] == model and r["varied"] == "paper"}
+        if not at_paper:
+            continue
+        row = [model]
+        for case, keys in cols:
+            r = at_paper.get(case)
+            row += ([f"{r['wall_per_simulated_s']:.4g}"] + [_fmt_err(r["errors"].get(k)) for k in keys] if r
+                    else ["-"] * (1 + len(keys)))
+        rows.append(row)
+    return _common.markdown_table(head, rows) if rows else None
+
+
+MARKERS = {"energy/paper": ("tab:blue", "o"), "energy/variational": ("tab:green", "s"), "energy/body": ("tab:cyan", "P"),
            "munjiza": ("tab:red", "^"), "polyhedra": ("tab:purple", "D"), "polyhedra/soft": ("tab:orange", "v")}
 ERROR_FLOOR = 1e-17  # plotted in place of an exact zero
 
@@ -761,6 +791,9 @@ NOTES = [
     "dt '(capped)': the requested step exceeded a stability bound (FDEM: the elements' critical step, or the "
     "full-edge contact bound of the moving elements; prisms: fdem.polyhedra.critical_dt()); it is then 0.9 x that "
     "bound.",
+    "energy/body: its pressure is uniform along a contact, so on the incline friction's overturning moment is carried "
+    "by lifting part of the face off and the contact chatters (normal-force scatter ~6 %): its sampled force errors "
+    "measure that scatter; the impulse means stay within ~2e-6.",
     "polyhedra: kn = P_n / l with l = S_d / L of the FDEM meshes at the same element size, so 'mesh' changes only "
     "kn (and ks = (L / h) P_s). polyhedra/soft: kn giving a static penetration of 2e-9 m (penalty factor applied "
     "to it), not run for the collision or the mesh sweep.",
@@ -836,6 +869,9 @@ def main(argv):
     md = [f"# Speed against accuracy ({mode})", "",
           f"{info['cpu_model']}, {info['nproc']} CPUs, 1 OpenMP thread; {load_text}; {total:.1f} s in all.", ""]
     md += [f"- {n}" for n in notes] + ([""] if notes else [])
+    summary = summary_table(records)
+    if summary:
+        md += ["## At the paper's parameters", "", summary, ""]
     for case, tab in tables(records, failures).items():
         d, settle, samples = durations[case]
         md += [f"## {case} ({d * a.scale:g} s simulated" + (f", forces over t >= {settle * a.scale:g} s" if settle else "")

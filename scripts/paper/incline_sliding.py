@@ -143,8 +143,6 @@ def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, di
     # checked against the critical step of the DOFs the integrator moves, i.e. of Block-1's elements
     O.engines = fdem.engines(contact="energy", gravity=(0.0, -G), distribution=distribution, dt=DT)
     critical = fdem.time_steps()["critical_elements"]
-    ids1 = {int(i) for i in block1.triangle_ids}
-    ids2 = {int(i) for i in block2.triangle_ids}
     x0 = block1.centroid()
     keys = ("t", "s", "v", "fn", "fs", "pairs", "sliding", "overlap", "settlement",
             "kinetic", "strain", "contact", "gravity", "dissipated", "friction", "boundary_work", "total")
@@ -154,16 +152,7 @@ def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, di
         force = np.zeros(2)  # force of Block-2 on Block-1
         pairs = sliding = 0
         overlap = 0.0
-        for i in O.interactions:
-            if not i.isReal:
-                continue
-            a, b = i.id1, i.id2
-            if a in ids1 and b in ids2:
-                sign = -1.0   # Block-1 is body 1: it sustains minus the force on body 2
-            elif b in ids1 and a in ids2:
-                sign = 1.0
-            else:
-                continue
+        for i, sign in block1.contacts_with(block2):
             f = i.phys.normalForce + i.phys.shearForce
             force += sign * np.array([f[0], f[1]])
             pairs += 1

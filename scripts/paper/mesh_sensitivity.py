@@ -18,25 +18,32 @@ Set-up (not in the paper, stated in metrics.json too):
   each triangle's centroid, sizes graded across the segment borders by the angle bound), 284-295
   elements against the paper's 275 (279 - 4).
 - Also: structured Block-2 meshes (pattern 'diagonal', h = 2 and 5 mm) in two runs each, Block-2
-  shifted by 0 and h/2 along x, for both models.
+  shifted by 0 and h/2 along x, for every model.
+
+Three models run on every mesh: the paper's per-pair energy-conserving contact ("energy"), its
+body-level variant ("energy-body", fdem.engines(potential='body'): one potential
+P_n S_ab^2/(2 S_d,ab) of the summed overlap S_ab of all element pairs of the two bodies, S_d,ab the
+mean of the two bodies' areas, so F = P_n S_ab |grad S_ab| / S_d,ab = 3 MN/m here whatever the
+meshes) and Munjiza's ("munjiza").
 
 Measured: the total normal force F_n, the y component of the sum over the real interactions
 between the two bodies of the force on Block-1 (normalForce is the force on body 2 of a pair);
 the x component (F_x) is reported too. `fluctuation` = (max - min) / mean of F_n over the whole
 slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the
-energy-conserving interactions, the script also evaluates
-- the notes' flat-intrusion estimate (shared/notes/algorithms.md A3, caution 2):
+interactions, the script also evaluates
+- for "energy", the notes' flat-intrusion estimate (shared/notes/algorithms.md A3, caution 2):
   F = P_n DEPTH sum_i w_i^2 / S_d,i, w_i the part of target element i's top side under Block-1
   and S_d,i = (25 mm^2 + A_i)/2 (pairs are not additive, so F depends on how Block-1's side cuts
   Block-2's mesh);
-- a body-level alternative (not implemented in the plugin): the potential of the summed overlap
-  S_tot = sum S_i of all element pairs of the two bodies, F = P_n S_tot |grad S_tot| / S_ref with
-  grad S_tot = sum grad S_i and S_ref = Block-1's area (a constant: only the constancy of this force
-  means something, its level scales with the arbitrary S_ref).
+- for "energy-body", P_n S_ab |grad S_ab| / S_d,ab from the pairs' S and grad S, against the
+  plugin's force.
 
-Findings of the full run (4.7 min on one core; forces in MN/m, EC = energy-conserving):
-- No entry or exit transients (kinematic run, contact from the first step). Both forces are
-  mesh dependent. Over the whole slide, fluctuation EC 0.72-0.87, Munjiza 0.65-0.82.
+Findings of the full run (5.4 min on one core; forces in MN/m, EC = energy-conserving):
+- No entry or exit transients (kinematic run, contact from the first step). The per-pair EC and
+  Munjiza forces are mesh dependent: over the whole slide, fluctuation EC 0.72-0.87, Munjiza
+  0.65-0.82. The body-level variant is not: 3.000 on all six cases and both structured meshes at
+  both offsets, fluctuation 4.6e-11 (round-off: S_ab = 10 mm x DEPTH to 2e-11), equal to
+  P_n S_ab |grad S_ab| / S_d,ab from the interactions to 1.1e-15.
 - Segment means (Block-1 wholly inside one segment): EC 19.9 (2 mm), 26.8 (3 mm), 31.8-33.4
   (5 mm), i.e. rising with the size (F ~ sum w_i^2 / S_d,i); Munjiza 350-373 (2 mm),
   246-255 (3 mm), 171-187 (5 mm), falling with it (pressure ~ 3 p DEPTH / H_i).
@@ -46,8 +53,7 @@ Findings of the full run (4.7 min on one core; forces in MN/m, EC = energy-conse
   Munjiza's force is additive over the target elements (an integral over the overlap); it varies
   1-35 % within a segment, following the heights of the elements under Block-1 (most in the 5 mm
   middle segments, whose ends hold the graded transition elements).
-- The flat-intrusion estimate follows the EC force to within 6.5 %; the summed-overlap force is
-  constant to 5e-11 (S_tot = 10 mm x DEPTH to 2e-11).
+- The flat-intrusion estimate follows the EC force to within 6.5 %.
 - Structured 'diagonal' meshes reproduce the notes: EC F(t=0) 21.16/19.11 (h = 2 mm, offsets 0 and
   h/2) and 38.96/29.26 (h = 5 mm) against A-8's 21.15/19.11 and 38.97/29.25; Munjiza 303.5 and
   176.8, offset independent and constant during the slide (B-4: 303.5, 176.8; additive, over a
@@ -77,7 +83,13 @@ X_START = 0.01                   # Block-1's left side at t = 0 [m] (not in the 
 V0, DURATION, DT = 5.0, 0.012, 6e-8
 E, NU, RHO, PEN, ETA = 30e9, 0.1, 2700.0, 300e9, 9e4
 CASES = {1: (2, 3, 5), 2: (2, 5, 3), 3: (3, 2, 5), 4: (3, 5, 2), 5: (5, 2, 3), 6: (5, 3, 2)}  # Table 1 [mm]
-MODELS = ("energy", "munjiza")
+# the paper's energy-conserving contact per element pair, its body-level variant, Munjiza's
+MODELS = ("energy", "energy-body", "munjiza")
+ENGINE_OPTIONS = {"energy": dict(contact="energy"), "energy-body": dict(contact="energy", potential="body"),
+                  "munjiza": dict(contact="munjiza")}
+BODY_AREAS_MEAN = (SIDE ** 2 + W2 * H2) / 2   # S_d,ab of the body-level variant [m^2]
+BODY_LEVEL_FORCE = PEN * DEPTH * SIDE ** 2 / BODY_AREAS_MEAN  # its analytical F = P_n S |grad S| / S_d,ab [N/m]
+PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", "munjiza": "fluctuates"}
 STRUCTURED = (2e-3, 5e-3)
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 AREA_CONTACTOR = SIDE ** 2 / 4   # Block-1's bottom triangle [m^2]
@@ -127,7 +139,7 @@ def flat_estimate(edges, x_left):
     return float(PEN * DEPTH * np.sum(w ** 2 / (0.5 * (AREA_CONTACTOR + edges[:, 2]))))
 
 
-def simulate(mesh2, contact, duration, x_start, every=EVERY):
+def simulate(mesh2, model, duration, x_start, every=EVERY):
     """Slide Block-1 over ``mesh2``; returns the sampled forces (on Block-1) and diagnostics."""
     import fdem
     from yade import O
@@ -136,9 +148,8 @@ def simulate(mesh2, contact, duration, x_start, every=EVERY):
     block2 = fdem.add_body(mesh2, mat, fixed=True)
     block1 = fdem.add_body(block1_mesh(x_start), mat)
     block1.set_velocity((V0, 0.0))                     # every DOF prescribed: x driven, y held
-    O.engines = fdem.engines(contact=contact, dt=DT)
-    ids1 = {int(i) for i in block1.triangle_ids}
-    ids2 = {int(i) for i in block2.triangle_ids}
+    O.engines = fdem.engines(dt=DT, **ENGINE_OPTIONS[model])
+    energy_model = model.startswith("energy")
     edges = top_edges(mesh2, H2)
     steps = int(round(duration / O.dt))
     keys = ("t", "x_left", "fx", "fy", "fs", "pairs", "s_total", "gx_total", "gy_total", "flat")
@@ -146,19 +157,13 @@ def simulate(mesh2, contact, duration, x_start, every=EVERY):
 
     def sample():
         f, gs, s_tot, fs, n = np.zeros(2), np.zeros(2), 0.0, 0.0, 0
-        for I in O.interactions:
-            if not I.isReal:
-                continue
-            one_is_1 = I.id1 in ids1
-            if one_is_1 == (I.id2 in ids1) or not ({I.id1, I.id2} <= ids1 | ids2):
-                continue
-            sign = -1.0 if one_is_1 else 1.0                    # normalForce acts on body 2
+        for I, sign in block1.contacts_with(block2):
             f += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             fs = max(fs, float(np.hypot(I.phys.shearForce[0], I.phys.shearForce[1])))
-            if contact == "energy":
+            if energy_model:
                 s_tot += I.geom.area
-                # gradient of S w.r.t. a translation of body 1: of Block-1's translation if it is body 1
-                gs += (1.0 if one_is_1 else -1.0) * np.array([I.geom.gradient[0], I.geom.gradient[1]])
+                # gradient of S w.r.t. a translation of body 1, so -sign times that of Block-1's
+                gs += -sign * np.array([I.geom.gradient[0], I.geom.gradient[1]])
             n += 1
         x_left = float(block1.positions()[:, 0].min())
         series["t"].append(O.time)
@@ -181,9 +186,9 @@ def simulate(mesh2, contact, duration, x_start, every=EVERY):
     out["steps"] = steps
     out["triangles2"] = len(mesh2)
     out["contained"] = int(getattr(O.engines[2].lawDispatcher.functors[0], "containedPairs", 0))
-    if contact == "energy":
+    if energy_model:  # the body-level force from the interactions' S and grad S, evaluated here
         g = np.hypot(out["gx_total"], out["gy_total"])
-        out["body_level"] = PEN * out["s_total"] * g / SIDE ** 2
+        out["body_level"] = PEN * out["s_total"] * g / BODY_AREAS_MEAN
     return out
 
 
@@ -202,7 +207,7 @@ def segment_stats(run):
     return out
 
 
-def summarise(run, contact):
+def summarise(run, model):
     fy = run["fy"]
     s = {"mean": float(fy.mean()), "min": float(fy.min()), "max": float(fy.max()), "range": float(fy.max() - fy.min()),
          "fluctuation": fluctuation(fy),
@@ -210,12 +215,13 @@ def summarise(run, contact):
          "segments": segment_stats(run), "wall_s": float(run["wall"]), "steps": int(run["steps"]),
          "block2_triangles": int(run["triangles2"]), "pairs_max": int(run["pairs"].max()),
          "initial": float(fy[0])}
-    if contact == "energy":
+    if model == "energy-body":
+        s["python_check_max_rel_error"] = float(np.max(np.abs(run["body_level"] / fy - 1)))
+    if model.startswith("energy"):
+        s["summed_overlap_rel_error"] = float(np.max(np.abs(run["s_total"] / (SIDE * DEPTH) - 1)))
+    if model == "energy":
         s["flat_estimate_max_rel_error"] = float(np.max(np.abs(run["flat"] / fy - 1)))
         s["flat_estimate_fluctuation"] = fluctuation(run["flat"])
-        s["body_level_fluctuation"] = fluctuation(run["body_level"])
-        s["body_level_mean"] = float(run["body_level"].mean())
-        s["summed_overlap_rel_error"] = float(np.max(np.abs(run["s_total"] / (SIDE * DEPTH) - 1)))
         s["contained_pair_steps"] = int(run["contained"])
     return s
 
@@ -254,26 +260,29 @@ def main():
         for model in MODELS:
             s = metrics["cases"][f"case{c}"][model]
             seg = "/".join("-" if g is None else f"{g['mean']:.3g}" for g in s["segments"])
-            rows.append((f"case {c} {CASES[c]} {model}: mean [N/m]", s["mean"], "", f"segment means {seg}"))
-            rows.append((f"case {c} {model}: fluctuation", s["fluctuation"], "small" if model == "energy" else "large",
-                         f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: "
-                         + ("nearly constant" if model == "energy" else "fluctuates")))
-        s = metrics["cases"][f"case{c}"]["energy"]
-        rows.append((f"case {c} EC: flat-intrusion estimate error", s["flat_estimate_max_rel_error"], 0.0, "notes A3 caution 2"))
-        rows.append((f"case {c} body-level (summed overlap) fluctuation", s["body_level_fluctuation"], 0.0, "not in the plugin"))
+            rows.append((f"case {c} {CASES[c]} {model}: mean [N/m]", s["mean"],
+                         BODY_LEVEL_FORCE if model == "energy-body" else "", f"segment means {seg}"))
+            rows.append((f"case {c} {model}: fluctuation", s["fluctuation"], 0.0 if model == "energy-body" else "",
+                         f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: {PAPER_SAYS[model]}"))
+        s = metrics["cases"][f"case{c}"]
+        rows.append((f"case {c} energy: flat-intrusion estimate error", s["energy"]["flat_estimate_max_rel_error"], 0.0,
+                     "notes A3 caution 2"))
+        rows.append((f"case {c} energy-body: plugin vs P_n S|grad S|/S_d here", s["energy-body"]["python_check_max_rel_error"], 0.0,
+                     "from the interactions' S, grad S"))
     for h in STRUCTURED:
         for model in MODELS:
             a = metrics["structured"][f"h={h * 1e3:g}mm,offset=0mm"][model]
             b = metrics["structured"][f"h={h * 1e3:g}mm,offset={h * 500:g}mm"][model]
-            ref = ((f"{scale_notes(NOTES_A8[(h, 0)]):.4g}/{scale_notes(NOTES_A8[(h, 1)]):.4g}") if model == "energy"
-                   else f"{scale_notes(NOTES_B4[h]):.4g}")
+            ref = {"energy": f"{scale_notes(NOTES_A8[(h, 0)]):.4g}/{scale_notes(NOTES_A8[(h, 1)]):.4g}",
+                   "energy-body": f"{BODY_LEVEL_FORCE:.4g}", "munjiza": f"{scale_notes(NOTES_B4[h]):.4g}"}[model]
             rows.append((f"structured h={h * 1e3:g} mm {model}: F(t=0) offset 0/h/2", f"{a['initial']:.4g}/{b['initial']:.4g}", ref,
-                         "notes A-8 (EC) / B-4 (Munjiza)"))
+                         "notes A-8 (EC) / analytical / B-4 (Munjiza)"))
             rows.append((f"structured h={h * 1e3:g} mm {model}: mean offset 0/h/2", f"{a['mean']:.4g}/{b['mean']:.4g}",
                          "", f"change {b['mean'] / a['mean'] - 1:+.2e}; fluct {a['fluctuation']:.3f}/{b['fluctuation']:.3f}"))
     rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
     _common.report("Mesh-size sensitivity (paper 3.3)", rows)
-    metrics.update(quick=bool(args.quick), depth=DEPTH, x_start=x_start, duration=duration, dt=DT, velocity=V0,
+    metrics.update(quick=bool(args.quick), depth=DEPTH, body_level_force_analytical=BODY_LEVEL_FORCE,
+                   x_start=x_start, duration=duration, dt=DT, velocity=V0,
                    wall_s=wall, paper_triangles=279,
                    notes={"A8_scaled": {f"h={h * 1e3:g}mm,offset={k}": scale_notes(v) for (h, k), v in NOTES_A8.items()},
                           "B4_scaled": {f"h={h * 1e3:g}mm": scale_notes(v) for h, v in NOTES_B4.items()}})
@@ -294,9 +303,9 @@ def plot(runs, cases, x_start, out):
     fig, axes = plt.subplots(rows, cols, figsize=(5.4 * cols, 4 * rows), squeeze=False)
     for ax, c in zip(axes.ravel(), cases):
         ax2 = ax.twinx()
-        e, m = runs[(c, "energy")], runs[(c, "munjiza")]
-        ax.plot(e["t"] * 1e3, e["fy"] / 1e6, color="tab:blue", label="proposed (energy-conserving)")
-        ax.plot(e["t"] * 1e3, e["body_level"] / 1e6, color="tab:green", ls=":", label="summed overlap (body level)")
+        e, eb, m = runs[(c, "energy")], runs[(c, "energy-body")], runs[(c, "munjiza")]
+        ax.plot(e["t"] * 1e3, e["fy"] / 1e6, color="tab:blue", label="proposed (energy-conserving, per pair)")
+        ax.plot(eb["t"] * 1e3, eb["fy"] / 1e6, color="tab:green", label="body-level variant (summed overlap)")
         ax2.plot(m["t"] * 1e3, m["fy"] / 1e6, color="tab:red", lw=0.8, label="Munjiza (right axis)")
         for k in (1, 2):   # Block-1's right side reaches the border / its left side leaves it
             for xb in (SEG * k - SIDE, SEG * k):

@@ -72,19 +72,14 @@ def simulate(contact="energy", duration=DURATION, velocity=V0, dt=DT, samples=60
     steps_info = fdem.time_steps()
     dt = min(dt, steps_info["critical_elements"])
     O.engines = fdem.engines(contact=contact, dt=dt)
-    ids1 = {int(i) for i in block1.triangle_ids}
-    ids2 = {int(i) for i in block2.triangle_ids}
     steps = int(round(duration / O.dt))
     keys = ("t", "apex_x", "fx", "fy", "fn", "gamma", "px", "py", "pairs")
     series = {k: [] for k in keys}
 
     def sample():
         f, p, n = np.zeros(2), np.zeros(2), 0
-        for I in O.interactions:
-            if not I.isReal or not ({I.id1, I.id2} <= ids1 | ids2) or (I.id1 in ids1) == (I.id2 in ids1):
-                continue
-            fn2 = np.array([I.phys.normalForce[0], I.phys.normalForce[1]])   # normal force on body 2
-            f += -fn2 if I.id1 in ids1 else fn2                                # ... on Block-1
+        for I, sign in block1.contacts_with(block2):
+            f += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             if contact == "energy":
                 p += np.array([I.geom.contactPoint[0], I.geom.contactPoint[1]])
             n += 1

@@ -52,18 +52,13 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
     steps_info = fdem.time_steps()
     dt = min(dt, steps_info["critical_elements"])
     O.engines = fdem.engines(contact=contact, dt=dt)
-    ids1 = {int(i) for i in block1.triangle_ids}
-    ids2 = {int(i) for i in block2.triangle_ids}
     steps = int(round(duration / O.dt))
     keys = ("t", "y1", "fnx", "fny", "fsx", "fsy", "fs_pair_max", "pairs", "sliding", "area")
     series = {k: [] for k in keys}
 
     def sample():
         fn, fs, fs_pair, n, sliding, area = np.zeros(2), np.zeros(2), 0.0, 0, 0, 0.0
-        for I in O.interactions:
-            if not I.isReal or (I.id1 in ids1) == (I.id2 in ids1) or not {I.id1, I.id2} <= ids1 | ids2:
-                continue
-            sign = -1.0 if I.id1 in ids1 else 1.0          # phys holds the force on body 2
+        for I, sign in block1.contacts_with(block2):
             fn += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             fs += sign * np.array([I.phys.shearForce[0], I.phys.shearForce[1]])
             fs_pair = max(fs_pair, float(np.linalg.norm(np.array(I.phys.shearForce))))

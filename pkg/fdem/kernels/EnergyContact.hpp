@@ -27,14 +27,6 @@ enum class EcDistribution {
 
 template <class R> R ecPotential(R S, R Pn, R Sd) { return Pn * S * S / (2 * Sd); }
 
-// Magnitude of the normal force; zero when the pair does not touch or has no direction
-// (containment, notes A4: the caller falls back for such pairs).
-template <class R> R ecNormalForce(const OverlapGeometry<R>& g, R Pn, R Sd)
-{
-	if (g.contained || !(g.area > 0)) return R(0);
-	return Pn * g.area * g.gradNorm / Sd;
-}
-
 template <class R> struct EcShear {
 	R    Fs        = 0;     // new tangential force on C along t (N/m)
 	R    du        = 0;     // tangential relative displacement of the step, V_rp . t dt (Eq. 29)
@@ -106,28 +98,39 @@ template <class R> void ecSpreadVariational(const OverlapGeometry<R>& g, R dphi,
 	}
 }
 
-// The whole force law of one pair for one step: geometry g of (C, T), nodal velocities vC and vT,
-// the shear force of the previous step FsPrev, time step dt.
-template <class R> EcForces<R> ecContactForces(const OverlapGeometry<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, const EcParams<R>& p, R FsPrev, R dt, EcDistribution dist)
+// The forces of one pair for one step, given phi' = d phi/dS: Pn S/Sd for the pair's own potential
+// (ecContactForces), or the derivative of a potential of a summed overlap of which this pair's S is
+// one term (the body-level variant). F_n = phi' |grad S| along r; geometry g of (C, T), nodal
+// velocities vC and vT, the shear force of the previous step FsPrev, time step dt. The potential
+// itself is the caller's.
+template <class R>
+EcForces<R> ecPairForces(const OverlapGeometry<R>& g, R dphi, const Tri2<R>& vC, const Tri2<R>& vT, R Ps, R mu, R FsPrev, R dt, EcDistribution dist)
 {
 	EcForces<R> out;
 	for (int i = 0; i < 3; ++i)
 		out.con[i] = out.tar[i] = Vec2<R>::Zero();
 	if (!(g.area > 0)) return out;
-	out.potential = ecPotential<R>(g.area, p.Pn, p.Sd);
 	out.contained = g.contained;
-	out.Fn        = ecNormalForce<R>(g, p.Pn, p.Sd);
+	out.Fn        = (g.contained || !(dphi > 0)) ? R(0) : dphi * g.gradNorm;
 	if (!(out.Fn > 0)) return out;
-	const EcShear<R> sh = ecShearUpdate<R>(g, vC, vT, dt, p.Ps, p.mu, out.Fn, FsPrev);
+	const EcShear<R> sh = ecShearUpdate<R>(g, vC, vT, dt, Ps, mu, out.Fn, FsPrev);
 	out.Fs          = sh.Fs;
 	out.slipWork    = sh.slipWork;
 	out.shearEnergy = sh.energy;
 	out.sliding     = sh.sliding;
 	if (dist == EcDistribution::Paper) ecSpreadAtPoint<R>(g, Vec2<R>(out.Fn * g.normal + out.Fs * g.tangent), out.con, out.tar);
 	else {
-		ecSpreadVariational<R>(g, p.Pn * g.area / p.Sd, out.con, out.tar);
+		ecSpreadVariational<R>(g, dphi, out.con, out.tar);
 		ecSpreadAtPoint<R>(g, Vec2<R>(out.Fs * g.tangent), out.con, out.tar);
 	}
+	return out;
+}
+
+// The whole force law of one pair with its own potential phi = Pn S^2/(2 Sd) (the paper's model).
+template <class R> EcForces<R> ecContactForces(const OverlapGeometry<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, const EcParams<R>& p, R FsPrev, R dt, EcDistribution dist)
+{
+	EcForces<R> out = ecPairForces<R>(g, p.Pn * g.area / p.Sd, vC, vT, p.Ps, p.mu, FsPrev, dt, dist);
+	if (g.area > 0) out.potential = ecPotential<R>(g.area, p.Pn, p.Sd);
 	return out;
 }
 
