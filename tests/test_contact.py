@@ -281,3 +281,43 @@ def test_body_level_contact_survives_save_and_load_mid_impact(scene, tmp_path):
     scene.load(path)
     fdem.run(300)
     np.testing.assert_array_equal(a.positions(), straight)
+
+
+def _block_on_incline(scene, potential, psi=math.radians(30.0), h=0.0025, side=0.01, height=0.01):
+    """Paper 3.2's block (mu = 0.2) sliding down a fixed right-triangle incline for 1.2 ms: the tilt of
+    its bottom side (rad), the number of pairs in contact and the normal force, sampled late."""
+    mat = fdem.material(young=30e9, poisson=0.2, density=2700, damping=1.8e4, normal_penalty=300e9,
+                        shear_penalty=300e9, friction=0.2)
+    tangent, normal = np.array([math.cos(psi), -math.sin(psi)]), np.array([math.sin(psi), math.cos(psi)])
+    incline = fdem.add_body(fdem.mesh.polygon([(0, 0), (height / math.tan(psi), 0), (0, height)], h), mat, fixed=True)
+    corner = np.array([0.0, height]) + h * tangent
+    block = fdem.add_body(fdem.mesh.rectangle(side, side, h).rotated(-psi).translated(*corner), mat)
+    local = (block.positions() - corner) @ np.column_stack([tangent, normal])
+    bottom = np.flatnonzero(np.abs(local[:, 1]) < 1e-12)
+    back, front = bottom[np.argmin(local[bottom, 0])], bottom[np.argmax(local[bottom, 0])]
+    scene.engines = fdem.engines(contact="energy", potential=potential, gravity=(0, -9.8), dt=6e-8)
+    tilt, pairs, fn = [], [], []
+
+    def sample():
+        d = block.positions()[front] - block.positions()[back]
+        tilt.append(float(d @ normal / (d @ tangent)))
+        pairs.append(sum(1 for _ in block.contacts_with(incline)))
+        fn.append(float(block.contact_force(incline) @ normal))
+
+    fdem.run(20000, 100, sample)
+    return np.array(tilt[100:]), np.array(pairs[100:]), np.array(fn[100:])
+
+
+def test_body_level_contact_carries_a_moment_by_lifting_part_of_the_face(scene):
+    """Friction at the face and gravity at the centroid tilt the block forward. Per pair, the deeper
+    front pairs push harder and the whole face stays in; the body-level pressure is uniform, so the
+    block tilts until its back lifts off and the moment is carried by a shorter contact, which
+    chatters. Measured: tilt 2.4e-10 vs 3.6e-9 rad, 16 vs 12-16 pairs, force scatter 3e-7 vs 6 %."""
+    tilt_pair, pairs_pair, fn_pair = _block_on_incline(scene, "pair")
+    scene.reset()
+    tilt_body, pairs_body, fn_body = _block_on_incline(scene, "body")
+    assert pairs_pair.min() == pairs_pair.max()
+    assert fn_pair.std() < 1e-5 * fn_pair.mean()
+    assert abs(tilt_body.mean()) > 5 * abs(tilt_pair.mean())
+    assert pairs_body.min() < pairs_body.max() == pairs_pair.max()
+    assert fn_body.std() > 1e-2 * fn_body.mean()
