@@ -178,7 +178,7 @@ def _oblique_triangles(scene, potential):
 
 def test_body_level_potential_of_one_triangle_bodies_is_the_pair_potential(scene):
     """With one element per body, S_ab = S_ij and S_d,ab = S_d,ij: the same law, step for step."""
-    np.testing.assert_allclose(_oblique_triangles(scene, "body"), _oblique_triangles(scene, "pair"), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(_oblique_triangles(scene, "body"), _oblique_triangles(scene, "pair"))  # bit for bit
 
 
 PUNCH_DEPTH, PUNCH_SIDE, BASE_W, BASE_H, PUNCH_PEN = 5e-5, 0.01, 0.03, 0.01, 300e9
@@ -215,7 +215,8 @@ def test_body_level_force_of_a_flat_punch_is_analytical_on_every_mesh(scene, dis
     per_pair = []
     for base in PUNCH_BASES:
         f, _ = _flat_punch(scene, "body", distribution, base)
-        np.testing.assert_allclose(f, [0.0, expected], rtol=1e-9, atol=1e-9 * expected, err_msg=base)
+        # round-off: measured within 5.1e-15 (normal) and 2.2e-16 (lateral) of the force
+        np.testing.assert_allclose(f, [0.0, expected], rtol=1e-13, atol=1e-14 * expected, err_msg=base)
         per_pair.append(_flat_punch(scene, "pair", distribution, base)[0][1])
     # ... while the per-pair force depends on how the base is meshed (notes A3, caution 2)
     assert (max(per_pair) - min(per_pair)) / min(per_pair) > 0.05
@@ -237,7 +238,8 @@ def test_body_level_contact_resists_a_tilt_only_through_the_side_faces(scene, di
     overlap = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     dphi = PUNCH_PEN * overlap / ((L ** 2 + BASE_W * BASE_H) / 2)
     _, moment = _flat_punch(scene, "body", distribution, "delaunay 3mm", tilt=tilt)
-    np.testing.assert_allclose(moment, -dphi * d * L * math.sin(tilt) / math.cos(tilt) ** 2, rtol=1e-9)
+    # a residual ~2e-7 of F L: round-off of the nodal moments leaves 7.7e-12 of it
+    np.testing.assert_allclose(moment, -dphi * d * L * math.sin(tilt) / math.cos(tilt) ** 2, rtol=1e-10)
     _, moment_pair = _flat_punch(scene, "pair", distribution, "delaunay 3mm", tilt=tilt)
     assert moment_pair < 1000 * moment  # both clockwise, against the tilt; measured -15507 and -1.875 N m/m
 

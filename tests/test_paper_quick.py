@@ -68,10 +68,11 @@ def test_mesh_sensitivity_3_3(tmp_path):
     for case in m["cases"].values():
         body, pair, munjiza = case["energy-body"], case["energy"], case["munjiza"]
         assert body["fluctuation"] < munjiza["fluctuation"]
-        assert body["fluctuation"] < 1e-9  # measured 7.7e-13
-        assert abs(body["mean"] / m["body_level_force_analytical"] - 1) < 1e-9
-        assert body["python_check_max_rel_error"] < 1e-12  # = P_n S |grad S| / S_d,ab from the interactions
-        assert body["summed_overlap_rel_error"] < 1e-9     # S_ab = L x depth while Block-1 slides
+        # round-off: measured 7.7e-13, 5.1e-15, 8.9e-16 and 6.1e-15
+        assert body["fluctuation"] < 1e-11
+        assert abs(body["mean"] / m["body_level_force_analytical"] - 1) < 1e-12
+        assert body["python_check_max_rel_error"] < 1e-14  # = P_n S |grad S| / S_d,ab from the interactions
+        assert body["summed_overlap_rel_error"] < 1e-12    # S_ab = L x depth while Block-1 slides
         assert pair["flat_estimate_max_rel_error"] < 0.1  # the per-pair force follows sum w_i^2 (measured 4-6 %)
         assert pair["fluctuation"] > 0.05  # ... and so fluctuates with the mesh (measured 0.28-0.49)
         assert body["shear_max"] == pair["shear_max"] == 0.0
@@ -81,7 +82,7 @@ def test_mesh_sensitivity_3_3(tmp_path):
     assert abs(s["h=2mm,offset=0mm"]["munjiza"]["initial"] / 3.035e8 - 1) < 2e-3   # notes B-4: 1.0117
     assert s["h=5mm,offset=0mm"]["munjiza"]["fluctuation"] < 1e-10  # additive over a whole number of elements
     for mesh in s.values():  # the body-level force does not see the element size or the offset
-        assert abs(mesh["energy-body"]["initial"] / m["body_level_force_analytical"] - 1) < 1e-9
+        assert abs(mesh["energy-body"]["initial"] / m["body_level_force_analytical"] - 1) < 1e-12  # measured 1.2e-14
 
 
 def test_polyhedra_baseline_3_1_3_2(tmp_path):

@@ -9,16 +9,6 @@ namespace yade {
 YADE_PLUGIN((FDemBodyLevelContact));
 CREATE_LOGGER(FDemBodyLevelContact);
 
-namespace {
-	// The element pair of one interaction, with the body pair it belongs to.
-	struct ElementPair {
-		Interaction*        interaction;
-		const FDemTriangle* con;
-		const FDemTriangle* tar;
-		std::pair<int, int> bodies;
-	};
-}
-
 Law2_FDemContactGeom_FDemContactPhys_EnergyConserving* FDemBodyLevelContact::deferringLaw() const
 {
 	for (const auto& e : scene->engines) {
@@ -51,8 +41,6 @@ void FDemBodyLevelContact::updateBodyAreas()
 	cachedBodyCount = scene->bodies->size();
 }
 
-Real FDemBodyLevelContact::referenceArea(const std::pair<int, int>& key) const { return (bodyAreas[key.first] + bodyAreas[key.second]) / 2; }
-
 void FDemBodyLevelContact::action()
 {
 	const auto* law = deferringLaw();
@@ -61,7 +49,7 @@ void FDemBodyLevelContact::action()
 
 	// Pass 1: the summed overlap of every pair of bodies.
 	pairs.clear();
-	std::vector<ElementPair> elementPairs;
+	elementPairs.clear();
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
 		auto geom = dynamic_cast<const FDemContactGeom*>(I->geom.get());
@@ -71,13 +59,15 @@ void FDemBodyLevelContact::action()
 		const auto* tar = static_cast<const FDemTriangle*>(Body::byId(I->getId2(), scene)->shape.get());
 		const auto  key = std::minmax(con->discreteBody, tar->discreteBody);
 		BodyPair&   bp  = pairs[key];
-		if (bp.penalty < 0) bp.penalty = phys->normalPenalty;
-		else if (bp.penalty != phys->normalPenalty)
+		if (bp.penalty < 0) {
+			bp.penalty       = phys->normalPenalty;
+			bp.referenceArea = (bodyAreas[key.first] + bodyAreas[key.second]) / 2;
+		} else if (bp.penalty != phys->normalPenalty)
 			throw std::invalid_argument("FDemBodyLevelContact: bodies " + std::to_string(key.first) + " and " + std::to_string(key.second)
 			                            + " touch with different normal penalties (" + std::to_string(bp.penalty) + " and "
 			                            + std::to_string(phys->normalPenalty) + " Pa); one potential needs one penalty");
 		bp.overlap += geom->overlap.area;
-		elementPairs.push_back({ I.get(), con, tar, key });
+		elementPairs.push_back({ I.get(), con, tar, &bp });
 	}
 
 	// Pass 2: each element pair's share of -d phi_ab/dx, and its shear.
@@ -90,8 +80,7 @@ void FDemBodyLevelContact::action()
 		const ElementPair& ep   = elementPairs[k];
 		const auto&        g    = static_cast<const FDemContactGeom&>(*ep.interaction->geom);
 		auto&              phys = static_cast<FDemContactPhys&>(*ep.interaction->phys);
-		const BodyPair&    bp   = pairs.find(ep.bodies)->second;
-		const Real         dphi = bp.penalty * bp.overlap / referenceArea(ep.bodies);
+		const Real         dphi = ep.bodies->penalty * ep.bodies->overlap / ep.bodies->referenceArea;
 		const auto         f    = fdem::ecPairForces<Real>(
                         g.overlap, dphi, ep.con->currentVelocities(), ep.tar->currentVelocities(), phys.shearPenalty, phys.tangensOfFrictionAngle,
                         phys.shearScalar, scene->dt, dist);
@@ -102,7 +91,7 @@ void FDemBodyLevelContact::action()
 
 	potential = 0;
 	for (const auto& kv : pairs)
-		potential += fdem::ecPotential<Real>(kv.second.overlap, kv.second.penalty, referenceArea(kv.first));
+		potential += fdem::ecPotential<Real>(kv.second.overlap, kv.second.penalty, kv.second.referenceArea);
 	bodyPairs = int(pairs.size());
 	if (scene->trackEnergy) {
 		scene->energy->add(potential + shearEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);

@@ -16,17 +16,25 @@ public:
 private:
 	// Everything one pair of bodies (a, b), a < b, holds in a step.
 	struct BodyPair {
-		Real overlap = 0;  // S_ab, the sum of the element pairs' overlap areas [m^2]
-		Real penalty = -1; // P_n, the same for every element pair of the two bodies
+		Real overlap       = 0;  // S_ab, the sum of the element pairs' overlap areas [m^2]
+		Real penalty       = -1; // P_n, the same for every element pair of the two bodies (-1: not yet seen)
+		Real referenceArea = 0;  // S_d,ab = (A_a + A_b)/2 [m^2]
+	};
+	// The element pair of one interaction, with the body pair it belongs to.
+	struct ElementPair {
+		Interaction*        interaction;
+		const FDemTriangle* con;
+		const FDemTriangle* tar;
+		const BodyPair*     bodies; // stable: std::map does not move its entries
 	};
 	std::map<std::pair<int, int>, BodyPair> pairs;
+	std::vector<ElementPair>                elementPairs; // refilled every step, its storage kept
 	std::vector<Real> bodyAreas; // reference area of each discrete body [m^2]
 	size_t            cachedBodyCount = 0;
 	int               contactEnergyIndex = -1, frictionWorkIndex = -1; // slots in Scene::energy
 
 	Law2_FDemContactGeom_FDemContactPhys_EnergyConserving* deferringLaw() const;
 	void                                                   updateBodyAreas();
-	Real                                                   referenceArea(const std::pair<int, int>& key) const;
 
 public:
 	// clang-format off

@@ -2,7 +2,6 @@
 #include "FDemContact.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
-#include <algorithm>
 
 namespace yade {
 
@@ -39,12 +38,11 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
 void Ip2_FDemMat_FDemMat_FDemContactPhys::go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
 {
 	if (I->phys) return; // called every step: keep the shear history
-	const auto& a    = static_cast<const FDemMat&>(*m1);
-	const auto& b    = static_cast<const FDemMat&>(*m2);
-	auto        phys = shared_ptr<FDemContactPhys>(new FDemContactPhys);
-	phys->normalPenalty          = std::min(a.normalPenalty, b.normalPenalty);
-	phys->shearPenalty           = std::min(a.shearPenalty, b.shearPenalty);
-	phys->tangensOfFrictionAngle = std::min(a.friction, b.friction);
+	const FDemContactParameters c(static_cast<const FDemMat&>(*m1), static_cast<const FDemMat&>(*m2));
+	auto                        phys = shared_ptr<FDemContactPhys>(new FDemContactPhys);
+	phys->normalPenalty          = c.normalPenalty;
+	phys->shearPenalty           = c.shearPenalty;
+	phys->tangensOfFrictionAngle = c.friction;
 	const Scene* scene           = Omega::instance().getScene().get();
 	const auto&  t1              = static_cast<const FDemTriangle&>(*(*scene->bodies)[I->getId1()]->shape);
 	const auto&  t2              = static_cast<const FDemTriangle&>(*(*scene->bodies)[I->getId2()]->shape);

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/Material.hpp>
+#include <algorithm>
 
 namespace yade {
 
@@ -32,5 +33,17 @@ public:
 	REGISTER_CLASS_INDEX(FDemMat, Material);
 };
 REGISTER_SERIALIZABLE(FDemMat);
+
+// Contact parameters of two FDEM materials, the rule of every FDEM contact law: each penalty is the
+// smaller one (the softer surface governs) and so is the friction coefficient (as FrictMat's angles).
+struct FDemContactParameters {
+	Real normalPenalty, shearPenalty, friction;
+	FDemContactParameters(const FDemMat& a, const FDemMat& b)
+	        : normalPenalty(std::min(a.normalPenalty, b.normalPenalty))
+	        , shearPenalty(std::min(a.shearPenalty, b.shearPenalty))
+	        , friction(std::min(a.friction, b.friction))
+	{
+	}
+};
 
 } // namespace yade

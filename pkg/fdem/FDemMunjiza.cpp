@@ -4,7 +4,6 @@
 #include "kernels/Separation.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
-#include <algorithm>
 
 namespace yade {
 
@@ -30,12 +29,11 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemPairGeom::go(
 void Ip2_FDemMat_FDemMat_FDemMunjizaPhys::go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
 {
 	if (I->phys) return; // called every step: keep the friction history
-	const auto& a    = static_cast<const FDemMat&>(*m1);
-	const auto& b    = static_cast<const FDemMat&>(*m2);
-	auto        phys = shared_ptr<FDemMunjizaPhys>(new FDemMunjizaPhys);
-	phys->penalty                = std::min(a.normalPenalty, b.normalPenalty);
-	phys->shearPenalty           = std::min(a.shearPenalty, b.shearPenalty);
-	phys->tangensOfFrictionAngle = std::min(a.friction, b.friction);
+	const FDemContactParameters c(static_cast<const FDemMat&>(*m1), static_cast<const FDemMat&>(*m2));
+	auto                        phys = shared_ptr<FDemMunjizaPhys>(new FDemMunjizaPhys);
+	phys->penalty                = c.normalPenalty;
+	phys->shearPenalty           = c.shearPenalty;
+	phys->tangensOfFrictionAngle = c.friction;
 	I->phys                      = phys;
 }
 

@@ -114,6 +114,7 @@ from yade.minieigenHP import Vector3
 
 from .mesh import Mesh
 from .scene import _finite_number as _finite, elastic_parameters
+from .simulation import run  # noqa: F401  (the same stepping loop as fdem.run)
 
 LAW_LABEL = "polyhedraLaw"
 NEWTON_LABEL = "polyhedraNewton"
@@ -608,18 +609,6 @@ def contact_force(a, b):
     without contact."""
     c = contact(a, b)
     return np.zeros(2) if c is None else c["force"]
-
-
-def run(steps, every=0, callback=None):
-    """Advance ``steps`` time steps in the calling thread, calling ``callback()`` after every
-    ``every`` steps and after the last (like :func:`fdem.run`)."""
-    steps, every = int(steps), int(every)
-    if steps < 0 or every < 0:
-        raise ValueError(f"steps = {steps} and every = {every} must be >= 0")
-    for k in range(1, steps + 1):
-        O.step()
-        if callback is not None and ((every and k % every == 0) or k == steps):
-            callback()
 
 
 def static_penetration(mat, weight, length):

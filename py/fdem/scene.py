@@ -157,6 +157,7 @@ class DiscreteBody:
         self.reference_nodes = reference_nodes
         self.triangles = triangles
         self.material = material
+        self._triangle_set = frozenset(int(i) for i in triangle_ids)
 
     def __repr__(self):
         return f"<fdem.DiscreteBody {self.index}: {len(self.node_ids)} nodes, {len(self.triangle_ids)} triangles>"
@@ -210,8 +211,8 @@ class DiscreteBody:
         :class:`DiscreteBody`; None: any other body's), as pairs (interaction, sign): sign times
         ``interaction.phys.normalForce`` (or ``shearForce``) is the force on this body, since YADE's
         contact physics holds the force on the interaction's body 2."""
-        mine = self._triangle_set()
-        theirs = None if other is None else other._triangle_set()
+        mine = self._triangle_set
+        theirs = None if other is None else other._triangle_set
         for I in O.interactions:
             if not I.isReal:
                 continue
@@ -232,11 +233,6 @@ class DiscreteBody:
             g = I.phys.normalForce + I.phys.shearForce
             f += sign * np.array([g[0], g[1]])
         return f
-
-    def _triangle_set(self):
-        if not hasattr(self, "_triangles"):
-            self._triangles = {int(i) for i in self.triangle_ids}
-        return self._triangles
 
     def nodes_where(self, condition):
         """Ids of the nodes whose reference position satisfies ``condition(x, y)`` (numpy-vectorised)."""

@@ -36,5 +36,12 @@ def write_metrics(out, metrics):
     return path
 
 
-def figure_path(out, name):
-    return os.path.join(out, name + ".png")
+def save_figure(fig, out, name, dpi=120):
+    """Lay out ``fig``, write it as OUT/NAME.png, close it and say so; returns the path."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path = os.path.join(out, name + ".png")
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    print(f"wrote {path}")
+    return path

@@ -446,11 +446,7 @@ def plot(c, runs, out):
                  title=f"3.2 paper kn: flickering contact (every {max(1, runs[('paper', 0.2)]['steps'] // 3000)} "
                        f"steps)")
     ax[1, 2].legend(fontsize=7)
-    fig.tight_layout()
-    path = _common.figure_path(out, "baseline_polyhedra")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "baseline_polyhedra", dpi=110)
 
 
 if __name__ == "__main__":

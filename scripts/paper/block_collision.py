@@ -98,10 +98,7 @@ def plot(run, out):
     ax[2].plot(t, (run["total"] + run["dissipated"]) * 1e6, "k--", label="total + dissipated")
     ax[2].set(xlabel="t [ms]", ylabel="energy [uJ/m]", title="Energy ledger")
     ax[2].legend()
-    fig.tight_layout()
-    path = _common.figure_path(out, "block_collision")
-    fig.savefig(path, dpi=120)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "block_collision")
 
 
 if __name__ == "__main__":

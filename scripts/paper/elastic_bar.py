@@ -133,10 +133,7 @@ def plot(run, T, amp_ref, dts, drifts, out):
     ax[2].loglog(dts, drifts[0] * (dts / dts[0]) ** 2, "k--", label="dt^2")
     ax[2].set(xlabel="dt [s]", ylabel="max |dE|/E0", title="Energy drift")
     ax[2].legend()
-    fig.tight_layout()
-    path = _common.figure_path(out, "elastic_bar")
-    fig.savefig(path, dpi=120)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "elastic_bar")
 
 
 if __name__ == "__main__":

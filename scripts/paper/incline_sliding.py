@@ -353,11 +353,7 @@ def plot(runs, out):
     incline_mesh(height).plot(ax, color="tab:blue", lw=0.5)
     block_mesh(height).plot(ax, color="tab:red", lw=0.6)
     ax.set(xlabel="x [m]", ylabel="y [m]", title="Block-1 on the incline of Block-2 (Fig. 4b)")
-    fig.tight_layout()
-    path = _common.figure_path(out, "incline_sliding_mesh")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "incline_sliding_mesh")
     # Fig. 5: displacement and velocity along the incline
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for mu in KINEMATIC_MU:
@@ -372,11 +368,7 @@ def plot(runs, out):
     ax[1].set(xlabel="t [s]", ylabel="velocity v [m/s]", title="(b) Velocity of Block-1 (Fig. 5b)")
     for a in ax:
         a.legend(fontsize=8)
-    fig.tight_layout()
-    path = _common.figure_path(out, "incline_sliding_kinematics")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "incline_sliding_kinematics")
     # Fig. 6: contact forces (top) and their relative deviation from Eqs. 35-36 (bottom)
     fig, ax = plt.subplots(2, 2, figsize=(12, 8), sharex="col")
     for k, (mu, tag) in enumerate(zip(FORCE_MU, "ab")):
@@ -394,11 +386,7 @@ def plot(runs, out):
         ax[1, k].plot(t[w], (r["fs"][w] - fs_a) / fs_a, lw=0.6, label="(F_s - Eq. 36) / Eq. 36")
         ax[1, k].set(xlabel="t [s]", ylabel="relative deviation", title=f"after the settling interval ({T_SETTLE:g} s)")
         ax[1, k].legend(fontsize=8)
-    fig.tight_layout()
-    path = _common.figure_path(out, "incline_sliding_forces")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "incline_sliding_forces")
     # energy ledger of every case
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for mu, r in runs.items():
@@ -407,11 +395,7 @@ def plot(runs, out):
     ax.set(xlabel="t [s]", ylabel="L(t) - L(0) [pJ/m]",
            title="Energy ledger L = total + dissipated - boundary work")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = _common.figure_path(out, "incline_sliding_energy")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "incline_sliding_energy")
 
 
 if __name__ == "__main__":

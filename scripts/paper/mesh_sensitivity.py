@@ -323,11 +323,7 @@ def plot(runs, cases, x_start, out):
             ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
     for ax in axes.ravel()[len(cases):]:
         ax.axis("off")
-    fig.tight_layout()
-    path = _common.figure_path(out, "mesh_sensitivity")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "mesh_sensitivity")
     # Fig. 7b: the meshes, and the structured offset runs
     fig, ax = plt.subplots(len(cases) + 1, 1, figsize=(10, 1.9 * len(cases) + 3.5),
                            gridspec_kw={"height_ratios": [1] * len(cases) + [2.2]})
@@ -344,11 +340,7 @@ def plot(runs, cases, x_start, out):
                    label=f"EC, diagonal h = {h * 1e3:g} mm, offset {'0' if k == 0 else 'h/2'}")
     a.set(xlabel="slide [mm]", ylabel="F_n [MN/m]", title="Structured Block-2: energy-conserving force vs. mesh offset")
     a.legend(fontsize=7)
-    fig.tight_layout()
-    path = _common.figure_path(out, "mesh_sensitivity_meshes")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "mesh_sensitivity_meshes")
 
 
 if __name__ == "__main__":

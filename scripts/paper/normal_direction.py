@@ -185,10 +185,7 @@ def plot(run, munjiza, out):
     ax[1].axhline(90, color="k", lw=0.5)
     ax[1].set(xlabel="t [ms]", ylabel="gamma [deg]", title="Normal force direction on Block-1 (Fig. 9b)")
     ax[1].legend()
-    fig.tight_layout()
-    path = _common.figure_path(out, "normal_direction")
-    fig.savefig(path, dpi=120)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "normal_direction")
 
 
 if __name__ == "__main__":

@@ -183,10 +183,7 @@ def plot(rigid, soft, munjiza, out):
     ax[1].legend()
     ax[2].set(xlabel="t [ms]", ylabel="normal force on Block-1 [MN/m]", title="Normal contact force")
     ax[2].legend()
-    fig.tight_layout()
-    path = _common.figure_path(out, "tangential_force")
-    fig.savefig(path, dpi=120)
-    print(f"wrote {path}")
+    _common.save_figure(fig, out, "tangential_force")
 
 
 if __name__ == "__main__":

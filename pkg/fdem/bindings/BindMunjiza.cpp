@@ -5,7 +5,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,7 +14,6 @@ namespace py = pybind11;
 namespace fdem::bindings {
 namespace {
 	using Hist  = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>; // [pass][edge]
-	using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 	Hist fromEdges(const std::array<std::array<double, 3>, 2>& a)
 	{
@@ -77,30 +75,24 @@ namespace {
 
 	// Pair evaluations per second of the kernel alone over M pairs, `repeats` times. mode 'contact'
 	// (both passes + friction, default), 'normal' (both passes) or 'pass' (one pass).
-	double benchmark(const Array& Ca, const Array& Ta, int repeats, const std::string& mode)
+	double benchmark(const TriangleArray& Ca, const TriangleArray& Ta, int repeats, const std::string& mode)
 	{
-		if (mode != "contact" && mode != "normal" && mode != "pass") throw py::value_error("unknown mode '" + mode + "' (expected 'contact', 'normal' or 'pass')");
-		const auto C = toTris(Ca, "C");
-		const auto T = toTris(Ta, "T");
-		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
-		if (repeats < 1) throw py::value_error("repeats must be >= 1");
-		const Tri2<double>          v { Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3) };
-		const Tri2<double>          zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
+		const auto                  pairs = toTrianglePairs(Ca, Ta);
 		const MunjizaParams<double> par { 1e10, 1e10, 0.5 };
-		MunjizaHistory<double>      h;
-		double                      sink = 0;
-		const auto                  t0   = std::chrono::steady_clock::now();
-		for (int r = 0; r < repeats; ++r)
-			for (size_t e = 0; e < C.size(); ++e) {
-				if (mode == "pass") sink += munjizaPass<double>(C[e], T[e], par.p).con[0].x();
-				else if (mode == "normal")
-					sink += munjizaNormal<double>(C[e], T[e], par.p).con[0].x();
-				else
-					sink += munjizaContact<double>(C[e], T[e], v, zero, par, h, 1e-6).con[0].x();
-			}
-		const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-		if (!std::isfinite(sink)) throw std::runtime_error("non-finite result in benchmark input");
-		return double(C.size()) * repeats / seconds;
+		if (mode == "pass")
+			return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
+				return munjizaPass<double>(c, t, par.p).con[0].x();
+			});
+		if (mode == "normal")
+			return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
+				return munjizaNormal<double>(c, t, par.p).con[0].x();
+			});
+		if (mode != "contact") throw py::value_error("unknown mode '" + mode + "' (expected 'contact', 'normal' or 'pass')");
+		const Tri2<double>     v = translating(1e-3, -2e-3), rest = translating(0, 0);
+		MunjizaHistory<double> h;
+		return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
+			return munjizaContact<double>(c, t, v, rest, par, h, 1e-6).con[0].x();
+		});
 	}
 }
 

@@ -7,7 +7,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -82,13 +81,10 @@ namespace {
 		return d;
 	}
 
-
 	// Area, gradient and nodal derivatives of M pairs at once: for finite-difference tests.
-	py::dict overlapBatch(const py::array_t<double, py::array::c_style | py::array::forcecast>& Ca, const py::array_t<double, py::array::c_style | py::array::forcecast>& Ta)
+	py::dict overlapBatch(const TriangleArray& Ca, const TriangleArray& Ta)
 	{
-		const auto C = toTris(Ca, "C");
-		const auto T = toTris(Ta, "T");
-		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
+		const auto [C, T]   = toTrianglePairs(Ca, Ta);
 		const py::ssize_t   M = py::ssize_t(C.size());
 		py::array_t<double> area(M), grad({ M, py::ssize_t(2) }), dcon({ M, py::ssize_t(3), py::ssize_t(2) }), dtar({ M, py::ssize_t(3), py::ssize_t(2) });
 		py::array_t<int>    runs(M);
@@ -120,29 +116,20 @@ namespace {
 
 	// Micro-benchmark: geometry plus force law of M pairs, `repeats` times; returns pair
 	// evaluations per second of the kernels alone. 'geometry' times triangleOverlap only.
-	double benchmark(const py::array_t<double, py::array::c_style | py::array::forcecast>& Ca, const py::array_t<double, py::array::c_style | py::array::forcecast>& Ta, int repeats, const std::string& distribution)
+	double benchmark(const TriangleArray& Ca, const TriangleArray& Ta, int repeats, const std::string& distribution)
 	{
-		const bool           geometryOnly = distribution == "geometry";
-		const EcDistribution dist         = geometryOnly ? EcDistribution::Paper : parseDistribution(distribution);
-		const auto           C            = toTris(Ca, "C");
-		const auto           T            = toTris(Ta, "T");
-		if (C.size() != T.size()) throw py::value_error("C and T must hold the same number of triangles");
-		if (repeats < 1) throw py::value_error("repeats must be >= 1");
-		const Tri2<double>     v { Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3), Vec2<double>(1e-3, -2e-3) };
-		const Tri2<double>     zero { Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero() };
+		const auto pairs = toTrianglePairs(Ca, Ta);
+		if (distribution == "geometry")
+			return pairEvaluationsPerSecond(pairs, repeats, [](const Tri2<double>& c, const Tri2<double>& t) {
+				const auto g = triangleOverlap<double>(c, t);
+				return g.area + g.point.x();
+			});
+		const EcDistribution   dist = parseDistribution(distribution);
+		const Tri2<double>     v    = translating(1e-3, -2e-3), rest = translating(0, 0);
 		const EcParams<double> par { 1e10, 1e10, 0.5, 1.0 };
-		double                 sink = 0;
-		const auto             t0   = std::chrono::steady_clock::now();
-		for (int k = 0; k < repeats; ++k)
-			for (size_t e = 0; e < C.size(); ++e) {
-				const auto g = triangleOverlap<double>(C[e], T[e]);
-				if (geometryOnly) sink += g.area + g.point.x();
-				else
-					sink += ecContactForces<double>(g, v, zero, par, 0.0, 1e-6, dist).con[0].x();
-			}
-		const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-		if (!std::isfinite(sink)) throw std::runtime_error("non-finite result in benchmark input");
-		return double(C.size()) * repeats / seconds;
+		return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
+			return ecContactForces<double>(triangleOverlap<double>(c, t), v, rest, par, 0.0, 1e-6, dist).con[0].x();
+		});
 	}
 }
 

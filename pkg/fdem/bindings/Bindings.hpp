@@ -4,6 +4,9 @@
 #include "kernels/Types.hpp"
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -22,6 +25,36 @@ inline std::vector<Tri2<double>> toTris(const TriangleArray& a, const char* name
 			out[e][i] = Vec2<double>(p[6 * e + 2 * i], p[6 * e + 2 * i + 1]);
 	return out;
 }
+
+// A batch of M triangle pairs (C[e], T[e]) given as two (M, 3, 2) arrays.
+struct TrianglePairs {
+	std::vector<Tri2<double>> C, T;
+};
+
+inline TrianglePairs toTrianglePairs(const TriangleArray& C, const TriangleArray& T)
+{
+	TrianglePairs p { toTris(C, "C"), toTris(T, "T") };
+	if (p.C.size() != p.T.size()) throw pybind11::value_error("C and T must hold the same number of triangles");
+	return p;
+}
+
+// Micro-benchmark of a pair kernel: evaluate(C, T) over every pair, `repeats` times; returns pair
+// evaluations per second. The results are summed so that the compiler keeps the work.
+template <class Evaluate> double pairEvaluationsPerSecond(const TrianglePairs& p, int repeats, Evaluate evaluate)
+{
+	if (repeats < 1) throw pybind11::value_error("repeats must be >= 1");
+	double     sink = 0;
+	const auto t0   = std::chrono::steady_clock::now();
+	for (int r = 0; r < repeats; ++r)
+		for (size_t e = 0; e < p.C.size(); ++e)
+			sink += evaluate(p.C[e], p.T[e]);
+	const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	if (!std::isfinite(sink)) throw std::runtime_error("non-finite result in benchmark input");
+	return double(p.C.size()) * repeats / seconds;
+}
+
+// The same velocity on all three nodes (a rigid translation).
+inline Tri2<double> translating(double vx, double vy) { return { Vec2<double>(vx, vy), Vec2<double>(vx, vy), Vec2<double>(vx, vy) }; }
 
 // A triangle's three nodes as a 3x2 numpy-compatible matrix, one node per row.
 using Nodes = Eigen::Matrix<double, 3, 2, Eigen::RowMajor>;
