@@ -20,7 +20,7 @@ Typical use, inside ``scripts/yade-fdem script.py``::
 from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
-_SIMULATION_NAMES = {"engines", "stable_dt", "time_steps", "energy", "run"}
+_SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
 
 __all__ = sorted({"mesh"} | _SCENE_NAMES | _SIMULATION_NAMES)
 

@@ -126,7 +126,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         b.state.vel = Vector3(vx, vy, 0) if not fixed else Vector3(0, 0, 0)
         b.state.blockedDOFs = "xyzXYZ" if fixed else "zXYZ"
         node_bodies.append(b)
-    node_ids = np.array(O.bodies.append(node_bodies), dtype=np.int64)
+    node_ids = [int(i) for i in O.bodies.append(node_bodies)]
 
     mask = 1 | SELF_MASK | (k << 2)
     tri_bodies = []
@@ -139,12 +139,13 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         b.state.mass = 0
         b.state.blockedDOFs = "xyzXYZ"
         tri_bodies.append(b)
-    tri_ids = np.array(O.bodies.append(tri_bodies), dtype=np.int64)
+    tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
     return DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
 
 
-class DiscreteBody:
-    """Handle on one deformable body of the scene: its node and triangle body ids and diagnostics.
+class DiscreteBody:  # follows fdem.body.Body
+    """Handle on one deformable body of the scene: its node and triangle body ids (lists of plain
+    ints, which YADE's containers take: ``O.bodies[body.node_ids[0]]``) and diagnostics.
 
     Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
     whole-step energy ledger of the scene.
@@ -163,7 +164,7 @@ class DiscreteBody:
         return f"<fdem.DiscreteBody {self.index}: {len(self.node_ids)} nodes, {len(self.triangle_ids)} triangles>"
 
     def _states(self, ids=None):
-        return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]
+        return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]  # int(): numpy ids too
 
     def masses(self):
         return np.array([s.mass for s in self._states()])
@@ -234,10 +235,26 @@ class DiscreteBody:
             f += sign * np.array([g[0], g[1]])
         return f
 
+    def resultant_force(self):
+        """Total force (2,) on the body's nodes in ``O.forces`` after the last step, gravity (added
+        by the integrator) excluded [N/m]: the internal elastic and viscous forces cancel, so it is
+        the contact force (equal to :meth:`contact_force` to round-off)."""
+        f = np.zeros(2)
+        for i in self.node_ids:
+            v = O.forces.f(i)
+            f += (v[0], v[1])
+        return f
+
+    @property
+    def fixed(self):
+        """True when every node is held in x and y."""
+        return all({"x", "y"} <= set(s.blockedDOFs) for s in self._states())
+
     def nodes_where(self, condition):
-        """Ids of the nodes whose reference position satisfies ``condition(x, y)`` (numpy-vectorised)."""
+        """Ids (a list of ints) of the nodes whose reference position satisfies ``condition(x, y)``
+        (numpy-vectorised)."""
         x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
-        return self.node_ids[np.asarray(condition(x, y), dtype=bool)]
+        return [i for i, keep in zip(self.node_ids, np.asarray(condition(x, y), dtype=bool)) if keep]
 
     def set_velocity(self, velocity, nodes=None, axes="xy"):
         """Prescribe a constant velocity on ``nodes`` (ids; default all): the DOFs in ``axes`` are

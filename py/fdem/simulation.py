@@ -1,5 +1,7 @@
 """The standard FDEM engine list, time steps (the paper's Eqs. 5-7) and the energy ledger."""
+import collections
 import math
+import time
 
 import numpy as np
 from yade import O
@@ -16,6 +18,17 @@ from .scene import SELF_MASK
 CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
 POTENTIALS = ("pair", "body")
+
+#: The labels of the engines :func:`engines` makes (and :func:`fdem.polyhedra.engines` too, where it
+#: has them), by the names :func:`engine` takes.
+ENGINE_LABELS = {
+    "collider": "collider",
+    "interactions": "fdemInteractions",
+    "contact_law": "fdemContactLaw",
+    "body_level": "fdemBodyLevelContact",
+    "elasticity": "fdemElasticity",
+    "newton": "fdemNewton",
+}
 
 
 def _elements():
@@ -123,27 +136,30 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
     if dt is not None:
         _set_time_step(dt)
+    # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
-                                     verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK)
+                                     verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK,
+                                     label=ENGINE_LABELS["collider"])
     if contact == "energy":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
                                [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
                                    variational=distribution == "variational", bodyLevel=potential == "body",
-                                   label="fdemContactLaw")])
+                                   label=ENGINE_LABELS["contact_law"])])
     elif contact == "munjiza":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemPairGeom()], [Ip2_FDemMat_FDemMat_FDemMunjizaPhys()],
-                               [Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza(label="fdemContactLaw")])
+                               [Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza(label=ENGINE_LABELS["contact_law"])])
     else:
         loop = InteractionLoop([], [], [])
+    loop.label = ENGINE_LABELS["interactions"]
     O.trackEnergy = bool(track_energy)
-    body_level = [FDemBodyLevelContact(label="fdemBodyLevelContact")] if potential == "body" else []
+    body_level = [FDemBodyLevelContact(label=ENGINE_LABELS["body_level"])] if potential == "body" else []
     return [
         ForceResetter(),
         collider,
         loop,
         *body_level,
-        FDemElasticity(trackEnergy=bool(track_energy), label="fdemElasticity"),
-        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label="fdemNewton"),
+        FDemElasticity(trackEnergy=bool(track_energy), label=ENGINE_LABELS["elasticity"]),
+        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=ENGINE_LABELS["newton"]),
     ]
 
 
@@ -161,11 +177,22 @@ def _set_time_step(dt):
     O.dt = dt
 
 
-def _elasticity_engine():
-    found = [e for e in O.engines if isinstance(e, FDemElasticity)]
-    if not found:
-        raise RuntimeError("no FDemElasticity engine in O.engines: use O.engines = fdem.engines(...)")
-    return found[0]
+def engine(name):
+    """The engine (or contact-law functor) of ``O.engines`` that :func:`engines` labelled ``name``,
+    one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law', 'body_level',
+    'elasticity', 'newton'. RuntimeError if the scene has none (O.engines not made by
+    fdem.engines or fdem.polyhedra.engines, or the model has no such part)."""
+    if name not in ENGINE_LABELS:
+        raise ValueError(f"engine name {name!r} is not one of {tuple(ENGINE_LABELS)}")
+    label = ENGINE_LABELS[name]
+    for e in O.engines:
+        if e.label == label:
+            return e
+        if isinstance(e, InteractionLoop):
+            for f in e.lawDispatcher.functors:
+                if f.label == label:
+                    return f
+    raise RuntimeError(f"no engine labelled {label!r} ({name}) in O.engines: use O.engines = fdem.engines(...)")
 
 
 def _tracked(name):
@@ -181,7 +208,7 @@ def energy():
     (cumulative viscous and friction work), ``friction`` (its friction part),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
     contact + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
-    e = _elasticity_engine()
+    e = engine("elasticity")
     if not e.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
     out = {
@@ -197,14 +224,49 @@ def energy():
     return out
 
 
-def run(steps, every=0, callback=None):
-    """Advance the simulation ``steps`` time steps in the calling thread, calling ``callback()``
-    after every ``every`` steps (and after the last). Unlike ``O.run(n, True)``, which polls
-    every 40 ms, short chunks cost nothing, and an engine's error is raised here directly."""
-    steps, every = int(steps), int(every)
-    if steps < 0 or every < 0:
-        raise ValueError(f"steps = {steps} and every = {every} must be >= 0")
-    for i in range(1, steps + 1):
-        O.step()
-        if callback is not None and ((every and i % every == 0) or i == steps):
+class RunTime(collections.namedtuple("RunTime", "wall cpu steps")):
+    """What :func:`run` spent on the steps alone (callbacks excluded): ``wall`` and ``cpu`` seconds
+    (the calling thread's CPU time, which does not grow while other processes hold the core) and
+    the number of ``steps``."""
+
+
+def run(steps=None, every=0, callback=None, chunks=None):
+    """Advance the simulation in the calling thread, the one stepping loop of the paper scripts and
+    benchmarks: ``steps`` time steps, calling ``callback()`` after every ``every`` steps (and after
+    the last); or, with ``chunks`` (a sequence of step counts), ``callback()`` after each chunk.
+    Unlike ``O.run(n, True)``, which polls every 40 ms, short chunks cost nothing, and an engine's
+    error is raised here directly. Returns a :class:`RunTime` of the steps (callbacks excluded)."""
+    if chunks is None:
+        if steps is None:
+            raise ValueError("give steps (and every) or chunks")
+        steps, every = int(steps), int(every)
+        if steps < 0 or every < 0:
+            raise ValueError(f"steps = {steps} and every = {every} must be >= 0")
+        stride = every if (every and callback is not None) else max(steps, 1)
+        chunks = [min(stride, steps - done) for done in range(0, steps, stride)]
+    else:
+        chunks = [int(n) for n in chunks]
+        if any(n < 0 for n in chunks):
+            raise ValueError(f"chunks = {chunks} must be >= 0 each")
+        if steps is not None and int(steps) != sum(chunks):
+            raise ValueError(f"steps = {steps} but the chunks add up to {sum(chunks)}")
+    step = O.step
+    wall = cpu = 0.0
+    for n in chunks:
+        c0, t0 = time.thread_time(), time.perf_counter()
+        for _ in range(n):
+            step()
+        wall += time.perf_counter() - t0
+        cpu += time.thread_time() - c0
+        if callback is not None:
             callback()
+    return RunTime(wall, cpu, sum(chunks))
+
+
+def capped_dt(requested, fraction=0.9):
+    """``(dt, capped)``: the requested step [s] if the scene is stable with it, else ``fraction``
+    of the binding bound of :func:`time_steps` (the elements' critical step, which
+    :class:`FDemElasticity` enforces, or the contact bound of the elements that move)."""
+    steps = time_steps()
+    bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf))
+    return (float(requested), False) if requested <= bound else (fraction * bound, True)

@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The body protocol that both front-ends' handles follow: :class:`fdem.DiscreteBody` (a deformable
+FDEM body) and :class:`fdem.polyhedra.Prism` (a rigid prism of YADE's stock polyhedra). Cases,
+scripts and benchmarks measure bodies through these names only, whatever the model.
+
+Everything is per unit thickness, SI units; velocities are the integrator's (leapfrog half-step)
+values."""
+import typing
+
+import numpy as np
+
+
+@typing.runtime_checkable
+class Body(typing.Protocol):
+    #: True when every degree of freedom of the body is held.
+    fixed: bool
+
+    def mass(self) -> float:
+        """Total mass [kg/m]."""
+
+    def centroid(self) -> np.ndarray:
+        """Centre of mass (2,) [m]."""
+
+    def velocity(self) -> np.ndarray:
+        """Centre-of-mass velocity (2,) [m/s]."""
+
+    def momentum(self) -> np.ndarray:
+        """Linear momentum (2,) [kg m/s per m]."""
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy [J/m]."""
+
+    def contact_force(self, other=None) -> np.ndarray:
+        """Total contact force (2,) of ``other`` (a body of the same front-end; None: every other
+        body) on this body, from its contact interactions [N/m]."""
+
+    def resultant_force(self) -> np.ndarray:
+        """Total force (2,) that the last step's engines put on the body, gravity (which the
+        integrator adds) excluded [N/m]: internal forces cancel, so it is the contact force."""
+
+
+#: The names of the protocol, for checks.
+PROTOCOL = ("fixed", "mass", "centroid", "velocity", "momentum", "kinetic_energy", "contact_force", "resultant_force")

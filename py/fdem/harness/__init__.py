@@ -1,0 +1,217 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The one harness of the paper scripts and benchmarks: options, timing, tables, metrics, figures.
+
+Plain Python (YADE is imported only by the functions that step a scene), so a benchmark's parent
+process and its YADE workers can both use it.
+
+* :func:`parser` / :func:`parse_args` -- every script's ``--quick`` and ``--out DIR`` (default
+  ``results/<script>``), plus what the script adds;
+* :class:`Stopwatch` -- wall and CPU seconds of a block; :func:`fdem.run` returns the same pair for
+  the steps alone;
+* :func:`report` -- the printed table of (quantity, ours, reference, note);
+* :func:`write_metrics` / :func:`write_json` -- ``metrics.json`` (and any JSON) with the machine and
+  the command that made it; :func:`save_figure` -- a PNG;
+* :func:`markdown_table`, :func:`fmt_rate`, :func:`fmt_pct`; :func:`machine_info`.
+
+Benchmark workers and throughput measurement live in :mod:`fdem.harness.bench`.
+"""
+import argparse
+import datetime
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+
+
+def script_name(argv0=None):
+    """The running script's name without extension (``__file__`` is YADE's binary under
+    ``scripts/yade-fdem``, so the script is ``sys.argv[0]``)."""
+    return os.path.splitext(os.path.basename(argv0 or sys.argv[0]))[0]
+
+
+def parser(description, default_out=None):
+    """An ArgumentParser with ``--quick`` (a reduced run, under a minute) and ``--out DIR``
+    (metrics.json, JSON and PNG figures; default ``default_out`` or ``results/<script>``)."""
+    p = argparse.ArgumentParser(description=description, prog=os.path.basename(sys.argv[0]))
+    p.add_argument("--quick", action="store_true", help="reduced run that finishes in under a minute")
+    p.add_argument("--out", default=default_out,
+                   help="directory for metrics.json and PNG figures (default results/<script>)")
+    return p
+
+
+def parse_args(description_or_parser, argv=None):
+    """Parse the command line (``argv``: default ``sys.argv[1:]``) with :func:`parser` (given a
+    description) or the given parser; fills in and creates ``args.out``."""
+    p = description_or_parser if isinstance(description_or_parser, argparse.ArgumentParser) \
+        else parser(description_or_parser)
+    args = p.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.out is None:
+        args.out = os.path.join(REPO, "results", script_name())
+    os.makedirs(args.out, exist_ok=True)
+    return args
+
+
+class Stopwatch:
+    """``with Stopwatch() as w: ...`` then ``w.wall`` and ``w.cpu`` [s]: wall-clock and the calling
+    thread's CPU time (which does not grow while other processes hold the core)."""
+
+    def __enter__(self):
+        self._wall, self._cpu = time.perf_counter(), time.thread_time()
+        self.wall = self.cpu = 0.0
+        return self
+
+    def __exit__(self, *exc):
+        self.wall = time.perf_counter() - self._wall
+        self.cpu = time.thread_time() - self._cpu
+        return False
+
+
+def report(title, rows):
+    """Print rows of (quantity, ours, reference, note) as an aligned table."""
+    print(f"\n== {title} ==")
+    width = max(len(r[0]) for r in rows)
+    print(f"{'quantity':<{width}}  {'this code':>14}  {'reference':>14}  note")
+
+    def fmt(v):
+        return f"{v:14.6g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else f"{str(v):>14}"
+
+    for name, ours, ref, note in rows:
+        print(f"{name:<{width}}  {fmt(ours)}  {fmt(ref)}  {note}")
+
+
+def command_line(argv=None):
+    """The command as run, ``scripts/yade-fdem --python SCRIPT ARGS``, relative to the repository."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    script = os.path.relpath(os.path.abspath(sys.argv[0]), REPO)
+    return " ".join(["scripts/yade-fdem", "--python", script] + args)
+
+
+def write_json(path, obj):
+    """Write ``obj`` as indented JSON (numpy scalars and arrays converted), creating the folder;
+    returns the path."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(obj, f, indent=2, sort_keys=False, default=_json_default)
+        f.write("\n")
+    return path
+
+
+def _json_default(x):
+    if hasattr(x, "tolist"):  # numpy scalars and arrays
+        return x.tolist()
+    raise TypeError(f"{type(x).__name__} is not JSON serialisable")
+
+
+def write_metrics(out, metrics):
+    """Write ``OUT/metrics.json``: the metrics, the command that made them and the machine."""
+    path = write_json(os.path.join(out, "metrics.json"),
+                      {**metrics, "command": command_line(), "machine": machine_info()})
+    print(f"wrote {path}")
+    return path
+
+
+def save_figure(fig, out, name, dpi=120):
+    """Lay out ``fig``, write it as OUT/NAME.png, close it and say so; returns the path."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path = os.path.join(out, name + ".png")
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    print(f"wrote {path}")
+    return path
+
+
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (no display needed)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+# --- machine and revision ---------------------------------------------------------------------
+def cpu_model():
+    """The CPU model name from /proc/cpuinfo (None if unreadable)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+def git_revision(repo=REPO):
+    """``{'commit': sha or None, 'dirty': bool or None}`` of ``repo`` (None when git has no answer)."""
+    def git(*args):
+        try:
+            out = subprocess.run(["git", "-C", repo, *args], capture_output=True, text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain", "--untracked-files=no")
+    return {"commit": commit, "dirty": None if status is None else bool(status)}
+
+
+def machine_info():
+    """Facts about the machine and the code under test, for JSON output."""
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = None
+    return {
+        "cpu_model": cpu_model(),
+        "nproc": os.cpu_count(),
+        "affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "loadavg": load,
+        "hostname": platform.node(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "git": git_revision(),
+    }
+
+
+# --- tables -------------------------------------------------------------------------------------
+def fmt_rate(x, digits=3):
+    """A rate in engineering notation: 5.52e6 -> '5.52 M'."""
+    if x is None or not math.isfinite(x):
+        return "-"
+    for scale, unit in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
+        if abs(x) >= scale:
+            return f"{x / scale:.{digits}g}{unit}"
+    return f"{x:.{digits}g}"
+
+
+def fmt_pct(x):
+    return "-" if x is None else f"{100 * x:.1f} %"
+
+
+def markdown_table(headers, rows):
+    """A GitHub markdown table; cells are str()-ed, numbers right-aligned."""
+    cells = [[str(c) for c in r] for r in rows]
+    widths = [max([len(h)] + [len(r[i]) for r in cells]) for i, h in enumerate(headers)]
+    numeric = [all(_looks_numeric(r[i]) for r in cells) if cells else False for i in range(len(headers))]
+
+    def line(vals):
+        return "| " + " | ".join(v.rjust(w) if num else v.ljust(w) for v, w, num in zip(vals, widths, numeric)) + " |"
+
+    sep = "|" + "|".join(("-" * (w + 1) + ":") if num else ("-" * (w + 2)) for w, num in zip(widths, numeric)) + "|"
+    return "\n".join([line(headers), sep] + [line(r) for r in cells])
+
+
+def _looks_numeric(s):
+    s = s.replace(",", "").replace("%", "").replace(" G", "").replace(" M", "").replace(" k", "").replace("x", "").strip()
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return s == "-"

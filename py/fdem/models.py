@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The contact models a case can be built with, by name, and what each means for the engines.
+
+Names (``MODELS``), used by :mod:`fdem.cases`, the paper scripts and the benchmarks alike:
+
+* ``energy/paper``: the paper's energy-conserving overlap-area contact, per element pair, force
+  spread to the nodes by the paper's scheme (at the contact point, by shape functions);
+* ``energy/variational``: the same potential, nodal forces exactly -phi' dS/dx;
+* ``energy/body``: one potential of the summed overlap of each pair of bodies
+  (:class:`FDemBodyLevelContact`), the paper's distribution;
+* ``munjiza``: Munjiza's potential contact with its edge-slide friction;
+* ``polyhedra``: YADE's stock rigid polyhedra (:mod:`fdem.polyhedra`), the FDEM penalty mapped onto
+  the stock law through the meshes' penalty length;
+* ``polyhedra/soft``: the same, softened so that the static penetration is 100 x the overlap the
+  stock intersection resolves.
+"""
+
+MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza", "polyhedra", "polyhedra/soft")
+FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
+POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
+
+_ENGINE_OPTIONS = {
+    "energy/paper": dict(contact="energy", distribution="paper", potential="pair"),
+    "energy/variational": dict(contact="energy", distribution="variational", potential="pair"),
+    "energy/body": dict(contact="energy", distribution="paper", potential="body"),
+    "munjiza": dict(contact="munjiza"),
+}
+
+
+def check(model, allowed=MODELS):
+    """``model`` if it is one of ``allowed``, else ValueError naming it and the choices."""
+    if model not in allowed:
+        raise ValueError(f"model = {model!r} is not one of {tuple(allowed)}")
+    return model
+
+
+def is_polyhedra(model):
+    """The model is built of rigid prisms by :mod:`fdem.polyhedra`."""
+    return check(model) in POLYHEDRA_MODELS
+
+
+def engine_options(model):
+    """The keyword arguments of :func:`fdem.engines` that select ``model`` (an FDEM model)."""
+    return dict(_ENGINE_OPTIONS[check(model, FDEM_MODELS)])
