@@ -165,3 +165,38 @@ def test_prescribed_dofs_do_not_limit_the_time_step_until_released(scene):
     with pytest.raises(RuntimeError, match="exceeds the critical step"):
         fdem.run(1)
     assert base.mass() > 0
+
+
+def test_body_ids_index_yade_containers_directly(scene):
+    """DiscreteBody's ids are plain ints: YADE's containers refuse numpy integers."""
+    import fdem
+    mat = fdem.material(young=1e9, poisson=0.2, density=1000)
+    body = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
+    left = body.nodes_where(lambda x, y: x < 1e-9)
+    assert len(left) == 3
+    for ids in (body.node_ids, body.triangle_ids, left):
+        assert all(type(i) is int for i in ids)
+    assert scene.bodies[body.node_ids[0]].state.mass > 0
+    assert scene.bodies[body.triangle_ids[-1]].shape.discreteBody == body.index
+    assert scene.bodies[left[0]].state.pos[0] == 0.0
+
+
+def test_fixed_body_reports_fixed_and_a_released_one_not(scene):
+    import fdem
+    mat = fdem.material(young=1e9, poisson=0.2, density=1000)
+    body = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat, fixed=True)
+    assert body.fixed
+    body.release(body.node_ids[:1])
+    assert not body.fixed
+
+
+def test_standard_engines_carry_the_labels_yade_expects(scene):
+    """yade.mpy (and YADE users) look the collider up by the label 'collider'."""
+    import fdem
+    from yade.wrapper import InsertionSortCollider, NewtonIntegrator
+    mat = fdem.material(young=1e9, poisson=0.2, density=1000)
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
+    scene.engines = fdem.engines(contact="energy")
+    assert isinstance(fdem.engine("collider"), InsertionSortCollider)
+    assert fdem.engine("collider").label == "collider"
+    assert isinstance(fdem.engine("newton"), NewtonIntegrator)
