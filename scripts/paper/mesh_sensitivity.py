@@ -1,27 +1,17 @@
 """Paper section 3.3, sensitivity of the contact force to the mesh size (Figs. 7-8, Table 1): a 10 mm
-square Block-1 of four equal triangles (its diagonals) slides at a constant 5 m/s along x, its
-vertical position held, over a fixed 90 x 10 mm Block-2 whose three 30 mm segments are meshed
-unstructured (Delaunay) with the prescribed sizes of Table 1 (Case-1..6: permutations of 2, 3 and
-5 mm), with a small constant overlap (E = 30 GPa, nu = 0.1, rho = 2700 kg/m^3,
-P_n = P_s = 300 GPa, eta = 9e4 kg/(m s), dt = 6e-8 s, no gravity, no friction, 0.012 s
-simulated, i.e. a 60 mm slide). The paper: Munjiza's force fluctuates in all six cases, the
-energy-conserving force "remains nearly constant".
+square Block-1 of four triangles slides at a constant 5 m/s over a fixed 90 x 10 mm Block-2 whose
+three 30 mm segments are meshed with the sizes of Table 1, with a small constant overlap. The paper:
+Munjiza's force fluctuates in all six cases, the energy-conserving force "remains nearly constant".
 
-Set-up (not in the paper, stated in metrics.json too):
-- The overlap: Block-1's bottom side lies DEPTH = 0.05 mm below Block-2's top side (2.5 % of the
-  2 mm, 1 % of the 5 mm elements; the depth of the notes' test A-8).
-- Block-1 starts with its left side at X_START = 10 mm and ends at 70 mm: it is always wholly over
-  Block-2, so there are no entry or exit transients. Both blocks have every DOF prescribed
-  (Block-1 at (5, 0) m/s, Block-2 at rest): the run is pure kinematics, the force a function of
-  Block-1's position only.
-- Block-2's segments: fdem.mesh.rectangle(..., size_regions=...) (CGAL, the size bound evaluated at
-  each triangle's centroid, sizes graded across the segment borders by the angle bound), 284-295
-  elements against the paper's 275 (279 - 4).
-- Also: structured Block-2 meshes (pattern 'diagonal', h = 2 and 5 mm) in two runs each, Block-2
-  shifted by 0 and h/2 along x, for every model.
+The case (constants, the set-up not given in the paper: DEPTH, X_START, the prescribed motion;
+the meshes; the flat-intrusion and body-level analytical forces) is fdem.cases.mesh_sensitivity.
+Block-2's segments: fdem.mesh.rectangle(..., size_regions=...) (CGAL, the size bound evaluated at
+each triangle's centroid, sizes graded across the segment borders by the angle bound), 284-295
+elements against the paper's 275 (279 - 4). Also: structured Block-2 meshes (pattern 'diagonal',
+h = 2 and 5 mm) in two runs each, Block-2 shifted by 0 and h/2 along x, for every model.
 
-Three models run on every mesh: the paper's per-pair energy-conserving contact ("energy"), its
-body-level variant ("energy-body", fdem.engines(potential='body'): one potential
+Three models run on every mesh: the paper's per-pair energy-conserving contact ("energy", model
+energy/paper), its body-level variant ("energy-body", energy/body: one potential
 P_n S_ab^2/(2 S_d,ab) of the summed overlap S_ab of all element pairs of the two bodies, S_d,ab the
 mean of the two bodies' areas, so F = P_n S_ab |grad S_ab| / S_d,ab = 3 MN/m here whatever the
 meshes) and Munjiza's ("munjiza").
@@ -68,103 +58,42 @@ and the structured meshes over one element length each.
 Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR]
 """
 import os
-import sys
-import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
-import _common  # noqa: E402
+import fdem
+from fdem import harness
+from fdem.cases import mesh_sensitivity as case
 
-SIDE = 0.01                      # Block-1 [m]
-W2, H2, SEG = 0.09, 0.01, 0.03   # Block-2 and its segments [m]
-DEPTH = 5e-5                     # overlap of Block-1 into Block-2 [m] (not in the paper)
-X_START = 0.01                   # Block-1's left side at t = 0 [m] (not in the paper)
-V0, DURATION, DT = 5.0, 0.012, 6e-8
-E, NU, RHO, PEN, ETA = 30e9, 0.1, 2700.0, 300e9, 9e4
-CASES = {1: (2, 3, 5), 2: (2, 5, 3), 3: (3, 2, 5), 4: (3, 5, 2), 5: (5, 2, 3), 6: (5, 3, 2)}  # Table 1 [mm]
-# the paper's energy-conserving contact per element pair, its body-level variant, Munjiza's
-MODELS = ("energy", "energy-body", "munjiza")
-ENGINE_OPTIONS = {"energy": dict(contact="energy"), "energy-body": dict(contact="energy", potential="body"),
-                  "munjiza": dict(contact="munjiza")}
-BODY_AREAS_MEAN = (SIDE ** 2 + W2 * H2) / 2   # S_d,ab of the body-level variant [m^2]
-BODY_LEVEL_FORCE = PEN * DEPTH * SIDE ** 2 / BODY_AREAS_MEAN  # its analytical F = P_n S |grad S| / S_d,ab [N/m]
+# the runs' names (metrics.json keys) and their models
+MODELS = {"energy": "energy/paper", "energy-body": "energy/body", "munjiza": "munjiza"}
 PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", "munjiza": "fluctuates"}
-STRUCTURED = (2e-3, 5e-3)
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
-AREA_CONTACTOR = SIDE ** 2 / 4   # Block-1's bottom triangle [m^2]
-# notes A-8 and B-4 (P_n = 1, lengths in mm, DEPTH 0.05 mm): F_y of the flat punch on structured
-# right triangles, scaled here to P_n = 300 GPa and metres
-NOTES_A8 = {(2e-3, 0): 0.0705, (2e-3, 1): 0.0637, (5e-3, 0): 0.1299, (5e-3, 1): 0.0975}
-NOTES_B4 = {2e-3: 1.0117, 5e-3: 0.5893}
 
 
-def scale_notes(v):
-    return v * PEN * 1e-3
-
-
-def case_regions(sizes_mm):
-    return [((SEG * i, 0.0, SEG * (i + 1), H2), s * 1e-3) for i, s in enumerate(sizes_mm)]
-
-
-def block2_mesh(sizes_mm=None, structured=None, offset=0.0):
-    import fdem
-    if structured is not None:
-        return fdem.mesh.rectangle(W2, H2, structured, origin=(offset, 0.0), pattern="diagonal")
-    return fdem.mesh.rectangle(W2, H2, max(sizes_mm) * 1e-3, size_regions=case_regions(sizes_mm))
-
-
-def block1_mesh(x_left):
-    import fdem
-    return fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(x_left, H2 - DEPTH), pattern="cross")
-
-
-def top_edges(mesh, y_top):
-    """Boundary edges of ``mesh`` on y = y_top: (x_lo, x_hi, area of the element owning it)."""
-    t = mesh.triangles
-    half = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    owner = np.tile(np.arange(len(t)), 3)
-    b = {tuple(e) for e in mesh.boundary_edges().tolist()}
-    rows = []
-    for (i, j), k in zip(half.tolist(), owner):
-        if (i, j) in b and abs(mesh.nodes[i, 1] - y_top) < 1e-12 and abs(mesh.nodes[j, 1] - y_top) < 1e-12:
-            x0, x1 = sorted((mesh.nodes[i, 0], mesh.nodes[j, 0]))
-            rows.append((x0, x1, mesh.areas()[k]))
-    return np.array(sorted(rows))
-
-
-def flat_estimate(edges, x_left):
-    """Notes A3 caution 2: F = P_n DEPTH sum_i w_i^2 / S_d,i for the top sides under Block-1."""
-    w = np.clip(np.minimum(edges[:, 1], x_left + SIDE) - np.maximum(edges[:, 0], x_left), 0, None)
-    return float(PEN * DEPTH * np.sum(w ** 2 / (0.5 * (AREA_CONTACTOR + edges[:, 2]))))
-
-
-def simulate(mesh2, model, duration, x_start, every=EVERY):
-    """Slide Block-1 over ``mesh2``; returns the sampled forces (on Block-1) and diagnostics."""
-    import fdem
+def simulate(name, duration, x_start, every=EVERY, **mesh_options):
+    """Slide Block-1 over Block-2 (``mesh_options``: case or structured and offset of
+    case.build) with the model of run ``name``; returns the sampled forces (on Block-1) and
+    diagnostics."""
     from yade import O
-    O.reset()
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PEN, shear_penalty=PEN, friction=0.0)
-    block2 = fdem.add_body(mesh2, mat, fixed=True)
-    block1 = fdem.add_body(block1_mesh(x_start), mat)
-    block1.set_velocity((V0, 0.0))                     # every DOF prescribed: x driven, y held
-    O.engines = fdem.engines(dt=DT, **ENGINE_OPTIONS[model])
-    energy_model = model.startswith("energy")
-    edges = top_edges(mesh2, H2)
+    scene = case.build(MODELS[name], x_start=x_start, **mesh_options)
+    block1, block2 = scene["block1"], scene["block2"]
+    energy_model = name.startswith("energy")
+    edges = scene.info["block2_top_edges"]
     steps = int(round(duration / O.dt))
     keys = ("t", "x_left", "fx", "fy", "fs", "pairs", "s_total", "gx_total", "gy_total", "flat")
     series = {k: [] for k in keys}
 
     def sample():
-        f, gs, s_tot, fs, n = np.zeros(2), np.zeros(2), 0.0, 0.0, 0
+        gs, s_tot, fs, n = np.zeros(2), 0.0, 0.0, 0
         for I, sign in block1.contacts_with(block2):
-            f += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             fs = max(fs, float(np.hypot(I.phys.shearForce[0], I.phys.shearForce[1])))
             if energy_model:
                 s_tot += I.geom.area
                 # gradient of S w.r.t. a translation of body 1, so -sign times that of Block-1's
                 gs += -sign * np.array([I.geom.gradient[0], I.geom.gradient[1]])
             n += 1
+        f = block1.contact_force(block2)   # no friction: the normal force
         x_left = float(block1.positions()[:, 0].min())
         series["t"].append(O.time)
         series["x_left"].append(x_left)
@@ -175,20 +104,20 @@ def simulate(mesh2, model, duration, x_start, every=EVERY):
         series["s_total"].append(s_tot)
         series["gx_total"].append(gs[0])
         series["gy_total"].append(gs[1])
-        series["flat"].append(flat_estimate(edges, x_left))
+        series["flat"].append(case.flat_estimate(edges, x_left))
 
-    t0 = time.time()
-    fdem.run(1)
-    sample()
-    fdem.run(steps - 1, every, sample)
+    with harness.Stopwatch() as watch:
+        fdem.run(1)
+        sample()
+        fdem.run(steps - 1, every, sample)
     out = {k: np.array(v) for k, v in series.items()}
-    out["wall"] = time.time() - t0
+    out["wall"] = watch.wall
     out["steps"] = steps
-    out["triangles2"] = len(mesh2)
-    out["contained"] = int(getattr(O.engines[2].lawDispatcher.functors[0], "containedPairs", 0))
+    out["triangles2"] = scene.info["block2_triangles"]
+    out["contained"] = int(fdem.engine("contact_law").containedPairs) if energy_model else 0
     if energy_model:  # the body-level force from the interactions' S and grad S, evaluated here
         g = np.hypot(out["gx_total"], out["gy_total"])
-        out["body_level"] = PEN * out["s_total"] * g / BODY_AREAS_MEAN
+        out["body_level"] = case.PN * out["s_total"] * g / case.BODY_AREAS_MEAN
     return out
 
 
@@ -200,14 +129,14 @@ def segment_stats(run):
     """Mean, min and max of F_n while Block-1 lies wholly inside each segment (None if never)."""
     out = []
     for k in range(3):
-        sel = (run["x_left"] >= SEG * k - 1e-12) & (run["x_left"] + SIDE <= SEG * (k + 1) + 1e-12)
+        sel = (run["x_left"] >= case.SEG * k - 1e-12) & (run["x_left"] + case.SIDE <= case.SEG * (k + 1) + 1e-12)
         f = run["fy"][sel]
         out.append(None if sel.sum() < 2 else {"mean": float(f.mean()), "min": float(f.min()), "max": float(f.max()),
                                                "fluctuation": fluctuation(f), "samples": int(sel.sum())})
     return out
 
 
-def summarise(run, model):
+def summarise(run, name):
     fy = run["fy"]
     s = {"mean": float(fy.mean()), "min": float(fy.min()), "max": float(fy.max()), "range": float(fy.max() - fy.min()),
          "fluctuation": fluctuation(fy),
@@ -215,11 +144,11 @@ def summarise(run, model):
          "segments": segment_stats(run), "wall_s": float(run["wall"]), "steps": int(run["steps"]),
          "block2_triangles": int(run["triangles2"]), "pairs_max": int(run["pairs"].max()),
          "initial": float(fy[0])}
-    if model == "energy-body":
+    if name == "energy-body":
         s["python_check_max_rel_error"] = float(np.max(np.abs(run["body_level"] / fy - 1)))
-    if model.startswith("energy"):
-        s["summed_overlap_rel_error"] = float(np.max(np.abs(run["s_total"] / (SIDE * DEPTH) - 1)))
-    if model == "energy":
+    if name.startswith("energy"):
+        s["summed_overlap_rel_error"] = float(np.max(np.abs(run["s_total"] / (case.SIDE * case.DEPTH) - 1)))
+    if name == "energy":
         s["flat_estimate_max_rel_error"] = float(np.max(np.abs(run["flat"] / fy - 1)))
         s["flat_estimate_fluctuation"] = fluctuation(run["flat"])
         s["contained_pair_steps"] = int(run["contained"])
@@ -227,66 +156,68 @@ def summarise(run, model):
 
 
 def main():
-    args = _common.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(__doc__.splitlines()[0])
     if args.quick:
         cases, duration, x_start = (1, 4), 0.0024, 0.022
-        structured_duration = {h: h / V0 for h in STRUCTURED}      # one element length
+        structured_duration = {h: h / case.V0 for h in case.STRUCTURED}      # one element length
     else:
-        cases, duration, x_start = tuple(CASES), DURATION, X_START
-        structured_duration = {h: DURATION for h in STRUCTURED}
-    t_all = time.time()
+        cases, duration, x_start = tuple(case.CASES), case.DURATION, case.X_START
+        structured_duration = {h: case.DURATION for h in case.STRUCTURED}
+    body_force = case.body_level_force()
     runs, metrics = {}, {"cases": {}, "structured": {}}
-    for c in cases:
-        mesh2 = block2_mesh(CASES[c])
-        entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(CASES[c]), "block2_triangles": len(mesh2)}
-        for model in MODELS:
-            r = simulate(mesh2, model, duration, x_start)
-            runs[(c, model)] = r
-            entry[model] = summarise(r, model)
-            print(f"case {c} {model}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, {r['wall']:.1f} s")
-    for h in STRUCTURED:
-        for k, offset in enumerate((0.0, h / 2)):
-            mesh2 = block2_mesh(structured=h, offset=offset)
-            entry = metrics["structured"][f"h={h * 1e3:g}mm,offset={offset * 1e3:g}mm"] = {"h": h, "offset": offset}
-            for model in MODELS:
-                # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
-                r = simulate(mesh2, model, structured_duration[h], X_START)
-                runs[("structured", h, k, model)] = r
-                entry[model] = summarise(r, model)
-    wall = time.time() - t_all
+    with harness.Stopwatch() as watch:
+        for c in cases:
+            entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(case.CASES[c]),
+                                                    "block2_triangles": len(case.block2_mesh(c))}
+            for name in MODELS:
+                r = simulate(name, duration, x_start, case=c)
+                runs[(c, name)] = r
+                entry[name] = summarise(r, name)
+                print(f"case {c} {name}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, "
+                      f"{r['wall']:.1f} s")
+        for h in case.STRUCTURED:
+            for k, offset in enumerate((0.0, h / 2)):
+                entry = metrics["structured"][f"h={h * 1e3:g}mm,offset={offset * 1e3:g}mm"] = {"h": h, "offset": offset}
+                for name in MODELS:
+                    # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
+                    r = simulate(name, structured_duration[h], case.X_START, structured=h, offset=offset)
+                    runs[("structured", h, k, name)] = r
+                    entry[name] = summarise(r, name)
+    wall = watch.wall
 
     rows = []
     for c in cases:
-        for model in MODELS:
-            s = metrics["cases"][f"case{c}"][model]
+        for name in MODELS:
+            s = metrics["cases"][f"case{c}"][name]
             seg = "/".join("-" if g is None else f"{g['mean']:.3g}" for g in s["segments"])
-            rows.append((f"case {c} {CASES[c]} {model}: mean [N/m]", s["mean"],
-                         BODY_LEVEL_FORCE if model == "energy-body" else "", f"segment means {seg}"))
-            rows.append((f"case {c} {model}: fluctuation", s["fluctuation"], 0.0 if model == "energy-body" else "",
-                         f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: {PAPER_SAYS[model]}"))
+            rows.append((f"case {c} {case.CASES[c]} {name}: mean [N/m]", s["mean"],
+                         body_force if name == "energy-body" else "", f"segment means {seg}"))
+            rows.append((f"case {c} {name}: fluctuation", s["fluctuation"], 0.0 if name == "energy-body" else "",
+                         f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: {PAPER_SAYS[name]}"))
         s = metrics["cases"][f"case{c}"]
         rows.append((f"case {c} energy: flat-intrusion estimate error", s["energy"]["flat_estimate_max_rel_error"], 0.0,
                      "notes A3 caution 2"))
         rows.append((f"case {c} energy-body: plugin vs P_n S|grad S|/S_d here", s["energy-body"]["python_check_max_rel_error"], 0.0,
                      "from the interactions' S, grad S"))
-    for h in STRUCTURED:
-        for model in MODELS:
-            a = metrics["structured"][f"h={h * 1e3:g}mm,offset=0mm"][model]
-            b = metrics["structured"][f"h={h * 1e3:g}mm,offset={h * 500:g}mm"][model]
-            ref = {"energy": f"{scale_notes(NOTES_A8[(h, 0)]):.4g}/{scale_notes(NOTES_A8[(h, 1)]):.4g}",
-                   "energy-body": f"{BODY_LEVEL_FORCE:.4g}", "munjiza": f"{scale_notes(NOTES_B4[h]):.4g}"}[model]
-            rows.append((f"structured h={h * 1e3:g} mm {model}: F(t=0) offset 0/h/2", f"{a['initial']:.4g}/{b['initial']:.4g}", ref,
+    for h in case.STRUCTURED:
+        for name in MODELS:
+            a = metrics["structured"][f"h={h * 1e3:g}mm,offset=0mm"][name]
+            b = metrics["structured"][f"h={h * 1e3:g}mm,offset={h * 500:g}mm"][name]
+            ref = {"energy": f"{case.scale_notes(case.NOTES_A8[(h, 0)]):.4g}/{case.scale_notes(case.NOTES_A8[(h, 1)]):.4g}",
+                   "energy-body": f"{body_force:.4g}", "munjiza": f"{case.scale_notes(case.NOTES_B4[h]):.4g}"}[name]
+            rows.append((f"structured h={h * 1e3:g} mm {name}: F(t=0) offset 0/h/2", f"{a['initial']:.4g}/{b['initial']:.4g}", ref,
                          "notes A-8 (EC) / analytical / B-4 (Munjiza)"))
-            rows.append((f"structured h={h * 1e3:g} mm {model}: mean offset 0/h/2", f"{a['mean']:.4g}/{b['mean']:.4g}",
+            rows.append((f"structured h={h * 1e3:g} mm {name}: mean offset 0/h/2", f"{a['mean']:.4g}/{b['mean']:.4g}",
                          "", f"change {b['mean'] / a['mean'] - 1:+.2e}; fluct {a['fluctuation']:.3f}/{b['fluctuation']:.3f}"))
     rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
-    _common.report("Mesh-size sensitivity (paper 3.3)", rows)
-    metrics.update(quick=bool(args.quick), depth=DEPTH, body_level_force_analytical=BODY_LEVEL_FORCE,
-                   x_start=x_start, duration=duration, dt=DT, velocity=V0,
-                   wall_s=wall, paper_triangles=279,
-                   notes={"A8_scaled": {f"h={h * 1e3:g}mm,offset={k}": scale_notes(v) for (h, k), v in NOTES_A8.items()},
-                          "B4_scaled": {f"h={h * 1e3:g}mm": scale_notes(v) for h, v in NOTES_B4.items()}})
-    _common.write_metrics(args.out, metrics)
+    harness.report("Mesh-size sensitivity (paper 3.3)", rows)
+    metrics.update(quick=bool(args.quick), depth=case.DEPTH, body_level_force_analytical=body_force,
+                   x_start=x_start, duration=duration, dt=case.DT, velocity=case.V0,
+                   wall_s=wall, paper_triangles=case.PAPER_TRIANGLES,
+                   notes={"A8_scaled": {f"h={h * 1e3:g}mm,offset={k}": case.scale_notes(v)
+                                        for (h, k), v in case.NOTES_A8.items()},
+                          "B4_scaled": {f"h={h * 1e3:g}mm": case.scale_notes(v) for h, v in case.NOTES_B4.items()}})
+    harness.write_metrics(args.out, metrics)
     np.savez_compressed(os.path.join(args.out, "mesh_sensitivity_series.npz"),
                         **{"_".join(str(p) for p in key) + "_" + k: v for key, r in runs.items()
                            for k, v in r.items() if isinstance(v, np.ndarray)})
@@ -294,9 +225,7 @@ def main():
 
 
 def plot(runs, cases, x_start, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = harness.pyplot()
     # Fig. 8: F_n(t) per case, both models
     rows = 1 if len(cases) <= 3 else 2
     cols = len(cases) if rows == 1 else 3
@@ -308,12 +237,12 @@ def plot(runs, cases, x_start, out):
         ax.plot(eb["t"] * 1e3, eb["fy"] / 1e6, color="tab:green", label="body-level variant (summed overlap)")
         ax2.plot(m["t"] * 1e3, m["fy"] / 1e6, color="tab:red", lw=0.8, label="Munjiza (right axis)")
         for k in (1, 2):   # Block-1's right side reaches the border / its left side leaves it
-            for xb in (SEG * k - SIDE, SEG * k):
-                tb = (xb - x_start) / V0
+            for xb in (case.SEG * k - case.SIDE, case.SEG * k):
+                tb = (xb - x_start) / case.V0
                 if 0 < tb < e["t"][-1]:
                     ax.axvline(tb * 1e3, color="0.7", lw=0.6)
         ax.set(xlabel="t [ms]", ylabel="F_n, proposed [MN/m]",
-               title=f"({'abcdef'[c - 1]}) Case-{c}: {'/'.join(map(str, CASES[c]))} mm")
+               title=f"({'abcdef'[c - 1]}) Case-{c}: {'/'.join(map(str, case.CASES[c]))} mm")
         ax2.set_ylabel("F_n, Munjiza [MN/m]", color="tab:red")
         ax.set_ylim(0, None)
         ax2.set_ylim(0, None)
@@ -323,24 +252,25 @@ def plot(runs, cases, x_start, out):
             ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
     for ax in axes.ravel()[len(cases):]:
         ax.axis("off")
-    _common.save_figure(fig, out, "mesh_sensitivity")
+    harness.save_figure(fig, out, "mesh_sensitivity")
     # Fig. 7b: the meshes, and the structured offset runs
     fig, ax = plt.subplots(len(cases) + 1, 1, figsize=(10, 1.9 * len(cases) + 3.5),
                            gridspec_kw={"height_ratios": [1] * len(cases) + [2.2]})
     for a, c in zip(ax, cases):
-        block2_mesh(CASES[c]).plot(a, color="tab:blue", lw=0.5)
-        block1_mesh(x_start).plot(a, color="tab:red", lw=0.8)
-        a.set_xlim(-1e-3, W2 + 1e-3)
-        a.set_title(f"Case-{c} ({'/'.join(map(str, CASES[c]))} mm): {len(block2_mesh(CASES[c]))} + 4 triangles", fontsize=9)
+        mesh2 = case.block2_mesh(c)
+        mesh2.plot(a, color="tab:blue", lw=0.5)
+        case.block1_mesh(x_start).plot(a, color="tab:red", lw=0.8)
+        a.set_xlim(-1e-3, case.W2 + 1e-3)
+        a.set_title(f"Case-{c} ({'/'.join(map(str, case.CASES[c]))} mm): {len(mesh2)} + 4 triangles", fontsize=9)
     a = ax[-1]
-    for h, col in zip(STRUCTURED, ("tab:blue", "tab:orange")):
+    for h, col in zip(case.STRUCTURED, ("tab:blue", "tab:orange")):
         for k, ls in ((0, "-"), (1, "--")):
             r = runs[("structured", h, k, "energy")]
-            a.plot((r["x_left"] - X_START) * 1e3, r["fy"] / 1e6, color=col, ls=ls,
+            a.plot((r["x_left"] - case.X_START) * 1e3, r["fy"] / 1e6, color=col, ls=ls,
                    label=f"EC, diagonal h = {h * 1e3:g} mm, offset {'0' if k == 0 else 'h/2'}")
     a.set(xlabel="slide [mm]", ylabel="F_n [MN/m]", title="Structured Block-2: energy-conserving force vs. mesh offset")
     a.legend(fontsize=7)
-    _common.save_figure(fig, out, "mesh_sensitivity_meshes")
+    harness.save_figure(fig, out, "mesh_sensitivity_meshes")
 
 
 if __name__ == "__main__":

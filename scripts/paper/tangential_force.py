@@ -1,57 +1,29 @@
 """Paper section 3.5, tangential contact force under a pure normal approach (Fig. 10): Block-1, a 10 mm
 square of two triangles, driven down at a constant 0.01 m/s with x held, into the fixed Block-2, a
-20 mm wide x 5 mm high rectangle of two triangles (E = 30 GPa, nu = 0.2, rho = 2700 kg/m^3,
-eta = 2.5e5 kg/(m s), P_n = P_s = 30 GPa, mu = 0.2, no gravity, dt = 4e-7 s, 0.032 s simulated).
+20 mm wide x 5 mm high rectangle of two triangles.
 
 There is no relative tangential motion, so the tangential force must stay zero: the paper's method
 gives 0 throughout, Munjiza's grows with time (its friction tangent is the contactor edge, and the
-diagonal of Block-1's upper triangle enters Block-2 at 45 degrees); both are run here. Both blocks are cut by the diagonal
-from their lower-left corner; Block-1 is centred over Block-2 (x from 5 to 15 mm) with its base
-GAP = 0.02 mm above Block-2's top (not given in the paper), so that it touches at t = 2 ms and ends
-0.30 mm deep. Two pairs then touch: Block-1's lower triangle (its whole base) and the 45-degree corner
-of its upper triangle, both against Block-2's upper triangle.
-
-Time step: the paper's 4e-7 s. With every node of Block-1 prescribed and Block-2 fixed, as in the
-paper's test, no DOF is free, and FDemElasticity's critical step (which drops prescribed DOFs) sets
-no limit. A free Block-1 would be limited to 2.36e-7 s by its viscosity (eta = 2.5e5); the deformable
-variant runs at the smaller of the paper's step and its own critical step.
-
-Besides the paper's rigid drive (every node of Block-1 prescribed), a deformable variant drives only
-the top nodes of Block-1 (x held on all its nodes), so that the contact also deforms the block.
+diagonal of Block-1's upper triangle enters Block-2 at 45 degrees); both are run here. The case
+(constants, the gap and cut not given in the paper, the rigid and deformable drives, their time
+steps and the rigid normal force) is fdem.cases.tangential.
 
 Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR]
 """
-import os
-import sys
-
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
-import _common  # noqa: E402
-
-SIDE, W2, H2 = 0.01, 0.02, 0.005          # Block-1 side; Block-2 width and height [m]
-X1, GAP = 0.005, 2e-5                      # Block-1's left edge; initial gap [m]
-V0, DURATION, DT = 0.01, 0.032, 4e-7
-E, NU, RHO, PEN, ETA, MU = 30e9, 0.2, 2700.0, 30e9, 2.5e5, 0.2
+import fdem
+from fdem import harness
+from fdem.cases import tangential as case
 
 
-def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=800, contact="energy"):
-    import fdem
+def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800):
+    """Drive Block-1 into Block-2 with ``model``; returns the sampled normal and tangential forces
+    on Block-1 and diagnostics."""
     from yade import O
-    O.reset()
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PEN, shear_penalty=PEN, friction=MU)
-    block1 = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(X1, H2 + GAP), pattern="diagonal"), mat,
-                           velocity=(0.0, -velocity))
-    critical1 = fdem.time_steps()["critical_elements"]
-    block2 = fdem.add_body(fdem.mesh.rectangle(W2, H2, W2, pattern="diagonal"), mat, fixed=True)
-    if deformable:
-        block1.set_velocity((0.0, 0.0), axes="x")
-        block1.set_velocity((0.0, -velocity), nodes=block1.nodes_where(lambda x, y: y > H2 + GAP + SIDE / 2), axes="xy")
-    else:
-        block1.set_velocity((0.0, -velocity))
-    steps_info = fdem.time_steps()
-    dt = min(dt, steps_info["critical_elements"])
-    O.engines = fdem.engines(contact=contact, dt=dt)
+    scene = case.build(model, deformable=deformable, velocity=velocity)
+    block1, block2 = scene["block1"], scene["block2"]
+    energy_model = model.startswith("energy")
     steps = int(round(duration / O.dt))
     keys = ("t", "y1", "fnx", "fny", "fsx", "fsy", "fs_pair_max", "pairs", "sliding", "area")
     series = {k: [] for k in keys}
@@ -62,7 +34,7 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
             fn += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
             fs += sign * np.array([I.phys.shearForce[0], I.phys.shearForce[1]])
             fs_pair = max(fs_pair, float(np.linalg.norm(np.array(I.phys.shearForce))))
-            if contact == "energy":
+            if energy_model:
                 sliding += int(I.phys.sliding)
                 area += I.geom.area
             n += 1
@@ -81,19 +53,11 @@ def simulate(duration=DURATION, velocity=V0, dt=DT, deformable=False, samples=80
     sample()
     fdem.run(steps - 1, max(1, steps // samples), sample)
     out = {k: np.array(v) for k, v in series.items()}
-    out.update(dt=O.dt, steps=steps, velocity=velocity, time_steps=steps_info, critical_block1=critical1,
+    out.update(dt=scene.dt, steps=steps, velocity=velocity, time_steps=scene.info["time_steps"],
+               critical_block1=scene.info["critical_block1"],
                triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
-               contained=O.engines[2].lawDispatcher.functors[0].containedPairs if contact == "energy" else 0)
+               contained=fdem.engine("contact_law").containedPairs if energy_model else 0)
     return out
-
-
-def rigid_normal_force(delta):
-    """Total normal force for a rigid penetration delta: the base pair (trapezoid S = d(2w - d)/2,
-    |GH| = w - d) plus the corner pair (triangle S = d^2/2, |GH| = d), S_d = 50 mm^2 for both."""
-    d = np.maximum(delta, 0.0)
-    w = SIDE
-    sd = (SIDE * SIDE / 2 + W2 * H2 / 2) / 2
-    return PEN / sd * (d * (2 * w - d) / 2 * (w - d) + d ** 3 / 2)
 
 
 def summarise(run):
@@ -102,29 +66,29 @@ def summarise(run):
     first = float(run["t"][np.argmax(touch)]) if touch.any() else float("nan")
     return dict(shear_max=float(fs.max()), shear_pair_max=float(run["fs_pair_max"].max()),
                 fn_final=float(run["fny"][-1]), fnx_max=float(np.max(np.abs(run["fnx"]))),
-                first_touch=first, depth_final=float(H2 - run["y1"][-1]), sliding=int(run["sliding"].max()),
+                first_touch=first, depth_final=float(case.H2 - run["y1"][-1]), sliding=int(run["sliding"].max()),
                 pairs_max=int(run["pairs"].max()), area_final=float(run["area"][-1]))
 
 
 def main():
-    args = _common.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(__doc__.splitlines()[0])
     # quick: the same approach ten times faster (the rigid drive is pure kinematics)
-    kw = dict(velocity=10 * V0, duration=DURATION / 10) if args.quick else {}
+    kw = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
     rigid = simulate(**kw)
     soft = simulate(deformable=True, **kw)
-    munjiza = simulate(contact="munjiza", **kw)
+    munjiza = simulate("munjiza", **kw)
     r, s, m = summarise(rigid), summarise(soft), summarise(munjiza)
     # the force of the last step was computed before the integrator's last move (v dt)
-    fn_ref = float(rigid_normal_force(r["depth_final"] - rigid["velocity"] * rigid["dt"]))
+    fn_ref = float(case.rigid_normal_force(r["depth_final"] - rigid["velocity"] * rigid["dt"]))
     ts = rigid["time_steps"]
-    _common.report("Tangential force under pure normal approach (paper 3.5)", [
+    harness.report("Tangential force under pure normal approach (paper 3.5)", [
         ("triangles", rigid["triangles"], 4, ""),
-        ("dt [s]", rigid["dt"], DT, "paper's dt" if rigid["dt"] == DT else "limited by the critical step"),
+        ("dt [s]", rigid["dt"], case.DT, "paper's dt" if rigid["dt"] == case.DT else "limited by the critical step"),
         ("critical step, whole scene [s]", ts["critical_elements"], "", "prescribed DOFs set no limit"),
         ("critical step, Block-1 free [s]", rigid["critical_block1"], "", "eta = 2.5e5 included"),
         ("Eq. 6 / Eq. 7 steps [s]", f"{ts['fem']:.3g}/{ts['dem']:.3g}", "", "fdem.time_steps()"),
-        ("steps", rigid["steps"], int(round(DURATION / DT)), ""),
-        ("first touch [ms]", r["first_touch"] * 1e3, GAP / rigid["velocity"] * 1e3, "gap / v (first sample)"),
+        ("steps", rigid["steps"], int(round(case.DURATION / case.DT)), ""),
+        ("first touch [ms]", r["first_touch"] * 1e3, case.GAP / rigid["velocity"] * 1e3, "gap / v (first sample)"),
         ("pairs in contact (max)", r["pairs_max"], 2, "base and 45-degree corner"),
         ("final depth [mm]", r["depth_final"] * 1e3, "", "rigid drive"),
         ("final normal force [N/m]", r["fn_final"], fn_ref, f"P_n/S_d sum S |GH|, rel. error {r['fn_final'] / fn_ref - 1:+.1e}"),
@@ -141,34 +105,30 @@ def main():
         ("Munjiza: final normal force [N/m]", m["fn_final"], "", ""),
         ("contained pair-steps", rigid["contained"] + soft["contained"], 0, ""),
     ])
-    _common.write_metrics(args.out, {
+    harness.write_metrics(args.out, {
         "shear_force_max": r["shear_max"], "shear_force_pair_max": r["shear_pair_max"],
         "normal_force_final": r["fn_final"], "normal_force_final_rigid_analytical": fn_ref,
         "depth_final": r["depth_final"], "first_touch": r["first_touch"],
         "deformable_shear_force_max": s["shear_max"], "deformable_normal_force_final": s["fn_final"],
         "deformable_depth_final": s["depth_final"],
         "munjiza_shear_force_max": m["shear_max"], "munjiza_normal_force_final": m["fn_final"],
-        "dt": float(rigid["dt"]), "dt_paper": DT, "critical_dt_elements": float(ts["critical_elements"]),
+        "dt": float(rigid["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
-        "time_steps": {k: float(v) for k, v in ts.items()}, "gap": GAP, "quick": bool(args.quick),
+        "time_steps": {k: float(v) for k, v in ts.items()}, "gap": case.GAP, "quick": bool(args.quick),
     })
     plot(rigid, soft, munjiza, args.out)
 
 
 def plot(rigid, soft, munjiza, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import fdem
+    plt = harness.pyplot()
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
     a = ax[0]
-    y1 = H2 + GAP
-    for mesh, color in ((fdem.mesh.rectangle(SIDE, SIDE, SIDE, origin=(X1, y1), pattern="diagonal"), "tab:red"),
-                        (fdem.mesh.rectangle(W2, H2, W2, pattern="diagonal"), "tab:blue")):
+    y1 = case.H2 + case.GAP
+    for mesh, color in ((case.block1_mesh(), "tab:red"), (case.block2_mesh(), "tab:blue")):
         fdem.mesh.Mesh(mesh.nodes * 1e3, mesh.triangles).plot(a, color=color)
     a.annotate("", xy=(7, y1 * 1e3 + 4.5), xytext=(7, y1 * 1e3 + 7.5), arrowprops=dict(arrowstyle="->", color="r"))
     a.text(7.3, y1 * 1e3 + 5.8, "v", color="r")
-    a.text(X1 * 1e3 + 0.5, y1 * 1e3 + 8.5, "Block-1", color="tab:red")
+    a.text(case.X1 * 1e3 + 0.5, y1 * 1e3 + 8.5, "Block-1", color="tab:red")
     a.text(1, 4, "Block-2 (fixed)", color="tab:blue")
     a.set(xlabel="x [mm]", ylabel="y [mm]", title="Geometry (Fig. 10a)")
     for run, style, lab in ((rigid, "-", "energy-conserving, rigid drive"), (soft, "--", "energy-conserving, deformable"),
@@ -176,14 +136,14 @@ def plot(rigid, soft, munjiza, out):
         t = run["t"] * 1e3
         ax[1].plot(t, np.hypot(run["fsx"], run["fsy"]), style, label=lab)
         ax[2].plot(t, run["fny"] / 1e6, style, label=lab)
-    depth = H2 - rigid["y1"] - rigid["velocity"] * rigid["dt"]
-    ax[2].plot(rigid["t"] * 1e3, rigid_normal_force(depth) / 1e6, "k:", label="rigid, analytical")
+    depth = case.H2 - rigid["y1"] - rigid["velocity"] * rigid["dt"]
+    ax[2].plot(rigid["t"] * 1e3, case.rigid_normal_force(depth) / 1e6, "k:", label="rigid, analytical")
     ax[1].set(xlabel="t [ms]", ylabel="|tangential force| [N/m]", title="Tangential contact force (Fig. 10b)")
     ax[1].set_yscale("symlog", linthresh=1e-6)
     ax[1].legend()
     ax[2].set(xlabel="t [ms]", ylabel="normal force on Block-1 [MN/m]", title="Normal contact force")
     ax[2].legend()
-    _common.save_figure(fig, out, "tangential_force")
+    harness.save_figure(fig, out, "tangential_force")
 
 
 if __name__ == "__main__":
