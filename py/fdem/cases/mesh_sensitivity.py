@@ -105,8 +105,9 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
           velocity=V0):
     """Block-1 at ``x_start`` driven at (``velocity``, 0) over the fixed Block-2 of Table 1's
     ``case`` or, with ``structured`` = h [m], the structured mesh shifted by ``offset`` [m] (then
-    ``case`` is ignored); step DT x ``dt``, P_n = P_s = PN x ``penalty``, Block-2's sizes x
-    ``mesh``. Bodies: 'block1', 'block2'; info: Block-2's triangle count and top edges."""
+    ``case`` is ignored); step DT x ``dt`` (:func:`fdem.capped_dt`), P_n = P_s = PN x ``penalty``,
+    Block-2's sizes x ``mesh``. Bodies: 'block1', 'block2'; info: Block-2's triangle count and
+    top edges (:func:`top_edges`)."""
     import fdem
     from yade import O
     if model in models.POLYHEDRA_MODELS:
@@ -122,6 +123,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
     block2 = fdem.add_body(mesh2, mat, fixed=True)
     block1 = fdem.add_body(block1_mesh(x_start), mat)
     block1.set_velocity((velocity, 0.0))               # every DOF prescribed: x driven, y held
-    O.engines = fdem.engines(dt=DT * dt, **models.engine_options(model))
-    return Scene(model, {"block1": block1, "block2": block2}, O.dt,
+    step, capped = fdem.capped_dt(DT * dt)
+    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"block2_triangles": len(mesh2), "block2_top_edges": top_edges(mesh2), "penalty": pn})

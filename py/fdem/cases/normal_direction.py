@@ -70,9 +70,10 @@ def normal_force(pn=PN):
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     """Block-1 fixed and Block-2 driven at (``velocity``, 0) from :func:`start_apex_x`, so that
-    its apex slides over the middle of BC in ``duration`` [s]; step DT x ``dt`` (never above the
-    elements' critical step, +inf here), P_n = P_s = PN x ``penalty``. One element per block:
-    ``mesh`` must be 1. Bodies: 'block1', 'block2'; info: the time-step bounds, the start."""
+    its apex slides over the middle of BC in ``duration`` [s]; step DT x ``dt``
+    (:func:`fdem.capped_dt`: no bound, every DOF is prescribed), P_n = P_s = PN x ``penalty``.
+    One element per block: ``mesh`` must be 1. Bodies: 'block1', 'block2'; info: the time-step
+    bounds, the apex's start x."""
     import fdem
     from yade import O
     if model in models.POLYHEDRA_MODELS:
@@ -90,8 +91,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     block1 = fdem.add_body(fdem.mesh.Mesh(block1_nodes(), tri), mat, fixed=True)
     block2 = fdem.add_body(fdem.mesh.Mesh(block2_nodes(x_start), tri), mat)
     block2.set_velocity((velocity, 0.0))          # x driven, y held: every DOF prescribed
+    step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
-    requested = DT * dt
-    O.engines = fdem.engines(dt=min(requested, steps["critical_elements"]), **models.engine_options(model))
-    return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=O.dt < requested,
+    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"time_steps": steps, "x_start": x_start, "penalty": pn})

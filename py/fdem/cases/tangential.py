@@ -13,8 +13,8 @@ whole base) and the 45-degree corner of its upper triangle, both against Block-2
 
 Two drives: the paper's rigid one (every node of Block-1 prescribed: no DOF is free, and the
 elements set no limit on the step), and a deformable one (only Block-1's top nodes driven, x held
-on all its nodes), whose step is the smaller of the paper's and the elements' critical step
-(2.36e-7 s for the free Block-1, its viscosity included).
+on all its nodes), whose elements' critical step, 4.1e-7 s, still admits the paper's. A wholly
+free Block-1 would be limited to 2.36e-7 s by its viscosity (eta = 2.5e5).
 
 Analytical value: the rigid drive's normal force at penetration delta (:func:`rigid_normal_force`).
 """
@@ -55,8 +55,8 @@ def rigid_normal_force(delta, pn=PN):
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
     """Block-1 driven down at ``velocity`` into the fixed Block-2: every node (``deformable``
-    False, the paper's test) or only its top nodes, x held on all; step DT x ``dt``, never above
-    the elements' critical step; P_n = P_s = PN x ``penalty``. Two elements per block: ``mesh``
+    False, the paper's test) or only its top nodes, x held on all; step DT x ``dt``
+    (:func:`fdem.capped_dt`); P_n = P_s = PN x ``penalty``. Two elements per block: ``mesh``
     must be 1. Bodies: 'block1', 'block2'; info: the time-step bounds and Block-1's critical step
     when free."""
     import fdem
@@ -66,13 +66,14 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
                          "(its deformable drive, the FDEM laws' shear), not rigid prisms")
     check_model(model, MODELS)
     if mesh != 1.0:
-        raise ValueError(f"mesh = {mesh!r}: the tangential-force case is two elements per block, it has no element size")
+        raise ValueError(f"mesh = {mesh!r}: the tangential-force case is two elements per block, "
+                         "it has no element size")
     O.reset()
     pn = PN * penalty
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=pn, shear_penalty=pn,
                         friction=MU)
     block1 = fdem.add_body(block1_mesh(), mat, velocity=(0.0, -velocity))
-    critical1 = fdem.time_steps()["critical_elements"]   # Block-1 alone, free
+    critical1 = fdem.time_steps()["critical_elements"]   # Block-1 alone and free, for the report
     block2 = fdem.add_body(block2_mesh(), mat, fixed=True)
     if deformable:
         block1.set_velocity((0.0, 0.0), axes="x")
@@ -80,8 +81,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
                             axes="xy")
     else:
         block1.set_velocity((0.0, -velocity))
+    step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
-    requested = DT * dt
-    O.engines = fdem.engines(dt=min(requested, steps["critical_elements"]), **models.engine_options(model))
-    return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=O.dt < requested,
+    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"time_steps": steps, "critical_block1": critical1, "penalty": pn})
