@@ -36,12 +36,15 @@ def test_block_collision_3_1(tmp_path):
 def test_normal_direction_3_4(tmp_path):
     m = quick_metrics("normal_direction", tmp_path)
     assert m["gamma_max_deviation_deg"] < 1e-9  # exactly 90 degrees: G and H lie on the target edge
+    assert m["normal_force_max_rel_deviation"] < 1e-11  # P_n S |GH| / S_d throughout (measured 7.5e-13)
     assert m["munjiza_gamma_max_deviation_deg"] > 1.0  # Munjiza's law does deviate (measured 4.64 deg)
 
 
 def test_tangential_force_3_5(tmp_path):
     m = quick_metrics("tangential_force", tmp_path)
     assert m["shear_force_max"] < 1e-12 * m["normal_force_final"]  # no spurious friction under pure approach
+    # the rigid drive's force is the two pairs' P_n S |GH| / S_d (measured 1.7e-15)
+    assert abs(m["normal_force_final"] / m["normal_force_final_rigid_analytical"] - 1) < 1e-12
     assert m["munjiza_shear_force_max"] > 1e-3 * m["munjiza_normal_force_final"]  # Munjiza's grows (Fig. 10)
 
 
