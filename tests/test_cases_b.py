@@ -51,7 +51,7 @@ def test_bar_first_mode_shape_and_end_displacement():
 
 
 def test_bar_is_the_same_run_for_every_fdem_model(scene):
-    """One body meets no contact: every model's contact law leaves the run alone."""
+    """One free body meets no contact: every model's contact law leaves the run alone."""
     import fdem
     positions = []
     for model in elastic_bar.MODELS:
@@ -63,7 +63,9 @@ def test_bar_is_the_same_run_for_every_fdem_model(scene):
         x = bar.reference_nodes[:, 0]
         assert bar.velocities()[:, 0] == pytest.approx([elastic_bar.initial_velocity(xi) for xi in x], abs=1e-15)
         assert np.all(bar.velocities()[:, 1] == 0)
+        p0 = bar.momentum()
         fdem.run(50)
+        assert np.abs(bar.momentum() - p0).max() < 1e-13 * bar.mass() * elastic_bar.V0   # free: momentum kept
         positions.append(bar.positions())
     assert all(np.array_equal(p, positions[0]) for p in positions)
 
