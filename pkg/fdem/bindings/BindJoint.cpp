@@ -1,0 +1,180 @@
+// Python binding of the cohesive joint law and element (kernels/JointLaw.hpp, kernels/Joint.hpp).
+// Bad parameters throw std::invalid_argument in the kernel, which pybind11 raises as ValueError.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "bindings/Bindings.hpp"
+#include "kernels/Joint.hpp"
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+#include <stdexcept>
+#include <string>
+
+namespace py = pybind11;
+
+namespace fdem::bindings {
+namespace {
+	using Params     = JointParams<double>;
+	using PointState = JointPointState<double>;
+	using ElemState  = JointElementState<double>;
+	using QuadNodes  = Eigen::Matrix<double, 4, 2, Eigen::RowMajor>;
+
+	JointSoftening softeningFromName(const std::string& name)
+	{
+		if (name == "codes") return JointSoftening::Codes;
+		if (name == "exact") return JointSoftening::Exact;
+		throw std::invalid_argument("softening must be 'codes' or 'exact', got '" + name + "'");
+	}
+
+	const char* branchName(JointBranch b)
+	{
+		switch (b) {
+			case JointBranch::Intact: return "intact";
+			case JointBranch::Loading: return "loading";
+			case JointBranch::Elastic: return "elastic";
+			case JointBranch::Failed: return "failed";
+		}
+		return "?";
+	}
+
+	Params makeParams(double ft, double c, double phi, double gI, double gII, double pf, const std::string& softening)
+	{
+		Params p { ft, c, phi, gI, gII, pf, softeningFromName(softening) };
+		validateJointParams<double>(p);
+		return p;
+	}
+
+	py::dict limitsDict(const JointLimits<double>& l)
+	{
+		py::dict d;
+		d["shear_strength"]    = l.shearStrength;
+		d["peak_opening"]      = l.peakOpening;
+		d["peak_slip"]         = l.peakSlip;
+		d["softening_opening"] = l.softeningOpening;
+		d["softening_slip"]    = l.softeningSlip;
+		d["stiffness"]         = l.stiffness;
+		return d;
+	}
+
+	py::dict pointDict(const JointPointResponse<double>& r)
+	{
+		py::dict d;
+		d["sigma"]         = r.sigma;
+		d["tau"]           = r.tau;
+		d["damage"]        = r.damage;
+		d["max_damage"]    = r.maxDamage;
+		d["z"]             = r.z;
+		d["normal_secant"] = r.normalSecant;
+		d["shear_secant"]  = r.shearSecant;
+		d["stored_energy"] = r.storedEnergy;
+		d["branch"]        = branchName(r.branch);
+		d["limits"]        = limitsDict(r.limits);
+		return d;
+	}
+
+	Quad2<double> toQuad(const QuadNodes& m)
+	{
+		Quad2<double> q;
+		for (int i = 0; i < 4; ++i)
+			q[i] = m.row(i).transpose();
+		return q;
+	}
+
+	py::dict elementDict(const JointElementResponse<double>& r)
+	{
+		QuadNodes f;
+		for (int i = 0; i < 4; ++i)
+			f.row(i) = r.force[i].transpose();
+		py::list points;
+		for (const auto& p : r.points)
+			points.append(pointDict(p));
+		py::dict d;
+		d["forces"]        = f;
+		d["points"]        = points;
+		d["opening"]       = r.geometry.opening;
+		d["slip"]          = r.geometry.slip;
+		d["normal"]        = r.geometry.normal;
+		d["tangent"]       = r.geometry.tangent;
+		d["length"]        = r.geometry.length;
+		d["stored_energy"] = r.storedEnergy;
+		d["work"]          = r.work;
+		d["dissipated"]    = r.dissipated;
+		d["point_dissipated"] = r.pointDissipated;
+		d["broken"]        = r.broken;
+		return d;
+	}
+
+	void requireLength(double h0) { validateJointLength<double>(h0); }
+}
+
+void bindJoint(py::module_& m)
+{
+	m.attr("EVANS_MARATHE_INTEGRAL") = evansMarathe::integral;
+	m.def("evans_marathe_z", &evansMaratheZ<double>, py::arg("D"), "Evans-Marathe softening z(D) (a = 0.63, b = 1.8, c = 6), 0 for D >= 1.");
+	m.def("evans_marathe_dz", &evansMaratheDz<double>, py::arg("D"), "dz/dD of evans_marathe_z on [0, 1).");
+
+	py::class_<Params>(m, "JointParams", "Cohesive joint parameters (SI units, friction angle in radians); validated on construction.")
+	        .def(py::init(&makeParams), py::arg("tensile_strength"), py::arg("cohesion"), py::arg("friction_angle"), py::arg("fracture_energy_I"),
+	             py::arg("fracture_energy_II"), py::arg("penalty"), py::arg("softening") = "codes")
+	        .def_readonly("tensile_strength", &Params::tensileStrength)
+	        .def_readonly("cohesion", &Params::cohesion)
+	        .def_readonly("friction_angle", &Params::frictionAngle)
+	        .def_readonly("fracture_energy_I", &Params::fractureEnergyI)
+	        .def_readonly("fracture_energy_II", &Params::fractureEnergyII)
+	        .def_readonly("penalty", &Params::penalty)
+	        .def_property_readonly("softening", [](const Params& p) { return p.softening == JointSoftening::Codes ? "codes" : "exact"; });
+
+	py::class_<PointState>(m, "JointPointState", "History of one joint integration point.")
+	        .def(py::init<>())
+	        .def_readonly("max_damage", &PointState::maxDamage)
+	        .def_readonly("normal_secant", &PointState::normalSecant)
+	        .def_readonly("shear_secant", &PointState::shearSecant)
+	        .def_readonly("failed", &PointState::failed)
+	        .def_property_readonly("branch", [](const PointState& s) { return branchName(s.branch); })
+	        .def_readonly("opening", &PointState::opening)
+	        .def_readonly("slip", &PointState::slip)
+	        .def_readonly("work", &PointState::work);
+
+	py::class_<ElemState>(m, "JointElementState", "History of one 4-node joint: three point states, broken flag, energy released at breakage.")
+	        .def(py::init<>())
+	        .def_property_readonly("points", [](const ElemState& s) { return std::vector<PointState>(s.points.begin(), s.points.end()); })
+	        .def_readonly("broken", &ElemState::broken)
+	        .def_readonly("released", &ElemState::released);
+
+	m.def("joint_limits",
+	      [](const Params& p, double h0, double o) {
+		      requireLength(h0);
+		      return limitsDict(jointLimits<double>(p, h0, o));
+	      },
+	      py::arg("params"), py::arg("length"), py::arg("opening") = 0.0, "f_s, o_p, s_p, o_t, s_t and P_f/h0 at opening o (reference length h0).");
+	m.def("joint_traction",
+	      [](const Params& p, double h0, double o, double s, const PointState* st) {
+		      requireLength(h0);
+		      return pointDict(jointTraction<double>(p, h0, st ? *st : PointState {}, o, s));
+	      },
+	      py::arg("params"), py::arg("length"), py::arg("opening"), py::arg("slip"), py::arg("state") = nullptr,
+	      "The law at (o, s) for a point with history `state` (default: virgin), without changing it.");
+	m.def("joint_point_advance",
+	      [](const Params& p, double h0, PointState& st, double o, double s) {
+		      requireLength(h0);
+		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s));
+		      d["work"]       = st.work;
+		      d["dissipated"] = st.work - d["stored_energy"].cast<double>();
+		      return d;
+	      },
+	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("opening"), py::arg("slip"),
+	      "Advance `state` (changed in place) along the straight path to (o, s); adds the work and reports dissipated = work - stored.");
+	m.def("joint_forces",
+	      [](const Params& p, double h0, const QuadNodes& x, const ElemState* st) {
+		      requireLength(h0);
+		      return elementDict(jointElementForces<double>(p, h0, st ? *st : ElemState {}, toQuad(x)));
+	      },
+	      py::arg("params"), py::arg("length"), py::arg("x"), py::arg("state") = nullptr,
+	      "Forces (4x2) and energies of a 4-node joint at nodes x (rows 0..3), reference length h0, without changing the state.");
+	m.def("joint_element_advance",
+	      [](const Params& p, double h0, ElemState& st, const QuadNodes& x) {
+		      requireLength(h0);
+		      return elementDict(jointElementAdvance<double>(p, h0, st, toQuad(x)));
+	      },
+	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("x"), "One step of a 4-node joint to nodes x; changes `state` (damage, breakage).");
+}
+
+} // namespace fdem::bindings

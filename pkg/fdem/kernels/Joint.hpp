@@ -1,0 +1,170 @@
+// The 4-node cohesive joint element of the 2D FDEM (Munjiza 2004 ch. 7; shared/notes/algorithms.md
+// D), with the law of kernels/JointLaw.hpp at three Simpson points.
+//
+// Conventions:
+//   Nodes 0 -> 1 are an edge of triangle A in its counter-clockwise order; nodes 3 and 2 are the
+//   facing nodes of triangle B (3 faces 0, 2 faces 1; B's edge runs 2 -> 3).
+//   e = (x1 + x2 - x0 - x3)/2, e1 = e/|e|, n = zhat x e1 = (-e1_y, e1_x): A lies on the +n side.
+//   Separations d_A = x0 - x3, d_B = x1 - x2 and their mean d_m; at each point o = d.n, s = d.e1.
+//   Points 0, 1, 2 = end at pair 0-3, middle, end at pair 1-2, weights h0/6, 2 h0/3, h0/6 with h0
+//   the reference length: tractions and energies are per unit reference length, so the element's
+//   energy is Pi = sum w_k psi_k exactly and needs no line-tension term.
+// Nodal forces, f = -dPi/dx for a law with a potential (derivation in the comment of
+// jointNodalForces): with t_k = sigma_k n + tau_k e1, a = w_A t_A + w_m t_m/2,
+// b = w_B t_B + w_m t_m/2 and the frame term g = n sum_k w_k (tau_k o_k - sigma_k s_k)/|e|:
+//   f0 = -a + g/2,  f3 = a + g/2,  f1 = -b - g/2,  f2 = b - g/2.
+// The first terms are the notes' Simpson forces; g comes from the turning of the frame with the
+// nodes and balances their moment, so the four forces have zero sum and zero moment.
+// Breakage: when 2 of the 3 points have failed (D_max >= 1) the element is broken for good and
+// gives no force; the recoverable energy left at that moment is booked as released (and is part of
+// the dissipation from then on). The friction
+// in f_s softens with z, so an intact joint carries no residual friction: it returns through the
+// contact law once the joint is broken, a jump in shear resistance at breakage that is expected.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include "kernels/JointLaw.hpp"
+#include "kernels/Types.hpp"
+#include <array>
+
+namespace fdem {
+
+template <class R> using Quad2 = std::array<Vec2<R>, 4>;
+
+constexpr int jointPoints = 3;
+
+template <class R> struct JointGeometry {
+	Vec2<R>                   tangent; // e1
+	Vec2<R>                   normal;  // n
+	R                         length;  // |e|, the current length
+	std::array<Vec2<R>, 3>    separation; // d_A, d_m, d_B
+	std::array<R, jointPoints> opening, slip;
+};
+
+template <class R> JointGeometry<R> jointGeometry(const Quad2<R>& x)
+{
+	JointGeometry<R> g;
+	const Vec2<R>    e = (x[1] + x[2] - x[0] - x[3]) / 2;
+	g.length          = e.norm();
+	g.tangent         = e / g.length;
+	g.normal          = Vec2<R>(-g.tangent.y(), g.tangent.x());
+	g.separation[0]   = x[0] - x[3];
+	g.separation[2]   = x[1] - x[2];
+	g.separation[1]   = (g.separation[0] + g.separation[2]) / 2;
+	for (int k = 0; k < jointPoints; ++k) {
+		g.opening[k] = g.separation[k].dot(g.normal);
+		g.slip[k]    = g.separation[k].dot(g.tangent);
+	}
+	return g;
+}
+
+// Simpson weights of the three points, for reference length h0.
+template <class R> std::array<R, jointPoints> jointWeights(R h0) { return { h0 / 6, 2 * h0 / 3, h0 / 6 }; }
+
+template <class R> struct JointElementState {
+	std::array<JointPointState<R>, jointPoints> points;
+	bool                                       broken   = false;
+	R                                          released = 0; // recoverable energy lost at breakage (J/m)
+};
+
+template <class R> struct JointElementResponse {
+	Quad2<R>                                       force;
+	JointGeometry<R>                               geometry;
+	std::array<JointPointResponse<R>, jointPoints> points;
+	R    storedEnergy = 0; // sum w_k psi_k (J/m)
+	R    work         = 0; // sum w_k (work of the tractions), from the point states (J/m)
+	R    dissipated   = 0; // work - storedEnergy (J/m)
+	std::array<R, jointPoints> pointDissipated {}; // per point, work - psi (J/m^2)
+	bool broken       = false;
+};
+
+// Derivation of the forces. With d_k fixed, o = d.n and s = d.e1 change with the frame:
+//   de1 = n (n.de)/|e|, dn = -e1 (n.de)/|e|, so d.de1 = o (n.de)/|e| and d.dn = -s (n.de)/|e|.
+// Then dPi = sum w_k [t_k.dd_k + (tau_k o_k - sigma_k s_k)(n.de)/|e|] with dd_A = dx0 - dx3,
+// dd_B = dx1 - dx2, dd_m = (dd_A + dd_B)/2, de = (dx1 + dx2 - dx0 - dx3)/2, which gives the forces
+// of the header. For a dissipative state they are the same expression of the current tractions.
+template <class R> Quad2<R> jointNodalForces(const JointGeometry<R>& g, const std::array<R, jointPoints>& w, const std::array<R, jointPoints>& sigma, const std::array<R, jointPoints>& tau)
+{
+	std::array<Vec2<R>, jointPoints> t;
+	R                                frame = 0;
+	for (int k = 0; k < jointPoints; ++k) {
+		t[k] = sigma[k] * g.normal + tau[k] * g.tangent;
+		frame += w[k] * (tau[k] * g.opening[k] - sigma[k] * g.slip[k]);
+	}
+	const Vec2<R> a  = w[0] * t[0] + w[1] * t[1] / 2;
+	const Vec2<R> b  = w[2] * t[2] + w[1] * t[1] / 2;
+	const Vec2<R> gh = (frame / g.length) * g.normal / 2;
+	return { Vec2<R>(-a + gh), Vec2<R>(-b - gh), Vec2<R>(b - gh), Vec2<R>(a + gh) };
+}
+
+namespace detail {
+	template <class R> JointElementResponse<R> assemble(const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>& pts, const JointElementState<R>& st)
+	{
+		JointElementResponse<R>      out;
+		const auto                   w = jointWeights<R>(h0);
+		std::array<R, jointPoints>   sigma, tau;
+		out.geometry = g;
+		out.points   = pts;
+		for (int k = 0; k < jointPoints; ++k) {
+			sigma[k] = pts[k].sigma;
+			tau[k]   = pts[k].tau;
+			out.storedEnergy += w[k] * pts[k].storedEnergy;
+			out.work += w[k] * st.points[k].work;
+			out.pointDissipated[k] = st.points[k].work - pts[k].storedEnergy;
+		}
+		out.force = jointNodalForces<R>(g, w, sigma, tau);
+		return out;
+	}
+
+	template <class R> JointElementResponse<R> brokenResponse(const JointGeometry<R>& g, R h0, const JointElementState<R>& st)
+	{
+		JointElementResponse<R> out;
+		const auto              w = jointWeights<R>(h0);
+		out.geometry              = g;
+		for (int i = 0; i < 4; ++i)
+			out.force[i] = Vec2<R>::Zero();
+		for (int k = 0; k < jointPoints; ++k) {
+			out.work += w[k] * st.points[k].work;
+			out.pointDissipated[k] = st.points[k].work;
+		}
+		out.dissipated = out.work;
+		out.broken     = true;
+		return out;
+	}
+}
+
+// Forces and energies of the element at nodes x with history st, changing nothing.
+template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const Quad2<R>& x)
+{
+	const JointGeometry<R> g = jointGeometry<R>(x);
+	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
+	std::array<JointPointResponse<R>, jointPoints> pts;
+	for (int k = 0; k < jointPoints; ++k)
+		pts[k] = jointTraction<R>(p, h0, st.points[k], g.opening[k], g.slip[k]);
+	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
+	out.dissipated              = out.work - out.storedEnergy;
+	return out;
+}
+
+// One step to nodes x: every point advances along its straight path (jointPointAdvance), then the
+// element breaks if 2 of the 3 points have failed.
+template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
+{
+	const JointGeometry<R> g = jointGeometry<R>(x);
+	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
+	std::array<JointPointResponse<R>, jointPoints> pts;
+	int                                            failed = 0;
+	for (int k = 0; k < jointPoints; ++k) {
+		pts[k] = jointPointAdvance<R>(p, h0, st.points[k], g.opening[k], g.slip[k]);
+		failed += st.points[k].failed ? 1 : 0;
+	}
+	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
+	if (failed >= 2) {
+		st.broken   = true;
+		st.released = out.storedEnergy;
+		return detail::brokenResponse<R>(g, h0, st);
+	}
+	out.dissipated = out.work - out.storedEnergy;
+	return out;
+}
+
+} // namespace fdem

@@ -1,0 +1,309 @@
+// Traction-separation law of the FDEM cohesive joint (Munjiza, Andrews & White 1999; Munjiza 2004
+// ch. 7; Mahabadi et al. 2012; restated in shared/notes/fracture.md section 1 and algorithms.md D),
+// at one integration point, with irreversible damage.
+//
+// Conventions:
+//   o: opening (> 0 apart, < 0 interpenetration), s: slip, both per point in the joint's frame;
+//   sigma: normal traction (tension > 0), tau: shear traction (sign of s); all per unit length.
+//   h0: the joint's reference length. The law's peak separations use it, o_p = 2 h0 f_t / P_f and
+//   s_p = 2 h0 f_s / P_f, so they are constants of the joint (with the current length they would
+//   move as the joint stretches, and the forces would miss that derivative; cf. S_d of the contact).
+//   Envelope (the notes' law, D from the current o and s):
+//     z(D) of Evans & Marathe; D_I = (o - o_p)/o_t, D_II = (|s| - s_p)/s_t (each >= 0), D = hypot;
+//     sigma = (P_f/h0) o for o < 0 (no damage in compression: the crack closes);
+//     sigma = f_t (2 o/o_p - (o/o_p)^2) z for 0 <= o <= o_p, f_t z beyond;
+//     tau = f_s (2|s|/s_p - (s/s_p)^2) z sign(s) for |s| <= s_p, f_s z sign(s) beyond;
+//     f_s = c - sigma tan(phi) for sigma < 0, c otherwise. sigma < 0 only on the compression
+//     branch, which does not depend on D, so the current f_s is known exactly (the codes lag it
+//     by a step; nothing here needs that).
+//   Softening lengths o_t = o_r - o_p and s_t = s_r - s_p: 'codes' 3 G/f with floors 2 o_p, 2 s_p
+//   (dissipates 3 x 0.38631 = 1.159 G in softening), 'exact' G/(I_z f) with I_z the integral of z
+//   (dissipates G).
+//
+// Irreversibility. The codes recompute z from the current (o, s), so unloading climbs back up the
+// envelope and returns energy that was dissipated. Here each point keeps its largest damage D_max
+// and the secant stiffnesses k_n = sigma/o, k_s = tau/s of the last envelope state it reached:
+//   - intact (D_max = 0): the envelope with D = 0, a nonlinear elastic law (potential f_t G(o) +
+//     f_s G(s), G the integral of the pre-peak parabola);
+//   - loading (D(o, s) > D_max): the envelope; D_max, k_n, k_s are updated to the current state
+//     (k capped by the stored k, see below);
+//   - elastic (D(o, s) <= D_max, D_max > 0): sigma = k_n o (o >= 0), tau = k_s s, with the
+//     compression branch for o < 0. For fixed k this is the gradient of the quadratic potential
+//     psi = k_n o^2/2 + k_s s^2/2, so every closed path inside the damaged domain does zero work:
+//     unloading to the origin and reloading to where it left the envelope dissipate nothing, and the
+//     energy dissipated on the envelope is never returned or dissipated a second time.
+// Recoverable energy psi: the intact potential, or the secant energy (k_n o^2 + k_s s^2)/2 once
+// damaged (on the envelope with the just-updated k). The dissipation is the work of the tractions
+// minus psi. On the envelope t = k x componentwise, so its rate is -(dk_n o^2 + dk_s s^2)/2: never
+// negative as long as the secants never grow, which the loading branch enforces (a damaged
+// component whose envelope secant would exceed its stored one keeps the stored one). Paths with
+// o >= 0 on which o and |s| never decrease never meet that cap: there this is the notes' law.
+// At the onset of damage psi drops from the parabola's energy to its chord's (mode I: from 2/3 to
+// 1/2 of f_t o_p): the area between them, f_t o_p/6, is dissipated then.
+// Known limit, of the notes' law itself: with phi > 0 the intact tau depends on o through f_s while
+// sigma does not depend on s, so there is no potential. A cycle slip -> compress -> unslip ->
+// release returns (P_f/h0)^2 s^3/12 (1/c - 1/f_s) more than it took (0.36 J/m^2 per cycle with
+// Table 2 at h0 = 1 mm, s = 0.9 s_p, o = -0.1 um); with phi = 0 the law never creates energy.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace fdem {
+
+enum class JointSoftening {
+	Codes, // o_t = max(3 G_I/f_t, 2 o_p), s_t = max(3 G_II/f_s, 2 s_p)
+	Exact, // o_t = G_I/(I_z f_t), s_t = G_II/(I_z f_s): the softening dissipates exactly G
+};
+
+template <class R> struct JointParams {
+	R              tensileStrength;  // f_t (Pa)
+	R              cohesion;         // c (Pa)
+	R              frictionAngle;    // phi (radians), in [0, pi/2)
+	R              fractureEnergyI;  // G_I (J/m^2)
+	R              fractureEnergyII; // G_II (J/m^2)
+	R              penalty;          // P_f (Pa): initial stiffness P_f/h0 per unit length
+	JointSoftening softening = JointSoftening::Codes;
+};
+
+namespace detail {
+	template <class R> void requirePositive(R value, const char* name)
+	{
+		if (!(value > 0) || !std::isfinite(double(value))) throw std::invalid_argument(std::string(name) + " must be positive and finite, got " + std::to_string(double(value)));
+	}
+}
+
+// Throws std::invalid_argument naming the first bad parameter.
+template <class R> void validateJointParams(const JointParams<R>& p)
+{
+	detail::requirePositive(p.tensileStrength, "tensile_strength");
+	detail::requirePositive(p.cohesion, "cohesion");
+	if (!(p.frictionAngle >= 0 && p.frictionAngle < R(M_PI) / 2)) throw std::invalid_argument("friction_angle must lie in [0, pi/2) radians, got " + std::to_string(double(p.frictionAngle)));
+	detail::requirePositive(p.fractureEnergyI, "fracture_energy_I");
+	detail::requirePositive(p.fractureEnergyII, "fracture_energy_II");
+	detail::requirePositive(p.penalty, "penalty");
+}
+
+template <class R> void validateJointLength(R h0) { detail::requirePositive(h0, "length"); }
+
+// Evans & Marathe (1968) softening fit, Munjiza's book Eq. 7.12, a = 0.63, b = 1.8, c = 6:
+//   z(D) = [1 - (a+b-1)/(a+b) exp(D (a + c b)/((a+b)(1-a-b)))] [a (1-D) + b (1-D)^c],
+// z(0) = 1, z(1) = 0, z'(0) = 0 (the exponent is chosen for that). Clamped to [0, 1] in D.
+namespace evansMarathe {
+	constexpr double a = 0.63, b = 1.8, c = 6.0;
+	constexpr double amplitude = (a + b - 1) / (a + b);
+	constexpr double rate      = (a + c * b) / ((a + b) * (1 - a - b));
+	// The integral of z over [0, 1] (30-digit quadrature, tests/test_joint_kernel.py checks it).
+	constexpr double integral = 0.386307294743942625;
+}
+
+template <class R> R evansMaratheZ(R D)
+{
+	using namespace evansMarathe;
+	if (!(D < 1)) return 0;
+	if (!(D > 0)) return 1; // the formula's value, exactly: an intact point carries exactly f_t at o_p
+	const R u = 1 - D;
+	return (1 - R(amplitude) * std::exp(R(rate) * D)) * (R(a) * u + R(b) * std::pow(u, R(c)));
+}
+
+template <class R> R evansMaratheDz(R D)
+{
+	using namespace evansMarathe;
+	if (!(D < 1) || D < 0) return 0;
+	const R u = 1 - D, ex = std::exp(R(rate) * D);
+	return -R(amplitude) * R(rate) * ex * (R(a) * u + R(b) * std::pow(u, R(c))) + (1 - R(amplitude) * ex) * (-R(a) - R(c) * R(b) * std::pow(u, R(c) - 1));
+}
+
+// The strengths and lengths of the law at opening o (the compression sets f_s).
+template <class R> struct JointLimits {
+	R shearStrength;    // f_s
+	R peakOpening;      // o_p
+	R peakSlip;         // s_p
+	R softeningOpening; // o_t = o_r - o_p
+	R softeningSlip;    // s_t = s_r - s_p
+	R stiffness;        // P_f/h0, the compression penalty and initial slope of both parabolas
+};
+
+template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o)
+{
+	using std::max;
+	JointLimits<R> l;
+	l.stiffness        = p.penalty / h0;
+	const R sigmaComp  = o < 0 ? l.stiffness * o : R(0);
+	l.shearStrength    = p.cohesion - sigmaComp * std::tan(p.frictionAngle);
+	l.peakOpening      = 2 * h0 * p.tensileStrength / p.penalty;
+	l.peakSlip         = 2 * h0 * l.shearStrength / p.penalty;
+	if (p.softening == JointSoftening::Codes) {
+		l.softeningOpening = max(3 * p.fractureEnergyI / p.tensileStrength, 2 * l.peakOpening);
+		l.softeningSlip    = max(3 * p.fractureEnergyII / l.shearStrength, 2 * l.peakSlip);
+	} else {
+		l.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
+		l.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * l.shearStrength);
+	}
+	return l;
+}
+
+// Which part of the law a point is on (the glue serializes it with the state).
+enum class JointBranch {
+	Intact,  // never damaged: the envelope at D = 0
+	Loading, // on the envelope with growing damage
+	Elastic, // inside the damaged domain: the secant
+	Failed,  // D_max >= 1: no tension or shear left, only the compression penalty
+};
+
+// History of one integration point.
+template <class R> struct JointPointState {
+	R           maxDamage    = 0; // largest D reached (irreversible)
+	R           normalSecant = 0; // k_n = sigma/o of the last envelope state (Pa/m)
+	R           shearSecant  = 0; // k_s = tau/s of the last envelope state (Pa/m)
+	bool        failed       = false;
+	JointBranch branch       = JointBranch::Intact;
+	// The last separation and tractions, and the work of the tractions so far (J/m^2): what the
+	// step-by-step work integral of jointPointAdvance needs.
+	R opening = 0, slip = 0, normalStress = 0, shearStress = 0, work = 0;
+};
+
+template <class R> struct JointPointResponse {
+	R              sigma = 0, tau = 0;
+	R              damage    = 0; // D of the current (o, s) on the envelope
+	R              maxDamage = 0; // D_max after this evaluation
+	R              z         = 1; // softening factor in effect (of D_max)
+	R              normalSecant = 0, shearSecant = 0; // k_n, k_s after this evaluation
+	R              storedEnergy = 0; // recoverable energy psi per unit length
+	JointBranch    branch       = JointBranch::Intact;
+	JointLimits<R> limits;
+};
+
+namespace detail {
+	// The pre-peak parabola g(x) = 2 x/x_p - (x/x_p)^2 (x in [0, x_p]), 1 beyond, its secant ratio
+	// g(x)/x (finite at 0: 2/x_p) and its integral G(x) over [0, x] for x <= x_p.
+	template <class R> R parabola(R x, R xp) { return x < xp ? (2 - x / xp) * x / xp : R(1); }
+	template <class R> R parabolaSecant(R x, R xp) { return x < xp ? (2 - x / xp) / xp : 1 / x; }
+	template <class R> R parabolaIntegral(R x, R xp) { return x * x / xp - x * x * x / (3 * xp * xp); }
+
+	template <class R> R envelopeDamage(const JointLimits<R>& l, R o, R s)
+	{
+		using std::abs;
+		using std::max;
+		const R dI  = max(R(0), (o - l.peakOpening) / l.softeningOpening);
+		const R dII = max(R(0), (abs(s) - l.peakSlip) / l.softeningSlip);
+		return std::hypot(dI, dII);
+	}
+}
+
+// The law at (o, s) for a point with history `state`, without changing it.
+template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
+{
+	using std::abs;
+	using std::max;
+	JointPointResponse<R> r;
+	const JointLimits<R>  l = jointLimits<R>(p, h0, o);
+	r.limits                = l;
+	r.damage                = detail::envelopeDamage<R>(l, o, s);
+	const R sigmaComp       = o < 0 ? l.stiffness * o : R(0);
+	const R energyComp      = o < 0 ? l.stiffness * o * o / 2 : R(0);
+	const R oT              = max(o, R(0)), sAbs = abs(s);
+	const R sign            = s < 0 ? R(-1) : R(1);
+	const bool onEnvelope   = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
+	if (onEnvelope) {
+		r.maxDamage    = r.damage;
+		r.z            = evansMaratheZ<R>(r.damage);
+		r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
+		r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
+		r.sigma        = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
+		r.tau          = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
+		// A damaged point's secants never grow: a component that shrinks while the other drives the
+		// damage (slip falling back at the shear plateau while the joint opens) unloads along its old
+		// secant instead of keeping the plateau traction, which would return more than it stored.
+		if (state.maxDamage > 0) {
+			if (state.normalSecant < r.normalSecant) {
+				r.normalSecant = state.normalSecant;
+				if (o >= 0) r.sigma = r.normalSecant * o;
+			}
+			if (state.shearSecant < r.shearSecant) {
+				r.shearSecant = state.shearSecant;
+				r.tau         = r.shearSecant * s;
+			}
+		}
+		if (r.damage == 0) {
+			r.branch       = JointBranch::Intact;
+			r.storedEnergy = energyComp + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
+			        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
+		} else {
+			r.branch       = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
+			r.storedEnergy = energyComp + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
+		}
+		return r;
+	}
+	r.maxDamage    = state.maxDamage;
+	r.z            = evansMaratheZ<R>(state.maxDamage);
+	r.normalSecant = state.normalSecant;
+	r.shearSecant  = state.shearSecant;
+	r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
+	r.tau          = state.shearSecant * s;
+	r.storedEnergy = energyComp + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
+	r.branch       = state.failed ? JointBranch::Failed : JointBranch::Elastic;
+	return r;
+}
+
+namespace detail {
+	template <class R> void commit(JointPointState<R>& st, const JointPointResponse<R>& r, R o, R s)
+	{
+		st.maxDamage    = r.maxDamage;
+		st.normalSecant = r.normalSecant;
+		st.shearSecant  = r.shearSecant;
+		st.failed       = r.maxDamage >= 1;
+		st.branch       = r.branch;
+		st.opening      = o;
+		st.slip         = s;
+		st.normalStress = r.sigma;
+		st.shearStress  = r.tau;
+	}
+}
+
+namespace detail {
+	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1).
+	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, R h0, JointPointState<R>& st, R o1, R s1)
+	{
+		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress;
+		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
+		const JointPointResponse<R> mid = jointTraction<R>(p, h0, st, om, sm);
+		commit<R>(st, mid, om, sm);
+		const JointPointResponse<R> end = jointTraction<R>(p, h0, st, o1, s1);
+		commit<R>(st, end, o1, s1);
+		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.tau + end.tau)) / 6;
+		return end;
+	}
+}
+
+// Moves the point along the straight segment from its last (o, s) to the new one and commits the
+// history. The work of the tractions is Simpson's rule with the law evaluated (and committed) at
+// each midpoint first, on legs split where the segment crosses o = 0, o = o_p, s = 0 or |s| = s_p
+// (s_p of the tension side): there the elastic branches change their polynomial, and between these
+// points they are polynomials of degree <= 2 along the leg, which Simpson integrates exactly. So an
+// elastic cycle adds zero work to rounding; on the envelope the error is O(step^5) per leg.
+// Dissipated energy so far: state.work - response.storedEnergy.
+template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s)
+{
+	const R              o0 = st.opening, s0 = st.slip;
+	const JointLimits<R> l  = jointLimits<R>(p, h0, R(0));
+	std::array<R, 6>     cut;
+	int                  n = 0;
+	auto crossing = [&](R a, R b, R level) {
+		if ((a - level) * (b - level) < 0) cut[n++] = (level - a) / (b - a);
+	};
+	crossing(o0, o, R(0));
+	crossing(o0, o, l.peakOpening);
+	crossing(s0, s, R(0));
+	crossing(s0, s, l.peakSlip);
+	crossing(s0, s, -l.peakSlip);
+	std::sort(cut.begin(), cut.begin() + n);
+	for (int i = 0; i < n; ++i)
+		detail::simpsonLeg<R>(p, h0, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
+	return detail::simpsonLeg<R>(p, h0, st, o, s);
+}
+
+} // namespace fdem
