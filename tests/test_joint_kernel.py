@@ -465,6 +465,34 @@ def test_forces_are_the_gradient_of_the_energy(which):
         assert abs(float(np.sum(cross(x - c, f)))) <= 1e-12 * scale_f * h
 
 
+def test_force_power_is_the_traction_power_on_the_envelope():
+    # For a dissipative (loading) state there is no energy to differentiate; the forces must still
+    # deliver the power of the tractions, -sum f.v = sum w_k (sigma_k do_k + tau_k ds_k), for any
+    # node velocity v (turning and stretching included), and balance forces and moments.
+    h = H_NOTES_D
+    p = params()
+    L = limits_ref(h, 0.0)
+    rng = np.random.default_rng(3)
+    w = np.array([h / 6, 2 * h / 3, h / 6])
+    for _ in range(5):
+        x = joint_nodes(h, (0, 0)) + rng.uniform(0.2, 0.6, (4, 2)) * np.array([[L["sp"] + L["st"], L["op"] + L["ot"]]]) * np.array([[1], [1], [0], [0]])
+        x = rot(x, rng.uniform(0, 2 * math.pi)) + rng.uniform(-0.05, 0.05, 2)
+        r = K.joint_forces(p, h, x)
+        assert all(q["branch"] == "loading" for q in r["points"])
+        v = rng.uniform(-1, 1, (4, 2)) * 1e-3 * h
+        eps = 1e-2  # moves of 1e-8 m: rounding of the coordinates (7e-18 m) stays below 1e-9
+        rp, rm = K.joint_forces(p, h, x + eps * v), K.joint_forces(p, h, x - eps * v)
+        do = (np.array(rp["opening"]) - np.array(rm["opening"])) / (2 * eps)
+        ds = (np.array(rp["slip"]) - np.array(rm["slip"])) / (2 * eps)
+        sig = np.array([q["sigma"] for q in r["points"]])
+        tau = np.array([q["tau"] for q in r["points"]])
+        traction_power = float(np.sum(w * (sig * do + tau * ds)))
+        f = r["forces"]
+        assert close(-float(np.sum(f * v)), traction_power, 1e-9)
+        assert np.abs(f.sum(axis=0)).max() <= 1e-12 * np.abs(f).max()
+        assert abs(float(np.sum(cross(x - x.mean(axis=0), f)))) <= 1e-12 * np.abs(f).max() * h
+
+
 def test_frame_and_translation_invariance():
     h = H_TABLE2
     p = params()

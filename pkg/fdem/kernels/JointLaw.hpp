@@ -81,7 +81,8 @@ template <class R> void validateJointParams(const JointParams<R>& p)
 {
 	detail::requirePositive(p.tensileStrength, "tensile_strength");
 	detail::requirePositive(p.cohesion, "cohesion");
-	if (!(p.frictionAngle >= 0 && p.frictionAngle < R(M_PI) / 2)) throw std::invalid_argument("friction_angle must lie in [0, pi/2) radians, got " + std::to_string(double(p.frictionAngle)));
+	const R halfPi = R(1.5707963267948966);
+	if (!(p.frictionAngle >= 0 && p.frictionAngle < halfPi)) throw std::invalid_argument("friction_angle must lie in [0, pi/2) radians, got " + std::to_string(double(p.frictionAngle)));
 	detail::requirePositive(p.fractureEnergyI, "fracture_energy_I");
 	detail::requirePositive(p.fractureEnergyII, "fracture_energy_II");
 	detail::requirePositive(p.penalty, "penalty");
@@ -262,9 +263,7 @@ namespace detail {
 		st.normalStress = r.sigma;
 		st.shearStress  = r.tau;
 	}
-}
 
-namespace detail {
 	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1).
 	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, R h0, JointPointState<R>& st, R o1, R s1)
 	{
