@@ -48,7 +48,7 @@ def test_prism_mass_inertia_and_dofs(ph):
 def test_mapping_of_the_fdem_penalty(ph):
     import fdem
     # 'cross' squares: boundary triangles h^2/4 on edges h, so S_d / L = h / 4
-    ell = ph.penalty_length(fdem.mesh.rectangle(SIDE, SIDE, 0.001, pattern="cross"))
+    ell = ph.mesh_penalty_length(fdem.mesh.rectangle(SIDE, SIDE, 0.001, pattern="cross"))
     assert ell == pytest.approx(0.25e-3, rel=1e-9)
     mat = ph.material(young=30e9, poisson=0.25, density=RHO, friction=0.3, normal_penalty=90e9, shear_penalty=45e9,
                       penalty_length=ell, shear_pairs=10)
@@ -69,7 +69,7 @@ def test_resting_prism_carries_its_weight(ph, scene):
     block = ph.add_prism(square(0, -d), mat)
     scene.engines = ph.engines(gravity=(0, -g), dt=1e-7)
     forces = []
-    ph.run(2000, 1, lambda: forces.append(ph.contact_force(block, base)))
+    ph.run(2000, 1, lambda: forces.append(block.contact_force(base)))
     forces = np.array(forces)
     # started in equilibrium: the overlap volume is exact to round-off, nothing moves
     assert np.abs(forces[:, 1] / weight - 1).max() < 1e-6
@@ -92,7 +92,7 @@ def test_paper_penalty_resting_contact_flickers(ph, scene):
     block = ph.add_prism(square(0, -d), mat)
     scene.engines = ph.engines(gravity=(0, -g), dt=3e-8)
     fy = []
-    ph.run(20000, 1, lambda: fy.append(ph.contact_force(block, base)[1]))
+    ph.run(20000, 1, lambda: fy.append(block.contact_force(base)[1]))
     fy = np.array(fy)
     assert np.mean(fy > 0) < 0.5
     assert fy.max() > 10 * weight
@@ -141,7 +141,7 @@ def test_frictionless_collision_conserves_momentum(ph, scene):
 
     def sample():
         dp.append(np.linalg.norm(ph.momentum([a, b]) - p0))
-        touched.append(ph.contact_force(b, a)[0])
+        touched.append(b.contact_force(a)[0])
 
     ph.run(1500, 1, sample)
     assert max(touched) > 0 and touched[-1] == 0.0  # they met and separated
@@ -184,21 +184,89 @@ def test_stock_law_shares_shear_force_between_contacts(ph, scene):
     Alone on the base, B stays put. (With two OpenMP threads the contacts also race: an
     observation, measured as a different creep and once a single-step force of 1.3e5 N/m on A; not
     asserted.) This test asserts the defect, so that a fixed YADE shows up."""
+    from fdem.cases import shear_defect
     assert scene.numThreads == 1
-    mu, g = 0.5, 9.81
-    base, a, b = ph.shear_defect_scene(mu=mu, g=g)
-    weight = RHO * SIDE * SIDE * g
-    ks = ph.stiffness(b.body.material)[1]
+    built = shear_defect.build("polyhedra")
+    a, b = built["a"], built["b"]
+    ks = built.info["ks"]
     xb0, va0 = b.centroid()[0], a.velocity()[0]
     ph.run(5000)
     creep = (b.centroid()[0] - xb0) / scene.time
-    assert creep == pytest.approx(-mu * weight / (ks * scene.dt), rel=0.05)
+    assert creep == pytest.approx(shear_defect.defect_creep_velocity(ks, scene.dt), rel=0.05)
     # A is unaffected (it rocks, as in test_sliding_prism_decelerates_at_mu_g: measured 0.4 % over 5 ms)
-    assert (va0 - a.velocity()[0]) / scene.time == pytest.approx(mu * g, rel=1e-2)
+    assert (va0 - a.velocity()[0]) / scene.time == pytest.approx(shear_defect.deceleration(), rel=1e-2)
     # the same B alone on the base
-    scene.reset()
-    base, a, b = ph.shear_defect_scene(mu=mu, g=g)
-    scene.bodies.erase(a.id)
+    b = shear_defect.build("polyhedra")["b"]
+    scene.bodies.erase(built["a"].id)
     xb0 = b.centroid()[0]
     ph.run(5000)
     assert abs(b.centroid()[0] - xb0) < 1e-12
+
+
+def test_wedge_balances_the_normal_force_and_the_friction_torque(ph):
+    """The stock contact is a linear Winkler foundation (F = kn x overlap area at its centroid): the
+    wedge's overlap carries F_n and puts it e = ratio x lever down-slope of the face's middle."""
+    kn, length, lever, fn = 1e13, SIDE, SIDE / 2, 2.0
+    for ratio in (0.0, 0.2, 1 / 3, 0.4, 0.577):
+        trailing, leading = ph.wedge(fn, ratio, kn, length, lever)
+        if trailing >= 0:  # trapezoid from depth `trailing` at x = 0 to `leading` at x = L
+            area = 0.5 * length * (trailing + leading)
+            centre = length * (trailing + 2 * leading) / (3 * (trailing + leading))
+        else:  # the trailing end lifted: a triangle from the zero crossing to x = L
+            contact = length * leading / (leading - trailing)
+            area = 0.5 * contact * leading
+            centre = length - contact / 3
+        assert kn * area == pytest.approx(fn, rel=1e-12)
+        assert centre - length / 2 == pytest.approx(ratio * lever, rel=1e-12, abs=1e-15)
+        assert (trailing < 0) == (ratio * lever > length / 6)
+    assert ph.wedge(fn, 0.0, kn, length, lever) == (fn / (kn * length),) * 2
+    with pytest.raises(ValueError, match="tips the block over"):
+        ph.wedge(fn, 1.0, kn, length, lever)
+
+
+def test_equilibrium_square_is_a_square_at_the_wedge_depths(ph):
+    psi = math.radians(30)
+    tangent = np.array([math.cos(psi), -math.sin(psi)])
+    normal = np.array([math.sin(psi), math.cos(psi)])
+    corner = np.array([0.0, 0.06])
+    outline, (trailing, leading) = ph.equilibrium_square(corner, tangent, SIDE, 2.0, 0.4, 1e13)
+    assert (trailing, leading) == ph.wedge(2.0, 0.4, 1e13, SIDE, SIDE / 2)
+    edges = np.roll(outline, -1, axis=0) - outline
+    assert np.linalg.norm(edges, axis=1) == pytest.approx([SIDE] * 4, rel=1e-12)
+    assert edges[0] @ edges[1] == pytest.approx(0, abs=1e-18)
+    assert -(outline[0] - corner) @ normal == pytest.approx(trailing, rel=1e-9)
+    assert -(outline[1] - corner) @ normal == pytest.approx(leading, rel=1e-9)
+
+
+def test_engines_labels_energy_and_time_steps_follow_fdem(ph, scene):
+    """fdem.engine() finds the stock engines by fdem's labels; energy() has fdem.energy()'s keys; a
+    step above the estimated critical one is refused, capped_dt caps it at 0.9 of it."""
+    import fdem
+    from yade.wrapper import InsertionSortCollider, Law2_PolyhedraGeom_PolyhedraPhys_Volumetric, NewtonIntegrator
+    g = 9.81
+    mat = soft_material(ph, 0.3, g)
+    ph.add_prism([(-0.02, -0.01), (0.03, -0.01), (0.03, 0), (-0.02, 0)], mat, fixed=True, thickness=SIDE)
+    d = ph.static_penetration(mat, RHO * SIDE * SIDE * g, SIDE)
+    block = ph.add_prism(square(0, -d), mat, velocity=(0.05, 0))
+    steps = ph.time_steps()
+    assert steps["recommended"] == pytest.approx(0.9 * steps["critical_contact"]) == ph.stable_dt()
+    assert ph.capped_dt(2 * steps["critical_contact"]) == (pytest.approx(0.9 * steps["critical_contact"]), True)
+    assert ph.capped_dt(1e-7) == (1e-7, False)
+    with pytest.raises(ValueError, match="critical step"):
+        ph.engines(dt=2 * steps["critical_contact"])
+    scene.engines = ph.engines(gravity=(0, -g), dt=1e-6)
+    assert isinstance(fdem.engine("collider"), InsertionSortCollider)
+    assert isinstance(fdem.engine("contact_law"), Law2_PolyhedraGeom_PolyhedraPhys_Volumetric)
+    assert isinstance(fdem.engine("newton"), NewtonIntegrator)
+    ph.run(200)
+    e = ph.energy()
+    assert set(e) == {"kinetic", "strain", "contact", "gravity", "dissipated", "friction", "boundary_work", "total"}
+    assert e["strain"] == e["boundary_work"] == 0.0
+    assert e["kinetic"] == pytest.approx(block.kinetic_energy(), rel=1e-12)
+    assert e["gravity"] == pytest.approx(block.mass() * g * block.centroid()[1], rel=1e-12)
+    # sliding at mu: the friction work is mu m g times the distance slid (to the rocking's few %)
+    slid = block.centroid()[0] - SIDE / 2
+    assert e["dissipated"] == pytest.approx(0.3 * RHO * SIDE * SIDE * g * slid, rel=0.05)
+    assert e["total"] == e["kinetic"] + e["contact"] + e["gravity"]
+    # the protocol's forces: the contact force of the base is the resultant, gravity apart
+    assert block.contact_force() == pytest.approx(block.resultant_force(), rel=1e-12, abs=1e-12)

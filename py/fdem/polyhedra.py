@@ -1,14 +1,17 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
 """The comparison baseline: YADE's stock rigid polyhedra contact for the same 2D scenes.
 
 A 2D convex body becomes a rigid convex *prism* (z from -t/2 to t/2) handled by the stock YADE
 2023.02a functors ``Ig2_Polyhedra_Polyhedra_PolyhedraGeom`` +
-``Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys`` + ``Law2_PolyhedraGeom_PolyhedraPhys_Volumetric``;
-out-of-plane motion is blocked (``blockedDOFs = 'zXY'``: z translation, x and y rotations). All
-prisms of a scene share one thickness t and every diagnostic here is per unit thickness (kg/m, N/m,
-J/m, like :mod:`fdem`), so t changes no result -- except whether CGAL finds thin overlaps: keep t
-of the order of the bodies' width (the default; see :func:`add_prism`). With t = 1 m and 10 mm
-blocks, overlaps below ~5e-6 m are missed and a 0.5 m/s collision ends with the blocks flying apart
-at 14 m/s.
+``Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys`` + ``Law2_PolyhedraGeom_PolyhedraPhys_Volumetric``
+(``volumePower = 1``: F_n = kn x overlap area per unit thickness); out-of-plane motion is blocked.
+All prisms of a scene share one thickness t, and every diagnostic is per unit thickness (kg/m, N/m,
+J/m), like :mod:`fdem`; keep t of the order of the bodies' width (the default), or CGAL misses thin
+overlaps. The names follow :mod:`fdem`: :func:`material` (the FDEM penalty mapped onto the stock
+law: kn = P_n / l, l the FDEM meshes' :func:`mesh_penalty_length`), :func:`add_prism` returning a
+:class:`Prism` (the body protocol of :mod:`fdem.body`), :func:`engines` (labelled as
+:func:`fdem.engine` expects), :func:`time_steps` / :func:`stable_dt` / :func:`capped_dt`,
+:func:`energy`, and :func:`fdem.run` for stepping.
 
 Typical use, inside ``scripts/yade-fdem --python script.py`` (one OpenMP thread)::
 
@@ -20,87 +23,12 @@ Typical use, inside ``scripts/yade-fdem --python script.py`` (one OpenMP thread)
     a = ph.add_prism([(0, 0), (0.01, 0), (0.01, 0.01), (0, 0.01)], mat, velocity=(0.5, 0))
     b = ph.add_prism([(0.011, 0), (0.021, 0), (0.021, 0.01), (0.011, 0.01)], mat)
     O.engines = ph.engines(dt=3e-8)
-    ph.run(1000)
-    print(ph.momentum([a, b]), ph.kinetic_energy([a, b]), ph.contact_force(a, b))
+    fdem.run(1000)
+    print(a.momentum() + b.momentum(), ph.energy(), a.contact_force(b))
 
-The stock law and the mapping of the FDEM penalty onto it
----------------------------------------------------------
-The stock law is F_n = kn V^volumePower along a least-squares normal of the intersection polyhedron,
-applied at its centroid, with V the overlap volume; shear is incremental, F_s <- F_s - ks du, capped
-at tan(frictionAngle) |F_n|. ``Ip2`` sets kn = Y1 Y2 / (Y1 + Y2) and ks = (Y1 nu1)(Y2 nu2) /
-(Y1 nu1 + Y2 nu2) from the materials' ``young`` Y and ``poisson`` nu, which are therefore stiffness
-parameters, not elastic constants: for two equal materials Y = 2 kn and nu = ks / kn (see below
-for the thickness in ks).
-
-For a prism V = S t (S the overlap area), so per unit thickness the law reads F_n = kn S with
-``volumePower = 1``, the choice kept here: linear in the overlap area. The paper's
-energy-conserving model gives, per contact couple of triangles, F_n = P_n S |GH| / S_d
-(Eqs. 20-23; |GH| the chord of the overlap, S_d the couple's mean triangle area). For a flat
-intrusion of depth d along a contact edge of length L, S = L d and |GH| = L, so a couple carries
-F = P_n d L^2 / S_d: the FDEM contact is linear in the penetration with a stiffness set by the
-boundary elements. A rigid prism pressed by d along the same contact carries
-F = kn L d. Both agree when
-
-    kn = P_n / l,   l = S_d / L (length-weighted over the contact edges) = the "penalty length",
-
-half the height of the boundary triangles on the contact (l = h/4 for the 'cross' pattern of
-:func:`fdem.mesh.rectangle`, ~0.43 h for near-equilateral Delaunay elements). This is the choice
-made here: **kn is chosen so that the penetration of a resting block (any flat face contact with
-aligned meshes) equals the FDEM one**, and therefore also the normal contact stiffness and the
-collision duration of two rigid faces. ``volumePower = 1`` is the only exponent for which a single
-constant kn can do that (F ~ V^p with p != 1 is not linear in d). What it cannot match: the FDEM
-stiffness changes as contact couples change (misaligned meshes, corners: L^2 / S_d per couple),
-whereas kn is constant, and the FDEM's elastic compression of the bodies is absent. Rejected
-alternative: Feng's model with each rigid body as one "element" (S_d the bodies' mean area) gives
-kn = P_n |GH| / S_d, which changes with the contact length and is 40 times softer than the meshed
-FDEM contact for 10 mm blocks meshed at 1 mm: it matches neither a constant kn nor the FDEM runs.
-Where the matched penetration is below what CGAL resolves (the paper's blocks resting under gravity,
-~1e-12 m; see below), no constant kn is both faithful and workable: scripts/paper/baseline_polyhedra.py
-then also runs a softened kn (static penetration 2e-9 m) and reports both.
-
-The tangential penalty P_s of the FDEM acts per contact couple (F_s <- F_s - P_s du for each couple),
-so a contact of n couples has a shear stiffness n P_s per unit thickness; we map ks = shear_pairs *
-P_s (``shear_pairs`` = contact length / boundary element edge; default 1). Unlike F_n = kn V, the
-stock F_s = ks du does not scale with the thickness t, so the material's ``poisson`` is set to
-ks t / kn once the prism thickness is known. ks matters only while a contact sticks (elastic shear
-displacement F_s / ks, the creep of a sticking block) and for the time step.
-
-What the stock law cannot do (limitations of this baseline)
------------------------------------------------------------
-- Deform: the prisms are rigid (``young``/``poisson`` of the solid enter nowhere but the default
-  penalty P_n = 10 E), so there are no elastic waves, no strain energy and no viscous damping.
-- 2D: YADE 2023.02a has no 2D polygon contact; these are 3D prisms with blocked DOFs, intersected
-  by CGAL (measured 100-250 us per step per contact against ~10 us for a step without contact).
-- Energy: the law reports ``elastPotential`` as F_n^2 / (2 kn) (+ F_s^2 / (2 ks)), which is not the
-  potential of F_n = kn V (for a flat contact that is kn L t d^2 / 2 = F_n^2 / (2 kn L t), a factor
-  L t apart, and the units of F^2 / kn are N m^3). Worse, F = kn V along the normal is not a
-  gradient field unless the chord stays constant (a potential phi(V) would give
-  F = phi'(V) |grad V|, i.e. kn V times the chord area): the law is only conservative for flat face
-  contacts. :func:`energy` therefore gives kinetic and gravity energy, and the law's value apart.
-- Tiny overlaps are lost: the intersection (Polyhedra_support.cpp:639-700) only accepts points
-  ``DISTANCE_LIMIT = 2e-11`` m inside both bodies. A kept contact needs its previous overlap
-  centroid that far inside (overlap depth > ~4e-11 m); a new one is found from vertices stepped
-  20 DISTANCE_LIMIT towards their body's centroid (depth > ~3e-10 m for t ~ the width). With the
-  paper's penalties a resting 10 mm block penetrates ~1e-12 m: it sinks to ~3e-10 m before the
-  overlap is found, is thrown out by a force of ~100-500 times its weight, and the contact flickers
-  (a few % of the steps in contact; each re-detection injects ~kn L d0^2 / 2 of energy). The mean
-  force still balances the weight, but the kinematics with friction go wrong (measured in
-  ``scripts/paper/baseline_polyhedra.py``); a kn giving overlaps of ~1e-9 m works.
-- No damping: the law is purely elastic and the bodies rigid, so a block released out of
-  equilibrium rocks forever on its contact (a sliding block released flat: F_n varying by tens of
-  percent), and a sticking contact's shear spring oscillates. Only time averages are meaningful
-  unless the run starts in static equilibrium.
-- Shared shear force (Polyhedra.hpp:286): the law keeps the shear force in the *functor member*
-  ``shearForce`` and starts each contact from ``rotate(shearForce)``, i.e. from the shear force of
-  whichever contact the functor handled last, not from that contact's own history
-  (``phys.shearForce`` is written but never read back). With more than one frictional contact the
-  contacts contaminate each other even with one thread (deterministically, in the interaction
-  order), and with several OpenMP threads they also race. Measured (:func:`shear_defect_scene`): a
-  block resting next to a sliding one inherits the sliding block's friction every step and is
-  dragged at v = mu F_n / (ks dt), the speed at which its own increment ks v dt cancels it
-  (5.3e-5 m/s there, within 0.1 %); alone it stays put. Frictionless contacts (maxFs = 0 zeroes the
-  shear) and scenes with a single contact are unaffected. Run single-threaded and keep one
-  frictional contact per scene.
+How the FDEM penalty is mapped, and what the stock law cannot do (no deformation or damping, tiny
+overlaps lost, its reported elastic energy is not its potential, one shear force shared by all
+contacts): doc/polyhedra_baseline.md.
 """
 import math
 import warnings
@@ -114,10 +42,8 @@ from yade.minieigenHP import Vector3
 
 from .mesh import Mesh
 from .scene import _finite_number as _finite, elastic_parameters
-from .simulation import run  # noqa: F401  (the same stepping loop as fdem.run)
+from .simulation import ENGINE_LABELS, engine, run  # noqa: F401  (run: the same stepping loop as fdem.run)
 
-LAW_LABEL = "polyhedraLaw"
-NEWTON_LABEL = "polyhedraNewton"
 # CGAL's intersection ignores overlaps thinner than this (Polyhedra_support.cpp:22) [m]
 DISTANCE_LIMIT = 2e-11
 _THICKNESS_TAG = "fdem.polyhedra.thickness"
@@ -226,7 +152,7 @@ def _polygon_properties(pts):
     return float(a), np.array([cx, cy]), float(polar)
 
 
-def penalty_length(*meshes, select=None):
+def mesh_penalty_length(*meshes, select=None):
     """The FDEM "penalty length" l = S_d / L of the contact boundary of one or more
     :class:`fdem.mesh.Mesh` (mean over the meshes of sum(A_e) / sum(L_e) over the boundary edges,
     A_e the area of the triangle owning edge e, L_e its length) [m]; ``kn = P_n / l`` then gives a
@@ -234,17 +160,17 @@ def penalty_length(*meshes, select=None):
     (exact for aligned boundary edges of equal length). ``select(midpoints) -> bool mask`` restricts
     each mesh to its contact edges (midpoints an (E, 2) array); a list gives one per mesh."""
     if not meshes:
-        raise ValueError("penalty_length needs at least one mesh")
+        raise ValueError("mesh_penalty_length needs at least one mesh")
     selects = list(select) if isinstance(select, (list, tuple)) else [select] * len(meshes)
     if len(selects) != len(meshes):
         raise ValueError(f"{len(selects)} select functions for {len(meshes)} meshes")
     lengths = []
-    for mesh, select in zip(meshes, selects):
+    for mesh, pick in zip(meshes, selects):
         mesh = Mesh(mesh.nodes, mesh.triangles)
         edges = mesh.boundary_edges()
-        if select is not None:
+        if pick is not None:
             mid = 0.5 * (mesh.nodes[edges[:, 0]] + mesh.nodes[edges[:, 1]])
-            edges = edges[np.asarray(select(mid), dtype=bool)]
+            edges = edges[np.asarray(pick(mid), dtype=bool)]
             if len(edges) == 0:
                 raise ValueError("select() kept no boundary edge of a mesh")
         # the triangle owning each directed boundary edge (a, b): the one containing a -> b
@@ -260,7 +186,7 @@ def penalty_length(*meshes, select=None):
 
 
 # --- materials ------------------------------------------------------------------------------
-def material(young, poisson, density, friction=0.0, normal_penalty=None, shear_penalty=None, penalty_length=None,
+def material(young, poisson, density, *, normal_penalty=None, shear_penalty=None, friction=0.0, penalty_length=None,
              shear_pairs=1, label=""):
     """Create and register a :class:`PolyhedraMat` carrying the FDEM contact penalties mapped onto
     the stock law (see the module notes):
@@ -271,11 +197,13 @@ def material(young, poisson, density, friction=0.0, normal_penalty=None, shear_p
       whole prism of thickness t; :func:`add_prism` sets t);
     - frictionAngle = atan(friction); density as given.
 
-    ``young`` and ``poisson`` are the solid's (the rigid prism ignores them; ``young`` sets the
-    default P_n = 10 E like :func:`fdem.material`); ``normal_penalty``/``shear_penalty`` are the
-    paper's P_n, P_s [Pa] (default P_s = P_n). ``penalty_length`` [m] is required: a number, or an
-    :class:`fdem.mesh.Mesh` (or a tuple of them) passed to :func:`penalty_length` — the FDEM contact
-    stiffness depends on the boundary elements, so no mesh-free value is honest.
+    ``young``, ``poisson``, ``density``, ``normal_penalty``, ``shear_penalty`` and ``friction`` are
+    those of :func:`fdem.material`: the solid's ``young`` and ``poisson`` (the rigid prism ignores
+    them; ``young`` sets the default P_n = 10 E), the paper's P_n, P_s [Pa] (default P_s = P_n), the
+    Coulomb coefficient. The stock law's own: ``penalty_length`` [m], required: a number, or an
+    :class:`fdem.mesh.Mesh` (or a tuple of them) passed to :func:`mesh_penalty_length` -- the FDEM
+    contact stiffness depends on the boundary elements, so no mesh-free value is honest;
+    ``shear_pairs``, the contact couples whose P_s act in parallel.
     Raises ValueError naming the first invalid value."""
     young, poisson, density, friction = elastic_parameters(young, poisson, density, friction)
     pn = 10 * young if normal_penalty is None else _finite("normal_penalty", normal_penalty)
@@ -286,11 +214,11 @@ def material(young, poisson, density, friction=0.0, normal_penalty=None, shear_p
         raise ValueError(f"shear_penalty = {ps} must be >= 0")
     if penalty_length is None:
         raise ValueError("penalty_length is required: the FDEM contact stiffness is P_n L^2 / S_d per couple of "
-                         "boundary elements; give S_d / L [m] or the FDEM mesh(es) (see fdem.polyhedra.penalty_length)")
+                         "boundary elements; give S_d / L [m] or the FDEM mesh(es) (see fdem.polyhedra.mesh_penalty_length)")
     if isinstance(penalty_length, Mesh):
-        penalty_length = globals()["penalty_length"](penalty_length)
+        penalty_length = mesh_penalty_length(penalty_length)
     elif isinstance(penalty_length, (tuple, list)):
-        penalty_length = globals()["penalty_length"](*penalty_length)
+        penalty_length = mesh_penalty_length(*penalty_length)
     ell = _finite("penalty_length", penalty_length)
     if ell <= 0:
         raise ValueError(f"penalty_length = {ell} must be positive")
@@ -301,7 +229,7 @@ def material(young, poisson, density, friction=0.0, normal_penalty=None, shear_p
     ks = shear_pairs * ps
     # Ip2's ks is a force per displacement of the whole prism, while F_n = kn V scales with the
     # thickness by itself: add_prism rescales poisson to ks t / kn once the thickness is known
-    t = thickness() or 1.0
+    t = scene_thickness() or 1.0
     mat = PolyhedraMat(young=2 * kn, poisson=ks * t / kn, density=density, frictionAngle=math.atan(friction),
                        IsSplitable=False, label=label)
     O.materials.append(mat)
@@ -321,7 +249,7 @@ def stiffness(mat):
     """(kn, ks) of a contact between two prisms of material ``mat`` per unit thickness: kn [N/m per
     m^2 of overlap area] and ks [N/m per m of shear displacement]. Ip2 computes kn = young / 2 and
     ks = young poisson / 2, the latter for the whole prism (of the scene's thickness t): ks / t."""
-    return mat.young / 2, mat.young * mat.poisson / 2 / (thickness() or 1.0)
+    return mat.young / 2, mat.young * mat.poisson / 2 / (scene_thickness() or 1.0)
 
 
 # --- bodies ---------------------------------------------------------------------------------
@@ -385,13 +313,31 @@ class Prism:
         e = 0.5 * s.mass * (s.vel[0] ** 2 + s.vel[1] ** 2) + 0.5 * s.inertia[2] * s.angVel[2] ** 2
         return float(e) / self.thickness
 
+    def contact_force(self, other=None):
+        """Total contact force (2,) of prism ``other`` (None: every other prism) on this prism, from
+        the stock law's forces of its real interactions, per unit thickness [N/m]."""
+        partners = [other] if other is not None else [
+            i.id2 if i.id1 == self.id else i.id1 for i in O.interactions.withBody(self.id) if i.isReal]
+        f = np.zeros(2)
+        for partner in partners:
+            c = contact(self, partner)
+            if c is not None:
+                f += c["force"]
+        return f
+
+    def resultant_force(self):
+        """Total force (2,) on the prism in ``O.forces`` after the last step, gravity (added by the
+        integrator) excluded, per unit thickness [N/m]: for a rigid prism, the contact force."""
+        f = O.forces.f(self.id)
+        return np.array([f[0], f[1]]) / self.thickness
+
     def vertices(self):
         """Current 2D vertex positions (N, 2) [m]."""
         s = self.state
         return np.array([(w[0], w[1]) for w in (s.pos + s.ori * v for v in self.body.shape.v) if w[2] > 0])
 
 
-def thickness():
+def scene_thickness():
     """The prism thickness of the current scene [m], or None before the first :func:`add_prism`."""
     try:
         return float(O.tags[_THICKNESS_TAG])
@@ -420,7 +366,7 @@ def add_prism(outline, material, thickness=None, velocity=(0.0, 0.0), fixed=Fals
                          f"not {type(material).__name__}")
     pts = convex_outline(outline)
     extent = np.ptp(pts, axis=0)
-    scene_t = globals()["thickness"]()
+    scene_t = scene_thickness()
     if thickness is None:
         t = scene_t if scene_t is not None else float(extent.min())
     else:
@@ -468,7 +414,7 @@ def add_prism(outline, material, thickness=None, velocity=(0.0, 0.0), fixed=Fals
 def prisms():
     """Every Polyhedra body of the scene, as :class:`Prism` handles (``outline``: the current
     vertices; ``rotation()`` counts from now)."""
-    t = thickness()
+    t = scene_thickness()
     out = []
     for b in O.bodies:
         if isinstance(b.shape, Polyhedra):
@@ -478,14 +424,23 @@ def prisms():
     return out
 
 
-# --- engines --------------------------------------------------------------------------------
-def critical_dt():
-    """An estimate of the critical time step [s]: min over pairs of prisms (one movable) of
-    2 sqrt(m / k), k the larger of kn D t (a face contact as long as the movable prism's widest
-    in-plane extent D) and the shear stiffness ks, m its mass (the reduced mass when both move).
-    +inf with fewer than two prisms."""
-    out = math.inf
-    bodies = [b for b in O.bodies if isinstance(b.shape, Polyhedra)]
+# --- engines and time steps ---------------------------------------------------------------------
+def _polyhedra_bodies():
+    return [b for b in O.bodies if isinstance(b.shape, Polyhedra)]
+
+
+def time_steps():
+    """Time-step bounds of the current scene [s], as a dict with the keys of
+    :func:`fdem.time_steps` that a rigid scene has:
+
+    - ``critical_contact``: an estimate of the critical step, the smallest over pairs of prisms (one
+      movable) of 2 sqrt(m / k), k the larger of kn D t (a face contact as long as the movable
+      prism's widest in-plane extent D) and the shear stiffness ks, m its mass (the reduced mass
+      when both move); +inf with fewer than two prisms;
+    - ``recommended``: 0.9 critical_contact.
+    """
+    crit = math.inf
+    bodies = _polyhedra_bodies()
     for b in bodies:
         if b.state.blockedDOFs == "xyzXYZ" or b.state.mass <= 0:
             continue
@@ -501,40 +456,60 @@ def critical_dt():
             m = b.state.mass
             if o.state.blockedDOFs != "xyzXYZ" and o.state.mass > 0:
                 m = m * o.state.mass / (m + o.state.mass)
-            out = min(out, 2 * math.sqrt(m / max(kn * d * t, ks)))
-    return out
+            crit = min(crit, 2 * math.sqrt(m / max(kn * d * t, ks)))
+    return {"critical_contact": crit, "recommended": 0.9 * crit}
 
 
-def engines(gravity=(0.0, 0.0), dt=None, verlet_dist=None, volume_power=1.0):
-    """The standard stock engine list: ForceResetter, InsertionSortCollider([Bo1_Polyhedra_Aabb()]),
+def stable_dt():
+    """0.9 x the estimated critical step of the current scene [s]; see :func:`time_steps`."""
+    return time_steps()["recommended"]
+
+
+def capped_dt(requested, fraction=0.9):
+    """``(dt, capped)``, as :func:`fdem.capped_dt`: the requested step [s] if it is not above the
+    estimated critical step of :func:`time_steps`, else ``fraction`` of that step."""
+    bound = time_steps()["critical_contact"]
+    return (float(requested), False) if requested <= bound else (fraction * bound, True)
+
+
+def engines(gravity=(0.0, 0.0), dt=None, verlet_dist=None, track_energy=True, volume_power=1.0):
+    """The standard stock engine list, labelled as :func:`fdem.engines` labels its own (so that
+    :func:`fdem.engine` finds 'collider', 'interactions', 'contact_law' and 'newton'):
+    ForceResetter, InsertionSortCollider([Bo1_Polyhedra_Aabb()]),
     InteractionLoop([Ig2_Polyhedra_Polyhedra_PolyhedraGeom()], [Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys()],
-    [Law2_PolyhedraGeom_PolyhedraPhys_Volumetric(volumePower=1)]), NewtonIntegrator(damping=0, gravity).
+    [Law2_PolyhedraGeom_PolyhedraPhys_Volumetric(volumePower=volume_power)]), NewtonIntegrator(damping=0, gravity).
 
-    ``dt``: None leaves ``O.dt``; a number [s] is checked against :func:`critical_dt` and set.
-    ``verlet_dist``: the collider's sweep distance [m], default 1e-3 of the smallest prism's extent
-    (the default -0.5 of YADE is relative to sphere radii, of which there are none)."""
+    ``gravity`` (gx, gy) [m/s^2]; ``dt``: None leaves ``O.dt``, a number [s] is checked against the
+    estimated critical step (:func:`time_steps`) and set; ``verlet_dist``: the collider's sweep
+    distance [m], default 1e-3 of the smallest prism's extent (YADE's default -0.5 is relative to
+    sphere radii, of which there are none); ``track_energy``: keep the friction work that
+    :func:`energy` reports as dissipated (the law's ``traceEnergy``); ``volume_power``: the stock
+    law's exponent (1: linear in the overlap, the only one the penalty mapping holds for)."""
     gx, gy = (_finite("gravity", g) for g in gravity)
     if verlet_dist is None:
-        sizes = [float(np.ptp(np.array([(p[0], p[1]) for p in b.shape.v]), axis=0).max())
-                 for b in O.bodies if isinstance(b.shape, Polyhedra)]
+        sizes = [float(np.ptp(np.array([(p[0], p[1]) for p in b.shape.v]), axis=0).max()) for b in _polyhedra_bodies()]
         verlet_dist = 1e-3 * min(sizes) if sizes else 0.0
     verlet_dist = _finite("verlet_dist", verlet_dist)
     if verlet_dist < 0:
         raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
     if dt is not None:
         dt = _finite("dt", dt)
-        crit = critical_dt()
-        if not 0 < dt < crit:
-            raise ValueError(f"dt = {dt} s is not in (0, {crit:.4g}), the estimated critical step "
-                             f"(fdem.polyhedra.critical_dt)")
+        crit = time_steps()["critical_contact"]
+        if not 0 < dt <= crit:
+            raise ValueError(f"dt = {dt} s is not in (0, {crit:.4g}], the estimated critical step "
+                             f"(fdem.polyhedra.time_steps)")
         O.dt = dt
+    O.trackEnergy = bool(track_energy)
+    loop = InteractionLoop([Ig2_Polyhedra_Polyhedra_PolyhedraGeom()], [Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys()],
+                           [Law2_PolyhedraGeom_PolyhedraPhys_Volumetric(volumePower=float(volume_power),
+                                                                         traceEnergy=bool(track_energy),
+                                                                         label=ENGINE_LABELS["contact_law"])])
+    loop.label = ENGINE_LABELS["interactions"]
     return [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Polyhedra_Aabb()], verletDist=verlet_dist),
-        InteractionLoop([Ig2_Polyhedra_Polyhedra_PolyhedraGeom()], [Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys()],
-                        [Law2_PolyhedraGeom_PolyhedraPhys_Volumetric(volumePower=float(volume_power),
-                                                                      label=LAW_LABEL)]),
-        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=NEWTON_LABEL),
+        InsertionSortCollider([Bo1_Polyhedra_Aabb()], verletDist=verlet_dist, label=ENGINE_LABELS["collider"]),
+        loop,
+        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=ENGINE_LABELS["newton"]),
     ]
 
 
@@ -549,34 +524,38 @@ def kinetic_energy(bodies):
     return float(sum(p.kinetic_energy() for p in bodies))
 
 
-def _gravity():
-    for e in O.engines:
-        if isinstance(e, NewtonIntegrator):
-            return np.array([e.gravity[0], e.gravity[1]])
-    return np.zeros(2)
+def energy():
+    """The scene's energies per unit thickness [J/m], with the keys of :func:`fdem.energy`:
+    ``kinetic`` (translation and in-plane rotation of the prisms), ``strain`` (0: rigid),
+    ``contact``, ``gravity`` (potential -m g.x of the movable prisms), ``dissipated`` (the friction
+    work the law traces, also as ``friction``), ``boundary_work`` (0: fixed prisms do no work) and
+    ``total`` = kinetic + strain + contact + gravity.
 
-
-def _law():
-    for e in O.engines:
-        if isinstance(e, InteractionLoop):
-            for f in e.lawDispatcher.functors:
-                if isinstance(f, Law2_PolyhedraGeom_PolyhedraPhys_Volumetric):
-                    return f
-    return None
-
-
-def energy(bodies):
-    """Energies of a list of :class:`Prism` per unit thickness [J/m]: ``kinetic``, ``gravity``
-    (potential -m g.x of the movable ones), ``mechanical`` = kinetic + gravity, and
-    ``stock_elastic``, the law's sum over all contacts of F_n^2/(2 kn) + F_s^2/(2 ks) divided by the
-    thickness, which is NOT the contact potential (see the module notes)."""
-    g = _gravity()
-    pot = float(sum(-p.mass() * g @ p.centroid() for p in bodies if not p.fixed))
-    law = _law()
-    t = thickness() or 1.0
-    ke = kinetic_energy(bodies)
-    return {"kinetic": ke, "gravity": pot, "mechanical": ke + pot,
-            "stock_elastic": float(law.elasticEnergy()) / t if law is not None else 0.0}
+    ``contact`` is the stock law's sum over the contacts of F_n^2 / (2 kn) + F_s^2 / (2 ks) (divided
+    by the thickness), which is NOT the potential of its force F_n = kn V (for a flat contact that
+    is F_n^2 / (2 kn L t), and no potential exists unless the chord stays constant; see
+    doc/polyhedra_baseline.md): ``total`` is therefore not conserved through a contact, only
+    between contacts. RuntimeError unless the engines track energy."""
+    law = engine("contact_law")
+    if not (law.traceEnergy and O.trackEnergy):
+        raise RuntimeError("energy tracking is off: use fdem.polyhedra.engines(track_energy=True)")
+    g3 = engine("newton").gravity
+    g = np.array([g3[0], g3[1]])
+    t = scene_thickness() or 1.0
+    moving = [Prism(b.id, None, t) for b in _polyhedra_bodies()]
+    moving = [p for p in moving if not p.fixed]
+    friction = float(law.plasticDissipation()) / t
+    out = {
+        "kinetic": kinetic_energy(moving),
+        "strain": 0.0,
+        "contact": float(law.elasticEnergy()) / t,
+        "gravity": float(sum(-p.mass() * g @ p.centroid() for p in moving)),
+        "dissipated": friction,
+        "friction": friction,
+        "boundary_work": 0.0,
+    }
+    out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["gravity"]
+    return out
 
 
 def contact(a, b):
@@ -590,7 +569,7 @@ def contact(a, b):
     i = O.interactions[ia, ib] if O.interactions.has(ia, ib) else None
     if i is None or not i.isReal:
         return None
-    t = thickness() or 1.0
+    t = scene_thickness() or 1.0
     # the law adds F = -(normalForce + shearForce) to id1; geom.normal points from id1 to id2
     sign = -1.0 if i.id1 == ia else 1.0
     fn, fs, n = i.phys.normalForce, i.phys.shearForce, i.geom.normal
@@ -604,32 +583,45 @@ def contact(a, b):
             "point": np.array([i.geom.contactPoint[0], i.geom.contactPoint[1]])}
 
 
-def contact_force(a, b):
-    """Total contact force (2,) of prism ``b`` on prism ``a`` per unit thickness [N/m]; zeros
-    without contact."""
-    c = contact(a, b)
-    return np.zeros(2) if c is None else c["force"]
-
-
+# --- rigid bodies at rest on the stock contact ------------------------------------------------------
 def static_penetration(mat, weight, length):
     """Penetration d [m] of a rigid face of length ``length`` [m] pressed by ``weight`` [N/m] with
     the stock law of material ``mat``: d = weight / (kn length)."""
     return weight / (stiffness(mat)[0] * length)
 
 
-def shear_defect_scene(mu=0.5, side=0.01, speed=0.1, g=9.81, kn=2.5e10, dt=1e-6, density=2700.0):
-    """The smallest scene showing the shared shear force of the stock law (Polyhedra.hpp:286): a fixed
-    base slab and two ``side`` blocks resting on it (placed at their static penetration), A sliding
-    at ``speed`` along +x, B at rest, friction ``mu``, gravity ``g``. Physically, B stays at rest
-    (friction only resists motion) and A decelerates at mu g; the stock law drags B at
-    mu F_n / (ks dt) (see the module notes). ``kn`` [N/m per m^2] keeps the overlaps well above
-    CGAL's resolution; ks = kn per unit thickness. Sets the engines and O.dt; returns (base, a, b)."""
-    mat = material(young=30e9, poisson=0.25, density=density, friction=mu, normal_penalty=kn, penalty_length=1.0)
-    d = static_penetration(mat, density * side * side * g, side)
-    base = add_prism([(-6 * side, -side), (6 * side, -side), (6 * side, 0), (-6 * side, 0)], mat, fixed=True,
-                     thickness=side)
-    a = add_prism([(-4 * side, -d), (-3 * side, -d), (-3 * side, side - d), (-4 * side, side - d)], mat,
-                  velocity=(speed, 0))
-    b = add_prism([(3 * side, -d), (4 * side, -d), (4 * side, side - d), (3 * side, side - d)], mat)
-    O.engines = engines(gravity=(0, -g), dt=dt)
-    return base, a, b
+def wedge(normal_force, friction_ratio, kn, length, lever):
+    """Static equilibrium of a rigid block's flat face on the stock contact (F = kn x overlap area,
+    applied at the overlap centroid: a linear Winkler foundation): the depths (trailing, leading)
+    [m] of the face's up-slope and down-slope ends that carry ``normal_force`` [N/m] with a friction
+    force ``friction_ratio`` x normal_force along the face, whose torque about the block's centre
+    (at ``lever`` [m] from the face) the normal force balances by acting e = friction_ratio x lever
+    down-slope of the face's middle. e <= length / 6: a trapezoidal overlap; beyond, a triangular
+    one over 3 (length / 2 - e), the trailing end lifted (a negative depth). ValueError when the
+    friction tips the block over (e >= length / 2)."""
+    e = friction_ratio * lever
+    if e <= length / 6:
+        mean = normal_force / (kn * length)
+        half = 6 * e * mean / length
+        return mean - half, mean + half
+    c = 3 * (0.5 * length - e)
+    if c <= 0:
+        raise ValueError(f"friction_ratio = {friction_ratio} tips the block over (lever {lever} m, face {length} m)")
+    lead = 2 * normal_force / (kn * c)
+    return lead * (1 - length / c), lead
+
+
+def equilibrium_square(corner, tangent, side, normal_force, friction_ratio, kn):
+    """The outline (4, 2) of a rigid square of ``side`` [m] resting on a flat face in the stock
+    contact's static equilibrium (:func:`wedge`), and its (trailing, leading) depths: its trailing
+    lower corner sinks from ``corner`` (on the face) along the face's inward normal, ``tangent``
+    the unit vector down the face (the outward normal is ``tangent`` turned 90 degrees
+    counter-clockwise), and the square is tilted so that its leading corner is at its depth."""
+    tangent = np.asarray(tangent, dtype=np.float64)
+    normal = np.array([-tangent[1], tangent[0]])
+    trailing, leading = wedge(normal_force, friction_ratio, kn, side, side / 2)
+    p0 = np.asarray(corner, dtype=np.float64) - trailing * normal
+    u = side * tangent - (leading - trailing) * normal
+    u *= side / np.linalg.norm(u)
+    w = np.array([-u[1], u[0]])
+    return np.array([p0, p0 + u, p0 + u + w, p0 + w]), (trailing, leading)
