@@ -1,6 +1,8 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
 """Paper section 3.1, momentum conservation: two identical 10 mm square blocks, Block-1 moving at
-0.5 m/s into Block-2 at rest, frictionless, no gravity (E = 30 GPa, nu = 0.25, rho = 2700 kg/m^3,
-P_n = P_s = 90 GPa, eta = 9e3 kg/(m s), dt = 3e-8 s, 800 triangles of 1 mm, 6e-3 s simulated).
+0.5 m/s into Block-2 at rest, frictionless, no gravity (the case fdem.cases.collision: E = 30 GPa,
+nu = 0.25, rho = 2700 kg/m^3, P_n = P_s = 90 GPa, eta = 9e3 kg/(m s), dt = 3e-8 s, 800 triangles of
+1 mm, 6e-3 s simulated).
 
 The total momentum must stay m v0 (the paper reports a maximum deviation of ~3.7e-10 kg m/s);
 the energy ledger E(t) + dissipated(t) must stay E(0). The gap between the blocks is not given in
@@ -8,26 +10,19 @@ the paper; we take 1 mm, so that they meet at t = 2 ms.
 
 Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR]
 """
-import os
-import sys
-
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
-import _common  # noqa: E402
+import fdem
+from fdem import harness
+from fdem.cases import collision
 
-SIDE, GAP, V0 = 0.01, 0.001, 0.5
-PAPER_MOMENTUM_ERROR = 3.7e-10
+QUICK_GAP, QUICK_DURATION = 1e-4, 1.2e-3  # quick: 0.1 mm apart, stopped after the rebound
 
 
-def simulate(duration, gap=GAP, distribution="paper", samples=600):
-    import fdem
+def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
     from yade import O
-    O.reset()
-    mat = fdem.material(young=30e9, poisson=0.25, density=2700, damping=9e3, normal_penalty=90e9, shear_penalty=90e9)
-    block1 = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, 0.001, pattern="cross"), mat, velocity=(V0, 0))
-    block2 = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, 0.001, pattern="cross", origin=(SIDE + gap, 0)), mat)
-    O.engines = fdem.engines(contact="energy", distribution=distribution, dt=3e-8)
+    scene = collision.build(model, gap=gap)
+    block1, block2 = scene["block1"], scene["block2"]
     p0 = block1.momentum() + block2.momentum()
     steps = int(round(duration / O.dt))
     keys = ("t", "p1", "p2", "dp", "kinetic", "strain", "contact", "dissipated", "total")
@@ -43,34 +38,33 @@ def simulate(duration, gap=GAP, distribution="paper", samples=600):
         for k in ("kinetic", "strain", "contact", "dissipated", "total"):
             series[k].append(e[k])
 
-    fdem.run(1)
+    fdem.run(1)  # the energy ledger starts after the first step
     sample()
     fdem.run(steps, max(1, steps // samples), sample)
     out = {k: np.array(v) for k, v in series.items()}
-    out.update(p0=float(np.hypot(*p0)), triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
+    out.update(p0=float(np.hypot(*p0)), triangles=scene.info["triangles"],
                v1=block1.velocity()[0], v2=block2.velocity()[0])
     return out
 
 
 def main():
-    args = _common.parse_args(__doc__.splitlines()[0])
-    # quick: the blocks start 0.1 mm apart and the run stops after the rebound (1.2 ms)
-    run = simulate(1.2e-3, gap=1e-4) if args.quick else simulate(6e-3)
+    args = harness.parse_args(__doc__.splitlines()[0])
+    run = simulate(QUICK_DURATION, gap=QUICK_GAP) if args.quick else simulate(collision.DURATION)
     ledger = run["total"] + run["dissipated"]
     ledger_error = float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
     dp_max = float(run["dp"].max())
-    _common.report("Block collision (paper 3.1)", [
-        ("triangles", run["triangles"], 800, ""),
-        ("max |p(t) - p0| [kg m/s per m]", dp_max, PAPER_MOMENTUM_ERROR, "paper: ~3.7e-10"),
-        ("relative momentum error", dp_max / run["p0"], PAPER_MOMENTUM_ERROR / run["p0"], ""),
+    harness.report("Block collision (paper 3.1)", [
+        ("triangles", run["triangles"], collision.PAPER_TRIANGLES, ""),
+        ("max |p(t) - p0| [kg m/s per m]", dp_max, collision.PAPER_MOMENTUM_ERROR, "paper: ~3.7e-10"),
+        ("relative momentum error", dp_max / run["p0"], collision.PAPER_MOMENTUM_ERROR / run["p0"], ""),
         ("final velocity block 1 [m/s]", run["v1"], "", "momentum exchanged, damped collision"),
         ("final velocity block 2 [m/s]", run["v2"], "", ""),
         ("energy ledger error", ledger_error, 0.0, "max |E + D - E0| / E0"),
         ("dissipated fraction", float(run["dissipated"][-1] / ledger[0]), "", "viscous eta D"),
     ])
-    _common.write_metrics(args.out, {
+    harness.write_metrics(args.out, {
         "triangles": int(run["triangles"]), "momentum_error_max": dp_max, "momentum_error_rel": dp_max / run["p0"],
-        "momentum_error_paper": PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
+        "momentum_error_paper": collision.PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
         "dissipated_fraction": float(run["dissipated"][-1] / ledger[0]),
         "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick),
     })
@@ -78,9 +72,7 @@ def main():
 
 
 def plot(run, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = harness.pyplot()
     t = run["t"] * 1e3
     fig, ax = plt.subplots(1, 3, figsize=(15, 4))
     ax[0].plot(t, run["p1"], label="Block-1")
@@ -90,7 +82,7 @@ def plot(run, out):
     ax[0].set(xlabel="t [ms]", ylabel="momentum [kg m/s per m]", title="Momentum (Fig. 3b)")
     ax[0].legend()
     ax[1].semilogy(t, np.maximum(run["dp"], 1e-20))
-    ax[1].axhline(PAPER_MOMENTUM_ERROR, color="r", ls="--", label="paper's max error")
+    ax[1].axhline(collision.PAPER_MOMENTUM_ERROR, color="r", ls="--", label="paper's max error")
     ax[1].set(xlabel="t [ms]", ylabel="|p(t) - p0|", title="Momentum error")
     ax[1].legend()
     for k in ("kinetic", "strain", "contact", "dissipated"):
@@ -98,7 +90,7 @@ def plot(run, out):
     ax[2].plot(t, (run["total"] + run["dissipated"]) * 1e6, "k--", label="total + dissipated")
     ax[2].set(xlabel="t [ms]", ylabel="energy [uJ/m]", title="Energy ledger")
     ax[2].legend()
-    _common.save_figure(fig, out, "block_collision")
+    harness.save_figure(fig, out, "block_collision")
 
 
 if __name__ == "__main__":
