@@ -1,6 +1,7 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
 """Paper section 3.2, frictional sliding (Figs. 4-6): a 10 mm square block (Block-1) on the 30 deg
-incline of a fixed right-triangle block (Block-2), under gravity g = 9.8 m/s^2, from rest
-(E = 30 GPa, nu = 0.2, rho = 2700 kg/m^3, P_n = P_s = 300 GPa, eta = 1.8e4 kg/(m s),
+incline of a fixed right-triangle block (Block-2), under gravity g = 9.8 m/s^2, from rest (the case
+fdem.cases.incline: E = 30 GPa, nu = 0.2, rho = 2700 kg/m^3, P_n = P_s = 300 GPa, eta = 1.8e4 kg/(m s),
 dt = 6e-8 s, unstructured Delaunay elements of 2.5 mm, 0.18 s simulated).
 
 Analytical solution (Eqs. 33-36), psi = 30 deg, a = g (sin psi - mu cos psi) for mu < tan psi and
@@ -45,104 +46,28 @@ Deviations from the paper (stated in metrics.json too):
 Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR]
 """
 import math
-import os
-import sys
-import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
-import _common  # noqa: E402
+import fdem
+from fdem import harness
+from fdem.cases import incline
+from fdem.cases.incline import DT, PSI, TANGENT, NORMAL, SIDE, acceleration, analytical_forces
 
-SIDE, SIZE = 0.01, 0.0025
-PSI = math.radians(30.0)
-G = 9.8
-E, NU, RHO, PN, PS, ETA, DT = 30e9, 0.2, 2700.0, 300e9, 300e9, 1.8e4, 6e-8
-HEIGHT, HEIGHT_QUICK = 0.06, 0.01   # vertical leg of Block-2 [m]
-BAND, CORE = 2 * SIZE, 0.02         # fine band under the incline, coarse rest of Block-2 [m]
-START = SIZE                        # Block-1's up-slope lower corner below Block-2's top vertex [m]
-DURATION, DURATION_QUICK = 0.18, 0.012
+DURATION_QUICK = 0.012
 T_SETTLE = 1e-3                     # settling interval left out of the error windows [s]
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
-PAPER_TRIANGLES = 1352
-
-TANGENT = np.array([math.cos(PSI), -math.sin(PSI)])  # down-slope unit vector along the incline
-NORMAL = np.array([math.sin(PSI), math.cos(PSI)])    # outward normal of the incline
 
 
-def acceleration(mu):
-    """Analytical acceleration along the incline (Eqs. 33-34): zero when the block sticks."""
-    return max(0.0, G * (math.sin(PSI) - mu * math.cos(PSI)))
-
-
-def analytical_forces(mu, mass):
-    """Eqs. 35-36: (F_n, F_s) of Block-2 on Block-1 [N/m], F_s positive up the slope."""
-    fn = mass * G * math.cos(PSI)
-    return fn, (mass * G * math.sin(PSI) if mu >= math.tan(PSI) else mu * fn)
-
-
-def _split(p, q, h):
-    """Points splitting segment p -> q into equal pieces <= h, p included and q excluded."""
-    n = max(1, math.ceil(np.linalg.norm(q - p) / h - 1e-9))
-    return [p + (q - p) * k / n for k in range(n)]
-
-
-def incline_mesh(height, size=SIZE, band=BAND, core=CORE):
-    """Block-2: the right triangle (0, 0), (height / tan psi, 0), (0, height), its incline split into
-    pieces <= size. A band of depth ``band`` under the incline is meshed at ``size`` and the rest at
-    ``core``, the two meshes sharing the interface nodes; ``band=None`` meshes it all at ``core``."""
-    import fdem
-    from fdem.mesh import Mesh
-    lx = height / math.tan(PSI)
-    a, b, c = np.array([0.0, 0.0]), np.array([lx, 0.0]), np.array([0.0, height])
-    if band is None:
-        return fdem.mesh.polygon([a] + _split(b, c, size) + [c], core)
-    bp = np.array([lx - band / math.sin(PSI), 0.0])
-    cp = np.array([0.0, height - band / math.cos(PSI)])
-    # a tiny margin keeps the mesher from splitting pieces of exactly `size` again
-    fine = fdem.mesh.polygon(_split(bp, b, size) + _split(b, c, size) + _split(c, cp, size) + _split(cp, bp, size),
-                             size * (1 + 1e-9))
-    u = (bp - cp) / np.linalg.norm(bp - cp)
-    across = np.array([-u[1], u[0]])
-    tol = 1e-9 * height
-    on = np.abs((fine.nodes - cp) @ across) < tol
-    iface = fine.nodes[on][np.argsort((fine.nodes[on] - cp) @ u)]  # cp ... bp
-    rest = fdem.mesh.polygon([a] + _split(a, bp, core)[1:] + list(iface[::-1][:-1]) + _split(cp, a, core), core)
-    if np.count_nonzero(np.abs((rest.nodes - cp) @ across) < tol) != np.count_nonzero(on):
-        raise RuntimeError("the coarse part of Block-2 split the interface: the meshes do not conform")
-    nodes = np.concatenate([fine.nodes, rest.nodes])
-    keys, index = np.unique(np.round(nodes / tol).astype(np.int64), axis=0, return_inverse=True)
-    index = index.ravel()
-    merged = np.empty((len(keys), 2))
-    merged[index] = nodes
-    mesh = Mesh(merged, index[np.concatenate([fine.triangles, rest.triangles + len(fine.nodes)])])
-    e = mesh.boundary_edges()
-    mid = 0.5 * (mesh.nodes[e[:, 0]] + mesh.nodes[e[:, 1]])
-    if np.any((np.abs((mid - cp) @ across) < tol) & ((mid - cp) @ u > tol) & ((bp - mid) @ u > tol)):
-        raise RuntimeError("Block-2's two meshes leave a seam on the interface")
-    return mesh
-
-
-def block_mesh(height):
-    """Block-1: the Delaunay-meshed square, its lower edge on the incline, START below the top vertex."""
-    import fdem
-    q = np.array([0.0, height]) + START * TANGENT
-    return fdem.mesh.rectangle(SIDE, SIDE, SIZE, pattern="delaunay").rotated(-PSI).translated(*q)
-
-
-def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, distribution="paper"):
+def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper"):
     """One friction case; returns the time series (t, s, v, fn, fs, pairs, sliding, energies) and
     the run's sizes and timings."""
-    import fdem
     from yade import O
-    O.reset()
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN, shear_penalty=PS,
-                        friction=mu)
-    block1 = fdem.add_body(block_mesh(height), mat)
-    block2 = fdem.add_body(incline_mesh(height, band=band, core=core), mat, fixed=True)
-    # checked against the critical step of the DOFs the integrator moves, i.e. of Block-1's elements
-    O.engines = fdem.engines(contact="energy", gravity=(0.0, -G), distribution=distribution, dt=DT)
-    critical = fdem.time_steps()["critical_elements"]
+    scene = incline.build(model, mu=mu, height=height)
+    if scene.capped:
+        raise RuntimeError(f"the paper's dt = {DT} s is above a stability bound: {scene.info}")
+    block1, block2 = scene["block"], scene["incline"]
+    critical = scene.info["critical_elements"]  # of the DOFs the integrator moves: Block-1's elements
     x0 = block1.centroid()
     keys = ("t", "s", "v", "fn", "fs", "pairs", "sliding", "overlap", "settlement",
             "kinetic", "strain", "contact", "gravity", "dissipated", "friction", "boundary_work", "total")
@@ -172,17 +97,17 @@ def simulate(mu, duration, height=HEIGHT, band=BAND, core=CORE, samples=1500, di
             series[k].append(e[k])
 
     steps = int(round(duration / DT))
-    start = time.perf_counter()
-    fdem.run(1)  # the energy ledger (gravity potential included) starts after the first step
-    sample()
-    fdem.run(steps - 1, max(1, steps // samples), sample)
-    wall = time.perf_counter() - start
+    with harness.Stopwatch() as clock:
+        fdem.run(1)  # the energy ledger (gravity potential included) starts after the first step
+        sample()
+        fdem.run(steps - 1, max(1, steps // samples), sample)
+    wall = clock.wall
     out = {k: np.array(v) for k, v in series.items()}
     out.update(mu=mu, mass=block1.mass(), steps=steps, wall=wall, step_cost=wall / steps,
                triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
                triangles_block1=len(block1.triangle_ids), triangles_block2=len(block2.triangle_ids),
                incline_length=height / math.sin(PSI), block1_critical_dt=critical,
-               contained_pairs=int(O.engines[2].lawDispatcher.functors[0].containedPairs))
+               contained_pairs=int(fdem.engine("contact_law").containedPairs))
     return out
 
 
@@ -247,21 +172,21 @@ def analyse(run):
 
 
 def main():
-    args = _common.parse_args(__doc__.splitlines()[0])
-    duration = DURATION_QUICK if args.quick else DURATION
-    height = HEIGHT_QUICK if args.quick else HEIGHT
+    args = harness.parse_args(__doc__.splitlines()[0])
+    duration = DURATION_QUICK if args.quick else incline.DURATION
+    height = incline.HEIGHT_QUICK if args.quick else incline.HEIGHT
     cases = sorted(set(KINEMATIC_MU) | set(FORCE_MU))
-    start = time.perf_counter()
-    runs = {mu: simulate(mu, duration, height=height) for mu in cases}
-    total_wall = time.perf_counter() - start
+    with harness.Stopwatch() as clock:
+        runs = {mu: simulate(mu, duration, height=height) for mu in cases}
+    total_wall = clock.wall
     res = {mu: analyse(r) for mu, r in runs.items()}
     r0 = runs[cases[0]]
-    full_steps = int(round(DURATION / DT))
+    full_steps = int(round(incline.DURATION / DT))
     rows = [
-        ("triangles (Block-1 + Block-2)", r0["triangles"], PAPER_TRIANGLES,
+        ("triangles (Block-1 + Block-2)", r0["triangles"], incline.PAPER_TRIANGLES,
          f"{r0['triangles_block1']} + {r0['triangles_block2']}; Block-2 fine band + coarse core"),
         ("incline length [mm]", r0["incline_length"] * 1e3, "", "paper: 'lateral length 60 mm'"),
-        ("simulated time [s]", duration, DURATION, f"{r0['steps']} steps of {DT:g} s"),
+        ("simulated time [s]", duration, incline.DURATION, f"{r0['steps']} steps of {DT:g} s"),
         ("critical dt, moving DOFs [s]", r0["block1_critical_dt"], DT, "Block-1's elements, viscosity included"),
     ]
     for mu in KINEMATIC_MU:
@@ -307,11 +232,11 @@ def main():
         ("wall time, all cases [s]", total_wall, "", ", ".join(f"mu={mu}: {runs[mu]['wall']:.0f} s" for mu in cases)),
         ("cost per step [s]", cost, "", f"full 0.18 s run at this mesh: {full_steps * cost / 60:.1f} min per case"),
     ]
-    _common.report("Frictional sliding on an incline (paper 3.2)", rows)
-    _common.write_metrics(args.out, {
+    harness.report("Frictional sliding on an incline (paper 3.2)", rows)
+    harness.write_metrics(args.out, {
         "quick": bool(args.quick), "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
         "triangles": int(r0["triangles"]), "triangles_block1": int(r0["triangles_block1"]),
-        "triangles_block2": int(r0["triangles_block2"]), "triangles_paper": PAPER_TRIANGLES,
+        "triangles_block2": int(r0["triangles_block2"]), "triangles_paper": incline.PAPER_TRIANGLES,
         "incline_length": r0["incline_length"], "block2_vertical_leg": height,
         "block1_critical_dt": r0["block1_critical_dt"],
         "wall_time_s": total_wall, "step_cost_s": cost, "full_run_estimate_s_per_case": full_steps * cost,
@@ -336,24 +261,23 @@ def main():
         "deviations": [
             "Block-2 vertical leg 60 mm (incline 120 mm): 'lateral length 60 mm' read as the vertical leg"
             + ("; --quick: vertical leg 10 mm, incline 20 mm" if args.quick else ""),
-            f"Block-2 fixed; meshed at {SIZE} m in a {BAND} m band under the incline, {CORE} m elsewhere",
-            f"Block-1's up-slope lower corner starts {START} m down the incline from Block-2's top vertex",
-        ] + ([f"--quick: {DURATION_QUICK} s per case instead of {DURATION} s"] if args.quick else []),
+            f"Block-2 fixed; meshed at {incline.SIZE} m in a {incline.BAND} m band under the incline, "
+            f"{incline.CORE} m elsewhere",
+            f"Block-1's up-slope lower corner starts {incline.START} m down the incline from Block-2's top vertex",
+        ] + ([f"--quick: {DURATION_QUICK} s per case instead of {incline.DURATION} s"] if args.quick else []),
     })
     plot(runs, args.out)
 
 
 def plot(runs, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = harness.pyplot()
     # Fig. 4b: the mesh
     height = runs[min(runs)]["incline_length"] * math.sin(PSI)
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    incline_mesh(height).plot(ax, color="tab:blue", lw=0.5)
-    block_mesh(height).plot(ax, color="tab:red", lw=0.6)
+    incline.incline_mesh(height).plot(ax, color="tab:blue", lw=0.5)
+    incline.block_mesh(height).plot(ax, color="tab:red", lw=0.6)
     ax.set(xlabel="x [m]", ylabel="y [m]", title="Block-1 on the incline of Block-2 (Fig. 4b)")
-    _common.save_figure(fig, out, "incline_sliding_mesh")
+    harness.save_figure(fig, out, "incline_sliding_mesh")
     # Fig. 5: displacement and velocity along the incline
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for mu in KINEMATIC_MU:
@@ -368,7 +292,7 @@ def plot(runs, out):
     ax[1].set(xlabel="t [s]", ylabel="velocity v [m/s]", title="(b) Velocity of Block-1 (Fig. 5b)")
     for a in ax:
         a.legend(fontsize=8)
-    _common.save_figure(fig, out, "incline_sliding_kinematics")
+    harness.save_figure(fig, out, "incline_sliding_kinematics")
     # Fig. 6: contact forces (top) and their relative deviation from Eqs. 35-36 (bottom)
     fig, ax = plt.subplots(2, 2, figsize=(12, 8), sharex="col")
     for k, (mu, tag) in enumerate(zip(FORCE_MU, "ab")):
@@ -386,7 +310,7 @@ def plot(runs, out):
         ax[1, k].plot(t[w], (r["fs"][w] - fs_a) / fs_a, lw=0.6, label="(F_s - Eq. 36) / Eq. 36")
         ax[1, k].set(xlabel="t [s]", ylabel="relative deviation", title=f"after the settling interval ({T_SETTLE:g} s)")
         ax[1, k].legend(fontsize=8)
-    _common.save_figure(fig, out, "incline_sliding_forces")
+    harness.save_figure(fig, out, "incline_sliding_forces")
     # energy ledger of every case
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for mu, r in runs.items():
@@ -395,7 +319,7 @@ def plot(runs, out):
     ax.set(xlabel="t [s]", ylabel="L(t) - L(0) [pJ/m]",
            title="Energy ledger L = total + dissipated - boundary work")
     ax.legend(fontsize=8)
-    _common.save_figure(fig, out, "incline_sliding_energy")
+    harness.save_figure(fig, out, "incline_sliding_energy")
 
 
 if __name__ == "__main__":

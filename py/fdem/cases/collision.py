@@ -12,8 +12,6 @@ a peak force v0 sqrt(k m_r) (m_r = m / 2). The gap between the blocks is not giv
 """
 import math
 
-import numpy as np
-
 from .. import models
 from . import Scene, check_model
 

@@ -9,7 +9,6 @@ stock law instead starts each contact from the shear force of the contact handle
 inherits A's friction mu F_n every step and is dragged along -x at the speed v = mu F_n / (ks dt)
 at which its own increment ks v dt cancels it (:func:`defect_creep_velocity`).
 """
-from .. import models
 from . import Scene, check_model
 
 SIDE, RHO, G = 0.01, 2700.0, 9.81
