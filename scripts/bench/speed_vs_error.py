@@ -24,25 +24,21 @@ Models (``--models``, default all):
   flickers); the penalty factor multiplies that kn. Not run for the collision (no weight sets its
   kn) nor for the element-size sweep (its kn has no mesh).
 
-The polyhedra models are left out, with the reason in the output and the JSON, when fdem.polyhedra
-cannot be imported.
-
-Cases (``--cases``, default all), each a few ms of simulated time at most:
+Cases (``--cases``, default all; the case modules of fdem.cases build them for every model, this
+script steps, measures and reports), each a few ms of simulated time at most:
 
 * ``incline`` (paper 3.2, mu = 0.2): a 10 mm square (Delaunay, element size h = 2.5 mm) on the 30 deg
   incline of a fixed right triangle, from rest, g = 9.8 m/s^2 (E = 30 GPa, nu = 0.2, rho = 2700,
-  P_n = P_s = 300 GPa, eta = 1.8e4, dt = 6e-8 s), 3 ms. Meshes, constants and analytical values
-  (Eqs. 33-36) come from scripts/paper/incline_sliding.py (imported; its simulate() takes no contact
-  model, time step, penalty or element size, so the scene is built here from its helpers), with its
-  --quick Block-2 (vertical leg 10 mm, incline 20 mm) meshed uniformly at h (its fine-band +
+  P_n = P_s = 300 GPa, eta = 1.8e4, dt = 6e-8 s), 3 ms: fdem.cases.incline (meshes, constants and
+  analytical values, Eqs. 33-36) with its short Block-2 (vertical leg 10 mm, incline 20 mm) meshed uniformly at h (its fine-band +
   coarse-core layout needs a leg longer than 2 h / cos psi, i.e. fails at h = 5 mm). Errors at the
   end T: displacement and velocity along the incline against Eqs. 33-34, |x(T) - x_a(T)| / x_a(T)
   (s: centroid displacement, v: mass-weighted mean velocity); normal and tangential contact force of
   Block-2 on Block-1, the mean of the samples over t >= 1 ms against Eqs. 35-36. The FDEM block
   starts just touching (it settles by ~1e-11 m); the rigid prism at rest in the stock contact's
-  static equilibrium (penetrated and tilted: baseline_polyhedra.py's wedge(); the undamped rigid
+  static equilibrium (penetrated and tilted: fdem.polyhedra.wedge(); the undamped rigid
   contact rocks forever if started flat).
-* ``collision`` (paper 3.1): two 10 mm squares ('cross' pattern, h = 1 mm), Block-1 at 0.5 m/s into
+* ``collision`` (paper 3.1, fdem.cases.collision): two 10 mm squares ('cross' pattern, h = 1 mm), Block-1 at 0.5 m/s into
   Block-2 at rest, frictionless, no gravity (E = 30 GPa, nu = 0.25, rho = 2700, P_n = P_s = 90 GPa,
   eta = 9e3, dt = 3e-8 s); a 20 um gap (touch at 40 us), 100 us in all (the elastic blocks' contact
   lasts ~2 L / c = 6 us, the rigid prisms' 0.6 us). Errors: momentum max_t |p(t) - p0| / |p0|;
@@ -51,7 +47,7 @@ Cases (``--cases``, default all), each a few ms of simulated time at most:
   whole-step kinetic energy (mean of the half-step velocities either side) + the flat-face
   potential kn L d^2 / 2 (d from the positions). Sampled every step from 5 us before the touch to
   25 us after, where the ledger peaks.
-* ``resting``: a 10 mm square (3.2's material and mesh) on a fixed 20 x 5 mm slab under g = 9.8,
+* ``resting`` (fdem.cases.resting): a 10 mm square (3.2's material and mesh) on a fixed 20 x 5 mm slab under g = 9.8,
   from rest (FDEM: just touching; prisms: at the static penetration), 2 ms. Error: the normal
   (vertical) contact force, the mean of the samples over t >= 1 ms, against the weight m g.
 
@@ -63,14 +59,15 @@ same window from the block's impulse balance, (P(T) - P(t_s)) / (T - t_s) - m g,
 
 Sweeps (``--sweeps``, default all), one parameter at a time from the paper's values: ``dt`` x 1,
 1/2, 1/4; ``penalty`` (P_n and P_s together) x 0.3, 1, 3; ``mesh`` (element size h) x 2, 1, 0.5. The
-requested step is used unless it exceeds a stability bound: for FDEM the elements' critical step
-(fdem.time_steps()['critical_elements'], which FDemElasticity enforces) or the full-edge contact
-bound 2 sqrt(m_node / k) over the moving bodies' elements (the 'critical_contact' of
-fdem.time_steps() without the fixed bodies); for the prisms fdem.polyhedra.critical_dt(). It is then
+requested step is used unless it exceeds a stability bound (fdem.capped_dt): for FDEM the elements'
+critical step (fdem.time_steps()['critical_elements'], which FDemElasticity enforces) or the
+full-edge contact bound 2 sqrt(m_node / k) over the moving bodies' elements
+(fdem.time_steps()['critical_contact']); for the prisms fdem.polyhedra.time_steps()'s estimate
+(fdem.polyhedra.capped_dt). It is then
 0.9 x the binding bound, and the row says "(capped)": the cost of a stiffer penalty or a finer mesh
 includes the smaller step.
 
-Timing: one OpenMP thread; the steps run by O.step() in the calling thread in chunks between
+Timing: one OpenMP thread; the steps run by fdem.run in the calling thread in chunks between
 samples, and only the chunks are timed (building, the first step, sampling excluded): wall seconds
 and the thread's CPU seconds (time.thread_time, which does not grow while other processes hold the
 core) per simulated second. The 1-min load average is recorded before and after each run.
@@ -87,7 +84,7 @@ to results/bench.
 """
 import argparse
 import contextlib
-import importlib.util
+import inspect
 import math
 import os
 import sys
@@ -97,28 +94,26 @@ import traceback
 
 import numpy as np
 
+import fdem
+from fdem import harness, models
+from fdem.cases import collision, incline, resting
+
 SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
-sys.path.insert(0, os.path.dirname(SCRIPT))
-import _common  # noqa: E402
 
-PAPER_DIR = os.path.join(_common.REPO, "scripts", "paper")
-
-MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza", "polyhedra", "polyhedra/soft")
-POLYHEDRA = ("polyhedra", "polyhedra/soft")
+MODELS = models.MODELS
+POLYHEDRA = models.POLYHEDRA_MODELS
 CASES = ("incline", "collision", "resting")
+CASE_MODULES = {"incline": incline, "collision": collision, "resting": resting}
 SWEEPS = {"dt": (1.0, 0.5, 0.25), "penalty": (0.3, 1.0, 3.0), "mesh": (2.0, 1.0, 0.5)}
 QUICK_POINTS = (("paper", 1.0), ("dt", 0.5))  # polyhedra/soft: the paper point only
-DT_CAP = 0.9          # a capped time step is this fraction of the binding stability bound
 
-MU = 0.2              # incline friction (the paper's Fig. 6a case)
-H_INCLINE = 0.01      # vertical leg of the short Block-2 of scripts/paper/incline_sliding.py [m]
-G = 9.8
-# collision (3.1)
-E31, NU31, RHO31, PN31, ETA31, DT31, H31 = 30e9, 0.25, 2700.0, 90e9, 9e3, 3e-8, 0.001
-SIDE31, V031, GAP31 = 0.01, 0.5, 2e-5
-# polyhedra/soft: kn giving a static penetration of 100 x CGAL's DISTANCE_LIMIT (2e-11 m), as
-# scripts/paper/baseline_polyhedra.py's soft variant
-SOFT_PENETRATION = 100 * 2e-11
+MU = incline.MU       # incline and resting friction (the paper's Fig. 6a case)
+GAP31 = 2e-5          # collision gap: the blocks touch at 40 us
+# the cases' options here: the incline's short Block-2 meshed uniformly at h (the banded layout
+# needs a leg longer than 2 h / cos psi); only the collision tracks the energy ledger
+CASE_OPTIONS = {"incline": dict(mu=MU, height=incline.HEIGHT_QUICK, layout="uniform", track_energy=False),
+                "resting": dict(mu=MU, track_energy=False),
+                "collision": dict(gap=GAP31, track_energy=True)}
 
 # durations [s]: (simulated time, settling interval left out of the force means, samples)
 FULL = {"incline": (3e-3, 1e-3, 150), "collision": (1e-4, 0.0, 200), "resting": (2e-3, 1e-3, 150)}
@@ -135,128 +130,23 @@ ERRORS = {  # per case: (key, column title, plotted)
 IMPULSE = {"normal_force_error": "normal_force_impulse_error", "shear_force_error": "shear_force_impulse_error"}
 
 
-def _load_paper(name):
-    """Import scripts/paper/<name>.py as a module (its helpers and constants; not its main())."""
-    spec = importlib.util.spec_from_file_location(f"paper_{name}", os.path.join(PAPER_DIR, name + ".py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def _polyhedra():
-    """(fdem.polyhedra module or None, reason)."""
-    try:
-        from fdem import polyhedra as ph
-        for name in ("material", "add_prism", "engines", "penalty_length", "stiffness", "critical_dt",
-                     "contact_force", "static_penetration"):
-            if not hasattr(ph, name):
-                raise AttributeError(f"fdem.polyhedra has no {name}")
-        return ph, None
-    except Exception as exc:  # noqa: BLE001 -- missing or broken: leave the model out
-        return None, f"fdem.polyhedra unavailable ({type(exc).__name__}: {exc})"
-
-
 # --- running and timing -----------------------------------------------------------------------------
-def _chunks(steps, samples, dense=None):
-    """Chunk lengths for ``steps`` steps with ``samples`` samples evenly spaced, and one after every
-    step inside ``dense = (first, last)`` (step indices), if given."""
-    stride = max(1, steps // samples)
-    out, done = [], 0
-    while done < steps:
-        if dense is not None and dense[0] <= done < dense[1]:
-            n = 1
-        else:
-            n = min(stride, steps - done)
-            if dense is not None and done < dense[0]:
-                n = min(n, dense[0] - done)
-        out.append(n)
-        done += n
-    return out
+def _run_sampled(chunks, sample):
+    """fdem.run over ``chunks``, ``sample()`` after each; returns (wall s of the chunks, CPU s of
+    this thread in them, steps, per-chunk wall per step). A chunk's wall time is taken between the
+    end of one sample and the start of the next (fdem.run's timers, ~1 us, included)."""
+    marks = [time.perf_counter()]
 
-
-def _advance(chunks, sample):
-    """Advance the scene chunk by chunk, calling ``sample()`` after each; returns (wall s of the
-    chunks, CPU s of this thread in them, steps, per-chunk wall per step). The steps run by O.step()
-    in the calling thread (like fdem.run; ~1 us per step of Python overhead, measured on an empty
-    scene, against O.run's thread), so that its CPU time (time.thread_time) is the simulation's:
-    unlike the wall time, it does not grow when other processes take the core."""
-    from yade import O
-    step = O.step
-    wall, cpu, timed, rates = 0.0, 0.0, 0, []
-    for n in chunks:
-        it = O.iter
-        c0, t0 = time.thread_time(), time.perf_counter()
-        for _ in range(n):
-            step()
-        w, c = time.perf_counter() - t0, time.thread_time() - c0
-        assert O.iter - it == n, (O.iter, it, n)
-        wall += w
-        cpu += c
-        timed += n
-        rates.append(w / n)
+    def timed_sample():
+        marks.append(time.perf_counter())
         sample()
-    return wall, cpu, timed, rates
+        marks.append(time.perf_counter())
+
+    spent = fdem.run(chunks=chunks, callback=timed_sample)
+    rates = [(marks[2 * k + 1] - marks[2 * k]) / n for k, n in enumerate(chunks)]
+    return spent.wall, spent.cpu, spent.steps, rates
 
 
-def _cap_dt(requested, bounds):
-    """The requested step if it is below every stability bound, else 0.9 x the smallest bound."""
-    bound = min(bounds)
-    if requested <= bound:
-        return requested, False
-    return DT_CAP * bound, True
-
-
-def _contact_bound(meshes, density, pn):
-    """fdem.time_steps()'s 'critical_contact', 2 sqrt(m_node / k) with m_node = rho A / 3 and
-    k = P_n L^2 / A (L the longest edge), over the elements of the given (moving) meshes only: the
-    fixed bodies' elements, which the integrator does not move, do not count."""
-    out = math.inf
-    for m in meshes:
-        p = m.nodes[m.triangles]
-        edges = np.linalg.norm(p[:, [1, 2, 0]] - p, axis=2).max(axis=1)
-        areas = m.areas()
-        k = pn * edges ** 2 / areas
-        out = min(out, float(np.min(2 * np.sqrt(density * areas / 3 / k))))
-    return out
-
-
-def _fdem_dt(requested, moving, density, pn):
-    """(dt, capped, bounds): dt = the requested step unless above the elements' critical step
-    (which FDemElasticity enforces) or the contact bound of the moving elements."""
-    import fdem
-    crit_el = fdem.time_steps()["critical_elements"]
-    crit_ct = _contact_bound(moving, density, pn)
-    dt, capped = _cap_dt(requested, (crit_el, crit_ct))
-    return dt, capped, {"critical_elements": crit_el, "critical_contact_moving": crit_ct}
-
-
-def _fdem_engines(model, dt, gravity=(0.0, 0.0), track_energy=False):
-    import fdem
-    contact = "munjiza" if model == "munjiza" else "energy"
-    distribution = "variational" if model == "energy/variational" else "paper"
-    potential = "body" if model == "energy/body" else "pair"
-    return fdem.engines(contact=contact, gravity=gravity, dt=dt, track_energy=track_energy, distribution=distribution,
-                        potential=potential)
-
-
-def _body_force(node_ids):
-    """Total force on a deformable body from O.forces (its nodes' sum: the internal elastic and
-    viscous forces cancel, gravity is added by the integrator, not there) = the contact force."""
-    from yade import O
-    f = np.zeros(2)
-    for i in node_ids:
-        v = O.forces.f(int(i))
-        f += (v[0], v[1])
-    return f
-
-
-def _prism_force(prism):
-    from yade import O
-    v = O.forces.f(prism.id)
-    return np.array([v[0], v[1]]) / prism.thickness
-
-
-# --- scenes -------------------------------------------------------------------------------------------
 class Setup:
     """The scene parameters of one run: factors on the paper's dt, penalty and element size."""
 
@@ -267,41 +157,27 @@ class Setup:
         self.duration, self.settle, self.samples = duration * scale, settle * scale, samples
 
 
-def _sliding_block(inc, h):
-    import fdem
-    q = np.array([0.0, H_INCLINE]) + inc.START * inc.TANGENT
-    return fdem.mesh.rectangle(inc.SIDE, inc.SIDE, h, pattern="delaunay").rotated(-inc.PSI).translated(*q)
+def _build(model, s):
+    return CASE_MODULES[s.case].build(model, dt=s.f_dt, penalty=s.f_pen, mesh=s.f_mesh, **CASE_OPTIONS[s.case])
 
 
-def _incline_mesh(inc, h):
-    return inc.incline_mesh(H_INCLINE, size=h, band=None, core=h)
-
-
-def _resting_meshes(h, side):
-    import fdem
-    block = fdem.mesh.rectangle(side, side, h, pattern="delaunay")
-    base = fdem.mesh.rectangle(2 * side, 0.5 * side, h, origin=(-0.5 * side, -0.5 * side), pattern="delaunay")
-    return block, base
-
-
-def _frame(case, inc):
+def _frame(case):
     """(tangent, normal) of the contact face: along the incline (down-slope) and its outward normal,
-    or x and y for the resting block."""
-    if case == "incline":
-        return inc.TANGENT, inc.NORMAL
-    return np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    or along the slab's top and its normal for the resting block."""
+    mod = CASE_MODULES[case]
+    return mod.TANGENT, mod.NORMAL
 
 
-def _kinematic_sampler(series, frame, centroid, velocity, momentum, force):
+def _kinematic_sampler(series, frame, block):
     tangent, normal = frame
-    x0 = centroid()
+    x0 = block.centroid()
 
     def sample():
-        f = force()  # force of Block-2 on Block-1
-        p = momentum()
+        f = block.resultant_force()  # the contact force of Block-2 on Block-1
+        p = block.momentum()
         series["t"].append(_O().time)
-        series["s"].append(float((centroid() - x0) @ tangent))
-        series["v"].append(float(velocity() @ tangent))
+        series["s"].append(float((block.centroid() - x0) @ tangent))
+        series["v"].append(float(block.velocity() @ tangent))
         series["fn"].append(float(f @ normal))
         series["fs"].append(float(-f @ tangent))
         series["pn"].append(float(p @ normal))
@@ -320,113 +196,49 @@ def _new_series(keys=("t", "s", "v", "fn", "fs", "pn", "pt")):
     return {k: [] for k in keys}
 
 
-def _gravity_case_fdem(model, s, inc):
-    """incline or resting with a deformable FDEM block; returns the time series and run facts."""
-    import fdem
-    O = _O()
-    O.reset()
-    h = inc.SIZE * s.f_mesh
-    pn = inc.PN * s.f_pen
-    mat = fdem.material(young=inc.E, poisson=inc.NU, density=inc.RHO, damping=inc.ETA,
-                        normal_penalty=pn, shear_penalty=inc.PS * s.f_pen, friction=MU)
-    if s.case == "incline":
-        m1, m2 = _sliding_block(inc, h), _incline_mesh(inc, h)
+def _run_info(scene, steps, timing, keys):
+    wall, cpu, timed, rates = timing
+    info = {"dt": scene.dt, "dt_capped": scene.capped}
+    if models.is_polyhedra(scene.model):
+        info["critical_dt"] = scene.info["critical_dt"]
     else:
-        m1, m2 = _resting_meshes(h, inc.SIDE)
-    b1 = fdem.add_body(m1, mat)
-    b2 = fdem.add_body(m2, mat, fixed=True)
-    dt, capped, crit = _fdem_dt(inc.DT * s.f_dt, [m1], inc.RHO, pn)
-    O.engines = _fdem_engines(model, dt, gravity=(0.0, -G))
-    series = _new_series()
-    sample = _kinematic_sampler(series, _frame(s.case, inc), b1.centroid, b1.velocity, b1.momentum,
-                                lambda: _body_force(b1.node_ids))
-    steps = int(round(s.duration / dt))
-    O.step()  # the first step (the collider's first run) untimed
-    wall, cpu, timed, rates = _advance(_chunks(steps - 1, s.samples), sample)
-    info = {"dt": dt, "dt_capped": capped, **crit, "steps": steps, "timed_steps": timed, "wall_s": wall, "cpu_s": cpu,
-            "chunk_step_s": rates, "h": h, "triangles": int(len(b1.triangle_ids) + len(b2.triangle_ids)),
-            "triangles_moving": int(len(b1.triangle_ids)), "mass": b1.mass()}
-    return {k: np.array(v) for k, v in series.items()}, info
+        info.update(critical_elements=scene.info["critical_elements"],
+                    critical_contact_moving=scene.info["critical_contact"])  # over the moving elements
+    info.update(steps=steps, timed_steps=timed, wall_s=wall, cpu_s=cpu, chunk_step_s=rates)
+    info.update({k: scene.info[k] for k in keys})
+    return info
 
 
-def _gravity_case_polyhedra(model, s, inc, ph, base_mod):
-    """incline or resting with rigid prisms, started at rest in the stock contact's static
-    equilibrium. 'polyhedra': kn = P_n / l (l of the FDEM meshes at element size h), ks =
-    (L / h) P_s; 'polyhedra/soft': kn such that the static penetration is SOFT_PENETRATION (as
-    scripts/paper/baseline_polyhedra.py's soft variant), times the penalty factor, ks the same."""
-    O = _O()
-    O.reset()
-    h = inc.SIZE * s.f_mesh
-    side = inc.SIDE
-    mass = inc.RHO * side * side
-    tangent, normal = _frame(s.case, inc)
-    fn_a = mass * G * (math.cos(inc.PSI) if s.case == "incline" else 1.0)
-    top = np.array([0.0, H_INCLINE])
-    q = top + inc.START * inc.TANGENT if s.case == "incline" else np.zeros(2)
-    if model == "polyhedra/soft":
-        pn, ell = s.f_pen * fn_a / (side * SOFT_PENETRATION), 1.0
-    else:
-        pn = inc.PN * s.f_pen
-        if s.case == "incline":
-            ell = ph.penalty_length(_sliding_block(inc, h), _incline_mesh(inc, h),
-                                    select=[lambda m: np.abs((m - q) @ inc.NORMAL) < 1e-9,
-                                            lambda m: np.abs((m - top) @ inc.NORMAL) < 1e-9])
-        else:
-            ell = ph.penalty_length(*_resting_meshes(h, side), select=lambda m: np.abs(m[:, 1]) < 1e-9)
-    mat = ph.material(young=inc.E, poisson=inc.NU, density=inc.RHO, friction=MU, normal_penalty=pn,
-                      shear_penalty=inc.PS * s.f_pen, penalty_length=ell, shear_pairs=side / h)
-    if s.case == "incline":
-        base_outline = [(0, 0), (H_INCLINE / math.tan(inc.PSI), 0), (0, H_INCLINE)]
-    else:
-        base_outline = [(-0.5 * side, -0.5 * side), (1.5 * side, -0.5 * side), (1.5 * side, 0), (-0.5 * side, 0)]
-    ph.add_prism(base_outline, mat, fixed=True, thickness=side)
-    kn = ph.stiffness(mat)[0]
-    ratio = min(MU, math.tan(inc.PSI)) if s.case == "incline" else 0.0
-    if base_mod is not None:
-        trailing, leading = base_mod.wedge(fn_a, ratio, kn, length=side, lever=side / 2)
-    else:  # no wedge(): start flat at the static penetration
-        trailing = leading = fn_a / (kn * side)
-    p0 = q - trailing * normal
-    u = side * tangent - (leading - trailing) * normal
-    u *= side / np.linalg.norm(u)
-    w = np.array([-u[1], u[0]])
-    blk = ph.add_prism([p0, p0 + u, p0 + u + w, p0 + w], mat)
-    crit = ph.critical_dt()
-    dt, capped = _cap_dt(inc.DT * s.f_dt, (crit,))
-    O.engines = ph.engines(gravity=(0.0, -G), dt=dt)
+def _gravity_case(model, s):
+    """incline or resting: a deformable FDEM block (just touching) or a rigid prism (at rest in the
+    stock contact's static equilibrium); returns the time series and run facts."""
+    scene = _build(model, s)
+    block = scene["block"]
     series = _new_series()
-    sample = _kinematic_sampler(series, (tangent, normal), blk.centroid, blk.velocity, blk.momentum,
-                                lambda: _prism_force(blk))
-    steps = int(round(s.duration / dt))
-    O.step()
-    wall, cpu, timed, rates = _advance(_chunks(steps - 1, s.samples), sample)
-    info = {"dt": dt, "dt_capped": capped, "critical_dt": crit, "steps": steps, "timed_steps": timed,
-            "wall_s": wall, "cpu_s": cpu, "chunk_step_s": rates, "h": h, "penalty_length": ell, "kn": kn,
-            "ks": ph.stiffness(mat)[1], "mass": blk.mass(), "static_penetration": fn_a / (kn * side),
-            "start_depths": [trailing, leading], "started_at_equilibrium": base_mod is not None,
-            "samples_in_contact": int(np.count_nonzero(np.array(series["fn"]) != 0.0))}
+    sample = _kinematic_sampler(series, _frame(s.case), block)
+    steps = int(round(s.duration / scene.dt))
+    fdem.run(1)  # the first step (the collider's first run) untimed
+    timing = _run_sampled(harness.sampling_chunks(steps - 1, s.samples), sample)
+    if models.is_polyhedra(model):
+        info = _run_info(scene, steps, timing, ("h", "penalty_length", "kn", "ks", "mass", "static_penetration",
+                                                "start_depths"))
+        info.update(started_at_equilibrium=True,
+                    samples_in_contact=int(np.count_nonzero(np.array(series["fn"]) != 0.0)))
+    else:
+        info = _run_info(scene, steps, timing, ("h", "triangles", "triangles_moving", "mass"))
     return {k: np.array(v) for k, v in series.items()}, info
 
 
 def _collision_dense(dt):
     """Step indices sampled every step: from 5 us before the first touch to 25 us after."""
-    t_touch = GAP31 / V031
+    t_touch = collision.touch_time(GAP31)
     return int((t_touch - 5e-6) / dt), int((t_touch + 25e-6) / dt)
 
 
 def _collision_fdem(model, s):
-    import fdem
     O = _O()
-    O.reset()
-    h = H31 * s.f_mesh
-    pn = PN31 * s.f_pen
-    mat = fdem.material(young=E31, poisson=NU31, density=RHO31, damping=ETA31, normal_penalty=pn, shear_penalty=pn)
-    m1 = fdem.mesh.rectangle(SIDE31, SIDE31, h, pattern="cross")
-    m2 = fdem.mesh.rectangle(SIDE31, SIDE31, h, pattern="cross", origin=(SIDE31 + GAP31, 0))
-    b1 = fdem.add_body(m1, mat, velocity=(V031, 0))
-    b2 = fdem.add_body(m2, mat)
-    dt, capped, crit = _fdem_dt(DT31 * s.f_dt, [m1, m2], RHO31, pn)
-    O.engines = _fdem_engines(model, dt, track_energy=True)
+    scene = _build(model, s)
+    b1, b2 = scene["block1"], scene["block2"]
     p0 = b1.momentum() + b2.momentum()
     series = _new_series(("t", "dp", "ledger"))
 
@@ -437,35 +249,23 @@ def _collision_fdem(model, s):
         series["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"])
         return 0
 
-    steps = int(round(s.duration / dt))
-    O.step()  # the energy ledger starts after the first step
+    steps = int(round(s.duration / scene.dt))
+    fdem.run(1)  # the energy ledger starts after the first step
     sample()
-    wall, cpu, timed, rates = _advance(_chunks(steps - 1, s.samples, _collision_dense(dt)), sample)
-    info = {"dt": dt, "dt_capped": capped, **crit, "steps": steps, "timed_steps": timed, "wall_s": wall, "cpu_s": cpu,
-            "chunk_step_s": rates, "h": h, "triangles": int(len(b1.triangle_ids) + len(b2.triangle_ids)),
-            "p0": float(np.hypot(*p0)), "v_final": [float(b1.velocity()[0]), float(b2.velocity()[0])]}
+    timing = _run_sampled(harness.sampling_chunks(steps - 1, s.samples, _collision_dense(scene.dt)), sample)
+    info = _run_info(scene, steps, timing, ("h", "triangles"))
+    info.update(p0=float(np.hypot(*p0)), v_final=[float(b1.velocity()[0]), float(b2.velocity()[0])])
     return {k: np.array(v) for k, v in series.items()}, info
 
 
-def _collision_polyhedra(s, ph):
-    import fdem
+def _collision_polyhedra(model, s):
     O = _O()
-    O.reset()
-    h = H31 * s.f_mesh
-    side = SIDE31
-    ell = ph.penalty_length(fdem.mesh.rectangle(side, side, h, pattern="cross"), select=lambda m: m[:, 0] > side - 1e-9)
-    mat = ph.material(young=E31, poisson=NU31, density=RHO31, friction=0.0, normal_penalty=PN31 * s.f_pen,
-                      penalty_length=ell)
-    kn = ph.stiffness(mat)[0]
-    a = ph.add_prism([(0, 0), (side, 0), (side, side), (0, side)], mat, velocity=(V031, 0), thickness=side)
-    x2 = side + GAP31
-    b = ph.add_prism([(x2, 0), (x2 + side, 0), (x2 + side, side), (x2, side)], mat, thickness=side)
-    crit = ph.critical_dt()
-    dt, capped = _cap_dt(DT31 * s.f_dt, (crit,))
-    O.engines = ph.engines(dt=dt)
+    scene = _build(model, s)
+    a, b = scene["block1"], scene["block2"]
+    kn, side = scene.info["kn"], collision.SIDE
     masses = np.array([a.mass(), b.mass()])
     p0 = a.momentum() + b.momentum()
-    e0 = 0.5 * masses @ np.array([V031, 0.0]) ** 2
+    e0 = 0.5 * masses @ np.array([collision.V0, 0.0]) ** 2
     raw = _new_series(("t", "iter", "gap", "v1", "v2", "dp"))
 
     def sample():
@@ -477,9 +277,9 @@ def _collision_polyhedra(s, ph):
         raw["dp"].append(float(np.hypot(*(a.momentum() + b.momentum() - p0))))
         return 0
 
-    steps = int(round(s.duration / dt))
-    O.step()
-    wall, cpu, timed, rates = _advance(_chunks(steps - 1, s.samples, _collision_dense(dt)), sample)
+    steps = int(round(s.duration / scene.dt))
+    fdem.run(1)
+    timing = _run_sampled(harness.sampling_chunks(steps - 1, s.samples, _collision_dense(scene.dt)), sample)
     # whole-step energy at the positions x_k of the sample after step k: the kinetic energy of the
     # mean of the half-step velocities v_(k-1/2) (that sample) and v_(k+1/2) (the next one, one step
     # later: every step is sampled around the contact; elsewhere no force acts and v_(k+1/2) =
@@ -489,13 +289,11 @@ def _collision_polyhedra(s, ph):
     v1 = np.where(nxt, 0.5 * (r["v1"] + np.roll(r["v1"], -1)), r["v1"])
     v2 = np.where(nxt, 0.5 * (r["v2"] + np.roll(r["v2"], -1)), r["v2"])
     d = np.maximum(0.0, -r["gap"])
-    ledger = 0.5 * (masses[0] * v1 ** 2 + masses[1] * v2 ** 2) + 0.5 * kn * side * d * d
-    info = {"dt": dt, "dt_capped": capped, "critical_dt": crit, "steps": steps, "timed_steps": timed,
-            "wall_s": wall, "cpu_s": cpu, "chunk_step_s": rates, "h": h, "penalty_length": ell, "kn": kn,
-            "p0": float(np.hypot(*p0)), "e0": float(e0),
-            "v_final": [float(a.velocity()[0]), float(b.velocity()[0])],
-            "contact_samples": int(np.count_nonzero(d > 0)),
-            "unpaired_samples_in_contact": int(np.count_nonzero((d > 0) & ~nxt))}
+    ledger = 0.5 * (masses[0] * v1 ** 2 + masses[1] * v2 ** 2) + collision.flat_potential(kn, d)
+    info = _run_info(scene, steps, timing, ("h", "penalty_length", "kn"))
+    info.update(p0=float(np.hypot(*p0)), e0=float(e0), v_final=[float(a.velocity()[0]), float(b.velocity()[0])],
+                contact_samples=int(np.count_nonzero(d > 0)),
+                unpaired_samples_in_contact=int(np.count_nonzero((d > 0) & ~nxt)))
     return {"t": r["t"], "dp": r["dp"], "ledger": ledger}, info
 
 
@@ -511,7 +309,7 @@ def _force_errors(r, info, s, fn_a, fs_a):
     i0 = int(np.flatnonzero(w)[0])
     span = t[-1] - t[i0]
     m = info["mass"]
-    grav_n = -G * (math.cos(_PSI) if s.case == "incline" else 1.0)  # gravity along the normal
+    grav_n = -incline.G * (math.cos(incline.PSI) if s.case == "incline" else 1.0)  # gravity along the normal
     if span > 0:
         fn_imp = (r["pn"][-1] - r["pn"][i0]) / span - m * grav_n
         out["normal_force_impulse_mean"] = float(fn_imp)
@@ -522,34 +320,30 @@ def _force_errors(r, info, s, fn_a, fs_a):
                    shear_force_fluctuation_std=float(r["fs"][w].std() / fs_a))
         if span > 0:
             # force up the slope: -(dp_t/dt - m g sin psi)
-            fs_imp = -((r["pt"][-1] - r["pt"][i0]) / span - m * G * math.sin(_PSI))
+            fs_imp = -((r["pt"][-1] - r["pt"][i0]) / span - m * incline.G * math.sin(incline.PSI))
             out["shear_force_impulse_mean"] = float(fs_imp)
             out["shear_force_impulse_error"] = float(abs(fs_imp - fs_a) / fs_a)
     return out
 
 
-_PSI = math.radians(30.0)
-
-
-def analyse(case, r, info, s, inc):
+def analyse(case, r, info, s):
     if case == "incline":
-        acc = inc.acceleration(MU)
-        fn_a, fs_a = inc.analytical_forces(MU, info["mass"])
+        fn_a, fs_a = incline.analytical_forces(MU, info["mass"])
         t = r["t"][-1]
-        s_a, v_a = 0.5 * acc * t * t, acc * t
+        s_a, v_a = incline.displacement(MU, t), incline.velocity(MU, t)
+        s_int = incline.leapfrog_displacement(MU, t, info["dt"])
         m = {"final_time": float(t), "displacement_final": float(r["s"][-1]), "displacement_analytical": s_a,
              "velocity_final": float(r["v"][-1]), "velocity_analytical": v_a,
              "displacement_error": float(abs(r["s"][-1] - s_a) / s_a),
              # against the integrator's exact answer for a constant acceleration from rest (YADE's
              # first kick is a full a dt): what is left is the model's error
-             "displacement_error_integrator": float(abs(r["s"][-1] - 0.5 * acc * t * (t + info["dt"]))
-                                                    / (0.5 * acc * t * (t + info["dt"]))),
+             "displacement_error_integrator": float(abs(r["s"][-1] - s_int) / s_int),
              "velocity_error": float(abs(r["v"][-1] - v_a) / v_a)}
         m.update(_force_errors(r, info, s, fn_a, fs_a))
         return m
     if case == "resting":
         return {"final_time": float(r["t"][-1]), "drift_final": float(r["s"][-1]),
-                **_force_errors(r, info, s, info["mass"] * G, None)}
+                **_force_errors(r, info, s, resting.analytical_force(info["mass"])[1], None)}
     # collision
     ledger = r["ledger"]
     l0 = info.get("e0", ledger[0])
@@ -582,18 +376,15 @@ def _stderr_to_file():
 CGAL_WARNING = "Unhandled switch case"
 
 
-def run_one(model, setup, inc, ph, base_mod):
+def run_one(model, setup):
     from yade import O
     load0 = os.getloadavg()[0]
-    t0 = time.perf_counter()
-    with _stderr_to_file() as err:
+    with harness.Stopwatch() as clock, _stderr_to_file() as err:
         if setup.case == "collision":
-            r, info = _collision_polyhedra(setup, ph) if model in POLYHEDRA else _collision_fdem(model, setup)
-        elif model in POLYHEDRA:
-            r, info = _gravity_case_polyhedra(model, setup, inc, ph, base_mod)
+            r, info = (_collision_polyhedra if model in POLYHEDRA else _collision_fdem)(model, setup)
         else:
-            r, info = _gravity_case_fdem(model, setup, inc)
-    total = time.perf_counter() - t0
+            r, info = _gravity_case(model, setup)
+    total = clock.wall
     lines = err["text"].splitlines()
     info["stderr_lines"] = len(lines)
     # the stock polyhedra intersection's 'Unhandled switch case' warning (Polyhedra_support.cpp):
@@ -603,7 +394,7 @@ def run_one(model, setup, inc, ph, base_mod):
     if other:
         info["stderr_sample"] = other[:20]
         sys.stderr.write("\n".join(other[:20]) + "\n")
-    m = analyse(setup.case, r, info, setup, inc)
+    m = analyse(setup.case, r, info, setup)
     rates = np.array(info.pop("chunk_step_s"))
     step_s = info["wall_s"] / info["timed_steps"]
     rec = {"model": model, "case": setup.case, "factors": {"dt": setup.f_dt, "penalty": setup.f_pen,
@@ -641,7 +432,7 @@ def tables(records, failures):
                 rows.append([f["model"], f["varied"], f"{f['value']:g}x", "-", "-", "-",
                              *(["failed"] + ["-"] * (len(ERRORS[case]) - 1))])
         if rows:
-            out[case] = _common.markdown_table(
+            out[case] = harness.markdown_table(
                 ["model", "parameter varied", "value", "dt [s]", "wall s / simulated s", "CPU s / simulated s",
                  *[title for _, title, _ in ERRORS[case]]], rows)
     return out
@@ -670,7 +461,7 @@ def summary_table(records):
             row += ([f"{r['wall_per_simulated_s']:.4g}"] + [_fmt_err(r["errors"].get(k)) for k in keys] if r
                     else ["-"] * (1 + len(keys)))
         rows.append(row)
-    return _common.markdown_table(head, rows) if rows else None
+    return harness.markdown_table(head, rows) if rows else None
 
 
 MARKERS = {"energy/paper": ("tab:blue", "o"), "energy/variational": ("tab:green", "s"), "energy/body": ("tab:cyan", "P"),
@@ -747,7 +538,7 @@ def plot(records, path, title):
 def _args(argv):
     p = argparse.ArgumentParser(prog="speed_vs_error.py", description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="paper parameters and dt/2 only, shorter runs (< 1 min)")
-    p.add_argument("--out", default=os.path.join(_common.REPO, "results", "bench"), help="output folder")
+    p.add_argument("--out", default=os.path.join(harness.REPO, "results", "bench"), help="output folder")
     p.add_argument("--models", default=",".join(MODELS), help="comma-separated subset of " + ", ".join(MODELS))
     p.add_argument("--cases", default=",".join(CASES), help="comma-separated subset of " + ", ".join(CASES))
     p.add_argument("--sweeps", default=",".join(SWEEPS), help="comma-separated subset of " + ", ".join(SWEEPS))
@@ -789,8 +580,8 @@ NOTES = [
     "penalty: the static penetration ~1e-12 m is below CGAL's ~4e-11 m) has a sampled mean far off and an "
     "impulse mean close.",
     "dt '(capped)': the requested step exceeded a stability bound (FDEM: the elements' critical step, or the "
-    "full-edge contact bound of the moving elements; prisms: fdem.polyhedra.critical_dt()); it is then 0.9 x that "
-    "bound.",
+    "full-edge contact bound of the moving elements, fdem.capped_dt; prisms: fdem.polyhedra.capped_dt); it is "
+    "then 0.9 x that bound.",
     "energy/body: its pressure is uniform along a contact, so on the incline friction's overturning moment is carried "
     "by lifting part of the face off and the contact chatters (normal-force scatter ~6 %): its sampled force errors "
     "measure that scatter; the impulse means stay within ~2e-6.",
@@ -810,30 +601,12 @@ def main(argv):
     if not a.scale > 0:
         raise SystemExit("--scale must be positive")
     points = _points(a)
-    info = _common.machine_info()
-    inc = _load_paper("incline_sliding")
+    info = harness.machine_info()
     notes = []
-    ph, ph_reason, base_mod = None, None, None
-    if any(m in POLYHEDRA for m in models):
-        ph, ph_reason = _polyhedra()
-        if ph is None:
-            models = [m for m in models if m not in POLYHEDRA]
-            notes.append(f"polyhedra models left out: {ph_reason}")
-        else:
-            try:
-                base_mod = _load_paper("baseline_polyhedra")
-                if not hasattr(base_mod, "wedge"):
-                    raise AttributeError("no wedge()")
-            except Exception as exc:  # noqa: BLE001
-                base_mod = None
-                notes.append(f"scripts/paper/baseline_polyhedra.py wedge() unavailable ({type(exc).__name__}: {exc}): "
-                             "the prisms start flat at the static penetration")
-    for n in notes:
-        print("note:", n, flush=True)
     durations = QUICK if a.quick else FULL
-    if "collision" in cases and durations["collision"][0] * a.scale < GAP31 / V031 + 1e-5:
+    if "collision" in cases and durations["collision"][0] * a.scale < collision.touch_time(GAP31) + 1e-5:
         raise SystemExit(f"--scale {a.scale:g}: the collision run would end before the blocks separate "
-                         f"(they touch at {GAP31 / V031:g} s)")
+                         f"(they touch at {collision.touch_time(GAP31):g} s)")
     records, failures = [], []
     t_all = time.perf_counter()
     for case in cases:
@@ -846,7 +619,7 @@ def main(argv):
                     factors[varied] = value
                 setup = Setup(case, durations=durations, scale=a.scale, **factors)
                 try:
-                    rec = run_one(model, setup, inc, ph, base_mod)
+                    rec = run_one(model, setup)
                 except Exception as exc:  # noqa: BLE001 -- record and go on
                     failures.append({"model": model, "case": case, "varied": varied, "value": value,
                                      "error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()[-3000:]})
@@ -863,7 +636,7 @@ def main(argv):
                       flush=True)
     total = time.perf_counter() - t_all
     loads = [r["loadavg"][1] for r in records]
-    load_text = f"1-min load average {info['loadavg_at_start'][0]:.2f} at start" + (
+    load_text = f"1-min load average {info['loadavg'][0]:.2f} at start" + (
         f", {min(loads):.2f}-{max(loads):.2f} after the runs" if loads else "")
     mode = "quick" if a.quick else "full"
     md = [f"# Speed against accuracy ({mode})", "",
@@ -888,15 +661,14 @@ def main(argv):
         "benchmark": "speed_vs_error",
         "description": "wall time per simulated second (1 thread) against the error on analytical cases, "
                        "per contact model, sweeping dt, penalty and element size",
-        "command": " ".join(["scripts/yade-fdem", os.path.relpath(SCRIPT, _common.REPO)] + list(argv)),
+        "command": " ".join(["scripts/yade-fdem", os.path.relpath(SCRIPT, harness.REPO)] + list(argv)),
         "options": {"quick": a.quick, "models": models, "cases": cases, "points": points, "scale": a.scale,
                     "durations": {c: dict(zip(("duration", "settle", "samples"), durations[c])) for c in cases},
-                    "dt_cap": DT_CAP},
+                    "dt_cap": inspect.signature(fdem.capped_dt).parameters["fraction"].default},
         "machine": info,
         "loadavg_after_runs": {"min": min(loads) if loads else None, "max": max(loads) if loads else None},
         "total_wall_s": total,
         "notes": notes + NOTES,
-        "models_left_out": {"polyhedra": ph_reason} if ph_reason else {},
         "definitions": {
             "wall_per_simulated_s": "wall time of the timed chunks / timed steps / dt (1 OpenMP thread)",
             "cpu_per_simulated_s": "the same with the calling thread's CPU time (time.thread_time)",
@@ -916,7 +688,7 @@ def main(argv):
         "results": records,
         "failures": failures,
     }
-    path = _common.write_json(os.path.join(a.out, "speed_vs_error.json"), out)
+    path = harness.write_json(os.path.join(a.out, "speed_vs_error.json"), out)
     print()
     print(text)
     print(f"wrote {path}, {md_path}" + (f", {png}" if png else ""))

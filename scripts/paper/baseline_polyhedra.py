@@ -1,7 +1,9 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
 """Comparison baseline for paper sections 3.1 and 3.2: YADE's stock rigid polyhedra contact
 (Ig2_Polyhedra_Polyhedra_PolyhedraGeom + Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys +
 Law2_PolyhedraGeom_PolyhedraPhys_Volumetric, see fdem.polyhedra) on the same 2D scenes, as rigid
-prisms with blocked out-of-plane DOFs, at the FDEM runs' time steps.
+prisms with blocked out-of-plane DOFs, at the FDEM runs' time steps: the cases fdem.cases.collision
+and fdem.cases.incline built with the models 'polyhedra' and 'polyhedra/soft'.
 
 3.1 block collision: two 10 mm squares, Block-1 at 0.5 m/s into Block-2 at rest, frictionless, no
 gravity, 1 mm gap (as scripts/paper/block_collision.py), dt = 3e-8 s, 6e-3 s. Rigid elastic bodies
@@ -25,7 +27,8 @@ penetration; ks = n P_s with n = 4 couples along the 10 mm face (2.5 mm edges). 
   kept. This deviation is what the stock law needs to hold the block steadily.
 The collision (peak penetration ~1e-7 m) uses the paper mapping only.
 
-Initial state of the incline block: at rest in the rigid contact's static equilibrium (see wedge()):
+Initial state of the incline block: at rest in the rigid contact's static equilibrium
+(fdem.polyhedra.wedge()):
 penetrated so that kn x overlap area = m g cos psi, and tilted so that the overlap centroid, where
 the law applies its force, sits e = (F_s / F_n) L / 2 down-slope of the centre and balances the
 friction torque (a triangular overlap with the up-slope corner lifted once e > L / 6, i.e. for
@@ -47,83 +50,37 @@ potential kn L d^2 / 2 (d from the block positions).
 Run: scripts/yade-fdem --python scripts/paper/baseline_polyhedra.py [--quick] [--out DIR]
 """
 import math
-import os
-import sys
-import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0] if __name__ == "__main__" else __file__)))
-import _common  # noqa: E402
-from incline_sliding import G, NORMAL, PSI, TANGENT, acceleration, analytical_forces  # noqa: E402  (geometry, Eqs. 33-36)
+import fdem
+from fdem import harness
+from fdem import polyhedra as ph
+from fdem.cases import collision as c31
+from fdem.cases import incline as c32
+from fdem.cases.incline import NORMAL, TANGENT, acceleration, analytical_forces
 
-SIDE = 0.01
-# 3.1
-V0, GAP, GAP_QUICK = 0.5, 0.001, 1e-4
-E31, NU31, RHO, PN31, DT31 = 30e9, 0.25, 2700.0, 90e9, 3e-8
-DURATION31, DURATION31_QUICK = 6e-3, 1.2e-3
-PAPER_MOMENTUM_ERROR = 3.7e-10
-# 3.2
-HEIGHT, START, SIZE32 = 0.06, 0.0025, 0.0025
-E32, NU32, PN32, PS32, DT32 = 30e9, 0.2, 300e9, 300e9, 6e-8
-DURATION32, DURATION32_QUICK = 0.18, 1.2e-3
+SIDE = c31.SIDE
+DURATION31_QUICK, GAP_QUICK = 1.2e-3, 1e-4
+DURATION32_QUICK = 1.2e-3
 CASES = (0.0, 0.2, 0.4, 0.8)
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
-SOFT_PENETRATION_FACTOR = 100  # soft variant: static penetration = 100 x CGAL's DISTANCE_LIMIT
+MODELS = {"paper": "polyhedra", "soft": "polyhedra/soft"}
 
 
-# --- the FDEM meshes' penalty lengths ------------------------------------------------------------
-def penalty_lengths():
-    """l = S_d / L of the FDEM runs' contact edges: 3.1 (1 mm 'cross' squares) and 3.2 (the 2.5 mm
-    Delaunay block's lower edge and the incline's fine band, as scripts/paper/incline_sliding.py)."""
-    import fdem
-    from fdem import polyhedra as ph
-    l31 = ph.penalty_length(fdem.mesh.rectangle(SIDE, SIDE, 0.001, pattern="cross"),
-                            select=lambda m: m[:, 0] > SIDE - 1e-9)
-    try:
-        import incline_sliding as inc
-        top = np.array([0.0, HEIGHT])
-        q = top + inc.START * inc.TANGENT
-        l32 = ph.penalty_length(inc.block_mesh(HEIGHT), inc.incline_mesh(HEIGHT),
-                                select=[lambda m: np.abs((m - q) @ NORMAL) < 1e-9,
-                                        lambda m: np.abs((m - top) @ NORMAL) < 1e-9])
-        source = "scripts/paper/incline_sliding.py meshes"
-    except Exception as exc:  # no mesher: equilateral 2.5 mm elements, l = sqrt(3)/4 h
-        l32 = math.sqrt(3) / 4 * SIZE32
-        source = f"equilateral estimate ({type(exc).__name__}: {exc})"
-    return l31, l32, source
-
-
-def wedge(fn, ratio, kn, length=SIDE, lever=SIDE / 2):
-    """Static equilibrium of a rigid block on the stock law's contact (F = kn x overlap area, applied
-    at the overlap centroid, i.e. a linear Winkler foundation): depths (trailing, leading) [m] of the
-    up-slope and down-slope lower corners carrying ``fn`` [N/m] with a friction force ratio * fn at
-    the face, whose torque about the centroid (lever ``lever``) the normal force balances by acting
-    e = ratio * lever down-slope of the centre. e <= L/6: trapezoidal overlap; beyond, triangular
-    over 3 (L/2 - e), the trailing corner lifted (negative depth)."""
-    e = ratio * lever
-    if e <= length / 6:
-        mean = fn / (kn * length)
-        half = 6 * e * mean / length
-        return mean - half, mean + half
-    c = 3 * (0.5 * length - e)
-    if c <= 0:
-        raise ValueError(f"friction ratio {ratio} tips the block over")
-    lead = 2 * fn / (kn * c)
-    return lead * (1 - length / c), lead
+def _uncapped(scene, what):
+    if scene.capped:
+        raise RuntimeError(f"{what}: the FDEM run's dt is above the stock contact's estimated critical step "
+                           f"{scene.info['critical_dt']:.4g} s")
+    return scene
 
 
 # --- 3.1 ---------------------------------------------------------------------------------------
-def collision(duration, gap, ell):
+def collision(duration, gap):
     from yade import O
-    from fdem import polyhedra as ph
-    O.reset()
-    mat = ph.material(young=E31, poisson=NU31, density=RHO, friction=0.0, normal_penalty=PN31, penalty_length=ell)
-    kn = ph.stiffness(mat)[0]
-    a = ph.add_prism([(0, 0), (SIDE, 0), (SIDE, SIDE), (0, SIDE)], mat, velocity=(V0, 0), thickness=SIDE)
-    x2 = SIDE + gap
-    b = ph.add_prism([(x2, 0), (x2 + SIDE, 0), (x2 + SIDE, SIDE), (x2, SIDE)], mat, thickness=SIDE)
-    O.engines = ph.engines(dt=DT31)
+    scene = _uncapped(c31.build("polyhedra", gap=gap), "3.1")
+    a, b = scene["block1"], scene["block2"]
+    kn = scene.info["kn"]
     p0 = ph.momentum([a, b])
     e0 = ph.kinetic_energy([a, b])
     steps = int(round(duration / O.dt))
@@ -138,7 +95,7 @@ def collision(duration, gap, ell):
             "t": 0.0}
 
     def sample():
-        f = ph.contact_force(b, a)[0]
+        f = b.contact_force(a)[0]
         if f != 0.0:
             stats["contact_steps"] += 1
             stats["peak"] = max(stats["peak"], abs(f))
@@ -154,33 +111,28 @@ def collision(duration, gap, ell):
             series["p2"].append(b.momentum()[0])
             series["dp"].append(float(np.hypot(*(p - p0))))
             series["kinetic"].append(float(0.5 * masses @ (0.5 * (v + prev["v"])) ** 2))
-            series["stock"].append(ph.energy([a, b])["stock_elastic"])
-            series["flat"].append(0.5 * kn * SIDE * d * d)
+            series["stock"].append(ph.energy()["contact"])
+            series["flat"].append(c31.flat_potential(kn, d))
             series["force"].append(f)
         prev.update(x=np.array([a.centroid()[0], b.centroid()[0]]), v=v, t=O.time)
 
-    start = time.perf_counter()
-    ph.run(steps, 1, sample)
-    wall = time.perf_counter() - start
+    wall = fdem.run(steps, 1, sample).wall
     out = {k: np.array(v) for k, v in series.items()}
-    m_r = 0.5 * a.mass()
-    k = kn * SIDE
     out.update(p0=float(np.hypot(*p0)), e0=e0, v1=float(a.velocity()[0]), v2=float(b.velocity()[0]),
                e_final=ph.kinetic_energy([a, b]), kn=kn, steps=steps, wall=wall, duration=duration, gap=gap,
-               contact_time=stats["contact_steps"] * DT31, contact_time_analytical=math.pi * math.sqrt(m_r / k),
-               peak=stats["peak"], peak_analytical=V0 * math.sqrt(k * m_r), max_vy=stats["max_vy"],
-               max_w=stats["max_w"],
-               critical_dt=ph.critical_dt(), first_contact=stats["first"])
+               contact_time=stats["contact_steps"] * c31.DT, contact_time_analytical=c31.rigid_contact_time(kn, a.mass()),
+               peak=stats["peak"], peak_analytical=c31.rigid_peak_force(kn, a.mass()), max_vy=stats["max_vy"],
+               max_w=stats["max_w"], critical_dt=scene.info["critical_dt"], first_contact=stats["first"])
     return out
 
 
 def analyse_collision(run):
     e0 = run["e0"]
     return {
-        "duration": run["duration"], "gap": run["gap"], "dt": DT31, "kn": run["kn"],
+        "duration": run["duration"], "gap": run["gap"], "dt": c31.DT, "kn": run["kn"],
         "momentum_error_max": float(run["dp"].max()), "momentum_error_rel": float(run["dp"].max() / run["p0"]),
-        "momentum_error_paper": PAPER_MOMENTUM_ERROR,
-        "final_velocities": [run["v1"], run["v2"]], "final_velocities_analytical": [0.0, V0],
+        "momentum_error_paper": c31.PAPER_MOMENTUM_ERROR,
+        "final_velocities": [run["v1"], run["v2"]], "final_velocities_analytical": list(c31.rigid_final_velocities()),
         "kinetic_energy_ratio": run["e_final"] / e0,
         "energy_ledger_error_flat": float(np.max(np.abs(run["kinetic"] + run["flat"] - e0)) / e0),
         "energy_ledger_error_stock": float(np.max(np.abs(run["kinetic"] + run["stock"] - e0)) / e0),
@@ -193,31 +145,13 @@ def analyse_collision(run):
 
 
 # --- 3.2 ---------------------------------------------------------------------------------------
-def incline(mu, duration, ell, variant):
+def incline(mu, duration, variant):
     from yade import O
-    from fdem import polyhedra as ph
-    O.reset()
-    mass = RHO * SIDE * SIDE
-    fn_a, _ = analytical_forces(mu, mass)
-    pairs = SIDE / SIZE32
-    if variant == "paper":
-        kw = dict(normal_penalty=PN32, penalty_length=ell)
-    else:  # static penetration = SOFT_PENETRATION_FACTOR x DISTANCE_LIMIT
-        kw = dict(normal_penalty=fn_a / (SIDE * SOFT_PENETRATION_FACTOR * ph.DISTANCE_LIMIT), penalty_length=1.0)
-    mat = ph.material(young=E32, poisson=NU32, density=RHO, friction=mu, shear_penalty=PS32, shear_pairs=pairs, **kw)
-    kn, ks = ph.stiffness(mat)
-    d = ph.static_penetration(mat, fn_a, SIDE)
-    trailing, leading = wedge(fn_a, min(mu, math.tan(PSI)), kn)
-    top = np.array([0.0, HEIGHT])
-    # start at rest in the rigid contact's static equilibrium: trailing (up-slope) lower corner at
-    # depth `trailing`, leading one at `leading` (negative: lifted), the square tilted accordingly
-    p0 = top + START * TANGENT - trailing * NORMAL
-    u = SIDE * TANGENT - (leading - trailing) * NORMAL
-    u *= SIDE / np.linalg.norm(u)
-    w = np.array([-u[1], u[0]])
-    base = ph.add_prism([(0, 0), (HEIGHT / math.tan(PSI), 0), (0, HEIGHT)], mat, fixed=True, thickness=SIDE)
-    blk = ph.add_prism([p0, p0 + u, p0 + u + w, p0 + w], mat)
-    O.engines = ph.engines(gravity=(0, -G), dt=DT32)
+    # at rest in the rigid contact's static equilibrium: penetrated and tilted (fdem.polyhedra.wedge)
+    scene = _uncapped(c32.build(MODELS[variant], mu=mu, height=c32.HEIGHT), f"3.2 {variant} mu = {mu}")
+    blk, base = scene["block"], scene["incline"]
+    mass = c32.block_mass()
+    kn, ks, d = (scene.info[k] for k in ("kn", "ks", "static_penetration"))
     x0 = blk.centroid()
     steps = int(round(duration / O.dt))
     stride = max(1, steps // 3000)
@@ -243,21 +177,19 @@ def incline(mu, duration, ell, variant):
             series["fs"][i] = float(-f @ TANGENT)
             acc["i"] = i + 1
 
-    start = time.perf_counter()
-    ph.run(steps, 1, sample)
-    wall = time.perf_counter() - start
+    wall = fdem.run(steps, 1, sample).wall
     out = {k: v[:acc["i"]] for k, v in series.items()}
     # impulse balance of the rigid block over the run: the first kick is a full dt, so the velocity
     # at O.time = T carries the impulse of the T / dt steps
     v_end = blk.velocity()
-    t_v = steps * DT32
-    g = np.array([0.0, -G])
+    t_v = steps * c32.DT
+    g = np.array([0.0, -c32.G])
     mean_force = mass * v_end / t_v - mass * g
     out.update(mu=mu, variant=variant, mass=mass, kn=kn, ks=ks, static_penetration=d, steps=steps, wall=wall,
                duration=duration, contact_fraction=acc["contact"] / steps, peak_fn=acc["peak"],
                normal_deviation_deg=acc["normal_dev"], rotation=blk.rotation(),
                fn_impulse=float(mean_force @ NORMAL), fs_impulse=float(-mean_force @ TANGENT),
-               critical_dt=ph.critical_dt())
+               critical_dt=scene.info["critical_dt"])
     return out
 
 
@@ -267,7 +199,7 @@ def analyse_incline(run):
     fn_a, fs_a = analytical_forces(mu, run["mass"])
     # the integrator's exact answer for a constant acceleration from rest: YADE's leapfrog kicks the
     # first velocity by a full a dt, so v = a t and s = a t (t + dt) / 2 at O.time = t
-    s_a, v_a = 0.5 * a * t * (t + DT32), a * t
+    s_a, v_a = c32.leapfrog_displacement(mu, t, c32.DT), c32.velocity(mu, t)
     m = {
         "mu": mu, "variant": run["variant"], "kn": run["kn"], "ks": run["ks"],
         "static_penetration": run["static_penetration"], "acceleration_analytical": a, "final_time": float(t[-1]),
@@ -300,28 +232,29 @@ def analyse_incline(run):
 
 
 def main():
-    args = _common.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(__doc__.splitlines()[0])
     from yade import O
     if O.numThreads != 1:
         print(f"warning: {O.numThreads} OpenMP threads; the stock law's shared shear force races (run with 1)")
-    l31, l32, l32_source = penalty_lengths()
-    start = time.perf_counter()
-    if args.quick:
-        c = collision(DURATION31_QUICK, GAP_QUICK, l31)
-    else:
-        c = collision(DURATION31, GAP, l31)
-    cm = analyse_collision(c)
-    duration = DURATION32_QUICK if args.quick else DURATION32
-    runs = {(v, mu): incline(mu, duration, l32, v) for v in ("soft", "paper") for mu in CASES}
-    res = {k: analyse_incline(r) for k, r in runs.items()}
-    total_wall = time.perf_counter() - start
+    l31, l32, l32_source = c31.penalty_length(), c32.penalty_length(), "fdem.cases.incline meshes"
+    with harness.Stopwatch() as clock:
+        if args.quick:
+            c = collision(DURATION31_QUICK, GAP_QUICK)
+        else:
+            c = collision(c31.DURATION, c31.GAP)
+        cm = analyse_collision(c)
+        duration = DURATION32_QUICK if args.quick else c32.DURATION
+        runs = {(v, mu): incline(mu, duration, v) for v in ("soft", "paper") for mu in CASES}
+        res = {k: analyse_incline(r) for k, r in runs.items()}
+    total_wall = clock.wall
 
-    _common.report("Stock polyhedra: block collision (paper 3.1)", [
+    harness.report("Stock polyhedra: block collision (paper 3.1)", [
         ("penalty length l [mm]", l31 * 1e3, 0.25, f"kn = P_n / l = {cm['kn']:.3g} N/m^3; 1 mm 'cross' mesh"),
-        ("max |p(t) - p0| [kg m/s per m]", cm["momentum_error_max"], PAPER_MOMENTUM_ERROR, "paper (FDEM): ~3.7e-10"),
-        ("relative momentum error", cm["momentum_error_rel"], PAPER_MOMENTUM_ERROR / (RHO * SIDE * SIDE * V0), ""),
-        ("final velocity block 1 [m/s]", cm["final_velocities"][0], 0.0, "rigid elastic collision"),
-        ("final velocity block 2 [m/s]", cm["final_velocities"][1], V0, ""),
+        ("max |p(t) - p0| [kg m/s per m]", cm["momentum_error_max"], c31.PAPER_MOMENTUM_ERROR, "paper (FDEM): ~3.7e-10"),
+        ("relative momentum error", cm["momentum_error_rel"], c31.PAPER_MOMENTUM_ERROR / (c31.block_mass() * c31.V0), ""),
+        ("final velocity block 1 [m/s]", cm["final_velocities"][0], c31.rigid_final_velocities()[0],
+         "rigid elastic collision"),
+        ("final velocity block 2 [m/s]", cm["final_velocities"][1], c31.rigid_final_velocities()[1], ""),
         ("kinetic energy after / before", cm["kinetic_energy_ratio"], 1.0, ""),
         ("ledger error, KE + kn L d^2/2", cm["energy_ledger_error_flat"], 0.0, "max over the run / E0, whole steps"),
         ("ledger error, KE + stock F^2/2kn", cm["energy_ledger_error_stock"], 0.0, "the law's 'elastPotential'"),
@@ -329,17 +262,17 @@ def main():
         ("peak force [N/m]", cm["peak_force"], cm["peak_force_analytical"], "v0 sqrt(kn L m_r)"),
         ("spurious |v_y| max [m/s]", cm["spurious_vy_max"], 0.0,
          f"|omega| max {cm['spurious_angular_velocity_max']:.2g} rad/s"),
-        ("dt / critical dt estimate", DT31 / cm["critical_dt_estimate"], "", f"dt = {DT31:g} s (the FDEM run's)"),
+        ("dt / critical dt estimate", c31.DT / cm["critical_dt_estimate"], "", f"dt = {c31.DT:g} s (the FDEM run's)"),
         ("wall time [s]", cm["wall_time_s"], "",
          f"{cm['steps']} steps; {cm['wall_per_simulated_s']:.3g} s per simulated s"),
     ])
     rows = [("penalty length l [mm]", l32 * 1e3, "", f"from {l32_source}"),
-            ("simulated time per case [s]", duration, DURATION32,
-             f"{runs[('soft', 0.0)]['steps']} steps of {DT32:g} s")]
+            ("simulated time per case [s]", duration, c32.DURATION,
+             f"{runs[('soft', 0.0)]['steps']} steps of {c32.DT:g} s")]
     for v in ("soft", "paper"):
         r0 = res[(v, 0.0)]
         rows.append((f"[{v}] kn [N/m^3] / static penetration [m]", r0["kn"], r0["static_penetration"],
-                     f"ks = {r0['ks']:.3g} N/m^2; dt / critical = {DT32 / r0['critical_dt_estimate']:.2g}"))
+                     f"ks = {r0['ks']:.3g} N/m^2; dt / critical = {c32.DT / r0['critical_dt_estimate']:.2g}"))
         for mu in KINEMATIC_MU:
             m = res[(v, mu)]
             rows += [
@@ -371,24 +304,24 @@ def main():
                      "", ", ".join(f"mu={mu}: {res[(v, mu)]['wall_time_s']:.1f} s" for mu in CASES)
                      + f"; {1e6 * np.mean([res[(v, mu)]['step_cost_s'] for mu in CASES]):.0f} us/step"))
     rows.append(("wall time, whole script [s]", total_wall, "", ""))
-    _common.report("Stock polyhedra: frictional sliding on an incline (paper 3.2)", rows)
+    harness.report("Stock polyhedra: frictional sliding on an incline (paper 3.2)", rows)
 
-    _common.write_metrics(args.out, {
+    harness.write_metrics(args.out, {
         "quick": bool(args.quick), "threads": int(O.numThreads), "wall_time_s": total_wall,
         "collision": cm, "penalty_length_3_1": l31, "penalty_length_3_2": l32, "penalty_length_3_2_source": l32_source,
         "incline": {f"{v}/mu={mu}": res[(v, mu)] for v, mu in res},
-        "incline_dt": DT32, "incline_duration": duration,
+        "incline_dt": c32.DT, "incline_duration": duration,
         "mapping": {
             "kn": "P_n / l, l = S_d / L of the FDEM contact edges (fdem.polyhedra.penalty_length); volumePower = 1",
             "ks": "n P_s, n = contact length / boundary edge (4 for the incline; frictionless collision)",
-            "soft": f"kn = m g cos(psi) / (L {SOFT_PENETRATION_FACTOR} DISTANCE_LIMIT): static penetration "
-                    f"{SOFT_PENETRATION_FACTOR} x 2e-11 m, ks unchanged",
+            "soft": f"kn = m g cos(psi) / (L {c32.SOFT_PENETRATION_FACTOR} DISTANCE_LIMIT): static penetration "
+                    f"{c32.SOFT_PENETRATION_FACTOR} x 2e-11 m, ks unchanged",
         },
         "deviations": [
             "rigid prisms of thickness 10 mm (per-metre results): CGAL misses thin overlaps of prisms much "
             "thicker than wide",
             "blocks start at their static penetration (no drop), at rest",
-            "incline Block-2 vertical leg 60 mm (as scripts/paper/incline_sliding.py)",
+            "incline Block-2 vertical leg 60 mm (as scripts/paper/incline_sliding.py, fdem.cases.incline.HEIGHT)",
         ] + ([f"--quick: collision gap {GAP_QUICK} m over {DURATION31_QUICK} s; incline {DURATION32_QUICK} s per case"]
              if args.quick else []),
     })
@@ -396,9 +329,7 @@ def main():
 
 
 def plot(c, runs, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = harness.pyplot()
     fig, ax = plt.subplots(2, 3, figsize=(17, 9))
     t = c["t"] * 1e3
     ax[0, 0].plot(t, c["p1"], ".", ms=2, label="Block-1")
@@ -418,8 +349,7 @@ def plot(c, runs, out):
     for v, style in (("soft", "-"), ("paper", ":")):
         for mu in KINEMATIC_MU:
             r = runs[(v, mu)]
-            a = acceleration(mu)
-            line, = ax[0, 2].plot(r["t"] * 1e3, (r["s"] - 0.5 * a * r["t"] * (r["t"] + DT32)) * 1e9, style,
+            line, = ax[0, 2].plot(r["t"] * 1e3, (r["s"] - c32.leapfrog_displacement(mu, r["t"], c32.DT)) * 1e9, style,
                                   label=f"{v}, mu={mu}")
             ax[1, 0].plot(r["t"] * 1e3, r["v"], style, color=line.get_color(), label=f"{v}, mu={mu}")
     for mu in KINEMATIC_MU:
@@ -446,7 +376,7 @@ def plot(c, runs, out):
                  title=f"3.2 paper kn: flickering contact (every {max(1, runs[('paper', 0.2)]['steps'] // 3000)} "
                        f"steps)")
     ax[1, 2].legend(fontsize=7)
-    _common.save_figure(fig, out, "baseline_polyhedra", dpi=110)
+    harness.save_figure(fig, out, "baseline_polyhedra", dpi=110)
 
 
 if __name__ == "__main__":

@@ -119,7 +119,7 @@ def analyse(run):
     """Errors and checks of one friction case (see the module notes for their definitions)."""
     mu, t = run["mu"], run["t"]
     acc = acceleration(mu)
-    s_a, v_a = 0.5 * acc * t ** 2, acc * t
+    s_a, v_a = incline.displacement(mu, t), incline.velocity(mu, t)
     fn_a, fs_a = analytical_forces(mu, run["mass"])
     w = t >= T_SETTLE
     ledger = _ledger(run)
@@ -282,11 +282,11 @@ def plot(runs, out):
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for mu in KINEMATIC_MU:
         r = runs[mu]
-        t, acc = r["t"], acceleration(mu)
+        t = r["t"]
         every = max(1, len(t) // 25)
-        line, = ax[0].plot(t, 0.5 * acc * t ** 2 * 1e3, label=f"Eq. 33, mu = {mu}")
+        line, = ax[0].plot(t, incline.displacement(mu, t) * 1e3, label=f"Eq. 33, mu = {mu}")
         ax[0].plot(t, r["s"] * 1e3, "o", mfc="none", markevery=every, color=line.get_color(), label=f"FDEM, mu = {mu}")
-        ax[1].plot(t, acc * t, color=line.get_color(), label=f"Eq. 34, mu = {mu}")
+        ax[1].plot(t, incline.velocity(mu, t), color=line.get_color(), label=f"Eq. 34, mu = {mu}")
         ax[1].plot(t, r["v"], "o", mfc="none", markevery=every, color=line.get_color(), label=f"FDEM, mu = {mu}")
     ax[0].set(xlabel="t [s]", ylabel="displacement s [mm]", title="(a) Displacement of Block-1 (Fig. 5a)")
     ax[1].set(xlabel="t [s]", ylabel="velocity v [m/s]", title="(b) Velocity of Block-1 (Fig. 5b)")

@@ -11,7 +11,9 @@ process and its YADE workers can both use it.
 * :func:`report` -- the printed table of (quantity, ours, reference, note);
 * :func:`write_metrics` / :func:`write_json` -- ``metrics.json`` (and any JSON) with the machine and
   the command that made it; :func:`save_figure` -- a PNG;
-* :func:`markdown_table`, :func:`fmt_rate`, :func:`fmt_pct`; :func:`machine_info`.
+* :func:`markdown_table`, :func:`fmt_rate`, :func:`fmt_pct`; :func:`machine_info`;
+* :func:`sampling_chunks` -- the chunks of :func:`fdem.run` for evenly spaced samples plus every
+  step of a window.
 
 Benchmark workers and throughput measurement live in :mod:`fdem.harness.bench`.
 """
@@ -132,6 +134,24 @@ def pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
+
+
+def sampling_chunks(steps, samples, dense=None):
+    """Chunk lengths for ``fdem.run(chunks=...)``: ``steps`` steps with ``samples`` samples evenly
+    spaced, and one after every step inside ``dense = (first, last)`` (step counts from the start
+    of the chunks), if given."""
+    stride = max(1, steps // samples)
+    out, done = [], 0
+    while done < steps:
+        if dense is not None and dense[0] <= done < dense[1]:
+            n = 1
+        else:
+            n = min(stride, steps - done)
+            if dense is not None and done < dense[0]:
+                n = min(n, dense[0] - done)
+        out.append(n)
+        done += n
+    return out
 
 
 # --- machine and revision ---------------------------------------------------------------------
