@@ -253,7 +253,7 @@ def stiffness(mat):
 
 
 # --- bodies ---------------------------------------------------------------------------------
-class Prism:
+class Prism:  # follows fdem.body.Body
     """Handle on one rigid prism: its body id and 2D diagnostics **per unit thickness** (kg/m, N/m,
     J/m, like :mod:`fdem`), i.e. the YADE values divided by the prism thickness. Velocities are the
     integrator's (leapfrog half-step) values."""

@@ -564,10 +564,13 @@ def _points(a):
 
 
 def _applies(model, case, varied, quick=False):
-    """polyhedra/soft: no collision (its kn is set by a resting weight), no element size (its kn
-    does not depend on a mesh), and with --quick only the paper point (it is the slowest model)."""
+    """The case is built with the model (polyhedra/soft: not the collision, its kn is set by a
+    resting weight); polyhedra/soft: no element size (its kn does not depend on a mesh), and with
+    --quick only the paper point (it is the slowest model)."""
+    if model not in CASE_MODULES[case].MODELS:
+        return False
     if model == "polyhedra/soft":
-        return case != "collision" and varied != "mesh" and not (quick and varied != "paper")
+        return varied != "mesh" and not (quick and varied != "paper")
     return True
 
 

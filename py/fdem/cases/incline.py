@@ -91,16 +91,17 @@ def _split(p, q, h):
     return [p + (q - p) * k / n for k in range(n)]
 
 
-def _merge(fine, rest, tol):
-    """One mesh of two that share their interface nodes (equal to ``tol``)."""
+def _merge(*meshes, tolerance):
+    """One mesh of several, nodes closer than ``tolerance`` [m] (their shared interfaces) merged."""
     # TODO(merge): fdem.mesh.merge
     from ..mesh import Mesh
-    nodes = np.concatenate([fine.nodes, rest.nodes])
-    keys, index = np.unique(np.round(nodes / tol).astype(np.int64), axis=0, return_inverse=True)
+    nodes = np.concatenate([m.nodes for m in meshes])
+    offsets = np.cumsum([0] + [len(m.nodes) for m in meshes[:-1]])
+    keys, index = np.unique(np.round(nodes / tolerance).astype(np.int64), axis=0, return_inverse=True)
     index = index.ravel()
     merged = np.empty((len(keys), 2))
     merged[index] = nodes
-    return Mesh(merged, index[np.concatenate([fine.triangles, rest.triangles + len(fine.nodes)])])
+    return Mesh(merged, index[np.concatenate([m.triangles + k for m, k in zip(meshes, offsets)])])
 
 
 def incline_mesh(height=HEIGHT, size=SIZE, layout="banded", band=BAND, core=CORE):
@@ -130,7 +131,7 @@ def incline_mesh(height=HEIGHT, size=SIZE, layout="banded", band=BAND, core=CORE
     rest = fmesh.polygon([a] + _split(a, bp, core)[1:] + list(iface[::-1][:-1]) + _split(cp, a, core), core)
     if np.count_nonzero(np.abs((rest.nodes - cp) @ across) < tol) != np.count_nonzero(on):
         raise RuntimeError("the coarse part of Block-2 split the interface: the meshes do not conform")
-    mesh = _merge(fine, rest, tol)
+    mesh = _merge(fine, rest, tolerance=tol)
     e = mesh.boundary_edges()
     mid = 0.5 * (mesh.nodes[e[:, 0]] + mesh.nodes[e[:, 1]])
     if np.any((np.abs((mid - cp) @ across) < tol) & ((mid - cp) @ u > tol) & ((bp - mid) @ u > tol)):
