@@ -40,6 +40,7 @@ set_target_properties(_fdem_kernels PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_
 # CGAL's constrained Delaunay mesher, for fdem.mesh.
 find_package(CGAL REQUIRED)
 pybind11_add_module(_fdem_mesher pkg/fdem/bindings/MesherModule.cpp)
+target_include_directories(_fdem_mesher PRIVATE ${CMAKE_SOURCE_DIR}/pkg/fdem)
 target_link_libraries(_fdem_mesher PRIVATE CGAL::CGAL Eigen3::Eigen)
 set_target_properties(_fdem_mesher PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/py)
 
