@@ -598,6 +598,9 @@ def test_add_body_rejects_material_with_bad_density(scene, density):
     ([[0, 0], [1, float("nan")], [0, 1]], [[0, 1, 2]], "node 1 has a non-finite"),
     ([[0, 0], [1, 0], [0, 1]], [[0, 2, 1]], "triangle 0 .*clockwise"),
     ([[0, 0], [1, 0], [2, 0]], [[0, 1, 2]], "triangle 0 .*zero"),
+    # the square as two triangles not sharing their diagonal's nodes: two pieces passing through each other
+    ([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0], [1, 1]], [[0, 1, 2], [4, 5, 3]], r"nodes 0 and 4 coincide at \(0.0, 0.0\)"),
+    ([[0, 0], [2, 0], [1, 1], [1, 0], [1, -1]], [[0, 1, 2], [0, 4, 3], [3, 4, 1]], r"node 3 at \(1.0, 0.0\) lies inside edge 0-1"),
     ([[0, 0], [1, 0], [0, 1], [1, 1]], [[0, 1, 2], [1, 2, 3]], "triangle 1 .*clockwise"),  # one of two bad
 ])
 def test_add_body_rejects_bad_mesh(scene, nodes, tris, match):

@@ -510,3 +510,183 @@ def test_check_conforming_detects_a_hanging_node():
     m = fm.Mesh([(0, 0), (2, 0), (1, 1), (1, 0), (1, -1)], [(0, 1, 2), (0, 4, 3), (3, 4, 1)])
     with pytest.raises(AssertionError, match="node 3 hangs on an edge"):
         check_conforming(m)
+
+
+# --- the size field, evaluated by the compiled mesher ---------------------------------------------
+def test_local_size_values():
+    regions = [((0.0, 0.0, 1.0, 1.0), 0.1), ((0.5, 0.0, 2.0, 0.5), 0.05)]
+    pts = [(0.2, 0.8), (1.0, 1.0), (0.75, 0.25), (3.0, 3.0), (1.5, 0.9), (2.5, 0.25)]
+    np.testing.assert_array_equal(fm.local_size(pts, 1.0, regions), [0.1, 0.1, 0.05, 1.0, 1.0, 1.0])
+    # gradation 0.5: 0.05 + 0.5 * 0.4 from the second box at (1.5, 0.9); 0.05 + 0.5 * 0.5 at (2.5, 0.25)
+    np.testing.assert_allclose(fm.local_size(pts, 1.0, regions, 0.5), [0.1, 0.1, 0.05, 1.0, 0.25, 0.3], rtol=1e-15)
+    assert fm.local_size((0.2, 0.8), 1.0, regions).shape == (1,)
+    np.testing.assert_array_equal(fm.local_size(pts, 0.3), [0.3] * 6)
+
+
+def test_local_size_of_the_compiled_module_checks_its_arguments():
+    import _fdem_mesher
+    with pytest.raises(ValueError, match=r"size must be a positive finite length, got -1.0"):
+        _fdem_mesher.local_size([(0, 0)], -1.0)
+    with pytest.raises(ValueError, match=r"gradation must be a positive length ratio \(inf: none\), got 0.0"):
+        _fdem_mesher.local_size([(0, 0)], 1.0, [], 0.0)
+    with pytest.raises(ValueError, match=r"size_regions\[1\]: the box needs xmin < xmax and ymin < ymax, got \(0.0, 0.0, 1.0, 0.0\)"):
+        _fdem_mesher.local_size([(0, 0)], 1.0, [((0, 0, 1, 1), 0.1), ((0, 0, 1, 0), 0.1)])
+    with pytest.raises(ValueError, match=r"points: expected shape \(K, 2\), got \(3,\)"):
+        _fdem_mesher.local_size([0, 0, 1], 1.0)
+
+
+# --- conformity ---------------------------------------------------------------------------------
+def test_check_conforming_passes_the_generators():
+    meshes = [fm.rectangle(0.01, 0.01, 1e-3, pattern=p) for p in fm.PATTERNS]
+    meshes.append(fm.polygon([(0, 0), (0.04, 0), (0.04, 0.04), (0, 0.04)], 1e-3,
+                             holes=[[(0.01, 0.01), (0.02, 0.01), (0.02, 0.02)], [(0.025, 0.025), (0.03, 0.025), (0.03, 0.03)]]))
+    meshes.append(fm.rectangle(0.09, 0.01, 5e-3, size_regions=[((0, 0, 0.03, 0.01), 2e-3)], gradation=0.5))
+    meshes.append(fm.Mesh([(0, 0), (1, 0), (0, 1), (2, 0), (3, 0), (2, 1), (9, 9)], [(0, 1, 2), (3, 4, 5)]))  # two regions, an unused node
+    meshes.append(fm.Mesh([(0, 0), (1, 0), (0, 1), (-1, 0), (0, -1)], [(0, 1, 2), (0, 3, 4)]))  # two regions sharing a vertex
+    for m in meshes:
+        m.check_conforming()
+
+
+def test_check_conforming_passes_a_read_mesh(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    m = fm.rectangle(0.02, 0.01, 2e-3)
+    path = tmp_path / "rect.msh"
+    meshio.write(str(path), meshio.Mesh(np.column_stack([m.nodes, np.zeros(len(m.nodes))]), [("triangle", m.triangles)]),
+                 file_format="gmsh22", binary=False)
+    fm.read(path).check_conforming()
+
+
+SQUARE = [(0, 0), (1, 0), (1, 1), (0, 1)]
+
+
+@pytest.mark.parametrize("nodes, tris, match", [
+    # the square as two triangles that do not share their diagonal's nodes
+    (SQUARE + [(0, 0), (1, 1)], [(0, 1, 2), (4, 5, 3)],
+     r"nodes 0 and 4 coincide at \(0.0, 0.0\) and \(0.0, 0.0\) \(within the tolerance 1.41e-09 m; 2 such pairs in all\)"),
+    # nodes 1e-12 apart, within the tolerance 1e-9 x diagonal
+    (SQUARE + [(1 + 1e-12, 1)], [(0, 1, 2), (0, 4, 3)], r"nodes 2 and 4 coincide at \(1.0, 1.0\) and \(1.000000000001, 1.0\)"),
+    # a T-junction: node 3 halfway along the edge 0-1 of triangle 0
+    ([(0, 0), (2, 0), (1, 1), (1, 0), (1, -1)], [(0, 1, 2), (0, 4, 3), (3, 4, 1)],
+     r"node 3 at \(1.0, 0.0\) lies inside edge 0-1 \(\(0.0, 0.0\) - \(2.0, 0.0\)\) of triangle 0 without being its vertex"),
+    ([(0, 0), (1, 0), (0, 1), (0, -1), (0.5, -0.5)], [(0, 1, 2), (1, 0, 3), (1, 0, 4)],
+     r"edge 0-1 is shared by 3 triangles \[0, 1, 2\]"),
+    ([(0, 0), (1, 0), (0, 1), (0.5, 0.5)], [(0, 1, 2), (0, 1, 3)], r"triangles \[0, 1\] all have the edge 0 -> 1 in the same direction"),
+])
+def test_check_conforming_rejects(nodes, tris, match):
+    m = fm.Mesh(nodes, tris)  # the constructor accepts it: the parts of a merge may look like this
+    with pytest.raises(ValueError, match=match):
+        m.check_conforming()
+
+
+def test_check_conforming_tolerance():
+    m = fm.Mesh([(0, 0), (1, 0), (0, 1), (1 + 1e-6, 0), (2, 0), (2, 1)], [(0, 1, 2), (3, 4, 5)])
+    m.check_conforming()  # 1e-6 apart: two nodes at the default tolerance 2.2e-9
+    with pytest.raises(ValueError, match="nodes 1 and 3 coincide"):
+        m.check_conforming(tolerance=2e-6)
+    with pytest.raises(ValueError, match=r"tolerance must be a positive finite length \[m\], got -1"):
+        m.check_conforming(tolerance=-1)
+
+
+def test_check_conforming_finds_every_coincident_pair_across_cell_borders():
+    # pairs at every offset up to the tolerance, in all directions, on a lattice of cells
+    rng = np.random.default_rng(1)
+    base = rng.uniform(0, 1, size=(2000, 2))
+    angle = rng.uniform(0, 2 * np.pi, 2000)
+    r = rng.uniform(0, 1, 2000) * 1e-6
+    twin = base + r[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
+    from fdem import _conformity
+    pairs = _conformity.coincident_pairs(np.concatenate([base, twin]), 1e-6)
+    np.testing.assert_array_equal(pairs, np.column_stack([np.arange(2000), np.arange(2000) + 2000]))
+
+
+# --- assembly: split_segment and merge -----------------------------------------------------------
+def test_split_segment():
+    p = fm.split_segment((0.0, 1.0), (0.3, 1.4), 0.1)  # length 0.5: 5 pieces of 0.1
+    assert p.shape == (6, 2)
+    np.testing.assert_array_equal(p[[0, -1]], [(0.0, 1.0), (0.3, 1.4)])
+    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), 0.1, rtol=1e-14)
+    assert len(fm.split_segment((0, 0), (1, 0), 0.3)) == 5  # 4 pieces of 0.25
+    assert len(fm.split_segment((0, 0), (1, 0), 2.0)) == 2
+    # the nodes polygon puts on the edge, bit for bit
+    m = fm.polygon([(0, 0), (0.01, 0), (0, 0.007)], 1e-3)
+    on_edge = {tuple(x) for x in m.nodes if x[1] == 0}
+    assert on_edge == {tuple(x) for x in fm.split_segment((0, 0), (0.01, 0), 1e-3)}
+    with pytest.raises(ValueError, match=r"split_segment: p and q coincide at \(1.0, 2.0\)"):
+        fm.split_segment((1, 2), (1, 2), 0.1)
+    with pytest.raises(ValueError, match=r"h must be a positive finite length \[m\], got 0"):
+        fm.split_segment((0, 0), (1, 0), 0)
+    with pytest.raises(ValueError, match="two finite points"):
+        fm.split_segment((0, float("nan")), (1, 0), 0.1)
+
+
+@pytest.mark.parametrize("pattern", ["diagonal", "delaunay"])
+def test_merge_two_rectangles_sharing_an_edge(pattern):
+    a = fm.rectangle(0.01, 0.01, 1e-3, pattern=pattern)
+    b = fm.rectangle(0.02, 0.01, 1e-3, pattern=pattern, origin=(0.01, 0))
+    m = fm.merge(a, b)
+    shared = np.count_nonzero(np.abs(a.nodes[:, 0] - 0.01) < 1e-15)
+    assert shared == 11
+    assert len(m.nodes) == len(a.nodes) + len(b.nodes) - shared
+    assert len(m) == len(a) + len(b)
+    assert m.area() == pytest.approx(a.area() + b.area(), rel=1e-15)
+    check_mesh(m, 3e-4, 0.08, 0.03)  # the union's boundary only: the shared edge is interior
+    check_conforming(m)
+    assert len(m.boundary_edges()) == len(a.boundary_edges()) + len(b.boundary_edges()) - 2 * 10
+    np.testing.assert_array_equal(m.nodes[:len(a.nodes)], a.nodes)  # the first part keeps its nodes
+    np.testing.assert_array_equal(m.triangles[:len(a)], a.triangles)
+
+
+def test_merge_of_one_mesh_and_errors():
+    a = fm.rectangle(0.01, 0.01, 1e-3, pattern="cross")
+    m = fm.merge(a)
+    np.testing.assert_array_equal(m.nodes, a.nodes)
+    np.testing.assert_array_equal(m.triangles, a.triangles)
+    with pytest.raises(ValueError, match="at least one mesh"):
+        fm.merge()
+    with pytest.raises(ValueError, match=r"tolerance must be a positive finite length \[m\], got 0"):
+        fm.merge(a, tolerance=0)
+    with pytest.raises(ValueError, match=r"edge 0-121 is shared by 4 triangles \[0, 300, 400, 700\]"):
+        fm.merge(a, a)  # a part twice: every triangle lies on itself
+    with pytest.raises(ValueError, match=r"triangle .* has signed area 0 m\^2"):
+        fm.merge(a, tolerance=1e-3)  # joins the nodes of a triangle
+
+
+def band_and_core(height, size, band, core_split):
+    """The incline of [S] 3.2: the right triangle (0, 0), (lx, 0), (0, height) with a band of depth
+    ``band`` under its hypotenuse meshed at ``size`` and the rest at 4 size, both parts splitting
+    their interface into pieces of at most ``size`` (``core_split`` for the core's side)."""
+    psi = math.radians(30)
+    lx = height / math.tan(psi)
+    a, b, c = np.array([0.0, 0.0]), np.array([lx, 0.0]), np.array([0.0, height])
+    bp = np.array([lx - band / math.sin(psi), 0.0])
+    cp = np.array([0.0, height - band / math.cos(psi)])
+    ring = lambda *corners_h: np.vstack([fm.split_segment(p, q, h)[:-1] for p, q, h in corners_h])  # noqa: E731
+    fine = fm.polygon(ring((bp, b, size), (b, c, size), (c, cp, size), (cp, bp, size)), size)
+    rest = fm.polygon(ring((a, bp, 4 * size), (bp, cp, core_split), (cp, a, 4 * size)), 4 * size)
+    return fine, rest, (lx, height, bp, cp)
+
+
+def test_merge_fine_band_and_coarse_core():
+    fine, rest, (lx, H, bp, cp) = band_and_core(0.05, 1e-3, 3e-3, 1e-3)
+    m = fm.merge(fine, rest)
+    interface = len(fm.split_segment(cp, bp, 1e-3))
+    assert len(m.nodes) == len(fine.nodes) + len(rest.nodes) - interface
+    check_mesh(m, 0.5 * lx * H, lx + H + math.hypot(lx, H), lx)
+    check_conforming(m)
+    # both sizes survive, and the interface is interior
+    L = m.edge_lengths()
+    assert L[:len(fine)].max() <= fm.EDGE_BOUND_FACTOR * 1e-3 * (1 + 1e-9) and L[len(fine):].mean() > 2e-3
+    e = m.boundary_edges()
+    mid = 0.5 * (m.nodes[e[:, 0]] + m.nodes[e[:, 1]])
+    u = (bp - cp) / np.linalg.norm(bp - cp)
+    assert np.abs((mid - cp) @ np.array([-u[1], u[0]])).min() > 1e-4
+
+
+def test_merge_rejects_a_seam():
+    fine, rest, _ = band_and_core(0.05, 1e-3, 3e-3, 2e-3)  # the core splits the interface coarser
+    with pytest.raises(ValueError, match=r"node \d+ at \(.+\) lies inside edge \d+-\d+ \(.+\) of triangle \d+ without being its vertex"):
+        fm.merge(fine, rest)
+    # overlapping parts, caught where a boundary node of one lies on a boundary edge of the other
+    a = fm.rectangle(0.01, 0.01, 1e-3, pattern="diagonal")
+    with pytest.raises(ValueError, match="lies inside edge"):
+        fm.merge(a, a.translated(0.005, 0.0005))

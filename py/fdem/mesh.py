@@ -10,13 +10,20 @@ Meshes come from
 * :func:`rectangle` -- a rectangle, either unstructured ('delaunay') or structured
   ('diagonal': two right triangles per cell, 'cross': four triangles around each cell centre);
 * :func:`polygon` -- a simple polygon with optional polygonal holes, unstructured;
-* :func:`read` -- a gmsh ``.msh`` file, or any file meshio reads that holds triangle cells.
+* :func:`read` -- a gmsh ``.msh`` file, or any file meshio reads that holds triangle cells;
+* :func:`merge` -- one conforming mesh of several meshes that share nodes along their interfaces
+  (:func:`split_segment` splits an interface the way :func:`polygon` splits a boundary edge).
+
+:class:`Mesh` checks shapes, indices and orientation; :meth:`Mesh.check_conforming` (which
+:func:`fdem.add_body` calls) also rejects coincident nodes, hanging nodes and edges of more than
+two triangles.
 
 :func:`rectangle` ('delaunay') and :func:`polygon` also make graded meshes: ``size_regions``
 prescribes other sizes inside axis-aligned boxes (see :func:`local_size` for the size field).
 
 The unstructured meshes are quality constrained Delaunay triangulations by CGAL's 2D mesher (the
-compiled module ``_fdem_mesher``, imported only when one is made), with every angle at least about
+compiled module ``_fdem_mesher``, imported only when one is made or :func:`local_size` called), with
+every angle at least about
 20.7 degrees away from sharp input corners.
 
 This module imports neither YADE nor, unless needed, ``_fdem_mesher``, meshio or matplotlib.
@@ -49,7 +56,10 @@ import numbers
 
 import numpy as np
 
-__all__ = ["Mesh", "rectangle", "polygon", "read", "local_size", "PATTERNS", "EDGE_BOUND_FACTOR", "SHAPE_BOUND"]
+from . import _conformity
+
+__all__ = ["Mesh", "rectangle", "polygon", "read", "merge", "split_segment", "local_size", "PATTERNS", "EDGE_BOUND_FACTOR",
+           "SHAPE_BOUND"]
 
 #: Ratio of CGAL's edge-length bound to the requested ``size`` (see the module notes).
 EDGE_BOUND_FACTOR = 1.45
@@ -133,24 +143,13 @@ def local_size(points, size, size_regions=(), gradation=None):
     -------
     (P,) float64 ndarray
         The field that :func:`polygon` and :func:`rectangle` mesh to (the same formula as the
-        compiled mesher's).
+        compiled mesher's, evaluated by it).
     """
     d = _positive_length("size", size)
     regions = _size_regions(size_regions)
     g = _gradation(gradation)
     p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    x, y = p[:, 0], p[:, 1]
-    inside = np.full(len(p), math.inf)
-    for (x0, y0, x1, y1), s in regions:
-        hit = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
-        inside[hit] = np.minimum(inside[hit], s)
-    h = np.where(np.isfinite(inside), inside, d)
-    if math.isfinite(g):
-        for (x0, y0, x1, y1), s in regions:
-            dx = np.maximum(np.maximum(x0 - x, 0.0), x - x1)
-            dy = np.maximum(np.maximum(y0 - y, 0.0), y - y1)
-            h = np.minimum(h, s + g * np.hypot(dx, dy))
-    return h
+    return _mesher().local_size(p, d, regions, g)
 
 
 class Mesh:
@@ -175,6 +174,11 @@ class Mesh:
         If the arrays have the wrong shape or type, a coordinate is not finite, an index is out of
         range, there is no triangle, or a triangle has a signed area that is not strictly positive
         (clockwise or degenerate); the message names the first offending node or triangle.
+
+    Notes
+    -----
+    The constructor does not test conformity (a mesh may be a stage of a construction, e.g. parts
+    before :func:`merge`); :meth:`check_conforming` does, and :func:`fdem.add_body` calls it.
     """
 
     def __init__(self, nodes, triangles):
@@ -250,12 +254,82 @@ class Mesh:
         The triangles being counter-clockwise, the domain lies to the left of a -> b: the outer
         boundary runs counter-clockwise and hole boundaries clockwise.
         """
+        return self._boundary_half_edges()[0]
+
+    def _half_edges(self):
+        """Directed edges of every triangle, shape (3M, 2): row k * M + i is edge k of triangle i."""
         t = self.triangles
-        half = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        return np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+
+    def _boundary_half_edges(self):
+        """The boundary edges (see :meth:`boundary_edges`) and the triangle of each."""
+        half = self._half_edges()
         n = np.int64(len(self.nodes))
-        key = half[:, 0] * n + half[:, 1]
-        reverse = half[:, 1] * n + half[:, 0]
-        return half[~np.isin(reverse, key)]
+        key = np.minimum(half[:, 0], half[:, 1]) * n + np.maximum(half[:, 0], half[:, 1])
+        order = np.argsort(key)
+        shared = np.flatnonzero(key[order][1:] == key[order][:-1])
+        boundary = np.ones(len(half), dtype=bool)
+        boundary[order[shared]] = boundary[order[shared + 1]] = False
+        return half[boundary], np.flatnonzero(boundary) % len(self.triangles)
+
+    # --- conformity -----------------------------------------------------------------------------
+    def check_conforming(self, tolerance=None):
+        """Raise ValueError unless the mesh is conforming, one body whose elements hold together.
+
+        Checked, in this order, in O(N log N):
+
+        * no two nodes lie within ``tolerance`` of each other (duplicate nodes cut the body into
+          pieces that pass through each other; :func:`merge` joins them);
+        * no edge belongs to more than two triangles, nor to two in the same direction (overlapping
+          triangles);
+        * no boundary node lies within ``tolerance`` of the inside of a boundary edge whose end it
+          is not (a hanging node: a T-junction or an unjoined seam between two parts).
+
+        Nodes used by no triangle and bodies of several separate regions pass.
+
+        Parameters
+        ----------
+        tolerance : float, optional
+            Distance [m]; default ``1e-9`` times the diagonal of the nodes' bounding box.
+        """
+        tol = _tolerance(tolerance, self.nodes)
+        pairs = _conformity.coincident_pairs(self.nodes, tol)
+        if len(pairs):
+            i, j = (int(v) for v in pairs[0])
+            raise ValueError(
+                f"nodes {i} and {j} coincide at {_point(self.nodes[i])} and {_point(self.nodes[j])} "
+                f"(within the tolerance {tol:.3g} m; {len(pairs)} such pairs in all): the body would fall "
+                f"apart there; join the parts with fdem.mesh.merge")
+        self._check_edge_uses()
+        edges, owner = self._boundary_half_edges()
+        hang = _conformity.hanging_nodes(self.nodes, np.unique(edges), edges, tol)
+        if len(hang):
+            node, k = (int(v) for v in hang[0])
+            a, b = (int(v) for v in edges[k])
+            raise ValueError(
+                f"node {node} at {_point(self.nodes[node])} lies inside edge {a}-{b} "
+                f"({_point(self.nodes[a])} - {_point(self.nodes[b])}) of triangle {int(owner[k])} without being "
+                f"its vertex: the mesh is not conforming (a hanging node, T-junction or seam; "
+                f"{len(hang)} such nodes in all)")
+
+    def _check_edge_uses(self):
+        """An edge of more than two triangles, or of two in the same direction, raises ValueError."""
+        half = self._half_edges()
+        n = np.int64(len(self.nodes))
+        undirected = np.sort(half, axis=1)
+        for key, limit in ((undirected[:, 0] * n + undirected[:, 1], 2), (half[:, 0] * n + half[:, 1], 1)):
+            order = np.argsort(key, kind="stable")
+            k = key[order]
+            over = np.flatnonzero(k[limit:] == k[:-limit])
+            if not len(over):
+                continue
+            same = order[k == k[over[0]]]
+            tris = sorted(int(h) % len(self.triangles) for h in same)
+            a, b = (int(v) for v in half[same[0]])
+            if limit == 2:
+                raise ValueError(f"edge {min(a, b)}-{max(a, b)} is shared by {len(tris)} triangles {tris}; "
+                                 f"an edge of a conforming mesh has one or two")
+            raise ValueError(f"triangles {tris} all have the edge {a} -> {b} in the same direction: they overlap")
 
     # --- transformations --------------------------------------------------------------------
     def translated(self, dx, dy):
@@ -288,6 +362,16 @@ class Mesh:
 
     def __repr__(self):
         return f"Mesh({len(self.nodes)} nodes, {len(self.triangles)} triangles, area={self.area():.6g} m^2)"
+
+
+def _point(p):
+    return f"({float(p[0])!r}, {float(p[1])!r})"
+
+
+def _tolerance(tolerance, nodes):
+    if tolerance is None:
+        return _conformity.default_tolerance(nodes)
+    return _positive_length("tolerance", tolerance)
 
 
 # --- generators ---------------------------------------------------------------------------------
@@ -481,3 +565,83 @@ def read(path, file_format=None):
     flip = _signed_areas(xy, tris) < 0
     tris[flip] = tris[flip][:, [0, 2, 1]]
     return Mesh(xy, tris)
+
+
+# --- assembly -------------------------------------------------------------------------------------
+def split_segment(p, q, h):
+    """Points splitting the segment p -> q into ``n = ceil(|q - p| / h)`` equal pieces, shape (n + 1, 2),
+    both ends included.
+
+    The points are those :func:`polygon` puts on a boundary edge p -> q meshed at ``size=h`` (the
+    same formula: bit for bit along p -> q, to round-off along q -> p), so two meshes whose
+    boundaries share the segment split this way have the same nodes on it and :func:`merge` joins
+    them (unless the mesher splits a piece further, which merge reports). Chain segments with
+    ``np.vstack([split_segment(a, b, h)[:-1], split_segment(b, c, h)[:-1], ...])`` for a ring.
+
+    Raises ValueError for a non-finite point, p == q or a non-positive ``h``.
+    """
+    a = np.asarray(p, dtype=np.float64)
+    b = np.asarray(q, dtype=np.float64)
+    if a.shape != (2,) or b.shape != (2,) or not (np.isfinite(a).all() and np.isfinite(b).all()):
+        raise ValueError(f"split_segment needs two finite points (x, y), got p={p!r}, q={q!r}")
+    step = _positive_length("h", h)
+    length = math.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2)  # as the mesher computes it
+    if length == 0:
+        raise ValueError(f"split_segment: p and q coincide at {_point(a)}")
+    n = max(1, math.ceil(length / step * (1 - 1e-12)))  # as the mesher: a segment of exactly k h gives k pieces
+    t = np.arange(n + 1, dtype=np.float64) / n
+    out = a + t[:, None] * (b - a)
+    out[-1] = b
+    return out
+
+
+def merge(*meshes, tolerance=None):
+    """One mesh of several, their coincident nodes joined: the parts of one body meshed separately
+    (e.g. a fine band and a coarse rest, :func:`split_segment`).
+
+    Parameters
+    ----------
+    *meshes : Mesh or objects with ``nodes`` and ``triangles``
+        The parts, at least one; their nodes on a shared interface must coincide (within
+        ``tolerance``), every interface node of one part being a node of the other.
+    tolerance : float, optional
+        Nodes at most this far apart [m] become one (transitively), placed where the first of them
+        (in the order of the parts, then of their nodes) lies; default ``1e-9`` times the diagonal
+        of the bounding box of all nodes.
+
+    Returns
+    -------
+    Mesh
+        The triangles of the parts in order over the joined nodes, numbered in order of first
+        appearance; it passes :meth:`Mesh.check_conforming`.
+
+    Raises
+    ------
+    ValueError
+        If no mesh is given, a part is not a valid :class:`Mesh`, joining makes a triangle
+        degenerate (``tolerance`` too large), or the result is not conforming: a node of one part
+        lying inside an edge of another (a seam or T-junction, where the parts' interface nodes do
+        not match), an edge of more than two triangles, or overlapping parts; the message names the
+        node (merged numbering) and where it lies.
+    """
+    if not meshes:
+        raise ValueError("merge needs at least one mesh")
+    parts = [Mesh(m.nodes, m.triangles) for m in meshes]
+    nodes = np.concatenate([m.nodes for m in parts])
+    offsets = np.cumsum([0] + [len(m.nodes) for m in parts[:-1]])
+    triangles = np.concatenate([m.triangles + o for m, o in zip(parts, offsets)])
+    tol = _tolerance(tolerance, nodes)
+    # each node's label: the smallest index in its cluster of nodes linked by pairs within tol
+    label = np.arange(len(nodes))
+    pairs = _conformity.coincident_pairs(nodes, tol)
+    while len(pairs):
+        low = np.minimum(label[pairs[:, 0]], label[pairs[:, 1]])
+        if (label[pairs[:, 0]] == low).all() and (label[pairs[:, 1]] == low).all():
+            break
+        np.minimum.at(label, pairs[:, 0], low)
+        np.minimum.at(label, pairs[:, 1], low)
+        label = label[label]  # follow the chains
+    keep, index = np.unique(label, return_inverse=True)  # keep: the first node of every cluster, in order
+    merged = Mesh(nodes[keep], index.reshape(-1)[triangles])
+    merged.check_conforming(tol)
+    return merged

@@ -100,7 +100,8 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
     Each node becomes a point-mass body (lumped mass rho A0/3 from every adjacent triangle, 2D:
     z and rotations blocked); each triangle a massless :class:`FDemTriangle` body. ``velocity`` is
     the initial velocity of every node; ``fixed=True`` blocks all nodes. Returns a
-    :class:`DiscreteBody`.
+    :class:`DiscreteBody`. The mesh must be conforming (:meth:`fdem.mesh.Mesh.check_conforming`:
+    no coincident or hanging nodes); ValueError otherwise, naming the nodes.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -110,6 +111,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
     vx = _finite_number("velocity[0]", velocity[0])
     vy = _finite_number("velocity[1]", velocity[1])
     mesh = Mesh(mesh.nodes, mesh.triangles)  # validates coordinates, indices and orientation
+    mesh.check_conforming()  # duplicate or hanging nodes would let the body fall apart
     nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
     k = _next_body_index()
 
