@@ -87,21 +87,8 @@ def block_mass():
 # --- meshes -------------------------------------------------------------------------------------
 def _split(p, q, h):
     """Points splitting segment p -> q into equal pieces <= h, p included and q excluded."""
-    n = max(1, math.ceil(np.linalg.norm(q - p) / h - 1e-9))
-    return [p + (q - p) * k / n for k in range(n)]
-
-
-def _merge(*meshes, tolerance):
-    """One mesh of several, nodes closer than ``tolerance`` [m] (their shared interfaces) merged."""
-    # TODO(merge): fdem.mesh.merge
-    from ..mesh import Mesh
-    nodes = np.concatenate([m.nodes for m in meshes])
-    offsets = np.cumsum([0] + [len(m.nodes) for m in meshes[:-1]])
-    keys, index = np.unique(np.round(nodes / tolerance).astype(np.int64), axis=0, return_inverse=True)
-    index = index.ravel()
-    merged = np.empty((len(keys), 2))
-    merged[index] = nodes
-    return Mesh(merged, index[np.concatenate([m.triangles + k for m, k in zip(meshes, offsets)])])
+    from ..mesh import split_segment
+    return list(split_segment(p, q, h)[:-1])
 
 
 def incline_mesh(height=HEIGHT, size=SIZE, layout="banded", band=BAND, core=CORE):
@@ -120,22 +107,13 @@ def incline_mesh(height=HEIGHT, size=SIZE, layout="banded", band=BAND, core=CORE
     cp = np.array([0.0, height - band / math.cos(PSI)])
     if not (bp[0] > 0 and cp[1] > 0):
         raise ValueError(f"height = {height} m is too short for a band of {band} m: use layout='uniform'")
-    # a tiny margin keeps the mesher from splitting pieces of exactly `size` again
-    fine = fmesh.polygon(_split(bp, b, size) + _split(b, c, size) + _split(c, cp, size) + _split(cp, bp, size),
-                         size * (1 + 1e-9))
+    fine = fmesh.polygon(_split(bp, b, size) + _split(b, c, size) + _split(c, cp, size) + _split(cp, bp, size), size)
     u = (bp - cp) / np.linalg.norm(bp - cp)
     across = np.array([-u[1], u[0]])
-    tol = 1e-9 * height
-    on = np.abs((fine.nodes - cp) @ across) < tol
+    on = np.abs((fine.nodes - cp) @ across) < 1e-9 * height
     iface = fine.nodes[on][np.argsort((fine.nodes[on] - cp) @ u)]  # cp ... bp
     rest = fmesh.polygon([a] + _split(a, bp, core)[1:] + list(iface[::-1][:-1]) + _split(cp, a, core), core)
-    if np.count_nonzero(np.abs((rest.nodes - cp) @ across) < tol) != np.count_nonzero(on):
-        raise RuntimeError("the coarse part of Block-2 split the interface: the meshes do not conform")
-    mesh = _merge(fine, rest, tolerance=tol)
-    e = mesh.boundary_edges()
-    mid = 0.5 * (mesh.nodes[e[:, 0]] + mesh.nodes[e[:, 1]])
-    if np.any((np.abs((mid - cp) @ across) < tol) & ((mid - cp) @ u > tol) & ((bp - mid) @ u > tol)):
-        raise RuntimeError("Block-2's two meshes leave a seam on the interface")
+    mesh = fmesh.merge(fine, rest)  # raises if the coarse part split the interface (a seam)
     return mesh
 
 
