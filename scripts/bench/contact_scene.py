@@ -10,28 +10,17 @@ For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2) and thread count, 
 process (``scripts/yade-fdem -jT`` on this script with ``--worker``; OpenMP threads are fixed at
 YADE's start) builds, settles and times
 
-* FDEM: N square blocks (side A = 10 mm, 'cross' pattern of K x K cells, default K = 2: 16
-  triangles and 13 nodes each) in R rows (default min(20, round(sqrt N))) of N/R blocks, laid in
-  running bond (every other row shifted by 0.37 A, so that no block edge or mesh line of one row
-  lines up with the row below: 6 neighbours per block, as in a hexagonal packing) in a container of
-  three fixed FDEM bodies (a base and two side walls; the walls stop A/10 above the base so that
-  they never pair with it). E = 30 GPa, nu = 0.25, rho = 2700 kg/m^3, eta = 1.8e4 Pa s (the
-  paper's), P_n = P_s = 10 E, friction 0.3, gravity -9.81 y, ``dt='auto'``. Neighbours in a row
-  and the walls overlap by 1e-11 m; the nodes start pre-strained to the gravity equilibrium of a
-  laterally confined column (plane-strain uniaxial compression plus a contact overlap
-  p A / (8 P_n) at each interface), so that every block touches its neighbours from the first step.
+* FDEM: the brick pile of :mod:`fdem.cases.pile` (``pile.build('energy/paper', ...)``: N blocks
+  of K x K 'cross' cells, default K = 2, in R rows, default min(20, round(sqrt N)), in running bond
+  in a fixed container, pre-strained to gravity equilibrium; ``dt = fdem.stable_dt()``).
   Settling: NewtonIntegrator damping 0.5 and the energy ledger on, in chunks of 100 steps until
   the kinetic energy is below 1e-4 of (strain + contact) energy and the real-pair count changed by
   less than 0.2 % over the chunk (at least 200 steps, at most ``--settle-max`` steps or
-  ``--settle-seconds``); then damping 0 (fdem.engines' default) and the ledger off
-  (``track_energy=False``) for the timed runs. Both distributions (``--distributions``) are timed
-  one after the other on the same settled scene (the law's ``variational`` flag is switched).
-* spheres: N spheres (r = A/2, FrictMat with the same E, nu, rho, friction angle atan 0.3) in the
-  same R x N/R running bond (a hexagonal packing, rows sqrt(3) r apart) in the x-z plane (y and
-  the rotations about x, z blocked) between three stock walls (floor and sides), YADE's standard
-  engine list (InsertionSortCollider with its default verletDist, Ig2_Sphere_Sphere_ScGeom,
-  Ig2_Wall_Sphere_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack,
-  NewtonIntegrator with its usual damping 0.2), gravity -9.81 z, ``O.dt = 0.5 PWaveTimeStep()``,
+  ``--settle-seconds``); then damping 0 (fdem.engines' default) and the ledger off for the timed
+  runs. Both distributions (``--distributions``) are timed one after the other on the same settled
+  scene (the law's ``variational`` flag is switched).
+* spheres: the stock-sphere pile of :func:`fdem.cases.pile.build_spheres` (the same R x N/R
+  running bond of spheres r = A/2 between three stock walls, YADE's standard engine list),
   settled until utils.unbalancedForce() < 0.01 and a stable real-pair count.
 
 Reported per case: contact-steps/s (real contact pairs x steps / wall s, the real count the mean
@@ -41,7 +30,8 @@ each engine's share of the loop from ``O.timingEnabled`` (InteractionLoop, colli
 FDemElasticity, NewtonIntegrator), collider runs per 1000 steps (InsertionSortCollider.numAction
 over all timed runs), and the law's containedPairs per step (pairs with S > 0 but grad S = 0,
 given no force: in this pile, round-off slivers where block corners meet); for the spheres
-contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing as in elasticity.py: 5 warm-up steps, probes of doubling length to size the run to
+contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing (:func:`fdem.harness.bench.measure`,
+every step by :func:`fdem.run`): 5 warm-up steps, probes of doubling length to size the run to
 ``--seconds`` (default 2 s, 0.5 s with ``--quick``), ``--repeats`` (default 2) timed runs with
 ``O.timingEnabled = False`` (the fastest gives the rate: the machine may be shared), then one more
 of the same length with timing on (the engine shares).
@@ -63,52 +53,42 @@ import os
 import sys
 import time
 
-SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
-sys.path.insert(0, os.path.dirname(SCRIPT))
-import _common  # noqa: E402
+from fdem import harness
+from fdem.cases import pile
+from fdem.harness import bench
 
+SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
 FULL_SIZES = (100, 1000, 10000)
 QUICK_SIZES = (100,)
-A = 0.01                 # block side [m]; sphere radius A/2
-ROW_OFFSET = 0.37        # shift of every other row [A]
-LATERAL_OVERLAP = 1e-11  # overlap of neighbours in a row and of the walls [m]
-E, NU, RHO, ETA, MU, G = 30e9, 0.25, 2700.0, 1.8e4, 0.3, 9.81
 WARMUP_STEPS = 5
 SETTLE_CHUNK = 100
 SETTLE_MIN = 200
+SETTLE_DAMPING = 0.5  # NewtonIntegrator damping while the FDEM pile settles
 KERNEL_PAIRS = 20000
 
 
 def _args(argv):
-    p = _common.bench_parser("contact_scene.py", __doc__.split("\n\n")[0],
-                             "only 1e2 blocks, shorter runs (under a minute)", "comma-separated block (= sphere) counts")
+    p = bench.bench_parser(__doc__.split("\n\n")[0], "comma-separated block (= sphere) counts (default 1e2,1e3,1e4; "
+                                                      "--quick: 1e2, shorter runs)")
     p.add_argument("--rows", type=int, help="rows of the pile (default min(20, round(sqrt N)))")
     p.add_argument("--cells", type=int, default=2, help="cells per block side ('cross' pattern: 4 K^2 triangles)")
     p.add_argument("--distributions", default="paper,variational", help="force distributions to time, in order")
-    _common.add_timing_options(p)
+    bench.add_timing_options(p)
     p.add_argument("--settle-max", type=int, help="most settling steps (default 3000; quick 1000)")
     p.add_argument("--settle-seconds", type=float, help="most settling wall time per pile [s] (default 300; quick 15)")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
     p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
-    return _common.add_worker_options(p).parse_args(argv)
-
-
-def layout(blocks, rows=None):
-    """(rows, columns) of the pile: ``rows`` (default min(20, round(sqrt N)), at least 2) by
-    round(N / rows) columns."""
-    r = rows if rows else min(20, max(2, int(round(math.sqrt(blocks)))))
-    r = max(1, min(r, blocks))
-    return r, max(1, int(round(blocks / r)))
+    return bench.parse_bench_args(bench.add_worker_options(p), argv)
 
 
 # --- worker: measurements -------------------------------------------------------------------------
 def _measure(target_s, probe_s, repeats, counters, warmup=WARMUP_STEPS):
-    """:func:`_common.measure` (warm-up, sized run, ``repeats`` timed runs with timing off: the best
+    """:func:`bench.measure` (warm-up, sized run, ``repeats`` timed runs with timing off: the best
     gives the rate; one more with ``O.timingEnabled``: the engine shares) with the pair counts.
     ``counters()`` returns (real pairs, candidate pairs, collider runs so far); it is read after the
     warm-up and after the last run. Returns a dict."""
-    m, ((real0, cand0, col0), (real1, cand1, col1), total_steps) = _common.measure(
-        target_s, probe_s, repeats, warmup, counters, rates=lambda m: {"step_s_median": _common.median_wall(m) / m["steps"]})
+    m, ((real0, cand0, col0), (real1, cand1, col1), total_steps) = bench.measure(
+        target_s, probe_s, repeats, warmup, counters, rates=lambda m: {"step_s_median": bench.median_wall(m) / m["steps"]})
     steps, wall = m["steps"], m["wall_s"]
     for e in m["engines"]:
         e["per_step_s"] = e["time_s"] / steps
@@ -127,7 +107,7 @@ def _measure(target_s, probe_s, repeats, counters, warmup=WARMUP_STEPS):
 
 
 def _share(record, cls):
-    e = _common.engine(record, cls)
+    e = bench.engine_entry(record, cls)
     return e["share"] if e else None
 
 
@@ -140,12 +120,13 @@ def _counters(collider):
 def _settle(max_steps, max_seconds, done):
     """Run chunks of SETTLE_CHUNK steps until ``done()`` (after SETTLE_MIN steps), ``max_steps``
     or ``max_seconds``; returns (steps, wall s, settled?, trace)."""
+    import fdem
     from yade import O
 
     it0, t0, trace = O.iter, time.perf_counter(), []
     settled = False
     while True:
-        _common.timed_run(SETTLE_CHUNK)
+        fdem.run(SETTLE_CHUNK)
         ok, info = done()
         trace.append({"iter": O.iter - it0, **info})
         if ok and O.iter - it0 >= SETTLE_MIN:
@@ -156,88 +137,24 @@ def _settle(max_steps, max_seconds, done):
     return O.iter - it0, time.perf_counter() - t0, settled, trace
 
 
-def build_blocks(blocks, rows, cells):
-    """The pile of FDEM blocks in its container, pre-strained; returns (blocks, build times)."""
-    import fdem
-    from yade import O
-    from yade.minieigenHP import Vector3
-
-    O.reset()
-    nrow, ncol = layout(blocks, rows)
-    dh = LATERAL_OVERLAP
-    build = {}
-    t = time.perf_counter()
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, friction=MU)
-    pn = mat.normalPenalty
-    c_uni = (1 + NU) * (1 - 2 * NU) / (1 - NU) / E  # vertical compliance of a laterally confined column (plane strain)
-
-    def sigma(y):  # vertical stress at reference height y (weight of what lies above)
-        return RHO * G * max(nrow * A - y, 0.0)
-
-    # settlement at the bottom of each row: contact overlaps below it and compression of the rows below
-    bottom = [0.0] * nrow
-    u = 0.0
-    for j in range(nrow):
-        u += sigma(j * A) * A / (8 * pn)
-        bottom[j] = u
-        u += c_uni * sigma((j + 0.5) * A) * A
-
-    def xs(j):
-        return [i * (A - dh) + (ROW_OFFSET * A if j % 2 else 0.0) for i in range(ncol)]
-
-    right = max(xs(j)[-1] for j in range(min(2, nrow))) + A
-    base = fdem.add_body(fdem.mesh.rectangle(right + 2 * A, A / 2, A / 2, origin=(-A, -A / 2), pattern="diagonal"), mat,
-                         fixed=True)
-    wall_h = nrow * A - A / 10
-    walls = [fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(-A / 2 + dh, A / 10), pattern="diagonal"),
-                           mat, fixed=True),
-             fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(right - dh, A / 10), pattern="diagonal"),
-                           mat, fixed=True)]
-    build["container_s"] = time.perf_counter() - t
-    t = time.perf_counter()
-    template = fdem.mesh.rectangle(A, A, A / cells, pattern="cross")
-    piles = []
-    for j in range(nrow):
-        for x in xs(j):
-            piles.append(fdem.add_body(template.translated(x, j * A), mat))
-    build["add_body_s"] = time.perf_counter() - t
-    t = time.perf_counter()
-    for j, b in zip((j for j in range(nrow) for _ in range(ncol)), piles):
-        cj = c_uni * sigma((j + 0.5) * A)
-        for i, (px, py) in zip(b.node_ids, b.reference_nodes):
-            O.bodies[int(i)].state.pos = Vector3(px, py - bottom[j] - cj * (py - j * A), 0)
-    build["prestrain_s"] = time.perf_counter() - t
-    info = {"rows": nrow, "columns": ncol, "blocks": len(piles),
-            "triangles_per_block": int(len(template.triangles)), "nodes_per_block": int(len(template.nodes)),
-            "block_triangles": int(len(template.triangles)) * len(piles),
-            "container_triangles": int(len(base.triangle_ids) + sum(len(w.triangle_ids) for w in walls)),
-            "normal_penalty": pn, "settlement_bottom_row_m": bottom[0], "settlement_top_row_m": bottom[-1]}
-    info["triangles"] = info["block_triangles"] + info["container_triangles"]
-    return piles, info, build
-
-
 def fdem_case(a, target_s, probe_s):
     import fdem
     from yade import O
 
-    piles, info, build = build_blocks(a.size, a.rows, a.cells)
-    t = time.perf_counter()
-    O.engines = fdem.engines(contact="energy", gravity=(0, -G), dt="auto", track_energy=True)
-    build["engines_s"] = time.perf_counter() - t
-    collider = [e for e in O.engines if type(e).__name__ == "InsertionSortCollider"][0]
-    newton = [e for e in O.engines if type(e).__name__ == "NewtonIntegrator"][0]
-    elastic = [e for e in O.engines if type(e).__name__ == "FDemElasticity"][0]
-    law = [e for e in O.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
+    scene = pile.build("energy/paper", blocks=a.size, rows=a.rows, cells=a.cells)
+    info = dict(scene.info)
+    build = info.pop("build")
+    collider, newton, elastic, law = (fdem.engine(name) for name in ("collider", "newton", "elasticity", "contact_law"))
     O.timingEnabled = True  # for the cost of the collider's initial sort
-    _common.timed_step(build)
+    bench.timed_step(build)
     O.timingEnabled = False
     build["first_collider_run_s"] = collider.execTime * 1e-9
-    _common.reset_engine_times()
+    bench.reset_engine_times()
     build["total_s"] = sum(v for k, v in build.items() if k != "first_collider_run_s")
     real_first = O.interactions.countReal()
 
     # settle
-    newton.damping = 0.5
+    newton.damping = SETTLE_DAMPING
     last = [O.interactions.countReal()]
 
     def done():
@@ -256,7 +173,8 @@ def fdem_case(a, target_s, probe_s):
     elastic.trackEnergy = False
     O.trackEnergy = False
     settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
-              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": 0.5, "real_pairs_first_step": real_first}
+              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": SETTLE_DAMPING,
+              "real_pairs_first_step": real_first}
 
     out = {"scene": "fdem", **info, "bodies": len(O.bodies), "dt": O.dt, "verlet_dist": collider.verletDist,
            "build": build, "settle": settle, "cases": []}
@@ -335,40 +253,13 @@ def kernel_estimate(max_pairs=KERNEL_PAIRS):
 
 
 def sphere_case(a, target_s, probe_s):
+    import fdem
     from yade import O, utils
-    from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom,
-                              Ig2_Wall_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
-                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator)
 
-    O.reset()
-    nrow, ncol = layout(a.size, a.rows)
-    r = A / 2
-    t = time.perf_counter()
-    mat = FrictMat(young=E, poisson=NU, density=RHO, frictionAngle=math.atan(MU))
-    O.materials.append(mat)
-    spheres = []
-    for j in range(nrow):
-        z = r + j * math.sqrt(3) * r
-        for i in range(ncol):
-            s = utils.sphere((2 * r * i + (2 * r if j % 2 else r), 0, z), r, material=mat)
-            s.state.blockedDOFs = "yXZ"
-            spheres.append(s)
-    ids = O.bodies.append(spheres)
-    right = 2 * r * ncol + (r if nrow > 1 else 0)
-    O.bodies.append([utils.wall(0.0, axis=2, material=mat), utils.wall(0.0, axis=0, material=mat),
-                     utils.wall(right, axis=0, material=mat)])
-    collider = InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()])
-    newton = NewtonIntegrator(damping=0.2, gravity=(0, 0, -G))
-    O.engines = [
-        ForceResetter(),
-        collider,
-        InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
-                        [Law2_ScGeom_FrictPhys_CundallStrack()]),
-        newton,
-    ]
-    O.dt = 0.5 * utils.PWaveTimeStep()
-    build = {"bodies_s": time.perf_counter() - t}
-    _common.timed_step(build)
+    info = pile.build_spheres(a.size, a.rows)
+    collider = fdem.engine("collider")
+    build = info["build"]
+    bench.timed_step(build)
     build["total_s"] = sum(build.values())
 
     last = [O.interactions.countReal()]
@@ -384,34 +275,34 @@ def sphere_case(a, target_s, probe_s):
     max_seconds = a.settle_seconds if a.settle_seconds else (15.0 if a.quick else 300.0)
     steps, wall, settled, trace = _settle(max_steps, max_seconds, done)
     settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
-              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": newton.damping}
+              "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": pile.SPHERE_DAMPING}
     m = _measure(target_s, probe_s, a.repeats, _counters(collider))
     return {
         "scene": "spheres",
-        "spheres": len(ids),
+        "spheres": info["spheres"],
         "bodies": len(O.bodies),
-        "rows": nrow,
-        "columns": ncol,
+        "rows": info["rows"],
+        "columns": info["columns"],
         "dt": O.dt,
         "verlet_dist": collider.verletDist,
         "build": build,
         "settle": settle,
         **m,
-        "body_steps_per_s": len(ids) * m["steps"] / m["wall_s"],
+        "body_steps_per_s": info["spheres"] * m["steps"] / m["wall_s"],
     }
 
 
 def worker(a):
     from yade import O
 
-    target, probe = _common.run_lengths(a.seconds, a.quick)
+    target, probe = bench.run_lengths(a.seconds, a.quick)
     load0 = os.getloadavg()
     rec = {"size": a.size, "threads": O.numThreads, "loadavg_worker_start": load0,
            "fdem": fdem_case(a, target, probe)}
     if not a.no_spheres:
         rec["spheres"] = sphere_case(a, target, probe)
     rec["loadavg_worker_end"] = os.getloadavg()
-    _common.emit(rec)
+    bench.emit(rec)
 
 
 # --- parent: launch, collect, report ------------------------------------------------------------------
@@ -425,11 +316,11 @@ def _rows(rec):
     for c in f["cases"]:
         out.append([
             f"{f['blocks']:,}", rec["threads"], c["distribution"], f"{c['real_pairs']:,.0f}",
-            f"{c['candidate_pairs']:,.0f}", _common.fmt_rate(c["contact_steps_per_s"]),
-            _common.fmt_rate(c["triangle_steps_per_s"]), f"{c['step_s'] * 1e3:.3f}",
-            _common.fmt_rate(c["block_steps_per_s"]),
-            _common.fmt_rate(s["contact_steps_per_s"]) if s else "-",
-            _common.fmt_rate(s["body_steps_per_s"]) if s else "-",
+            f"{c['candidate_pairs']:,.0f}", harness.fmt_rate(c["contact_steps_per_s"]),
+            harness.fmt_rate(c["triangle_steps_per_s"]), f"{c['step_s'] * 1e3:.3f}",
+            harness.fmt_rate(c["block_steps_per_s"]),
+            harness.fmt_rate(s["contact_steps_per_s"]) if s else "-",
+            harness.fmt_rate(s["body_steps_per_s"]) if s else "-",
             _ratio(c["contact_steps_per_s"], s["contact_steps_per_s"] if s else None),
             _ratio(c["block_steps_per_s"], s["body_steps_per_s"] if s else None),
             f"{rec['loadavg'][0]:.1f}",
@@ -442,18 +333,18 @@ def _detail_rows(rec):
     k = f.get("kernel_estimate")
     out = []
     for c in f["cases"]:
-        il = _common.engine(c, "InteractionLoop")
+        il = bench.engine_entry(c, "InteractionLoop")
         geo = law = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
-            geo = _common.fmt_pct(k["ig2_kernel_s_per_step"] / il["per_step_s"])
-            law = _common.fmt_pct(k[f"{c['distribution']}_law_kernel_s_per_step"] / il["per_step_s"])
+            geo = harness.fmt_pct(k["ig2_kernel_s_per_step"] / il["per_step_s"])
+            law = harness.fmt_pct(k[f"{c['distribution']}_law_kernel_s_per_step"] / il["per_step_s"])
         elif k:
             geo = f"({k['ig2_kernel_s_per_step'] * 1e3:.2f} ms)"
             law = f"({k[c['distribution'] + '_law_kernel_s_per_step'] * 1e3:.2f} ms)"
         out.append([
             f"{f['blocks']:,}", rec["threads"], c["distribution"],
-            _common.fmt_pct(_share(c, "InteractionLoop")), _common.fmt_pct(_share(c, "InsertionSortCollider")),
-            _common.fmt_pct(_share(c, "FDemElasticity")), _common.fmt_pct(_share(c, "NewtonIntegrator")),
+            harness.fmt_pct(_share(c, "InteractionLoop")), harness.fmt_pct(_share(c, "InsertionSortCollider")),
+            harness.fmt_pct(_share(c, "FDemElasticity")), harness.fmt_pct(_share(c, "NewtonIntegrator")),
             f"{c['collider_runs_per_1000_steps']:.2f}", f"{il['per_step_s'] / c['candidate_pairs'] * 1e9:.0f}" if il else "-",
             geo, law, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
             f"{f['build']['total_s']:.1f}", f"{f['build']['first_collider_run_s'] * 1e3:.1f}",
@@ -468,8 +359,8 @@ def _sphere_rows(rec):
     if not s:
         return []
     return [[f"{s['spheres']:,}", rec["threads"], f"{s['real_pairs']:,.0f}", f"{s['candidate_pairs']:,.0f}",
-             f"{s['step_s'] * 1e3:.3f}", _common.fmt_pct(_share(s, "InteractionLoop")),
-             _common.fmt_pct(_share(s, "InsertionSortCollider")), _common.fmt_pct(_share(s, "NewtonIntegrator")),
+             f"{s['step_s'] * 1e3:.3f}", harness.fmt_pct(_share(s, "InteractionLoop")),
+             harness.fmt_pct(_share(s, "InsertionSortCollider")), harness.fmt_pct(_share(s, "NewtonIntegrator")),
              f"{s['collider_runs_per_1000_steps']:.2f}",
              f"{s['settle']['steps']}" + ("" if s["settle"]["settled"] else " (cut)"), f"{s['dt']:.3g}",
              f"{rec['fdem']['dt']:.3g}"]]
@@ -487,22 +378,22 @@ def _kernel_rows(rec):
 
 
 def report(records):
-    main = _common.markdown_table(
+    main = harness.markdown_table(
         ["blocks", "threads", "distribution", "real pairs", "candidates", "contact-steps/s", "triangle-steps/s",
          "ms/step", "block-steps/s", "sphere contact-steps/s", "sphere body-steps/s", "ratio contact", "ratio body",
          "load"],
         [row for r in records for row in _rows(r)])
-    detail = _common.markdown_table(
+    detail = harness.markdown_table(
         ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
          "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "timed steps",
          "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
-    spheres = _common.markdown_table(
+    spheres = harness.markdown_table(
         ["spheres", "threads", "real pairs", "candidates", "ms/step", "InteractionLoop", "collider", "Newton",
          "collider runs /1000 steps", "settle steps", "dt s", "FDEM dt s"],
         [row for r in records for row in _sphere_rows(r)])
     krows = [row for r in records for row in _kernel_rows(r)]
-    kernel = _common.markdown_table(
+    kernel = harness.markdown_table(
         ["blocks", "candidates", "real", "geometry ns/candidate", "geometry ns/real", "paper ns/real",
          "variational ns/real", "Ig2 kernel ms/step", "paper Law2 ms/step", "variational Law2 ms/step"],
         krows) if krows else None
@@ -510,10 +401,10 @@ def report(records):
 
 
 def parent(a):
-    sizes = _common.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
-    threads = [int(t) for t in a.threads.split(",")]
-    info = _common.machine_info()
-    extra = ["--cells", a.cells, "--distributions", a.distributions, "--repeats", a.repeats]
+    sizes = bench.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
+    threads = a.threads
+    info = harness.machine_info()
+    extra = ["--out", a.out, "--cells", a.cells, "--distributions", a.distributions, "--repeats", a.repeats]
     for flag, value in (("--rows", a.rows), ("--seconds", a.seconds), ("--settle-max", a.settle_max),
                         ("--settle-seconds", a.settle_seconds)):
         if value:
@@ -525,28 +416,29 @@ def parent(a):
     t_all = time.perf_counter()
     for n in sizes:
         for j in threads:
-            rec = _common.run_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
+            rec = bench.run_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
             rec["_first_threads"] = threads[0]
             records.append(rec)
             f = rec["fdem"]
-            rates = ", ".join(f"{c['distribution']} {_common.fmt_rate(c['contact_steps_per_s'])}" for c in f["cases"])
+            rates = ", ".join(f"{c['distribution']} {harness.fmt_rate(c['contact_steps_per_s'])}" for c in f["cases"])
             print(f"blocks {n:>6} threads {j}: FDEM contact-steps/s {rates}"
-                  + (f"; spheres {_common.fmt_rate(rec['spheres']['contact_steps_per_s'])}" if "spheres" in rec else "")
+                  + (f"; spheres {harness.fmt_rate(rec['spheres']['contact_steps_per_s'])}" if "spheres" in rec else "")
                   + f" ({rec['worker_wall_s']:.1f} s)", flush=True)
     main, detail, spheres, kernel = report(records)
     for r in records:
         r.pop("_first_threads", None)
-    out, path = _common.write_results(
+    out, path = bench.write_results(
         a.out, "contact_scene",
         "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
-        "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s", SCRIPT,
+        "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
         {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
          "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
          "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
          "kernel_estimate": not a.no_kernel},
         info, t_all, records,
-        scene={"block_side_m": A, "row_offset": ROW_OFFSET, "lateral_overlap_m": LATERAL_OVERLAP, "young": E,
-               "poisson": NU, "density": RHO, "damping_eta": ETA, "friction": MU, "gravity": G})
+        scene={"block_side_m": pile.A, "row_offset": pile.ROW_OFFSET, "lateral_overlap_m": pile.LATERAL_OVERLAP,
+               "young": pile.E, "poisson": pile.NU, "density": pile.RHO, "damping_eta": pile.ETA, "friction": pile.MU,
+               "gravity": pile.G})
     print()
     print(main)
     print(f"\nreal pairs: mean of the counts before and after the timed runs; triangles: all elements (the fixed "
@@ -572,7 +464,7 @@ def main(argv):
     bad = [d for d in a.distributions.split(",") if d.strip() not in ("paper", "variational")]
     if bad or not a.distributions.strip():
         raise SystemExit(f"--distributions: use paper and/or variational, not {bad}")
-    _common.dispatch(a, worker, parent)
+    bench.dispatch(a, worker, parent)
 
 
-_common.run_script(main)
+bench.run_script(main)
