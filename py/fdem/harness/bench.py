@@ -18,7 +18,8 @@ record with :func:`emit`; the parent collects it with :func:`run_worker` and wri
   :func:`parse_counts`, :func:`dispatch`, :func:`run_script`, :func:`write_results`.
 
 Every step is taken by :func:`fdem.run` (in the calling thread; the engines' OpenMP threads work
-inside each step). Plain Python at import: YADE is imported by the functions that step a scene.
+inside each step; see :data:`WORKER_SPINCOUNT` for how they wait). Plain Python at import: YADE is
+imported by the functions that step a scene.
 """
 import argparse
 import json
@@ -33,6 +34,13 @@ from . import REPO, command_line, parse_args, parser, write_json
 #: Prefix of the single stdout line that carries a worker's JSON record.
 RECORD_PREFIX = "BENCH_RECORD "
 LAUNCHER = os.path.join(REPO, "scripts", "yade-fdem")
+#: libgomp's spin count of the workers unless GOMP_SPINCOUNT is set: the count libgomp itself
+#: uses when it manages more threads than CPUs (its default is 300000 spins, ~3 ms, before an idle
+#: thread sleeps). At the default, the OpenMP threads of a scene stepped in the process's main
+#: thread spin against the other processes of a shared machine: 2-thread rates measured 5-10 x
+#: lower on the loaded 2-core CI machine. ``O.run``'s stepping thread had this count by accident
+#: (its OpenMP team and the main thread's were more threads than CPUs).
+WORKER_SPINCOUNT = "100"
 
 
 # --- workers ----------------------------------------------------------------------------------
@@ -42,11 +50,18 @@ def emit(record):
     sys.stdout.flush()
 
 
+def worker_env():
+    """The environment of a worker: this one, GOMP_SPINCOUNT :data:`WORKER_SPINCOUNT` unless set."""
+    return {**os.environ, "GOMP_SPINCOUNT": os.environ.get("GOMP_SPINCOUNT", WORKER_SPINCOUNT)}
+
+
 def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER):
-    """Run ``launcher -j<threads> -n -x script args`` and return the record it :func:`emit`-ted.
-    RuntimeError with the worker's output tail if it fails or prints no record."""
+    """Run ``launcher -j<threads> -n -x script args`` (environment :func:`worker_env`) and return
+    the record it :func:`emit`-ted. RuntimeError with the worker's output tail if it fails or
+    prints no record."""
     cmd = [launcher, f"-j{int(threads)}", "-n", "-x", script, *map(str, args)]
-    proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout,
+                          env=worker_env())
     records = [line[len(RECORD_PREFIX):] for line in proc.stdout.splitlines() if line.startswith(RECORD_PREFIX)]
     if proc.returncode != 0 or not records:
         tail = (proc.stdout + proc.stderr)[-4000:]
@@ -55,12 +70,14 @@ def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER):
 
 
 def run_worker(script, args, threads, timeout):
-    """:func:`launch_worker`, with the worker's wall time [s] and the load average right after it
-    (contention) added to its record as ``worker_wall_s`` and ``loadavg``."""
+    """:func:`launch_worker`, with the worker's wall time [s], the load average right after it
+    (contention) and its GOMP_SPINCOUNT added to its record as ``worker_wall_s``, ``loadavg`` and
+    ``gomp_spincount``."""
     t = time.perf_counter()
     rec = launch_worker(script, args, threads, timeout=timeout)
     rec["worker_wall_s"] = time.perf_counter() - t
     rec["loadavg"] = os.getloadavg()
+    rec["gomp_spincount"] = worker_env()["GOMP_SPINCOUNT"]
     return rec
 
 
@@ -252,7 +269,7 @@ def run_script(main, argv=None):
     sys.exit(0)  # without this, YADE would open its interactive shell
 
 
-__all__ = ["RECORD_PREFIX", "LAUNCHER", "emit", "launch_worker", "run_worker", "calibrate_steps", "engine_times",
+__all__ = ["RECORD_PREFIX", "LAUNCHER", "WORKER_SPINCOUNT", "worker_env", "emit", "launch_worker", "run_worker", "calibrate_steps", "engine_times",
            "reset_engine_times", "measure", "median_wall", "engine_entry", "timed_step", "run_lengths",
            "bench_parser", "add_timing_options", "add_worker_options", "parse_bench_args", "parse_counts",
            "write_results", "dispatch", "run_script"]
