@@ -75,6 +75,14 @@ def test_bench_parser_defaults_and_checks(tmp_path):
     assert bench.run_lengths(None, True) == (0.5, 0.125) and bench.run_lengths(None, False) == (2.0, 0.2)
 
 
+def test_workers_launch_from_the_repository_with_a_short_spin(monkeypatch):
+    assert os.access(bench.LAUNCHER, os.X_OK) and bench.LAUNCHER == os.path.join(harness.REPO, "scripts", "yade-fdem")
+    monkeypatch.delenv("GOMP_SPINCOUNT", raising=False)
+    assert bench.worker_env()["GOMP_SPINCOUNT"] == bench.WORKER_SPINCOUNT == "100"
+    monkeypatch.setenv("GOMP_SPINCOUNT", "300000")
+    assert bench.worker_env()["GOMP_SPINCOUNT"] == "300000"  # the user's setting wins
+
+
 def test_stopwatch_measures_wall_and_cpu():
     with harness.Stopwatch() as idle:
         time.sleep(0.05)
