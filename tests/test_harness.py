@@ -233,6 +233,9 @@ def test_pile_starts_touching(scene):
     assert touching == {("base", "block0"), ("base", "block1"), ("left_wall", "block0"), ("block0", "block1"),
                         ("block0", "block2"), ("block1", "block2"), ("block1", "block3"), ("block2", "block3"),
                         ("right_wall", "block3")}
+    s = pile.build("munjiza", mesh=2.0, penalty=0.5, blocks=4)  # one 'cross' cell per block, half the penalty
+    assert s.info["triangles_per_block"] == 4 and s.info["normal_penalty"] == 0.5 * pile.PN
+    assert type(fdem.engine("contact_law")).__name__ == "Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza"
     with pytest.raises(ValueError, match="'polyhedra' is not one of"):
         pile.build("polyhedra", blocks=4)
     with pytest.raises(ValueError, match="penalty = 0"):
