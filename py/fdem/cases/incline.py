@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from .. import models
-from . import Scene, check_model
+from . import check_model
 
 SECTION = "3.2"
 SIDE, SIZE = 0.01, 0.0025           # Block-1's side, the element size [m]
@@ -162,39 +162,11 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="ba
     from yade import O
     O.reset()
     h = SIZE * mesh
+    from . import _block_on_support as support  # (it takes this module's constants)
     if models.is_polyhedra(model):
-        return _build_polyhedra(model, dt, penalty, h, mu, height, layout, track_energy)
-    import fdem
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
-                        shear_penalty=PS * penalty, friction=mu)
-    block = fdem.add_body(block_mesh(height, h), mat)
-    incline = fdem.add_body(incline_mesh(height, h, layout), mat, fixed=True)
-    step, capped = fdem.capped_dt(DT * dt)
-    bounds = fdem.time_steps()  # critical_contact: over the elements that move, Block-1's
-    O.engines = fdem.engines(gravity=(0.0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": h, "mass": block.mass(), "triangles": len(block.triangle_ids) + len(incline.triangle_ids),
-            "triangles_moving": len(block.triangle_ids), "triangles_block2": len(incline.triangle_ids),
-            "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
-    return Scene(model, {"block": block, "incline": incline}, step, capped, info)
-
-
-def _build_polyhedra(model, dt, penalty, h, mu, height, layout, track_energy):
-    from yade import O
-    from .. import polyhedra as ph
-    fn_a = analytical_forces(mu, block_mass())[0]
-    if model == "polyhedra/soft":
-        pn, ell = penalty * fn_a / (SIDE * SOFT_PENETRATION_FACTOR * ph.DISTANCE_LIMIT), 1.0
-    else:
-        pn, ell = PN * penalty, penalty_length(height, h, layout)
-    mat = ph.material(young=E, poisson=NU, density=RHO, normal_penalty=pn, shear_penalty=PS * penalty, friction=mu,
-                      penalty_length=ell, shear_pairs=SIDE / h)
-    incline = ph.add_prism([(0, 0), (height / math.tan(PSI), 0), (0, height)], mat, fixed=True, thickness=SIDE)
-    kn, ks = ph.stiffness(mat)
-    outline, depths = ph.equilibrium_square(start_corner(height), TANGENT, SIDE, fn_a, min(mu, math.tan(PSI)), kn)
-    block = ph.add_prism(outline, mat)
-    step, capped = ph.capped_dt(DT * dt)
-    critical = ph.time_steps()["critical_contact"]
-    O.engines = ph.engines(gravity=(0.0, -G), dt=step, track_energy=track_energy)
-    info = {"h": h, "mass": block.mass(), "penalty_length": ell, "kn": kn, "ks": ks, "critical_dt": critical,
-            "static_penetration": ph.static_penetration(mat, fn_a, SIDE), "start_depths": list(depths)}
-    return Scene(model, {"block": block, "incline": incline}, step, capped, info)
+        ell = None if model == "polyhedra/soft" else penalty_length(height, h, layout)
+        return support.build_polyhedra(model, [(0, 0), (height / math.tan(PSI), 0), (0, height)], start_corner(height),
+                                       TANGENT, analytical_forces(mu, block_mass())[0], min(mu, math.tan(PSI)), ell,
+                                       "incline", dt, penalty, mu, track_energy, h)
+    return support.build_fdem(model, block_mesh(height, h), incline_mesh(height, h, layout), "incline", dt, penalty, mu,
+                              track_energy, h)

@@ -10,8 +10,8 @@ rigid prism of the polyhedra models at the stock contact's static penetration (a
 import numpy as np
 
 from .. import models
-from . import Scene, check_model
-from .incline import DT, E, ETA, G, MU, NU, PN, PS, RHO, SIDE, SIZE, SOFT_PENETRATION_FACTOR
+from . import check_model
+from .incline import G, MU, RHO, SIDE, SIZE
 
 SLAB = (2 * SIDE, 0.5 * SIDE)               # the slab's width and depth [m]
 SLAB_ORIGIN = (-0.5 * SIDE, -0.5 * SIDE)    # its lower left corner: the block sits on y = 0 [m]
@@ -55,40 +55,11 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True):
     O.reset()
     h = SIZE * mesh
     block_mesh, slab_mesh = meshes(h)
+    from . import _block_on_support as support
     if models.is_polyhedra(model):
-        return _build_polyhedra(model, dt, penalty, h, mu, block_mesh, slab_mesh, track_energy)
-    import fdem
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
-                        shear_penalty=PS * penalty, friction=mu)
-    block = fdem.add_body(block_mesh, mat)
-    slab = fdem.add_body(slab_mesh, mat, fixed=True)
-    step, capped = fdem.capped_dt(DT * dt)
-    bounds = fdem.time_steps()  # critical_contact: over the elements that move, the block's
-    O.engines = fdem.engines(gravity=(0.0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": h, "mass": block.mass(), "triangles": len(block.triangle_ids) + len(slab.triangle_ids),
-            "triangles_moving": len(block.triangle_ids),
-            "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
-    return Scene(model, {"block": block, "slab": slab}, step, capped, info)
-
-
-def _build_polyhedra(model, dt, penalty, h, mu, block_mesh, slab_mesh, track_energy):
-    from yade import O
-    from .. import polyhedra as ph
-    weight = analytical_force(block_mass())[1]
-    if model == "polyhedra/soft":
-        pn, ell = penalty * weight / (SIDE * SOFT_PENETRATION_FACTOR * ph.DISTANCE_LIMIT), 1.0
-    else:
-        pn = PN * penalty
-        ell = ph.mesh_penalty_length(block_mesh, slab_mesh, select=lambda m: np.abs(m[:, 1]) < 1e-9)
-    mat = ph.material(young=E, poisson=NU, density=RHO, normal_penalty=pn, shear_penalty=PS * penalty, friction=mu,
-                      penalty_length=ell, shear_pairs=SIDE / h)
-    slab = ph.add_prism(_slab_outline(), mat, fixed=True, thickness=SIDE)
-    kn, ks = ph.stiffness(mat)
-    outline, depths = ph.equilibrium_square((0.0, 0.0), TANGENT, SIDE, weight, 0.0, kn)
-    block = ph.add_prism(outline, mat)
-    step, capped = ph.capped_dt(DT * dt)
-    critical = ph.time_steps()["critical_contact"]
-    O.engines = ph.engines(gravity=(0.0, -G), dt=step, track_energy=track_energy)
-    info = {"h": h, "mass": block.mass(), "penalty_length": ell, "kn": kn, "ks": ks, "critical_dt": critical,
-            "static_penetration": ph.static_penetration(mat, weight, SIDE), "start_depths": list(depths)}
-    return Scene(model, {"block": block, "slab": slab}, step, capped, info)
+        from .. import polyhedra
+        ell = None if model == "polyhedra/soft" else polyhedra.mesh_penalty_length(
+            block_mesh, slab_mesh, select=lambda m: np.abs(m[:, 1]) < 1e-9)
+        return support.build_polyhedra(model, _slab_outline(), (0.0, 0.0), TANGENT, analytical_force(block_mass())[1],
+                                       0.0, ell, "slab", dt, penalty, mu, track_energy, h)
+    return support.build_fdem(model, block_mesh, slab_mesh, "slab", dt, penalty, mu, track_energy, h)
