@@ -7,22 +7,17 @@ edges line up, on a wider structured block. Every contactor/target pair whose bo
 overlap is a candidate, as a broad phase would hand them over; the touching subset is timed too.
 Timing is done in C++ (overlap_benchmark) so Python overhead is excluded.
 
-Usage: contact_kernel.py [--quick] [--out DIR]   (default DIR: results/bench)
-The compiled module is taken from $FDEM_BUILD_DIR/py (default: <repo>/build/py).
+Usage: scripts/yade-fdem --python scripts/bench/contact_kernel.py [--quick] [--out DIR]
+(default DIR: results/bench; no YADE is loaded, only the compiled kernels and fdem.harness).
 SPDX-License-Identifier: GPL-2.0-or-later
 """
-import argparse
-import json
 import os
-import platform
-import sys
 import time
 
+import _fdem_kernels as K
 import numpy as np
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(os.environ.get("FDEM_BUILD_DIR", os.path.join(REPO, "build")), "py"))
-import _fdem_kernels as K  # noqa: E402
+from fdem import harness
 
 
 def structured_block(nx, ny, h, x0, y0):
@@ -68,10 +63,8 @@ def rate(C, T, dist, seconds):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="short timings (a smoke test)")
-    ap.add_argument("--out", default=os.path.join(REPO, "results", "bench"), help="output directory for contact_kernel.json")
-    args = ap.parse_args()
+    p = harness.parser(__doc__.split("\n")[0], default_out=os.path.join(harness.REPO, "results", "bench"))
+    args = harness.parse_args(p)
     seconds = 0.05 if args.quick else 1.0
 
     C, T = configuration()
@@ -85,26 +78,18 @@ def main():
             rows.append({"pairs": name, "n_pairs": len(Cs), "distribution": dist, "evals_per_s": r, "repeats": reps})
 
     print(f"{len(C)} candidate pairs (AABB overlap), {touching.sum()} touching")
-    print(f"{'pairs':<11} {'n':>6} {'distribution':<12} {'evals/s':>12} {'ns/eval':>9}")
-    for row in rows:
-        print(f"{row['pairs']:<11} {row['n_pairs']:>6} {row['distribution']:<12} {row['evals_per_s']:>12.4g} {1e9 / row['evals_per_s']:>9.1f}")
-
-    os.makedirs(args.out, exist_ok=True)
-    path = os.path.join(args.out, "contact_kernel.json")
-    meta = {
+    print(harness.markdown_table(["pairs", "n", "distribution", "evals/s", "ns/eval"],
+                                 [[r["pairs"], r["n_pairs"], r["distribution"], harness.fmt_rate(r["evals_per_s"]),
+                                   f"{1e9 / r['evals_per_s']:.1f}"] for r in rows]))
+    path = harness.write_json(os.path.join(args.out, "contact_kernel.json"), {
         "benchmark": "contact_kernel",
+        "command": harness.command_line(),
         "quick": args.quick,
         "configuration": "100x4 block of right triangles (h = 0.01) on a 120x4 block, penetration 0.01 h, offset 0.37 h",
-        "machine": platform.machine(),
-        "processor": platform.processor(),
-        "python": platform.python_version(),
-        "cpus": os.cpu_count(),
-        "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        "machine": harness.machine_info(),
         "results": rows,
-    }
-    with open(path, "w") as f:
-        json.dump(meta, f, indent=2)
-    print(f"written {path}")
+    })
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":
