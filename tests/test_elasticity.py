@@ -629,6 +629,9 @@ def test_engines_reject_bad_arguments(scene):
         fdem.engines(contact="nonsense")
     with pytest.raises(ValueError, match="gravity"):
         fdem.engines(gravity=(0, float("nan")))
+    for bad in (9.81, (0, -9.81, 0), ("down", 0)):  # a scalar, a 3D vector, a word: named, not a TypeError
+        with pytest.raises(ValueError, match="gravity"):
+            fdem.engines(gravity=bad)
     with pytest.raises(TypeError):
         fdem.engines(contacts=None)
     with pytest.raises(TypeError):

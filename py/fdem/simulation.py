@@ -127,9 +127,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         raise ValueError(f"potential = {potential!r} is not one of {POTENTIALS}")
     if potential == "body" and contact != "energy":
         raise ValueError(f"potential = 'body' needs contact = 'energy', not {contact!r}")
-    gx, gy = (float(g) for g in gravity)
-    if not (math.isfinite(gx) and math.isfinite(gy)):
-        raise ValueError(f"gravity = {gravity} is not finite")
+    gx, gy = _plane_vector("gravity", gravity)
     if verlet_dist is None:
         verlet_dist = 0.1 * _element_geometry()[1].min() if _elements() else 0.0
     if not verlet_dist >= 0:
@@ -161,6 +159,17 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         FDemElasticity(trackEnergy=bool(track_energy), label=ENGINE_LABELS["elasticity"]),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=ENGINE_LABELS["newton"]),
     ]
+
+
+def _plane_vector(name, value):
+    """(x, y) as finite floats, else ValueError naming ``name`` and the value."""
+    try:
+        x, y = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} must be an in-plane vector (x, y), e.g. (0, -9.81)") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{name} = {value!r} is not finite")
+    return x, y
 
 
 def _set_time_step(dt):
