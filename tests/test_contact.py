@@ -54,7 +54,7 @@ def test_variational_distribution_conserves_energy_to_second_order(scene):
 
 def test_paper_distribution_drifts_independently_of_dt(scene):
     """The paper's scheme (whole force at P, spread by shape functions) is exact for rigid motions
-    only: on deforming triangles it does work of its own, whatever the time step (notes A6/A7)."""
+    only: on deforming triangles it does work of its own, whatever the time step (notes A6, A-7)."""
     d1, p1 = _two_triangle_impact(scene, 4e-3, "paper")
     d2, p2 = _two_triangle_impact(scene, 2e-3, "paper")
     assert abs(d1 / d2 - 1) < 0.01  # measured 5.273e-3 and 5.275e-3

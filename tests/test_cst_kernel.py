@@ -1,5 +1,5 @@
 # Tests of the constant-strain triangle law (kernels/Cst.hpp) through the _fdem_kernels binding,
-# without YADE. Reference numbers: shared/notes/algorithms.md, part C (vectors C-1..C-7):
+# without YADE. Reference numbers: doc/notes/algorithms.md, part C (vectors C-1..C-7):
 #   sigma = lambda/2 (J - 1/J) I + mu/J (B - I) + eta D,   f_i = sigma n_i / 2,
 #   W = mu/2 (tr B - 2 - 2 ln J) + lambda/4 (J^2 - 1 - 2 ln J) per unit reference area.
 # SPDX-License-Identifier: GPL-2.0-or-later

@@ -2,7 +2,7 @@
 # the fdem Python package (lumped masses, patch test, uniaxial stress, objectivity, balance of
 # forces and moments, free vibration and the energy ledger, time-step control, inversion and bad
 # input). Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
-# Law and numbers: shared/notes/algorithms.md, part C.
+# Law and numbers: doc/notes/algorithms.md, part C.
 # SPDX-License-Identifier: GPL-2.0-or-later
 import math
 import re

@@ -1,5 +1,5 @@
 # Tests of Munjiza's potential contact (kernels/Munjiza.hpp) through the _fdem_kernels binding.
-# Reference numbers: shared/notes/algorithms.md, part B (vectors B-1..B-4; B-4 on A-8's punch).
+# Reference numbers: doc/notes/algorithms.md, part B (vectors B-1..B-4; B-4 on A-8's punch).
 # Independent references used here: the area form p int_S (grad phi_C - grad phi_T) dA from the
 # overlap areas of kernels/Overlap.hpp with the sub-triangles, a dense numerical quadrature along the
 # edges (numpy), and finite differences of the energy p int_S phi dA (clipping, another code path).

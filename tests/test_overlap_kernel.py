@@ -1,6 +1,6 @@
 # Tests of the overlap geometry (kernels/Overlap.hpp) and of the energy-conserving contact law
 # (kernels/EnergyContact.hpp) through the _fdem_kernels binding.
-# Reference numbers: shared/notes/algorithms.md, part A (vectors A-1..A-6) and part E (friction cap).
+# Reference numbers: doc/notes/algorithms.md, part A (vectors A-1..A-6) and part E (friction cap).
 # SPDX-License-Identifier: GPL-2.0-or-later
 import math
 

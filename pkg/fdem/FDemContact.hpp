@@ -77,7 +77,7 @@ public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC(Ig2_FDemTriangle_FDemTriangle_FDemContactGeom, IGeomFunctor,
 		"Overlap geometry of two :yref:`FDemTriangle` elements from their current nodes (clipping of the contactor, body 1, "
-		"by the target, body 2; shared/notes/algorithms.md A1-A4). A pair that does not overlap creates no interaction; "
+		"by the target, body 2; doc/notes/algorithms.md A1-A4). A pair that does not overlap creates no interaction; "
 		"an existing one is kept with zero area so that the law can end it.");
 	// clang-format on
 };

@@ -31,7 +31,7 @@ between the two bodies of the force on Block-1 (normalForce is the force on body
 the x component (F_x) is reported too. `fluctuation` = (max - min) / mean of F_n over the whole
 slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the
 interactions, the script also evaluates
-- for "energy", the notes' flat-intrusion estimate (shared/notes/algorithms.md A3, caution 2):
+- for "energy", the notes' flat-intrusion estimate (doc/notes/algorithms.md A3, caution 2):
   F = P_n DEPTH sum_i w_i^2 / S_d,i, w_i the part of target element i's top side under Block-1
   and S_d,i = (25 mm^2 + A_i)/2 (pairs are not additive, so F depends on how Block-1's side cuts
   Block-2's mesh);

@@ -3,7 +3,7 @@
 // with F the deformation gradient, B = F F^T (the paper's Eq. 9 is a typo for this),
 // J = det F and D the rate of deformation. The elastic part is hyperelastic with energy
 //   W = mu/2 (tr B - 2 - 2 ln J) + lambda/4 (J^2 - 1 - 2 ln J)   per unit reference area,
-// so the nodal forces below are exactly -d(A0 W)/dx (shared/notes/algorithms.md, part C).
+// so the nodal forces below are exactly -d(A0 W)/dx (doc/notes/algorithms.md, part C).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "kernels/Types.hpp"

@@ -1,5 +1,5 @@
 // Energy-conserving contact force law of Cai et al. (2023), Eqs. 14-32, on top of the overlap
-// geometry of kernels/Overlap.hpp; see shared/notes/algorithms.md A3, A5, A6.
+// geometry of kernels/Overlap.hpp; see doc/notes/algorithms.md A3, A5, A6.
 //   phi = Pn S^2 / (2 Sd),  Fn = phi' |grad S| = Pn S |grad S| / Sd,  force on C = Fn r + Fs t.
 // Sd is a constant of the pair (from the reference areas, Eq. 23): with the current areas the force
 // would miss the d phi / d Sd term and energy would drift (notes A3, caution 1).

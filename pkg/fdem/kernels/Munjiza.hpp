@@ -1,4 +1,4 @@
-// Munjiza's potential contact of two triangles (Munjiza 2004; shared/notes/algorithms.md part B),
+// Munjiza's potential contact of two triangles (Munjiza 2004; doc/notes/algorithms.md part B),
 // written from the equations, the reference law against which Cai et al. (2023) compare.
 //
 // Potential of a triangle X: phi_X(x) = 3 min_k lambda_k(x) (lambda: barycentric coordinates), 0 on

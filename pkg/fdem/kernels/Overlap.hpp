@@ -1,6 +1,6 @@
 // Overlap geometry of a contactor triangle C and a target triangle T (both counter-clockwise) for
 // the energy-conserving contact of Cai et al. (2023), Eqs. 13-25; derivations and checked numbers
-// in shared/notes/algorithms.md, part A.
+// in doc/notes/algorithms.md, part A.
 //
 // Conventions (all derived in notes A2):
 //   R(a) = (a_y, -a_x): outward normal x length of a CCW edge vector a; zhat x a = (-a_y, a_x).
