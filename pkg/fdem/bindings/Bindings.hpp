@@ -72,4 +72,5 @@ inline Nodes fromTri(const Tri2<double>& t)
 void bindCst(pybind11::module_& m);
 void bindOverlap(pybind11::module_& m);
 void bindMunjiza(pybind11::module_& m);
+void bindLedger(pybind11::module_& m);
 }

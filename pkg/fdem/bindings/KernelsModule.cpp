@@ -5,8 +5,9 @@
 
 PYBIND11_MODULE(_fdem_kernels, m)
 {
-	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry) on double precision.";
+	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry, energy ledger) on double precision.";
 	fdem::bindings::bindCst(m);
 	fdem::bindings::bindOverlap(m);
 	fdem::bindings::bindMunjiza(m);
+	fdem::bindings::bindLedger(m);
 }

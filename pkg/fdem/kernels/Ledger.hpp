@@ -1,0 +1,93 @@
+// Whole-step energy ledger of point masses integrated by leapfrog (YADE's NewtonIntegrator:
+// v_{n+1/2} = v_{n-1/2} + dt a_n, x_{n+1} = x_n + dt v_{n+1/2}).
+//
+// Conventions:
+// - 2D, per unit thickness. A node's state at whole step n: mass m, position x_n, the velocity it
+//   holds before the integrator moves it (v_{n-1/2}; the prescribed velocity on a prescribed DOF),
+//   total force f_n without gravity, gravity g as an acceleration.
+// - Free DOF: v_n = v_{n-1/2} + dt/2 (f_n/m + g) (velocity Verlet's half kick). Prescribed DOF: the
+//   integrator keeps its velocity, so v_n = v; holding it against f + m g injects the power
+//   -(f + m g) v (the boundary power).
+// - Kinetic energy m |v_n|^2 / 2, gravity potential -m g . x_n.
+// - Viscous power of an element: -sum_i f_visc,i . v_n,i (positive while it dissipates).
+// - Cumulative works (dissipation, boundary work) by the trapezoid of the powers at whole steps.
+//
+// Why the ledger closes to O(dt^2): leapfrog is velocity Verlet, whose whole-step velocities are
+// second-order accurate and whose energy at whole steps stays within O(dt^2) of a conserved one,
+// with no secular drift; the trapezoid of powers at whole steps integrates work to O(dt^2) over a
+// fixed time. Half-step velocities would leave O(dt) (m v . a dt/2 in the kinetic energy).
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include "kernels/Types.hpp"
+#include <array>
+
+namespace fdem {
+
+template <class R> struct LedgerNode {
+	R                   mass;
+	Vec2<R>             position; // x_n
+	Vec2<R>             velocity; // v_{n-1/2} on a free DOF, the prescribed velocity on a prescribed one
+	Vec2<R>             force;    // f_n, total, gravity excluded
+	std::array<bool, 2> prescribed;
+};
+
+// v_n, from the node's state at step n.
+template <class R> Vec2<R> wholeStepVelocity(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt)
+{
+	Vec2<R> v = n.velocity;
+	for (int d = 0; d < 2; ++d)
+		if (!n.prescribed[d]) v[d] += dt / 2 * (n.force[d] / n.mass + gravity[d]);
+	return v;
+}
+
+// The v_{-1/2} that makes the integrator's first kick land on v(dt/2) = v0 + dt/2 a0 (a half-step
+// start) rather than v0 + dt a0 (YADE's, which takes v0 as v_{-1/2}); n.velocity is v0.
+template <class R> Vec2<R> halfStepStartVelocity(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt)
+{
+	Vec2<R> v = n.velocity;
+	for (int d = 0; d < 2; ++d)
+		if (!n.prescribed[d]) v[d] -= dt / 2 * (n.force[d] / n.mass + gravity[d]);
+	return v;
+}
+
+template <class R> struct NodeEnergy {
+	R kinetic;
+	R gravity;       // potential
+	R boundaryPower; // through the prescribed DOFs
+};
+
+// The node's energies at step n, given its whole-step velocity v_n.
+template <class R> NodeEnergy<R> nodeEnergy(const LedgerNode<R>& n, const Vec2<R>& wholeVelocity, const Vec2<R>& gravity)
+{
+	R boundaryPower = 0;
+	for (int d = 0; d < 2; ++d)
+		if (n.prescribed[d]) boundaryPower -= (n.force[d] + n.mass * gravity[d]) * n.velocity[d];
+	return { n.mass * wholeVelocity.squaredNorm() / 2, -n.mass * gravity.dot(n.position), boundaryPower };
+}
+
+// Power dissipated by an element's viscous nodal forces at its nodes' whole-step velocities.
+template <class R> R viscousPower(const Tri2<R>& viscousForce, const Tri2<R>& wholeVelocity)
+{
+	R p = 0;
+	for (int i = 0; i < 3; ++i)
+		p -= viscousForce[i].dot(wholeVelocity[i]);
+	return p;
+}
+
+template <class R> struct LedgerPowers {
+	R viscous;
+	R boundary;
+};
+
+template <class R> struct WorkIncrements {
+	R dissipation;
+	R boundaryWork;
+};
+
+// Works done from the previous whole step to this one (trapezoid of the powers).
+template <class R> WorkIncrements<R> workIncrements(const LedgerPowers<R>& previous, const LedgerPowers<R>& now, R dt)
+{
+	return { dt / 2 * (previous.viscous + now.viscous), dt / 2 * (previous.boundary + now.boundary) };
+}
+
+} // namespace fdem
