@@ -2,6 +2,7 @@
 #include "FDemElasticity.hpp"
 #include "FDemNode.hpp"
 #include "kernels/Cst.hpp"
+#include "kernels/Ledger.hpp"
 #include <core/Scene.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
 #include <sstream>
@@ -15,13 +16,23 @@ CREATE_LOGGER(FDemElasticity);
 namespace {
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
 
-	Vector3r gravityOf(const Scene& scene)
+	fdem::Vec2<Real> gravityOf(const Scene& scene)
 	{
 		for (const auto& e : scene.engines)
-			if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) return newton->gravity;
-		return Vector3r::Zero();
+			if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) return newton->gravity.head<2>();
+		return fdem::Vec2<Real>::Zero();
+	}
+
+	fdem::LedgerNode<Real> ledgerNode(const State& s, const Vector3r& force)
+	{
+		return { s.mass, s.pos.head<2>(), s.vel.head<2>(), force.head<2>(), { bool(s.blockedDOFs & State::DOF_X), bool(s.blockedDOFs & State::DOF_Y) } };
 	}
 }
+
+struct FDemElasticity::LedgerTotals {
+	Real                    kinetic = 0, gravity = 0;
+	fdem::LedgerPowers<Real> powers { 0, 0 };
+};
 
 bool FDemElasticity::unchanged(const Element& e)
 {
@@ -55,10 +66,21 @@ void FDemElasticity::rebuildCache()
 	for (const auto& e : elements)
 		elementsCriticalDt = std::min(
 		        elementsCriticalDt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density));
-	criticalDt      = elementsCriticalDt;
-	maskSignature   = 0;
-	cachedBodyCount = scene->bodies->size();
-	havePrevPower   = false;
+	criticalDt    = elementsCriticalDt;
+	maskSignature = 0;
+	const BodyContainer& bodies = *scene->bodies;
+	cachedBodies.resize(bodies.size());
+	for (size_t id = 0; id < bodies.size(); ++id)
+		cachedBodies[id] = bodies[id];
+}
+
+bool FDemElasticity::bodiesChanged() const
+{
+	const BodyContainer& bodies = *scene->bodies;
+	if (cachedBodies.size() != bodies.size()) return true;
+	for (size_t id = 0; id < cachedBodies.size(); ++id)
+		if (cachedBodies[id] != bodies[id]) return true;
+	return false;
 }
 
 size_t FDemElasticity::blockedSignature() const
@@ -112,7 +134,7 @@ void FDemElasticity::requireStableTimeStep()
 
 void FDemElasticity::action()
 {
-	if (cachedBodyCount != scene->bodies->size()) rebuildCache();
+	if (bodiesChanged()) rebuildCache();
 	requireStableTimeStep();
 	const bool track = trackEnergy;
 	if (track) viscousForces.resize(elements.size());
@@ -164,46 +186,90 @@ void FDemElasticity::action()
 		throw std::runtime_error(msg.str());
 	}
 	strainEnergy = strain;
-	if (track) updateEnergy();
+	// The half-step start happens once, on the scene's first step (not when engines are replaced mid-run).
+	const bool startNow = halfStepStart && !firstStepDone && scene->iter == 0;
+	if (track) updateEnergy(startNow);
+	if (startNow) startAtHalfStep();
+	firstStepDone = true;
 }
 
-void FDemElasticity::updateEnergy()
+void FDemElasticity::startAtHalfStep()
+{
+	scene->forces.sync();
+	const fdem::Vec2<Real> g = gravityOf(*scene);
+	for (Body* node : meshNodes) {
+		State& s       = *node->state;
+		s.vel.head<2>() = fdem::halfStepStartVelocity<Real>(ledgerNode(s, scene->forces.getForce(node->id)), g, scene->dt);
+	}
+}
+
+template <class ForceOn> FDemElasticity::LedgerTotals FDemElasticity::ledgerTotals(const ForceOn& forceOn, bool velocitiesAreWholeStep)
+{
+	const fdem::Vec2<Real> g  = gravityOf(*scene);
+	const Real             dt = scene->dt;
+	LedgerTotals           t;
+	std::vector<Vector3r>& vWhole = wholeStepVelocities;
+	vWhole.resize(scene->bodies->size());
+	for (Body* node : meshNodes) {
+		const auto             n = ledgerNode(*node->state, forceOn(node->id));
+		const fdem::Vec2<Real> v = velocitiesAreWholeStep ? n.velocity : fdem::wholeStepVelocity<Real>(n, g, dt);
+		const auto             e = fdem::nodeEnergy<Real>(n, v, g);
+		vWhole[node->id]         = Vector3r(v.x(), v.y(), 0);
+		t.kinetic += e.kinetic;
+		t.gravity += e.gravity;
+		t.powers.boundary += e.boundaryPower;
+	}
+	if (viscousForces.size() == elements.size())
+		for (size_t k = 0; k < elements.size(); ++k) {
+			const auto& nodes = elements[k].shape->nodes;
+			t.powers.viscous += fdem::viscousPower<Real>(
+			        viscousForces[k], { vWhole[nodes[0]->id].head<2>(), vWhole[nodes[1]->id].head<2>(), vWhole[nodes[2]->id].head<2>() });
+		}
+	return t;
+}
+
+void FDemElasticity::updateEnergy(bool velocitiesAreWholeStep)
 {
 	// Whole-step velocities v_n = v_{n-1/2} + dt/2 a_n need the total force on each node:
 	// contact forces from the InteractionLoop are already in the container, ours were just added.
 	scene->forces.sync();
-	const Vector3r g  = gravityOf(*scene);
-	const Real     dt = scene->dt;
-	Real           kinetic = 0, gravity = 0, boundaryPower = 0;
-	std::vector<Vector3r>& vWhole = wholeStepVelocities;
-	vWhole.resize(scene->bodies->size());
-	for (Body* node : meshNodes) {
-		const State&    s = *node->state;
-		const Vector3r& f = scene->forces.getForce(node->id);
-		Vector3r        v = s.vel;
-		for (int d = 0; d < 2; ++d) {
-			if (s.blockedDOFs & State::axisDOF(d, false)) boundaryPower -= (f[d] + s.mass * g[d]) * s.vel[d];
-			else
-				v[d] += dt / 2 * (f[d] / s.mass + g[d]);
-		}
-		vWhole[node->id] = v;
-		kinetic += s.mass * v.head<2>().squaredNorm() / 2;
-		gravity -= s.mass * g.head<2>().dot(s.pos.head<2>());
-	}
-	Real viscousPower = 0;
-	for (size_t k = 0; k < elements.size(); ++k)
-		for (int i = 0; i < 3; ++i)
-			viscousPower -= viscousForces[k][i].dot(vWhole[elements[k].shape->nodes[i]->id].head<2>());
-	// Trapezoidal accumulation keeps the ledger second-order accurate.
+	const LedgerTotals t = ledgerTotals([this](Body::id_t id) { return scene->forces.getForce(id); }, velocitiesAreWholeStep);
 	if (havePrevPower) {
-		viscousDissipation += dt / 2 * (prevViscousPower + viscousPower);
-		boundaryWork += dt / 2 * (prevBoundaryPower + boundaryPower);
+		const auto w = fdem::workIncrements<Real>({ prevViscousPower, prevBoundaryPower }, t.powers, scene->dt);
+		viscousDissipation += w.dissipation;
+		boundaryWork += w.boundaryWork;
 	}
-	prevViscousPower  = viscousPower;
-	prevBoundaryPower = boundaryPower;
+	prevViscousPower  = t.powers.viscous;
+	prevBoundaryPower = t.powers.boundary;
 	havePrevPower     = true;
-	kineticEnergy     = kinetic;
-	gravityEnergy     = gravity;
+	kineticEnergy     = t.kinetic;
+	gravityEnergy     = t.gravity;
+}
+
+void FDemElasticity::evaluateLedger()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	if (firstStepDone || scene->iter != 0)
+		throw std::runtime_error("FDemElasticity.evaluateLedger: only before the first step (the steps keep the ledger themselves)");
+	rebuildCache();
+	std::vector<Vector3r> forces(scene->bodies->size(), Vector3r::Zero());
+	Real                  strain = 0;
+	for (const Element& e : elements) {
+		const FDemTriangle& tri = *e.shape;
+		const auto          ref = fdem::cstReference<Real>(tri.referenceNodes());
+		const auto          x   = tri.currentNodes();
+		if (!(fdem::twiceSignedArea<Real>(x[0], x[1], x[2]) > 0))
+			throw std::runtime_error("FDemElasticity.evaluateLedger: element body #" + std::to_string(e.body->id) + " is inverted or degenerate");
+		const auto r = fdem::cstRespond<Real>(ref, lameOf(*e.mat), e.mat->damping, x, { tri.v(0), tri.v(1), tri.v(2) });
+		for (int i = 0; i < 3; ++i)
+			forces[tri.nodes[i]->id] += Vector3r(r.force[i].x(), r.force[i].y(), 0);
+		strain += r.strainEnergy;
+	}
+	viscousForces.clear(); // no powers: the ledger's works start with the first step
+	const LedgerTotals t = ledgerTotals([&forces](Body::id_t id) { return forces[id]; }, halfStepStart);
+	strainEnergy         = strain;
+	kineticEnergy        = t.kinetic;
+	gravityEnergy        = t.gravity;
 }
 
 } // namespace yade

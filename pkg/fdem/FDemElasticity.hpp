@@ -13,7 +13,9 @@ public:
 	void action() override;
 	// Smallest critical time step of the elements (recomputed when the mesh changes).
 	Real criticalTimeStep();
-	void postLoad(FDemElasticity&) { cachedBodyCount = 0; }
+	// Ledger of the current state without stepping, for fdem.energy() before the first step.
+	void evaluateLedger();
+	void postLoad(FDemElasticity&) { cachedBodies.clear(); }
 
 private:
 	struct Element {
@@ -28,20 +30,24 @@ private:
 	static bool unchanged(const Element& e);
 	std::vector<Element>     elements;   // every FDemTriangle of the scene
 	std::vector<Body*>       meshNodes;  // every FDemNode body of the scene
+	// The body container when the cache was built; holding the bodies keeps the raw pointers above
+	// valid and lets a body erased and re-inserted at the same id be told apart.
+	std::vector<shared_ptr<Body>> cachedBodies;
+	bool                          bodiesChanged() const;
 	std::vector<fdem::Tri2<Real>> viscousForces;       // per element, filled only while tracking energy
 	std::vector<Vector3r>         wholeStepVelocities; // per body id, filled only while tracking energy
-	size_t                   cachedBodyCount = 0;
 	Real                     elementsCriticalDt = 0; // all DOFs free: a bound that holds whatever is prescribed
 	Real                     maskedCriticalDt   = 0; // only the DOFs the integrator moves
 	size_t                   maskSignature      = 0; // of the nodes' blocked x/y DOFs when maskedCriticalDt was computed
 	size_t                   blockedSignature() const;
 	Real                     computeMaskedCriticalDt() const;
-	Real                     prevViscousPower = 0, prevBoundaryPower = 0;
-	bool                     havePrevPower = false;
 
+	struct LedgerTotals;
+	template <class ForceOn> LedgerTotals ledgerTotals(const ForceOn& forceOn, bool velocitiesAreWholeStep);
 	void rebuildCache();
 	void requireStableTimeStep();
-	void updateEnergy();
+	void updateEnergy(bool velocitiesAreWholeStep);
+	void startAtHalfStep();
 
 public:
 	// clang-format off
@@ -65,6 +71,15 @@ public:
 		((Real, gravityEnergy, 0, Attr::readonly, "Gravitational potential -sum m g.x of the nodes [J/m], g from NewtonIntegrator (tracked only)."))
 		((Real, viscousDissipation, 0, Attr::readonly, "Cumulative work dissipated by the viscous term eta D [J/m] (tracked only)."))
 		((Real, boundaryWork, 0, Attr::readonly, "Cumulative work done on the mesh through blocked (prescribed) node DOFs [J/m] (tracked only)."))
+		((Real, prevViscousPower, 0, Attr::readonly, "Viscous power at the last whole step [W/m], the trapezoid's left end for the next (saved, so a resumed run loses no increment)."))
+		((Real, prevBoundaryPower, 0, Attr::readonly, "Boundary power at the last whole step [W/m], as :yref:`prevViscousPower<FDemElasticity.prevViscousPower>`."))
+		((bool, havePrevPower, false, Attr::readonly, "Whether the powers of a previous whole step are known (false only before the first tracked step)."))
+		((bool, halfStepStart, false, , "Start the leapfrog at a half step: on the first step (O.iter = 0) set each free DOF of the mesh nodes to "
+		                                 "v0 - dt/2 a0, so that NewtonIntegrator's kick gives v(dt/2) = v0 + dt/2 a0 and the given velocities are "
+		                                 "those at t = 0. Off, YADE's convention: the given velocity is v(-dt/2), so v(dt/2) = v0 + dt a0, and "
+		                                 "displacements carry an O(dt) offset (a block from rest under a constant acceleration a moves "
+		                                 "a t (t + dt)/2 instead of a t^2/2). Only the FDemNode bodies are shifted; gravity is NewtonIntegrator's."))
+		((bool, firstStepDone, false, Attr::readonly, "Set by the first step; saved, so a loaded scene does not start (half step) again."))
 		((Real, minJacobian, 1, Attr::readonly, "Smallest J = A/A0 over the elements at the last step."))
 		((Real, criticalDt, 0, Attr::readonly, "Critical step of the elements (lumped masses, viscosity included) used by the time-step check [s]: "
 		                                       "first the bound with every DOF free; once O.dt exceeds it, the bound over the DOFs the integrator "
@@ -72,6 +87,10 @@ public:
 		                                       "blocked DOFs changes. :yref:`updateCriticalDt<FDemElasticity.updateCriticalDt>` gives the latter.")),
 		/* ctor */,
 		/* py */ .def("updateCriticalDt", &FDemElasticity::criticalTimeStep, "Recompute and return :yref:`criticalDt<FDemElasticity.criticalDt>` for the current scene.")
+		.def("evaluateLedger", &FDemElasticity::evaluateLedger, "Set :yref:`strainEnergy<FDemElasticity.strainEnergy>`, :yref:`kineticEnergy<FDemElasticity.kineticEnergy>` "
+		     "and :yref:`gravityEnergy<FDemElasticity.gravityEnergy>` to the ledger of the current state at t = O.time, as the next step will report it "
+		     "(whole-step velocities by :yref:`halfStepStart<FDemElasticity.halfStepStart>`'s convention, from the elastic forces and gravity: contact "
+		     "forces are not known before the contact laws run), without stepping or touching forces. Only before the first step.")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

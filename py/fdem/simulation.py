@@ -77,7 +77,7 @@ def stable_dt():
 
 
 def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper",
-            potential="pair"):
+            potential="pair", half_step_start=False):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
     Parameters
@@ -105,6 +105,15 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         the mean of the two bodies' areas (:class:`FDemBodyLevelContact`): independent of how the
         bodies are meshed, but stiffer for longer contacts, and separate patches of the same two
         bodies share it.
+    half_step_start : bool
+        How the leapfrog starts (:attr:`FDemElasticity.halfStepStart`). False (default): YADE's and
+        the paper's (Eqs. 3-4) convention, the given velocities are those of t = -dt/2, so
+        v(dt/2) = v0 + dt a0 and every displacement is off by O(dt) from the continuous solution
+        (a block from rest under an acceleration a moves a t (t + dt)/2, not a t^2/2: a relative
+        error dt/t). True: v(dt/2) = v0 + dt/2 a0, the given velocities are those of t = 0 and
+        displacements are second order (a t^2/2 to round-off). The default keeps what a YADE user
+        expects and the paper's scheme step for step (the reproduction compares with the paper);
+        take True to compare with analytical solutions. The energy ledger follows either convention.
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
@@ -142,7 +151,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         collider,
         loop,
         *body_level,
-        FDemElasticity(trackEnergy=bool(track_energy), label="fdemElasticity"),
+        FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start), label="fdemElasticity"),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label="fdemNewton"),
     ]
 
@@ -175,15 +184,51 @@ def _tracked(name):
         return 0.0
 
 
+def _bodies_overlap():
+    """Whether elements of different discrete bodies overlap (positive area) in the current state."""
+    import _fdem_kernels
+
+    tris = _elements()
+    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
+    owner = np.array([b.shape.discreteBody for b in tris])
+    lo, hi = x.min(axis=1), x.max(axis=1)
+    ids = np.unique(owner)
+    for k, a in enumerate(ids):
+        for b in ids[k + 1:]:
+            ia, ib = np.flatnonzero(owner == a), np.flatnonzero(owner == b)
+            box_lo = np.maximum(lo[ia].min(axis=0), lo[ib].min(axis=0))
+            box_hi = np.minimum(hi[ia].max(axis=0), hi[ib].max(axis=0))
+            if np.any(box_lo > box_hi):
+                continue  # the bodies' boxes are apart
+            ia = ia[np.all((hi[ia] >= box_lo) & (lo[ia] <= box_hi), axis=1)]  # only elements in the common box
+            ib = ib[np.all((hi[ib] >= box_lo) & (lo[ib] <= box_hi), axis=1)]
+            i, j = np.meshgrid(ia, ib, indexing="ij")
+            close = np.all((hi[i] >= lo[j]) & (lo[i] <= hi[j]), axis=2)
+            if close.any() and np.any(_fdem_kernels.overlap_batch(x[i[close]], x[j[close]])["area"] > 0):
+                return True
+    return False
+
+
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
     ``contact`` (contact potential and shear-spring energy), ``gravity`` (potential), ``dissipated``
     (cumulative viscous and friction work), ``friction`` (its friction part),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
-    contact + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
+    contact + gravity). For a closed run, total + dissipated - boundary_work stays constant.
+
+    Before the first step it is the ledger of the initial state, as the first step will report it
+    (:meth:`FDemElasticity.evaluateLedger`): with ``half_step_start`` the kinetic energy of the given
+    velocities, otherwise of YADE's whole-step velocities v0 + dt/2 a0 (a0 from the elastic forces and
+    gravity); the contact energy is 0 then, and an initial overlap of two bodies raises, since its
+    contact energy needs the contact laws (take one step, ``fdem.run(1)``, which reports t = 0)."""
     e = _elasticity_engine()
     if not e.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
+    if O.iter == 0 and not e.firstStepDone:
+        if _elements() and _bodies_overlap():
+            raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
+                               "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
+        e.evaluateLedger()
     out = {
         "kinetic": e.kineticEnergy,
         "strain": e.strainEnergy,
