@@ -30,7 +30,7 @@ namespace {
 }
 
 struct FDemElasticity::LedgerTotals {
-	Real                    kinetic = 0, gravity = 0;
+	Real                     kinetic = 0, gravity = 0;
 	fdem::LedgerPowers<Real> powers { 0, 0 };
 };
 
@@ -198,7 +198,7 @@ void FDemElasticity::startAtHalfStep()
 	scene->forces.sync();
 	const fdem::Vec2<Real> g = gravityOf(*scene);
 	for (Body* node : meshNodes) {
-		State& s       = *node->state;
+		State& s        = *node->state;
 		s.vel.head<2>() = fdem::halfStepStartVelocity<Real>(ledgerNode(s, scene->forces.getForce(node->id)), g, scene->dt);
 	}
 }
