@@ -1,5 +1,5 @@
 # Tests of the cohesive joint law and 4-node joint element (kernels/JointLaw.hpp, kernels/Joint.hpp)
-# through the _fdem_kernels binding, without YADE. The law is restated in shared/notes/fracture.md
+# through the _fdem_kernels binding, without YADE. The law is restated in doc/notes/fracture.md
 # section 1 and algorithms.md D; the expected values here are computed independently from those
 # formulas (reference_law below), and the notes' printed numbers are checked as printed.
 # SPDX-License-Identifier: GPL-2.0-or-later

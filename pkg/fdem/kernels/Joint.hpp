@@ -1,4 +1,4 @@
-// The 4-node cohesive joint element of the 2D FDEM (Munjiza 2004 ch. 7; shared/notes/algorithms.md
+// The 4-node cohesive joint element of the 2D FDEM (Munjiza 2004 ch. 7; doc/notes/algorithms.md
 // D), with the law of kernels/JointLaw.hpp at three Simpson points.
 //
 // Conventions:

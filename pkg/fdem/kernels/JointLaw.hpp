@@ -1,5 +1,5 @@
 // Traction-separation law of the FDEM cohesive joint (Munjiza, Andrews & White 1999; Munjiza 2004
-// ch. 7; Mahabadi et al. 2012; restated in shared/notes/fracture.md section 1 and algorithms.md D),
+// ch. 7; Mahabadi et al. 2012; restated in doc/notes/fracture.md section 1 and algorithms.md D),
 // at one integration point, with irreversible damage.
 //
 // Conventions:
