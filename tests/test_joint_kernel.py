@@ -546,8 +546,13 @@ def test_random_virgin_points_match_the_notes(u, v, softening, h):
     s = v * (L["sp"] + L["st"])
     r = K.joint_traction(params(softening), h, o, s)
     sigma, tau, D = reference_law(h, o, s, softening)
-    assert close(r["sigma"], sigma, 1e-12, 1e-9) and close(r["tau"], tau, 1e-12, 1e-9) and close(r["damage"], D, 1e-12, 1e-15)
-    assert r["sigma"] <= FT and abs(r["tau"]) <= limits_ref(h, o, softening)["fs"] * (1 + 1e-15)
+    fs = limits_ref(h, o, softening)["fs"]
+    # Near failure z ~ (1 - D): one ulp of D moves z by ulp / (1 - D) relative, i.e. the tractions by
+    # |z'| ulp(D) f ~ 1e-16 f whatever their value (D = 0.9999974: 2.5e-9 Pa of tau = 29 Pa), so the
+    # absolute bound is a few ulps of the law's strength f_t, f_s.
+    assert close(r["sigma"], sigma, 1e-12, 1e-15 * FT) and close(r["tau"], tau, 1e-12, 1e-15 * fs)
+    assert close(r["damage"], D, 1e-12, 1e-15)
+    assert r["sigma"] <= FT and abs(r["tau"]) <= fs * (1 + 1e-15)
 
 
 @settings(max_examples=60, deadline=None)
