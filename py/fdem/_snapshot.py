@@ -1,0 +1,79 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The scene's elements, nodes and contacts as numpy arrays: what the ParaView writer and the
+velocity plots draw."""
+import dataclasses
+
+import numpy as np
+from yade import O
+from yade.wrapper import FDemTriangle
+
+
+@dataclasses.dataclass
+class Snapshot:
+    """``points`` (N, 2) current node positions [m], ``velocity`` and ``displacement`` (N, 2)
+    [m/s, m] (from the elements' reference nodes), ``triangles`` (M, 3) indices into the points,
+    ``body`` (M,) discrete body index, ``stress`` (M, 2, 2) Cauchy stress [Pa],
+    ``strain_energy_density`` (M,) strain energy per reference area [J/m^3]; contacts: ``pairs``
+    (C, 2) triangle indices (body 1, body 2 of the interaction), ``normal_force`` and
+    ``shear_force`` (C, 2) on the body-2 triangle [N/m], ``contact_point`` (C, 2) [m]."""
+    time: float
+    points: np.ndarray
+    velocity: np.ndarray
+    displacement: np.ndarray
+    triangles: np.ndarray
+    body: np.ndarray
+    stress: np.ndarray
+    strain_energy_density: np.ndarray
+    pairs: np.ndarray
+    normal_force: np.ndarray
+    shear_force: np.ndarray
+    contact_point: np.ndarray
+
+
+def take(bodies=None):
+    """The snapshot of the elements of ``bodies`` (:class:`fdem.DiscreteBody` list; None: every
+    element of the scene) and of the contacts between them."""
+    if bodies is None:
+        elements = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+    else:
+        elements = [O.bodies[i] for body in bodies for i in body.triangle_ids]
+    point_of, points, velocity, reference = {}, [], [], []
+    triangles, body, stress, energy = [], [], [], []
+    for e in elements:
+        corners = []
+        for node, ref in zip(e.shape.nodes, e.shape.refNodes):
+            if node.id not in point_of:
+                point_of[node.id] = len(points)
+                points.append((node.state.pos[0], node.state.pos[1]))
+                velocity.append((node.state.vel[0], node.state.vel[1]))
+                reference.append((ref[0], ref[1]))
+            corners.append(point_of[node.id])
+        triangles.append(corners)
+        body.append(e.shape.discreteBody)
+        s = e.shape.stress
+        stress.append(((s[0, 0], s[0, 1]), (s[1, 0], s[1, 1])))
+        r = np.array([(v[0], v[1]) for v in e.shape.refNodes])
+        area = 0.5 * abs(np.cross(r[1] - r[0], r[2] - r[0]))
+        energy.append(e.shape.strainEnergy / area)
+    element_of = {e.id: k for k, e in enumerate(elements)}
+    pairs, fn, fs, cp = [], [], [], []
+    for I in O.interactions:
+        if I.isReal and I.id1 in element_of and I.id2 in element_of:
+            pairs.append((element_of[I.id1], element_of[I.id2]))
+            fn.append((I.phys.normalForce[0], I.phys.normalForce[1]))
+            fs.append((I.phys.shearForce[0], I.phys.shearForce[1]))
+            p = getattr(I.geom, "contactPoint", None)
+            cp.append((np.nan, np.nan) if p is None else (p[0], p[1]))
+    points = np.array(points, dtype=np.float64).reshape(-1, 2)
+    return Snapshot(O.time, points, np.array(velocity, dtype=np.float64).reshape(-1, 2),
+                    points - np.array(reference, dtype=np.float64).reshape(-1, 2),
+                    np.array(triangles, dtype=np.int64).reshape(-1, 3), np.array(body, dtype=np.int64),
+                    np.array(stress, dtype=np.float64).reshape(-1, 2, 2), np.array(energy, dtype=np.float64),
+                    np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(fn, dtype=np.float64).reshape(-1, 2),
+                    np.array(fs, dtype=np.float64).reshape(-1, 2), np.array(cp, dtype=np.float64).reshape(-1, 2))
+
+
+def von_mises(stress):
+    """Von Mises stress of in-plane stresses (..., 2, 2) [Pa], the out-of-plane stress taken as 0."""
+    sxx, syy, sxy = stress[..., 0, 0], stress[..., 1, 1], stress[..., 0, 1]
+    return np.sqrt(sxx ** 2 - sxx * syy + syy ** 2 + 3 * sxy ** 2)
