@@ -1,0 +1,27 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Pictures of the scene like the paper's Fig. 14: triangles filled by their velocity magnitude."""
+import numpy as np
+
+from . import _snapshot
+
+__all__ = ["velocity_field"]
+
+
+def velocity_field(ax, bodies=None, vmax=None, cmap="jet", **kw):
+    """Draw every triangle of ``bodies`` (:class:`fdem.DiscreteBody` list; None: the whole scene)
+    on the matplotlib axes ``ax``, filled by the magnitude of the mean velocity of its three nodes
+    [m/s], on the colour scale [0, ``vmax``] (None: the largest of this picture; give one ``vmax`` to
+    pictures that share a colour bar). Returns the PolyCollection: ``fig.colorbar(it, ax=axes)``."""
+    from matplotlib.collections import PolyCollection
+
+    snap = _snapshot.take(bodies)
+    speed = np.linalg.norm(snap.velocity[snap.triangles].mean(axis=1), axis=1)
+    if vmax is not None and not (np.isfinite(vmax) and vmax > 0):
+        raise ValueError(f"vmax must be None or a positive finite speed [m/s], got {vmax!r}")
+    top = vmax if vmax is not None else (float(speed.max()) if len(speed) and speed.max() > 0 else 1.0)
+    polygons = PolyCollection(snap.points[snap.triangles], array=speed, cmap=cmap, edgecolors="face", **kw)
+    polygons.set_clim(0.0, top)
+    ax.add_collection(polygons)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    return polygons
