@@ -14,6 +14,7 @@ from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_A
                           Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
 from .scene import SELF_MASK
+from .progress import reporter as progress_reporter
 
 CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
@@ -239,12 +240,14 @@ class RunTime(collections.namedtuple("RunTime", "wall cpu steps")):
     the number of ``steps``."""
 
 
-def run(steps=None, every=0, callback=None, chunks=None):
+def run(steps=None, every=0, callback=None, chunks=None, progress=None):
     """Advance the simulation in the calling thread, the one stepping loop of the paper scripts and
     benchmarks: ``steps`` time steps, calling ``callback()`` after every ``every`` steps (and after
     the last); or, with ``chunks`` (a sequence of step counts), ``callback()`` after each chunk.
     Unlike ``O.run(n, True)``, which polls every 40 ms, short chunks cost nothing, and an engine's
-    error is raised here directly. Returns a :class:`RunTime` of the steps (callbacks excluded)."""
+    error is raised here directly. ``progress`` (True, False, None: only at a terminal) reports
+    steps, time, ETA and the energy balance (:mod:`fdem.progress`). Returns a :class:`RunTime` of
+    the steps (callbacks and reports excluded)."""
     if chunks is None:
         if steps is None:
             raise ValueError("give steps (and every) or chunks")
@@ -259,16 +262,20 @@ def run(steps=None, every=0, callback=None, chunks=None):
             raise ValueError(f"chunks = {chunks} must be >= 0 each")
         if steps is not None and int(steps) != sum(chunks):
             raise ValueError(f"steps = {steps} but the chunks add up to {sum(chunks)}")
+    report = progress_reporter(progress, sum(chunks))
     step = O.step
     wall = cpu = 0.0
     for n in chunks:
-        c0, t0 = time.thread_time(), time.perf_counter()
-        for _ in range(n):
-            step()
-        wall += time.perf_counter() - t0
-        cpu += time.thread_time() - c0
+        for part in report.parts(n):  # [n] unless reporting
+            c0, t0 = time.thread_time(), time.perf_counter()
+            for _ in range(part):
+                step()
+            wall += time.perf_counter() - t0
+            cpu += time.thread_time() - c0
+            report.update(part)
         if callback is not None:
             callback()
+    report.close()
     return RunTime(wall, cpu, sum(chunks))
 
 
