@@ -83,6 +83,8 @@ def network(domain, intensity, seed, size=None, *, mesh=True, merge_slivers=True
     size : float, optional
         Element size [m]: every block is meshed with :func:`fdem.mesh.polygon` at it, and edges
         shorter than ``min_edge * size`` count as slivers. None: no meshes, no edge criterion.
+    mesh : bool
+        With a ``size``, mesh the blocks (False: only the geometry, with the edge criterion).
     merge_slivers : bool
         Merge slivers into neighbours (module notes); False keeps the raw cells.
     min_area, min_angle, min_edge : float
