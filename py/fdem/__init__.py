@@ -20,9 +20,10 @@ Typical use, inside ``scripts/yade-fdem script.py``::
 from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
+_GROUP_NAMES = {"add_bodies"}
 _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
 
-__all__ = sorted({"mesh"} | _SCENE_NAMES | _SIMULATION_NAMES)
+__all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES)
 
 
 def __getattr__(name):
@@ -30,6 +31,9 @@ def __getattr__(name):
     if name in _SCENE_NAMES:
         from . import scene
         return getattr(scene, name)
+    if name in _GROUP_NAMES:
+        from . import groups
+        return getattr(groups, name)
     if name in _SIMULATION_NAMES:
         from . import simulation
         return getattr(simulation, name)

@@ -11,12 +11,15 @@ Meshes come from
   ('diagonal': two right triangles per cell, 'cross': four triangles around each cell centre);
 * :func:`polygon` -- a simple polygon with optional polygonal holes, unstructured;
 * :func:`read` -- a gmsh ``.msh`` file, or any file meshio reads that holds triangle cells;
+* :func:`read_groups` -- the named parts of a gmsh ``.msh`` file: one mesh per physical surface,
+  carrying the physical curves and points on it as named node sets (:attr:`Mesh.node_sets`);
 * :func:`merge` -- one conforming mesh of several meshes that share nodes along their interfaces
   (:func:`split_segment` splits an interface the way :func:`polygon` splits a boundary edge).
 
 :class:`Mesh` checks shapes, indices and orientation; :meth:`Mesh.check_conforming` (which
 :func:`fdem.add_body` calls) also rejects coincident nodes, hanging nodes and edges of more than
-two triangles.
+two triangles; :meth:`Mesh.regions` labels the parts that hold together (triangles sharing an
+edge), which :func:`fdem.add_body` requires to be one.
 
 :func:`rectangle` ('delaunay') and :func:`polygon` also make graded meshes: ``size_regions``
 prescribes other sizes inside axis-aligned boxes (see :func:`local_size` for the size field).
@@ -56,9 +59,9 @@ import numbers
 
 import numpy as np
 
-from . import _conformity
+from . import _conformity, _physical_groups, _regions
 
-__all__ = ["Mesh", "rectangle", "polygon", "read", "merge", "split_segment", "local_size", "PATTERNS", "EDGE_BOUND_FACTOR",
+__all__ = ["Mesh", "rectangle", "polygon", "read", "read_groups", "merge", "split_segment", "local_size", "PATTERNS", "EDGE_BOUND_FACTOR",
            "SHAPE_BOUND"]
 
 #: Ratio of CGAL's edge-length bound to the requested ``size`` (see the module notes).
@@ -162,18 +165,23 @@ class Mesh:
     triangles : (M, 3) array_like of int
         Node indices of each triangle, counter-clockwise. Nodes used by no triangle are allowed
         and kept as they are.
+    node_sets : mapping of str to array_like of int, optional
+        Named sets of node indices (a gmsh physical curve or point, say: :func:`read_groups`);
+        each is stored sorted and without repeats.
 
     Attributes
     ----------
     nodes : (N, 2) float64 ndarray, read-only
     triangles : (M, 3) int64 ndarray, read-only
+    node_sets : mapping of str to sorted (K,) int64 ndarray, read-only (empty by default)
 
     Raises
     ------
     ValueError
         If the arrays have the wrong shape or type, a coordinate is not finite, an index is out of
         range, there is no triangle, or a triangle has a signed area that is not strictly positive
-        (clockwise or degenerate); the message names the first offending node or triangle.
+        (clockwise or degenerate), or a node set is not named by a non-empty string or holds an
+        index out of range; the message names the first offending node, triangle or set.
 
     Notes
     -----
@@ -181,7 +189,7 @@ class Mesh:
     before :func:`merge`); :meth:`check_conforming` does, and :func:`fdem.add_body` calls it.
     """
 
-    def __init__(self, nodes, triangles):
+    def __init__(self, nodes, triangles, node_sets=None):
         nodes = np.array(nodes, dtype=np.float64)
         if nodes.ndim != 2 or nodes.shape[1] != 2:
             raise ValueError(f"nodes must have shape (N, 2), got {nodes.shape}")
@@ -214,6 +222,7 @@ class Mesh:
 
         nodes.setflags(write=False)
         triangles.setflags(write=False)
+        self.node_sets = _node_sets(node_sets, n)
         self.nodes = nodes
         self.triangles = triangles
         self._areas = areas
@@ -331,17 +340,50 @@ class Mesh:
                                  f"an edge of a conforming mesh has one or two")
             raise ValueError(f"triangles {tris} all have the edge {a} -> {b} in the same direction: they overlap")
 
+    # --- connectivity -------------------------------------------------------------------------
+    def regions(self):
+        """Region of every triangle, shape (M,) int64: 0, 1, ... in the order of each region's
+        first triangle. A region is a set of triangles linked through shared edges; triangles
+        touching only at a vertex are *not* connected (one node holds no moment)."""
+        return _regions.edge_regions(self.triangles, len(self.nodes))
+
+    def check_connected(self):
+        """Raise ValueError unless the triangles form one region (:meth:`regions`), naming the
+        number of regions and where the second one lies."""
+        label = self.regions()
+        count = int(label.max()) + 1
+        if count > 1:
+            first = int(np.flatnonzero(label == 1)[0])
+            raise ValueError(
+                f"the mesh has {count} disconnected regions (triangles connect through shared edges, not "
+                f"through a vertex alone): region 1 begins at triangle {first} near "
+                f"{_point(self.nodes[self.triangles[first]].mean(axis=0))}; as one body its parts would pass "
+                f"through each other: add each region as its own body (Mesh.split_regions, "
+                f"fdem.add_bodies(..., split='region')) or pass allow_disconnected=True")
+
+    def split_regions(self):
+        """One mesh per region (:meth:`regions`), in region order, each over its own nodes (in
+        their order here) with the node sets restricted to them (sets left empty dropped)."""
+        label = self.regions()
+        return [self._subset(np.flatnonzero(label == r)) for r in range(int(label.max()) + 1)]
+
+    def _subset(self, rows):
+        """The mesh of triangles ``rows`` over the nodes they use."""
+        used, tris = np.unique(self.triangles[rows].ravel(), return_inverse=True)
+        return Mesh(self.nodes[used], tris.reshape(-1, 3), _restricted_sets(self.node_sets, used))
+
     # --- transformations --------------------------------------------------------------------
     def translated(self, dx, dy):
-        """Copy moved by (dx, dy) [m]."""
-        return Mesh(self.nodes + np.array([dx, dy], dtype=np.float64), self.triangles)
+        """Copy moved by (dx, dy) [m] (node sets kept)."""
+        return Mesh(self.nodes + np.array([dx, dy], dtype=np.float64), self.triangles, self.node_sets)
 
     def rotated(self, angle, center=(0.0, 0.0)):
-        """Copy rotated counter-clockwise by ``angle`` [rad] about ``center`` [m]."""
+        """Copy rotated counter-clockwise by ``angle`` [rad] about ``center`` [m] (node sets kept)."""
         c, s = math.cos(angle), math.sin(angle)
         o = np.asarray(center, dtype=np.float64).reshape(2)
         d = self.nodes - o
-        return Mesh(o + np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]), self.triangles)
+        return Mesh(o + np.column_stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]]), self.triangles,
+                    self.node_sets)
 
     # --- display ------------------------------------------------------------------------------
     def plot(self, ax=None, **kw):
@@ -366,6 +408,35 @@ class Mesh:
 
 def _point(p):
     return f"({float(p[0])!r}, {float(p[1])!r})"
+
+
+def _node_sets(node_sets, node_count):
+    """``node_sets`` checked, as a read-only mapping of names to sorted unique int64 arrays."""
+    import types
+    out = {}
+    for name, ids in ({} if node_sets is None else dict(node_sets)).items():
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"node set names must be non-empty strings, got {name!r}")
+        ids = np.unique(np.asarray(ids).reshape(-1))
+        if ids.size and not np.issubdtype(ids.dtype, np.integer):
+            raise ValueError(f"node set {name!r} must hold integer node indices, got dtype {ids.dtype}")
+        ids = ids.astype(np.int64)
+        if ids.size and (ids[0] < 0 or ids[-1] >= node_count):
+            bad = int(ids[0] if ids[0] < 0 else ids[-1])
+            raise ValueError(f"node set {name!r} holds node index {bad}, out of range for {node_count} nodes")
+        ids.setflags(write=False)
+        out[name] = ids
+    return types.MappingProxyType(out)
+
+
+def _restricted_sets(node_sets, used):
+    """The node sets on the sorted nodes ``used``, renumbered to positions in it; empty ones dropped."""
+    out = {}
+    for name, ids in node_sets.items():
+        kept = ids[np.isin(ids, used)]
+        if kept.size:
+            out[name] = np.searchsorted(used, kept)
+    return out
 
 
 def _tolerance(tolerance, nodes):
@@ -535,23 +606,80 @@ def read(path, file_format=None):
     Raises
     ------
     ValueError
-        If the file has no triangle cells, the used nodes do not lie in one plane z = const, or a
+        If the file has no triangle cells, names two or more physical surfaces (separate parts:
+        :func:`read_groups` reads them), the used nodes do not lie in one plane z = const, or a
         triangle is degenerate (zero area).
     """
-    import meshio
-
-    m = meshio.read(path, file_format=file_format)
+    m, points = _load(path, file_format)
+    surfaces = _physical_groups.groups(m, path)[0]
+    if len(surfaces) > 1:
+        raise ValueError(f"{path}: the file names {len(surfaces)} physical surfaces ({', '.join(map(repr, surfaces))}), "
+                         f"separate parts: read them with fdem.mesh.read_groups")
     blocks = [c.data for c in m.cells if c.type == "triangle"]
     if not blocks:
         found = sorted({c.type for c in m.cells})
         raise ValueError(f"{path}: no linear triangle cells (found {', '.join(found) if found else 'no cells'})")
-    tris = np.concatenate(blocks).astype(np.int64)
+    return _planar_part(path, points, np.concatenate(blocks).astype(np.int64))[1]
+
+
+def read_groups(path, file_format=None):
+    """Read the named parts of a gmsh ``.msh`` file (formats 2.2 and 4.x): one :class:`Mesh` per
+    physical surface, carrying the physical curves and points as node sets.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A gmsh file whose parts are named, e.g. ``Physical Surface("rock") = {1};`` and
+        ``Physical Curve("bottom") = {4};`` in the ``.geo``.
+    file_format : str, optional
+        meshio's format name, when the file extension does not tell it.
+
+    Returns
+    -------
+    dict of str to Mesh
+        In the file's order of names. Each surface's mesh is read as :func:`read` reads a file
+        (x, y coordinates, triangles counter-clockwise, its own nodes only, in file order), its
+        :attr:`Mesh.node_sets` holding every physical curve or point that has nodes on it (a curve
+        on the interface of two surfaces is on both). A surface meshed in several separate
+        pieces stays one mesh (:meth:`Mesh.split_regions` splits it); surfaces sharing curves
+        get their own copies of the shared nodes (separate bodies that touch: :func:`merge` bonds
+        them). Triangles in no physical surface are not read.
+
+    Raises
+    ------
+    ValueError
+        If the file names no physical surface (:func:`read` reads it), a physical group has no
+        name or no linear cells, or a surface is not in one plane z = const or has a degenerate
+        triangle; the message names the file and the group.
+    """
+    m, points = _load(path, file_format)
+    surfaces, node_sets = _physical_groups.groups(m, path)
+    if not surfaces:
+        raise ValueError(f"{path}: no physical surface is named; name the parts in gmsh "
+                         f"(Physical Surface(\"rock\") = {{1}};) or read the file with fdem.mesh.read")
+    out = {}
+    for name, tris in surfaces.items():
+        used, mesh = _planar_part(f"{path}: physical surface {name!r}", points, tris)
+        out[name] = Mesh(mesh.nodes, mesh.triangles, _restricted_sets(node_sets, used))
+    return out
+
+
+def _load(path, file_format):
+    """The meshio mesh of ``path`` and its points as an (N, 2 or 3) float64 array."""
+    import meshio
+
+    m = meshio.read(path, file_format=file_format)
     points = np.asarray(m.points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] < 2:
         raise ValueError(f"{path}: points of shape {points.shape}, expected (N, 2) or (N, 3)")
-    if tris.min() < 0 or tris.max() >= len(points):
-        raise ValueError(f"{path}: triangle node indices out of range for {len(points)} points")
+    return m, points
 
+
+def _planar_part(where, points, tris):
+    """The sorted indices of the points that triangles ``tris`` use, and the :class:`Mesh` of those
+    triangles over them (counter-clockwise, on x, y); ValueError unless they lie in a plane z = const."""
+    if tris.min() < 0 or tris.max() >= len(points):
+        raise ValueError(f"{where}: triangle node indices out of range for {len(points)} points")
     used, tris = np.unique(tris.ravel(), return_inverse=True)
     tris = tris.reshape(-1, 3)
     points = points[used]
@@ -559,12 +687,12 @@ def read(path, file_format=None):
         z = points[:, 2:]
         extent = float(np.ptp(points[:, :2], axis=0).max())
         if np.ptp(z, axis=0).max() > 1e-9 * extent:
-            raise ValueError(f"{path}: the triangle nodes are not in a plane z = const "
+            raise ValueError(f"{where}: the triangle nodes are not in a plane z = const "
                              f"(z spans {float(np.ptp(z)):.6g} m); only 2D meshes are read")
     xy = np.ascontiguousarray(points[:, :2])
     flip = _signed_areas(xy, tris) < 0
     tris[flip] = tris[flip][:, [0, 2, 1]]
-    return Mesh(xy, tris)
+    return used, Mesh(xy, tris)
 
 
 # --- assembly -------------------------------------------------------------------------------------
@@ -613,7 +741,8 @@ def merge(*meshes, tolerance=None):
     -------
     Mesh
         The triangles of the parts in order over the joined nodes, numbered in order of first
-        appearance; it passes :meth:`Mesh.check_conforming`.
+        appearance, with the union of the parts' node sets of each name; it passes
+        :meth:`Mesh.check_conforming`.
 
     Raises
     ------
@@ -626,7 +755,7 @@ def merge(*meshes, tolerance=None):
     """
     if not meshes:
         raise ValueError("merge needs at least one mesh")
-    parts = [Mesh(m.nodes, m.triangles) for m in meshes]
+    parts = [Mesh(m.nodes, m.triangles, getattr(m, "node_sets", None)) for m in meshes]
     nodes = np.concatenate([m.nodes for m in parts])
     offsets = np.cumsum([0] + [len(m.nodes) for m in parts[:-1]])
     triangles = np.concatenate([m.triangles + o for m, o in zip(parts, offsets)])
@@ -642,6 +771,11 @@ def merge(*meshes, tolerance=None):
         np.minimum.at(label, pairs[:, 1], low)
         label = label[label]  # follow the chains
     keep, index = np.unique(label, return_inverse=True)  # keep: the first node of every cluster, in order
-    merged = Mesh(nodes[keep], index.reshape(-1)[triangles])
+    index = index.reshape(-1)
+    sets = {}
+    for m, o in zip(parts, offsets):
+        for name, ids in m.node_sets.items():
+            sets.setdefault(name, []).append(index[ids + o])
+    merged = Mesh(nodes[keep], index[triangles], {name: np.concatenate(ids) for name, ids in sets.items()})
     merged.check_conforming(tol)
     return merged

@@ -93,7 +93,7 @@ def _next_body_index():
     return k
 
 
-def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
+def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
@@ -101,7 +101,10 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
     z and rotations blocked); each triangle a massless :class:`FDemTriangle` body. ``velocity`` is
     the initial velocity of every node; ``fixed=True`` blocks all nodes. Returns a
     :class:`DiscreteBody`. The mesh must be conforming (:meth:`fdem.mesh.Mesh.check_conforming`:
-    no coincident or hanging nodes); ValueError otherwise, naming the nodes.
+    no coincident or hanging nodes); ValueError otherwise, naming the nodes. It must also be one
+    region of triangles sharing edges (:meth:`fdem.mesh.Mesh.check_connected`), unless
+    ``allow_disconnected``: separate parts of one body never contact each other. The mesh's
+    ``node_sets`` become the body's (:meth:`DiscreteBody.nodes_on`).
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -110,8 +113,10 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         O.materials.append(material)
     vx = _finite_number("velocity[0]", velocity[0])
     vy = _finite_number("velocity[1]", velocity[1])
-    mesh = Mesh(mesh.nodes, mesh.triangles)  # validates coordinates, indices and orientation
+    mesh = Mesh(mesh.nodes, mesh.triangles, getattr(mesh, "node_sets", None))  # validates the arrays
     mesh.check_conforming()  # duplicate or hanging nodes would let the body fall apart
+    if not allow_disconnected:
+        mesh.check_connected()
     nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
     k = _next_body_index()
 
@@ -142,7 +147,9 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         b.state.blockedDOFs = "xyzXYZ"
         tri_bodies.append(b)
     tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
-    return DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
+    body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
+    body.node_sets = {name: [node_ids[i] for i in ids] for name, ids in mesh.node_sets.items()}
+    return body
 
 
 class DiscreteBody:  # follows fdem.body.Body
@@ -161,6 +168,7 @@ class DiscreteBody:  # follows fdem.body.Body
         self.triangles = triangles
         self.material = material
         self._triangle_set = frozenset(int(i) for i in triangle_ids)
+        self.node_sets = {}  # name -> node ids, from the mesh's node sets (add_body)
 
     def __repr__(self):
         return f"<fdem.DiscreteBody {self.index}: {len(self.node_ids)} nodes, {len(self.triangle_ids)} triangles>"
@@ -257,6 +265,14 @@ class DiscreteBody:  # follows fdem.body.Body
         (numpy-vectorised)."""
         x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
         return [i for i, keep in zip(self.node_ids, np.asarray(condition(x, y), dtype=bool)) if keep]
+
+    def nodes_on(self, name):
+        """Ids (a list of ints) of the nodes of the named node set (a gmsh physical curve or point
+        on this body, :func:`fdem.mesh.read_groups`); ValueError naming the body's sets otherwise."""
+        if name not in self.node_sets:
+            raise ValueError(f"{self!r} has no node set {name!r}; its node sets: "
+                             f"{', '.join(map(repr, self.node_sets)) or 'none'}")
+        return list(self.node_sets[name])
 
     def set_velocity(self, velocity, nodes=None, axes="xy"):
         """Prescribe a constant velocity on ``nodes`` (ids; default all): the DOFs in ``axes`` are
