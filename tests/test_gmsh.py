@@ -11,7 +11,8 @@ import pytest
 
 import fdem.mesh as fm
 
-DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.path.join(REPO, "tests", "data")
 FORMATS = ("msh22", "msh41")
 
 
@@ -200,3 +201,13 @@ def test_incline_from_geo_matches_the_built_in_mesh(scene, tmp_path):
     # measured: built-in (36 + 34 triangles) v 1.05e-6, F_n -1.11e-4; gmsh (42 + 37) v 5.39e-7, F_n -1.26e-4
     for v, fn in (built_in, from_geo):
         assert abs(v) < 2e-6 and abs(fn) < 2e-4
+
+
+def test_example_script_runs():
+    if shutil.which("gmsh") is None:
+        pytest.skip("no gmsh binary (scripts/setup installs Debian's gmsh)")
+    run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", os.path.join(REPO, "examples", "gmsh_parts.py")],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    vy = float(run.stdout.split("rock velocity [")[1].split("]")[0].split()[1])
+    assert vy > 0  # the rock dropped at 0.5 m/s on the held base has bounced back
