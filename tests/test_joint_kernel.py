@@ -573,6 +573,8 @@ def test_random_paths_never_create_energy(waypoints):
             assert r["max_damage"] >= max_d
             max_d = r["max_damage"]
             scale = max(scale, abs(r["work"]), r["stored_energy"])
-            assert r["dissipated"] >= last_d - 1e-12 * scale, (r, last_d)
+            # 1e-290 J/m: energies of separations ~1e-150 of the law's are products in the subnormal
+            # range of doubles, where round-off is no longer relative (hypothesis found s = 2.4e-150)
+            assert r["dissipated"] >= last_d - 1e-12 * scale - 1e-290, (r, last_d)
             last_d = r["dissipated"]
         prev = target
