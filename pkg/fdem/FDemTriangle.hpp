@@ -6,6 +6,7 @@
 #include <core/Dispatching.hpp>
 #include <core/Shape.hpp>
 #include "kernels/Types.hpp"
+#include <algorithm>
 
 namespace yade {
 
@@ -27,6 +28,9 @@ public:
 	// Throws std::invalid_argument naming the problem: missing nodes, non-finite or inverted reference.
 	void validate() const;
 	boost::python::tuple pyNodeIds() const;
+	// True while an intact FDemJoint holds this triangle to triangle body `other`: the contact laws
+	// then refuse the pair (the joint's compression branch resists the overlap instead).
+	bool joinedTo(Body::id_t other) const { return std::find(joinedWith.begin(), joinedWith.end(), other) != joinedWith.end(); }
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemTriangle, Shape,
 		"Constant-strain triangle of an FDEM deformable body. The element's own body is massless with all DOFs blocked; "
@@ -35,7 +39,9 @@ public:
 		"are updated by :yref:`FDemElasticity` every step.",
 		((vector<shared_ptr<Body>>, nodes, , , "The three node bodies, counter-clockwise."))
 		((vector<Vector2r>, refNodes, , , "Reference (undeformed) positions of the three nodes [m], counter-clockwise."))
-		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact."))
+		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact, except in a fracturable body (see joinedWith)."))
+		((vector<int>, joinedWith, , , "Body ids of the triangles joined to this one by an intact :yref:`FDemJoint` (fracturable bodies, at most 3): the "
+		                               "contact functors refuse these pairs; :yref:`FDemJoints` removes a pair when its joint breaks."))
 		((Matrix3r, stress, Matrix3r::Zero(), Attr::readonly, "Cauchy stress of the last step [Pa] (in-plane 2x2 block; elastic + viscous)."))
 		((Real, strainEnergy, 0, Attr::readonly, "Strain energy A0 W of the last step [J/m]."))
 		((Real, jacobian, 1, Attr::readonly, "J = det F = A/A0 of the last step.")),

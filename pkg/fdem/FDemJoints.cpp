@@ -1,0 +1,202 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "FDemJoints.hpp"
+#include "FDemContact.hpp"
+#include "FDemElasticity.hpp"
+#include "FDemMunjiza.hpp"
+#include "kernels/EnergyContact.hpp"
+#include "kernels/Munjiza.hpp"
+#include "kernels/Overlap.hpp"
+#include <core/InteractionLoop.hpp>
+#include <core/Scene.hpp>
+#include <core/State.hpp>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace yade {
+
+YADE_PLUGIN((FDemJoints));
+CREATE_LOGGER(FDemJoints);
+
+namespace {
+	void removeFrom(vector<int>& ids, int id) { ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end()); }
+	FDemTriangle& triangleOf(Body* b) { return static_cast<FDemTriangle&>(*b->shape); }
+}
+
+void FDemJoints::rebuildCache()
+{
+	joints.clear();
+	brokenJoints = 0;
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape) continue;
+		auto joint = dynamic_cast<FDemJoint*>(b->shape.get());
+		if (!joint) continue;
+		joint->validate();
+		auto mat = dynamic_cast<const FDemJointMat*>(b->material.get());
+		if (!mat) throw std::invalid_argument("FDemJoints: joint body #" + std::to_string(b->id) + " has no FDemJointMat material");
+		mat->validate();
+		Body* a  = Body::byId(std::min(joint->triangles[0], joint->triangles[1]), scene).get();
+		Body* bb = Body::byId(std::max(joint->triangles[0], joint->triangles[1]), scene).get();
+		if (!a || !bb || !dynamic_cast<FDemTriangle*>(a->shape.get()) || !dynamic_cast<FDemTriangle*>(bb->shape.get()))
+			throw std::invalid_argument("FDemJoints: joint body #" + std::to_string(b->id) + " does not join two FDemTriangle bodies");
+		joints.push_back({ joint, mat, mat->params(), a, bb });
+		if (joint->broken) ++brokenJoints;
+	}
+	justBroken.assign(joints.size(), 0);
+	contactLaw      = findContactLaw();
+	cachedBodyCount = scene->bodies->size();
+	updateCriticalDt();
+}
+
+FDemJoints::ContactLaw FDemJoints::findContactLaw() const
+{
+	for (const auto& e : scene->engines) {
+		auto loop = dynamic_cast<const InteractionLoop*>(e.get());
+		if (!loop) continue;
+		for (const auto& f : loop->lawDispatcher->functors) {
+			if (auto ec = dynamic_cast<const Law2_FDemContactGeom_FDemContactPhys_EnergyConserving*>(f.get()))
+				return ec->bodyLevel ? ContactLaw::EnergyBodyLevel : ContactLaw::EnergyPerPair;
+			if (dynamic_cast<const Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza*>(f.get())) return ContactLaw::Munjiza;
+		}
+	}
+	return ContactLaw::None;
+}
+
+Real FDemJoints::elementsCriticalDt() const
+{
+	for (const auto& e : scene->engines)
+		if (auto el = dynamic_cast<FDemElasticity*>(e.get())) return el->criticalTimeStep();
+	FDemElasticity probe; // no engines yet (fdem.engines(dt='auto') asks before it builds them)
+	probe.scene = scene;
+	return probe.criticalTimeStep();
+}
+
+Real FDemJoints::jointsCriticalDt(bool movingOnly) const
+{
+	// Gershgorin: the row sum of |K| of one joint at any of its nodes is P_f (Simpson weights
+	// h0/6, 2h0/3, h0/6 times P_f/h0, the middle point shared by both pairs); rows add over joints.
+	std::unordered_map<Body::id_t, Real> rowSum;
+	for (const auto& e : joints) {
+		if (e.joint->broken) continue;
+		for (const auto& node : e.joint->nodes)
+			rowSum[node->id] += e.mat->penalty;
+	}
+	Real dt = std::numeric_limits<Real>::infinity();
+	for (const auto& [id, k] : rowSum) {
+		const State& s = *Body::byId(id, scene)->state;
+		if (movingOnly && (s.blockedDOFs & (State::DOF_X | State::DOF_Y)) == (State::DOF_X | State::DOF_Y)) continue;
+		dt = std::min(dt, 2 * std::sqrt(s.mass / k));
+	}
+	return dt;
+}
+
+Real FDemJoints::updateCriticalDt()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	if (cachedBodyCount != scene->bodies->size()) rebuildCache(); // calls back here
+	criticalDt            = jointsCriticalDt(true);
+	const Real dtElements = elementsCriticalDt();
+	combinedCriticalDt    = 1 / std::sqrt(1 / (dtElements * dtElements) + 1 / (criticalDt * criticalDt));
+	return combinedCriticalDt;
+}
+
+void FDemJoints::requireStableTimeStep()
+{
+	if (!checkTimeStep || joints.empty() || scene->dt <= combinedCriticalDt) return;
+	updateCriticalDt(); // the prescribed DOFs may have changed since
+	if (scene->dt <= combinedCriticalDt) return;
+	std::ostringstream msg;
+	msg << "FDemJoints: time step O.dt = " << scene->dt << " s exceeds the critical step " << combinedCriticalDt
+	    << " s of the joints and elements together (joints alone: " << criticalDt
+	    << " s); the run would go unstable. Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
+	throw std::runtime_error(msg.str());
+}
+
+Real FDemJoints::contactPotentialAtOnset(const Entry& e) const
+{
+	const FDemTriangle& a = triangleOf(e.a);
+	const FDemTriangle& b = triangleOf(e.b);
+	const auto*         ma = dynamic_cast<const FDemMat*>(e.a->material.get());
+	const auto*         mb = dynamic_cast<const FDemMat*>(e.b->material.get());
+	if (!ma || !mb) return 0;
+	const FDemContactParameters c(*ma, *mb);
+	switch (contactLaw) {
+		case ContactLaw::EnergyPerPair: {
+			// The same call and order (id1 the contactor) as Ig2_FDemTriangle_FDemTriangle_FDemContactGeom.
+			const auto overlap = fdem::triangleOverlap<Real>(a.currentNodes(), b.currentNodes());
+			if (!(overlap.area > 0)) return 0;
+			return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (a.referenceArea() + b.referenceArea()) / 2);
+		}
+		case ContactLaw::Munjiza: return fdem::munjizaEnergy<Real>(a.currentNodes(), b.currentNodes(), c.normalPenalty);
+		default: return 0;
+	}
+}
+
+void FDemJoints::breakJoint(Entry& e)
+{
+	FDemJoint& j = *e.joint;
+	removeFrom(triangleOf(e.a).joinedWith, e.b->id);
+	removeFrom(triangleOf(e.b).joinedWith, e.a->id);
+	j.brokenAt = scene->iter;
+	// The mode: the damage components of the points' last separations.
+	const auto& p = e.params;
+	j.modeI = j.modeII = 0;
+	for (int k = 0; k < fdem::jointPoints; ++k) {
+		const auto l = fdem::jointLimits<Real>(p, j.length, j.opening[k]);
+		j.modeI += std::max(Real(0), (j.opening[k] - l.peakOpening) / l.softeningOpening);
+		j.modeII += std::max(Real(0), (std::abs(j.slip[k]) - l.peakSlip) / l.softeningSlip);
+	}
+	handoverEnergy += contactPotentialAtOnset(e);
+	++brokenJoints;
+}
+
+void FDemJoints::action()
+{
+	if (cachedBodyCount != scene->bodies->size()) rebuildCache();
+	requireStableTimeStep();
+	Real       stored = 0, dissipated = 0;
+	bool       anyBroken = false, nonFinite = false;
+	const long n         = (long)joints.size();
+#pragma omp parallel for schedule(static) reduction(+ : stored, dissipated) reduction(|| : anyBroken, nonFinite)
+	for (long k = 0; k < n; ++k) {
+		FDemJoint& j = *joints[k].joint;
+		if (j.broken) {
+			dissipated += j.dissipated;
+			continue;
+		}
+		auto       st = j.kernelState();
+		const auto r  = fdem::jointElementAdvance<Real>(joints[k].params, j.length, st, j.currentNodes());
+		j.setKernelState(st);
+		j.storedEnergy = r.broken ? 0 : r.storedEnergy;
+		j.dissipated   = r.dissipated;
+		stored += j.storedEnergy;
+		dissipated += j.dissipated;
+		if (r.broken) {
+			justBroken[k] = 1;
+			anyBroken     = true;
+			continue;
+		}
+		for (int i = 0; i < 4; ++i) {
+			if (!r.force[i].allFinite()) nonFinite = true;
+			scene->forces.addForce(j.nodes[i]->id, in3d(r.force[i]));
+		}
+	}
+	if (nonFinite) throw std::runtime_error("FDemJoints: non-finite joint force at iteration " + std::to_string(scene->iter) + ": the run went unstable.");
+	if (anyBroken) {
+		for (long k = 0; k < n; ++k)
+			if (justBroken[k]) {
+				breakJoint(joints[k]);
+				justBroken[k] = 0;
+			}
+	}
+	jointEnergy         = stored;
+	fractureDissipation = dissipated;
+	if (scene->trackEnergy) {
+		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
+		scene->energy->add(dissipated, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
+		scene->energy->add(handoverEnergy, "fdemHandover", handoverIndex, true);
+	}
+}
+
+} // namespace yade
