@@ -21,8 +21,9 @@ from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
 _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
+_FRACTURE_NAMES = {"joints"}
 
-__all__ = sorted({"mesh"} | _SCENE_NAMES | _SIMULATION_NAMES)
+__all__ = sorted({"mesh"} | _SCENE_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES)
 
 
 def __getattr__(name):
@@ -33,4 +34,7 @@ def __getattr__(name):
     if name in _SIMULATION_NAMES:
         from . import simulation
         return getattr(simulation, name)
+    if name in _FRACTURE_NAMES:
+        from . import fracture
+        return getattr(fracture, name)
     raise AttributeError(f"module 'fdem' has no attribute {name!r}")

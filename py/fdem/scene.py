@@ -93,14 +93,15 @@ def _next_body_index():
     return k
 
 
-def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
+def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, fracture=None):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
     Each node becomes a point-mass body (lumped mass rho A0/3 from every adjacent triangle, 2D:
     z and rotations blocked); each triangle a massless :class:`FDemTriangle` body. ``velocity`` is
-    the initial velocity of every node; ``fixed=True`` blocks all nodes. Returns a
-    :class:`DiscreteBody`.
+    the initial velocity of every node; ``fixed=True`` blocks all nodes. ``fracture``: the joint
+    law (:func:`fdem.joints`) of a fracturable body, whose triangles get their own nodes and a
+    cohesive joint on every interior edge (see :mod:`fdem.fracture`). Returns a :class:`DiscreteBody`.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -111,6 +112,9 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
     vy = _finite_number("velocity[1]", velocity[1])
     mesh = Mesh(mesh.nodes, mesh.triangles)  # validates coordinates, indices and orientation
     nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
+    if fracture is not None:  # after the mesh checks, which reject the coincident nodes made here
+        from . import fracture as _fracture
+        nodes, tris = _fracture.separate_triangles(nodes, tris)
     k = _next_body_index()
 
     lumped = np.zeros(len(nodes))
@@ -128,7 +132,8 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         node_bodies.append(b)
     node_ids = [int(i) for i in O.bodies.append(node_bodies)]
 
-    mask = 1 | SELF_MASK | (k << 2)
+    # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
+    mask = (1 | (k << 2)) if fracture is not None else (1 | SELF_MASK | (k << 2))
     tri_bodies = []
     for t in tris:
         ref = [Vector2(*nodes[i]) for i in t]
@@ -140,7 +145,10 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False):
         b.state.blockedDOFs = "xyzXYZ"
         tri_bodies.append(b)
     tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
-    return DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
+    body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
+    if fracture is not None:
+        _fracture.add_joints(body, mesh.triangles, fracture)
+    return body
 
 
 class DiscreteBody:  # follows fdem.body.Body
@@ -165,6 +173,16 @@ class DiscreteBody:  # follows fdem.body.Body
 
     def _states(self, ids=None):
         return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]  # int(): numpy ids too
+
+    def cracks(self):
+        """The broken joints of a fracturable body (see :func:`fdem.fracture.cracks`)."""
+        from . import fracture
+        return fracture.cracks(self)
+
+    def joints(self):
+        """The state of every joint of a fracturable body (see :func:`fdem.fracture.joint_states`)."""
+        from . import fracture
+        return fracture.joint_states(self)
 
     def masses(self):
         return np.array([s.mass for s in self._states()])

@@ -13,6 +13,7 @@ from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_A
                           Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
                           Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
+from . import fracture as _fracture
 from .scene import SELF_MASK
 
 CONTACT_MODELS = (None, "energy", "munjiza")
@@ -63,8 +64,13 @@ def time_steps():
     - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
       intrusion into the element (L its longest edge, A its area), over the elements with a node
       the integrator moves (a fixed support has no contact dynamics of its own);
-    - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements:
-      heavy viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6.
+    - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
+      critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
+      elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemJoints` enforces;
+    - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements
+      (nor 0.9 critical_combined): heavy viscous damping (eta D is velocity-lagged) shortens the
+      stable step below Eq. 6;
+    - ``binding``: the name of the bound that sets ``recommended``.
     """
     tris, edges, areas = _element_geometry()
     out = {"fem": math.inf, "dem": math.inf, "critical_contact": math.inf}
@@ -77,10 +83,17 @@ def time_steps():
                 k = m.normalPenalty * e.max() ** 2 / a
                 out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
-    out["recommended"] = min(out["fem"], out["dem"], 0.9 * out["critical_elements"])
+    out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
+    candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"]}
+    if "critical_combined" in out:
+        candidates["critical_combined"] = 0.9 * out["critical_combined"]
+    binding = min(candidates, key=candidates.get)
+    out["recommended"] = candidates[binding]
     # Eq. 7 and the contact bound exist only where a penalty is set; the elements' critical step is
     # +inf when every DOF is prescribed.
-    return {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
+    out = {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
+    out["binding"] = binding  # the bound that sets 'recommended'
+    return out
 
 
 def stable_dt():
@@ -156,6 +169,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     return [
         ForceResetter(),
         collider,
+        *_fracture.joint_engines(),  # before the loop: a pair whose joint breaks gets contact in the same step
         loop,
         *body_level,
         FDemElasticity(trackEnergy=bool(track_energy), label=ENGINE_LABELS["elasticity"]),
@@ -170,9 +184,10 @@ def _set_time_step(dt):
         O.dt = stable_dt()
         return
     dt = float(dt)
-    critical = time_steps()["critical_elements"]
+    steps = time_steps()
+    critical = min(steps["critical_elements"], steps.get("critical_combined", math.inf))
     if not (0 < dt <= critical):
-        raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements; "
+        raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements (and joints); "
                          f"fdem.stable_dt() = {stable_dt():.6g} s")
     O.dt = dt
 
@@ -204,10 +219,12 @@ def _tracked(name):
 
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
-    ``contact`` (contact potential and shear-spring energy), ``gravity`` (potential), ``dissipated``
-    (cumulative viscous and friction work), ``friction`` (its friction part),
+    ``contact`` (contact potential and shear-spring energy), ``joint`` (recoverable energy of the
+    intact cohesive joints), ``gravity`` (potential), ``dissipated`` (cumulative viscous, friction
+    and fracture work, less the hand-over), ``friction`` and ``fracture`` (its parts), ``handover``
+    (contact potential that pairs broken while overlapping start with),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
-    contact + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
+    contact + joint + gravity). For a closed run, total + dissipated - boundary_work stays constant."""
     e = engine("elasticity")
     if not e.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
@@ -215,12 +232,17 @@ def energy():
         "kinetic": e.kineticEnergy,
         "strain": e.strainEnergy,
         "contact": _tracked("fdemContact"),
+        "joint": _tracked("fdemJoint"),
         "gravity": e.gravityEnergy,
-        "dissipated": e.viscousDissipation + _tracked("fdemFriction"),
+        # fracture: the joints' dissipation; handover: contact potential of pairs that broke while
+        # overlapping, energy the contact starts with (so it counts against the dissipation)
+        "dissipated": e.viscousDissipation + _tracked("fdemFriction") + _tracked("fdemFracture") - _tracked("fdemHandover"),
         "friction": _tracked("fdemFriction"),
+        "fracture": _tracked("fdemFracture"),
+        "handover": _tracked("fdemHandover"),
         "boundary_work": e.boundaryWork,
     }
-    out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["gravity"]
+    out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["joint"] + out["gravity"]
     return out
 
 

@@ -1,0 +1,180 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Fracturable FDEM bodies: cohesive joints on every interior edge of the mesh.
+
+A fracturable body (``fdem.add_body(mesh, material, fracture=fdem.joints(...))``) gives every
+triangle its own three nodes (lumped mass of that triangle only) and joins each pair of triangles
+that share an edge of the mesh by a 4-node :class:`FDemJoint` (one massless, unbounded body per
+joint, advanced by the :class:`FDemJoints` engine; the nodes coincide pairwise at the start).
+
+Contact inside a fracturable body. Its triangles get the collider mask ``1 | (k << 2)``, without
+the self bit of ordinary bodies, so YADE's collider pairs them with each other. The contact functors
+refuse a pair while an intact joint holds it (``FDemTriangle.joinedWith``, cleared when the joint
+breaks): the joint's compression branch resists its overlap. Triangles that only share a vertex
+have no joint between them and are left to the contact law: at the start they touch with zero
+overlap (no force; the overlap kernel returns 0 for round-off slivers), and while the joints around
+the vertex are intact their overlap is of second order in the joints' separations (an area ~ o^2,
+a force ~ P_n o^2/h, against P_f o / h of the joints), so they contact exactly when the material
+around the vertex has opened or slid enough for the two triangles to meet.
+
+Everything is per unit thickness, SI units; angles in radians.
+"""
+import math
+
+import numpy as np
+from yade import O
+from yade.minieigenHP import Vector3
+from yade.wrapper import Body, FDemJoint, FDemJointMat, FDemJoints
+
+SOFTENING = ("codes", "exact")
+ENGINE_LABEL = "fdemJoints"
+#: Classification of a crack by the angle atan2(D_II, D_I) of its damage at breakage [rad]:
+#: below the first bound mode 'I', above the second mode 'II', 'mixed' between.
+MODE_BOUNDS = (math.radians(15), math.radians(75))
+
+
+def joints(f_t, c, phi, G_I, G_II, P_f, softening="codes"):
+    """The cohesive joint law of a fracturable body, an :class:`FDemJointMat` for
+    ``fdem.add_body(..., fracture=...)``.
+
+    f_t : tensile strength [Pa]; c : cohesion [Pa]; phi : internal friction angle [rad], in
+    [0, pi/2); G_I, G_II : mode I and II fracture energies [J/m^2]; P_f : cohesive penalty [Pa]
+    (initial stiffness P_f/h0 per unit length); softening : 'codes' (softening lengths 3 G/f, as
+    the Y-family codes: 1.159 G dissipated) or 'exact' (G dissipated).
+
+    Raises ValueError naming the first bad parameter (the kernel's validation).
+    """
+    if softening not in SOFTENING:
+        raise ValueError(f"softening = {softening!r} is not one of {SOFTENING}")
+    values = {}
+    for name, value in (("f_t", f_t), ("c", c), ("phi", phi), ("G_I", G_I), ("G_II", G_II), ("P_f", P_f)):
+        try:
+            values[name] = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} = {value!r} is not a number") from None
+    mat = FDemJointMat(tensileStrength=values["f_t"], cohesion=values["c"], frictionAngle=values["phi"],
+                       fractureEnergyI=values["G_I"], fractureEnergyII=values["G_II"], penalty=values["P_f"],
+                       softening=softening)
+    mat.validate()
+    return mat
+
+
+def separate_triangles(nodes, triangles):
+    """(nodes, triangles) with each triangle given its own three nodes: node 3 t + i of the result
+    is node ``triangles[t, i]`` of the input."""
+    triangles = np.asarray(triangles)
+    return np.asarray(nodes)[triangles.ravel()], np.arange(3 * len(triangles)).reshape(-1, 3)
+
+
+def interior_edges(triangles):
+    """The edges shared by two triangles, as rows (tA, iA, tB, iB): edge iA of triangle tA (from
+    its local node iA to iA + 1, counter-clockwise) is edge iB of tB, run the other way.
+    ValueError if an edge has more than two triangles or two triangles run it the same way."""
+    by_edge = {}
+    for t, tri in enumerate(np.asarray(triangles)):
+        for i in range(3):
+            a, b = int(tri[i]), int(tri[(i + 1) % 3])
+            by_edge.setdefault((min(a, b), max(a, b)), []).append((t, i, a))
+    out = []
+    for (a, b), sides in by_edge.items():
+        if len(sides) > 2:
+            raise ValueError(f"edge ({a}, {b}) is shared by {len(sides)} triangles")
+        if len(sides) == 2:
+            (tA, iA, startA), (tB, iB, startB) = sides
+            if startA == startB:
+                raise ValueError(f"triangles {tA} and {tB} run edge ({a}, {b}) the same way: inconsistent orientation")
+            out.append((tA, iA, tB, iB))
+    return np.array(out, dtype=int).reshape(-1, 4)
+
+
+def add_joints(body, mesh_triangles, jointmat):
+    """Join the triangles of ``body`` (built from ``separate_triangles`` of ``mesh_triangles``)
+    along every interior edge of the mesh; returns the joint body ids."""
+    if jointmat.id < 0:
+        O.materials.append(jointmat)
+    nodes = np.asarray(body.node_ids).reshape(-1, 3)   # per triangle its own three node ids
+    tri_ids = body.triangle_ids
+    ref = body.reference_nodes
+    joint_bodies, joined = [], {}
+    for tA, iA, tB, iB in interior_edges(mesh_triangles):
+        # A's edge iA -> iA+1 is B's edge iB -> iB+1 reversed: B's node iB+1 faces A's node iA.
+        n0, n1 = nodes[tA, iA], nodes[tA, (iA + 1) % 3]
+        n3, n2 = nodes[tB, (iB + 1) % 3], nodes[tB, iB]
+        x0, x1 = ref[3 * tA + iA], ref[3 * tA + (iA + 1) % 3]
+        shape = FDemJoint(nodes=[O.bodies[int(i)] for i in (n0, n1, n2, n3)],
+                          triangles=[tri_ids[tA], tri_ids[tB]], length=float(np.linalg.norm(x1 - x0)))
+        b = Body(shape=shape, material=jointmat, groupMask=0)
+        b.bounded = False  # never collides: the collider skips it
+        mid = (x0 + x1) / 2
+        b.state.pos = Vector3(mid[0], mid[1], 0)
+        b.state.mass = 0
+        b.state.blockedDOFs = "xyzXYZ"
+        joint_bodies.append(b)
+        joined.setdefault(tA, []).append(tri_ids[tB])
+        joined.setdefault(tB, []).append(tri_ids[tA])
+    for t, partners in joined.items():
+        O.bodies[int(tri_ids[t])].shape.joinedWith = partners
+    ids = [int(i) for i in O.bodies.append(joint_bodies)] if joint_bodies else []
+    body.joint_ids = ids
+    return ids
+
+
+def joint_engines():
+    """[FDemJoints] when the scene has joints, else []: the part of :func:`fdem.engines` that goes
+    after the collider and before the InteractionLoop."""
+    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
+        return []
+    return [FDemJoints(label=ENGINE_LABEL)]
+
+
+def joints_engine():
+    """The :class:`FDemJoints` engine of ``O.engines`` (RuntimeError if none)."""
+    for e in O.engines:
+        if isinstance(e, FDemJoints):
+            return e
+    raise RuntimeError("no FDemJoints engine in O.engines: build the engines with fdem.engines() after adding fracturable bodies")
+
+
+def time_step_bounds():
+    """{'critical_joints', 'critical_combined'} [s] of the scene's joints (empty without joints):
+    see :class:`FDemJoints` for the bound."""
+    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
+        return {}
+    e = FDemJoints()
+    combined = e.updateCriticalDt()
+    return {"critical_joints": e.criticalDt, "critical_combined": combined}
+
+
+def _mode_name(angle):
+    if angle < MODE_BOUNDS[0]:
+        return "I"
+    if angle > MODE_BOUNDS[1]:
+        return "II"
+    return "mixed"
+
+
+def joint_states(body):
+    """Per joint of ``body``, a dict: ``id`` (joint body id), ``triangles``, ``damage`` (D_max at
+    the 3 points), ``broken``, ``opening``, ``slip`` (at the 3 points, m), ``stored_energy``,
+    ``dissipated`` [J/m]."""
+    out = []
+    for i in getattr(body, "joint_ids", []):
+        j = O.bodies[i].shape
+        out.append({"id": i, "triangles": tuple(j.triangles), "damage": list(j.maxDamage), "broken": j.broken,
+                    "opening": list(j.opening), "slip": list(j.slip), "stored_energy": j.storedEnergy,
+                    "dissipated": j.dissipated})
+    return out
+
+
+def cracks(body):
+    """The broken joints of ``body``: per joint a dict with ``id``, ``nodes`` (4 x 2 current node
+    positions, m), ``iteration`` (when it broke), ``mode`` ('I', 'II' or 'mixed'), ``mode_angle``
+    (atan2(D_II, D_I) at breakage, rad) and ``released`` (energy it held then, J/m)."""
+    out = []
+    for i in getattr(body, "joint_ids", []):
+        j = O.bodies[i].shape
+        if not j.broken:
+            continue
+        angle = math.atan2(j.modeII, j.modeI)
+        out.append({"id": i, "nodes": np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]),
+                    "iteration": j.brokenAt, "mode": _mode_name(angle), "mode_angle": angle, "released": j.released})
+    return out
