@@ -1,0 +1,356 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Cohesive fracture in YADE (fdem.fracture, FDemJoint, FDemJoints): a fracturable body's joints
+against the kernel, the energy ledger through fracture, the contact hand-over, continuum behaviour
+of an intact body, save/load and threads. Parameters of the paper's Table 2."""
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+E, NU, RHO = 12.5e9, 0.25, 2400.0
+F_T, COH, PHI, G_I, G_II, P_F = 2e6, 18e6, math.radians(30), 8.0, 60.0, 125e9
+H = 0.714e-3  # the notes' h (50 mm / 70)
+
+
+def _rock(fdem, damping=0.0, friction=0.0):
+    return fdem.material(young=E, poisson=NU, density=RHO, damping=damping, normal_penalty=18e9, shear_penalty=62.5e9,
+                         friction=friction)
+
+
+def _table2_joints(fdem, softening="codes"):
+    return fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F, softening=softening)
+
+
+def _two_triangles(h=H):
+    """Triangles A (left) and B (right) sharing the vertical edge (0, 0)-(0, h)."""
+    from fdem.mesh import Mesh
+    nodes = np.array([[0.0, 0.0], [0.0, h], [-h, h / 2], [h, h / 2]])
+    return Mesh(nodes, np.array([[2, 0, 1], [3, 1, 0]]))
+
+
+def _mode_I_work_per_length():
+    """The notes' single-joint mode I work W = (2/3) f_t o_p + I_z f_t o_t (codes: o_t = 3 G_I/f_t)."""
+    from _fdem_kernels import EVANS_MARATHE_INTEGRAL
+    o_p = 2 * H * F_T / P_F
+    o_t = max(3 * G_I / F_T, 2 * o_p)
+    return 2 / 3 * F_T * o_p + EVANS_MARATHE_INTEGRAL * F_T * o_t
+
+
+# --- construction and parameters ----------------------------------------------------------------
+
+@pytest.mark.parametrize("bad, name", [(dict(f_t=-1), "tensile_strength"), (dict(c=0), "cohesion"),
+                                       (dict(phi=30), "friction_angle"), (dict(G_I=float("nan")), "fracture_energy_I"),
+                                       (dict(G_II=-5), "fracture_energy_II"), (dict(P_f=0), "penalty"),
+                                       (dict(softening="linear"), "softening"), (dict(f_t="strong"), "f_t")])
+def test_bad_joint_parameters_raise_named_errors(scene, bad, name):
+    import fdem
+    args = dict(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F, softening="codes")
+    args.update(bad)
+    with pytest.raises(ValueError, match=name):
+        fdem.joints(**args)
+
+
+def test_fracturable_body_gets_own_nodes_per_triangle_and_a_joint_per_interior_edge(scene):
+    import fdem
+    from yade.wrapper import FDemJoint
+    mesh = fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3, pattern="diagonal")
+    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem))
+    n_tri = len(mesh.triangles)
+    assert len(body.node_ids) == 3 * n_tri
+    # lumped mass: each node carries a third of its own triangle's mass only
+    areas = mesh.areas()
+    np.testing.assert_allclose(body.masses(), np.repeat(RHO * areas / 3, 3), rtol=1e-15)
+    # interior edges of the mesh: 3 per triangle, boundary edges once, interior ones twice
+    edges = {}
+    for t in mesh.triangles:
+        for i in range(3):
+            key = tuple(sorted((int(t[i]), int(t[(i + 1) % 3]))))
+            edges[key] = edges.get(key, 0) + 1
+    interior = sum(1 for c in edges.values() if c == 2)
+    joints = [b for b in scene.bodies if isinstance(b.shape, FDemJoint)]
+    assert len(joints) == len(body.joint_ids) == interior
+    for b in joints:
+        j = b.shape
+        x = np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes])
+        np.testing.assert_array_equal(x[0], x[3])  # the nodes coincide pairwise at the start
+        np.testing.assert_array_equal(x[1], x[2])
+        assert j.length == pytest.approx(np.linalg.norm(x[1] - x[0]), rel=1e-15)
+        a, bb = (scene.bodies[t].shape for t in j.triangles)
+        assert j.triangles[1] in a.joinedWith and j.triangles[0] in bb.joinedWith
+        assert set(n.id for n in j.nodes[:2]) <= set(a.nodeIds()) and set(n.id for n in j.nodes[2:]) <= set(bb.nodeIds())
+    # a fracturable body's triangles lack the collider's self bit; a plain body's have it
+    plain = fdem.add_body(mesh, _rock(fdem))
+    assert scene.bodies[body.triangle_ids[0]].groupMask & 2 == 0
+    assert scene.bodies[plain.triangle_ids[0]].groupMask & 2 == 2
+
+
+# --- a single joint against the kernel ----------------------------------------------------------
+
+def _pull_single_joint(scene, v, rigid, steps_after=20, contact=None):
+    """A left fixed, B pulled in +x at v: rigidly (all of B's nodes prescribed) or by its far node
+    only. Runs until the joint has broken plus steps_after steps; returns (body, joint, positions
+    per step, the ledger invariant total + dissipated - boundary_work after the first step)."""
+    import fdem
+    body = fdem.add_body(_two_triangles(), _rock(fdem), fracture=_table2_joints(fdem))
+    a_nodes, b_nodes = body.node_ids[:3], body.node_ids[3:]
+    body.fix(a_nodes if rigid else [a_nodes[0]])
+    body.set_velocity((v, 0.0), b_nodes if rigid else [b_nodes[0]])
+    scene.engines = fdem.engines(contact=contact, dt="auto")
+    joint = scene.bodies[body.joint_ids[0]].shape
+    history = [body.positions()]
+    after, ledger0 = 0, None
+    while after < steps_after:
+        fdem.run(1)
+        history.append(body.positions())
+        if ledger0 is None:
+            e = fdem.energy()
+            ledger0 = e["total"] + e["dissipated"] - e["boundary_work"]
+        if joint.broken:
+            after += 1
+        assert scene.iter < 200000
+    return body, joint, history, ledger0
+
+
+def test_single_joint_pulled_rigidly_matches_kernel_step_for_step_and_dissipates_the_mode_I_energy(scene):
+    import _fdem_kernels as K
+    body, joint, history, _ = _pull_single_joint(scene, v=0.05, rigid=True)
+    # The same node positions through the kernel's binding give the same state, bit for bit.
+    params = K.JointParams(F_T, COH, PHI, G_I, G_II, P_F, "codes")
+    state = K.JointElementState()
+    local = [body.node_ids.index(i) for i in joint.nodeIds()]
+    for x in history[:-1]:  # the engine evaluates each step at the positions before the move
+        r = K.joint_element_advance(params, joint.length, state, x[local])
+    assert state.broken and joint.broken
+    assert r["dissipated"] == joint.dissipated
+    assert [p.max_damage for p in state.points] == list(joint.maxDamage)
+    # Mode I: the work per unit length is the notes' W (9.30 J/m^2 with the codes' factor 3).
+    w = joint.dissipated / joint.length
+    assert w == pytest.approx(_mode_I_work_per_length(), rel=1e-9)  # measured 3.5e-10
+    assert _mode_I_work_per_length() == pytest.approx(9.30, abs=5e-3)
+    # The ledger: the work through the prescribed nodes went into fracture.
+    import fdem
+    e = fdem.energy()
+    assert e["fracture"] == joint.dissipated
+    assert e["joint"] == 0.0
+    assert e["boundary_work"] == pytest.approx(joint.dissipated, rel=1e-5)  # trapezoidal power: measured 3.9e-6
+    crack, = body.cracks()
+    assert crack["mode"] == "I" and crack["mode_angle"] == 0.0
+    assert body.joints()[0]["broken"]
+
+
+def test_single_joint_pulled_through_elastic_triangles_opens_from_one_end_and_closes_the_ledger(scene):
+    """Only the far nodes are prescribed (A's held, B's pulled at 0.02 m/s): the joint nodes move
+    by the dynamics of the elastic triangles. The symmetric opening is unstable: each triangle
+    hinges about its far node, the crack runs from one end, and the joint breaks (2 of 3 points)
+    with the last end point barely damaged. Each failed point has done the mode I work W exactly;
+    the joint's dissipation is their Simpson sum, less than W h0 (measured 8.16 J/m^2 against 9.30)."""
+    import fdem
+    body, joint, _, ledger0 = _pull_single_joint(scene, v=0.02, rigid=False)
+    W = _mode_I_work_per_length()
+    failed = [k for k in range(3) if joint.failed[k]]
+    assert len(failed) == 2 and 1 in failed
+    for k in failed:
+        assert joint.work[k] == pytest.approx(W, rel=5e-6)
+    weights = (1 / 6, 2 / 3, 1 / 6)
+    assert joint.dissipated == pytest.approx(joint.length * sum(w * a for w, a in zip(weights, joint.work)), rel=1e-13)
+    assert joint.dissipated / joint.length < W
+    e = fdem.energy()
+    closure = e["total"] + e["dissipated"] - e["boundary_work"] - ledger0
+    assert abs(closure) < LEDGER_REL_SINGLE * e["boundary_work"]
+
+
+# --- a free body tearing apart: momentum, ledger, save/load, threads ------------------------------
+
+TEAR_STEPS = 1500
+# Tolerances, each from a measurement (see the report of the fracture branch for the numbers):
+LEDGER_REL_SINGLE = 2e-5    # ledger closure / boundary work, single joint pulled through its triangles (measured 9.9e-6)
+LEDGER_REL_TEAR = 5e-3      # ledger drift / initial energy, tearing block at the recommended dt (measured 4.2e-3)
+THREADS_ATOL = 1e-15        # node positions [m], one vs two OpenMP threads
+BAR_ABS = 0.02              # E_app/E of the jointed bar vs the notes' fit 1/(1 + 2.1 E/P_f) (measured 0.8385 vs 0.8264)
+
+
+def _tearing_block(scene, v=4.0, contact="energy", damping=0.0):
+    """A free fracturable block, its left half moving at -v, its right half at +v (x): zero
+    momentum, the middle tears."""
+    import fdem
+    from yade.minieigenHP import Vector3
+    mesh = fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3, pattern="diagonal")
+    body = fdem.add_body(mesh, _rock(fdem, damping=damping), fracture=_table2_joints(fdem))
+    tri_x = body.reference_nodes.reshape(-1, 3, 2)[:, :, 0].mean(axis=1)
+    for t, cx in enumerate(tri_x):  # per triangle, so its three own nodes move together
+        for i in body.node_ids[3 * t:3 * t + 3]:
+            scene.bodies[i].state.vel = Vector3(v if cx > 1e-3 else -v, 0, 0)
+    scene.engines = fdem.engines(contact=contact, dt="auto")
+    return body
+
+
+def test_momentum_is_conserved_to_round_off_through_fracture(scene):
+    import fdem
+    body = _tearing_block(scene)
+    m_v = body.mass() * 4.0
+    p0 = body.momentum()
+    worst = 0.0
+    for _ in range(TEAR_STEPS // 50):
+        fdem.run(50)
+        worst = max(worst, np.abs(body.momentum() - p0).max())
+    assert len(body.cracks()) > 0
+    assert worst < 1e-13 * m_v
+
+
+def _tear_ledger_drift(scene, dt_scale):
+    import fdem
+    body = _tearing_block(scene, damping=4300.0)
+    scene.dt *= dt_scale
+    fdem.run(1)
+    e0 = fdem.energy()
+    start = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+    worst = 0.0
+    for _ in range(30):
+        fdem.run(int(TEAR_STEPS / dt_scale) // 30)
+        e = fdem.energy()
+        worst = max(worst, abs(e["total"] + e["dissipated"] - e["boundary_work"] - start))
+    assert len(body.cracks()) > 0 and e["fracture"] > 0 and e["joint"] >= 0
+    return worst / start
+
+
+def test_energy_ledger_closes_while_a_crack_forms_to_first_order_in_dt(scene):
+    """kinetic + strain + joint + contact + dissipated (viscous, fracture) - boundary work stays
+    constant to the integration error. At 8 m/s relative speed a joint crosses its peak opening
+    (16 nm) in a tenth of a step, so the kinks of the law (peak, breakage) fall inside steps and
+    the error is first order in dt (measured 4.2e-3, then 2.0e-3 at dt/2, 8.6e-4 at dt/4)."""
+    coarse = _tear_ledger_drift(scene, 1.0)
+    scene.reset()
+    fine = _tear_ledger_drift(scene, 0.5)
+    assert coarse < LEDGER_REL_TEAR
+    assert fine < 0.6 * coarse
+
+
+def test_save_load_mid_fracture_continues_bit_for_bit(scene, tmp_path):
+    import fdem
+    body = _tearing_block(scene)
+    fdem.run(TEAR_STEPS // 3)
+    assert 0 < len(body.cracks())  # mid-fracture: some joints broken, others damaged
+    path = str(tmp_path / "mid.yade.gz")
+    scene.save(path)
+    fdem.run(TEAR_STEPS // 3)
+    straight, cracks = body.positions(), len(body.cracks())
+    scene.load(path)
+    fdem.run(TEAR_STEPS // 3)
+    np.testing.assert_array_equal(body.positions(), straight)
+    assert len(body.cracks()) == cracks
+
+
+THREADS_SCRIPT = r"""
+import sys; sys.path[:0] = sys.argv[1:3]
+import numpy as np, fdem, math
+from yade import O
+import test_fracture as T
+body = T._tearing_block(O)
+fdem.run(T.TEAR_STEPS)
+print(repr(body.positions().tolist())); print(len(body.cracks()))
+"""
+
+
+def test_one_and_two_threads_give_the_same_result(tmp_path):
+    out = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, OMP_NUM_THREADS=threads)
+        r = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", "-c", THREADS_SCRIPT,
+                            os.path.join(REPO, "tests"), os.path.join(REPO, "build", "py")],
+                           capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        lines = r.stdout.strip().splitlines()
+        out.append((np.array(eval(lines[-2])), int(lines[-1])))
+    assert out[0][1] == out[1][1] > 0
+    np.testing.assert_allclose(out[1][0], out[0][0], rtol=0, atol=THREADS_ATOL)
+
+
+# --- intact body as a continuum; contact inside a fracturable body -------------------------------
+
+def _bar_stiffness(scene, fracture, steps=6000, v=1e-4):
+    """Pull the right end of a clamped 4 mm x 1 mm bar at v; the slope of the reaction on the
+    clamped nodes against the end displacement over the second half [N/m per m]. The end stress
+    stays below 0.02 f_t, where the joints' pre-peak parabola is linear to 0.5 %; 6000 steps are
+    about 75 wave transits of the bar."""
+    import fdem
+    mesh = fdem.mesh.rectangle(4e-3, 1e-3, 0.5e-3, pattern="diagonal")
+    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem) if fracture else None)
+    left = body.nodes_where(lambda x, y: x < 1e-9)
+    right = body.nodes_where(lambda x, y: x > 4e-3 - 1e-9)
+    body.fix(left)
+    body.set_velocity((v, 0.0), right, axes="x")
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    dt = scene.dt
+    u, f = [], []
+    def record():
+        u.append(scene.iter * dt * v)
+        f.append(sum(scene.forces.f(i)[0] for i in left))  # the bar pulls its clamp in +x
+    fdem.run(steps, every=10, callback=record)
+    half = len(u) // 2
+    slope = np.polyfit(u[half:], f[half:], 1)[0]
+    return slope, body
+
+
+def test_intact_fracturable_bar_behaves_as_the_continuum_softened_by_the_joint_compliance(scene):
+    import fdem
+    plain, _ = _bar_stiffness(scene, fracture=False)
+    scene.reset()
+    jointed, body = _bar_stiffness(scene, fracture=True)
+    ratio = jointed / plain
+    expected = 1 / (1 + 2.1 * E / P_F)  # the notes' fit for structured right-triangle meshes
+    assert ratio == pytest.approx(expected, abs=BAR_ABS)
+    assert ratio < 1
+    assert not body.cracks()
+    # triangles sharing only a vertex may touch, but their overlap is of second order (notes in fdem.fracture)
+    e = fdem.energy()
+    assert e["contact"] < 1e-12 * e["strain"]
+    # joined pairs never became contacts
+    joined = {(min(a, b), max(a, b)) for t in body.triangle_ids for a, b in
+              ((t, o) for o in scene.bodies[t].shape.joinedWith)}
+    for I in scene.interactions:
+        if I.isReal:
+            assert (min(I.id1, I.id2), max(I.id1, I.id2)) not in joined
+
+
+def test_fragments_of_one_body_contact_each_other_after_breakage(scene):
+    """Break the single joint by pulling B away rigidly, then push B back into A: the two
+    triangles of the same body now meet through the contact law."""
+    import fdem
+    body, joint, _, _ = _pull_single_joint(scene, v=0.05, rigid=True, contact="energy")
+    a_id, b_id = body.triangle_ids
+    assert not scene.bodies[a_id].shape.joinedWith and not scene.bodies[b_id].shape.joinedWith
+    gap = body.positions()[3:, 0].min()
+    assert gap > 0
+    body.set_velocity((-0.5, 0.0), body.node_ids[3:])
+    steps = int(math.ceil((gap + 0.5e-6) / (0.5 * scene.dt)))
+    fdem.run(steps)
+    contacts = [I for I in scene.interactions if I.isReal and {I.id1, I.id2} == {a_id, b_id}]
+    assert len(contacts) == 1
+    assert contacts[0].phys.normalMagnitude > 0
+    assert fdem.energy()["contact"] > 0
+
+
+def test_time_steps_report_the_joint_bound_and_which_bound_binds(scene):
+    import fdem
+    mesh = fdem.mesh.rectangle(2e-3, 2e-3, H, pattern="diagonal")
+    fdem.add_body(mesh, _rock(fdem, damping=4300.0), fracture=_table2_joints(fdem))
+    steps = fdem.time_steps()
+    # right-triangle mesh: a corner node of mass rho h^2/6 carries two joints: 2 sqrt(m / 2 P_f)
+    h_min = min(np.linalg.norm(mesh.nodes[t[(i + 1) % 3]] - mesh.nodes[t[i]]) for t in mesh.triangles for i in range(3))
+    assert steps["critical_joints"] == pytest.approx(2 * math.sqrt(RHO * h_min ** 2 / 6 / (2 * P_F)), rel=1e-12)
+    assert steps["critical_combined"] < min(steps["critical_joints"], steps["critical_elements"])
+    assert steps["binding"] in steps and steps["recommended"] <= 0.9 * steps["critical_combined"]
+    assert 1.5e-8 < steps["critical_combined"]  # the paper's step is accepted
+    O = scene
+    O.engines = fdem.engines(dt=1.5e-8)
+    assert O.dt == 1.5e-8
+    with pytest.raises(ValueError, match="critical step"):
+        fdem.engines(dt=1.01 * steps["critical_combined"])
+    O.dt = 1.01 * steps["critical_combined"]
+    with pytest.raises(RuntimeError, match="FDemJoints: time step"):
+        fdem.run(1)
