@@ -170,7 +170,8 @@ TEAR_STEPS = 1500
 # Tolerances, each from a measurement (see the report of the fracture branch for the numbers):
 LEDGER_REL_SINGLE = 2e-5    # ledger closure / boundary work, single joint pulled through its triangles (measured 9.9e-6)
 LEDGER_REL_TEAR = 5e-3      # ledger drift / initial energy, tearing block at the recommended dt (measured 4.2e-3)
-THREADS_ATOL = 1e-15        # node positions [m], one vs two OpenMP threads
+THREADS_ATOL = 1e-16        # node positions [m], one vs two OpenMP threads (measured 7.4e-18: the order of the force sums)
+HANDOVER_JUMP = 1e-4         # ledger jump at the hand-over step / hand-over energy (measured 4.4e-5, 1.3e-5 Munjiza)
 BAR_ABS = 0.02              # E_app/E of the jointed bar vs the notes' fit 1/(1 + 2.1 E/P_f) (measured 0.8385 vs 0.8264)
 
 
@@ -354,3 +355,43 @@ def test_time_steps_report_the_joint_bound_and_which_bound_binds(scene):
     O.dt = 1.01 * steps["critical_combined"]
     with pytest.raises(RuntimeError, match="FDemJoints: time step"):
         fdem.run(1)
+
+
+@pytest.mark.parametrize("contact", ["energy", "munjiza"])
+def test_joint_broken_in_compression_hands_over_to_contact_and_the_ledger_books_the_jump(scene, contact):
+    """B is pressed into A (o = -0.1 um), then slid along the joint until it breaks in shear under
+    compression. At that step the joint's stored energy goes to the fracture dissipation and the
+    contact starts with the potential of the current overlap, booked as the hand-over."""
+    import fdem
+    body = fdem.add_body(_two_triangles(), _rock(fdem), fracture=_table2_joints(fdem))
+    body.fix(body.node_ids[:3])
+    body.set_velocity((-0.01, 0.0), body.node_ids[3:])
+    scene.engines = fdem.engines(contact=contact, dt="auto")
+    joint = scene.bodies[body.joint_ids[0]].shape
+    fdem.run(int(round(1e-7 / (0.01 * scene.dt))))  # about 0.1 um of closing
+    assert max(joint.opening) < -5e-8 and not joint.broken
+    body.set_velocity((0.0, 0.2), body.node_ids[3:])
+
+    def invariant():
+        e = fdem.energy()
+        return e["total"] + e["dissipated"] - e["boundary_work"], e
+    before, e_before = invariant()
+    jumps = []
+    while not joint.broken:
+        fdem.run(1)
+        after, e = invariant()
+        jumps.append(after - before)
+        before = after
+        assert scene.iter < 100000
+    a_id, b_id = body.triangle_ids
+    contact_I, = [I for I in scene.interactions if I.isReal and {I.id1, I.id2} == {a_id, b_id}]
+    assert e["handover"] > 0
+    assert e["handover"] == pytest.approx(contact_I.phys.potential, rel=1e-12)
+    assert joint.released > 0 and joint.released > e["handover"]
+    # The breaking step's jump of the ledger is at the level of the other steps' integration error,
+    # while the unbooked hand-over would be a jump of the whole potential.
+    typical = max(abs(j) for j in jumps[1:-1])  # the first step has the switch of the prescribed velocity
+    assert abs(jumps[-1]) < HANDOVER_JUMP * e["handover"]
+    assert abs(jumps[-1]) < 2 * typical  # measured 7.8e-9 (energy), 7.0e-9 (munjiza) against 7.9e-9
+    crack, = body.cracks()
+    assert crack["mode"] == "II"
