@@ -55,6 +55,15 @@ def test_bad_joint_parameters_raise_named_errors(scene, bad, name):
         fdem.joints(**args)
 
 
+def test_bad_fracture_arguments_raise(scene):
+    import fdem
+    with pytest.raises(ValueError, match="FDemJointMat"):
+        fdem.add_body(_two_triangles(), _rock(fdem), fracture={"f_t": F_T})
+    fdem.add_body(_two_triangles(), _rock(fdem), fracture=_table2_joints(fdem))
+    with pytest.raises(ValueError, match="potential = 'body'"):
+        fdem.engines(contact="energy", potential="body")
+
+
 def test_fracturable_body_gets_own_nodes_per_triangle_and_a_joint_per_interior_edge(scene):
     import fdem
     from yade.wrapper import FDemJoint

@@ -58,6 +58,13 @@ def joints(f_t, c, phi, G_I, G_II, P_f, softening="codes"):
     return mat
 
 
+def require_joint_law(fracture):
+    """ValueError unless ``fracture`` is a valid joint law from :func:`joints`."""
+    if not isinstance(fracture, FDemJointMat):
+        raise ValueError(f"fracture must be an FDemJointMat (see fdem.joints), not {type(fracture).__name__}")
+    fracture.validate()
+
+
 def separate_triangles(nodes, triangles):
     """(nodes, triangles) with each triangle given its own three nodes: node 3 t + i of the result
     is node ``triangles[t, i]`` of the input."""
@@ -118,11 +125,15 @@ def add_joints(body, mesh_triangles, jointmat):
     return ids
 
 
-def joint_engines():
+def joint_engines(potential="pair"):
     """[FDemJoints] when the scene has joints, else []: the part of :func:`fdem.engines` that goes
-    after the collider and before the InteractionLoop."""
+    after the collider and before the InteractionLoop. ValueError with potential='body': the
+    body-level contact sums every element pair of two bodies into one potential and has no notion
+    of two fragments of one body."""
     if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
         return []
+    if potential == "body":
+        raise ValueError("potential = 'body' does not support fracturable bodies (fdem.add_body(..., fracture=...)): use potential='pair'")
     return [FDemJoints(label=ENGINE_LABEL)]
 
 

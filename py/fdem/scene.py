@@ -114,6 +114,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, fracture=None):
     nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
     if fracture is not None:  # after the mesh checks, which reject the coincident nodes made here
         from . import fracture as _fracture
+        _fracture.require_joint_law(fracture)
         nodes, tris = _fracture.separate_triangles(nodes, tris)
     k = _next_body_index()
 

@@ -169,7 +169,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     return [
         ForceResetter(),
         collider,
-        *_fracture.joint_engines(),  # before the loop: a pair whose joint breaks gets contact in the same step
+        *_fracture.joint_engines(potential),  # before the loop: a pair whose joint breaks gets contact in the same step
         loop,
         *body_level,
         FDemElasticity(trackEnergy=bool(track_energy), label=ENGINE_LABELS["elasticity"]),
@@ -290,5 +290,5 @@ def capped_dt(requested, fraction=0.9):
     of the binding bound of :func:`time_steps` (the elements' critical step, which
     :class:`FDemElasticity` enforces, or the contact bound of the elements that move)."""
     steps = time_steps()
-    bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf))
+    bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf), steps.get("critical_combined", math.inf))
     return (float(requested), False) if requested <= bound else (fraction * bound, True)
