@@ -181,6 +181,7 @@ LEDGER_REL_SINGLE = 2e-5    # ledger closure / boundary work, single joint pulle
 LEDGER_REL_TEAR = 5e-3      # ledger drift / initial energy, tearing block at the recommended dt (measured 4.2e-3)
 THREADS_ATOL = 1e-16        # node positions [m], one vs two OpenMP threads (measured 7.4e-18: the order of the force sums)
 HANDOVER_JUMP = 1e-4         # ledger jump at the hand-over step / hand-over energy (measured 4.4e-5, 1.3e-5 Munjiza)
+LEDGER_REL_IMPACT = 1.5e-3   # ledger drift / initial energy, block cracking under impact (measured 7.3e-4)
 BAR_ABS = 0.02              # E_app/E of the jointed bar vs the notes' fit 1/(1 + 2.1 E/P_f) (measured 0.8385 vs 0.8264)
 
 
@@ -404,3 +405,25 @@ def test_joint_broken_in_compression_hands_over_to_contact_and_the_ledger_books_
     assert abs(jumps[-1]) < 2 * typical  # measured 7.8e-9 (energy), 7.0e-9 (munjiza) against 7.9e-9
     crack, = body.cracks()
     assert crack["mode"] == "II"
+
+
+def test_energy_ledger_closes_while_a_block_cracks_under_impact(scene):
+    """A fracturable 3 mm block hits a fixed base at 15 m/s (energy-conserving contact, eta of
+    Table 2): it cracks in mode I and bounces; the ledger drifts by 7.3e-4 of its energy (measured)."""
+    import fdem
+    rock = _rock(fdem, damping=4300.0)
+    block = fdem.add_body(fdem.mesh.rectangle(3e-3, 3e-3, 0.5e-3, pattern="delaunay", origin=(0, 1e-6)), rock,
+                          velocity=(0, -15.0), fracture=_table2_joints(fdem))
+    fdem.add_body(fdem.mesh.rectangle(6e-3, 1e-3, 0.5e-3, origin=(-1.5e-3, -1e-3)), rock, fixed=True)
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.run(1)
+    e0 = fdem.energy()
+    start = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+    worst = 0.0
+    for _ in range(40):
+        fdem.run(100)
+        e = fdem.energy()
+        worst = max(worst, abs(e["total"] + e["dissipated"] - e["boundary_work"] - start))
+    assert len(block.cracks()) > 0 and e["fracture"] > 0
+    assert block.velocity()[1] > 0  # it bounced
+    assert worst < LEDGER_REL_IMPACT * start
