@@ -65,9 +65,10 @@ FDemJoints::ContactLaw FDemJoints::findContactLaw() const
 
 Real FDemJoints::elementsCriticalDt() const
 {
-	for (const auto& e : scene->engines)
-		if (auto el = dynamic_cast<FDemElasticity*>(e.get())) return el->criticalTimeStep();
-	FDemElasticity probe; // no engines yet (fdem.engines(dt='auto') asks before it builds them)
+	// A probe, never the scene's engine: recomputing the engine's step rebuilds its cache, which
+	// restarts its trapezoidal energy sums (and the engines may not exist yet: fdem.engines(dt='auto')
+	// asks before it builds them).
+	FDemElasticity probe;
 	probe.scene = scene;
 	return probe.criticalTimeStep();
 }
