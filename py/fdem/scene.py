@@ -93,7 +93,7 @@ def _next_body_index():
     return k
 
 
-def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False):
+def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
@@ -104,7 +104,10 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     no coincident or hanging nodes); ValueError otherwise, naming the nodes. It must also be one
     region of triangles sharing edges (:meth:`fdem.mesh.Mesh.check_connected`), unless
     ``allow_disconnected``: separate parts of one body never contact each other. The mesh's
-    ``node_sets`` become the body's (:meth:`DiscreteBody.nodes_on`).
+    ``node_sets`` become the body's (:meth:`DiscreteBody.nodes_on`). ``fracture``: the joint
+    law (:func:`fdem.joints`) of a fracturable body, whose triangles get their own nodes and a
+    cohesive joint on every interior edge (see :mod:`fdem.fracture`); a node set then holds every
+    copy of its nodes.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -118,6 +121,10 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if not allow_disconnected:
         mesh.check_connected()
     nodes, tris, areas = mesh.nodes, mesh.triangles, mesh.areas()
+    if fracture is not None:  # after the mesh checks, which reject the coincident nodes made here
+        from . import fracture as _fracture
+        _fracture.require_joint_law(fracture)
+        nodes, tris = _fracture.separate_triangles(nodes, tris)
     k = _next_body_index()
 
     lumped = np.zeros(len(nodes))
@@ -135,7 +142,8 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         node_bodies.append(b)
     node_ids = [int(i) for i in O.bodies.append(node_bodies)]
 
-    mask = 1 | SELF_MASK | (k << 2)
+    # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
+    mask = (1 | (k << 2)) if fracture is not None else (1 | SELF_MASK | (k << 2))
     tri_bodies = []
     for t in tris:
         ref = [Vector2(*nodes[i]) for i in t]
@@ -148,7 +156,15 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         tri_bodies.append(b)
     tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
     body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
-    body.node_sets = {name: [node_ids[i] for i in ids] for name, ids in mesh.node_sets.items()}
+    # node i of the mesh is node copies[i] of the body (a fracturable body has several copies of it)
+    copies = [[i] for i in range(len(mesh.nodes))]
+    if fracture is not None:
+        copies = [[] for _ in range(len(mesh.nodes))]
+        for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
+            copies[i].append(j)
+    body.node_sets = {name: [node_ids[j] for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
+    if fracture is not None:
+        _fracture.add_joints(body, mesh.triangles, fracture)
     return body
 
 
@@ -175,6 +191,16 @@ class DiscreteBody:  # follows fdem.body.Body
 
     def _states(self, ids=None):
         return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]  # int(): numpy ids too
+
+    def cracks(self):
+        """The broken joints of a fracturable body (see :func:`fdem.fracture.cracks`)."""
+        from . import fracture
+        return fracture.cracks(self)
+
+    def joints(self):
+        """The state of every joint of a fracturable body (see :func:`fdem.fracture.joint_states`)."""
+        from . import fracture
+        return fracture.joint_states(self)
 
     def masses(self):
         return np.array([s.mass for s in self._states()])
