@@ -1,0 +1,103 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Paper section 4.1, failure of a rock mass: a 10 m x 20 m (width x height) rock mass cut into
+blocks by random fractures, no cohesion, collapsing under gravity onto a fixed ground (E = 30 GPa,
+nu = 0.27, rho = 2700 kg/m^3, P_n = P_s = 90 GPa, eta = 2.1e6 kg/(m s), g = 9.8 m/s^2,
+dt = 7e-6 s, 2.1 s simulated, 5833 Delaunay triangles of ~0.3 m, block-block friction 0, 0.1,
+0.2, 0.3).
+
+The paper does not give its fracture geometry. Here: :func:`fdem.fractures.network`, an isotropic
+Poisson line process of intensity ``P21`` = 1.25 1/m (notes/applications.md: ~100 blocks), seed
+``SEED`` = 0, slivers merged at the full mesh size 0.3 m: 151 cells, 95 blocks, 5608 triangles at
+0.3 m (paper: 5833). The block geometry is that of the 0.3 m network whatever the element size (a
+coarser size would merge more slivers and change the rock mass). Each block is meshed on its own
+with :func:`fdem.mesh.polygon`: the network's conforming meshes fail at 0.3 m for every seed tried
+(0-6, 'still add nodes on shared faces after 10 rounds'), and blocks without cohesion need no
+shared nodes, only touching faces.
+
+The ground (not shown in the paper) is a fixed slab ``GROUND`` (16 m x 1 m under the rock mass)
+of the same rock; its contact with the blocks has the blocks' friction (the smaller of the two
+materials', FDemContactParameters). Nothing is known analytically beyond the energy ledger:
+total + dissipated - boundary work stays E(0), the dissipated part being the viscous work plus the
+friction work (``fdem.energy()['friction']``), so between two friction cases the difference of
+the mechanical energy is the difference of those works.
+"""
+from .. import models
+from . import Scene, check_model
+
+SECTION = "4.1"
+WIDTH, HEIGHT = 10.0, 20.0
+SIZE = 0.3
+P21, SEED = 1.25, 29
+E, NU, RHO, PN, PS, ETA, DT, G = 30e9, 0.27, 2700.0, 90e9, 90e9, 2.1e6, 7e-6, 9.8
+DURATION = 2.1
+FRICTIONS = (0.0, 0.1, 0.2, 0.3)
+SNAPSHOTS = (0.42, 0.63, 0.84)
+GROUND = (-3.0, -1.0, 16.0, 1.0)  # x0, y0, width, height [m]
+PAPER_TRIANGLES = 5833
+
+MODELS = tuple(m for m in models.FDEM_MODELS)
+
+
+def domain(size=(WIDTH, HEIGHT)):
+    """The rock mass rectangle, lower left corner at the origin [m]."""
+    w, h = size
+    return [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+
+
+def network(seed=SEED, size=(WIDTH, HEIGHT), intensity=P21):
+    """The fracture network (:class:`fdem.fractures.FractureNetwork`, geometry only) with the
+    slivers merged at the paper's element size."""
+    from .. import fractures
+    return fractures.network(domain(size), intensity, seed, size=SIZE, mesh=False)
+
+
+def block_meshes(h=SIZE, seed=SEED, size=(WIDTH, HEIGHT)):
+    """One :class:`fdem.mesh.Mesh` per block at element size ``h`` [m], and the network."""
+    from .. import mesh as fmesh
+    net = network(seed, size)
+    return [fmesh.polygon(p, h) for p in net.polygons], net
+
+
+def ground_mesh(h=SIZE):
+    from .. import mesh as fmesh
+    x0, y0, w, t = GROUND
+    return fmesh.rectangle(w, t, max(h, SIZE), origin=(x0, y0))
+
+
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
+          track_energy=True):
+    """Build the rock mass for ``model`` (an FDEM model of :data:`MODELS`; the polyhedra raise)
+    with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
+    friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]. Bodies
+    'block0', 'block1', ... and 'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info
+    has the block and triangle counts and the network's statistics."""
+    check_model(model, MODELS)
+    from yade import O
+    import fdem
+    O.reset()
+    h = SIZE * mesh
+    meshes, net = block_meshes(h, seed, size)
+    rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
+                         shear_penalty=PS * penalty, friction=mu)
+    bodies = {f"block{i}": fdem.add_body(m, rock) for i, m in enumerate(meshes)}
+    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True)
+    step, capped = fdem.capped_dt(DT * dt)
+    bounds = fdem.time_steps()
+    O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
+    info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
+            "ground_triangles": len(bodies["ground"].triangle_ids), "cells": net.stats["cells"],
+            "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
+            "block_area_sum": float(sum(net.stats["areas"])), "time_steps": bounds, "mu": mu}
+    return Scene(model, bodies, step, capped, info)
+
+
+def blocks(scene):
+    """The rock blocks of a built scene (every body but the ground)."""
+    return [b for name, b in scene.bodies.items() if name != "ground"]
+
+
+def potential_energy_scale():
+    """m g H / 2, the potential energy of the rock mass above the ground [J/m]: the scale of the
+    ledger's tolerances."""
+    return RHO * WIDTH * HEIGHT * G * HEIGHT / 2
+

@@ -1,0 +1,145 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Paper section 4.1, failure of a rock mass cut by random fractures (the case fdem.cases.rock_mass:
+10 m x 20 m, Poisson fracture network P21 = 1.25 1/m seed 29, fixed ground, E = 30 GPa,
+nu = 0.27, rho = 2700 kg/m^3, P_n = P_s = 90 GPa, eta = 2.1e6 kg/(m s), g = 9.8 m/s^2,
+friction 0, 0.1, 0.2, 0.3, 2.1 s).
+
+Kinetic energy against time per friction (Fig. 15), the scene coloured by velocity at 0.42,
+0.63 and 0.84 s on one colour scale (Fig. 14), and each case's energy ledger: total + dissipated
+- boundary work stays E(0); between cases the lost mechanical energy differs by the friction and
+viscous works. The paper's dt = 7e-6 s is above the elements' critical step of this mesh at the
+paper's eta (the case caps it at 0.9 of it and says so). --paraview writes a ParaView series per
+case. --quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, three quarters and the end).
+
+Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview]
+"""
+import os
+
+import numpy as np
+
+import fdem
+import fdem.plot
+from fdem import harness
+from fdem.cases import rock_mass
+
+QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 0.3)
+
+
+def simulate(mu, duration, mesh, snapshot_times, axes, vmax, samples=200, paraview=None):
+    from yade import O
+    scene = rock_mass.build(mu=mu, mesh=mesh)
+    blocks = rock_mass.blocks(scene)
+    fdem.run(1)  # touching blocks: the ledger starts after the first step
+    e0 = fdem.energy()
+    keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work", "vmax", "ymin")
+    series = {k: [] for k in keys}
+
+    def sample():
+        e = fdem.energy()
+        series["t"].append(O.time)
+        for k in keys[1:7]:
+            series[k].append(e[k])
+        v = [np.linalg.norm(O.bodies[i].state.vel) for b in blocks for i in b.node_ids]
+        series["vmax"].append(float(max(v)))
+        series["ymin"].append(min(O.bodies[i].state.pos[1] for b in blocks for i in b.node_ids))
+
+    writer = None
+    if paraview:
+        from fdem.output import ParaviewWriter
+        writer = ParaviewWriter(paraview, name=f"rock_mass_mu{mu}")
+    steps = int(round(duration / O.dt))
+    stride = max(1, steps // samples)
+    marks = sorted({int(round(t / O.dt)) for t in snapshot_times} | {steps})
+    snaps, done = [], 0
+    sample()
+    wall = 0.0
+    for mark in marks:
+        callback = (lambda: (sample(), writer and writer())) if writer else sample
+        r = fdem.run(mark - done, stride, callback)
+        wall += r.wall
+        done = mark
+        if mark in {int(round(t / O.dt)) for t in snapshot_times}:
+            ax = axes[len(snaps)]
+            snaps.append(fdem.plot.velocity_field(ax, vmax=vmax))
+            ax.set_title(f"mu = {mu}, t = {O.time:.3g} s", fontsize=9)
+    out = {k: np.array(v) for k, v in series.items()}
+    drift = out["total"] + out["dissipated"] - out["boundary_work"] - (e0["total"] + e0["dissipated"])
+    released = float(np.max(e0["gravity"] - out["gravity"]))
+    out.update(mu=mu, e0=e0, drift=drift, released=released, snapshots=snaps, dt=scene.dt, capped=scene.capped,
+               steps=steps, wall=wall, step_cost=wall / steps, info=scene.info, snapshot_times=list(snapshot_times))
+    return out
+
+
+def main():
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--paraview", action="store_true", help="write a ParaView series per case under OUT/paraview")
+    args = harness.parse_args(p)
+    if args.quick:
+        duration, mesh, frictions = QUICK_DURATION, QUICK_MESH, QUICK_FRICTIONS
+        times = tuple(f * QUICK_DURATION for f in (0.5, 0.75, 1.0))
+    else:
+        duration, mesh, frictions, times = rock_mass.DURATION, 1.0, rock_mass.FRICTIONS, rock_mass.SNAPSHOTS
+    plt = harness.pyplot()
+    vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
+    fig, axes = plt.subplots(len(frictions), len(times), figsize=(3 * len(times), 4 * len(frictions)), squeeze=False)
+    runs = [simulate(mu, duration, mesh, times, axes[i], vmax,
+                     paraview=os.path.join(args.out, "paraview") if args.paraview else None)
+            for i, mu in enumerate(frictions)]
+    fig.colorbar(runs[0]["snapshots"][0], ax=axes, label="velocity [m/s] (scale: g t)")
+    fig.savefig(os.path.join(args.out, "rock_mass_snapshots.png"), dpi=100)
+    plt.close(fig)
+    print(f"wrote {os.path.join(args.out, 'rock_mass_snapshots.png')}")
+    base = runs[0]
+    cases, rows = {}, []
+    for r in runs:
+        lost = (r["e0"]["total"] - r["total"][-1])
+        cases[f"mu={r['mu']}"] = {
+            "kinetic_final": float(r["kinetic"][-1]), "kinetic_max": float(r["kinetic"].max()),
+            "friction_work": float(r["friction"][-1]), "viscous_work": float(r["dissipated"][-1] - r["friction"][-1]),
+            "mechanical_energy_lost": float(lost), "released_potential": r["released"],
+            "ledger_drift_max": float(np.max(np.abs(r["drift"]))),
+            "ledger_drift_rel": float(np.max(np.abs(r["drift"])) / r["released"]),
+            "vmax_final": float(r["vmax"][-1]), "lowest_node_y": float(r["ymin"].min()),
+            "finite": bool(np.all(np.isfinite(r["total"])) and np.all(np.isfinite(r["vmax"]))),
+            "dt": r["dt"], "dt_capped": bool(r["capped"]), "steps": r["steps"], "step_cost_s": r["step_cost"]}
+        rows.append((f"mu={r['mu']}: kinetic energy at end [J/m]", float(r["kinetic"][-1]), "", "Fig. 15: falls with mu"))
+        rows.append((f"mu={r['mu']}: friction work [J/m]", float(r["friction"][-1]), "", ""))
+        rows.append((f"mu={r['mu']}: ledger drift / released PE", cases[f"mu={r['mu']}"]["ledger_drift_rel"], 0.0, ""))
+    for r in runs[1:]:
+        c, c0 = cases[f"mu={r['mu']}"], cases[f"mu={base['mu']}"]
+        dlost = c["mechanical_energy_lost"] - c0["mechanical_energy_lost"]
+        dwork = (c["friction_work"] + c["viscous_work"]) - (c0["friction_work"] + c0["viscous_work"])
+        c["vs_first"] = {"lost_difference": dlost, "work_difference": dwork,
+                         "friction_work_difference": c["friction_work"] - c0["friction_work"],
+                         "mismatch_rel": abs(dlost - dwork) / max(abs(dlost), 1e-300)}
+        rows.append((f"mu={r['mu']} - mu={base['mu']}: lost mech. energy [J/m]", dlost, dwork,
+                     "reference: difference of friction + viscous work"))
+    info = base["info"]
+    full_steps = rock_mass.DURATION / runs[0]["dt"] if not args.quick else None
+    rows = [("blocks", info["blocks"], "", "not given in the paper"), ("triangles", info["triangles"],
+             rock_mass.PAPER_TRIANGLES if not args.quick else "", "at the run's element size"),
+            ("dt [s]", base["dt"], rock_mass.DT, "capped" if base["capped"] else ""),
+            ("step cost [ms]", 1e3 * base["step_cost"], "", "wall, this machine")] + rows
+    harness.report("Rock mass collapse (paper 4.1)", rows)
+    harness.write_metrics(args.out, {"quick": bool(args.quick), "blocks": info["blocks"], "triangles": info["triangles"],
+                                     "intensity": info["intensity"], "seed": rock_mass.SEED, "dt": base["dt"],
+                                     "dt_paper": rock_mass.DT, "time_steps": info["time_steps"], "cases": cases,
+                                     "full_run_steps_per_case": full_steps})
+    plot(runs, args.out)
+
+
+def plot(runs, out):
+    plt = harness.pyplot()
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4))
+    for r in runs:
+        ax[0].plot(r["t"], r["kinetic"] / 1e3, label=f"mu = {r['mu']}")
+        ax[1].plot(r["t"], r["drift"] / r["released"] if r["released"] > 0 else r["drift"], label=f"mu = {r['mu']}")
+    ax[0].set(xlabel="t [s]", ylabel="kinetic energy [kJ/m]", title="Kinetic energy (Fig. 15)")
+    ax[1].set(xlabel="t [s]", ylabel="ledger drift / released PE", title="Energy ledger")
+    ax[0].legend()
+    ax[1].legend()
+    harness.save_figure(fig, out, "rock_mass_kinetic_energy")
+
+
+if __name__ == "__main__":
+    main()
