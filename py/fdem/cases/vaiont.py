@@ -1,0 +1,134 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Paper section 4.2, the Vaiont landslide (1963): a slide mass meshed into Delaunay triangles of
+~4.2 m (paper: 8750), each its own discrete body (no cohesion), sliding on a fixed base under
+gravity (E = 10 GPa, nu = 0.3, rho = 2300 kg/m^3, P_n = P_s = 100 GPa, g = 9.8 m/s^2,
+dt = 2e-4 s, friction 0.15 rock-rock and 0.20 rock-base, ~30 s, monitoring points MP-1..3).
+
+The section is ``data/vaiont_profile.json`` (every number's source there: C. W. Boon's ground and
+opposite flank as read, an inferred sliding surface fitted to the paper's slide-mass area). The
+base is a fixed band ``BASE_THICKNESS`` elements thick under the sliding surface, the valley face
+below the toe and the opposite flank: it never moves, so nothing below it matters.
+
+Friction: the FDEM contact takes the smaller of the two materials' coefficients
+(FDemContactParameters in pkg/fdem/FDemMat.hpp), so rock 0.15 and base 0.20 would give 0.15 on the
+base too. The rock gets 0.15 and the base 0.20, and :func:`base_friction` (a PyRunner every
+``FRICTION_EVERY`` steps) sets 0.20 on every real contact with a base triangle that lacks it: a new
+base contact has 0.15 for at most that many steps.
+
+Known values for checks (notes/applications.md): mean slide speed up to ~20 m/s in published runs,
+~30 s of sliding; energy ledger total + dissipated - boundary work = E(0).
+"""
+import json
+import math
+import os
+
+from .. import models
+from . import Scene, check_model
+
+SECTION = "4.2"
+SIZE = 4.2
+E, NU, RHO, PN, PS, ETA, DT, G = 10e9, 0.3, 2300.0, 100e9, 100e9, 0.0, 2e-4, 9.8
+MU_ROCK, MU_BASE = 0.15, 0.20
+DURATION = 30.0
+SNAPSHOTS = (9.0, 15.0, 21.0, 30.0)
+PAPER_TRIANGLES = 8750
+PAPER_SPEED, PAPER_DURATION = 20.0, 30.0
+BASE_THICKNESS = 2.0  # element sizes
+FRICTION_EVERY = 10
+DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "vaiont_profile.json")
+
+MODELS = ("energy/paper", "energy/variational", "munjiza")
+
+
+def profile():
+    """The section's data (the JSON file, with its sources)."""
+    with open(DATA) as f:
+        return json.load(f)
+
+
+def _ground_between(x0, x1):
+    g = profile()["ground_pre_slide"]["points"]
+    return [tuple(p) for p in g if x0 < p[0] < x1]
+
+
+def slide_polygon():
+    """The slide mass: the sliding surface (upslope to toe) closed by the pre-slide ground,
+    counter-clockwise [m]."""
+    surf = [tuple(p) for p in profile()["sliding_surface"]["points"]]
+    ground = _ground_between(surf[0][0], surf[-1][0])
+    return surf + ground[::-1]
+
+
+def base_top():
+    """The base's surface from the top of the sliding surface to the end of the opposite flank."""
+    d = profile()
+    surf = [tuple(p) for p in d["sliding_surface"]["points"]]
+    return surf + _ground_between(surf[-1][0], math.inf) + [tuple(p) for p in d["opposite_flank"]["points"]]
+
+
+def base_polygon(h=SIZE):
+    """The fixed base band: :func:`base_top` and the same line ``BASE_THICKNESS * h`` lower."""
+    top = base_top()
+    t = BASE_THICKNESS * h
+    return [(x, y - t) for x, y in top] + top[::-1]
+
+
+def polygon_area(points):
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(points, points[1:] + points[:1]))
+
+
+def monitoring_points():
+    return {k: tuple(v) for k, v in profile()["monitoring_points"].items() if k.startswith("MP")}
+
+
+def base_friction(base_ids, mu=MU_BASE):
+    """Set ``mu`` on every real contact of the base triangles ``base_ids`` that lacks it; returns
+    how many it set."""
+    from yade import O
+    n = 0
+    for i in base_ids:
+        for I in O.interactions.withBody(i):
+            if I.isReal and I.phys.tangensOfFrictionAngle != mu:
+                I.phys.tangensOfFrictionAngle = mu
+                n += 1
+    return n
+
+
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True):
+    """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
+    size times ``dt``, ``penalty``, ``mesh``. Bodies 'base' (fixed) and 'rock0', 'rock1', ... (one
+    triangle each); ``info['monitors']``: {MP name: body name of the triangle holding it}."""
+    check_model(model, MODELS)
+    from yade import O, PyRunner
+    import fdem
+    from .. import mesh as fmesh
+    O.reset()
+    h = SIZE * mesh
+    slide = fmesh.polygon(slide_polygon(), h)
+    rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
+                         shear_penalty=PS * penalty, friction=MU_ROCK)
+    ground = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
+                           shear_penalty=PS * penalty, friction=MU_BASE)
+    bodies = {}
+    for k, t in enumerate(slide.triangles):
+        bodies[f"rock{k}"] = fdem.add_body(fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]), rock)
+    bodies["base"] = fdem.add_body(fmesh.polygon(base_polygon(h), h), ground, fixed=True)
+    monitors = {}
+    centroids = slide.nodes[slide.triangles].mean(axis=1)
+    for name, p in monitoring_points().items():
+        k = int(((centroids - p) ** 2).sum(axis=1).argmin())
+        monitors[name] = f"rock{k}"
+    step, capped = fdem.capped_dt(DT * dt)
+    bounds = fdem.time_steps()
+    base_ids = list(bodies["base"].triangle_ids)
+    import __main__
+    __main__._fdem_vaiont_base_friction = lambda: base_friction(base_ids)
+    O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model)) + [
+        PyRunner(iterPeriod=FRICTION_EVERY, initRun=True, command="_fdem_vaiont_base_friction()", label="baseFriction")]
+    info = {"h": h, "triangles": len(slide.triangles), "base_triangles": len(base_ids),
+            "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": bounds}
+    return Scene(model, bodies, step, capped, info)
+
+
+def rocks(scene):
+    return [b for n, b in scene.bodies.items() if n != "base"]

@@ -1,0 +1,80 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The application scenes' case modules (paper 4.1 rock mass, 4.2 Vaiont): builds, block counts,
+areas that tile their domains, and the Vaiont section's data file."""
+import math
+
+import numpy as np
+import pytest
+import shapely.geometry as sg
+
+from fdem.cases import rock_mass, vaiont
+
+
+def test_rock_mass_blocks_tile_the_domain():
+    net = rock_mass.network()
+    assert net.stats["blocks"] == 29  # seed 29 at P21 = 1.25 (cells merged at 0.3 m)
+    union = sg.Polygon(net.polygons[0])
+    for p in net.polygons[1:]:
+        union = union.union(sg.Polygon(p))
+    assert abs(sum(net.stats["areas"]) - rock_mass.WIDTH * rock_mass.HEIGHT) < 1e-9
+    assert abs(union.area - rock_mass.WIDTH * rock_mass.HEIGHT) < 1e-9  # no overlap, no gap
+
+
+@pytest.mark.parametrize("model", ["energy/paper", "energy/variational", "munjiza"])
+def test_rock_mass_builds(model):
+    scene = rock_mass.build(model, mesh=1.0 / rock_mass.SIZE, mu=0.2)
+    blocks = rock_mass.blocks(scene)
+    assert len(blocks) == scene.info["blocks"] == 29
+    mass = sum(b.mass() for b in blocks)
+    assert abs(mass / (rock_mass.RHO * rock_mass.WIDTH * rock_mass.HEIGHT) - 1) < 1e-12  # the meshes tile it
+    assert scene["ground"].fixed
+    assert scene.capped and scene.dt < rock_mass.DT  # the paper's 7e-6 s is above the critical step here
+
+
+def test_rock_mass_refuses_polyhedra():
+    with pytest.raises(ValueError):
+        rock_mass.build("polyhedra")
+
+
+def test_vaiont_profile_data():
+    d = vaiont.profile()
+    for key in ("ground_pre_slide", "opposite_flank", "sliding_surface"):
+        x = [p[0] for p in d[key]["points"]]
+        assert x == sorted(x), key  # each line runs downstream
+    slide = vaiont.slide_polygon()
+    poly = sg.Polygon(slide)
+    assert poly.is_valid and poly.exterior.is_ring  # a closed simple polygon
+    assert vaiont.polygon_area(slide) > 0  # counter-clockwise
+    target = 8750 * math.sqrt(3) / 4 * 4.2 ** 2
+    assert target == pytest.approx(d["checks"]["slide_area_target_m2"], rel=1e-4)
+    assert abs(poly.area / target - 1) < 0.02  # 67,539 m^2 against 66,835 (+1.1 %)
+    # the sliding surface's ends lie on the pre-slide ground
+    ground = sg.LineString(d["ground_pre_slide"]["points"])
+    for p in (d["sliding_surface"]["points"][0], d["sliding_surface"]["points"][-1]):
+        assert ground.distance(sg.Point(p)) < 0.1
+    base = sg.Polygon(vaiont.base_polygon())
+    assert base.is_valid and base.intersection(poly).area < 1e-6  # base and slide touch, never overlap
+    for name, p in vaiont.monitoring_points().items():
+        assert poly.contains(sg.Point(p)), name
+
+
+def test_vaiont_builds_one_body_per_triangle():
+    scene = vaiont.build(mesh=4.0)
+    rocks = vaiont.rocks(scene)
+    assert all(len(b.triangle_ids) == 1 for b in rocks) and len(rocks) == scene.info["triangles"]
+    assert abs(scene.info["slide_area"] / sg.Polygon(vaiont.slide_polygon()).area - 1) < 1e-9
+    assert scene["base"].fixed
+    assert set(scene.info["monitors"]) == {"MP-1", "MP-2", "MP-3"}
+
+
+def test_vaiont_base_friction_is_0_20_rock_0_15():
+    from yade import O
+    import fdem
+    scene = vaiont.build(mesh=4.0)
+    fdem.run(2 * vaiont.FRICTION_EVERY)
+    base = set(scene["base"].triangle_ids)
+    mus = {True: set(), False: set()}
+    for I in O.interactions:
+        if I.isReal:
+            mus[I.id1 in base or I.id2 in base].add(round(I.phys.tangensOfFrictionAngle, 12))
+    assert mus[True] == {vaiont.MU_BASE} and mus[False] == {vaiont.MU_ROCK}
