@@ -73,4 +73,5 @@ void bindCst(pybind11::module_& m);
 void bindOverlap(pybind11::module_& m);
 void bindMunjiza(pybind11::module_& m);
 void bindJoint(pybind11::module_& m);
+void bindDepth(pybind11::module_& m);
 }

@@ -5,9 +5,10 @@
 
 PYBIND11_MODULE(_fdem_kernels, m)
 {
-	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry, cohesive joints) on double precision.";
+	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry, cohesive joints, depth potential) on double precision.";
 	fdem::bindings::bindCst(m);
 	fdem::bindings::bindOverlap(m);
 	fdem::bindings::bindMunjiza(m);
 	fdem::bindings::bindJoint(m);
+	fdem::bindings::bindDepth(m);
 }
