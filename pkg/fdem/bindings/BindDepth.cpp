@@ -111,6 +111,7 @@ namespace {
 		d["area"]      = r.area;
 		d["contained"] = r.contained;
 		d["parts"]     = r.nParts;
+		d["vertices"]  = r.nVertices;
 		d["dphi_dx_a"] = fromTri(r.dphiDxA);
 		d["dphi_dx_b"] = fromTri(r.dphiDxB);
 		d["dphi_dn_a"] = normalsArray(r.dphiDnormalA);
@@ -129,7 +130,7 @@ void bindDepth(py::module_& m)
 	m.def("depth_contact", &depthContactPy, py::arg("Xa"), py::arg("spec_a"), py::arg("Xb"), py::arg("spec_b"), py::arg("P") = 1.0,
 	      py::arg("wa") = 0.5, py::arg("wb") = 0.5,
 	      "Overlap-integrated depth potential phi = P * integral over Xa ∩ Xb of (wa g_a + wb g_b) of one pair and its "
-	      "exact gradient: phi, Ia, Ib (integrals of g_a and g_b), area, contained, parts, dphi_dx_a, dphi_dx_b (3x2), "
+	      "exact gradient: phi, Ia, Ib (integrals of g_a and g_b), area, contained, parts, vertices (of the parts: a change marks a kink of phi), dphi_dx_a, dphi_dx_b (3x2), "
 	      "dphi_dn_a, dphi_dn_b (3x2x2: with respect to normal s of node i).");
 }
 

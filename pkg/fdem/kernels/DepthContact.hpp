@@ -10,9 +10,9 @@
 // the target. Both are this one kernel.
 //
 // Conventions:
-//   Triangles counter-clockwise; a is the contactor of Overlap.hpp's polygon, b the target. All
-//   arithmetic is done relative to the local origin Xb[0] (a translation of the pair changes only
-//   the rounding of the inputs). R(a) = (a_y, -a_x).
+//   Triangles counter-clockwise; a is the contactor of Overlap.hpp's polygon, b the target. The
+//   overlap is computed relative to Xb[0], the integrals relative to the overlap's centroid (a
+//   translation of the pair changes only the rounding of the inputs). R(a) = (a_y, -a_x).
 //   Evaluation: the overlap polygon (Overlap.hpp, with its edge tags) is split by the half-planes
 //   of every pair of pieces (piece of g_a) x (piece of g_b); on each part both g are affine, so
 //   the integral of alpha + beta.x is alpha S + beta.M exactly (PolygonClip.hpp).
@@ -46,6 +46,7 @@ template <class R> struct DepthContactResult {
 	Tri2<R>                               dphiDxA, dphiDxB;           // d phi / d nodal coordinates
 	std::array<std::array<Vec2<R>, 2>, 3> dphiDnormalA, dphiDnormalB; // d phi / d (normal s of node i)
 	int                                   nParts = 0;                 // parts of the split polygon with S > 0
+	int                                   nVertices = 0;              // their vertices, all together (a change marks a kink of phi)
 };
 
 template <class R>
@@ -69,10 +70,18 @@ DepthContactResult<R> depthContact(const Tri2<R>& XaAbs, const DepthSpec<R>& spe
 	out.area      = g.area;
 	out.contained = g.contained;
 
+	// From here on the origin is the overlap's centroid: the integrals of dg/dp = dA + dB.x are then
+	// dA S + dB.M with M ~ 0, i.e. dg/dp at the centroid times S, instead of the difference of two
+	// terms that grow with the distance of the overlap from Xb[0] (divided by an edge length).
+	const Vec2<R> cen = g.centroid;
+	for (int i = 0; i < 3; ++i) {
+		Xa[i] -= cen;
+		Xb[i] -= cen;
+	}
 	// Tags: 0..2 edge k of a, 3..5 edge k of b, -1 a cut between pieces.
 	TaggedPolygon<R> poly;
 	for (int i = 0; i < g.polygon.n; ++i) {
-		poly.v[i]   = g.polygon.v[i];
+		poly.v[i]   = g.polygon.v[i] - cen;
 		poly.tag[i] = std::int16_t(g.polygon.tag[i].onContactor ? g.polygon.tag[i].edge : 3 + g.polygon.tag[i].edge);
 	}
 	poly.n = g.polygon.n;
@@ -99,6 +108,7 @@ DepthContactResult<R> depthContact(const Tri2<R>& XaAbs, const DepthSpec<R>& spe
 			const AreaMoment<R> am = areaMoment(s);
 			if (!(am.S > 0)) continue;
 			++out.nParts;
+			out.nVertices += s.n;
 			out.Ia += A.g.alpha * am.S + A.g.beta.dot(am.M);
 			out.Ib += B.g.alpha * am.S + B.g.beta.dot(am.M);
 			for (int k = 0; k < depthParams; ++k) {

@@ -1,0 +1,501 @@
+# Tests of the depth field (kernels/DepthField.hpp) and of the overlap-integrated depth potential
+# (kernels/DepthContact.hpp) through the _fdem_kernels binding: every gradient component against
+# central differences on random pairs, the analytical values of single pairs, and, summed over all
+# element pairs of meshes (tests/depth_helpers.py), the flat punch's force P delta (L - delta/2)
+# (symmetric form) or P delta L (one-sided) on random and graded meshes, and the tilted punch's
+# rotational stiffness. Derivations: doc/depth_potential.md; notes: shared/notes/depth_potential.md.
+# SPDX-License-Identifier: GPL-2.0-or-later
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import _fdem_kernels as K
+from depth_helpers import flat_target, mesh_potential, mesh_specs, punch_mesh
+from kernel_helpers import cross, draw_pairs, edge_frame, pair_strategy, pair_triangles, rot, tri_area
+
+U = np.finfo(float).eps
+T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+
+
+# ---------------------------------------------------------------------------------------------
+# random pairs with random depth descriptions
+
+NGEO = 16
+NSPEC = 18  # per triangle: 3 free, 3 boundary, 3 reflex, 6 normal angles, 3 depths
+NPAR = NGEO + 2 * NSPEC
+KINDS = ["generic", "sliver_c", "vertex_edge", "vertex_vertex", "small", "kite", "contained", "reflex"]
+
+
+def unit(a):
+    return np.array([math.cos(a), math.sin(a)])
+
+
+def random_spec(u, kind):
+    """A depth description from 18 uniforms: free edges and boundary nodes each with probability
+    1/2 (all three edges free with probability 1/8, none and no boundary node: interpolation),
+    reflex vertices (two normals) with probability 1/2 (always, for 'reflex', with no free edge)."""
+    spec = {"free": [bool(x < 0.5) for x in u[0:3]], "boundary": [bool(x < 0.5) for x in u[3:6]],
+            "n_normals": [2 if x < 0.5 else 1 for x in u[6:9]],
+            # a reflex vertex's two normals differ (by 0.3 to 2.8 rad): identical lines would be a tie of
+            # the max everywhere, where phi is only one-sided differentiable in them
+            "normals": np.array([[unit(2 * math.pi * u[9 + 2 * i]), unit(2 * math.pi * u[9 + 2 * i] + 0.3 + 2.5 * u[10 + 2 * i])] for i in range(3)]),
+            "depths": 0.5 * np.asarray(u[15:18])}
+    if kind == "reflex":
+        spec["free"] = [False] * 3
+        spec["boundary"][0] = True
+        spec["n_normals"][0] = 2
+    return spec
+
+
+def build_pair(kind, u):
+    """(C, T, spec of C, spec of T) from NPAR uniforms; T has edges of order 1 around the origin."""
+    u = np.asarray(u, float)
+    C, T, sizeC = pair_triangles(u, sliver_c=4 if kind == "sliver_c" else 0, small=kind in ("small", "contained"))
+    if kind in ("vertex_edge", "vertex_vertex", "small"):
+        i, j, e, inward = edge_frame(T, u)
+        off = (1 if u[14] < 0.5 else -1) * 10 ** (-3 - 11 * u[13])
+        if kind == "vertex_edge":
+            target = T[j] + (0.02 + 0.96 * u[15]) * e + off * inward
+        elif kind == "vertex_vertex":
+            target = T[j] + off * unit(2 * math.pi * u[15])
+        else:  # a small contactor straddling an edge
+            target = T[j] + (0.02 + 0.96 * u[15]) * e + 0.3 * sizeC * (u[14] - 0.5) * inward
+            i = None
+        C = C + (target - (C[i] if i is not None else C.mean(0)))
+    elif kind == "kite":  # C = T mirrored about a line through a point near its centroid: a symmetric overlap
+        n = unit(math.pi * u[13])
+        p = T.mean(0) + 0.2 * (u[14] - 0.5) * n
+        C = (T - 2 * np.outer((T - p) @ n, n))[::-1].copy()
+    elif kind == "contained":  # a small fragment wholly inside T
+        bc = np.array([0.2 + 0.6 * u[13], 0.0])
+        bc[1] = (1 - bc[0]) * (0.2 + 0.6 * u[14])
+        centre = T[0] + bc[0] * (T[1] - T[0]) + bc[1] * (T[2] - T[0])
+        C = C - C.mean(0) + centre
+    return C, T, random_spec(u[NGEO:NGEO + NSPEC], kind), random_spec(u[NGEO + NSPEC:], kind)
+
+
+def contact(C, sa, T, sb, P=1.0, wa=0.5, wb=0.5):
+    return K.depth_contact(np.asarray(C, float), sa, np.asarray(T, float), sb, P, wa, wb)
+
+
+def analytic_vector(r):
+    return np.concatenate([r["dphi_dx_a"].ravel(), r["dphi_dx_b"].ravel(), r["dphi_dn_a"].ravel(), r["dphi_dn_b"].ravel()])
+
+
+def with_params(C, T, sa, sb, x):
+    """The pair with its 36 parameters (12 nodal coordinates, 12 + 12 normal components) set to x."""
+    sa2, sb2 = dict(sa), dict(sb)
+    sa2["normals"] = x[12:24].reshape(3, 2, 2)
+    sb2["normals"] = x[24:36].reshape(3, 2, 2)
+    return x[0:6].reshape(3, 2), x[6:12].reshape(3, 2), sa2, sb2
+
+
+def with_normals(spec):
+    out = dict(spec)
+    out["normals"] = np.asarray(spec.get("normals", np.zeros((3, 2, 2))), float)
+    return out
+
+
+def rounding_scales(C, T, sa, sb, r):
+    """Rounding floors of one pair's results: (phi, the gradient's own sums, the gradient's change
+    under a rounding of the inputs). The kernel sums boundary terms ~ g x perimeter and interior
+    terms ~ |dg/dp| S, |dg/dp| <~ (1 + |grad g|)(1 + L/l) (free-edge lines: tau = (x - X_k).e/l^2,
+    l the shortest edge), besides the results themselves (max |dphi/dp| = fmax). A rounding of the
+    inputs, ~u L, moves the gradient by u L phi'', phi'' <~ fmax/w (w the smallest height) +
+    (1 + |grad g|) x perimeter (g varying along the moving boundary)."""
+    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+    lmin = min(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+    w = min(min_height(C), min_height(T))
+    if r["area"] <= 0:
+        return 0.0, 0.0, 0.0
+    poly = K.triangle_overlap(C, T)["polygon"]
+    g = np.abs(K.depth_value(C, with_normals(sa), poly)) + np.abs(K.depth_value(T, with_normals(sb), poly))
+    per = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
+    beta = max(np.linalg.norm(pc["beta"]) for s, X in ((sa, C), (sb, T)) for pc in K.depth_field(X, with_normals(s))["pieces"])
+    fmax = np.abs(analytic_vector(r)).max()
+    fscale = fmax + g.max() * per + (1 + beta) * (1 + L / lmin) * r["area"]
+    return U * (abs(r["Ia"]) + abs(r["Ib"]) + L * fscale), U * fscale, U * L * (fmax / w + (1 + beta) * per)
+
+
+def signature(r):
+    return (r["area"] > 0, r["parts"], r["vertices"], r["contained"])
+
+
+def min_height(X):
+    return min(2 * abs(tri_area(X)) / np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3))
+
+
+def collinear_edges(C, T, dist):
+    """Some edge of C lies on an edge line of T within `dist`, overlapping along it: the overlap,
+    hence phi, is only one-sided differentiable there (Overlap.hpp), so central differences do not
+    measure the derivative."""
+    for k in range(3):
+        a, b = C[k], C[(k + 1) % 3]
+        for j in range(3):
+            p, e = T[j], T[(j + 1) % 3] - T[j]
+            le = np.linalg.norm(e)
+            if abs(cross(b - a, e)) > 1e-6 * np.linalg.norm(b - a) * le:
+                continue
+            if max(abs(cross(e, a - p)), abs(cross(e, b - p))) / le > dist:
+                continue
+            ta, tb = sorted((np.dot(a - p, e) / le**2, np.dot(b - p, e) / le**2))
+            if tb > 0 and ta < 1:
+                return True
+    return False
+
+
+def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
+    """All 36 analytic derivatives against central differences.
+
+    Step: 1e-5 of the smallest feature w (heights of the two triangles, sqrt S) for coordinates,
+    1e-5 for the normal components. Tolerance per component: 2 |D(h) - D(h/2)| (Richardson
+    estimate of the truncation error of D(h/2)) + 8 noise/h, `noise` the rounding of phi measured
+    at tiny random perturbations (where the linear model is exact far below rounding), + 16 u of
+    the largest derivative; and only where the stencil crosses a kink of phi (the parts of the
+    split overlap change: a vertex meets an edge or a piece boundary), the variation of the analytic
+    derivative over the stencil, of which D(h) is a mean. Pairs with collinear overlapping edges
+    (within 10 h) are not checked (returns None)."""
+    rng = rng or np.random.default_rng(0)
+    sa, sb = with_normals(sa), with_normals(sb)
+    x0 = np.concatenate([C.ravel(), T.ravel(), sa["normals"].ravel(), sb["normals"].ravel()])
+    base = contact(C, sa, T, sb, 1.0, wa, wb)
+    an = analytic_vector(base)
+    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+    w = min(min_height(C), min_height(T))
+    if base["area"] > 0:
+        w = min(w, math.sqrt(base["area"]))
+    hs = np.concatenate([np.full(12, 1e-5 * w), np.full(24, 1e-5)])
+    if collinear_edges(C, T, 10 * hs[0]):
+        return None
+
+    def ev(x):
+        c, t, a, b = with_params(C, T, sa, sb, x)
+        return contact(c, a, t, b, 1.0, wa, wb)
+
+    noise = 0.0
+    for _ in range(8):
+        d = rng.standard_normal(36)
+        d[:12] *= 64 * U * L / np.linalg.norm(d[:12])
+        d[12:] *= 64 * U / np.linalg.norm(d[12:])
+        noise = max(noise, abs(ev(x0 + d)["phi"] - base["phi"] - an @ d))
+    noise += U * (abs(base["Ia"]) + abs(base["Ib"]))
+    scale = max(np.abs(an).max(), 1e-300)
+    for k in range(36):
+        h = hs[k]
+        rs = []
+        for s in (1.0, -1.0, 0.5, -0.5):
+            x = x0.copy()
+            x[k] += s * h
+            rs.append(ev(x))
+        D1 = (rs[0]["phi"] - rs[1]["phi"]) / (2 * h)
+        D2 = (rs[2]["phi"] - rs[3]["phi"]) / h
+        tol = 2 * abs(D1 - D2) + 8 * noise / h + 16 * U * scale
+        if any(signature(r) != signature(base) for r in rs):
+            tol += max(abs(analytic_vector(r)[k] - an[k]) for r in rs)
+        err = abs(an[k] - D2)
+        assert err <= tol, f"parameter {k}: analytic {an[k]!r} FD {D2!r} err {err:.3e} tol {tol:.3e}; C={C.tolist()} T={T.tolist()} sa={sa} sb={sb}"
+    return base
+
+
+# ---------------------------------------------------------------------------------------------
+# gradients
+
+
+pair_params = pair_strategy(KINDS, NPAR)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pair_params)
+def test_gradients_match_finite_differences_hypothesis(kp):
+    kind, u = kp
+    C, T, sa, sb = build_pair(kind, u)
+    fd_check(C, T, sa, sb)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_gradients_match_finite_differences_each_kind(kind):
+    """Every kind, with the pairs that overlap (a test that sees only empty pairs checks nothing)."""
+    rng = np.random.default_rng(11)
+    n = 0
+    while n < 12:
+        C, T, sa, sb = build_pair(kind, rng.random(NPAR))
+        r = fd_check(C, T, sa, sb, rng=rng)
+        n += r is not None and r["area"] > 0
+    assert n == 12
+
+
+def test_gradients_one_sided_form():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        C, T, sa, sb = build_pair("generic", rng.random(NPAR))
+        fd_check(C, T, sa, sb, wa=0.0, wb=1.0, rng=rng)
+
+
+def test_reflex_corner_gradients():
+    """A boundary vertex at a reflex corner (two free edges meeting at 270 degrees, the body an L):
+    the elements that touch it only at that vertex take the larger of the two edge lines."""
+    V = np.array([0.3, 0.4])
+    n1, n2 = np.array([0.0, 1.0]), np.array([1.0, 0.0])  # outward normals of the two free edges at V
+    Xb = np.array([V, V + [-0.9, -0.2], V + [-0.1, -0.8]])  # inside the body, below-left of V
+    sb = {"boundary": [True, False, False], "n_normals": [2, 1, 1], "normals": np.array([[n1, n2], [n1, n1], [n1, n1]])}
+    pts = Xb[0] + np.array([[-0.3, -0.1], [-0.1, -0.3], [-0.2, -0.2], [-0.05, -0.4]])
+    g = K.depth_value(Xb, sb, pts)
+    np.testing.assert_allclose(g, np.maximum((V - pts) @ n1, (V - pts) @ n2), rtol=0, atol=4 * U)
+    f = K.depth_field(Xb, sb)
+    assert len(f["pieces"]) == 2 and f["features"] == 1
+    rng = np.random.default_rng(3)
+    n = 0
+    for _ in range(40):
+        C = V + rng.normal(0, 0.35, 2) + np.array([[0.0, 0.0], [0.6, 0.1], [0.2, 0.5]]) @ rot(np.eye(2), rng.random() * 6.3)
+        if tri_area(C) < 0:
+            C = C[::-1].copy()
+        sa = {"free": [True, bool(rng.random() < 0.5), False]}
+        r = fd_check(C, Xb, sa, sb, rng=rng)
+        n += r is not None and r["area"] > 0
+    assert n >= 10
+
+
+def test_coincident_and_shared_vertices():
+    """Vertices of C exactly on vertices of T (a shared corner, and C = T itself)."""
+    sb = {"free": [True, False, False]}
+    sa = {"free": [True, True, True]}
+    for C in (np.array([[0.0, 0.0], [0.5, -0.3], [0.4, 0.4]]), T1.copy(), np.array([[1.0, 0.0], [0.2, 0.5], [0.3, -0.2]])):
+        if tri_area(C) < 0:
+            C = C[::-1].copy()
+        r = contact(C, sa, T1, sb)
+        assert r["area"] > 0
+        assert np.all(np.isfinite(analytic_vector(r)))
+    # C = T1: Omega = T1, g_b = y, g_a = T1's distance to its own boundary (incentre pieces)
+    r = contact(T1, sa, T1, sb)
+    A, rin = 0.5, (2 - math.sqrt(2)) / 2
+    assert r["Ib"] == pytest.approx(A / 3, abs=4 * U)
+    assert r["Ia"] == pytest.approx(A * rin / 3, abs=4 * U)
+
+
+# ---------------------------------------------------------------------------------------------
+# analytical values of single pairs
+
+
+def test_lone_triangle_field_is_the_incentre_split():
+    X = np.array([[0.1, -0.2], [1.3, 0.1], [0.4, 0.9]])
+    spec = {"free": [True, True, True]}
+    f = K.depth_field(X, spec)
+    assert len(f["pieces"]) == 3 and not f["interpolated"]
+    l = [np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3)]
+    A = tri_area(X)
+    r = 2 * A / sum(l)
+    inc = sum(l[(k + 1) % 3] * X[k] for k in range(3)) / sum(l)
+    assert K.depth_value(X, spec, inc[None])[0] == pytest.approx(r, abs=8 * U)
+    # integral over the whole triangle: r A / 3 (each incentre sub-triangle: l_k r^2 / 6)
+    big = np.array([[-5.0, -5.0], [10.0, -5.0], [-5.0, 10.0]])
+    res = contact(X, spec, big, {"free": [True, False, False]}, wa=1.0, wb=0.0)
+    assert res["Ia"] == pytest.approx(r * A / 3, abs=16 * U)
+    assert res["phi"] == pytest.approx(r * A / 3, abs=16 * U)
+
+
+def test_interpolated_field():
+    X = np.array([[0.0, 0.0], [2.0, 0.3], [0.5, 1.5]])
+    spec = {"depths": [0.1, 0.4, 0.7]}
+    f = K.depth_field(X, spec)
+    assert f["interpolated"] and len(f["pieces"]) == 1
+    np.testing.assert_allclose(K.depth_value(X, spec, X), [0.1, 0.4, 0.7], rtol=0, atol=4 * U)
+
+
+def test_pieces_agree_with_features():
+    """The pieces tile the plane with the value of g (min over the features, max for a reflex vertex)."""
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        C, T, sa, sb = build_pair("generic", rng.random(NPAR))
+        f = K.depth_field(T, sb)
+        pts = T.mean(0) + rng.normal(0, 0.5, (50, 2))
+        g = K.depth_value(T, sb, pts)
+        # inside the triangle exactly one piece region holds each point (up to ties) with the value g
+        bc = np.linalg.solve(np.c_[T[1] - T[0], T[2] - T[0]], (pts - T[0]).T).T
+        inside = (bc[:, 0] > 1e-9) & (bc[:, 1] > 1e-9) & (bc.sum(1) < 1 - 1e-9)
+        for p, gv in zip(pts[inside], g[inside]):
+            vals = [pc["alpha"] + pc["beta"] @ p for pc in f["pieces"] if np.all(pc["cuts"][:, 0] + pc["cuts"][:, 1:] @ p >= -1e-12)]
+            assert vals and max(abs(v - gv) for v in vals) <= 1e-11 * (1 + abs(gv))
+
+
+def test_contained_fragment_feels_half_P_A_grad_g():
+    """A fragment wholly inside a target element with one free edge: Ib = A g_b(centroid), the
+    force on the fragment -(P/2) A grad g_b = (P/2) A n (towards the free edge), on the target the
+    opposite; the overlap-area potentials give such a pair nothing."""
+    rng = np.random.default_rng(9)
+    P = 3.0
+    count = 0
+    for _ in range(50):
+        C, T, sa, sb = build_pair("contained", rng.random(NPAR))
+        sb = {"free": [True, False, False]}
+        r = contact(C, sa, T, sb, P)
+        if not r["contained"] or abs(r["area"] - tri_area(C)) > 1e-14:
+            continue
+        A = tri_area(C)
+        e = T[1] - T[0]
+        n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+        gb = n @ (T[0] - C.mean(0))
+        phi_round, f_round, _ = rounding_scales(C, T, sa, sb, r)
+        assert abs(r["Ib"] - A * gb) <= 32 * phi_round
+        Fa = -r["dphi_dx_a"].sum(0)
+        np.testing.assert_allclose(Fa, P / 2 * A * n, rtol=0, atol=64 * P * f_round)
+        np.testing.assert_allclose(-r["dphi_dx_b"].sum(0), -P / 2 * A * n, rtol=0, atol=64 * P * f_round)
+        count += 1
+    assert count >= 25
+
+
+@settings(max_examples=300, deadline=None)
+@given(pair_params)
+def test_roles_are_symmetric(kp):
+    """Swapping contactor and target (symmetric form) gives the same phi and the same forces.
+    Except where an edge of one lies on an edge line of the other: phi is only one-sided
+    differentiable there, and Overlap.hpp's tags pick the side by role (the target's), so the two
+    orders give the two one-sided derivatives."""
+    kind, u = kp
+    C, T, sa, sb = build_pair(kind, u)
+    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+    if collinear_edges(C, T, 1e-9 * L) or collinear_edges(T, C, 1e-9 * L):
+        return
+    r1 = contact(C, sa, T, sb)
+    r2 = contact(T, sb, C, sa)
+    phi_round, f_round, f_sens = np.maximum(rounding_scales(C, T, sa, sb, r1), rounding_scales(T, C, sb, sa, r2))
+    assert abs(r1["phi"] - r2["phi"]) <= 64 * phi_round
+    fmax = max(np.abs(analytic_vector(r1)).max(), 1e-300)
+    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+    # the two orders clip in different orders: the overlap's vertices agree to ~u L (f_sens)
+    tol = 64 * (f_round + f_sens)
+    np.testing.assert_allclose(r1["dphi_dx_a"], r2["dphi_dx_b"], rtol=0, atol=tol)
+    np.testing.assert_allclose(r1["dphi_dx_b"], r2["dphi_dx_a"], rtol=0, atol=tol)
+    np.testing.assert_allclose(r1["dphi_dn_a"], r2["dphi_dn_b"], rtol=0, atol=tol)
+
+
+@settings(max_examples=300, deadline=None)
+@given(pair_params)
+def test_total_force_and_moment_vanish(kp):
+    """phi is invariant under a translation of the pair (normals fixed) and a rotation (normals turning
+    with it): the 6 nodal gradients sum to zero, and their moment plus n x dphi/dn of every normal too."""
+    kind, u = kp
+    C, T, sa, sb = build_pair(kind, u)
+    r = contact(C, sa, T, sb)
+    g = np.vstack([r["dphi_dx_a"], r["dphi_dx_b"]])
+    _, f_round, _ = rounding_scales(C, T, sa, sb, r)
+    assert np.abs(g.sum(0)).max() <= 32 * f_round
+    X = np.vstack([C, T])
+    na, nb = np.asarray(sa["normals"]), np.asarray(sb["normals"])
+    mom = cross(X, g).sum() + cross(na, r["dphi_dn_a"]).sum() + cross(nb, r["dphi_dn_b"]).sum()
+    assert abs(mom) <= 64 * f_round * (1 + np.abs(X).max())
+
+
+def test_no_overlap_no_potential():
+    C = T1 + [1.5, 0.0]
+    r = contact(C, {"free": [True] * 3}, T1, {"free": [True] * 3})
+    assert r["phi"] == 0 and r["area"] == 0 and np.all(analytic_vector(r) == 0)
+
+
+# ---------------------------------------------------------------------------------------------
+# flat punch over multi-element meshes
+
+L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
+TARGETS = {  # name: flat_target keyword arguments (seeded per name)
+    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
+    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
+    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
+    "two_layers": dict(top_layers=[0.006, 0.02], nx=36, jitter=0.3),
+}
+
+
+def target(name):
+    return flat_target(W_T, D_T, rng=np.random.default_rng(sorted(TARGETS).index(name)), **TARGETS[name])
+
+
+@pytest.mark.parametrize("name", sorted(TARGETS))
+@pytest.mark.parametrize("punch", [(3, 1), (3, 3)])
+@pytest.mark.parametrize("x0", [0.0, 0.37])
+def test_flat_punch_force(name, punch, x0):
+    """A rigid punch of width L pressed delta into the flat top: F = P delta (L - delta/2) in the
+    symmetric form (its corners: g_a = min of two distances), P delta L in the one-sided form, to
+    round-off, on every target mesh; the total force on both bodies vanishes."""
+    delta, P = 0.01, 2.0
+    tgt = target(name)
+    pm = punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)
+    phi, ga, gb, _, _ = mesh_potential(pm, tgt, P)
+    F = -ga[:, 1].sum()
+    assert abs(F / (P * delta * (L_P - delta / 2)) - 1) <= 64 * U
+    assert abs(phi / (P / 2 * (delta**2 * L_P - delta**3 / 3)) - 1) <= 64 * U
+    assert abs(ga[:, 0].sum()) <= 64 * U * F and np.abs(ga.sum(0) + gb.sum(0)).max() <= 64 * U * F
+    phi1, ga1, _, _, _ = mesh_potential(pm, tgt, P, wa=0.0, wb=1.0)
+    assert abs(-ga1[:, 1].sum() / (P * delta * L_P) - 1) <= 64 * U
+    assert abs(phi1 / (P * delta**2 * L_P / 2) - 1) <= 64 * U
+
+
+def test_two_layer_target_is_reached_below_its_boundary_layer():
+    """In the two-layer mesh delta = 0.01 crosses the first layer (0.006 +- 30 %): the punch overlaps
+    elements with no boundary node, whose depth is the interpolation of the nodal depths."""
+    nodes, tris = target("two_layers")
+    specs, _, _ = mesh_specs(nodes, tris)
+    lowest_top_row = -0.006 * 1.15
+    deep = [s for s, t in zip(specs, tris) if not any(s["boundary"]) and nodes[t, 1].max() > -0.01 and abs(nodes[t, 0]).max() < 1.5]
+    assert deep and nodes[tris][:, :, 1].max(1).min() < lowest_top_row
+
+
+# ---------------------------------------------------------------------------------------------
+# tilted punch: rotational stiffness
+
+
+def punch_phi_exact(theta, delta, L, P):
+    """phi of a rigid rectangle (bottom width L) turned by theta about its bottom centre, which lies
+    delta below a half-plane's flat top (symmetric form; both boundaries far away). In the punch
+    frame the top is v = h(u) = delta/cos - u tan; integral of g_b = cos/2 int h^2, of g_a = 1/2 int h^2
+    less the two corner wedges where the side is nearer than the bottom: a^3/(6 (1 + t)) and
+    b^3/(6 (1 - t)), a, b = h(-L/2), h(L/2)."""
+    c, t = np.cos(theta), np.tan(theta)
+    a, b = delta / c + t * L / 2, delta / c - t * L / 2
+    ih2 = (delta / c) ** 2 * L + t**2 * L**3 / 12  # int of h^2 over u (= (a^3 - b^3)/(3 t), without its cancellation)
+    Ia = ih2 / 2 - a**3 / (6 * (1 + t)) - b**3 / (6 * (1 - t))
+    Ib = c / 2 * ih2
+    return P / 2 * (Ia + Ib)
+
+
+def punch_dphi_dtheta_exact(theta, delta, L, P):
+    h = 1e-30
+    return (punch_phi_exact(theta + 1j * h, delta, L, P)).imag / h  # complex step: exact to rounding
+
+
+def turned(nodes, theta, c):
+    return rot(nodes, theta, about=c)
+
+
+def punch_dphi_dtheta(pm, tgt, theta, c, P):
+    """dphi/dtheta of the punch turned by theta about c, from the kernel's gradients: the nodes move
+    by zhat x (x - c), every vertex normal turns by zhat x n."""
+    nodes, tris = pm
+    nr = turned(nodes, theta, c)
+    phi, ga, _, dna, _ = mesh_potential((nr, tris), tgt, P)
+    _, normals, _ = mesh_specs(nr, tris)
+    return phi, cross(nr - c, ga).sum() + cross(normals, dna).sum()
+
+
+@pytest.mark.parametrize("name", ["random", "graded"])
+@pytest.mark.parametrize("punch", [(3, 1), (3, 3)])
+def test_tilted_punch_rotational_stiffness(name, punch):
+    """The moment of the tilted punch is the closed form's, and so its stiffness: exactly
+    k = P L^3/12 - P delta L^2/4 + 5 P L delta^2/4 - 5 P delta^3/6 (the notes' 1 - 3 delta/L is its
+    first order), the same on every mesh."""
+    delta, P, x0 = 0.01, 1.0, 0.37
+    tgt = target(name)
+    pm = punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)
+    c = np.array([x0, -delta])
+    for th in (-2e-3, 1e-3, 3e-3):
+        phi, d = punch_dphi_dtheta(pm, tgt, th, c, P)
+        assert abs(phi / punch_phi_exact(th, delta, L_P, P) - 1) <= 256 * U
+        de = punch_dphi_dtheta_exact(th, delta, L_P, P)
+        assert abs(d - de) <= 256 * U * P * delta * L_P**2
+    h = 1e-5
+    k = (punch_dphi_dtheta(pm, tgt, h, c, P)[1] - punch_dphi_dtheta(pm, tgt, -h, c, P)[1]) / (2 * h)
+    ke = (punch_dphi_dtheta_exact(h, delta, L_P, P) - punch_dphi_dtheta_exact(-h, delta, L_P, P)) / (2 * h)
+    assert abs(k - ke) <= 512 * U * P * delta * L_P**2 / h
+    k0 = P * L_P**3 / 12 - P * delta * L_P**2 / 4 + 5 * P * L_P * delta**2 / 4 - 5 * P * delta**3 / 6
+    # the central difference of the closed form converges to k0 as h^2 (Richardson bound)
+    ke2 = (punch_dphi_dtheta_exact(h / 2, delta, L_P, P) - punch_dphi_dtheta_exact(-h / 2, delta, L_P, P)) / h
+    assert abs(ke2 - k0) <= 2 * abs(ke - ke2) + 512 * U * P * delta * L_P**2 / h
