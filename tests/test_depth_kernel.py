@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 
 import _fdem_kernels as K
 from depth_helpers import flat_target, mesh_potential, mesh_specs, punch_mesh
-from kernel_helpers import cross, draw_pairs, edge_frame, pair_strategy, pair_triangles, rot, tri_area
+from kernel_helpers import cross, edge_frame, pair_strategy, pair_triangles, rot, sensitivity, tri_area
 
 U = np.finfo(float).eps
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -363,8 +363,11 @@ def test_roles_are_symmetric(kp):
     assert abs(r1["phi"] - r2["phi"]) <= 64 * phi_round
     fmax = max(np.abs(analytic_vector(r1)).max(), 1e-300)
     L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
-    # the two orders clip in different orders: the overlap's vertices agree to ~u L (f_sens)
-    tol = 64 * (f_round + f_sens)
+    # the two orders clip in different orders and about other origins: the overlap's vertices agree
+    # to ~u max|x|, which moves the forces by that times their measured sensitivity kappa (large at
+    # grazing crossings, where an intersection point is ill-conditioned), or by f_sens
+    kappa = sensitivity(lambda x, y: np.vstack([contact(x, sa, y, sb)["dphi_dx_a"], contact(x, sa, y, sb)["dphi_dx_b"]]), C, T, 1e-7)
+    tol = 16 * kappa * U * np.abs(np.vstack([C, T])).max() + 64 * (f_round + f_sens)
     np.testing.assert_allclose(r1["dphi_dx_a"], r2["dphi_dx_b"], rtol=0, atol=tol)
     np.testing.assert_allclose(r1["dphi_dx_b"], r2["dphi_dx_a"], rtol=0, atol=tol)
     np.testing.assert_allclose(r1["dphi_dn_a"], r2["dphi_dn_b"], rtol=0, atol=tol)
