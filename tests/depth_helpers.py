@@ -5,11 +5,13 @@
 #
 # Conventions: a mesh is (nodes (N, 2), triangles (M, 3) counter-clockwise). Free edges are the
 # edges of one triangle; oriented as in their triangle, they run along the boundary with the body
-# on their left, outward normal R(e)/|e|, R(a) = (a_y, -a_x). At a boundary node the incoming and
-# outgoing free edges give its vertex normal, the normalised sum of their normals; where the
-# boundary turns right (e_in x e_out < 0, a reflex vertex) the node gets both normals instead
-# (n_normals = 2, the kernel takes the larger of the two line distances). Reference nodal depth:
-# the distance of the node to the nearest free edge.
+# on their left, outward normal R(e)/|e|, R(a) = (a_y, -a_x). A boundary node's kind (spec
+# 'vertex', kernels/DepthField.hpp) follows the turn of the boundary there, e_in x e_out: a right
+# turn is a reflex vertex (2: both edge normals, the kernel takes the larger line distance); a left
+# turn a convex corner (3: both edge normals, the kernel adds the line of each one that is not an
+# edge of the element; with corners=False the notes' rule instead, 1 with the averaged normal);
+# straight on (|sin| <= 1e-12), 1 with the normalised sum of the two normals. Reference nodal
+# depth: the distance of the node to the nearest free edge.
 # SPDX-License-Identifier: GPL-2.0-or-later
 import numpy as np
 
@@ -20,8 +22,8 @@ def _perp(e):
     return np.array([e[1], -e[0]]) / np.linalg.norm(e)
 
 
-def mesh_specs(nodes, tris):
-    """One spec dict per triangle, and per node its normals (N, 2, 2) and n_normals (N,)."""
+def mesh_specs(nodes, tris, corners=True):
+    """One spec dict per triangle, and per node its normals (N, 2, 2) and vertex kind (N,)."""
     nodes, tris = np.asarray(nodes, float), np.asarray(tris, int)
     count = {}
     for t in tris:
@@ -33,15 +35,19 @@ def mesh_specs(nodes, tris):
     in_edge = {b: a for a, b in free_dir}
     N = len(nodes)
     normals = np.zeros((N, 2, 2))
-    n_normals = np.ones(N, int)
+    kind = np.ones(N, int)
     boundary = np.zeros(N, bool)
     for v in out_edge:
         boundary[v] = True
         e_in, e_out = nodes[v] - nodes[in_edge[v]], nodes[out_edge[v]] - nodes[v]
         n_in, n_out = _perp(e_in), _perp(e_out)
-        if e_in[0] * e_out[1] - e_in[1] * e_out[0] < 0:
+        turn = (e_in[0] * e_out[1] - e_in[1] * e_out[0]) / (np.linalg.norm(e_in) * np.linalg.norm(e_out))
+        if turn < -1e-12:
             normals[v] = [n_in, n_out]
-            n_normals[v] = 2
+            kind[v] = 2
+        elif turn > 1e-12 and corners:
+            normals[v] = [n_in, n_out]
+            kind[v] = 3
         else:
             s = n_in + n_out
             normals[v] = [s / np.linalg.norm(s), s / np.linalg.norm(s)]
@@ -55,17 +61,17 @@ def mesh_specs(nodes, tris):
     for t in tris:
         specs.append({"free": [count[tuple(sorted((t[k], t[(k + 1) % 3])))] == 1 for k in range(3)],
                       "boundary": [bool(boundary[i]) for i in t], "normals": normals[t].copy(),
-                      "n_normals": [int(n_normals[i]) for i in t], "depths": depth[t].copy()})
-    return specs, normals, n_normals
+                      "vertex": [int(kind[i]) for i in t], "depths": depth[t].copy()})
+    return specs, normals, kind
 
 
-def mesh_potential(mesh_a, mesh_b, P=1.0, wa=0.5, wb=0.5):
+def mesh_potential(mesh_a, mesh_b, P=1.0, wa=0.5, wb=0.5, corners=True):
     """phi summed over all element pairs (triangle of a as contactor), its gradient with respect to
     the nodes of a and of b, and with respect to the node normals of a and of b (N, 2, 2)."""
     (na, ta), (nb, tb) = mesh_a, mesh_b
     na, nb = np.asarray(na, float), np.asarray(nb, float)
-    sa, _, _ = mesh_specs(na, ta)
-    sb, _, _ = mesh_specs(nb, tb)
+    sa, _, _ = mesh_specs(na, ta, corners)
+    sb, _, _ = mesh_specs(nb, tb, corners)
     lo_a, hi_a = na[ta].min(1), na[ta].max(1)
     lo_b, hi_b = nb[tb].min(1), nb[tb].max(1)
     phi = 0.0
@@ -109,12 +115,14 @@ def grid_mesh(xs, ys, diagonal):
     return nodes, tris
 
 
-def punch_mesh(L, H, nx, ny, x0=0.0, y0=0.0):
-    """Rectangle [x0 - L/2, x0 + L/2] x [y0, y0 + H] in nx x ny cells; the diagonals are chosen so
-    that each bottom corner lies in one triangle, which then holds both of the corner's edges."""
+def punch_mesh(L, H, nx, ny, x0=0.0, y0=0.0, split_corners=False):
+    """Rectangle [x0 - L/2, x0 + L/2] x [y0, y0 + H] in nx x ny cells. The diagonals are chosen so
+    that each bottom corner lies in one triangle, which then holds both of the corner's edges; with
+    split_corners, in two triangles holding one edge each, both reaching past the corner's bisector
+    when the cells are wider than high (the case the notes' rule gets wrong)."""
     xs = x0 + np.linspace(-L / 2, L / 2, nx + 1)
     ys = y0 + np.linspace(0, H, ny + 1)
-    return grid_mesh(xs, ys, lambda i, j: i >= nx / 2)
+    return grid_mesh(xs, ys, (lambda i, j: i < nx / 2) if split_corners else (lambda i, j: i >= nx / 2))
 
 
 def flat_target(W, D, top_layers, rng, nx, jitter=0.3, grade=1.0):

@@ -35,17 +35,18 @@ def unit(a):
 def random_spec(u, kind):
     """A depth description from 18 uniforms: free edges and boundary nodes each with probability
     1/2 (all three edges free with probability 1/8, none and no boundary node: interpolation),
-    reflex vertices (two normals) with probability 1/2 (always, for 'reflex', with no free edge)."""
+    vertex kinds line, reflex, corner with probability 1/3 each (node 0 reflex for 'reflex', with no
+    free edge)."""
     spec = {"free": [bool(x < 0.5) for x in u[0:3]], "boundary": [bool(x < 0.5) for x in u[3:6]],
-            "n_normals": [2 if x < 0.5 else 1 for x in u[6:9]],
-            # a reflex vertex's two normals differ (by 0.3 to 2.8 rad): identical lines would be a tie of
+            "vertex": [1 + min(int(3 * x), 2) for x in u[6:9]],
+            # a vertex's two normals differ (by 0.3 to 2.8 rad): identical lines would be a tie of
             # the max everywhere, where phi is only one-sided differentiable in them
             "normals": np.array([[unit(2 * math.pi * u[9 + 2 * i]), unit(2 * math.pi * u[9 + 2 * i] + 0.3 + 2.5 * u[10 + 2 * i])] for i in range(3)]),
             "depths": 0.5 * np.asarray(u[15:18])}
     if kind == "reflex":
         spec["free"] = [False] * 3
         spec["boundary"][0] = True
-        spec["n_normals"][0] = 2
+        spec["vertex"][0] = 2
     return spec
 
 
@@ -239,7 +240,7 @@ def test_reflex_corner_gradients():
     V = np.array([0.3, 0.4])
     n1, n2 = np.array([0.0, 1.0]), np.array([1.0, 0.0])  # outward normals of the two free edges at V
     Xb = np.array([V, V + [-0.9, -0.2], V + [-0.1, -0.8]])  # inside the body, below-left of V
-    sb = {"boundary": [True, False, False], "n_normals": [2, 1, 1], "normals": np.array([[n1, n2], [n1, n1], [n1, n1]])}
+    sb = {"boundary": [True, False, False], "vertex": [2, 1, 1], "normals": np.array([[n1, n2], [n1, n1], [n1, n1]])}
     pts = Xb[0] + np.array([[-0.3, -0.1], [-0.1, -0.3], [-0.2, -0.2], [-0.05, -0.4]])
     g = K.depth_value(Xb, sb, pts)
     np.testing.assert_allclose(g, np.maximum((V - pts) @ n1, (V - pts) @ n2), rtol=0, atol=4 * U)
@@ -430,6 +431,23 @@ def test_flat_punch_force(name, punch, x0):
     phi1, ga1, _, _, _ = mesh_potential(pm, tgt, P, wa=0.0, wb=1.0)
     assert abs(-ga1[:, 1].sum() / (P * delta * L_P) - 1) <= 64 * U
     assert abs(phi1 / (P * delta**2 * L_P / 2) - 1) <= 64 * U
+
+
+@pytest.mark.parametrize("name", ["random", "graded"])
+@pytest.mark.parametrize("punch", [(3, 1), (3, 3), (12, 4)])
+def test_flat_punch_force_with_split_corners(name, punch):
+    """Punch meshes whose bottom corners are shared by two triangles, each holding one of the
+    corner's edges and reaching past its bisector: with the corner kind (both edge lines at a
+    convex corner) still P delta (L - delta/2) to round-off; the notes' rule (the averaged normal at
+    a vertex not on the element's free edges, nothing at one that is) overestimates g there."""
+    delta, P = 0.01, 1.0
+    tgt = target(name)
+    pm = punch_mesh(L_P, H_P, *punch, x0=0.37, y0=-delta, split_corners=True)
+    ref = P * delta * (L_P - delta / 2)
+    _, ga, _, _, _ = mesh_potential(pm, tgt, P)
+    assert abs(-ga[:, 1].sum() / ref - 1) <= 64 * U
+    _, ga, _, _, _ = mesh_potential(pm, tgt, P, corners=False)
+    assert -ga[:, 1].sum() / ref - 1 > 1e-5  # measured 1.4e-4 (3x1, 12x4), 1.1e-2 (3x3)
 
 
 def test_two_layer_target_is_reached_below_its_boundary_layer():

@@ -2,8 +2,9 @@
 // potential of one element pair (kernels/DepthContact.hpp).
 // A triangle's depth description is a dict `spec` with the optional keys
 //   free (3 bools: edge k = X[k] -> X[k+1] on the body boundary), boundary (3 bools: node on the
-//   boundary), normals (3 x 2 x 2: outward unit normals, normal s of node i), n_normals (3 ints:
-//   1, or 2 for a reflex vertex), depths (3 reference nodal depths, used with no boundary node).
+//   boundary), normals (3 x 2 x 2: outward unit normals, normal s of node i), vertex (3 ints:
+//   1 line (one normal: normals[i][0]), 2 reflex, 3 corner (normals[i] = arriving, leaving edge's);
+//   kernels/DepthField.hpp), depths (3 reference nodal depths, used with no boundary node).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "bindings/Bindings.hpp"
 #include "kernels/DepthContact.hpp"
@@ -33,7 +34,7 @@ namespace {
 
 	DepthSpec<double> toSpec(const py::dict& d)
 	{
-		static const char* known[] = { "free", "boundary", "normals", "n_normals", "depths" };
+		static const char* known[] = { "free", "boundary", "normals", "vertex", "depths" };
 		for (auto item : d) {
 			const auto key = item.first.cast<std::string>();
 			bool       ok  = false;
@@ -44,10 +45,12 @@ namespace {
 		DepthSpec<double> s;
 		s.freeEdge     = three<bool>(d, "free");
 		s.boundaryNode = three<bool>(d, "boundary");
-		s.nNormals     = three<int>(d, "n_normals");
+		s.vertexKind   = three<int>(d, "vertex");
 		s.nodalDepth   = three<double>(d, "depths");
-		for (int i = 0; i < 3; ++i)
-			s.nNormals[i] = s.nNormals[i] == 2 ? 2 : 1;
+		for (int i = 0; i < 3; ++i) {
+			if (s.vertexKind[i] == 0) s.vertexKind[i] = DepthVertex::Line;
+			if (s.vertexKind[i] < 1 || s.vertexKind[i] > 3) throw py::value_error("spec['vertex'] entries must be 1 (line), 2 (reflex) or 3 (corner)");
+		}
 		if (d.contains("normals")) {
 			const Array a = d["normals"].cast<Array>();
 			if (a.ndim() != 3 || a.shape(0) != 3 || a.shape(1) != 2 || a.shape(2) != 2) throw py::value_error("spec['normals'] must be a (3, 2, 2) array");

@@ -7,12 +7,22 @@
 //   Features of the element (DepthSpec says which):
 //     - a free edge k (an edge of the body boundary): its supporting line, moving with X[k] and
 //       X[k+1]: g = n_k.(X[k] - x), n_k = R(e_k)/|e_k| the outward unit normal, R(a) = (a_y, -a_x);
-//     - a boundary node i that is not an endpoint of a free edge of this element: the line through
-//       X[i] with the caller's outward unit normal n (normalised sum of the adjacent free-edge
-//       normals: the caller knows the neighbours), g = n.(X[i] - x); or, for a reflex vertex
-//       (two normals), the larger of the two lines' distances, max(n1.(X[i] - x), n2.(X[i] - x));
-//     g = the minimum over the features (a max for a reflex vertex). With no boundary node at all:
-//     g = sum_j N_j(x) d_j, the affine interpolation of the caller's reference nodal depths d_j.
+//     - a boundary node i, by the caller's vertexKind (the caller knows the neighbours; normals[i][0]
+//       is the outward unit normal of the boundary edge arriving at node i, normals[i][1] of the one
+//       leaving it, for the kinds that use two):
+//       Line (the notes' rule): if node i is not an endpoint of a free edge of this element, the line
+//         through X[i] with normal n = normals[i][0] (the normalised sum of the adjacent free-edge
+//         normals), g = n.(X[i] - x);
+//       Reflex: likewise, but the larger of the two edge lines' distances, max over s of
+//         n_s.(X[i] - x) (the distance is >= both near a reflex vertex; the averaged normal would be
+//         wrong on both sides);
+//       Corner (a convex corner): the lines through X[i] of both adjacent boundary edges, each unless
+//         it is a free edge of this element (then it is already there, moving with its nodes), even
+//         when node i is on a free edge of the element. The notes' rule misses the other edge's line
+//         in an element that holds one edge of a corner and reaches past the corner's bisector
+//         (measured: -1.1e-2 of a flat punch's force with such corner elements, tests);
+//     g = the minimum over the features (a max inside a reflex feature). With no boundary node at
+//     all: g = sum_j N_j(x) d_j, the affine interpolation of the caller's reference nodal depths d_j.
 //   A convex vertex or a free edge gives g >= 0 on the element; a reflex vertex given as two lines
 //   too (max < 0 only outside the body). No clamp is applied.
 //   Pieces: g is written as a set of pieces, each an affine function alpha + beta.x on a convex
@@ -32,16 +42,21 @@
 #include "kernels/Types.hpp"
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 
 namespace fdem {
+
+namespace DepthVertex {
+	constexpr int Line = 1, Reflex = 2, Corner = 3;
+}
 
 // What the caller knows about one triangle of a body (from the body's boundary).
 template <class R> struct DepthSpec {
 	std::array<bool, 3>                   freeEdge {};     // edge k (X[k] -> X[k+1]) is on the body boundary
 	std::array<bool, 3>                   boundaryNode {}; // node i is on the body boundary
-	std::array<int, 3>                    nNormals {};     // 1: convex/flat vertex, 2: reflex vertex (two lines)
-	std::array<std::array<Vec2<R>, 2>, 3> normals {};      // outward unit normals of node i's vertex line(s)
+	std::array<int, 3>                    vertexKind {};   // DepthVertex::Line, Reflex or Corner (boundary nodes)
+	std::array<std::array<Vec2<R>, 2>, 3> normals {};      // outward unit normals: [0] the averaged one (Line) or the arriving edge's, [1] the leaving edge's
 	std::array<R, 3>                      nodalDepth {};   // reference depths, used when no node is on the boundary
 };
 
@@ -62,14 +77,17 @@ template <class R> struct DepthAffine {
 };
 
 template <class R> struct DepthPiece {
-	static constexpr int          maxCuts = 5;
+	static constexpr int          maxCuts = 8; // reflex choices (<= 3) + other features (<= 5)
 	DepthAffine<R>                g;
 	std::array<HalfPlane<R>, maxCuts> cut;
 	int                           nCuts = 0;
 };
 
 template <class R> struct DepthField {
-	static constexpr int maxFeatures = 3, maxPieces = 24;
+	// Features: <= 3 free edges + 2 lines per node, a free edge removing one line at each of its ends:
+	// at most 6. Pieces: (choices of the reflex lines, <= 2^3) x features; with r reflex nodes at most
+	// 3 - r other nodes, so at most 8 x 3, 4 x 4 (two reflex, one corner), 2 x 5, 1 x 6: 24.
+	static constexpr int maxFeatures = 6, maxPieces = 24;
 	// The features (a reflex vertex: two lines, combined by max).
 	std::array<std::array<DepthAffine<R>, 2>, maxFeatures> feature;
 	std::array<int, maxFeatures>                            featureLines {};
@@ -170,8 +188,19 @@ template <class R> DepthField<R> buildDepthField(const Tri2<R>& X, const DepthSp
 		}
 	for (int i = 0; i < 3; ++i) {
 		onBoundary[i] = spec.boundaryNode[i] || covered[i];
-		if (!onBoundary[i] || covered[i]) continue;
-		const int nl = spec.nNormals[i] == 2 ? 2 : 1;
+		if (!onBoundary[i]) continue;
+		if (spec.vertexKind[i] == DepthVertex::Corner) {
+			// arriving edge: element edge i-1 (X[i-1] -> X[i]); leaving edge: element edge i
+			const bool have[2] = { spec.freeEdge[(i + 2) % 3], spec.freeEdge[i] };
+			for (int s = 0; s < 2; ++s)
+				if (!have[s]) {
+					F.feature[F.nFeatures][0]     = detail::vertexLine<R>(X, i, s, spec.normals[i][s]);
+					F.featureLines[F.nFeatures++] = 1;
+				}
+			continue;
+		}
+		if (covered[i]) continue;
+		const int nl = spec.vertexKind[i] == DepthVertex::Reflex ? 2 : 1;
 		for (int s = 0; s < nl; ++s)
 			F.feature[F.nFeatures][s] = detail::vertexLine<R>(X, i, s, spec.normals[i][s]);
 		F.featureLines[F.nFeatures++] = nl;
@@ -213,6 +242,7 @@ template <class R> DepthField<R> buildDepthField(const Tri2<R>& X, const DepthSp
 			for (int c = 0; c < pc.nCuts && t.n > 0; ++c)
 				t = clipByHalfPlane(t, pc.cut[c], std::int16_t(-1));
 			if (pc.nCuts > 0 && !(areaMoment(t).S > 0)) continue;
+			assert(F.nPieces < DepthField<R>::maxPieces);
 			F.piece[F.nPieces++] = pc;
 		}
 	}

@@ -28,8 +28,8 @@ template <class R> struct HalfPlane {
 };
 
 // Capacity: a convex polygon gains at most one vertex per clip; 9 (an overlap of two triangles
-// has at most 6, Overlap.hpp reserves 9) plus up to 10 clips of the depth pieces of two triangles.
-template <class R, int Cap = 20> struct TaggedPolygon {
+// has at most 6, Overlap.hpp reserves 9) plus up to 2 x 8 clips by the depth pieces of two triangles.
+template <class R, int Cap = 28> struct TaggedPolygon {
 	static constexpr int         capacity = Cap;
 	std::array<Vec2<R>, Cap>     v;
 	std::array<std::int16_t, Cap> tag {};
