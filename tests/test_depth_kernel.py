@@ -478,21 +478,27 @@ def punch_phi_exact(theta, delta, L, P):
     return P / 2 * (Ia + Ib)
 
 
-def punch_dphi_dtheta_exact(theta, delta, L, P):
+def punch_phi_exact_one_sided(theta, delta, L, P):
+    """The one-sided form's phi = P integral of g_b: P cos/2 int h^2 (stiffness P L^3/12 + P L delta^2/2)."""
+    c, t = np.cos(theta), np.tan(theta)
+    return P * c / 2 * ((delta / c) ** 2 * L + t**2 * L**3 / 12)
+
+
+def punch_dphi_dtheta_exact(theta, delta, L, P, phi=punch_phi_exact):
     h = 1e-30
-    return (punch_phi_exact(theta + 1j * h, delta, L, P)).imag / h  # complex step: exact to rounding
+    return (phi(theta + 1j * h, delta, L, P)).imag / h  # complex step: exact to rounding
 
 
 def turned(nodes, theta, c):
     return rot(nodes, theta, about=c)
 
 
-def punch_dphi_dtheta(pm, tgt, theta, c, P):
+def punch_dphi_dtheta(pm, tgt, theta, c, P, wa=0.5, wb=0.5):
     """dphi/dtheta of the punch turned by theta about c, from the kernel's gradients: the nodes move
     by zhat x (x - c), every vertex normal turns by zhat x n."""
     nodes, tris = pm
     nr = turned(nodes, theta, c)
-    phi, ga, _, dna, _ = mesh_potential((nr, tris), tgt, P)
+    phi, ga, _, dna, _ = mesh_potential((nr, tris), tgt, P, wa, wb)
     _, normals, _ = mesh_specs(nr, tris)
     return phi, cross(nr - c, ga).sum() + cross(normals, dna).sum()
 
@@ -520,3 +526,16 @@ def test_tilted_punch_rotational_stiffness(name, punch):
     # the central difference of the closed form converges to k0 as h^2 (Richardson bound)
     ke2 = (punch_dphi_dtheta_exact(h / 2, delta, L_P, P) - punch_dphi_dtheta_exact(-h / 2, delta, L_P, P)) / h
     assert abs(ke2 - k0) <= 2 * abs(ke - ke2) + 512 * U * P * delta * L_P**2 / h
+
+
+def test_tilted_punch_one_sided():
+    """The one-sided form (the target's depth only): phi and its moment are the closed form's."""
+    delta, P, x0 = 0.01, 1.0, 0.37
+    tgt = target("random")
+    pm = punch_mesh(L_P, H_P, 3, 3, x0=x0, y0=-delta)
+    c = np.array([x0, -delta])
+    for th in (-2e-3, 1e-3, 3e-3):
+        phi, d = punch_dphi_dtheta(pm, tgt, th, c, P, 0.0, 1.0)
+        assert abs(phi / punch_phi_exact_one_sided(th, delta, L_P, P) - 1) <= 256 * U
+        de = punch_dphi_dtheta_exact(th, delta, L_P, P, punch_phi_exact_one_sided)
+        assert abs(d - de) <= 256 * U * P * delta * L_P**2
