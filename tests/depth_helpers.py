@@ -22,17 +22,23 @@ def _perp(e):
     return np.array([e[1], -e[0]]) / np.linalg.norm(e)
 
 
-def mesh_specs(nodes, tris, corners=True):
-    """One spec dict per triangle, and per node its normals (N, 2, 2) and vertex kind (N,)."""
-    nodes, tris = np.asarray(nodes, float), np.asarray(tris, int)
+def boundary_edges(tris):
+    """(edge counts by sorted node pair, free edges as (start, end) along the boundary, the node each
+    boundary node's free edge leaves to, the node its free edge arrives from)."""
     count = {}
     for t in tris:
         for k in range(3):
             key = tuple(sorted((t[k], t[(k + 1) % 3])))
             count[key] = count.get(key, 0) + 1
     free_dir = [(t[k], t[(k + 1) % 3]) for t in tris for k in range(3) if count[tuple(sorted((t[k], t[(k + 1) % 3])))] == 1]
-    out_edge = {a: b for a, b in free_dir}
-    in_edge = {b: a for a, b in free_dir}
+    return count, free_dir, {a: b for a, b in free_dir}, {b: a for a, b in free_dir}
+
+
+def mesh_specs(nodes, tris, corners=True, depths=None):
+    """One spec dict per triangle, and per node its normals (N, 2, 2) and vertex kind (N,).
+    depths: the reference nodal depths (default: those of these nodes)."""
+    nodes, tris = np.asarray(nodes, float), np.asarray(tris, int)
+    count, free_dir, out_edge, in_edge = boundary_edges(tris)
     N = len(nodes)
     normals = np.zeros((N, 2, 2))
     kind = np.ones(N, int)
@@ -57,6 +63,8 @@ def mesh_specs(nodes, tris, corners=True):
     for i, p in enumerate(nodes):
         t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
         depth[i] = np.sqrt(((a + t[:, None] * d - p) ** 2).sum(1)).min()
+    if depths is not None:
+        depth = np.asarray(depths, float)
     specs = []
     for t in tris:
         specs.append({"free": [count[tuple(sorted((t[k], t[(k + 1) % 3])))] == 1 for k in range(3)],
@@ -65,13 +73,48 @@ def mesh_specs(nodes, tris, corners=True):
     return specs, normals, kind
 
 
-def mesh_potential(mesh_a, mesh_b, P=1.0, wa=0.5, wb=0.5, corners=True):
+def normal_chain(nodes, tris, dn, corners=True):
+    """The nodal gradient that the normals' dependence on the nodes adds, given d phi/dn (N, 2, 2) of
+    a mesh-pair potential: what the caller of the kernel must add (doc/depth_potential.md). An edge
+    normal n = R(e)/|e| changes by (I - n n^T) R(de)/|e|, so a term v.n gives zhat x w on the edge's
+    end node and -zhat x w on its start node, w = (I - n n^T) v/|e|; the averaged normal
+    n = s/|s|, s = n_in + n_out, passes (I - n n^T) v/|s| on to both edge normals."""
+    nodes = np.asarray(nodes, float)
+    _, _, out_edge, in_edge = boundary_edges(np.asarray(tris, int))
+    _, normals, kind = mesh_specs(nodes, tris, corners)
+    g = np.zeros_like(nodes)
+
+    def through_edge(a, b, v):  # v . d n(edge a -> b)
+        e = nodes[b] - nodes[a]
+        n = _perp(e)
+        w = (v - n * (n @ v)) / np.linalg.norm(e)
+        zw = np.array([-w[1], w[0]])
+        g[b] += zw
+        g[a] -= zw
+
+    for v in out_edge:
+        u, x = in_edge[v], out_edge[v]
+        if kind[v] in (2, 3):
+            through_edge(u, v, dn[v, 0])
+            through_edge(v, x, dn[v, 1])
+        else:  # only normal 0 is used (kind 1); normal 1 is a copy the kernel ignores
+            s = _perp(nodes[v] - nodes[u]) + _perp(nodes[x] - nodes[v])
+            n = s / np.linalg.norm(s)
+            w = (dn[v, 0] - n * (n @ dn[v, 0])) / np.linalg.norm(s)
+            through_edge(u, v, w)
+            through_edge(v, x, w)
+    return g
+
+
+def mesh_potential(mesh_a, mesh_b, P=1.0, wa=0.5, wb=0.5, corners=True, depths_a=None, depths_b=None, signature=None):
     """phi summed over all element pairs (triangle of a as contactor), its gradient with respect to
-    the nodes of a and of b, and with respect to the node normals of a and of b (N, 2, 2)."""
+    the nodes of a and of b, and with respect to the node normals of a and of b (N, 2, 2), the
+    normals held fixed (add normal_chain for the normals' dependence on the nodes). signature, a
+    list: receives (i, j, parts, vertices) of every touching pair (a change marks a kink)."""
     (na, ta), (nb, tb) = mesh_a, mesh_b
     na, nb = np.asarray(na, float), np.asarray(nb, float)
-    sa, _, _ = mesh_specs(na, ta, corners)
-    sb, _, _ = mesh_specs(nb, tb, corners)
+    sa, _, _ = mesh_specs(na, ta, corners, depths_a)
+    sb, _, _ = mesh_specs(nb, tb, corners, depths_b)
     lo_a, hi_a = na[ta].min(1), na[ta].max(1)
     lo_b, hi_b = nb[tb].min(1), nb[tb].max(1)
     phi = 0.0
@@ -84,6 +127,8 @@ def mesh_potential(mesh_a, mesh_b, P=1.0, wa=0.5, wb=0.5, corners=True):
             if r["area"] <= 0:
                 continue
             phi += r["phi"]
+            if signature is not None:
+                signature.append((i, int(j), r["parts"], r["vertices"]))
             np.add.at(ga, t, r["dphi_dx_a"])
             np.add.at(gb, tb[j], r["dphi_dx_b"])
             np.add.at(dna, t, r["dphi_dn_a"])

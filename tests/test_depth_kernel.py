@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import _fdem_kernels as K
-from depth_helpers import flat_target, mesh_potential, mesh_specs, punch_mesh
+from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
 from kernel_helpers import cross, edge_frame, pair_strategy, pair_triangles, rot, sensitivity, tri_area
 
 U = np.finfo(float).eps
@@ -395,6 +395,70 @@ def test_no_overlap_no_potential():
     C = T1 + [1.5, 0.0]
     r = contact(C, {"free": [True] * 3}, T1, {"free": [True] * 3})
     assert r["phi"] == 0 and r["area"] == 0 and np.all(analytic_vector(r) == 0)
+
+
+# ---------------------------------------------------------------------------------------------
+# two deforming meshes: the normals' dependence on the nodes, chained as the caller must
+
+
+def jittered_grid(x0, y0, w, h, nx, ny, rng, jitter):
+    nodes, tris = grid_mesh(np.linspace(x0, x0 + w, nx + 1), np.linspace(y0, y0 + h, ny + 1), lambda i, j: (i + j) % 2 == 0)
+    return nodes + jitter * min(w / nx, h / ny) * (rng.random(nodes.shape) - 0.5), tris
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_mesh_gradient_with_the_normals_chained(seed):
+    """Two deformed meshes overlapping at a corner, every boundary node a corner or reflex vertex
+    whose normals follow its two boundary edges: the kernel's nodal gradients plus normal_chain of
+    its d phi/dn are the central differences of the total phi (reference nodal depths fixed), for
+    every nodal coordinate of both bodies (Richardson tolerance + measured rounding, the stencil
+    variation only where a pair changes its parts)."""
+    rng = np.random.default_rng(seed)
+    A = jittered_grid(0.0, 0.0, 1.0, 1.0, 3, 3, rng, 0.3)
+    B = jittered_grid(0.75, 0.7, 1.2, 0.9, 3, 2, rng, 0.3)
+    da, db = mesh_specs(*A)[0], mesh_specs(*B)[0]
+    ref_a = np.zeros(len(A[0]))
+    ref_b = np.zeros(len(B[0]))
+    for specs, tris, ref in ((da, A[1], ref_a), (db, B[1], ref_b)):
+        for sp, t in zip(specs, tris):
+            ref[t] = sp["depths"]
+    kinds = set(mesh_specs(*A)[2]) | set(mesh_specs(*B)[2])  # 1: interior nodes (and straight ones)
+    assert {2, 3} <= kinds  # both reflex and convex vertices occur
+
+    def total(na, nb, sig=None):
+        return mesh_potential((na, A[1]), (nb, B[1]), 1.0, 0.5, 0.5, True, ref_a, ref_b, sig)
+
+    sig0 = []
+    phi, ga, gb, dna, dnb = total(A[0], B[0], sig0)
+    assert phi > 0 and len(sig0) >= 3
+    an = np.vstack([ga + normal_chain(A[0], A[1], dna), gb + normal_chain(B[0], B[1], dnb)]).ravel()
+    x0 = np.vstack([A[0], B[0]]).ravel()
+    na = len(A[0])
+    noise = 0.0
+    for _ in range(4):
+        d = rng.standard_normal(x0.size)
+        d *= 64 * U / np.linalg.norm(d)
+        xs = (x0 + d).reshape(-1, 2)
+        noise = max(noise, abs(total(xs[:na], xs[na:])[0] - phi - an @ d))
+    noise += 16 * U * phi
+    h = 1e-6
+    for k in range(x0.size):
+        vals, sigs, ans = [], [], []
+        for s in (1.0, -1.0, 0.5, -0.5):
+            x = x0.copy()
+            x[k] += s * h
+            xs = x.reshape(-1, 2)
+            sg = []
+            r = total(xs[:na], xs[na:], sg)
+            vals.append(r[0])
+            sigs.append(sg)
+            ans.append(np.vstack([r[1] + normal_chain(xs[:na], A[1], r[3]), r[2] + normal_chain(xs[na:], B[1], r[4])]).ravel()[k])
+        D1 = (vals[0] - vals[1]) / (2 * h)
+        D2 = (vals[2] - vals[3]) / h
+        tol = 2 * abs(D1 - D2) + 8 * noise / h + 16 * U * np.abs(an).max()
+        if any(sg != sig0 for sg in sigs):
+            tol += max(abs(a - an[k]) for a in ans)
+        assert abs(an[k] - D2) <= tol, f"coordinate {k}: analytic {an[k]!r} FD {D2!r} tol {tol:.2e}"
 
 
 # ---------------------------------------------------------------------------------------------
