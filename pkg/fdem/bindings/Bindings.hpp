@@ -74,4 +74,5 @@ void bindOverlap(pybind11::module_& m);
 void bindMunjiza(pybind11::module_& m);
 void bindJoint(pybind11::module_& m);
 void bindLedger(pybind11::module_& m);
+void bindDepth(pybind11::module_& m);
 }

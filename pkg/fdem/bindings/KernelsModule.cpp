@@ -5,10 +5,11 @@
 
 PYBIND11_MODULE(_fdem_kernels, m)
 {
-	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry, cohesive joints, energy ledger) on double precision.";
+	m.doc() = "YADE-free FDEM kernels (CST law, contact geometry, depth potential, cohesive joints, energy ledger) on double precision.";
 	fdem::bindings::bindCst(m);
 	fdem::bindings::bindOverlap(m);
 	fdem::bindings::bindMunjiza(m);
+	fdem::bindings::bindDepth(m);
 	fdem::bindings::bindJoint(m);
 	fdem::bindings::bindLedger(m);
 }
