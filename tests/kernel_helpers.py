@@ -128,3 +128,28 @@ def draw_pairs(build_pair, npar, n, seed, kinds, keep):
         if keep(C, T):
             out.append((C, T))
     return out
+
+
+def collinear_edges(C, T, dist):
+    """Some edge of C lies on an edge line of T (within `dist`, overlapping along it): the overlap S
+    (and any potential of it) has a jump in its gradient there (Overlap.hpp differentiates it from
+    one side), so no central difference can be compared with it."""
+    for k in range(3):
+        a, b = C[k], C[(k + 1) % 3]
+        for j in range(3):
+            p, q = T[j], T[(j + 1) % 3]
+            e = q - p
+            le = np.linalg.norm(e)
+            if abs(cross(b - a, e)) > 1e-6 * np.linalg.norm(b - a) * le:
+                continue
+            if max(abs(cross(e, a - p)), abs(cross(e, b - p))) / le > dist:
+                continue
+            ta, tb = sorted((np.dot(a - p, e) / le**2, np.dot(b - p, e) / le**2))
+            if tb > 0 and ta < 1:
+                return True
+    return False
+
+
+def min_height(X):
+    """The smallest height of triangle X (3, 2)."""
+    return min(2 * abs(tri_area(X)) / np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3))

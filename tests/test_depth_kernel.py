@@ -13,7 +13,8 @@ from hypothesis import HealthCheck, given, settings
 
 import _fdem_kernels as K
 from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
-from kernel_helpers import cross, edge_frame, pair_strategy, pair_triangles, rot, sensitivity, tri_area
+from kernel_helpers import (collinear_edges, cross, edge_frame, min_height, pair_strategy, pair_triangles, rot,
+                            sensitivity, tri_area)
 
 U = np.finfo(float).eps
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -122,29 +123,6 @@ def rounding_scales(C, T, sa, sb, r):
 
 def signature(r):
     return (r["area"] > 0, r["parts"], r["vertices"], r["contained"])
-
-
-def min_height(X):
-    return min(2 * abs(tri_area(X)) / np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3))
-
-
-def collinear_edges(C, T, dist):
-    """Some edge of C lies on an edge line of T within `dist`, overlapping along it: the overlap,
-    hence phi, is only one-sided differentiable there (Overlap.hpp), so central differences do not
-    measure the derivative."""
-    for k in range(3):
-        a, b = C[k], C[(k + 1) % 3]
-        for j in range(3):
-            p, e = T[j], T[(j + 1) % 3] - T[j]
-            le = np.linalg.norm(e)
-            if abs(cross(b - a, e)) > 1e-6 * np.linalg.norm(b - a) * le:
-                continue
-            if max(abs(cross(e, a - p)), abs(cross(e, b - p))) / le > dist:
-                continue
-            ta, tb = sorted((np.dot(a - p, e) / le**2, np.dot(b - p, e) / le**2))
-            if tb > 0 and ta < 1:
-                return True
-    return False
 
 
 def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
@@ -362,8 +340,6 @@ def test_roles_are_symmetric(kp):
     r2 = contact(T, sb, C, sa)
     phi_round, f_round, f_sens = np.maximum(rounding_scales(C, T, sa, sb, r1), rounding_scales(T, C, sb, sa, r2))
     assert abs(r1["phi"] - r2["phi"]) <= 64 * phi_round
-    fmax = max(np.abs(analytic_vector(r1)).max(), 1e-300)
-    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
     # the two orders clip in different orders and about other origins: the overlap's vertices agree
     # to ~u max|x|, which moves the forces by that times their measured sensitivity kappa (large at
     # grazing crossings, where an intersection point is ill-conditioned), or by f_sens

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import _fdem_kernels as K
-from kernel_helpers import (assert_printed, cross, draw_pairs, edge_frame, moment, pair_strategy, pair_triangles, printed,
-                            rot, sensitivity, tri_area)
+from kernel_helpers import (assert_printed, collinear_edges, cross, draw_pairs, edge_frame, min_height, moment,
+                            pair_strategy, pair_triangles, printed, rot, sensitivity, tri_area)
 
 U = np.finfo(float).eps  # 2.2e-16
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -258,11 +258,6 @@ def build_pair(kind, u):
     return C, T
 
 
-def min_height(X):
-    a = abs(tri_area(X)) * 2
-    return min(a / np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3))
-
-
 def seg_dist(p, a, b):
     d = b - a
     t = np.clip(np.dot(p - a, d) / np.dot(d, d), 0, 1)
@@ -274,23 +269,6 @@ def kink_distance(C, T):
     return min(min(seg_dist(p, Y[k], Y[(k + 1) % 3]) for k in range(3)) for X, Y in ((C, T), (T, C)) for p in X)
 
 
-def collinear_edges(C, T, dist):
-    """Some edge of C lies on an edge line of T (within `dist`, overlapping along it): S then has a
-    jump in its gradient there, so no difference quotient can be compared with it."""
-    for k in range(3):
-        a, b = C[k], C[(k + 1) % 3]
-        for j in range(3):
-            p, q = T[j], T[(j + 1) % 3]
-            e = q - p
-            le = np.linalg.norm(e)
-            if abs(cross(b - a, e)) > 1e-6 * np.linalg.norm(b - a) * le:
-                continue
-            if max(abs(cross(e, a - p)), abs(cross(e, b - p))) / le > dist:
-                continue
-            ta, tb = sorted((np.dot(a - p, e) / le**2, np.dot(b - p, e) / le**2))
-            if tb > 0 and ta < 1:
-                return True
-    return False
 
 
 def fd_check_batch(Cs, Ts, rng):
