@@ -5,7 +5,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 import numpy as np
 
-from depth_helpers import mesh_potential, mesh_specs, punch_mesh
+from depth_helpers import mesh_potential, punch_mesh
 from test_depth_kernel import H_P, L_P, TARGETS, punch_dphi_dtheta, punch_dphi_dtheta_exact, target
 
 DELTA, P = 0.01, 1.0

@@ -3,7 +3,6 @@
 areas that tile their domains, and the Vaiont section's data file."""
 import math
 
-import numpy as np
 import pytest
 import shapely.geometry as sg
 

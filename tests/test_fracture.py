@@ -5,7 +5,6 @@ of an intact body, save/load and threads. Parameters of the paper's Table 2."""
 import math
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
