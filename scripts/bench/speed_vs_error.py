@@ -120,7 +120,7 @@ FULL = {"incline": (3e-3, 1e-3, 150), "collision": (1e-4, 0.0, 200), "resting": 
 QUICK = {"incline": (5e-4, 2e-4, 50), "collision": (5e-5, 0.0, 50), "resting": (3e-4, 1e-4, 50)}
 
 ERRORS = {  # per case: (key, column title, plotted)
-    "incline": (("displacement_error", "s err (Eq. 33)", True), ("velocity_error", "v err (Eq. 34)", True),
+    "incline": (("displacement_error_integrator", "s err (model)", True), ("velocity_error", "v err (Eq. 34)", True),
                 ("normal_force_error", "F_n err (Eq. 35)", True), ("shear_force_error", "F_s err (Eq. 36)", True),
                 ("normal_force_impulse_error", "F_n impulse err", False),
                 ("shear_force_impulse_error", "F_s impulse err", False)),
@@ -575,9 +575,11 @@ def _applies(model, case, varied, quick=False):
 
 
 NOTES = [
-    "s err includes the integrator's start: YADE's first kick is a full a dt, so a constant acceleration gives "
-    "s = a t (t + dt) / 2 exactly, a relative offset dt / T against Eq. 33 (2e-5 at the paper's dt and T = 3 ms; "
-    "baseline_polyhedra.py compares with that instead). v = a t is exact at O.time.",
+    "s err (model): against a t (t + dt) / 2, what the integrator gives exactly for Eq. 33's constant "
+    "acceleration from YADE's start (its first kick is a full a dt, every model's runs start so), so that the "
+    "column measures the model; against Eq. 33 itself every model is off by dt / T (2e-5 at the paper's dt and "
+    "T = 3 ms; displacement_error in the JSON; fdem.engines(half_step_start=True) removes it). v = a t is exact "
+    "at O.time.",
     "F_n / F_s err: mean of the sampled contact force over t >= T_settle; impulse err: the exact time mean over the "
     "same window from the block's momentum balance. A contact that flickers (stock polyhedra at the paper's "
     "penalty: the static penetration ~1e-12 m is below CGAL's ~4e-11 m) has a sampled mean far off and an "

@@ -100,7 +100,7 @@ def main():
         "normal_force_mean": float(np.mean(fn)), "normal_force_analytical": fn_ref,
         "normal_force_max_rel_deviation": fn_dev, "munjiza_gamma_max_deviation_deg": dev_m,
         "dt": float(run["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
-        "time_steps": {k: float(v) for k, v in ts.items()}, "depth": case.DEPTH, "sub_triangles": visited,
+        "time_steps": dict(ts), "depth": case.DEPTH, "sub_triangles": visited,
         "quick": bool(args.quick),
     })
     plot(run, munjiza, args.out)

@@ -114,7 +114,7 @@ def main():
         "munjiza_shear_force_max": m["shear_max"], "munjiza_normal_force_final": m["fn_final"],
         "dt": float(rigid["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
-        "time_steps": {k: float(v) for k, v in ts.items()}, "gap": case.GAP, "quick": bool(args.quick),
+        "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick),
     })
     plot(rigid, soft, munjiza, args.out)
 
