@@ -1,5 +1,6 @@
 """The paper scripts' --quick runs reproduce the analytical or paper values they print."""
 import json
+import math
 import os
 import subprocess
 
@@ -118,3 +119,31 @@ def test_rock_mass_collapse_4_1(tmp_path):
     d = c3["vs_first"]
     assert d["mismatch_rel"] < 1e-3  # the friction + viscous works account for the difference
     assert d["friction_work_difference"] > 0.5 * d["lost_difference"]  # and friction is most of it
+
+
+def test_vaiont_4_2(tmp_path):
+    """Quick 4.2 (the case's x4 coarse mesh, 1.5 s from rest): the ledger closes, friction works,
+    the monitoring points start from rest and speed up, the slide mass moves down-slope (towards
+    the valley and down) and stays on its fixed base."""
+    from fdem.cases import vaiont
+    m = quick_metrics("vaiont", tmp_path)
+    assert m["finite"]
+    assert m["dt_capped"] and m["dt"] < m["dt_paper"]  # the paper's 2e-4 s is above the critical step
+    # total + dissipated - boundary work - E(0), of the released potential (measured 3.6e-5, drifting
+    # with t: O(dt^2) integration error plus the stiff contacts' round-off)
+    assert m["ledger_drift_rel"] < 1e-4
+    assert m["friction_work"] > 0.2 * m["released_potential"]  # friction takes a large share (measured 0.45)
+    for name, mp in m["mp_speed"].items():
+        v = mp["v"]
+        assert all(map(math.isfinite, v)), name
+        # from rest: the first sample follows the first step, at most g dt (measured 1.59e-3 m/s for MP-1)
+        assert mp["initial"] <= 1.001 * vaiont.G * m["dt"], name
+        assert mp["final"] > 1.0, name  # speeding up (measured 3.0-4.3 m/s at 1.5 s)
+        n = len(v)
+        assert v[n // 2] > v[n // 10] and v[-1] > v[n // 2], name  # rising
+    dx, dy = m["centroid_travel"]
+    assert dx > 1.0 and dy < -0.5  # down-slope: towards the valley and down (measured 1.85, -1.02 m)
+    assert m["front_travel"] > 1.0  # the front advances (measured 3.6 m)
+    assert m["triangles_below_base"] == 0  # no triangle passes into the fixed base
+    # and no node sinks deeper than 5 % of the element (measured 0.37 m = 2.2 % of 16.8 m, on the seat)
+    assert m["base_penetration_series_max"] < 0.05 * m["element_size"]

@@ -1,0 +1,294 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Paper section 4.2, the Vaiont landslide (the case fdem.cases.vaiont: the section of
+py/fdem/cases/data/vaiont_profile.json, the slide mass meshed into one-triangle bodies of ~4.2 m
+sliding on a fixed base under gravity, friction 0.15 rock-rock and 0.20 rock-base, 30 s).
+
+Resultant velocity of the monitoring points MP-1..3 against time (Fig. 17), the slide coloured by
+velocity at 9, 15, 21 and 30 s on one colour scale (Fig. 18), the deposit's outline against the
+pre-slide profile (no numeric post-slide profile is known, so only the picture and the deposit's
+height on the opposite flank are given), the run-out (travel of the slide mass's front and
+centroid) and the peak speeds against the published values (mean slide speed up to ~20 m/s,
+~30 s of sliding: the case module's PAPER_SPEED and PAPER_DURATION), and the energy ledger: total +
+dissipated - boundary work stays E(0), its drift measured against the released potential energy,
+with the friction work. The paper's dt = 2e-4 s is above the contact's critical step of this mesh
+(the case caps it and says so). --paraview DIR writes a ParaView series. --quick: the case's
+coarse mesh (elements x4), QUICK_DURATION s of simulated time, the snapshot times scaled down to
+that span. The full run (30 s at the full mesh) takes many hours: the script prints its estimate,
+from the first timed steps, before going on.
+
+Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR]
+"""
+import math
+import os
+
+import numpy as np
+
+import fdem
+import fdem.plot
+from fdem import harness
+from fdem.cases import vaiont
+
+QUICK_MESH, QUICK_DURATION = 4.0, 1.5
+SAMPLES, PARAVIEW_FRAMES, PROBE_STEPS = 300, 100, 20
+STOPPED = 0.05  # sliding has ended when the mean speed is back below this fraction of its peak
+
+
+class Slide:
+    """The rock triangles' nodes as arrays: masses, positions, velocities, and the measures built on
+    them."""
+
+    def __init__(self, scene):
+        from yade import O
+        self.O = O
+        self.rocks = vaiont.rocks(scene)
+        self.ids = [i for b in self.rocks for i in b.node_ids]
+        self.tris = np.arange(len(self.ids)).reshape(-1, 3)
+        self.mass = np.array([O.bodies[i].state.mass for i in self.ids])
+
+    def pos(self):
+        return np.array([tuple(self.O.bodies[i].state.pos)[:2] for i in self.ids])
+
+    def vel(self):
+        return np.array([tuple(self.O.bodies[i].state.vel)[:2] for i in self.ids])
+
+    def centroid(self, pos):
+        return self.mass @ pos / self.mass.sum()
+
+
+def base_depth(points, h):
+    """The deepest of ``points`` (rock nodes) inside the fixed base polygon: (depth [m], the
+    point); (0, None) if none is inside."""
+    from matplotlib.path import Path
+    import shapely.geometry as sg
+    base = vaiont.base_polygon(h)
+    inside = Path(np.array(base)).contains_points(points)
+    if not inside.any():
+        return 0.0, None
+    ring = sg.Polygon(base).exterior
+    depth = [ring.distance(sg.Point(p)) for p in points[inside]]
+    k = int(np.argmax(depth))
+    return float(depth[k]), points[inside][k].tolist()
+
+
+def in_base(points, tris, h):
+    """How many triangles have their centroid inside the fixed base polygon (below its surface)."""
+    from matplotlib.path import Path
+    return int(Path(np.array(vaiont.base_polygon(h))).contains_points(points[tris].mean(axis=1)).sum())
+
+
+def outlines(points, tris):
+    """The outer rings of the union of the triangles (the deposit's outline)."""
+    import shapely.geometry as sg
+    from shapely.ops import unary_union
+    u = unary_union([sg.Polygon(points[t]) for t in tris]).buffer(0.5).buffer(-0.5)  # closes the slits
+    parts = getattr(u, "geoms", [u])
+    return [np.array(p.exterior.coords) for p in parts]
+
+
+def simulate(mesh, duration, snapshot_times, axes, paraview=None, progress=None):
+    from yade import O
+    scene = vaiont.build(mesh=mesh)
+    slide = Slide(scene)
+    monitors = {name: scene[body] for name, body in scene.info["monitors"].items()}
+    fdem.run(1)  # touching triangles: the ledger starts after the first step
+    e0 = fdem.energy()
+    x0 = slide.pos()
+    c0, front0 = slide.centroid(x0), float(x0[:, 0].max())
+    keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work")
+    series = {k: [] for k in keys + ("mean_speed", "vmax", "front", "cx", "cy", "depth") + tuple(monitors)}
+    writer = None
+    if paraview:
+        from fdem.output import ParaviewWriter
+        writer = ParaviewWriter(paraview, name="vaiont")
+
+    def sample():
+        e = fdem.energy()
+        series["t"].append(O.time)
+        for k in keys[1:]:
+            series[k].append(e[k])
+        x, v = slide.pos(), slide.vel()
+        speed = np.linalg.norm(v, axis=1)
+        series["mean_speed"].append(float(slide.mass @ speed / slide.mass.sum()))
+        series["vmax"].append(float(speed.max()))
+        series["front"].append(float(x[:, 0].max()))
+        c = slide.centroid(x)
+        series["cx"].append(float(c[0]))
+        series["cy"].append(float(c[1]))
+        series["depth"].append(base_depth(x, scene.info["h"])[0])
+        for name, b in monitors.items():
+            series[name].append(float(np.linalg.norm(b.velocity())))
+
+    sample()
+    if writer:
+        writer()
+    steps = int(round(duration / O.dt)) - 1
+    probe = min(PROBE_STEPS, steps)
+    r = fdem.run(probe)
+    wall, done = r.wall, probe
+    cost = r.wall / max(probe, 1)
+    estimate = cost * steps
+    print(f"{scene.info['triangles']} triangles, dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
+          f"{steps + 1} steps for {duration:g} s: {1e3 * cost:.3g} ms/step over the first {probe} steps, "
+          f"estimated {estimate / 3600:.3g} h ({estimate:.0f} s) of stepping", flush=True)
+    sample()
+    snap_steps = [int(round(t / O.dt)) - O.iter for t in snapshot_times]
+    stride = max(1, steps // SAMPLES)
+    pv_every = max(1, SAMPLES // PARAVIEW_FRAMES)
+    marks = sorted({min(s, steps - done) for s in snap_steps if s > 0} | set(range(stride, steps - done, stride))
+                   | {steps - done})
+    chunks = [b - a for a, b in zip([0] + marks[:-1], marks)]
+    snaps, count = [], [0]
+    wanted = set(min(s, steps - done) for s in snap_steps)
+    at = [0]
+
+    def callback():
+        at[0] += chunks[count[0]]
+        count[0] += 1
+        sample()
+        if writer and (count[0] % pv_every == 0 or at[0] == steps - done):
+            writer()
+        if at[0] in wanted:
+            ax = axes[len(snaps)]
+            snaps.append(fdem.plot.velocity_field(ax, bodies=slide.rocks))
+            base = np.array(vaiont.base_top())
+            ax.plot(base[:, 0], base[:, 1], "k-", lw=0.8)
+            ax.set_title(f"t = {O.time:.3g} s", fontsize=9)
+
+    r = fdem.run(chunks=chunks, callback=callback, progress=progress)
+    wall += r.wall
+    out = {k: np.array(v) for k, v in series.items()}
+    drift = out["total"] + out["dissipated"] - out["boundary_work"] - (e0["total"] + e0["dissipated"] - e0["boundary_work"])
+    x = slide.pos()
+    out.update(e0=e0, drift=drift, released=float(np.max(e0["gravity"] - out["gravity"])), snapshots=snaps,
+               dt=scene.dt, capped=scene.capped, steps=steps + 1, wall=wall, step_cost=wall / (steps + 1),
+               info=scene.info, x0=x0, x=x, tris=slide.tris, c0=c0, front0=front0, monitors=list(monitors),
+               base_depth=base_depth(x, scene.info["h"]),
+               base_depth0=base_depth(x0, scene.info["h"]),
+               in_base=in_base(x, slide.tris, scene.info["h"]), estimate=estimate)
+    return out
+
+
+def main():
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--paraview", metavar="DIR", help="write a ParaView series (vaiont.pvd) under DIR")
+    args = harness.parse_args(p)
+    if args.quick:
+        mesh, duration = QUICK_MESH, QUICK_DURATION
+    else:
+        mesh, duration = 1.0, vaiont.DURATION
+    times = tuple(t * duration / vaiont.DURATION for t in vaiont.SNAPSHOTS)
+    plt = harness.pyplot()
+    fig, axes = plt.subplots(len(times), 1, figsize=(10, 2.6 * len(times)), squeeze=False,
+                             constrained_layout=True)
+    r = simulate(mesh, duration, times, axes[:, 0], paraview=args.paraview,
+                 progress=None if args.quick else True)
+    vmax = max(float(s.get_array().max()) for s in r["snapshots"]) or 1.0  # one colour scale for all
+    for s in r["snapshots"]:
+        s.set_clim(0.0, vmax)
+    fig.colorbar(r["snapshots"][0], ax=axes, label="velocity [m/s]")
+    fig.suptitle("Vaiont: velocity (Fig. 18)" + (" -- quick: snapshot times scaled to the run" if args.quick else ""))
+    path = os.path.join(args.out, "vaiont_snapshots.png")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+    t = r["t"]
+    peak = {name: float(r[name].max()) for name in r["monitors"]}
+    i_peak = int(r["mean_speed"].argmax())
+    after = np.nonzero(r["mean_speed"][i_peak:] < STOPPED * r["mean_speed"][i_peak])[0]
+    duration_sliding = float(t[i_peak + after[0]]) if len(after) and i_peak > 0 else None
+    flank_x = vaiont.profile()["ground_pre_slide"]["points"][-1][0]  # the valley face reaches the floor
+    on_flank = r["x"][:, 0] > flank_x
+    flank_height = float(r["x"][on_flank, 1].max()) if on_flank.any() else None
+    released = r["released"]
+    drift_rel = float(np.max(np.abs(r["drift"])) / released) if released > 0 else float("nan")
+    finite = all(np.all(np.isfinite(r[k])) for k in ("total", "mean_speed", "vmax", *r["monitors"]))
+    metrics = {
+        "quick": bool(args.quick), "mesh_factor": mesh, "triangles": r["info"]["triangles"],
+        "triangles_paper": vaiont.PAPER_TRIANGLES, "base_triangles": r["info"]["base_triangles"],
+        "dt": r["dt"], "dt_paper": vaiont.DT, "dt_capped": bool(r["capped"]), "time_steps": r["info"]["time_steps"],
+        "duration": duration, "steps": r["steps"], "step_cost_s": r["step_cost"],
+        "estimated_wall_s": r["estimate"], "full_run_steps": math.ceil(vaiont.DURATION / r["dt"]) if not args.quick else None,
+        "snapshot_times": list(times),
+        "monitors": r["info"]["monitors"],
+        "mp_speed": {name: {"t": t, "v": r[name], "initial": float(r[name][0]), "final": float(r[name][-1]),
+                            "peak": peak[name]} for name in r["monitors"]},
+        "mean_speed_peak": float(r["mean_speed"].max()), "mean_speed_final": float(r["mean_speed"][-1]),
+        "node_speed_max": float(r["vmax"].max()),
+        "paper_mean_speed": vaiont.PAPER_SPEED, "paper_duration": vaiont.PAPER_DURATION,
+        "sliding_duration": duration_sliding,
+        "front_travel": float(r["front"][-1] - r["front0"]),
+        "centroid_travel": [float(r["cx"][-1] - r["c0"][0]), float(r["cy"][-1] - r["c0"][1])],
+        "centroid_travel_length": float(math.hypot(r["cx"][-1] - r["c0"][0], r["cy"][-1] - r["c0"][1])),
+        "deposit_height_on_opposite_flank": flank_height,
+        "post_slide_profile": None, "post_slide_note": vaiont.profile()["post_slide_note"],
+        "base_penetration_max": r["base_depth"][0], "base_penetration_at": r["base_depth"][1],
+        "base_penetration_initial": r["base_depth0"][0], "base_penetration_series_max": float(r["depth"].max()),
+        "element_size": r["info"]["h"], "triangles_below_base": r["in_base"],
+        "released_potential": released, "friction_work": float(r["friction"][-1]),
+        "dissipated": float(r["dissipated"][-1]), "kinetic_final": float(r["kinetic"][-1]),
+        "ledger_drift_max": float(np.max(np.abs(r["drift"]))), "ledger_drift_rel": drift_rel,
+        "finite": bool(finite)}
+    rows = [("triangles", r["info"]["triangles"], vaiont.PAPER_TRIANGLES, "paper's mesh" if args.quick else "the case's mesh"),
+            ("dt [s]", r["dt"], vaiont.DT, "capped to the critical step" if r["capped"] else ""),
+            ("step cost [ms]", 1e3 * r["step_cost"], "", "wall, this machine"),
+            ("simulated time [s]", float(t[-1]), vaiont.DURATION, "quick: reduced" if args.quick else "")]
+    rows += [(f"{n}: peak resultant velocity [m/s]", peak[n], "", "Fig. 17 (no values given)") for n in r["monitors"]]
+    rows += [("mean slide speed, peak [m/s]", metrics["mean_speed_peak"], vaiont.PAPER_SPEED, "published: up to ~20"),
+             ("largest node speed [m/s]", metrics["node_speed_max"], "", ""),
+             ("sliding duration [s]", duration_sliding if duration_sliding is not None else "not ended",
+              vaiont.PAPER_DURATION, f"mean speed back below {STOPPED:g} x peak"),
+             ("front travel [m]", metrics["front_travel"], "", "x of the most downstream rock node"),
+             ("centroid travel [m]", metrics["centroid_travel_length"], "",
+              f"dx {metrics['centroid_travel'][0]:.3g}, dy {metrics['centroid_travel'][1]:.3g}"),
+             ("deposit height on opposite flank [m]", flank_height if flank_height is not None else "none there", "",
+              "no numeric post-slide profile known"),
+             ("released potential energy [J/m]", released, "", ""),
+             ("friction work [J/m]", metrics["friction_work"], "", ""),
+             ("ledger drift / released PE", drift_rel, 0.0, "total + dissipated - boundary work - E(0)"),
+             ("deepest rock node in the base [m]", r["base_depth"][0], 0.0,
+              f"at {r['base_depth'][1]}" if r["base_depth"][1] else ""),
+             ("rock triangles with centroid in the base", r["in_base"], 0, "")]
+    harness.report("Vaiont landslide (paper 4.2)", rows)
+    print("No numeric post-slide profile is known (" + vaiont.profile()["post_slide_note"] + "): the deposit is "
+          "shown against the pre-slide profile, not compared.")
+    harness.write_metrics(args.out, metrics)
+    plot(r, args.out)
+
+
+def plot(r, out):
+    plt = harness.pyplot()
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4))
+    for name in r["monitors"]:
+        ax[0].plot(r["t"], r[name], label=name)
+    ax[0].plot(r["t"], r["mean_speed"], "k--", label="mass-weighted mean")
+    ax[0].axhline(vaiont.PAPER_SPEED, color="grey", lw=0.8, ls=":", label=f"published mean speed ~{vaiont.PAPER_SPEED:g}")
+    ax[0].set(xlabel="t [s]", ylabel="resultant velocity [m/s]", title="Monitoring points (Fig. 17)")
+    ax[0].legend(fontsize=8)
+    rel = r["drift"] / r["released"] if r["released"] > 0 else r["drift"]
+    ax[1].plot(r["t"], rel)
+    ax[1].set(xlabel="t [s]", ylabel="ledger drift / released PE", title="Energy ledger")
+    depth = ax[1].twinx()
+    depth.plot(r["t"], r["depth"], color="tab:red", lw=0.8)
+    depth.set_ylabel("deepest rock node in the base [m]", color="tab:red")
+    harness.save_figure(fig, out, "vaiont_velocity")
+
+    d = vaiont.profile()
+    fig, ax = plt.subplots(figsize=(11, 4.5))
+    ground = np.array(d["ground_pre_slide"]["points"] + d["opposite_flank"]["points"])
+    surf = np.array(d["sliding_surface"]["points"])
+    base = np.array(vaiont.base_top())
+    ax.plot(ground[:, 0], ground[:, 1], "k-", lw=1, label="pre-slide profile")
+    ax.plot(surf[:, 0], surf[:, 1], "k--", lw=0.8, label="sliding surface (inferred)")
+    ax.plot(base[:, 0], base[:, 1], color="grey", lw=0.6)
+    for k, ring in enumerate(outlines(r["x"], r["tris"])):
+        ax.fill(ring[:, 0], ring[:, 1], color="tab:orange", alpha=0.5, lw=0.8, ec="tab:red",
+                label=f"slide mass at t = {r['t'][-1]:.3g} s" if k == 0 else None)
+    ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal",
+           title="Deposit against the pre-slide profile (no numeric post-slide profile known)")
+    ax.legend(fontsize=8)
+    harness.save_figure(fig, out, "vaiont_deposit")
+
+
+if __name__ == "__main__":
+    main()
