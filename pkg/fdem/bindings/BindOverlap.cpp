@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "bindings/Bindings.hpp"
 #include "kernels/EnergyContact.hpp"
+#include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -114,6 +115,60 @@ namespace {
 		return d;
 	}
 
+	// Fuzzing: every kernel of one contact step on M pairs. Velocities vC (M,3,2) and vT, reference
+	// mean areas Sd (M,); penalties Pn = Ps = p and friction mu, previous shear force 0. Returns the
+	// overlap area (M,), grad (M,2), dS_dx (M,6,2: contactor then target nodes), and the six nodal
+	// forces (M,6,2) of the energy-conserving law with each distribution and of Munjiza's law.
+	py::dict kernelFuzzBatch(const TriangleArray& Ca, const TriangleArray& Ta, const TriangleArray& vCa, const TriangleArray& vTa,
+	                         const py::array_t<double, py::array::c_style | py::array::forcecast>& SdA, double p, double mu, double dt)
+	{
+		const auto [C, T]   = toTrianglePairs(Ca, Ta);
+		const auto [vC, vT] = toTrianglePairs(vCa, vTa);
+		const py::ssize_t M = py::ssize_t(C.size());
+		if (py::ssize_t(vC.size()) != M) throw py::value_error("vC and vT must hold as many triangles as C and T");
+		if (SdA.ndim() != 1 || SdA.shape(0) != M) throw py::value_error("Sd must be an (M,) array");
+		const double*       Sd = SdA.data();
+		py::array_t<double> area(M), grad({ M, py::ssize_t(2) }), dS({ M, py::ssize_t(6), py::ssize_t(2) });
+		py::array_t<double> fPaper({ M, py::ssize_t(6), py::ssize_t(2) }), fVar({ M, py::ssize_t(6), py::ssize_t(2) }),
+		        fMun({ M, py::ssize_t(6), py::ssize_t(2) });
+		auto A = area.mutable_unchecked<1>();
+		auto G = grad.mutable_unchecked<2>();
+		auto D = dS.mutable_unchecked<3>();
+		auto P = fPaper.mutable_unchecked<3>();
+		auto V = fVar.mutable_unchecked<3>();
+		auto U = fMun.mutable_unchecked<3>();
+		const MunjizaHistory<double> none;
+		for (py::ssize_t e = 0; e < M; ++e) {
+			const auto g = triangleOverlap<double>(C[e], T[e]);
+			const EcParams<double> par { p, p, mu, Sd[e] };
+			const auto fp = ecContactForces<double>(g, vC[e], vT[e], par, 0.0, dt, EcDistribution::Paper);
+			const auto fv = ecContactForces<double>(g, vC[e], vT[e], par, 0.0, dt, EcDistribution::Variational);
+			const auto fm = munjizaContact<double>(C[e], T[e], vC[e], vT[e], { p, p, mu }, none, dt);
+			A(e) = g.area;
+			for (int c = 0; c < 2; ++c) {
+				G(e, c) = g.grad[c];
+				for (int i = 0; i < 3; ++i) {
+					D(e, i, c)     = g.dSdxCon[i][c];
+					D(e, i + 3, c) = g.dSdxTar[i][c];
+					P(e, i, c)     = fp.con[i][c];
+					P(e, i + 3, c) = fp.tar[i][c];
+					V(e, i, c)     = fv.con[i][c];
+					V(e, i + 3, c) = fv.tar[i][c];
+					U(e, i, c)     = fm.con[i][c];
+					U(e, i + 3, c) = fm.tar[i][c];
+				}
+			}
+		}
+		py::dict d;
+		d["area"]        = area;
+		d["grad"]        = grad;
+		d["dS_dx"]       = dS;
+		d["paper"]       = fPaper;
+		d["variational"] = fVar;
+		d["munjiza"]     = fMun;
+		return d;
+	}
+
 	// Micro-benchmark: geometry plus force law of M pairs, `repeats` times; returns pair
 	// evaluations per second of the kernels alone. 'geometry' times triangleOverlap only.
 	double benchmark(const TriangleArray& Ca, const TriangleArray& Ta, int repeats, const std::string& distribution)
@@ -148,6 +203,11 @@ void bindOverlap(py::module_& m)
 	      "slip_work, shear_energy, sliding, contained, point, normal, tangent.");
 	m.def("overlap_batch", &overlapBatch, py::arg("C"), py::arg("T"),
 	      "area (M,), grad (M,2), dS_dx_con, dS_dx_tar (M,3,2) and runs (M,) of M pairs given as (M,3,2) arrays.");
+	m.def("kernel_fuzz_batch", &kernelFuzzBatch, py::arg("C"), py::arg("T"), py::arg("vC"), py::arg("vT"), py::arg("Sd"), py::arg("p") = 1.0,
+	      py::arg("mu") = 0.5, py::arg("dt") = 1e-3,
+	      "Every contact kernel on M pairs (C, T, vC, vT: (M,3,2) arrays; Sd (M,)): area (M,), grad (M,2), dS_dx (M,6,2), "
+	      "and the nodal forces (M,6,2: C's nodes then T's) of the energy-conserving law, 'paper' and 'variational', and "
+	      "of Munjiza's law, 'munjiza' (penalties p, friction mu, no shear history, step dt). For fuzz tests.");
 	m.def("overlap_benchmark", &benchmark, py::arg("C"), py::arg("T"), py::arg("repeats"), py::arg("distribution") = "paper",
 	      "Pair evaluations per second (geometry + force law) over (M,3,2) arrays C and T; distribution 'paper', "
 	      "'variational' or 'geometry' (overlap geometry alone).");

@@ -175,6 +175,12 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 		C[i] = Cabs[i] - g.origin;
 		T[i] = Tabs[i] - g.origin;
 	}
+	// A flat or inverted triangle has no inside: no contact (the shape functions of P would divide
+	// by its zero area). A scene never gets here with one, FDemElasticity stops at an inversion.
+	if (!(twiceSignedArea<R>(C[0], C[1], C[2]) > 0) || !(twiceSignedArea<R>(T[0], T[1], T[2]) > 0)) {
+		g.polygon.n = 0;
+		return g;
+	}
 	const R scale = max(detail::maxEdge(C), detail::maxEdge(T));
 	const R ulp   = std::numeric_limits<R>::epsilon() * scale;
 	// Inside band of the clip: the rounding of s, no more. A vertex kept inside the band while it
