@@ -143,7 +143,10 @@ def test_contained_triangle_is_counted_not_a_nan(scene):
     small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat)
     scene.engines = fdem.engines(contact="energy", verlet_dist=0.0)
     scene.dt = 1e-6
-    fdem.run(5)
+    with pytest.raises(RuntimeError, match=r"triangle #\d+ \(discrete body \d+\) and triangle #\d+ .*wholly inside"):
+        fdem.run(5)  # fdem.run stops at the first contained pair (tunnelling), naming it
+    assert scene.iter == 1
+    fdem.run(4, allow_contained=True)
     law = [e for e in scene.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
     assert law.containedPairs == 5
     assert np.all(np.isfinite(small.positions()))

@@ -106,13 +106,14 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS(Law2_FDemContactGeom_FDemContactPhys_EnergyConserving, LawFunctor,
 		"Energy-conserving overlap-area contact of Cai et al. (2023): phi(S) = P_n S^2/(2 S_d), F_n = phi'(S) |grad S| along "
 		"r, incremental Coulomb shear along the tangent (Eqs. 26-31) with its history in :yref:`FDemContactPhys`, the "
-		"total force applied at the contact point P and spread to the six nodes. With :yref:`Omega.trackEnergy` it adds "
+		"normal force spread to the six nodes as -phi' dS/dx (:yref:`variational<Law2_FDemContactGeom_FDemContactPhys_EnergyConserving.variational>`) or, as in the paper, applied at the contact point P with the shear force. With :yref:`Omega.trackEnergy` it adds "
 		"the contact potential (with the shear spring energy) as ``fdemContact`` and the friction work as ``fdemFriction`` "
 		"to :yref:`Scene.energy`. A pair with one triangle inside the other (S > 0, grad S = 0) has no force direction: "
 		"it gets no force and is counted in :yref:`containedPairs<Law2_FDemContactGeom_FDemContactPhys_EnergyConserving.containedPairs>`.",
-		((bool, variational, false, , "Spread the normal force variationally, f_a = -phi' dS/dx_a on each of the six nodes (exact "
-		                              "for deforming triangles), instead of the paper's scheme (the whole force at P spread by the "
-		                              "shape functions, exact for rigid motions only). The shear part is spread at P in both."))
+		((bool, variational, true, , "Spread the normal force variationally, f_a = -phi' dS/dx_a on each of the six nodes (exact "
+		                             "for deforming triangles; the default), instead of the paper's scheme (False: the whole force "
+		                             "at P spread by the shape functions, exact for rigid motions only, which does work of its own "
+		                             "on deforming triangles; for reproducing the paper). The shear part is spread at P in both."))
 		((bool, bodyLevel, false, , "Leave the forces to :yref:`FDemBodyLevelContact`, which must follow the InteractionLoop: the law "
 		                            "then only keeps the touching pairs and ends the separated ones (the body-level variant, one "
 		                            "potential of the summed overlap of each pair of bodies)."))

@@ -90,7 +90,7 @@ def stable_dt():
     return time_steps()["recommended"]
 
 
-def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper",
+def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="variational",
             potential="pair", half_step_start=False):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
@@ -110,9 +110,15 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     verlet_dist : float, optional
         Collider sweep distance [m]; default a tenth of the shortest element edge of the scene
         (0, collider every step, if the scene has no elements yet).
-    distribution : 'paper' or 'variational'
-        How the energy-conserving normal force reaches the nodes: the paper's scheme (at the
-        contact point, by shape functions) or the variationally exact -phi' dS/dx per node.
+    distribution : 'variational' (default) or 'paper'
+        How the energy-conserving normal force reaches the nodes: the variationally exact
+        -phi' dS/dx per node (default: the nodal forces are the gradient of the contact potential,
+        so the ledger closes to the integrator's O(dt^2) on deforming bodies too), or the paper's
+        scheme (the whole force at the contact point, spread by shape functions: exact for rigid
+        motions only, it does work of its own on deforming triangles whatever dt; a block landing
+        corner-first at 50 m/s drifts the ledger by ~1 %, tests/test_hard_cases.py). Take 'paper'
+        to reproduce the paper's figures (the models 'energy/paper' and 'energy/body' of
+        :mod:`fdem.models` do). Both cost the same per step (README, design notes).
     potential : 'pair' or 'body'
         Energy-conserving contact only: the paper's potential P_n S^2/(2 S_d) of each element pair,
         or one potential of the summed overlap of all element pairs between two bodies, with S_d
@@ -286,14 +292,46 @@ class RunTime(collections.namedtuple("RunTime", "wall cpu steps")):
     the number of ``steps``."""
 
 
-def run(steps=None, every=0, callback=None, chunks=None, progress=None):
+def _contained_law():
+    """The per-pair energy-conserving law of O.engines, which counts contained pairs, or None."""
+    for e in O.engines:
+        if isinstance(e, InteractionLoop):
+            for f in e.lawDispatcher.functors:
+                if isinstance(f, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving):
+                    return f
+    return None
+
+
+def _contained_error():
+    """RuntimeError naming the first pair of triangles of which one lies wholly inside the other."""
+    for i in O.interactions:
+        if i.isReal and getattr(i.geom, "contained", False):
+            b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
+            where = (f"triangle #{i.id1} (discrete body {b1.shape.discreteBody}) and triangle #{i.id2} "
+                     f"(discrete body {b2.shape.discreteBody}) at x = ({b1.state.pos[0]:.6g}, {b1.state.pos[1]:.6g})")
+            break
+    else:
+        where = "a pair of triangles (no longer in contact)"
+    return RuntimeError(
+        f"fdem.run: at step {O.iter}, {where}: one triangle lies wholly inside the other, so their overlap has no "
+        "gradient and the contact no force (the bodies would pass through each other: tunnelling, when a step moves "
+        "a body by more than the thickness of the elements it meets, or a penetration deeper than an element). "
+        "Reduce dt, mesh the thin body with elements larger than the approach per step, or pass "
+        "fdem.run(..., allow_contained=True) to run on with no force on such pairs (counted in the law's containedPairs)")
+
+
+def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_contained=False):
     """Advance the simulation in the calling thread, the one stepping loop of the paper scripts and
     benchmarks: ``steps`` time steps, calling ``callback()`` after every ``every`` steps (and after
     the last); or, with ``chunks`` (a sequence of step counts), ``callback()`` after each chunk.
     Unlike ``O.run(n, True)``, which polls every 40 ms, short chunks cost nothing, and an engine's
     error is raised here directly. ``progress`` (True, False, None: only at a terminal) reports
     steps, time, ETA and the energy balance (:mod:`fdem.progress`). Returns a :class:`RunTime` of
-    the steps (callbacks and reports excluded)."""
+    the steps (callbacks and reports excluded).
+
+    A step in which one triangle of the energy-conserving contact lies wholly inside one of another
+    body (no force direction, the bodies would tunnel through each other) raises RuntimeError naming
+    the pair, unless ``allow_contained`` (such pairs then get no force, as ``O.run`` does)."""
     if chunks is None:
         if steps is None:
             raise ValueError("give steps (and every) or chunks")
@@ -310,12 +348,20 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None):
             raise ValueError(f"steps = {steps} but the chunks add up to {sum(chunks)}")
     report = progress_reporter(progress, sum(chunks))
     step = O.step
+    law = None if allow_contained else _contained_law()
+    contained = law.containedPairs if law is not None else 0
     wall = cpu = 0.0
     for n in chunks:
         for part in report.parts(n):  # [n] unless reporting
             c0, t0 = time.thread_time(), time.perf_counter()
-            for _ in range(part):
-                step()
+            if law is None:
+                for _ in range(part):
+                    step()
+            else:
+                for _ in range(part):
+                    step()
+                    if law.containedPairs != contained:
+                        raise _contained_error()
             wall += time.perf_counter() - t0
             cpu += time.thread_time() - c0
             report.update(part)
