@@ -19,14 +19,14 @@ def _rock(**kw):
     return fdem.material(young=30e9, poisson=0.25, density=2700, **kw)
 
 
-def _corner_block(v, origin=(0.0, 0.0), angle=math.pi / 4 + 0.1, gap=2e-4):
+def _corner_block(v, origin=(0.0, 0.0), angle=math.pi / 4 + 0.1, gap=2e-4, friction=0.0):
     """A 10 mm square block turned so that a corner points down, its lowest corner ``gap`` above
     the top of a 40 x 10 mm slab (free, not fixed), falling at v m/s; both meshed at 2.5 mm."""
     x0, y0 = origin
     m = fdem.mesh.rectangle(0.01, 0.01, 0.0025).translated(-0.005, -0.005).rotated(angle)
     m = m.translated(x0, y0 + gap - m.nodes[:, 1].min())
-    block = fdem.add_body(m, _rock(), velocity=(0, -v))
-    slab = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.0025, origin=(x0 - 0.02, y0 - 0.01)), _rock())
+    block = fdem.add_body(m, _rock(friction=friction), velocity=(0, -v))
+    slab = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.0025, origin=(x0 - 0.02, y0 - 0.01)), _rock(friction=friction))
     return block, slab
 
 
@@ -110,13 +110,14 @@ def test_block_resting_on_a_slab_does_not_drift(scene):
 
 
 def test_save_load_in_contact_resumes_bit_for_bit(scene, tmp_path):
-    """Saved while the corner is in the slab (interactions with overlap and shear history), the
-    loaded run gives the same positions, velocities and ledger as the straight run, bit for bit."""
-    block, slab = _corner_block(50.0)
+    """Saved while the corner is in the slab (interactions with overlap and, friction 0.3, loaded
+    shear springs), the loaded run gives the same positions, velocities and ledger (shear
+    energy included) as the straight run, bit for bit."""
+    block, slab = _corner_block(50.0, friction=0.3)
     scene.engines = fdem.engines(contact="energy", dt="auto")
     steps = int(round(1.5e-5 / scene.dt))  # mid-impact
     fdem.run(steps)
-    assert any(i.isReal for i in scene.interactions), "save while in contact"
+    assert any(i.isReal and i.phys.shearScalar != 0 for i in scene.interactions), "save in contact, shear loaded"
     path = str(tmp_path / "contact.yade.gz")
     scene.save(path)
     fdem.run(100)
@@ -156,7 +157,7 @@ def _threads_run(tmp_path, n):
 
 def test_one_and_two_threads_give_the_same_impact(tmp_path):
     """The corner impact (357 steps, mid-contact) with OMP_NUM_THREADS = 1 and 2, each in its own
-    process (scripts/yade-fdem --python; O.numThreads is fixed when yade loads). Not bit for bit:
+    process (scripts/yade-fdem --python; O.numThreads has no setter in yade 2023.02a). Not bit for bit:
     two threads add the nodal forces in another order. Measured differences: positions 5.5e-18 m
     (4e-16 of their size), velocities 1.6e-11 m/s (6e-13 of 28 m/s), ledger 3e-15. The bounds,
     100x those, still catch a race, whose errors are of the forces' own size."""
