@@ -1,0 +1,92 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Depth data of a body's mesh for the overlap-integrated depth contact
+(:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`, ``fdem.engines(potential='depth')``;
+doc/depth_potential.md), computed by :func:`fdem.engines` from the reference mesh of every body in
+the scene (its triangles' node ids and reference nodes) and stored on the law, by body id (saved
+with the scene). Bodies added after ``fdem.engines`` have none (the law raises on meeting them).
+
+Per triangle: which edges are free (an edge of one triangle of the mesh: the body's boundary), per
+node its two boundary neighbours (the node the boundary arrives from and the one it leaves to,
+the body on its left), its vertex kind from the reference turn of the boundary there
+(kernels/DepthField.hpp: 1 line where the boundary is straight, |sin| <= 1e-12; 2 reflex for a
+right turn; 3 convex corner for a left turn; 0 not on the boundary), and the reference nodal
+depths (the distance to the nearest free edge; it never exceeds the body's in-radius, half its
+thickness, which bounds it: no further cap). The law recomputes the normals every step from the
+neighbours' current positions; the free boundary itself is fixed, so a fracturable body (whose
+boundary grows with its cracks) is refused.
+"""
+import numpy as np
+
+STRAIGHT = 1e-12  # |sin| of the boundary turn below which a vertex is of the line kind
+
+
+class NoDepthData(ValueError):
+    """The mesh's boundary cannot be described for the depth contact (the reason in the message)."""
+
+
+def mesh_depth_data(nodes, tris):
+    """(free (M, 3) bool, neighbours (N, 2) int (-1: not on the boundary), kind (N,) int,
+    depth (N,) float [m]) of the mesh (nodes (N, 2), counter-clockwise triangles (M, 3)).
+    NoDepthData for a pinch vertex (a node where the boundary passes twice)."""
+    nodes, tris = np.asarray(nodes, float), np.asarray(tris, int)
+    half = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])  # row k*M + t: edge k of t
+    key = np.sort(half, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    free_half = counts[inverse.ravel()] == 1
+    M, N = len(tris), len(nodes)
+    free = free_half.reshape(3, M).T.copy()
+    neighbours = -np.ones((N, 2), int)
+    for a, b in half[free_half]:
+        if neighbours[a, 1] >= 0 or neighbours[b, 0] >= 0:
+            raise NoDepthData(f"node {int(a if neighbours[a, 1] >= 0 else b)} is a pinch vertex (the boundary passes it twice); "
+                              "the depth contact needs a boundary that is a simple closed curve at every node")
+        neighbours[a, 1] = b
+        neighbours[b, 0] = a
+    kind = np.zeros(N, int)
+    on = neighbours[:, 0] >= 0
+    e_in = nodes[on] - nodes[neighbours[on, 0]]
+    e_out = nodes[neighbours[on, 1]] - nodes[on]
+    turn = (e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]) / (np.linalg.norm(e_in, axis=1) * np.linalg.norm(e_out, axis=1))
+    kind[on] = np.where(turn < -STRAIGHT, 2, np.where(turn > STRAIGHT, 3, 1))
+    a, b = half[free_half, 0], half[free_half, 1]
+    pa, d = nodes[a], nodes[b] - nodes[a]
+    depth = np.empty(N)
+    dd = np.einsum("ij,ij->i", d, d)
+    for start in range(0, N, 256):  # the distance to the nearest free edge, in blocks of nodes
+        p = nodes[start:start + 256, None, :]
+        t = np.clip(np.einsum("nij,ij->ni", p - pa, d) / dd, 0, 1)
+        depth[start:start + 256] = np.sqrt(((pa + t[..., None] * d - p) ** 2).sum(-1)).min(1)
+    depth[on] = 0.0
+    return free, neighbours, kind, depth
+
+
+def scene_depth_data():
+    """The law's depth attributes for the current scene, as a dict (freeEdges, boundaryNeighbours,
+    vertexKinds, nodalDepths: lists by body id, -1 / 0 where a body is no triangle). NoDepthData
+    naming the discrete body whose mesh cannot be described."""
+    from yade import O
+    from yade.wrapper import FDemTriangle
+    n = len(O.bodies)
+    free, neigh, kinds, depths = [-1] * n, [-1] * (6 * n), [0] * (3 * n), [0.0] * (3 * n)
+    by_body = {}
+    for b in O.bodies:
+        if b is not None and isinstance(b.shape, FDemTriangle):
+            by_body.setdefault(b.shape.discreteBody, []).append(b)
+    for k, tris in by_body.items():
+        ids = np.array([b.shape.nodeIds() for b in tris], int)
+        uniq, local = np.unique(ids.ravel(), return_inverse=True)
+        local = local.reshape(-1, 3)
+        nodes = np.zeros((len(uniq), 2))
+        nodes[local.ravel()] = np.array([(v[0], v[1]) for b in tris for v in b.shape.refNodes])
+        try:
+            f, nb, kind, depth = mesh_depth_data(nodes, local)
+        except NoDepthData as e:
+            raise NoDepthData(f"discrete body {k}: {e}") from None
+        nb_ids = np.where(nb >= 0, uniq[np.maximum(nb, 0)], -1)
+        for b, t, fr in zip(tris, local, f):
+            i = b.id
+            free[i] = int(fr[0]) | (int(fr[1]) << 1) | (int(fr[2]) << 2)
+            neigh[6 * i:6 * i + 6] = [int(nb_ids[j, c]) for j in t for c in (0, 1)]
+            kinds[3 * i:3 * i + 3] = [int(kind[j]) for j in t]
+            depths[3 * i:3 * i + 3] = [float(depth[j]) for j in t]
+    return {"freeEdges": free, "boundaryNeighbours": neigh, "vertexKinds": kinds, "nodalDepths": depths}
