@@ -134,6 +134,9 @@ def joint_engines(potential="pair"):
         return []
     if potential == "body":
         raise ValueError("potential = 'body' does not support fracturable bodies (fdem.add_body(..., fracture=...)): use potential='pair'")
+    if potential == "depth":
+        raise ValueError("potential = 'depth' does not support fracturable bodies (fdem.add_body(..., fracture=...)): their free "
+                         "boundary, from which the depth fields are built once, grows with the cracks; use potential='pair'")
     return [FDemJoints(label=ENGINE_LABEL)]
 
 

@@ -8,6 +8,8 @@ Names (``MODELS``), used by :mod:`fdem.cases`, the paper scripts and the benchma
 * ``energy/variational``: the same potential, nodal forces exactly -phi' dS/dx;
 * ``energy/body``: one potential of the summed overlap of each pair of bodies
   (:class:`FDemBodyLevelContact`), the paper's distribution;
+* ``energy/depth`` (opt-in, :data:`OPT_IN_MODELS`): the overlap-integrated depth potential per element pair
+  (:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`), the per-pair law's Coulomb shear;
 * ``munjiza``: Munjiza's potential contact with its edge-slide friction;
 * ``polyhedra``: YADE's stock rigid polyhedra (:mod:`fdem.polyhedra`), the FDEM penalty mapped onto
   the stock law through the meshes' penalty length;
@@ -17,17 +19,21 @@ Names (``MODELS``), used by :mod:`fdem.cases`, the paper scripts and the benchma
 
 MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza", "polyhedra", "polyhedra/soft")
 FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
+#: FDEM models a case supports only where its ``MODELS`` lists them (not part of MODELS and
+#: FDEM_MODELS, which every case and benchmark iterates): ``energy/depth`` (mesh_sensitivity).
+OPT_IN_MODELS = ("energy/depth",)
 POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
 
 _ENGINE_OPTIONS = {
     "energy/paper": dict(contact="energy", distribution="paper", potential="pair"),
     "energy/variational": dict(contact="energy", distribution="variational", potential="pair"),
     "energy/body": dict(contact="energy", distribution="paper", potential="body"),
+    "energy/depth": dict(contact="energy", potential="depth"),
     "munjiza": dict(contact="munjiza"),
 }
 
 
-def check(model, allowed=MODELS):
+def check(model, allowed=MODELS + OPT_IN_MODELS):
     """``model`` if it is one of ``allowed``, else ValueError naming it and the choices."""
     if model not in allowed:
         raise ValueError(f"model = {model!r} is not one of {tuple(allowed)}")
@@ -41,4 +47,4 @@ def is_polyhedra(model):
 
 def engine_options(model):
     """The keyword arguments of :func:`fdem.engines` that select ``model`` (an FDEM model)."""
-    return dict(_ENGINE_OPTIONS[check(model, FDEM_MODELS)])
+    return dict(_ENGINE_OPTIONS[check(model, FDEM_MODELS + OPT_IN_MODELS)])

@@ -10,16 +10,17 @@ from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_A
                           ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
                           Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
-                          Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
+                          Law2_FDemContactGeom_FDemContactPhys_Depth, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
                           Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
+from . import depth as _depth
 from . import fracture as _fracture
 from .scene import SELF_MASK
 from .progress import reporter as progress_reporter
 
 CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
-POTENTIALS = ("pair", "body")
+POTENTIALS = ("pair", "body", "depth")
 
 #: The labels of the engines :func:`engines` makes (and :func:`fdem.polyhedra.engines` too, where it
 #: has them), by the names :func:`engine` takes.
@@ -104,7 +105,7 @@ def stable_dt():
 
 
 def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="paper",
-            potential="pair", half_step_start=False):
+            potential="pair", half_step_start=False, depth_length=None):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
     Parameters
@@ -132,6 +133,19 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         the mean of the two bodies' areas (:class:`FDemBodyLevelContact`): independent of how the
         bodies are meshed, but stiffer for longer contacts, and separate patches of the same two
         bodies share it.
+        'depth': the overlap-integrated depth potential of each element pair, (P/2) times the
+        integral over the overlap of the two bodies' depth fields (distance to each body's free
+        boundary), P = P_n/depth_length, with the per-pair Coulomb shear
+        (:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`): a flat punch of width L pressed
+        delta deep gets P delta (L - delta/2) on any mesh, with a tilt stiffness. Not with
+        'munjiza', nor with fracturable bodies (their free boundary changes); ``distribution``
+        does not apply (the forces are the exact gradient).
+    depth_length : float, optional
+        potential='depth' only: l_ref [m], > 0, one length for the scene, P = P_n/l_ref [Pa/m] the
+        pressure per unit penetration (stiffness P per unit penetration per unit contact length).
+        Default: the mean reference edge length of the scene's elements, which keeps the contact
+        stiffness per node near the per-pair model's (P_n); give it explicitly to compare meshes
+        (the default changes with the mesh, and so would the force).
     half_step_start : bool
         How the leapfrog starts (:attr:`FDemElasticity.halfStepStart`). False (default): YADE's and
         the paper's (Eqs. 3-4) convention, the given velocities are those of t = -dt/2, so
@@ -148,8 +162,16 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         raise ValueError(f"distribution = {distribution!r} is not one of {DISTRIBUTIONS}")
     if potential not in POTENTIALS:
         raise ValueError(f"potential = {potential!r} is not one of {POTENTIALS}")
-    if potential == "body" and contact != "energy":
-        raise ValueError(f"potential = 'body' needs contact = 'energy', not {contact!r}")
+    if potential in ("body", "depth") and contact != "energy":
+        raise ValueError(f"potential = {potential!r} needs contact = 'energy', not {contact!r}")
+    if depth_length is not None and potential != "depth":
+        raise ValueError(f"depth_length = {depth_length!r} applies to potential = 'depth' only, not {potential!r}")
+    if potential == "depth":
+        if distribution != "paper":
+            raise ValueError(f"distribution = {distribution!r}: the depth potential's forces are its exact gradient; "
+                             "leave distribution at its default")
+        _fracture.joint_engines(potential)  # ValueError naming fracturable bodies
+        depth_length = _depth_length(depth_length)  # the depth data: fdem.depth, below
     gx, gy = _plane_vector("gravity", gravity)
     if verlet_dist is None:
         verlet_dist = 0.1 * _element_geometry()[1].min() if _elements() else 0.0
@@ -161,7 +183,12 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
-    if contact == "energy":
+    if contact == "energy" and potential == "depth":
+        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
+                               [Law2_FDemContactGeom_FDemContactPhys_Depth(depthLength=depth_length,
+                                                                           label=ENGINE_LABELS["contact_law"],
+                                                                           **_depth.scene_depth_data())])
+    elif contact == "energy":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
                                [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
                                    variational=distribution == "variational", bodyLevel=potential == "body",
@@ -184,6 +211,19 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
                        label=ENGINE_LABELS["elasticity"]),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=ENGINE_LABELS["newton"]),
     ]
+
+
+def _depth_length(value):
+    """l_ref of the depth potential [m]: ``value`` checked, or the mean reference edge length of the
+    scene's elements."""
+    if value is None:
+        if not _elements():
+            raise ValueError("potential = 'depth' needs depth_length [m] when the scene has no elements yet")
+        return float(_element_geometry()[1].mean())
+    value = float(value)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"depth_length = {value} m must be finite and > 0")
+    return value
 
 
 def _plane_vector(name, value):
