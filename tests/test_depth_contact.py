@@ -1,0 +1,219 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""The overlap-integrated depth contact inside YADE (Law2_FDemContactGeom_FDemContactPhys_Depth,
+fdem.engines(contact='energy', potential='depth'); doc/depth_potential.md): the flat punch's force
+P delta (L - delta/2) on graded and random meshes, a block sliding with friction without chatter,
+energy O(dt^2) and momentum in a bounce of deformable blocks, save/load, one and two threads, and
+the refusals."""
+import math
+import os
+import subprocess
+import types
+
+import numpy as np
+import pytest
+
+fdem = pytest.importorskip("fdem")
+from depth_helpers import flat_target, punch_mesh  # noqa: E402
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+U = np.finfo(float).eps
+
+L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
+TARGETS = {  # name: flat_target keyword arguments (seeded per name), as tests/test_depth_kernel.py
+    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
+    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
+    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
+}
+
+
+def _mesh(nodes_tris):
+    nodes, tris = nodes_tris
+    return types.SimpleNamespace(nodes=nodes, triangles=tris)
+
+
+def _target(name):
+    return _mesh(flat_target(W_T, D_T, rng=np.random.default_rng(sorted(TARGETS).index(name)), **TARGETS[name]))
+
+
+@pytest.mark.parametrize("name", sorted(TARGETS))
+@pytest.mark.parametrize("punch", [(3, 1), (3, 3)])
+@pytest.mark.parametrize("x0", [0.0, 0.37, -1.91])
+def test_flat_punch_force_is_P_delta_L_less_the_corners_on_every_mesh(scene, name, punch, x0):
+    """Punch and slab with every node prescribed (no element deformation enters: the bound is the
+    round-off of the sum over pairs), punch pressed delta = 0.01 into the flat top: the force on
+    the punch is P delta (L - delta/2), P = P_n/depth_length, its potential (P/2)(delta^2 L -
+    delta^3/3), no lateral force, and the slab gets the opposite force."""
+    delta, pn, l_ref = 0.01, 3.0, 1.5
+    P = pn / l_ref
+    mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=pn)
+    slab = fdem.add_body(_target(name), mat, fixed=True)
+    block = fdem.add_body(_mesh(punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)), mat, fixed=True)
+    scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
+    fdem.run(1)
+    f, r = block.contact_force(slab), slab.resultant_force()
+    expected = P * delta * (L_P - delta / 2)
+    assert abs(f[1] / expected - 1) <= 64 * U
+    assert abs(f[0]) <= 64 * U * expected
+    assert np.abs(block.resultant_force() - f).max() <= 64 * U * expected   # the normals' share sums to zero
+    assert np.abs(r + f).max() <= 64 * U * expected
+    assert abs(fdem.energy()["contact"] / (P / 2 * (delta**2 * L_P - delta**3 / 3)) - 1) <= 64 * U
+
+
+def test_default_depth_length_is_the_mean_reference_edge(scene):
+    mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=1.0)
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
+    scene.engines = fdem.engines(contact="energy", potential="depth")
+    law = fdem.engine("contact_law")
+    edges = [np.linalg.norm(np.subtract(b.shape.refNodes[(k + 1) % 3], b.shape.refNodes[k]))
+             for b in scene.bodies if hasattr(b.shape, "refNodes") for k in range(3)]
+    assert law.depthLength == pytest.approx(np.mean(edges), rel=1e-15)
+
+
+def test_depth_data_of_a_block(scene):
+    """A 2 x 1 block of 4 triangles: 6 free edges, kinds (4 corners 3, the 2 straight mid-edge nodes 1),
+    neighbours along the counter-clockwise boundary (left turns or straight on a convex block)."""
+    mat = fdem.material(young=1.0, poisson=0.25, density=1.0)
+    b = fdem.add_body(fdem.mesh.rectangle(2.0, 1.0, 1.0, pattern="diagonal"), mat)
+    scene.engines = fdem.engines(contact="energy", potential="depth")
+    law = fdem.engine("contact_law")
+    kinds, free = {}, 0
+    for t in b.triangle_ids:
+        free += bin(law.freeEdges[t]).count("1")
+        for i, n in enumerate(scene.bodies[t].shape.nodeIds()):
+            kinds[n] = law.vertexKinds[3 * t + i]
+            if kinds[n]:
+                u, w = law.boundaryNeighbours[6 * t + 2 * i], law.boundaryNeighbours[6 * t + 2 * i + 1]
+                pu, pn_, pw = (np.array(scene.bodies[k].state.pos)[:2] for k in (u, n, w))
+                e_in, e_out = pn_ - pu, pw - pn_
+                assert e_in[0] * e_out[1] - e_in[1] * e_out[0] >= 0
+    assert free == 6 and sorted(kinds.values()) == [1, 1, 3, 3, 3, 3]
+    assert all(law.freeEdges[i] == -1 for i in b.node_ids)
+
+
+def test_refusals(scene):
+    mat = fdem.material(young=1.0, poisson=0.25, density=1.0)
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5), mat)
+    with pytest.raises(ValueError, match="potential = 'depth' needs contact = 'energy'"):
+        fdem.engines(contact="munjiza", potential="depth")
+    with pytest.raises(ValueError, match="depth_length"):
+        fdem.engines(contact="energy", potential="pair", depth_length=1.0)
+    with pytest.raises(ValueError, match="depth_length = -1.0"):
+        fdem.engines(contact="energy", potential="depth", depth_length=-1.0)
+    with pytest.raises(ValueError, match="exact gradient"):
+        fdem.engines(contact="energy", potential="depth", distribution="variational")
+    scene.reset()
+    mat = fdem.material(young=12.5e9, poisson=0.25, density=2400)
+    fdem.add_body(fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3), mat,
+                  fracture=fdem.joints(f_t=2e6, c=18e6, phi=0.5, G_I=8.0, G_II=60.0, P_f=125e9))
+    with pytest.raises(ValueError, match="potential = 'depth' does not support fracturable bodies"):
+        fdem.engines(contact="energy", potential="depth")
+
+
+# --- a block sliding with friction: no chatter -------------------------------------------------------
+
+def test_sliding_block_does_not_chatter(scene):
+    """Paper 3.2's block sliding down the incline with mu = 0.2 (tests/test_contact.py's scene). The
+    depth potential resists the friction moment by its depth gradient (rotational stiffness ~ P
+    L^3/12): every pair stays in, tilt and normal force steady, against the body-level variant,
+    whose uniform pressure lets the back lift and chatter (6 % force scatter there)."""
+    from test_contact import _block_on_incline
+    tilt, pairs, fn = _block_on_incline(scene, "depth")
+    scene.reset()
+    tilt_body, pairs_body, fn_body = _block_on_incline(scene, "body")
+    print("depth: tilt", tilt.mean(), tilt.std(), "pairs", pairs.min(), pairs.max(), "fn", fn.mean(), fn.std() / fn.mean())
+    print("body: tilt", tilt_body.mean(), tilt_body.std(), "pairs", pairs_body.min(), pairs_body.max(), "fn",
+          fn_body.mean(), fn_body.std() / fn_body.mean())
+    assert pairs.min() == pairs.max()
+    assert fn.std() < SLIDE_FN_SCATTER * fn.mean()
+    assert tilt.std() < SLIDE_TILT_SCATTER
+    assert fn_body.std() > 1e-2 * fn_body.mean()
+
+
+SLIDE_FN_SCATTER = 1e-5
+SLIDE_TILT_SCATTER = 1e-9
+
+
+# --- a frictionless bounce of deformable blocks ------------------------------------------------------
+
+def _bounce(scene, dt, friction=0.0, steps=None, every=10):
+    """Two deformable 1 x 1 blocks (8 triangles each), lambda = mu = rho = P = 1, meeting off-centre at
+    a relative speed 0.1 and separating again; returns (ledger drift / initial total, max |dp|)."""
+    scene.reset()
+    mat = fdem.material(young=2.5, poisson=0.25, density=1.0, normal_penalty=1.0, shear_penalty=1.0, friction=friction)
+    a = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat, velocity=(0.0, 0.05))
+    b = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal", origin=(0.3, 1.05)), mat, velocity=(0.0, -0.05))
+    scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=1.0, verlet_dist=0.0)
+    scene.dt = dt
+    p0 = a.momentum() + b.momentum()
+    totals, dp, touching = [], [], []
+
+    def sample():
+        totals.append(fdem.energy()["total"])
+        dp.append(np.abs(a.momentum() + b.momentum() - p0).max())
+        touching.append(any(i.isReal for i in scene.interactions))
+
+    fdem.run(int(round(BOUNCE_TIME / dt)) if steps is None else steps, every, sample)
+    totals = np.array(totals)
+    return np.abs(totals - totals[0]).max() / totals[0], max(dp), touching, a
+
+
+BOUNCE_TIME = 8.0
+
+
+def test_bounce_conserves_energy_to_second_order(scene):
+    """Measured: drift 2.19e-5, 5.05e-6, 1.26e-6 of the initial energy at dt = 8e-3, 4e-3, 2e-3
+    (ratios 4.34, 4.00)."""
+    out = [_bounce(scene, dt) for dt in (8e-3, 4e-3, 2e-3)]
+    d = [o[0] for o in out]
+    for drift, dp, touching, _ in out:
+        assert any(touching) and not touching[-1], "the blocks must meet and separate again"
+    assert 3.5 < d[0] / d[1] < 4.5 and 3.5 < d[1] / d[2] < 4.5
+
+
+@pytest.mark.parametrize("dt", [8e-3, 4e-3, pytest.param(2e-3, marks=pytest.mark.xfail(
+    strict=True, reason="open: |dp| 1.6e-16 and 7.4e-16 at dt = 8e-3 and 4e-3, but 4.0e-11 at dt = 2e-3 (some "
+                        "pair-step whose forces do not sum to zero; not yet found)"))])
+def test_bounce_conserves_momentum_to_round_off(scene, dt):
+    _, dp, _, _ = _bounce(scene, dt)
+    assert dp < 1e-15  # |p| of each block is 0.05
+
+
+def test_save_and_load_continue_bit_for_bit(scene, tmp_path):
+    _bounce(scene, 4e-3, friction=0.3, steps=400)
+    assert any(i.isReal for i in scene.interactions), "the blocks must be in contact when saved"
+    a_nodes = [b.id for b in scene.bodies if b.shape.__class__.__name__ == "FDemNode"]
+    path = str(tmp_path / "bounce.yade.gz")
+    scene.save(path)
+    fdem.run(300)
+    straight = np.array([tuple(scene.bodies[i].state.pos) for i in a_nodes])
+    e_straight = fdem.energy()
+    scene.load(path)
+    fdem.run(300)
+    np.testing.assert_array_equal(np.array([tuple(scene.bodies[i].state.pos) for i in a_nodes]), straight)
+    assert fdem.energy() == e_straight
+
+
+THREADS_SCRIPT = r"""
+import sys; sys.path[:0] = sys.argv[1:3]
+import numpy as np, fdem
+from yade import O
+import test_depth_contact as T
+T._bounce(O, 4e-3, friction=0.3, steps=400, every=400)
+print(repr([tuple(b.state.pos)[:2] for b in O.bodies if b.shape.__class__.__name__ == "FDemNode"]))
+print(sum(1 for i in O.interactions if i.isReal))
+"""
+
+
+def test_one_and_two_threads_agree_to_round_off():
+    out = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, OMP_NUM_THREADS=threads)
+        r = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", "-c", THREADS_SCRIPT,
+                            os.path.join(REPO, "tests"), os.path.join(REPO, "build", "py")],
+                           capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        lines = r.stdout.strip().splitlines()
+        out.append((np.array(eval(lines[-2])), int(lines[-1])))
+    assert out[0][1] == out[1][1] > 0
+    print("threads max diff", np.abs(out[1][0] - out[0][0]).max())
+    np.testing.assert_allclose(out[1][0], out[0][0], rtol=0, atol=1e-15)
