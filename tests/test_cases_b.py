@@ -28,7 +28,7 @@ def test_a_model_the_case_cannot_be_built_with_is_refused_by_name(scene, case, m
 
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_every_case_supports_every_fdem_model_and_no_polyhedra_one(case):
-    assert case.MODELS == models.FDEM_MODELS
+    assert tuple(m for m in case.MODELS if m not in models.OPT_IN_MODELS) == models.FDEM_MODELS
 
 
 # --- elastic bar ---------------------------------------------------------------------------------
@@ -125,10 +125,11 @@ def test_mesh_sensitivity_builds_and_gives_the_known_first_force(scene, model):
     expected = {"energy/paper": mesh_sensitivity.scale_notes(mesh_sensitivity.NOTES_A8[(h, 0)]),
                 "energy/variational": mesh_sensitivity.scale_notes(mesh_sensitivity.NOTES_A8[(h, 0)]),
                 "energy/body": mesh_sensitivity.body_level_force(),
+                "energy/depth": mesh_sensitivity.depth_force(),
                 "munjiza": mesh_sensitivity.scale_notes(mesh_sensitivity.NOTES_B4[h])}[model]
-    tolerance = 1e-12 if model == "energy/body" else 2e-3   # the notes give four digits
+    tolerance = 1e-12 if model in ("energy/body", "energy/depth") else 2e-3   # the notes give four digits
     assert fy == pytest.approx(expected, rel=tolerance)
-    if model in ("energy/body", "munjiza"):   # additive over the slide direction; per pair it is not (0.6 %)
+    if model in ("energy/body", "energy/depth", "munjiza"):   # additive over the slide direction; per pair it is not (0.6 %)
         assert abs(fx) < 1e-9 * fy
 
 

@@ -14,7 +14,8 @@ Three models run on every mesh: the paper's per-pair energy-conserving contact (
 energy/paper), its body-level variant ("energy-body", energy/body: one potential
 P_n S_ab^2/(2 S_d,ab) of the summed overlap S_ab of all element pairs of the two bodies, S_d,ab the
 mean of the two bodies' areas, so F = P_n S_ab |grad S_ab| / S_d,ab = 3 MN/m here whatever the
-meshes) and Munjiza's ("munjiza").
+meshes), the overlap-integrated depth potential ("energy-depth", energy/depth: F = P DEPTH (SIDE -
+DEPTH/2), P = P_n/DEPTH_LENGTH, whatever the meshes; doc/depth_potential.md) and Munjiza's ("munjiza").
 
 Measured: the total normal force F_n, the y component of the sum over the real interactions
 between the two bodies of the force on Block-1 (normalForce is the force on body 2 of a pair);
@@ -66,8 +67,9 @@ from fdem import harness
 from fdem.cases import mesh_sensitivity as case
 
 # the runs' names (metrics.json keys) and their models
-MODELS = {"energy": "energy/paper", "energy-body": "energy/body", "munjiza": "munjiza"}
-PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", "munjiza": "fluctuates"}
+MODELS = {"energy": "energy/paper", "energy-body": "energy/body", "energy-depth": "energy/depth", "munjiza": "munjiza"}
+PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", "energy-depth": "(not in the paper)",
+              "munjiza": "fluctuates"}
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 
 
@@ -164,6 +166,7 @@ def main():
         cases, duration, x_start = tuple(case.CASES), case.DURATION, case.X_START
         structured_duration = {h: case.DURATION for h in case.STRUCTURED}
     body_force = case.body_level_force()
+    depth_force = case.depth_force()
     runs, metrics = {}, {"cases": {}, "structured": {}}
     with harness.Stopwatch() as watch:
         for c in cases:
@@ -191,8 +194,8 @@ def main():
             s = metrics["cases"][f"case{c}"][name]
             seg = "/".join("-" if g is None else f"{g['mean']:.3g}" for g in s["segments"])
             rows.append((f"case {c} {case.CASES[c]} {name}: mean [N/m]", s["mean"],
-                         body_force if name == "energy-body" else "", f"segment means {seg}"))
-            rows.append((f"case {c} {name}: fluctuation", s["fluctuation"], 0.0 if name == "energy-body" else "",
+                         {"energy-body": body_force, "energy-depth": depth_force}.get(name, ""), f"segment means {seg}"))
+            rows.append((f"case {c} {name}: fluctuation", s["fluctuation"], 0.0 if name in ("energy-body", "energy-depth") else "",
                          f"(max - min)/mean, max - min = {s['range']:.3g} N/m; paper: {PAPER_SAYS[name]}"))
         s = metrics["cases"][f"case{c}"]
         rows.append((f"case {c} energy: flat-intrusion estimate error", s["energy"]["flat_estimate_max_rel_error"], 0.0,
@@ -204,7 +207,7 @@ def main():
             a = metrics["structured"][f"h={h * 1e3:g}mm,offset=0mm"][name]
             b = metrics["structured"][f"h={h * 1e3:g}mm,offset={h * 500:g}mm"][name]
             ref = {"energy": f"{case.scale_notes(case.NOTES_A8[(h, 0)]):.4g}/{case.scale_notes(case.NOTES_A8[(h, 1)]):.4g}",
-                   "energy-body": f"{body_force:.4g}", "munjiza": f"{case.scale_notes(case.NOTES_B4[h]):.4g}"}[name]
+                   "energy-body": f"{body_force:.4g}", "energy-depth": f"{depth_force:.4g}", "munjiza": f"{case.scale_notes(case.NOTES_B4[h]):.4g}"}[name]
             rows.append((f"structured h={h * 1e3:g} mm {name}: F(t=0) offset 0/h/2", f"{a['initial']:.4g}/{b['initial']:.4g}", ref,
                          "notes A-8 (EC) / analytical / B-4 (Munjiza)"))
             rows.append((f"structured h={h * 1e3:g} mm {name}: mean offset 0/h/2", f"{a['mean']:.4g}/{b['mean']:.4g}",
@@ -212,6 +215,7 @@ def main():
     rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
     harness.report("Mesh-size sensitivity (paper 3.3)", rows)
     metrics.update(quick=bool(args.quick), depth=case.DEPTH, body_level_force_analytical=body_force,
+                   depth_force_analytical=depth_force, depth_length=case.DEPTH_LENGTH,
                    x_start=x_start, duration=duration, dt=case.DT, velocity=case.V0,
                    wall_s=wall, paper_triangles=case.PAPER_TRIANGLES,
                    notes={"A8_scaled": {f"h={h * 1e3:g}mm,offset={k}": case.scale_notes(v)
@@ -233,8 +237,10 @@ def plot(runs, cases, x_start, out):
     for ax, c in zip(axes.ravel(), cases):
         ax2 = ax.twinx()
         e, eb, m = runs[(c, "energy")], runs[(c, "energy-body")], runs[(c, "munjiza")]
+        ed = runs[(c, "energy-depth")]
         ax.plot(e["t"] * 1e3, e["fy"] / 1e6, color="tab:blue", label="proposed (energy-conserving, per pair)")
         ax.plot(eb["t"] * 1e3, eb["fy"] / 1e6, color="tab:green", label="body-level variant (summed overlap)")
+        ax.plot(ed["t"] * 1e3, ed["fy"] / 1e6, color="tab:purple", ls="--", label="depth potential (per pair)")
         ax2.plot(m["t"] * 1e3, m["fy"] / 1e6, color="tab:red", lw=0.8, label="Munjiza (right axis)")
         for k in (1, 2):   # Block-1's right side reaches the border / its left side leaves it
             for xb in (case.SEG * k - case.SIDE, case.SEG * k):

@@ -17,7 +17,8 @@ Analytical values: the per-pair model's flat-intrusion estimate F = P_n DEPTH su
 (notes A3, caution 2: w_i the part of target element i's top side under Block-1, S_d,i the mean
 of the two elements' areas), which depends on the target mesh; and the body-level model's
 F = P_n S_ab |grad S_ab|/S_d,ab = P_n DEPTH SIDE^2/S_d,ab, S_d,ab the mean of the two bodies'
-areas, which does not.
+areas, which does not; and the depth potential's flat punch F = P DEPTH (SIDE - DEPTH/2),
+P = P_n/DEPTH_LENGTH, which does not either (model energy/depth, opt-in: doc/depth_potential.md).
 """
 import numpy as np
 
@@ -40,7 +41,9 @@ BODY_AREAS_MEAN = (SIDE ** 2 + W2 * H2) / 2   # S_d,ab of the body-level model [
 NOTES_A8 = {(2e-3, 0): 0.0705, (2e-3, 1): 0.0637, (5e-3, 0): 0.1299, (5e-3, 1): 0.0975}
 NOTES_B4 = {2e-3: 1.0117, 5e-3: 0.5893}
 
-MODELS = models.FDEM_MODELS
+DEPTH_LENGTH = SIDE             # l_ref of energy/depth [m], one for every mesh (not in the paper)
+
+MODELS = models.FDEM_MODELS + ("energy/depth",)
 
 
 def scale_notes(value, pn=PN):
@@ -101,6 +104,12 @@ def body_level_force(pn=PN):
     return pn * DEPTH * SIDE ** 2 / BODY_AREAS_MEAN
 
 
+def depth_force(pn=PN):
+    """The depth potential's force on Block-1, F = P DEPTH (SIDE - DEPTH/2), P = P_n/DEPTH_LENGTH
+    [N/m], whatever the meshes (its bottom corners take P DEPTH^2/2 off P DEPTH SIDE)."""
+    return pn / DEPTH_LENGTH * DEPTH * (SIDE - DEPTH / 2)
+
+
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=0.0, x_start=X_START,
           velocity=V0):
     """Block-1 at ``x_start`` driven at (``velocity``, 0) over the fixed Block-2 of Table 1's
@@ -124,6 +133,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
     block1 = fdem.add_body(block1_mesh(x_start), mat)
     block1.set_velocity((velocity, 0.0))               # every DOF prescribed: x driven, y held
     step, capped = fdem.capped_dt(DT * dt)
-    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    depth = dict(depth_length=DEPTH_LENGTH) if model == "energy/depth" else {}
+    O.engines = fdem.engines(dt=step, **models.engine_options(model), **depth)
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"block2_triangles": len(mesh2), "block2_top_edges": top_edges(mesh2), "penalty": pn})
