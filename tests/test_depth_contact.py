@@ -115,14 +115,13 @@ def test_sliding_block_does_not_chatter(scene):
     """Paper 3.2's block sliding down the incline with mu = 0.2 (tests/test_contact.py's scene). The
     depth potential resists the friction moment by its depth gradient (rotational stiffness ~ P
     L^3/12): every pair stays in, tilt and normal force steady, against the body-level variant,
-    whose uniform pressure lets the back lift and chatter (6 % force scatter there)."""
+    whose uniform pressure lets the back lift and chatter. Measured: depth 16 pairs throughout, force
+    scatter 1.4e-7, tilt -3.37e-10 rad with scatter 7.3e-16; body-level 12-16 pairs, scatter 6.7 %,
+    tilt -3.6e-9 rad with scatter 2.7e-11."""
     from test_contact import _block_on_incline
     tilt, pairs, fn = _block_on_incline(scene, "depth")
     scene.reset()
     tilt_body, pairs_body, fn_body = _block_on_incline(scene, "body")
-    print("depth: tilt", tilt.mean(), tilt.std(), "pairs", pairs.min(), pairs.max(), "fn", fn.mean(), fn.std() / fn.mean())
-    print("body: tilt", tilt_body.mean(), tilt_body.std(), "pairs", pairs_body.min(), pairs_body.max(), "fn",
-          fn_body.mean(), fn_body.std() / fn_body.mean())
     assert pairs.min() == pairs.max()
     assert fn.std() < SLIDE_FN_SCATTER * fn.mean()
     assert tilt.std() < SLIDE_TILT_SCATTER
