@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""fdem.fractures: the Poisson line network, its blocks, their meshes, against exact expectations."""
+"""fdem.fracture_network: the Poisson line network, its blocks, their meshes, against exact expectations."""
 import itertools
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import shapely.geometry as sg
 
-from fdem import fractures as fr
+from fdem import fracture_network as fr
 from fdem import mesh as fm
 
 # The paper's 4.1 rock mass (10 m x 20 m) at N ~ 100 blocks (notes/applications.md).

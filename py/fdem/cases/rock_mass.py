@@ -5,7 +5,7 @@ nu = 0.27, rho = 2700 kg/m^3, P_n = P_s = 90 GPa, eta = 2.1e6 kg/(m s), g = 9.8 
 dt = 7e-6 s, 2.1 s simulated, 5833 Delaunay triangles of ~0.3 m, block-block friction 0, 0.1,
 0.2, 0.3).
 
-The paper does not give its fracture geometry. Here: :func:`fdem.fractures.network`, an isotropic
+The paper does not give its fracture geometry. Here: :func:`fdem.fracture_network.network`, an isotropic
 Poisson line process of intensity ``P21`` = 1.25 1/m (notes/applications.md: ~100 blocks), seed
 ``SEED`` = 29, slivers merged at the full mesh size 0.3 m: 29 blocks, 5310 triangles at 0.3 m
 (paper: 5833). Seed 0 gives 95 blocks and 5608 triangles, but the sliver merging leaves pinched
@@ -48,9 +48,9 @@ def domain(size=(WIDTH, HEIGHT)):
 
 
 def network(seed=SEED, size=(WIDTH, HEIGHT), intensity=P21):
-    """The fracture network (:class:`fdem.fractures.FractureNetwork`, geometry only) with the
+    """The fracture network (:class:`fdem.fracture_network.FractureNetwork`, geometry only) with the
     slivers merged at the paper's element size."""
-    from .. import fractures
+    from .. import fracture_network as fractures
     return fractures.network(domain(size), intensity, seed, size=SIZE, mesh=False)
 
 
