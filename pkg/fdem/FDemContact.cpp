@@ -18,7 +18,7 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
 	const auto& con = static_cast<const FDemTriangle&>(*s1);
 	const auto& tar = static_cast<const FDemTriangle&>(*s2);
 	if (!con.hasNodes() || !tar.hasNodes()) return false;
-	if (con.joinedTo(I->getId2()) || tar.joinedTo(I->getId1())) return false; // held by an intact joint: no contact
+	if (con.heldTo(I->getId2())) return false; // held by intact joints (joinedWith, vertexNeighbours): no contact
 	auto overlap = fdem::triangleOverlap<Real>(con.currentNodes(), tar.currentNodes());
 	if (!(overlap.area > 0) && !I->isReal()) return false;
 	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemContactGeom);

@@ -114,12 +114,12 @@ void FDemJoints::requireStableTimeStep()
 	throw std::runtime_error(msg.str());
 }
 
-Real FDemJoints::contactPotentialAtOnset(const Entry& e) const
+Real FDemJoints::contactPotentialAtOnset(Body* ba, Body* bb) const
 {
-	const FDemTriangle& a = triangleOf(e.a);
-	const FDemTriangle& b = triangleOf(e.b);
-	const auto*         ma = dynamic_cast<const FDemMat*>(e.a->material.get());
-	const auto*         mb = dynamic_cast<const FDemMat*>(e.b->material.get());
+	const FDemTriangle& a = triangleOf(ba);
+	const FDemTriangle& b = triangleOf(bb);
+	const auto*         ma = dynamic_cast<const FDemMat*>(ba->material.get());
+	const auto*         mb = dynamic_cast<const FDemMat*>(bb->material.get());
 	if (!ma || !mb) return 0;
 	const FDemContactParameters c(*ma, *mb);
 	switch (contactLaw) {
@@ -148,8 +148,43 @@ void FDemJoints::breakJoint(Entry& e)
 		j.modeI += std::max(Real(0), (j.opening[k] - l.peakOpening) / l.softeningOpening);
 		j.modeII += std::max(Real(0), (std::abs(j.slip[k]) - l.peakSlip) / l.softeningSlip);
 	}
-	handoverEnergy += contactPotentialAtOnset(e);
+	handoverEnergy += contactPotentialAtOnset(e.a, e.b);
 	++brokenJoints;
+}
+
+void FDemJoints::releaseVertexPairs(const Entry& e, std::set<std::pair<int, int>>& seen)
+{
+	// Triangle A of the joint (triangles[0]) owns its nodes 0 and 1, the copies of the edge's two vertices.
+	const FDemJoint&    j  = *e.joint;
+	const FDemTriangle& ta = triangleOf(Body::byId(j.triangles[0], scene).get());
+	if (ta.vertexIndex.size() != 3 || ta.cornerJointsEnd.size() != 3) return;
+	for (int n = 0; n < 2; ++n) {
+		int c = 0;
+		while (c < 3 && ta.nodes[c].get() != j.nodes[n].get())
+			++c;
+		if (c == 3) continue;
+		const int v = ta.vertexIndex[c];
+		if (!seen.insert({ ta.discreteBody, v }).second) continue; // this vertex's fan is done this step
+		const int        begin = c == 0 ? 0 : ta.cornerJointsEnd[c - 1];
+		std::set<Body::id_t> fan;
+		bool             intactBefore = true; // every joint at v intact at the start of the step
+		for (int k = begin; k < ta.cornerJointsEnd[c]; ++k) {
+			const auto& jk = static_cast<const FDemJoint&>(*ta.cornerJoints[k]->shape);
+			if (jk.broken && jk.brokenAt != scene->iter) intactBefore = false;
+			fan.insert(jk.triangles[0]);
+			fan.insert(jk.triangles[1]);
+		}
+		if (!intactBefore) continue; // released at an earlier step
+		for (Body::id_t x : fan) {
+			Body*               bx = Body::byId(x, scene).get();
+			const FDemTriangle& tx = triangleOf(bx);
+			for (size_t m = 0; m < tx.vertexNeighbours.size(); ++m) {
+				const int y = tx.vertexNeighbours[m];
+				if (y <= x || tx.vertexIndex.size() != 3 || tx.vertexIndex[tx.vertexNeighbourCorner[m]] != v) continue;
+				handoverEnergy += contactPotentialAtOnset(bx, Body::byId(y, scene).get());
+			}
+		}
+	}
 }
 
 void FDemJoints::action()
@@ -188,6 +223,12 @@ void FDemJoints::action()
 		for (long k = 0; k < n; ++k)
 			if (justBroken[k]) {
 				breakJoint(joints[k]);
+			}
+		// After every breakJoint (brokenAt set): the vertex-neighbour pairs these breaks release.
+		std::set<std::pair<int, int>> seen;
+		for (long k = 0; k < n; ++k)
+			if (justBroken[k]) {
+				releaseVertexPairs(joints[k], seen);
 				justBroken[k] = 0;
 			}
 	}

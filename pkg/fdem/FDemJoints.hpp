@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/GlobalEngine.hpp>
+#include <set>
 #include "FDemJoint.hpp"
 #include "FDemMat.hpp"
 #include "FDemTriangle.hpp"
@@ -38,7 +39,8 @@ private:
 	Real       jointsCriticalDt(bool movingOnly) const;
 	void       requireStableTimeStep();
 	void       breakJoint(Entry& e);
-	Real       contactPotentialAtOnset(const Entry& e) const;
+	Real       contactPotentialAtOnset(Body* a, Body* b) const; // id a < id b
+	void       releaseVertexPairs(const Entry& e, std::set<std::pair<int, int>>& seen);
 
 public:
 	// clang-format off
@@ -49,7 +51,9 @@ public:
 		"(fdem.engines does): a joint that breaks in a step hands its pair to contact in the same step, so the contact's "
 		"potential at the onset is evaluated at the same positions as the joint's last state.\n\n"
 		"Breakage (2 of 3 points failed) removes the pair from both triangles' :yref:`joinedWith<FDemTriangle.joinedWith>`, so "
-		"the contact functors take it from then on. Energy (with :yref:`Omega.trackEnergy`), into :yref:`Scene.energy`: "
+		"the contact functors take it from then on; the first broken joint at a vertex of the original mesh also releases the pairs "
+		"of triangles that share only that vertex (:yref:`vertexNeighbours<FDemTriangle.vertexNeighbours>`), and their contact "
+		"potential at the onset joins ``fdemHandover``. Energy (with :yref:`Omega.trackEnergy`), into :yref:`Scene.energy`: "
 		"``fdemJoint`` the recoverable energy of the intact joints, ``fdemFracture`` the cumulative fracture dissipation "
 		"(work of the tractions minus recoverable energy, the energy a joint held at breakage included), ``fdemHandover`` "
 		"the cumulative contact potential that pairs broken while overlapping start with (energy the ledger gains at the "

@@ -19,7 +19,7 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemPairGeom::go(
 	const auto& a = static_cast<const FDemTriangle&>(*s1);
 	const auto& b = static_cast<const FDemTriangle&>(*s2);
 	if (!a.hasNodes() || !b.hasNodes()) return false;
-	if (a.joinedTo(I->getId2()) || b.joinedTo(I->getId1())) return false; // held by an intact joint: no contact
+	if (a.heldTo(I->getId2())) return false; // held by intact joints (joinedWith, vertexNeighbours): no contact
 	const bool overlapping = fdem::trianglesOverlap<Real>(a.currentNodes(), b.currentNodes());
 	if (!overlapping && !I->isReal()) return false;
 	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemPairGeom);

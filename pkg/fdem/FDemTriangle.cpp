@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemTriangle.hpp"
+#include "FDemJoint.hpp"
 #include <core/Aabb.hpp>
 #include <core/State.hpp>
 #include <sstream>
@@ -8,6 +9,23 @@
 namespace yade {
 
 FDemTriangle::~FDemTriangle() { }
+
+bool FDemTriangle::cornerIntact(int c) const
+{
+	if (cornerJointsEnd.size() != 3) return false;
+	const int begin = c == 0 ? 0 : cornerJointsEnd[c - 1];
+	for (int k = begin; k < cornerJointsEnd[c]; ++k)
+		if (static_cast<const FDemJoint&>(*cornerJoints[k]->shape).broken) return false;
+	return true;
+}
+
+bool FDemTriangle::heldTo(Body::id_t other) const
+{
+	if (joinedTo(other)) return true;
+	for (size_t k = 0; k < vertexNeighbours.size(); ++k)
+		if (vertexNeighbours[k] == other) return cornerIntact(vertexNeighbourCorner[k]);
+	return false;
+}
 
 Real FDemTriangle::referenceArea() const { return fdem::twiceSignedArea<Real>(refNodes[0], refNodes[1], refNodes[2]) / 2; }
 

@@ -31,6 +31,12 @@ public:
 	// True while an intact FDemJoint holds this triangle to triangle body `other`: the contact laws
 	// then refuse the pair (the joint's compression branch resists the overlap instead).
 	bool joinedTo(Body::id_t other) const { return std::find(joinedWith.begin(), joinedWith.end(), other) != joinedWith.end(); }
+	// True while every joint on the mesh edges at corner c (cornerJoints) is intact.
+	bool cornerIntact(int c) const;
+	// True while the contact laws must refuse the pair (this, other) of one fracturable body: an
+	// intact joint holds it (joinedTo), or the two share only a vertex of the original mesh and
+	// every joint at that vertex is intact (see vertexNeighbours).
+	bool heldTo(Body::id_t other) const;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemTriangle, Shape,
 		"Constant-strain triangle of an FDEM deformable body. The element's own body is massless with all DOFs blocked; "
@@ -42,6 +48,16 @@ public:
 		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact, except in a fracturable body (see joinedWith)."))
 		((vector<int>, joinedWith, , , "Body ids of the triangles joined to this one by an intact :yref:`FDemJoint` (fracturable bodies, at most 3): the "
 		                               "contact functors refuse these pairs; :yref:`FDemJoints` removes a pair when its joint breaks."))
+		((vector<int>, vertexIndex, vector<int>(), , "Fracturable bodies: the index in the original mesh of each corner's node (the "
+		                               "triangles around one original node each have their own copy of it)."))
+		((vector<int>, vertexNeighbours, , , "Fracturable bodies: ids of the triangles that share only a vertex of the original mesh with "
+		                               "this one (no edge). The contact functors refuse such a pair while every joint at the shared vertex "
+		                               "is intact (:yref:`cornerJoints<FDemTriangle.cornerJoints>`): the copies of the vertex are then held "
+		                               "together by the joints, and the pair's overlap is of second order in the joints' separations."))
+		((vector<int>, vertexNeighbourCorner, , , "For each of :yref:`vertexNeighbours<FDemTriangle.vertexNeighbours>`, this triangle's corner (0-2) at the shared vertex."))
+		((vector<shared_ptr<Body>>, cornerJoints, , , "Fracturable bodies: the joint bodies on the mesh edges at each corner, corners 0, 1, 2 "
+		                               "concatenated (ends in :yref:`cornerJointsEnd<FDemTriangle.cornerJointsEnd>`)."))
+		((vector<int>, cornerJointsEnd, vector<int>(), , "End offsets in :yref:`cornerJoints<FDemTriangle.cornerJoints>` of corners 0, 1, 2 (empty: none)."))
 		((Matrix3r, stress, Matrix3r::Zero(), Attr::readonly, "Cauchy stress of the last step [Pa] (in-plane 2x2 block; elastic + viscous)."))
 		((Real, strainEnergy, 0, Attr::readonly, "Strain energy A0 W of the last step [J/m]."))
 		((Real, jacobian, 1, Attr::readonly, "J = det F = A/A0 of the last step.")),

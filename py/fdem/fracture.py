@@ -10,11 +10,19 @@ Contact inside a fracturable body. Its triangles get the collider mask ``1 | (k 
 the self bit of ordinary bodies, so YADE's collider pairs them with each other. The contact functors
 refuse a pair while an intact joint holds it (``FDemTriangle.joinedWith``, cleared when the joint
 breaks): the joint's compression branch resists its overlap. Triangles that only share a vertex
-have no joint between them and are left to the contact law: at the start they touch with zero
-overlap (no force; the overlap kernel returns 0 for round-off slivers), and while the joints around
-the vertex are intact their overlap is of second order in the joints' separations (an area ~ o^2,
-a force ~ P_n o^2/h, against P_f o / h of the joints), so they contact exactly when the material
-around the vertex has opened or slid enough for the two triangles to meet.
+(the "vertex neighbours": both incident to one node of the original mesh, each with its own copy
+of it) are refused too while every joint on the mesh edges at that vertex is intact
+(``FDemTriangle.vertexNeighbours``, ``cornerJoints``): the chain of intact joints around the vertex
+then ties all the copies of the vertex to within the joints' separations delta (openings and slips
+at their end points), and two corners of a fan that meet with an angular gap alpha > 0 (at least
+one triangle between them) can overlap only over a region of size ~delta / sin(alpha) next to the
+vertex: area S <= C delta^2, second order, against the joints' first-order forces P_f delta / h.
+The first broken joint at a vertex releases all its vertex-neighbour pairs to contact, and
+FDemJoints books their contact potential at that step into the hand-over (``fdem.energy()
+['handover']``), as for the joint's own pair: the ledger stays exact, and the model simply omits
+the second-order contact of vertex neighbours held by intact joints (doc/notes/fracture.md,
+section 6, for the measured size of what is omitted). Without the rule, these pairs cost the
+overlap kernel every step (12456 pairs in a 1914-triangle body).
 
 Everything is per unit thickness, SI units; angles in radians.
 """
@@ -121,8 +129,53 @@ def add_joints(body, mesh_triangles, jointmat):
     for t, partners in joined.items():
         O.bodies[int(tri_ids[t])].shape.joinedWith = partners
     ids = [int(i) for i in O.bodies.append(joint_bodies)] if joint_bodies else []
+    _set_vertex_neighbours(tri_ids, mesh_triangles, interior_edges(mesh_triangles), ids)
     body.joint_ids = ids
     return ids
+
+
+def vertex_fans(mesh_triangles, edges):
+    """Per node of the mesh, (the (triangle, corner) pairs at it, the indices in ``edges`` (rows of
+    :func:`interior_edges`) of the joints on the edges at it)."""
+    tris = np.asarray(mesh_triangles)
+    corners, joints_at = {}, {}
+    for t, tri in enumerate(tris):
+        for i in range(3):
+            corners.setdefault(int(tri[i]), []).append((t, i))
+    for k, (tA, iA, _tB, _iB) in enumerate(edges):
+        for v in (int(tris[tA, iA]), int(tris[tA, (iA + 1) % 3])):
+            joints_at.setdefault(v, []).append(k)
+    return {v: (c, joints_at.get(v, [])) for v, c in corners.items()}
+
+
+def _set_vertex_neighbours(tri_ids, mesh_triangles, edges, joint_ids):
+    """Fill each triangle's ``vertexIndex``, ``vertexNeighbours`` (+ corners) and ``cornerJoints``:
+    the contact functors refuse a pair of triangles that share only an original vertex while every
+    joint at that vertex is intact (see the module docstring)."""
+    tris = np.asarray(mesh_triangles)
+    edge_partners = {}
+    for tA, _iA, tB, _iB in edges:
+        edge_partners.setdefault(int(tA), set()).add(int(tB))
+        edge_partners.setdefault(int(tB), set()).add(int(tA))
+    fans = vertex_fans(tris, edges)
+    joint_bodies = [O.bodies[i] for i in joint_ids]
+    for t, tri in enumerate(tris):
+        neighbours, neighbour_corner, corner_joints, ends = [], [], [], []
+        partners = edge_partners.get(t, set())
+        for i in range(3):
+            fan, jts = fans[int(tri[i])]
+            for u, _c in fan:
+                if u != t and u not in partners:
+                    neighbours.append(int(tri_ids[u]))
+                    neighbour_corner.append(i)
+            corner_joints.extend(joint_bodies[k] for k in jts)
+            ends.append(len(corner_joints))
+        shape = O.bodies[int(tri_ids[t])].shape
+        shape.vertexIndex = [int(v) for v in tri]
+        shape.vertexNeighbours = neighbours
+        shape.vertexNeighbourCorner = neighbour_corner
+        shape.cornerJoints = corner_joints
+        shape.cornerJointsEnd = ends
 
 
 def joint_engines(potential="pair"):
