@@ -1,0 +1,129 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Throughput of the cohesive joints and the step split of the uniaxial compression test.
+
+    scripts/yade-fdem scripts/bench/joints.py [--quick] [--out DIR] [--sizes L/h,...]
+        [--threads 1,2] [--seconds S] [--repeats R] [--models energy/paper,munjiza]
+
+For each L/h (default 10, 20, 30; --quick: 10, 20), model and thread count, one worker process
+(``scripts/yade-fdem -jT`` on this script with ``--worker``) builds :func:`fdem.cases.uniaxial.build`
+(the paper's dt, plates at 0.5 m/s), loads it for PRELOAD_STRAIN of nominal strain (the plates
+in contact, the specimen stressed, no joint broken yet), then times it twice with
+:func:`fdem.harness.bench.measure`: as built ('vertex rule'), and with every triangle's
+``vertexNeighbours`` cleared ('no rule': pairs of triangles that share only a vertex of the
+original mesh go to the contact functors every step, as before the rule). Reported: joint-steps/s
+of FDemJoints (joints x calls / its time), ms/step, the step split (elements: FDemElasticity;
+joints: FDemJoints; contact: InteractionLoop; YADE's loop: collider, Newton and the rest), the
+interactions (potential and real) the loop visits.
+
+Writes DIR/joints.json (default results/bench) and prints markdown tables.
+"""
+import argparse
+import os
+import sys
+import time
+
+from fdem import harness
+from fdem.cases import uniaxial
+from fdem.harness import bench
+
+SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
+FULL_SIZES = (10, 20, 30)
+QUICK_SIZES = (10, 20)
+SPEED = 0.5
+PRELOAD_STRAIN = 1e-3
+WARMUP_STEPS = 5
+
+
+def _args(argv):
+    p = bench.bench_parser(__doc__.split("\n\n")[0], "comma-separated L/h (default 10,20,30; --quick: 10,20)")
+    bench.add_timing_options(p)
+    p.add_argument("--models", default="energy/paper,munjiza", help="comma-separated contact models")
+    p.add_argument("--model", help=argparse.SUPPRESS)
+    return bench.parse_bench_args(bench.add_worker_options(p), argv)
+
+
+def _split(m):
+    by_class = {}
+    for e in m["engines"]:
+        by_class[e["class"]] = by_class.get(e["class"], 0.0) + (e["share"] or 0.0)
+    elements = by_class.pop("FDemElasticity", 0.0)
+    joints = by_class.pop("FDemJoints", 0.0)
+    contact = by_class.pop("InteractionLoop", 0.0)
+    return {"elements": elements, "joints": joints, "contact": contact, "yade_loop": sum(by_class.values())}
+
+
+def _case(target_s, probe_s, repeats):
+    from yade import O
+    m = bench.measure(target_s, probe_s, repeats, WARMUP_STEPS)[0]
+    j = bench.engine_entry(m, "FDemJoints")
+    n_joints = sum(1 for b in O.bodies if type(b.shape).__name__ == "FDemJoint")
+    return {**m, "split": _split(m), "joint_steps_per_s": n_joints * j["count"] / j["time_s"] if j["time_s"] else None,
+            "interactions": len(O.interactions), "real_interactions": O.interactions.countReal()}
+
+
+def worker(a):
+    import fdem
+    from yade import O
+    target, probe = bench.run_lengths(a.seconds, a.quick)
+    scene = uniaxial.build(a.model, L_over_h=a.size, plate_speed=SPEED)
+    steps = int(PRELOAD_STRAIN * uniaxial.HEIGHT / (2 * SPEED * O.dt))
+    fdem.run(steps)
+    rec = {"L_over_h": a.size, "model": a.model, "threads": O.numThreads, "triangles": scene.info["triangles"],
+           "joints": scene.info["joints"], "dt": O.dt, "preload_steps": steps,
+           "broken": int(fdem.fracture.joints_engine().brokenJoints)}
+    rec["rule"] = _case(target, probe, a.repeats)
+    sample = scene["sample"]
+    for t in sample.triangle_ids:
+        sh = O.bodies[t].shape
+        sh.vertexNeighbours = []
+        sh.vertexNeighbourCorner = []
+    rec["no_rule"] = _case(target, probe, a.repeats)
+    bench.emit(rec)
+
+
+def _row(rec, key):
+    c = rec[key]
+    s = c["split"]
+    return [rec["L_over_h"], f"{rec['triangles']:,}", f"{rec['joints']:,}", rec["model"], rec["threads"],
+            "vertex rule" if key == "rule" else "no rule", f"{c['step_s'] * 1e3:.3f}",
+            harness.fmt_rate(c["joint_steps_per_s"]), harness.fmt_pct(s["elements"]), harness.fmt_pct(s["joints"]),
+            harness.fmt_pct(s["contact"]), harness.fmt_pct(s["yade_loop"]), f"{c['interactions']:,}",
+            f"{c['real_interactions']:,}"]
+
+
+def parent(a):
+    sizes = bench.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
+    model_list = [m for m in a.models.split(",") if m]
+    info = harness.machine_info()
+    extra = ["--out", a.out, "--repeats", a.repeats] + (["--quick"] if a.quick else []) \
+        + (["--seconds", a.seconds] if a.seconds else [])
+    records = []
+    t_all = time.perf_counter()
+    for n in sizes:
+        for model in model_list:
+            for j in a.threads:
+                rec = bench.run_worker(SCRIPT, ["--worker", "--size", n, "--model", model, *extra], j, timeout=1800)
+                records.append(rec)
+                print(f"L/h {n} {model} threads {j}: {rec['rule']['step_s'] * 1e3:.3f} ms/step with the vertex rule, "
+                      f"{rec['no_rule']['step_s'] * 1e3:.3f} without ({rec['worker_wall_s']:.1f} s)", flush=True)
+    table = harness.markdown_table(
+        ["L/h", "triangles", "joints", "model", "threads", "contact rule", "ms/step", "joint-steps/s", "elements",
+         "joints", "contact", "YADE loop", "interactions", "real"],
+        [_row(r, k) for r in records for k in ("no_rule", "rule")])
+    out, path = bench.write_results(
+        a.out, "joints", "joint-steps/s and the uniaxial-compression step split, with and without the vertex-neighbour rule",
+        {"quick": a.quick, "repeats": a.repeats, "sizes": sizes, "threads": a.threads, "models": model_list,
+         "seconds": a.seconds, "plate_speed": SPEED, "preload_strain": PRELOAD_STRAIN}, info, t_all, records)
+    print()
+    print(table)
+    print(f"\nbest of {a.repeats} timed runs; split from one more run with O.timingEnabled; "
+          f"load = see joints.json ({info['nproc']} CPUs)")
+    print(f"\nwrote {path} ({info['cpu_model']}, {info['nproc']} CPUs, {out['total_wall_s']:.0f} s)")
+
+
+def main(argv):
+    a = _args(argv)
+    bench.dispatch(a, worker, parent)
+
+
+bench.run_script(main)

@@ -1,0 +1,178 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Paper section 3.6, uniaxial compression (Figs. 11-12, Table 2): stress-strain curves of a
+fracturable 50 x 100 mm specimen between two rigid plates closing at 0.05 m/s each (the case
+fdem.cases.uniaxial), for the energy-conserving and Munjiza contacts; the peak strength against the
+Mohr-Coulomb bound 2 c cos(phi) / (1 - sin(phi)) = 62.4 MPa (a bound, not a target); the crack
+pattern at the peak and after; r_effi = wall time to the peak with Munjiza / with the
+energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70), with each
+engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
+
+--quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
+range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
+recommended step of fdem.time_steps() at that mesh, 7.7e-8 s). The full mode runs every L/h at the
+paper's 0.05 m/s; its wall time is estimated (printed) before it starts.
+
+Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR]
+"""
+import time
+
+import numpy as np
+
+import fdem
+from fdem import harness
+from fdem.cases import uniaxial
+
+QUICK_SPEED = 0.5
+QUICK_DT_FACTOR = 4.0         # quick: 6e-8 s, below fdem.time_steps()['recommended'] (7.7e-8 s at L/h = 10)
+MODELS = (("energy/paper", "energy-conserving"), ("munjiza", "Munjiza"))
+SAMPLES_PER_MM = 400          # stress samples per mm of plate closure
+POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction of the peak ...
+MAX_STRAIN = 0.02             # ... or at this nominal strain
+
+
+def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN):
+    """One UC run to past the peak; returns its series, peak, timings and crack snapshots."""
+    from yade import O
+    from fdem.harness import bench
+    scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed)
+    sample = scene["sample"]
+    closure_per_step = 2 * plate_speed * O.dt
+    every = max(1, int(round(1e-3 / SAMPLES_PER_MM / closure_per_step)))
+    O.timingEnabled = True
+    bench.reset_engine_times()
+    fdem.run(1)
+    e0 = fdem.energy()
+    ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+    s = {k: [] for k in ("t", "strain", "stress", "broken", "ledger", "wall")}
+    peak = {"stress": -np.inf}
+    wall = 0.0
+    while True:
+        wall += fdem.run(every).wall
+        sigma = uniaxial.axial_stress(scene)
+        e = fdem.energy()
+        s["t"].append(O.time)
+        s["strain"].append(uniaxial.strain(O.time, plate_speed))
+        s["stress"].append(sigma)
+        s["broken"].append(int(fdem.fracture.joints_engine().brokenJoints))
+        s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
+        s["wall"].append(wall)
+        if sigma > peak["stress"]:
+            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "time": O.time,
+                    "engines": bench.engine_times(), "broken": s["broken"][-1]}
+        if (peak["stress"] > 0 and sigma < POST_PEAK_DROP * peak["stress"]) or s["strain"][-1] > max_strain:
+            break
+    cracks = sample.cracks()
+    nodes = np.array([[b.state.pos[0], b.state.pos[1]] for b in (O.bodies[i] for i in sample.node_ids)])
+    tri = np.arange(len(nodes)).reshape(-1, 3)
+    engines = peak["engines"]
+    loop = sum(x["time_s"] for x in engines)
+    shares = {x["name"]: x["time_s"] / loop for x in engines} if loop > 0 else {}
+    out = {k: np.array(v) for k, v in s.items()}
+    out.update(model=model, L_over_h=L_over_h, triangles=scene.info["triangles"], joints=scene.info["joints"],
+               dt=scene.dt, capped=scene.capped, peak=peak, shares=shares, steps_to_peak=peak["iter"],
+               step_s=peak["wall"] / max(1, peak["iter"]), cracks=cracks, nodes=nodes, tri=tri,
+               time_steps=scene.info["time_steps"], ledger_scale=float(np.max(np.abs(
+                   np.array([fdem.energy()["boundary_work"]])))))
+    return out
+
+
+def crack_lines(run, up_to_iter=None):
+    """Broken joints as segments (A's edge, current positions), those broken by ``up_to_iter``."""
+    return [c["nodes"][:2] for c in run["cracks"] if up_to_iter is None or c["iteration"] <= up_to_iter]
+
+
+def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057):
+    """Estimated wall time [s] of the full mode from a measured cost per triangle-step: every L/h
+    for both models to ~1.3x the peak strain at the paper's speed and dt."""
+    total = 0.0
+    for n in L_over_h_list:
+        tri = 2.3 * (uniaxial.WIDTH * uniaxial.HEIGHT) / uniaxial.element_size(n) ** 2
+        steps = 1.3 * peak_strain * uniaxial.HEIGHT / (2 * uniaxial.PLATE_SPEED * uniaxial.DT)
+        total += 2 * tri * steps * step_s_per_triangle
+    return total
+
+
+def main():
+    args = harness.parse_args(__doc__.splitlines()[0])
+    speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
+    series = (10,) if args.quick else uniaxial.L_OVER_H_SERIES
+    ucs = uniaxial.mohr_coulomb_ucs()
+    runs = {}
+    t_start = time.perf_counter()
+    for n in series:
+        for model, _name in MODELS:
+            r = simulate(model, n, speed, QUICK_DT_FACTOR if args.quick else 1.0)
+            runs[(model, n)] = r
+            print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
+                  f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s "
+                  f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
+    first = runs[(MODELS[0][0], series[0])]
+    per_tri = first["step_s"] / first["triangles"]
+    full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])
+    r_effi = {n: runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series}
+    rows = [("Mohr-Coulomb bound [MPa]", ucs / 1e6, 62.4, "2 c cos(phi)/(1 - sin(phi)), a bound, not a target")]
+    for n in series:
+        for model, name in MODELS:
+            r = runs[(model, n)]
+            rows += [(f"L/h={n} {name}: peak [MPa]", r["peak"]["stress"] / 1e6, "", "Fig. 12"),
+                     (f"L/h={n} {name}: peak strain [%]", r["peak"]["strain"] * 100, 0.57, "notes' estimate"),
+                     (f"L/h={n} {name}: ledger drift / W_b", float(np.max(np.abs(r["ledger"]))) / r["ledger_scale"], 0.0,
+                      "max |E + D - W - E0| / W_b")]
+        rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
+                     "wall to peak, Munjiza / energy-conserving"))
+    rows += [("dt [s]", first["dt"], uniaxial.DT, "capped" if first["capped"] else (f"{QUICK_DT_FACTOR:g} x the paper's" if args.quick else "paper's")),
+             ("critical_combined [s]", first["time_steps"].get("critical_combined", float("nan")), "", "fdem.time_steps"),
+             ("plate speed [m/s]", speed, uniaxial.PLATE_SPEED, "quick: faster" if args.quick else ""),
+             ("full mode estimate [h]", full_estimate / 3600, "", "from this run's cost per triangle-step")]
+    harness.report("Uniaxial compression (paper 3.6)", rows)
+    for (model, n), r in runs.items():
+        print(f"engine shares to peak, L/h = {n} {model}: " + ", ".join(f"{k} {v:.1%}" for k, v in r["shares"].items()))
+    metrics = {"quick": bool(args.quick), "plate_speed": speed, "mohr_coulomb_ucs": ucs, "dt": first["dt"],
+               "time_steps": first["time_steps"], "r_effi": {str(n): r_effi[n] for n in series},
+               "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "full_mode_estimate_s": full_estimate,
+               "wall_s": time.perf_counter() - t_start, "runs": []}
+    for (model, n), r in runs.items():
+        metrics["runs"].append({
+            "model": model, "L_over_h": n, "triangles": r["triangles"], "joints": r["joints"],
+            "peak_stress": r["peak"]["stress"], "peak_strain": r["peak"]["strain"], "steps_to_peak": r["steps_to_peak"],
+            "wall_to_peak_s": r["peak"]["wall"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
+            "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
+            "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["ledger_scale"],
+            "engine_shares": r["shares"],
+            "modes": {m: sum(1 for c in r["cracks"] if c["mode"] == m) for m in ("I", "II", "mixed")}})
+    harness.write_metrics(args.out, metrics)
+    plot(runs, series, ucs, args.out)
+
+
+def plot(runs, series, ucs, out):
+    plt = harness.pyplot()
+    from matplotlib.collections import LineCollection
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for (model, n), r in runs.items():
+        ax.plot(r["strain"] * 100, r["stress"] / 1e6, label=f"{dict(MODELS)[model]}, L/h = {n}")
+    ax.axhline(ucs / 1e6, color="k", ls="--", label="Mohr-Coulomb bound")
+    ax.set(xlabel="axial strain [%]", ylabel="axial stress [MPa]", title="Stress-strain (Fig. 12)")
+    ax.legend(fontsize=8)
+    harness.save_figure(fig, out, "uniaxial_stress_strain")
+    n = series[-1]
+    fig, axes = plt.subplots(1, 4, figsize=(12, 6))
+    for k, (model, name) in enumerate(MODELS):
+        r = runs[(model, n)]
+        for j, (when, it) in enumerate((("at peak", r["peak"]["iter"]), ("end", None))):
+            a = axes[2 * k + j]
+            a.triplot(r["nodes"][:, 0] * 1e3, r["nodes"][:, 1] * 1e3, r["tri"], color="0.8", lw=0.3)
+            lines = [seg * 1e3 for seg in crack_lines(r, it)]
+            a.add_collection(LineCollection(lines, colors="r", linewidths=1.2))
+            a.set(aspect="equal", title=f"{name} {when}\n({len(lines)} broken)", xlabel="x [mm]")
+    harness.save_figure(fig, out, "uniaxial_cracks")
+    if len(series) > 1:
+        fig, ax = plt.subplots(figsize=(5, 4))
+        ax.plot(series, [runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series], "o-")
+        ax.axhline(uniaxial.PAPER_R_EFFI_70, color="k", ls="--", label="paper at L/h = 70")
+        ax.set(xlabel="L/h", ylabel="r_effi", title="Efficiency (Fig. 11c)")
+        ax.legend()
+        harness.save_figure(fig, out, "uniaxial_r_effi")
+
+
+if __name__ == "__main__":
+    main()
