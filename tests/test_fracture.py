@@ -181,6 +181,7 @@ LEDGER_REL_TEAR = 5e-3      # ledger drift / initial energy, tearing block at th
 THREADS_ATOL = 1e-16        # node positions [m], one vs two OpenMP threads (measured 7.4e-18: the order of the force sums)
 HANDOVER_JUMP = 1e-4         # ledger jump at the hand-over step / hand-over energy (measured 4.4e-5, 1.3e-5 Munjiza)
 LEDGER_REL_IMPACT = 1.5e-3   # ledger drift / initial energy, block cracking under impact (measured 7.3e-4)
+LEDGER_REL_SQUEEZE = 2e-3   # ledger drift / boundary work, UC at L/h = 5 to past the peak (measured 6.4e-4 at dt = 6e-8 s)
 BAR_ABS = 0.02              # E_app/E of the jointed bar vs the notes' fit 1/(1 + 2.1 E/P_f) (measured 0.8385 vs 0.8264)
 
 
@@ -426,3 +427,61 @@ def test_energy_ledger_closes_while_a_block_cracks_under_impact(scene):
     assert len(block.cracks()) > 0 and e["fracture"] > 0
     assert block.velocity()[1] > 0  # it bounced
     assert worst < LEDGER_REL_IMPACT * start
+
+
+# --- vertex neighbours ----------------------------------------------------------------------------
+
+def test_vertex_neighbours_are_the_triangles_sharing_only_an_original_vertex(scene):
+    """Each triangle lists the triangles that share exactly one node of the original mesh with it
+    (symmetrically, with its corner at that node), and per corner the joints on the mesh edges at
+    that node."""
+    import fdem
+    mesh = fdem.mesh.rectangle(4e-3, 3e-3, 1e-3, pattern="delaunay")
+    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem))
+    tris, ids = np.asarray(mesh.triangles), list(body.triangle_ids)
+    joint_edges = [tuple(sorted(int(v) for v in scene.bodies[i].shape.triangles)) for i in body.joint_ids]
+    for t, tri in enumerate(tris):
+        sh = scene.bodies[ids[t]].shape
+        assert list(sh.vertexIndex) == [int(v) for v in tri]
+        expected = sorted((ids[u], i) for u, other in enumerate(tris) for i in range(3)
+                          if len(set(tri) & set(other)) == 1 and tri[i] in set(other))
+        assert sorted(zip(sh.vertexNeighbours, sh.vertexNeighbourCorner)) == expected
+        ends = [0] + list(sh.cornerJointsEnd)
+        for i in range(3):
+            at_vertex = sorted(k for k, (a, b) in enumerate(joint_edges)
+                               if tri[i] in set(tris[ids.index(a)]) & set(tris[ids.index(b)]))
+            got = sorted(body.joint_ids.index(j.id) for j in sh.cornerJoints[ends[i]:ends[i + 1]])
+            assert got == at_vertex
+        for u in sh.vertexNeighbours:  # symmetric
+            assert ids[t] in scene.bodies[u].shape.vertexNeighbours
+
+
+def test_no_contact_inside_an_intact_body_and_vertex_pairs_released_after_breakage(scene):
+    """A fracturable block squeezed between two plates before any joint breaks has no real
+    contact between its own triangles (the joints hold edge and vertex neighbours); once it cracks,
+    the ledger still closes (the vertex pairs' onset potential is booked as hand-over) to the
+    integration error of breakage (first order in dt, as test_energy_ledger_closes_while_a_crack_forms)."""
+    import fdem
+    from fdem.cases import uniaxial
+    sc = uniaxial.build("energy/paper", dt=4.0, L_over_h=5, plate_speed=0.5)
+    own = set(sc["sample"].triangle_ids)
+
+    def inner_real():
+        return sum(1 for I in scene.interactions if I.isReal and I.id1 in own and I.id2 in own)
+
+    fdem.run(1)
+    e0 = fdem.energy()
+    start = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+    fdem.run(3000)  # 0.18 % strain, 19 MPa: loaded, nothing broken yet
+    assert fdem.fracture.joints_engine().brokenJoints == 0
+    assert inner_real() == 0
+    e = fdem.energy()
+    assert e["contact"] > 0 and e["joint"] > 0
+    worst = 0.0
+    for _ in range(60):  # to 1.2 % strain: past the peak (~0.66 %), cracked
+        fdem.run(150)
+        e = fdem.energy()
+        worst = max(worst, abs(e["total"] + e["dissipated"] - e["boundary_work"] - start))
+    assert fdem.fracture.joints_engine().brokenJoints > 0
+    assert inner_real() > 0  # fragments touch
+    assert worst < LEDGER_REL_SQUEEZE * e["boundary_work"], (worst, e["boundary_work"])

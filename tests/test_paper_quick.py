@@ -6,6 +6,19 @@ import subprocess
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+# Uniaxial compression, quick (L/h = 10, 0.5 m/s, dt 6e-8 s): peak / Mohr-Coulomb bound measured
+# 0.866 (energy-conserving) and 0.870 (Munjiza) at 0.50 % strain. The bound of the joints' envelope
+# is an upper estimate (the shear process zone is under-resolved and cracks start in tension at
+# the stress concentrations), so the band is wide below it and tight above it.
+UC_PEAK_BAND = (0.7, 1.05)
+# E + D - W_boundary drifts by 6.1e-4 of W_boundary (quick UC), 3.2e-4 (quick Brazilian), all of
+# it at breakage: the integration error of the joints' breakage, first order in dt (measured at
+# L/h = 5: 6.4e-4 at dt = 6e-8 s, 1.67e-4 at 1.5e-8 s).
+UC_LEDGER_REL = 1.5e-3
+# Brazilian splitting strength / f_t, measured 1.83 (D/h = 12) and 2.06 (D/h = 20): flat plates
+# spread the load over a contact width; "of the order of f_t".
+BRAZILIAN_BAND = (0.8, 3.0)
+
 
 def quick_metrics(name, tmp_path):
     out = tmp_path / name
@@ -118,3 +131,29 @@ def test_rock_mass_collapse_4_1(tmp_path):
     d = c3["vs_first"]
     assert d["mismatch_rel"] < 1e-3  # the friction + viscous works account for the difference
     assert d["friction_work_difference"] > 0.5 * d["lost_difference"]  # and friction is most of it
+
+
+def test_uniaxial_compression_3_6(tmp_path):
+    """Quick 3.6 (L/h = 10, plates at 0.5 m/s each, the paper's dt), both contacts: the stress
+    peaks and falls, the peak lies in BAND (measured, see the comments) below the Mohr-Coulomb
+    bound, joints break, and the ledger E + D - W_boundary closes to the integration error."""
+    m = quick_metrics("uniaxial_compression", tmp_path)
+    ucs = m["mohr_coulomb_ucs"]
+    assert abs(ucs - 62.35e6) < 0.01e6
+    for r in m["runs"]:
+        assert r["final_stress"] < 0.75 * r["peak_stress"]  # a peak exists: the stress falls after it
+        assert UC_PEAK_BAND[0] * ucs < r["peak_stress"] < UC_PEAK_BAND[1] * ucs, r
+        assert r["broken_at_peak"] > 0 and r["broken_at_end"] > r["broken_at_peak"]  # cracks form and grow
+        assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r
+    assert m["r_effi"]["10"] > 0
+
+
+def test_brazilian_disc(tmp_path):
+    """Quick Brazilian disc (D/h = 12, 20; 0.5 m/s): the splitting strength 2 P / (pi D) is of the
+    order of f_t, the disc cracks near its loaded diameter (most broken joints within 0.2 R of it:
+    measured 16 of 25, 47 of 54), and the ledger closes."""
+    m = quick_metrics("brazilian_disc", tmp_path)
+    for r in m["runs"]:
+        assert BRAZILIAN_BAND[0] < r["sigma_t_over_f_t"] < BRAZILIAN_BAND[1], r
+        assert r["broken_at_end"] > 0 and r["central_cracks"] > 0.5 * r["broken_at_end"], r
+        assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r

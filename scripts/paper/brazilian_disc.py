@@ -1,0 +1,102 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Brazilian disc (not in the paper; the case fdem.cases.brazilian): a 50 mm disc of the paper's
+Table 2 rock between two rigid plates closing at 0.05 m/s each; the splitting strength
+sigma_t = 2 P / (pi D t) (t = 1) against the tensile strength f_t = 2 MPa, and the central
+vertical crack (broken joints near the loaded diameter), for two mesh sizes (D/h = 20, 40).
+
+--quick: D/h = 12 and 20, plates at QUICK_SPEED = 0.5 m/s each (the quasi-static limit of the
+literature for FDEM tests) and 2 x the paper's dt (3e-8 s), the energy-conserving contact only.
+
+Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR]
+"""
+import numpy as np
+
+import fdem
+from fdem import harness
+from fdem.cases import brazilian, uniaxial
+
+QUICK_SPEED = 0.5
+QUICK_DT_FACTOR = 2.0       # quick: 3e-8 s (below fdem.time_steps()['recommended'] at D/h = 20)
+QUICK_SIZES = (12, 20)
+POST_PEAK_DROP = 0.5
+MAX_CLOSURE = 5e-4          # [m], a stop if the load never drops
+SAMPLES_PER_UM = 1          # load samples per micrometre of closure
+CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
+
+
+def simulate(model, D_over_h, plate_speed, dt_factor=1.0):
+    from yade import O
+    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed)
+    recommended = scene.info["time_steps"]["recommended"]
+    every = max(1, int(round(1e-6 / SAMPLES_PER_UM / (2 * plate_speed * O.dt))))
+    fdem.run(1)
+    e0 = fdem.energy()
+    ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+    s = {k: [] for k in ("closure", "load", "broken", "ledger")}
+    peak = {"load": -np.inf}
+    wall = 0.0
+    while True:
+        wall += fdem.run(every).wall
+        p = brazilian.load(scene)
+        e = fdem.energy()
+        s["closure"].append(2 * plate_speed * O.time)
+        s["load"].append(p)
+        s["broken"].append(int(fdem.fracture.joints_engine().brokenJoints))
+        s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
+        if p > peak["load"]:
+            peak = {"load": p, "closure": s["closure"][-1], "iter": O.iter, "broken": s["broken"][-1]}
+        if (peak["load"] > 0 and p < POST_PEAK_DROP * peak["load"]) or s["closure"][-1] > MAX_CLOSURE:
+            break
+    cracks = scene["disc"].cracks()
+    mids = np.array([c["nodes"][:2].mean(axis=0) for c in cracks]).reshape(-1, 2)
+    central = int(np.sum(np.abs(mids[:, 0]) < CENTRAL_BAND * brazilian.DIAMETER / 2)) if len(mids) else 0
+    nodes = np.array([[b.state.pos[0], b.state.pos[1]] for b in (O.bodies[i] for i in scene["disc"].node_ids)])
+    out = {k: np.array(v) for k, v in s.items()}
+    out.update(model=model, D_over_h=D_over_h, triangles=scene.info["triangles"], joints=scene.info["joints"],
+               peak=peak, sigma_t=brazilian.splitting_strength(peak["load"]), cracks=cracks, central=central,
+               nodes=nodes, wall=wall, boundary_work=fdem.energy()["boundary_work"], dt=scene.dt,
+               recommended_dt=recommended)
+    return out
+
+
+def main():
+    args = harness.parse_args(__doc__.splitlines()[0])
+    speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
+    sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
+    models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
+    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0) for n in sizes for m in models]
+    rows = []
+    for r in runs:
+        rows += [(f"D/h={r['D_over_h']} {r['model']}: sigma_t [MPa]", r["sigma_t"] / 1e6, uniaxial.F_T / 1e6,
+                  "2 P / (pi D) against f_t"),
+                 (f"D/h={r['D_over_h']} {r['model']}: broken joints", len(r["cracks"]), "", f"{r['central']} central"),
+                 (f"D/h={r['D_over_h']} {r['model']}: ledger drift / W_b",
+                  float(np.max(np.abs(r["ledger"]))) / r["boundary_work"], 0.0, "")]
+    harness.report("Brazilian disc", rows)
+    harness.write_metrics(args.out, {
+        "quick": bool(args.quick), "plate_speed": speed, "f_t": uniaxial.F_T, "dt": runs[0]["dt"],
+        "recommended_dt": [r["recommended_dt"] for r in runs],
+        "runs": [{"model": r["model"], "D_over_h": r["D_over_h"], "triangles": r["triangles"], "joints": r["joints"],
+                  "peak_load": r["peak"]["load"], "sigma_t": r["sigma_t"], "sigma_t_over_f_t": r["sigma_t"] / uniaxial.F_T,
+                  "peak_closure": r["peak"]["closure"], "broken_at_peak": r["peak"]["broken"],
+                  "broken_at_end": len(r["cracks"]), "central_cracks": r["central"],
+                  "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["boundary_work"],
+                  "wall_s": r["wall"]} for r in runs]})
+    plt = harness.pyplot()
+    from matplotlib.collections import LineCollection
+    fig, ax = plt.subplots(1, 1 + len(runs), figsize=(4 + 4 * len(runs), 4))
+    for r in runs:
+        ax[0].plot(r["closure"] * 1e6, r["load"] / 1e3, label=f"D/h = {r['D_over_h']} {r['model']}")
+    ax[0].axhline(np.pi * brazilian.DIAMETER * uniaxial.F_T / 2 / 1e3, color="k", ls="--", label="P at sigma_t = f_t")
+    ax[0].set(xlabel="plate closure [um]", ylabel="load P [kN/m]", title="Load")
+    ax[0].legend(fontsize=7)
+    for a, r in zip(ax[1:], runs):
+        tri = np.arange(len(r["nodes"])).reshape(-1, 3)
+        a.triplot(r["nodes"][:, 0] * 1e3, r["nodes"][:, 1] * 1e3, tri, color="0.8", lw=0.3)
+        a.add_collection(LineCollection([c["nodes"][:2] * 1e3 for c in r["cracks"]], colors="r", linewidths=1.2))
+        a.set(aspect="equal", title=f"D/h = {r['D_over_h']}: {len(r['cracks'])} broken", xlabel="x [mm]")
+    harness.save_figure(fig, args.out, "brazilian_disc")
+
+
+if __name__ == "__main__":
+    main()
