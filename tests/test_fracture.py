@@ -485,3 +485,9 @@ def test_no_contact_inside_an_intact_body_and_vertex_pairs_released_after_breaka
     assert fdem.fracture.joints_engine().brokenJoints > 0
     assert inner_real() > 0  # fragments touch
     assert worst < LEDGER_REL_SQUEEZE * e["boundary_work"], (worst, e["boundary_work"])
+    for t in own:  # the per-corner cache FDemJoints keeps agrees with the joints
+        sh = scene.bodies[t].shape
+        ends = [0] + list(sh.cornerJointsEnd)
+        joints_at = list(sh.cornerJoints)
+        assert list(sh.cornerOpen) == [int(any(j.shape.broken for j in joints_at[ends[c]:ends[c + 1]])) for c in range(3)]
+    assert any(any(scene.bodies[t].shape.cornerOpen) for t in own)

@@ -44,6 +44,16 @@ void FDemJoints::rebuildCache()
 		if (joint->broken) ++brokenJoints;
 	}
 	justBroken.assign(joints.size(), 0);
+	// The triangles' per-corner cache of "a joint at this vertex has broken" (FDemTriangle.cornerOpen),
+	// from the joints themselves (a loaded scene, joints added or broken before this engine ran).
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape) continue;
+		auto tri = dynamic_cast<FDemTriangle*>(b->shape.get());
+		if (!tri || tri->cornerJointsEnd.size() != 3) continue;
+		tri->cornerOpen.assign(3, 0);
+		for (int c = 0; c < 3; ++c)
+			tri->cornerOpen[c] = tri->cornerJointsIntact(c) ? 0 : 1;
+	}
 	contactLaw      = findContactLaw();
 	cachedBodyCount = scene->bodies->size();
 	updateCriticalDt();
@@ -176,8 +186,10 @@ void FDemJoints::releaseVertexPairs(const Entry& e, std::set<std::pair<int, int>
 		}
 		if (!intactBefore) continue; // released at an earlier step
 		for (Body::id_t x : fan) {
-			Body*               bx = Body::byId(x, scene).get();
-			const FDemTriangle& tx = triangleOf(bx);
+			Body*         bx = Body::byId(x, scene).get();
+			FDemTriangle& tx = triangleOf(bx);
+			for (int cx = 0; cx < 3 && tx.cornerOpen.size() == 3 && tx.vertexIndex.size() == 3; ++cx)
+				if (tx.vertexIndex[cx] == v) tx.cornerOpen[cx] = 1;
 			for (size_t m = 0; m < tx.vertexNeighbours.size(); ++m) {
 				const int y = tx.vertexNeighbours[m];
 				if (y <= x || tx.vertexIndex.size() != 3 || tx.vertexIndex[tx.vertexNeighbourCorner[m]] != v) continue;

@@ -10,7 +10,7 @@ namespace yade {
 
 FDemTriangle::~FDemTriangle() { }
 
-bool FDemTriangle::cornerIntact(int c) const
+bool FDemTriangle::cornerJointsIntact(int c) const
 {
 	if (cornerJointsEnd.size() != 3) return false;
 	const int begin = c == 0 ? 0 : cornerJointsEnd[c - 1];

@@ -31,8 +31,10 @@ public:
 	// True while an intact FDemJoint holds this triangle to triangle body `other`: the contact laws
 	// then refuse the pair (the joint's compression branch resists the overlap instead).
 	bool joinedTo(Body::id_t other) const { return std::find(joinedWith.begin(), joinedWith.end(), other) != joinedWith.end(); }
-	// True while every joint on the mesh edges at corner c (cornerJoints) is intact.
-	bool cornerIntact(int c) const;
+	// True while every joint on the mesh edges at corner c (cornerJoints) is intact: read from the
+	// joints (cornerJointsIntact) or, when FDemJoints keeps it, from the cornerOpen cache.
+	bool cornerIntact(int c) const { return cornerOpen.size() == 3 ? !cornerOpen[c] : cornerJointsIntact(c); }
+	bool cornerJointsIntact(int c) const;
 	// True while the contact laws must refuse the pair (this, other) of one fracturable body: an
 	// intact joint holds it (joinedTo), or the two share only a vertex of the original mesh and
 	// every joint at that vertex is intact (see vertexNeighbours).
@@ -58,6 +60,8 @@ public:
 		((vector<shared_ptr<Body>>, cornerJoints, , , "Fracturable bodies: the joint bodies on the mesh edges at each corner, corners 0, 1, 2 "
 		                               "concatenated (ends in :yref:`cornerJointsEnd<FDemTriangle.cornerJointsEnd>`)."))
 		((vector<int>, cornerJointsEnd, vector<int>(), , "End offsets in :yref:`cornerJoints<FDemTriangle.cornerJoints>` of corners 0, 1, 2 (empty: none)."))
+		((vector<int>, cornerOpen, vector<int>(), Attr::readonly, "Per corner, 1 once a joint at it has broken (a cache of :yref:`cornerJoints<FDemTriangle.cornerJoints>`' "
+		                               "state, kept by :yref:`FDemJoints`, which recomputes it when it rebuilds its cache; empty: read the joints)."))
 		((Matrix3r, stress, Matrix3r::Zero(), Attr::readonly, "Cauchy stress of the last step [Pa] (in-plane 2x2 block; elastic + viscous)."))
 		((Real, strainEnergy, 0, Attr::readonly, "Strain energy A0 W of the last step [J/m]."))
 		((Real, jacobian, 1, Attr::readonly, "J = det F = A/A0 of the last step.")),
