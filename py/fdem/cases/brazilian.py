@@ -51,11 +51,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=P
     from .. import mesh as fmesh
     O.reset()
     m = disc_mesh(D_over_h / mesh)
-    mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, damping=uc.ETA, normal_penalty=uc.PN * penalty,
-                        shear_penalty=uc.PS * penalty, friction=uc.MU_SAMPLE)
-    plate_mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, damping=uc.ETA,
-                              normal_penalty=uc.PN * penalty, shear_penalty=uc.PS * penalty, friction=uc.MU_PLATE)
-    disc = fdem.add_body(m, mat, fracture=uc.joint_law(softening))
+    plate_mat = uc.rock(uc.MU_PLATE, penalty)
+    disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening))
     y_top, y_bottom = float(np.max(m.nodes[:, 1])), float(np.min(m.nodes[:, 1]))
     top = fdem.add_body(fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
                                         origin=(-PLATE_WIDTH / 2, y_top)), plate_mat)

@@ -73,11 +73,12 @@ def plate_mesh(top):
                            origin=(-PLATE_OVERHANG, y0))
 
 
-def rock(friction=MU_SAMPLE):
-    """Table 2's rock as an :func:`fdem.material` (plates: ``friction=MU_PLATE``)."""
+def rock(friction=MU_SAMPLE, penalty=1.0):
+    """Table 2's rock as an :func:`fdem.material`, contact penalties times ``penalty`` (plates:
+    ``friction=MU_PLATE``)."""
     import fdem
-    return fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN, shear_penalty=PS,
-                         friction=friction)
+    return fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
+                         shear_penalty=PS * penalty, friction=friction)
 
 
 def joint_law(softening="codes"):
@@ -99,11 +100,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, L_over_h=L_OVER_H, plate_speed=P
     from yade import O
     O.reset()
     h = element_size(L_over_h) * mesh
-    mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
-                        shear_penalty=PS * penalty, friction=MU_SAMPLE)
-    plate_mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
-                              shear_penalty=PS * penalty, friction=MU_PLATE)
-    sample = fdem.add_body(specimen_mesh(L_over_h / mesh), mat, fracture=joint_law(softening))
+    plate_mat = rock(MU_PLATE, penalty)
+    sample = fdem.add_body(specimen_mesh(L_over_h / mesh), rock(MU_SAMPLE, penalty), fracture=joint_law(softening))
     top = fdem.add_body(plate_mesh(True), plate_mat)
     bottom = fdem.add_body(plate_mesh(False), plate_mat)
     top.set_velocity((0.0, -plate_speed))
