@@ -4,9 +4,7 @@ fdem.engines(contact='energy', potential='depth'); doc/depth_potential.md): the 
 P delta (L - delta/2) on graded and random meshes, a block sliding with friction without chatter,
 energy O(dt^2) and momentum in a bounce of deformable blocks, save/load, one and two threads, and
 the refusals."""
-import math
 import os
-import subprocess
 import types
 
 import numpy as np
@@ -14,6 +12,7 @@ import pytest
 
 fdem = pytest.importorskip("fdem")
 from depth_helpers import flat_target, punch_mesh  # noqa: E402
+from thread_runs import run_with_threads  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 U = np.finfo(float).eps
@@ -192,27 +191,16 @@ def test_save_and_load_continue_bit_for_bit(scene, tmp_path):
     assert fdem.energy() == e_straight
 
 
-THREADS_SCRIPT = r"""
-import sys; sys.path[:0] = sys.argv[1:3]
-import numpy as np, fdem
-from yade import O
+THREADS_SCRIPT = """
+import fdem
 import test_depth_contact as T
 T._bounce(O, 4e-3, friction=0.3, steps=400, every=400)
-print(repr([tuple(b.state.pos)[:2] for b in O.bodies if b.shape.__class__.__name__ == "FDemNode"]))
-print(sum(1 for i in O.interactions if i.isReal))
+result(dict(pos=[tuple(b.state.pos)[:2] for b in O.bodies if b.shape.__class__.__name__ == "FDemNode"],
+            contacts=sum(1 for i in O.interactions if i.isReal)))
 """
 
 
 def test_one_and_two_threads_agree_to_round_off():
-    out = []
-    for threads in ("1", "2"):
-        env = dict(os.environ, OMP_NUM_THREADS=threads)
-        r = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", "-c", THREADS_SCRIPT,
-                            os.path.join(REPO, "tests"), os.path.join(REPO, "build", "py")],
-                           capture_output=True, text=True, env=env, timeout=600)
-        assert r.returncode == 0, r.stderr[-2000:]
-        lines = r.stdout.strip().splitlines()
-        out.append((np.array(eval(lines[-2])), int(lines[-1])))
-    assert out[0][1] == out[1][1] > 0
-    print("threads max diff", np.abs(out[1][0] - out[0][0]).max())
-    np.testing.assert_allclose(out[1][0], out[0][0], rtol=0, atol=1e-15)
+    one, two = run_with_threads(THREADS_SCRIPT, 1), run_with_threads(THREADS_SCRIPT, 2)
+    assert one["contacts"] == two["contacts"] > 0
+    np.testing.assert_allclose(np.array(two["pos"]), np.array(one["pos"]), rtol=0, atol=1e-15)

@@ -4,10 +4,10 @@ against the kernel, the energy ledger through fracture, the contact hand-over, c
 of an intact body, save/load and threads. Parameters of the paper's Table 2."""
 import math
 import os
-import subprocess
 
 import numpy as np
 import pytest
+from thread_runs import run_with_threads
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -256,29 +256,19 @@ def test_save_load_mid_fracture_continues_bit_for_bit(scene, tmp_path):
     assert len(body.cracks()) == cracks
 
 
-THREADS_SCRIPT = r"""
-import sys; sys.path[:0] = sys.argv[1:3]
-import numpy as np, fdem, math
-from yade import O
+THREADS_SCRIPT = """
+import fdem
 import test_fracture as T
 body = T._tearing_block(O)
 fdem.run(T.TEAR_STEPS)
-print(repr(body.positions().tolist())); print(len(body.cracks()))
+result(dict(pos=body.positions().tolist(), cracks=len(body.cracks())))
 """
 
 
-def test_one_and_two_threads_give_the_same_result(tmp_path):
-    out = []
-    for threads in ("1", "2"):
-        env = dict(os.environ, OMP_NUM_THREADS=threads)
-        r = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", "-c", THREADS_SCRIPT,
-                            os.path.join(REPO, "tests"), os.path.join(REPO, "build", "py")],
-                           capture_output=True, text=True, env=env, timeout=600)
-        assert r.returncode == 0, r.stderr[-2000:]
-        lines = r.stdout.strip().splitlines()
-        out.append((np.array(eval(lines[-2])), int(lines[-1])))
-    assert out[0][1] == out[1][1] > 0
-    np.testing.assert_allclose(out[1][0], out[0][0], rtol=0, atol=THREADS_ATOL)
+def test_one_and_two_threads_give_the_same_result():
+    one, two = run_with_threads(THREADS_SCRIPT, 1), run_with_threads(THREADS_SCRIPT, 2)
+    assert one["cracks"] == two["cracks"] > 0
+    np.testing.assert_allclose(np.array(two["pos"]), np.array(one["pos"]), rtol=0, atol=THREADS_ATOL)
 
 
 # --- intact body as a continuum; contact inside a fracturable body -------------------------------

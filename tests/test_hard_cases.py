@@ -1,14 +1,12 @@
 """Hard cases of the contact in a running scene: fast corner-first impacts (the default nodal
 distribution), impacts fast for the step, deep penetration, element inversion, a collision far from
 the origin, a long rest, save/load in contact, and one against two threads."""
-import json
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from thread_runs import run_with_threads
 
 fdem = pytest.importorskip("fdem")
 
@@ -131,38 +129,23 @@ def test_save_load_in_contact_resumes_bit_for_bit(scene, tmp_path):
 
 
 _THREADS_SCRIPT = """
-import json, math, sys
-sys.path.insert(0, {tests!r})
 import fdem
-from yade import O
 import test_hard_cases as h
 block, slab = h._corner_block(50.0)
 O.engines = fdem.engines(contact="energy", dt="auto")
 fdem.run(int(round(2e-5 / O.dt)))
-print("RESULT", json.dumps(dict(threads=O.numThreads, pos=block.positions().tolist(), vel=block.velocities().tolist(),
-                                 slab=slab.positions().tolist(), ledger=fdem.energy())))
+result(dict(pos=block.positions().tolist(), vel=block.velocities().tolist(), slab=slab.positions().tolist(),
+            ledger=fdem.energy()))
 """
 
 
-def _threads_run(tmp_path, n):
-    script = tmp_path / "threads.py"
-    script.write_text(_THREADS_SCRIPT.format(tests=os.path.join(REPO, "tests")))
-    env = dict(os.environ, OMP_NUM_THREADS=str(n))
-    out = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", str(script)], env=env,
-                         capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-2000:]
-    line = [l for l in out.stdout.splitlines() if l.startswith("RESULT ")][-1]
-    return json.loads(line[len("RESULT "):])
-
-
-def test_one_and_two_threads_give_the_same_impact(tmp_path):
+def test_one_and_two_threads_give_the_same_impact():
     """The corner impact (357 steps, mid-contact) with OMP_NUM_THREADS = 1 and 2, each in its own
     process (scripts/yade-fdem --python; O.numThreads has no setter in yade 2023.02a). Not bit for bit:
     two threads add the nodal forces in another order. Measured differences: positions 5.5e-18 m
     (4e-16 of their size), velocities 1.6e-11 m/s (6e-13 of 28 m/s), ledger 3e-15. The bounds,
     100x those, still catch a race, whose errors are of the forces' own size."""
-    one, two = _threads_run(tmp_path, 1), _threads_run(tmp_path, 2)
-    assert (one["threads"], two["threads"]) == (1, 2)
+    one, two = run_with_threads(_THREADS_SCRIPT, 1), run_with_threads(_THREADS_SCRIPT, 2)
     for key, rel in (("pos", 4e-14), ("slab", 4e-14), ("vel", 6e-11)):
         a, b = np.array(one[key]), np.array(two[key])
         assert np.abs(a - b).max() <= rel * np.abs(a).max(), key
