@@ -62,9 +62,9 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
     writer = ParaviewWriter(tmp_path / "run", name="bar")
     fdem.run(4, every=2, callback=writer)
     series = frames(writer.pvd)
-    assert [(t, part) for t, part, _ in series] == [(2e-9, 0), (2e-9, 1), (4e-9, 0), (4e-9, 1)]
+    assert [(t, part) for t, part, _ in series] == [(t, part) for t in (2e-9, 4e-9) for part in (0, 1, 2)]
     assert series[0][0] == pytest.approx(2 * scene.dt, rel=1e-15)
-    grid = read(series[2][2])
+    grid = read(series[3][2])
     tri = cells(grid, 3)
     assert grid.GetNumberOfCells() == len(body.triangle_ids) + len(other.triangle_ids)
     x, v = points(grid), array(grid.GetPointData(), "velocity")
@@ -105,7 +105,8 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     fdem.run(1)
     writer = ParaviewWriter(tmp_path)
     writer.write()
-    elements, contacts = (read(p) for _, _, p in frames(writer.pvd))
+    elements, contacts, cracks = (read(p) for _, _, p in frames(writer.pvd))
+    assert cracks.GetNumberOfCells() == 0  # no fracturable body
     real = [I for I in scene.interactions if I.isReal]
     assert contacts.GetNumberOfCells() == len(real) > 0
     ends = points(contacts)[cells(contacts, 2)][..., :2]
@@ -122,6 +123,30 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     on_upper = sum(sign * np.array(I.phys.normalForce)[:2] for I, sign in upper.contacts_with(lower))
     assert on_upper[1] > 0
     assert elements.GetNumberOfCells() == len(lower.triangle_ids) + len(upper.triangle_ids)
+
+
+def test_cracks_of_a_tearing_block(scene, tmp_path):
+    """The broken joints of a fracturable block torn apart, as line cells along the cracks: one per
+    broken joint, from the middle of its node pair 0-3 to that of its pair 1-2, with its breakage
+    data; none before the first breaks."""
+    from test_fracture import TEAR_STEPS, _tearing_block
+    body = _tearing_block(scene)
+    writer = ParaviewWriter(tmp_path / "tear", name="tear")
+    fdem.run(1, callback=writer)
+    fdem.run(TEAR_STEPS, callback=writer)
+    before, after = (read(f) for t, part, f in frames(writer.pvd) if part == 2)
+    assert before.GetNumberOfCells() == 0
+    cracks = body.cracks()
+    assert len(cracks) > 0 and after.GetNumberOfCells() == len(cracks)
+    ends = points(after)[cells(after, 2)][..., :2]
+    for c, (a, b) in zip(cracks, ends):
+        x = c["nodes"]
+        np.testing.assert_array_equal(a, (x[0] + x[3]) / 2)
+        np.testing.assert_array_equal(b, (x[1] + x[2]) / 2)
+    data = after.GetCellData()
+    np.testing.assert_array_equal(array(data, "mode_angle"), [c["mode_angle"] for c in cracks])
+    np.testing.assert_array_equal(array(data, "released"), [c["released"] for c in cracks])
+    np.testing.assert_array_equal(array(data, "broken_at"), [c["iteration"] for c in cracks])
 
 
 def test_bad_name(tmp_path):

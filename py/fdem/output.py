@@ -6,7 +6,10 @@ Each :meth:`ParaviewWriter.write` adds one time step with two parts: ``<name>_el
 the in-plane stress, sigma_zz = 0), ``strain_energy_density`` [J/m^3]; point data ``velocity`` and
 ``displacement`` from the reference configuration) and ``<name>_contacts_<k>.vtu`` (one line cell
 per contact, from the centroid of the interaction's body-1 triangle to its body-2 triangle's, with
-``normal_force`` and ``shear_force`` on the body-2 triangle [N/m] and ``contact_point``). The
+``normal_force`` and ``shear_force`` on the body-2 triangle [N/m] and ``contact_point``) and
+``<name>_cracks_<k>.vtu`` (one line cell per broken cohesive joint, from the middle of its node
+pair 0-3 to the middle of its pair 1-2, i.e. along the crack, with ``mode_angle`` atan2(D_II, D_I)
+at breakage [rad], ``released`` [J/m] and ``broken_at`` (the iteration)). The
 ``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Use it as the
 callback of :func:`fdem.run`: ``fdem.run(steps, every=n, callback=ParaviewWriter("out"))``.
 """
@@ -34,7 +37,7 @@ class ParaviewWriter:
         self.directory = os.fspath(directory)
         self.name = name
         self.bodies = bodies
-        self.steps = []  # (time, elements file, contacts file)
+        self.steps = []  # (time, elements file, contacts file, cracks file)
         os.makedirs(self.directory, exist_ok=True)
 
     @property
@@ -48,9 +51,10 @@ class ParaviewWriter:
         """Write the scene now as the next time step (at ``O.time``)."""
         snap = _snapshot.take(self.bodies)
         k = len(self.steps)
-        files = (f"{self.name}_elements_{k:06d}.vtu", f"{self.name}_contacts_{k:06d}.vtu")
+        files = tuple(f"{self.name}_{part}_{k:06d}.vtu" for part in ("elements", "contacts", "cracks"))
         _write(_elements(snap), os.path.join(self.directory, files[0]))
         _write(_contacts(snap), os.path.join(self.directory, files[1]))
+        _write(_cracks(self.bodies), os.path.join(self.directory, files[2]))
         self.steps.append((snap.time, *files))
         self._write_pvd()
 
@@ -110,6 +114,24 @@ def _contacts(snap):
     _add(cells, "normal_force", _vectors(snap.normal_force))
     _add(cells, "shear_force", _vectors(snap.shear_force))
     _add(cells, "contact_point", _vectors(snap.contact_point))
+    return grid
+
+
+def _cracks(bodies):
+    from yade import O
+    from yade.wrapper import FDemJoint
+    if bodies is None:
+        joints = [b.shape for b in O.bodies if isinstance(b.shape, FDemJoint)]
+    else:
+        joints = [O.bodies[i].shape for body in bodies for i in getattr(body, "joint_ids", [])]
+    broken = [j for j in joints if j.broken]
+    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in j.nodes] for j in broken]).reshape(-1, 4, 2)
+    ends = np.stack([(x[:, 0] + x[:, 3]) / 2, (x[:, 1] + x[:, 2]) / 2], axis=1).reshape(-1, 2)
+    grid = _grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
+    cells = grid.GetCellData()
+    _add(cells, "mode_angle", np.array([np.arctan2(j.modeII, j.modeI) for j in broken], dtype=float))
+    _add(cells, "released", np.array([j.released for j in broken], dtype=float))
+    _add(cells, "broken_at", np.array([j.brokenAt for j in broken], dtype=np.int64))
     return grid
 
 
