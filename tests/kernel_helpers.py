@@ -153,3 +153,23 @@ def collinear_edges(C, T, dist):
 def min_height(X):
     """The smallest height of triangle X (3, 2)."""
     return min(2 * abs(tri_area(X)) / np.linalg.norm(X[(k + 1) % 3] - X[k]) for k in range(3))
+
+
+#: The pair kinds whose contactor :func:`place_contactor` moves against the target.
+PLACED_KINDS = ("vertex_edge", "vertex_vertex", "small")
+
+
+def place_contactor(kind, C, T, sizeC, u):
+    """C moved against T from the uniforms u[13:16]: a vertex of C at 10^(-3 - 11 u) of an edge of T
+    ('vertex_edge') or of a vertex of T ('vertex_vertex'), or a small C straddling an edge ('small')."""
+    i, j, e, inward = edge_frame(T, u)
+    off = (1 if u[14] < 0.5 else -1) * 10 ** (-3 - 11 * u[13])
+    if kind == "vertex_edge":
+        target = T[j] + (0.02 + 0.96 * u[15]) * e + off * inward
+    elif kind == "vertex_vertex":
+        phi = 2 * math.pi * u[15]
+        target = T[j] + off * np.array([math.cos(phi), math.sin(phi)])
+    else:  # a small contactor straddling an edge
+        target = T[j] + (0.02 + 0.96 * u[15]) * e + 0.3 * sizeC * (u[14] - 0.5) * inward
+        i = None
+    return C + (target - (C[i] if i is not None else C.mean(0)))

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 
 import _fdem_kernels as K
 from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
-from kernel_helpers import (collinear_edges, cross, edge_frame, min_height, pair_strategy, pair_triangles, rot,
+from kernel_helpers import (PLACED_KINDS, collinear_edges, cross, min_height, pair_strategy, pair_triangles, place_contactor, rot,
                             sensitivity, tri_area)
 
 U = np.finfo(float).eps
@@ -55,17 +55,8 @@ def build_pair(kind, u):
     """(C, T, spec of C, spec of T) from NPAR uniforms; T has edges of order 1 around the origin."""
     u = np.asarray(u, float)
     C, T, sizeC = pair_triangles(u, sliver_c=4 if kind == "sliver_c" else 0, small=kind in ("small", "contained"))
-    if kind in ("vertex_edge", "vertex_vertex", "small"):
-        i, j, e, inward = edge_frame(T, u)
-        off = (1 if u[14] < 0.5 else -1) * 10 ** (-3 - 11 * u[13])
-        if kind == "vertex_edge":
-            target = T[j] + (0.02 + 0.96 * u[15]) * e + off * inward
-        elif kind == "vertex_vertex":
-            target = T[j] + off * unit(2 * math.pi * u[15])
-        else:  # a small contactor straddling an edge
-            target = T[j] + (0.02 + 0.96 * u[15]) * e + 0.3 * sizeC * (u[14] - 0.5) * inward
-            i = None
-        C = C + (target - (C[i] if i is not None else C.mean(0)))
+    if kind in PLACED_KINDS:
+        C = place_contactor(kind, C, T, sizeC, u)
     elif kind == "kite":  # C = T mirrored about a line through a point near its centroid: a symmetric overlap
         n = unit(math.pi * u[13])
         p = T.mean(0) + 0.2 * (u[14] - 0.5) * n

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import _fdem_kernels as K
-from kernel_helpers import (assert_printed, collinear_edges, cross, draw_pairs, edge_frame, min_height, moment,
-                            pair_strategy, pair_triangles, printed, rot, sensitivity, tri_area)
+from kernel_helpers import (PLACED_KINDS, assert_printed, collinear_edges, cross, draw_pairs, min_height, moment,
+                            pair_strategy, pair_triangles, place_contactor, printed, rot, sensitivity, tri_area)
 
 U = np.finfo(float).eps  # 2.2e-16
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -243,18 +243,8 @@ def build_pair(kind, u):
     Slivers: apex height 10^(-2 - 4 u); small contactors: size 10^(-2.5 + 1.5 u[3])."""
     C, T, sizeC = pair_triangles(u, sliver_c=4 if kind in ("sliver_c", "sliver_both") else 0,
                                  sliver_t=4 if kind in ("sliver_t", "sliver_both") else 0, small=kind == "small")
-    if kind in ("vertex_edge", "vertex_vertex", "small"):
-        i, j, e, inward = edge_frame(T, u)
-        off = (1 if u[14] < 0.5 else -1) * 10 ** (-3 - 11 * u[13])
-        if kind == "vertex_edge":
-            target = T[j] + (0.02 + 0.96 * u[15]) * e + off * inward
-        elif kind == "vertex_vertex":
-            phi = 2 * math.pi * u[15]
-            target = T[j] + off * np.array([math.cos(phi), math.sin(phi)])
-        else:  # a small contactor straddling an edge
-            target = T[j] + (0.02 + 0.96 * u[15]) * e + 0.3 * sizeC * (u[14] - 0.5) * inward
-            i = None
-        C = C + (target - (C[i] if i is not None else C.mean(0)))
+    if kind in PLACED_KINDS:
+        C = place_contactor(kind, C, T, sizeC, u)
     return C, T
 
 
