@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from pair_runs import record_impact
 
 fdem = pytest.importorskip("fdem")
 
@@ -30,18 +31,9 @@ def _two_triangle_impact(scene, dt, distribution):
     b = fdem.add_body(fdem.mesh.Mesh([[0.1, 1.3], [0.9, 1.1], [0.7, 2.0]], [[0, 1, 2]]), mat, velocity=(0, -0.1))
     scene.engines = fdem.engines(contact="energy", distribution=distribution, verlet_dist=0.0)
     scene.dt = dt
-    p0 = a.momentum() + b.momentum()
-    totals, dp, touching = [], [], []
-
-    def sample():
-        totals.append(fdem.energy()["total"])
-        dp.append(np.abs(a.momentum() + b.momentum() - p0).max())
-        touching.append(any(i.isReal for i in scene.interactions))
-
-    fdem.run(int(12.0 / dt), 1, sample)
-    totals = np.array(totals)
+    drift, dp, touching = record_impact(scene, a, b, int(12.0 / dt), 1)
     assert any(touching) and not touching[-1], "the triangles must meet and separate again"
-    return np.abs(totals - totals[0]).max() / totals[0], max(dp)
+    return drift, dp
 
 
 def test_variational_distribution_conserves_energy_to_second_order(scene):
@@ -72,12 +64,9 @@ def _block_impact(scene, distribution, angle=0.0, damping=0.0, potential="pair",
     b = fdem.add_body(m2, mat)
     scene.engines = fdem.engines(contact="energy", distribution=distribution, potential=potential)
     scene.dt = dt
-    p0 = a.momentum() + b.momentum()
-    totals, dp = [], []
-    fdem.run(int(round(8e-5 / dt)), 20, lambda: (totals.append(fdem.energy()["total"]),
-                                dp.append(np.abs(a.momentum() + b.momentum() - p0).max())))
-    totals = np.array(totals)
-    return a, b, np.abs(totals - totals[0]).max() / totals[0], max(dp) / np.abs(p0).max()
+    p0 = np.abs(a.momentum() + b.momentum()).max()
+    drift, dp, _ = record_impact(scene, a, b, int(round(8e-5 / dt)), 20)
+    return a, b, drift, dp / p0
 
 
 # Measured drift at dt = 1e-8 s: 6.72e-5 (paper), 6.83e-5 (variational). At this stiffness the

@@ -12,6 +12,7 @@ import pytest
 
 fdem = pytest.importorskip("fdem")
 from depth_helpers import flat_target, punch_mesh  # noqa: E402
+from pair_runs import record_impact  # noqa: E402
 from thread_runs import run_with_threads  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -142,17 +143,8 @@ def _bounce(scene, dt, friction=0.0, steps=None, every=10):
     b = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal", origin=(0.3, 1.05)), mat, velocity=(0.0, -0.05))
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=1.0, verlet_dist=0.0)
     scene.dt = dt
-    p0 = a.momentum() + b.momentum()
-    totals, dp, touching = [], [], []
-
-    def sample():
-        totals.append(fdem.energy()["total"])
-        dp.append(np.abs(a.momentum() + b.momentum() - p0).max())
-        touching.append(any(i.isReal for i in scene.interactions))
-
-    fdem.run(int(round(BOUNCE_TIME / dt)) if steps is None else steps, every, sample)
-    totals = np.array(totals)
-    return np.abs(totals - totals[0]).max() / totals[0], max(dp), touching, a
+    drift, dp, touching = record_impact(scene, a, b, int(round(BOUNCE_TIME / dt)) if steps is None else steps, every)
+    return drift, dp, touching, a
 
 
 BOUNCE_TIME = 8.0
