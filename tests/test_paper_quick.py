@@ -4,6 +4,7 @@ import math
 import os
 import subprocess
 
+import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -160,6 +161,12 @@ def test_vaiont_4_2(tmp_path):
     assert m["triangles_below_base"] == 0  # no triangle passes into the fixed base
     # and no node sinks deeper than 5 % of the element (measured 0.37 m = 2.2 % of 16.8 m, on the seat)
     assert m["base_penetration_series_max"] < 0.05 * m["element_size"]
+    # that node is a rock corner, as deep as the per-pair law's cubic corner force puts it
+    # (tests/test_base_penetration.py); the pair's depth is one step earlier than the node's position
+    c = m["deepest_base_contact"]
+    assert c["nodes_below"] == 1 and c["corner_depth"] == pytest.approx(c["depth"], rel=1e-9)
+    assert c["depth"] == pytest.approx(m["base_penetration_max"], rel=1e-2)
+    assert c["depth"] > 1e3 * c["flat_depth"]  # measured 0.368 m against 7.0e-5 m for a flat edge
 
 
 def test_uniaxial_compression_3_6(tmp_path):

@@ -164,7 +164,8 @@ def simulate(mesh, duration, snapshot_times, axes, paraview=None, progress=None)
                info=scene.info, x0=x0, x=x, tris=slide.tris, c0=c0, front0=front0, monitors=list(monitors),
                base_depth=base_depth(x, scene.info["h"]),
                base_depth0=base_depth(x0, scene.info["h"]),
-               in_base=in_base(x, slide.tris, scene.info["h"]), estimate=estimate)
+               in_base=in_base(x, slide.tris, scene.info["h"]), estimate=estimate,
+               base_contact=vaiont.deepest_base_contact(scene))
     return out
 
 
@@ -224,6 +225,7 @@ def main():
         "post_slide_profile": None, "post_slide_note": vaiont.profile()["post_slide_note"],
         "base_penetration_max": r["base_depth"][0], "base_penetration_at": r["base_depth"][1],
         "base_penetration_initial": r["base_depth0"][0], "base_penetration_series_max": float(r["depth"].max()),
+        "deepest_base_contact": r["base_contact"],
         "element_size": r["info"]["h"], "triangles_below_base": r["in_base"],
         "released_potential": released, "friction_work": float(r["friction"][-1]),
         "dissipated": float(r["dissipated"][-1]), "kinetic_final": float(r["kinetic"][-1]),
@@ -249,6 +251,13 @@ def main():
              ("deepest rock node in the base [m]", r["base_depth"][0], 0.0,
               f"at {r['base_depth'][1]}" if r["base_depth"][1] else ""),
              ("rock triangles with centroid in the base", r["in_base"], 0, "")]
+    contact = r["base_contact"]
+    if contact:  # the per-pair law at a corner: force cubic in depth (doc/notes/applications.md)
+        rows += [("deepest base contact: depth [m]", contact["depth"], "",
+                  f"{contact['nodes_below']} rock node(s) below the base edge, F = {contact['force']:.3g} N/m"),
+                 ("  corner law (2 F S_d / (P_n c^2))^(1/3) [m]", contact["corner_depth"], contact["depth"],
+                  f"c = {contact['c']:.3g}, S_d = {contact['reference_area']:.3g} m^2"),
+                 ("  a flat edge under F: F S_d / (P_n L^2) [m]", contact["flat_depth"], "", "")]
     harness.report("Vaiont landslide (paper 4.2)", rows)
     print("No numeric post-slide profile is known (" + vaiont.profile()["post_slide_note"] + "): the deposit is "
           "shown against the pre-slide profile, not compared.")

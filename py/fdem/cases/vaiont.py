@@ -132,3 +132,51 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
 
 def rocks(scene):
     return [b for n, b in scene.bodies.items() if n != "base"]
+
+
+def deepest_base_contact(scene):
+    """The rock-base contact whose rock node lies deepest below the base's surface, and what the
+    per-pair contact law makes of it (doc/notes/applications.md, 'Rock nodes in the base').
+
+    The overlap S of a rock corner d below a base edge is the wedge c d^2 / 2, with
+    c = cot(beta_1) + cot(beta_2) of the corner's two edges against that edge, and |grad S| = c d:
+    the normal force P_n S |grad S| / S_d = P_n c^2 d^3 / (2 S_d) is cubic in d, so a corner
+    carrying F sinks ``corner_depth`` = (2 F S_d / (P_n c^2))^(1/3), where a flat edge of length L
+    carrying the same F sinks ``flat_depth`` = F S_d / (P_n L^2). Returns a dict: ``depth`` (the
+    node's distance below the line GH of the pair's boundary crossings [m], both where they were
+    when the last step's forces were computed), ``nodes_below`` (how many rock nodes lie below it:
+    1 for a corner), ``area`` S [m^2], ``width`` |GH| [m], ``c`` (from
+    the rock triangle's edges), ``force`` F [N/m], ``reference_area`` S_d [m^2], ``penalty`` P_n
+    [Pa], ``corner_depth`` and ``flat_depth`` [m] (L: the mean edge of the rock triangle),
+    ``contained`` and ``runs`` of the pair, ``point`` (the node); None without a rock-base contact."""
+    import numpy as np
+    from yade import O
+    base = set(scene["base"].triangle_ids)
+    best = None
+    for I in O.interactions:
+        if not I.isReal or (I.id1 in base) == (I.id2 in base) or I.geom.area <= 0 or I.geom.runs == 0:
+            continue
+        rock = I.id2 if I.id1 in base else I.id1
+        # where the nodes were when this step's forces were computed (leapfrog: x += v dt after them)
+        x = np.array([tuple(n.state.pos - O.dt * n.state.vel)[:2] for n in O.bodies[rock].shape.nodes])
+        g, h = np.array(tuple(I.geom.pointG)[:2]), np.array(tuple(I.geom.pointH)[:2])
+        t = (h - g) / np.linalg.norm(h - g)
+        n = np.array([-t[1], t[0]])
+        n = n if n @ (x.mean(axis=0) - g) > 0 else -n  # from the base into the rock
+        below = -(x - g) @ n
+        k = int(below.argmax())
+        if best is None or below[k] > best[0]:
+            best = (below[k], I, x, k, t, n, int((below > 0).sum()))
+    if best is None:
+        return None
+    d, I, x, k, t, n, nodes_below = best
+    edges = [x[(k + j) % 3] - x[k] for j in (1, 2)]
+    c = abs(sum(s * (e @ t) / (e @ n) for s, e in zip((1, -1), edges)))
+    F, sd, pn = I.phys.normalMagnitude, I.phys.referenceArea, I.phys.normalPenalty
+    mean_edge = float(np.mean([np.linalg.norm(x[j] - x[j - 1]) for j in range(3)]))
+    return {"depth": float(d), "nodes_below": nodes_below, "area": I.geom.area,
+            "width": float(np.linalg.norm(np.array(tuple(I.geom.pointH)[:2]) - np.array(tuple(I.geom.pointG)[:2]))),
+            "c": float(c), "force": F, "reference_area": sd, "penalty": pn,
+            "corner_depth": float((2 * F * sd / (pn * c * c)) ** (1 / 3)) if c > 0 else math.inf,
+            "flat_depth": F * sd / (pn * mean_edge ** 2), "contained": bool(I.geom.contained), "runs": I.geom.runs,
+            "point": x[k].tolist()}
