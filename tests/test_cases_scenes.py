@@ -11,7 +11,7 @@ from fdem.cases import rock_mass, vaiont
 
 def test_rock_mass_blocks_tile_the_domain():
     net = rock_mass.network()
-    assert net.stats["blocks"] == 29  # seed 29 at P21 = 1.25 (cells merged at 0.3 m)
+    assert net.stats["blocks"] == 27  # seed 29 at P21 = 1.25 (cells merged at 0.3 m, no pinch)
     union = sg.Polygon(net.polygons[0])
     for p in net.polygons[1:]:
         union = union.union(sg.Polygon(p))
@@ -23,7 +23,7 @@ def test_rock_mass_blocks_tile_the_domain():
 def test_rock_mass_builds(model):
     scene = rock_mass.build(model, mesh=1.0 / rock_mass.SIZE, mu=0.2)
     blocks = rock_mass.blocks(scene)
-    assert len(blocks) == scene.info["blocks"] == 29
+    assert len(blocks) == scene.info["blocks"] == 27
     mass = sum(b.mass() for b in blocks)
     assert abs(mass / (rock_mass.RHO * rock_mass.WIDTH * rock_mass.HEIGHT) - 1) < 1e-12  # the meshes tile it
     assert scene["ground"].fixed

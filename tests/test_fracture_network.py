@@ -122,23 +122,66 @@ def test_the_seed_gives_the_realisation():
     assert not np.array_equal(a.lines, c.lines)
 
 
-def test_meshes_fill_their_blocks_and_conform_on_shared_faces():
-    h = 0.5
-    net = fr.network(DOMAIN, 0.6, 11, size=h)
-    assert len(net.meshes) == len(net.polygons) > 3
+def assert_conforming_meshes(net):
+    """Every block's mesh fills its polygon, and nodes on a shared face coincide bit for bit: every
+    boundary node of a block lying on another block's boundary is a node of that block's mesh."""
+    assert len(net.meshes) == len(net.polygons)
     for m, p in zip(net.meshes, net.polygons):
         assert m.area() == pytest.approx(sg.Polygon(p).area, rel=1e-12)
-    # nodes on a shared face coincide bit for bit: every boundary node of a block lying on another
-    # block's boundary is a node of that block's mesh
     nodes = [{tuple(x) for x in m.nodes[np.unique(m.boundary_edges())]} for m in net.meshes]
     rings = [sg.Polygon(p).exterior for p in net.polygons]
     shared = 0
     for i, j in itertools.permutations(range(len(net.meshes)), 2):
+        if rings[i].distance(rings[j]) > 1e-9:
+            continue
         on_j = [x for x in nodes[i] if rings[j].distance(sg.Point(x)) < 1e-9]
         assert set(on_j) <= nodes[j], (i, j)
         shared += len(on_j)
     assert shared > 0
     fm.merge(*net.meshes).check_conforming()
+
+
+def test_meshes_fill_their_blocks_and_conform_on_shared_faces():
+    net = fr.network(DOMAIN, 0.6, 11, size=0.5)
+    assert len(net.meshes) > 3
+    assert_conforming_meshes(net)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 29])
+def test_the_4_1_networks_mesh_conforming_at_0_3_m(seed):
+    """The 4.1 scene's network at its element size: the mesher refines corners sharper than its
+    angle bound towards the apex, and fed that back it halved it every round (seeds 0-10 failed
+    after 10 rounds before the blocks got an angle bound below their sharpest corner)."""
+    net = fr.network(DOMAIN, P21, seed, size=0.3)
+    assert sum(net.stats["areas"]) == pytest.approx(AREA, rel=1e-12)
+    assert sum(m.area() for m in net.meshes) == pytest.approx(AREA, rel=1e-12)
+    assert_conforming_meshes(net)
+
+
+def test_clearance_is_the_narrowest_place_away_from_the_corners():
+    hexagon = np.array([(math.cos(k * math.pi / 3), math.sin(k * math.pi / 3)) for k in range(6)])
+    assert fr.clearance(hexagon)[0] == pytest.approx(math.sqrt(3), rel=1e-14)  # the short diagonal
+    assert fr.clearance(hexagon[:4])[0] == math.inf  # every edge touches a corner's neighbours
+    w = 0.01  # an hourglass: two 1 x 1 lobes joined by a neck w wide
+    neck = np.array([(0, 0), (1, 0), (1, 0.5 - w / 2), (1.5, 0.5 - w / 2), (1.5, 0), (2.5, 0), (2.5, 1),
+                     (1.5, 1), (1.5, 0.5 + w / 2), (1, 0.5 + w / 2), (1, 1), (0, 1)])
+    assert fr.clearance(neck)[0] == pytest.approx(w, rel=1e-12)
+
+
+def test_merged_blocks_are_simple_and_not_pinched():
+    """Sliver merging may close a block around a small cell merged elsewhere (a near-triple crossing):
+    a neck or slit millimetres wide (seed 0: 1.7 mm) that the mesher fills with tiny elements. No
+    block is narrower than the edge bound anywhere away from its corners."""
+    h = 0.3
+    for seed in range(5):
+        net = fr.network(DOMAIN, P21, seed, size=h, mesh=False)
+        union = sg.Polygon()
+        for p in net.polygons:
+            poly = sg.Polygon(p)
+            assert poly.is_valid and poly.exterior.is_simple, seed
+            assert fr.clearance(p)[0] >= fr.MIN_EDGE * h, seed
+            union = union.union(poly)
+        assert union.area == pytest.approx(AREA, rel=1e-12) and sum(net.stats["areas"]) == pytest.approx(AREA, rel=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, name", [

@@ -125,11 +125,11 @@ def test_rock_mass_collapse_4_1(tmp_path):
     c0, c3 = m["cases"]["mu=0.0"], m["cases"]["mu=0.3"]
     for c in (c0, c3):
         assert c["finite"]
-        assert c["ledger_drift_rel"] < 1e-4  # of the released potential energy (measured 2.0e-6, 2.2e-6 at 0.08 s)
+        assert c["ledger_drift_rel"] < 1e-4  # of the released potential energy (measured 5.6e-7, 9.5e-6)
         assert c["lowest_node_y"] > -1e-3  # no block sinks into the ground (penetration << 1 mm)
     assert c0["friction_work"] == 0.0  # frictionless: no friction work at all
     assert c3["friction_work"] > 0.05 * c3["mechanical_energy_lost"]  # friction dissipates
-    assert c3["kinetic_final"] < 0.8 * c0["kinetic_final"]  # measured 52 against 94 kJ/m at 0.08 s
+    assert c3["kinetic_final"] < 0.8 * c0["kinetic_final"]  # measured 34 against 56 kJ/m
     d = c3["vs_first"]
     assert d["mismatch_rel"] < 1e-3  # the friction + viscous works account for the difference
     assert d["friction_work_difference"] > 0.5 * d["lost_difference"]  # and friction is most of it

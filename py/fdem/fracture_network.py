@@ -15,11 +15,16 @@ pairs, so a realisation without one practically never comes. A cell whose area i
 ``min_area`` times the expected mean pi / P21^2, with a corner sharper than ``min_angle`` or (when
 meshed) an edge shorter than ``min_edge`` times the element size joins a neighbour: across the
 offending edge, or either side of the sharp corner, or the neighbour it shares most boundary with;
-the smallest offender goes first, until none is left. Merged blocks may be non-convex. The edge
+the smallest offender goes first, until none is left. Merged blocks may be non-convex, and a block
+merged around a small cell that went to another block (where three lines cross nearly at one
+point) closes to a neck or slit as narrow as that cell (seed 0 at 4.1's P21 and h: 1.7 mm): when
+meshed, a block whose :func:`clearance` (its narrowest place away from its corners) is below
+``min_edge`` times the element size is pinched and merges too, across the edge it nears or either
+side of the vertex. The edge
 bound defaults to h / 2, not 2 h: the fracture crossings along a line are a Poisson process of rate
 2 P21 / pi, so at 4.1's P21 = 1.25 and h = 0.3 m 38 % of the faces are shorter than 2 h and merging
 them all swallows the network (seeds 0-19: 142 cells on average, 60 blocks left at h, 84 at h / 2,
-as few as 1 and 32).
+as few as 1 and 32, before pinches merged; with them, 67 +- 22 blocks at h / 2, 29 to 109).
 
 Exact expectations of the unmerged cells of a convex domain of area A and perimeter L (Miles 1964,
 Crofton): E[line length inside] = P21 A; E[lines hitting it] = P21 L / pi; E[crossings inside] =
@@ -43,7 +48,7 @@ import numpy as np
 from . import _arrangement
 from . import mesh as fmesh
 
-__all__ = ["FractureNetwork", "network", "MIN_AREA", "MIN_ANGLE", "MIN_EDGE"]
+__all__ = ["FractureNetwork", "network", "clearance", "MIN_AREA", "MIN_ANGLE", "MIN_EDGE"]
 
 #: Sliver thresholds: area / (pi / P21^2), corner angle [deg], edge / element size.
 MIN_AREA, MIN_ANGLE, MIN_EDGE = 0.05, 15.0, 0.5
@@ -88,8 +93,8 @@ def network(domain, intensity, seed, size=None, *, mesh=True, merge_slivers=True
     merge_slivers : bool
         Merge slivers into neighbours (module notes); False keeps the raw cells.
     min_area, min_angle, min_edge : float
-        Sliver thresholds: area as a fraction of pi / P21^2, corner angle [deg], edge length in
-        element sizes.
+        Sliver thresholds: area as a fraction of pi / P21^2, corner angle [deg], edge length and
+        clearance (the width of a pinch) in element sizes.
 
     Returns
     -------
@@ -160,6 +165,10 @@ def _merge_slivers(cut, blocks, mean_area, h, thresholds):
             if angles.min() < math.radians(min_angle):
                 k = int(angles.argmin())
                 sides += [k, (k - 1) % len(ring)]
+            if h is not None:
+                gap, i, j = clearance(p)
+                if gap < min_edge * h:  # a pinch: across the edge it nears, or either side of the vertex
+                    sides += [j, i, (i - 1) % len(ring)]
             if (sides or area < min_area * mean_area) and (worst is None or area < worst[0]):
                 worst = (area, b, sides)
         if worst is None:
@@ -201,30 +210,41 @@ def _conforming_meshes(cut, rings, h, rounds=10):
 
     Faces start split by :func:`fdem.mesh.split_segment` from their lower-numbered vertex; where the
     mesher adds a node on a face (a Steiner point against encroachment), that node joins the face
-    and both blocks along it are meshed again, until no face changes."""
-    faces = {}
-    for r in rings:
+    and the block on its other side is meshed again, until no face changes. A corner sharper than
+    CGAL's angle bound (20.7 deg; merged blocks keep corners down to ``MIN_ANGLE``) is refined by
+    the mesher towards its apex, and meshed again with that refinement as input it halves it, round
+    after round: each block is meshed with an angle bound below its sharpest corner
+    (:func:`_shape_bound`)."""
+    faces, holders = {}, {}
+    for i, r in enumerate(rings):
         for a, b in zip(r, r[1:] + r[:1]):
             lo, hi = min(a, b), max(a, b)
             faces.setdefault((lo, hi), fmesh.split_segment(cut.vertices[lo], cut.vertices[hi], h))
+            holders.setdefault((lo, hi), []).append(i)
     meshes = [None] * len(rings)
     todo = set(range(len(rings)))
     for _ in range(rounds):
         if not todo:
             return meshes
-        changed = set()
+        again = set()
         for i in sorted(todo):
             ring_faces = list(zip(rings[i], rings[i][1:] + rings[i][:1]))
             points = np.vstack([(faces[(a, b)] if a < b else faces[(b, a)][::-1])[:-1] for a, b in ring_faces])
-            meshes[i] = fmesh.polygon(points, h)
+            meshes[i] = fmesh.polygon(points, h, shape_bound=_shape_bound(cut.points(rings[i])))
             given = {tuple(x) for x in points}
             extra = [x for x in meshes[i].nodes[np.unique(meshes[i].boundary_edges())] if tuple(x) not in given]
             for x in extra:
                 key = min(((min(a, b), max(a, b)) for a, b in ring_faces), key=lambda k: _distance(cut, k, x))
                 faces[key] = _insert(faces[key], x)
-                changed.add(key)
-        todo = {i for i, r in enumerate(rings) for a, b in zip(r, r[1:] + r[:1]) if (min(a, b), max(a, b)) in changed}
+                again |= {j for j in holders[key] if j != i}  # block i's own mesh has x already
+        todo = again
     raise RuntimeError(f"the block meshes at size {h} still add nodes on shared faces after {rounds} rounds")
+
+
+def _shape_bound(ring):
+    """CGAL's shape bound sin^2(minimum angle) for a block: the default's 20.7 deg, or 0.9 of the
+    block's sharpest corner where that is smaller (no triangle can beat an input angle there)."""
+    return min(fmesh.SHAPE_BOUND, math.sin(0.9 * float(_corner_angles(ring).min())) ** 2)
 
 
 def _distance(cut, face, x):
@@ -238,6 +258,22 @@ def _insert(points, x):
     t = (points - points[0]) @ (points[-1] - points[0])
     k = int(np.searchsorted(t, (x - points[0]) @ (points[-1] - points[0])))
     return np.insert(points, k, x, axis=0)
+
+
+def clearance(p):
+    """The narrowest place of a ring (K, 2) away from its corners: (distance, i, j), the smallest
+    distance from a vertex i to an edge j (ring[j] -> ring[j + 1]) that neither touches i nor
+    shares a vertex with an edge at i (inf, -1, -1 for K < 5). A block pinched to a neck or a slit
+    by a cell merged away has a small one however long its edges and wide its corners are."""
+    k = len(p)
+    a, d = p, np.roll(p, -1, axis=0) - p
+    rel = p[:, None, :] - a[None, :, :]  # vertex i against edge j
+    t = np.clip((rel * d[None]).sum(axis=2) / (d * d).sum(axis=1)[None], 0.0, 1.0)
+    dist = np.linalg.norm(rel - t[..., None] * d[None], axis=2)
+    offset = (np.arange(k)[None, :] - np.arange(k)[:, None]) % k  # j - i
+    dist[(offset <= 1) | (offset >= k - 2)] = np.inf
+    i, j = np.unravel_index(int(dist.argmin()), dist.shape)
+    return (float(dist[i, j]), int(i), int(j)) if np.isfinite(dist[i, j]) else (math.inf, -1, -1)
 
 
 def _chord(points, normal, offset):

@@ -7,15 +7,16 @@ dt = 7e-6 s, 2.1 s simulated, 5833 Delaunay triangles of ~0.3 m, block-block fri
 
 The paper does not give its fracture geometry. Here: :func:`fdem.fracture_network.network`, an isotropic
 Poisson line process of intensity ``P21`` = 1.25 1/m (notes/applications.md: ~100 blocks), seed
-``SEED`` = 29, slivers merged at the full mesh size 0.3 m: 29 blocks, 5310 triangles at 0.3 m
-(paper: 5833). Seed 0 gives 95 blocks and 5608 triangles, but the sliver merging leaves pinched
-blocks (a reflex corner 1.7 mm-4 cm from another edge of the same block) whose tiny elements put
-the critical step at 7.8e-10 s; of seeds 0-129 only 29 has no pinch, and even there the critical
-step at 0.3 m is 1.43e-6 s, so the paper's 7e-6 s is capped to 1.29e-6 s. The block geometry is that of the 0.3 m network whatever the element size (a
-coarser size would merge more slivers and change the rock mass). Each block is meshed on its own
-with :func:`fdem.mesh.polygon`: the network's conforming meshes fail at 0.3 m for every seed tried
-(0-6, 'still add nodes on shared faces after 10 rounds'), and blocks without cohesion need no
-shared nodes, only touching faces.
+``SEED`` = 29, slivers and pinched blocks merged at the full mesh size 0.3 m: 27 blocks, 5313
+triangles at 0.3 m (paper: 5833), critical step 1.43e-6 s, so the paper's 7e-6 s is capped to
+1.29e-6 s. This realisation is a sparse one (34 cells, P21 obtained 0.60 against 1.25); it was
+chosen when the merging still left pinched blocks (a reflex corner 1.7 mm-4 cm from another edge
+of the same block, critical steps down to 7.8e-10 s) and 29 was the one seed of 0-129 without.
+Pinches now merge too: seed 0 gives 75 blocks (P21 1.48), 5425 triangles, critical step
+3.2e-7 s. The block geometry is that of the 0.3 m network whatever the element size (a coarser
+size would merge more slivers and change the rock mass). Each block is meshed on its own with
+:func:`fdem.mesh.polygon`: blocks without cohesion need no shared nodes, only touching faces (the
+network's conforming meshes, ``network(..., size=0.3)``, exist too).
 
 The ground (not shown in the paper) is a fixed slab ``GROUND`` (16 m x 1 m under the rock mass)
 of the same rock; its contact with the blocks has the blocks' friction (the smaller of the two
