@@ -173,7 +173,7 @@ def test_merged_blocks_are_simple_and_not_pinched():
     a neck or slit millimetres wide (seed 0: 1.7 mm) that the mesher fills with tiny elements. No
     block is narrower than the edge bound anywhere away from its corners."""
     h = 0.3
-    for seed in range(5):
+    for seed in range(10):
         net = fr.network(DOMAIN, P21, seed, size=h, mesh=False)
         union = sg.Polygon()
         for p in net.polygons:

@@ -147,29 +147,20 @@ def network(domain, intensity, seed, size=None, *, mesh=True, merge_slivers=True
 
 # --- sliver merging -------------------------------------------------------------------------------
 def _merge_slivers(cut, blocks, mean_area, h, thresholds):
-    min_area, min_angle, min_edge = thresholds
     owner = {(c[k], c[(k + 1) % len(c)]): i for i, c in enumerate(cut.cells) for k in range(len(c))}
     merges = 0
+    verdicts = {}  # ring -> (area, sides, offends): most rings stay the same from one merge to the next
     while True:
         block_of = {c: b for b, cells in enumerate(blocks) for c in cells}
         raw = [_arrangement.boundary_ring([cut.cells[c] for c in b]) for b in blocks]
         rings = _arrangement.simplify(raw, cut.vertices)
         worst = None
         for b, ring in enumerate(rings):
-            p = cut.points(ring)
-            area, angles, edges = _ring_area(p), _corner_angles(p), np.linalg.norm(np.roll(p, -1, 0) - p, axis=1)
-            sides = []  # ring positions k (edge ring[k] -> ring[k+1]) to merge across first
-            if h is not None and edges.min() < min_edge * h:
-                k = int(edges.argmin())  # across it, or across a side at its ends if it is the domain's
-                sides += [k, (k + 1) % len(ring), (k - 1) % len(ring)]
-            if angles.min() < math.radians(min_angle):
-                k = int(angles.argmin())
-                sides += [k, (k - 1) % len(ring)]
-            if h is not None:
-                gap, i, j = clearance(p)
-                if gap < min_edge * h:  # a pinch: across the edge it nears, or either side of the vertex
-                    sides += [j, i, (i - 1) % len(ring)]
-            if (sides or area < min_area * mean_area) and (worst is None or area < worst[0]):
+            key = tuple(ring)
+            if key not in verdicts:
+                verdicts[key] = _offence(cut.points(ring), mean_area, h, thresholds)
+            area, sides, offends = verdicts[key]
+            if offends and (worst is None or area < worst[0]):
                 worst = (area, b, sides)
         if worst is None:
             return blocks, merges
@@ -183,6 +174,25 @@ def _merge_slivers(cut, blocks, mean_area, h, thresholds):
                 break
         else:
             raise RuntimeError(f"block {b} is a sliver that no neighbour can absorb into one simple polygon")
+
+
+def _offence(p, mean_area, h, thresholds):
+    """(area, sides, offends) of a block's ring p: whether it is a sliver or pinched, and the ring
+    positions k (edge ring[k] -> ring[k + 1]) to merge across first."""
+    min_area, min_angle, min_edge = thresholds
+    area, angles, edges = _ring_area(p), _corner_angles(p), np.linalg.norm(np.roll(p, -1, 0) - p, axis=1)
+    sides = []
+    if h is not None and edges.min() < min_edge * h:
+        k = int(edges.argmin())  # across it, or across a side at its ends if it is the domain's
+        sides += [k, (k + 1) % len(p), (k - 1) % len(p)]
+    if angles.min() < math.radians(min_angle):
+        k = int(angles.argmin())
+        sides += [k, (k - 1) % len(p)]
+    if h is not None:
+        gap, i, j = clearance(p)
+        if gap < min_edge * h:  # a pinch: across the edge it nears, or either side of the vertex
+            sides += [j, i, (i - 1) % len(p)]
+    return area, sides, bool(sides) or area < min_area * mean_area
 
 
 def _neighbours(cut, raw, ring, sides, owner, block_of):
