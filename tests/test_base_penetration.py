@@ -4,7 +4,8 @@ penalty says (doc/notes/applications.md, 'Rock nodes in the base'): the paper's 
 P_n S^2 / (2 S_d) gives a corner pressed d into an edge the force P_n c^2 d^3 / (2 S_d), cubic in
 d, where a flat edge gets one linear in d. Checked on the kernel against the wedge's closed form,
 and on the quick Vaiont scene: its deepest rock node is such a corner, at the depth the cubic law
-gives for the force its contact carries, not a missed, contained or gradient-less contact."""
+gives for the force its contact carries, not a missed or gradient-less contact (a contained
+pair would have stopped fdem.run)."""
 import numpy as np
 import pytest
 
@@ -52,7 +53,7 @@ def vaiont_deepest():
 
 def test_the_deepest_vaiont_node_is_a_corner_on_the_cubic_law(vaiont_deepest):
     r = vaiont_deepest
-    assert r["nodes_below"] == 1 and r["runs"] == 1 and not r["contained"]  # a corner, with a force direction
+    assert r["nodes_below"] == 1 and r["runs"] == 1  # a corner, its two edges crossing the base edge
     assert r["penalty"] == 1e11  # the paper's P_n on the base pairs
     assert r["area"] == pytest.approx(r["width"] * r["depth"] / 2, rel=1e-9)  # the overlap is the wedge
     assert r["width"] == pytest.approx(r["c"] * r["depth"], rel=1e-9)  # |grad S| = c d

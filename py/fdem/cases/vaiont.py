@@ -148,7 +148,9 @@ def deepest_base_contact(scene):
     1 for a corner), ``area`` S [m^2], ``width`` |GH| [m], ``c`` (from
     the rock triangle's edges), ``force`` F [N/m], ``reference_area`` S_d [m^2], ``penalty`` P_n
     [Pa], ``corner_depth`` and ``flat_depth`` [m] (L: the mean edge of the rock triangle),
-    ``contained`` and ``runs`` of the pair, ``point`` (the node); None without a rock-base contact."""
+    ``runs`` of the pair, ``point`` (the node); None without a rock-base contact. Pairs without a
+    run (one triangle inside the other) have no line GH and are left out: :func:`fdem.run` stops
+    at the first one."""
     import numpy as np
     from yade import O
     base = set(scene["base"].triangle_ids)
@@ -178,5 +180,5 @@ def deepest_base_contact(scene):
             "width": float(np.linalg.norm(np.array(tuple(I.geom.pointH)[:2]) - np.array(tuple(I.geom.pointG)[:2]))),
             "c": float(c), "force": F, "reference_area": sd, "penalty": pn,
             "corner_depth": float((2 * F * sd / (pn * c * c)) ** (1 / 3)) if c > 0 else math.inf,
-            "flat_depth": F * sd / (pn * mean_edge ** 2), "contained": bool(I.geom.contained), "runs": I.geom.runs,
+            "flat_depth": F * sd / (pn * mean_edge ** 2), "runs": I.geom.runs,
             "point": x[k].tolist()}
