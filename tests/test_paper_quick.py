@@ -4,6 +4,7 @@ import math
 import os
 import subprocess
 
+import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -124,11 +125,11 @@ def test_rock_mass_collapse_4_1(tmp_path):
     c0, c3 = m["cases"]["mu=0.0"], m["cases"]["mu=0.3"]
     for c in (c0, c3):
         assert c["finite"]
-        assert c["ledger_drift_rel"] < 1e-4  # of the released potential energy (measured 2.0e-6, 2.2e-6 at 0.08 s)
+        assert c["ledger_drift_rel"] < 1e-4  # of the released potential energy (measured 5.6e-7, 9.5e-6)
         assert c["lowest_node_y"] > -1e-3  # no block sinks into the ground (penetration << 1 mm)
     assert c0["friction_work"] == 0.0  # frictionless: no friction work at all
     assert c3["friction_work"] > 0.05 * c3["mechanical_energy_lost"]  # friction dissipates
-    assert c3["kinetic_final"] < 0.8 * c0["kinetic_final"]  # measured 52 against 94 kJ/m at 0.08 s
+    assert c3["kinetic_final"] < 0.8 * c0["kinetic_final"]  # measured 34 against 56 kJ/m
     d = c3["vs_first"]
     assert d["mismatch_rel"] < 1e-3  # the friction + viscous works account for the difference
     assert d["friction_work_difference"] > 0.5 * d["lost_difference"]  # and friction is most of it
@@ -160,6 +161,12 @@ def test_vaiont_4_2(tmp_path):
     assert m["triangles_below_base"] == 0  # no triangle passes into the fixed base
     # and no node sinks deeper than 5 % of the element (measured 0.37 m = 2.2 % of 16.8 m, on the seat)
     assert m["base_penetration_series_max"] < 0.05 * m["element_size"]
+    # that node is a rock corner, as deep as the per-pair law's cubic corner force puts it
+    # (tests/test_base_penetration.py); the pair's depth is one step earlier than the node's position
+    c = m["deepest_base_contact"]
+    assert c["nodes_below"] == 1 and c["corner_depth"] == pytest.approx(c["depth"], rel=1e-9)
+    assert c["depth"] == pytest.approx(m["base_penetration_max"], rel=1e-2)
+    assert c["depth"] > 1e3 * c["flat_depth"]  # measured 0.368 m against 7.0e-5 m for a flat edge
 
 
 def test_uniaxial_compression_3_6(tmp_path):
