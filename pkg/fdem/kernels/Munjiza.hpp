@@ -301,16 +301,10 @@ template <class R> R munjizaPassEnergy(const Tri2<R>& Cabs, const Tri2<R>& Tabs,
 		const Vec2<R>&          a = T[j];
 		const Vec2<R>&          b = T[(j + 1) % 3];
 		const OverlapPolygon<R> poly = clipTriangles<R>(C, Tri2<R> { G, a, b }, R(0));
-		R                       twoS = 0;
-		Vec2<R>                 cen  = Vec2<R>::Zero();
-		for (int i = 1; i + 1 < poly.n; ++i) {
-			const Vec2<R> u = poly.v[i] - poly.v[0], v = poly.v[i + 1] - poly.v[0];
-			const R       w = cross2<R>(u, v);
-			twoS += w;
-			cen += (u + v) * w;
-		}
+		const FanSums<R>        fan  = fanSums<R>(poly.v, poly.n);
+		const R                 twoS = fan.twoS;
 		if (!(twoS > 0)) continue;
-		cen = poly.v[0] + cen / (3 * twoS);
+		const Vec2<R> cen = poly.v[0] + fan.m / (3 * twoS);
 		sum += twoS / 2 * 3 * cross2<R>(b - a, cen - a) / twoA; // phi_T = 3 x (distance to edge j)/(height)
 	}
 	return p * sum;

@@ -190,22 +190,14 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 	const R           tol  = R(1e4) * ulp; // shortest edge that counts for the runs (~2e-12 of the size)
 	const int         n    = poly.n;
 
-	// Shoelace and centroid about the first vertex: the terms then scale with the size of S, not
-	// with its distance from the origin (a thin overlap keeps its relative accuracy).
-	R       twoS = 0;
-	Vec2<R> cen  = zero;
-	for (int i = 1; i + 1 < n; ++i) {
-		const Vec2<R> a = poly.v[i] - poly.v[0], b = poly.v[i + 1] - poly.v[0];
-		const R       w = cross2<R>(a, b);
-		twoS += w;
-		cen += (a + b) * w;
-	}
+	const FanSums<R> fan  = fanSums<R>(poly.v, n);
+	const R          twoS = fan.twoS;
 	if (!(twoS > 0)) { // empty, or collapsed onto a line: no contact at all
 		g.polygon.n = 0;
 		return g;
 	}
 	g.area = twoS / 2;
-	cen    = poly.v[0] + cen / (3 * twoS);
+	const Vec2<R> cen = poly.v[0] + fan.m / (3 * twoS);
 
 	// c-runs: maximal chains of consecutive contactor edges, from G (where the chain enters T) to
 	// H (where it leaves). Edges shorter than tol neither start nor split a run: a vertex a hair

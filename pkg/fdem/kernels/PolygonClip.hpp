@@ -86,16 +86,9 @@ template <class R, int Cap> AreaMoment<R> areaMoment(const TaggedPolygon<R, Cap>
 {
 	AreaMoment<R> am;
 	if (p.n < 3) return am;
-	R       twoS = 0;
-	Vec2<R> m    = Vec2<R>::Zero();
-	for (int i = 1; i + 1 < p.n; ++i) {
-		const Vec2<R> a = p.v[i] - p.v[0], b = p.v[i + 1] - p.v[0];
-		const R       w = cross2<R>(a, b);
-		twoS += w;
-		m += (a + b) * w;
-	}
-	am.S = twoS / 2;
-	am.M = am.S * p.v[0] + m / 6;
+	const FanSums<R> f = fanSums<R>(p.v, p.n);
+	am.S               = f.twoS / 2;
+	am.M               = am.S * p.v[0] + f.m / 6;
 	return am;
 }
 
