@@ -160,10 +160,11 @@ def test_bounce_conserves_energy_to_second_order(scene):
     assert 3.5 < d[0] / d[1] < 4.5 and 3.5 < d[1] / d[2] < 4.5
 
 
-@pytest.mark.parametrize("dt", [8e-3, 4e-3, pytest.param(2e-3, marks=pytest.mark.xfail(
-    strict=True, reason="open: |dp| 1.6e-16 and 7.4e-16 at dt = 8e-3 and 4e-3, but 4.0e-11 at dt = 2e-3 (some "
-                        "pair-step whose forces do not sum to zero; not yet found)"))])
+@pytest.mark.parametrize("dt", [8e-3, 4e-3, 2e-3])
 def test_bounce_conserves_momentum_to_round_off(scene, dt):
+    """At dt = 2e-3 the blocks' corners first touch on the bisector of a corner element (its diagonal):
+    |dp| was 4.0e-11 until the kernel's boundary term left the split overlap's zero-area parts
+    (tests/test_depth_kernel.py, test_corner_touched_on_its_bisector_feels_balanced_forces)."""
     _, dp, _, _ = _bounce(scene, dt)
     assert dp < 1e-15  # |p| of each block is 0.05
 

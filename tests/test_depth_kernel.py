@@ -358,6 +358,41 @@ def test_total_force_and_moment_vanish(kp):
     assert abs(mom) <= 64 * f_round * (1 + np.abs(X).max())
 
 
+# A right-angled corner element of a 'diagonal'-pattern block touched at its corner: the line of the
+# corner's other edge and the element's free edge are equally distant on the corner's bisector, which
+# is the element's own diagonal, an edge of the overlap. The pair and the depth descriptions of
+# tests/test_depth_contact.py's bounce at dt = 2e-3, step 251 (the law's, dumped from the run): the
+# contactor's top-right element and the other block's bottom-right one, a 2e-4 corner overlap.
+CORNER_A = np.array([[0.5, 0.5250999999999972], [1.0, 0.5250999999999972], [1.0, 1.0250999999999972]])
+CORNER_SPEC_A = {"free": [False, True, False], "boundary": [False, True, True], "vertex": [1, 1, 3], "depths": [0.5, 0.0, 0.0],
+                 "normals": np.array([[[0.0, 0.0], [0.0, 0.0]], [[1.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [0.0, 1.0]]])}
+CORNER_B = np.array([[0.8, 1.0249000000000028], [1.3, 1.0249000000000028], [1.3, 1.5249000000000026]])
+CORNER_SPEC_B = {"free": [True, True, False], "boundary": [True, True, True], "vertex": [1, 3, 1], "depths": [0.0, 0.0, 0.0],
+                 "normals": np.array([[[0.0, -1.0], [0.0, -1.0]], [[0.0, -1.0], [1.0, 0.0]], [[1.0, 0.0], [1.0, 0.0]]])}
+
+
+def test_corner_touched_on_its_bisector_feels_balanced_forces():
+    """The pair above gave the contactor a force along x only and the target one along y only (the
+    boundary term of the overlap edge on the diagonal was lost with a zero-area part of the split
+    overlap): total 2e-8 against gradients of 2e-8. Now the gradients sum to zero to round-off and
+    match central differences, there and wherever the corner meets the target's bottom edge."""
+    r = fd_check(CORNER_A, CORNER_B, CORNER_SPEC_A, CORNER_SPEC_B)
+    assert r is not None and r["area"] > 0
+    _, f_round, _ = rounding_scales(CORNER_A, CORNER_B, CORNER_SPEC_A, CORNER_SPEC_B, r)
+    assert np.abs(r["dphi_dx_a"].sum(0) + r["dphi_dx_b"].sum(0)).max() <= 32 * f_round
+    checked = 0
+    for depth in 10.0 ** -np.arange(2.0, 9.0, 0.5):
+        for dx in (-0.3, -0.1, 0.0, 0.137):
+            T = CORNER_B + [dx, CORNER_A[2, 1] - CORNER_B[0, 1] - depth]
+            r = contact(CORNER_A, CORNER_SPEC_A, T, CORNER_SPEC_B)
+            if not r["area"] > 0:
+                continue
+            _, f_round, _ = rounding_scales(CORNER_A, T, CORNER_SPEC_A, CORNER_SPEC_B, r)
+            assert np.abs(r["dphi_dx_a"].sum(0) + r["dphi_dx_b"].sum(0)).max() <= 32 * f_round, (depth, dx)
+            checked += 1
+    assert checked >= 40
+
+
 def test_no_overlap_no_potential():
     C = T1 + [1.5, 0.0]
     r = contact(C, {"free": [True] * 3}, T1, {"free": [True] * 3})

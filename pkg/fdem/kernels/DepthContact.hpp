@@ -22,7 +22,8 @@
 //   - moving node m of the edge of T_a (or T_b) that an overlap edge lies on moves the point y of
 //     that edge by N_m(y) (linear along the edge), so the first term is R(p1 - p0) times the mean
 //     of (w_a g_a + w_b g_b) N_m over the segment, exact by Simpson's rule (the product is
-//     quadratic) on each part of the split polygon;
+//     quadratic) on each stretch of the overlap edge between the crossings of two lines of one
+//     field (where g may change slope), with g from the features themselves;
 //   - the second term is dA S + dB.M per part, dA + dB.x being dg/dp at fixed x (DepthField.hpp).
 //   The gradient is with respect to the 6 nodal coordinates of each triangle and the components of
 //   the vertex normals of DepthSpec (dphiDnormal). The kernel treats the normals as given; if the
@@ -34,8 +35,41 @@
 #include "kernels/DepthField.hpp"
 #include "kernels/Overlap.hpp"
 #include "kernels/PolygonClip.hpp"
+#include <algorithm>
 
 namespace fdem {
+
+namespace detail {
+	// 0, 1 and the parameters t in (0, 1) of segment p0 -> p1 where two lines of field Fa or of Fb
+	// cross, sorted: g_a and g_b are affine between consecutive ones (a superset of their kinks).
+	template <class R> struct Kinks {
+		static constexpr int lines = 2 * DepthField<R>::maxFeatures, capacity = 2 + lines * (lines - 1);
+		std::array<R, capacity> t;
+		int                     n = 0;
+	};
+	template <class R> Kinks<R> kinksAlong(const DepthField<R>& Fa, const DepthField<R>& Fb, const Vec2<R>& p0, const Vec2<R>& p1)
+	{
+		Kinks<R> k;
+		k.t[k.n++] = 0;
+		for (const DepthField<R>* F : { &Fa, &Fb }) {
+			std::array<R, Kinks<R>::lines> v0, v1; // each line's value at p0 and p1
+			int                            m = 0;
+			for (int f = 0; f < F->nFeatures; ++f)
+				for (int s = 0; s < F->featureLines[f]; ++s, ++m) {
+					v0[m] = F->feature[f][s](p0);
+					v1[m] = F->feature[f][s](p1);
+				}
+			for (int i = 0; i < m; ++i)
+				for (int j = i + 1; j < m; ++j) {
+					const R d0 = v0[i] - v0[j], d1 = v1[i] - v1[j];
+					if ((d0 > 0 && d1 < 0) || (d0 < 0 && d1 > 0)) k.t[k.n++] = d0 / (d0 - d1);
+				}
+		}
+		k.t[k.n++] = 1;
+		std::sort(k.t.begin() + 1, k.t.begin() + k.n - 1);
+		return k;
+	}
+}
 
 template <class R> struct DepthContactResult {
 	R                                     phi   = 0; // P (w_a Ia + w_b Ib)
@@ -115,29 +149,35 @@ DepthContactResult<R> depthContact(const Tri2<R>& XaAbs, const DepthSpec<R>& spe
 				dA[k] += A.g.dA[k] * am.S + A.g.dB[k].dot(am.M);
 				dB[k] += B.g.dA[k] * am.S + B.g.dB[k].dot(am.M);
 			}
-			// Boundary term on the parts of the overlap's own edges.
-			for (int i = 0; i < s.n; ++i) {
-				if (s.tag[i] < 0) continue;
-				const Vec2<R>& p0 = s.v[i];
-				const Vec2<R>& p1 = s.v[(i + 1) % s.n];
-				const Vec2<R>  pm = (p0 + p1) / 2;
-				const Vec2<R>  bn(p1.y() - p0.y(), p0.x() - p1.x());
-				const bool     onA = s.tag[i] < 3;
-				const int      k = s.tag[i] % 3, k1 = (k + 1) % 3;
-				const Tri2<R>& X = onA ? Xa : Xb;
-				const Vec2<R>  e = X[k1] - X[k];
-				const R        l2 = e.squaredNorm();
-				auto G = [&](const Vec2<R>& y) { return wa * A.g(y) + wb * B.g(y); };
-				auto tau = [&](const Vec2<R>& y) { return (y - X[k]).dot(e) / l2; };
-				const R g0 = G(p0), gm = G(pm), g1 = G(p1);
-				const R t0 = tau(p0), tm = tau(pm), t1 = tau(p1);
-				const R iTau = (g0 * t0 + 4 * gm * tm + g1 * t1) / 6; // mean of G tau
-				const R iG   = (g0 + 4 * gm + g1) / 6;                  // mean of G
-				auto&   b    = onA ? bA : bB;
-				b[k] += (iG - iTau) * bn;
-				b[k1] += iTau * bn;
-			}
 		}
+	}
+	// Boundary term on the overlap's own edges, each split where g_a or g_b changes slope along it.
+	// Not on the parts of the split polygon: a cut along an overlap edge (the bisector of a right-angled
+	// corner element is its diagonal) leaves that edge to a part of zero area, whose term was lost
+	// with it (a one-sided force of the whole gradient's size at first touch, tests).
+	auto G = [&](const Vec2<R>& y) { return wa * Fa(y) + wb * Fb(y); };
+	for (int i = 0; i < poly.n; ++i) {
+		const Vec2<R>& p0 = poly.v[i];
+		const Vec2<R>& p1 = poly.v[(i + 1) % poly.n];
+		const bool     onA = poly.tag[i] < 3;
+		const int      k = poly.tag[i] % 3, k1 = (k + 1) % 3;
+		const Tri2<R>& X = onA ? Xa : Xb;
+		const Vec2<R>  e = X[k1] - X[k];
+		const R        l2 = e.squaredNorm();
+		auto tau = [&](const Vec2<R>& y) { return (y - X[k]).dot(e) / l2; };
+		const detail::Kinks<R> t = detail::kinksAlong<R>(Fa, Fb, p0, p1);
+		R iG = 0, iTau = 0; // means over the edge of G and of G tau (Simpson: exact on each linear stretch)
+		for (int j = 0; j + 1 < t.n; ++j) {
+			const R       h = t.t[j + 1] - t.t[j];
+			const Vec2<R> y0 = p0 + t.t[j] * (p1 - p0), y1 = p0 + t.t[j + 1] * (p1 - p0), ym = (y0 + y1) / 2;
+			const R       g0 = G(y0), gm = G(ym), g1 = G(y1);
+			iG += h * (g0 + 4 * gm + g1) / 6;
+			iTau += h * (g0 * tau(y0) + 4 * gm * tau(ym) + g1 * tau(y1)) / 6;
+		}
+		const Vec2<R> bn(p1.y() - p0.y(), p0.x() - p1.x());
+		auto&         b = onA ? bA : bB;
+		b[k] += (iG - iTau) * bn;
+		b[k1] += iTau * bn;
 	}
 	out.phi = P * (wa * out.Ia + wb * out.Ib);
 	for (int i = 0; i < 3; ++i) {
