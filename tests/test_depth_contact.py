@@ -59,6 +59,39 @@ def test_flat_punch_force_is_P_delta_L_less_the_corners_on_every_mesh(scene, nam
     assert abs(fdem.energy()["contact"] / (P / 2 * (delta**2 * L_P - delta**3 / 3)) - 1) <= 64 * U
 
 
+def _triangle_punch(scene, delta, l_ref, pn, rho):
+    """A free one-triangle punch, its longest edge (width L_P) pressed delta into the fixed uniform
+    slab; (body, force on it after one step at those positions, time-step bounds)."""
+    scene.reset()
+    mat = fdem.material(young=1.0, poisson=0.25, density=rho, normal_penalty=pn)
+    slab = fdem.add_body(_target("uniform"), mat, fixed=True)
+    nodes = np.array([[-L_P / 2, -delta], [L_P / 2, -delta], [0.0, H_P - delta]])
+    punch = fdem.add_body(_mesh((nodes, np.array([[0, 1, 2]]))), mat)
+    scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
+    fdem.run(1)
+    return punch, punch.contact_force(slab)[1], fdem.time_steps()
+
+
+def test_contact_time_step_follows_the_depth_potentials_stiffness(scene):
+    """fdem.time_steps()['critical_contact'] = 2 sqrt(m_node/k) with the depth potential's k = P L,
+    P = P_n/depth_length, L the element's longest edge: the stiffness of a flat punch at first touch,
+    measured here. The punch's force is F = P L delta - c delta^2 exactly (its two corners cut the
+    overlap strip in triangles similar for every delta), so two depths give P L."""
+    pn, l_ref, rho = 3.0, 1.5, 2.0
+    (punch, f1, steps), (_, f2, _) = (_triangle_punch(scene, d, l_ref, pn, rho) for d in (0.01, 0.02))
+    k = pn / l_ref * L_P
+    assert abs((f1 * 0.02**2 - f2 * 0.01**2) / (0.01 * 0.02 * (0.02 - 0.01)) / k - 1) < 1e-10
+    m_node = punch.mass() / 3
+    assert steps["critical_contact"] == pytest.approx(2 * np.sqrt(m_node / k), rel=1e-14)
+    # the same bound asked for before the engines exist, and the per-pair potential's P_n L^2/A
+    assert fdem.time_steps(potential="depth", depth_length=l_ref)["critical_contact"] == steps["critical_contact"]
+    area = L_P * H_P / 2
+    assert fdem.time_steps(potential="pair")["critical_contact"] == pytest.approx(
+        2 * np.sqrt(m_node / (pn * L_P**2 / area)), rel=1e-14)
+    with pytest.raises(ValueError, match="depth_length = 1.0 applies to potential = 'depth' only"):
+        fdem.time_steps(potential="pair", depth_length=1.0)
+
+
 def test_default_depth_length_is_the_mean_reference_edge(scene):
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=1.0)
     fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)

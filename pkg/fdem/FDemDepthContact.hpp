@@ -44,7 +44,8 @@ public:
 		"the free boundary is fixed at set-up (no fracturable bodies); beyond about half a body's thickness g stops "
 		"measuring the gap; the penalty P_n is the pair's (the smaller of the two materials'), P = P_n/depthLength with one "
 		"depthLength for the whole scene (a per-element length would bring the mesh dependence back). The contact "
-		"stiffness of a node is about P times its tributary boundary length, P_n l_elem/depthLength. "
+		"stiffness of a node is about P times its tributary boundary length, P_n l_elem/depthLength; ``fdem.time_steps()`` "
+		"bounds the step with the stiffness P_n L/depthLength of a flat punch on an element's longest edge L. "
 		"``fdem.engines(contact='energy', potential='depth')`` builds it.",
 		((Real, depthLength, 0, , "l_ref [m], > 0: the length that turns the penalty P_n [Pa] into the depth stiffness P = P_n/l_ref "
 		                          "[Pa/m], the pressure per unit penetration (a flat face of length L pressed delta deep carries "

@@ -55,7 +55,7 @@ def _moves(state):
     return not ({"x", "y"} <= set(state.blockedDOFs))
 
 
-def time_steps():
+def time_steps(potential=None, depth_length=None):
     """Time-step bounds of the current scene [s], as a dict:
 
     - ``fem``: the paper's Eq. 6, (h/10) sqrt(rho/E), h the shortest element edge;
@@ -63,9 +63,11 @@ def time_steps():
     - ``critical_elements``: the critical step of central differences for the elements (lumped
       masses, viscosity included) over the DOFs the integrator moves, which
       :class:`FDemElasticity` enforces (+inf when every DOF is prescribed);
-    - ``critical_contact``: 2 sqrt(m_node/k), k = P_n L^2/A the stiffness of a full-edge flat
-      intrusion into the element (L its longest edge, A its area), over the elements with a node
-      the integrator moves (a fixed support has no contact dynamics of its own);
+    - ``critical_contact``: 2 sqrt(m_node/k), k the stiffness of a full-edge flat intrusion into
+      the element (L its longest edge, A its area): P_n L^2/A for the per-pair and body-level
+      potentials, P L = (P_n/depth_length) L for the depth potential (a flat punch of width L,
+      F = P delta (L - delta/2)); over the elements with a node the integrator moves (a fixed
+      support has no contact dynamics of its own);
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
       elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemJoints` enforces;
@@ -73,7 +75,13 @@ def time_steps():
       (nor 0.9 critical_combined): heavy viscous damping (eta D is velocity-lagged) shortens the
       stable step below Eq. 6;
     - ``binding``: the name of the bound that sets ``recommended``.
+
+    ``potential``: the contact potential the bounds are for, None (default) that of the scene's
+    engines (the depth potential if its law is in ``O.engines``, with its ``depthLength``), or one
+    of :data:`POTENTIALS`; ``depth_length`` [m]: the depth potential's l_ref (default: the law's
+    in the scene, else that :func:`engines` would take).
     """
+    depth_length = _contact_depth_length(potential, depth_length)
     tris, edges, areas = _element_geometry()
     out = {"fem": math.inf, "dem": math.inf, "critical_contact": math.inf}
     for b, e, a in zip(tris, edges, areas):
@@ -82,7 +90,7 @@ def time_steps():
         if m.normalPenalty > 0:
             out["dem"] = min(out["dem"], math.pi / 5 * math.sqrt(m.density * a / m.normalPenalty))
             if any(_moves(n.state) for n in b.shape.nodes):
-                k = m.normalPenalty * e.max() ** 2 / a
+                k = m.normalPenalty * (e.max() / depth_length if depth_length else e.max() ** 2 / a)
                 out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
@@ -96,6 +104,24 @@ def time_steps():
     out = {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
     out["binding"] = binding  # the bound that sets 'recommended'
     return out
+
+
+def _contact_depth_length(potential, depth_length):
+    """l_ref [m] of the depth potential that the contact bound is for, or None for the other potentials."""
+    if potential is None:
+        law = next((i for e in O.engines if isinstance(e, InteractionLoop) for i in e.lawDispatcher.functors
+                    if isinstance(i, Law2_FDemContactGeom_FDemContactPhys_Depth)), None)
+        if law is None:
+            potential = "pair"
+        else:
+            potential, depth_length = "depth", law.depthLength if depth_length is None else depth_length
+    if potential not in POTENTIALS:
+        raise ValueError(f"potential = {potential!r} is not one of {POTENTIALS}")
+    if potential != "depth":
+        if depth_length is not None:
+            raise ValueError(f"depth_length = {depth_length!r} applies to potential = 'depth' only, not {potential!r}")
+        return None
+    return _depth_length(depth_length)
 
 
 def stable_dt():
@@ -184,7 +210,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     if not verlet_dist >= 0:
         raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
     if dt is not None:
-        _set_time_step(dt)
+        _set_time_step(dt)  # recommended and critical_elements do not depend on the potential
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK,
@@ -433,10 +459,11 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
     return RunTime(wall, cpu, sum(chunks))
 
 
-def capped_dt(requested, fraction=0.9):
+def capped_dt(requested, fraction=0.9, potential=None, depth_length=None):
     """``(dt, capped)``: the requested step [s] if the scene is stable with it, else ``fraction``
     of the binding bound of :func:`time_steps` (the elements' critical step, which
-    :class:`FDemElasticity` enforces, or the contact bound of the elements that move)."""
-    steps = time_steps()
+    :class:`FDemElasticity` enforces, or the contact bound of the elements that move, for
+    ``potential`` and ``depth_length`` as :func:`time_steps` takes them)."""
+    steps = time_steps(potential, depth_length)
     bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf), steps.get("critical_combined", math.inf))
     return (float(requested), False) if requested <= bound else (fraction * bound, True)
