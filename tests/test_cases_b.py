@@ -164,7 +164,7 @@ def test_normal_direction_builds_and_its_first_force_is_vertical(scene, model):
     block1, block2 = built["block1"], built["block2"]
     fdem.run(1)
     fx, fy = block1.contact_force(block2)
-    if model == "munjiza":
+    if model in ("munjiza", "energy/depth"):   # energy/depth starts tilted, out of BOC: tests/test_cases_depth.py
         assert fy > 0
     else:
         assert fy == pytest.approx(normal_direction.normal_force(), rel=1e-12)

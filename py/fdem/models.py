@@ -20,7 +20,7 @@ Names (``MODELS``), used by :mod:`fdem.cases`, the paper scripts and the benchma
 MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza", "polyhedra", "polyhedra/soft")
 FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
 #: FDEM models a case supports only where its ``MODELS`` lists them (not part of MODELS and
-#: FDEM_MODELS, which every case and benchmark iterates): ``energy/depth`` (mesh_sensitivity).
+#: FDEM_MODELS, which every case and benchmark iterates): ``energy/depth`` (collision, incline, mesh_sensitivity, normal_direction, tangential).
 OPT_IN_MODELS = ("energy/depth",)
 POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
 
@@ -45,6 +45,21 @@ def is_polyhedra(model):
     return check(model) in POLYHEDRA_MODELS
 
 
-def engine_options(model):
-    """The keyword arguments of :func:`fdem.engines` that select ``model`` (an FDEM model)."""
-    return dict(_ENGINE_OPTIONS[check(model, FDEM_MODELS + OPT_IN_MODELS)])
+def engine_options(model, depth_length=None):
+    """The keyword arguments of :func:`fdem.engines` that select ``model`` (an FDEM model);
+    ``depth_length`` [m], the depth potential's l_ref, is passed for ``energy/depth`` only (None:
+    the engines' default)."""
+    options = dict(_ENGINE_OPTIONS[check(model, FDEM_MODELS + OPT_IN_MODELS)])
+    if options.get("potential") == "depth" and depth_length is not None:
+        options["depth_length"] = depth_length
+    return options
+
+
+def step_options(model, depth_length=None):
+    """The keyword arguments of :func:`fdem.time_steps` and :func:`fdem.capped_dt` for ``model``
+    (an FDEM model), so that a case can bound its step before it builds the engines: the contact
+    bound of the depth potential for ``energy/depth``, with the same ``depth_length`` as
+    :func:`engine_options`; the per-pair one otherwise."""
+    options = engine_options(model, depth_length)
+    return {"potential": "depth", "depth_length": options.get("depth_length")} if options.get("potential") == "depth" \
+        else {"potential": "pair"}

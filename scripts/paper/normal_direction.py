@@ -66,6 +66,7 @@ def main():
     speed = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
     run = simulate("energy/paper", **speed)
     munjiza = simulate("munjiza", **speed)
+    depth = simulate("energy/depth", **speed)
     touching = run["pairs"] > 0
     if not touching.any():
         raise RuntimeError("the blocks never touched")
@@ -76,6 +77,11 @@ def main():
     fn_dev = float(np.max(np.abs(fn / fn_ref - 1)))
     gm = munjiza["gamma"][munjiza["pairs"] > 0]
     dev_m = float(np.max(np.abs(gm - case.GAMMA)))
+    # energy/depth: exact while the overlap lies in BOC, tilted outside (fdem.cases.normal_direction)
+    boc = np.array([case.overlap_in_boc(x) for x in depth["apex_x"]]) & (depth["pairs"] > 0)
+    dev_d_boc = float(np.max(np.abs(depth["gamma"][boc] - case.GAMMA)))
+    dev_d = float(np.nanmax(np.abs(depth["gamma"] - case.GAMMA)))
+    fn_dev_d = float(np.max(np.abs(depth["fn"][boc] / case.depth_normal_force() - 1)))
     regions = [case.sub_triangle(x, case.DEPTH) for x in run["apex_x"]]
     visited = "-".join(dict.fromkeys(regions))
     ts = run["time_steps"]
@@ -94,19 +100,24 @@ def main():
         ("max |F_n / F_ref - 1|", fn_dev, 0.0, "constant overlap"),
         ("contact point y [mm]", float(np.nanmax(np.abs(run["py"][touching]))) * 1e3, 0.0, "max |P_y|: on BC"),
         ("Munjiza max |gamma - 90| [deg]", dev_m, "", "contact='munjiza', same run"),
+        ("depth: max |gamma - 90| in BOC [deg]", dev_d_boc, 0.0, f"energy/depth, {int(boc.sum())} samples"),
+        ("depth: max |F_n / F_ref - 1| in BOC", fn_dev_d, 0.0, "(sqrt 3/4) P d^2"),
+        ("depth: max |gamma - 90| [deg]", dev_d, "", "outside BOC Block-1's depth follows AB, AC"),
     ])
     harness.write_metrics(args.out, {
         "gamma_max_deviation_deg": dev, "gamma_mean_deg": float(np.mean(gamma)),
         "normal_force_mean": float(np.mean(fn)), "normal_force_analytical": fn_ref,
         "normal_force_max_rel_deviation": fn_dev, "munjiza_gamma_max_deviation_deg": dev_m,
+        "depth_gamma_max_deviation_boc_deg": dev_d_boc, "depth_normal_force_max_rel_deviation_boc": fn_dev_d,
+        "depth_gamma_max_deviation_deg": dev_d,
         "dt": float(run["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "time_steps": dict(ts), "depth": case.DEPTH, "sub_triangles": visited,
         "quick": bool(args.quick),
     })
-    plot(run, munjiza, args.out)
+    plot(run, munjiza, depth, args.out)
 
 
-def plot(run, munjiza, out):
+def plot(run, munjiza, depth, out):
     plt = harness.pyplot()
     from matplotlib.patches import Polygon
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
@@ -128,6 +139,7 @@ def plot(run, munjiza, out):
     t = run["t"] * 1e3
     ax[1].plot(t, run["gamma"], label="this code (energy-conserving)")
     ax[1].plot(munjiza["t"] * 1e3, munjiza["gamma"], "--", label="Munjiza")
+    ax[1].plot(depth["t"] * 1e3, depth["gamma"], ":", label="depth potential (90 while the overlap is in BOC)")
     ax[1].axhline(case.GAMMA, color="k", lw=0.5)
     ax[1].set(xlabel="t [ms]", ylabel="gamma [deg]", title="Normal force direction on Block-1 (Fig. 9b)")
     ax[1].legend()

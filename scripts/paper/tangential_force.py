@@ -77,9 +77,11 @@ def main():
     rigid = simulate(**kw)
     soft = simulate(deformable=True, **kw)
     munjiza = simulate("munjiza", **kw)
-    r, s, m = summarise(rigid), summarise(soft), summarise(munjiza)
+    depth = simulate("energy/depth", **kw)
+    r, s, m, d = summarise(rigid), summarise(soft), summarise(munjiza), summarise(depth)
     # the force of the last step was computed before the integrator's last move (v dt)
     fn_ref = float(case.rigid_normal_force(r["depth_final"] - rigid["velocity"] * rigid["dt"]))
+    fn_ref_depth = float(case.depth_rigid_normal_force(d["depth_final"] - depth["velocity"] * depth["dt"]))
     ts = rigid["time_steps"]
     harness.report("Tangential force under pure normal approach (paper 3.5)", [
         ("triangles", rigid["triangles"], 4, ""),
@@ -103,7 +105,11 @@ def main():
         ("pairs sliding (max)", max(r["sliding"], s["sliding"]), 0, "Coulomb cap never reached"),
         ("Munjiza: max |total tangential| [N/m]", m["shear_max"], "", "rigid drive, contact='munjiza': grows"),
         ("Munjiza: final normal force [N/m]", m["fn_final"], "", ""),
-        ("contained pair-steps", rigid["contained"] + soft["contained"], 0, ""),
+        ("depth: max |total tangential| [N/m]", d["shear_max"], 0.0, "rigid drive, energy/depth"),
+        ("depth: final normal force [N/m]", d["fn_final"], fn_ref_depth,
+         f"P d (L - d/2), rel. error {d['fn_final'] / fn_ref_depth - 1:+.1e}"),
+        ("depth: max |F_x| of normal force [N/m]", d["fnx_max"], 0.0, ""),
+        ("contained pair-steps", rigid["contained"] + soft["contained"] + depth["contained"], 0, ""),
     ])
     harness.write_metrics(args.out, {
         "shear_force_max": r["shear_max"], "shear_force_pair_max": r["shear_pair_max"],
@@ -112,14 +118,16 @@ def main():
         "deformable_shear_force_max": s["shear_max"], "deformable_normal_force_final": s["fn_final"],
         "deformable_depth_final": s["depth_final"],
         "munjiza_shear_force_max": m["shear_max"], "munjiza_normal_force_final": m["fn_final"],
+        "depth_shear_force_max": d["shear_max"], "depth_normal_force_final": d["fn_final"],
+        "depth_normal_force_final_analytical": fn_ref_depth, "depth_normal_force_x_max": d["fnx_max"],
         "dt": float(rigid["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
         "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick),
     })
-    plot(rigid, soft, munjiza, args.out)
+    plot(rigid, soft, munjiza, depth, args.out)
 
 
-def plot(rigid, soft, munjiza, out):
+def plot(rigid, soft, munjiza, depth_run, out):
     plt = harness.pyplot()
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
     a = ax[0]
@@ -132,7 +140,7 @@ def plot(rigid, soft, munjiza, out):
     a.text(1, 4, "Block-2 (fixed)", color="tab:blue")
     a.set(xlabel="x [mm]", ylabel="y [mm]", title="Geometry (Fig. 10a)")
     for run, style, lab in ((rigid, "-", "energy-conserving, rigid drive"), (soft, "--", "energy-conserving, deformable"),
-                            (munjiza, ":", "Munjiza, rigid drive")):
+                            (munjiza, ":", "Munjiza, rigid drive"), (depth_run, "-.", "depth potential, rigid drive")):
         t = run["t"] * 1e3
         ax[1].plot(t, np.hypot(run["fsx"], run["fsy"]), style, label=lab)
         ax[2].plot(t, run["fny"] / 1e6, style, label=lab)

@@ -23,8 +23,9 @@ DURATION = 6e-3
 PAPER_MOMENTUM_ERROR = 3.7e-10
 PAPER_TRIANGLES = 800
 
-#: polyhedra/soft sets kn from a resting weight, and two colliding blocks have none
-MODELS = tuple(m for m in models.MODELS if m != "polyhedra/soft")
+#: polyhedra/soft sets kn from a resting weight, and two colliding blocks have none; energy/depth
+#: with l_ref = the element size
+MODELS = tuple(m for m in models.MODELS if m != "polyhedra/soft") + ("energy/depth",)
 
 
 # --- analytical solution ------------------------------------------------------------------------
@@ -99,9 +100,9 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True):
                         shear_penalty=PS * penalty)
     block1 = fdem.add_body(block_mesh(h), mat, velocity=(V0, 0))
     block2 = fdem.add_body(block_mesh(h, origin=(SIDE + gap, 0)), mat)
-    step, capped = fdem.capped_dt(DT * dt)
-    bounds = fdem.time_steps()
-    O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
+    step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, h))
+    bounds = fdem.time_steps(**models.step_options(model, h))
+    O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model, h))
     info = {"h": h, "triangles": len(block1.triangle_ids) + len(block2.triangle_ids),
             "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
     return Scene(model, {"block1": block1, "block2": block2}, step, capped, info)

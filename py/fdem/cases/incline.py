@@ -47,7 +47,7 @@ SOFT_PENETRATION_FACTOR = 100
 TANGENT = np.array([math.cos(PSI), -math.sin(PSI)])  # down-slope unit vector along the incline
 NORMAL = np.array([math.sin(PSI), math.cos(PSI)])    # outward normal of the incline
 
-MODELS = models.MODELS
+MODELS = models.MODELS + ("energy/depth",)   # energy/depth: l_ref = the element size
 
 
 # --- analytical solution ------------------------------------------------------------------------

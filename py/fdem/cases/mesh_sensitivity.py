@@ -132,8 +132,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
     block2 = fdem.add_body(mesh2, mat, fixed=True)
     block1 = fdem.add_body(block1_mesh(x_start), mat)
     block1.set_velocity((velocity, 0.0))               # every DOF prescribed: x driven, y held
-    step, capped = fdem.capped_dt(DT * dt)
-    depth = dict(depth_length=DEPTH_LENGTH) if model == "energy/depth" else {}
-    O.engines = fdem.engines(dt=step, **models.engine_options(model), **depth)
+    step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
+    O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"block2_triangles": len(mesh2), "block2_top_edges": top_edges(mesh2), "penalty": pn})

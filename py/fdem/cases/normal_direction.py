@@ -13,7 +13,9 @@ of the run, as in Fig. 9b; the overlap is a constant equilateral triangle of hei
 Both blocks have every DOF prescribed: pure kinematics, and the elements set no limit on the step.
 
 Analytical values: the normal force on Block-1 points along +y, GAMMA = 90 degrees from the x axis
-(the overlap's G and H lie on BC), of magnitude P_n S |GH|/S_d.
+(the overlap's G and H lie on BC), of magnitude P_n S |GH|/S_d; with energy/depth (l_ref =
+DEPTH_LENGTH) the same direction and (sqrt 3/4) P DEPTH^2 while the overlap lies in BOC
+(:func:`depth_normal_force`), tilted outside it.
 """
 import math
 
@@ -30,7 +32,8 @@ E, NU, RHO, PN, ETA = 30e9, 0.25, 2700.0, 300e9, 7.8e4   # P_s = P_n, no frictio
 GAMMA = 90.0                     # direction of the normal force on Block-1 [degrees from x]
 REGIONS = ("ABO", "BOC", "AOC")  # Block-1's sub-triangles in the order the apex visits them
 
-MODELS = models.FDEM_MODELS
+MODELS = models.FDEM_MODELS + ("energy/depth",)
+DEPTH_LENGTH = L2                # l_ref of energy/depth [m] (not in the paper)
 
 
 def block1_nodes():
@@ -68,6 +71,22 @@ def normal_force(pn=PN):
     return pn * S * gh / Sd
 
 
+def overlap_in_boc(apex_x):
+    """The overlap (Block-2's apex, on BC) lies in Block-1's sub-triangle BOC, where BC is Block-1's
+    nearest edge: its three vertices do, sqrt(3) DEPTH <= apex_x <= L1 - sqrt(3) DEPTH."""
+    return SQ3 * DEPTH <= apex_x <= L1 - SQ3 * DEPTH
+
+
+def depth_normal_force(pn=PN):
+    """energy/depth's force on Block-1 while :func:`overlap_in_boc`: (sqrt 3/4) P DEPTH^2 along +y
+    [N/m], P = P_n/DEPTH_LENGTH. The overlap is Block-2's apex, a triangle of height d and half-angle
+    30 deg, on which Block-2's depth is the distance to its nearer sloped edge and Block-1's the
+    height above BC: phi = (P/2)(sqrt3 d^3/18 + d^3/(3 sqrt3)) = sqrt3 P d^3/12, whatever the apex's
+    x, and Block-1 is pushed by d phi/d d. Outside BOC Block-1's depth follows AB (or AC) near the
+    apex and the force tilts: this potential's direction is not the paper's 90 degrees there."""
+    return SQ3 / 4 * pn / DEPTH_LENGTH * DEPTH ** 2
+
+
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     """Block-1 fixed and Block-2 driven at (``velocity``, 0) from :func:`start_apex_x`, so that
     its apex slides over the middle of BC in ``duration`` [s]; step DT x ``dt``
@@ -91,8 +110,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     block1 = fdem.add_body(fdem.mesh.Mesh(block1_nodes(), tri), mat, fixed=True)
     block2 = fdem.add_body(fdem.mesh.Mesh(block2_nodes(x_start), tri), mat)
     block2.set_velocity((velocity, 0.0))          # x driven, y held: every DOF prescribed
-    step, capped = fdem.capped_dt(DT * dt)
-    steps = fdem.time_steps()
-    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
+    steps = fdem.time_steps(**models.step_options(model, DEPTH_LENGTH))
+    O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"time_steps": steps, "x_start": x_start, "penalty": pn})

@@ -18,7 +18,7 @@ SLAB_ORIGIN = (-0.5 * SIDE, -0.5 * SIDE)    # its lower left corner: the block s
 TANGENT = np.array([1.0, 0.0])              # along the slab's top face
 NORMAL = np.array([0.0, 1.0])               # its outward normal
 
-MODELS = models.MODELS
+MODELS = models.MODELS + ("energy/depth",)   # energy/depth: l_ref = the element size
 
 
 def block_mass():

@@ -16,7 +16,8 @@ elements set no limit on the step), and a deformable one (only Block-1's top nod
 on all its nodes), whose elements' critical step, 4.1e-7 s, still admits the paper's. A wholly
 free Block-1 would be limited to 2.36e-7 s by its viscosity (eta = 2.5e5).
 
-Analytical value: the rigid drive's normal force at penetration delta (:func:`rigid_normal_force`).
+Analytical value: the rigid drive's normal force at penetration delta (:func:`rigid_normal_force`;
+energy/depth, l_ref = DEPTH_LENGTH: :func:`depth_rigid_normal_force`).
 """
 import numpy as np
 
@@ -28,7 +29,8 @@ X1, GAP = 0.005, 2e-5                      # Block-1's left edge; initial gap [m
 V0, DURATION, DT = 0.01, 0.032, 4e-7
 E, NU, RHO, PN, ETA, MU = 30e9, 0.2, 2700.0, 30e9, 2.5e5, 0.2   # P_s = P_n
 
-MODELS = models.FDEM_MODELS
+MODELS = models.FDEM_MODELS + ("energy/depth",)
+DEPTH_LENGTH = SIDE                        # l_ref of energy/depth [m] (not in the paper)
 
 
 def block1_mesh():
@@ -51,6 +53,14 @@ def rigid_normal_force(delta, pn=PN):
     w = SIDE
     sd = (SIDE * SIDE / 2 + W2 * H2 / 2) / 2
     return pn / sd * (d * (2 * w - d) / 2 * (w - d) + d ** 3 / 2)
+
+
+def depth_rigid_normal_force(delta, pn=PN):
+    """energy/depth's force [N/m] on the rigidly driven Block-1 at penetration ``delta`` [m]: the flat
+    punch's P d (SIDE - d/2), P = P_n/DEPTH_LENGTH, over both pairs together (Block-2's depth is the
+    distance to its top there, Block-1's to its base, less its two bottom corners' P d^2/4 each)."""
+    d = np.maximum(delta, 0.0)
+    return pn / DEPTH_LENGTH * d * (SIDE - d / 2)
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
@@ -81,8 +91,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
                             axes="xy")
     else:
         block1.set_velocity((0.0, -velocity))
-    step, capped = fdem.capped_dt(DT * dt)
-    steps = fdem.time_steps()
-    O.engines = fdem.engines(dt=step, **models.engine_options(model))
+    step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
+    steps = fdem.time_steps(**models.step_options(model, DEPTH_LENGTH))
+    O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
                  info={"time_steps": steps, "critical_block1": critical1, "penalty": pn})
