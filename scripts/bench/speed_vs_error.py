@@ -14,6 +14,8 @@ Models (``--models``, default all):
 * ``energy/body``: the body-level variant (fdem.engines(potential='body')): one potential of the
   summed overlap of the two bodies, S_d the mean of the bodies' areas, the paper's distribution;
 * ``munjiza``: FDEM with Munjiza's potential contact and its edge-slide friction;
+* ``energy/depth``: the overlap-integrated depth potential per element pair (fdem.engines(potential='depth'),
+  doc/depth_potential.md), P = P_n / l_ref with l_ref = the element size h, the per-pair Coulomb shear;
 * ``polyhedra``: YADE's stock rigid polyhedra through fdem.polyhedra (rigid prisms 10 mm thick,
   ``Law2_PolyhedraGeom_PolyhedraPhys_Volumetric``, volumePower 1), the penalty mapped as that module
   does: kn = P_n / l, l = S_d / L of the FDEM meshes' contact edges at the same element size h (so
@@ -100,7 +102,7 @@ from fdem.cases import collision, incline, resting
 
 SCRIPT = os.path.abspath(sys.argv[0])  # __file__ is the YADE binary under scripts/yade-fdem
 
-MODELS = models.MODELS
+MODELS = models.MODELS + ("energy/depth",)
 POLYHEDRA = models.POLYHEDRA_MODELS
 CASES = ("incline", "collision", "resting")
 CASE_MODULES = {"incline": incline, "collision": collision, "resting": resting}
@@ -465,7 +467,8 @@ def summary_table(records):
 
 
 MARKERS = {"energy/paper": ("tab:blue", "o"), "energy/variational": ("tab:green", "s"), "energy/body": ("tab:cyan", "P"),
-           "munjiza": ("tab:red", "^"), "polyhedra": ("tab:purple", "D"), "polyhedra/soft": ("tab:orange", "v")}
+           "munjiza": ("tab:red", "^"), "polyhedra": ("tab:purple", "D"), "polyhedra/soft": ("tab:orange", "v"),
+           "energy/depth": ("tab:brown", "X")}
 ERROR_FLOOR = 1e-17  # plotted in place of an exact zero
 
 
@@ -590,6 +593,10 @@ NOTES = [
     "energy/body: its pressure is uniform along a contact, so on the incline friction's overturning moment is carried "
     "by lifting part of the face off and the contact chatters (normal-force scatter ~6 %): its sampled force errors "
     "measure that scatter; the impulse means stay within ~2e-6.",
+    "energy/depth: P = P_n / l_ref with l_ref = h, so a flat contact's stiffness per unit length is P_n / h against the "
+    "per-pair law's P_n L / S_d (2-4 P_n / h): its contact bound (fdem.time_steps) is longer, and at 3x the penalty its "
+    "step is not capped where the per-pair models' is. Its collision ledger error is the stiff contact's integration "
+    "error (second order in dt), like the others'.",
     "polyhedra: kn = P_n / l with l = S_d / L of the FDEM meshes at the same element size, so 'mesh' changes only "
     "kn (and ks = (L / h) P_s). polyhedra/soft: kn giving a static penetration of 2e-9 m (penalty factor applied "
     "to it), not run for the collision or the mesh sweep.",
