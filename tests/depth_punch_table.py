@@ -37,3 +37,13 @@ for name in ("random", "graded", "two_layers"):
         c = np.array([0.37, -DELTA])
         k = (punch_dphi_dtheta(pm, tgt, h, c, P)[1] - punch_dphi_dtheta(pm, tgt, -h, c, P)[1]) / (2 * h)
         print(f"| {name} | {punch[0]}x{punch[1]} | {k / k_exact - 1:.1e} | {k / k_fd - 1:.1e} |")
+# Deep penetration: the punch (thickness H_P = 1, cells 4/3 x 1/3) pressed delta into the uniform
+# target (first layer 0.25): the depth measures the penetration only while no other part of either
+# boundary is nearer (doc/depth_potential.md, limits).
+print("\n| delta | delta / punch cell height | F/[P d (L - d/2)] - 1 (3x3 punch, uniform target) |")
+print("|---|---|---|")
+tgt = target("uniform")
+for delta in (0.01, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
+    pm = punch_mesh(L_P, H_P, 3, 3, x0=0.37, y0=-delta)
+    F = -mesh_potential(pm, tgt, P)[1][:, 1].sum()
+    print(f"| {delta} | {delta / (H_P / 3):.2f} | {F / (P * delta * (L_P - delta / 2)) - 1:.2e} |")

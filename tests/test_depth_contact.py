@@ -149,7 +149,8 @@ def test_sliding_block_does_not_chatter(scene):
     depth potential resists the friction moment by its depth gradient (rotational stiffness ~ P
     L^3/12): every pair stays in, tilt and normal force steady, against the body-level variant,
     whose uniform pressure lets the back lift and chatter. Measured: depth 16 pairs throughout, force
-    scatter 1.4e-7, tilt -3.37e-10 rad with scatter 7.3e-16; body-level 12-16 pairs, scatter 6.7 %,
+    scatter 1.2e-7, tilt -3.37e-10 rad with scatter 7.4e-16 (1.4e-7 and 7.3e-16 before the kernel's fix of
+    the corner-bisector case); body-level 12-16 pairs, scatter 6.7 %,
     tilt -3.6e-9 rad with scatter 2.7e-11."""
     from test_contact import _block_on_incline
     tilt, pairs, fn = _block_on_incline(scene, "depth")
@@ -195,9 +196,10 @@ def test_bounce_conserves_energy_to_second_order(scene):
 
 @pytest.mark.parametrize("dt", [8e-3, 4e-3, 2e-3])
 def test_bounce_conserves_momentum_to_round_off(scene, dt):
-    """At dt = 2e-3 the blocks' corners first touch on the bisector of a corner element (its diagonal):
-    |dp| was 4.0e-11 until the kernel's boundary term left the split overlap's zero-area parts
-    (tests/test_depth_kernel.py, test_corner_touched_on_its_bisector_feels_balanced_forces)."""
+    """Measured: |dp| 2.8e-17, 4.2e-17, 7.6e-17 at dt = 8e-3, 4e-3, 2e-3. At dt = 2e-3 the blocks' corners
+    first touch on the bisector of a corner element (its diagonal): |dp| was 4.0e-11 there (1.6e-16 and
+    7.4e-16 at the larger steps) until the kernel's boundary term left the split overlap's zero-area
+    parts (tests/test_depth_kernel.py, test_corner_touched_on_its_bisector_feels_balanced_forces)."""
     _, dp, _, _ = _bounce(scene, dt)
     assert dp < 1e-15  # |p| of each block is 0.05
 

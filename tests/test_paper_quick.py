@@ -94,6 +94,11 @@ def test_mesh_sensitivity_3_3(tmp_path):
         assert pair["flat_estimate_max_rel_error"] < 0.1  # the per-pair force follows sum w_i^2 (measured 4-6 %)
         assert pair["fluctuation"] > 0.05  # ... and so fluctuates with the mesh (measured 0.28-0.49)
         assert body["shear_max"] == pair["shear_max"] == 0.0
+        # the depth potential: local per pair and still mesh independent, P DEPTH (SIDE - DEPTH/2) on every
+        # mesh (fluctuation measured 3.9e-13 and 3.7e-13 on quick cases 1 and 4)
+        depth = case["energy-depth"]
+        assert depth["fluctuation"] < 1e-11
+        assert abs(depth["mean"] / m["depth_force_analytical"] - 1) < 1e-12
     s = m["structured"]
     assert abs(s["h=2mm,offset=0mm"]["energy"]["initial"] / 2.115e7 - 1) < 2e-3    # notes A-8: 0.0705 in units P_n = 1, mm
     assert abs(s["h=5mm,offset=2.5mm"]["energy"]["initial"] / 2.925e7 - 1) < 2e-3  # notes A-8: 0.0975
