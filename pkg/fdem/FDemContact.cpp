@@ -61,8 +61,8 @@ void applyPairForces(Scene* scene, const FDemContactGeom& g, FDemContactPhys& ph
 	phys.normalForce     = -f.Fn * g.normal;
 	phys.shearForce      = -f.Fs * g.tangent;
 	for (int i = 0; i < 3; ++i) {
-		scene->forces.addForce(con.nodes[i]->id, in3d(f.con[i]));
-		scene->forces.addForce(tar.nodes[i]->id, in3d(f.tar[i]));
+		scene->forces.addForce(con.nodeId(i), in3d(f.con[i]));
+		scene->forces.addForce(tar.nodeId(i), in3d(f.tar[i]));
 	}
 }
 

@@ -75,7 +75,7 @@ void Law2_FDemContactGeom_FDemContactPhys_Depth::applyNormalChain(Body::id_t id,
 		const int kind = vertexKinds[3 * k0 + i];
 		if (kind == 0) continue;
 		if (dphiDn[i][0].isZero(0) && dphiDn[i][1].isZero(0)) continue; // normals unused (node on a free edge of t)
-		const Body::id_t u = boundaryNeighbours[6 * k0 + 2 * i], v = t.nodes[i]->id, w = boundaryNeighbours[6 * k0 + 2 * i + 1];
+		const Body::id_t u = boundaryNeighbours[6 * k0 + 2 * i], v = t.nodeId(i), w = boundaryNeighbours[6 * k0 + 2 * i + 1];
 		const V2         xu = position(u, scene), xv = t.x(i), xw = position(w, scene);
 		if (kind == fdem::DepthVertex::Line) { // n = s/|s|, s = n_in + n_out: (I - n n^T) vec/|s| passed to both edge normals
 			const V2 s  = edgeNormal(xu, xv) + edgeNormal(xv, xw);
@@ -134,8 +134,8 @@ bool Law2_FDemContactGeom_FDemContactPhys_Depth::go(shared_ptr<IGeom>& ig, share
 	phys.normalForce     = -in3d(Fa);
 	phys.shearForce      = -sh.Fs * g.tangent;
 	for (int i = 0; i < 3; ++i) {
-		scene->forces.addForce(con.nodes[i]->id, in3d(fCon[i]));
-		scene->forces.addForce(tar.nodes[i]->id, in3d(fTar[i]));
+		scene->forces.addForce(con.nodeId(i), in3d(fCon[i]));
+		scene->forces.addForce(tar.nodeId(i), in3d(fTar[i]));
 	}
 	if (scene->trackEnergy) {
 		scene->energy->add(r.phi + sh.energy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);

@@ -38,7 +38,7 @@ bool FDemElasticity::unchanged(const Element& e)
 {
 	if (!e.evaluated) return false;
 	for (int i = 0; i < 3; ++i) {
-		const State& s = *e.shape->nodes[i]->state;
+		const State& s = e.shape->nodeState(i);
 		if ((s.blockedDOFs & (State::DOF_X | State::DOF_Y)) != (State::DOF_X | State::DOF_Y) || s.vel[0] != 0 || s.vel[1] != 0
 		    || s.pos[0] != e.evaluatedAt[i].x() || s.pos[1] != e.evaluatedAt[i].y())
 			return false;
@@ -140,12 +140,18 @@ void FDemElasticity::action()
 	if (track) viscousForces.resize(elements.size());
 
 	Real      strain = 0, minJ = std::numeric_limits<Real>::infinity();
-	long      badElement = -1;
+	long      badElement = -1, staleElement = -1;
 	const long n         = (long)elements.size();
 #pragma omp parallel for schedule(static) reduction(+ : strain) reduction(min : minJ)
 	for (long k = 0; k < n; ++k) {
 		Element&      e   = elements[k];
 		FDemTriangle& tri = *e.shape;
+		// The node cache the contact functors read on the next step (here no functor reads it).
+		if (!tri.refreshNodeCache()) {
+#pragma omp critical
+			staleElement = (staleElement < 0 || k < staleElement) ? k : staleElement;
+			continue;
+		}
 		if (unchanged(e)) {
 			if (track) viscousForces[k] = { fdem::Vec2<Real>::Zero(), fdem::Vec2<Real>::Zero(), fdem::Vec2<Real>::Zero() };
 			strain += tri.strainEnergy;
@@ -164,7 +170,7 @@ void FDemElasticity::action()
 		}
 		const auto r = fdem::cstRespond<Real>(ref, lameOf(*e.mat), e.mat->damping, x, v);
 		for (int i = 0; i < 3; ++i)
-			scene->forces.addForce(tri.nodes[i]->id, Vector3r(r.force[i].x(), r.force[i].y(), 0));
+			scene->forces.addForce(tri.nodeId(i), Vector3r(r.force[i].x(), r.force[i].y(), 0));
 		if (track) viscousForces[k] = r.viscousForce;
 		tri.stress.setZero();
 		tri.stress.topLeftCorner<2, 2>() = r.sigma;
@@ -177,6 +183,16 @@ void FDemElasticity::action()
 		minJ = std::min(minJ, r.J);
 	}
 	minJacobian = minJ;
+	if (staleElement >= 0) {
+		const Element&     e = elements[staleElement];
+		std::ostringstream msg;
+		msg << "FDemElasticity: a node body of element body #" << e.body->id << " (nodes " << e.shape->nodes[0]->id << ", " << e.shape->nodes[1]->id
+		    << ", " << e.shape->nodes[2]->id << ") was replaced at iteration " << scene->iter
+		    << " (its State object or its id changed: O.bodies[i].state assigned, or the body erased and added again), so this step's "
+		       "contact functors read the old one. Set the node's state attributes instead (state.pos, state.vel), or assign the "
+		       "triangle's nodes list again (FDemTriangle.nodes), which refreshes its node cache.";
+		throw std::runtime_error(msg.str());
+	}
 	if (badElement >= 0) {
 		const Element&     e = elements[badElement];
 		std::ostringstream msg;

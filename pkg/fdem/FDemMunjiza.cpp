@@ -58,8 +58,8 @@ bool Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza::go(shared_ptr<IGeom>& ig, shared
 	phys.normalForce = -in3d(f.Fn);
 	phys.shearForce  = -in3d(f.Ft);
 	for (int i = 0; i < 3; ++i) {
-		scene->forces.addForce(t1.nodes[i]->id, in3d(f.con[i]));
-		scene->forces.addForce(t2.nodes[i]->id, in3d(f.tar[i]));
+		scene->forces.addForce(t1.nodeId(i), in3d(f.con[i]));
+		scene->forces.addForce(t2.nodeId(i), in3d(f.tar[i]));
 	}
 	if (scene->trackEnergy) {
 		phys.potential = fdem::munjizaEnergy<Real>(x1, x2, phys.penalty);

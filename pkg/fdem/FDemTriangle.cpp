@@ -27,6 +27,30 @@ bool FDemTriangle::heldTo(Body::id_t other) const
 	return false;
 }
 
+bool FDemTriangle::refreshNodeCache()
+{
+	if (!hasNodes()) {
+		clearNodeCache();
+		return true;
+	}
+	for (int i = 0; i < 3; ++i)
+		if (cachedStates[i] && (cachedStates[i] != nodes[i]->state || cachedIds[i] != nodes[i]->id)) return false;
+	for (int i = 0; i < 3; ++i)
+		if (!cachedStates[i]) {
+			cachedStates[i] = nodes[i]->state;
+			cachedIds[i]    = nodes[i]->id;
+		}
+	return true;
+}
+
+void FDemTriangle::clearNodeCache()
+{
+	for (int i = 0; i < 3; ++i) {
+		cachedStates[i].reset();
+		cachedIds[i] = -1;
+	}
+}
+
 Real FDemTriangle::referenceArea() const { return fdem::twiceSignedArea<Real>(refNodes[0], refNodes[1], refNodes[2]) / 2; }
 
 void FDemTriangle::validate() const
@@ -58,10 +82,10 @@ void Bo1_FDemTriangle_Aabb::go(const shared_ptr<Shape>& shape, shared_ptr<Bound>
 		bv->min = bv->max = se3.position;
 		return;
 	}
-	Vector3r lo = tri.nodes[0]->state->pos, hi = lo;
+	Vector3r lo = tri.nodeState(0).pos, hi = lo;
 	for (int i = 1; i < 3; ++i) {
-		lo = lo.cwiseMin(tri.nodes[i]->state->pos);
-		hi = hi.cwiseMax(tri.nodes[i]->state->pos);
+		lo = lo.cwiseMin(tri.nodeState(i).pos);
+		hi = hi.cwiseMax(tri.nodeState(i).pos);
 	}
 	bv->min = lo;
 	bv->max = hi;

@@ -7,6 +7,7 @@
 #include <core/Shape.hpp>
 #include "kernels/Types.hpp"
 #include <algorithm>
+#include <array>
 
 namespace yade {
 
@@ -16,15 +17,23 @@ inline Vector3r in3d(const fdem::Vec2<Real>& v) { return Vector3r(v.x(), v.y(), 
 class FDemTriangle : public Shape {
 public:
 	virtual ~FDemTriangle();
-	// Current position of node i in the plane.
-	fdem::Vec2<Real> x(int i) const { return nodes[i]->state->pos.head<2>(); }
-	fdem::Vec2<Real> v(int i) const { return nodes[i]->state->vel.head<2>(); }
+	// Node i's state and id: through the node cache once FDemElasticity has filled it, else through
+	// `nodes` (the source of truth). The contact functors read these for every pair every step.
+	const State& nodeState(int i) const { return cachedStates[i] ? *cachedStates[i] : *nodes[i]->state; }
+	Body::id_t   nodeId(int i) const { return cachedStates[i] ? cachedIds[i] : nodes[i]->id; }
+	// Current position and velocity of node i in the plane.
+	fdem::Vec2<Real> x(int i) const { return nodeState(i).pos.head<2>(); }
+	fdem::Vec2<Real> v(int i) const { return nodeState(i).vel.head<2>(); }
 	fdem::Tri2<Real> currentNodes() const { return { x(0), x(1), x(2) }; }
 	fdem::Tri2<Real> currentVelocities() const { return { v(0), v(1), v(2) }; }
 	fdem::Tri2<Real> referenceNodes() const { return { refNodes[0], refNodes[1], refNodes[2] }; }
 	Real             referenceArea() const;
-	// True when the three node references are set (a default-constructed shape has none).
-	bool hasNodes() const { return nodes.size() == 3 && nodes[0] && nodes[1] && nodes[2]; }
+	// True when the three node references are set (a default-constructed shape has none); a full
+	// node cache was filled from them.
+	bool hasNodes() const
+	{
+		return (cachedStates[0] && cachedStates[1] && cachedStates[2]) || (nodes.size() == 3 && nodes[0] && nodes[1] && nodes[2]);
+	}
 	// Throws std::invalid_argument naming the problem: missing nodes, non-finite or inverted reference.
 	void validate() const;
 	boost::python::tuple pyNodeIds() const;
@@ -39,13 +48,20 @@ public:
 	// intact joint holds it (joinedTo), or the two share only a vertex of the original mesh and
 	// every joint at that vertex is intact (see vertexNeighbours).
 	bool heldTo(Body::id_t other) const;
+	// Fill the node cache from `nodes`; false (and the cache left as it was) when an entry was set
+	// and `nodes` now says otherwise: a node body's state object or id was replaced, and functors
+	// read the old one since the last refresh. Call where no functor reads this triangle.
+	bool refreshNodeCache();
+	void clearNodeCache();
+	// A loaded or reassigned `nodes` list: the cache no longer describes it.
+	void postLoad(FDemTriangle&) { clearNodeCache(); }
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemTriangle, Shape,
 		"Constant-strain triangle of an FDEM deformable body. The element's own body is massless with all DOFs blocked; "
 		":yref:`FDemElasticity` moves its position to the centroid. Its three nodes are :yref:`FDemNode` bodies, listed "
 		"counter-clockwise in the reference configuration :yref:`refNodes<FDemTriangle.refNodes>`. Stress and strain energy "
 		"are updated by :yref:`FDemElasticity` every step.",
-		((vector<shared_ptr<Body>>, nodes, , , "The three node bodies, counter-clockwise."))
+		((vector<shared_ptr<Body>>, nodes, , Attr::triggerPostLoad, "The three node bodies, counter-clockwise."))
 		((vector<Vector2r>, refNodes, , , "Reference (undeformed) positions of the three nodes [m], counter-clockwise."))
 		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact, except in a fracturable body (see joinedWith)."))
 		((vector<int>, joinedWith, , , "Body ids of the triangles joined to this one by an intact :yref:`FDemJoint` (fracturable bodies, at most 3): the "
@@ -70,6 +86,13 @@ public:
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(FDemTriangle, Shape);
+
+private:
+	// Node cache, derived from `nodes` and never saved (empty after construction, load or a new
+	// `nodes`): the node states (shared, so a replaced one cannot dangle) and ids, one hop from
+	// the triangle instead of three (nodes' array, Body, State).
+	std::array<shared_ptr<State>, 3> cachedStates;
+	std::array<Body::id_t, 3>        cachedIds { { -1, -1, -1 } };
 };
 REGISTER_SERIALIZABLE(FDemTriangle);
 
