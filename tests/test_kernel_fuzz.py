@@ -163,6 +163,7 @@ def test_kernels_stay_finite_balanced_and_bounded_on_adversarial_pairs():
     rng = np.random.default_rng(20240613)
     done = 0
     seen = np.zeros(len(KINDS), int)
+    separated_seen = np.zeros(len(KINDS), int)
     while done < PAIRS:
         C, T, kinds, size = _batch(rng, BATCH)
         out, L, Sd = _run(C, T, rng)
@@ -195,9 +196,19 @@ def test_kernels_stay_finite_balanced_and_bounded_on_adversarial_pairs():
                                          f"C = {C[unbalanced][0].tolist()}, T = {T[unbalanced][0].tolist()}"
         # no force where there is no overlap (energy-conserving laws)
         assert not np.abs(out["paper"][S == 0]).any() and not np.abs(out["variational"][S == 0]).any()
+        # the Ig2's separating-line pre-test settles only pairs whose overlap is exactly zero
+        sep = out["separated"]
+        wrong = sep & (S != 0)
+        assert not wrong.any(), f"pre-test separated a pair of S = {S[wrong][0]}: C = {C[wrong][0].tolist()}, " \
+                                f"T = {T[wrong][0].tolist()} ({KINDS[kinds[wrong][0]]})"
+        separated_seen += np.bincount(kinds[sep], minlength=len(KINDS))
         seen += np.bincount(kinds, minlength=len(KINDS))
         done += len(C)
     assert (seen > PAIRS / len(KINDS) / 3).all(), dict(zip(KINDS, seen))  # every kind well represented
+    # the pre-test met separated pairs of every kind that has them (pairs sharing a vertex or an edge,
+    # coincident or contained have none), round-off gaps of up to 1e-11 L included: its margin is 2.2e-12 L
+    has_gaps = [KINDS.index(kind) for kind in ("random", "collinear", "roundoff", "sliver")]
+    assert (separated_seen[has_gaps] > 0).all(), dict(zip(KINDS, separated_seen))
 
 
 def test_overlap_area_matches_shapely_and_exact_clipping():

@@ -19,7 +19,10 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
 	const auto& tar = static_cast<const FDemTriangle&>(*s2);
 	if (!con.hasNodes() || !tar.hasNodes()) return false;
 	if (con.heldTo(I->getId2())) return false; // held by intact joints (joinedWith, vertexNeighbours): no contact
-	auto overlap = fdem::triangleOverlap<Real>(con.currentNodes(), tar.currentNodes());
+	const fdem::Tri2<Real> xc = con.currentNodes(), xt = tar.currentNodes();
+	// most of the collider's candidates do not touch: a separating line settles them (S = 0 for sure)
+	if (!I->isReal() && fdem::separatedForOverlap<Real>(xc, xt)) return false;
+	auto overlap = fdem::triangleOverlap<Real>(xc, xt);
 	if (!(overlap.area > 0) && !I->isReal()) return false;
 	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemContactGeom);
 	auto& g        = static_cast<FDemContactGeom&>(*I->geom);

@@ -117,8 +117,9 @@ namespace {
 
 	// Fuzzing: every kernel of one contact step on M pairs. Velocities vC (M,3,2) and vT, reference
 	// mean areas Sd (M,); penalties Pn = Ps = p and friction mu, previous shear force 0. Returns the
-	// overlap area (M,), grad (M,2), dS_dx (M,6,2: contactor then target nodes), and the six nodal
-	// forces (M,6,2) of the energy-conserving law with each distribution and of Munjiza's law.
+	// overlap area (M,), grad (M,2), dS_dx (M,6,2: contactor then target nodes), the six nodal
+	// forces (M,6,2) of the energy-conserving law with each distribution and of Munjiza's law, and
+	// the pre-test separatedForOverlap (M,).
 	py::dict kernelFuzzBatch(const TriangleArray& Ca, const TriangleArray& Ta, const TriangleArray& vCa, const TriangleArray& vTa,
 	                         const py::array_t<double, py::array::c_style | py::array::forcecast>& SdA, double p, double mu, double dt)
 	{
@@ -131,6 +132,8 @@ namespace {
 		py::array_t<double> area(M), grad({ M, py::ssize_t(2) }), dS({ M, py::ssize_t(6), py::ssize_t(2) });
 		py::array_t<double> fPaper({ M, py::ssize_t(6), py::ssize_t(2) }), fVar({ M, py::ssize_t(6), py::ssize_t(2) }),
 		        fMun({ M, py::ssize_t(6), py::ssize_t(2) });
+		py::array_t<bool> separated(M);
+		auto              Sep = separated.mutable_unchecked<1>();
 		auto A = area.mutable_unchecked<1>();
 		auto G = grad.mutable_unchecked<2>();
 		auto D = dS.mutable_unchecked<3>();
@@ -144,7 +147,8 @@ namespace {
 			const auto fp = ecContactForces<double>(g, vC[e], vT[e], par, 0.0, dt, EcDistribution::Paper);
 			const auto fv = ecContactForces<double>(g, vC[e], vT[e], par, 0.0, dt, EcDistribution::Variational);
 			const auto fm = munjizaContact<double>(C[e], T[e], vC[e], vT[e], { p, p, mu }, none, dt);
-			A(e) = g.area;
+			A(e)   = g.area;
+			Sep(e) = separatedForOverlap<double>(C[e], T[e]);
 			for (int c = 0; c < 2; ++c) {
 				G(e, c) = g.grad[c];
 				for (int i = 0; i < 3; ++i) {
@@ -166,16 +170,24 @@ namespace {
 		d["paper"]       = fPaper;
 		d["variational"] = fVar;
 		d["munjiza"]     = fMun;
+		d["separated"]   = separated;
 		return d;
 	}
 
 	// Micro-benchmark: geometry plus force law of M pairs, `repeats` times; returns pair
-	// evaluations per second of the kernels alone. 'geometry' times triangleOverlap only.
+	// evaluations per second of the kernels alone. 'geometry' times triangleOverlap only, 'screened'
+	// the candidate path of the Ig2 functor: separatedForOverlap, then triangleOverlap unless separated.
 	double benchmark(const TriangleArray& Ca, const TriangleArray& Ta, int repeats, const std::string& distribution)
 	{
 		const auto pairs = toTrianglePairs(Ca, Ta);
 		if (distribution == "geometry")
 			return pairEvaluationsPerSecond(pairs, repeats, [](const Tri2<double>& c, const Tri2<double>& t) {
+				const auto g = triangleOverlap<double>(c, t);
+				return g.area + g.point.x();
+			});
+		if (distribution == "screened")
+			return pairEvaluationsPerSecond(pairs, repeats, [](const Tri2<double>& c, const Tri2<double>& t) {
+				if (separatedForOverlap<double>(c, t)) return 0.0;
 				const auto g = triangleOverlap<double>(c, t);
 				return g.area + g.point.x();
 			});
@@ -207,10 +219,12 @@ void bindOverlap(py::module_& m)
 	      py::arg("mu") = 0.5, py::arg("dt") = 1e-3,
 	      "Every contact kernel on M pairs (C, T, vC, vT: (M,3,2) arrays; Sd (M,)): area (M,), grad (M,2), dS_dx (M,6,2), "
 	      "and the nodal forces (M,6,2: C's nodes then T's) of the energy-conserving law, 'paper' and 'variational', and "
-	      "of Munjiza's law, 'munjiza' (penalties p, friction mu, no shear history, step dt). For fuzz tests.");
+	      "of Munjiza's law, 'munjiza' (penalties p, friction mu, no shear history, step dt), and 'separated' (M,): the "
+	      "pre-test separatedForOverlap, true only where S = 0 for sure. For fuzz tests.");
 	m.def("overlap_benchmark", &benchmark, py::arg("C"), py::arg("T"), py::arg("repeats"), py::arg("distribution") = "paper",
 	      "Pair evaluations per second (geometry + force law) over (M,3,2) arrays C and T; distribution 'paper', "
-	      "'variational' or 'geometry' (overlap geometry alone).");
+	      "'variational', 'geometry' (overlap geometry alone) or 'screened' (the separating-line pre-test, then the "
+	      "geometry of the pairs it does not settle: the cost per collider candidate).");
 }
 
 } // namespace fdem::bindings

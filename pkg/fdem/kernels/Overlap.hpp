@@ -287,6 +287,32 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 	return g;
 }
 
+// Pre-test of a pair that is not in contact yet: true only when an edge line of C or of T leaves
+// the whole other triangle outside by more than 1e4 ulp of the pair's longest edge. The clip of
+// triangleOverlap keeps points at most 16 ulp outside T, so its polygon is then empty and S = 0:
+// the test never changes a result, it only skips the clip (square roots, the whole geometry) for
+// the collider's candidates that do not overlap. Differences of node coordinates only, so a pair
+// far from the origin is judged on the same doubles as triangleOverlap's local coordinates.
+template <class R> bool separatedForOverlap(const Tri2<R>& C, const Tri2<R>& T)
+{
+	using std::max;
+	R longest2 = 0;
+	for (int i = 0; i < 3; ++i)
+		longest2 = max(longest2, max((C[(i + 1) % 3] - C[i]).squaredNorm(), (T[(i + 1) % 3] - T[i]).squaredNorm()));
+	const R margin  = R(1e4) * std::numeric_limits<R>::epsilon();
+	const R margin2 = margin * margin * longest2; // (margin x longest edge)^2
+	// an edge a -> a + e of CCW P whose line has all of Q outside: cross(e, q - a) < -margin |e| |longest|
+	auto separates = [margin2](const Tri2<R>& P, const Tri2<R>& Q) {
+		for (int i = 0; i < 3; ++i) {
+			const Vec2<R> a = P[i], e = P[(i + 1) % 3] - a;
+			const R       s = max(max(cross2<R>(e, Q[0] - a), cross2<R>(e, Q[1] - a)), cross2<R>(e, Q[2] - a));
+			if (s < 0 && s * s > margin2 * e.squaredNorm()) return true;
+		}
+		return false;
+	};
+	return separates(T, C) || separates(C, T);
+}
+
 // dS/dtheta of rotating C about x0 (absolute), from the value about the local origin: the sum of
 // (p0 - p1) over the contactor edges is (grad_y, -grad_x), so the shift is (origin - x0) . that.
 template <class R> R overlapDSdTheta(const OverlapGeometry<R>& g, const Vec2<R>& x0)
