@@ -93,7 +93,11 @@ def _next_body_index():
     return k
 
 
-def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None):
+CONTACT_ELEMENTS = ("all", "boundary")
+
+
+def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
+             contact_elements="all"):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
@@ -108,6 +112,14 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     law (:func:`fdem.joints`) of a fracturable body, whose triangles get their own nodes and a
     cohesive joint on every interior edge (see :mod:`fdem.fracture`); a node set then holds every
     copy of its nodes.
+
+    ``contact_elements``: which triangles take part in collision detection. 'all' (default): every
+    one. 'boundary' (a body without ``fracture`` only): those with a node on the mesh boundary;
+    the others get no collider bound (``Body.bounded`` False), so they make no candidate pairs and
+    cost the collider nothing. Exact while no other body reaches past the boundary layer: a
+    triangle of another body that gets deeper (a fast body tunnelling, a penetration of more than
+    one element) meets no interior triangle there, so it feels no force from them and
+    :func:`fdem.run`'s contained-pair check does not see it either.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -116,6 +128,11 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         O.materials.append(material)
     vx = _finite_number("velocity[0]", velocity[0])
     vy = _finite_number("velocity[1]", velocity[1])
+    if contact_elements not in CONTACT_ELEMENTS:
+        raise ValueError(f"contact_elements = {contact_elements!r} must be one of {CONTACT_ELEMENTS}")
+    if contact_elements == "boundary" and fracture is not None:
+        raise ValueError("contact_elements = 'boundary' needs a body without fracture: a crack makes interior "
+                         "triangles boundary ones")
     mesh = Mesh(mesh.nodes, mesh.triangles, getattr(mesh, "node_sets", None))  # validates the arrays
     mesh.check_conforming()  # duplicate or hanging nodes would let the body fall apart
     if not allow_disconnected:
@@ -144,8 +161,11 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
     mask = (1 | (k << 2)) if fracture is not None else (1 | SELF_MASK | (k << 2))
+    touchable = np.ones(len(tris), dtype=bool)
+    if contact_elements == "boundary":
+        touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
     tri_bodies = []
-    for t in tris:
+    for t, bounded in zip(tris, touchable):
         ref = [Vector2(*nodes[i]) for i in t]
         shape = FDemTriangle(nodes=[node_bodies[i] for i in t], refNodes=ref, discreteBody=k)
         b = Body(shape=shape, material=material, groupMask=mask)
@@ -153,6 +173,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         b.state.pos = Vector3(c[0], c[1], 0)
         b.state.mass = 0
         b.state.blockedDOFs = "xyzXYZ"
+        b.bounded = bool(bounded)
         tri_bodies.append(b)
     tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
     body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)

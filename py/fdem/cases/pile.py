@@ -60,11 +60,12 @@ def block_mesh(size):
     return fdem.mesh.rectangle(A, A, size, pattern="cross")
 
 
-def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP):
+def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all"):
     """Add the pile of ``blocks`` FDEM blocks (:func:`block_mesh` of element ``size`` [m]) in
     ``rows`` rows (None: :func:`layout`'s default), neighbours in a row and the walls overlapping by
     ``overlap`` [m], and its fixed container to the current scene, of ``material``
-    (:func:`fdem.material`), the nodes pre-strained. Returns (bodies by name: 'base', 'left_wall',
+    (:func:`fdem.material`), the nodes pre-strained; ``contact_elements`` as
+    :func:`fdem.add_body`'s, for every body. Returns (bodies by name: 'base', 'left_wall',
     'right_wall', 'block0', 'block1', ...; info: the pile's facts and ``build`` times [s] of its
     parts)."""
     import fdem
@@ -96,14 +97,15 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
     right = max(xs(j)[-1] for j in range(min(2, nrow))) + A
     base = fdem.add_body(fdem.mesh.rectangle(right + 2 * A, A / 2, A / 2, origin=(-A, -A / 2), pattern="diagonal"),
-                         material, fixed=True)
+                         material, fixed=True, contact_elements=contact_elements)
     wall_h = nrow * A - A / 10
     walls = [fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(x, A / 10), pattern="diagonal"),
-                           material, fixed=True) for x in (-A / 2 + dh, right - dh)]
+                           material, fixed=True, contact_elements=contact_elements) for x in (-A / 2 + dh, right - dh)]
     build["container_s"] = time.perf_counter() - t
     t = time.perf_counter()
     template = block_mesh(size)
-    pile = [fdem.add_body(template.translated(x, j * A), material) for j in range(nrow) for x in xs(j)]
+    pile = [fdem.add_body(template.translated(x, j * A), material, contact_elements=contact_elements)
+            for j in range(nrow) for x in xs(j)]
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
     for k, b in enumerate(pile):
@@ -118,6 +120,8 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
             "container_triangles": int(len(base.triangle_ids) + sum(len(w.triangle_ids) for w in walls)),
             "normal_penalty": pn, "settlement_bottom_row_m": bottom[0], "settlement_top_row_m": bottom[-1]}
     info["triangles"] = info["block_triangles"] + info["container_triangles"]
+    info["contact_elements"] = contact_elements
+    info["bounded_triangles"] = sum(O.bodies[int(i)].bounded for b in [base, *walls, *pile] for i in b.triangle_ids)
     info["build"] = build
     bodies = {"base": base, "left_wall": walls[0], "right_wall": walls[1],
               **{f"block{k}": b for k, b in enumerate(pile)}}
@@ -125,10 +129,10 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CELLS, overlap=LATERAL_OVERLAP,
-          track_energy=True):
-    """Reset the scene and build the FDEM pile of ``blocks`` blocks (:func:`build_blocks`) for
-    ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element size ``mesh`` x A / ``cells``,
-    the energy ledger on (``track_energy``); ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
+          track_energy=True, contact_elements="all"):
+    """Reset the scene and build the FDEM pile of ``blocks`` blocks (:func:`build_blocks`, with
+    ``contact_elements``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
+    size ``mesh`` x A / ``cells``, the energy ledger on (``track_energy``); ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
     :func:`fdem.capped_dt`). ``info`` holds :func:`build_blocks`'s facts, its ``build`` times
     with ``engines_s`` (the engine list and the time step) added."""
     import fdem
@@ -143,7 +147,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CEL
     O.reset()
     material = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, friction=MU,
                              normal_penalty=penalty * PN, shear_penalty=penalty * PS)
-    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap)
+    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap, contact_elements)
     t = time.perf_counter()
     O.engines = fdem.engines(gravity=(0, -G), track_energy=track_energy, **models.engine_options(model))
     O.dt, capped = fdem.capped_dt(dt * fdem.stable_dt())
