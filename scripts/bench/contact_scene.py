@@ -3,20 +3,25 @@
 contact, against a pile of YADE's stock spheres on the same machine.
 
     scripts/yade-fdem scripts/bench/contact_scene.py [--quick] [--out DIR] [--sizes N,N,...]
-        [--threads 1,2] [--rows R] [--cells K] [--distributions paper,variational] [--seconds S]
-        [--repeats R] [--settle-max K] [--settle-seconds S] [--no-spheres] [--no-kernel]
+        [--threads 1,2] [--rows R] [--cells K] [--contact-elements all|boundary]
+        [--distributions paper,variational] [--seconds S] [--repeats R] [--settle-max K]
+        [--settle-seconds S] [--no-spheres] [--no-kernel]
 
-For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2) and thread count, one worker
+For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2; 6250 and 62500 blocks are 1e5 and
+1e6 triangles) and thread count, one worker
 process (``scripts/yade-fdem -jT`` on this script with ``--worker``; OpenMP threads are fixed at
 YADE's start) builds, settles and times
 
 * FDEM: the brick pile of :mod:`fdem.cases.pile` (``pile.build('energy/paper', ...)``: N blocks
   of K x K 'cross' cells, default K = 2, in R rows, default min(20, round(sqrt N)), in running bond
-  in a fixed container, pre-strained to gravity equilibrium; ``dt = fdem.stable_dt()``).
+  in a fixed container, pre-strained to gravity equilibrium; ``dt = fdem.stable_dt()``;
+  ``--contact-elements`` as :func:`fdem.add_body`'s, default 'all': with K = 2 every triangle has
+  a node on its block's boundary, so 'boundary' drops bounds only from K = 3 on).
   Settling: NewtonIntegrator damping 0.5 and the energy ledger on, in chunks of 100 steps until
   the kinetic energy is below 1e-4 of (strain + contact) energy and the real-pair count changed by
   less than 0.2 % over the chunk (at least 200 steps, at most ``--settle-max`` steps or
-  ``--settle-seconds``); then damping 0 (fdem.engines' default) and the ledger off for the timed
+  ``--settle-seconds``; ``--settle-max 0``: no settling, for the largest piles); then damping 0
+  (fdem.engines' default) and the ledger off for the timed
   runs. Both distributions (``--distributions``) are timed one after the other on the same settled
   scene (the law's ``variational`` flag is switched).
 * spheres: the stock-sphere pile of :func:`fdem.cases.pile.build_spheres` (the same R x N/R
@@ -28,8 +33,11 @@ of its values before and after the timed runs), triangle-steps/s (all elements, 
 container's included), block-steps/s, ms per step, real and candidate (potential + real) pairs,
 each engine's share of the loop from ``O.timingEnabled`` (InteractionLoop, collider,
 FDemElasticity, NewtonIntegrator), collider runs per 1000 steps (InsertionSortCollider.numAction
-over all timed runs), and the law's containedPairs per step (pairs with S > 0 but grad S = 0,
-given no force: in this pile, round-off slivers where block corners meet); for the spheres
+over all timed runs), the law's containedPairs per step (pairs with S > 0 but grad S = 0,
+given no force: in this pile, round-off slivers where block corners meet), and the memory: the
+worker's VmRSS after the timed runs less its VmRSS before the pile was built, per triangle
+(bodies, shapes, bounds, interactions and the Python side of the scene; nothing else is built in
+between; the sphere pile comes after); for the spheres
 contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing (:func:`fdem.harness.bench.measure`,
 every step by :func:`fdem.run`): 5 warm-up steps, probes of doubling length to size the run to
 ``--seconds`` (default 2 s, 0.5 s with ``--quick``), ``--repeats`` (default 2) timed runs with
@@ -38,11 +46,16 @@ of the same length with timing on (the engine shares).
 
 Kernel estimate (``--no-kernel`` to skip): up to 20000 of the scene's candidate and real pairs are
 handed, as they stand after the timed runs, to the stand-alone kernels of ``_fdem_kernels``
-(``overlap_benchmark``, one thread, no YADE): the overlap geometry on the candidates and
-geometry + force law on the real pairs give an estimate of what Ig2 (every candidate, every step)
-and Law2 (the real pairs) cost per step, against InteractionLoop's measured time; the rest is
-YADE's dispatch, interaction bookkeeping and force accumulation. InteractionLoop has no timing
+(``overlap_benchmark``, one thread, no YADE): the Ig2's path on the candidates ('screened': the
+separating-line pre-test, then the overlap geometry where it does not settle the pair; the plain
+geometry is reported beside it) and geometry + force law on the real pairs give an estimate of
+what Ig2 (every candidate, every step) and Law2 (the real pairs) cost per step, against
+InteractionLoop's measured time ("IL / kernels", the issue's goal <= 2); the rest is YADE's
+dispatch, interaction bookkeeping and force accumulation. InteractionLoop has no timing
 checkpoints of its own, so this is the only split of it available.
+
+Scaling: for each thread count, the slope of log(s per step) against log(triangles) over the sizes
+(least squares; 1 is linear), with the collider's share of the step at each size.
 
 The parent's own ``-j`` does not matter: the workers get ``--threads``.
 
@@ -72,6 +85,8 @@ def _args(argv):
                                                       "--quick: 1e2, shorter runs)")
     p.add_argument("--rows", type=int, help="rows of the pile (default min(20, round(sqrt N)))")
     p.add_argument("--cells", type=int, default=2, help="cells per block side ('cross' pattern: 4 K^2 triangles)")
+    p.add_argument("--contact-elements", default="all", choices=("all", "boundary"),
+                   help="triangles with a collider bound (fdem.add_body's contact_elements)")
     p.add_argument("--distributions", default="paper,variational", help="force distributions to time, in order")
     bench.add_timing_options(p)
     p.add_argument("--settle-max", type=int, help="most settling steps (default 3000; quick 1000)")
@@ -141,7 +156,8 @@ def fdem_case(a, target_s, probe_s):
     import fdem
     from yade import O
 
-    scene = pile.build("energy/paper", blocks=a.size, rows=a.rows, cells=a.cells)
+    rss0 = bench.resident_bytes()
+    scene = pile.build("energy/paper", blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements)
     info = dict(scene.info)
     build = info.pop("build")
     collider, newton, elastic, law = (fdem.engine(name) for name in ("collider", "newton", "elasticity", "contact_law"))
@@ -166,9 +182,9 @@ def fdem_case(a, target_s, probe_s):
         return ratio < 1e-4 and change < 2e-3, {"kinetic_ratio": ratio, "real_pairs": real, "strain_J": e["strain"],
                                                   "contact_J": e["contact"]}
 
-    max_steps = a.settle_max if a.settle_max else (1000 if a.quick else 3000)
+    max_steps = a.settle_max if a.settle_max is not None else (1000 if a.quick else 3000)
     max_seconds = a.settle_seconds if a.settle_seconds else (15.0 if a.quick else 300.0)
-    steps, wall, settled, trace = _settle(max_steps, max_seconds, done)
+    steps, wall, settled, trace = _settle(max_steps, max_seconds, done) if max_steps > 0 else (0, 0.0, False, [])
     newton.damping = 0.0
     elastic.trackEnergy = False
     O.trackEnergy = False
@@ -188,6 +204,9 @@ def fdem_case(a, target_s, probe_s):
         m["triangle_steps_per_s"] = info["triangles"] * m["steps"] / m["wall_s"]
         m["block_steps_per_s"] = info["blocks"] * m["steps"] / m["wall_s"]
         m["min_jacobian"] = elastic.minJacobian
+        rss = bench.resident_bytes()
+        m["rss_bytes"] = rss
+        m["rss_bytes_per_triangle"] = (rss - rss0) / info["triangles"] if rss and rss0 else None
         out["cases"].append(m)
     if not a.no_kernel:
         out["kernel_estimate"] = kernel_estimate()
@@ -237,11 +256,13 @@ def kernel_estimate(max_pairs=KERNEL_PAIRS):
     Cc, Tc = _pairs_xy(sample(cand))
     Cr, Tr = _pairs_xy(sample(real))
     geom_cand = _kernel_rate(K, Cc, Tc, "geometry")
+    screened_cand = _kernel_rate(K, Cc, Tc, "screened")
     geom_real = _kernel_rate(K, Cr, Tr, "geometry")
     out = {"real_pairs": n_real, "candidate_pairs": n_cand, "sampled_candidates": len(Cc), "sampled_real": len(Cr),
            "geometry_ns_per_candidate": 1e9 / geom_cand if geom_cand else None,
+           "screened_ns_per_candidate": 1e9 / screened_cand if screened_cand else None,
            "geometry_ns_per_real": 1e9 / geom_real if geom_real else None}
-    geom_step = n_cand / geom_cand if geom_cand else 0.0
+    geom_step = n_cand / screened_cand if screened_cand else 0.0  # the Ig2's path: pre-test, then the geometry
     out["ig2_kernel_s_per_step"] = geom_step
     for dist in ("paper", "variational"):
         full = _kernel_rate(K, Cr, Tr, dist)
@@ -271,9 +292,9 @@ def sphere_case(a, target_s, probe_s):
         last[0] = real
         return unb < 1e-2 and change < 2e-3, {"unbalanced_force": unb, "real_pairs": real}
 
-    max_steps = a.settle_max if a.settle_max else (1000 if a.quick else 3000)
+    max_steps = a.settle_max if a.settle_max is not None else (1000 if a.quick else 3000)
     max_seconds = a.settle_seconds if a.settle_seconds else (15.0 if a.quick else 300.0)
-    steps, wall, settled, trace = _settle(max_steps, max_seconds, done)
+    steps, wall, settled, trace = _settle(max_steps, max_seconds, done) if max_steps > 0 else (0, 0.0, False, [])
     settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
               "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": pile.SPHERE_DAMPING}
     m = _measure(target_s, probe_s, a.repeats, _counters(collider))
@@ -334,10 +355,12 @@ def _detail_rows(rec):
     out = []
     for c in f["cases"]:
         il = bench.engine_entry(c, "InteractionLoop")
-        geo = law = "-"
+        geo = law = over = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
+            kern = k["ig2_kernel_s_per_step"] + k[f"{c['distribution']}_law_kernel_s_per_step"]
             geo = harness.fmt_pct(k["ig2_kernel_s_per_step"] / il["per_step_s"])
             law = harness.fmt_pct(k[f"{c['distribution']}_law_kernel_s_per_step"] / il["per_step_s"])
+            over = f"{il['per_step_s'] / kern:.2f}" if kern > 0 else "-"
         elif k:
             geo = f"({k['ig2_kernel_s_per_step'] * 1e3:.2f} ms)"
             law = f"({k[c['distribution'] + '_law_kernel_s_per_step'] * 1e3:.2f} ms)"
@@ -345,8 +368,10 @@ def _detail_rows(rec):
             f"{f['blocks']:,}", rec["threads"], c["distribution"],
             harness.fmt_pct(_share(c, "InteractionLoop")), harness.fmt_pct(_share(c, "InsertionSortCollider")),
             harness.fmt_pct(_share(c, "FDemElasticity")), harness.fmt_pct(_share(c, "NewtonIntegrator")),
+            f"{f['bounded_triangles']:,}/{f['triangles']:,}",
+            f"{c['rss_bytes_per_triangle']:.0f}" if c.get("rss_bytes_per_triangle") else "-",
             f"{c['collider_runs_per_1000_steps']:.2f}", f"{il['per_step_s'] / c['candidate_pairs'] * 1e9:.0f}" if il else "-",
-            geo, law, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
+            geo, law, over, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
             f"{f['build']['total_s']:.1f}", f"{f['build']['first_collider_run_s'] * 1e3:.1f}",
             f"{c['real_pairs_before_after'][0]:,}->{c['real_pairs_before_after'][1]:,}",
             f"{c['contained_pairs_per_step']:.1f}",
@@ -372,7 +397,7 @@ def _kernel_rows(rec):
         return []
     f = lambda x: f"{x:.0f}" if x else "-"  # noqa: E731
     return [[f"{rec['fdem']['blocks']:,}", f"{k['candidate_pairs']:,}", f"{k['real_pairs']:,}",
-             f(k["geometry_ns_per_candidate"]), f(k["geometry_ns_per_real"]), f(k["paper_ns_per_real"]),
+             f(k["geometry_ns_per_candidate"]), f(k["screened_ns_per_candidate"]), f(k["geometry_ns_per_real"]), f(k["paper_ns_per_real"]),
              f(k["variational_ns_per_real"]), f"{k['ig2_kernel_s_per_step'] * 1e3:.3f}",
              f"{k['paper_law_kernel_s_per_step'] * 1e3:.3f}", f"{k['variational_law_kernel_s_per_step'] * 1e3:.3f}"]]
 
@@ -385,7 +410,7 @@ def report(records):
         [row for r in records for row in _rows(r)])
     detail = harness.markdown_table(
         ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
-         "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "timed steps",
+         "bounded/triangles", "RSS bytes/triangle", "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "IL / kernels", "timed steps",
          "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
     spheres = harness.markdown_table(
@@ -394,20 +419,53 @@ def report(records):
         [row for r in records for row in _sphere_rows(r)])
     krows = [row for r in records for row in _kernel_rows(r)]
     kernel = harness.markdown_table(
-        ["blocks", "candidates", "real", "geometry ns/candidate", "geometry ns/real", "paper ns/real",
+        ["blocks", "candidates", "real", "geometry ns/candidate", "screened ns/candidate", "geometry ns/real", "paper ns/real",
          "variational ns/real", "Ig2 kernel ms/step", "paper Law2 ms/step", "variational Law2 ms/step"],
         krows) if krows else None
-    return main, detail, spheres, kernel
+    return main, detail, spheres, kernel, harness.markdown_table(
+        ["threads", "distribution", "triangles", "ms/step", "collider share", "slope log(s/step) vs log(triangles)"],
+        _scaling_rows(records))
+
+
+def _slope(xs, ys):
+    """Least-squares slope of log y against log x (None with fewer than two sizes)."""
+    if len(xs) < 2:
+        return None
+    lx, ly = [math.log(x) for x in xs], [math.log(y) for y in ys]
+    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
+    sxx = sum((x - mx) ** 2 for x in lx)
+    return sum((x - mx) * (y - my) for x, y in zip(lx, ly)) / sxx if sxx > 0 else None
+
+
+def scaling(records):
+    """{(threads, distribution): (triangles, s per step, collider share) per size, and the slope}."""
+    out = {}
+    for r in records:
+        f = r["fdem"]
+        for c in f["cases"]:
+            out.setdefault((r["threads"], c["distribution"]), []).append(
+                (f["triangles"], c["step_s"], _share(c, "InsertionSortCollider")))
+    return {k: (sorted(v), _slope([t for t, _, _ in v], [s for _, s, _ in v])) for k, v in out.items()}
+
+
+def _scaling_rows(records):
+    rows = []
+    for (threads, dist), (points, slope) in scaling(records).items():
+        for k, (tri, step, col) in enumerate(points):
+            rows.append([threads, dist, f"{tri:,}", f"{step * 1e3:.3f}", harness.fmt_pct(col),
+                         (f"{slope:.3f}" if slope is not None else "-") if k == len(points) - 1 else ""])
+    return rows
 
 
 def parent(a):
     sizes = bench.parse_counts(a.sizes, QUICK_SIZES if a.quick else FULL_SIZES)
     threads = a.threads
     info = harness.machine_info()
-    extra = ["--out", a.out, "--cells", a.cells, "--distributions", a.distributions, "--repeats", a.repeats]
+    extra = ["--out", a.out, "--cells", a.cells, "--contact-elements", a.contact_elements,
+             "--distributions", a.distributions, "--repeats", a.repeats]
     for flag, value in (("--rows", a.rows), ("--seconds", a.seconds), ("--settle-max", a.settle_max),
                         ("--settle-seconds", a.settle_seconds)):
-        if value:
+        if value is not None:
             extra += [flag, value]
     for flag, on in (("--quick", a.quick), ("--no-spheres", a.no_spheres), ("--no-kernel", a.no_kernel)):
         if on:
@@ -424,7 +482,7 @@ def parent(a):
             print(f"blocks {n:>6} threads {j}: FDEM contact-steps/s {rates}"
                   + (f"; spheres {harness.fmt_rate(rec['spheres']['contact_steps_per_s'])}" if "spheres" in rec else "")
                   + f" ({rec['worker_wall_s']:.1f} s)", flush=True)
-    main, detail, spheres, kernel = report(records)
+    main, detail, spheres, kernel, scale = report(records)
     for r in records:
         r.pop("_first_threads", None)
     out, path = bench.write_results(
@@ -432,10 +490,13 @@ def parent(a):
         "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
         "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
         {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
+         "contact_elements": a.contact_elements,
          "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
          "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
          "kernel_estimate": not a.no_kernel},
         info, t_all, records,
+        scaling=[{"threads": t, "distribution": d, "triangles": [p[0] for p in pts], "step_s": [p[1] for p in pts],
+                  "collider_share": [p[2] for p in pts], "slope": sl} for (t, d), (pts, sl) in scaling(records).items()],
         scene={"block_side_m": pile.A, "row_offset": pile.ROW_OFFSET, "lateral_overlap_m": pile.LATERAL_OVERLAP,
                "young": pile.E, "poisson": pile.NU, "density": pile.RHO, "damping_eta": pile.ETA, "friction": pile.MU,
                "gravity": pile.G})
@@ -454,6 +515,8 @@ def parent(a):
     if kernel:
         print(kernel)
         print()
+    print(scale)
+    print()
     print(f"wrote {path} ({info['cpu_model']}, {info['nproc']} CPUs, {out['total_wall_s']:.0f} s)")
 
 

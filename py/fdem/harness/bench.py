@@ -13,7 +13,7 @@ record with :func:`emit`; the parent collects it with :func:`run_worker` and wri
 * :func:`measure` -- warm-up, :func:`calibrate_steps`, repeated timed runs with
   ``O.timingEnabled`` off (the fastest counts: the machine may be shared), one more with timing on
   for each engine's share (:func:`engine_times`, :func:`engine_entry`); :func:`median_wall`,
-  :func:`timed_step`, :func:`run_lengths`;
+  :func:`timed_step`, :func:`run_lengths`, :func:`resident_bytes`;
 * :func:`bench_parser`, :func:`add_timing_options`, :func:`add_worker_options`,
   :func:`parse_counts`, :func:`dispatch`, :func:`run_script`, :func:`write_results`.
 
@@ -181,6 +181,19 @@ def timed_step(build, key="first_step_s"):
     import fdem
 
     build[key] = fdem.run(1).wall
+
+
+def resident_bytes():
+    """This process's resident set size (VmRSS of /proc/self/status) [bytes]; None where there is
+    no /proc."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
 
 
 def run_lengths(seconds, quick):
