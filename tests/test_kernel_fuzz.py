@@ -5,7 +5,9 @@ and overlapping edges, round-off overlaps, coincident and contained triangles, s
 For every pair (1.2e6 in the suite; FDEM_FUZZ_PAIRS=N for a longer run) the overlap area, its
 gradient and nodal derivatives, and the six nodal forces of the energy-conserving law (both
 distributions) and of Munjiza's law are finite; the area lies in [0, min(A_C, A_T)]; the forces of
-each law balance (momentum); grad S is the sum of the contactor's nodal derivatives. On a
+each law balance (momentum); grad S is the sum of the contactor's nodal derivatives; the Ig2's
+separating-line pre-test (separatedForOverlap) separates no pair of S > 0 and does separate pairs
+of every kind that has gaps, round-off gaps included. On a
 subsample the area matches shapely (GEOS; where GEOS fails on near-collinear edges, which it does,
 the exact clipping decides), and on a smaller one an exact rational clipping of the same double
 inputs (fractions.Fraction), to 1e-11 L^2, L the pair's longest edge: the kernel's own
