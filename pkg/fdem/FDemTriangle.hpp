@@ -60,8 +60,11 @@ public:
 		"Constant-strain triangle of an FDEM deformable body. The element's own body is massless with all DOFs blocked; "
 		":yref:`FDemElasticity` moves its position to the centroid. Its three nodes are :yref:`FDemNode` bodies, listed "
 		"counter-clockwise in the reference configuration :yref:`refNodes<FDemTriangle.refNodes>`. Stress and strain energy "
-		"are updated by :yref:`FDemElasticity` every step.",
-		((vector<shared_ptr<Body>>, nodes, , Attr::triggerPostLoad, "The three node bodies, counter-clockwise."))
+		"are updated by :yref:`FDemElasticity` every step. The contact functors read the nodes through a cache of their states and ids, "
+		"derived from :yref:`nodes<FDemTriangle.nodes>` (never saved), which :yref:`FDemElasticity` fills on every step; a node body "
+		"whose State object is replaced mid-run (``O.bodies[i].state = ...``, or erased and added again) stops the run with an error "
+		"naming the element: set the state's attributes instead.",
+		((vector<shared_ptr<Body>>, nodes, , Attr::triggerPostLoad, "The three node bodies, counter-clockwise (assigning the list clears the node cache)."))
 		((vector<Vector2r>, refNodes, , , "Reference (undeformed) positions of the three nodes [m], counter-clockwise."))
 		((int, discreteBody, -1, , "Index of the discrete (FDEM) body this element belongs to; triangles of the same body never interact, except in a fracturable body (see joinedWith)."))
 		((vector<int>, joinedWith, , , "Body ids of the triangles joined to this one by an intact :yref:`FDemJoint` (fracturable bodies, at most 3): the "
