@@ -5,7 +5,9 @@ and overlapping edges, round-off overlaps, coincident and contained triangles, s
 For every pair (1.2e6 in the suite; FDEM_FUZZ_PAIRS=N for a longer run) the overlap area, its
 gradient and nodal derivatives, and the six nodal forces of the energy-conserving law (both
 distributions) and of Munjiza's law are finite; the area lies in [0, min(A_C, A_T)]; the forces of
-each law balance (momentum); grad S is the sum of the contactor's nodal derivatives. On a
+each law balance (momentum); grad S is the sum of the contactor's nodal derivatives; the Ig2's
+separating-line pre-test (separatedForOverlap) separates no pair of S > 0 and does separate pairs
+of every kind that has gaps, round-off gaps included. On a
 subsample the area matches shapely (GEOS; where GEOS fails on near-collinear edges, which it does,
 the exact clipping decides), and on a smaller one an exact rational clipping of the same double
 inputs (fractions.Fraction), to 1e-11 L^2, L the pair's longest edge: the kernel's own
@@ -163,6 +165,7 @@ def test_kernels_stay_finite_balanced_and_bounded_on_adversarial_pairs():
     rng = np.random.default_rng(20240613)
     done = 0
     seen = np.zeros(len(KINDS), int)
+    separated_seen = np.zeros(len(KINDS), int)
     while done < PAIRS:
         C, T, kinds, size = _batch(rng, BATCH)
         out, L, Sd = _run(C, T, rng)
@@ -195,9 +198,19 @@ def test_kernels_stay_finite_balanced_and_bounded_on_adversarial_pairs():
                                          f"C = {C[unbalanced][0].tolist()}, T = {T[unbalanced][0].tolist()}"
         # no force where there is no overlap (energy-conserving laws)
         assert not np.abs(out["paper"][S == 0]).any() and not np.abs(out["variational"][S == 0]).any()
+        # the Ig2's separating-line pre-test settles only pairs whose overlap is exactly zero
+        sep = out["separated"]
+        wrong = sep & (S != 0)
+        assert not wrong.any(), f"pre-test separated a pair of S = {S[wrong][0]}: C = {C[wrong][0].tolist()}, " \
+                                f"T = {T[wrong][0].tolist()} ({KINDS[kinds[wrong][0]]})"
+        separated_seen += np.bincount(kinds[sep], minlength=len(KINDS))
         seen += np.bincount(kinds, minlength=len(KINDS))
         done += len(C)
     assert (seen > PAIRS / len(KINDS) / 3).all(), dict(zip(KINDS, seen))  # every kind well represented
+    # the pre-test met separated pairs of every kind that has them (pairs sharing a vertex or an edge,
+    # coincident or contained have none), round-off gaps of up to 1e-11 L included: its margin is 2.2e-12 L
+    has_gaps = [KINDS.index(kind) for kind in ("random", "collinear", "roundoff", "sliver")]
+    assert (separated_seen[has_gaps] > 0).all(), dict(zip(KINDS, separated_seen))
 
 
 def test_overlap_area_matches_shapely_and_exact_clipping():

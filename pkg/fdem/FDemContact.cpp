@@ -19,7 +19,10 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
 	const auto& tar = static_cast<const FDemTriangle&>(*s2);
 	if (!con.hasNodes() || !tar.hasNodes()) return false;
 	if (con.heldTo(I->getId2())) return false; // held by intact joints (joinedWith, vertexNeighbours): no contact
-	auto overlap = fdem::triangleOverlap<Real>(con.currentNodes(), tar.currentNodes());
+	const fdem::Tri2<Real> xc = con.currentNodes(), xt = tar.currentNodes();
+	// most of the collider's candidates do not touch: a separating line settles them (S = 0 for sure)
+	if (!I->isReal() && fdem::separatedForOverlap<Real>(xc, xt)) return false;
+	auto overlap = fdem::triangleOverlap<Real>(xc, xt);
 	if (!(overlap.area > 0) && !I->isReal()) return false;
 	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemContactGeom);
 	auto& g        = static_cast<FDemContactGeom&>(*I->geom);
@@ -61,8 +64,8 @@ void applyPairForces(Scene* scene, const FDemContactGeom& g, FDemContactPhys& ph
 	phys.normalForce     = -f.Fn * g.normal;
 	phys.shearForce      = -f.Fs * g.tangent;
 	for (int i = 0; i < 3; ++i) {
-		scene->forces.addForce(con.nodes[i]->id, in3d(f.con[i]));
-		scene->forces.addForce(tar.nodes[i]->id, in3d(f.tar[i]));
+		scene->forces.addForce(con.nodeId(i), in3d(f.con[i]));
+		scene->forces.addForce(tar.nodeId(i), in3d(f.tar[i]));
 	}
 }
 
