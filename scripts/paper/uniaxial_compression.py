@@ -10,9 +10,10 @@ engine's share of the step (O.timingEnabled); the energy ledger E + D - W_bounda
 --quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
 recommended step of fdem.time_steps() at that mesh, 7.7e-8 s). The full mode runs every L/h at the
-paper's 0.05 m/s; its wall time is estimated (printed) before it starts.
+paper's 0.05 m/s and dt; its wall time is estimated (printed) before it starts. ``--ratios 10,20``
+runs only those L/h (in either mode).
 
-Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...]
 """
 import time
 
@@ -81,27 +82,48 @@ def crack_lines(run, up_to_iter=None):
     return [c["nodes"][:2] for c in run["cracks"] if up_to_iter is None or c["iteration"] <= up_to_iter]
 
 
-def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057):
-    """Estimated wall time [s] of the full mode from a measured cost per triangle-step: every L/h
-    for both models to ~1.3x the peak strain at the paper's speed and dt."""
+def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, plate_speed=uniaxial.PLATE_SPEED,
+                       dt=uniaxial.DT):
+    """Estimated wall time [s] from a cost per triangle-step: every L/h of ``L_over_h_list`` for
+    both models to ~1.3x the peak strain (default: the paper's speed and dt, the full mode)."""
     total = 0.0
     for n in L_over_h_list:
         tri = 2.3 * (uniaxial.WIDTH * uniaxial.HEIGHT) / uniaxial.element_size(n) ** 2
-        steps = 1.3 * peak_strain * uniaxial.HEIGHT / (2 * uniaxial.PLATE_SPEED * uniaxial.DT)
+        steps = 1.3 * peak_strain * uniaxial.HEIGHT / (2 * plate_speed * dt)
         total += 2 * tri * steps * step_s_per_triangle
     return total
 
 
+def parse_ratios(text, default):
+    """The L/h of ``--ratios`` (comma-separated, each a positive integer), or ``default``."""
+    if text is None:
+        return tuple(default)
+    try:
+        ratios = tuple(int(r) for r in text.split(","))
+    except ValueError:
+        raise SystemExit(f"--ratios {text!r}: expected comma-separated integers L/h such as 10,20") from None
+    bad = [r for r in ratios if r < 1]
+    if bad:
+        raise SystemExit(f"--ratios {text!r}: L/h must be >= 1, got {bad[0]}")
+    return ratios
+
+
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
-    series = (10,) if args.quick else uniaxial.L_OVER_H_SERIES
+    series = parse_ratios(args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES)
+    dt_factor = QUICK_DT_FACTOR if args.quick else 1.0
+    print(f"L/h {', '.join(map(str, series))} at {speed:g} m/s: estimated "
+          f"{estimate_full_wall(3e-6, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "
+          f"at 3 us per triangle-step", flush=True)
     ucs = uniaxial.mohr_coulomb_ucs()
     runs = {}
     t_start = time.perf_counter()
     for n in series:
         for model, _name in MODELS:
-            r = simulate(model, n, speed, QUICK_DT_FACTOR if args.quick else 1.0)
+            r = simulate(model, n, speed, dt_factor)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
                   f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s "
