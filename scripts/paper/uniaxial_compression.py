@@ -4,8 +4,9 @@ fracturable 50 x 100 mm specimen between two rigid plates closing at 0.05 m/s ea
 fdem.cases.uniaxial), for the energy-conserving and Munjiza contacts; the peak strength against the
 Mohr-Coulomb bound 2 c cos(phi) / (1 - sin(phi)) = 62.4 MPa (a bound, not a target); the crack
 pattern at the peak and after; r_effi = wall time to the peak with Munjiza / with the
-energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70), with each
-engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
+energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70), and the same
+ratio of the stepping thread's CPU time (which the other processes of a shared machine do not
+inflate), with each engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
 
 --quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
@@ -46,9 +47,11 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
     ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
     s = {k: [] for k in ("t", "strain", "stress", "broken", "ledger", "wall")}
     peak = {"stress": -np.inf}
-    wall = 0.0
+    wall = cpu = 0.0
     while True:
-        wall += fdem.run(every).wall
+        spent = fdem.run(every)
+        wall += spent.wall
+        cpu += spent.cpu
         sigma = uniaxial.axial_stress(scene)
         e = fdem.energy()
         s["t"].append(O.time)
@@ -58,7 +61,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
         s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
         s["wall"].append(wall)
         if sigma > peak["stress"]:
-            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "time": O.time,
+            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "cpu": cpu, "time": O.time,
                     "engines": bench.engine_times(), "broken": s["broken"][-1]}
         if (peak["stress"] > 0 and sigma < POST_PEAK_DROP * peak["stress"]) or s["strain"][-1] > max_strain:
             break
@@ -126,12 +129,14 @@ def main():
             r = simulate(model, n, speed, dt_factor)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
-                  f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s "
+                  f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s wall, "
+                  f"{r['peak']['cpu']:.1f} s CPU "
                   f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
     first = runs[(MODELS[0][0], series[0])]
     per_tri = first["step_s"] / first["triangles"]
     full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])
     r_effi = {n: runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series}
+    r_effi_cpu = {n: runs[("munjiza", n)]["peak"]["cpu"] / runs[("energy/paper", n)]["peak"]["cpu"] for n in series}
     rows = [("Mohr-Coulomb bound [MPa]", ucs / 1e6, 62.4, "2 c cos(phi)/(1 - sin(phi)), a bound, not a target")]
     for n in series:
         for model, name in MODELS:
@@ -142,6 +147,7 @@ def main():
                       "max |E + D - W - E0| / W_b")]
         rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
                      "wall to peak, Munjiza / energy-conserving"))
+        rows.append((f"L/h={n}: r_effi (CPU)", r_effi_cpu[n], "", "stepping thread's CPU time to peak, same ratio"))
     rows += [("dt [s]", first["dt"], uniaxial.DT, "capped" if first["capped"] else (f"{QUICK_DT_FACTOR:g} x the paper's" if args.quick else "paper's")),
              ("critical_combined [s]", first["time_steps"].get("critical_combined", float("nan")), "", "fdem.time_steps"),
              ("plate speed [m/s]", speed, uniaxial.PLATE_SPEED, "quick: faster" if args.quick else ""),
@@ -151,13 +157,14 @@ def main():
         print(f"engine shares to peak, L/h = {n} {model}: " + ", ".join(f"{k} {v:.1%}" for k, v in r["shares"].items()))
     metrics = {"quick": bool(args.quick), "plate_speed": speed, "mohr_coulomb_ucs": ucs, "dt": first["dt"],
                "time_steps": first["time_steps"], "r_effi": {str(n): r_effi[n] for n in series},
+               "r_effi_cpu": {str(n): r_effi_cpu[n] for n in series},
                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "full_mode_estimate_s": full_estimate,
                "wall_s": time.perf_counter() - t_start, "runs": []}
     for (model, n), r in runs.items():
         metrics["runs"].append({
             "model": model, "L_over_h": n, "triangles": r["triangles"], "joints": r["joints"],
             "peak_stress": r["peak"]["stress"], "peak_strain": r["peak"]["strain"], "steps_to_peak": r["steps_to_peak"],
-            "wall_to_peak_s": r["peak"]["wall"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
+            "wall_to_peak_s": r["peak"]["wall"], "cpu_to_peak_s": r["peak"]["cpu"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
             "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
             "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["ledger_scale"],
             "engine_shares": r["shares"],
