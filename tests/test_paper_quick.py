@@ -186,7 +186,17 @@ def test_uniaxial_compression_3_6(tmp_path):
         assert UC_PEAK_BAND[0] * ucs < r["peak_stress"] < UC_PEAK_BAND[1] * ucs, r
         assert r["broken_at_peak"] > 0 and r["broken_at_end"] > r["broken_at_peak"]  # cracks form and grow
         assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r
-    assert m["r_effi"]["10"] > 0
+    assert m["r_effi"]["10"] > 0 and m["r_effi_cpu"]["10"] > 0
+
+
+def test_uniaxial_compression_refuses_bad_ratios(tmp_path):
+    """--ratios names the bad value and stops before building anything."""
+    for bad, says in (("0", "must be >= 1, got 0"), ("10,x", "expected comma-separated integers")):
+        run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python",
+                              os.path.join(REPO, "scripts", "paper", "uniaxial_compression.py"), "--ratios", bad,
+                              "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+        assert run.returncode != 0 and f"--ratios {bad!r}" in run.stderr and says in run.stderr, run.stderr[-2000:]
+        assert not os.path.exists(tmp_path / "metrics.json")
 
 
 def test_brazilian_disc(tmp_path):
