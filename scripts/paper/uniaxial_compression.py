@@ -133,7 +133,7 @@ def main():
                   f"{r['peak']['cpu']:.1f} s CPU "
                   f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
     first = runs[(MODELS[0][0], series[0])]
-    per_tri = first["step_s"] / first["triangles"]
+    per_tri = first["peak"]["cpu"] / max(1, first["steps_to_peak"]) / first["triangles"]  # CPU: load-independent
     full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])
     r_effi = {n: runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series}
     r_effi_cpu = {n: runs[("munjiza", n)]["peak"]["cpu"] / runs[("energy/paper", n)]["peak"]["cpu"] for n in series}
@@ -151,7 +151,7 @@ def main():
     rows += [("dt [s]", first["dt"], uniaxial.DT, "capped" if first["capped"] else (f"{QUICK_DT_FACTOR:g} x the paper's" if args.quick else "paper's")),
              ("critical_combined [s]", first["time_steps"].get("critical_combined", float("nan")), "", "fdem.time_steps"),
              ("plate speed [m/s]", speed, uniaxial.PLATE_SPEED, "quick: faster" if args.quick else ""),
-             ("full mode estimate [h]", full_estimate / 3600, "", "from this run's cost per triangle-step")]
+             ("full mode estimate [h]", full_estimate / 3600, "", "from this run's CPU cost per triangle-step (an unloaded core)")]
     harness.report("Uniaxial compression (paper 3.6)", rows)
     for (model, n), r in runs.items():
         print(f"engine shares to peak, L/h = {n} {model}: " + ", ".join(f"{k} {v:.1%}" for k, v in r["shares"].items()))
