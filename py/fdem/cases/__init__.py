@@ -13,6 +13,10 @@ One module per case (``fdem.cases.incline``, ``fdem.cases.collision``, ...). Eve
   three factors, sets ``O.engines`` and ``O.dt``, and returns a :class:`Scene`. A model the case
   cannot be built with raises ValueError naming it (never a silent fallback).
 
+Two cases measure the joints alone and need no contact model: ``joint_patch`` (the critical time
+step) and ``joint_compliance`` (the apparent modulus). Their ``build`` takes the case's own
+arguments, and their :class:`Scene` has ``model`` None.
+
 Paper scripts and benchmarks are drivers over these modules: they build, step with
 :func:`fdem.run`, measure and report. They define no geometry, constant or analytical value of
 their own, and never import each other.
