@@ -4,15 +4,17 @@ fracturable 50 x 100 mm specimen between two rigid plates closing at 0.05 m/s ea
 fdem.cases.uniaxial), for the energy-conserving and Munjiza contacts; the peak strength against the
 Mohr-Coulomb bound 2 c cos(phi) / (1 - sin(phi)) = 62.4 MPa (a bound, not a target); the crack
 pattern at the peak and after; r_effi = wall time to the peak with Munjiza / with the
-energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70), with each
-engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
+energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70), and the same
+ratio of the stepping thread's CPU time (which the other processes of a shared machine do not
+inflate), with each engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
 
 --quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
 recommended step of fdem.time_steps() at that mesh, 7.7e-8 s). The full mode runs every L/h at the
-paper's 0.05 m/s; its wall time is estimated (printed) before it starts.
+paper's 0.05 m/s and dt; its wall time is estimated (printed) before it starts. ``--ratios 10,20``
+runs only those L/h (in either mode).
 
-Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...]
 """
 import time
 
@@ -45,9 +47,11 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
     ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
     s = {k: [] for k in ("t", "strain", "stress", "broken", "ledger", "wall")}
     peak = {"stress": -np.inf}
-    wall = 0.0
+    wall = cpu = 0.0
     while True:
-        wall += fdem.run(every).wall
+        spent = fdem.run(every)
+        wall += spent.wall
+        cpu += spent.cpu
         sigma = uniaxial.axial_stress(scene)
         e = fdem.energy()
         s["t"].append(O.time)
@@ -57,7 +61,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
         s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
         s["wall"].append(wall)
         if sigma > peak["stress"]:
-            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "time": O.time,
+            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "cpu": cpu, "time": O.time,
                     "engines": bench.engine_times(), "broken": s["broken"][-1]}
         if (peak["stress"] > 0 and sigma < POST_PEAK_DROP * peak["stress"]) or s["strain"][-1] > max_strain:
             break
@@ -81,35 +85,58 @@ def crack_lines(run, up_to_iter=None):
     return [c["nodes"][:2] for c in run["cracks"] if up_to_iter is None or c["iteration"] <= up_to_iter]
 
 
-def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057):
-    """Estimated wall time [s] of the full mode from a measured cost per triangle-step: every L/h
-    for both models to ~1.3x the peak strain at the paper's speed and dt."""
+def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, plate_speed=uniaxial.PLATE_SPEED,
+                       dt=uniaxial.DT):
+    """Estimated wall time [s] from a cost per triangle-step: every L/h of ``L_over_h_list`` for
+    both models to ~1.3x the peak strain (default: the paper's speed and dt, the full mode)."""
     total = 0.0
     for n in L_over_h_list:
         tri = 2.3 * (uniaxial.WIDTH * uniaxial.HEIGHT) / uniaxial.element_size(n) ** 2
-        steps = 1.3 * peak_strain * uniaxial.HEIGHT / (2 * uniaxial.PLATE_SPEED * uniaxial.DT)
+        steps = 1.3 * peak_strain * uniaxial.HEIGHT / (2 * plate_speed * dt)
         total += 2 * tri * steps * step_s_per_triangle
     return total
 
 
+def parse_ratios(text, default):
+    """The L/h of ``--ratios`` (comma-separated, each a positive integer), or ``default``."""
+    if text is None:
+        return tuple(default)
+    try:
+        ratios = tuple(int(r) for r in text.split(","))
+    except ValueError:
+        raise SystemExit(f"--ratios {text!r}: expected comma-separated integers L/h such as 10,20") from None
+    bad = [r for r in ratios if r < 1]
+    if bad:
+        raise SystemExit(f"--ratios {text!r}: L/h must be >= 1, got {bad[0]}")
+    return ratios
+
+
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
-    series = (10,) if args.quick else uniaxial.L_OVER_H_SERIES
+    series = parse_ratios(args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES)
+    dt_factor = QUICK_DT_FACTOR if args.quick else 1.0
+    print(f"L/h {', '.join(map(str, series))} at {speed:g} m/s: estimated "
+          f"{estimate_full_wall(3e-6, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "
+          f"at 3 us per triangle-step", flush=True)
     ucs = uniaxial.mohr_coulomb_ucs()
     runs = {}
     t_start = time.perf_counter()
     for n in series:
         for model, _name in MODELS:
-            r = simulate(model, n, speed, QUICK_DT_FACTOR if args.quick else 1.0)
+            r = simulate(model, n, speed, dt_factor)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
-                  f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s "
+                  f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s wall, "
+                  f"{r['peak']['cpu']:.1f} s CPU "
                   f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
     first = runs[(MODELS[0][0], series[0])]
-    per_tri = first["step_s"] / first["triangles"]
+    per_tri = first["peak"]["cpu"] / max(1, first["steps_to_peak"]) / first["triangles"]  # CPU: load-independent
     full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])
     r_effi = {n: runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series}
+    r_effi_cpu = {n: runs[("munjiza", n)]["peak"]["cpu"] / runs[("energy/paper", n)]["peak"]["cpu"] for n in series}
     rows = [("Mohr-Coulomb bound [MPa]", ucs / 1e6, 62.4, "2 c cos(phi)/(1 - sin(phi)), a bound, not a target")]
     for n in series:
         for model, name in MODELS:
@@ -120,22 +147,24 @@ def main():
                       "max |E + D - W - E0| / W_b")]
         rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
                      "wall to peak, Munjiza / energy-conserving"))
+        rows.append((f"L/h={n}: r_effi (CPU)", r_effi_cpu[n], "", "stepping thread's CPU time to peak, same ratio"))
     rows += [("dt [s]", first["dt"], uniaxial.DT, "capped" if first["capped"] else (f"{QUICK_DT_FACTOR:g} x the paper's" if args.quick else "paper's")),
              ("critical_combined [s]", first["time_steps"].get("critical_combined", float("nan")), "", "fdem.time_steps"),
              ("plate speed [m/s]", speed, uniaxial.PLATE_SPEED, "quick: faster" if args.quick else ""),
-             ("full mode estimate [h]", full_estimate / 3600, "", "from this run's cost per triangle-step")]
+             ("full mode estimate [h]", full_estimate / 3600, "", "from this run's CPU cost per triangle-step (an unloaded core)")]
     harness.report("Uniaxial compression (paper 3.6)", rows)
     for (model, n), r in runs.items():
         print(f"engine shares to peak, L/h = {n} {model}: " + ", ".join(f"{k} {v:.1%}" for k, v in r["shares"].items()))
     metrics = {"quick": bool(args.quick), "plate_speed": speed, "mohr_coulomb_ucs": ucs, "dt": first["dt"],
                "time_steps": first["time_steps"], "r_effi": {str(n): r_effi[n] for n in series},
+               "r_effi_cpu": {str(n): r_effi_cpu[n] for n in series},
                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "full_mode_estimate_s": full_estimate,
                "wall_s": time.perf_counter() - t_start, "runs": []}
     for (model, n), r in runs.items():
         metrics["runs"].append({
             "model": model, "L_over_h": n, "triangles": r["triangles"], "joints": r["joints"],
             "peak_stress": r["peak"]["stress"], "peak_strain": r["peak"]["strain"], "steps_to_peak": r["steps_to_peak"],
-            "wall_to_peak_s": r["peak"]["wall"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
+            "wall_to_peak_s": r["peak"]["wall"], "cpu_to_peak_s": r["peak"]["cpu"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
             "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
             "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["ledger_scale"],
             "engine_shares": r["shares"],
