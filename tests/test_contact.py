@@ -182,9 +182,10 @@ PUNCH_BASES = {
 }
 
 
-def _flat_punch(scene, potential, distribution, base, tilt=0.0):
+def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None):
     """A 10 mm square pressed PUNCH_DEPTH into a fixed 30 mm base (turned by ``tilt`` about the
-    middle of its bottom side c): the total contact force on it and its moment about c."""
+    middle of its bottom side c): the total contact force on it and its moment about c, after one
+    step (and, given ``then``, after ``then(scene)`` and a second step)."""
     scene.reset()
     mat = fdem.material(young=30e9, poisson=0.1, density=2700, normal_penalty=PUNCH_PEN)
     fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True)
@@ -194,6 +195,9 @@ def _flat_punch(scene, potential, distribution, base, tilt=0.0):
     scene.engines = fdem.engines(contact="energy", potential=potential, distribution=distribution)
     scene.dt = 1e-8
     fdem.run(1)
+    if then is not None:
+        then(scene)
+        fdem.run(1)
     # the punch is unstrained, so its nodes carry the contact forces only
     arm = punch.positions() - c
     f = np.array([[scene.forces.f(int(i))[0], scene.forces.f(int(i))[1]] for i in punch.node_ids])
@@ -212,6 +216,28 @@ def test_body_level_force_of_a_flat_punch_is_analytical_on_every_mesh(scene, dis
         per_pair.append(_flat_punch(scene, "pair", distribution, base)[0][1])
     # ... while the per-pair force depends on how the base is meshed (notes A3, caution 2)
     assert (max(per_pair) - min(per_pair)) / min(per_pair) > 0.05
+
+
+def test_body_level_areas_follow_a_body_erased_at_its_id(scene):
+    """yade.mpy erases and inserts bodies at existing ids, which leaves the container's size as it
+    was: S_d,ab must still lose the area of a base element erased far from the punch."""
+    from yade.wrapper import FDemTriangle
+    erased = []
+
+    def erase_leftmost_base_element(o):
+        base = [b for b in o.bodies if isinstance(b.shape, FDemTriangle) and b.shape.discreteBody == 0]
+        far = min(base, key=lambda b: b.state.pos[0])
+        (x0, y0), (x1, y1), (x2, y2) = far.shape.refNodes
+        erased.append(0.5 * ((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)))
+        size = len(o.bodies)
+        o.bodies.erase(far.id)
+        assert len(o.bodies) == size
+
+    f, _ = _flat_punch(scene, "body", "variational", "diagonal h=2mm", then=erase_leftmost_base_element)
+    area = (PUNCH_SIDE ** 2 + BASE_W * BASE_H - erased[0]) / 2
+    assert erased[0] > 1e-3 * area
+    np.testing.assert_allclose(f, [0.0, PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / area], rtol=1e-13,
+                               atol=1e-14 * PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / area)
 
 
 @pytest.mark.parametrize("distribution", ["paper", "variational"])
