@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemContact.hpp"
+#include "FDemRanks.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 
@@ -88,7 +89,7 @@ bool Law2_FDemContactGeom_FDemContactPhys_EnergyConserving::go(shared_ptr<IGeom>
 		++containedPairs;
 	}
 	applyPairForces(scene, g, phys, con, tar, f);
-	if (scene->trackEnergy) {
+	if (scene->trackEnergy && fdemRanks::pairCountedHere(*scene, *Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene))) {
 		scene->energy->add(f.potential + f.shearEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
 		scene->energy->add(f.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
 	}

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemDepthContact.hpp"
+#include "FDemRanks.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
@@ -137,7 +138,7 @@ bool Law2_FDemContactGeom_FDemContactPhys_Depth::go(shared_ptr<IGeom>& ig, share
 		scene->forces.addForce(con.nodeId(i), in3d(fCon[i]));
 		scene->forces.addForce(tar.nodeId(i), in3d(fTar[i]));
 	}
-	if (scene->trackEnergy) {
+	if (scene->trackEnergy && fdemRanks::pairCountedHere(*scene, *Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene))) {
 		scene->energy->add(r.phi + sh.energy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
 		scene->energy->add(sh.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
 	}

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemElasticity.hpp"
+#include "FDemRanks.hpp"
 #include "FDemNode.hpp"
 #include "kernels/Cst.hpp"
 #include "kernels/Ledger.hpp"
@@ -51,7 +52,7 @@ void FDemElasticity::rebuildCache()
 	elements.clear();
 	meshNodes.clear();
 	for (const auto& b : *scene->bodies) {
-		if (!b || !b->shape) continue;
+		if (!b || !b->shape || !fdemRanks::ownedHere(*scene, *b)) continue; // mirrors are their owner's to evaluate
 		if (auto tri = dynamic_cast<FDemTriangle*>(b->shape.get())) {
 			tri->validate();
 			auto mat = dynamic_cast<const FDemMat*>(b->material.get());

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMunjiza.hpp"
+#include "FDemRanks.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Separation.hpp"
 #include <core/Interaction.hpp>
@@ -63,8 +64,10 @@ bool Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza::go(shared_ptr<IGeom>& ig, shared
 	}
 	if (scene->trackEnergy) {
 		phys.potential = fdem::munjizaEnergy<Real>(x1, x2, phys.penalty);
-		scene->energy->add(phys.potential + f.springEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
-		scene->energy->add(f.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
+		if (fdemRanks::pairCountedHere(*scene, *Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene))) {
+			scene->energy->add(phys.potential + f.springEnergy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
+			scene->energy->add(f.slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
+		}
 	}
 	return true;
 }
