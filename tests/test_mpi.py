@@ -132,3 +132,29 @@ def test_distribute_refuses_what_mpy_cannot_carry(scene):
     scene.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match=f"body #{bodies[-1].node_ids[0]} belongs to none"):
         fdem.mpi.distribute(bodies[:-1])
+
+
+def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
+    """mpy delivers a triangle serialized with private copies of its node bodies; where its nodes
+    were already held (mirrors of another triangle) the copies would never be updated. After
+    mpy's collide, fdem.mpi points the mirror's nodes at the scene's bodies."""
+    import pickle
+    import types
+    fdem = pytest.importorskip("fdem")
+    import fdem.mpi
+    block = _row_of_blocks(fdem, [0.005], base=False)[0]
+    t = int(block.triangle_ids[0])
+    mirror = pickle.loads(pickle.dumps(scene.bodies[t]))  # what a serialized body brings: its own node copies
+    mirror.subdomain = 1  # another rank's
+    scene.bodies.erase(t)
+    scene.bodies.insertAtId(mirror, t)
+    ids = [n.id for n in scene.bodies[t].shape.nodes]
+
+    def held(k):  # the mass the triangle sees at its node k, after the scene's node k changes it
+        scene.bodies[ids[k]].state.mass = 1.0 + k
+        return scene.bodies[t].shape.nodes[k].state.mass
+
+    assert [held(k) for k in range(3)] != [1.0, 2.0, 3.0]  # the private copies do not follow
+    fdem.mpi._then_repoint(lambda: None, types.SimpleNamespace(rank=0))()
+    assert [n.id for n in scene.bodies[t].shape.nodes] == ids
+    assert [held(k) for k in range(3)] == [1.0, 2.0, 3.0]

@@ -174,11 +174,21 @@ def _then_repoint(collide, mpy):
 
 
 def run(steps):
-    """``steps`` steps on all ranks (:func:`yade.mpy.mpirun`; the first call splits the scene)."""
+    """``steps`` steps on all ranks (:func:`yade.mpy.mpirun`; the first call splits the scene). An
+    error on one rank prints its traceback and aborts the whole job (the other ranks would
+    otherwise wait for it for ever)."""
     from yade import mpy
     if _Run.owners is None:
         raise RuntimeError("call fdem.mpi.distribute(bodies) on every rank before fdem.mpi.run")
-    mpy.mpirun(int(steps))
+    try:
+        mpy.mpirun(int(steps))
+    except Exception:
+        import sys
+        import traceback
+        traceback.print_exc()
+        sys.stderr.flush()
+        sys.stdout.flush()
+        _Run.comm.Abort(1)
 
 
 def energy():
