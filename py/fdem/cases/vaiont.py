@@ -87,6 +87,8 @@ def base_friction(base_ids, mu=MU_BASE):
     from yade import O
     n = 0
     for i in base_ids:
+        if O.bodies[i] is None:
+            continue  # a rank of a distributed run (fdem.mpi) holds only the base elements near its rocks
         for I in O.interactions.withBody(i):
             if I.isReal and I.phys.tangensOfFrictionAngle != mu:
                 I.phys.tangensOfFrictionAngle = mu

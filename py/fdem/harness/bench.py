@@ -55,11 +55,11 @@ def worker_env():
     return {**os.environ, "GOMP_SPINCOUNT": os.environ.get("GOMP_SPINCOUNT", WORKER_SPINCOUNT)}
 
 
-def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER):
-    """Run ``launcher -j<threads> -n -x script args`` (environment :func:`worker_env`) and return
-    the record it :func:`emit`-ted. RuntimeError with the worker's output tail if it fails or
-    prints no record."""
-    cmd = [launcher, f"-j{int(threads)}", "-n", "-x", script, *map(str, args)]
+def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER, prefix=()):
+    """Run ``prefix launcher -j<threads> -n -x script args`` (environment :func:`worker_env`; a
+    ``prefix`` such as ``mpiexec -n 3``) and return the record it :func:`emit`-ted. RuntimeError
+    with the worker's output tail if it fails or prints no record."""
+    cmd = [*prefix, launcher, f"-j{int(threads)}", "-n", "-x", script, *map(str, args)]
     proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=timeout,
                           env=worker_env())
     records = [line[len(RECORD_PREFIX):] for line in proc.stdout.splitlines() if line.startswith(RECORD_PREFIX)]
@@ -69,12 +69,12 @@ def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER):
     return json.loads(records[-1])
 
 
-def run_worker(script, args, threads, timeout):
-    """:func:`launch_worker`, with the worker's wall time [s], the load average right after it
+def run_worker(script, args, threads, timeout, prefix=()):
+    """:func:`launch_worker` (with ``prefix``), with the worker's wall time [s], the load average right after it
     (contention) and its GOMP_SPINCOUNT added to its record as ``worker_wall_s``, ``loadavg`` and
     ``gomp_spincount``."""
     t = time.perf_counter()
-    rec = launch_worker(script, args, threads, timeout=timeout)
+    rec = launch_worker(script, args, threads, timeout=timeout, prefix=prefix)
     rec["worker_wall_s"] = time.perf_counter() - t
     rec["loadavg"] = os.getloadavg()
     rec["gomp_spincount"] = worker_env()["GOMP_SPINCOUNT"]
