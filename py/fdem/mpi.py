@@ -24,10 +24,10 @@ a body's internal forces are complete where it is integrated. What FDEM adds to 
   ledgers without counting a mirror or a pair twice.
 
 Limits: one body cannot be split (the load balance is per body, so one body larger than
-total/(N-1) triangles sets the slowest rank); the models ``energy/body`` and the depth potential,
-fracturable bodies (joints) and movable bodies on the master are refused; the contacts of a body
-on the master are evaluated on the workers, so its ``contact_force`` there misses them
-(``resultant_force`` has them).
+total/(N-1) triangles sets the slowest rank); the models ``energy/body`` and the depth potential
+and fracturable bodies (joints) are refused; :func:`split` keeps movable bodies off the master;
+the contacts of a body on the master are evaluated on the workers, so its ``contact_force``
+there misses them (``resultant_force`` has them).
 """
 import numpy as np
 from yade import O
@@ -103,14 +103,12 @@ def distribute(bodies, fixed_on_master=True):
     """Assign ``bodies`` (every :class:`fdem.DiscreteBody` of the scene) to this run's MPI ranks
     (:func:`split`, which sets ``Body.subdomain`` of their nodes and triangles) and prepare
     :mod:`yade.mpy` to carry FDEM. Call it on every rank after the scene and its engines are built,
-    then :func:`run`. A body on the master must be fixed (ValueError otherwise). Returns the rank
-    of each body."""
+    then :func:`run`. ValueError naming what it cannot carry (see the module notes). Returns the
+    rank of each body."""
     _check_scene(bodies)
     from yade import mpy  # initializes MPI
     owners = split(bodies, mpy.numThreads, fixed_on_master)
     for b, r in zip(bodies, owners):
-        if r == MASTER and mpy.numThreads > 1 and not b.fixed:
-            raise ValueError(f"body {b.index} is movable and on the master, whose states mpy does not send")
         for i in list(b.node_ids) + list(b.triangle_ids):
             O.bodies[int(i)].subdomain = r
     import __main__
