@@ -70,9 +70,9 @@ def launch_worker(script, args, threads, timeout=None, launcher=LAUNCHER, prefix
 
 
 def run_worker(script, args, threads, timeout, prefix=()):
-    """:func:`launch_worker` (with ``prefix``), with the worker's wall time [s], the load average right after it
-    (contention) and its GOMP_SPINCOUNT added to its record as ``worker_wall_s``, ``loadavg`` and
-    ``gomp_spincount``."""
+    """:func:`launch_worker` (with ``prefix``), with the worker's wall time [s], the load average
+    right after it (contention) and its GOMP_SPINCOUNT added to its record as ``worker_wall_s``,
+    ``loadavg`` and ``gomp_spincount``."""
     t = time.perf_counter()
     rec = launch_worker(script, args, threads, timeout=timeout, prefix=prefix)
     rec["worker_wall_s"] = time.perf_counter() - t
