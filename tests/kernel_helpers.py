@@ -58,14 +58,18 @@ def rot(X, a, about=(0.0, 0.0)):
 
 
 def sensitivity(fn, C, T, delta):
-    """Largest change of fn per unit input perturbation, over random perturbations of size delta."""
+    """Largest change of fn per unit input perturbation, over random perturbations of size delta and
+    of size 1e-4 delta: an edge crossing at a grazing angle theta is linear only for perturbations
+    well below theta L, so the coarse step alone can miss (by orders of magnitude) the sensitivity
+    that amplifies a rounding of the inputs."""
     rng = np.random.default_rng(1)
     y0 = fn(C, T)
     k = 0.0
-    for _ in range(6):
-        d = rng.standard_normal((6, 2))
-        d *= delta / np.abs(d).max()
-        k = max(k, np.abs(fn(C + d[:3], T + d[3:]) - y0).max() / delta)
+    for step in (delta, 1e-4 * delta):
+        for _ in range(6):
+            d = rng.standard_normal((6, 2))
+            d *= step / np.abs(d).max()
+            k = max(k, np.abs(fn(C + d[:3], T + d[3:]) - y0).max() / step)
     return k
 
 

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 
 import _fdem_kernels as K
 from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
@@ -315,8 +315,14 @@ def test_contained_fragment_feels_half_P_A_grad_g():
     assert count >= 25
 
 
+# a vertex on a nearly collinear edge (7.5e-7 rad): found by hypothesis when the sensitivity was
+# probed at 1e-7 only (0.33 there, 58 locally); the two orders differ by 3.7e-15
+GRAZING_VERTEX = ("vertex_vertex", [2.0**-23, 1.0] + [0.0] * 9 + [0.5] + [0.0] * 4 + [1.0] + [0.0] * 35)
+
+
 @settings(max_examples=300, deadline=None)
 @given(pair_params)
+@example(GRAZING_VERTEX)
 def test_roles_are_symmetric(kp):
     """Swapping contactor and target (symmetric form) gives the same phi and the same forces.
     Except where an edge of one lies on an edge line of the other: phi is only one-sided
