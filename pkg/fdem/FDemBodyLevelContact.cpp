@@ -26,11 +26,7 @@ Law2_FDemContactGeom_FDemContactPhys_EnergyConserving* FDemBodyLevelContact::def
 
 void FDemBodyLevelContact::updateBodyAreas()
 {
-	const BodyContainer& bodies = *scene->bodies;
-	bool                 same   = cachedBodies.size() == bodies.size();
-	for (size_t id = 0; same && id < bodies.size(); ++id)
-		same = cachedBodies[id] == bodies[id];
-	if (same) return;
+	if (!cachedBodies.changed(*scene->bodies)) return;
 	bodyAreas.clear();
 	for (const auto& b : *scene->bodies) {
 		if (!b) continue;
@@ -42,9 +38,7 @@ void FDemBodyLevelContact::updateBodyAreas()
 		if (bodyAreas.size() <= size_t(t->discreteBody)) bodyAreas.resize(t->discreteBody + 1, 0);
 		bodyAreas[t->discreteBody] += t->referenceArea();
 	}
-	cachedBodies.resize(bodies.size());
-	for (size_t id = 0; id < bodies.size(); ++id)
-		cachedBodies[id] = bodies[id];
+	cachedBodies.remember(*scene->bodies);
 }
 
 void FDemBodyLevelContact::action()

@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/GlobalEngine.hpp>
+#include "FDemBodySlots.hpp"
 #include "FDemContact.hpp"
 #include <map>
 
@@ -11,7 +12,7 @@ namespace yade {
 class FDemBodyLevelContact : public GlobalEngine {
 public:
 	void action() override;
-	void postLoad(FDemBodyLevelContact&) { cachedBodies.clear(); }
+	void postLoad(FDemBodyLevelContact&) { cachedBodies.forget(); }
 
 private:
 	// Everything one pair of bodies (a, b), a < b, holds in a step.
@@ -30,9 +31,7 @@ private:
 	std::map<std::pair<int, int>, BodyPair> pairs;
 	std::vector<ElementPair>                elementPairs; // refilled every step, its storage kept
 	std::vector<Real> bodyAreas; // reference area of each discrete body [m^2]
-	// The body container when bodyAreas were summed: a body erased and another inserted at its id
-	// (yade.mpy does that with mirrors) changes a slot, not the size.
-	std::vector<shared_ptr<Body>> cachedBodies;
+	FDemBodySlots     cachedBodies; // the container when bodyAreas were summed
 	int               contactEnergyIndex = -1, frictionWorkIndex = -1; // slots in Scene::energy
 
 	Law2_FDemContactGeom_FDemContactPhys_EnergyConserving* deferringLaw() const;

@@ -69,19 +69,7 @@ void FDemElasticity::rebuildCache()
 		        elementsCriticalDt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density));
 	criticalDt    = elementsCriticalDt;
 	maskSignature = 0;
-	const BodyContainer& bodies = *scene->bodies;
-	cachedBodies.resize(bodies.size());
-	for (size_t id = 0; id < bodies.size(); ++id)
-		cachedBodies[id] = bodies[id];
-}
-
-bool FDemElasticity::bodiesChanged() const
-{
-	const BodyContainer& bodies = *scene->bodies;
-	if (cachedBodies.size() != bodies.size()) return true;
-	for (size_t id = 0; id < cachedBodies.size(); ++id)
-		if (cachedBodies[id] != bodies[id]) return true;
-	return false;
+	cachedBodies.remember(*scene->bodies);
 }
 
 size_t FDemElasticity::blockedSignature() const
@@ -135,7 +123,7 @@ void FDemElasticity::requireStableTimeStep()
 
 void FDemElasticity::action()
 {
-	if (bodiesChanged()) rebuildCache();
+	if (cachedBodies.changed(*scene->bodies)) rebuildCache();
 	requireStableTimeStep();
 	const bool track = trackEnergy;
 	if (track) viscousForces.resize(elements.size());

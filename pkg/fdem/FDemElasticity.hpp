@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/GlobalEngine.hpp>
+#include "FDemBodySlots.hpp"
 #include "FDemMat.hpp"
 #include "FDemTriangle.hpp"
 #include "kernels/Types.hpp"
@@ -15,7 +16,7 @@ public:
 	Real criticalTimeStep();
 	// Ledger of the current state without stepping, for fdem.energy() before the first step.
 	void evaluateLedger();
-	void postLoad(FDemElasticity&) { cachedBodies.clear(); }
+	void postLoad(FDemElasticity&) { cachedBodies.forget(); }
 
 private:
 	struct Element {
@@ -30,10 +31,7 @@ private:
 	static bool unchanged(const Element& e);
 	std::vector<Element>     elements;   // every FDemTriangle of the scene
 	std::vector<Body*>       meshNodes;  // every FDemNode body of the scene
-	// The body container when the cache was built; holding the bodies keeps the raw pointers above
-	// valid and lets a body erased and re-inserted at the same id be told apart.
-	std::vector<shared_ptr<Body>> cachedBodies;
-	bool                          bodiesChanged() const;
+	FDemBodySlots                 cachedBodies; // the container the cache was built from (keeps the pointers above valid)
 	std::vector<fdem::Tri2<Real>> viscousForces;       // per element, filled only while tracking energy
 	std::vector<Vector3r>         wholeStepVelocities; // per body id, filled only while tracking energy
 	Real                     elementsCriticalDt = 0; // all DOFs free: a bound that holds whatever is prescribed
