@@ -64,7 +64,8 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, o
     keys = sorted(ref["ledger"][0])
     got = np.array([[e[k] for k in keys] for e in par["ledger"]])
     want = np.array([[e[k] for k in keys] for e in ref["ledger"]])
-    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max(), err_msg=str(keys))
+    # the reduction sums the ranks' entries in another order: round-off (measured <= 4.6e-16)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
 
 
 def test_serial_histories_hold_the_physics(serial):
@@ -79,9 +80,10 @@ def test_serial_histories_hold_the_physics(serial):
     s = serial("incline")
     travel = (np.array(s["block/centroid"][-1]) - np.array(s["block/centroid"][0])) @ incline.TANGENT
     assert travel > 0
-    for h in (c, s):
+    # the impact's integration error (measured 4.7e-4 of the kinetic energy); the slide's 4.1e-9
+    for h, bound in ((c, 1e-3), (s, 1e-7)):
         closed = [e["total"] + e["dissipated"] - e["boundary_work"] for e in h["ledger"]]
-        assert np.ptp(closed) < 1e-3 * abs(h["ledger"][0]["kinetic"])
+        assert np.ptp(closed) < bound * abs(h["ledger"][0]["kinetic"])
 
 
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
