@@ -341,3 +341,45 @@ def test_body_level_contact_carries_a_moment_by_lifting_part_of_the_face(scene):
     assert abs(tilt_body.mean()) > 5 * abs(tilt_pair.mean())
     assert pairs_body.min() < pairs_body.max() == pairs_pair.max()
     assert fn_body.std() > 1e-2 * fn_body.mean()
+
+
+def test_interaction_geometry_reads_the_kernels_overlap_of_the_current_nodes(scene):
+    """FDemContactGeom keeps only the record the laws read; its Python view is the overlap kernel's
+    result on the nodes the InteractionLoop saw, bit for bit, and reads zero after a load until the
+    next step recomputes it."""
+    import _fdem_kernels as K
+
+    mat = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9)
+    fdem.add_body(fdem.mesh.rectangle(0.03, 0.005, 0.0025, origin=(-0.01, -0.005)), mat, fixed=True)
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, origin=(0.0003, -2e-7)), mat, velocity=(0.3, -0.2))
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.run(30)
+    fdem.engine("newton").dead = True  # one more step whose loop sees the nodes as they stand now
+    scene.step()
+
+    def nodes(i):
+        return np.array([tuple(n.state.pos)[:2] for n in scene.bodies[i].shape.nodes])
+
+    def view(I):
+        g = I.geom
+        return {"area": g.area, "gradient": tuple(g.gradient), "normal": tuple(g.normal), "tangent": tuple(g.tangent),
+                "contactPoint": tuple(g.contactPoint), "pointG": tuple(g.pointG), "pointH": tuple(g.pointH),
+                "runs": g.runs, "contained": g.contained}
+
+    real = [I for I in scene.interactions if I.isReal]
+    assert len(real) >= 4
+    for I in real:
+        k = K.triangle_overlap(nodes(I.id1), nodes(I.id2))
+        z = lambda v: tuple(float(c) for c in v) + (0.0,)  # noqa: E731
+        first = (z(k["G"][0]), z(k["H"][0])) if k["runs"] else ((0.0,) * 3, (0.0,) * 3)
+        assert view(I) == {"area": k["area"], "gradient": z(k["grad"]), "normal": z(k["normal"]),
+                           "tangent": z(k["tangent"]), "contactPoint": z(k["point"]), "pointG": first[0],
+                           "pointH": first[1], "runs": k["runs"], "contained": k["contained"]}
+    before = {(I.id1, I.id2): view(I) for I in real}
+    scene.saveTmp("geom")
+    scene.loadTmp("geom")
+    loaded = [I for I in scene.interactions if I.isReal]
+    assert {(I.id1, I.id2) for I in loaded} == set(before)
+    assert all(I.geom.area == 0 and I.geom.runs == 0 for I in loaded)  # not saved
+    fdem.run(1)
+    assert all(I.geom.area > 0 for I in scene.interactions if I.isReal)

@@ -347,21 +347,38 @@ def test_roles_are_symmetric(kp):
     np.testing.assert_allclose(r1["dphi_dn_a"], r2["dphi_dn_b"], rtol=0, atol=tol)
 
 
+# Two triangles touching along collinear edges whose lines differ by rounding: an overlap one ulp
+# thick (phi 2e-33, forces 4e-17), where the gradients summed to 4.3e-19 against a floor of 9.3e-30
+# before the floor knew the overlap's thickness (found by hypothesis; the same before and after the
+# pair record of 2026-12-22).
+ULP_THICK_SLIVER = ("vertex_vertex", [0.5, 0.0, 0.0, 1.0] + [0.0] * 7 + [0.5] + [0.0] * 40)
+
+
 @settings(max_examples=300, deadline=None)
 @given(pair_params)
+@example(ULP_THICK_SLIVER)
 def test_total_force_and_moment_vanish(kp):
     """phi is invariant under a translation of the pair (normals fixed) and a rotation (normals turning
-    with it): the 6 nodal gradients sum to zero, and their moment plus n x dphi/dn of every normal too."""
+    with it): the 6 nodal gradients sum to zero, and their moment plus n x dphi/dn of every normal too.
+    Floors: the rounding of the sums, and the rounding ~u L of the overlap's vertices, which is a
+    relative error u L / w of whatever is integrated over an overlap of thickness w = 2 S / perimeter
+    (negligible for a real contact, of order one for an overlap as thin as the rounding)."""
     kind, u = kp
     C, T, sa, sb = build_pair(kind, u)
     r = contact(C, sa, T, sb)
     g = np.vstack([r["dphi_dx_a"], r["dphi_dx_b"]])
     _, f_round, _ = rounding_scales(C, T, sa, sb, r)
-    assert np.abs(g.sum(0)).max() <= 32 * f_round
+    f_thin = 0.0
+    if r["area"] > 0:
+        poly = K.triangle_overlap(C, T)["polygon"]
+        per = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
+        L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
+        f_thin = U * L / (2 * r["area"] / per) * np.abs(g).max()
+    assert np.abs(g.sum(0)).max() <= 32 * f_round + 8 * f_thin
     X = np.vstack([C, T])
     na, nb = np.asarray(sa["normals"]), np.asarray(sb["normals"])
     mom = cross(X, g).sum() + cross(na, r["dphi_dn_a"]).sum() + cross(nb, r["dphi_dn_b"]).sum()
-    assert abs(mom) <= 64 * f_round * (1 + np.abs(X).max())
+    assert abs(mom) <= (64 * f_round + 8 * f_thin) * (1 + np.abs(X).max())
 
 
 # A right-angled corner element of a 'diagonal'-pattern block touched at its corner: the line of the

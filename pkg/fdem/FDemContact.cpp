@@ -23,20 +23,13 @@ bool Ig2_FDemTriangle_FDemTriangle_FDemContactGeom::go(
 	const fdem::Tri2<Real> xc = con.currentNodes(), xt = tar.currentNodes();
 	// most of the collider's candidates do not touch: a separating line settles them (S = 0 for sure)
 	if (!I->isReal() && fdem::separatedForOverlap<Real>(xc, xt)) return false;
-	auto overlap = fdem::triangleOverlap<Real>(xc, xt);
+	const auto overlap = fdem::triangleOverlap<Real>(xc, xt);
 	if (!(overlap.area > 0) && !I->isReal()) return false;
 	if (!I->geom) I->geom = shared_ptr<IGeom>(new FDemContactGeom);
-	auto& g        = static_cast<FDemContactGeom&>(*I->geom);
-	g.overlap      = overlap;
-	g.area         = overlap.area;
-	g.gradient     = in3d(overlap.grad);
-	g.normal       = in3d(overlap.normal);
-	g.tangent      = in3d(overlap.tangent);
-	g.contactPoint = in3d(overlap.point);
-	g.runs         = overlap.nRuns;
-	g.contained    = overlap.contained;
-	g.pointG       = overlap.nRuns > 0 ? in3d(overlap.G[0]) : Vector3r::Zero();
-	g.pointH       = overlap.nRuns > 0 ? in3d(overlap.H[0]) : Vector3r::Zero();
+	auto& g   = static_cast<FDemContactGeom&>(*I->geom);
+	g.overlap = overlap; // the record only: the polygon and the other runs stay in this frame
+	g.pointG  = overlap.nRuns > 0 ? overlap.G[0] : Vector2r::Zero();
+	g.pointH  = overlap.nRuns > 0 ? overlap.H[0] : Vector2r::Zero();
 	return true;
 }
 
@@ -62,8 +55,8 @@ void applyPairForces(Scene* scene, const FDemContactGeom& g, FDemContactPhys& ph
 	phys.normalMagnitude = f.Fn;
 	phys.potential       = f.potential;
 	phys.sliding         = f.sliding;
-	phys.normalForce     = -f.Fn * g.normal;
-	phys.shearForce      = -f.Fs * g.tangent;
+	phys.normalForce     = -f.Fn * in3d(g.overlap.normal);
+	phys.shearForce      = -f.Fs * in3d(g.overlap.tangent);
 	for (int i = 0; i < 3; ++i) {
 		scene->forces.addForce(con.nodeId(i), in3d(f.con[i]));
 		scene->forces.addForce(tar.nodeId(i), in3d(f.tar[i]));

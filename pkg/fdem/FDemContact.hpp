@@ -12,27 +12,38 @@
 
 namespace yade {
 
-// Overlap of two triangles, body 1 the contactor and body 2 the target.
+// Overlap of two triangles, body 1 the contactor and body 2 the target: the record the laws read
+// (kernels/Overlap.hpp), written once per step by the Ig2; Python reads it through properties.
 class FDemContactGeom : public IGeom {
 public:
 	virtual ~FDemContactGeom();
-	fdem::OverlapGeometry<Real> overlap; // the whole kernel result of this step (not saved: recomputed every step)
+	fdem::OverlapRecord<Real> overlap; // this step's overlap (not saved: the Ig2 recomputes it before the next law)
+	Vector2r                  pointG = Vector2r::Zero(), pointH = Vector2r::Zero(); // ends of the first run (diagnostics)
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR(FDemContactGeom, IGeom,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemContactGeom, IGeom,
 		"Overlap geometry of two :yref:`FDemTriangle` elements of different bodies, updated every step by "
 		":yref:`Ig2_FDemTriangle_FDemTriangle_FDemContactGeom`: overlap area S, gradient of S with respect to the "
 		"contactor (body 1), normal r = -grad S/|grad S| (direction of the force on body 1), tangent, contact point P "
-		"and the boundary intersection points G, H of the first run.",
-		((Real, area, 0, Attr::readonly, "Overlap area S [m^2]."))
-		((Vector3r, gradient, Vector3r::Zero(), Attr::readonly, "Gradient of S with respect to a translation of the contactor (body 1) [m]."))
-		((Vector3r, normal, Vector3r::Zero(), Attr::readonly, "Unit normal r: direction of the normal force on body 1 (zero without a direction)."))
-		((Vector3r, tangent, Vector3r::Zero(), Attr::readonly, "Unit tangent t = (r_y, -r_x), along GH."))
-		((Vector3r, contactPoint, Vector3r::Zero(), Attr::readonly, "Contact point P [m]: the midpoint of GH for one run."))
-		((Vector3r, pointG, Vector3r::Zero(), Attr::readonly, "First intersection point G of the (first) run of contactor boundary inside the target."))
-		((Vector3r, pointH, Vector3r::Zero(), Attr::readonly, "Second intersection point H of that run."))
-		((int, runs, 0, Attr::readonly, "Number of runs of contactor boundary inside the target (2 intersection points each)."))
-		((bool, contained, false, Attr::readonly, "One triangle lies entirely inside the other: S > 0 but grad S = 0 (no force direction).")),
-		/* ctor */ createIndex();
+		"and the boundary intersection points G, H of the first run. Read-only, and not saved: after :yref:`Omega.load` "
+		"they read zero until the next step recomputes them.",
+		/* attrs */ ,
+		/* ctor */ createIndex();,
+		/* py */
+		.add_property("area", +[](const FDemContactGeom& g) { return g.overlap.area; }, "Overlap area S [m^2].")
+		.add_property("gradient", +[](const FDemContactGeom& g) { return in3d(g.overlap.grad); },
+		              "Gradient of S with respect to a translation of the contactor (body 1) [m].")
+		.add_property("normal", +[](const FDemContactGeom& g) { return in3d(g.overlap.normal); },
+		              "Unit normal r: direction of the normal force on body 1 (zero without a direction).")
+		.add_property("tangent", +[](const FDemContactGeom& g) { return in3d(g.overlap.tangent); }, "Unit tangent t = (r_y, -r_x), along GH.")
+		.add_property("contactPoint", +[](const FDemContactGeom& g) { return in3d(g.overlap.point); },
+		              "Contact point P [m]: the midpoint of GH for one run.")
+		.add_property("pointG", +[](const FDemContactGeom& g) { return in3d(g.pointG); },
+		              "First intersection point G of the (first) run of contactor boundary inside the target (zero without a run).")
+		.add_property("pointH", +[](const FDemContactGeom& g) { return in3d(g.pointH); }, "Second intersection point H of that run.")
+		.add_property("runs", +[](const FDemContactGeom& g) { return g.overlap.nRuns; },
+		              "Number of runs of contactor boundary inside the target (2 intersection points each).")
+		.add_property("contained", +[](const FDemContactGeom& g) { return g.overlap.contained; },
+		              "One triangle lies entirely inside the other: S > 0 but grad S = 0 (no force direction).")
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(FDemContactGeom, IGeom);

@@ -133,7 +133,7 @@ bool Law2_FDemContactGeom_FDemContactPhys_Depth::go(shared_ptr<IGeom>& ig, share
 	phys.potential       = r.phi;
 	phys.sliding         = sh.sliding;
 	phys.normalForce     = -in3d(Fa);
-	phys.shearForce      = -sh.Fs * g.tangent;
+	phys.shearForce      = -sh.Fs * in3d(g.overlap.tangent);
 	for (int i = 0; i < 3; ++i) {
 		scene->forces.addForce(con.nodeId(i), in3d(fCon[i]));
 		scene->forces.addForce(tar.nodeId(i), in3d(fTar[i]));

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemElasticity.hpp"
 #include "FDemRanks.hpp"
+#include "FDemJoint.hpp"
 #include "FDemNode.hpp"
 #include "kernels/Cst.hpp"
 #include "kernels/Ledger.hpp"
@@ -69,7 +70,29 @@ void FDemElasticity::rebuildCache()
 		        elementsCriticalDt, fdem::cstCriticalTimeStep<Real>(e.shape->referenceNodes(), lameOf(*e.mat), e.mat->damping, e.mat->density));
 	criticalDt    = elementsCriticalDt;
 	maskSignature = 0;
+	requireIntegratorMovesBodies();
 	cachedBodies.remember(*scene->bodies);
+}
+
+// fdem.engines gives NewtonIntegrator a mask that skips the massless element and joint bodies. Any
+// other body without one of its bits would silently stand still: refuse it, unless it is fully
+// blocked and at rest (nothing to integrate).
+void FDemElasticity::requireIntegratorMovesBodies() const
+{
+	int mask = -1;
+	for (const auto& e : scene->engines)
+		if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) mask = newton->mask;
+	if (mask <= 0) return;
+	for (const auto& b : *scene->bodies) {
+		if (!b || b->maskCompatible(mask)) continue;
+		if (b->shape && (dynamic_cast<const FDemTriangle*>(b->shape.get()) || dynamic_cast<const FDemJoint*>(b->shape.get()))) continue;
+		const State& s = *b->state;
+		if (s.blockedDOFs == State::DOF_ALL && s.vel == Vector3r::Zero() && s.angVel == Vector3r::Zero()) continue;
+		throw std::invalid_argument("FDemElasticity: body #" + std::to_string(b->id) + " (groupMask " + std::to_string(b->groupMask)
+		                            + ") has no bit of NewtonIntegrator.mask = " + std::to_string(mask)
+		                            + ", so NewtonIntegrator would not move it. Set bit 0 of its groupMask (YADE's default groupMask is 1; the "
+		                              "nodes of fdem.add_body have a bit of their own), or set NewtonIntegrator.mask = -1 to integrate every body.");
+	}
 }
 
 size_t FDemElasticity::blockedSignature() const

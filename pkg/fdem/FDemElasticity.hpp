@@ -43,6 +43,7 @@ private:
 	struct LedgerTotals;
 	template <class ForceOn> LedgerTotals ledgerTotals(const ForceOn& forceOn, bool velocitiesAreWholeStep);
 	void rebuildCache();
+	void requireIntegratorMovesBodies() const;
 	void requireStableTimeStep();
 	void updateEnergy(bool velocitiesAreWholeStep);
 	void startAtHalfStep();

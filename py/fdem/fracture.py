@@ -6,7 +6,7 @@ triangle its own three nodes (lumped mass of that triangle only) and joins each 
 that share an edge of the mesh by a 4-node :class:`FDemJoint` (one massless, unbounded body per
 joint, advanced by the :class:`FDemJoints` engine; the nodes coincide pairwise at the start).
 
-Contact inside a fracturable body. Its triangles get the collider mask ``1 | (k << 2)``, without
+Contact inside a fracturable body. Its triangles get the collider mask ``ELEMENT_MASK | (k << 2)``, without
 the self bit of ordinary bodies, so YADE's collider pairs them with each other. The contact functors
 refuse a pair while an intact joint holds it (``FDemTriangle.joinedWith``, cleared when the joint
 breaks): the joint's compression branch resists its overlap. Triangles that only share a vertex

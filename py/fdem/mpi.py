@@ -31,6 +31,7 @@ there misses them (``resultant_force`` has them).
 """
 import numpy as np
 from yade import O
+from .scene import ELEMENT_MASK
 
 MASTER = 0
 
@@ -153,10 +154,15 @@ def _with_nodes(generate, mpy):
 def _then_repoint(collide, mpy):
     """mpy's parallelCollide, then every mirror triangle's ``nodes`` pointed at this scene's node
     bodies. The copies a triangle arrived with held the states of that moment, equal to the
-    scene's nodes, so the bounds the collide computed from them hold."""
+    scene's nodes, so the bounds the collide computed from them hold. Before it, the subdomain
+    bodies get the elements' groupMask bit, without which the collider would find no element in
+    any subdomain (they have YADE's default groupMask 1, which FDEM elements lack)."""
     from yade.wrapper import FDemTriangle
 
     def collide_and_repoint():
+        for b in O.bodies:
+            if b.isSubdomain:
+                b.groupMask |= ELEMENT_MASK
         collide()
         for b in O.bodies:
             if b.subdomain == mpy.rank or not isinstance(b.shape, FDemTriangle):

@@ -8,11 +8,21 @@ from yade.minieigenHP import Vector2, Vector3
 
 from .mesh import Mesh
 
-# Collider mask scheme: bit 0 lets elements meet ordinary YADE bodies, bit 1 is the collider's
-# avoidSelfInteractionMask, and bits 2.. hold the discrete body index. Elements of one body thus
-# share one mask and never become interactions; nodes have mask 0 and never interact.
-SELF_MASK = 2
-MAX_BODIES = 1 << 28
+# groupMask scheme. The collider pairs two bodies with a common bit, except equal masks holding a
+# bit of its avoidSelfInteractionMask (SELF_MASK | NODE_MASK); NewtonIntegrator moves the bodies with
+# a bit of NEWTON_MASK (YADE's default groupMask 1, and nodes), not the massless element and joint
+# bodies, which it would visit every step for nothing.
+#   ELEMENT_MASK (bit 29): every element; elements of different bodies share it and may pair.
+#   SELF_MASK (bit 1): the elements of a non-fracturable body: one mask, so they never pair.
+#   bits 2..28: the discrete body index k, which makes the masks of two bodies differ.
+#   NODE_MASK (bit 30): nodes, bounded so that a node moving past the sweep distance triggers the
+#       collider; equal masks in the avoid mask and no bit shared with anything else: they never pair.
+SELF_MASK = 1 << 1
+ELEMENT_MASK = 1 << 29
+NODE_MASK = 1 << 30
+NEWTON_MASK = 1 | NODE_MASK
+AVOID_SELF_MASK = SELF_MASK | NODE_MASK
+MAX_BODIES = 1 << 27
 _NEXT_BODY_TAG = "fdem.nextBody"
 
 
@@ -151,7 +161,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     node_bodies = []
     for (x, y), m in zip(nodes, lumped):
-        b = Body(shape=FDemNode(), material=material, groupMask=0)
+        b = Body(shape=FDemNode(), material=material, groupMask=NODE_MASK)
         b.state.pos = Vector3(x, y, 0)
         b.state.mass = m
         b.state.vel = Vector3(vx, vy, 0) if not fixed else Vector3(0, 0, 0)
@@ -160,7 +170,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     node_ids = [int(i) for i in O.bodies.append(node_bodies)]
 
     # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
-    mask = (1 | (k << 2)) if fracture is not None else (1 | SELF_MASK | (k << 2))
+    mask = (ELEMENT_MASK | (k << 2)) if fracture is not None else (ELEMENT_MASK | SELF_MASK | (k << 2))
     touchable = np.ones(len(tris), dtype=bool)
     if contact_elements == "boundary":
         touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)

@@ -15,7 +15,7 @@ from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_A
 
 from . import depth as _depth
 from . import fracture as _fracture
-from .scene import SELF_MASK
+from .scene import AVOID_SELF_MASK, NEWTON_MASK
 from .progress import reporter as progress_reporter
 
 CONTACT_MODELS = (None, "energy", "munjiza")
@@ -187,6 +187,11 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         displacements are second order (a t^2/2 to round-off). The default keeps what a YADE user
         expects and the paper's scheme step for step (the reproduction compares with the paper);
         take True to compare with analytical solutions. The energy ledger follows either convention.
+
+    NewtonIntegrator gets ``mask = fdem.scene.NEWTON_MASK``: it moves the nodes and every body with
+    bit 0 of its groupMask (YADE's default) and skips the massless element and joint bodies;
+    :class:`FDemElasticity` stops the run naming a body it would leave standing (``mask = -1``
+    integrates every body, at a third more of NewtonIntegrator's time on a brick pile).
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
@@ -213,7 +218,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt)  # recommended and critical_elements do not depend on the potential
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
-                                     verletDist=verlet_dist, avoidSelfInteractionMask=SELF_MASK,
+                                     verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
     if contact == "energy" and potential == "depth":
         loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
@@ -241,7 +246,8 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         *body_level,
         FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                        label=ENGINE_LABELS["elasticity"]),
-        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), label=ENGINE_LABELS["newton"]),
+        # mask: the massless element and joint bodies are skipped (fdem.scene's groupMask scheme)
+        NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), mask=NEWTON_MASK, label=ENGINE_LABELS["newton"]),
     ]
 
 

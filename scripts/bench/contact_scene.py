@@ -5,7 +5,7 @@ contact, against a pile of YADE's stock spheres on the same machine.
     scripts/yade-fdem scripts/bench/contact_scene.py [--quick] [--out DIR] [--sizes N,N,...]
         [--threads 1,2] [--rows R] [--cells K] [--contact-elements all|boundary]
         [--distributions paper,variational] [--seconds S] [--repeats R] [--settle-max K]
-        [--settle-seconds S] [--no-spheres] [--no-kernel]
+        [--settle-seconds S] [--munjiza] [--no-spheres] [--no-kernel]
 
 For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2; 6250 and 62500 blocks are 1e5 and
 1e6 triangles) and thread count, one worker
@@ -24,6 +24,10 @@ YADE's start) builds, settles and times
   (fdem.engines' default) and the ledger off for the timed
   runs. Both distributions (``--distributions``) are timed one after the other on the same settled
   scene (the law's ``variational`` flag is switched).
+* Munjiza (``--munjiza``): the same pile built again with ``pile.build('munjiza', ...)``, settled
+  and timed the same way in the same worker (distribution 'munjiza' in the tables): the per-step
+  cost of the two contacts in one scene, on the same machine and load, with their engine shares
+  and kernel estimates, from which the uniaxial test's r_effi is explained.
 * spheres: the stock-sphere pile of :func:`fdem.cases.pile.build_spheres` (the same R x N/R
   running bond of spheres r = A/2 between three stock walls, YADE's standard engine list),
   settled until utils.unbalancedForce() < 0.01 and a stable real-pair count.
@@ -37,7 +41,8 @@ over all timed runs), the law's containedPairs per step (pairs with S > 0 but gr
 given no force: in this pile, round-off slivers where block corners meet), and the memory: the
 worker's VmRSS after the timed runs less its VmRSS before the pile was built, per triangle
 (bodies, shapes, bounds, interactions and the Python side of the scene; nothing else is built in
-between; the sphere pile comes after); for the spheres
+between; the sphere pile comes after), and in brackets the same right after the build, before the
+first step (the bodies alone: no bounds, collider arrays or interactions yet); for the spheres
 contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing (:func:`fdem.harness.bench.measure`,
 every step by :func:`fdem.run`): 5 warm-up steps, probes of doubling length to size the run to
 ``--seconds`` (default 2 s, 0.5 s with ``--quick``), ``--repeats`` (default 2) timed runs with
@@ -48,7 +53,8 @@ Kernel estimate (``--no-kernel`` to skip): up to 20000 of the scene's candidate 
 handed, as they stand after the timed runs, to the stand-alone kernels of ``_fdem_kernels``
 (``overlap_benchmark``, one thread, no YADE): the Ig2's path on the candidates ('screened': the
 separating-line pre-test, then the overlap geometry where it does not settle the pair; the plain
-geometry is reported beside it) and geometry + force law on the real pairs give an estimate of
+geometry is reported beside it; for Munjiza its separating-axis test) and geometry + force law on
+the real pairs (for Munjiza the test + law less the test) give an estimate of
 what Ig2 (every candidate, every step) and Law2 (the real pairs) cost per step, against
 InteractionLoop's measured time ("IL / kernels", the issue's goal <= 2); the rest is YADE's
 dispatch, interaction bookkeeping and force accumulation. InteractionLoop has no timing
@@ -91,6 +97,7 @@ def _args(argv):
     bench.add_timing_options(p)
     p.add_argument("--settle-max", type=int, help="most settling steps (default 3000; quick 1000)")
     p.add_argument("--settle-seconds", type=float, help="most settling wall time per pile [s] (default 300; quick 15)")
+    p.add_argument("--munjiza", action="store_true", help="also build, settle and time the pile with Munjiza's contact")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
     p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
     return bench.parse_bench_args(bench.add_worker_options(p), argv)
@@ -152,13 +159,14 @@ def _settle(max_steps, max_seconds, done):
     return O.iter - it0, time.perf_counter() - t0, settled, trace
 
 
-def fdem_case(a, target_s, probe_s):
+def fdem_case(a, target_s, probe_s, model="energy/paper"):
     import fdem
     from yade import O
 
     rss0 = bench.resident_bytes()
-    scene = pile.build("energy/paper", blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements)
+    scene = pile.build(model, blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements)
     info = dict(scene.info)
+    rss_built = bench.resident_bytes()  # the scene's bodies, before the collider made any interaction
     build = info.pop("build")
     collider, newton, elastic, law = (fdem.engine(name) for name in ("collider", "newton", "elasticity", "contact_law"))
     O.timingEnabled = True  # for the cost of the collider's initial sort
@@ -192,14 +200,18 @@ def fdem_case(a, target_s, probe_s):
               "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": SETTLE_DAMPING,
               "real_pairs_first_step": real_first}
 
-    out = {"scene": "fdem", **info, "bodies": len(O.bodies), "dt": O.dt, "verlet_dist": collider.verletDist,
-           "build": build, "settle": settle, "cases": []}
-    for dist in [d.strip() for d in a.distributions.split(",") if d.strip()]:
-        law.variational = dist == "variational"
-        contained0, iter0 = law.containedPairs, O.iter
+    out = {"scene": "fdem", "model": model, **info, "bodies": len(O.bodies), "dt": O.dt, "verlet_dist": collider.verletDist,
+           "build": build, "settle": settle, "cases": [],
+           "rss_bytes_per_triangle_built": (rss_built - rss0) / info["triangles"] if rss_built and rss0 else None}
+    energy = model != "munjiza"
+    contained = (lambda: law.containedPairs) if energy else (lambda: 0)
+    for dist in [d.strip() for d in a.distributions.split(",") if d.strip()] if energy else ["munjiza"]:
+        if energy:
+            law.variational = dist == "variational"
+        contained0, iter0 = contained(), O.iter
         m = _measure(target_s, probe_s, a.repeats, _counters(collider))
         # pairs with S > 0 but no force direction (grad S = 0), given no force: round-off slivers here
-        m["contained_pairs_per_step"] = (law.containedPairs - contained0) / max(O.iter - iter0, 1)
+        m["contained_pairs_per_step"] = (contained() - contained0) / max(O.iter - iter0, 1)
         m["distribution"] = dist
         m["triangle_steps_per_s"] = info["triangles"] * m["steps"] / m["wall_s"]
         m["block_steps_per_s"] = info["blocks"] * m["steps"] / m["wall_s"]
@@ -209,7 +221,7 @@ def fdem_case(a, target_s, probe_s):
         m["rss_bytes_per_triangle"] = (rss - rss0) / info["triangles"] if rss and rss0 else None
         out["cases"].append(m)
     if not a.no_kernel:
-        out["kernel_estimate"] = kernel_estimate()
+        out["kernel_estimate"] = kernel_estimate(energy)
     return out
 
 
@@ -237,8 +249,9 @@ def _kernel_rate(K, C, T, dist, seconds=0.15):
     return max(K.overlap_benchmark(C, T, reps, dist) for _ in range(5))
 
 
-def kernel_estimate(max_pairs=KERNEL_PAIRS):
-    """The stand-alone kernels' cost on a sample of the scene's pairs (see the module notes)."""
+def kernel_estimate(energy=True, max_pairs=KERNEL_PAIRS):
+    """The stand-alone kernels' cost on a sample of the scene's pairs (see the module notes), of the
+    energy-conserving contact or (``energy`` False) of Munjiza's."""
     import _fdem_kernels as K
     from yade import O
 
@@ -255,6 +268,16 @@ def kernel_estimate(max_pairs=KERNEL_PAIRS):
 
     Cc, Tc = _pairs_xy(sample(cand))
     Cr, Tr = _pairs_xy(sample(real))
+    if not energy:
+        test_cand = _kernel_rate(K, Cc, Tc, "overlap-test")
+        test_real = _kernel_rate(K, Cr, Tr, "overlap-test")
+        full = _kernel_rate(K, Cr, Tr, "munjiza-screened")
+        return {"real_pairs": n_real, "candidate_pairs": n_cand, "sampled_candidates": len(Cc), "sampled_real": len(Cr),
+                "overlap_test_ns_per_candidate": 1e9 / test_cand if test_cand else None,
+                "munjiza_ns_per_real": 1e9 / full if full else None,
+                "ig2_kernel_s_per_step": n_cand / test_cand if test_cand else 0.0,
+                "munjiza_law_kernel_s_per_step": n_real * (1 / full - 1 / test_real) if full and test_real else 0.0,
+                "wall_s": time.perf_counter() - t0}
     geom_cand = _kernel_rate(K, Cc, Tc, "geometry")
     screened_cand = _kernel_rate(K, Cc, Tc, "screened")
     geom_real = _kernel_rate(K, Cr, Tr, "geometry")
@@ -320,6 +343,8 @@ def worker(a):
     load0 = os.getloadavg()
     rec = {"size": a.size, "threads": O.numThreads, "loadavg_worker_start": load0,
            "fdem": fdem_case(a, target, probe)}
+    if a.munjiza:
+        rec["munjiza"] = fdem_case(a, target, probe, "munjiza")
     if not a.no_spheres:
         rec["spheres"] = sphere_case(a, target, probe)
     rec["loadavg_worker_end"] = os.getloadavg()
@@ -331,10 +356,20 @@ def _ratio(x, y):
     return f"{x / y:.2f}" if x and y else "-"
 
 
+def _piles(rec):
+    """The FDEM piles of a worker's record: energy-conserving, then Munjiza's if timed."""
+    return [rec[k] for k in ("fdem", "munjiza") if k in rec]
+
+
+def _cases(rec):
+    """(pile, case) of every timed FDEM case of a worker's record."""
+    return [(f, c) for f in _piles(rec) for c in f["cases"]]
+
+
 def _rows(rec):
-    f, s = rec["fdem"], rec.get("spheres")
+    s = rec.get("spheres")
     out = []
-    for c in f["cases"]:
+    for f, c in _cases(rec):
         out.append([
             f"{f['blocks']:,}", rec["threads"], c["distribution"], f"{c['real_pairs']:,.0f}",
             f"{c['candidate_pairs']:,.0f}", harness.fmt_rate(c["contact_steps_per_s"]),
@@ -350,10 +385,9 @@ def _rows(rec):
 
 
 def _detail_rows(rec):
-    f = rec["fdem"]
-    k = f.get("kernel_estimate")
     out = []
-    for c in f["cases"]:
+    for f, c in _cases(rec):
+        k = f.get("kernel_estimate")
         il = bench.engine_entry(c, "InteractionLoop")
         geo = law = over = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
@@ -369,7 +403,8 @@ def _detail_rows(rec):
             harness.fmt_pct(_share(c, "InteractionLoop")), harness.fmt_pct(_share(c, "InsertionSortCollider")),
             harness.fmt_pct(_share(c, "FDemElasticity")), harness.fmt_pct(_share(c, "NewtonIntegrator")),
             f"{f['bounded_triangles']:,}/{f['triangles']:,}",
-            f"{c['rss_bytes_per_triangle']:.0f}" if c.get("rss_bytes_per_triangle") else "-",
+            (f"{c['rss_bytes_per_triangle']:.0f}" if c.get("rss_bytes_per_triangle") else "-")
+            + (f" ({f['rss_bytes_per_triangle_built']:.0f})" if f.get("rss_bytes_per_triangle_built") else ""),
             f"{c['collider_runs_per_1000_steps']:.2f}", f"{il['per_step_s'] / c['candidate_pairs'] * 1e9:.0f}" if il else "-",
             geo, law, over, f"{c['steps']}", f"{f['settle']['steps']}" + ("" if f["settle"]["settled"] else " (cut)"),
             f"{f['build']['total_s']:.1f}", f"{f['build']['first_collider_run_s'] * 1e3:.1f}",
@@ -410,7 +445,7 @@ def report(records):
         [row for r in records for row in _rows(r)])
     detail = harness.markdown_table(
         ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
-         "bounded/triangles", "RSS bytes/triangle", "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "IL / kernels", "timed steps",
+         "bounded/triangles", "RSS bytes/triangle (built)", "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "IL / kernels", "timed steps",
          "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
     spheres = harness.markdown_table(
@@ -441,8 +476,7 @@ def scaling(records):
     """{(threads, distribution): (triangles, s per step, collider share) per size, and the slope}."""
     out = {}
     for r in records:
-        f = r["fdem"]
-        for c in f["cases"]:
+        for f, c in _cases(r):
             out.setdefault((r["threads"], c["distribution"]), []).append(
                 (f["triangles"], c["step_s"], _share(c, "InsertionSortCollider")))
     return {k: (sorted(v), _slope([t for t, _, _ in v], [s for _, s, _ in v])) for k, v in out.items()}
@@ -467,7 +501,7 @@ def parent(a):
                         ("--settle-seconds", a.settle_seconds)):
         if value is not None:
             extra += [flag, value]
-    for flag, on in (("--quick", a.quick), ("--no-spheres", a.no_spheres), ("--no-kernel", a.no_kernel)):
+    for flag, on in (("--quick", a.quick), ("--munjiza", a.munjiza), ("--no-spheres", a.no_spheres), ("--no-kernel", a.no_kernel)):
         if on:
             extra.append(flag)
     records = []
@@ -477,8 +511,7 @@ def parent(a):
             rec = bench.run_worker(SCRIPT, ["--worker", "--size", n, *extra], j, timeout=3600)
             rec["_first_threads"] = threads[0]
             records.append(rec)
-            f = rec["fdem"]
-            rates = ", ".join(f"{c['distribution']} {harness.fmt_rate(c['contact_steps_per_s'])}" for c in f["cases"])
+            rates = ", ".join(f"{c['distribution']} {harness.fmt_rate(c['contact_steps_per_s'])}" for _, c in _cases(rec))
             print(f"blocks {n:>6} threads {j}: FDEM contact-steps/s {rates}"
                   + (f"; spheres {harness.fmt_rate(rec['spheres']['contact_steps_per_s'])}" if "spheres" in rec else "")
                   + f" ({rec['worker_wall_s']:.1f} s)", flush=True)
@@ -490,7 +523,7 @@ def parent(a):
         "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
         "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
         {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
-         "contact_elements": a.contact_elements,
+         "contact_elements": a.contact_elements, "munjiza": a.munjiza,
          "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
          "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
          "kernel_estimate": not a.no_kernel},

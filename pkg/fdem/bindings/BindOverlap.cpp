@@ -5,6 +5,7 @@
 #include "kernels/EnergyContact.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
+#include "kernels/Separation.hpp"
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -191,8 +192,17 @@ namespace {
 				const auto g = triangleOverlap<double>(c, t);
 				return g.area + g.point.x();
 			});
+		const Tri2<double> v = translating(1e-3, -2e-3), rest = translating(0, 0);
+		if (distribution == "munjiza-screened") // the Munjiza Ig2's test on every candidate, then its law where they overlap
+			return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
+				if (!trianglesOverlap<double>(c, t)) return 0.0;
+				return munjizaContact<double>(c, t, v, rest, { 1e10, 1e10, 0.5 }, MunjizaHistory<double> {}, 1e-6).con[0].x();
+			});
+		if (distribution == "overlap-test") // the Munjiza Ig2's separating-axis test alone
+			return pairEvaluationsPerSecond(pairs, repeats, [](const Tri2<double>& c, const Tri2<double>& t) {
+				return trianglesOverlap<double>(c, t) ? 1.0 : 0.0;
+			});
 		const EcDistribution   dist = parseDistribution(distribution);
-		const Tri2<double>     v    = translating(1e-3, -2e-3), rest = translating(0, 0);
 		const EcParams<double> par { 1e10, 1e10, 0.5, 1.0 };
 		return pairEvaluationsPerSecond(pairs, repeats, [&](const Tri2<double>& c, const Tri2<double>& t) {
 			return ecContactForces<double>(triangleOverlap<double>(c, t), v, rest, par, 0.0, 1e-6, dist).con[0].x();
@@ -224,7 +234,9 @@ void bindOverlap(py::module_& m)
 	m.def("overlap_benchmark", &benchmark, py::arg("C"), py::arg("T"), py::arg("repeats"), py::arg("distribution") = "paper",
 	      "Pair evaluations per second (geometry + force law) over (M,3,2) arrays C and T; distribution 'paper', "
 	      "'variational', 'geometry' (overlap geometry alone) or 'screened' (the separating-line pre-test, then the "
-	      "geometry of the pairs it does not settle: the cost per collider candidate).");
+	      "geometry of the pairs it does not settle: the cost per collider candidate); for Munjiza's contact "
+	      "'overlap-test' (its Ig2's separating-axis test alone) and 'munjiza-screened' (that test, then Munjiza's law "
+	      "where the pair overlaps, penalties 1e10 Pa, mu 0.5, no history).");
 }
 
 } // namespace fdem::bindings

@@ -36,7 +36,7 @@ template <class R> struct EcShear {
 };
 
 // Relative velocity of C with respect to T at P (Eqs. 26-28).
-template <class R> Vec2<R> ecRelativeVelocity(const OverlapGeometry<R>& g, const Tri2<R>& vC, const Tri2<R>& vT)
+template <class R> Vec2<R> ecRelativeVelocity(const OverlapRecord<R>& g, const Tri2<R>& vC, const Tri2<R>& vT)
 {
 	Vec2<R> v = Vec2<R>::Zero();
 	for (int i = 0; i < 3; ++i)
@@ -47,7 +47,7 @@ template <class R> Vec2<R> ecRelativeVelocity(const OverlapGeometry<R>& g, const
 // One step of the incremental shear law (Eqs. 29-31) as a return mapping: trial = FsPrev - Ps du,
 // then |Fs| <= mu Fn. The slip is the part of du the spring did not take, (Fs - trial)/Ps, and the
 // step dissipates |Fs| times its magnitude. Without contact the force resets to zero.
-template <class R> EcShear<R> ecShearUpdate(const OverlapGeometry<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, R dt, R Ps, R mu, R Fn, R FsPrev)
+template <class R> EcShear<R> ecShearUpdate(const OverlapRecord<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, R dt, R Ps, R mu, R Fn, R FsPrev)
 {
 	using std::abs;
 	EcShear<R> out;
@@ -79,7 +79,7 @@ template <class R> struct EcForces {
 
 // Paper scheme (notes A6): F at P, f_a = N_a^C(P) F on C and f_d = -N_d^T(P) F on T. The shape
 // functions reproduce P, so the six forces have zero sum and zero moment about any point.
-template <class R> void ecSpreadAtPoint(const OverlapGeometry<R>& g, const Vec2<R>& F, Tri2<R>& con, Tri2<R>& tar)
+template <class R> void ecSpreadAtPoint(const OverlapRecord<R>& g, const Vec2<R>& F, Tri2<R>& con, Tri2<R>& tar)
 {
 	for (int i = 0; i < 3; ++i) {
 		con[i] += g.Ncon[i] * F;
@@ -90,7 +90,7 @@ template <class R> void ecSpreadAtPoint(const OverlapGeometry<R>& g, const Vec2<
 // Variationally exact normal part: f_a = -phi' dS/dx_a on all six nodes. The dS/dx sum to zero
 // and their moment is the rotation of both bodies together, which leaves S unchanged, so this
 // differs from the paper scheme only by a self-equilibrated part.
-template <class R> void ecSpreadVariational(const OverlapGeometry<R>& g, R dphi, Tri2<R>& con, Tri2<R>& tar)
+template <class R> void ecSpreadVariational(const OverlapRecord<R>& g, R dphi, Tri2<R>& con, Tri2<R>& tar)
 {
 	for (int i = 0; i < 3; ++i) {
 		con[i] -= dphi * g.dSdxCon[i];
@@ -104,7 +104,7 @@ template <class R> void ecSpreadVariational(const OverlapGeometry<R>& g, R dphi,
 // velocities vC and vT, the shear force of the previous step FsPrev, time step dt. The potential
 // itself is the caller's.
 template <class R>
-EcForces<R> ecPairForces(const OverlapGeometry<R>& g, R dphi, const Tri2<R>& vC, const Tri2<R>& vT, R Ps, R mu, R FsPrev, R dt, EcDistribution dist)
+EcForces<R> ecPairForces(const OverlapRecord<R>& g, R dphi, const Tri2<R>& vC, const Tri2<R>& vT, R Ps, R mu, R FsPrev, R dt, EcDistribution dist)
 {
 	EcForces<R> out;
 	for (int i = 0; i < 3; ++i)
@@ -127,7 +127,7 @@ EcForces<R> ecPairForces(const OverlapGeometry<R>& g, R dphi, const Tri2<R>& vC,
 }
 
 // The whole force law of one pair with its own potential phi = Pn S^2/(2 Sd) (the paper's model).
-template <class R> EcForces<R> ecContactForces(const OverlapGeometry<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, const EcParams<R>& p, R FsPrev, R dt, EcDistribution dist)
+template <class R> EcForces<R> ecContactForces(const OverlapRecord<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, const EcParams<R>& p, R FsPrev, R dt, EcDistribution dist)
 {
 	EcForces<R> out = ecPairForces<R>(g, p.Pn * g.area / p.Sd, vC, vT, p.Ps, p.mu, FsPrev, dt, dist);
 	if (g.area > 0) out.potential = ecPotential<R>(g.area, p.Pn, p.Sd);

@@ -39,25 +39,31 @@ template <class R> struct OverlapPolygon {
 	int                                  n = 0;
 };
 
-template <class R> struct OverlapGeometry {
+// What a force law reads of a pair's overlap: all a contact keeps from one step's geometry to its
+// law (FDemContactGeom stores this: 232 of the 576 bytes of the whole OverlapGeometry below, in double).
+template <class R> struct OverlapRecord {
+	R                area = 0;      // S
+	Vec2<R>          grad;          // grad_{x_C} S
+	R                gradNorm = 0;
+	Vec2<R>          normal;        // r (zero when grad = 0)
+	Vec2<R>          tangent;       // t (zero when grad = 0)
+	Vec2<R>          point;         // contact point P
+	int              nRuns     = 0;     // maximal chains of consecutive c-edges
+	bool             contained = false; // S > 0 with no crossing: one triangle inside the other, grad = 0
+	std::array<R, 3> Ncon {}, Ntar {};  // barycentric coordinates of P in C and in T
+	Tri2<R>          dSdxCon, dSdxTar;  // exact dS/dx of the six nodes (they sum to zero)
+	bool             touching() const { return area > 0; }
+};
+
+// The whole result of triangleOverlap: the record plus the clipped polygon and every run.
+template <class R> struct OverlapGeometry : OverlapRecord<R> {
 	static constexpr int maxRuns = 4; // a run needs a c-edge and a t-edge: at most 9/2
 	OverlapPolygon<R>    polygon;     // absolute coordinates
 	Vec2<R>              origin;      // local origin of the arithmetic (T[0])
-	R                    area = 0;    // S
 	Vec2<R>              centroid;    // of S (origin when S = 0)
-	Vec2<R>              grad;        // grad_{x_C} S
-	R                    gradNorm = 0;
-	Vec2<R>              normal;      // r (zero when grad = 0)
-	Vec2<R>              tangent;     // t (zero when grad = 0)
-	Vec2<R>              point;       // contact point P
-	int                  nRuns = 0;   // maximal chains of consecutive c-edges
 	std::array<Vec2<R>, maxRuns> G, H; // ends of run k, G_k -> H_k in CCW order along the boundary of S
 	int                  nIntersections = 0; // crossings of the two boundaries (= 2 nRuns)
-	bool                 contained      = false; // S > 0 with no crossing: one triangle inside the other, grad = 0
-	std::array<R, 3>     Ncon {}, Ntar {};       // barycentric coordinates of P in C and in T
-	Tri2<R>              dSdxCon, dSdxTar;       // exact dS/dx of the six nodes (they sum to zero)
-	R                    dSdThetaOrigin = 0;     // dS/dtheta about `origin`
-	bool                 touching() const { return area > 0; }
+	R                    dSdThetaOrigin = 0; // dS/dtheta about `origin`
 };
 
 // Barycentric coordinates (linear shape functions) of p in triangle X; exact for any p (also

@@ -1,0 +1,74 @@
+"""NewtonIntegrator's mask (fdem.scene's groupMask scheme): it moves the nodes and ordinary YADE
+bodies and skips the massless element and joint bodies, with the same physics, bit for bit, as
+when it visits every body; a body it would leave standing stops the run, naming it."""
+import math
+
+import numpy as np
+import pytest
+
+fdem = pytest.importorskip("fdem")
+
+
+def _fracturable_impact(scene):
+    """A fracturable 10 mm block (joints) hitting a plain slab obliquely, friction 0.3."""
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700, friction=0.3)
+    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025).translated(0, 1e-6), rock, velocity=(1.0, -2.0),
+                          fracture=fdem.joints(f_t=2e6, c=18e6, phi=math.radians(30), G_I=8.0, G_II=60.0, P_f=125e9))
+    slab = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.0025, origin=(-0.015, -0.01)), rock)
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    return block, slab, int(round(1e-5 / scene.dt))
+
+
+def _state(block, slab):
+    return (block.positions(), block.velocities(), slab.positions(), slab.velocities(), fdem.energy())
+
+
+def test_skipping_element_and_joint_bodies_changes_nothing(scene):
+    from yade.wrapper import FDemJoint, FDemNode, FDemTriangle
+    block, slab, steps = _fracturable_impact(scene)
+    newton = fdem.engine("newton")
+    kinds = {"node": FDemNode, "element": FDemTriangle, "joint": FDemJoint}
+    moved = {k: [b for b in scene.bodies if isinstance(b.shape, c) and b.groupMask & newton.mask] for k, c in kinds.items()}
+    counts = {k: sum(isinstance(b.shape, c) for b in scene.bodies) for k, c in kinds.items()}
+    assert counts["joint"] > 0 and len(moved["node"]) == counts["node"]
+    assert moved["element"] == [] and moved["joint"] == []
+    real = []
+    fdem.run(steps, 1, lambda: real.append(scene.interactions.countReal()))
+    assert sum(n > 0 for n in real) > 50, "in contact over many steps"
+    masked = _state(block, slab)
+
+    scene.reset()
+    block, slab, steps = _fracturable_impact(scene)
+    fdem.engine("newton").mask = -1  # YADE's default: every body
+    fdem.run(steps)
+    for a, b in zip(masked[:4], _state(block, slab)[:4]):
+        np.testing.assert_array_equal(a, b)
+    assert masked[4] == fdem.energy()
+
+
+def test_an_ordinary_body_falls_beside_an_fdem_body(scene):
+    from yade import utils
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700)
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025), rock, fixed=True)
+    ball = utils.sphere((0.1, 0.1, 0), 0.005)
+    scene.bodies.append(ball)
+    scene.engines = fdem.engines(contact="energy", gravity=(0, -9.81), dt="auto")
+    fdem.run(100)
+    t = scene.time
+    assert ball.state.vel[1] == pytest.approx(-9.81 * t, rel=1e-9)
+
+
+def test_a_free_body_outside_the_integrators_mask_stops_the_run_naming_it(scene):
+    from yade import utils
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700)
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025), rock)
+    wall = utils.sphere((0.1, 0.1, 0), 0.005, fixed=True)  # blocked and at rest: nothing to integrate
+    wall.groupMask = 4
+    scene.bodies.append(wall)
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.run(2)
+    ball = utils.sphere((0.2, 0.1, 0), 0.005)
+    ball.groupMask = 4
+    bid = scene.bodies.append(ball)
+    with pytest.raises(ValueError, match=rf"body #{bid} \(groupMask 4\) has no bit of NewtonIntegrator.mask"):
+        fdem.run(1)
