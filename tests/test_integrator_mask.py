@@ -55,7 +55,7 @@ def test_an_ordinary_body_falls_beside_an_fdem_body(scene):
     scene.engines = fdem.engines(contact="energy", gravity=(0, -9.81), dt="auto")
     fdem.run(100)
     t = scene.time
-    assert ball.state.vel[1] == pytest.approx(-9.81 * t, rel=1e-9)
+    assert ball.state.vel[1] == pytest.approx(-9.81 * t, rel=1e-14)  # 100 additions of g dt: measured 2.2e-16
 
 
 def test_a_free_body_outside_the_integrators_mask_stops_the_run_naming_it(scene):

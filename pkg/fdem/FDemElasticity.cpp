@@ -18,11 +18,17 @@ CREATE_LOGGER(FDemElasticity);
 namespace {
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
 
-	fdem::Vec2<Real> gravityOf(const Scene& scene)
+	const NewtonIntegrator* newtonOf(const Scene& scene)
 	{
 		for (const auto& e : scene.engines)
-			if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) return newton->gravity.head<2>();
-		return fdem::Vec2<Real>::Zero();
+			if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) return newton;
+		return nullptr;
+	}
+
+	fdem::Vec2<Real> gravityOf(const Scene& scene)
+	{
+		const NewtonIntegrator* newton = newtonOf(scene);
+		return newton ? fdem::Vec2<Real>(newton->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
 	}
 
 	fdem::LedgerNode<Real> ledgerNode(const State& s, const Vector3r& force)
@@ -79,9 +85,8 @@ void FDemElasticity::rebuildCache()
 // blocked and at rest (nothing to integrate).
 void FDemElasticity::requireIntegratorMovesBodies() const
 {
-	int mask = -1;
-	for (const auto& e : scene->engines)
-		if (auto newton = dynamic_cast<const NewtonIntegrator*>(e.get())) mask = newton->mask;
+	const NewtonIntegrator* newton = newtonOf(*scene);
+	const int               mask   = newton ? newton->mask : -1;
 	if (mask <= 0) return;
 	for (const auto& b : *scene->bodies) {
 		if (!b || b->maskCompatible(mask)) continue;
