@@ -84,6 +84,8 @@ def _check_scene(bodies):
     from .simulation import ENGINE_LABELS
     listed = set()
     for b in bodies:
+        if not hasattr(b, "triangle_ids"):
+            raise ValueError(f"{b!r} is held as arrays (core = 'arrays'), which fdem.mpi does not distribute yet")
         listed.update(int(i) for i in b.node_ids)
         listed.update(int(i) for i in b.triangle_ids)
     for b in O.bodies:

@@ -106,8 +106,11 @@ def _next_body_index():
 CONTACT_ELEMENTS = ("all", "boundary")
 
 
+CORES = ("bodies", "arrays")
+
+
 def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
-             contact_elements="all"):
+             contact_elements="all", core="bodies"):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
@@ -130,6 +133,11 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     triangle of another body that gets deeper (a fast body tunnelling, a penetration of more than
     one element) meets no interior triangle there, so it feels no force from them and
     :func:`fdem.run`'s contained-pair check does not see it either.
+
+    ``core``: how the body is held. 'bodies' (default): a YADE body per node and per triangle.
+    'arrays': one YADE body whose :class:`FDemMesh` holds the nodes and elements as arrays, stepped
+    by :class:`FDemMeshStep` (returns an :class:`fdem.arrays.ArrayBody`, node ids the mesh's node
+    indices); it has no contact, fracture or distributed runs yet and refuses them.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -140,6 +148,12 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     vy = _finite_number("velocity[1]", velocity[1])
     if contact_elements not in CONTACT_ELEMENTS:
         raise ValueError(f"contact_elements = {contact_elements!r} must be one of {CONTACT_ELEMENTS}")
+    if core not in CORES:
+        raise ValueError(f"core = {core!r} must be one of {CORES}")
+    if core == "arrays":
+        if fracture is not None:
+            raise ValueError("core = 'arrays' has no cohesive joints yet: add a fracturable body with core = 'bodies'")
+        _require_no_contact_law("core = 'arrays'")
     if contact_elements == "boundary" and fracture is not None:
         raise ValueError("contact_elements = 'boundary' needs a body without fracture: a crack makes interior "
                          "triangles boundary ones")
@@ -158,6 +172,12 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     np.add.at(lumped, tris.ravel(), np.repeat(material.density * areas / 3, 3))
     if np.any(lumped == 0):
         raise ValueError(f"mesh node {int(np.flatnonzero(lumped == 0)[0])} belongs to no triangle")
+
+    if core == "arrays":
+        from . import arrays
+        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed)
+        body.node_sets = {name: [int(i) for i in ids] for name, ids in mesh.node_sets.items()}
+        return body
 
     node_bodies = []
     for (x, y), m in zip(nodes, lumped):
@@ -197,6 +217,15 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if fracture is not None:
         _fracture.add_joints(body, mesh.triangles, fracture)
     return body
+
+
+def _require_no_contact_law(what):
+    """ValueError if O.engines holds an FDEM contact law: the array core has no contact yet."""
+    from yade.wrapper import InteractionLoop
+    for e in O.engines:
+        if isinstance(e, InteractionLoop) and any(type(f).__name__.startswith("Law2_FDem") for f in e.lawDispatcher.functors):
+            raise ValueError(f"{what}: bodies held as arrays have no contact yet, but O.engines holds the FDEM contact law "
+                             f"{type(e.lawDispatcher.functors[0]).__name__}; use fdem.engines(contact=None) or core = 'bodies'")
 
 
 class DiscreteBody:  # follows fdem.body.Body
@@ -345,6 +374,14 @@ class DiscreteBody:  # follows fdem.body.Body
                 vel[1] = v[1]
             s.vel = vel
             s.blockedDOFs = axes + "zXYZ"
+
+    def set_velocities(self, velocities):
+        """Set every node's velocity (N x 2) [m/s], prescribed DOFs included (their held value)."""
+        v = np.asarray(velocities, dtype=float)
+        if v.shape != (len(self.node_ids), 2) or not np.isfinite(v).all():
+            raise ValueError(f"{self!r}: velocities must be {len(self.node_ids)} x 2 finite values, not {v.shape}")
+        for s, (vx, vy) in zip(self._states(), v):
+            s.vel = Vector3(vx, vy, 0)
 
     def fix(self, nodes=None):
         """Hold ``nodes`` (default all) in place."""

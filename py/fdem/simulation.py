@@ -6,13 +6,14 @@ import time
 import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemBodyLevelContact, FDemElasticity,
-                          FDemTriangle,
+                          FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
                           ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
                           Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
                           Law2_FDemContactGeom_FDemContactPhys_Depth, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
                           Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
+from . import arrays as _arrays
 from . import depth as _depth
 from . import fracture as _fracture
 from .scene import AVOID_SELF_MASK, NEWTON_MASK
@@ -30,6 +31,7 @@ ENGINE_LABELS = {
     "contact_law": "fdemContactLaw",
     "body_level": "fdemBodyLevelContact",
     "elasticity": "fdemElasticity",
+    "mesh_step": "fdemMeshStep",
     "newton": "fdemNewton",
 }
 
@@ -38,16 +40,39 @@ def _elements():
     return [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
 
 
+ElementGeometry = collections.namedtuple("ElementGeometry", "edges areas density young normal_penalty moves")
+
+
 def _element_geometry():
-    """Per element: reference edge lengths (M x 3), reference areas (M,), and its material."""
+    """Every element of the scene, node bodies' triangles and those of meshes held as arrays: reference
+    edge lengths (M x 3), reference areas (M,), its material's density, Young's modulus and normal
+    penalty (M,), and whether the integrator moves one of its nodes (M,)."""
+    parts = []
     tris = _elements()
-    if not tris:
+    if tris:
+        ref = np.array([[(v[0], v[1]) for v in b.shape.refNodes] for b in tris])
+        mats = [b.material for b in tris]
+        moves = np.array([any(_moves(n.state) for n in b.shape.nodes) for b in tris])
+        parts.append((ref, mats, moves))
+    for b in _arrays.meshes():
+        body = _arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material)
+        t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
+        ref = np.frombuffer(b.shape.getArray("refPos")).reshape(-1, 2)[t]
+        moves = (body.prescribed()[t] != _arrays.PRESCRIBED_X | _arrays.PRESCRIBED_Y).any(axis=1)
+        parts.append((ref, [b.material] * len(t), moves))
+    if not parts:
         raise RuntimeError("the scene has no FDEM elements: add bodies with fdem.add_body first")
-    ref = np.array([[(v[0], v[1]) for v in b.shape.refNodes] for b in tris])
+    ref = np.concatenate([p[0] for p in parts])
+    mats = [m for p in parts for m in p[1]]
     edges = np.linalg.norm(ref[:, [1, 2, 0]] - ref, axis=2)
     d1, d2 = ref[:, 1] - ref[:, 0], ref[:, 2] - ref[:, 0]
     areas = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-    return tris, edges, areas
+    return ElementGeometry(edges, areas, np.array([m.density for m in mats]), np.array([m.young for m in mats]),
+                           np.array([m.normalPenalty for m in mats]), np.concatenate([p[2] for p in parts]))
+
+
+def _has_elements():
+    return bool(_elements() or _arrays.meshes())
 
 
 def _moves(state):
@@ -82,17 +107,19 @@ def time_steps(potential=None, depth_length=None):
     in the scene, else that :func:`engines` would take).
     """
     depth_length = _contact_depth_length(potential, depth_length)
-    tris, edges, areas = _element_geometry()
-    out = {"fem": math.inf, "dem": math.inf, "critical_contact": math.inf}
-    for b, e, a in zip(tris, edges, areas):
-        m = b.material
-        out["fem"] = min(out["fem"], e.min() / 10 * math.sqrt(m.density / m.young))
-        if m.normalPenalty > 0:
-            out["dem"] = min(out["dem"], math.pi / 5 * math.sqrt(m.density * a / m.normalPenalty))
-            if any(_moves(n.state) for n in b.shape.nodes):
-                k = m.normalPenalty * (e.max() / depth_length if depth_length else e.max() ** 2 / a)
-                out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
-    out["critical_elements"] = FDemElasticity().updateCriticalDt()
+    g = _element_geometry()
+    out = {"fem": float(np.min(g.edges.min(axis=1) / 10 * np.sqrt(g.density / g.young))), "dem": math.inf,
+           "critical_contact": math.inf}
+    penalised = g.normal_penalty > 0
+    if penalised.any():
+        a, pn, rho = g.areas[penalised], g.normal_penalty[penalised], g.density[penalised]
+        out["dem"] = float(np.min(math.pi / 5 * np.sqrt(rho * a / pn)))
+        moving = g.moves[penalised]
+        if moving.any():
+            longest = g.edges[penalised].max(axis=1)
+            k = pn * (longest / depth_length if depth_length else longest ** 2 / a)
+            out["critical_contact"] = float(np.min((2 * np.sqrt(rho * a / 3 / k))[moving]))
+    out["critical_elements"] = min(FDemElasticity().updateCriticalDt(), FDemMeshStep().criticalTimeStep())
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
     candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"]}
     if "critical_combined" in out:
@@ -211,13 +238,16 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         depth_length = _depth_length(depth_length)  # the depth data: fdem.depth, below
     gx, gy = _plane_vector("gravity", gravity)
     if verlet_dist is None:
-        verlet_dist = 0.1 * _element_geometry()[1].min() if _elements() else 0.0
+        verlet_dist = 0.1 * _element_geometry().edges.min() if _has_elements() else 0.0
     if not verlet_dist >= 0:
         raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
     if dt is not None:
         _set_time_step(dt)  # recommended and critical_elements do not depend on the potential
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
-    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
+    if contact is not None and _arrays.meshes():
+        raise ValueError(f"contact = {contact!r}: the scene holds bodies of core = 'arrays', which have no contact yet; "
+                         "use contact = None or build them with core = 'bodies'")
+    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_FDemMesh_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
     if contact == "energy" and potential == "depth":
@@ -244,6 +274,9 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         *_fracture.joint_engines(potential),  # before the loop: a pair whose joint breaks gets contact in the same step
         loop,
         *body_level,
+        # the bodies held as arrays, whole steps (forces and leapfrog) on their own nodes
+        FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
+                     label=ENGINE_LABELS["mesh_step"]),
         FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                        label=ENGINE_LABELS["elasticity"]),
         # mask: the massless element and joint bodies are skipped (fdem.scene's groupMask scheme)
@@ -255,9 +288,9 @@ def _depth_length(value):
     """l_ref of the depth potential [m]: ``value`` checked, or the mean reference edge length of the
     scene's elements."""
     if value is None:
-        if not _elements():
+        if not _has_elements():
             raise ValueError("potential = 'depth' needs depth_length [m] when the scene has no elements yet")
-        return float(_element_geometry()[1].mean())
+        return float(_element_geometry().edges.mean())
     value = float(value)
     if not (math.isfinite(value) and value > 0):
         raise ValueError(f"depth_length = {value} m must be finite and > 0")
@@ -293,7 +326,7 @@ def _set_time_step(dt):
 def engine(name):
     """The engine (or contact-law functor) of ``O.engines`` that :func:`engines` labelled ``name``,
     one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law', 'body_level',
-    'elasticity', 'newton'. RuntimeError if the scene has none (O.engines not made by
+    'elasticity', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
     fdem.engines or fdem.polyhedra.engines, or the model has no such part)."""
     if name not in ENGINE_LABELS:
         raise ValueError(f"engine name {name!r} is not one of {tuple(ENGINE_LABELS)}")
@@ -306,6 +339,18 @@ def engine(name):
                 if f.label == label:
                     return f
     raise RuntimeError(f"no engine labelled {label!r} ({name}) in O.engines: use O.engines = fdem.engines(...)")
+
+
+def _mesh_step():
+    """The FDemMeshStep of O.engines; a stand-in holding zeros if there is none and no body is held as
+    arrays (an engine list made before the array core); RuntimeError if such bodies would not move."""
+    try:
+        return engine("mesh_step")
+    except RuntimeError:
+        if _arrays.meshes():
+            raise RuntimeError("the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep: "
+                               "use O.engines = fdem.engines(...)") from None
+        return FDemMeshStep(trackEnergy=engine("elasticity").trackEnergy)
 
 
 def _tracked(name):
@@ -357,24 +402,30 @@ def energy():
     e = engine("elasticity")
     if not e.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
+    m = _mesh_step()  # the nodes and elements of the bodies held as arrays
+    if m.trackEnergy != e.trackEnergy:
+        raise RuntimeError(f"FDemMeshStep.trackEnergy = {m.trackEnergy} but FDemElasticity.trackEnergy = {e.trackEnergy}: "
+                           "the ledger needs both")
     if O.iter == 0 and not e.firstStepDone:
         if _elements() and _bodies_overlap():
             raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
                                "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
         e.evaluateLedger()
+        m.evaluateLedger()
     out = {
-        "kinetic": e.kineticEnergy,
-        "strain": e.strainEnergy,
+        "kinetic": e.kineticEnergy + m.kineticEnergy,
+        "strain": e.strainEnergy + m.strainEnergy,
         "contact": _tracked("fdemContact"),
         "joint": _tracked("fdemJoint"),
-        "gravity": e.gravityEnergy,
+        "gravity": e.gravityEnergy + m.gravityEnergy,
         # fracture: the joints' dissipation; handover: contact potential of pairs that broke while
         # overlapping, energy the contact starts with (so it counts against the dissipation)
-        "dissipated": e.viscousDissipation + _tracked("fdemFriction") + _tracked("fdemFracture") - _tracked("fdemHandover"),
+        "dissipated": (e.viscousDissipation + m.viscousDissipation + _tracked("fdemFriction") + _tracked("fdemFracture")
+                       - _tracked("fdemHandover")),
         "friction": _tracked("fdemFriction"),
         "fracture": _tracked("fdemFracture"),
         "handover": _tracked("fdemHandover"),
-        "boundary_work": e.boundaryWork,
+        "boundary_work": e.boundaryWork + m.boundaryWork,
     }
     out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["joint"] + out["gravity"]
     return out

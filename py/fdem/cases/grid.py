@@ -54,11 +54,12 @@ def sphere_grid(count):
     return count // nz // ny, ny, nz
 
 
-def build(triangles, dt=1.0, node_bounds=True):
+def build(triangles, dt=1.0, node_bounds=True, core="bodies"):
     """Reset the scene and build the still FDEM grid of ``triangles`` elements with the standard
     engines (no contact, no energy ledger), ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
     :func:`fdem.capped_dt`). ``node_bounds=False`` drops Bo1_FDemNode_Aabb from the collider (the
-    nodes then have no bounds: a variant for the collider's cost). Scene: model None, bodies
+    nodes then have no bounds: a variant for the collider's cost). ``core``: how the body is held
+    (:func:`fdem.add_body`'s 'bodies' or 'arrays'). Scene: model None, bodies
     {'grid'}, info: grid (nx, ny), triangles, nodes and the ``build`` times [s] (mesh_s,
     add_body_s, engines_s, stable_dt_s)."""
     import fdem
@@ -74,7 +75,7 @@ def build(triangles, dt=1.0, node_bounds=True):
     mesh = fdem.mesh.rectangle(nx * CELL, ny * CELL, CELL, pattern="diagonal")
     build["mesh_s"] = time.perf_counter() - t
     t = time.perf_counter()
-    body = fdem.add_body(mesh, fdem.material(young=E, poisson=NU, density=RHO))
+    body = fdem.add_body(mesh, fdem.material(young=E, poisson=NU, density=RHO), core=core)
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
     O.engines = fdem.engines(track_energy=False)
@@ -93,14 +94,12 @@ def stretch(body, drift=0.0, edge_speed=0.1):
     """Node velocities of ``body``: a uniform ``drift`` along x [m/s] plus a stretching field of
     ``edge_speed`` m/s at the edges, so that the elements carry (small, growing) strain."""
     import numpy as np
-    from yade import O
 
     ref = body.reference_nodes
     centre = ref.mean(axis=0)
     half = np.maximum(np.abs(ref - centre).max(axis=0), 1e-30)
-    for i, (x, y) in zip(body.node_ids, ref):
-        O.bodies[int(i)].state.vel = (drift + edge_speed * (x - centre[0]) / half[0],
-                                      edge_speed * (y - centre[1]) / half[1], 0)
+    body.set_velocities(np.column_stack([drift + edge_speed * (ref[:, 0] - centre[0]) / half[0],
+                                         edge_speed * (ref[:, 1] - centre[1]) / half[1]]))
 
 
 def _sphere_engines(collider, newton):

@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "FDemMeshStep.hpp"
+#include <core/Scene.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace yade {
+
+YADE_PLUGIN((FDemMeshStep));
+CREATE_LOGGER(FDemMeshStep);
+
+namespace {
+	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
+
+	// The critical step of one mesh's elements over the DOFs the integrator moves.
+	Real meshCriticalDt(FDemMesh& mesh, const FDemMat& mat)
+	{
+		Real dt = std::numeric_limits<Real>::infinity();
+		for (long k = 0; k < mesh.elementCount(); ++k) {
+			std::array<bool, 6> free;
+			for (int c = 0; c < 3; ++c)
+				for (int d = 0; d < 2; ++d)
+					free[2 * c + d] = !(mesh.prescribed[mesh.triangles[3 * k + c]] & (1 << d));
+			dt = std::min(
+			        dt,
+			        fdem::cstCriticalTimeStep<Real>(
+			                fdem::arrays::cornerValues<Real>(mesh.refPos, mesh.triangles, k), lameOf(mat), mat.damping, mat.density, free));
+		}
+		return dt;
+	}
+}
+
+const NewtonIntegrator* FDemMeshStep::newton() const
+{
+	for (const auto& e : scene->engines)
+		if (auto n = dynamic_cast<const NewtonIntegrator*>(e.get())) return n;
+	return nullptr;
+}
+
+void FDemMeshStep::rebuildCache()
+{
+	meshes.clear();
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape) continue;
+		auto mesh = dynamic_cast<FDemMesh*>(b->shape.get());
+		if (!mesh) continue;
+		auto mat = dynamic_cast<const FDemMat*>(b->material.get());
+		if (!mat) throw std::invalid_argument("FDemMeshStep: mesh body #" + std::to_string(b->id) + " has no FDemMat material");
+		mat->validate();
+		meshes.push_back({ b.get(), mesh, mat });
+	}
+	meshCount = (long)meshes.size();
+	cachedBodies.remember(*scene->bodies);
+}
+
+void FDemMeshStep::refresh(Mesh& m)
+{
+	if (m.checkedRevision == m.shape->revision) return;
+	try {
+		m.shape->validate();
+	} catch (const std::invalid_argument& e) {
+		throw std::invalid_argument("mesh body #" + std::to_string(m.body->id) + ": " + e.what());
+	}
+	m.shape->force.assign(m.shape->nodeCount(), Vector2r::Zero());
+	m.criticalDt      = meshCriticalDt(*m.shape, *m.mat);
+	m.checkedRevision = m.shape->revision;
+}
+
+Real FDemMeshStep::criticalTimeStep()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	rebuildCache();
+	criticalDt = std::numeric_limits<Real>::infinity();
+	for (Mesh& m : meshes) {
+		m.checkedRevision = -1;
+		refresh(m);
+		criticalDt = std::min(criticalDt, m.criticalDt);
+	}
+	return criticalDt;
+}
+
+void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
+{
+	FDemMesh& mesh = *m.shape;
+	mesh.elementOut.resize(mesh.elementCount(), ledger);
+	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, mesh.elementOut);
+	if (r.badElement >= 0) {
+		const long         k = r.badElement;
+		std::ostringstream msg;
+		msg << "FDemMeshStep: element " << k << " (nodes " << mesh.triangles[3 * k] << ", " << mesh.triangles[3 * k + 1] << ", "
+		    << mesh.triangles[3 * k + 2] << ") of mesh body #" << m.body->id << " has J = A/A0 = " << r.minJacobian << " at iteration " << scene->iter
+		    << ": the element inverted or the run went unstable (too large a time step or penetration?).";
+		throw std::runtime_error(msg.str());
+	}
+	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force);
+	t.strain += r.strainEnergy;
+	minJacobian = std::min(minJacobian, r.minJacobian);
+}
+
+void FDemMeshStep::addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t)
+{
+	FDemMesh&  mesh = *m.shape;
+	const auto s    = fdem::arrays::ledgerSums<Real>(
+                mesh.mass,
+                mesh.pos,
+                mesh.vel,
+                mesh.force,
+                mesh.prescribed,
+                g,
+                scene->dt,
+                velocitiesAreWholeStep,
+                mesh.triangles,
+                mesh.elementOut.cornerViscousForce,
+                mesh.wholeStepVelocity);
+	t.kinetic += s.kinetic;
+	t.gravity += s.gravity;
+	t.powers.viscous += s.powers.viscous;
+	t.powers.boundary += s.powers.boundary;
+}
+
+void FDemMeshStep::bookLedger(const Totals& t)
+{
+	if (havePrevPower) {
+		const auto w = fdem::workIncrements<Real>({ prevViscousPower, prevBoundaryPower }, t.powers, scene->dt);
+		viscousDissipation += w.dissipation;
+		boundaryWork += w.boundaryWork;
+	}
+	prevViscousPower  = t.powers.viscous;
+	prevBoundaryPower = t.powers.boundary;
+	havePrevPower     = true;
+	kineticEnergy     = t.kinetic;
+	gravityEnergy     = t.gravity;
+}
+
+void FDemMeshStep::action()
+{
+	if (cachedBodies.changed(*scene->bodies)) rebuildCache();
+	if (meshes.empty()) return;
+	const NewtonIntegrator* integrator = newton();
+	if (integrator && integrator->damping != 0)
+		throw std::runtime_error("FDemMeshStep: NewtonIntegrator.damping = " + std::to_string(integrator->damping)
+		                         + ", but the meshes' nodes are integrated without YADE's numerical damping: set it to 0 (the element law's "
+		                           "viscosity eta is the FDEM damping).");
+	const fdem::Vec2<Real> g = integrator ? fdem::Vec2<Real>(integrator->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
+	criticalDt               = std::numeric_limits<Real>::infinity();
+	for (Mesh& m : meshes) {
+		refresh(m);
+		criticalDt = std::min(criticalDt, m.criticalDt);
+	}
+	if (checkTimeStep && scene->dt > criticalDt) {
+		std::ostringstream msg;
+		msg << "FDemMeshStep: time step O.dt = " << scene->dt << " s exceeds the critical step " << criticalDt
+		    << " s of the meshes' elements (central differences with lumped masses and viscosity); the run would go unstable. "
+		       "Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
+		throw std::runtime_error(msg.str());
+	}
+	const bool track    = trackEnergy;
+	const bool startNow = halfStepStart && !firstStepDone && scene->iter == 0;
+	Totals     t;
+	minJacobian = std::numeric_limits<Real>::infinity();
+	for (Mesh& m : meshes) {
+		FDemMesh& mesh = *m.shape;
+		evaluateElements(m, track, t);
+		if (track) addLedger(m, g, startNow, t);
+		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
+		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos);
+	}
+	strainEnergy = t.strain;
+	if (track) bookLedger(t);
+	firstStepDone = true;
+}
+
+void FDemMeshStep::evaluateLedger()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	if (firstStepDone || scene->iter != 0)
+		throw std::runtime_error("FDemMeshStep.evaluateLedger: only before the first step (the steps keep the ledger themselves)");
+	rebuildCache();
+	const NewtonIntegrator* integrator = newton();
+	const fdem::Vec2<Real>  g          = integrator ? fdem::Vec2<Real>(integrator->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
+	Totals                  t;
+	minJacobian = std::numeric_limits<Real>::infinity();
+	for (Mesh& m : meshes) {
+		refresh(m);
+		evaluateElements(m, false, t); // no viscous power: the works start with the first step
+		addLedger(m, g, halfStepStart, t);
+	}
+	strainEnergy  = t.strain;
+	kineticEnergy = t.kinetic;
+	gravityEnergy = t.gravity;
+}
+
+} // namespace yade

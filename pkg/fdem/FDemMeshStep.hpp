@@ -1,0 +1,81 @@
+// The step of the FDEM bodies held as arrays (FDemMesh): element law, nodal forces, energy ledger
+// and central differences, one pass over contiguous arrays each.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include <core/GlobalEngine.hpp>
+#include "FDemBodySlots.hpp"
+#include "FDemMat.hpp"
+#include "FDemMesh.hpp"
+
+namespace yade {
+
+class NewtonIntegrator;
+
+class FDemMeshStep : public GlobalEngine {
+public:
+	void action() override;
+	// Smallest critical step of the meshes' elements over the DOFs the integrator moves [s].
+	Real criticalTimeStep();
+	// Ledger of the current state without stepping, for fdem.energy() before the first step.
+	void evaluateLedger();
+	void postLoad(FDemMeshStep&) { cachedBodies.forget(); }
+
+private:
+	struct Mesh {
+		Body*          body;
+		FDemMesh*      shape;
+		const FDemMat* mat;
+		long           checkedRevision = -1; // shape->revision when validated and its critical step computed
+		Real           criticalDt      = 0;
+	};
+	std::vector<Mesh> meshes;
+	FDemBodySlots     cachedBodies;
+
+	struct Totals {
+		Real                     kinetic = 0, gravity = 0, strain = 0;
+		fdem::LedgerPowers<Real> powers { 0, 0 };
+	};
+	void                    rebuildCache();
+	void                    refresh(Mesh& m); // validate and recompute the critical step after an array change
+	const NewtonIntegrator* newton() const;
+	void                    evaluateElements(Mesh& m, bool ledger, Totals& t);
+	void                    addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t);
+	void                    bookLedger(const Totals& t);
+
+public:
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMeshStep, GlobalEngine,
+		"Steps every :yref:`FDemMesh` of the scene: the element law of Cai et al. 2023, Eq. 8 with viscous damping "
+		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
+		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
+		"gravity; its damping must be 0). Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
+		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
+		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
+		"The ledger (with :yref:`trackEnergy<FDemMeshStep.trackEnergy>`) is the one :yref:`FDemElasticity` keeps for node "
+		"bodies, over the meshes' nodes and elements: fdem.energy() adds the two.",
+		((bool, trackEnergy, true, , "Keep the energy ledger."))
+		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds the critical step of the elements."))
+		((bool, halfStepStart, false, , "Start the leapfrog at a half step on the scene's first step, as :yref:`FDemElasticity.halfStepStart`."))
+		((Real, strainEnergy, 0, Attr::readonly, "Total strain energy of the meshes at the last step [J/m]."))
+		((Real, kineticEnergy, 0, Attr::readonly, "Kinetic energy of the meshes' nodes at the last whole step [J/m] (tracked only)."))
+		((Real, gravityEnergy, 0, Attr::readonly, "Gravitational potential -sum m g.x of the meshes' nodes [J/m] (tracked only)."))
+		((Real, viscousDissipation, 0, Attr::readonly, "Cumulative work dissipated by eta D [J/m] (tracked only)."))
+		((Real, boundaryWork, 0, Attr::readonly, "Cumulative work done through prescribed DOFs [J/m] (tracked only)."))
+		((Real, prevViscousPower, 0, Attr::readonly, "Viscous power at the last whole step [W/m] (saved: a resumed run loses no increment)."))
+		((Real, prevBoundaryPower, 0, Attr::readonly, "Boundary power at the last whole step [W/m]."))
+		((bool, havePrevPower, false, Attr::readonly, "Whether the powers of a previous whole step are known."))
+		((bool, firstStepDone, false, Attr::readonly, "Whether this engine has stepped (the half-step start happens once)."))
+		((Real, minJacobian, 1, Attr::readonly, "Smallest J = A/A0 over the meshes' elements at the last step."))
+		((Real, criticalDt, 0, Attr::readonly, "Critical step of the meshes' elements over the moving DOFs [s] (+inf if none), as last computed."))
+		((long, meshCount, 0, Attr::readonly, "Number of FDemMesh bodies stepped.")),
+		/* ctor */,
+		/* py */
+		.def("criticalTimeStep", &FDemMeshStep::criticalTimeStep, "Recompute and return :yref:`criticalDt<FDemMeshStep.criticalDt>`.")
+		.def("evaluateLedger", &FDemMeshStep::evaluateLedger, "Fill the ledger of the current state without stepping (before the first step only).")
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+};
+REGISTER_SERIALIZABLE(FDemMeshStep);
+
+} // namespace yade

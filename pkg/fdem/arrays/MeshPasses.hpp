@@ -1,0 +1,214 @@
+// The passes of one step over a mesh held as arrays (structure of arrays), YADE-free like the
+// kernels they call: the element law (kernels/Cst.hpp), the gather of nodal forces, the energy
+// ledger (kernels/Ledger.hpp) and the leapfrog of central differences.
+//
+// Conventions:
+// - Nodes: position x, velocity v (v_{n-1/2} between steps; the prescribed velocity on a
+//   prescribed DOF), force f (total of the step, gravity excluded), lumped mass m, `prescribed`
+//   bits (1: x, 2: y), one entry per node, indexed 0..N-1.
+// - Elements: three node indices per element, counter-clockwise in the reference configuration,
+//   flat (3 k + c is corner c of element k).
+// - Forces reach the nodes without races and in a fixed order: each element writes its three
+//   corner forces to its own slots, then each node sums the slots of its corners in increasing
+//   element order (NodeCorners). The result does not depend on the number of threads, and equals,
+//   bit for bit, the sum a serial loop over the elements would make.
+// - The leapfrog is YADE's NewtonIntegrator's, operation for operation (a = f/m + g on a free DOF,
+//   v += dt a, x += v dt), so a mesh moves exactly as the same mesh of node bodies would.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include "kernels/Cst.hpp"
+#include "kernels/Ledger.hpp"
+#include "kernels/Types.hpp"
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+namespace fdem::arrays {
+
+enum Prescribed : int { prescribedX = 1, prescribedY = 2, prescribedXY = 3 };
+
+template <class R> using Vec2s = std::vector<Vec2<R>>;
+
+// Node i's corners, in increasing element order: corners[begin[i]] .. corners[begin[i + 1] - 1],
+// each the flat corner index 3 k + c.
+struct NodeCorners {
+	std::vector<int> begin;
+	std::vector<int> corners;
+};
+
+inline NodeCorners nodeCorners(const std::vector<int>& triangles, int nodeCount)
+{
+	NodeCorners nc;
+	nc.begin.assign(nodeCount + 1, 0);
+	for (int n : triangles)
+		++nc.begin[n + 1];
+	for (int i = 0; i < nodeCount; ++i)
+		nc.begin[i + 1] += nc.begin[i];
+	nc.corners.resize(triangles.size());
+	std::vector<int> next(nc.begin.begin(), nc.begin.end() - 1);
+	for (int c = 0; c < (int)triangles.size(); ++c) // increasing c: increasing element order per node
+		nc.corners[next[triangles[c]]++] = c;
+	return nc;
+}
+
+template <class R> Tri2<R> cornerValues(const Vec2s<R>& values, const std::vector<int>& triangles, long k)
+{
+	return { values[triangles[3 * k]], values[triangles[3 * k + 1]], values[triangles[3 * k + 2]] };
+}
+
+template <class R> std::vector<CstReference<R>> elementReferences(const Vec2s<R>& referencePositions, const std::vector<int>& triangles)
+{
+	std::vector<CstReference<R>> refs(triangles.size() / 3);
+	for (size_t k = 0; k < refs.size(); ++k)
+		refs[k] = cstReference<R>(cornerValues<R>(referencePositions, triangles, k));
+	return refs;
+}
+
+// What the element pass writes per element.
+template <class R> struct ElementOutputs {
+	Vec2s<R>          cornerForce;        // 3 per element
+	Vec2s<R>          cornerViscousForce; // 3 per element, only while the ledger is kept
+	std::vector<R>    stress;             // sxx, syy, sxy per element
+	std::vector<R>    strainEnergy;
+	std::vector<R>    jacobian;
+	void              resize(size_t elements, bool ledger)
+	{
+		cornerForce.resize(3 * elements);
+		cornerViscousForce.resize(ledger ? 3 * elements : 0);
+		stress.resize(3 * elements);
+		strainEnergy.resize(elements);
+		jacobian.resize(elements);
+	}
+};
+
+template <class R> struct ElementPassResult {
+	R    strainEnergy = 0;
+	R    minJacobian  = std::numeric_limits<R>::infinity();
+	long badElement   = -1; // the first element with J <= 0 (or NaN), -1 if none
+};
+
+// The element law on every element: corner forces, stress, strain energy and J.
+template <class R>
+ElementPassResult<R> elementPass(
+        const std::vector<CstReference<R>>& refs,
+        const Lame<R>&                      lame,
+        R                                   eta,
+        const Vec2s<R>&                     x,
+        const Vec2s<R>&                     v,
+        const std::vector<int>&             triangles,
+        ElementOutputs<R>&                  out)
+{
+	const long n      = (long)refs.size();
+	const bool ledger = !out.cornerViscousForce.empty();
+	R          minJ   = std::numeric_limits<R>::infinity();
+	long       bad    = std::numeric_limits<long>::max();
+#pragma omp parallel for schedule(static) reduction(min : minJ, bad)
+	for (long k = 0; k < n; ++k) {
+		const Tri2<R> xk = cornerValues<R>(x, triangles, k);
+		const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * refs[k].area);
+		if (!(J > 0)) { // inverted, degenerate or NaN: the caller stops the run
+			bad  = std::min(bad, k);
+			minJ = std::min(minJ, J);
+			continue;
+		}
+		const auto r = cstRespond<R>(refs[k], lame, eta, xk, cornerValues<R>(v, triangles, k));
+		for (int c = 0; c < 3; ++c) {
+			out.cornerForce[3 * k + c] = r.force[c];
+			if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
+		}
+		out.stress[3 * k]     = r.sigma(0, 0);
+		out.stress[3 * k + 1] = r.sigma(1, 1);
+		out.stress[3 * k + 2] = r.sigma(0, 1);
+		out.strainEnergy[k]   = r.strainEnergy;
+		out.jacobian[k]       = r.J;
+		minJ                  = std::min(minJ, r.J);
+	}
+	if (bad != std::numeric_limits<long>::max()) return { 0, minJ, bad };
+	R strain = 0; // summed in element order: the same total for any number of threads
+	for (long k = 0; k < n; ++k)
+		strain += out.strainEnergy[k];
+	return { strain, minJ, -1 };
+}
+
+// f_i = sum of the corner forces at node i, in increasing element order.
+template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f)
+{
+	const long n = (long)f.size();
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; ++i) {
+		Vec2<R> sum = Vec2<R>::Zero();
+		for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
+			sum += cornerForce[nc.corners[e]];
+		f[i] = sum;
+	}
+}
+
+template <class R> LedgerNode<R> ledgerNode(R mass, const Vec2<R>& x, const Vec2<R>& v, const Vec2<R>& f, int prescribed)
+{
+	return { mass, x, v, f, { bool(prescribed & prescribedX), bool(prescribed & prescribedY) } };
+}
+
+template <class R> struct LedgerSums {
+	R               kinetic = 0, gravity = 0;
+	LedgerPowers<R> powers { 0, 0 };
+};
+
+// The ledger's state at whole step n: kinetic and gravity energy of the nodes, boundary power
+// through prescribed DOFs, viscous power of the elements at the whole-step velocities (wholeV,
+// a per-node scratch array). velocitiesAreWholeStep: v already holds v_n (a half-step start).
+template <class R>
+LedgerSums<R> ledgerSums(
+        const std::vector<R>&   mass,
+        const Vec2s<R>&         x,
+        const Vec2s<R>&         v,
+        const Vec2s<R>&         f,
+        const std::vector<int>& prescribed,
+        const Vec2<R>&          gravity,
+        R                       dt,
+        bool                    velocitiesAreWholeStep,
+        const std::vector<int>& triangles,
+        const Vec2s<R>&         cornerViscousForce,
+        Vec2s<R>&               wholeV)
+{
+	LedgerSums<R> s;
+	wholeV.resize(x.size());
+	for (size_t i = 0; i < x.size(); ++i) {
+		const auto n = ledgerNode<R>(mass[i], x[i], v[i], f[i], prescribed[i]);
+		wholeV[i]    = velocitiesAreWholeStep ? n.velocity : wholeStepVelocity<R>(n, gravity, dt);
+		const auto e = nodeEnergy<R>(n, wholeV[i], gravity);
+		s.kinetic += e.kinetic;
+		s.gravity += e.gravity;
+		s.powers.boundary += e.boundaryPower;
+	}
+	if (!cornerViscousForce.empty())
+		for (size_t k = 0; k < triangles.size() / 3; ++k)
+			s.powers.viscous += viscousPower<R>(
+			        { cornerViscousForce[3 * k], cornerViscousForce[3 * k + 1], cornerViscousForce[3 * k + 2] },
+			        cornerValues<R>(wholeV, triangles, k));
+	return s;
+}
+
+// Velocities of t = -dt/2 that make the first kick land on v(dt/2) = v0 + dt/2 a0.
+template <class R>
+void startAtHalfStep(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, Vec2s<R>& v)
+{
+	for (size_t i = 0; i < v.size(); ++i)
+		v[i] = halfStepStartVelocity<R>(ledgerNode<R>(mass[i], Vec2<R>::Zero(), v[i], f[i], prescribed[i]), gravity, dt);
+}
+
+// Central differences, as NewtonIntegrator: a = f/m + g on each free DOF (0 on a prescribed
+// one, which keeps its velocity), v += dt a, x += v dt.
+template <class R> void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, Vec2s<R>& v, Vec2s<R>& x)
+{
+	const long n = (long)x.size();
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; ++i) {
+		for (int d = 0; d < 2; ++d) {
+			const R a = (prescribed[i] & (1 << d)) ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d];
+			v[i][d] += dt * a;
+		}
+		x[i] += v[i] * dt;
+	}
+}
+
+} // namespace fdem::arrays

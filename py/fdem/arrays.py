@@ -1,0 +1,198 @@
+"""Deformable bodies held as arrays: one YADE body per discrete body, its nodes and elements in an
+:class:`FDemMesh` (structure of arrays), stepped by :class:`FDemMeshStep`.
+
+``fdem.add_body(mesh, material, core='arrays')`` builds one and returns an :class:`ArrayBody`, whose
+methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velocities``, ``mass``,
+``centroid``, ``momentum``, ``fix``, ``set_velocity``, ``nodes_where``, ...) plus numpy copies of the
+arrays (``masses``, ``forces``, ``stresses``, ``jacobians``). Node ids are the mesh's node indices
+(0 .. N-1), not YADE body ids.
+
+What this core does not do yet: contact (between bodies or within one), cohesive joints (fracture),
+distributed runs. :func:`require_supported` refuses those scenes by name.
+"""
+import numpy as np
+from yade import O
+from yade.wrapper import Body, FDemMesh
+
+from .scene import ELEMENT_MASK, _finite_number
+
+PRESCRIBED_X, PRESCRIBED_Y = 1, 2
+_AXES = {"x": PRESCRIBED_X, "y": PRESCRIBED_Y, "xy": PRESCRIBED_X | PRESCRIBED_Y}
+
+
+def build(index, nodes, triangles, masses, material, velocity, fixed):
+    """Append the YADE body of discrete body ``index`` (a checked mesh: nodes N x 2, counter-clockwise
+    triangles M x 3, lumped masses N) and return its :class:`ArrayBody`."""
+    shape = FDemMesh(discreteBody=index)
+    nodes = np.ascontiguousarray(nodes, dtype=np.float64)
+    shape.setArray("refPos", nodes)
+    shape.setArray("pos", nodes)
+    vel = np.zeros_like(nodes) if fixed else np.tile(np.asarray(velocity, dtype=np.float64), (len(nodes), 1))
+    shape.setArray("vel", vel)
+    shape.setArray("mass", np.ascontiguousarray(masses, dtype=np.float64))
+    shape.setArray("prescribed", np.full(len(nodes), PRESCRIBED_X | PRESCRIBED_Y if fixed else 0, dtype=np.int32))
+    shape.setArray("triangles", np.ascontiguousarray(triangles, dtype=np.int32).ravel())
+    shape.validate()
+    b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # not NewtonIntegrator's: FDemMeshStep moves the nodes
+    c = nodes.mean(axis=0)
+    b.state.pos = (c[0], c[1], 0)
+    b.state.mass = 0
+    b.state.blockedDOFs = "xyzXYZ"
+    body_id = int(O.bodies.append(b))
+    return ArrayBody(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material)
+
+
+class ArrayBody:  # follows fdem.body.Body
+    """Handle on one deformable body held as arrays (:class:`FDemMesh` in YADE body ``body_id``).
+
+    Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
+    whole-step energy ledger of the scene."""
+
+    def __init__(self, index, body_id, reference_nodes, triangles, material):
+        self.index = index
+        self.body_id = body_id
+        self.reference_nodes = reference_nodes
+        self.triangles = triangles
+        self.material = material
+        self.node_sets = {}  # name -> node indices, from the mesh's node sets (add_body)
+
+    def __repr__(self):
+        return f"<fdem.ArrayBody {self.index}: {len(self.reference_nodes)} nodes, {len(self.triangles)} triangles>"
+
+    @property
+    def shape(self):
+        """The :class:`FDemMesh` holding the arrays."""
+        return O.bodies[self.body_id].shape
+
+    @property
+    def node_ids(self):
+        """Node indices 0 .. N-1 (what :meth:`fix`, :meth:`set_velocity` and :meth:`release` take)."""
+        return list(range(len(self.reference_nodes)))
+
+    def _array(self, name, dtype=np.float64, columns=None):
+        a = np.frombuffer(self.shape.getArray(name), dtype=dtype)
+        return a.reshape(-1, columns) if columns else a
+
+    def positions(self):
+        """Current node positions (N x 2) [m]."""
+        return self._array("pos", columns=2)
+
+    def velocities(self):
+        """Node velocities (N x 2) [m/s]."""
+        return self._array("vel", columns=2)
+
+    def masses(self):
+        """Lumped node masses (N,) [kg/m]."""
+        return self._array("mass")
+
+    def forces(self):
+        """Total nodal forces of the last step, gravity excluded (N x 2) [N/m]."""
+        return self._array("force", columns=2)
+
+    def prescribed(self):
+        """Per node, the prescribed DOFs: bit 0 x, bit 1 y (N,)."""
+        return self._array("prescribed", dtype=np.int32)
+
+    def jacobians(self):
+        """J = A/A0 of every element at the last step (M,)."""
+        return self._array("jacobian")
+
+    def mass(self):
+        """Total mass [kg/m]."""
+        return float(self.masses().sum())
+
+    def centroid(self):
+        """Centre of mass (2,) [m]."""
+        m = self.masses()
+        return m @ self.positions() / m.sum()
+
+    def momentum(self):
+        """Linear momentum (2,) [kg m/s per m]."""
+        return self.masses() @ self.velocities()
+
+    def velocity(self):
+        """Mass-weighted mean velocity (2,) [m/s]."""
+        return self.momentum() / self.mass()
+
+    def kinetic_energy(self):
+        """Kinetic energy of the nodes' current (half-step) velocities [J/m]."""
+        return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
+
+    def strain_energy(self):
+        """Strain energy of the body's elements at the last step [J/m]."""
+        return float(self._array("strainEnergy").sum())
+
+    def stresses(self):
+        """Cauchy stress of every element (M x 2 x 2) at the last step [Pa]."""
+        s = self._array("stress", columns=3)
+        return np.stack([s[:, [0, 2]], s[:, [2, 1]]], axis=1)
+
+    def resultant_force(self):
+        """Total force (2,) on the body's nodes after the last step, gravity excluded [N/m]."""
+        return self.forces().sum(axis=0)
+
+    @property
+    def fixed(self):
+        """True when every node is held in x and y."""
+        return bool(np.all(self.prescribed() == PRESCRIBED_X | PRESCRIBED_Y))
+
+    def nodes_where(self, condition):
+        """Indices (a list of ints) of the nodes whose reference position satisfies ``condition(x, y)``
+        (numpy-vectorised)."""
+        x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
+        return [int(i) for i in np.flatnonzero(np.asarray(condition(x, y), dtype=bool))]
+
+    def nodes_on(self, name):
+        """Indices (a list of ints) of the nodes of the named node set; ValueError naming the body's sets otherwise."""
+        if name not in self.node_sets:
+            raise ValueError(f"{self!r} has no node set {name!r}; its node sets: "
+                             f"{', '.join(map(repr, self.node_sets)) or 'none'}")
+        return list(self.node_sets[name])
+
+    def _node_indices(self, nodes):
+        n = len(self.reference_nodes)
+        if nodes is None:
+            return np.arange(n)
+        idx = np.asarray(nodes, dtype=np.int64).ravel()
+        bad = idx[(idx < 0) | (idx >= n)]
+        if len(bad):
+            raise ValueError(f"{self!r}: node index {int(bad[0])} is not in 0 .. {n - 1}")
+        return idx
+
+    def set_velocity(self, velocity, nodes=None, axes="xy"):
+        """Prescribe a constant velocity on ``nodes`` (indices; default all): the DOFs in ``axes`` are
+        held at the given velocity components, the other in-plane DOF is freed (as
+        :meth:`fdem.scene.DiscreteBody.set_velocity`)."""
+        if axes not in _AXES:
+            raise ValueError(f"axes = {axes!r}: use 'x', 'y' or 'xy'")
+        v = (_finite_number("velocity[0]", velocity[0]), _finite_number("velocity[1]", velocity[1]))
+        idx = self._node_indices(nodes)
+        vel, prescribed = self.velocities().copy(), self.prescribed().copy()
+        for d, axis in enumerate("xy"):
+            if axis in axes:
+                vel[idx, d] = v[d]
+        prescribed[idx] = _AXES[axes]
+        self.shape.setArray("vel", vel)
+        self.shape.setArray("prescribed", prescribed)
+
+    def set_velocities(self, velocities):
+        """Set every node's velocity (N x 2) [m/s], prescribed DOFs included (their held value)."""
+        v = np.ascontiguousarray(velocities, dtype=np.float64)
+        if v.shape != (len(self.reference_nodes), 2) or not np.isfinite(v).all():
+            raise ValueError(f"{self!r}: velocities must be {len(self.reference_nodes)} x 2 finite values, not {v.shape}")
+        self.shape.setArray("vel", v)
+
+    def fix(self, nodes=None):
+        """Hold ``nodes`` (default all) in place."""
+        self.set_velocity((0.0, 0.0), nodes)
+
+    def release(self, nodes=None):
+        """Free the in-plane DOFs of ``nodes`` (default all)."""
+        prescribed = self.prescribed().copy()
+        prescribed[self._node_indices(nodes)] = 0
+        self.shape.setArray("prescribed", prescribed)
+
+
+def meshes():
+    """The :class:`FDemMesh` bodies of the scene."""
+    return [b for b in O.bodies if isinstance(b.shape, FDemMesh)]

@@ -1,0 +1,150 @@
+# The array core (fdem.add_body(..., core='arrays'): one YADE body whose FDemMesh holds the nodes
+# and elements, stepped by FDemMeshStep) against the node-body core on the same scenes: the same
+# trajectory, stresses and ledger bit for bit, independent of the number of threads; save/load;
+# what it refuses. Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
+# SPDX-License-Identifier: GPL-2.0-or-later
+import numpy as np
+import pytest
+
+pytest.importorskip("yade", reason="needs YADE: run under scripts/yade-fdem --python -m pytest")
+import fdem  # noqa: E402
+from yade import O  # noqa: E402
+from thread_runs import run_with_threads  # noqa: E402
+
+STEPS = 400
+
+
+def build(core, pattern="delaunay", gravity=(0.0, -9.81), damping=2e3, half_step_start=False):
+    """A 20 x 10 mm block of 1.5 mm elements, swinging and stretching under gravity, its left edge
+    held and its top-right corner driven at a prescribed velocity: every part of the step (element
+    law with viscosity, prescribed DOFs, gravity, boundary work) is exercised."""
+    rock = fdem.material(young=10e9, poisson=0.3, density=2500, damping=damping)
+    mesh = fdem.mesh.rectangle(0.02, 0.01, 0.0015, pattern=pattern)
+    block = fdem.add_body(mesh, rock, velocity=(0.3, -0.2), core=core)
+    block.fix(block.nodes_where(lambda x, y: x < 1e-9))
+    block.set_velocity((0.0, 0.4), block.nodes_where(lambda x, y: (x > 0.02 - 1e-9) & (y > 0.01 - 1e-9)), axes="y")
+    O.engines = fdem.engines(contact=None, gravity=gravity, dt="auto", half_step_start=half_step_start)
+    return block
+
+
+def state(block):
+    return {"x": block.positions(), "v": block.velocities(), "stress": block.stresses(),
+            "strain": block.strain_energy(), "energy": fdem.energy()}
+
+
+def run_both(**kw):
+    out = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        block = build(core, **kw)
+        e0 = fdem.energy()
+        fdem.run(STEPS)
+        out[core] = dict(state(block), e0=e0)
+    return out["bodies"], out["arrays"]
+
+
+@pytest.mark.parametrize("half_step_start", [False, True])
+def test_array_core_moves_the_mesh_exactly_as_node_bodies_do(scene, half_step_start):
+    old, new = run_both(half_step_start=half_step_start)
+    assert np.abs(old["x"] - old["x"][0]).max() > 1e-5  # it moved and deformed
+    assert old["strain"] > 1e-6
+    # the same floating-point operations in the same order: equal to the last bit
+    np.testing.assert_array_equal(new["x"], old["x"])
+    np.testing.assert_array_equal(new["v"], old["v"])
+    np.testing.assert_array_equal(new["stress"], old["stress"])
+    for key in ("kinetic", "strain", "gravity", "dissipated", "boundary_work", "total"):
+        assert new["energy"][key] == old["energy"][key], key
+        assert new["e0"][key] == old["e0"][key], key
+
+
+def test_array_core_ledger_closes_to_second_order_in_dt(scene):
+    """total + dissipated - boundary_work is conserved to O(dt^2): halving dt cuts the drift ~4x."""
+    drift = []
+    for scale in (1.0, 0.5):
+        O.reset()
+        block = build("arrays")
+        O.dt *= scale
+        e0 = fdem.energy()
+        balance0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
+        span = []
+        for _ in range(10):
+            fdem.run(int(round(40 / scale)))
+            e = fdem.energy()
+            span.append(e["total"] + e["dissipated"] - e["boundary_work"] - balance0)
+        scale_energy = max(abs(e["boundary_work"]), e["kinetic"], e0["kinetic"])
+        drift.append(np.abs(span).max() / scale_energy)
+        assert block.strain_energy() > 0
+    assert drift[0] < 1e-3
+    assert 3.0 < drift[0] / drift[1] < 5.0, drift
+
+
+def test_array_core_does_not_depend_on_the_number_of_threads(scene):
+    """Forces are gathered per node in a fixed order, so 2 threads give the 1-thread run bit for bit."""
+    body = ("import fdem, test_array_core as t\n"
+            "block = t.build('arrays')\nfdem.run(t.STEPS)\n"
+            "result({'x': block.positions().tolist(), 'v': block.velocities().tolist(), 'energy': fdem.energy()})\n")
+    one, two = (run_with_threads(body, n) for n in (1, 2))
+    assert one["x"] == two["x"]
+    assert one["v"] == two["v"]
+    assert one["energy"] == two["energy"]
+
+
+def test_saved_and_loaded_array_scene_continues_the_same_trajectory(scene, tmp_path):
+    block = build("arrays")
+    fdem.run(STEPS // 2)
+    path = str(tmp_path / "scene.yade.gz")
+    O.save(path)
+    fdem.run(STEPS // 2)
+    straight = state(block)
+    O.load(path)
+    fdem.run(STEPS // 2)
+    resumed = state(block)
+    np.testing.assert_array_equal(resumed["x"], straight["x"])
+    np.testing.assert_array_equal(resumed["v"], straight["v"])
+    assert resumed["energy"] == straight["energy"]
+
+
+def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
+    values = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        block = build(core)
+        fdem.run(50)
+        values[core] = {"mass": block.mass(), "centroid": block.centroid(), "momentum": block.momentum(),
+                        "kinetic": block.kinetic_energy(), "fixed": block.fixed,
+                        "nodes": len(block.nodes_where(lambda x, y: y < 0.005))}
+    for key, value in values["bodies"].items():
+        np.testing.assert_array_equal(values["arrays"][key], value, err_msg=key)
+
+
+def test_array_core_refuses_what_it_cannot_do_yet(scene):
+    rock = fdem.material(young=10e9, poisson=0.3, density=2500)
+    mesh = fdem.mesh.rectangle(0.01, 0.01, 0.002)
+    with pytest.raises(ValueError, match="no cohesive joints yet"):
+        fdem.add_body(mesh, rock, core="arrays", fracture=fdem.joints(1e6, 2e6, 0.5, 10, 50, 1e11))
+    with pytest.raises(ValueError, match="core = 'bricks' must be one of"):
+        fdem.add_body(mesh, rock, core="bricks")
+    fdem.add_body(mesh, rock, core="arrays")
+    with pytest.raises(ValueError, match="no contact yet"):
+        fdem.engines(contact="energy")
+    O.engines = fdem.engines(contact=None)
+    O.dt = 1.0
+    with pytest.raises(RuntimeError, match="exceeds the critical step"):
+        fdem.run(1)
+
+
+def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(scene):
+    block = build("arrays")
+    with pytest.raises(ValueError, match="expected int32"):
+        block.shape.setArray("prescribed", np.zeros(3))
+    with pytest.raises(ValueError, match="whole number of records"):
+        block.shape.setArray("pos", np.zeros(3))
+    x = block.positions().copy()
+    t = block.triangles[7]
+    x[t[0]], x[t[1]] = x[t[1]].copy(), x[t[0]].copy()  # turn element 7 inside out
+    block.shape.setArray("pos", x)
+    with pytest.raises(RuntimeError, match=r"element 7 .* has J = A/A0 = -"):
+        fdem.run(1)
+    block.shape.setArray("mass", block.masses()[:-1])
+    with pytest.raises(ValueError, match="node arrays differ in length"):
+        fdem.run(1)
