@@ -125,8 +125,13 @@ def test_array_core_refuses_what_it_cannot_do_yet(scene):
     with pytest.raises(ValueError, match="core = 'bricks' must be one of"):
         fdem.add_body(mesh, rock, core="bricks")
     fdem.add_body(mesh, rock, core="arrays")
-    with pytest.raises(ValueError, match="no contact yet"):
-        fdem.engines(contact="energy")
+    with pytest.raises(ValueError, match="energy-conserving per-pair contact only"):
+        fdem.engines(contact="munjiza")
+    with pytest.raises(ValueError, match="energy-conserving per-pair contact only"):
+        fdem.engines(contact="energy", potential="body")
+    O.engines = fdem.engines(contact="energy")
+    with pytest.raises(ValueError, match="do not touch each other"):
+        fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock)
     O.engines = fdem.engines(contact=None)
     O.dt = 1.0
     with pytest.raises(RuntimeError, match="exceeds the critical step"):
@@ -148,3 +153,41 @@ def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(sce
     block.shape.setArray("mass", block.masses()[:-1])
     with pytest.raises(ValueError, match="node arrays differ in length"):
         fdem.run(1)
+
+
+def collide(core, friction=0.3, distribution="variational"):
+    """Paper 3.1's blocks (10 mm, 1 mm elements, E 30 GPa, P_n = P_s = 90 GPa, eta 9e3), here with
+    friction, meeting off-centre and obliquely at 5 m/s: contact, sticking and slip."""
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700, damping=9e3, normal_penalty=90e9, shear_penalty=90e9,
+                         friction=friction)
+    a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), rock, velocity=(5.0, 1.0), core=core)
+    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01005, 0.003)), rock, velocity=(0.0, -1.0), core=core)
+    O.engines = fdem.engines(contact="energy", dt="auto", distribution=distribution)
+    return a, b
+
+
+@pytest.mark.parametrize("distribution", ["variational", "paper"])
+def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, distribution):
+    out = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        a, b = collide(core, distribution=distribution)
+        p0 = a.momentum() + b.momentum()
+        peak = [0.0]
+
+        def watch():
+            peak[0] = max(peak[0], fdem.energy()["contact"])
+
+        fdem.run(1600, every=20, callback=watch)
+        out[core] = {"x": np.vstack([a.positions(), b.positions()]), "v": np.vstack([a.velocities(), b.velocities()]),
+                     "p": a.momentum() + b.momentum() - p0, "energy": fdem.energy(), "peak": peak[0]}
+    old, new = out["bodies"], out["arrays"]
+    assert old["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
+    assert old["energy"]["friction"] > 0  # and slid
+    scale_x, scale_v = 0.01, 5.0
+    assert np.abs(new["x"] - old["x"]).max() < 1e-12 * scale_x
+    assert np.abs(new["v"] - old["v"]).max() < 1e-9 * scale_v
+    assert np.abs(new["p"]).max() < 1e-15 * 2700 * 2e-4 * 5  # momentum kept to round-off
+    e0 = 0.5 * 2700 * 1e-4 * 26
+    for key in ("kinetic", "strain", "contact", "friction", "dissipated", "total"):
+        assert abs(new["energy"][key] - old["energy"][key]) < 1e-9 * e0, key

@@ -160,14 +160,15 @@ def test_run_rejects_bad_input(scene, kwargs, message):
 
 def test_engine_finds_each_labelled_engine(scene):
     import fdem
-    from yade.wrapper import (FDemBodyLevelContact, FDemElasticity, FDemMeshStep, InsertionSortCollider, InteractionLoop,
+    from yade.wrapper import (FDemBodyLevelContact, FDemElasticity, FDemMeshContact, FDemMeshStep, InsertionSortCollider,
+                              InteractionLoop,
                               Law2_FDemContactGeom_FDemContactPhys_EnergyConserving, NewtonIntegrator)
 
     scene.engines = _tiny_scene(fdem, contact="energy", potential="body")
     expected = {"collider": InsertionSortCollider, "interactions": InteractionLoop,
                 "contact_law": Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
                 "body_level": FDemBodyLevelContact, "elasticity": FDemElasticity, "mesh_step": FDemMeshStep,
-                "newton": NewtonIntegrator}
+                "mesh_contact": FDemMeshContact, "newton": NewtonIntegrator}
     assert set(expected) == set(fdem.simulation.ENGINE_LABELS)
     for name, cls in expected.items():
         e = fdem.engine(name)

@@ -35,6 +35,7 @@ public:
 	std::vector<Vector2r>                     force;
 	fdem::arrays::ElementOutputs<Real>        elementOut;
 	std::vector<Vector2r>                     wholeStepVelocity; // scratch of the ledger
+	std::vector<Vector2r>                     contactForce;      // added by FDemMeshContact, taken (and zeroed) by FDemMeshStep
 
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMesh, Shape,

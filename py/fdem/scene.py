@@ -153,7 +153,9 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if core == "arrays":
         if fracture is not None:
             raise ValueError("core = 'arrays' has no cohesive joints yet: add a fracturable body with core = 'bodies'")
-        _require_no_contact_law("core = 'arrays'")
+        if contact_elements != "all":
+            raise ValueError(f"contact_elements = {contact_elements!r} applies to core = 'bodies' only")
+    _require_one_core_in_contact(core)
     if contact_elements == "boundary" and fracture is not None:
         raise ValueError("contact_elements = 'boundary' needs a body without fracture: a crack makes interior "
                          "triangles boundary ones")
@@ -219,13 +221,24 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     return body
 
 
-def _require_no_contact_law(what):
-    """ValueError if O.engines holds an FDEM contact law: the array core has no contact yet."""
-    from yade.wrapper import InteractionLoop
-    for e in O.engines:
-        if isinstance(e, InteractionLoop) and any(type(f).__name__.startswith("Law2_FDem") for f in e.lawDispatcher.functors):
-            raise ValueError(f"{what}: bodies held as arrays have no contact yet, but O.engines holds the FDEM contact law "
-                             f"{type(e.lawDispatcher.functors[0]).__name__}; use fdem.engines(contact=None) or core = 'bodies'")
+def _require_one_core_in_contact(core):
+    """ValueError if a body of ``core`` would share a scene that has contact engines with bodies of the
+    other core (the two cores do not touch each other), or meet a contact law the array core lacks."""
+    from yade.wrapper import FDemMesh, FDemMeshContact, InteractionLoop
+    laws = [type(f).__name__ for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
+            if type(f).__name__.startswith("Law2_FDem")]
+    contact = bool(laws) or any(isinstance(e, FDemMeshContact) for e in O.engines)
+    if not contact:
+        return
+    other = "bodies" if core == "arrays" else "arrays"
+    held = any(isinstance(b.shape, FDemMesh) for b in O.bodies) if other == "arrays" else \
+        any(isinstance(b.shape, FDemTriangle) for b in O.bodies)
+    if held:
+        raise ValueError(f"core = {core!r}: the scene has contact and bodies of core = {other!r}; bodies of the two cores "
+                         "do not touch each other: build every body with one core")
+    if core == "arrays" and any(not name.startswith("Law2_FDemContactGeom_FDemContactPhys_EnergyConserving") for name in laws):
+        raise ValueError(f"core = 'arrays': O.engines holds the contact law {laws[0]}, which bodies held as arrays do not "
+                         "have yet (only the energy-conserving per-pair contact)")
 
 
 class DiscreteBody:  # follows fdem.body.Body

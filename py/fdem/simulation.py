@@ -6,7 +6,7 @@ import time
 import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemBodyLevelContact, FDemElasticity,
-                          FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
+                          FDemMeshContact, FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
                           ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
                           Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
@@ -31,6 +31,7 @@ ENGINE_LABELS = {
     "contact_law": "fdemContactLaw",
     "body_level": "fdemBodyLevelContact",
     "elasticity": "fdemElasticity",
+    "mesh_contact": "fdemMeshContact",
     "mesh_step": "fdemMeshStep",
     "newton": "fdemNewton",
 }
@@ -245,8 +246,12 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt)  # recommended and critical_elements do not depend on the potential
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     if contact is not None and _arrays.meshes():
-        raise ValueError(f"contact = {contact!r}: the scene holds bodies of core = 'arrays', which have no contact yet; "
-                         "use contact = None or build them with core = 'bodies'")
+        if contact != "energy" or potential != "pair":
+            raise ValueError(f"contact = {contact!r}, potential = {potential!r}: bodies of core = 'arrays' have the "
+                             "energy-conserving per-pair contact only (contact = 'energy', potential = 'pair')")
+        if _elements():
+            raise ValueError("the scene holds bodies of both cores, which do not touch each other: build every body "
+                             "with one core (fdem.add_body(..., core=...))")
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_FDemMesh_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
@@ -274,7 +279,9 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         *_fracture.joint_engines(potential),  # before the loop: a pair whose joint breaks gets contact in the same step
         loop,
         *body_level,
-        # the bodies held as arrays, whole steps (forces and leapfrog) on their own nodes
+        # the bodies held as arrays: their contact, then whole steps (forces and leapfrog) on their nodes
+        *([FDemMeshContact(variational=distribution == "variational", label=ENGINE_LABELS["mesh_contact"])]
+          if contact == "energy" else []),
         FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                      label=ENGINE_LABELS["mesh_step"]),
         FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
@@ -326,7 +333,7 @@ def _set_time_step(dt):
 def engine(name):
     """The engine (or contact-law functor) of ``O.engines`` that :func:`engines` labelled ``name``,
     one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law', 'body_level',
-    'elasticity', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
+    'elasticity', 'mesh_contact', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
     fdem.engines or fdem.polyhedra.engines, or the model has no such part)."""
     if name not in ENGINE_LABELS:
         raise ValueError(f"engine name {name!r} is not one of {tuple(ENGINE_LABELS)}")

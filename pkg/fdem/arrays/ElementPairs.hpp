@@ -1,0 +1,100 @@
+// Broad phase between the elements of two meshes held as arrays: the candidate element pairs whose
+// boxes, enlarged by a Verlet margin, overlap. YADE-free.
+//
+// Sort and sweep on x: B's boxes sorted by their left edge; for each box of A, the boxes of B whose
+// left edge lies in [a.xmin - widest B box, a.xmax] are tested in y and x. O(N log N + pairs).
+// The list holds for as long as no node of either mesh has moved more than margin/2 since it was
+// built (then no pair outside it can have come to touch): VerletPairs keeps the positions of the
+// build and says when to rebuild.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include "arrays/MeshPasses.hpp"
+#include <algorithm>
+#include <utility>
+#include <vector>
+
+namespace fdem::arrays {
+
+template <class R> struct Box {
+	Vec2<R> lo, hi;
+	bool    overlaps(const Box& o) const { return lo.x() <= o.hi.x() && o.lo.x() <= hi.x() && lo.y() <= o.hi.y() && o.lo.y() <= hi.y(); }
+};
+
+// The box of element k, enlarged by `margin` on every side.
+template <class R> Box<R> elementBox(const Vec2s<R>& x, const std::vector<int>& triangles, long k, R margin)
+{
+	const Tri2<R> t  = cornerValues<R>(x, triangles, k);
+	Box<R>        b  = { t[0].cwiseMin(t[1]).cwiseMin(t[2]), t[0].cwiseMax(t[1]).cwiseMax(t[2]) };
+	const Vec2<R> dm = Vec2<R>::Constant(margin);
+	return { b.lo - dm, b.hi + dm };
+}
+
+// Candidate pairs (element of A, element of B), in increasing order of A's element, then B's.
+template <class R>
+std::vector<std::pair<int, int>> candidatePairs(const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R margin)
+{
+	const long       nA = (long)trianglesA.size() / 3, nB = (long)trianglesB.size() / 3;
+	std::vector<Box<R>> boxesB(nB);
+	std::vector<int>    order(nB);
+	R                   widest = 0;
+	for (long k = 0; k < nB; ++k) {
+		boxesB[k] = elementBox<R>(xB, trianglesB, k, margin);
+		order[k]  = (int)k;
+		widest    = std::max(widest, boxesB[k].hi.x() - boxesB[k].lo.x());
+	}
+	std::sort(order.begin(), order.end(), [&](int i, int j) { return boxesB[i].lo.x() < boxesB[j].lo.x() || (boxesB[i].lo.x() == boxesB[j].lo.x() && i < j); });
+	std::vector<R> left(nB);
+	for (long k = 0; k < nB; ++k)
+		left[k] = boxesB[order[k]].lo.x();
+	std::vector<std::pair<int, int>> pairs;
+	std::vector<int>                 hits;
+	for (long a = 0; a < nA; ++a) {
+		const Box<R> boxA  = elementBox<R>(xA, trianglesA, a, margin);
+		auto         first = std::lower_bound(left.begin(), left.end(), boxA.lo.x() - widest);
+		auto         last  = std::upper_bound(first, left.end(), boxA.hi.x());
+		hits.clear();
+		for (auto it = first; it != last; ++it) {
+			const int b = order[it - left.begin()];
+			if (boxA.overlaps(boxesB[b])) hits.push_back(b);
+		}
+		std::sort(hits.begin(), hits.end());
+		for (int b : hits)
+			pairs.emplace_back((int)a, b);
+	}
+	return pairs;
+}
+
+// Largest squared displacement of any node from where it was.
+template <class R> R maxSquaredDisplacement(const Vec2s<R>& x, const Vec2s<R>& was)
+{
+	R m = 0;
+	for (size_t i = 0; i < x.size(); ++i)
+		m = std::max(m, (x[i] - was[i]).squaredNorm());
+	return m;
+}
+
+// The candidate list of two meshes and the node positions it was built at.
+template <class R> struct VerletPairs {
+	std::vector<std::pair<int, int>> pairs;
+	Vec2s<R>                         builtA, builtB;
+	R                                margin = 0;
+	long                             builds = 0;
+
+	// Rebuild if never built, if the margin or a mesh's size changed, or if a node of either mesh
+	// has moved more than margin/2 since the build. Returns whether it rebuilt.
+	bool update(const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R newMargin)
+	{
+		const R limit = margin * margin / 4;
+		if (builds > 0 && newMargin == margin && builtA.size() == xA.size() && builtB.size() == xB.size()
+		    && maxSquaredDisplacement<R>(xA, builtA) <= limit && maxSquaredDisplacement<R>(xB, builtB) <= limit)
+			return false;
+		margin = newMargin;
+		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin);
+		builtA = xA;
+		builtB = xB;
+		++builds;
+		return true;
+	}
+};
+
+} // namespace fdem::arrays
