@@ -132,6 +132,7 @@ def test_contained_triangle_is_counted_not_a_nan(scene):
     small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat)
     scene.engines = fdem.engines(contact="energy", verlet_dist=0.0)
     scene.dt = 1e-6
+    fdem.allow_initial_overlap()  # the contained triangle under test
     with pytest.raises(RuntimeError, match=r"triangle #\d+ \(discrete body \d+\) and triangle #\d+ .*wholly inside"):
         fdem.run(5)  # fdem.run stops at the first contained pair (tunnelling), naming it
     assert scene.iter == 1
@@ -194,6 +195,7 @@ def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None):
                           .rotated(tilt, center=c), mat, fixed=True)
     scene.engines = fdem.engines(contact="energy", potential=potential, distribution=distribution)
     scene.dt = 1e-8
+    fdem.allow_initial_overlap()  # the punch pressed in on purpose
     fdem.run(1)
     if then is not None:
         then(scene)
@@ -292,6 +294,7 @@ def test_body_level_contact_survives_save_and_load_mid_impact(scene, tmp_path):
     fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross", origin=(0.00999, 0.002)), mat)
     scene.engines = fdem.engines(contact="energy", potential="body")
     scene.dt = 1e-8
+    fdem.allow_initial_overlap()  # 10 um into each other on purpose
     fdem.run(200)
     assert scene.engines[3].bodyPairs == 1, "the blocks must be in contact when saved"
     path = str(tmp_path / "impact.yade.gz")
@@ -353,6 +356,7 @@ def test_interaction_geometry_reads_the_kernels_overlap_of_the_current_nodes(sce
     fdem.add_body(fdem.mesh.rectangle(0.03, 0.005, 0.0025, origin=(-0.01, -0.005)), mat, fixed=True)
     fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, origin=(0.0003, -2e-7)), mat, velocity=(0.3, -0.2))
     scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.allow_initial_overlap()  # 0.2 um into the base on purpose
     fdem.run(30)
     fdem.engine("newton").dead = True  # one more step whose loop sees the nodes as they stand now
     scene.step()

@@ -71,6 +71,7 @@ def test_penetration_past_the_boundary_layer_is_not_seen(scene):
         c = np.array([0.0045, 0.004])  # in the right-hand triangle of cell (1, 1), whose nodes are all interior
         fdem.add_body(fdem.mesh.Mesh(c + 1e-4 * np.array([[0, 0], [1, 0], [0, 1]]), [[0, 1, 2]]), rock)
         scene.engines = fdem.engines(contact="energy", dt="auto")
+        fdem.allow_initial_overlap()  # the penetration under test
         fdem.run(1, allow_contained=True)
         return sum(i.isReal for i in scene.interactions)
 

@@ -49,6 +49,7 @@ def test_flat_punch_force_is_P_delta_L_less_the_corners_on_every_mesh(scene, nam
     slab = fdem.add_body(_target(name), mat, fixed=True)
     block = fdem.add_body(_mesh(punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)), mat, fixed=True)
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
+    fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)
     f, r = block.contact_force(slab), slab.resultant_force()
     expected = P * delta * (L_P - delta / 2)
@@ -68,6 +69,7 @@ def _triangle_punch(scene, delta, l_ref, pn, rho):
     nodes = np.array([[-L_P / 2, -delta], [L_P / 2, -delta], [0.0, H_P - delta]])
     punch = fdem.add_body(_mesh((nodes, np.array([[0, 1, 2]]))), mat)
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
+    fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)
     return punch, punch.contact_force(slab)[1], fdem.time_steps()
 

@@ -13,6 +13,7 @@ def _sliding_block(fdem):
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, damping=2e3, friction=0.3)
     block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005), rock, velocity=(0.5, 0))
     fdem.add_body(fdem.mesh.rectangle(0.05, 0.01, 0.005, origin=(-0.02, -0.0099999)), rock, fixed=True)  # 0.1 um overlap
+    fdem.allow_initial_overlap()  # the 0.1 um overlap of the block on its support
     bar = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.005, origin=(0, 0.05)), rock)
     bar.fix(bar.nodes_where(lambda x, y: x < 1e-9))
     bar.set_velocity((0.2, 0), bar.nodes_where(lambda x, y: x > 0.04 - 1e-9), axes="x")
@@ -133,6 +134,9 @@ def test_energy_before_the_first_step_refuses_an_initial_overlap(scene):
     scene.engines = fdem.engines(contact="energy", dt="auto")
     with pytest.raises(RuntimeError, match="overlap"):
         fdem.energy()
+    with pytest.raises(RuntimeError, match="start in overlap"):
+        fdem.run(1)
+    fdem.allow_initial_overlap()  # now on purpose: the first step reports t = 0
     fdem.run(1)
     assert fdem.energy()["contact"] > 0  # the ledger of t = 0, with its contact energy
 

@@ -161,6 +161,7 @@ def test_deep_penetration_gives_finite_separating_forces(scene, depth):
     a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025), mat)
     b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, origin=(0.01 * (1 - depth), 0.002)), mat)
     scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.allow_initial_overlap()  # the penetration under test
     fdem.run(1)
     fa, fb = a.contact_force(b), b.contact_force(a)
     assert np.isfinite(fa).all() and np.isfinite(fb).all()

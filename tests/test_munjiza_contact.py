@@ -62,6 +62,7 @@ def test_corner_pushed_into_a_face_gets_spurious_friction(scene):
         corner.set_velocity((0.0, -0.01))
         scene.engines = fdem.engines(contact=model)
         scene.dt = 1e-6
+        fdem.allow_initial_overlap()  # the corner pushed into the face
         fdem.run(300)
         tangential = 0.0
         for i in scene.interactions:

@@ -42,6 +42,7 @@ def test_triangles_of_one_body_never_become_interactions(scene):
     a, b = _overlapping_blocks(fdem)
     scene.engines = fdem.engines(verlet_dist=0.0)
     scene.dt = 1e-7
+    fdem.allow_initial_overlap()  # overlapping blocks on purpose
     fdem.run(1)
     body_of = {int(i): 0 for i in a.triangle_ids} | {int(i): 1 for i in b.triangle_ids}
     pairs = [(i.id1, i.id2) for i in scene.interactions.all()]

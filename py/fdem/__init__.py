@@ -10,21 +10,44 @@ Typical use, inside ``scripts/yade-fdem script.py``::
     from yade import O
     mat = fdem.material(young=30e9, poisson=0.25, density=2700)
     block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), mat, velocity=(0.5, 0))
-    O.engines = fdem.engines(gravity=(0, -9.81))
-    O.dt = fdem.stable_dt()
-    O.run(1000, True)
+    O.engines = fdem.engines(gravity=(0, -9.81), dt='auto')
+    fdem.run(1000)
     print(block.momentum(), fdem.energy())
+
+The verbs (``help(fdem.NAME)`` for each):
+
+- scene: ``material``, ``add_body`` (a :class:`DiscreteBody`), ``add_bodies`` (meshes of one
+  gmsh file), ``joints`` (the cohesive law of a fracturable body, ``add_body(..., fracture=...)``),
+  ``bodies``, ``allow_initial_overlap`` (bodies that start in overlap on purpose);
+- running: ``engines`` (the engine list), ``engine`` (one of it by name), ``run`` (steps, with
+  callbacks and the checks of a scene that would run silently wrong), ``stable_dt``,
+  ``time_steps``, ``capped_dt`` (the time-step bounds), ``energy`` (the ledger: total + dissipated
+  - boundary_work is conserved);
+- submodules: ``fdem.mesh`` (meshes; needs no YADE), ``fdem.output`` (ParaView files),
+  ``fdem.plot``, ``fdem.fracture``, ``fdem.fracture_network``, ``fdem.polyhedra`` (YADE's stock
+  polyhedra, the baseline), ``fdem.models``, ``fdem.cases`` (the paper's scenes), ``fdem.mpi``,
+  ``fdem.progress``, ``fdem.depth``.
 
 :mod:`fdem.mesh` needs no YADE; the other names import it on first use.
 """
+import importlib
+
 from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
 _GROUP_NAMES = {"add_bodies"}
 _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
 _FRACTURE_NAMES = {"joints"}
+_PREFLIGHT_NAMES = {"allow_initial_overlap"}
 
-__all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES)
+_SUBMODULES = {"output", "plot", "fracture", "fracture_network", "polyhedra", "models", "cases", "mpi", "progress",
+               "depth", "scene", "simulation", "groups", "harness"}
+
+__all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES | _PREFLIGHT_NAMES)
+
+
+def __dir__():
+    return sorted(set(__all__) | _SUBMODULES | {"__doc__", "__name__", "__path__"})
 
 
 def __getattr__(name):
@@ -41,4 +64,9 @@ def __getattr__(name):
     if name in _FRACTURE_NAMES:
         from . import fracture
         return getattr(fracture, name)
+    if name in _PREFLIGHT_NAMES:
+        from . import _preflight
+        return getattr(_preflight, name)
+    if name in _SUBMODULES:  # fdem.output.ParaviewWriter without an import of fdem.output first
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'fdem' has no attribute {name!r}")

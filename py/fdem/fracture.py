@@ -33,6 +33,8 @@ from yade import O
 from yade.minieigenHP import Vector3
 from yade.wrapper import Body, FDemJoint, FDemJointMat, FDemJoints
 
+from . import _preflight
+
 SOFTENING = ("codes", "exact")
 ENGINE_LABEL = "fdemJoints"
 #: Classification of a crack by the angle atan2(D_II, D_I) of its damage at breakage [rad]:
@@ -106,6 +108,7 @@ def add_joints(body, mesh_triangles, jointmat):
     along every interior edge of the mesh; returns the joint body ids."""
     if jointmat.id < 0:
         O.materials.append(jointmat)
+    _preflight.remember_material(jointmat)
     nodes = np.asarray(body.node_ids).reshape(-1, 3)   # per triangle its own three node ids
     tri_ids = body.triangle_ids
     ref = body.reference_nodes
@@ -179,10 +182,15 @@ def _set_vertex_neighbours(tri_ids, mesh_triangles, edges, joint_ids):
 
 
 def joint_engines(potential="pair"):
-    """[FDemJoints] when the scene has joints, else []: the part of :func:`fdem.engines` that goes
-    after the collider and before the InteractionLoop. ValueError with potential='body': the
-    body-level contact sums every element pair of two bodies into one potential and has no notion
-    of two fragments of one body."""
+    """[FDemJoints], the part of :func:`fdem.engines` that goes after the collider and before the
+    InteractionLoop: always with the per-pair potential, so that a fracturable body added after
+    the engines were made has its joints acted on (the engine costs nothing without joints). With
+    potential='body' or 'depth', [] without joints and ValueError with them: the body-level contact
+    sums every element pair of two bodies into one potential and has no notion of two fragments of
+    one body; the depth potential's free boundary is built once (:func:`fdem.run` refuses joints
+    added later without an FDemJoints engine)."""
+    if potential == "pair":
+        return [FDemJoints(label=ENGINE_LABEL)]
     if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
         return []
     if potential == "body":
@@ -190,7 +198,7 @@ def joint_engines(potential="pair"):
     if potential == "depth":
         raise ValueError("potential = 'depth' does not support fracturable bodies (fdem.add_body(..., fracture=...)): their free "
                          "boundary, from which the depth fields are built once, grows with the cracks; use potential='pair'")
-    return [FDemJoints(label=ENGINE_LABEL)]
+    raise ValueError(f"potential = {potential!r} is not 'pair', 'body' or 'depth'")
 
 
 def joints_engine():

@@ -6,6 +6,7 @@ from yade import O
 from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle
 from yade.minieigenHP import Vector2, Vector3
 
+from . import _preflight
 from .mesh import Mesh
 
 # groupMask scheme. The collider pairs two bodies with a common bit, except equal masks holding a
@@ -136,6 +137,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     material.validate()
     if material.id < 0:
         O.materials.append(material)
+    _preflight.remember_material(material)  # fdem.run refuses a density changed after this
     vx = _finite_number("velocity[0]", velocity[0])
     vy = _finite_number("velocity[1]", velocity[1])
     if contact_elements not in CONTACT_ELEMENTS:

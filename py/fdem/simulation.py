@@ -13,6 +13,7 @@ from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_A
                           Law2_FDemContactGeom_FDemContactPhys_Depth, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
                           Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
 
+from . import _preflight
 from . import depth as _depth
 from . import fracture as _fracture
 from .scene import AVOID_SELF_MASK, NEWTON_MASK
@@ -71,9 +72,10 @@ def time_steps(potential=None, depth_length=None):
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
       elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemJoints` enforces;
-    - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements
-      (nor 0.9 critical_combined): heavy viscous damping (eta D is velocity-lagged) shortens the
-      stable step below Eq. 6;
+    - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements,
+      0.9 critical_contact nor 0.9 critical_combined (so never above :func:`capped_dt`'s step): heavy
+      viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6, and a
+      penalty P_n well above 10 E makes contact the stiffest part;
     - ``binding``: the name of the bound that sets ``recommended``.
 
     ``potential``: the contact potential the bounds are for, None (default) that of the scene's
@@ -94,7 +96,8 @@ def time_steps(potential=None, depth_length=None):
                 out["critical_contact"] = min(out["critical_contact"], 2 * math.sqrt(m.density * a / 3 / k))
     out["critical_elements"] = FDemElasticity().updateCriticalDt()
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
-    candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"]}
+    candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"],
+                  "critical_contact": 0.9 * out["critical_contact"]}
     if "critical_combined" in out:
         candidates["critical_combined"] = 0.9 * out["critical_combined"]
     binding = min(candidates, key=candidates.get)
@@ -215,7 +218,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     if not verlet_dist >= 0:
         raise ValueError(f"verlet_dist = {verlet_dist} must be >= 0")
     if dt is not None:
-        _set_time_step(dt)  # recommended and critical_elements do not depend on the potential
+        _set_time_step(dt, potential, depth_length)  # the contact bound of the potential being built
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
@@ -275,14 +278,14 @@ def _plane_vector(name, value):
     return x, y
 
 
-def _set_time_step(dt):
+def _set_time_step(dt, potential=None, depth_length=None):
     if isinstance(dt, str):
         if dt != "auto":
             raise ValueError(f"dt = {dt!r}: give a number of seconds or 'auto'")
-        O.dt = stable_dt()
+        O.dt = time_steps(potential, depth_length)["recommended"]
         return
     dt = float(dt)
-    steps = time_steps()
+    steps = time_steps(potential, depth_length)
     critical = min(steps["critical_elements"], steps.get("critical_combined", math.inf))
     if not (0 < dt <= critical):
         raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements (and joints); "
@@ -425,7 +428,14 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
 
     A step in which one triangle of the energy-conserving contact lies wholly inside one of another
     body (no force direction, the bodies would tunnel through each other) raises RuntimeError naming
-    the pair, unless ``allow_contained`` (such pairs then get no force, as ``O.run`` does)."""
+    the pair, unless ``allow_contained`` (such pairs then get no force, as ``O.run`` does).
+
+    Before stepping, RuntimeError for a scene that would run silently wrong (:mod:`fdem._preflight`):
+    O.engines not made by :func:`engines` for it (none of its engines, or FDemElasticity, FDemJoints
+    of fracturable bodies, NewtonIntegrator missing), a material changed after :func:`add_body` in a
+    way the scene cannot follow, elements or joints removed, and, before the first step, two bodies
+    that start in overlap, unless the scene was built so on purpose (:func:`allow_initial_overlap`)."""
+    _preflight.check()
     if chunks is None:
         if steps is None:
             raise ValueError("give steps (and every) or chunks")

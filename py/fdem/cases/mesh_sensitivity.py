@@ -131,6 +131,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
                         friction=0.0)
     block2 = fdem.add_body(mesh2, mat, fixed=True)
     block1 = fdem.add_body(block1_mesh(x_start), mat)
+    fdem.allow_initial_overlap()  # Block-1 pressed DEPTH into Block-2 from the start
     block1.set_velocity((velocity, 0.0))               # every DOF prescribed: x driven, y held
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
     O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))

@@ -109,6 +109,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     tri = [(0, 1, 2)]
     block1 = fdem.add_body(fdem.mesh.Mesh(block1_nodes(), tri), mat, fixed=True)
     block2 = fdem.add_body(fdem.mesh.Mesh(block2_nodes(x_start), tri), mat)
+    fdem.allow_initial_overlap()  # the constant overlap of the test, from the start
     block2.set_velocity((velocity, 0.0))          # x driven, y held: every DOF prescribed
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
     steps = fdem.time_steps(**models.step_options(model, DEPTH_LENGTH))

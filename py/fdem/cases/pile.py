@@ -114,6 +114,7 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
         for i, (px, py) in zip(b.node_ids, b.reference_nodes):
             O.bodies[int(i)].state.pos = Vector3(px, py - bottom[j] - cj * (py - j * A), 0)
     build["prestrain_s"] = time.perf_counter() - t
+    fdem.allow_initial_overlap()  # the lateral overlap and the preload's contact overlap, on purpose
     info = {"rows": nrow, "columns": ncol, "blocks": len(pile),
             "triangles_per_block": int(len(template.triangles)), "nodes_per_block": int(len(template.nodes)),
             "block_triangles": int(len(template.triangles)) * len(pile),
