@@ -1,38 +1,55 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""fdem.output.ParaviewWriter: the files read back with VTK's own reader, against the scene."""
+"""fdem.output.ParaviewWriter: the files read back with meshio (not VTK: the writer needs no VTK
+module, and is proven to work where importing one fails), against the scene."""
 import os
+import subprocess
+import sys
+import textwrap
 import xml.etree.ElementTree as ET
 
+import meshio
 import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
 pytest.importorskip("yade", reason="needs scripts/yade-fdem --python -m pytest")
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader  # noqa: E402
-
 from fdem.output import ParaviewWriter  # noqa: E402
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 E, NU, RHO = 30e9, 0.25, 2700.0
 
 
 def read(path):
-    reader = vtkXMLUnstructuredGridReader()
-    reader.SetFileName(path)
-    reader.Update()
-    return reader.GetOutput()
+    piece = ET.parse(path).getroot().find("UnstructuredGrid/Piece")
+    if piece.get("NumberOfCells") == "0":  # meshio 5.0 cannot read an empty grid (VTK can)
+        assert piece.get("NumberOfPoints") == "0"
+        return meshio.Mesh(np.zeros((0, 3)), [])
+    return meshio.read(path)
 
 
 def points(grid):
-    return vtk_to_numpy(grid.GetPoints().GetData())
+    return grid.points
 
 
 def cells(grid, width):
-    return vtk_to_numpy(grid.GetCells().GetConnectivityArray()).reshape(-1, width)
+    blocks = [b.data for b in grid.cells]
+    return np.concatenate(blocks).reshape(-1, width) if blocks else np.zeros((0, width), dtype=int)
 
 
-def array(data, name):
-    return vtk_to_numpy(data.GetArray(name))
+def n_cells(grid):
+    return sum(len(b.data) for b in grid.cells)
+
+
+def _components(a):
+    return a[:, 0] if a.ndim == 2 and a.shape[1] == 1 else a  # meshio keeps one column for scalars
+
+
+def point_array(grid, name):
+    return _components(grid.point_data[name])
+
+
+def cell_array(grid, name):
+    return _components(np.concatenate(grid.cell_data[name]))
 
 
 def frames(pvd):
@@ -66,9 +83,9 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
     assert series[0][0] == pytest.approx(2 * scene.dt, rel=1e-15)
     grid = read(series[3][2])
     tri = cells(grid, 3)
-    assert grid.GetNumberOfCells() == len(body.triangle_ids) + len(other.triangle_ids)
-    x, v = points(grid), array(grid.GetPointData(), "velocity")
-    u = array(grid.GetPointData(), "displacement")
+    assert n_cells(grid) == len(body.triangle_ids) + len(other.triangle_ids)
+    x, v = points(grid), point_array(grid, "velocity")
+    u = point_array(grid, "displacement")
     # the first body's nodes come first, in its triangles' order: compare through the triangles
     for k, b in enumerate((body, other)):
         rows = slice(0, len(b.triangle_ids)) if k == 0 else slice(len(body.triangle_ids), None)
@@ -77,18 +94,18 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
         np.testing.assert_array_equal(v[tri[rows]][..., :2], vel[b.triangles])
         np.testing.assert_array_equal(u[tri[rows]][..., :2], pos[b.triangles] - b.reference_nodes[b.triangles])
         assert (x[:, 2] == 0).all() and (v[:, 2] == 0).all()
-        np.testing.assert_array_equal(array(grid.GetCellData(), "body")[rows], b.index)
-    stress = array(grid.GetCellData(), "stress").reshape(-1, 3, 3)
+        np.testing.assert_array_equal(cell_array(grid, "body")[rows], b.index)
+    stress = cell_array(grid, "stress").reshape(-1, 3, 3)
     s = np.concatenate([body.stresses(), other.stresses()])
     np.testing.assert_array_equal(stress[:, :2, :2], s)
     assert (stress[:, 2, :] == 0).all() and (stress[:, :, 2] == 0).all()
     sxx = s[0, 0, 0]
     # plane strain, lateral strain 0: sigma_xx = (lambda + 2 mu) e to O(e)
     assert sxx == pytest.approx(E * (1 - NU) / ((1 + NU) * (1 - 2 * NU)) * 1e-3, rel=2e-3)
-    mises = array(grid.GetCellData(), "von_mises")
+    mises = cell_array(grid, "von_mises")
     np.testing.assert_allclose(mises, np.sqrt(s[:, 0, 0] ** 2 - s[:, 0, 0] * s[:, 1, 1] + s[:, 1, 1] ** 2
                                               + 3 * s[:, 0, 1] ** 2), rtol=1e-15)
-    w = array(grid.GetCellData(), "strain_energy_density")
+    w = cell_array(grid, "strain_energy_density")
     from yade import O
     energies = np.array([O.bodies[i].shape.strainEnergy for b in (body, other) for i in b.triangle_ids])
     np.testing.assert_allclose(w * np.concatenate([fdem.mesh.Mesh(b.reference_nodes, b.triangles).areas()
@@ -102,18 +119,19 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     upper = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.002, 0.0099)), mat)
     scene.engines = fdem.engines(contact="energy")
     scene.dt = 1e-9
+    fdem.allow_initial_overlap()  # pressed 0.1 mm into each other on purpose
     fdem.run(1)
     writer = ParaviewWriter(tmp_path)
     writer.write()
     elements, contacts, cracks = (read(p) for _, _, p in frames(writer.pvd))
-    assert cracks.GetNumberOfCells() == 0  # no fracturable body
+    assert n_cells(cracks) == 0  # no fracturable body
     real = [I for I in scene.interactions if I.isReal]
-    assert contacts.GetNumberOfCells() == len(real) > 0
+    assert n_cells(contacts) == len(real) > 0
     ends = points(contacts)[cells(contacts, 2)][..., :2]
     centroid = {i: np.mean([(n.state.pos[0], n.state.pos[1]) for n in scene.bodies[i].shape.nodes], axis=0)
                 for i in lower.triangle_ids + upper.triangle_ids}
-    fn, fs = array(contacts.GetCellData(), "normal_force"), array(contacts.GetCellData(), "shear_force")
-    cp = array(contacts.GetCellData(), "contact_point")
+    fn, fs = cell_array(contacts, "normal_force"), cell_array(contacts, "shear_force")
+    cp = cell_array(contacts, "contact_point")
     for k, I in enumerate(real):
         np.testing.assert_allclose(ends[k], [centroid[I.id1], centroid[I.id2]], rtol=1e-15)
         np.testing.assert_array_equal(fn[k], tuple(I.phys.normalForce))
@@ -122,7 +140,7 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     # the forces on the upper body add up to what the scene says
     on_upper = sum(sign * np.array(I.phys.normalForce)[:2] for I, sign in upper.contacts_with(lower))
     assert on_upper[1] > 0
-    assert elements.GetNumberOfCells() == len(lower.triangle_ids) + len(upper.triangle_ids)
+    assert n_cells(elements) == len(lower.triangle_ids) + len(upper.triangle_ids)
 
 
 def test_cracks_of_a_tearing_block(scene, tmp_path):
@@ -135,20 +153,59 @@ def test_cracks_of_a_tearing_block(scene, tmp_path):
     fdem.run(1, callback=writer)
     fdem.run(TEAR_STEPS, callback=writer)
     before, after = (read(f) for t, part, f in frames(writer.pvd) if part == 2)
-    assert before.GetNumberOfCells() == 0
+    assert n_cells(before) == 0
     cracks = body.cracks()
-    assert len(cracks) > 0 and after.GetNumberOfCells() == len(cracks)
+    assert len(cracks) > 0 and n_cells(after) == len(cracks)
     ends = points(after)[cells(after, 2)][..., :2]
     for c, (a, b) in zip(cracks, ends):
         x = c["nodes"]
         np.testing.assert_array_equal(a, (x[0] + x[3]) / 2)
         np.testing.assert_array_equal(b, (x[1] + x[2]) / 2)
-    data = after.GetCellData()
-    np.testing.assert_array_equal(array(data, "mode_angle"), [c["mode_angle"] for c in cracks])
-    np.testing.assert_array_equal(array(data, "released"), [c["released"] for c in cracks])
-    np.testing.assert_array_equal(array(data, "broken_at"), [c["iteration"] for c in cracks])
+    np.testing.assert_array_equal(cell_array(after, "mode_angle"), [c["mode_angle"] for c in cracks])
+    np.testing.assert_array_equal(cell_array(after, "released"), [c["released"] for c in cracks])
+    np.testing.assert_array_equal(cell_array(after, "broken_at"), [c["iteration"] for c in cracks])
 
 
 def test_bad_name(tmp_path):
     with pytest.raises(ValueError, match="name"):
         ParaviewWriter(tmp_path, name="a/b")
+
+
+NO_VTK = textwrap.dedent("""
+    import importlib.abc, sys
+
+    class NoVtk(importlib.abc.MetaPathFinder):  # as if VTK's Python bindings were absent (or broken)
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in ("vtk", "vtkmodules", "paraview"):
+                raise ImportError(f"{name} blocked by the test")
+            return None
+
+    sys.meta_path.insert(0, NoVtk())
+    for name in [m for m in sys.modules if m.split(".")[0] in ("vtk", "vtkmodules")]:
+        del sys.modules[name]
+    import numpy as np
+    import fdem
+    from yade import O
+    from fdem.output import ParaviewWriter
+    body = fdem.add_body(fdem.mesh.rectangle(0.02, 0.01, 0.004), fdem.material(young=30e9, poisson=0.25, density=2700),
+                         velocity=(0.3, -0.1))
+    O.engines = fdem.engines()
+    O.dt = 1e-9
+    fdem.run(3, every=3, callback=ParaviewWriter(sys.argv[1], name="novtk"))
+    assert not [m for m in sys.modules if m.split(".")[0] in ("vtk", "vtkmodules")]
+    np.save(sys.argv[1] + "/positions.npy", body.positions()[body.triangles])
+    np.save(sys.argv[1] + "/velocities.npy", body.velocities()[body.triangles])
+""")
+
+
+def test_writer_needs_no_vtk_module(tmp_path):
+    """Run in a process where importing vtkmodules fails: the files come out and read back."""
+    subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python", "-c", NO_VTK, str(tmp_path)], check=True,
+                   capture_output=True, timeout=300)
+    (t, _, elements), *_ = frames(tmp_path / "novtk.pvd")
+    grid = read(elements)
+    x = points(grid)[cells(grid, 3)]
+    np.testing.assert_array_equal(x[..., :2], np.load(tmp_path / "positions.npy"))
+    np.testing.assert_array_equal(point_array(grid, "velocity")[cells(grid, 3)][..., :2],
+                                  np.load(tmp_path / "velocities.npy"))
+    assert (x[..., 2] == 0).all() and t == pytest.approx(3e-9, rel=1e-15)

@@ -13,8 +13,7 @@ import pytest
 
 fdem = pytest.importorskip("fdem")
 pytest.importorskip("yade", reason="needs scripts/yade-fdem --python -m pytest")
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader  # noqa: E402
+import meshio  # noqa: E402
 
 from fdem.output import ParaviewWriter  # noqa: E402
 
@@ -38,6 +37,7 @@ def test_it_opens_the_writers_triangles_with_their_velocities(scene, tmp_path, s
     scene.engines = fdem.engines(contact="energy", gravity=(0, -9.81))
     scene.dt = 1e-7
     writer = ParaviewWriter(tmp_path / "run", name="slide")
+    fdem.allow_initial_overlap()  # 0.1 mm into each other on purpose
     fdem.run(30, every=10, callback=writer)
 
     path = script["element_collection"](writer.pvd)
@@ -47,12 +47,9 @@ def test_it_opens_the_writers_triangles_with_their_velocities(scene, tmp_path, s
     opened = [(float(d.get("timestep")), d.get("file")) for d in ET.parse(path).getroot().iter("DataSet")]
     assert opened == run and len(opened) == 3  # every step, the triangles only
     assert all(re.fullmatch(r"slide_elements_\d{6}\.vtu", f) for _, f in opened)
-    reader = vtkXMLUnstructuredGridReader()
-    reader.SetFileName(os.path.join(os.path.dirname(path), opened[-1][1]))
-    reader.Update()
-    grid = reader.GetOutput()
-    assert grid.GetNumberOfCells() == sum(len(b.triangle_ids) for b in bodies)
-    v = vtk_to_numpy(grid.GetPointData().GetArray(script["VELOCITY"]))
+    grid = meshio.read(os.path.join(os.path.dirname(path), opened[-1][1]))
+    assert len(grid.cells_dict["triangle"]) == sum(len(b.triangle_ids) for b in bodies)
+    v = grid.point_data[script["VELOCITY"]]
     assert v.shape[1] == 3
     speeds = np.sort(np.linalg.norm(v, axis=1))
     nodes = np.sort(np.concatenate([np.linalg.norm(b.velocities(), axis=1)[b.triangles].ravel() for b in bodies]))

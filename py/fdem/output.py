@@ -13,18 +13,18 @@ at breakage [rad], ``released`` [J/m] and ``broken_at`` (the iteration)). The
 ``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Use it as the
 callback of :func:`fdem.run`: ``fdem.run(steps, every=n, callback=ParaviewWriter("out"))``.
 """
+import base64
 import os
 import xml.etree.ElementTree as ET
 
 import numpy as np
-from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
-from vtkmodules.vtkCommonCore import vtkPoints
-from vtkmodules.vtkCommonDataModel import VTK_LINE, VTK_TRIANGLE, vtkCellArray, vtkUnstructuredGrid
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
 from . import _snapshot
 
 __all__ = ["ParaviewWriter"]
+
+VTK_LINE, VTK_TRIANGLE = 3, 5  # VTK's cell type numbers
+_VTK_TYPES = {"f8": "Float64", "i8": "Int64", "u1": "UInt8"}
 
 
 class ParaviewWriter:
@@ -69,23 +69,15 @@ class ParaviewWriter:
         os.replace(tmp, self.pvd)  # a reader never sees a half-written collection
 
 
-def _grid(points2d, cells, cell_type):
-    grid = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(np.column_stack([points2d, np.zeros(len(points2d))]), deep=True))
-    grid.SetPoints(pts)
-    k = cells.shape[1]
-    flat = np.column_stack([np.full(len(cells), k), cells]).astype(np.int64).ravel()
-    array = vtkCellArray()
-    array.SetCells(len(cells), numpy_to_vtkIdTypeArray(flat, deep=True))
-    grid.SetCells(cell_type, array)
-    return grid
+class _Grid:
+    """An unstructured grid of one cell type, as the VTU file holds it: points (N x 2, z = 0), cells
+    (M x nodes per cell) and named point and cell arrays (N or M rows)."""
 
-
-def _add(data, name, values):
-    array = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
-    array.SetName(name)
-    data.AddArray(array)
+    def __init__(self, points2d, cells, cell_type):
+        self.points = np.column_stack([points2d, np.zeros(len(points2d))]).astype(np.float64)
+        self.cells = np.asarray(cells, dtype=np.int64)  # M x nodes per cell
+        self.cell_type = cell_type
+        self.point_data, self.cell_data = {}, {}
 
 
 def _vectors(v2):
@@ -93,27 +85,21 @@ def _vectors(v2):
 
 
 def _elements(snap):
-    grid = _grid(snap.points, snap.triangles, VTK_TRIANGLE)
-    _add(grid.GetPointData(), "velocity", _vectors(snap.velocity))
-    _add(grid.GetPointData(), "displacement", _vectors(snap.displacement))
+    grid = _Grid(snap.points, snap.triangles, VTK_TRIANGLE)
+    grid.point_data.update(velocity=_vectors(snap.velocity), displacement=_vectors(snap.displacement))
     tensor = np.zeros((len(snap.stress), 3, 3))
     tensor[:, :2, :2] = snap.stress
-    cells = grid.GetCellData()
-    _add(cells, "body", snap.body)
-    _add(cells, "stress", tensor.reshape(-1, 9))
-    _add(cells, "von_mises", _snapshot.von_mises(snap.stress))
-    _add(cells, "strain_energy_density", snap.strain_energy_density)
+    grid.cell_data.update(body=snap.body, stress=tensor.reshape(-1, 9), von_mises=_snapshot.von_mises(snap.stress),
+                          strain_energy_density=snap.strain_energy_density)
     return grid
 
 
 def _contacts(snap):
     centroids = snap.points[snap.triangles].mean(axis=1)
     ends = centroids[snap.pairs].reshape(-1, 2)
-    grid = _grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
-    cells = grid.GetCellData()
-    _add(cells, "normal_force", _vectors(snap.normal_force))
-    _add(cells, "shear_force", _vectors(snap.shear_force))
-    _add(cells, "contact_point", _vectors(snap.contact_point))
+    grid = _Grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
+    grid.cell_data.update(normal_force=_vectors(snap.normal_force), shear_force=_vectors(snap.shear_force),
+                          contact_point=_vectors(snap.contact_point))
     return grid
 
 
@@ -127,18 +113,41 @@ def _cracks(bodies):
     broken = [j for j in joints if j.broken]
     x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in j.nodes] for j in broken]).reshape(-1, 4, 2)
     ends = np.stack([(x[:, 0] + x[:, 3]) / 2, (x[:, 1] + x[:, 2]) / 2], axis=1).reshape(-1, 2)
-    grid = _grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
-    cells = grid.GetCellData()
-    _add(cells, "mode_angle", np.array([np.arctan2(j.modeII, j.modeI) for j in broken], dtype=float))
-    _add(cells, "released", np.array([j.released for j in broken], dtype=float))
-    _add(cells, "broken_at", np.array([j.brokenAt for j in broken], dtype=np.int64))
+    grid = _Grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
+    grid.cell_data.update(mode_angle=np.array([np.arctan2(j.modeII, j.modeI) for j in broken], dtype=float),
+                          released=np.array([j.released for j in broken], dtype=float),
+                          broken_at=np.array([j.brokenAt for j in broken], dtype=np.int64))
     return grid
 
 
+def _data_array(parent, name, values):
+    """A binary DataArray of ``values`` (rows x components): base64 of a UInt64 byte count and the
+    little-endian data; floats as Float64, integers as Int64, bytes as UInt8."""
+    values = np.ascontiguousarray(values)
+    dtype = np.dtype("u1") if values.dtype == np.uint8 else np.dtype("<f8" if values.dtype.kind == "f" else "<i8")
+    raw = values.astype(dtype).tobytes()
+    array = ET.SubElement(parent, "DataArray", type=_VTK_TYPES[dtype.str.lstrip("<|")], Name=name,
+                          NumberOfComponents=str(values.shape[1] if values.ndim > 1 else 1), format="binary")
+    array.text = base64.b64encode(len(raw).to_bytes(8, "little") + raw).decode("ascii")
+
+
 def _write(grid, path):
-    writer = vtkXMLUnstructuredGridWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(grid)
-    writer.SetDataModeToBinary()
-    if not writer.Write():
-        raise OSError(f"VTK could not write {path}")
+    """``grid`` as a VTK XML unstructured grid (.vtu), written in plain Python: no VTK module is
+    needed (ParaView's own vtkmodules, where installed, crash inside YADE's process)."""
+    root = ET.Element("VTKFile", type="UnstructuredGrid", version="1.0", byte_order="LittleEndian",
+                      header_type="UInt64")
+    piece = ET.SubElement(ET.SubElement(root, "UnstructuredGrid"), "Piece", NumberOfPoints=str(len(grid.points)),
+                          NumberOfCells=str(len(grid.cells)))
+    _data_array(ET.SubElement(piece, "Points"), "Points", grid.points)
+    cells = ET.SubElement(piece, "Cells")
+    width = grid.cells.shape[1]
+    _data_array(cells, "connectivity", grid.cells.ravel())
+    _data_array(cells, "offsets", np.arange(1, len(grid.cells) + 1, dtype=np.int64) * width)
+    _data_array(cells, "types", np.full(len(grid.cells), grid.cell_type, dtype=np.uint8))
+    for tag, data in (("PointData", grid.point_data), ("CellData", grid.cell_data)):
+        section = ET.SubElement(piece, tag)
+        for name, values in data.items():
+            _data_array(section, name, values)
+    tmp = path + ".tmp"
+    ET.ElementTree(root).write(tmp, xml_declaration=True, encoding="utf-8")
+    os.replace(tmp, path)

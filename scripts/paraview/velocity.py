@@ -9,9 +9,11 @@ of that part alone next to the run (``<name>_elements.pvd``: ParaView then reads
 triangles, whatever its version's block-extraction API) and shows that.
 
 Run (ParaView's Python, not YADE's):
-  pvpython scripts/paraview/velocity.py DIR/NAME.pvd                  # an interactive window
-  pvpython scripts/paraview/velocity.py DIR/NAME.pvd --png OUT.png    # the last step, saved
-  pvpython scripts/paraview/velocity.py DIR/NAME.pvd --png OUT.png --time 9.0
+  pvpython scripts/paraview/velocity.py DIR/NAME.pvd                          # an interactive window
+  xvfb-run -a pvbatch scripts/paraview/velocity.py DIR/NAME.pvd --png OUT.png  # the last step, saved
+  xvfb-run -a pvbatch scripts/paraview/velocity.py DIR/NAME.pvd --png OUT.png --time 9.0
+Debian's ParaView renders through X even off-screen: without a display, run pvbatch under
+``xvfb-run -a`` (package xvfb); on a desktop, plain ``pvbatch`` works.
 """
 import argparse
 import os
@@ -53,14 +55,22 @@ def main():
     display = simple.Show(reader, view)
     simple.ColorBy(display, ("POINTS", VELOCITY, "Magnitude"))
     display.RescaleTransferFunctionToDataRangeOverTime()  # one scale for every step
+    lut = simple.GetColorTransferFunction(VELOCITY)
+    lut.ApplyPreset("Jet", True)
     display.SetScalarBarVisibility(view, True)
-    simple.GetColorTransferFunction(VELOCITY).ApplyPreset("Jet", True)
+    bar = simple.GetScalarBar(lut, view)
+    # Horizontal under the bodies: the default vertical bar at the right edge cuts its title off.
+    bar.Title, bar.ComponentTitle = "velocity magnitude [m/s]", ""
+    bar.Orientation = "Horizontal"
+    bar.WindowLocation = "Lower Center"  # ParaView >= 5.10's name ('LowerCenter' before)
+    bar.ScalarBarLength = 0.5
     view.InteractionMode = "2D"
     scene = simple.GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
-    times = reader.TimestepValues
-    times = times if isinstance(times, (list, tuple)) else [times]
-    scene.AnimationTime = args.time if args.time is not None else times[-1]
+    if args.time is None:
+        scene.GoToLast()  # the last step, without reading reader.TimestepValues (its type varies)
+    else:
+        scene.AnimationTime = float(args.time)
     view.ResetCamera()
     if args.png:
         simple.SaveScreenshot(args.png, view, ImageResolution=[1600, 900])
