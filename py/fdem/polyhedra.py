@@ -17,7 +17,7 @@ Typical use, inside ``scripts/yade-fdem --python script.py`` (one OpenMP thread)
 
     import fdem
     from fdem import polyhedra as ph
-    from yade import O
+    from yade import O, log
     mat = ph.material(young=30e9, poisson=0.25, density=2700, normal_penalty=90e9,
                       penalty_length=fdem.mesh.rectangle(0.01, 0.01, 0.001, pattern="cross"))
     a = ph.add_prism([(0, 0), (0.01, 0), (0.01, 0.01), (0, 0.01)], mat, velocity=(0.5, 0))
@@ -505,6 +505,11 @@ def engines(gravity=(0.0, 0.0), dt=None, verlet_dist=None, track_energy=True, vo
                                                                          traceEnergy=bool(track_energy),
                                                                          label=ENGINE_LABELS["contact_law"])])
     loop.label = ENGINE_LABELS["interactions"]
+    # do_intersect warns "Unhandled switch case:0" for every pair without a cached separating plane
+    # (sep_plane[0] == 0, most new pairs) and then runs its regular test: tens of thousands of lines
+    # of noise in a run. YADE's levels are per file: its two other warnings (a failed linear solve,
+    # a failed line-plane intersection) go too; the contact law's own stay.
+    log.setLevel("Polyhedra_support.cpp", log.ERROR)
     return [
         ForceResetter(),
         InsertionSortCollider([Bo1_Polyhedra_Aabb()], verletDist=verlet_dist, label=ENGINE_LABELS["collider"]),
