@@ -270,3 +270,16 @@ def test_engines_labels_energy_and_time_steps_follow_fdem(ph, scene):
     assert e["total"] == e["kinetic"] + e["contact"] + e["gravity"]
     # the protocol's forces: the contact force of the base is the resultant, gravity apart
     assert block.contact_force() == pytest.approx(block.resultant_force(), rel=1e-12, abs=1e-12)
+
+
+def test_no_unhandled_switch_case_warnings(tmp_path):
+    """Polyhedra_support.cpp warns 'Unhandled switch case:0' for every pair it meets without a cached
+    separating plane (benign: its regular test follows); fdem.polyhedra.engines silences that file."""
+    import os
+    import subprocess
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    code = "import fdem\nfrom fdem.cases import shear_defect\nshear_defect.build('polyhedra')\nfdem.run(200)\nprint('ran')\n"
+    run = subprocess.run([os.path.join(repo, "scripts", "yade-fdem"), "--python", "-c", code], capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0 and run.stdout.split()[-1] == "ran", run.stderr[-2000:]
+    assert "Unhandled switch case" not in run.stdout + run.stderr  # 2 such lines in 200 steps without the level

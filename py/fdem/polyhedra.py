@@ -17,7 +17,7 @@ Typical use, inside ``scripts/yade-fdem --python script.py`` (one OpenMP thread)
 
     import fdem
     from fdem import polyhedra as ph
-    from yade import O, log
+    from yade import O
     mat = ph.material(young=30e9, poisson=0.25, density=2700, normal_penalty=90e9,
                       penalty_length=fdem.mesh.rectangle(0.01, 0.01, 0.001, pattern="cross"))
     a = ph.add_prism([(0, 0), (0.01, 0), (0.01, 0.01), (0, 0.01)], mat, velocity=(0.5, 0))
@@ -34,7 +34,7 @@ import math
 import warnings
 
 import numpy as np
-from yade import O
+from yade import O, log
 from yade.wrapper import (Body, Bo1_Polyhedra_Aabb, ForceResetter, Ig2_Polyhedra_Polyhedra_PolyhedraGeom,
                           InsertionSortCollider, InteractionLoop, Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys,
                           Law2_PolyhedraGeom_PolyhedraPhys_Volumetric, NewtonIntegrator, Polyhedra, PolyhedraMat)
