@@ -256,3 +256,28 @@ def test_grid_and_sphere_scenes(scene):
     assert info["spheres"] == 6 and len(scene.bodies) == 6 + 3  # and the three walls
     grid.build_sphere_plane(9, 1e-4, 1e-6, 0.2)
     assert len(scene.bodies) == 9 and scene.dt == 1e-6 and fdem.engine("collider").verletDist == 1e-4
+
+
+def test_save_figure_records_labels_and_legends_over_data(tmp_path):
+    """figures.json, which tests/test_paper_quick.py checks for every paper figure: an unlabelled
+    axis shows as '', a legend over a curve counts its hidden points, one beside the frame none."""
+    plt = harness.pyplot()
+    fig, ax = plt.subplots(1, 3, figsize=(9, 3))
+    x = np.linspace(0, 1, 200)
+    for a in ax:
+        a.plot(x, 0.5 + 0 * x, label="flat")  # through the middle, where loc='center' puts the legend
+    ax[0].set(xlabel="t [s]", ylabel="F [N/m]")
+    ax[0].legend(loc="center")
+    ax[1].set(xlabel="t [s]")
+    twin = ax[1].twinx()
+    twin.set_ylabel("depth [m]")
+    ax[2].set(xlabel="t [s]", ylabel="F [N/m]")
+    harness.legend_outside(ax[2])
+    fig.colorbar(ax[0].scatter([0.5], [0.5], c=[1.0]), ax=ax[0])
+    harness.save_figure(fig, str(tmp_path), "probe")
+    with open(tmp_path / "figures.json") as f:
+        axes = json.load(f)["probe"]
+    assert len(axes) == 4  # the colorbar is not a plotting axes
+    assert axes[0]["legend_covers"] > 100 and axes[2]["legend_covers"] == 0
+    assert (axes[1]["xlabel"], axes[1]["ylabel"]) == ("t [s]", "")
+    assert (axes[3]["xlabel"], axes[3]["ylabel"]) == ("t [s]", "depth [m]")  # the twin: x label of its sibling

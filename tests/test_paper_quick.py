@@ -2,6 +2,7 @@
 import json
 import math
 import os
+import re
 import subprocess
 
 import pytest
@@ -29,8 +30,33 @@ def quick_metrics(name, tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     assert any(f.endswith(".png") for f in os.listdir(out)), "the script must write its figure"
+    check_figures(out)
     with open(out / "metrics.json") as f:
         return json.load(f)
+
+
+def readme_numbers(pattern):
+    """The numbers the README quotes where ``pattern`` (a regex with one group per number) matches
+    it: the quick runs below check them, so that the README cannot go stale."""
+    with open(os.path.join(REPO, "README.md")) as f:
+        found = re.search(pattern, f.read())
+    assert found, f"README.md no longer has {pattern!r}: update the test with the README"
+    return [float(g) for g in found.groups()]
+
+
+def check_figures(out):
+    """Every figure the script wrote (fdem.harness.save_figure records its axes in figures.json):
+    each plotting axes has an x and a y label, and its legend hides no data point."""
+    with open(out / "figures.json") as f:
+        figures = json.load(f)
+    pngs = {f[:-4] for f in os.listdir(out) if f.endswith(".png")}
+    assert set(figures) == pngs, "every PNG must come from fdem.harness.save_figure"
+    for name, axes in figures.items():
+        assert axes, f"{name}: no plotting axes"
+        for k, ax in enumerate(axes):
+            where = f"{name}, axes {k} ({ax['title']!r})"
+            assert ax["xlabel"].strip() and ax["ylabel"].strip(), f"{where}: unlabelled axis"
+            assert ax["legend_covers"] == 0, f"{where}: its legend hides {ax['legend_covers']} data points"
 
 
 def test_elastic_bar(tmp_path):
@@ -152,6 +178,10 @@ def test_vaiont_4_2(tmp_path):
     # with t: O(dt^2) integration error plus the stiff contacts' round-off)
     assert m["ledger_drift_rel"] < 1e-4
     assert m["friction_work"] > 0.2 * m["released_potential"]  # friction takes a large share (measured 0.45)
+    quoted = readme_numbers(r"quick, (\d+) triangles, ([\d.]+) s: drift (\d\.\de-\d) of the released potential, "
+                            r"friction work ([\d.]+) of it; the deepest rock node ([\d.]+) m into the base")
+    assert quoted == [m["triangles"], m["duration"], float(f"{m['ledger_drift_rel']:.1e}"),
+                      round(m["friction_work"] / m["released_potential"], 2), round(m["base_penetration_series_max"], 2)]
     for name, mp in m["mp_speed"].items():
         v = mp["v"]
         assert all(map(math.isfinite, v)), name
@@ -187,6 +217,11 @@ def test_uniaxial_compression_3_6(tmp_path):
         assert r["broken_at_peak"] > 0 and r["broken_at_end"] > r["broken_at_peak"]  # cracks form and grow
         assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r
     assert m["r_effi"]["10"] > 0 and m["r_effi_cpu"]["10"] > 0
+    ec, mz = (next(r for r in m["runs"] if r["model"] == k) for k in ("energy/paper", "munjiza"))
+    quoted = readme_numbers(r"quick, L/h = 10, 0\.5 m/s, dt 6e-8 s: ([\d.]+) MPa energy-conserving, ([\d.]+) Munjiza, "
+                            r"at ([\d.]+) %")
+    assert quoted == [round(ec["peak_stress"] / 1e6, 1), round(mz["peak_stress"] / 1e6, 1), round(100 * ec["peak_strain"], 2)]
+    assert readme_numbers(r"ledger (\de-\d) of the boundary work") == [float(f"{ec['ledger_drift'] / ec['boundary_work']:.0e}")]
 
 
 def test_uniaxial_compression_refuses_bad_ratios(tmp_path):
@@ -208,3 +243,5 @@ def test_brazilian_disc(tmp_path):
         assert BRAZILIAN_BAND[0] < r["sigma_t_over_f_t"] < BRAZILIAN_BAND[1], r
         assert r["broken_at_end"] > 0 and r["central_cracks"] > 0.5 * r["broken_at_end"], r
         assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r
+    quoted = readme_numbers(r"quick, D/h = 12 and 20: ([\d.]+) and ([\d.]+) MPa")
+    assert quoted == [round(r["sigma_t"] / 1e6, 2) for r in sorted(m["runs"], key=lambda r: r["D_over_h"])]

@@ -11,7 +11,6 @@
   and the other joints the load).
 """
 import json
-import math
 
 import numpy as np
 from yade import O

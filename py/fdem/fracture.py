@@ -206,7 +206,7 @@ def joints_engine():
     for e in O.engines:
         if isinstance(e, FDemJoints):
             return e
-    raise RuntimeError("no FDemJoints engine in O.engines: build the engines with fdem.engines() after adding fracturable bodies")
+    raise RuntimeError("no FDemJoints engine in O.engines: build them with O.engines = fdem.engines(...)")
 
 
 def time_step_bounds():

@@ -11,7 +11,8 @@ def velocity_field(ax, bodies=None, vmax=None, cmap="jet", **kw):
     """Draw every triangle of ``bodies`` (:class:`fdem.DiscreteBody` list; None: the whole scene)
     on the matplotlib axes ``ax``, filled by the magnitude of the mean velocity of its three nodes
     [m/s], on the colour scale [0, ``vmax``] (None: the largest of this picture; give one ``vmax`` to
-    pictures that share a colour bar). Returns the PolyCollection: ``fig.colorbar(it, ax=axes)``."""
+    pictures that share a colour bar); labels the axes x, y [m]. Returns the PolyCollection:
+    ``fig.colorbar(it, ax=axes)``."""
     from matplotlib.collections import PolyCollection
 
     snap = _snapshot.take(bodies)
@@ -23,5 +24,6 @@ def velocity_field(ax, bodies=None, vmax=None, cmap="jet", **kw):
     polygons.set_clim(0.0, top)
     ax.add_collection(polygons)
     ax.set_aspect("equal")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.autoscale_view()
     return polygons

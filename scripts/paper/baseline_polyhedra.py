@@ -345,7 +345,7 @@ def plot(c, runs, out):
         ax[0, 1].plot(tc, (c["kinetic"][w] + c["flat"][w]) * 1e6, "s-", ms=3, label="kinetic + kn L d^2/2")
         ax[0, 1].plot(tc, (c["kinetic"][w] + c["stock"][w]) * 1e6, "^-", ms=3, label="kinetic + stock F^2/(2 kn)")
     ax[0, 1].set(xlabel="t from first contact [us]", ylabel="energy [uJ/m]", title="3.1 energy during the contact")
-    ax[0, 1].legend(fontsize=8)
+    harness.legend_outside(ax[0, 1], fontsize=7)
     for v, style in (("soft", "-"), ("paper", ":")):
         for mu in KINEMATIC_MU:
             r = runs[(v, mu)]
@@ -362,12 +362,16 @@ def plot(c, runs, out):
     for mu in FORCE_MU:
         r = runs[("soft", mu)]
         fn_a, fs_a = analytical_forces(mu, r["mass"])
-        line, = ax[1, 1].plot(r["t"] * 1e3, r["fn"], lw=0.7, label=f"F_n, mu = {mu}")
-        ax[1, 1].plot(r["t"] * 1e3, r["fs"], lw=0.7, label=f"F_s, mu = {mu}")
-        ax[1, 1].axhline(fs_a, color="r", ls="--", lw=0.8)
-    ax[1, 1].axhline(fn_a, color="k", ls="--", lw=0.8, label="Eqs. 35-36")
+        line, = ax[1, 1].plot(r["t"] * 1e3, r["fn"], lw=0.7, zorder=3, label=f"F_n, mu = {mu}")
+        # a sticking block's shear force oscillates over a band: translucent and underneath, so that
+        # the other curves show through it
+        band = np.std(r["fs"]) > 0.1 * abs(np.mean(r["fs"]))
+        ax[1, 1].plot(r["t"] * 1e3, r["fs"], lw=0.7, alpha=0.35 if band else 1.0, zorder=1 if band else 3,
+                      label=f"F_s, mu = {mu}")
+        ax[1, 1].axhline(fs_a, color="r", ls="--", lw=0.8, zorder=2)
+    ax[1, 1].axhline(fn_a, color="k", ls="--", lw=0.8, zorder=2, label="Eqs. 35-36")
     ax[1, 1].set(xlabel="t [ms]", ylabel="contact force [N/m]", title="3.2 contact forces, soft kn")
-    ax[1, 1].legend(fontsize=7)
+    harness.legend_outside(ax[1, 1], fontsize=7)
     for mu in FORCE_MU:
         r = runs[("paper", mu)]
         ax[1, 2].semilogy(r["t"] * 1e3, np.maximum(r["fn"], 1e-3), lw=0.5, label=f"F_n, mu = {mu}")
@@ -375,7 +379,7 @@ def plot(c, runs, out):
     ax[1, 2].set(xlabel="t [ms]", ylabel="F_n [N/m] (1e-3: no contact)",
                  title=f"3.2 paper kn: flickering contact (every {max(1, runs[('paper', 0.2)]['steps'] // 3000)} "
                        f"steps)")
-    ax[1, 2].legend(fontsize=7)
+    harness.legend_outside(ax[1, 2], fontsize=7)
     harness.save_figure(fig, out, "baseline_polyhedra", dpi=110)
 
 

@@ -83,13 +83,13 @@ def plot(run, out):
     ax[0].legend()
     ax[1].semilogy(t, np.maximum(run["dp"], 1e-20))
     ax[1].axhline(collision.PAPER_MOMENTUM_ERROR, color="r", ls="--", label="paper's max error")
-    ax[1].set(xlabel="t [ms]", ylabel="|p(t) - p0|", title="Momentum error")
+    ax[1].set(xlabel="t [ms]", ylabel="|p(t) - p0| [kg m/s per m]", title="Momentum error")
     ax[1].legend()
     for k in ("kinetic", "strain", "contact", "dissipated"):
         ax[2].plot(t, run[k] * 1e6, label=k)
     ax[2].plot(t, (run["total"] + run["dissipated"]) * 1e6, "k--", label="total + dissipated")
     ax[2].set(xlabel="t [ms]", ylabel="energy [uJ/m]", title="Energy ledger")
-    ax[2].legend()
+    harness.legend_outside(ax[2])
     harness.save_figure(fig, out, "block_collision")
 
 

@@ -94,7 +94,7 @@ def main():
         tri = np.arange(len(r["nodes"])).reshape(-1, 3)
         a.triplot(r["nodes"][:, 0] * 1e3, r["nodes"][:, 1] * 1e3, tri, color="0.8", lw=0.3)
         a.add_collection(LineCollection([c["nodes"][:2] * 1e3 for c in r["cracks"]], colors="r", linewidths=1.2))
-        a.set(aspect="equal", title=f"D/h = {r['D_over_h']}: {len(r['cracks'])} broken", xlabel="x [mm]")
+        a.set(aspect="equal", title=f"D/h = {r['D_over_h']}: {len(r['cracks'])} broken", xlabel="x [mm]", ylabel="y [mm]")
     harness.save_figure(fig, args.out, "brazilian_disc")
 
 

@@ -107,11 +107,11 @@ def plot(run, T, dts, drifts, out):
     ax[0].plot(t * 1e6, run["u_end"] * 1e6, label="FDEM")
     ax[0].plot(t * 1e6, case.end_displacement(t) * 1e6, "k--", label="analytical")
     ax[0].set(xlabel="t [us]", ylabel="u(L) [um]", title="End displacement")
-    ax[0].legend()
+    harness.legend_outside(ax[0])
     for k in ("kinetic", "strain", "total"):
         ax[1].plot(t * 1e6, run[k] * 1e3, label=k)
     ax[1].set(xlabel="t [us]", ylabel="energy [mJ/m]", title="Energy ledger")
-    ax[1].legend()
+    harness.legend_outside(ax[1])
     ax[2].loglog(dts, drifts, "o-", label="measured")
     ax[2].loglog(dts, drifts[0] * (dts / dts[0]) ** 2, "k--", label="dt^2")
     ax[2].set(xlabel="dt [s]", ylabel="max |dE|/E0", title="Energy drift")

@@ -252,10 +252,12 @@ def plot(runs, cases, x_start, out):
         ax2.set_ylabel("F_n, Munjiza [MN/m]", color="tab:red")
         ax.set_ylim(0, None)
         ax2.set_ylim(0, None)
-        if c == cases[0]:
+        if c == cases[0]:  # the legend in headroom above the curves
+            for a in (ax, ax2):
+                a.set_ylim(0, 1.5 * a.get_ylim()[1])
             h1, l1 = ax.get_legend_handles_labels()
             h2, l2 = ax2.get_legend_handles_labels()
-            ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
+            ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper center", ncol=2)
     for ax in axes.ravel()[len(cases):]:
         ax.axis("off")
     harness.save_figure(fig, out, "mesh_sensitivity")
@@ -268,6 +270,7 @@ def plot(runs, cases, x_start, out):
         case.block1_mesh(x_start).plot(a, color="tab:red", lw=0.8)
         a.set_xlim(-1e-3, case.W2 + 1e-3)
         a.set_title(f"Case-{c} ({'/'.join(map(str, case.CASES[c]))} mm): {len(mesh2)} + 4 triangles", fontsize=9)
+        a.set(xlabel="x [m]", ylabel="y [m]")
     a = ax[-1]
     for h, col in zip(case.STRUCTURED, ("tab:blue", "tab:orange")):
         for k, ls in ((0, "-"), (1, "--")):

@@ -81,14 +81,13 @@ def main():
         duration, mesh, frictions, times = rock_mass.DURATION, 1.0, rock_mass.FRICTIONS, rock_mass.SNAPSHOTS
     plt = harness.pyplot()
     vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
-    fig, axes = plt.subplots(len(frictions), len(times), figsize=(3 * len(times), 4 * len(frictions)), squeeze=False)
+    fig, axes = plt.subplots(len(frictions), len(times), figsize=(3 * len(times), 4 * len(frictions)), squeeze=False,
+                             constrained_layout=True)
     runs = [simulate(mu, duration, mesh, times, axes[i], vmax,
                      paraview=os.path.join(args.out, "paraview") if args.paraview else None)
             for i, mu in enumerate(frictions)]
     fig.colorbar(runs[0]["snapshots"][0], ax=axes, label="velocity [m/s] (scale: g t)")
-    fig.savefig(os.path.join(args.out, "rock_mass_snapshots.png"), dpi=100)
-    plt.close(fig)
-    print(f"wrote {os.path.join(args.out, 'rock_mass_snapshots.png')}")
+    harness.save_figure(fig, args.out, "rock_mass_snapshots", dpi=100, tight=False)
     base = runs[0]
     cases, rows = {}, []
     for r in runs:

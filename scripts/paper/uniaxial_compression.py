@@ -8,6 +8,13 @@ energy-conserving contact for L/h = 10, 20, 30, 50, 70 (paper: ~1.8 at L/h = 70)
 ratio of the stepping thread's CPU time (which the other processes of a shared machine do not
 inflate), with each engine's share of the step (O.timingEnabled); the energy ledger E + D - W_boundary.
 
+The curve starts with a flat ~2.5 MPa up to 0.04 % strain (--quick): the plates' impact, not the
+rock. Plates that start at v against the specimen at rest send a compression wave of stress
+~rho c v into it (c = sqrt((lambda + 2 mu)/rho) = 2500 m/s: 3.0 MPa at 0.5 m/s; measured 2.5-2.8 MPa),
+and each plate feels its own wave alone until the other plate's arrives, H/c = 40 us later, at
+the nominal strain 2 v / c = 0.04 %; the stress then climbs in steps of that period. It scales
+with v (measured 0.25-0.28 MPa up to 0.004 % at the paper's 0.05 m/s).
+
 --quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
 recommended step of fdem.time_steps() at that mesh, 7.7e-8 s). The full mode runs every L/h at the
@@ -192,7 +199,7 @@ def plot(runs, series, ucs, out):
             a.triplot(r["nodes"][:, 0] * 1e3, r["nodes"][:, 1] * 1e3, r["tri"], color="0.8", lw=0.3)
             lines = [seg * 1e3 for seg in crack_lines(r, it)]
             a.add_collection(LineCollection(lines, colors="r", linewidths=1.2))
-            a.set(aspect="equal", title=f"{name} {when}\n({len(lines)} broken)", xlabel="x [mm]")
+            a.set(aspect="equal", title=f"{name} {when}\n({len(lines)} broken)", xlabel="x [mm]", ylabel="y [mm]")
     harness.save_figure(fig, out, "uniaxial_cracks")
     if len(series) > 1:
         fig, ax = plt.subplots(figsize=(5, 4))

@@ -19,7 +19,6 @@ from the first timed steps, before going on.
 Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR]
 """
 import math
-import os
 
 import numpy as np
 
@@ -188,10 +187,7 @@ def main():
         s.set_clim(0.0, vmax)
     fig.colorbar(r["snapshots"][0], ax=axes, label="velocity [m/s]")
     fig.suptitle("Vaiont: velocity (Fig. 18)" + (" -- quick: snapshot times scaled to the run" if args.quick else ""))
-    path = os.path.join(args.out, "vaiont_snapshots.png")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    print(f"wrote {path}")
+    harness.save_figure(fig, args.out, "vaiont_snapshots", dpi=100, tight=False)
 
     t = r["t"]
     peak = {name: float(r[name].max()) for name in r["monitors"]}
@@ -294,7 +290,7 @@ def plot(r, out):
         ax.fill(ring[:, 0], ring[:, 1], color="tab:orange", alpha=0.5, lw=0.8, ec="tab:red",
                 label=f"slide mass at t = {r['t'][-1]:.3g} s" if k == 0 else None)
     ax.set(xlabel="x [m]", ylabel="y [m]", aspect="equal",
-           title="Deposit against the pre-slide profile (no numeric post-slide profile known)")
+           title=f"Slide mass at t = {r['t'][-1]:.3g} s against the pre-slide profile (no numeric post-slide profile known)")
     ax.legend(fontsize=8)
     harness.save_figure(fig, out, "vaiont_deposit")
 

@@ -118,15 +118,76 @@ def write_metrics(out, metrics):
     return path
 
 
-def save_figure(fig, out, name, dpi=120):
-    """Lay out ``fig``, write it as OUT/NAME.png, close it and say so; returns the path."""
+def save_figure(fig, out, name, dpi=120, tight=True):
+    """Lay out ``fig`` (``tight``: matplotlib's tight layout; False for a figure with a colorbar
+    over several axes, which it cannot place), write it as OUT/NAME.png, record its axes in
+    OUT/figures.json (:func:`figure_axes`, which tests/test_paper_quick.py checks), close it and
+    say so; returns the path."""
     import matplotlib.pyplot as plt
-    fig.tight_layout()
+    if tight:
+        fig.tight_layout()
     path = os.path.join(out, name + ".png")
     fig.savefig(path, dpi=dpi)
+    record = os.path.join(out, "figures.json")
+    try:
+        with open(record) as f:
+            figures = json.load(f)
+    except FileNotFoundError:
+        figures = {}
+    figures[name] = figure_axes(fig)
+    write_json(record, figures)
     plt.close(fig)
     print(f"wrote {path}")
     return path
+
+
+def legend_outside(ax, **kw):
+    """``ax``'s legend to the right of its frame, where it can hide no data (for curves that fill
+    the whole frame)."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kw)
+
+
+def _drawn_points(line):
+    """Display coordinates of a line's points, and of 7 more on each segment it draws."""
+    import numpy as np
+    p = line.get_transform().transform(np.column_stack(line.get_data()).astype(float))
+    if line.get_linestyle() in ("None", "", " ") or len(p) < 2:
+        return p
+    t = np.linspace(0.0, 1.0, 9)[:-1, None]
+    return np.concatenate([(p[:-1, None] + t * (p[1:] - p[:-1])[:, None]).reshape(-1, 2), p[-1:]])
+
+
+def _shared_label(ax, which):
+    """``ax``'s x or y label, else that of an axes sharing that axis with it (a twin, stacked
+    panels with one label at the bottom)."""
+    group = ax.get_shared_x_axes() if which == "x" else ax.get_shared_y_axes()
+    labels = [getattr(a, f"get_{which}label")() for a in [ax, *group.get_siblings(ax)]]
+    return next((label for label in labels if label), "")
+
+
+def figure_axes(fig):
+    """Per plotting axes of a drawn ``fig`` (colorbars and axes turned off excluded): its
+    ``xlabel``, ``ylabel`` (or those of axes sharing it), ``title`` and ``legend_covers``, the number
+    of data points of its lines (and points along their segments) and scatter collections that its
+    legend's box hides."""
+    import numpy as np
+    from matplotlib.collections import PathCollection
+    renderer = fig.canvas.get_renderer()
+    out = []
+    for ax in fig.axes:
+        if not ax.axison or ax.get_label() == "<colorbar>":
+            continue
+        legend, covered = ax.get_legend(), 0
+        if legend is not None:
+            box = legend.get_window_extent(renderer)
+            xy = [_drawn_points(line) for line in ax.get_lines()]
+            xy += [c.get_offset_transform().transform(c.get_offsets()) for c in ax.collections
+                   if isinstance(c, PathCollection)]  # scatter points
+            for p in xy:
+                covered += int(np.sum((p[:, 0] > box.x0) & (p[:, 0] < box.x1) & (p[:, 1] > box.y0) & (p[:, 1] < box.y1)))
+        out.append({"xlabel": _shared_label(ax, "x"), "ylabel": _shared_label(ax, "y"), "title": ax.get_title(),
+                    "legend_covers": covered})
+    return out
 
 
 def pyplot():
