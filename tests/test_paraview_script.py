@@ -66,3 +66,81 @@ def test_a_file_that_is_not_a_collection_is_named(tmp_path, script):
     empty.write_text('<?xml version="1.0"?><VTKFile type="Collection"><Collection/></VTKFile>')
     with pytest.raises(ValueError, match="e.pvd has no data set of part 0"):
         script["element_collection"](str(empty))
+
+
+# A stand-in for paraview.simple that holds the script to the documented API of ParaView 5.11's
+# proxies: a single-valued property takes one number or string, never a list (the error the script
+# met without --time: "This property requires 1 values"), WindowLocation one of 5.11's names.
+FAKE_SIMPLE = '''
+import json, os, sys
+CALLS = []
+SINGLE = {"AnimationTime", "Title", "ComponentTitle", "Orientation", "WindowLocation", "ScalarBarLength",
+          "InteractionMode"}
+LOCATIONS = {"Any Location", "Lower Left Corner", "Lower Right Corner", "Lower Center", "Upper Left Corner",
+             "Upper Right Corner", "Upper Center"}
+
+class VectorProperty:  # what a multi-valued property reads as: a sequence, not a list
+    def __init__(self, values):
+        self._values = list(values)
+    def __len__(self):
+        return len(self._values)
+    def __getitem__(self, i):
+        return self._values[i]
+
+class Proxy:
+    def __init__(self, name):
+        object.__setattr__(self, "_name", name)
+    def __setattr__(self, key, value):
+        if key in SINGLE and not isinstance(value, (int, float, str)):
+            raise ValueError(f"{self._name}.{key}: This property requires 1 values.")
+        if key == "WindowLocation" and value not in LOCATIONS:
+            raise ValueError(f"{self._name}.WindowLocation = {value!r} is not a ParaView 5.11 location")
+        CALLS.append((self._name + "." + key, value))
+        object.__setattr__(self, key, value)
+    def __getattr__(self, key):
+        if key == "TimestepValues":
+            return VectorProperty([0.5])
+        return lambda *a, **k: CALLS.append((self._name + "." + key + "()", [repr(x) for x in a]))
+
+def PVDReader(FileName):
+    CALLS.append(("PVDReader", FileName))
+    return Proxy("reader")
+def _make(name):
+    return lambda *a, **k: Proxy(name)
+GetActiveViewOrCreate, Show, GetColorTransferFunction = _make("view"), _make("display"), _make("lut")
+GetScalarBar, GetAnimationScene = _make("bar"), _make("scene")
+def ColorBy(display, value):
+    CALLS.append(("ColorBy", list(value)))
+def SaveScreenshot(path, view, ImageResolution):
+    open(path, "w").write("png")
+    json.dump(CALLS, open(path + ".calls.json", "w"))
+def Interact(view):
+    raise AssertionError("--png must not open a window")
+'''
+
+
+def test_main_with_defaults_against_the_paraview_api(tmp_path, script):
+    """``pvbatch velocity.py RUN.pvd --png OUT.png`` with no --time: the last step, by
+    AnimationScene.GoToLast (no TimestepValues arithmetic), the colour bar titled with its unit."""
+    import subprocess
+    import sys
+    (tmp_path / "paraview").mkdir()
+    (tmp_path / "paraview" / "__init__.py").write_text("")
+    (tmp_path / "paraview" / "simple.py").write_text(FAKE_SIMPLE)
+    pvd = tmp_path / "run.pvd"
+    pvd.write_text('<?xml version="1.0"?><VTKFile type="Collection"><Collection>'
+                   '<DataSet timestep="0.5" part="0" file="a.vtu"/><DataSet timestep="0.5" part="1" file="b.vtu"/>'
+                   '</Collection></VTKFile>')
+    png = tmp_path / "out.png"
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    subprocess.run([sys.executable, SCRIPT, str(pvd), "--png", str(png)], check=True, env=env, timeout=60)
+    import json
+    calls = json.loads((tmp_path / "out.png.calls.json").read_text())
+    names = [c[0] for c in calls]
+    assert "scene.GoToLast()" in names and "scene.AnimationTime" not in names
+    assert ["bar.Title", "velocity magnitude [m/s]"] in calls and ["bar.WindowLocation", "Lower Center"] in calls
+    assert ["ColorBy", ["POINTS", script["VELOCITY"], "Magnitude"]] in calls
+    subprocess.run([sys.executable, SCRIPT, str(pvd), "--png", str(png), "--time", "0.5"], check=True, env=env,
+                   timeout=60)
+    calls = json.loads((tmp_path / "out.png.calls.json").read_text())
+    assert ["scene.AnimationTime", 0.5] in calls
