@@ -89,22 +89,29 @@ def _moves(body):
                if isinstance(b.shape, FDemTriangle) and b.shape.discreteBody == body for n in b.shape.nodes)
 
 
-def _check_counts(triangles, joints):
-    """RuntimeError if triangles of a discrete body that moves, or joints, were removed since the last run."""
-    now = {"triangles": {str(k): n for k, n in triangles.items()}, "joints": joints}
+def _counts():
+    """({discrete body index: triangles}, joint bodies) of the scene, as the last run left them
+    unless bodies were added or erased since (O.bodies' length; its useRedirection, which YADE sets
+    on the first erase); then scanned again, RuntimeError if triangles of a moving body or joints
+    were removed."""
     try:
         before = json.loads(O.tags[_COUNTS_TAG])
     except KeyError:
-        before = {"triangles": {}, "joints": 0}
-    lost = [f"discrete body {k}: triangles {n} -> {now['triangles'].get(k, 0)}"
-            for k, n in before["triangles"].items() if now["triangles"].get(k, 0) < n and _moves(int(k))]
+        before = {"bodies": -1, "triangles": {}, "joints": 0}
+    if before["bodies"] == len(O.bodies) and not O.bodies.useRedirection:
+        return {int(k): n for k, n in before["triangles"].items()}, before["joints"]
+    triangles, joints = _scan()
+    lost = [f"discrete body {k}: triangles {n} -> {triangles.get(int(k), 0)}"
+            for k, n in before["triangles"].items() if triangles.get(int(k), 0) < n and _moves(int(k))]
     if joints < before["joints"]:
         lost.append(f"joints {before['joints']} -> {joints}")
     if lost:
         raise RuntimeError(f"fdem.run: bodies were removed since the last run ({'; '.join(lost)}): the nodes keep the "
                            "mass lumped from removed triangles, and removed joints take their load and energy with "
                            "them. Build the scene again without them (O.reset()), or let joints break through their law")
-    O.tags[_COUNTS_TAG] = json.dumps(now)
+    O.tags[_COUNTS_TAG] = json.dumps({"bodies": len(O.bodies), "triangles": {str(k): n for k, n in triangles.items()},
+                                      "joints": joints})
+    return triangles, joints
 
 
 def _position(engines, cls):
@@ -251,12 +258,11 @@ def allow_initial_overlap():
 def check():
     """RuntimeError naming what is wrong with the scene, its engines or its initial state; see the
     module docstring. The overlap check runs before the first step only."""
-    triangles, joints = _scan()
+    triangles, joints = _counts()
     _check_engines(bool(triangles), bool(joints))
     if not triangles:
         return
     _check_materials()
-    _check_counts(triangles, joints)
     first = O.iter == 0 and not any(isinstance(e, FDemElasticity) and e.firstStepDone for e in O.engines)
     if first and _OVERLAP_TAG not in O.tags.keys():
         _check_initial_overlap()
