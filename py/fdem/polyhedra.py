@@ -34,7 +34,7 @@ import math
 import warnings
 
 import numpy as np
-from yade import O
+from yade import O, log
 from yade.wrapper import (Body, Bo1_Polyhedra_Aabb, ForceResetter, Ig2_Polyhedra_Polyhedra_PolyhedraGeom,
                           InsertionSortCollider, InteractionLoop, Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys,
                           Law2_PolyhedraGeom_PolyhedraPhys_Volumetric, NewtonIntegrator, Polyhedra, PolyhedraMat)
@@ -505,6 +505,11 @@ def engines(gravity=(0.0, 0.0), dt=None, verlet_dist=None, track_energy=True, vo
                                                                          traceEnergy=bool(track_energy),
                                                                          label=ENGINE_LABELS["contact_law"])])
     loop.label = ENGINE_LABELS["interactions"]
+    # do_intersect warns "Unhandled switch case:0" for every pair without a cached separating plane
+    # (sep_plane[0] == 0, most new pairs) and then runs its regular test: tens of thousands of lines
+    # of noise in a run. YADE's levels are per file: its two other warnings (a failed linear solve,
+    # a failed line-plane intersection) go too; the contact law's own stay.
+    log.setLevel("Polyhedra_support.cpp", log.ERROR)
     return [
         ForceResetter(),
         InsertionSortCollider([Bo1_Polyhedra_Aabb()], verletDist=verlet_dist, label=ENGINE_LABELS["collider"]),
