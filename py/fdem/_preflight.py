@@ -222,6 +222,10 @@ def initial_overlaps():
     x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
     owner = np.array([b.shape.discreteBody for b in tris])
     ids = np.array([b.id for b in tris])
+    finite = np.isfinite(x).all(axis=(1, 2))  # a non-finite node stops the first step, naming its element
+    x, owner, ids = x[finite], owner[finite], ids[finite]
+    if not len(ids):
+        return empty
     i, j = _candidate_pairs(x.min(axis=1), x.max(axis=1), owner)
     if not len(i):
         return empty
@@ -263,14 +267,16 @@ def check():
     module docstring. The overlap check runs before the first step only."""
     triangles, joints = _counts()
     _check_engines(bool(triangles), bool(joints))
-    meshes = any(isinstance(b.shape, FDemMesh) for b in O.bodies)
-    if meshes and not any(isinstance(e, FDemMeshStep) for e in O.engines):
-        raise RuntimeError("fdem.run: the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep, so they "
-                           "would not move: build the engines with O.engines = fdem.engines(...) after adding every body")
-    if meshes:
-        _check_materials()
-    if not triangles:
-        return
+    mesh_step = any(isinstance(e, FDemMeshStep) for e in O.engines)
+    if not triangles or not mesh_step:  # a scan of the bodies only where it can find something
+        meshes = any(isinstance(b.shape, FDemMesh) for b in O.bodies)
+        if meshes and not mesh_step:
+            raise RuntimeError("fdem.run: the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep, so "
+                               "they would not move: build the engines with O.engines = fdem.engines(...) after adding every body")
+        if not triangles:
+            if meshes:
+                _check_materials()
+            return
     _check_materials()
     first = O.iter == 0 and not any(isinstance(e, FDemElasticity) and e.firstStepDone for e in O.engines)
     if first and _OVERLAP_TAG not in O.tags.keys():
