@@ -15,8 +15,11 @@ from scipy.integrate import quad
 import _fdem_kernels as K
 from kernel_helpers import assert_printed, cross, rot
 
-# Table 2 of the paper.
+# Table 2 of the paper; the contact's friction and tangential penalty of fdem.cases.uniaxial's sample,
+# which the joint's slider takes where a test passes them (FRICTION).
 FT, C, PHI, GI, GII, PF = 2e6, 18e6, math.radians(30), 8.0, 60.0, 125e9
+MU, PS = 0.7, 62.5e9
+FRICTION = dict(friction=MU, friction_penalty=PS)
 H_NOTES_D = 1e-3  # algorithms.md D
 H_TABLE2 = 0.714e-3  # fracture.md 2 (50 mm / 70, as printed)
 
@@ -53,18 +56,19 @@ IZ = quad(z_ref, 0, 1, epsabs=1e-14, epsrel=1e-14, limit=200)[0]
 
 def limits_ref(h, o, softening="codes", pf=PF, ft=FT, c=C, phi=PHI, gI=GI, gII=GII):
     k = pf / h
-    sig_c = k * o if o < 0 else 0.0
-    fs = c - sig_c * math.tan(phi)
+    fs = c  # the cohesive part's strength: the compression acts through the slider (reference_law)
     op, sp = 2 * h * ft / pf, 2 * h * fs / pf
     if softening == "codes":
         ot, st_ = max(3 * gI / ft, 2 * op), max(3 * gII / fs, 2 * sp)
     else:
         ot, st_ = gI / (IZ * ft), gII / (IZ * fs)
-    return dict(fs=fs, op=op, sp=sp, ot=ot, st=st_, k=k)
+    return dict(fs=fs, op=op, sp=sp, ot=ot, st=st_, k=k, compression=max(0.0, -k * o))
 
 
-def reference_law(h, o, s, softening="codes", pf=PF):
-    """(sigma, tau, D) of the notes' envelope at (o, s), virgin point."""
+def reference_law(h, o, s, softening="codes", pf=PF, mu=0.0, ps=0.0):
+    """(sigma, tau, D) of the envelope at (o, s), virgin point: the notes' cohesive law with f_s = c,
+    plus, under compression, the slider from rest, clamp((P_s/h) s, +-mu(z) |sigma|),
+    mu(z) = mu + (tan(phi) - mu) z (doc/notes/fracture.md section 9)."""
     L = limits_ref(h, o, softening, pf)
     D = math.hypot(max(0.0, (o - L["op"]) / L["ot"]), max(0.0, (abs(s) - L["sp"]) / L["st"]))
     z = z_ref(D)
@@ -76,7 +80,9 @@ def reference_law(h, o, s, softening="codes", pf=PF):
         sigma = FT * z
     a = abs(s)
     g = 2 * a / L["sp"] - (a / L["sp"]) ** 2 if a <= L["sp"] else 1.0
-    return sigma, math.copysign(L["fs"] * g * z, s) if s != 0 else 0.0, D
+    cap = (mu + (math.tan(PHI) - mu) * z) * L["compression"]
+    slider = max(-cap, min(cap, ps / h * s))
+    return sigma, (math.copysign(L["fs"] * g * z, s) if s != 0 else 0.0) + slider, D
 
 
 def close(a, b, rel=1e-12, abs_=0.0):
@@ -159,11 +165,14 @@ def test_limits_notes_d_and_table2():
     # The codes' floors 2 o_p, 2 s_p when 3 G/f is shorter.
     l = K.joint_limits(params(fracture_energy_I=1e-6, fracture_energy_II=1e-6), H_TABLE2)
     assert l["softening_opening"] == 2 * l["peak_opening"] and l["softening_slip"] == 2 * l["peak_slip"]
-    # Compression raises f_s = c - sigma tan(phi) and with it s_p; codes keep f_s s_t = 3 G_II.
+    # Compression leaves the cohesive limits where they are (the former law raised f_s = c - sigma tan(phi)
+    # and with it s_p, which made the friction soften with the cohesion); it sets the slider's cap.
     o = -1e-7
-    l = K.joint_limits(params(), H_NOTES_D, o)
-    assert close(l["shear_strength"], C + PF / H_NOTES_D * 1e-7 * math.tan(PHI))
-    assert close(l["shear_strength"] * l["softening_slip"], 3 * GII)
+    l, l0 = K.joint_limits(params(**FRICTION), H_NOTES_D, o), K.joint_limits(params(**FRICTION), H_NOTES_D)
+    assert all(l[key] == l0[key] for key in ("shear_strength", "peak_slip", "softening_slip", "peak_opening", "softening_opening"))
+    assert l["shear_strength"] == C and close(l["shear_strength"] * l["softening_slip"], 3 * GII)
+    assert close(l["compression"], PF / H_NOTES_D * 1e-7) and l0["compression"] == 0
+    assert close(l["friction_stiffness"], PS / H_NOTES_D) and K.joint_limits(params(), H_NOTES_D)["friction_stiffness"] == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -171,7 +180,7 @@ def test_limits_notes_d_and_table2():
 
 
 def law(o, s, h=H_NOTES_D, state=None, softening="codes"):
-    return K.joint_traction(params(softening), h, o, s, state)
+    return K.joint_traction(params(softening, **FRICTION), h, o, s, state)
 
 
 @pytest.mark.parametrize("softening", ["codes", "exact"])
@@ -184,7 +193,7 @@ def test_stress_table(softening):
              (op + 0.8 * ot, sp + 0.8 * st_)]
     for o, s in cases:
         r = law(o, s, softening=softening)
-        sigma, tau, D = reference_law(H_NOTES_D, o, s, softening)
+        sigma, tau, D = reference_law(H_NOTES_D, o, s, softening, mu=MU, ps=PS)
         assert close(r["sigma"], sigma) and close(r["tau"], tau, abs_=1e-12 * C) and close(r["damage"], D, abs_=1e-15), (o, s)
     if softening != "codes":
         return
@@ -192,7 +201,11 @@ def test_stress_table(softening):
     assert_printed([law(op / 2, 0)["sigma"] / 1e6, law(op, 0)["sigma"] / 1e6, law(op + ot / 2, 0)["sigma"] / 1e6], ["1.5", "2.0", "0.60828"])
     assert law(op, 0)["sigma"] == FT  # the peak, exactly
     assert law(op + ot / 2, 0)["damage"] == 0.5
-    assert_printed([law(-1e-7, 0)["sigma"] / 1e6, law(-1e-7, Lc["sp"] / 2)["tau"] / 1e6], ["-12.5", "18.913"])
+    # algorithms.md D prints tau = 18.913 MPa at (-1e-7, s_p/2) for the former law (f_s = c - sigma tan(phi)
+    # = 25.22 MPa, s_p with it); now the cohesive parabola at s_p/2, 0.75 c = 13.5 MPa, plus the slider at its
+    # cap tan(phi) 12.5 MPa = 7.217 MPa (P_s s / h = 9.0 MPa > cap).
+    assert_printed([law(-1e-7, 0)["sigma"] / 1e6, law(-1e-7, Lc["sp"] / 2)["tau"] / 1e6], ["-12.5", "20.717"])
+    assert law(-1e-7, Lc["sp"] / 2)["friction_stress"] == law(-1e-7, Lc["sp"] / 2)["friction_limit"]
     m = law(op + 0.3 * ot, sp + 0.3 * st_)
     assert_printed([m["damage"], m["sigma"] / 1e6, m["tau"] / 1e6], ["0.42426", "0.73168", "6.5852"])
     # The notes print z = 0.36581 there; it is 0.365842 (sigma/f_t and tau/c agree with that).
@@ -203,7 +216,9 @@ def test_stress_table(softening):
     st_failed = K.JointPointState()
     K.joint_point_advance(params(), H_NOTES_D, st_failed, op + 1.1 * ot, 0.0)
     r = law(-1e-8, sp, state=st_failed)
-    assert r["sigma"] == PF / H_NOTES_D * -1e-8 and r["tau"] == 0 and r["branch"] == "failed"
+    assert r["sigma"] == PF / H_NOTES_D * -1e-8 and r["cohesive_shear"] == 0 and r["branch"] == "failed"
+    # ... and the contact's friction: the slider at its residual cap mu |sigma| (z = 0).
+    assert r["tau"] == r["friction_stress"] == MU * PF / H_NOTES_D * 1e-8
 
 
 # ---------------------------------------------------------------------------------------------
@@ -379,31 +394,6 @@ def test_damage_onset_dissipates_parabola_minus_chord():
     assert r["branch"] == "loading" and close(r["dissipated"], FT * op / 6, 1e-6)
 
 
-def test_intact_shear_under_compression_is_not_a_potential():
-    # The known limit of the notes' law with phi > 0 (header of JointLaw.hpp): before any damage
-    # tau depends on o through f_s = c - sigma tan(phi), and sigma does not depend on s, so no
-    # potential exists. The cycle slip -> compress -> unslip -> release does the work
-    #   W = c G(s1; s_p0) - f_s1 G(s1; s_p1) = (P_f/h)^2 s1^3/12 (1/f_s1 - 1/c) < 0,
-    # energy created, exactly (each leg is a polynomial of degree <= 2, integrated exactly).
-    h = H_NOTES_D
-    p = params()
-    o1 = -1e-7
-    L0, L1 = limits_ref(h, 0.0), limits_ref(h, o1)
-    s1 = 0.9 * L0["sp"]
-    st_ = K.JointPointState()
-    for o, s in [(0.0, s1), (o1, s1), (o1, 0.0), (0.0, 0.0)]:
-        r = K.joint_point_advance(p, h, st_, o, s)
-        assert r["branch"] == "intact"
-    expected = (PF / h) ** 2 * s1**3 / 12 * (1 / L1["fs"] - 1 / C)
-    assert expected < 0 and close(r["work"], expected, 1e-10)
-    assert_printed([expected], ["-0.36"])  # J/m^2 per cycle (0.6 % of G_II)
-    # With phi = 0 the same cycle does no work.
-    st_ = K.JointPointState()
-    for o, s in [(0.0, s1), (o1, s1), (o1, 0.0), (0.0, 0.0)]:
-        r = K.joint_point_advance(params(friction_angle=0.0), h, st_, o, s)
-    assert abs(r["work"]) <= 1e-13 * C * s1
-
-
 # ---------------------------------------------------------------------------------------------
 # element: forces as the gradient of the energy, balance, invariance, breakage
 
@@ -440,7 +430,9 @@ def damaged_state(p, h, d):
 @pytest.mark.parametrize("which", ["intact", "damaged"])
 def test_forces_are_the_gradient_of_the_energy(which):
     h = H_NOTES_D
-    p = params(friction_angle=0.0) if which == "intact" else params()
+    # phi > 0 in both: the cohesive part no longer depends on o (the former law's did, through f_s, and
+    # had no potential with phi > 0); no slider here (its path dependence: test_joint_friction.py).
+    p = params()
     L = limits_ref(h, 0.0)
     state = None if which == "intact" else damaged_state(p, h, (L["sp"] + 0.3 * L["st"], L["op"] + 0.3 * L["ot"]))
     rng = np.random.default_rng(7)
@@ -544,9 +536,9 @@ def test_random_virgin_points_match_the_notes(u, v, softening, h):
     L = limits_ref(h, 0.0, softening)
     o = u * (L["op"] + L["ot"]) if u > 0 else u * L["op"]
     s = v * (L["sp"] + L["st"])
-    r = K.joint_traction(params(softening), h, o, s)
-    sigma, tau, D = reference_law(h, o, s, softening)
-    fs = limits_ref(h, o, softening)["fs"]
+    r = K.joint_traction(params(softening, **FRICTION), h, o, s)
+    sigma, tau, D = reference_law(h, o, s, softening, mu=MU, ps=PS)
+    fs = C + max(MU, math.tan(PHI)) * limits_ref(h, o, softening)["compression"]  # the most the shear can carry
     # Near failure z ~ (1 - D): one ulp of D moves z by ulp / (1 - D) relative, i.e. the tractions by
     # |z'| ulp(D) f ~ 1e-16 f whatever their value (D = 0.9999974: 2.5e-9 Pa of tau = 29 Pa), so the
     # absolute bound is a few ulps of the law's strength f_t, f_s.
@@ -558,9 +550,10 @@ def test_random_virgin_points_match_the_notes(u, v, softening, h):
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(st.floats(-0.3, 1.1), st.floats(-1.1, 1.1)), min_size=2, max_size=12))
 def test_random_paths_never_create_energy(waypoints):
-    # Random piecewise-linear paths in tension and compression (phi = 0: f_s constant), 40 steps per leg.
+    # Random piecewise-linear paths in tension and compression, 40 steps per leg (phi > 0: the former law
+    # needed phi = 0 here; with the slider: test_joint_friction.py).
     h = H_NOTES_D
-    p = params(friction_angle=0.0)
+    p = params()
     L = limits_ref(h, 0.0)
     st_ = K.JointPointState()
     prev = (0.0, 0.0)

@@ -35,9 +35,9 @@ namespace {
 		return "?";
 	}
 
-	Params makeParams(double ft, double c, double phi, double gI, double gII, double pf, const std::string& softening)
+	Params makeParams(double ft, double c, double phi, double gI, double gII, double pf, const std::string& softening, double mu, double ps)
 	{
-		Params p { ft, c, phi, gI, gII, pf, softeningFromName(softening) };
+		Params p { ft, c, phi, gI, gII, pf, softeningFromName(softening), mu, ps };
 		validateJointParams<double>(p);
 		return p;
 	}
@@ -51,6 +51,8 @@ namespace {
 		d["softening_opening"] = l.softeningOpening;
 		d["softening_slip"]    = l.softeningSlip;
 		d["stiffness"]         = l.stiffness;
+		d["compression"]       = l.compression;
+		d["friction_stiffness"] = l.frictionStiffness;
 		return d;
 	}
 
@@ -59,6 +61,10 @@ namespace {
 		py::dict d;
 		d["sigma"]         = r.sigma;
 		d["tau"]           = r.tau;
+		d["cohesive_shear"]  = r.cohesiveShear;
+		d["friction_stress"] = r.frictionStress;
+		d["friction_slip"]   = r.frictionSlip;
+		d["friction_limit"]  = r.frictionLimit;
 		d["damage"]        = r.damage;
 		d["max_damage"]    = r.maxDamage;
 		d["z"]             = r.z;
@@ -98,6 +104,7 @@ namespace {
 		d["work"]          = r.work;
 		d["dissipated"]    = r.dissipated;
 		d["point_dissipated"] = r.pointDissipated;
+		d["friction_dissipated"] = r.frictionDissipated;
 		d["broken"]        = r.broken;
 		return d;
 	}
@@ -113,13 +120,16 @@ void bindJoint(py::module_& m)
 
 	py::class_<Params>(m, "JointParams", "Cohesive joint parameters (SI units, friction angle in radians); validated on construction.")
 	        .def(py::init(&makeParams), py::arg("tensile_strength"), py::arg("cohesion"), py::arg("friction_angle"), py::arg("fracture_energy_I"),
-	             py::arg("fracture_energy_II"), py::arg("penalty"), py::arg("softening") = "codes")
+	             py::arg("fracture_energy_II"), py::arg("penalty"), py::arg("softening") = "codes", py::arg("friction") = 0.0,
+	             py::arg("friction_penalty") = 0.0)
 	        .def_readonly("tensile_strength", &Params::tensileStrength)
 	        .def_readonly("cohesion", &Params::cohesion)
 	        .def_readonly("friction_angle", &Params::frictionAngle)
 	        .def_readonly("fracture_energy_I", &Params::fractureEnergyI)
 	        .def_readonly("fracture_energy_II", &Params::fractureEnergyII)
 	        .def_readonly("penalty", &Params::penalty)
+	        .def_readonly("friction", &Params::friction)
+	        .def_readonly("friction_penalty", &Params::frictionPenalty)
 	        .def_property_readonly("softening", [](const Params& p) { return p.softening == JointSoftening::Codes ? "codes" : "exact"; });
 
 	py::class_<PointState>(m, "JointPointState", "History of one joint integration point.")
@@ -131,7 +141,10 @@ void bindJoint(py::module_& m)
 	        .def_property_readonly("branch", [](const PointState& s) { return branchName(s.branch); })
 	        .def_readonly("opening", &PointState::opening)
 	        .def_readonly("slip", &PointState::slip)
-	        .def_readonly("work", &PointState::work);
+	        .def_readonly("work", &PointState::work)
+	        .def_readonly("friction_slip", &PointState::frictionSlip)
+	        .def_readonly("friction_stress", &PointState::frictionStress)
+	        .def_readonly("friction_work", &PointState::frictionWork);
 
 	py::class_<ElemState>(m, "JointElementState", "History of one 4-node joint: three point states, broken flag, energy released at breakage.")
 	        .def(py::init<>())
@@ -158,6 +171,7 @@ void bindJoint(py::module_& m)
 		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s));
 		      d["work"]       = st.work;
 		      d["dissipated"] = st.work - d["stored_energy"].cast<double>();
+		      d["friction_work"] = st.frictionWork;
 		      return d;
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("opening"), py::arg("slip"),

@@ -17,9 +17,9 @@
 // nodes and balances their moment, so the four forces have zero sum and zero moment.
 // Breakage: when 2 of the 3 points have failed (D_max >= 1) the element is broken for good and
 // gives no force; the recoverable energy left at that moment is booked as released (and is part of
-// the dissipation from then on). The friction
-// in f_s softens with z, so an intact joint carries no residual friction: it returns through the
-// contact law once the joint is broken, a jump in shear resistance at breakage that is expected.
+// the dissipation from then on). Under compression its points carry the contact's friction through
+// their sliders (kernels/JointLaw.hpp), mu |sigma| once the cohesion is gone: the contact takes over
+// the same traction at breakage.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "kernels/JointLaw.hpp"
@@ -74,6 +74,7 @@ template <class R> struct JointElementResponse {
 	R    work         = 0; // sum w_k (work of the tractions), from the point states (J/m)
 	R    dissipated   = 0; // work - storedEnergy (J/m)
 	std::array<R, jointPoints> pointDissipated {}; // per point, work - psi (J/m^2)
+	R    frictionDissipated = 0; // sum w_k (the sliders' dissipation), part of dissipated (J/m)
 	bool broken       = false;
 };
 
@@ -109,6 +110,7 @@ namespace detail {
 			tau[k]   = pts[k].tau;
 			out.storedEnergy += w[k] * pts[k].storedEnergy;
 			out.work += w[k] * st.points[k].work;
+			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work - pts[k].storedEnergy;
 		}
 		out.force = jointNodalForces<R>(g, w, sigma, tau);
@@ -124,6 +126,7 @@ namespace detail {
 			out.force[i] = Vec2<R>::Zero();
 		for (int k = 0; k < jointPoints; ++k) {
 			out.work += w[k] * st.points[k].work;
+			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work;
 		}
 		out.dissipated = out.work;

@@ -12,13 +12,25 @@
 //     z(D) of Evans & Marathe; D_I = (o - o_p)/o_t, D_II = (|s| - s_p)/s_t (each >= 0), D = hypot;
 //     sigma = (P_f/h0) o for o < 0 (no damage in compression: the crack closes);
 //     sigma = f_t (2 o/o_p - (o/o_p)^2) z for 0 <= o <= o_p, f_t z beyond;
-//     tau = f_s (2|s|/s_p - (s/s_p)^2) z sign(s) for |s| <= s_p, f_s z sign(s) beyond;
-//     f_s = c - sigma tan(phi) for sigma < 0, c otherwise. sigma < 0 only on the compression
-//     branch, which does not depend on D, so the current f_s is known exactly (the codes lag it
-//     by a step; nothing here needs that).
+//     tau = tau_c + tau_f: the cohesive part tau_c = c (2|s|/s_p - (s/s_p)^2) z sign(s) for
+//     |s| <= s_p, c z sign(s) beyond (s_p = 2 h0 c / P_f), and the frictional part tau_f below.
 //   Softening lengths o_t = o_r - o_p and s_t = s_r - s_p: 'codes' 3 G/f with floors 2 o_p, 2 s_p
 //   (dissipates 3 x 0.38631 = 1.159 G in softening), 'exact' G/(I_z f) with I_z the integral of z
-//   (dissipates G).
+//   (dissipates G); f = f_t, c.
+//
+// Friction (doc/notes/fracture.md section 9). Under compression the joint carries, in parallel
+// with the cohesive law, a Coulomb slider: tau_f = k_f (s - s_f), |tau_f| <= mu(z) |sigma_c|, with
+// sigma_c = (P_f/h0) min(o, 0) the compression penalty, k_f = P_s/h0 and
+// mu(z) = mu + (tan(phi) - mu) z (tan(phi) intact, mu once z = 0). mu and P_s are the contact's
+// friction and tangential penalty (JointParams::friction, frictionPenalty): the slider is the
+// contact's shear spring spread over the joint, so at breakage the shear traction is the one the
+// broken interface carries, mu |sigma_n|, with the same stiffness. Only the cohesion softens: the
+// peak c + tan(phi) |sigma_c|, the residual mu |sigma_c|. The slider is a return mapping per
+// evaluation (s_f moves only when the cap binds); its stored energy tau_f^2/(2 k_f), its
+// dissipation tau_f ds_f >= 0 (JointPointState::frictionWork). The cohesive part depends on
+// (o, s) only through its own history, so it has a potential on every elastic branch: with the
+// slider the law never creates energy (the cycle slip, compress, unslip, release of the former
+// law, in which f_s = c - sigma tan(phi) softened with z and returned energy, dissipates here).
 //
 // Irreversibility. The codes recompute z from the current (o, s), so unloading climbs back up the
 // envelope and returns energy that was dissipated. Here each point keeps its largest damage D_max
@@ -34,16 +46,12 @@
 //     energy dissipated on the envelope is never returned or dissipated a second time.
 // Recoverable energy psi: the intact potential, or the secant energy (k_n o^2 + k_s s^2)/2 once
 // damaged (on the envelope with the just-updated k). The dissipation is the work of the tractions
-// minus psi. On the envelope t = k x componentwise, so its rate is -(dk_n o^2 + dk_s s^2)/2: never
+// minus psi (psi includes the slider's energy). On the envelope t = k x componentwise, so its rate is -(dk_n o^2 + dk_s s^2)/2: never
 // negative as long as the secants never grow, which the loading branch enforces (a damaged
 // component whose envelope secant would exceed its stored one keeps the stored one). Paths with
 // o >= 0 on which o and |s| never decrease never meet that cap: there this is the notes' law.
 // At the onset of damage psi drops from the parabola's energy to its chord's (mode I: from 2/3 to
 // 1/2 of f_t o_p): the area between them, f_t o_p/6, is dissipated then.
-// Known limit, of the notes' law itself: with phi > 0 the intact tau depends on o through f_s while
-// sigma does not depend on s, so there is no potential. A cycle slip -> compress -> unslip ->
-// release returns (P_f/h0)^2 s^3/12 (1/c - 1/f_s) more than it took (0.36 J/m^2 per cycle with
-// Table 2 at h0 = 1 mm, s = 0.9 s_p, o = -0.1 um); with phi = 0 the law never creates energy.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <algorithm>
@@ -67,12 +75,21 @@ template <class R> struct JointParams {
 	R              fractureEnergyII; // G_II (J/m^2)
 	R              penalty;          // P_f (Pa): initial stiffness P_f/h0 per unit length
 	JointSoftening softening = JointSoftening::Codes;
+	// The contact's Coulomb friction mu (>= 0) and tangential penalty P_s (Pa, >= 0) of the two
+	// triangles: the slider's residual coefficient and stiffness P_s/h0. P_s = 0: no friction
+	// (phi then has no effect either), as the contact with P_s = 0 carries none.
+	R friction        = 0;
+	R frictionPenalty = 0;
 };
 
 namespace detail {
 	template <class R> void requirePositive(R value, const char* name)
 	{
 		if (!(value > 0) || !std::isfinite(double(value))) throw std::invalid_argument(std::string(name) + " must be positive and finite, got " + std::to_string(double(value)));
+	}
+	template <class R> void requireNonNegative(R value, const char* name)
+	{
+		if (!(value >= 0) || !std::isfinite(double(value))) throw std::invalid_argument(std::string(name) + " must be non-negative and finite, got " + std::to_string(double(value)));
 	}
 }
 
@@ -86,6 +103,8 @@ template <class R> void validateJointParams(const JointParams<R>& p)
 	detail::requirePositive(p.fractureEnergyI, "fracture_energy_I");
 	detail::requirePositive(p.fractureEnergyII, "fracture_energy_II");
 	detail::requirePositive(p.penalty, "penalty");
+	detail::requireNonNegative(p.friction, "friction");
+	detail::requireNonNegative(p.frictionPenalty, "friction_penalty");
 }
 
 template <class R> void validateJointLength(R h0) { detail::requirePositive(h0, "length"); }
@@ -118,24 +137,27 @@ template <class R> R evansMaratheDz(R D)
 	return -R(amplitude) * R(rate) * ex * (R(a) * u + R(b) * std::pow(u, R(c))) + (1 - R(amplitude) * ex) * (-R(a) - R(c) * R(b) * std::pow(u, R(c) - 1));
 }
 
-// The strengths and lengths of the law at opening o (the compression sets f_s).
+// The strengths and lengths of the law at opening o (o sets the compression the friction uses).
 template <class R> struct JointLimits {
-	R shearStrength;    // f_s
+	R shearStrength;    // c, the cohesive part's (the frictional part adds mu(z) |sigma_c|)
 	R peakOpening;      // o_p
-	R peakSlip;         // s_p
+	R peakSlip;         // s_p = 2 h0 c / P_f
 	R softeningOpening; // o_t = o_r - o_p
 	R softeningSlip;    // s_t = s_r - s_p
 	R stiffness;        // P_f/h0, the compression penalty and initial slope of both parabolas
+	R compression;      // |sigma_c| = (P_f/h0) max(-o, 0)
+	R frictionStiffness; // k_f = P_s/h0
 };
 
 template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o)
 {
 	using std::max;
 	JointLimits<R> l;
-	l.stiffness        = p.penalty / h0;
-	const R sigmaComp  = o < 0 ? l.stiffness * o : R(0);
-	l.shearStrength    = p.cohesion - sigmaComp * std::tan(p.frictionAngle);
-	l.peakOpening      = 2 * h0 * p.tensileStrength / p.penalty;
+	l.stiffness         = p.penalty / h0;
+	l.compression       = o < 0 ? -l.stiffness * o : R(0);
+	l.frictionStiffness = p.frictionPenalty / h0;
+	l.shearStrength     = p.cohesion;
+	l.peakOpening       = 2 * h0 * p.tensileStrength / p.penalty;
 	l.peakSlip         = 2 * h0 * l.shearStrength / p.penalty;
 	if (p.softening == JointSoftening::Codes) {
 		l.softeningOpening = max(3 * p.fractureEnergyI / p.tensileStrength, 2 * l.peakOpening);
@@ -165,15 +187,22 @@ template <class R> struct JointPointState {
 	// The last separation and tractions, and the work of the tractions so far (J/m^2): what the
 	// step-by-step work integral of jointPointAdvance needs.
 	R opening = 0, slip = 0, normalStress = 0, shearStress = 0, work = 0;
+	// The slider: its slip s_f, traction tau_f (part of shearStress) and dissipation so far (J/m^2,
+	// part of work).
+	R frictionSlip = 0, frictionStress = 0, frictionWork = 0;
 };
 
 template <class R> struct JointPointResponse {
-	R              sigma = 0, tau = 0;
+	R              sigma = 0, tau = 0; // tau = cohesiveShear + frictionStress
+	R              cohesiveShear  = 0; // tau_c
+	R              frictionStress = 0; // tau_f
+	R              frictionSlip   = 0; // s_f after this evaluation
+	R              frictionLimit  = 0; // mu(z) |sigma_c|
 	R              damage    = 0; // D of the current (o, s) on the envelope
 	R              maxDamage = 0; // D_max after this evaluation
 	R              z         = 1; // softening factor in effect (of D_max)
 	R              normalSecant = 0, shearSecant = 0; // k_n, k_s after this evaluation
-	R              storedEnergy = 0; // recoverable energy psi per unit length
+	R              storedEnergy = 0; // recoverable energy psi per unit length (the slider's included)
 	JointBranch    branch       = JointBranch::Intact;
 	JointLimits<R> limits;
 };
@@ -193,60 +222,88 @@ namespace detail {
 		const R dII = max(R(0), (abs(s) - l.peakSlip) / l.softeningSlip);
 		return std::hypot(dI, dII);
 	}
+
+	// The normal traction and the cohesive shear part (tau holds tau_c), with their energy.
+	template <class R> JointPointResponse<R> cohesiveTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
+	{
+		using std::abs;
+		using std::max;
+		JointPointResponse<R> r;
+		const JointLimits<R>  l = jointLimits<R>(p, h0, o);
+		r.limits                = l;
+		r.damage                = detail::envelopeDamage<R>(l, o, s);
+		const R sigmaComp       = o < 0 ? l.stiffness * o : R(0);
+		const R energyComp      = o < 0 ? l.stiffness * o * o / 2 : R(0);
+		const R oT              = max(o, R(0)), sAbs = abs(s);
+		const R sign            = s < 0 ? R(-1) : R(1);
+		const bool onEnvelope   = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
+		if (onEnvelope) {
+			r.maxDamage    = r.damage;
+			r.z            = evansMaratheZ<R>(r.damage);
+			r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
+			r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
+			r.sigma        = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
+			r.tau          = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
+			// A damaged point's secants never grow: a component that shrinks while the other drives the
+			// damage (slip falling back at the shear plateau while the joint opens) unloads along its old
+			// secant instead of keeping the plateau traction, which would return more than it stored.
+			if (state.maxDamage > 0) {
+				if (state.normalSecant < r.normalSecant) {
+					r.normalSecant = state.normalSecant;
+					if (o >= 0) r.sigma = r.normalSecant * o;
+				}
+				if (state.shearSecant < r.shearSecant) {
+					r.shearSecant = state.shearSecant;
+					r.tau         = r.shearSecant * s;
+				}
+			}
+			if (r.damage == 0) {
+				r.branch       = JointBranch::Intact;
+				r.storedEnergy = energyComp + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
+				        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
+			} else {
+				r.branch       = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
+				r.storedEnergy = energyComp + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
+			}
+			return r;
+		}
+		r.maxDamage    = state.maxDamage;
+		r.z            = evansMaratheZ<R>(state.maxDamage);
+		r.normalSecant = state.normalSecant;
+		r.shearSecant  = state.shearSecant;
+		r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
+		r.tau          = state.shearSecant * s;
+		r.storedEnergy = energyComp + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
+		r.branch       = state.failed ? JointBranch::Failed : JointBranch::Elastic;
+		return r;
+	}
 }
+
+// The friction coefficient of a point whose cohesion is at z: tan(phi) intact, mu at z = 0.
+template <class R> R jointFrictionCoefficient(const JointParams<R>& p, R z) { return p.friction + (std::tan(p.frictionAngle) - p.friction) * z; }
 
 // The law at (o, s) for a point with history `state`, without changing it.
 template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
 {
 	using std::abs;
-	using std::max;
-	JointPointResponse<R> r;
-	const JointLimits<R>  l = jointLimits<R>(p, h0, o);
-	r.limits                = l;
-	r.damage                = detail::envelopeDamage<R>(l, o, s);
-	const R sigmaComp       = o < 0 ? l.stiffness * o : R(0);
-	const R energyComp      = o < 0 ? l.stiffness * o * o / 2 : R(0);
-	const R oT              = max(o, R(0)), sAbs = abs(s);
-	const R sign            = s < 0 ? R(-1) : R(1);
-	const bool onEnvelope   = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
-	if (onEnvelope) {
-		r.maxDamage    = r.damage;
-		r.z            = evansMaratheZ<R>(r.damage);
-		r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
-		r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
-		r.sigma        = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
-		r.tau          = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
-		// A damaged point's secants never grow: a component that shrinks while the other drives the
-		// damage (slip falling back at the shear plateau while the joint opens) unloads along its old
-		// secant instead of keeping the plateau traction, which would return more than it stored.
-		if (state.maxDamage > 0) {
-			if (state.normalSecant < r.normalSecant) {
-				r.normalSecant = state.normalSecant;
-				if (o >= 0) r.sigma = r.normalSecant * o;
-			}
-			if (state.shearSecant < r.shearSecant) {
-				r.shearSecant = state.shearSecant;
-				r.tau         = r.shearSecant * s;
-			}
-		}
-		if (r.damage == 0) {
-			r.branch       = JointBranch::Intact;
-			r.storedEnergy = energyComp + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
-			        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
-		} else {
-			r.branch       = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
-			r.storedEnergy = energyComp + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
-		}
-		return r;
+	JointPointResponse<R> r = detail::cohesiveTraction<R>(p, h0, state, o, s);
+	r.cohesiveShear         = r.tau;
+	r.frictionSlip          = s;
+	const R k               = r.limits.frictionStiffness;
+	if (!(k > 0)) return r;
+	// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
+	// elastic evaluation keeps it bit for bit (no rounding dissipation).
+	r.frictionLimit = jointFrictionCoefficient<R>(p, r.z) * r.limits.compression;
+	const R trial   = k * (s - state.frictionSlip);
+	if (abs(trial) > r.frictionLimit) {
+		r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
+		r.frictionSlip   = s - r.frictionStress / k;
+	} else {
+		r.frictionStress = trial;
+		r.frictionSlip   = state.frictionSlip;
 	}
-	r.maxDamage    = state.maxDamage;
-	r.z            = evansMaratheZ<R>(state.maxDamage);
-	r.normalSecant = state.normalSecant;
-	r.shearSecant  = state.shearSecant;
-	r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
-	r.tau          = state.shearSecant * s;
-	r.storedEnergy = energyComp + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
-	r.branch       = state.failed ? JointBranch::Failed : JointBranch::Elastic;
+	r.tau += r.frictionStress;
+	r.storedEnergy += r.frictionStress * r.frictionStress / (2 * k);
 	return r;
 }
 
@@ -260,20 +317,37 @@ namespace detail {
 		st.branch       = r.branch;
 		st.opening      = o;
 		st.slip         = s;
-		st.normalStress = r.sigma;
-		st.shearStress  = r.tau;
+		st.normalStress   = r.sigma;
+		st.shearStress    = r.tau;
+		st.frictionSlip   = r.frictionSlip;
+		st.frictionStress = r.frictionStress;
+	}
+
+	// The slider's work from the committed state to r, stored energy change plus dissipation
+	// tau_f ds_f (exact for the return mapping: the elastic part is the trapezoid of a linear
+	// spring); adds the dissipation to st.frictionWork. Call before commit.
+	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r)
+	{
+		const R k = r.limits.frictionStiffness;
+		if (!(k > 0)) return 0;
+		const R dissipated = r.frictionStress * (r.frictionSlip - st.frictionSlip);
+		st.frictionWork += dissipated;
+		return (r.frictionStress * r.frictionStress - st.frictionStress * st.frictionStress) / (2 * k) + dissipated;
 	}
 
 	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1).
 	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, R h0, JointPointState<R>& st, R o1, R s1)
 	{
-		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress;
+		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
+		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
 		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
 		const JointPointResponse<R> mid = jointTraction<R>(p, h0, st, om, sm);
+		R                           friction = frictionWorkStep<R>(st, mid);
 		commit<R>(st, mid, om, sm);
 		const JointPointResponse<R> end = jointTraction<R>(p, h0, st, o1, s1);
+		friction += frictionWorkStep<R>(st, end);
 		commit<R>(st, end, o1, s1);
-		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.tau + end.tau)) / 6;
+		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
 		return end;
 	}
 }
