@@ -341,9 +341,10 @@ def test_time_steps_report_the_joint_bound_and_which_bound_binds(scene):
     mesh = fdem.mesh.rectangle(2e-3, 2e-3, H, pattern="diagonal")
     fdem.add_body(mesh, _rock(fdem, damping=4300.0), fracture=_table2_joints(fdem))
     steps = fdem.time_steps()
-    # right-triangle mesh: a corner node of mass rho h^2/6 carries two joints: 2 sqrt(m / 2 P_f)
+    # right-triangle mesh: a corner node of mass rho h^2/6 carries two joints, each P_f + P_s (the slider
+    # along the joint takes the contact's P_s = 62.5 GPa, phi > 0): 2 sqrt(m / 2 (P_f + P_s))
     h_min = min(np.linalg.norm(mesh.nodes[t[(i + 1) % 3]] - mesh.nodes[t[i]]) for t in mesh.triangles for i in range(3))
-    assert steps["critical_joints"] == pytest.approx(2 * math.sqrt(RHO * h_min ** 2 / 6 / (2 * P_F)), rel=1e-12)
+    assert steps["critical_joints"] == pytest.approx(2 * math.sqrt(RHO * h_min ** 2 / 6 / (2 * (P_F + 62.5e9))), rel=1e-12)
     assert steps["critical_combined"] < min(steps["critical_joints"], steps["critical_elements"])
     assert steps["binding"] in steps and steps["recommended"] <= 0.9 * steps["critical_combined"]
     assert 1.5e-8 < steps["critical_combined"]  # the paper's step is accepted

@@ -46,6 +46,9 @@ fdem::JointElementState<Real> FDemJoint::kernelState() const
 		p.normalStress = normalStress[k];
 		p.shearStress  = shearStress[k];
 		p.work         = work[k];
+		p.frictionSlip   = frictionSlip[k];
+		p.frictionStress = frictionStress[k];
+		p.frictionWork   = frictionWork[k];
 	}
 	st.broken   = broken;
 	st.released = released;
@@ -66,6 +69,9 @@ void FDemJoint::setKernelState(const fdem::JointElementState<Real>& st)
 		normalStress[k] = p.normalStress;
 		shearStress[k]  = p.shearStress;
 		work[k]         = p.work;
+		frictionSlip[k]   = p.frictionSlip;
+		frictionStress[k] = p.frictionStress;
+		frictionWork[k]   = p.frictionWork;
 	}
 	broken   = st.broken;
 	released = st.released;
@@ -76,7 +82,7 @@ void FDemJoint::validate() const
 	if (!hasNodes()) throw std::invalid_argument("FDemJoint: needs exactly 4 node bodies");
 	if (triangles.size() != 2) throw std::invalid_argument("FDemJoint: needs the body ids of its 2 triangles");
 	fdem::validateJointLength<Real>(length);
-	for (const auto* v : { &maxDamage, &normalSecant, &shearSecant, &opening, &slip, &normalStress, &shearStress, &work })
+	for (const auto* v : { &maxDamage, &normalSecant, &shearSecant, &opening, &slip, &normalStress, &shearStress, &work, &frictionSlip, &frictionStress, &frictionWork })
 		if (v->size() != 3) throw std::invalid_argument("FDemJoint: per-point state lists must have 3 entries");
 	if (failed.size() != 3 || branch.size() != 3) throw std::invalid_argument("FDemJoint: per-point state lists must have 3 entries");
 }

@@ -19,12 +19,15 @@ public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemJointMat, Material,
 		"Parameters of the cohesive joint law of a fracturable FDEM body (Munjiza 2004 ch. 7; kernels/JointLaw.hpp): "
-		"pre-peak parabola up to f_t (opening) and f_s = c - sigma tan(phi) (slip, sigma < 0 in compression), initial "
-		"stiffness P_f/h0 per unit length in both directions, Evans-Marathe softening over o_t, s_t, breakage when 2 of the "
-		"3 Simpson points of a joint have failed. Build it with ``fdem.joints(...)``.",
+		"pre-peak parabola up to f_t (opening) and c (slip), initial stiffness P_f/h0 per unit length in both directions, "
+		"Evans-Marathe softening over o_t, s_t, breakage when 2 of the 3 Simpson points of a joint have failed. Under "
+		"compression sigma < 0 a Coulomb slider in parallel adds up to mu(z) |sigma|, mu(z) = mu + (tan(phi) - mu) z, with "
+		"the contact friction mu and tangential penalty P_s of the joint's two triangles (:yref:`FDemMat`): only the "
+		"cohesion softens, and the broken interface carries the same mu |sigma| through contact. Build it with "
+		"``fdem.joints(...)``.",
 		((Real, tensileStrength, 2e6, , "Tensile strength f_t [Pa], > 0."))
 		((Real, cohesion, 18e6, , "Cohesion c [Pa], > 0."))
-		((Real, frictionAngle, 0, , "Internal friction angle phi [rad], in [0, pi/2)."))
+		((Real, frictionAngle, 0, , "Internal friction angle phi [rad], in [0, pi/2): the intact joint's friction coefficient tan(phi), which goes to the contact's mu as the cohesion softens."))
 		((Real, fractureEnergyI, 8, , "Mode I fracture energy G_I [J/m^2], > 0."))
 		((Real, fractureEnergyII, 60, , "Mode II fracture energy G_II [J/m^2], > 0."))
 		((Real, penalty, 125e9, , "Cohesive penalty P_f [Pa], > 0: the joint's initial stiffness is P_f/h0 per unit length."))
@@ -68,6 +71,9 @@ public:
 		((vector<Real>, normalStress, vector<Real>(3, 0.), Attr::readonly, "Normal traction sigma at each point at the last step [Pa] (tension > 0)."))
 		((vector<Real>, shearStress, vector<Real>(3, 0.), Attr::readonly, "Shear traction tau at each point at the last step [Pa]."))
 		((vector<Real>, work, vector<Real>(3, 0.), Attr::readonly, "Work of the tractions at each point so far [J/m^2]."))
+		((vector<Real>, frictionSlip, vector<Real>(3, 0.), Attr::readonly, "Slip s_f of the frictional slider at each point [m]."))
+		((vector<Real>, frictionStress, vector<Real>(3, 0.), Attr::readonly, "Traction tau_f of the slider at each point [Pa] (part of shearStress)."))
+		((vector<Real>, frictionWork, vector<Real>(3, 0.), Attr::readonly, "Energy the slider has dissipated at each point [J/m^2] (part of work)."))
 		((bool, broken, false, Attr::readonly, "Broken for good (2 of 3 points failed): no force, the pair is handed over to contact."))
 		((Real, released, 0, Attr::readonly, "Recoverable energy the joint held when it broke [J/m], part of its dissipation."))
 		((long, brokenAt, -1, Attr::readonly, "Iteration at which the joint broke (-1: intact)."))

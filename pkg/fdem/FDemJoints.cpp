@@ -40,7 +40,16 @@ void FDemJoints::rebuildCache()
 		Body* bb = Body::byId(std::max(joint->triangles[0], joint->triangles[1]), scene).get();
 		if (!a || !bb || !dynamic_cast<FDemTriangle*>(a->shape.get()) || !dynamic_cast<FDemTriangle*>(bb->shape.get()))
 			throw std::invalid_argument("FDemJoints: joint body #" + std::to_string(b->id) + " does not join two FDemTriangle bodies");
-		joints.push_back({ joint, mat, mat->params(), a, bb });
+		fdem::JointParams<Real> params = mat->params();
+		const auto*             ma     = dynamic_cast<const FDemMat*>(a->material.get());
+		const auto*             mb     = dynamic_cast<const FDemMat*>(bb->material.get());
+		if (ma && mb) {
+			const FDemContactParameters c(*ma, *mb);
+			params.friction        = c.friction;
+			params.frictionPenalty = c.shearPenalty;
+		}
+		fdem::validateJointParams<Real>(params);
+		joints.push_back({ joint, mat, params, a, bb });
 		if (joint->broken) ++brokenJoints;
 	}
 	justBroken.assign(joints.size(), 0);
@@ -85,13 +94,16 @@ Real FDemJoints::elementsCriticalDt() const
 
 Real FDemJoints::jointsCriticalDt(bool movingOnly) const
 {
-	// Gershgorin: the row sum of |K| of one joint at any of its nodes is P_f (Simpson weights
-	// h0/6, 2h0/3, h0/6 times P_f/h0, the middle point shared by both pairs); rows add over joints.
+	// Gershgorin over 2x2 blocks (spectral norms): a point's block is k_n n n^T + k_s t t^T, of norm
+	// max(k_n, k_s) <= (P_f + P_s)/h0 (P_s: the slider, when it can carry friction), so the row sum
+	// of one joint at any of its nodes is P_f + P_s (Simpson weights h0/6, 2h0/3, h0/6, the middle
+	// point shared by both pairs); rows add over joints.
 	std::unordered_map<Body::id_t, Real> rowSum;
 	for (const auto& e : joints) {
 		if (e.joint->broken) continue;
+		const bool slider = e.params.friction > 0 || e.params.frictionAngle > 0;
 		for (const auto& node : e.joint->nodes)
-			rowSum[node->id] += e.mat->penalty;
+			rowSum[node->id] += e.params.penalty + (slider ? e.params.frictionPenalty : Real(0));
 	}
 	Real dt = std::numeric_limits<Real>::infinity();
 	for (const auto& [id, k] : rowSum) {
@@ -203,14 +215,16 @@ void FDemJoints::action()
 {
 	if (cachedBodyCount != scene->bodies->size()) rebuildCache();
 	requireStableTimeStep();
-	Real       stored = 0, dissipated = 0;
+	Real       stored = 0, dissipated = 0, friction = 0;
 	bool       anyBroken = false, nonFinite = false;
 	const long n         = (long)joints.size();
-#pragma omp parallel for schedule(static) reduction(+ : stored, dissipated) reduction(|| : anyBroken, nonFinite)
+#pragma omp parallel for schedule(static) reduction(+ : stored, dissipated, friction) reduction(|| : anyBroken, nonFinite)
 	for (long k = 0; k < n; ++k) {
 		FDemJoint& j = *joints[k].joint;
 		if (j.broken) {
 			dissipated += j.dissipated;
+			for (int p = 0; p < fdem::jointPoints; ++p)
+				friction += fdem::jointWeights<Real>(j.length)[p] * j.frictionWork[p];
 			continue;
 		}
 		auto       st = j.kernelState();
@@ -220,6 +234,7 @@ void FDemJoints::action()
 		j.dissipated   = r.dissipated;
 		stored += j.storedEnergy;
 		dissipated += j.dissipated;
+		friction += r.frictionDissipated;
 		if (r.broken) {
 			justBroken[k] = 1;
 			anyBroken     = true;
@@ -246,6 +261,7 @@ void FDemJoints::action()
 	}
 	jointEnergy         = stored;
 	fractureDissipation = dissipated;
+	frictionDissipation = friction;
 	if (scene->trackEnergy) {
 		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
 		scene->energy->add(dissipated, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);

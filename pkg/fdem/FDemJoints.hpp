@@ -22,7 +22,7 @@ private:
 	struct Entry {
 		FDemJoint*          joint;
 		const FDemJointMat* mat;
-		fdem::JointParams<Real> params; // mat's, validated when the cache is built
+		fdem::JointParams<Real> params; // mat's with the triangles' contact friction and P_s, validated when the cache is built
 		Body*               a; // the triangles' bodies, id a < id b (the collider's interaction order)
 		Body*               b;
 	};
@@ -58,13 +58,18 @@ public:
 		"(work of the tractions minus recoverable energy, the energy a joint held at breakage included), ``fdemHandover`` "
 		"the cumulative contact potential that pairs broken while overlapping start with (energy the ledger gains at the "
 		"hand-over; computed for the per-pair energy-conserving and Munjiza contacts, 0 for the body-level variant).\n\n"
-		"Time step: a joint's stiffness at a node is at most P_f (Gershgorin row sum of the Simpson-weighted stiffness "
-		"P_f/h0 w_k, exact for one joint's in-phase mode), so the joints' critical step is min over nodes of "
-		"2 sqrt(m_node / sum P_f); combined with the elements' by 1/dt^2 = 1/dt_e^2 + 1/dt_j^2 (Weyl's bound on the largest "
+		"Friction: each joint's slider takes the contact friction mu and tangential penalty P_s of its two triangles' "
+		":yref:`FDemMat` (smaller of the two, as the contact law does), so a broken joint's interface carries the friction "
+		"its slider carried.\n\n"
+		"Time step: a joint's stiffness at a node is at most P_f + P_s (Gershgorin row sum over 2x2 blocks of the "
+		"Simpson-weighted stiffness, P_f/h0 w_k in both directions plus the slider's P_s/h0 w_k along the joint where it "
+		"can carry friction; P_f alone is exact for one joint's in-phase mode), so the joints' critical step is min over "
+		"nodes of 2 sqrt(m_node / sum of those); combined with the elements' by 1/dt^2 = 1/dt_e^2 + 1/dt_j^2 (Weyl's bound on the largest "
 		"eigenvalue of a sum). The run stops with an error when O.dt exceeds the combined step.",
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds :yref:`combinedCriticalDt<FDemJoints.combinedCriticalDt>`."))
 		((Real, jointEnergy, 0, Attr::readonly, "Recoverable energy of the intact joints at the last step [J/m]."))
 		((Real, fractureDissipation, 0, Attr::readonly, "Cumulative dissipation of all joints [J/m] (broken ones: their whole work)."))
+		((Real, frictionDissipation, 0, Attr::readonly, "The part of fractureDissipation that the joints' sliders dissipated by friction [J/m]."))
 		((Real, handoverEnergy, 0, Attr::readonly, "Cumulative contact potential of pairs at the step their joint broke [J/m]."))
 		((long, brokenJoints, 0, Attr::readonly, "Number of broken joints."))
 		((Real, criticalDt, 0, Attr::readonly, "Critical step of the joints alone over the nodes the integrator moves [s] (+inf without joints)."))

@@ -45,7 +45,9 @@ def joints(f_t, c, phi, G_I, G_II, P_f, softening="codes"):
     ``fdem.add_body(..., fracture=...)``.
 
     f_t : tensile strength [Pa]; c : cohesion [Pa]; phi : internal friction angle [rad], in
-    [0, pi/2); G_I, G_II : mode I and II fracture energies [J/m^2]; P_f : cohesive penalty [Pa]
+    [0, pi/2): the intact joint's friction tan(phi), which goes to the contact friction of the
+    body's material as the cohesion softens (the joints' frictional part takes that material's
+    friction and shear penalty; doc/notes/fracture.md section 9); G_I, G_II : mode I and II fracture energies [J/m^2]; P_f : cohesive penalty [Pa]
     (initial stiffness P_f/h0 per unit length); softening : 'codes' (softening lengths 3 G/f, as
     the Y-family codes: 1.159 G dissipated) or 'exact' (G dissipated).
 

@@ -15,7 +15,10 @@ the jointed one is E_app / E_plain ~ 1 / (1 + 2.1 E / P_f), 0.826 at Table 2's P
 h_e, and the joints per unit length scale as 1 / h_e, so the ratio does not depend on h.
 
 The stresses stay ~1e-6 of f_t and c: every joint is on the linear part of its law (stiffness
-P_f / h_e, normal and shear). Undamped, the load starts abruptly; the force oscillates with a
+P_f / h_e, normal and shear). The rock's shear penalty is 0 (there is no contact): the joints have
+no frictional slider (doc/notes/fracture.md section 9), which in compression adds P_s / h_e to the
+shear stiffness while it sticks (with P_s = P_f, the material's default: E_app / E_plain = 0.861
+instead of 0.845, Delaunay, L/h = 10). Undamped, the load starts abruptly; the force oscillates with a
 relative amplitude of ~1 / (the wave transits of the loading), which the fit over TRANSITS / 2
 transits averages out.
 """
@@ -59,7 +62,7 @@ def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRAN
     import fdem
     from yade import O
     O.reset()
-    mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO)
+    mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, shear_penalty=0.0)
     square = fdem.add_body(square_mesh(L_over_h, pattern), mat, fracture=uc.joint_law() if fracture else None)
     eps = 1e-9 * SIDE
     bottom = square.nodes_where(lambda x, y: y < eps)

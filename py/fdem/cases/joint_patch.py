@@ -16,7 +16,10 @@ perturbation near that scale moves the measured step. An unstable step raises th
 GROWTH within a few hundred steps from 0.1 % above the critical one (|lambda| ~ 1 + sqrt(8 eps)
 per step at eps above it); a stable one keeps it within a few times its initial value (the
 half-step kinetic energy of a mode near the limit is overstated by 1/(1 - (omega dt/2)^2)).
-No contact engine: the intact joints hold every pair of the patch.
+No contact engine: the intact joints hold every pair of the patch. The rock's shear penalty is 0,
+so the joints have no frictional slider (doc/notes/fracture.md section 9): at rest, o ~ 0, its cap
+mu |sigma| vanishes and the patch would not mobilise the stiffness P_s / h0 that the code's bound
+adds for it (FDemJoints: P_f + P_s per joint and node).
 
 Estimates of the notes (section 3), structured right-triangle mesh, lumped masses:
 ~0.58 h_min sqrt(rho / P_f) = 5.7e-8 s undamped, 4.5e-8 s with eta = 4300 Pa s (the elements'
@@ -62,7 +65,7 @@ def build(damping=0.0, pattern="diagonal", h=H, seed=0):
     import fdem
     from yade import O
     O.reset()
-    mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, damping=damping)
+    mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, damping=damping, shear_penalty=0.0)
     patch = fdem.add_body(patch_mesh(pattern, h), mat, fracture=uc.joint_law())
     rng = np.random.default_rng(seed)
     v = rng.standard_normal((len(patch.node_ids), 2))
