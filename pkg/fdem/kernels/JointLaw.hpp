@@ -6,7 +6,7 @@
 //   o: opening (> 0 apart, < 0 interpenetration), s: slip, both per point in the joint's frame;
 //   sigma: normal traction (tension > 0), tau: shear traction (sign of s); all per unit length.
 //   h0: the joint's reference length. The law's peak separations use it, o_p = 2 h0 f_t / P_f and
-//   s_p = 2 h0 f_s / P_f, so they are constants of the joint (with the current length they would
+//   s_p = 2 h0 c / P_f, so they are constants of the joint (with the current length they would
 //   move as the joint stretches, and the forces would miss that derivative; cf. S_d of the contact).
 //   Envelope (the notes' law, D from the current o and s):
 //     z(D) of Evans & Marathe; D_I = (o - o_p)/o_t, D_II = (|s| - s_p)/s_t (each >= 0), D = hypot;
@@ -27,7 +27,8 @@
 // broken interface carries, mu |sigma_n|, with the same stiffness. Only the cohesion softens: the
 // peak c + tan(phi) |sigma_c|, the residual mu |sigma_c|. The slider is a return mapping per
 // evaluation (s_f moves only when the cap binds); its stored energy tau_f^2/(2 k_f), its
-// dissipation tau_f ds_f >= 0 (JointPointState::frictionWork). The cohesive part depends on
+// dissipation tau_f ds_f >= 0 (JointPointState::frictionWork), booked per evaluation as
+// dpsi_f + tau_f ds_f (the integral of tau_f ds wherever the cap does not move in it). The cohesive part depends on
 // (o, s) only through its own history, so it has a potential on every elastic branch: with the
 // slider the law never creates energy (the cycle slip, compress, unslip, release of the former
 // law, in which f_s = c - sigma tan(phi) softened with z and returned energy, dissipates here).
@@ -36,7 +37,7 @@
 // envelope and returns energy that was dissipated. Here each point keeps its largest damage D_max
 // and the secant stiffnesses k_n = sigma/o, k_s = tau/s of the last envelope state it reached:
 //   - intact (D_max = 0): the envelope with D = 0, a nonlinear elastic law (potential f_t G(o) +
-//     f_s G(s), G the integral of the pre-peak parabola);
+//     c G(s), G the integral of the pre-peak parabola);
 //   - loading (D(o, s) > D_max): the envelope; D_max, k_n, k_s are updated to the current state
 //     (k capped by the stored k, see below);
 //   - elastic (D(o, s) <= D_max, D_max > 0): sigma = k_n o (o >= 0), tau = k_s s, with the
@@ -46,8 +47,8 @@
 //     energy dissipated on the envelope is never returned or dissipated a second time.
 // Recoverable energy psi: the intact potential, or the secant energy (k_n o^2 + k_s s^2)/2 once
 // damaged (on the envelope with the just-updated k). The dissipation is the work of the tractions
-// minus psi (psi includes the slider's energy). On the envelope t = k x componentwise, so its rate is -(dk_n o^2 + dk_s s^2)/2: never
-// negative as long as the secants never grow, which the loading branch enforces (a damaged
+// minus psi (psi includes the slider's energy). On the envelope t = k x componentwise, so the
+// cohesive part's rate is -(dk_n o^2 + dk_s s^2)/2: never negative as long as the secants never grow, which the loading branch enforces (a damaged
 // component whose envelope secant would exceed its stored one keeps the stored one). Paths with
 // o >= 0 on which o and |s| never decrease never meet that cap: there this is the notes' law.
 // At the onset of damage psi drops from the parabola's energy to its chord's (mode I: from 2/3 to
@@ -292,8 +293,9 @@ template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, 
 	const R k               = r.limits.frictionStiffness;
 	if (!(k > 0)) return r;
 	// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
-	// elastic evaluation keeps it bit for bit (no rounding dissipation).
-	r.frictionLimit = jointFrictionCoefficient<R>(p, r.z) * r.limits.compression;
+	// elastic evaluation keeps it bit for bit (no rounding dissipation). In tension the cap is 0
+	// (skipping the tangent of the coefficient: a few % of the joints' step).
+	if (r.limits.compression > 0) r.frictionLimit = jointFrictionCoefficient<R>(p, r.z) * r.limits.compression;
 	const R trial   = k * (s - state.frictionSlip);
 	if (abs(trial) > r.frictionLimit) {
 		r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
