@@ -155,13 +155,13 @@ def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(sce
         fdem.run(1)
 
 
-def collide(core, friction=0.3, distribution="variational"):
+def collide(core, friction=0.3, distribution="variational", gap=0.05e-3):
     """Paper 3.1's blocks (10 mm, 1 mm elements, E 30 GPa, P_n = P_s = 90 GPa, eta 9e3), here with
-    friction, meeting off-centre and obliquely at 5 m/s: contact, sticking and slip."""
+    friction, ``gap`` [m] apart, meeting off-centre and obliquely at 5 m/s: contact, sticking and slip."""
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, damping=9e3, normal_penalty=90e9, shear_penalty=90e9,
                          friction=friction)
     a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), rock, velocity=(5.0, 1.0), core=core)
-    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01005, 0.003)), rock, velocity=(0.0, -1.0), core=core)
+    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01 + gap, 0.003)), rock, velocity=(0.0, -1.0), core=core)
     O.engines = fdem.engines(contact="energy", dt="auto", distribution=distribution)
     return a, b
 
@@ -191,3 +191,22 @@ def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, distrib
     e0 = 0.5 * 2700 * 1e-4 * 26
     for key in ("kinetic", "strain", "contact", "friction", "dissipated", "total"):
         assert abs(new["energy"][key] - old["energy"][key]) < 1e-9 * e0, key
+
+
+def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):
+    """A YADE sphere moving far away makes the collider run only when the bodies it integrates have
+    moved past the sweep distance; the meshes' nodes, which it does not see, must still trigger it,
+    or the approaching blocks would never be paired and would pass through each other."""
+    from yade import utils
+    runs = {}
+    for with_sphere in (False, True):
+        O.reset()
+        a, b = collide("arrays", gap=1e-3)  # 10 sweep distances: the bodies' first bounds do not meet
+        if with_sphere:
+            O.bodies.append(utils.sphere((1.0, 1.0, 0.0), 0.01))
+            O.bodies[-1].state.vel = (0.01, 0.0, 0.0)
+        fdem.run(12000)
+        runs[with_sphere] = (np.vstack([a.positions(), b.positions()]), fdem.energy()["friction"])
+    assert runs[False][1] > 0  # the blocks met and slid
+    np.testing.assert_array_equal(runs[True][0], runs[False][0])
+    assert runs[True][1] == runs[False][1]

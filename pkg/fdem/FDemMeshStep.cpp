@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshStep.hpp"
+#include <core/Bound.hpp>
 #include <core/Scene.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
 #include <limits>
@@ -171,6 +172,10 @@ void FDemMeshStep::action()
 		if (track) addLedger(m, g, startNow, t);
 		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
 		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos);
+		// A node out of its body's (swept) bound: the collider must run before the next contact pass,
+		// which it would not do by itself when NewtonIntegrator moves other bodies (it does not see these nodes).
+		if (m.body->bound && !fdem::arrays::insideBox<Real>(mesh.pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))
+			scene->doSort = true;
 	}
 	strainEnergy = t.strain;
 	if (track) bookLedger(t);

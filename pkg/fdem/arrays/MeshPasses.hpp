@@ -211,4 +211,12 @@ template <class R> void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, 
 	}
 }
 
+// Whether every point of x lies in the box [lo, hi].
+template <class R> bool insideBox(const Vec2s<R>& x, const Vec2<R>& lo, const Vec2<R>& hi)
+{
+	for (const Vec2<R>& p : x)
+		if (!(p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y())) return false;
+	return true;
+}
+
 } // namespace fdem::arrays
