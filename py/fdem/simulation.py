@@ -461,6 +461,9 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
             report.update(part)
         if callback is not None:
             callback()
+            if law is not None:  # the callback may have reloaded the scene (fdem.checkpoint): its law
+                law = _contained_law()
+                contained = law.containedPairs
     report.close()
     return RunTime(wall, cpu, sum(chunks))
 

@@ -10,82 +10,102 @@ Kinetic energy against time per friction (Fig. 15), the scene coloured by veloci
 viscous works. The paper's dt = 7e-6 s is above the elements' critical step of this mesh at the
 paper's eta (the case caps it at 0.9 of it and says so). --paraview writes a ParaView series per
 case. --quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, three quarters and the end).
+--resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
-Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview]
+Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview] [--resume]
 """
 import os
+import time
 
 import numpy as np
 
 import fdem
 import fdem.plot
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem.cases import rock_mass
 
 QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 0.3)
 
 
-def simulate(mu, duration, mesh, snapshot_times, axes, vmax, samples=200, paraview=None):
+def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None):
+    """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures."""
     from yade import O
+    key = f"mu={mu}"
+    if run.finished(key) is not None:
+        return run.finished(key)
     scene = rock_mass.build(mu=mu, mesh=mesh)
     blocks = rock_mass.blocks(scene)
-    fdem.run(1)  # touching blocks: the ledger starts after the first step
-    e0 = fdem.energy()
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work", "vmax", "ymin")
-    series = {k: [] for k in keys}
 
     def sample():
         e = fdem.energy()
+        series = st["series"]
         series["t"].append(O.time)
         for k in keys[1:7]:
             series[k].append(e[k])
         v = [np.linalg.norm(O.bodies[i].state.vel) for b in blocks for i in b.node_ids]
         series["vmax"].append(float(max(v)))
         series["ymin"].append(min(O.bodies[i].state.pos[1] for b in blocks for i in b.node_ids))
+        if O.iter - st["iter0"] in snap_marks:
+            st["snaps"].append((O.time, fdem.plot.velocity_picture()))
+        now = time.perf_counter()
+        st["wall"] += now - clock[0]
+        clock[0] = now
+        run.boundary(st)
 
     writer = None
     if paraview:
         from fdem.output import ParaviewWriter
         writer = ParaviewWriter(paraview, name=f"rock_mass_mu{mu}")
+    snap_marks = {int(round(t / O.dt)) for t in snapshot_times}
+    clock = [time.perf_counter()]
+    st = run.start(key)
+    if st is None:
+        fdem.run(1)  # touching blocks: the ledger starts after the first step
+        st = {"e0": fdem.energy(), "iter0": O.iter, "series": {k: [] for k in keys}, "snaps": [], "wall": 0.0}
+        sample()
     steps = int(round(duration / O.dt))
     stride = max(1, steps // samples)
-    marks = sorted({int(round(t / O.dt)) for t in snapshot_times} | {steps})
-    snaps, done = [], 0
-    sample()
-    wall = 0.0
-    for mark in marks:
-        callback = (lambda: (sample(), writer and writer())) if writer else sample
-        r = fdem.run(mark - done, stride, callback)
-        wall += r.wall
-        done = mark
-        if mark in {int(round(t / O.dt)) for t in snapshot_times}:
-            ax = axes[len(snaps)]
-            snaps.append(fdem.plot.velocity_field(ax, vmax=vmax))
-            ax.set_title(f"mu = {mu}, t = {O.time:.3g} s", fontsize=9)
-    out = {k: np.array(v) for k, v in series.items()}
+    callback = (lambda: (sample(), writer and writer())) if writer else sample
+    for mark in sorted(snap_marks | {steps}):
+        done = O.iter - st["iter0"]
+        if mark > done:  # else done before the checkpoint
+            fdem.run(mark - done, stride, callback)
+    out = {k: np.array(v) for k, v in st["series"].items()}
+    e0 = st["e0"]
     drift = out["total"] + out["dissipated"] - out["boundary_work"] - (e0["total"] + e0["dissipated"])
     released = float(np.max(e0["gravity"] - out["gravity"]))
-    out.update(mu=mu, e0=e0, drift=drift, released=released, snapshots=snaps, dt=scene.dt, capped=scene.capped,
-               steps=steps, wall=wall, step_cost=wall / steps, info=scene.info, snapshot_times=list(snapshot_times))
+    out.update(mu=mu, e0=e0, drift=drift, released=released, snapshots=st["snaps"], dt=scene.dt, capped=scene.capped,
+               steps=steps, wall=st["wall"], step_cost=st["wall"] / steps, info=scene.info,
+               snapshot_times=list(snapshot_times))
+    run.finish(key, out)
     return out
 
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", action="store_true", help="write a ParaView series per case under OUT/paraview")
+    checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
         duration, mesh, frictions = QUICK_DURATION, QUICK_MESH, QUICK_FRICTIONS
         times = tuple(f * QUICK_DURATION for f in (0.5, 0.75, 1.0))
     else:
         duration, mesh, frictions, times = rock_mass.DURATION, 1.0, rock_mass.FRICTIONS, rock_mass.SNAPSHOTS
+    if args.resume and args.paraview:
+        raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
+    run = checkpoint.from_args(args)
+    runs = [simulate(mu, duration, mesh, times, run, paraview=os.path.join(args.out, "paraview") if args.paraview else None)
+            for mu in frictions]
+    run.close()
     plt = harness.pyplot()
     vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
     fig, axes = plt.subplots(len(frictions), len(times), figsize=(3 * len(times), 4 * len(frictions)), squeeze=False)
-    runs = [simulate(mu, duration, mesh, times, axes[i], vmax,
-                     paraview=os.path.join(args.out, "paraview") if args.paraview else None)
-            for i, mu in enumerate(frictions)]
-    fig.colorbar(runs[0]["snapshots"][0], ax=axes, label="velocity [m/s] (scale: g t)")
+    for row, r in zip(axes, runs):
+        pictures = [fdem.plot.draw_velocity(ax, picture, vmax=vmax) for ax, (_, picture) in zip(row, r["snapshots"])]
+        for ax, (t, _) in zip(row, r["snapshots"]):
+            ax.set_title(f"mu = {r['mu']}, t = {t:.3g} s", fontsize=9)
+    fig.colorbar(pictures[0], ax=axes, label="velocity [m/s] (scale: g t)")
     fig.savefig(os.path.join(args.out, "rock_mass_snapshots.png"), dpi=100)
     plt.close(fig)
     print(f"wrote {os.path.join(args.out, 'rock_mass_snapshots.png')}")

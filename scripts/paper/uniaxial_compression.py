@@ -12,16 +12,17 @@ inflate), with each engine's share of the step (O.timingEnabled); the energy led
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
 recommended step of fdem.time_steps() at that mesh, 7.7e-8 s). The full mode runs every L/h at the
 paper's 0.05 m/s and dt; its wall time is estimated (printed) before it starts. ``--ratios 10,20``
-runs only those L/h (in either mode).
+runs only those L/h (in either mode). --resume continues from the checkpoint in OUT/checkpoint
+(fdem.checkpoint) to the same results.
 
-Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...]
+Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...] [--resume]
 """
 import time
 
 import numpy as np
 
 import fdem
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem.cases import uniaxial
 
 QUICK_SPEED = 0.5
@@ -32,26 +33,32 @@ POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction o
 MAX_STRAIN = 0.02             # ... or at this nominal strain
 
 
-def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN):
-    """One UC run to past the peak; returns its series, peak, timings and crack snapshots."""
+def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN):
+    """One UC run to past the peak, resumable (:mod:`fdem.checkpoint`); returns its series, peak,
+    timings and crack snapshots."""
     from yade import O
     from fdem.harness import bench
+    key = f"{model} L/h={L_over_h}"
+    if run.finished(key) is not None:
+        return run.finished(key)
     scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed)
     sample = scene["sample"]
     closure_per_step = 2 * plate_speed * O.dt
     every = max(1, int(round(1e-3 / SAMPLES_PER_MM / closure_per_step)))
     O.timingEnabled = True
-    bench.reset_engine_times()
-    fdem.run(1)
-    e0 = fdem.energy()
-    ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
-    s = {k: [] for k in ("t", "strain", "stress", "broken", "ledger", "wall")}
-    peak = {"stress": -np.inf}
-    wall = cpu = 0.0
+    st = run.start(key)
+    if st is None:
+        bench.reset_engine_times()
+        fdem.run(1)
+        e0 = fdem.energy()
+        st = {"ledger0": e0["total"] + e0["dissipated"] - e0["boundary_work"], "peak": {"stress": -np.inf},
+              "s": {k: [] for k in ("t", "strain", "stress", "broken", "ledger", "wall")}, "wall": 0.0, "cpu": 0.0}
+    s, ledger0 = st["s"], st["ledger0"]
     while True:
         spent = fdem.run(every)
-        wall += spent.wall
-        cpu += spent.cpu
+        st["wall"] += spent.wall
+        st["cpu"] += spent.cpu
+        wall, cpu, peak = st["wall"], st["cpu"], st["peak"]
         sigma = uniaxial.axial_stress(scene)
         e = fdem.energy()
         s["t"].append(O.time)
@@ -61,10 +68,11 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
         s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
         s["wall"].append(wall)
         if sigma > peak["stress"]:
-            peak = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "cpu": cpu, "time": O.time,
-                    "engines": bench.engine_times(), "broken": s["broken"][-1]}
+            peak = st["peak"] = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "cpu": cpu,
+                                 "time": O.time, "engines": bench.engine_times(), "broken": s["broken"][-1]}
         if (peak["stress"] > 0 and sigma < POST_PEAK_DROP * peak["stress"]) or s["strain"][-1] > max_strain:
             break
+        run.boundary(st)
     cracks = sample.cracks()
     nodes = np.array([[b.state.pos[0], b.state.pos[1]] for b in (O.bodies[i] for i in sample.node_ids)])
     tri = np.arange(len(nodes)).reshape(-1, 3)
@@ -77,6 +85,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor=1.0, max_strain=MAX_STRAIN)
                step_s=peak["wall"] / max(1, peak["iter"]), cracks=cracks, nodes=nodes, tri=tri,
                time_steps=scene.info["time_steps"], ledger_scale=float(np.max(np.abs(
                    np.array([fdem.energy()["boundary_work"]])))))
+    run.finish(key, out)
     return out
 
 
@@ -114,6 +123,7 @@ def parse_ratios(text, default):
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    checkpoint.add_option(p)
     args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
     series = parse_ratios(args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES)
@@ -124,14 +134,16 @@ def main():
     ucs = uniaxial.mohr_coulomb_ucs()
     runs = {}
     t_start = time.perf_counter()
+    run = checkpoint.from_args(args)
     for n in series:
         for model, _name in MODELS:
-            r = simulate(model, n, speed, dt_factor)
+            r = simulate(model, n, speed, dt_factor, run)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
                   f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s wall, "
                   f"{r['peak']['cpu']:.1f} s CPU "
                   f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
+    run.close()
     first = runs[(MODELS[0][0], series[0])]
     per_tri = first["peak"]["cpu"] / max(1, first["steps_to_peak"]) / first["triangles"]  # CPU: load-independent
     full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])

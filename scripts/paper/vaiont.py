@@ -14,18 +14,20 @@ with the friction work. The paper's dt = 2e-4 s is above the contact's critical 
 (the case caps it and says so). --paraview DIR writes a ParaView series. --quick: the case's
 coarse mesh (elements x4), QUICK_DURATION s of simulated time, the snapshot times scaled down to
 that span. The full run (30 s at the full mesh) takes many hours: the script prints its estimate,
-from the first timed steps, before going on.
+from the first timed steps, before going on. --resume: continue from the checkpoint in OUT/checkpoint
+(fdem.checkpoint) to the same results.
 
-Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR]
+Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR] [--resume]
 """
 import math
 import os
+import time
 
 import numpy as np
 
 import fdem
 import fdem.plot
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem.cases import vaiont
 
 QUICK_MESH, QUICK_DURATION = 4.0, 1.5
@@ -85,17 +87,15 @@ def outlines(points, tris):
     return [np.array(p.exterior.coords) for p in parts]
 
 
-def simulate(mesh, duration, snapshot_times, axes, paraview=None, progress=None):
+def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
+    """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks."""
     from yade import O
+    if run.finished("slide") is not None:
+        return run.finished("slide")
     scene = vaiont.build(mesh=mesh)
     slide = Slide(scene)
     monitors = {name: scene[body] for name, body in scene.info["monitors"].items()}
-    fdem.run(1)  # touching triangles: the ledger starts after the first step
-    e0 = fdem.energy()
-    x0 = slide.pos()
-    c0, front0 = slide.centroid(x0), float(x0[:, 0].max())
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work")
-    series = {k: [] for k in keys + ("mean_speed", "vmax", "front", "cx", "cy", "depth") + tuple(monitors)}
     writer = None
     if paraview:
         from fdem.output import ParaviewWriter
@@ -103,6 +103,7 @@ def simulate(mesh, duration, snapshot_times, axes, paraview=None, progress=None)
 
     def sample():
         e = fdem.energy()
+        series = st["series"]
         series["t"].append(O.time)
         for k in keys[1:]:
             series[k].append(e[k])
@@ -118,75 +119,94 @@ def simulate(mesh, duration, snapshot_times, axes, paraview=None, progress=None)
         for name, b in monitors.items():
             series[name].append(float(np.linalg.norm(b.velocity())))
 
-    sample()
-    if writer:
-        writer()
     steps = int(round(duration / O.dt)) - 1
     probe = min(PROBE_STEPS, steps)
-    r = fdem.run(probe)
-    wall, done = r.wall, probe
-    cost = r.wall / max(probe, 1)
-    estimate = cost * steps
-    print(f"{scene.info['triangles']} triangles, dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
-          f"{steps + 1} steps for {duration:g} s: {1e3 * cost:.3g} ms/step over the first {probe} steps, "
-          f"estimated {estimate / 3600:.3g} h ({estimate:.0f} s) of stepping", flush=True)
-    sample()
-    snap_steps = [int(round(t / O.dt)) - O.iter for t in snapshot_times]
+    clock = [time.perf_counter()]
+    st = run.start("slide")
+    if st is None:
+        fdem.run(1)  # touching triangles: the ledger starts after the first step
+        x0 = slide.pos()
+        st = {"e0": fdem.energy(), "x0": x0, "c0": slide.centroid(x0), "front0": float(x0[:, 0].max()),
+              "series": {k: [] for k in keys + ("mean_speed", "vmax", "front", "cx", "cy", "depth") + tuple(monitors)},
+              "snaps": [], "count": 0, "iter0": O.iter}
+        sample()
+        if writer:
+            writer()
+        r = fdem.run(probe)
+        st["wall"] = r.wall
+        st["estimate"] = r.wall / max(probe, 1) * steps
+        print(f"{scene.info['triangles']} triangles, dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
+              f"{steps + 1} steps for {duration:g} s: {1e3 * r.wall / max(probe, 1):.3g} ms/step over the first {probe} "
+              f"steps, estimated {st['estimate'] / 3600:.3g} h ({st['estimate']:.0f} s) of stepping", flush=True)
+        sample()
+        clock[0] = time.perf_counter()
+    start = st["iter0"] + probe  # the chunks count from the end of the probe
+    snap_steps = [int(round(t / O.dt)) - start for t in snapshot_times]
     stride = max(1, steps // SAMPLES)
     pv_every = max(1, SAMPLES // PARAVIEW_FRAMES)
-    marks = sorted({min(s, steps - done) for s in snap_steps if s > 0} | set(range(stride, steps - done, stride))
-                   | {steps - done})
-    chunks = [b - a for a, b in zip([0] + marks[:-1], marks)]
-    snaps, count = [], [0]
-    wanted = set(min(s, steps - done) for s in snap_steps)
-    at = [0]
+    rest = steps - probe
+    marks = sorted({min(s, rest) for s in snap_steps if s > 0} | set(range(stride, rest, stride)) | {rest})
+    wanted = set(min(s, rest) for s in snap_steps)
 
     def callback():
-        at[0] += chunks[count[0]]
-        count[0] += 1
+        at = O.iter - start
+        st["count"] += 1
         sample()
-        if writer and (count[0] % pv_every == 0 or at[0] == steps - done):
+        if writer and (st["count"] % pv_every == 0 or at == rest):
             writer()
-        if at[0] in wanted:
-            ax = axes[len(snaps)]
-            snaps.append(fdem.plot.velocity_field(ax, bodies=slide.rocks))
-            base = np.array(vaiont.base_top())
-            ax.plot(base[:, 0], base[:, 1], "k-", lw=0.8)
-            ax.set_title(f"t = {O.time:.3g} s", fontsize=9)
+        if at in wanted:
+            st["snaps"].append((O.time, fdem.plot.velocity_picture(bodies=slide.rocks)))
+        now = time.perf_counter()
+        st["wall"] += now - clock[0]
+        clock[0] = now
+        run.boundary(st)
 
-    r = fdem.run(chunks=chunks, callback=callback, progress=progress)
-    wall += r.wall
-    out = {k: np.array(v) for k, v in series.items()}
+    at = O.iter - start
+    ends = [m for m in marks if m > at]  # those before the checkpoint are done
+    fdem.run(chunks=[b - a for a, b in zip([at] + ends[:-1], ends)], callback=callback, progress=progress)
+    out = {k: np.array(v) for k, v in st["series"].items()}
+    e0 = st["e0"]
     drift = out["total"] + out["dissipated"] - out["boundary_work"] - (e0["total"] + e0["dissipated"] - e0["boundary_work"])
     x = slide.pos()
-    out.update(e0=e0, drift=drift, released=float(np.max(e0["gravity"] - out["gravity"])), snapshots=snaps,
-               dt=scene.dt, capped=scene.capped, steps=steps + 1, wall=wall, step_cost=wall / (steps + 1),
-               info=scene.info, x0=x0, x=x, tris=slide.tris, c0=c0, front0=front0, monitors=list(monitors),
-               base_depth=base_depth(x, scene.info["h"]),
-               base_depth0=base_depth(x0, scene.info["h"]),
-               in_base=in_base(x, slide.tris, scene.info["h"]), estimate=estimate,
+    out.update(e0=e0, drift=drift, released=float(np.max(e0["gravity"] - out["gravity"])), snapshots=st["snaps"],
+               dt=scene.dt, capped=scene.capped, steps=steps + 1, wall=st["wall"], step_cost=st["wall"] / (steps + 1),
+               info=scene.info, x0=st["x0"], x=x, tris=slide.tris, c0=st["c0"], front0=st["front0"],
+               monitors=list(monitors), base_depth=base_depth(x, scene.info["h"]),
+               base_depth0=base_depth(st["x0"], scene.info["h"]),
+               in_base=in_base(x, slide.tris, scene.info["h"]), estimate=st["estimate"],
                base_contact=vaiont.deepest_base_contact(scene))
+    run.finish("slide", out)
     return out
 
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", metavar="DIR", help="write a ParaView series (vaiont.pvd) under DIR")
+    checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
         mesh, duration = QUICK_MESH, QUICK_DURATION
     else:
         mesh, duration = 1.0, vaiont.DURATION
     times = tuple(t * duration / vaiont.DURATION for t in vaiont.SNAPSHOTS)
+    if args.resume and args.paraview:
+        raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
+    run = checkpoint.from_args(args)
+    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True)
+    run.close()
     plt = harness.pyplot()
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 2.6 * len(times)), squeeze=False,
                              constrained_layout=True)
-    r = simulate(mesh, duration, times, axes[:, 0], paraview=args.paraview,
-                 progress=None if args.quick else True)
-    vmax = max(float(s.get_array().max()) for s in r["snapshots"]) or 1.0  # one colour scale for all
-    for s in r["snapshots"]:
+    base = np.array(vaiont.base_top())
+    pictures = []
+    for ax, (when, picture) in zip(axes[:, 0], r["snapshots"]):
+        pictures.append(fdem.plot.draw_velocity(ax, picture))
+        ax.plot(base[:, 0], base[:, 1], "k-", lw=0.8)
+        ax.set_title(f"t = {when:.3g} s", fontsize=9)
+    vmax = max(float(s.get_array().max()) for s in pictures) or 1.0  # one colour scale for all
+    for s in pictures:
         s.set_clim(0.0, vmax)
-    fig.colorbar(r["snapshots"][0], ax=axes, label="velocity [m/s]")
+    fig.colorbar(pictures[0], ax=axes, label="velocity [m/s]")
     fig.suptitle("Vaiont: velocity (Fig. 18)" + (" -- quick: snapshot times scaled to the run" if args.quick else ""))
     path = os.path.join(args.out, "vaiont_snapshots.png")
     fig.savefig(path, dpi=100)
