@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""scripts/reproduce: its plan (every paper script once, the runs of hours reduced by default, the
+default's estimated total within 30 minutes), --only, and the plan printed before the runs."""
+import glob
+import os
+import re
+import subprocess
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REPRODUCE = os.path.join(REPO, "scripts", "reproduce")
+PAPER = sorted(os.path.basename(p)[:-3] for p in glob.glob(os.path.join(REPO, "scripts", "paper", "[!_]*.py")))
+UNITS = {"s": 1, "min": 60, "h": 3600}
+
+
+def _plan(*args):
+    run = subprocess.run([REPRODUCE, "--plan", *args], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    rows = [line.split() for line in run.stdout.splitlines()[1:] if line.startswith("  ") and "total" not in line]
+    return {r[0]: (r[1], float(r[2]) * UNITS[r[3]]) for r in rows}
+
+
+def test_default_plan_runs_every_script_within_30_minutes():
+    plan = _plan()
+    assert sorted(plan) == PAPER
+    quick = {n for n, (mode, _) in plan.items() if mode == "quick"}
+    assert {"uniaxial_compression", "rock_mass_collapse", "vaiont"} <= quick  # full runs of hours
+    assert sum(t for _, t in plan.values()) <= 30 * 60
+
+
+def test_long_plan_runs_every_script_in_full():
+    plan = _plan("--long")
+    assert sorted(plan) == PAPER and {m for m, _ in plan.values()} == {"full"}
+    assert plan["vaiont"][1] > 3600
+
+
+def test_only_picks_scripts_and_refuses_unknown_names(tmp_path):
+    assert sorted(_plan("--only", "vaiont,elastic_bar")) == ["elastic_bar", "vaiont"]
+    run = subprocess.run([REPRODUCE, "--only", "elastic_bar,nosuch"], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "nosuch" in run.stderr
+    run = subprocess.run([REPRODUCE, "--only", "elastic_bar", "--quick", "--out", str(tmp_path)], capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert run.stdout.index("plan (quick") < run.stdout.index("### elastic_bar --quick")
+    assert os.path.exists(tmp_path / "elastic_bar" / "metrics.json")
