@@ -6,13 +6,14 @@ vertical crack (broken joints near the loaded diameter), for two mesh sizes (D/h
 
 --quick: D/h = 12 and 20, plates at QUICK_SPEED = 0.5 m/s each (the quasi-static limit of the
 literature for FDEM tests) and 2 x the paper's dt (3e-8 s), the energy-conserving contact only.
+--resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
-Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR] [--resume]
 """
 import numpy as np
 
 import fdem
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem.cases import brazilian, uniaxial
 
 QUICK_SPEED = 0.5
@@ -24,19 +25,25 @@ SAMPLES_PER_UM = 1          # load samples per micrometre of closure
 CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
 
 
-def simulate(model, D_over_h, plate_speed, dt_factor=1.0):
+def simulate(model, D_over_h, plate_speed, dt_factor, run):
+    """One disc to past the peak load, resumable (:mod:`fdem.checkpoint`)."""
     from yade import O
+    key = f"{model} D/h={D_over_h}"
+    if run.finished(key) is not None:
+        return run.finished(key)
     scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed)
     recommended = scene.info["time_steps"]["recommended"]
     every = max(1, int(round(1e-6 / SAMPLES_PER_UM / (2 * plate_speed * O.dt))))
-    fdem.run(1)
-    e0 = fdem.energy()
-    ledger0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
-    s = {k: [] for k in ("closure", "load", "broken", "ledger")}
-    peak = {"load": -np.inf}
-    wall = 0.0
+    st = run.start(key)
+    if st is None:
+        fdem.run(1)
+        e0 = fdem.energy()
+        st = {"ledger0": e0["total"] + e0["dissipated"] - e0["boundary_work"], "peak": {"load": -np.inf},
+              "s": {k: [] for k in ("closure", "load", "broken", "ledger")}, "wall": 0.0}
+    s, ledger0 = st["s"], st["ledger0"]
     while True:
-        wall += fdem.run(every).wall
+        st["wall"] += fdem.run(every).wall
+        peak = st["peak"]
         p = brazilian.load(scene)
         e = fdem.energy()
         s["closure"].append(2 * plate_speed * O.time)
@@ -44,9 +51,10 @@ def simulate(model, D_over_h, plate_speed, dt_factor=1.0):
         s["broken"].append(int(fdem.fracture.joints_engine().brokenJoints))
         s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
         if p > peak["load"]:
-            peak = {"load": p, "closure": s["closure"][-1], "iter": O.iter, "broken": s["broken"][-1]}
+            peak = st["peak"] = {"load": p, "closure": s["closure"][-1], "iter": O.iter, "broken": s["broken"][-1]}
         if (peak["load"] > 0 and p < POST_PEAK_DROP * peak["load"]) or s["closure"][-1] > MAX_CLOSURE:
             break
+        run.boundary(st)
     cracks = scene["disc"].cracks()
     mids = np.array([c["nodes"][:2].mean(axis=0) for c in cracks]).reshape(-1, 2)
     central = int(np.sum(np.abs(mids[:, 0]) < CENTRAL_BAND * brazilian.DIAMETER / 2)) if len(mids) else 0
@@ -54,17 +62,20 @@ def simulate(model, D_over_h, plate_speed, dt_factor=1.0):
     out = {k: np.array(v) for k, v in s.items()}
     out.update(model=model, D_over_h=D_over_h, triangles=scene.info["triangles"], joints=scene.info["joints"],
                peak=peak, sigma_t=brazilian.splitting_strength(peak["load"]), cracks=cracks, central=central,
-               nodes=nodes, wall=wall, boundary_work=fdem.energy()["boundary_work"], dt=scene.dt,
+               nodes=nodes, wall=st["wall"], boundary_work=fdem.energy()["boundary_work"], dt=scene.dt,
                recommended_dt=recommended)
+    run.finish(key, out)
     return out
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(checkpoint.add_option(harness.parser(__doc__.splitlines()[0])))
     speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
     sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
-    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0) for n in sizes for m in models]
+    run = checkpoint.from_args(args)
+    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run) for n in sizes for m in models]
+    run.close()
     rows = []
     for r in runs:
         rows += [(f"D/h={r['D_over_h']} {r['model']}: sigma_t [MPa]", r["sigma_t"] / 1e6, uniaxial.F_T / 1e6,
