@@ -1,0 +1,120 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Stability measured: each paper scene (its --quick form) run at dt = 0.5, 1, 1.5, 2, 3 x the
+recommended step of fdem.time_steps(), against the bounds it estimates.
+
+    scripts/yade-fdem --python scripts/bench/dt_sweep.py [--quick] [--out DIR] [--scenes NAME,...]
+
+Each trial builds the scene, sets O.dt = factor x recommended with the engines' time-step checks
+off (FDemElasticity, FDemJoints: they would refuse a step above their bound before it could go
+unstable), and runs the same simulated time, STEPS steps of the recommended dt (--quick: a third).
+A trial is unstable if an engine stops it (an inverted element, a contained contact pair), a value
+turns non-finite, or the ledger total + dissipated - boundary work drifts by more than DRIFT of the
+run's energy scale (the largest kinetic + strain + contact + joint energy, plus the boundary work
+and the change of the potential energy); a stable run drifts by 1e-3 of it or less. Printed: the
+table of trials and per scene the first unstable factor against recommended, critical_elements,
+critical_contact and critical_combined. Writes DIR/dt_sweep.json (default results/bench).
+"""
+import math
+import os
+import time
+
+import numpy as np
+
+import fdem
+from fdem import harness
+from fdem.cases import brazilian, collision, incline, rock_mass, uniaxial, vaiont
+
+FACTORS = (0.5, 1.0, 1.5, 2.0, 3.0)
+STEPS = 3000
+SAMPLES = 60
+DRIFT = 0.05
+#: the paper scenes as their --quick scripts build them
+SCENES = {
+    "block_collision": lambda: collision.build("energy/paper", gap=1e-6),  # touching within ~100 steps
+    "incline_sliding": lambda: incline.build("energy/paper", mu=0.2),
+    "uniaxial_compression": lambda: uniaxial.build("energy/paper", L_over_h=10, plate_speed=0.5),
+    "brazilian_disc": lambda: brazilian.build("energy/paper", D_over_h=12, plate_speed=0.5),
+    "rock_mass_collapse": lambda: rock_mass.build(mu=0.3, mesh=1.0 / rock_mass.SIZE),
+    "vaiont": lambda: vaiont.build(mesh=4.0),
+}
+
+
+def _checks_off():
+    fdem.engine("elasticity").checkTimeStep = False
+    try:
+        fdem.fracture.joints_engine().checkTimeStep = False
+    except (RuntimeError, AttributeError):  # no fracturable body
+        pass
+
+
+def trial(name, factor, steps):
+    """One run of scene ``name`` at ``factor`` x its recommended step: its bounds and verdict."""
+    from yade import O
+    SCENES[name]()
+    bounds = fdem.time_steps()
+    _checks_off()
+    O.dt = factor * bounds["recommended"]
+    n = int(round(steps / factor))
+    ledger, scale, g0, reason = [], [0.0], [None], None
+
+    def sample():
+        e = fdem.energy()
+        if g0[0] is None:
+            g0[0] = e["gravity"]
+        ledger.append(e["total"] + e["dissipated"] - e["boundary_work"])
+        scale[0] = max(scale[0], e["kinetic"] + e["strain"] + e["contact"] + e["joint"] + abs(e["boundary_work"])
+                       + abs(e["gravity"] - g0[0]))
+
+    try:
+        fdem.run(1)
+        sample()
+        fdem.run(n - 1, max(1, n // SAMPLES), sample)
+    except RuntimeError as e:
+        reason = str(e).split(": the")[0][:160]  # the engine's message up to its advice
+    drift = float(np.max(np.abs(np.array(ledger) - ledger[0]))) if ledger else math.nan
+    if reason is None and not (math.isfinite(drift) and math.isfinite(scale[0])):
+        reason = "non-finite energy"
+    elif reason is None and drift > DRIFT * scale[0]:
+        reason = f"ledger drift {drift / scale[0]:.2g} of the energy scale"
+    return {"factor": factor, "dt": O.dt, "steps": n, "drift_rel": drift / scale[0] if scale[0] else math.nan,
+            "unstable": reason is not None, "reason": reason, "bounds": bounds}
+
+
+def main():
+    p = harness.parser(__doc__.split("\n")[0], default_out=os.path.join(harness.REPO, "results", "bench"))
+    p.add_argument("--scenes", help="comma-separated scene names (default all: " + ",".join(SCENES) + ")")
+    args = harness.parse_args(p)
+    names = args.scenes.split(",") if args.scenes else list(SCENES)
+    bad = [n for n in names if n not in SCENES]
+    if bad:
+        raise SystemExit(f"--scenes: unknown scene {bad[0]!r}; choose from {', '.join(SCENES)}")
+    steps = STEPS // 3 if args.quick else STEPS
+    t0 = time.perf_counter()
+    results = []
+    for name in names:
+        trials = [trial(name, f, steps) for f in FACTORS]
+        for t in trials:
+            print(f"{name:22s} x{t['factor']:<4g} dt {t['dt']:.3e} s, {t['steps']:6d} steps: "
+                  f"{'UNSTABLE: ' + t['reason'] if t['unstable'] else 'stable'} (drift {t['drift_rel']:.2g})", flush=True)
+        b = trials[0]["bounds"]
+        first = next((t["factor"] for t in trials if t["unstable"]), None)
+        results.append({"scene": name, "first_unstable_factor": first, "recommended": b["recommended"],
+                        "binding": b["binding"], "bounds": {k: v for k, v in b.items() if k != "binding"},
+                        "trials": [{k: v for k, v in t.items() if k != "bounds"} for t in trials]})
+    print()
+    print(harness.markdown_table(
+        ["scene", "recommended [s]", "binding", "critical_elements / rec.", "critical_contact / rec.",
+         "critical_combined / rec.", "first unstable factor"],
+        [[r["scene"], f"{r['recommended']:.3e}", r["binding"]]
+         + [f"{r['bounds'][k] / r['recommended']:.2f}" if k in r["bounds"] else "-"
+            for k in ("critical_elements", "critical_contact", "critical_combined")]
+         + [f"{r['first_unstable_factor']:g}" if r["first_unstable_factor"] else f"> {FACTORS[-1]:g}"] for r in results]))
+    path = harness.write_json(os.path.join(args.out, "dt_sweep.json"),
+                              {"factors": FACTORS, "steps": steps, "drift_threshold": DRIFT, "results": results,
+                               "wall_s": time.perf_counter() - t0, "command": harness.command_line(),
+                               "machine": harness.machine_info()})
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
