@@ -2,6 +2,7 @@
 """scripts/reproduce: its plan (every paper script once, the runs of hours reduced by default, the
 default's estimated total within 30 minutes), --only, and the plan printed before the runs."""
 import glob
+import json
 import os
 import re
 import subprocess
@@ -42,3 +43,18 @@ def test_only_picks_scripts_and_refuses_unknown_names(tmp_path):
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert run.stdout.index("plan (quick") < run.stdout.index("### elastic_bar --quick")
     assert os.path.exists(tmp_path / "elastic_bar" / "metrics.json")
+
+
+def test_resume_starts_afresh_without_a_checkpoint_and_redraws_a_finished_run(tmp_path):
+    def reproduce():
+        run = subprocess.run([REPRODUCE, "--only", "rock_mass_collapse", "--quick", "--resume", "--out", str(tmp_path)],
+                             capture_output=True, text=True, timeout=900)
+        assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+        with open(tmp_path / "rock_mass_collapse" / "metrics.json") as f:
+            return run.stdout, json.load(f)
+
+    text, first = reproduce()
+    assert "no checkpoint of rock_mass_collapse yet: it starts afresh" in text
+    text, again = reproduce()  # finished: the checkpoint holds every case's result
+    assert "### rock_mass_collapse --quick --resume" in text
+    assert again["cases"] == first["cases"]
