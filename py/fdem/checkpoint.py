@@ -111,10 +111,11 @@ class Run:
         it (the scene, engine timings and random states are then restored), else None."""
         O = self.O
         self.key, self.snapshot = key, None
-        cur, self.current = self.current, None
+        cur = self.current
         if cur is None or cur["key"] != key:
             self.last_reset = O.iter
             return None
+        self._writing = True  # a signal waits until the checkpoint is taken over
         O.load(os.path.join(self.dir, cur["scene"]))
         O.saveTmp(_MARK, quiet=True)  # what a write before the next reset point saves
         self._set_engine_times(cur["engine_times"])
@@ -122,6 +123,10 @@ class Run:
         np.random.set_state(cur["numpy_random"])
         self.last_reset = O.iter
         self.snapshot = {k: v for k, v in cur.items() if k != "scene"}
+        self.current = None
+        self._writing = False
+        if self._signal is not None:
+            self._write()
         print(f"resumed {key} at step {O.iter} (t = {O.time:.6g} s) from {self.dir}", flush=True)
         return pickle.loads(cur["state"])
 
@@ -131,6 +136,7 @@ class Run:
         O = self.O
         if O.iter - self.last_reset < self.span:
             return
+        self._writing = True  # a signal now waits: the scene in memory and the snapshot change together
         times = self._engine_times()
         O.saveTmp(_MARK, quiet=True)
         O.loadTmp(_MARK, quiet=True)
@@ -138,8 +144,9 @@ class Run:
         self.last_reset = O.iter
         self.snapshot = {"key": self.key, "state": pickle.dumps(state), "iter": O.iter, "engine_times": times,
                          "random": random.getstate(), "numpy_random": np.random.get_state()}
-        if time.monotonic() - self.last_write >= self.interval:
-            self._write()
+        self._writing = False
+        if self._signal is not None or time.monotonic() - self.last_write >= self.interval:
+            self._write()  # exits after writing if a signal came
 
     def finish(self, key, result):
         """Record case ``key``'s (picklable) ``result``; written with the next checkpoint."""
@@ -203,7 +210,7 @@ class Run:
 
     def _on_signal(self, signum, frame):
         self._signal = signum
-        if not self._writing:  # else _write exits when it is done
+        if not self._writing:  # else the reset point or the write under way exits when it is done
             self._write()
 
     def _exit(self):
