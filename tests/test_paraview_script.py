@@ -108,7 +108,7 @@ def PVDReader(FileName):
 def _make(name):
     return lambda *a, **k: Proxy(name)
 GetActiveViewOrCreate, Show, GetColorTransferFunction = _make("view"), _make("display"), _make("lut")
-GetScalarBar, GetAnimationScene = _make("bar"), _make("scene")
+GetScalarBar, GetAnimationScene, GetActiveCamera = _make("bar"), _make("scene"), _make("camera")
 def ColorBy(display, value):
     CALLS.append(("ColorBy", list(value)))
 def SaveScreenshot(path, view, ImageResolution):
@@ -138,7 +138,7 @@ def test_main_with_defaults_against_the_paraview_api(tmp_path, script):
     calls = json.loads((tmp_path / "out.png.calls.json").read_text())
     names = [c[0] for c in calls]
     assert "scene.GoToLast()" in names and "scene.AnimationTime" not in names
-    assert ["bar.Title", "velocity magnitude [m/s]"] in calls and ["bar.WindowLocation", "Lower Center"] in calls
+    assert ["bar.Title", "speed [m/s]"] in calls and ["bar.WindowLocation", "Upper Right Corner"] in calls
     assert ["ColorBy", ["POINTS", script["VELOCITY"], "Magnitude"]] in calls
     subprocess.run([sys.executable, SCRIPT, str(pvd), "--png", str(png), "--time", "0.5"], check=True, env=env,
                    timeout=60)

@@ -59,11 +59,9 @@ def main():
     lut.ApplyPreset("Jet", True)
     display.SetScalarBarVisibility(view, True)
     bar = simple.GetScalarBar(lut, view)
-    # Horizontal under the bodies: the default vertical bar at the right edge cuts its title off.
-    bar.Title, bar.ComponentTitle = "velocity magnitude [m/s]", ""
-    bar.Orientation = "Horizontal"
-    bar.WindowLocation = "Lower Center"  # ParaView >= 5.10's name ('LowerCenter' before)
-    bar.ScalarBarLength = 0.5
+    # A short title: ParaView cuts a long one at the window's edge (a vertical bar's title runs along it).
+    bar.Title, bar.ComponentTitle = "speed [m/s]", ""
+    bar.WindowLocation = "Upper Right Corner"  # ParaView >= 5.10's name ('UpperRightCorner' before)
     view.InteractionMode = "2D"
     scene = simple.GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
@@ -72,6 +70,7 @@ def main():
     else:
         scene.AnimationTime = float(args.time)
     view.ResetCamera()
+    simple.GetActiveCamera().Zoom(0.7)  # margins: the colour bar at the right stays off the bodies
     if args.png:
         simple.SaveScreenshot(args.png, view, ImageResolution=[1600, 900])
         print(f"wrote {args.png}")
