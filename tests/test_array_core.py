@@ -210,3 +210,14 @@ def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):
     assert runs[False][1] > 0  # the blocks met and slid
     np.testing.assert_array_equal(runs[True][0], runs[False][0])
     assert runs[True][1] == runs[False][1]
+
+
+def test_array_contact_force_is_the_resultant_and_opposite_on_the_other_body(scene):
+    a, b = collide("arrays")
+    fdem.run(700)  # in contact
+    f = a.contact_force(b)
+    assert np.linalg.norm(f) > 1e3  # N/m: the blocks press on each other
+    np.testing.assert_allclose(a.contact_force(), f, rtol=0, atol=1e-12 * np.linalg.norm(f))
+    np.testing.assert_allclose(b.contact_force(a), -f, rtol=0, atol=1e-12 * np.linalg.norm(f))
+    np.testing.assert_allclose(a.resultant_force(), f, rtol=0, atol=1e-9 * np.linalg.norm(f))  # elements cancel
+    assert isinstance(a, fdem.body.Body)

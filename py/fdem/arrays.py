@@ -12,8 +12,9 @@ distributed runs. :func:`require_supported` refuses those scenes by name.
 """
 import numpy as np
 from yade import O
-from yade.wrapper import Body, FDemMesh
+from yade.wrapper import Body, FDemMesh, FDemMeshPair
 
+from .body import LumpedNodes
 from .scene import ELEMENT_MASK, _finite_number
 
 PRESCRIBED_X, PRESCRIBED_Y = 1, 2
@@ -42,7 +43,7 @@ def build(index, nodes, triangles, masses, material, velocity, fixed):
     return ArrayBody(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material)
 
 
-class ArrayBody:  # follows fdem.body.Body
+class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     """Handle on one deformable body held as arrays (:class:`FDemMesh` in YADE body ``body_id``).
 
     Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
@@ -97,27 +98,6 @@ class ArrayBody:  # follows fdem.body.Body
         """J = A/A0 of every element at the last step (M,)."""
         return self._array("jacobian")
 
-    def mass(self):
-        """Total mass [kg/m]."""
-        return float(self.masses().sum())
-
-    def centroid(self):
-        """Centre of mass (2,) [m]."""
-        m = self.masses()
-        return m @ self.positions() / m.sum()
-
-    def momentum(self):
-        """Linear momentum (2,) [kg m/s per m]."""
-        return self.masses() @ self.velocities()
-
-    def velocity(self):
-        """Mass-weighted mean velocity (2,) [m/s]."""
-        return self.momentum() / self.mass()
-
-    def kinetic_energy(self):
-        """Kinetic energy of the nodes' current (half-step) velocities [J/m]."""
-        return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
-
     def strain_energy(self):
         """Strain energy of the body's elements at the last step [J/m]."""
         return float(self._array("strainEnergy").sum())
@@ -126,6 +106,18 @@ class ArrayBody:  # follows fdem.body.Body
         """Cauchy stress of every element (M x 2 x 2) at the last step [Pa]."""
         s = self._array("stress", columns=3)
         return np.stack([s[:, [0, 2]], s[:, [2, 1]]], axis=1)
+
+    def contact_force(self, other=None):
+        """Total contact force (2,) of ``other`` (an :class:`ArrayBody`; None: every other body) on
+        this body at the last step [N/m], from the contact tables of its body pairs."""
+        f = np.zeros(2)
+        for I in O.interactions.withBodyAll(self.body_id):  # the pairs are not "real": no IGeom
+            partner = I.id2 if I.id1 == self.body_id else I.id1
+            if not isinstance(I.phys, FDemMeshPair) or (other is not None and partner != other.body_id):
+                continue
+            on2 = np.array([I.phys.forceOn2[0], I.phys.forceOn2[1]])  # on the pair's higher body id
+            f += on2 if self.body_id == max(I.id1, I.id2) else -on2
+        return f
 
     def resultant_force(self):
         """Total force (2,) on the body's nodes after the last step, gravity excluded [N/m]."""

@@ -39,5 +39,31 @@ class Body(typing.Protocol):
         integrator adds) excluded [N/m]: internal forces cancel, so it is the contact force."""
 
 
+class LumpedNodes:
+    """The protocol's mass diagnostics of a body of lumped-mass nodes, from its ``masses()`` (N,),
+    ``positions()`` and ``velocities()`` (N x 2): what both cores' handles share."""
+
+    def mass(self):
+        """Total mass [kg/m]."""
+        return float(self.masses().sum())
+
+    def centroid(self):
+        """Centre of mass (2,) [m]."""
+        m = self.masses()
+        return m @ self.positions() / m.sum()
+
+    def momentum(self):
+        """Linear momentum (2,) [kg m/s per m]."""
+        return self.masses() @ self.velocities()
+
+    def velocity(self):
+        """Mass-weighted mean velocity (2,) [m/s]."""
+        return self.momentum() / self.mass()
+
+    def kinetic_energy(self):
+        """Kinetic energy of the nodes' current (half-step) velocities [J/m]."""
+        return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
+
+
 #: The names of the protocol, for checks.
 PROTOCOL = ("fixed", "mass", "centroid", "velocity", "momentum", "kinetic_energy", "contact_force", "resultant_force")

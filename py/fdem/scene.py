@@ -7,6 +7,7 @@ from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle
 from yade.minieigenHP import Vector2, Vector3
 
 from . import _preflight
+from .body import LumpedNodes
 from .mesh import Mesh
 
 # groupMask scheme. The collider pairs two bodies with a common bit, except equal masks holding a
@@ -243,7 +244,7 @@ def _require_one_core_in_contact(core):
                          "have yet (only the energy-conserving per-pair contact)")
 
 
-class DiscreteBody:  # follows fdem.body.Body
+class DiscreteBody(LumpedNodes):  # follows fdem.body.Body
     """Handle on one deformable body of the scene: its node and triangle body ids (lists of plain
     ints, which YADE's containers take: ``O.bodies[body.node_ids[0]]``) and diagnostics.
 
@@ -287,27 +288,6 @@ class DiscreteBody:  # follows fdem.body.Body
     def velocities(self):
         """Node velocities (N x 2) [m/s]."""
         return np.array([(s.vel[0], s.vel[1]) for s in self._states()])
-
-    def mass(self):
-        """Total mass [kg/m]."""
-        return float(self.masses().sum())
-
-    def centroid(self):
-        """Centre of mass (2,) [m]."""
-        m = self.masses()
-        return m @ self.positions() / m.sum()
-
-    def momentum(self):
-        """Linear momentum (2,) [kg m/s per m]."""
-        return self.masses() @ self.velocities()
-
-    def velocity(self):
-        """Mass-weighted mean velocity (2,) [m/s]."""
-        return self.momentum() / self.mass()
-
-    def kinetic_energy(self):
-        """Kinetic energy of the nodes' current (half-step) velocities [J/m]."""
-        return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
 
     def strain_energy(self):
         """Strain energy of the body's elements at the last step [J/m]."""
