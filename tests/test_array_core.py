@@ -184,13 +184,13 @@ def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, distrib
     old, new = out["bodies"], out["arrays"]
     assert old["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
     assert old["energy"]["friction"] > 0  # and slid
-    scale_x, scale_v = 0.01, 5.0
-    assert np.abs(new["x"] - old["x"]).max() < 1e-12 * scale_x
-    assert np.abs(new["v"] - old["v"]).max() < 1e-9 * scale_v
+    # round-off of a different summation order (measured 1.7e-18 m, 5.7e-12 m/s, 2.7e-15 J/m)
+    assert np.abs(new["x"] - old["x"]).max() < 100 * np.spacing(0.02)  # 100 ulps of the coordinates
+    assert np.abs(new["v"] - old["v"]).max() < 1e-11 * 5.0
     assert np.abs(new["p"]).max() < 1e-15 * 2700 * 2e-4 * 5  # momentum kept to round-off
     e0 = 0.5 * 2700 * 1e-4 * 26
     for key in ("kinetic", "strain", "contact", "friction", "dissipated", "total"):
-        assert abs(new["energy"][key] - old["energy"][key]) < 1e-9 * e0, key
+        assert abs(new["energy"][key] - old["energy"][key]) < 1e-13 * e0, key
 
 
 def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):

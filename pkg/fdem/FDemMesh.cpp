@@ -12,18 +12,14 @@ FDemMesh::~FDemMesh() { }
 namespace {
 	std::string nodeName(long i) { return "node " + std::to_string(i); }
 
-	// Where each array's items live: the first byte, the item count and size, and the Python format.
+	// Where each array's items live: the first byte, the item count and the size of one item.
 	struct ArrayBytes {
-		char*  data;
-		size_t items;
-		size_t itemSize; // bytes of one record (a node's pair of doubles, an element's ...)
-		char   format;   // 'd' or 'i'
+		const char* data;
+		size_t      items;
+		size_t      itemSize;
 	};
 
-	template <class V> ArrayBytes bytesOf(V& v, char format)
-	{
-		return { reinterpret_cast<char*>(v.data()), v.size(), sizeof(typename V::value_type), format };
-	}
+	template <class V> ArrayBytes bytesOf(const V& v) { return { reinterpret_cast<const char*>(v.data()), v.size(), sizeof(typename V::value_type) }; }
 }
 
 void FDemMesh::validate() const
@@ -79,18 +75,17 @@ const fdem::arrays::NodeCorners& FDemMesh::corners()
 
 boost::python::object FDemMesh::getArray(const std::string& name) const
 {
-	auto self = const_cast<FDemMesh*>(this); // read only: the bytes are a copy
 	ArrayBytes b;
-	if (name == "pos") b = bytesOf(self->pos, 'd');
-	else if (name == "vel") b = bytesOf(self->vel, 'd');
-	else if (name == "refPos") b = bytesOf(self->refPos, 'd');
-	else if (name == "force") b = bytesOf(self->force, 'd');
-	else if (name == "mass") b = bytesOf(self->mass, 'd');
-	else if (name == "prescribed") b = bytesOf(self->prescribed, 'i');
-	else if (name == "triangles") b = bytesOf(self->triangles, 'i');
-	else if (name == "stress") b = bytesOf(self->elementOut.stress, 'd');
-	else if (name == "strainEnergy") b = bytesOf(self->elementOut.strainEnergy, 'd');
-	else if (name == "jacobian") b = bytesOf(self->elementOut.jacobian, 'd');
+	if (name == "pos") b = bytesOf(pos);
+	else if (name == "vel") b = bytesOf(vel);
+	else if (name == "refPos") b = bytesOf(refPos);
+	else if (name == "force") b = bytesOf(force);
+	else if (name == "mass") b = bytesOf(mass);
+	else if (name == "prescribed") b = bytesOf(prescribed);
+	else if (name == "triangles") b = bytesOf(triangles);
+	else if (name == "stress") b = bytesOf(elementOut.stress);
+	else if (name == "strainEnergy") b = bytesOf(elementOut.strainEnergy);
+	else if (name == "jacobian") b = bytesOf(elementOut.jacobian);
 	else throw std::invalid_argument("FDemMesh.getArray: no array named '" + name + "'");
 	return boost::python::object(boost::python::handle<>(PyBytes_FromStringAndSize(b.data, Py_ssize_t(b.items * b.itemSize))));
 }

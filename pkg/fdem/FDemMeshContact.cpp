@@ -6,7 +6,7 @@
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/InsertionSortCollider.hpp>
-#include <unordered_map>
+#include <utility>
 
 namespace yade {
 
@@ -25,8 +25,6 @@ namespace {
 		return 0;
 	}
 
-	uint64_t pairKey(int a, int b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); }
-
 	struct PairTotals {
 		Real energy = 0, slipWork = 0;
 		long contained = 0, contacts = 0;
@@ -42,12 +40,14 @@ namespace {
 		pair.candidatePairs = (long)pair.candidates.pairs.size();
 		pair.listBuilds     = pair.candidates.builds;
 
-		std::unordered_map<uint64_t, Real> history;
-		for (size_t k = 0; k < pair.elements1.size(); ++k)
-			history[pairKey(pair.elements1[k], pair.elements2[k])] = pair.shear[k];
+		// The last step's table, in the candidates' (a, b) order like the new one: read it by one
+		// forward merge (no map), then write the new table over it.
+		const std::vector<int>  last1 = std::move(pair.elements1), last2 = std::move(pair.elements2);
+		const std::vector<Real> lastShear = std::move(pair.shear);
 		pair.elements1.clear();
 		pair.elements2.clear();
 		pair.shear.clear();
+		size_t next = 0;
 
 		const FDemContactParameters c(matA, matB);
 		const auto&                 refsA = A.references();
@@ -60,8 +60,10 @@ namespace {
 			if (fdem::separatedForOverlap<Real>(xa, xb)) continue;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
 			if (!(overlap.area > 0)) continue; // separated: the pair's shear history ends
-			const auto                 found  = history.find(pairKey(a, b));
-			const Real                 FsPrev = found == history.end() ? 0 : found->second;
+			while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
+				++next;
+			const bool                 kept   = next < last1.size() && last1[next] == a && last2[next] == b;
+			const Real                 FsPrev = kept ? lastShear[next] : 0;
 			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
 			const auto                 f = fdem::ecContactForces<Real>(
                                 overlap,
