@@ -120,15 +120,12 @@ def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
 def test_array_core_refuses_what_it_cannot_do_yet(scene):
     rock = fdem.material(young=10e9, poisson=0.3, density=2500)
     mesh = fdem.mesh.rectangle(0.01, 0.01, 0.002)
-    with pytest.raises(ValueError, match="no cohesive joints yet"):
-        fdem.add_body(mesh, rock, core="arrays", fracture=fdem.joints(1e6, 2e6, 0.5, 10, 50, 1e11))
     with pytest.raises(ValueError, match="core = 'bricks' must be one of"):
         fdem.add_body(mesh, rock, core="bricks")
     fdem.add_body(mesh, rock, core="arrays")
-    with pytest.raises(ValueError, match="energy-conserving per-pair contact only"):
-        fdem.engines(contact="munjiza")
-    with pytest.raises(ValueError, match="energy-conserving per-pair contact only"):
-        fdem.engines(contact="energy", potential="body")
+    for potential in ("body", "depth"):
+        with pytest.raises(ValueError, match="per-pair contacts only"):
+            fdem.engines(contact="energy", potential=potential)
     O.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match="do not touch each other"):
         fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock)
@@ -155,23 +152,23 @@ def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(sce
         fdem.run(1)
 
 
-def collide(core, friction=0.3, distribution="variational", gap=0.05e-3):
+def collide(core, friction=0.3, distribution="variational", gap=0.05e-3, contact="energy"):
     """Paper 3.1's blocks (10 mm, 1 mm elements, E 30 GPa, P_n = P_s = 90 GPa, eta 9e3), here with
     friction, ``gap`` [m] apart, meeting off-centre and obliquely at 5 m/s: contact, sticking and slip."""
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, damping=9e3, normal_penalty=90e9, shear_penalty=90e9,
                          friction=friction)
     a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), rock, velocity=(5.0, 1.0), core=core)
     b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01 + gap, 0.003)), rock, velocity=(0.0, -1.0), core=core)
-    O.engines = fdem.engines(contact="energy", dt="auto", distribution=distribution)
+    O.engines = fdem.engines(contact=contact, dt="auto", distribution=distribution)
     return a, b
 
 
-@pytest.mark.parametrize("distribution", ["variational", "paper"])
-def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, distribution):
+@pytest.mark.parametrize("contact, distribution", [("energy", "variational"), ("energy", "paper"), ("munjiza", "variational")])
+def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, contact, distribution):
     out = {}
     for core in ("bodies", "arrays"):
         O.reset()
-        a, b = collide(core, distribution=distribution)
+        a, b = collide(core, distribution=distribution, contact=contact)
         p0 = a.momentum() + b.momentum()
         peak = [0.0]
 

@@ -52,12 +52,68 @@ void FDemMesh::validate() const
 			                            + std::to_string(triangles[3 * k]) + ", " + std::to_string(triangles[3 * k + 1]) + ", "
 			                            + std::to_string(triangles[3 * k + 2]) + " must be counter-clockwise)");
 	}
+	validateJoints();
+}
+
+namespace {
+	// The corner of element k at node i, -1 if none.
+	int cornerAt(const std::vector<int>& triangles, int k, int i)
+	{
+		for (int c = 0; c < 3; ++c)
+			if (triangles[3 * k + c] == i) return c;
+		return -1;
+	}
+}
+
+void FDemMesh::validateJoints() const
+{
+	const long nj = jointCount();
+	if (joints.empty() && jointElements.empty() && jointLength.empty() && jointStates.empty()) return;
+	const auto jointName = [](long j) { return "FDemMesh: joint " + std::to_string(j); };
+	if ((long)joints.size() != 4 * nj || (long)jointLength.size() != nj || (long)jointElements.size() != 2 * nj || (long)jointStates.size() != nj || (long)jointBrokenAt.size() != nj
+	    || (long)jointModes.size() != 2 * nj)
+		throw std::invalid_argument(
+		        "FDemMesh: the joint arrays differ in length (joints " + std::to_string(joints.size()) + " = 4 per joint, jointElements "
+		        + std::to_string(jointElements.size()) + " = 2 per joint, jointLength " + std::to_string(jointLength.size()) + ", states "
+		        + std::to_string(jointStates.size()) + ")");
+	if (!jointLaw) throw std::invalid_argument("FDemMesh: " + std::to_string(nj) + " joints but no jointLaw");
+	jointLaw->validate();
+	if ((long)elementVertex.size() != 3 * elementCount())
+		throw std::invalid_argument("FDemMesh: elementVertex holds " + std::to_string(elementVertex.size()) + " entries, not 3 per element (a fracturable body needs them)");
+	for (int v : elementVertex)
+		if (v < 0) throw std::invalid_argument("FDemMesh: elementVertex holds the negative vertex " + std::to_string(v));
+	for (long j = 0; j < nj; ++j) {
+		const int a = jointElements[2 * j], b = jointElements[2 * j + 1];
+		if (a < 0 || b < 0 || a >= elementCount() || b >= elementCount() || a == b)
+			throw std::invalid_argument(jointName(j) + " joins elements " + std::to_string(a) + " and " + std::to_string(b) + " of "
+			                            + std::to_string(elementCount()));
+		// Nodes 0, 1: A's edge in its counter-clockwise order; 2, 3: B's nodes facing 1 and 0.
+		const int c0 = cornerAt(triangles, a, joints[4 * j]), c1 = cornerAt(triangles, a, joints[4 * j + 1]);
+		const int c2 = cornerAt(triangles, b, joints[4 * j + 2]), c3 = cornerAt(triangles, b, joints[4 * j + 3]);
+		if (c0 < 0 || c1 != (c0 + 1) % 3 || c2 < 0 || c3 != (c2 + 1) % 3)
+			throw std::invalid_argument(jointName(j) + ": nodes 0 -> 1 must be an edge of element " + std::to_string(a)
+			                            + " counter-clockwise and nodes 2 -> 3 one of element " + std::to_string(b));
+		if (elementVertex[3 * a + c0] != elementVertex[3 * b + c3] || elementVertex[3 * a + c1] != elementVertex[3 * b + c2])
+			throw std::invalid_argument(jointName(j) + ": its facing nodes are copies of different vertices (elementVertex)");
+		if (!(jointLength[j] > 0) || !std::isfinite(jointLength[j]))
+			throw std::invalid_argument(jointName(j) + " has the reference length " + std::to_string(jointLength[j]) + " (must be finite and > 0)");
+	}
+}
+
+void FDemMesh::resetJoints()
+{
+	const size_t n = joints.size() / 4;
+	jointStates.assign(n, fdem::JointElementState<Real>());
+	jointBrokenAt.assign(n, -1);
+	jointModes.assign(2 * n, 0);
 }
 
 void FDemMesh::rebuildDerived()
 {
 	refs            = fdem::arrays::elementReferences<Real>(refPos, triangles);
 	nodeCornerIndex = fdem::arrays::nodeCorners(triangles, (int)nodeCount());
+	topology        = fdem::arrays::jointTopology(triangles, elementVertex, joints, jointElements, (int)nodeCount());
+	openVertex      = fdem::arrays::openVertices<Real>(topology, jointStates);
 	derivedValid    = true;
 }
 
@@ -73,8 +129,58 @@ const fdem::arrays::NodeCorners& FDemMesh::corners()
 	return nodeCornerIndex;
 }
 
+const fdem::arrays::JointTopology& FDemMesh::jointTopology()
+{
+	if (!derivedValid) rebuildDerived();
+	return topology;
+}
+
+std::vector<char>& FDemMesh::openVertices()
+{
+	if (!derivedValid) rebuildDerived();
+	return openVertex;
+}
+
+namespace {
+	// A per-point (3 per joint) field of the joint states.
+	template <class Field> std::vector<Real> pointField(const std::vector<fdem::JointElementState<Real>>& states, Field field)
+	{
+		std::vector<Real> out;
+		out.reserve(3 * states.size());
+		for (const auto& st : states)
+			for (const auto& p : st.points)
+				out.push_back(field(p));
+		return out;
+	}
+
+	template <class V> boost::python::object bytesObject(const V& v)
+	{
+		const ArrayBytes b = bytesOf(v);
+		return boost::python::object(boost::python::handle<>(PyBytes_FromStringAndSize(b.data, Py_ssize_t(b.items * b.itemSize))));
+	}
+}
+
 boost::python::object FDemMesh::getArray(const std::string& name) const
 {
+	using P = fdem::JointPointState<Real>;
+	if (name == "jointDamage") return bytesObject(pointField(jointStates, [](const P& p) { return p.maxDamage; }));
+	if (name == "jointOpening") return bytesObject(pointField(jointStates, [](const P& p) { return p.opening; }));
+	if (name == "jointSlip") return bytesObject(pointField(jointStates, [](const P& p) { return p.slip; }));
+	if (name == "jointNormalStress") return bytesObject(pointField(jointStates, [](const P& p) { return p.normalStress; }));
+	if (name == "jointShearStress") return bytesObject(pointField(jointStates, [](const P& p) { return p.shearStress; }));
+	if (name == "jointWork") return bytesObject(pointField(jointStates, [](const P& p) { return p.work; }));
+	if (name == "jointReleased") {
+		std::vector<Real> released;
+		for (const auto& st : jointStates)
+			released.push_back(st.released);
+		return bytesObject(released);
+	}
+	if (name == "jointBroken") {
+		std::vector<int> broken;
+		for (const auto& st : jointStates)
+			broken.push_back(st.broken ? 1 : 0);
+		return bytesObject(broken);
+	}
 	ArrayBytes b;
 	if (name == "pos") b = bytesOf(pos);
 	else if (name == "vel") b = bytesOf(vel);
@@ -86,6 +192,14 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	else if (name == "stress") b = bytesOf(elementOut.stress);
 	else if (name == "strainEnergy") b = bytesOf(elementOut.strainEnergy);
 	else if (name == "jacobian") b = bytesOf(elementOut.jacobian);
+	else if (name == "elementVertex") b = bytesOf(elementVertex);
+	else if (name == "joints") b = bytesOf(joints);
+	else if (name == "jointElements") b = bytesOf(jointElements);
+	else if (name == "jointLength") b = bytesOf(jointLength);
+	else if (name == "jointBrokenAt") b = bytesOf(jointBrokenAt);
+	else if (name == "jointModes") b = bytesOf(jointModes);
+	else if (name == "jointStored") b = bytesOf(jointOut.stored);
+	else if (name == "jointDissipated") b = bytesOf(jointOut.dissipated);
 	else throw std::invalid_argument("FDemMesh.getArray: no array named '" + name + "'");
 	return boost::python::object(boost::python::handle<>(PyBytes_FromStringAndSize(b.data, Py_ssize_t(b.items * b.itemSize))));
 }
@@ -130,7 +244,15 @@ void FDemMesh::setArray(const std::string& name, boost::python::object buffer)
 	else if (name == "mass") mass = recordsFrom<Real>(name, obj, 1, 'd');
 	else if (name == "prescribed") prescribed = recordsFrom<int>(name, obj, 1, 'i');
 	else if (name == "triangles") triangles = recordsFrom<int>(name, obj, 1, 'i');
-	else throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles)");
+	else if (name == "elementVertex") elementVertex = recordsFrom<int>(name, obj, 1, 'i');
+	else if (name == "jointElements") jointElements = recordsFrom<int>(name, obj, 1, 'i');
+	else if (name == "jointLength") jointLength = recordsFrom<Real>(name, obj, 1, 'd');
+	else if (name == "joints") {
+		joints = recordsFrom<int>(name, obj, 1, 'i');
+		resetJoints();
+	} else
+		throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementVertex, "
+		                            "jointElements, jointLength, joints)");
 	arraysChanged();
 }
 

@@ -1,11 +1,35 @@
-// A deformable FDEM body as one YADE body: its nodes and constant-strain triangles held as arrays
-// (structure of arrays) in the Shape, stepped by FDemMeshStep (arrays/MeshPasses.hpp).
+// A deformable FDEM body as one YADE body: its nodes and constant-strain triangles, and for a
+// fracturable body its cohesive joints, held as arrays (structure of arrays) in the Shape, stepped
+// by FDemMeshJoints and FDemMeshStep (arrays/JointPasses.hpp, arrays/MeshPasses.hpp).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/Dispatching.hpp>
 #include <core/Shape.hpp>
+#include "FDemJoint.hpp"
+#include "FDemMeshPair.hpp"
+#include "arrays/JointPasses.hpp"
 #include "arrays/MeshPasses.hpp"
 #include <boost/python.hpp>
+#include <boost/serialization/nvp.hpp>
+
+namespace fdem {
+// The joints' history in O.save/O.load (boost finds these by argument-dependent lookup).
+template <class Archive> void serialize(Archive& ar, JointPointState<double>& p, const unsigned int)
+{
+	using boost::serialization::make_nvp;
+	ar& make_nvp("maxDamage", p.maxDamage) & make_nvp("normalSecant", p.normalSecant) & make_nvp("shearSecant", p.shearSecant);
+	ar& make_nvp("failed", p.failed) & make_nvp("branch", p.branch);
+	ar& make_nvp("opening", p.opening) & make_nvp("slip", p.slip) & make_nvp("normalStress", p.normalStress);
+	ar& make_nvp("shearStress", p.shearStress) & make_nvp("work", p.work);
+	ar& make_nvp("frictionSlip", p.frictionSlip) & make_nvp("frictionStress", p.frictionStress) & make_nvp("frictionWork", p.frictionWork);
+}
+template <class Archive> void serialize(Archive& ar, JointElementState<double>& st, const unsigned int)
+{
+	using boost::serialization::make_nvp;
+	ar& make_nvp("end0", st.points[0]) & make_nvp("middle", st.points[1]) & make_nvp("end1", st.points[2]);
+	ar& make_nvp("broken", st.broken) & make_nvp("released", st.released);
+}
+} // namespace fdem
 
 namespace yade {
 
@@ -14,12 +38,19 @@ public:
 	virtual ~FDemMesh();
 	long nodeCount() const { return (long)pos.size(); }
 	long elementCount() const { return (long)triangles.size() / 3; }
+	long jointCount() const { return (long)joints.size() / 4; }
 	// Throws std::invalid_argument naming the first inconsistency (array sizes, node indices,
 	// masses, an inverted or degenerate reference triangle).
 	void validate() const;
-	// Derived data (element references, node corners), rebuilt when the arrays they come from change.
+	void validateJoints() const;
+	// Every joint intact, with no history (after its arrays were assigned).
+	void resetJoints();
+	// Derived data (element references, node corners, the joints' topology and open vertices),
+	// rebuilt when the arrays they come from change.
 	const std::vector<fdem::CstReference<Real>>& references();
 	const fdem::arrays::NodeCorners&              corners();
+	const fdem::arrays::JointTopology&            jointTopology();
+	std::vector<char>&                            openVertices(); // FDemMeshJoints opens a vertex when a joint at it breaks
 	// Any array assigned (from Python or a load): the derived data and the engine's checks start again.
 	void                                          postLoad(FDemMesh&) { arraysChanged(); }
 	void                                          arraysChanged()
@@ -35,7 +66,9 @@ public:
 	std::vector<Vector2r>                     force;
 	fdem::arrays::ElementOutputs<Real>        elementOut;
 	std::vector<Vector2r>                     wholeStepVelocity; // scratch of the ledger
-	std::vector<Vector2r>                     contactForce;      // added by FDemMeshContact, taken (and zeroed) by FDemMeshStep
+	std::vector<Vector2r>                     interactionForce;  // added by FDemMeshJoints and FDemMeshContact, taken (and zeroed) by FDemMeshStep
+	fdem::arrays::JointOutputs<Real>          jointOut;
+	long                                      contactRulesRevision = 0; // counts the breakages that changed which element pairs may touch
 
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMesh, Shape,
@@ -52,19 +85,33 @@ public:
 		((vector<int>, prescribed, , Attr::triggerPostLoad, "Per node: bit 0 x, bit 1 y held at its velocity (the integrator keeps it)."))
 		((vector<int>, triangles, , Attr::triggerPostLoad, "Three node indices per element, counter-clockwise in the reference configuration."))
 		((int, discreteBody, -1, , "Index of the discrete body (as FDemTriangle.discreteBody)."))
+		((vector<int>, elementVertex, , Attr::triggerPostLoad, "Fracturable body: per element corner, the vertex of the original mesh it is a copy of (3 per element; empty otherwise)."))
+		((vector<int>, joints, , Attr::triggerPostLoad, "Four node indices per cohesive joint: element A's edge 0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (as FDemJoint.nodes)."))
+		((vector<int>, jointElements, , Attr::triggerPostLoad, "Elements A and B of each joint (2 per joint)."))
+		((vector<Real>, jointLength, , Attr::triggerPostLoad, "Reference length h0 of each joint [m]."))
+		((vector<fdem::JointElementState<Real>>, jointStates, , Attr::hidden, "Per joint, the history of its three Simpson points and whether it broke (kernels/Joint.hpp); numpy views through getArray."))
+		((vector<int>, jointBrokenAt, , Attr::readonly, "Iteration at which each joint broke (-1: intact)."))
+		((vector<Real>, jointModes, , Attr::readonly, "Per joint, the sums over its points of the mode I and II damage components at breakage (2 per joint)."))
+		((shared_ptr<FDemJointMat>, jointLaw, , , "The cohesive law of the joints (none without joints); its friction and slider stiffness are the body material's contact friction and shear penalty."))
+		((shared_ptr<FDemMeshPair>, selfContact, , Attr::readonly, "Contact table of the body's elements with each other (a fracturable body: pieces that broke apart meet; kept by FDemMeshContact)."))
 		((long, revision, 0, Attr::readonly, "Counts the assignments of the arrays (the engine's checks and derived data follow it).")),
 		/* ctor */ createIndex();,
 		/* py */
 		.def("getArray", &FDemMesh::getArray, (boost::python::arg("name")), "The named array as bytes: 'pos', 'vel', 'refPos', 'force' (doubles, 2 per node), "
 		     "'mass' (1 per node), 'prescribed' (int32 per node), 'triangles' (int32, 3 per element), 'stress' (sxx, syy, sxy per element), "
-		     "'strainEnergy', 'jacobian' (1 per element). Per-element outputs and 'force' are those of the last step (zeros before it).")
+		     "'strainEnergy', 'jacobian' (1 per element); joints: 'joints' (int32, 4 per joint), 'jointElements' (int32, 2), "
+		     "'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
+		     "'jointStored', 'jointDissipated' (1 per joint, of the last step), and per point (3 per joint) 'jointDamage' (D_max), "
+		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork'. Per-element and per-joint outputs and 'force' are those of "
+		     "the last step (zeros before it).")
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
-		     "'mass' (doubles) or 'prescribed', 'triangles' (int32) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
+		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
 		     "ValueError on another name, item type or a size that is not a whole number of records. The arrays are checked together "
 		     "(validate) before the next step.")
 		.def("validate", &FDemMesh::validate, "Raise ValueError naming the first inconsistency of the arrays.")
 		.add_property("nodeCount", &FDemMesh::nodeCount)
 		.add_property("elementCount", &FDemMesh::elementCount)
+		.add_property("jointCount", &FDemMesh::jointCount)
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(FDemMesh, Shape);
@@ -73,6 +120,8 @@ private:
 	bool                                  derivedValid = false;
 	std::vector<fdem::CstReference<Real>> refs;
 	fdem::arrays::NodeCorners             nodeCornerIndex;
+	fdem::arrays::JointTopology           topology;
+	std::vector<char>                     openVertex;
 	void                                  rebuildDerived();
 };
 REGISTER_SERIALIZABLE(FDemMesh);

@@ -2,7 +2,9 @@
 #include "FDemMeshContact.hpp"
 #include "FDemMat.hpp"
 #include "kernels/EnergyContact.hpp"
+#include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
+#include "kernels/Separation.hpp"
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/InsertionSortCollider.hpp>
@@ -30,61 +32,118 @@ namespace {
 		long contained = 0, contacts = 0;
 	};
 
-	// One pair of mesh bodies: candidates, overlaps, forces into both meshes' contactForce.
-	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, Real dt, bool variational)
+	// The Verlet list of a pair of meshes, or of one fracturable mesh with itself (&A == &B: the
+	// pairs its joints leave to contact, arrays/JointPasses.hpp).
+	void updateCandidates(FDemMesh& A, FDemMesh& B, FDemMeshPair& pair, Real margin)
 	{
-		if (pair.revisionA != A.revision || pair.revisionB != B.revision) pair.candidates = {};
+		const bool arraysChanged = pair.revisionA != A.revision || pair.revisionB != B.revision;
+		if (arraysChanged) pair.candidates = {};
 		pair.revisionA = A.revision;
 		pair.revisionB = B.revision;
-		pair.candidates.update(A.pos, A.triangles, B.pos, B.triangles, margin);
+		if (&A != &B) {
+			pair.candidates.update(A.pos, A.triangles, B.pos, B.triangles, margin);
+			return;
+		}
+		const bool rulesChanged = pair.rulesRevision != A.contactRulesRevision;
+		pair.rulesRevision      = A.contactRulesRevision;
+		const auto& topology    = A.jointTopology();
+		const auto& open        = A.openVertices();
+		pair.candidates.updateSelf(A.pos, A.triangles, margin, rulesChanged, [&](int a, int b) {
+			return fdem::arrays::selfContactAllowed<Real>(topology, A.jointStates, open, A.elementVertex, A.jointElements, a, b);
+		});
+	}
+
+	// The law of the pairs and what it needs besides the nodes.
+	struct PairLaw {
+		bool munjiza;     // else the energy-conserving contact
+		bool variational; // energy-conserving: the normal force's distribution
+		bool track;       // Munjiza: evaluate its potential (three clips) for the ledger
+		Real dt;
+		int  historyLength() const { return munjiza ? 6 : 1; } // per pair: the six edge slides, or Fs
+	};
+
+	// One candidate pair (a of A the contactor, b of B): whether it is in contact; if so its forces
+	// are added and its new history appended to `history` (prev: the last step's, null if new).
+	bool stepElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const FDemContactParameters& c, const PairLaw& law, const Real* prev,
+	                     std::vector<Real>& history, PairTotals& t, Vector2r& onB)
+	{
+		const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
+		const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(B.pos, B.triangles, b);
+		const fdem::Tri2<Real> va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
+		const fdem::Tri2<Real> vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
+		fdem::Tri2<Real>       con, tar;
+		if (law.munjiza) {
+			if (!fdem::trianglesOverlap<Real>(xa, xb)) return false; // separated: the pair's history ends
+			fdem::MunjizaHistory<Real> h;
+			for (int q = 0; q < 2; ++q)
+				for (int k = 0; k < 3; ++k)
+					h.slide[q][k] = prev ? prev[3 * q + k] : Real(0);
+			const auto f = fdem::munjizaContact<Real>(xa, xb, va, vb, { c.normalPenalty, c.shearPenalty, c.friction }, h, law.dt);
+			for (int q = 0; q < 2; ++q)
+				for (int k = 0; k < 3; ++k)
+					history.push_back(f.history.slide[q][k]);
+			con = f.con;
+			tar = f.tar;
+			if (law.track) t.energy += fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty) + f.springEnergy;
+			t.slipWork += f.slipWork;
+		} else {
+			if (fdem::separatedForOverlap<Real>(xa, xb)) return false;
+			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+			if (!(overlap.area > 0)) return false; // separated: the pair's shear history ends
+			const auto&                refsA = A.references();
+			const auto&                refsB = B.references();
+			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
+			const auto                 f = fdem::ecContactForces<Real>(
+                                overlap, va, vb, params, prev ? *prev : Real(0), law.dt,
+                                law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
+			if (f.contained) ++t.contained;
+			history.push_back(f.Fs);
+			con = f.con;
+			tar = f.tar;
+			t.energy += f.potential + f.shearEnergy;
+			t.slipWork += f.slipWork;
+		}
+		for (int i = 0; i < 3; ++i) {
+			A.interactionForce[A.triangles[3 * a + i]] += con[i];
+			B.interactionForce[B.triangles[3 * b + i]] += tar[i];
+			onB += tar[i];
+		}
+		++t.contacts;
+		return true;
+	}
+
+	// One pair of mesh bodies (or one mesh with itself): candidates, overlaps, forces into the meshes' interactionForce.
+	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, const PairLaw& law)
+	{
+		updateCandidates(A, B, pair, margin);
 		pair.candidatePairs = (long)pair.candidates.pairs.size();
 		pair.listBuilds     = pair.candidates.builds;
 
 		// The last step's table, in the candidates' (a, b) order like the new one: read it by one
 		// forward merge (no map), then write the new table over it.
 		const std::vector<int>  last1 = std::move(pair.elements1), last2 = std::move(pair.elements2);
-		const std::vector<Real> lastShear = std::move(pair.shear);
+		const std::vector<Real> lastHistory = std::move(pair.shear);
+		const size_t            stride      = law.historyLength();
+		if (lastHistory.size() != stride * last1.size())
+			throw std::invalid_argument("FDemMeshContact: a contact table holds " + std::to_string(lastHistory.size()) + " history values for "
+			                            + std::to_string(last1.size()) + " pairs, not " + std::to_string(stride)
+			                            + " each: was the scene saved with the other contact law?");
 		pair.elements1.clear();
 		pair.elements2.clear();
 		pair.shear.clear();
 		size_t next = 0;
 
 		const FDemContactParameters c(matA, matB);
-		const auto&                 refsA = A.references();
-		const auto&                 refsB = B.references();
 		PairTotals                  t;
 		Vector2r                    onB = Vector2r::Zero();
 		for (const auto& [a, b] : pair.candidates.pairs) {
-			const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
-			const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(B.pos, B.triangles, b);
-			if (fdem::separatedForOverlap<Real>(xa, xb)) continue;
-			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
-			if (!(overlap.area > 0)) continue; // separated: the pair's shear history ends
 			while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
 				++next;
-			const bool                 kept   = next < last1.size() && last1[next] == a && last2[next] == b;
-			const Real                 FsPrev = kept ? lastShear[next] : 0;
-			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
-			const auto                 f = fdem::ecContactForces<Real>(
-                                overlap,
-                                fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a),
-                                fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b),
-                                params,
-                                FsPrev,
-                                dt,
-                                variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
-			if (f.contained) ++t.contained;
-			for (int i = 0; i < 3; ++i) {
-				A.contactForce[A.triangles[3 * a + i]] += f.con[i];
-				B.contactForce[B.triangles[3 * b + i]] += f.tar[i];
-				onB += f.tar[i];
-			}
+			const bool  kept = next < last1.size() && last1[next] == a && last2[next] == b;
+			const Real* prev = kept ? &lastHistory[stride * next] : nullptr;
+			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB)) continue;
 			pair.elements1.push_back(a);
 			pair.elements2.push_back(b);
-			pair.shear.push_back(f.Fs);
-			t.energy += f.potential + f.shearEnergy;
-			t.slipWork += f.slipWork;
-			++t.contacts;
 		}
 		pair.forceOn2 = onB;
 		return t;
@@ -93,7 +152,17 @@ namespace {
 
 void FDemMeshContact::action()
 {
-	const Real margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
+	if (cachedBodies.changed(*scene->bodies)) {
+		meshBodies.clear();
+		for (const auto& b : *scene->bodies)
+			if (meshOf(b)) meshBodies.push_back(b.get());
+		cachedBodies.remember(*scene->bodies);
+	}
+	if (meshBodies.empty()) return;
+	if (law != "energy" && law != "munjiza")
+		throw std::invalid_argument("FDemMeshContact.law = '" + law + "' is not 'energy' or 'munjiza'");
+	const Real    margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
+	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	for (const auto& I : *scene->interactions) {
@@ -113,8 +182,22 @@ void FDemMeshContact::action()
 		auto pair = dynamic_cast<FDemMeshPair*>(I->phys.get());
 		if (!pair) continue; // another engine's interaction
 		for (FDemMesh* m : { &con, &tar })
-			if (m->contactForce.size() != m->pos.size()) m->contactForce.assign(m->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, scene->dt, variational);
+			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
+		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw);
+		energy += t.energy;
+		slipWork += t.slipWork;
+		contacts += t.contacts;
+		containedPairs += t.contained;
+	}
+	// Inside each fracturable mesh: the pieces its broken joints have made.
+	for (Body* b : meshBodies) {
+		FDemMesh* mesh = static_cast<FDemMesh*>(b->shape.get());
+		if (mesh->jointCount() == 0) continue;
+		const auto mat = dynamic_cast<const FDemMat*>(b->material.get());
+		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
+		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
+		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
+		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;

@@ -96,10 +96,10 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 		throw std::runtime_error(msg.str());
 	}
 	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force);
-	if (mesh.contactForce.size() == mesh.force.size()) // this step's contact forces (FDemMeshContact), then cleared for the next
+	if (mesh.interactionForce.size() == mesh.force.size()) // this step's joint and contact forces, then cleared for the next
 		for (size_t i = 0; i < mesh.force.size(); ++i) {
-			mesh.force[i] += mesh.contactForce[i];
-			mesh.contactForce[i].setZero();
+			mesh.force[i] += mesh.interactionForce[i];
+			mesh.interactionForce[i].setZero();
 		}
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);

@@ -14,7 +14,7 @@ import json
 
 import numpy as np
 from yade import O
-from yade.wrapper import (FDemElasticity, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshStep, FDemTriangle,
+from yade.wrapper import (FDemElasticity, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshJoints, FDemMeshStep, FDemTriangle,
                           ForceResetter, NewtonIntegrator)
 
 _MATERIAL_TAG = "fdem.material.{}"
@@ -66,7 +66,7 @@ def _check_materials():
                                "the first step")
         # young, poisson, damping, planeStress: read every step; the critical steps are refreshed
         for e in O.engines:
-            if isinstance(e, (FDemElasticity, FDemJoints)):
+            if isinstance(e, (FDemElasticity, FDemJoints, FDemMeshJoints)):
                 e.updateCriticalDt()
             elif isinstance(e, FDemMeshStep):
                 e.criticalTimeStep()
@@ -124,7 +124,7 @@ def _position(engines, cls):
 def _check_engines(has_elements, has_joints):
     from .simulation import ENGINE_LABELS
     engines = list(O.engines)
-    fdem_labels = set(ENGINE_LABELS.values()) | {"fdemJoints"}
+    fdem_labels = set(ENGINE_LABELS.values()) | {"fdemJoints", "fdemMeshJoints"}
     if not any(e.label in fdem_labels for e in engines):
         names = ", ".join(type(e).__name__ for e in engines) or "none"
         raise RuntimeError(f"fdem.run: O.engines ({names}) was not made by fdem.engines (or fdem.polyhedra.engines): "
@@ -273,6 +273,11 @@ def check():
         if meshes and not mesh_step:
             raise RuntimeError("fdem.run: the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep, so "
                                "they would not move: build the engines with O.engines = fdem.engines(...) after adding every body")
+        if meshes and not any(isinstance(e, FDemMeshJoints) for e in O.engines) and \
+                any(isinstance(b.shape, FDemMesh) and b.shape.jointCount > 0 for b in O.bodies):
+            raise RuntimeError("fdem.run: O.engines has no FDemMeshJoints (the scene has fracturable bodies of core = "
+                               "'arrays' whose joints no engine would act on): build them with O.engines = fdem.engines(...) "
+                               "after adding every body")
         if not triangles:
             if meshes:
                 _check_materials()

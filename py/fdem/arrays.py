@@ -7,12 +7,20 @@ methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velociti
 arrays (``masses``, ``forces``, ``stresses``, ``jacobians``). Node ids are the mesh's node indices
 (0 .. N-1), not YADE body ids.
 
-What this core does not do yet: contact (between bodies or within one), cohesive joints (fracture),
-distributed runs. :func:`require_supported` refuses those scenes by name.
+A fracturable body (``fracture=fdem.joints(...)``) gives every element its own three nodes and holds
+a cohesive joint on every interior edge of the mesh in the same :class:`FDemMesh` (``joints``,
+``jointElements``, ``jointLength``, ``elementVertex``), stepped by :class:`FDemMeshJoints`; its
+pieces meet through :class:`FDemMeshContact` once the joints between them break (the rules of
+:mod:`fdem.fracture`).
+
+What this core does not do yet: the body-level or depth potentials, distributed runs;
+``fdem.engines`` and ``fdem.mpi`` refuse those scenes by name.
 """
 import numpy as np
 from yade import O
 from yade.wrapper import Body, FDemMesh, FDemMeshPair
+
+from . import _preflight
 
 from .body import LumpedNodes
 from .scene import ELEMENT_MASK, _finite_number
@@ -21,9 +29,11 @@ PRESCRIBED_X, PRESCRIBED_Y = 1, 2
 _AXES = {"x": PRESCRIBED_X, "y": PRESCRIBED_Y, "xy": PRESCRIBED_X | PRESCRIBED_Y}
 
 
-def build(index, nodes, triangles, masses, material, velocity, fixed):
+def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=None, mesh_triangles=None):
     """Append the YADE body of discrete body ``index`` (a checked mesh: nodes N x 2, counter-clockwise
-    triangles M x 3, lumped masses N) and return its :class:`ArrayBody`."""
+    triangles M x 3, lumped masses N) and return its :class:`ArrayBody`. A fracturable body:
+    ``fracture`` its joint law, ``nodes`` and ``triangles`` those of
+    :func:`fdem.fracture.separate_triangles` of the mesh, whose ``mesh_triangles`` give the joints."""
     shape = FDemMesh(discreteBody=index)
     nodes = np.ascontiguousarray(nodes, dtype=np.float64)
     shape.setArray("refPos", nodes)
@@ -33,6 +43,8 @@ def build(index, nodes, triangles, masses, material, velocity, fixed):
     shape.setArray("mass", np.ascontiguousarray(masses, dtype=np.float64))
     shape.setArray("prescribed", np.full(len(nodes), PRESCRIBED_X | PRESCRIBED_Y if fixed else 0, dtype=np.int32))
     shape.setArray("triangles", np.ascontiguousarray(triangles, dtype=np.int32).ravel())
+    if fracture is not None:
+        _set_joints(shape, nodes, fracture, mesh_triangles)
     shape.validate()
     b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # not NewtonIntegrator's: FDemMeshStep moves the nodes
     c = nodes.mean(axis=0)
@@ -41,6 +53,24 @@ def build(index, nodes, triangles, masses, material, velocity, fixed):
     b.state.blockedDOFs = "xyzXYZ"
     body_id = int(O.bodies.append(b))
     return ArrayBody(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material)
+
+
+def _set_joints(shape, nodes, law, mesh_triangles):
+    """A joint on every interior edge of ``mesh_triangles`` between the separated elements of ``shape``
+    (element t has nodes 3 t, 3 t + 1, 3 t + 2; node order as FDemJoint's)."""
+    from .fracture import interior_edges
+    if law.id < 0:
+        O.materials.append(law)  # where fdem.run's check of changed parameters finds it
+    _preflight.remember_material(law)
+    e = interior_edges(mesh_triangles)
+    tA, iA, tB, iB = e.T
+    n0, n1 = 3 * tA + iA, 3 * tA + (iA + 1) % 3
+    n2, n3 = 3 * tB + iB, 3 * tB + (iB + 1) % 3  # B runs the edge the other way: its node iB + 1 faces n0
+    shape.jointLaw = law
+    shape.setArray("elementVertex", np.ascontiguousarray(mesh_triangles, dtype=np.int32).ravel())
+    shape.setArray("jointElements", np.ascontiguousarray(np.stack([tA, tB], axis=1), dtype=np.int32).ravel())
+    shape.setArray("jointLength", np.ascontiguousarray(np.linalg.norm(nodes[n1] - nodes[n0], axis=1)))
+    shape.setArray("joints", np.ascontiguousarray(np.stack([n0, n1, n2, n3], axis=1), dtype=np.int32).ravel())
 
 
 class ArrayBody(LumpedNodes):  # follows fdem.body.Body
@@ -118,6 +148,47 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
             on2 = np.array([I.phys.forceOn2[0], I.phys.forceOn2[1]])  # on the pair's higher body id
             f += on2 if self.body_id == max(I.id1, I.id2) else -on2
         return f
+
+    @property
+    def joint_count(self):
+        """Number of cohesive joints (0 unless the body is fracturable)."""
+        return self.shape.jointCount
+
+    def joint_nodes(self):
+        """The four node indices of every joint (J x 4; FDemJoint's order)."""
+        return self._array("joints", dtype=np.int32, columns=4)
+
+    def joint_elements(self):
+        """Elements A and B of every joint (J x 2)."""
+        return self._array("jointElements", dtype=np.int32, columns=2)
+
+    def joint_broken(self):
+        """Whether each joint has broken (J,) bool."""
+        return self._array("jointBroken", dtype=np.int32).astype(bool)
+
+    def joint_damage(self):
+        """Largest damage D_max at the three Simpson points of every joint (J x 3)."""
+        return self._array("jointDamage", columns=3)
+
+    def joints(self):
+        """Per joint a dict as :func:`fdem.fracture.joint_states`; ``id`` the joint's index."""
+        broken, damage = self.joint_broken(), self.joint_damage()
+        opening, slip = self._array("jointOpening", columns=3), self._array("jointSlip", columns=3)
+        stored, dissipated = self._array("jointStored"), self._array("jointDissipated")
+        if len(stored) != len(broken):  # before the first step
+            stored, dissipated = np.zeros(len(broken)), np.zeros(len(broken))
+        return [{"id": j, "triangles": tuple(int(t) for t in tri), "damage": list(damage[j]), "broken": bool(broken[j]),
+                 "opening": list(opening[j]), "slip": list(slip[j]), "stored_energy": float(stored[j]),
+                 "dissipated": float(dissipated[j])} for j, tri in enumerate(self.joint_elements())]
+
+    def cracks(self):
+        """The broken joints, per joint a dict as :func:`fdem.fracture.cracks`; ``id`` the joint's index."""
+        from .fracture import crack_record
+        x = self.positions()
+        at, modes = self._array("jointBrokenAt", dtype=np.int32), self._array("jointModes", columns=2)
+        nodes, released = self.joint_nodes(), self._array("jointReleased")
+        return [crack_record(int(j), x[nodes[j]], int(at[j]), modes[j, 0], modes[j, 1], float(released[j]))
+                for j in np.flatnonzero(self.joint_broken())]
 
     def resultant_force(self):
         """Total force (2,) on the body's nodes after the last step, gravity excluded [N/m]."""

@@ -31,12 +31,13 @@ import math
 import numpy as np
 from yade import O
 from yade.minieigenHP import Vector3
-from yade.wrapper import Body, FDemJoint, FDemJointMat, FDemJoints
+from yade.wrapper import Body, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshJoints
 
 from . import _preflight
 
 SOFTENING = ("codes", "exact")
 ENGINE_LABEL = "fdemJoints"
+MESH_ENGINE_LABEL = "fdemMeshJoints"  # the joints of bodies held as arrays
 #: Classification of a crack by the angle atan2(D_II, D_I) of its damage at breakage [rad]:
 #: below the first bound mode 'I', above the second mode 'II', 'mixed' between.
 MODE_BOUNDS = (math.radians(15), math.radians(75))
@@ -183,17 +184,22 @@ def _set_vertex_neighbours(tri_ids, mesh_triangles, edges, joint_ids):
         shape.cornerJointsEnd = ends
 
 
+def _has_mesh_joints():
+    return any(isinstance(b.shape, FDemMesh) and b.shape.jointCount > 0 for b in O.bodies)
+
+
 def joint_engines(potential="pair"):
-    """[FDemJoints], the part of :func:`fdem.engines` that goes after the collider and before the
-    InteractionLoop: always with the per-pair potential, so that a fracturable body added after
-    the engines were made has its joints acted on (the engine costs nothing without joints). With
+    """[FDemJoints, FDemMeshJoints], the part of :func:`fdem.engines` that goes after the collider
+    and before the contact engines: always with the per-pair potential, so that a fracturable body
+    added after the engines were made has its joints acted on (the engines cost nothing without
+    joints). With
     potential='body' or 'depth', [] without joints and ValueError with them: the body-level contact
     sums every element pair of two bodies into one potential and has no notion of two fragments of
     one body; the depth potential's free boundary is built once (:func:`fdem.run` refuses joints
     added later without an FDemJoints engine)."""
     if potential == "pair":
-        return [FDemJoints(label=ENGINE_LABEL)]
-    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
+        return [FDemJoints(label=ENGINE_LABEL), FDemMeshJoints(label=MESH_ENGINE_LABEL)]
+    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies) and not _has_mesh_joints():
         return []
     if potential == "body":
         raise ValueError("potential = 'body' does not support fracturable bodies (fdem.add_body(..., fracture=...)): use potential='pair'")
@@ -204,19 +210,24 @@ def joint_engines(potential="pair"):
 
 
 def joints_engine():
-    """The :class:`FDemJoints` engine of ``O.engines`` (RuntimeError if none)."""
+    """The engine of the scene's joints in ``O.engines``: :class:`FDemMeshJoints` where the
+    fracturable bodies are held as arrays, else :class:`FDemJoints` (RuntimeError if none)."""
+    cls = FDemMeshJoints if _has_mesh_joints() else FDemJoints
     for e in O.engines:
-        if isinstance(e, FDemJoints):
+        if isinstance(e, cls):
             return e
-    raise RuntimeError("no FDemJoints engine in O.engines: build them with O.engines = fdem.engines(...)")
+    raise RuntimeError(f"no {cls.__name__} engine in O.engines: build them with O.engines = fdem.engines(...)")
 
 
 def time_step_bounds():
     """{'critical_joints', 'critical_combined'} [s] of the scene's joints (empty without joints):
     see :class:`FDemJoints` for the bound."""
-    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies):
+    if _has_mesh_joints():
+        e = FDemMeshJoints()
+    elif any(isinstance(b.shape, FDemJoint) for b in O.bodies):
+        e = FDemJoints()
+    else:
         return {}
-    e = FDemJoints()
     combined = e.updateCriticalDt()
     return {"critical_joints": e.criticalDt, "critical_combined": combined}
 
@@ -233,8 +244,10 @@ def joint_states(body):
     """Per joint of ``body``, a dict: ``id`` (joint body id), ``triangles``, ``damage`` (D_max at
     the 3 points), ``broken``, ``opening``, ``slip`` (at the 3 points, m), ``stored_energy``,
     ``dissipated`` [J/m]."""
+    if not hasattr(body, "joint_ids"):
+        return body.joints()  # held as arrays
     out = []
-    for i in getattr(body, "joint_ids", []):
+    for i in body.joint_ids:
         j = O.bodies[i].shape
         out.append({"id": i, "triangles": tuple(j.triangles), "damage": list(j.maxDamage), "broken": j.broken,
                     "opening": list(j.opening), "slip": list(j.slip), "stored_energy": j.storedEnergy,
@@ -246,12 +259,19 @@ def cracks(body):
     """The broken joints of ``body``: per joint a dict with ``id``, ``nodes`` (4 x 2 current node
     positions, m), ``iteration`` (when it broke), ``mode`` ('I', 'II' or 'mixed'), ``mode_angle``
     (atan2(D_II, D_I) at breakage, rad) and ``released`` (energy it held then, J/m)."""
+    if not hasattr(body, "joint_ids"):
+        return body.cracks()  # held as arrays
     out = []
-    for i in getattr(body, "joint_ids", []):
+    for i in body.joint_ids:
         j = O.bodies[i].shape
-        if not j.broken:
-            continue
-        angle = math.atan2(j.modeII, j.modeI)
-        out.append({"id": i, "nodes": np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]),
-                    "iteration": j.brokenAt, "mode": _mode_name(angle), "mode_angle": angle, "released": j.released})
+        if j.broken:
+            out.append(crack_record(i, np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]), j.brokenAt, j.modeI,
+                                    j.modeII, j.released))
     return out
+
+
+def crack_record(joint_id, nodes, iteration, mode_I, mode_II, released):
+    """One entry of :func:`cracks`: ``nodes`` 4 x 2, the damage components at breakage ``mode_I``, ``mode_II``."""
+    angle = math.atan2(mode_II, mode_I)
+    return {"id": joint_id, "nodes": np.asarray(nodes), "iteration": int(iteration), "mode": _mode_name(angle),
+            "mode_angle": angle, "released": released}

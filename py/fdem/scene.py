@@ -138,8 +138,9 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     ``core``: how the body is held. 'bodies' (default): a YADE body per node and per triangle.
     'arrays': one YADE body whose :class:`FDemMesh` holds the nodes and elements as arrays, stepped
-    by :class:`FDemMeshStep` (returns an :class:`fdem.arrays.ArrayBody`, node ids the mesh's node
-    indices); it has no contact, fracture or distributed runs yet and refuses them.
+    by :class:`FDemMeshStep` (returns an :class:`fdem.arrays.ArrayBody`, node ids the body's node
+    indices), its joints (``fracture``) by :class:`FDemMeshJoints`; it has the per-pair contacts
+    (energy-conserving and Munjiza's) only and no distributed runs yet, and refuses the rest.
     """
     if not isinstance(material, FDemMat):
         raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
@@ -154,8 +155,6 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
     if core == "arrays":
-        if fracture is not None:
-            raise ValueError("core = 'arrays' has no cohesive joints yet: add a fracturable body with core = 'bodies'")
         if contact_elements != "all":
             raise ValueError(f"contact_elements = {contact_elements!r} applies to core = 'bodies' only")
     _require_one_core_in_contact(core)
@@ -178,10 +177,16 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if np.any(lumped == 0):
         raise ValueError(f"mesh node {int(np.flatnonzero(lumped == 0)[0])} belongs to no triangle")
 
+    # node i of the mesh is node copies[i] of the body (a fracturable body has several copies of it)
+    copies = [[i] for i in range(len(mesh.nodes))]
+    if fracture is not None:
+        copies = [[] for _ in range(len(mesh.nodes))]
+        for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
+            copies[i].append(j)
     if core == "arrays":
         from . import arrays
-        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed)
-        body.node_sets = {name: [int(i) for i in ids] for name, ids in mesh.node_sets.items()}
+        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles)
+        body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
         return body
 
     node_bodies = []
@@ -212,12 +217,6 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         tri_bodies.append(b)
     tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
     body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
-    # node i of the mesh is node copies[i] of the body (a fracturable body has several copies of it)
-    copies = [[i] for i in range(len(mesh.nodes))]
-    if fracture is not None:
-        copies = [[] for _ in range(len(mesh.nodes))]
-        for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
-            copies[i].append(j)
     body.node_sets = {name: [node_ids[j] for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
     if fracture is not None:
         _fracture.add_joints(body, mesh.triangles, fracture)
@@ -227,7 +226,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 def _require_one_core_in_contact(core):
     """ValueError if a body of ``core`` would share a scene that has contact engines with bodies of the
     other core (the two cores do not touch each other), or meet a contact law the array core lacks."""
-    from yade.wrapper import FDemMesh, FDemMeshContact, InteractionLoop
+    from yade.wrapper import FDemBodyLevelContact, FDemMesh, FDemMeshContact, InteractionLoop
     laws = [type(f).__name__ for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
             if type(f).__name__.startswith("Law2_FDem")]
     contact = bool(laws) or any(isinstance(e, FDemMeshContact) for e in O.engines)
@@ -239,9 +238,10 @@ def _require_one_core_in_contact(core):
     if held:
         raise ValueError(f"core = {core!r}: the scene has contact and bodies of core = {other!r}; bodies of the two cores "
                          "do not touch each other: build every body with one core")
-    if core == "arrays" and any(not name.startswith("Law2_FDemContactGeom_FDemContactPhys_EnergyConserving") for name in laws):
-        raise ValueError(f"core = 'arrays': O.engines holds the contact law {laws[0]}, which bodies held as arrays do not "
-                         "have yet (only the energy-conserving per-pair contact)")
+    body_level = any(isinstance(e, FDemBodyLevelContact) for e in O.engines)
+    if core == "arrays" and (body_level or any(name.startswith("Law2_FDemContactGeom_FDemContactPhys_Depth") for name in laws)):
+        raise ValueError("core = 'arrays': O.engines holds the body-level or depth potential, which bodies held as arrays "
+                         "do not have yet (only the per-pair contacts)")
 
 
 class DiscreteBody(LumpedNodes):  # follows fdem.body.Body

@@ -40,7 +40,7 @@ POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction o
 MAX_STRAIN = 0.02             # ... or at this nominal strain
 
 
-def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN):
+def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN, core="bodies"):
     """One UC run to past the peak, resumable (:mod:`fdem.checkpoint`); returns its series, peak,
     timings and crack snapshots."""
     from yade import O
@@ -48,7 +48,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN
     key = f"{model} L/h={L_over_h}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed)
+    scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed, core=core)
     sample = scene["sample"]
     closure_per_step = 2 * plate_speed * O.dt
     every = max(1, int(round(1e-3 / SAMPLES_PER_MM / closure_per_step)))
@@ -81,7 +81,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN
             break
         run.boundary(st)
     cracks = sample.cracks()
-    nodes = np.array([[b.state.pos[0], b.state.pos[1]] for b in (O.bodies[i] for i in sample.node_ids)])
+    nodes = sample.positions()
     tri = np.arange(len(nodes)).reshape(-1, 3)
     engines = peak["engines"]
     loop = sum(x["time_s"] for x in engines)
@@ -130,6 +130,8 @@ def parse_ratios(text, default):
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
@@ -144,7 +146,7 @@ def main():
     run = checkpoint.from_args(args)
     for n in series:
         for model, _name in MODELS:
-            r = simulate(model, n, speed, dt_factor, run)
+            r = simulate(model, n, speed, dt_factor, run, core=args.core)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
                   f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s wall, "

@@ -1,5 +1,5 @@
-// Broad phase between the elements of two meshes held as arrays: the candidate element pairs whose
-// boxes, enlarged by a Verlet margin, overlap. YADE-free.
+// Broad phase between the elements of two meshes held as arrays, or of one mesh with itself: the
+// candidate element pairs whose boxes, enlarged by a Verlet margin, overlap. YADE-free.
 //
 // Sort and sweep on x: B's boxes sorted by their left edge; for each box of A, the boxes of B whose
 // left edge lies in [a.xmin - widest B box, a.xmax] are tested in y and x. O(N log N + pairs).
@@ -92,6 +92,23 @@ template <class R> struct VerletPairs {
 		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin);
 		builtA = xA;
 		builtB = xB;
+		++builds;
+		return true;
+	}
+
+	// The list of one mesh with itself: the pairs a < b that allowed(a, b) admits, rebuilt when
+	// update() would rebuild it or when the rules of `allowed` changed.
+	template <class Allowed> bool updateSelf(const Vec2s<R>& x, const std::vector<int>& triangles, R newMargin, bool rulesChanged, Allowed allowed)
+	{
+		const R limit = margin * margin / 4;
+		if (builds > 0 && !rulesChanged && newMargin == margin && builtA.size() == x.size() && maxSquaredDisplacement<R>(x, builtA) <= limit)
+			return false;
+		margin = newMargin;
+		pairs.clear();
+		for (const auto& [a, b] : candidatePairs<R>(x, triangles, x, triangles, margin))
+			if (a < b && allowed(a, b)) pairs.emplace_back(a, b);
+		builtA = x;
+		builtB.clear();
 		++builds;
 		return true;
 	}

@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: GPL-2.0-or-later
+#include "FDemMeshJoints.hpp"
+#include "FDemMeshContact.hpp"
+#include "FDemMeshStep.hpp"
+#include "kernels/EnergyContact.hpp"
+#include "kernels/Munjiza.hpp"
+#include "kernels/Overlap.hpp"
+#include <core/Scene.hpp>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace yade {
+
+YADE_PLUGIN((FDemMeshJoints));
+CREATE_LOGGER(FDemMeshJoints);
+
+void FDemMeshJoints::rebuildCache()
+{
+	meshes.clear();
+	brokenJoints = 0;
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape) continue;
+		auto mesh = dynamic_cast<FDemMesh*>(b->shape.get());
+		if (!mesh || mesh->jointCount() == 0) continue;
+		auto mat = dynamic_cast<const FDemMat*>(b->material.get());
+		if (!mat) throw std::invalid_argument("FDemMeshJoints: mesh body #" + std::to_string(b->id) + " has no FDemMat material");
+		meshes.push_back({ b.get(), mesh, mat, {} });
+	}
+	contactLaw.clear();
+	for (const auto& e : scene->engines)
+		if (auto c = dynamic_cast<const FDemMeshContact*>(e.get())) contactLaw = c->law;
+	cachedBodies.remember(*scene->bodies);
+}
+
+void FDemMeshJoints::refresh(Mesh& m)
+{
+	if (m.checkedRevision == m.shape->revision) return;
+	try {
+		m.shape->validate();
+		m.params = m.shape->jointLaw->params();
+		const FDemContactParameters c(*m.mat, *m.mat);
+		m.params.friction        = c.friction;
+		m.params.frictionPenalty = c.shearPenalty;
+		fdem::validateJointParams<Real>(m.params);
+	} catch (const std::invalid_argument& e) {
+		throw std::invalid_argument("mesh body #" + std::to_string(m.body->id) + ": " + e.what());
+	}
+	m.checkedRevision = m.shape->revision;
+}
+
+Real FDemMeshJoints::updateCriticalDt()
+{
+	if (!scene) scene = Omega::instance().getScene().get();
+	rebuildCache();
+	criticalDt = std::numeric_limits<Real>::infinity();
+	for (Mesh& m : meshes) {
+		m.checkedRevision = -1;
+		refresh(m);
+		const FDemMesh& s = *m.shape;
+		criticalDt        = std::min(criticalDt, fdem::arrays::jointsCriticalDt<Real>(m.params, s.joints, s.jointStates, s.mass, s.prescribed));
+	}
+	// A probe, never the scene's engine, whose cache the recomputation would reset.
+	FDemMeshStep probe;
+	probe.scene             = scene;
+	const Real dtElements   = probe.criticalTimeStep();
+	combinedCriticalDt      = 1 / std::sqrt(1 / (dtElements * dtElements) + 1 / (criticalDt * criticalDt));
+	brokenJoints            = 0;
+	for (const Mesh& m : meshes)
+		for (const auto& st : m.shape->jointStates)
+			brokenJoints += st.broken ? 1 : 0;
+	return combinedCriticalDt;
+}
+
+void FDemMeshJoints::requireStableTimeStep()
+{
+	if (!checkTimeStep || meshes.empty() || scene->dt <= combinedCriticalDt) return;
+	std::ostringstream msg;
+	msg << "FDemMeshJoints: time step O.dt = " << scene->dt << " s exceeds the critical step " << combinedCriticalDt
+	    << " s of the meshes' joints and elements together (joints alone: " << criticalDt
+	    << " s); the run would go unstable. Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
+	throw std::runtime_error(msg.str());
+}
+
+Real FDemMeshJoints::contactPotential(Mesh& m, int a, int b) const
+{
+	FDemMesh&                   mesh = *m.shape;
+	const fdem::Tri2<Real>      xa   = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, a);
+	const fdem::Tri2<Real>      xb   = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, b);
+	const FDemContactParameters c(*m.mat, *m.mat);
+	if (contactLaw == "munjiza") return fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty);
+	if (contactLaw != "energy") return 0;
+	const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+	if (!(overlap.area > 0)) return 0;
+	const auto& refs = mesh.references();
+	return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (refs[a].area + refs[b].area) / 2);
+}
+
+void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
+{
+	FDemMesh&   mesh = *m.shape;
+	const auto& topo = mesh.jointTopology();
+	auto&       open = mesh.openVertices();
+	for (int j : broken) {
+		mesh.jointBrokenAt[j] = (int)scene->iter;
+		const auto modes      = fdem::arrays::breakageModes<Real>(m.params, mesh.jointLength[j], mesh.jointStates[j]);
+		mesh.jointModes[2 * j]     = modes[0];
+		mesh.jointModes[2 * j + 1] = modes[1];
+		const int a = mesh.jointElements[2 * j], b = mesh.jointElements[2 * j + 1];
+		handoverEnergy += contactPotential(m, std::min(a, b), std::max(a, b));
+		++brokenJoints;
+	}
+	// The vertices these breaks open: their pairs of elements that share only that vertex join contact.
+	for (int j : broken)
+		for (int v : fdem::arrays::jointEnds(mesh.triangles, mesh.elementVertex, mesh.joints, mesh.jointElements, j)) {
+			if (open[v]) continue; // opened at an earlier step, or by an earlier joint of this one
+			open[v]            = 1;
+			const auto& fan    = topo.vertexElements;
+			for (int e = fan.begin[v]; e < fan.begin[v + 1]; ++e)
+				for (int f = e + 1; f < fan.begin[v + 1]; ++f) {
+					const int x = fan.items[e], y = fan.items[f];
+					if (fdem::arrays::sharedVertices(mesh.elementVertex, x, y).count == 1) handoverEnergy += contactPotential(m, x, y);
+				}
+		}
+	++mesh.contactRulesRevision;
+}
+
+void FDemMeshJoints::action()
+{
+	if (cachedBodies.changed(*scene->bodies)) rebuildCache();
+	if (meshes.empty()) return;
+	bool changed = false;
+	for (Mesh& m : meshes)
+		changed = changed || m.checkedRevision != m.shape->revision;
+	if (changed) updateCriticalDt();
+	requireStableTimeStep();
+	Real stored = 0, dissipated = 0, friction = 0;
+	for (Mesh& m : meshes) {
+		FDemMesh&  mesh = *m.shape;
+		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut);
+		if (r.nonFinite >= 0)
+			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
+			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");
+		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
+		fdem::arrays::addJointForces<Real>(mesh.jointTopology().nodeSlots, mesh.jointOut.slotForce, mesh.interactionForce);
+		if (!r.broken.empty()) breakJoints(m, r.broken);
+		stored += r.stored;
+		dissipated += r.dissipated;
+		friction += r.friction;
+	}
+	jointEnergy         = stored;
+	fractureDissipation = dissipated;
+	frictionDissipation = friction;
+	if (scene->trackEnergy) {
+		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
+		scene->energy->add(dissipated, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
+		scene->energy->add(handoverEnergy, "fdemHandover", handoverIndex, true);
+	}
+}
+
+} // namespace yade

@@ -1,0 +1,37 @@
+// The contact table of a pair of FDEM bodies held as arrays (FDemMesh), or of one fracturable mesh
+// with itself: the element pairs in contact with their Coulomb shear history (saved), and the
+// Verlet list of candidate pairs (not saved).
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include <core/IPhys.hpp>
+#include "arrays/ElementPairs.hpp"
+
+namespace yade {
+
+// Kept on the collider's interaction of two mesh bodies (so it is saved with the scene and goes
+// when the bodies' bounds part), or in FDemMesh.selfContact for the pairs inside one body.
+class FDemMeshPair : public IPhys {
+public:
+	virtual ~FDemMeshPair();
+	fdem::arrays::VerletPairs<Real> candidates; // rebuilt after a load
+	long                            revisionA = -1, revisionB = -1; // of the meshes the list was built for
+	long                            rulesRevision = -1;             // of the self-contact rules (FDemMesh.contactRulesRevision)
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(FDemMeshPair, IPhys,
+		"The contact state of two :yref:`FDemMesh` bodies (interaction id1 < id2; body 1's elements are the contactors), or of a "
+		"fracturable mesh with itself (:yref:`FDemMesh.selfContact`; the lower element of each pair is the contactor), kept by "
+		":yref:`FDemMeshContact`: the element pairs that overlapped at the last step and their incremental Coulomb shear force.",
+		((vector<int>, elements1, , Attr::readonly, "Element of body 1 (the contactor) of each pair in contact."))
+		((vector<int>, elements2, , Attr::readonly, "Element of body 2 of each pair in contact."))
+		((vector<Real>, shear, , Attr::readonly, "The friction history of each pair: the energy-conserving law's tangential force Fs on its contactor, along the pair's tangent [N/m]; Munjiza's six edge slides [m] (contactor edges in the target's potential, then the target's)."))
+		((Vector2r, forceOn2, Vector2r::Zero(), Attr::readonly, "Total contact force of body 1 on body 2 at the last step [N/m]."))
+		((long, candidatePairs, 0, Attr::readonly, "Element pairs in the current Verlet list."))
+		((long, listBuilds, 0, Attr::readonly, "How many times the Verlet list was built.")),
+		/* ctor */ createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(FDemMeshPair, IPhys);
+};
+REGISTER_SERIALIZABLE(FDemMeshPair);
+
+} // namespace yade

@@ -1,0 +1,242 @@
+// The cohesive joints of a fracturable mesh held as arrays, YADE-free like the kernels they call:
+// the joint law of every intact joint (kernels/Joint.hpp, unchanged), its four nodal forces
+// gathered per node in joint order, the joints' time-step bound, and the rule that says which
+// element pairs of the body contact may take.
+//
+// Conventions (those of arrays/MeshPasses.hpp, plus):
+// - A fracturable mesh gives every element its own three nodes. Joint j joins elements
+//   jointElements[2 j] (A) and [2 j + 1] (B); its nodes joints[4 j .. 4 j + 3] are A's edge
+//   0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (3 faces 0, 2 faces 1), as FDemJoint.
+// - elementVertex[3 k + c]: the vertex of the original (conforming) mesh that corner c of
+//   element k is a copy of. Elements that share an original vertex are neighbours there.
+// - Forces reach the nodes without races and in a fixed order: each joint writes its four forces
+//   to its own slots, then each node sums its slots in increasing joint order (NodeCorners over
+//   the flat joint-node array), the order a serial loop over the joints adds them in.
+// - Contact inside the body (doc: fdem.fracture's module docstring): a pair of elements held by
+//   an intact joint is the joint's, not contact's; so is a pair that shares only an original
+//   vertex while every joint at that vertex is intact (the vertex is "closed"). The first joint
+//   that breaks at a vertex opens it for good.
+// SPDX-License-Identifier: GPL-2.0-or-later
+#pragma once
+#include "arrays/MeshPasses.hpp"
+#include "kernels/Joint.hpp"
+#include <array>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace fdem::arrays {
+
+template <class R> Quad2<R> jointNodes(const Vec2s<R>& x, const std::vector<int>& joints, long j)
+{
+	return { x[joints[4 * j]], x[joints[4 * j + 1]], x[joints[4 * j + 2]], x[joints[4 * j + 3]] };
+}
+
+// Compressed rows: row r holds items[begin[r]] .. items[begin[r + 1] - 1].
+struct Rows {
+	std::vector<int> begin { 0 };
+	std::vector<int> items;
+	int              size(int r) const { return begin[r + 1] - begin[r]; }
+};
+
+// The rows of `count` keys from (key, item) pairs in item order.
+inline Rows rowsOf(int count, const std::vector<std::pair<int, int>>& keyItem)
+{
+	Rows r;
+	r.begin.assign(count + 1, 0);
+	for (const auto& [k, i] : keyItem)
+		++r.begin[k + 1];
+	for (int k = 0; k < count; ++k)
+		r.begin[k + 1] += r.begin[k];
+	r.items.resize(keyItem.size());
+	std::vector<int> next(r.begin.begin(), r.begin.end() - 1);
+	for (const auto& [k, i] : keyItem)
+		r.items[next[k]++] = i;
+	return r;
+}
+
+// What the joint passes derive from the joint and element arrays (rebuilt when they change).
+struct JointTopology {
+	NodeCorners nodeSlots;      // per node, its slots 4 j + i in increasing joint order
+	Rows        elementJoints;  // per element, its joints
+	Rows        vertexJoints;   // per original vertex, the joints with an end at it
+	Rows        vertexElements; // per original vertex, the elements with a corner at it
+	int         vertexCount = 0;
+};
+
+// The ends of joint j are the original vertices of A's corners at nodes 0 and 1.
+inline std::array<int, 2> jointEnds(const std::vector<int>& triangles, const std::vector<int>& elementVertex, const std::vector<int>& joints, const std::vector<int>& jointElements, long j)
+{
+	const int          a = jointElements[2 * j];
+	std::array<int, 2> ends { -1, -1 };
+	for (int c = 0; c < 3; ++c)
+		for (int n = 0; n < 2; ++n)
+			if (triangles[3 * a + c] == joints[4 * j + n]) ends[n] = elementVertex[3 * a + c];
+	return ends;
+}
+
+inline JointTopology jointTopology(const std::vector<int>& triangles, const std::vector<int>& elementVertex, const std::vector<int>& joints, const std::vector<int>& jointElements, int nodeCount)
+{
+	JointTopology t;
+	const long    nj = (long)jointElements.size() / 2, ne = (long)triangles.size() / 3;
+	t.nodeSlots = nodeCorners(joints, nodeCount);
+	std::vector<std::pair<int, int>> elementJoint, vertexJoint, vertexElement;
+	for (long j = 0; j < nj; ++j) {
+		elementJoint.emplace_back(jointElements[2 * j], (int)j);
+		elementJoint.emplace_back(jointElements[2 * j + 1], (int)j);
+		for (int v : jointEnds(triangles, elementVertex, joints, jointElements, j))
+			vertexJoint.emplace_back(v, (int)j);
+	}
+	for (int v : elementVertex)
+		t.vertexCount = std::max(t.vertexCount, v + 1);
+	for (long k = 0; k < (long)elementVertex.size() / 3; ++k)
+		for (int c = 0; c < 3; ++c)
+			vertexElement.emplace_back(elementVertex[3 * k + c], (int)k);
+	t.elementJoints  = rowsOf((int)ne, elementJoint);
+	t.vertexJoints   = rowsOf(t.vertexCount, vertexJoint);
+	t.vertexElements = rowsOf(t.vertexCount, vertexElement);
+	return t;
+}
+
+// Per original vertex, 1 where a joint at it has broken (contact may act between the elements
+// that meet there).
+template <class R> std::vector<char> openVertices(const JointTopology& t, const std::vector<JointElementState<R>>& states)
+{
+	std::vector<char> open(t.vertexCount, 0);
+	for (int v = 0; v < t.vertexCount; ++v)
+		for (int e = t.vertexJoints.begin[v]; e < t.vertexJoints.begin[v + 1]; ++e)
+			if (states[t.vertexJoints.items[e]].broken) open[v] = 1;
+	return open;
+}
+
+// The original vertices elements a and b share (count, and the last one found).
+struct SharedVertices {
+	int count = 0, vertex = -1;
+};
+
+inline SharedVertices sharedVertices(const std::vector<int>& elementVertex, int a, int b)
+{
+	SharedVertices s;
+	for (int c = 0; c < 3; ++c)
+		for (int d = 0; d < 3; ++d)
+			if (elementVertex[3 * a + c] == elementVertex[3 * b + d]) {
+				++s.count;
+				s.vertex = elementVertex[3 * a + c];
+			}
+	return s;
+}
+
+// Whether contact may act between elements a != b of one fracturable mesh (see the header).
+template <class R>
+bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementState<R>>& states, const std::vector<char>& openVertex, const std::vector<int>& elementVertex, const std::vector<int>& jointElements, int a, int b)
+{
+	const SharedVertices s = sharedVertices(elementVertex, a, b);
+	if (s.count == 0) return true;
+	for (int e = t.elementJoints.begin[a]; e < t.elementJoints.begin[a + 1]; ++e) {
+		const int j = t.elementJoints.items[e];
+		if (jointElements[2 * j] == b || jointElements[2 * j + 1] == b) return states[j].broken;
+	}
+	return s.count > 1 || openVertex[s.vertex];
+}
+
+// What the joint pass writes per joint.
+template <class R> struct JointOutputs {
+	Vec2s<R>       slotForce; // 4 per joint
+	std::vector<R> stored, dissipated, friction;
+	void           resize(size_t joints)
+	{
+		slotForce.resize(4 * joints);
+		stored.resize(joints);
+		dissipated.resize(joints);
+		friction.resize(joints);
+	}
+};
+
+template <class R> struct JointPassResult {
+	R                stored = 0, dissipated = 0, friction = 0; // summed in joint order (J/m)
+	std::vector<int> broken;                                   // the joints that broke in this step, increasing
+	long             nonFinite = -1;                           // the first joint with a non-finite force
+};
+
+// One step of every joint at nodes x: intact ones advance (kernels/Joint.hpp) and write their
+// forces; broken ones give none and keep their whole work as dissipation.
+template <class R>
+JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
+{
+	const long n = (long)states.size();
+	out.resize(n);
+	std::vector<char> broke(n, 0);
+	long              bad = std::numeric_limits<long>::max();
+#pragma omp parallel for schedule(static) reduction(min : bad)
+	for (long j = 0; j < n; ++j) {
+		const bool wasBroken = states[j].broken;
+		const auto r         = wasBroken ? jointElementForces<R>(p, lengths[j], states[j], jointNodes<R>(x, joints, j))
+		                                 : jointElementAdvance<R>(p, lengths[j], states[j], jointNodes<R>(x, joints, j));
+		out.stored[j]     = r.broken ? R(0) : r.storedEnergy;
+		out.dissipated[j] = r.dissipated;
+		out.friction[j]   = r.frictionDissipated;
+		broke[j]          = r.broken && !wasBroken;
+		for (int i = 0; i < 4; ++i) {
+			out.slotForce[4 * j + i] = r.force[i];
+			if (!r.force[i].allFinite()) bad = std::min(bad, j);
+		}
+	}
+	JointPassResult<R> res;
+	for (long j = 0; j < n; ++j) {
+		res.stored += out.stored[j];
+		res.dissipated += out.dissipated[j];
+		res.friction += out.friction[j];
+		if (broke[j]) res.broken.push_back((int)j);
+	}
+	if (bad != std::numeric_limits<long>::max()) res.nonFinite = bad;
+	return res;
+}
+
+// f_i += the joint forces at node i, in increasing joint order.
+template <class R> void addJointForces(const NodeCorners& slots, const Vec2s<R>& slotForce, Vec2s<R>& f)
+{
+	const long n = (long)f.size();
+#pragma omp parallel for schedule(static)
+	for (long i = 0; i < n; ++i) {
+		if (slots.begin[i] == slots.begin[i + 1]) continue;
+		Vec2<R> sum = Vec2<R>::Zero();
+		for (int e = slots.begin[i]; e < slots.begin[i + 1]; ++e)
+			sum += slotForce[slots.corners[e]];
+		f[i] += sum;
+	}
+}
+
+// The joints' critical step over the nodes the integrator moves (FDemJoints' bound: a joint's
+// row sum at each of its nodes is P_f + P_s, P_s where its slider can carry friction; rows add
+// over the intact joints; dt = min 2 sqrt(m / row)). +inf without intact joints.
+template <class R>
+R jointsCriticalDt(const JointParams<R>& p, const std::vector<int>& joints, const std::vector<JointElementState<R>>& states, const std::vector<R>& mass, const std::vector<int>& prescribed)
+{
+	const bool     slider = p.friction > 0 || p.frictionAngle > 0;
+	const R        k      = p.penalty + (slider ? p.frictionPenalty : R(0));
+	std::vector<R> row(mass.size(), 0);
+	for (size_t j = 0; j < states.size(); ++j)
+		if (!states[j].broken)
+			for (int i = 0; i < 4; ++i)
+				row[joints[4 * j + i]] += k;
+	R dt = std::numeric_limits<R>::infinity();
+	for (size_t i = 0; i < mass.size(); ++i)
+		if (row[i] > 0 && prescribed[i] != prescribedXY) dt = std::min(dt, 2 * std::sqrt(mass[i] / row[i]));
+	return dt;
+}
+
+// The damage components of joint j's points at breakage (sums over the points of D_I, D_II), as FDemJoints books them.
+template <class R> std::array<R, 2> breakageModes(const JointParams<R>& p, R h0, const JointElementState<R>& st)
+{
+	std::array<R, 2> m { 0, 0 };
+	for (int k = 0; k < jointPoints; ++k) {
+		const auto& q = st.points[k];
+		const auto  l = jointLimits<R>(p, h0, q.opening);
+		m[0] += std::max(R(0), (q.opening - l.peakOpening) / l.softeningOpening);
+		m[1] += std::max(R(0), (std::abs(q.slip) - l.peakSlip) / l.softeningSlip);
+	}
+	return m;
+}
+
+} // namespace fdem::arrays

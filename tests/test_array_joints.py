@@ -1,0 +1,171 @@
+# Fracturable bodies held as arrays (fdem.add_body(..., fracture=..., core='arrays'): the joints in
+# the FDemMesh, stepped by FDemMeshJoints; the pieces meet through FDemMeshContact) against the
+# node-body core (FDemJoint bodies, FDemJoints) on the same scenes: the same breakage, trajectory
+# and ledger; threads, save/load, time steps and bad arrays. Run with scripts/yade-fdem --python -m
+# pytest (the `scene` fixture gives a fresh O).
+# SPDX-License-Identifier: GPL-2.0-or-later
+import numpy as np
+import pytest
+
+pytest.importorskip("yade", reason="needs YADE: run under scripts/yade-fdem --python -m pytest")
+import fdem  # noqa: E402
+from yade import O  # noqa: E402
+from thread_runs import run_with_threads  # noqa: E402
+
+ROCK = dict(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9, shear_penalty=30e9)
+LAW = dict(f_t=3e6, c=10e6, phi=0.5, G_I=10.0, G_II=50.0, P_f=300e9)
+SIDE, H = 0.006, 0.0015
+SPEED = 20.0
+COLLISION_STEPS = 600  # through the impact: ~50 joints broken, pieces in contact
+COMPARE_STEPS = 300  # the two cores compared: 42 (energy) and 50 (Munjiza) joints broken by then
+
+
+def collision(core, friction=0.5, contact="energy"):
+    """Two fracturable 6 mm blocks of 1.5 mm elements meeting off-centre at 20 m/s each in free space:
+    joints break under the impact, the pieces of each block meet each other and the other block."""
+    rock = fdem.material(friction=friction, **ROCK)
+    law = fdem.joints(**LAW)
+    a = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H), rock, velocity=(SPEED, 0.0), fracture=law, core=core)
+    b = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H, origin=(SIDE + 0.05e-3, 0.4 * SIDE)), rock, velocity=(-SPEED, 0.0),
+                      fracture=law, core=core)
+    O.engines = fdem.engines(contact=contact, dt="auto")
+    return a, b
+
+
+def pulled_bar(core):
+    """A fracturable 12 x 3 mm bar, its left end held and its right end pulled at 2 m/s, no contact:
+    the joints open in mode I until the bar breaks."""
+    rock = fdem.material(**ROCK)
+    bar = fdem.add_body(fdem.mesh.rectangle(0.012, 0.003, H), rock, fracture=fdem.joints(**LAW), core=core)
+    bar.fix(bar.nodes_where(lambda x, y: x < 1e-9))
+    bar.set_velocity((2.0, 0.0), bar.nodes_where(lambda x, y: x > 0.012 - 1e-9))
+    O.engines = fdem.engines(contact=None, dt="auto")
+    return bar
+
+
+def outcome(bodies):
+    e = fdem.energy()
+    return {"x": np.vstack([b.positions() for b in bodies]), "v": np.vstack([b.velocities() for b in bodies]),
+            "energy": e, "cracks": [sorted((c["iteration"], c["mode"]) for c in b.cracks()) for b in bodies],
+            "broken": [sum(j["broken"] for j in b.joints()) for b in bodies]}
+
+
+def run_both(build, steps):
+    out = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        bodies = build(core)
+        bodies = bodies if isinstance(bodies, tuple) else (bodies,)
+        e0 = fdem.energy()
+        fdem.run(steps)
+        out[core] = dict(outcome(bodies), e0=e0, dt=O.dt)
+    return out["bodies"], out["arrays"]
+
+
+def test_pulled_bar_breaks_on_arrays_exactly_as_on_node_bodies(scene):
+    old, new = run_both(pulled_bar, 3000)
+    assert old["broken"][0] > 0  # the bar broke
+    assert old["energy"]["fracture"] > 0
+    assert new["dt"] == old["dt"]
+    assert new["cracks"] == old["cracks"]
+    # the same operations in the same order (joint forces summed per node in joint order)
+    np.testing.assert_array_equal(new["x"], old["x"])
+    np.testing.assert_array_equal(new["v"], old["v"])
+    for key in ("kinetic", "strain", "joint", "fracture", "boundary_work"):
+        assert new["energy"][key] == old["energy"][key], key
+
+
+@pytest.mark.parametrize("contact", ["energy", "munjiza"])
+def test_fracturing_collision_on_arrays_agrees_with_node_bodies_to_round_off(scene, contact):
+    old, new = run_both(lambda core: collision(core, contact=contact), COMPARE_STEPS)
+    assert sum(old["broken"]) >= 10  # the impact broke joints in both blocks
+    assert all(n > 0 for n in old["broken"])
+    assert old["energy"]["friction"] > 0 and old["energy"]["handover"] >= 0
+    assert new["dt"] == old["dt"]
+    assert new["cracks"] == old["cracks"]  # the same joints broke at the same steps, in the same mode
+    e0 = old["e0"]["kinetic"]
+    # Round-off of the contact forces' summation order, which the fracturing impact amplifies: the
+    # largest position difference grows smoothly from ~1e-18 m at step 160 to 1.7e-17 m (energy) and
+    # 2.7e-16 m (Munjiza) at step 300, 1e-15 and 5e-15 m at step 600, 9e-11 m at step 1500 (energy),
+    # with no jump at any breakage; Munjiza's friction work jumps by 1.7e-11 J/m at one stick-slip
+    # switch (step 280), the largest ledger difference at step 300 (3.7e-11 J/m).
+    assert np.abs(new["x"] - old["x"]).max() < 1e-13 * SIDE
+    assert np.abs(new["v"] - old["v"]).max() < 1e-9 * SPEED
+    for key in ("kinetic", "strain", "contact", "joint", "friction", "fracture", "handover", "total"):
+        assert abs(new["energy"][key] - old["energy"][key]) < 1e-11 * e0, key
+
+
+def test_array_joints_do_not_depend_on_the_number_of_threads(scene):
+    body = ("import fdem, test_array_joints as t\n"
+            "a, b = t.collision('arrays')\nfdem.run(t.COLLISION_STEPS)\n"
+            "result({'x': [a.positions().tolist(), b.positions().tolist()], 'energy': fdem.energy(),"
+            " 'broken': [int(a.joint_broken().sum()), int(b.joint_broken().sum())]})\n")
+    one, two = (run_with_threads(body, n) for n in (1, 2))
+    assert sum(one["broken"]) > 0
+    for key in ("x", "energy", "broken"):
+        assert one[key] == two[key], key
+
+
+def test_saved_and_loaded_fracturing_scene_continues_the_same_run(scene, tmp_path):
+    a, b = collision("arrays")
+    fdem.run(COLLISION_STEPS // 2)
+    assert a.joint_broken().any() or b.joint_broken().any()  # saved with joints broken and pieces in contact
+    path = str(tmp_path / "scene.yade.gz")
+    O.save(path)
+    fdem.run(COLLISION_STEPS // 2)
+    straight = outcome((a, b))
+    O.load(path)
+    fdem.run(COLLISION_STEPS // 2)
+    resumed = outcome((a, b))
+    np.testing.assert_array_equal(resumed["x"], straight["x"])
+    np.testing.assert_array_equal(resumed["v"], straight["v"])
+    assert resumed["energy"] == straight["energy"]
+    assert resumed["cracks"] == straight["cracks"]
+
+
+def test_array_joint_time_step_bounds_are_the_node_body_ones(scene):
+    bounds = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        collision(core)
+        bounds[core] = fdem.time_steps()
+    for key in ("critical_elements", "critical_joints", "critical_combined", "recommended"):
+        assert bounds["arrays"][key] == bounds["bodies"][key], key
+    O.dt = 1.05 * bounds["arrays"]["critical_combined"]
+    with pytest.raises(RuntimeError, match="exceeds the critical step .* joints and elements"):
+        fdem.run(1)
+
+
+def test_pieces_of_an_array_body_meet_only_where_joints_broke(scene):
+    """Contact inside a fracturable body acts on the pairs its broken joints released: none while
+    every joint is intact, however the joints deform."""
+    a, b = collision("arrays", friction=0.0)
+    fdem.run(20)  # the blocks have not met yet
+    assert fdem.energy()["contact"] == 0 and not a.joint_broken().any()
+    pairs = a.shape.selfContact
+    assert pairs.listBuilds == 1  # built at the first step, at the reference positions
+    # the candidates: pairs of elements whose boxes, grown by the margin, overlap and that share no
+    # vertex of the mesh (pairs sharing an edge or a vertex are held by intact joints)
+    x = a.reference_nodes[np.arange(3 * len(a.triangles)).reshape(-1, 3)]
+    margin = fdem.engine("collider").verletDist
+    lo, hi = x.min(axis=1) - margin, x.max(axis=1) + margin
+    vertex = np.frombuffer(a.shape.getArray("elementVertex"), dtype=np.int32).reshape(-1, 3)
+    free = [(i, j) for i in range(len(x)) for j in range(i + 1, len(x))
+            if (lo[i] <= hi[j]).all() and (lo[j] <= hi[i]).all() and not set(vertex[i]) & set(vertex[j])]
+    assert pairs.candidatePairs == len(free)
+    assert len(pairs.elements1) == 0
+    fdem.run(COLLISION_STEPS - 20)
+    assert a.joint_broken().any()
+    assert a.shape.selfContact.candidatePairs > 0
+
+
+def test_bad_joint_arrays_stop_the_run_naming_the_joint(scene):
+    a, _ = collision("arrays")
+    joints = a.joint_nodes().copy()
+    joints[3, [0, 1]] = joints[3, [1, 0]]  # joint 3's edge run clockwise
+    a.shape.setArray("joints", np.ascontiguousarray(joints.ravel()))
+    with pytest.raises(ValueError, match="joint 3: nodes 0 -> 1 must be an edge of element"):
+        fdem.run(1)
+    a.shape.setArray("joints", np.ascontiguousarray(joints[:-1].ravel()))
+    with pytest.raises(ValueError, match="joint arrays differ in length"):
+        fdem.run(1)
