@@ -174,6 +174,8 @@ class Mesh:
     nodes : (N, 2) float64 ndarray, read-only
     triangles : (M, 3) int64 ndarray, read-only
     node_sets : mapping of str to sorted (K,) int64 ndarray, read-only (empty by default)
+    quality : dict or None
+        The report of a :func:`polygon` meshed with ``min_angle`` / ``min_edge``; None otherwise.
 
     Raises
     ------
@@ -226,6 +228,7 @@ class Mesh:
         self.nodes = nodes
         self.triangles = triangles
         self._areas = areas
+        self.quality = None
         self._areas.setflags(write=False)
 
     # --- measures -------------------------------------------------------------------------------
@@ -521,7 +524,7 @@ def rectangle(width, height, size, origin=(0.0, 0.0), pattern="delaunay", size_r
 
 
 def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, max_nodes=10_000_000, size_regions=(),
-            gradation=None):
+            gradation=None, min_angle=None, min_edge=None):
     """Unstructured mesh of a simple polygon with optional polygonal holes.
 
     Parameters
@@ -554,11 +557,26 @@ def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, m
     gradation : float, optional
         None (default): piecewise-constant sizes. A number g > 0: sizes also at most
         ``size_i + g * dist(x, box_i)`` (:func:`local_size`).
+    min_angle, min_edge : float, optional
+        Bounds on the worst element (:mod:`fdem._mesh_bounds`): every angle at least ``min_angle``
+        [deg], every edge at least ``min_edge * size`` long. Given either (the other defaults to
+        20 deg or 0.5), the boundary is cleaned first -- edges shorter than ``min_edge * size``
+        snapped away, corners sharper than ``max(min_angle, 2 asin(min_edge / 2))`` cut off -- and
+        the mesh smoothed, flipped and its short edges collapsed; then both bounds are measured and
+        a ValueError names the one that is not met. Uniform size only (no ``size_regions``,
+        ``max_edge`` or ``shape_bound``). The mesh's :attr:`quality` reports ``min_angle`` [deg],
+        ``min_edge`` [m], ``min_edge_ratio`` and ``min_height_ratio`` (the shortest edge and the smallest
+        altitude 2 A / longest edge, to ``size``), ``mean_edge`` [m], ``area`` and
+        ``input_area`` [m^2], ``area_change`` (relative), ``hausdorff`` [m] (input boundary against
+        the mesh's), ``deviation_bound`` [m] (the largest move of the clean-up: the Hausdorff
+        distance is at most this, to ``size / 16``), ``snapped`` and ``blunted`` (counts),
+        ``blunt_angle`` [deg] and the ``bounds`` asked for.
 
     Returns
     -------
     Mesh
-        Counter-clockwise triangles over compactly numbered nodes; the input vertices are nodes.
+        Counter-clockwise triangles over compactly numbered nodes; the input vertices are nodes
+        (without bounds; with them, the cleaned boundary's vertices are).
 
     Raises
     ------
@@ -573,6 +591,16 @@ def polygon(points, size, holes=(), *, max_edge=None, shape_bound=SHAPE_BOUND, m
     holes = [] if holes is None else list(holes)
     regions = _size_regions(size_regions)
     g = _gradation(gradation)
+    if min_angle is not None or min_edge is not None:
+        if regions or gradation is not None or max_edge is not None or shape_bound != SHAPE_BOUND:
+            raise ValueError("min_angle and min_edge take a uniform size: no size_regions, gradation, max_edge or shape_bound")
+        from . import _mesh_bounds
+        nodes, tris, report = _mesh_bounds.bounded_polygon(
+            _mesher().triangulate, points, holes, d, bound, 20.0 if min_angle is None else min_angle,
+            0.5 if min_edge is None else min_edge, int(max_nodes))
+        mesh = Mesh(nodes, tris)
+        mesh.quality = dict(report, mean_edge=mesh.mean_edge_length())
+        return mesh
     if not regions:
         nodes, tris = _mesher().triangulate(points, holes, size=bound, shape_bound=float(shape_bound),
                                             boundary_size=d, max_nodes=int(max_nodes))

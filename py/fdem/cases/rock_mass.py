@@ -18,6 +18,13 @@ size would merge more slivers and change the rock mass). Each block is meshed on
 :func:`fdem.mesh.polygon`: blocks without cohesion need no shared nodes, only touching faces (the
 network's conforming meshes, ``network(..., size=0.3)``, exist too).
 
+With ``bounds=True`` (:data:`MESH_BOUNDS`, issue 20) the worst element is bounded instead:
+the network's slivers merge at ``min_edge`` = 0.6 element sizes and at corners sharper than the
+mesher's blunting angle (:func:`fdem._mesh_bounds.blunt_angle`, 34.9 deg), so that no block needs
+snapping or blunting (the blocks still tile the rock mass exactly), and every block is meshed with
+every angle >= 25 deg and every edge >= 0.6 h (seed 29: 20 blocks, 5266 triangles;
+doc/notes/mesh_bounds.md has the time steps).
+
 The ground (not shown in the paper) is a fixed slab ``GROUND`` (16 m x 1 m under the rock mass)
 of the same rock; its contact with the blocks has the blocks' friction (the smaller of the two
 materials', FDemContactParameters). Nothing is known analytically beyond the energy ledger:
@@ -38,6 +45,8 @@ FRICTIONS = (0.0, 0.1, 0.2, 0.3)
 SNAPSHOTS = (0.42, 0.63, 0.84)
 GROUND = (-3.0, -1.0, 16.0, 1.0)  # x0, y0, width, height [m]
 PAPER_TRIANGLES = 5833
+#: The mesher's bounds with ``bounds=True`` (fdem.mesh.polygon's min_angle [deg], min_edge [of h]).
+MESH_BOUNDS = {"min_angle": 25.0, "min_edge": 0.6}
 
 MODELS = tuple(m for m in models.FDEM_MODELS)
 
@@ -48,18 +57,25 @@ def domain(size=(WIDTH, HEIGHT)):
     return [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
 
 
-def network(seed=SEED, size=(WIDTH, HEIGHT), intensity=P21):
+def network(seed=SEED, size=(WIDTH, HEIGHT), intensity=P21, bounds=False):
     """The fracture network (:class:`fdem.fracture_network.FractureNetwork`, geometry only) with the
-    slivers merged at the paper's element size."""
+    slivers merged at the paper's element size (``bounds``: at :data:`MESH_BOUNDS`' edge and
+    blunting angle too)."""
     from .. import fracture_network as fractures
-    return fractures.network(domain(size), intensity, seed, size=SIZE, mesh=False)
+    if not bounds:
+        return fractures.network(domain(size), intensity, seed, size=SIZE, mesh=False)
+    from .._mesh_bounds import blunt_angle
+    return fractures.network(domain(size), intensity, seed, size=SIZE, mesh=False, min_edge=MESH_BOUNDS["min_edge"],
+                             min_angle=max(fractures.MIN_ANGLE, blunt_angle(**MESH_BOUNDS)))
 
 
-def block_meshes(h=SIZE, seed=SEED, size=(WIDTH, HEIGHT)):
-    """One :class:`fdem.mesh.Mesh` per block at element size ``h`` [m], and the network."""
+def block_meshes(h=SIZE, seed=SEED, size=(WIDTH, HEIGHT), bounds=False):
+    """One :class:`fdem.mesh.Mesh` per block at element size ``h`` [m] (``bounds``: with
+    :data:`MESH_BOUNDS`), and the network."""
     from .. import mesh as fmesh
-    net = network(seed, size)
-    return [fmesh.polygon(p, h) for p in net.polygons], net
+    net = network(seed, size, bounds=bounds)
+    options = MESH_BOUNDS if bounds else {}
+    return [fmesh.polygon(p, h, **options) for p in net.polygons], net
 
 
 def ground_mesh(h=SIZE):
@@ -69,29 +85,35 @@ def ground_mesh(h=SIZE):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
-          track_energy=True):
+          track_energy=True, bounds=False):
     """Build the rock mass for ``model`` (an FDEM model of :data:`MODELS`; the polyhedra raise)
     with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
-    friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]. Bodies
-    'block0', 'block1', ... and 'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info
-    has the block and triangle counts and the network's statistics."""
+    friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the
+    network and meshes of :data:`MESH_BOUNDS` (module notes). Bodies 'block0', 'block1', ... and
+    'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
+    counts, the network's statistics and (``bounds``) the worst of the blocks' mesh reports."""
     check_model(model, MODELS)
     from yade import O
     import fdem
     O.reset()
     h = SIZE * mesh
-    meshes, net = block_meshes(h, seed, size)
+    meshes, net = block_meshes(h, seed, size, bounds)
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=mu)
     bodies = {f"block{i}": fdem.add_body(m, rock) for i, m in enumerate(meshes)}
     bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True)
     step, capped = fdem.capped_dt(DT * dt)
-    bounds = fdem.time_steps()
+    steps = fdem.time_steps()
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
     info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
             "ground_triangles": len(bodies["ground"].triangle_ids), "cells": net.stats["cells"],
             "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
-            "block_area_sum": float(sum(net.stats["areas"])), "time_steps": bounds, "mu": mu}
+            "block_area_sum": float(sum(net.stats["areas"])), "time_steps": steps, "mu": mu}
+    if bounds:
+        q = [m.quality for m in meshes]
+        info["mesh_quality"] = {"min_angle": min(r["min_angle"] for r in q), "min_edge": min(r["min_edge"] for r in q),
+                                "area_change": sum(r["area"] - r["input_area"] for r in q) / sum(r["input_area"] for r in q),
+                                "hausdorff": max(r["hausdorff"] for r in q), "bounds": dict(MESH_BOUNDS)}
     return Scene(model, bodies, step, capped, info)
 
 

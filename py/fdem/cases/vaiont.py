@@ -9,6 +9,12 @@ opposite flank as read, an inferred sliding surface fitted to the paper's slide-
 base is a fixed band ``BASE_THICKNESS`` elements thick under the sliding surface, the valley face
 below the toe and the opposite flank: it never moves, so nothing below it matters.
 
+With ``bounds=True`` (:data:`MESH_BOUNDS`, issue 20) the slide and the base are meshed with every
+angle >= 25 deg and every edge >= 0.68 h (:func:`fdem.mesh.polygon`): the slide's 18.5 deg upper
+tip and 38 deg toe are cut off (40 m^2 of 6.76e4, the boundary moved by up to 12.9 m at the upper
+tip), 9122 triangles, and the case runs at the paper's 2e-4 s (the contact bound 2.2e-4 s, Eq. 6
+1.37e-4 s; without the bounds 4.5e-5 s and 3.2e-5 s: doc/notes/mesh_bounds.md).
+
 Friction: the FDEM contact takes the smaller of the two materials' coefficients
 (FDemContactParameters in pkg/fdem/FDemMat.hpp), so rock 0.15 and base 0.20 would give 0.15 on the
 base too. The rock gets 0.15 and the base 0.20, and :func:`base_friction` (a PyRunner every
@@ -35,6 +41,8 @@ PAPER_TRIANGLES = 8750
 PAPER_SPEED, PAPER_DURATION = 20.0, 30.0
 BASE_THICKNESS = 2.0  # element sizes
 FRICTION_EVERY = 10
+#: The mesher's bounds with ``bounds=True`` (fdem.mesh.polygon's min_angle [deg], min_edge [of h]).
+MESH_BOUNDS = {"min_angle": 25.0, "min_edge": 0.68}
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "vaiont_profile.json")
 
 MODELS = ("energy/paper", "energy/variational", "munjiza")
@@ -96,17 +104,21 @@ def base_friction(base_ids, mu=MU_BASE):
     return n
 
 
-def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True):
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False):
     """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
-    size times ``dt``, ``penalty``, ``mesh``. Bodies 'base' (fixed) and 'rock0', 'rock1', ... (one
-    triangle each); ``info['monitors']``: {MP name: body name of the triangle holding it}."""
+    size times ``dt``, ``penalty``, ``mesh``; ``bounds``: slide and base meshed with
+    :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports). Bodies
+    'base' (fixed) and 'rock0', 'rock1', ... (one triangle each); ``info['monitors']``: {MP name:
+    body name of the triangle holding it}."""
     check_model(model, MODELS)
     from yade import O, PyRunner
     import fdem
     from .. import mesh as fmesh
     O.reset()
     h = SIZE * mesh
-    slide = fmesh.polygon(slide_polygon(), h)
+    options = MESH_BOUNDS if bounds else {}
+    slide = fmesh.polygon(slide_polygon(), h, **options)
+    base = fmesh.polygon(base_polygon(h), h, **options)
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=MU_ROCK)
     ground = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
@@ -114,21 +126,23 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
     bodies = {}
     for k, t in enumerate(slide.triangles):
         bodies[f"rock{k}"] = fdem.add_body(fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]), rock)
-    bodies["base"] = fdem.add_body(fmesh.polygon(base_polygon(h), h), ground, fixed=True)
+    bodies["base"] = fdem.add_body(base, ground, fixed=True)
     monitors = {}
     centroids = slide.nodes[slide.triangles].mean(axis=1)
     for name, p in monitoring_points().items():
         k = int(((centroids - p) ** 2).sum(axis=1).argmin())
         monitors[name] = f"rock{k}"
     step, capped = fdem.capped_dt(DT * dt)
-    bounds = fdem.time_steps()
+    steps = fdem.time_steps()
     base_ids = list(bodies["base"].triangle_ids)
     import __main__
     __main__._fdem_vaiont_base_friction = lambda: base_friction(base_ids)
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model)) + [
         PyRunner(iterPeriod=FRICTION_EVERY, initRun=True, command="_fdem_vaiont_base_friction()", label="baseFriction")]
     info = {"h": h, "triangles": len(slide.triangles), "base_triangles": len(base_ids),
-            "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": bounds}
+            "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": steps}
+    if bounds:
+        info["mesh_quality"] = {"slide": slide.quality, "base": base.quality}
     return Scene(model, bodies, step, capped, info)
 
 
