@@ -12,7 +12,8 @@ their own straight piece of boundary only):
   step towards a centroidal Voronoi tessellation), every boundary node that is not a corner to the
   middle of its two boundary neighbours; a move that would invert a triangle, or give it an edge
   shorter than ``min_length`` that it did not have, is undone;
-* Delaunay flips -- an interior edge whose two opposite angles sum above pi is flipped;
+* Delaunay flips -- an interior edge whose two opposite angles sum above pi is flipped (unless the
+  new diagonal is shorter than ``min_length`` and than the old one);
 * collapses -- an edge shorter than ``min_length`` loses a node (an interior one at the middle of
   two interior ones, onto a boundary node, a boundary one onto its boundary neighbour; of an edge
   across the domain between two boundary nodes, one of them onto its other boundary neighbour),
@@ -96,7 +97,7 @@ def _smooth(nodes, tris, corner, rounds, min_length):
     return nodes
 
 
-def _flip(nodes, tris, passes=50):
+def _flip(nodes, tris, min_length, passes=50):
     tris = tris.copy()
     for _ in range(passes):
         m = len(tris)
@@ -115,7 +116,10 @@ def _flip(nodes, tris, passes=50):
             return np.arctan2(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), (u * v).sum(axis=1))
 
         excess = angle_at(o1, a, b) + angle_at(o2, a, b) - math.pi
-        candidates = np.flatnonzero(excess > 1e-9)
+        # no flip to a new diagonal below min_length (the old one being longer)
+        diagonal = np.linalg.norm(nodes[o1] - nodes[o2], axis=1)
+        shorter = (diagonal < min_length) & (diagonal < np.linalg.norm(nodes[a] - nodes[b], axis=1))
+        candidates = np.flatnonzero((excess > 1e-9) & ~shorter)
         if not candidates.size:
             return tris
         touched = np.zeros(m, dtype=bool)
@@ -169,9 +173,7 @@ def _collapse(nodes, tris, corner, min_length, angle_floor):
             ring = node_tris[a] + node_tris[b]
             if touched[ring].any():
                 continue
-            target = 0.5 * (nodes[a] + nodes[b]) if not (on_boundary[a] or on_boundary[b]) else nodes[b]
-            if on_boundary[b] and not on_boundary[a]:
-                target = nodes[b]
+            target = nodes[b] if on_boundary[a] or on_boundary[b] else 0.5 * (nodes[a] + nodes[b])
             shared = [s for s in node_tris[a] if b in tris[s]]
             third = {int(x) for s in shared for x in tris[s] if x not in (a, b)}
             around_a = {int(x) for s in node_tris[a] for x in tris[s]} - {a, b}
@@ -277,12 +279,12 @@ def optimise(nodes, tris, corner, min_length, angle_floor, rounds=8, target_heig
     corner = np.asarray(corner, dtype=bool)
     for _ in range(rounds):
         nodes = _smooth(nodes, tris, corner, 3, min_length)
-        tris = _flip(nodes, tris)
+        tris = _flip(nodes, tris, min_length)
         nodes, tris, corner, collapsed = _collapse(nodes, tris, corner, min_length, angle_floor)
         if not collapsed and edge_lengths(nodes, tris).min() >= min_length:
             break
     nodes = _smooth(nodes, tris, corner, 5, min_length)
-    tris = _flip(nodes, tris)
+    tris = _flip(nodes, tris, min_length)
     if target_height is not None:
         nodes = _climb(nodes, tris, corner, min_length, angle_floor, target_height)
     return nodes, tris
