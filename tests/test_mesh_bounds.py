@@ -100,12 +100,13 @@ def test_a_sharp_corner_is_cut_off_by_the_stated_amount():
 
 
 @settings(max_examples=12, deadline=None)
-@given(st.lists(st.tuples(st.floats(0.5, 1.0), st.floats(0, 2 * math.pi)), min_size=5, max_size=9),
-       st.floats(0.5, 2.0), st.sampled_from([(20.0, 0.5), (25.0, 0.6), (25.0, 0.66)]))
-def test_bounds_are_met_or_refused_never_missed(polar, size, bounds):
-    """A star-shaped polygon of radius ~10 m: the mesh meets both bounds or polygon raises ValueError."""
-    polar = sorted(polar, key=lambda rt: rt[1])
-    points = [(10 * r * math.cos(t), 10 * r * math.sin(t)) for r, t in polar]
+@given(st.integers(0, 2 ** 32 - 1), st.integers(5, 9), st.floats(0.5, 2.0), st.sampled_from([(20.0, 0.5), (25.0, 0.6), (25.0, 0.66)]))
+def test_bounds_are_met_or_refused_never_missed(seed, corners, size, bounds):
+    """A random star-shaped polygon of radius ~10 m: the mesh meets both bounds or polygon raises ValueError."""
+    rng = np.random.default_rng(seed)
+    theta = np.sort(rng.uniform(0, 2 * math.pi, corners))
+    r = 10 * rng.uniform(0.5, 1.0, corners)
+    points = np.column_stack([r * np.cos(theta), r * np.sin(theta)])
     if not sg.Polygon(points).is_valid or sg.Polygon(points).area < 1:
         return
     try:
