@@ -77,3 +77,15 @@ def test_vaiont_base_friction_is_0_20_rock_0_15():
         if I.isReal:
             mus[I.id1 in base or I.id2 in base].add(round(I.phys.tangensOfFrictionAngle, 12))
     assert mus[True] == {vaiont.MU_BASE} and mus[False] == {vaiont.MU_ROCK}
+
+
+def test_vaiont_friction_runner_leaves_the_script_globals_alone():
+    """YADE's PyRunner copies the locals of the frame that steps (fdem.run's: steps, step, law, ...)
+    into __main__ unless told not to: a script's global of such a name would change under it."""
+    import __main__
+    import fdem
+    vaiont.build(mesh=4.0)
+    before = dict(vars(__main__))
+    fdem.run(vaiont.FRICTION_EVERY + 1)
+    after = vars(__main__)
+    assert {k for k in after if k not in before or after[k] is not before[k]} == set()

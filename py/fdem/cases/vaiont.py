@@ -140,7 +140,9 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
     import __main__
     __main__._fdem_vaiont_base_friction = lambda: base_friction(base_ids)
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model)) + [
-        PyRunner(iterPeriod=FRICTION_EVERY, initRun=True, command="_fdem_vaiont_base_friction()", label="baseFriction")]
+        # updateGlobals=False: YADE's default copies the stepping frame's locals (fdem.run's) into __main__
+        PyRunner(iterPeriod=FRICTION_EVERY, initRun=True, command="_fdem_vaiont_base_friction()", label="baseFriction",
+                 updateGlobals=False)]
     info = {"h": h, "triangles": len(slide.triangles), "base_triangles": len(base_ids),
             "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": steps}
     if bounds:
