@@ -166,6 +166,31 @@ def test_cracks_of_a_tearing_block(scene, tmp_path):
     np.testing.assert_array_equal(cell_array(after, "broken_at"), [c["iteration"] for c in cracks])
 
 
+def test_array_bodies_are_written_as_node_bodies_are(scene, tmp_path):
+    """A fracturable bar pulled apart, once of node bodies and once as arrays (the same trajectory
+    bit for bit, tests/test_array_joints.py): the same elements, point and cell data and cracks."""
+    from test_array_joints import pulled_bar
+    from yade import O
+    files = {}
+    for core in ("bodies", "arrays"):
+        O.reset()
+        pulled_bar(core)
+        writer = ParaviewWriter(tmp_path / core, name="bar")
+        fdem.run(3000, callback=writer)
+        files[core] = [read(f) for t, part, f in frames(writer.pvd) if part != 1]  # elements, cracks
+    (old_elements, old_cracks), (new_elements, new_cracks) = files["bodies"], files["arrays"]
+    assert n_cells(old_cracks) > 0
+    for old, new in ((old_elements, new_elements), (old_cracks, new_cracks)):
+        np.testing.assert_array_equal(points(new), points(old))
+        np.testing.assert_array_equal(cells(new, 3 if old is old_elements else 2), cells(old, 3 if old is old_elements else 2))
+    for name in ("velocity", "displacement"):
+        np.testing.assert_array_equal(point_array(new_elements, name), point_array(old_elements, name))
+    for name in ("body", "stress", "von_mises", "strain_energy_density"):
+        np.testing.assert_allclose(cell_array(new_elements, name), cell_array(old_elements, name), rtol=1e-14, atol=0)
+    for name in ("mode_angle", "released", "broken_at"):
+        np.testing.assert_array_equal(cell_array(new_cracks, name), cell_array(old_cracks, name))
+
+
 def test_bad_name(tmp_path):
     with pytest.raises(ValueError, match="name"):
         ParaviewWriter(tmp_path, name="a/b")

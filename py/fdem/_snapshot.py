@@ -30,13 +30,39 @@ class Snapshot:
     contact_point: np.ndarray
 
 
+def array_bodies(bodies=None):
+    """The :class:`fdem.arrays.ArrayBody` handles among ``bodies`` (None: every body of the scene held as arrays)."""
+    from . import arrays
+    if bodies is None:
+        return [arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material) for b in arrays.meshes()]
+    return [b for b in bodies if isinstance(b, arrays.ArrayBody)]
+
+
+def _array_parts(bodies):
+    """Per body held as arrays: (points, velocity, displacement, triangles, body, stress, energy density)."""
+    parts = []
+    for b in array_bodies(bodies):
+        tri = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3).astype(np.int64)
+        x, ref = b.positions(), np.frombuffer(b.shape.getArray("refPos")).reshape(-1, 2)
+        d1, d2 = ref[tri[:, 1]] - ref[tri[:, 0]], ref[tri[:, 2]] - ref[tri[:, 0]]
+        area = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+        energy = b._array("strainEnergy")
+        stress = b.stresses()
+        if len(energy) != len(tri):  # before the first step
+            energy, stress = np.zeros(len(tri)), np.zeros((len(tri), 2, 2))
+        parts.append((x, b.velocities(), x - ref, tri, np.full(len(tri), b.shape.discreteBody), stress, energy / area))
+    return parts
+
+
 def take(bodies=None):
-    """The snapshot of the elements of ``bodies`` (:class:`fdem.DiscreteBody` list; None: every
-    element of the scene) and of the contacts between them."""
+    """The snapshot of the elements of ``bodies`` (:class:`fdem.DiscreteBody` or
+    :class:`fdem.arrays.ArrayBody` list; None: every element of the scene) and of the contacts
+    between node-body elements (those of bodies held as arrays are not in it yet)."""
+    from . import arrays
     if bodies is None:
         elements = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
     else:
-        elements = [O.bodies[i] for body in bodies for i in body.triangle_ids]
+        elements = [O.bodies[i] for body in bodies if not isinstance(body, arrays.ArrayBody) for i in body.triangle_ids]
     point_of, points, velocity, reference = {}, [], [], []
     triangles, body, stress, energy = [], [], [], []
     for e in elements:
@@ -65,10 +91,16 @@ def take(bodies=None):
             p = getattr(I.geom, "contactPoint", None)
             cp.append((np.nan, np.nan) if p is None else (p[0], p[1]))
     points = np.array(points, dtype=np.float64).reshape(-1, 2)
-    return Snapshot(O.time, points, np.array(velocity, dtype=np.float64).reshape(-1, 2),
-                    points - np.array(reference, dtype=np.float64).reshape(-1, 2),
-                    np.array(triangles, dtype=np.int64).reshape(-1, 3), np.array(body, dtype=np.int64),
-                    np.array(stress, dtype=np.float64).reshape(-1, 2, 2), np.array(energy, dtype=np.float64),
+    parts = [(points, np.array(velocity, dtype=np.float64).reshape(-1, 2),
+              points - np.array(reference, dtype=np.float64).reshape(-1, 2), np.array(triangles, dtype=np.int64).reshape(-1, 3),
+              np.array(body, dtype=np.int64), np.array(stress, dtype=np.float64).reshape(-1, 2, 2),
+              np.array(energy, dtype=np.float64))]
+    offset = len(points)
+    for part in _array_parts(bodies):  # their nodes after the node bodies', their triangles renumbered
+        parts.append((*part[:3], part[3] + offset, *part[4:]))
+        offset += len(part[0])
+    x, v, u, tri, bod, sig, w = (np.concatenate([p[k] for p in parts]) for k in range(7))
+    return Snapshot(O.time, x, v, u, tri, bod, sig, w,
                     np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(fn, dtype=np.float64).reshape(-1, 2),
                     np.array(fs, dtype=np.float64).reshape(-1, 2), np.array(cp, dtype=np.float64).reshape(-1, 2))
 

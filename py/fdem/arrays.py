@@ -116,9 +116,11 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         """Lumped node masses (N,) [kg/m]."""
         return self._array("mass")
 
-    def forces(self):
-        """Total nodal forces of the last step, gravity excluded (N x 2) [N/m]."""
-        return self._array("force", columns=2)
+    def forces(self, nodes=None):
+        """Total nodal forces of the last step on ``nodes`` (indices; default all), gravity excluded
+        (len x 2) [N/m]."""
+        f = self._array("force", columns=2)
+        return f if nodes is None else f[self._node_indices(nodes)]
 
     def prescribed(self):
         """Per node, the prescribed DOFs: bit 0 x, bit 1 y (N,)."""

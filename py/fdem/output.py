@@ -10,7 +10,8 @@ per contact, from the centroid of the interaction's body-1 triangle to its body-
 ``<name>_cracks_<k>.vtu`` (one line cell per broken cohesive joint, from the middle of its node
 pair 0-3 to the middle of its pair 1-2, i.e. along the crack, with ``mode_angle`` atan2(D_II, D_I)
 at breakage [rad], ``released`` [J/m] and ``broken_at`` (the iteration)). The
-``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Use it as the
+``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Bodies held
+as arrays (``core='arrays'``) give their elements and cracks; their contacts are not written yet. Use it as the
 callback of :func:`fdem.run`: ``fdem.run(steps, every=n, callback=ParaviewWriter("out"))``.
 """
 import base64
@@ -111,12 +112,15 @@ def _cracks(bodies):
     else:
         joints = [O.bodies[i].shape for body in bodies for i in getattr(body, "joint_ids", [])]
     broken = [j for j in joints if j.broken]
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in j.nodes] for j in broken]).reshape(-1, 4, 2)
+    records = [{"nodes": np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]), "mode_angle": np.arctan2(j.modeII, j.modeI),
+                "released": j.released, "iteration": j.brokenAt} for j in broken]
+    records += [c for b in _snapshot.array_bodies(bodies) for c in b.cracks()]
+    x = np.array([c["nodes"] for c in records]).reshape(-1, 4, 2)
     ends = np.stack([(x[:, 0] + x[:, 3]) / 2, (x[:, 1] + x[:, 2]) / 2], axis=1).reshape(-1, 2)
     grid = _Grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)
-    grid.cell_data.update(mode_angle=np.array([np.arctan2(j.modeII, j.modeI) for j in broken], dtype=float),
-                          released=np.array([j.released for j in broken], dtype=float),
-                          broken_at=np.array([j.brokenAt for j in broken], dtype=np.int64))
+    grid.cell_data.update(mode_angle=np.array([c["mode_angle"] for c in records], dtype=float),
+                          released=np.array([c["released"] for c in records], dtype=float),
+                          broken_at=np.array([c["iteration"] for c in records], dtype=np.int64))
     return grid
 
 

@@ -326,6 +326,17 @@ class DiscreteBody(LumpedNodes):  # follows fdem.body.Body
             f += sign * np.array([g[0], g[1]])
         return f
 
+    @property
+    def joint_count(self):
+        """Number of cohesive joints (0 unless the body is fracturable)."""
+        return len(getattr(self, "joint_ids", []))
+
+    def forces(self, nodes=None):
+        """The last step's total force on each of ``nodes`` (node ids; default all) in ``O.forces``,
+        gravity excluded (len x 2) [N/m]."""
+        ids = self.node_ids if nodes is None else nodes
+        return np.array([tuple(O.forces.f(int(i)))[:2] for i in ids]).reshape(-1, 2)
+
     def resultant_force(self):
         """Total force (2,) on the body's nodes in ``O.forces`` after the last step, gravity (added
         by the integrator) excluded [N/m]: the internal elastic and viscous forces cancel, so it is

@@ -284,7 +284,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         *body_level,
         # the bodies held as arrays: their contact, then whole steps (forces and leapfrog) on their nodes
         *([FDemMeshContact(law=contact, variational=distribution == "variational", label=ENGINE_LABELS["mesh_contact"])]
-          if contact is not None and potential == "pair" else []),
+          if contact is not None else []),
         FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                      label=ENGINE_LABELS["mesh_step"]),
         FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),

@@ -25,13 +25,13 @@ SAMPLES_PER_UM = 1          # load samples per micrometre of closure
 CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
 
 
-def simulate(model, D_over_h, plate_speed, dt_factor, run):
+def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies"):
     """One disc to past the peak load, resumable (:mod:`fdem.checkpoint`)."""
     from yade import O
     key = f"{model} D/h={D_over_h}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed)
+    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed, core=core)
     recommended = scene.info["time_steps"]["recommended"]
     every = max(1, int(round(1e-6 / SAMPLES_PER_UM / (2 * plate_speed * O.dt))))
     st = run.start(key)
@@ -58,7 +58,7 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run):
     cracks = scene["disc"].cracks()
     mids = np.array([c["nodes"][:2].mean(axis=0) for c in cracks]).reshape(-1, 2)
     central = int(np.sum(np.abs(mids[:, 0]) < CENTRAL_BAND * brazilian.DIAMETER / 2)) if len(mids) else 0
-    nodes = np.array([[b.state.pos[0], b.state.pos[1]] for b in (O.bodies[i] for i in scene["disc"].node_ids)])
+    nodes = scene["disc"].positions()
     out = {k: np.array(v) for k, v in s.items()}
     out.update(model=model, D_over_h=D_over_h, triangles=scene.info["triangles"], joints=scene.info["joints"],
                peak=peak, sigma_t=brazilian.splitting_strength(peak["load"]), cracks=cracks, central=central,
@@ -69,12 +69,15 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run):
 
 
 def main():
-    args = harness.parse_args(checkpoint.add_option(harness.parser(__doc__.splitlines()[0])))
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(checkpoint.add_option(p))
     speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
     sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
     run = checkpoint.from_args(args)
-    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run) for n in sizes for m in models]
+    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, core=args.core) for n in sizes for m in models]
     run.close()
     rows = []
     for r in runs:

@@ -41,9 +41,10 @@ def disc_mesh(D_over_h=D_OVER_H):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True):
+          track_energy=True, core="bodies"):
     """The Brazilian test for ``model`` (one of :data:`MODELS`) at h = D / ``D_over_h`` times
-    ``mesh``. Bodies 'disc', 'top', 'bottom'; info: h, triangles, joints, time-step bounds."""
+    ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`). Bodies 'disc', 'top',
+    'bottom'; info: h, triangles, joints, time-step bounds."""
     check_model(model, MODELS)
     import numpy as np
     import fdem
@@ -52,18 +53,18 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=P
     O.reset()
     m = disc_mesh(D_over_h / mesh)
     plate_mat = uc.rock(uc.MU_PLATE, penalty)
-    disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening))
+    disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening), core=core)
     y_top, y_bottom = float(np.max(m.nodes[:, 1])), float(np.min(m.nodes[:, 1]))
     top = fdem.add_body(fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
-                                        origin=(-PLATE_WIDTH / 2, y_top)), plate_mat)
+                                        origin=(-PLATE_WIDTH / 2, y_top)), plate_mat, core=core)
     bottom = fdem.add_body(fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
-                                           origin=(-PLATE_WIDTH / 2, y_bottom - PLATE_THICKNESS)), plate_mat)
+                                           origin=(-PLATE_WIDTH / 2, y_bottom - PLATE_THICKNESS)), plate_mat, core=core)
     top.set_velocity((0.0, -plate_speed))
     bottom.set_velocity((0.0, plate_speed))
     step, capped = fdem.capped_dt(uc.DT * dt)
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh, "triangles": len(disc.triangle_ids),
-            "joints": len(disc.joint_ids), "plate_speed": plate_speed, "time_steps": fdem.time_steps(),
+    info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh, "core": core,
+            "triangles": len(disc.triangles), "joints": disc.joint_count, "plate_speed": plate_speed, "time_steps": fdem.time_steps(),
             "diameter_loaded": y_top - y_bottom}
     return Scene(model, {"disc": disc, "top": top, "bottom": bottom}, step, capped, info)
 

@@ -46,10 +46,6 @@ def build(model="energy/paper", nx=NX, ny=NY, core="bodies"):
     O.engines = fdem.engines(dt=DT, track_energy=False, **models.engine_options(model))
     edges = 3 * len(mesh.triangles)  # each interior edge counted twice, each boundary edge once
     boundary = 2 * (nx + ny)
-    info = {"cells": [int(nx), int(ny)], "core": core, "triangles": len(mesh.triangles), "joints": _joint_count(block),
+    info = {"cells": [int(nx), int(ny)], "core": core, "triangles": len(block.triangles), "joints": block.joint_count,
             "interior_edges": (edges - boundary) // 2}
     return Scene(model, {"block": block}, O.dt, False, info)
-
-
-def _joint_count(block):
-    return block.joint_count if hasattr(block, "joint_count") else len(block.joint_ids)

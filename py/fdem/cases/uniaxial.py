@@ -111,8 +111,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, L_over_h=L_OVER_H, plate_speed=P
     step, capped = fdem.capped_dt(DT * dt)
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
     bounds = fdem.time_steps()
-    joints = sample.joint_count if core == "arrays" else len(sample.joint_ids)
-    info = {"h": h, "L_over_h": WIDTH / h, "core": core, "triangles": len(specimen.triangles), "joints": joints,
+    info = {"h": h, "L_over_h": WIDTH / h, "core": core, "triangles": len(sample.triangles), "joints": sample.joint_count,
             "plate_speed": plate_speed, "softening": softening, "time_steps": bounds}
     return Scene(model, {"sample": sample, "top": top, "bottom": bottom}, step, capped, info)
 

@@ -48,12 +48,12 @@ def block_mesh(nx=NX, ny=NY, cell=CELL):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, friction=MU, speed=SPEED, softening="codes",
-          track_energy=True):
+          track_energy=True, core="bodies"):
     """The block for ``model`` (one of :data:`MODELS`), contact penalties times ``penalty``, the
     issue's dt times ``dt``, cells of CELL times ``mesh`` (the block's size kept: NX / mesh and
     NY / mesh must be whole numbers, e.g. mesh = 2 for 10 x 13 cells), contact
-    ``friction``, top pressed at ``speed``. Body 'block'; info: triangles, joints, the ``bottom``
-    and ``top`` node ids, ``speed``, ``friction``."""
+    ``friction``, top pressed at ``speed``, held by ``core`` (:data:`fdem.scene.CORES`). Body
+    'block'; info: triangles, joints, the ``bottom`` and ``top`` node ids, ``speed``, ``friction``."""
     check_model(model, MODELS)
     import fdem
     from yade import O
@@ -65,14 +65,14 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, friction=MU, spee
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                         shear_penalty=PS * penalty, friction=friction)
     law = fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F, softening=softening)
-    block = fdem.add_body(block_mesh(nx, ny, WIDTH / nx), mat, fracture=law)
+    block = fdem.add_body(block_mesh(nx, ny, WIDTH / nx), mat, fracture=law, core=core)
     eps = 1e-9 * HEIGHT
     bottom = block.nodes_where(lambda x, y: y < eps)
     top = block.nodes_where(lambda x, y: y > HEIGHT - eps)
     block.fix(bottom)
     block.set_velocity((0.0, -speed), top)
     O.engines = fdem.engines(dt=DT * dt, track_energy=track_energy, **models.engine_options(model))
-    info = {"triangles": len(block.triangle_ids), "joints": len(block.joint_ids), "bottom": bottom, "top": top,
+    info = {"core": core, "triangles": len(block.triangles), "joints": block.joint_count, "bottom": bottom, "top": top,
             "speed": speed, "friction": friction, "softening": softening}
     return Scene(model, {"block": block}, O.dt, False, info)
 
@@ -85,14 +85,12 @@ def strain(scene):
 
 def axial_stress(scene):
     """Compression positive [Pa]: the reaction of the fixed bottom nodes over the width."""
-    from yade import O
-    return -sum(O.forces.f(i)[1] for i in scene.info["bottom"]) / WIDTH
+    return -scene["block"].forces(scene.info["bottom"])[:, 1].sum() / WIDTH
 
 
 def broken_joints(scene):
     """Number of broken joints and the iteration of the first (-1: none)."""
-    from yade import O
-    at = [O.bodies[i].shape.brokenAt for i in scene["block"].joint_ids if O.bodies[i].shape.broken]
+    at = [c["iteration"] for c in scene["block"].cracks()]
     return len(at), (min(at) if at else -1)
 
 
