@@ -67,7 +67,9 @@ bool Law2_FDemContactGeom_FDemContactPhys_EnergyConserving::go(shared_ptr<IGeom>
 {
 	const auto& g    = static_cast<const FDemContactGeom&>(*ig);
 	auto&       phys = static_cast<FDemContactPhys&>(*ip);
-	if (!(g.overlap.area > 0)) { // separated: end the interaction (and its shear history)
+	if (!(g.overlap.area > 0)) { // separated: end the interaction; its shear spring's energy is dissipated
+		if (scene->trackEnergy && fdemRanks::pairCountedHere(*scene, *Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene)))
+			scene->energy->add(fdem::ecShearRelease<Real>(phys.shearScalar, phys.shearPenalty), "fdemFriction", frictionWorkIndex, false);
 		phys.shearScalar = 0;
 		return false;
 	}

@@ -60,10 +60,11 @@ namespace {
 			if (fdem::separatedForOverlap<Real>(xa, xb)) continue;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
 			if (!(overlap.area > 0)) continue; // separated: the pair's shear history ends
+			// entries passed over ended: their shear springs' energy is dissipated (as the node core's law)
 			while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
-				++next;
+				t.slipWork += fdem::ecShearRelease<Real>(lastShear[next++], c.shearPenalty);
 			const bool                 kept   = next < last1.size() && last1[next] == a && last2[next] == b;
-			const Real                 FsPrev = kept ? lastShear[next] : 0;
+			const Real                 FsPrev = kept ? lastShear[next++] : 0;
 			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
 			const auto                 f = fdem::ecContactForces<Real>(
                                 overlap,
@@ -86,6 +87,8 @@ namespace {
 			t.slipWork += f.slipWork;
 			++t.contacts;
 		}
+		for (; next < last1.size(); ++next)
+			t.slipWork += fdem::ecShearRelease<Real>(lastShear[next], c.shearPenalty);
 		pair.forceOn2 = onB;
 		return t;
 	}

@@ -42,7 +42,16 @@ void Ip2_FDemMat_FDemMat_FDemMunjizaPhys::go(const shared_ptr<Material>& m1, con
 bool Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	auto& phys = static_cast<FDemMunjizaPhys&>(*ip);
-	if (!static_cast<const FDemPairGeom&>(*ig).overlapping) return false; // separated: end it, and its history
+	if (!static_cast<const FDemPairGeom&>(*ig).overlapping) { // separated: end it; its springs' energy is dissipated
+		if (scene->trackEnergy && fdemRanks::pairCountedHere(*scene, *Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene))) {
+			fdem::MunjizaHistory<Real> last;
+			for (int q = 0; q < 2; ++q)
+				for (int k = 0; k < 3; ++k)
+					last.slide[q][k] = phys.slides[3 * q + k];
+			scene->energy->add(fdem::munjizaSpringEnergy<Real>(last, phys.shearPenalty), "fdemFriction", frictionWorkIndex, false);
+		}
+		return false;
+	}
 	const auto& t1 = static_cast<const FDemTriangle&>(*Body::byId(I->getId1(), scene)->shape);
 	const auto& t2 = static_cast<const FDemTriangle&>(*Body::byId(I->getId2(), scene)->shape);
 	fdem::MunjizaHistory<Real> history;

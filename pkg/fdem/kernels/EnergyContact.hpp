@@ -30,7 +30,7 @@ template <class R> R ecPotential(R S, R Pn, R Sd) { return Pn * S * S / (2 * Sd)
 template <class R> struct EcShear {
 	R    Fs        = 0;     // new tangential force on C along t (N/m)
 	R    du        = 0;     // tangential relative displacement of the step, V_rp . t dt (Eq. 29)
-	R    slipWork  = 0;     // energy dissipated by slip during the step (>= 0)
+	R    slipWork  = 0;     // energy dissipated by slip during the step (doc/notes/ledger.md section 4)
 	R    energy    = 0;     // elastic energy Fs^2/(2 Ps) stored in the shear spring
 	bool sliding   = false; // the Coulomb cap was active
 };
@@ -45,8 +45,12 @@ template <class R> Vec2<R> ecRelativeVelocity(const OverlapRecord<R>& g, const T
 }
 
 // One step of the incremental shear law (Eqs. 29-31) as a return mapping: trial = FsPrev - Ps du,
-// then |Fs| <= mu Fn. The slip is the part of du the spring did not take, (Fs - trial)/Ps, and the
-// step dissipates |Fs| times its magnitude. Without contact the force resets to zero.
+// then |Fs| <= mu Fn. The slip is the part of du the spring did not take, (trial - Fs)/Ps, and the
+// step dissipates it against the mean force of the step, (FsPrev + Fs)/2: with the spring's energy
+// change that is exactly the work -(FsPrev + Fs)/2 du the force absorbs over the step, the trapezoid
+// the leapfrog's kinetic energy sees (doc/notes/ledger.md section 4; the end value |Fs| missed the
+// change of the cap, a first-order error). Negative only if the force reverses within one step
+// while the cap shrinks. Without contact the force resets to zero.
 template <class R> EcShear<R> ecShearUpdate(const OverlapRecord<R>& g, const Tri2<R>& vC, const Tri2<R>& vT, R dt, R Ps, R mu, R Fn, R FsPrev)
 {
 	using std::abs;
@@ -59,11 +63,16 @@ template <class R> EcShear<R> ecShearUpdate(const OverlapRecord<R>& g, const Tri
 	if (abs(trial) > cap) {
 		out.Fs      = trial > 0 ? cap : -cap;
 		out.sliding = true;
-		if (Ps > 0) out.slipWork = cap * abs(trial - out.Fs) / Ps;
+		if (Ps > 0) out.slipWork = (FsPrev + out.Fs) / 2 * (trial - out.Fs) / Ps;
 	}
 	if (Ps > 0) out.energy = out.Fs * out.Fs / (2 * Ps);
 	return out;
 }
+
+// The energy of a shear spring whose contact ends (the caller drops its history): the normal force,
+// and with it the cap, has fallen to zero, so the spring slipped its force away and all of it is
+// dissipated (doc/notes/ledger.md section 4). The glue books it when it ends the pair.
+template <class R> R ecShearRelease(R FsPrev, R Ps) { return Ps > 0 ? FsPrev * FsPrev / (2 * Ps) : R(0); }
 
 template <class R> struct EcForces {
 	Tri2<R> con;              // forces on the contactor nodes

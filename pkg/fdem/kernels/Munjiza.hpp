@@ -199,7 +199,9 @@ template <class R> MunjizaNormal<R> munjizaNormal(const Tri2<R>& Cabs, const Tri
 //   split over A and B in the ratio IA : IB of the normal parts; the target gets the reaction,
 //   spread at A and B by its shape functions as the normal part, so balance stays exact.
 // The cap is a return mapping: when |p_t slide| > mu f_n the stored slide is set to +-mu f_n / p_t,
-// so reversing the motion unloads the spring at once, and the step dissipates mu f_n |slip|.
+// so reversing the motion unloads the spring at once, and the step dissipates the slip trial - slide
+// against the mean spring force of the step, p_t (slide_prev + slide)/2: with the spring's energy
+// change exactly the work the edge force absorbs over the step (doc/notes/ledger.md section 4).
 // An edge with no part inside the target forgets its slide.
 // Known defect ([S] Fig. 10): the tangent is the contactor edge's, not the contact surface's. A corner
 // pushed straight into a face has its two edges inside the target at an angle to the approach, so
@@ -224,10 +226,22 @@ template <class R> struct MunjizaForces {
 	std::array<std::array<R, 3>, 2> edgeFn {}; // normal force magnitude of each contactor edge, p L (IA + IB)
 	std::array<std::array<R, 3>, 2> edgeFt {}; // tangential force on each contactor edge along its tangent e
 	MunjizaHistory<R>               history;  // updated slides
-	R                               slipWork     = 0; // dissipated by slip this step (>= 0)
+	R                               slipWork     = 0; // dissipated by slip this step (< 0 only if a spring reverses within it)
 	R                               springEnergy = 0; // sum p_t slide^2 / 2 held in the tangential springs
 	bool                            valid        = false;
 };
+
+// The energy p_t sum slide^2 / 2 the tangential springs of a history hold: what a pair that ends
+// dissipates (its springs slip their force away as the normal force vanishes, doc/notes/ledger.md
+// section 4).
+template <class R> R munjizaSpringEnergy(const MunjizaHistory<R>& h, R pt)
+{
+	R e = 0;
+	for (int q = 0; q < 2; ++q)
+		for (int k = 0; k < 3; ++k)
+			e += pt * h.slide[q][k] * h.slide[q][k] / 2;
+	return e;
+}
 
 // One step of the pair: positions C, T (CCW), nodal velocities vC, vT, previous history, step dt.
 template <class R> MunjizaForces<R> munjizaContact(const Tri2<R>& Cabs, const Tri2<R>& Tabs, const Tri2<R>& vC, const Tri2<R>& vT, const MunjizaParams<R>& par, const MunjizaHistory<R>& prev, R dt)
@@ -256,7 +270,7 @@ template <class R> MunjizaForces<R> munjizaContact(const Tri2<R>& Cabs, const Tr
 			if (!e.active || !(e.length > 0)) continue;
 			const R fn       = par.p * e.length * e.normalForce();
 			out.edgeFn[q][k] = fn;
-			if (!(fn > 0) || !(par.pt > 0)) continue;
+			if (!(fn > 0) || !(par.pt > 0) || !(par.mu > 0)) continue; // no friction: no spring either
 			const int     k1 = (k + 1) % 3;
 			const Vec2<R> t  = (X[k1] - X[k]) / e.length;
 			const R       sm = (e.sMin + e.sMax) / 2;
@@ -268,9 +282,8 @@ template <class R> MunjizaForces<R> munjizaContact(const Tri2<R>& Cabs, const Tr
 			slide         = trial;
 			if (par.pt * abs(trial) > cap) {
 				slide = (trial > 0 ? cap : -cap) / par.pt;
-				out.slipWork += cap * abs(trial - slide);
+				out.slipWork += par.pt * (prev.slide[q][k] + slide) / 2 * (trial - slide);
 			}
-			out.springEnergy += par.pt * slide * slide / 2;
 			const R ft       = -par.pt * slide;
 			out.edgeFt[q][k] = ft;
 			const R       wA = e.IA / e.normalForce(), wB = e.IB / e.normalForce();
@@ -283,6 +296,7 @@ template <class R> MunjizaForces<R> munjizaContact(const Tri2<R>& Cabs, const Tr
 			out.Ft += q == 0 ? Vec2<R>(fA + fB) : Vec2<R>(-(fA + fB));
 		}
 	}
+	out.springEnergy = munjizaSpringEnergy<R>(out.history, par.pt);
 	return out;
 }
 
