@@ -32,6 +32,16 @@ def _two_triangles(h=H):
     return Mesh(nodes, np.array([[2, 0, 1], [3, 1, 0]]))
 
 
+def _pair_potential(contact, xa, xb):
+    """The contact potential of triangles A and B (3 x 2 nodes each) with _rock's penalty: P_n S^2/(2 S_d)
+    (energy, S_d of the reference areas: the triangles are the same size) or Munjiza's p int (phi_1 + phi_2) dA."""
+    import _fdem_kernels as K
+    if contact == "munjiza":
+        return K.munjiza_contact(xa, xb, np.zeros((3, 2)), np.zeros((3, 2)), 18e9, 0.0, 0.0)["energy"]
+    area = K.triangle_overlap(xa, xb)["area"]
+    return 18e9 * area**2 / (2 * (H * H / 2))
+
+
 def _mode_I_work_per_length():
     """The notes' single-joint mode I work W = (2/3) f_t o_p + I_z f_t o_t (codes: o_t = 3 G_I/f_t)."""
     from _fdem_kernels import EVANS_MARATHE_INTEGRAL
@@ -143,9 +153,13 @@ def test_single_joint_pulled_rigidly_matches_kernel_step_for_step_and_dissipates
     # The ledger: the work through the prescribed nodes went into fracture.
     import fdem
     e = fdem.energy()
-    assert e["fracture"] == joint.dissipated
+    # The ledger books the work the nodes did on the joint (doc/notes/ledger.md section 5), the same
+    # trapezoid over the steps as the boundary's: equal to round-off. The law's own (Simpson)
+    # integral differs from it by the steps' quadrature error (measured 3.9e-6).
+    assert e["fracture"] == joint.ledgerWork
     assert e["joint"] == 0.0
-    assert e["boundary_work"] == pytest.approx(joint.dissipated, rel=1e-5)  # trapezoidal power: measured 3.9e-6
+    assert e["boundary_work"] == pytest.approx(joint.ledgerWork, rel=1e-12)
+    assert joint.ledgerWork == pytest.approx(joint.dissipated, rel=1e-5)
     crack, = body.cracks()
     assert crack["mode"] == "I" and crack["mode_angle"] == 0.0
     assert body.joints()[0]["broken"]
@@ -179,7 +193,7 @@ TEAR_STEPS = 1500
 LEDGER_REL_SINGLE = 2e-5    # ledger closure / boundary work, single joint pulled through its triangles (measured 9.9e-6)
 LEDGER_REL_TEAR = 5e-3      # ledger drift / initial energy, tearing block at the recommended dt (measured 4.2e-3)
 THREADS_ATOL = 1e-16        # node positions [m], one vs two OpenMP threads (measured 7.4e-18: the order of the force sums)
-HANDOVER_JUMP = 1e-4         # ledger jump at the hand-over step / hand-over energy (measured 4.4e-5, 1.3e-5 Munjiza)
+HANDOVER_JUMP = 1e-9         # ledger jump at the hand-over step / hand-over energy (measured 3.9e-11 energy; 4.4e-5 before the half step)
 LEDGER_REL_IMPACT = 1.5e-3   # ledger drift / initial energy, block cracking under impact (measured 7.3e-4)
 LEDGER_REL_SQUEEZE = 2e-3   # ledger drift / boundary work, UC at L/h = 5 to past the peak (measured 6.4e-4 at dt = 6e-8 s)
 BAR_ABS = 0.02              # E_app/E of the jointed bar vs the notes' fit 1/(1 + 2.1 E/P_f) (measured 0.8385 vs 0.8264)
@@ -378,22 +392,31 @@ def test_joint_broken_in_compression_hands_over_to_contact_and_the_ledger_books_
         return e["total"] + e["dissipated"] - e["boundary_work"], e
     before, e_before = invariant()
     jumps = []
+    a_id, b_id = body.triangle_ids
     while not joint.broken:
+        # x_n and v_{n-1/2} of the step about to run: the contact's configurations at n and n - 1
+        x_n = [np.array([[n.state.pos[0], n.state.pos[1]] for n in scene.bodies[t].shape.nodes]) for t in (a_id, b_id)]
+        v_n = [np.array([[n.state.vel[0], n.state.vel[1]] for n in scene.bodies[t].shape.nodes]) for t in (a_id, b_id)]
         fdem.run(1)
         after, e = invariant()
         jumps.append(after - before)
         before = after
         assert scene.iter < 100000
-    a_id, b_id = body.triangle_ids
     contact_I, = [I for I in scene.interactions if I.isReal and {I.id1, I.id2} == {a_id, b_id}]
     assert e["handover"] > 0
-    assert e["handover"] == pytest.approx(contact_I.phys.potential, rel=1e-12)
+    # The contact's force acts from x_n on, which the leapfrog's balance sees from the half step: the
+    # hand-over is the mean of the pair's potential at x_n (the law's) and at x_{n-1} = x_n - dt v.
+    x_prev = [x - scene.dt * v for x, v in zip(x_n, v_n)]
+    assert _pair_potential(contact, *x_n) == pytest.approx(contact_I.phys.potential, rel=1e-12)
+    assert e["handover"] == pytest.approx((contact_I.phys.potential + _pair_potential(contact, *x_prev)) / 2, rel=1e-12)
     assert joint.released > 0 and joint.released > e["handover"]
-    # The breaking step's jump of the ledger is at the level of the other steps' integration error,
-    # while the unbooked hand-over would be a jump of the whole potential.
+    # The joint's booked work is the nodes' (its ledger work): the other steps close to round-off
+    # (measured 1.4e-12 of the hand-over; 4.4e-5 with the law's own integral booked). The breaking
+    # step's jump is the O(dx^2) of the hand-over at the half step, where the unbooked hand-over
+    # would be a jump of the whole potential.
     typical = max(abs(j) for j in jumps[1:-1])  # the first step has the switch of the prescribed velocity
-    assert abs(jumps[-1]) < HANDOVER_JUMP * e["handover"]
-    assert abs(jumps[-1]) < 2 * typical  # measured 7.8e-9 (energy), 7.0e-9 (munjiza) against 7.9e-9
+    assert typical < 1e-10 * e["handover"]
+    assert abs(jumps[-1]) < HANDOVER_JUMP * e["handover"], (jumps[-1], e["handover"])
     crack, = body.cracks()
     assert crack["mode"] == "II"
 

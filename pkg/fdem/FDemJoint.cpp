@@ -50,8 +50,9 @@ fdem::JointElementState<Real> FDemJoint::kernelState() const
 		p.frictionStress = frictionStress[k];
 		p.frictionWork   = frictionWork[k];
 	}
-	st.broken   = broken;
-	st.released = released;
+	st.broken     = broken;
+	st.released   = released;
+	st.ledgerWork = ledgerWork;
 	return st;
 }
 
@@ -73,8 +74,9 @@ void FDemJoint::setKernelState(const fdem::JointElementState<Real>& st)
 		frictionStress[k] = p.frictionStress;
 		frictionWork[k]   = p.frictionWork;
 	}
-	broken   = st.broken;
-	released = st.released;
+	broken     = st.broken;
+	released   = st.released;
+	ledgerWork = st.ledgerWork;
 }
 
 void FDemJoint::validate() const

@@ -80,7 +80,11 @@ public:
 		((Real, modeI, 0, Attr::readonly, "Sum over the points of the mode I damage component D_I at breakage."))
 		((Real, modeII, 0, Attr::readonly, "Sum over the points of the mode II damage component D_II at breakage."))
 		((Real, storedEnergy, 0, Attr::readonly, "Recoverable energy sum w_k psi_k at the last step [J/m]."))
-		((Real, dissipated, 0, Attr::readonly, "Energy dissipated so far, work - storedEnergy [J/m] (the whole work once broken).")),
+		((Real, dissipated, 0, Attr::readonly, "Energy dissipated so far, work - storedEnergy [J/m] (the whole work once broken)."))
+		((Real, ledgerWork, 0, Attr::readonly, "Work of the tractions as the leapfrog's nodes received it [J/m]: per step the trapezoid of the "
+		                                      "points' tractions over their separation increments, half of the last ones in the step it broke "
+		                                      "(doc/notes/ledger.md section 5). The energy ledger books ledgerWork - storedEnergy as fracture "
+		                                      "work; it differs from the law's own integral (work, dissipated) where a step does not resolve the law.")),
 		/* ctor */ createIndex();,
 		/* py */ .def("nodeIds", &FDemJoint::pyNodeIds, "Ids of the four node bodies.")
 	);

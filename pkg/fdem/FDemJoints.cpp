@@ -4,6 +4,7 @@
 #include "FDemElasticity.hpp"
 #include "FDemMunjiza.hpp"
 #include "kernels/EnergyContact.hpp"
+#include "kernels/Ledger.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
 #include <core/InteractionLoop.hpp>
@@ -136,6 +137,9 @@ void FDemJoints::requireStableTimeStep()
 	throw std::runtime_error(msg.str());
 }
 
+// The energy the contact of a pair starts with when a break releases it at this step: its force
+// acts from x_n on, which the leapfrog's balance sees from the half step, so the mean of its
+// potential at x_n and x_{n-1} (kernels/Ledger.hpp, switchOnEnergy; doc/notes/ledger.md section 5).
 Real FDemJoints::contactPotentialAtOnset(Body* ba, Body* bb) const
 {
 	const FDemTriangle& a = triangleOf(ba);
@@ -144,16 +148,22 @@ Real FDemJoints::contactPotentialAtOnset(Body* ba, Body* bb) const
 	const auto*         mb = dynamic_cast<const FDemMat*>(bb->material.get());
 	if (!ma || !mb) return 0;
 	const FDemContactParameters c(*ma, *mb);
-	switch (contactLaw) {
-		case ContactLaw::EnergyPerPair: {
-			// The same call and order (id1 the contactor) as Ig2_FDemTriangle_FDemTriangle_FDemContactGeom.
-			const auto overlap = fdem::triangleOverlap<Real>(a.currentNodes(), b.currentNodes());
-			if (!(overlap.area > 0)) return 0;
-			return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (a.referenceArea() + b.referenceArea()) / 2);
+	const auto potential = [&](const fdem::Tri2<Real>& xa, const fdem::Tri2<Real>& xb) -> Real {
+		switch (contactLaw) {
+			case ContactLaw::EnergyPerPair: {
+				// The same call and order (id1 the contactor) as Ig2_FDemTriangle_FDemTriangle_FDemContactGeom.
+				const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+				if (!(overlap.area > 0)) return 0;
+				return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (a.referenceArea() + b.referenceArea()) / 2);
+			}
+			case ContactLaw::Munjiza: return fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty);
+			default: return 0;
 		}
-		case ContactLaw::Munjiza: return fdem::munjizaEnergy<Real>(a.currentNodes(), b.currentNodes(), c.normalPenalty);
-		default: return 0;
-	}
+	};
+	const fdem::Tri2<Real> xa = a.currentNodes(), xb = b.currentNodes();
+	return fdem::switchOnEnergy<Real>(potential(xa, xb),
+	                                  potential(fdem::previousPositions<Real>(xa, a.currentVelocities(), scene->dt),
+	                                            fdem::previousPositions<Real>(xb, b.currentVelocities(), scene->dt)));
 }
 
 void FDemJoints::breakJoint(Entry& e)
@@ -215,14 +225,15 @@ void FDemJoints::action()
 {
 	if (cachedBodyCount != scene->bodies->size()) rebuildCache();
 	requireStableTimeStep();
-	Real       stored = 0, dissipated = 0, friction = 0;
+	Real       stored = 0, dissipated = 0, friction = 0, booked = 0; // booked: the ledger's fracture work (ledgerWork - stored)
 	bool       anyBroken = false, nonFinite = false;
 	const long n         = (long)joints.size();
-#pragma omp parallel for schedule(static) reduction(+ : stored, dissipated, friction) reduction(|| : anyBroken, nonFinite)
+#pragma omp parallel for schedule(static) reduction(+ : stored, dissipated, friction, booked) reduction(|| : anyBroken, nonFinite)
 	for (long k = 0; k < n; ++k) {
 		FDemJoint& j = *joints[k].joint;
 		if (j.broken) {
 			dissipated += j.dissipated;
+			booked += j.ledgerWork;
 			for (int p = 0; p < fdem::jointPoints; ++p)
 				friction += fdem::jointWeights<Real>(j.length)[p] * j.frictionWork[p];
 			continue;
@@ -234,6 +245,7 @@ void FDemJoints::action()
 		j.dissipated   = r.dissipated;
 		stored += j.storedEnergy;
 		dissipated += j.dissipated;
+		booked += r.ledgerDissipated;
 		friction += r.frictionDissipated;
 		if (r.broken) {
 			justBroken[k] = 1;
@@ -264,7 +276,8 @@ void FDemJoints::action()
 	frictionDissipation = friction;
 	if (scene->trackEnergy) {
 		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
-		scene->energy->add(dissipated, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
+		// the work the nodes did on the joints less what they store: exact against the leapfrog's kinetic energy
+		scene->energy->add(booked, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
 		scene->energy->add(handoverEnergy, "fdemHandover", handoverIndex, true);
 	}
 }

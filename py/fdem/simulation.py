@@ -399,8 +399,10 @@ def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
     ``contact`` (contact potential and shear-spring energy), ``joint`` (recoverable energy of the
     intact cohesive joints), ``gravity`` (potential), ``dissipated`` (cumulative viscous, friction
-    and fracture work, less the hand-over), ``friction`` and ``fracture`` (its parts), ``handover``
-    (contact potential that pairs broken while overlapping start with),
+    and fracture work, less the hand-over), ``friction`` and ``fracture`` (its parts; fracture: the
+    work the nodes did on the joints less what they store, :attr:`FDemJoint.ledgerWork`, which
+    telescopes with the leapfrog's kinetic energy, doc/notes/ledger.md), ``handover``
+    (contact potential that pairs broken while overlapping start with, at the half step),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
     contact + joint + gravity). For a closed run, total + dissipated - boundary_work stays constant.
 

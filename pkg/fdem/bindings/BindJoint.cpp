@@ -105,6 +105,7 @@ namespace {
 		d["dissipated"]    = r.dissipated;
 		d["point_dissipated"] = r.pointDissipated;
 		d["friction_dissipated"] = r.frictionDissipated;
+		d["ledger_dissipated"]   = r.ledgerDissipated;
 		d["broken"]        = r.broken;
 		return d;
 	}
@@ -150,7 +151,8 @@ void bindJoint(py::module_& m)
 	        .def(py::init<>())
 	        .def_property_readonly("points", [](const ElemState& s) { return std::vector<PointState>(s.points.begin(), s.points.end()); })
 	        .def_readonly("broken", &ElemState::broken)
-	        .def_readonly("released", &ElemState::released);
+	        .def_readonly("released", &ElemState::released)
+	        .def_readonly("ledger_work", &ElemState::ledgerWork);
 
 	m.def("joint_limits",
 	      [](const Params& p, double h0, double o) {

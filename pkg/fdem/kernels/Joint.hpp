@@ -64,6 +64,12 @@ template <class R> struct JointElementState {
 	std::array<JointPointState<R>, jointPoints> points;
 	bool                                       broken   = false;
 	R                                          released = 0; // recoverable energy lost at breakage (J/m)
+	// The work of the tractions as the leapfrog's nodes receive it (J/m): per step the trapezoid
+	// sum_k w_k ((sigma_{n-1} + sigma_n)/2 do + (tau_{n-1} + tau_n)/2 ds), and in the step the element
+	// breaks (no force) the half trapezoid of the last tractions. It telescopes with the nodes'
+	// kinetic energy (doc/notes/ledger.md section 5), where the law's own integral `work` (Simpson
+	// on the straight path) differs from it where a step does not resolve the law (its peak).
+	R ledgerWork = 0;
 };
 
 template <class R> struct JointElementResponse {
@@ -75,6 +81,7 @@ template <class R> struct JointElementResponse {
 	R    dissipated   = 0; // work - storedEnergy (J/m)
 	std::array<R, jointPoints> pointDissipated {}; // per point, work - psi (J/m^2)
 	R    frictionDissipated = 0; // sum w_k (the sliders' dissipation), part of dissipated (J/m)
+	R    ledgerDissipated   = 0; // ledgerWork - storedEnergy (J/m): what the energy ledger books
 	bool broken       = false;
 };
 
@@ -129,9 +136,25 @@ namespace detail {
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work;
 		}
-		out.dissipated = out.work;
-		out.broken     = true;
+		out.dissipated       = out.work;
+		out.ledgerDissipated = st.ledgerWork;
+		out.broken           = true;
 		return out;
+	}
+
+	// The trapezoid of the tractions from the committed state `before` to geometry g (tractions pts;
+	// none: the element broke, no force at g), sum over the points with their weights (J/m).
+	template <class R>
+	R trapezoidWork(const JointElementState<R>& before, const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>* pts)
+	{
+		const auto w = jointWeights<R>(h0);
+		R          W = 0;
+		for (int k = 0; k < jointPoints; ++k) {
+			const JointPointState<R>& b     = before.points[k];
+			const R                   sigma = pts ? (*pts)[k].sigma : R(0), tau = pts ? (*pts)[k].tau : R(0);
+			W += w[k] * ((b.normalStress + sigma) * (g.opening[k] - b.opening) + (b.shearStress + tau) * (g.slip[k] - b.slip)) / 2;
+		}
+		return W;
 	}
 }
 
@@ -145,6 +168,7 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 		pts[k] = jointTraction<R>(p, h0, st.points[k], g.opening[k], g.slip[k]);
 	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
 	out.dissipated              = out.work - out.storedEnergy;
+	out.ledgerDissipated        = st.ledgerWork - out.storedEnergy;
 	return out;
 }
 
@@ -154,6 +178,7 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 {
 	const JointGeometry<R> g = jointGeometry<R>(x);
 	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
+	const JointElementState<R>                     before = st;
 	std::array<JointPointResponse<R>, jointPoints> pts;
 	int                                            failed = 0;
 	for (int k = 0; k < jointPoints; ++k) {
@@ -164,9 +189,14 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 	if (failed >= 2) {
 		st.broken   = true;
 		st.released = out.storedEnergy;
+		// The glue applies no force in the step the element breaks: the nodes felt the last step's
+		// tractions and then none, the half trapezoid of the last tractions.
+		st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, nullptr);
 		return detail::brokenResponse<R>(g, h0, st);
 	}
-	out.dissipated = out.work - out.storedEnergy;
+	st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, &pts);
+	out.dissipated       = out.work - out.storedEnergy;
+	out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
 	return out;
 }
 

@@ -90,4 +90,16 @@ template <class R> WorkIncrements<R> workIncrements(const LedgerPowers<R>& previ
 	return { dt / 2 * (previous.viscous + now.viscous), dt / 2 * (previous.boundary + now.boundary) };
 }
 
+// A force that switches on at step n (the contact of a pair whose joint breaks, doc/notes/ledger.md
+// section 5) enters the leapfrog's balance at the half step: over step n the nodes feel it with
+// weight 1/2, so the energy its potential starts with is phi(x_n) + f_n . (x_n - x_{n-1})/2, the
+// mean of the potential at the step's two configurations to O(dx^2). x_{n-1} = x_n - dt v_{n-1/2}
+// from the velocities the nodes hold during step n.
+template <class R> Tri2<R> previousPositions(const Tri2<R>& x, const Tri2<R>& v, R dt)
+{
+	return { Vec2<R>(x[0] - dt * v[0]), Vec2<R>(x[1] - dt * v[1]), Vec2<R>(x[2] - dt * v[2]) };
+}
+
+template <class R> R switchOnEnergy(R potentialNow, R potentialBefore) { return (potentialNow + potentialBefore) / 2; }
+
 } // namespace fdem
