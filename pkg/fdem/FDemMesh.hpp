@@ -27,7 +27,7 @@ template <class Archive> void serialize(Archive& ar, JointElementState<double>& 
 {
 	using boost::serialization::make_nvp;
 	ar& make_nvp("end0", st.points[0]) & make_nvp("middle", st.points[1]) & make_nvp("end1", st.points[2]);
-	ar& make_nvp("broken", st.broken) & make_nvp("released", st.released);
+	ar& make_nvp("broken", st.broken) & make_nvp("released", st.released) & make_nvp("ledgerWork", st.ledgerWork);
 }
 } // namespace fdem
 

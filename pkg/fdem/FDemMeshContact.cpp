@@ -62,6 +62,17 @@ namespace {
 		int  historyLength() const { return munjiza ? 6 : 1; } // per pair: the six edge slides, or Fs
 	};
 
+	// The energy the springs of a pair's history hold (dissipated when its contact ends).
+	Real releasedSpringEnergy(const Real* history, const FDemContactParameters& c, const PairLaw& law)
+	{
+		if (!law.munjiza) return fdem::ecShearRelease<Real>(history[0], c.shearPenalty);
+		fdem::MunjizaHistory<Real> h;
+		for (int q = 0; q < 2; ++q)
+			for (int k = 0; k < 3; ++k)
+				h.slide[q][k] = history[3 * q + k];
+		return fdem::munjizaSpringEnergy<Real>(h, c.shearPenalty);
+	}
+
 	// One candidate pair (a of A the contactor, b of B): whether it is in contact; if so its forces
 	// are added and its new history appended to `history` (prev: the last step's, null if new).
 	bool stepElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const FDemContactParameters& c, const PairLaw& law, const Real* prev,
@@ -136,15 +147,24 @@ namespace {
 		const FDemContactParameters c(matA, matB);
 		PairTotals                  t;
 		Vector2r                    onB = Vector2r::Zero();
+		// A pair of the last table whose contact ends drops its history: its springs' energy is
+		// dissipated (kernels: ecShearRelease, munjizaSpringEnergy), as the node core's laws book it.
+		const auto release = [&](size_t entry) { t.slipWork += releasedSpringEnergy(&lastHistory[stride * entry], c, law); };
 		for (const auto& [a, b] : pair.candidates.pairs) {
 			while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
-				++next;
+				release(next++);
 			const bool  kept = next < last1.size() && last1[next] == a && last2[next] == b;
 			const Real* prev = kept ? &lastHistory[stride * next] : nullptr;
-			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB)) continue;
+			if (kept) ++next;
+			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB)) {
+				if (kept) release(next - 1);
+				continue;
+			}
 			pair.elements1.push_back(a);
 			pair.elements2.push_back(b);
 		}
+		while (next < last1.size())
+			release(next++);
 		pair.forceOn2 = onB;
 		return t;
 	}

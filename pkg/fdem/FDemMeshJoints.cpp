@@ -3,6 +3,7 @@
 #include "FDemMeshContact.hpp"
 #include "FDemMeshStep.hpp"
 #include "kernels/EnergyContact.hpp"
+#include "kernels/Ledger.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
 #include <core/Scene.hpp>
@@ -85,16 +86,24 @@ void FDemMeshJoints::requireStableTimeStep()
 
 Real FDemMeshJoints::contactPotential(Mesh& m, int a, int b) const
 {
+	if (contactLaw != "munjiza" && contactLaw != "energy") return 0;
 	FDemMesh&                   mesh = *m.shape;
-	const fdem::Tri2<Real>      xa   = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, a);
-	const fdem::Tri2<Real>      xb   = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, b);
 	const FDemContactParameters c(*m.mat, *m.mat);
-	if (contactLaw == "munjiza") return fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty);
-	if (contactLaw != "energy") return 0;
-	const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
-	if (!(overlap.area > 0)) return 0;
-	const auto& refs = mesh.references();
-	return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (refs[a].area + refs[b].area) / 2);
+	const auto&                 refs      = mesh.references();
+	const auto                  potential = [&](const fdem::Tri2<Real>& xa, const fdem::Tri2<Real>& xb) -> Real {
+                if (contactLaw == "munjiza") return fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty);
+                const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+                if (!(overlap.area > 0)) return 0;
+                return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (refs[a].area + refs[b].area) / 2);
+	};
+	// Its force acts from x_n on, which the leapfrog's balance sees from the half step: the mean of
+	// the potential at x_n and x_{n-1} (kernels/Ledger.hpp, switchOnEnergy), as FDemJoints books it.
+	const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, a);
+	const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, b);
+	const fdem::Tri2<Real> va = fdem::arrays::cornerValues<Real>(mesh.vel, mesh.triangles, a);
+	const fdem::Tri2<Real> vb = fdem::arrays::cornerValues<Real>(mesh.vel, mesh.triangles, b);
+	return fdem::switchOnEnergy<Real>(
+	        potential(xa, xb), potential(fdem::previousPositions<Real>(xa, va, scene->dt), fdem::previousPositions<Real>(xb, vb, scene->dt)));
 }
 
 void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
@@ -135,7 +144,7 @@ void FDemMeshJoints::action()
 		changed = changed || m.checkedRevision != m.shape->revision;
 	if (changed) updateCriticalDt();
 	requireStableTimeStep();
-	Real stored = 0, dissipated = 0, friction = 0;
+	Real stored = 0, dissipated = 0, friction = 0, booked = 0;
 	for (Mesh& m : meshes) {
 		FDemMesh&  mesh = *m.shape;
 		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut);
@@ -148,13 +157,15 @@ void FDemMeshJoints::action()
 		stored += r.stored;
 		dissipated += r.dissipated;
 		friction += r.friction;
+		booked += r.booked;
 	}
 	jointEnergy         = stored;
 	fractureDissipation = dissipated;
 	frictionDissipation = friction;
 	if (scene->trackEnergy) {
 		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
-		scene->energy->add(dissipated, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
+		// the work the nodes did on the joints less what they store: exact against the leapfrog's kinetic energy
+		scene->energy->add(booked, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
 		scene->energy->add(handoverEnergy, "fdemHandover", handoverIndex, true);
 	}
 }

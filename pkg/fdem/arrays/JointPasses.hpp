@@ -143,18 +143,20 @@ bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementSt
 // What the joint pass writes per joint.
 template <class R> struct JointOutputs {
 	Vec2s<R>       slotForce; // 4 per joint
-	std::vector<R> stored, dissipated, friction;
+	std::vector<R> stored, dissipated, friction, booked;
 	void           resize(size_t joints)
 	{
 		slotForce.resize(4 * joints);
 		stored.resize(joints);
 		dissipated.resize(joints);
 		friction.resize(joints);
+		booked.resize(joints);
 	}
 };
 
 template <class R> struct JointPassResult {
 	R                stored = 0, dissipated = 0, friction = 0; // summed in joint order (J/m)
+	R                booked = 0; // the ledger's fracture work, ledgerWork - stored (kernels/Joint.hpp)
 	std::vector<int> broken;                                   // the joints that broke in this step, increasing
 	long             nonFinite = -1;                           // the first joint with a non-finite force
 };
@@ -176,6 +178,7 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 		out.stored[j]     = r.broken ? R(0) : r.storedEnergy;
 		out.dissipated[j] = r.dissipated;
 		out.friction[j]   = r.frictionDissipated;
+		out.booked[j]     = r.ledgerDissipated;
 		broke[j]          = r.broken && !wasBroken;
 		for (int i = 0; i < 4; ++i) {
 			out.slotForce[4 * j + i] = r.force[i];
@@ -187,6 +190,7 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 		res.stored += out.stored[j];
 		res.dissipated += out.dissipated[j];
 		res.friction += out.friction[j];
+		res.booked += out.booked[j];
 		if (broke[j]) res.broken.push_back((int)j);
 	}
 	if (bad != std::numeric_limits<long>::max()) res.nonFinite = bad;
