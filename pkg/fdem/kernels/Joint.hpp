@@ -163,9 +163,10 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 {
 	const JointGeometry<R> g = jointGeometry<R>(x);
 	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
+	const JointLimits<R>                           base = jointBaseLimits<R>(p, h0); // once for the three points
 	std::array<JointPointResponse<R>, jointPoints> pts;
 	for (int k = 0; k < jointPoints; ++k)
-		pts[k] = jointTraction<R>(p, h0, st.points[k], g.opening[k], g.slip[k]);
+		pts[k] = jointTractionAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
 	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
 	out.dissipated              = out.work - out.storedEnergy;
 	out.ledgerDissipated        = st.ledgerWork - out.storedEnergy;
@@ -179,10 +180,11 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 	const JointGeometry<R> g = jointGeometry<R>(x);
 	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
 	const JointElementState<R>                     before = st;
+	const JointLimits<R>                           base   = jointBaseLimits<R>(p, h0); // once for the three points
 	std::array<JointPointResponse<R>, jointPoints> pts;
 	int                                            failed = 0;
 	for (int k = 0; k < jointPoints; ++k) {
-		pts[k] = jointPointAdvance<R>(p, h0, st.points[k], g.opening[k], g.slip[k]);
+		pts[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
 	}
 	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);

@@ -148,15 +148,27 @@ template <class R> struct JointLimits {
 	R stiffness;        // P_f/h0, the compression penalty and initial slope of both parabolas
 	R compression;      // |sigma_c| = (P_f/h0) max(-o, 0)
 	R frictionStiffness; // k_f = P_s/h0
+	R tanFrictionAngle;  // tan(phi)
 };
 
-template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o)
+// The limits at opening o from those of the same joint at any opening: only the compression
+// depends on o. A joint's limits are computed once per step (jointBaseLimits) and moved to each
+// evaluation's opening with this, the same arithmetic as jointLimits.
+template <class R> JointLimits<R> jointLimitsAt(JointLimits<R> l, R o)
+{
+	l.compression = o < 0 ? -l.stiffness * o : R(0);
+	return l;
+}
+
+// The limits of joint (p, h0) at zero opening (no compression).
+template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0)
 {
 	using std::max;
 	JointLimits<R> l;
 	l.stiffness         = p.penalty / h0;
-	l.compression       = o < 0 ? -l.stiffness * o : R(0);
+	l.compression       = 0;
 	l.frictionStiffness = p.frictionPenalty / h0;
+	l.tanFrictionAngle  = std::tan(p.frictionAngle);
 	l.shearStrength     = p.cohesion;
 	l.peakOpening       = 2 * h0 * p.tensileStrength / p.penalty;
 	l.peakSlip         = 2 * h0 * l.shearStrength / p.penalty;
@@ -169,6 +181,8 @@ template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o
 	}
 	return l;
 }
+
+template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o) { return jointLimitsAt<R>(jointBaseLimits<R>(p, h0), o); }
 
 // Which part of the law a point is on (the glue serializes it with the state).
 enum class JointBranch {
@@ -221,16 +235,18 @@ namespace detail {
 		using std::max;
 		const R dI  = max(R(0), (o - l.peakOpening) / l.softeningOpening);
 		const R dII = max(R(0), (abs(s) - l.peakSlip) / l.softeningSlip);
+		if (dII == 0) return dI; // hypot's value exactly (an intact point: both 0), without its cost
+		if (dI == 0) return dII;
 		return std::hypot(dI, dII);
 	}
 
 	// The normal traction and the cohesive shear part (tau holds tau_c), with their energy.
-	template <class R> JointPointResponse<R> cohesiveTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
+	template <class R> JointPointResponse<R> cohesiveTraction(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& state, R o, R s)
 	{
 		using std::abs;
 		using std::max;
 		JointPointResponse<R> r;
-		const JointLimits<R>  l = jointLimits<R>(p, h0, o);
+		const JointLimits<R>  l = jointLimitsAt<R>(base, o);
 		r.limits                = l;
 		r.damage                = detail::envelopeDamage<R>(l, o, s);
 		const R sigmaComp       = o < 0 ? l.stiffness * o : R(0);
@@ -281,13 +297,14 @@ namespace detail {
 }
 
 // The friction coefficient of a point whose cohesion is at z: tan(phi) intact, mu at z = 0.
-template <class R> R jointFrictionCoefficient(const JointParams<R>& p, R z) { return p.friction + (std::tan(p.frictionAngle) - p.friction) * z; }
+template <class R> R jointFrictionCoefficient(const JointParams<R>& p, const JointLimits<R>& l, R z) { return p.friction + (l.tanFrictionAngle - p.friction) * z; }
 
-// The law at (o, s) for a point with history `state`, without changing it.
-template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
+// The law at (o, s) for a point with history `state`, without changing it; `base` the joint's
+// jointBaseLimits.
+template <class R> JointPointResponse<R> jointTractionAt(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& state, R o, R s)
 {
 	using std::abs;
-	JointPointResponse<R> r = detail::cohesiveTraction<R>(p, h0, state, o, s);
+	JointPointResponse<R> r = detail::cohesiveTraction<R>(p, base, state, o, s);
 	r.cohesiveShear         = r.tau;
 	r.frictionSlip          = s;
 	const R k               = r.limits.frictionStiffness;
@@ -295,7 +312,7 @@ template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, 
 	// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
 	// elastic evaluation keeps it bit for bit (no rounding dissipation). In tension the cap is 0
 	// (skipping the tangent of the coefficient: a few % of the joints' step).
-	if (r.limits.compression > 0) r.frictionLimit = jointFrictionCoefficient<R>(p, r.z) * r.limits.compression;
+	if (r.limits.compression > 0) r.frictionLimit = jointFrictionCoefficient<R>(p, r.limits, r.z) * r.limits.compression;
 	const R trial   = k * (s - state.frictionSlip);
 	if (abs(trial) > r.frictionLimit) {
 		r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
@@ -307,6 +324,11 @@ template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, 
 	r.tau += r.frictionStress;
 	r.storedEnergy += r.frictionStress * r.frictionStress / (2 * k);
 	return r;
+}
+
+template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
+{
+	return jointTractionAt<R>(p, jointBaseLimits<R>(p, h0), state, o, s);
 }
 
 namespace detail {
@@ -338,15 +360,15 @@ namespace detail {
 	}
 
 	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1).
-	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, R h0, JointPointState<R>& st, R o1, R s1)
+	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, const JointLimits<R>& base, JointPointState<R>& st, R o1, R s1)
 	{
 		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
 		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
 		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
-		const JointPointResponse<R> mid = jointTraction<R>(p, h0, st, om, sm);
+		const JointPointResponse<R> mid = jointTractionAt<R>(p, base, st, om, sm);
 		R                           friction = frictionWorkStep<R>(st, mid);
 		commit<R>(st, mid, om, sm);
-		const JointPointResponse<R> end = jointTraction<R>(p, h0, st, o1, s1);
+		const JointPointResponse<R> end = jointTractionAt<R>(p, base, st, o1, s1);
 		friction += frictionWorkStep<R>(st, end);
 		commit<R>(st, end, o1, s1);
 		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
@@ -361,10 +383,9 @@ namespace detail {
 // points they are polynomials of degree <= 2 along the leg, which Simpson integrates exactly. So an
 // elastic cycle adds zero work to rounding; on the envelope the error is O(step^5) per leg.
 // Dissipated energy so far: state.work - response.storedEnergy.
-template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s)
+template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s)
 {
 	const R              o0 = st.opening, s0 = st.slip;
-	const JointLimits<R> l  = jointLimits<R>(p, h0, R(0));
 	std::array<R, 6>     cut;
 	int                  n = 0;
 	auto crossing = [&](R a, R b, R level) {
@@ -377,8 +398,13 @@ template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>&
 	crossing(s0, s, -l.peakSlip);
 	std::sort(cut.begin(), cut.begin() + n);
 	for (int i = 0; i < n; ++i)
-		detail::simpsonLeg<R>(p, h0, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
-	return detail::simpsonLeg<R>(p, h0, st, o, s);
+		detail::simpsonLeg<R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
+	return detail::simpsonLeg<R>(p, l, st, o, s);
+}
+
+template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s)
+{
+	return jointPointAdvanceAt<R>(p, jointBaseLimits<R>(p, h0), st, o, s);
 }
 
 } // namespace fdem
