@@ -156,11 +156,14 @@ def test_vaiont_slide_meets_the_bounds_near_the_paper_count_and_dt():
     # Eq. 6 on the shortest edge, within 1.5 x of the paper's 2e-4 s (3.2e-5 s without the bounds)
     fem = edge / 10 * math.sqrt(vaiont.RHO / vaiont.E)
     assert vaiont.DT / 1.5 < fem < vaiont.DT
-    # the contact bound of fdem.time_steps, 2 sqrt(m_node / k), k = P_n L^2 / A: above the paper's dt
-    # (4.5e-5 s without the bounds), so the case runs uncapped at 2e-4 s
+    # the contact bound of fdem.time_steps, 2 sqrt(m_node / (k_1 + k_2)), k_e = P_n L_e^2 / A of the two
+    # stiffest edges (one-triangle bodies: a node is pressed on both its edges by moving rocks): below
+    # the paper's dt, which measured drifts the ledger by 10 % in 0.12 s, and below the measured stable
+    # 1.75e-4 s, within 1.5 x of it (doc/notes/stability.md); fdem.capped_dt caps 2e-4 s
     a, longest = slide.areas(), slide.edge_lengths().max(axis=1)
-    contact = float(np.min(2 * np.sqrt(vaiont.RHO * a / 3 / (vaiont.PN * longest ** 2 / a))))
-    assert contact > vaiont.DT  # fdem.capped_dt keeps a requested step up to the critical one
+    k = np.sort(vaiont.PN * slide.edge_lengths() ** 2 / a[:, None], axis=1)
+    contact = float(np.min(2 * np.sqrt(vaiont.RHO * a / 3 / (k[:, 2] + k[:, 1]))))
+    assert 1.75e-4 / 1.5 < contact < 1.75e-4 < vaiont.DT
     assert slide.quality["min_height_ratio"] == pytest.approx(float((2 * a / longest).min()) / vaiont.SIZE, rel=1e-12)
     q = slide.quality  # the 18.5 deg upper tip cut off: a few m^2 of 6.8e4, within its stated depth
     assert q["blunted"] >= 1 and -1e-3 < q["area_change"] < 0

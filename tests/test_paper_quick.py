@@ -69,8 +69,8 @@ def test_elastic_bar(tmp_path):
 def test_block_collision_3_1(tmp_path):
     m = quick_metrics("block_collision", tmp_path)
     assert m["momentum_error_rel"] < 1e-13  # round-off; the paper reports 2.7e-9 relative
-    # At the paper's dt (0.6 x the contact's critical step) the ledger closes to 2.7e-3: the
-    # integration error, which falls to 1.5e-5 at dt/4 (measured); a model error would not.
+    # At the paper's dt (0.73 x the contact's critical step, 0.6 x its stiffest edge's alone) the ledger
+    # closes to 2.7e-3: the integration error, which falls to 1.5e-5 at dt/4 (measured); a model error would not.
     assert m["energy_ledger_error"] < 4e-3
 
 

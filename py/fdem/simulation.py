@@ -6,7 +6,7 @@ import time
 import numpy as np
 from yade import O
 from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemBodyLevelContact, FDemElasticity,
-                          FDemMeshContact, FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
+                          FDemJoint, FDemMeshContact, FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
                           ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
                           Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
                           Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
@@ -42,26 +42,31 @@ def _elements():
     return [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
 
 
-ElementGeometry = collections.namedtuple("ElementGeometry", "edges areas density young normal_penalty moves")
+ElementGeometry = collections.namedtuple("ElementGeometry", "edges areas density young normal_penalty moves owner")
 
 
 def _element_geometry():
     """Every element of the scene, node bodies' triangles and those of meshes held as arrays: reference
     edge lengths (M x 3), reference areas (M,), its material's density, Young's modulus and normal
-    penalty (M,), and whether the integrator moves one of its nodes (M,)."""
+    penalty (M,), whether the integrator moves one of its nodes (M,), and the piece it belongs to (M,):
+    its discrete body, or for a fracturable body's element (its joints can break) the element itself."""
     parts = []
     tris = _elements()
     if tris:
         ref = np.array([[(v[0], v[1]) for v in b.shape.refNodes] for b in tris])
         mats = [b.material for b in tris]
         moves = np.array([any(_moves(n.state) for n in b.shape.nodes) for b in tris])
-        parts.append((ref, mats, moves))
+        jointed = {t for j in O.bodies if isinstance(j.shape, FDemJoint) for t in j.shape.triangles}
+        fracturable = {b.shape.discreteBody for b in tris if b.id in jointed}
+        owner = [("element", b.id) if b.shape.discreteBody in fracturable else ("body", b.shape.discreteBody) for b in tris]
+        parts.append((ref, mats, moves, owner))
     for b in _arrays.meshes():
         body = _arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material)
         t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
         ref = np.frombuffer(b.shape.getArray("refPos")).reshape(-1, 2)[t]
         moves = (body.prescribed()[t] != _arrays.PRESCRIBED_X | _arrays.PRESCRIBED_Y).any(axis=1)
-        parts.append((ref, [b.material] * len(t), moves))
+        owner = [("mesh", b.id, i) for i in range(len(t))] if body.joint_count else [("body", b.shape.discreteBody)] * len(t)
+        parts.append((ref, [b.material] * len(t), moves, owner))
     if not parts:
         raise RuntimeError("the scene has no FDEM elements: add bodies with fdem.add_body first")
     ref = np.concatenate([p[0] for p in parts])
@@ -70,7 +75,8 @@ def _element_geometry():
     d1, d2 = ref[:, 1] - ref[:, 0], ref[:, 2] - ref[:, 0]
     areas = 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
     return ElementGeometry(edges, areas, np.array([m.density for m in mats]), np.array([m.young for m in mats]),
-                           np.array([m.normalPenalty for m in mats]), np.concatenate([p[2] for p in parts]))
+                           np.array([m.normalPenalty for m in mats]), np.concatenate([p[2] for p in parts]),
+                           [o for p in parts for o in p[3]])
 
 
 def _has_elements():
@@ -90,11 +96,16 @@ def time_steps(potential=None, depth_length=None):
     - ``critical_elements``: the critical step of central differences for the elements (lumped
       masses, viscosity included) over the DOFs the integrator moves, which
       :class:`FDemElasticity` enforces (+inf when every DOF is prescribed);
-    - ``critical_contact``: 2 sqrt(m_node/k), k the stiffness of a full-edge flat intrusion into
-      the element (L its longest edge, A its area): P_n L^2/A for the per-pair and body-level
-      potentials, P L = (P_n/depth_length) L for the depth potential (a flat punch of width L,
-      F = P delta (L - delta/2)); over the elements with a node the integrator moves (a fixed
-      support has no contact dynamics of its own);
+    - ``critical_contact``: 2 sqrt(m_node/k_node) over the elements with a node the integrator
+      moves (a fixed support has no contact dynamics of its own), k_e the stiffness of a full-edge
+      flat intrusion into each edge (L_e its length, A the element's area): P_n L_e^2/A for the
+      per-pair and body-level potentials, P L_e = (P_n/depth_length) L_e for the depth potential (a
+      flat punch of width L, F = P delta (L - delta/2)). k_node is the stiffest edge's k_e where the
+      moving elements can meet fixed ones only (one moving body, not fracturable), and the sum of
+      the two stiffest edges' where a moving element can meet another (two moving bodies, or a
+      fracturable body's elements): a node on two edges pressed by moving elements, Gershgorin's
+      bound on the contact stiffness per node mass (doc/notes/stability.md; 1/sqrt 2 of the other
+      for equilateral elements);
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
       elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemJoints` enforces;
@@ -119,9 +130,7 @@ def time_steps(potential=None, depth_length=None):
         out["dem"] = float(np.min(math.pi / 5 * np.sqrt(rho * a / pn)))
         moving = g.moves[penalised]
         if moving.any():
-            longest = g.edges[penalised].max(axis=1)
-            k = pn * (longest / depth_length if depth_length else longest ** 2 / a)
-            out["critical_contact"] = float(np.min((2 * np.sqrt(rho * a / 3 / k))[moving]))
+            out["critical_contact"] = _contact_bound(g, penalised, depth_length)
     out["critical_elements"] = min(FDemElasticity().updateCriticalDt(), FDemMeshStep().criticalTimeStep())
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
     candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"],
@@ -135,6 +144,21 @@ def time_steps(potential=None, depth_length=None):
     out = {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
     out["binding"] = binding  # the bound that sets 'recommended'
     return out
+
+
+def _contact_bound(g, penalised, depth_length):
+    """critical_contact of :func:`time_steps` over the penalised elements that move (doc/notes/stability.md):
+    2 sqrt(m_node / k_node), k_e the full-edge flat-punch stiffness of each edge, k_node the stiffest
+    edge's where the moving elements meet fixed ones only, the sum of the two stiffest edges' (a node's
+    two edges) where a moving element can meet another (two moving pieces: bodies, or the elements of
+    a fracturable body): Gershgorin's bound on the contact stiffness per node mass."""
+    edges, a = g.edges[penalised], g.areas[penalised]
+    pn, rho, moving = g.normal_penalty[penalised], g.density[penalised], g.moves[penalised]
+    k = pn[:, None] * (edges / depth_length if depth_length else edges ** 2 / a[:, None])
+    k.sort(axis=1)
+    pieces = {o for o, p, m in zip(g.owner, penalised, g.moves) if p and m}
+    k_node = k[:, 2] + k[:, 1] if len(pieces) > 1 else k[:, 2]
+    return float(np.min((2 * np.sqrt(rho * a / 3 / k_node))[moving]))
 
 
 def _contact_depth_length(potential, depth_length):

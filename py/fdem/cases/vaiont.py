@@ -12,10 +12,11 @@ below the toe and the opposite flank: it never moves, so nothing below it matter
 With ``bounds=True`` (:data:`MESH_BOUNDS`, issue 20) the slide and the base are meshed with every
 angle >= 25 deg and every edge >= 0.68 h (:func:`fdem.mesh.polygon`): the slide's 18.5 deg upper
 tip and 38 deg toe are cut off (40 m^2 of 6.76e4, the boundary moved by up to 12.9 m at the upper
-tip), 9122 triangles. :func:`fdem.capped_dt` then keeps the paper's 2e-4 s (the contact bound is
-2.2e-4 s, Eq. 6 1.37e-4 s; without the bounds 4.5e-5 s and 3.2e-5 s), but measured, 2e-4 s is
-not stable (the ledger drifts by 10 % of the energy scale in 0.12 s) and 1.75e-4 s is
-(``dt=0.875``: drift 4e-4): doc/notes/mesh_bounds.md.
+tip), 9122 triangles. Measured, 2e-4 s is not stable there (the ledger drifts by 10 % of the
+energy scale in 0.12 s) and 1.75e-4 s is (``dt=0.875``: drift 4e-4): doc/notes/mesh_bounds.md.
+:func:`fdem.capped_dt` caps 2e-4 s to 1.44e-4 s (0.9 of the contact bound, 1.60e-4 s: every rock is
+a moving body, so a node may be pressed on two edges; Eq. 6 1.37e-4 s; without the bounds 3.57e-5 s
+and 3.2e-5 s): doc/notes/stability.md.
 
 Friction: the FDEM contact takes the smaller of the two materials' coefficients
 (FDemContactParameters in pkg/fdem/FDemMat.hpp), so rock 0.15 and base 0.20 would give 0.15 on the
