@@ -3,8 +3,8 @@
 k_node) with k_e = P_n L_e^2 / A the full-edge flat punch of each edge; k_node the stiffest edge's where
 the moving elements meet fixed ones only, the two stiffest edges' sum where a moving element can meet
 another moving piece. Checked against the exact critical step 2 / omega_max of the linearised contact
-stiffness of a confined patch (P_n / S_d grad S grad S^T per pair, grad S the kernel's exact overlap
-gradient; the S grad^2 S part is O(depth / edge)): the old bound, the stiffest edge's alone, lies above it."""
+stiffness of a confined patch (fdem._contact_modes: P_n / S_d grad S grad S^T per pair, grad S the
+kernel's exact overlap gradient, eigenvalues): the old bound, the stiffest edge's alone, lies above it."""
 import math
 import types
 
@@ -14,7 +14,7 @@ import pytest
 fdem = pytest.importorskip("fdem")
 from yade.wrapper import FDemTriangle  # noqa: E402
 
-import _fdem_kernels  # noqa: E402
+from fdem._contact_modes import linearised_contact_step  # noqa: E402
 
 PN, RHO, E = 1e9, 1000.0, 1e8
 S3 = math.sqrt(3.0)
@@ -48,36 +48,15 @@ def _confined_patch(eps=0.01):
         _triangle([p, q, (p + q) / 2 + out / np.linalg.norm(out) * S3 / 2], mat, fixed=True)
 
 
-def _exact_contact_step():
-    """2 / omega_max of M^-1 K, K = sum over overlapping pairs of P_n / S_d grad S grad S^T on the free
-    nodes (lumped masses), from the positions: independent of the collider and of the bound's formula."""
-    from yade import O
-    tris = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris])
-    nodes = sorted({n.id for b in tris for n in b.shape.nodes})
-    index = {n: k for k, n in enumerate(nodes)}
-    mass = np.array([O.bodies[n].state.mass for n in nodes]).repeat(2)
-    free = np.array([fdem.simulation._moves(O.bodies[n].state) for n in nodes]).repeat(2)
-    area = np.array([0.5 * abs(np.cross(t[1] - t[0], t[2] - t[0])) for t in x])  # stress-free: the reference areas
-    dof = np.array([[2 * index[n.id] + d for n in b.shape.nodes for d in (0, 1)] for b in tris])
-    i, j = np.triu_indices(len(tris), 1)
-    r = _fdem_kernels.overlap_batch(x[i], x[j])
-    k = np.zeros((len(nodes) * 2,) * 2)
-    for p in np.flatnonzero(r["area"] > 0):
-        g = np.zeros(len(nodes) * 2)
-        g[dof[i[p]]] += r["dS_dx_con"][p].ravel()
-        g[dof[j[p]]] += r["dS_dx_tar"][p].ravel()
-        k += PN / ((area[i[p]] + area[j[p]]) / 2) * np.outer(g, g)
-    kf = k[np.ix_(free, free)] / np.sqrt(np.outer(mass[free], mass[free]))
-    return 2 / math.sqrt(np.linalg.eigvalsh(kf).max())
-
-
 def test_contact_bound_of_moving_elements_that_meet_is_safe_and_tight(scene):
     _confined_patch()
     steps = fdem.time_steps()
     m_node, k = RHO * S3 / 4 / 3, PN * 1.0 / (S3 / 4)  # unit equilateral elements: every k_e = P_n L^2 / A
     assert steps["critical_contact"] == pytest.approx(2 * math.sqrt(m_node / (2 * k)), rel=1e-12)
-    exact = _exact_contact_step()  # measured 4.71e-4 s against the bound's 3.54e-4 s
+    from yade import O
+    tris = [b.id for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+    every_pair = [(a, b) for k, a in enumerate(tris) for b in tris[k + 1:]]  # not the collider's
+    exact = linearised_contact_step(every_pair)["dt"]  # 4.68e-4 s against the bound's 3.54e-4 s
     assert steps["critical_contact"] <= exact < 1.5 * steps["critical_contact"]
     assert 2 * math.sqrt(m_node / k) > exact  # the stiffest edge alone (the bound before): not safe here
 
