@@ -27,7 +27,7 @@ from fdem.cases import rock_mass, vaiont
 
 FACTORS = (1.0, 0.875)
 SIMULATED = {"rock_mass_collapse": 0.0105, "vaiont": 0.12}  # 1500 and 600 steps of the paper's dt
-MAX_STEPS = 600
+MAX_STEPS = 900  # the bounded Vaiont scene capped to 1.44e-4 s: its whole 0.12 s
 DRIFT = 0.05
 SCENES = {"rock_mass_collapse": (rock_mass, {"mu": 0.3}), "vaiont": (vaiont, {})}
 
