@@ -18,7 +18,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LAUNCHER = os.path.join(REPO, "scripts", "yade-fdem")
 # metrics that time the run (wall and CPU clocks, the machine, the command): not results
 TIMING = {"step_cost_s", "machine", "command", "wall_to_peak_s", "cpu_to_peak_s", "step_s", "engine_shares", "r_effi",
-          "r_effi_cpu", "full_mode_estimate_s", "wall_s", "estimated_wall_s"}
+          "r_effi_cpu", "full_mode_estimate_s", "wall_s", "estimated_wall_s", "wall_time_s", "wall_per_simulated_s"}
 
 
 def _script(name):
@@ -90,6 +90,41 @@ def test_rock_mass_killed_with_sigkill_resumes_to_the_same_metrics(tmp_path):
 def test_uniaxial_stopped_with_sigterm_resumes_to_the_same_metrics(tmp_path):
     """The fracturing specimen: joints' damage, broken joints and contacts go through the checkpoint."""
     _interrupted_run_matches("uniaxial_compression", "munjiza L/h=10", signal.SIGTERM, tmp_path)
+
+
+def test_polyhedra_baseline_killed_with_sigkill_resumes_to_the_same_metrics(tmp_path):
+    """YADE's stock polyhedra scenes (rigid prisms, the stock law's shear history) through the checkpoint."""
+    _interrupted_run_matches("baseline_polyhedra", "paper mu=0.4", signal.SIGKILL, tmp_path)
+
+
+def _finished_cases(out):
+    try:
+        with open(os.path.join(out, "checkpoint", "state.pkl"), "rb") as f:
+            return len(pickle.load(f)["done"])
+    except (OSError, EOFError, pickle.UnpicklingError):
+        return 0
+
+
+def test_mesh_sensitivity_killed_with_sigkill_resumes_to_the_same_metrics(tmp_path):
+    """Its cases take seconds each: the checkpoint keeps the finished ones, a resumed run does the rest."""
+    straight, broken = tmp_path / "straight", tmp_path / "broken"
+    code, text = _finish(_start("mesh_sensitivity", straight))
+    assert code == 0, text[-3000:]
+    proc = _start("mesh_sensitivity", broken)
+    while proc.poll() is None and _finished_cases(broken) < 3:
+        time.sleep(0.2)
+    assert proc.poll() is None, "the run ended before three cases were recorded"
+    proc.send_signal(signal.SIGKILL)
+    _finish(proc)
+    done = _finished_cases(broken)
+    assert not os.path.exists(broken / "metrics.json")
+    code, text = _finish(_start("mesh_sensitivity", broken, "--resume"))
+    assert code == 0, text[-3000:]
+    (m1, png1), (m2, png2) = _results(straight), _results(broken)
+    assert m2 == m1 and done >= 3
+    assert png2 == png1 and png1
+    for png in png1:
+        assert filecmp.cmp(straight / png, broken / png, shallow=False), png
 
 
 # --- refused checkpoints: a clear error, the checkpoint left as it is -------------------------------

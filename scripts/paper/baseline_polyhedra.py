@@ -46,15 +46,16 @@ reports F_n^2 / (2 kn), not the contact potential; the collision shows both agai
 potential kn L d^2 / 2 (d from the block positions).
 
 --quick: collision with a 0.1 mm gap over 1.2e-3 s; incline 1.2e-3 s per case (both variants).
+--resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
-Run: scripts/yade-fdem --python scripts/paper/baseline_polyhedra.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/baseline_polyhedra.py [--quick] [--out DIR] [--resume]
 """
 import math
 
 import numpy as np
 
 import fdem
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem import polyhedra as ph
 from fdem.cases import collision as c31
 from fdem.cases import incline as c32
@@ -66,6 +67,7 @@ DURATION32_QUICK = 1.2e-3
 CASES = (0.0, 0.2, 0.4, 0.8)
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 MODELS = {"paper": "polyhedra", "soft": "polyhedra/soft"}
+CHUNK = 500  # steps between the checkpoint's boundaries (its reset points come every SPAN steps)
 
 
 def _uncapped(scene, what):
@@ -76,23 +78,37 @@ def _uncapped(scene, what):
 
 
 # --- 3.1 ---------------------------------------------------------------------------------------
-def collision(duration, gap):
+def _run_chunks(steps, sample, st, run):
+    """Take the case's remaining steps (``st['done']`` of ``steps`` taken) with ``sample`` after
+    each, in chunks that end at the checkpoint's boundaries (resumable, :mod:`fdem.checkpoint`)."""
+    while st["done"] < steps:
+        n = min(CHUNK, steps - st["done"])
+        st["wall"] += fdem.run(n, 1, sample).wall
+        st["done"] += n
+        run.boundary(st)
+
+
+def collision(duration, gap, run):
     from yade import O
+    key = "collision"
+    if run.finished(key) is not None:
+        return run.finished(key)
     scene = _uncapped(c31.build("polyhedra", gap=gap), "3.1")
     a, b = scene["block1"], scene["block2"]
     kn = scene.info["kn"]
-    p0 = ph.momentum([a, b])
-    e0 = ph.kinetic_energy([a, b])
     steps = int(round(duration / O.dt))
     stride = max(1, steps // 2000)
-    keys = ("t", "p1", "p2", "dp", "kinetic", "stock", "flat", "force")
-    series = {k: [] for k in keys}
-    stats = {"contact_steps": 0, "peak": 0.0, "first": None, "max_vy": 0.0, "max_w": 0.0}
     masses = np.array([a.mass(), b.mass()])
-    # after step n the positions are x_{n+1}, the velocities v_{n+1/2} and the law's forces those of
-    # x_n: the ledger of x_n takes the previous call's positions and velocities
-    prev = {"x": np.array([a.centroid()[0], b.centroid()[0]]), "v": np.array([a.velocity()[0], b.velocity()[0]]),
-            "t": 0.0}
+    st = run.start(key)
+    if st is None:
+        keys = ("t", "p1", "p2", "dp", "kinetic", "stock", "flat", "force")
+        # after step n the positions are x_{n+1}, the velocities v_{n+1/2} and the law's forces those of
+        # x_n: the ledger of x_n takes the previous call's positions and velocities
+        st = {"p0": ph.momentum([a, b]), "e0": ph.kinetic_energy([a, b]), "series": {k: [] for k in keys},
+              "stats": {"contact_steps": 0, "peak": 0.0, "first": None, "max_vy": 0.0, "max_w": 0.0},
+              "prev": {"x": np.array([a.centroid()[0], b.centroid()[0]]), "v": np.array([a.velocity()[0], b.velocity()[0]]),
+                       "t": 0.0}, "done": 0, "wall": 0.0}
+    series, stats, prev, p0 = st["series"], st["stats"], st["prev"], st["p0"]
 
     def sample():
         f = b.contact_force(a)[0]
@@ -116,13 +132,14 @@ def collision(duration, gap):
             series["force"].append(f)
         prev.update(x=np.array([a.centroid()[0], b.centroid()[0]]), v=v, t=O.time)
 
-    wall = fdem.run(steps, 1, sample).wall
+    _run_chunks(steps, sample, st, run)
     out = {k: np.array(v) for k, v in series.items()}
-    out.update(p0=float(np.hypot(*p0)), e0=e0, v1=float(a.velocity()[0]), v2=float(b.velocity()[0]),
-               e_final=ph.kinetic_energy([a, b]), kn=kn, steps=steps, wall=wall, duration=duration, gap=gap,
+    out.update(p0=float(np.hypot(*p0)), e0=st["e0"], v1=float(a.velocity()[0]), v2=float(b.velocity()[0]),
+               e_final=ph.kinetic_energy([a, b]), kn=kn, steps=steps, wall=st["wall"], duration=duration, gap=gap,
                contact_time=stats["contact_steps"] * c31.DT, contact_time_analytical=c31.rigid_contact_time(kn, a.mass()),
                peak=stats["peak"], peak_analytical=c31.rigid_peak_force(kn, a.mass()), max_vy=stats["max_vy"],
                max_w=stats["max_w"], critical_dt=scene.info["critical_dt"], first_contact=stats["first"])
+    run.finish(key, out)
     return out
 
 
@@ -145,19 +162,24 @@ def analyse_collision(run):
 
 
 # --- 3.2 ---------------------------------------------------------------------------------------
-def incline(mu, duration, variant):
+def incline(mu, duration, variant, run):
     from yade import O
+    key = f"{variant} mu={mu}"
+    if run.finished(key) is not None:
+        return run.finished(key)
     # at rest in the rigid contact's static equilibrium: penetrated and tilted (fdem.polyhedra.wedge)
     scene = _uncapped(c32.build(MODELS[variant], mu=mu, height=c32.HEIGHT), f"3.2 {variant} mu = {mu}")
     blk, base = scene["block"], scene["incline"]
     mass = c32.block_mass()
     kn, ks, d = (scene.info[k] for k in ("kn", "ks", "static_penetration"))
-    x0 = blk.centroid()
     steps = int(round(duration / O.dt))
     stride = max(1, steps // 3000)
     n = steps // stride + 2
-    series = {k: np.zeros(n) for k in ("t", "s", "v", "fn", "fs")}
-    acc = {"i": 0, "contact": 0, "peak": 0.0, "normal_dev": 0.0}
+    st = run.start(key)
+    if st is None:
+        st = {"x0": blk.centroid(), "series": {k: np.zeros(n) for k in ("t", "s", "v", "fn", "fs")},
+              "acc": {"i": 0, "contact": 0, "peak": 0.0, "normal_dev": 0.0}, "done": 0, "wall": 0.0}
+    series, acc, x0 = st["series"], st["acc"], st["x0"]
 
     def sample():
         c = ph.contact(blk, base)
@@ -177,7 +199,7 @@ def incline(mu, duration, variant):
             series["fs"][i] = float(-f @ TANGENT)
             acc["i"] = i + 1
 
-    wall = fdem.run(steps, 1, sample).wall
+    _run_chunks(steps, sample, st, run)
     out = {k: v[:acc["i"]] for k, v in series.items()}
     # impulse balance of the rigid block over the run: the first kick is a full dt, so the velocity
     # at O.time = T carries the impulse of the T / dt steps
@@ -185,11 +207,12 @@ def incline(mu, duration, variant):
     t_v = steps * c32.DT
     g = np.array([0.0, -c32.G])
     mean_force = mass * v_end / t_v - mass * g
-    out.update(mu=mu, variant=variant, mass=mass, kn=kn, ks=ks, static_penetration=d, steps=steps, wall=wall,
+    out.update(mu=mu, variant=variant, mass=mass, kn=kn, ks=ks, static_penetration=d, steps=steps, wall=st["wall"],
                duration=duration, contact_fraction=acc["contact"] / steps, peak_fn=acc["peak"],
                normal_deviation_deg=acc["normal_dev"], rotation=blk.rotation(),
                fn_impulse=float(mean_force @ NORMAL), fs_impulse=float(-mean_force @ TANGENT),
                critical_dt=scene.info["critical_dt"])
+    run.finish(key, out)
     return out
 
 
@@ -232,19 +255,21 @@ def analyse_incline(run):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(checkpoint.add_option(harness.parser(__doc__.splitlines()[0])))
     from yade import O
     if O.numThreads != 1:
         print(f"warning: {O.numThreads} OpenMP threads; the stock law's shared shear force races (run with 1)")
     l31, l32, l32_source = c31.penalty_length(), c32.penalty_length(), "fdem.cases.incline meshes"
     with harness.Stopwatch() as clock:
+        run = checkpoint.from_args(args)
         if args.quick:
-            c = collision(DURATION31_QUICK, GAP_QUICK)
+            c = collision(DURATION31_QUICK, GAP_QUICK, run)
         else:
-            c = collision(c31.DURATION, c31.GAP)
+            c = collision(c31.DURATION, c31.GAP, run)
         cm = analyse_collision(c)
         duration = DURATION32_QUICK if args.quick else c32.DURATION
-        runs = {(v, mu): incline(mu, duration, v) for v in ("soft", "paper") for mu in CASES}
+        runs = {(v, mu): incline(mu, duration, v, run) for v in ("soft", "paper") for mu in CASES}
+        run.close()
         res = {k: analyse_incline(r) for k, r in runs.items()}
     total_wall = clock.wall
 

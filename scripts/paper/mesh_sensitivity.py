@@ -56,14 +56,17 @@ Findings of the full run (5.4 min on one core; forces in MN/m, EC = energy-conse
 --quick: Case-1 and Case-4, a 12 mm slide from X_START = 22 mm (across the first segment border)
 and the structured meshes over one element length each.
 
-Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR]
+--resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint): the cases already run are
+not run again.
+
+Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume]
 """
 import os
 
 import numpy as np
 
 import fdem
-from fdem import harness
+from fdem import checkpoint, harness
 from fdem.cases import mesh_sensitivity as case
 
 # the runs' names (metrics.json keys) and their models
@@ -73,11 +76,14 @@ PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", 
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 
 
-def simulate(name, duration, x_start, every=EVERY, **mesh_options):
+def simulate(run, key, name, duration, x_start, every=EVERY, **mesh_options):
     """Slide Block-1 over Block-2 (``mesh_options``: case or structured and offset of
     case.build) with the model of run ``name``; returns the sampled forces (on Block-1) and
-    diagnostics."""
+    diagnostics, recorded as case ``key`` of the checkpoint ``run`` (each case takes seconds: a
+    resumed run repeats at most the one it was in)."""
     from yade import O
+    if run.finished(key) is not None:
+        return run.finished(key)
     scene = case.build(MODELS[name], x_start=x_start, **mesh_options)
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = name.startswith("energy")
@@ -120,6 +126,7 @@ def simulate(name, duration, x_start, every=EVERY, **mesh_options):
     if energy_model:  # the body-level force from the interactions' S and grad S, evaluated here
         g = np.hypot(out["gx_total"], out["gy_total"])
         out["body_level"] = case.PN * out["s_total"] * g / case.BODY_AREAS_MEAN
+    run.finish(key, out)
     return out
 
 
@@ -158,7 +165,8 @@ def summarise(run, name):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    args = harness.parse_args(checkpoint.add_option(harness.parser(__doc__.splitlines()[0])))
+    run = checkpoint.from_args(args)
     if args.quick:
         cases, duration, x_start = (1, 4), 0.0024, 0.022
         structured_duration = {h: h / case.V0 for h in case.STRUCTURED}      # one element length
@@ -173,7 +181,7 @@ def main():
             entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(case.CASES[c]),
                                                     "block2_triangles": len(case.block2_mesh(c))}
             for name in MODELS:
-                r = simulate(name, duration, x_start, case=c)
+                r = simulate(run, f"case{c} {name}", name, duration, x_start, case=c)
                 runs[(c, name)] = r
                 entry[name] = summarise(r, name)
                 print(f"case {c} {name}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, "
@@ -183,9 +191,11 @@ def main():
                 entry = metrics["structured"][f"h={h * 1e3:g}mm,offset={offset * 1e3:g}mm"] = {"h": h, "offset": offset}
                 for name in MODELS:
                     # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
-                    r = simulate(name, structured_duration[h], case.X_START, structured=h, offset=offset)
+                    r = simulate(run, f"h={h} offset={k} {name}", name, structured_duration[h], case.X_START, structured=h,
+                                 offset=offset)
                     runs[("structured", h, k, name)] = r
                     entry[name] = summarise(r, name)
+    run.close()
     wall = watch.wall
 
     rows = []
