@@ -71,7 +71,10 @@ def test_constant_force_ledger_is_exact(mass, gy, vx, vy, dt, half):
     assert np.abs(total - total[0]).max() <= 200 * EPS * scale
     if half:  # the half-step start: x(t) = x0 + v0 t + g t^2 / 2
         t, x = rows[-1][:2]
-        np.testing.assert_allclose(x, [0.3 + vx * t, -0.2 + vy * t + gy * t * t / 2], rtol=0, atol=100 * EPS * (1 + abs(vy) * t + abs(gy) * t * t))
+        # 50 roundings of x += v dt, each up to an ulp of the coordinate: the bound scales with |x| in each axis
+        exact = np.array([0.3 + vx * t, -0.2 + vy * t + gy * t * t / 2])
+        scale = 1 + np.array([abs(vx) * t, abs(vy) * t + abs(gy) * t * t])
+        assert np.all(np.abs(x - exact) <= 100 * EPS * scale), (x - exact, scale)
 
 
 def test_prescribed_dof_boundary_work_balances_gravity_exactly():
