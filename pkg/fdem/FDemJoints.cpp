@@ -172,14 +172,9 @@ void FDemJoints::breakJoint(Entry& e)
 	removeFrom(triangleOf(e.a).joinedWith, e.b->id);
 	removeFrom(triangleOf(e.b).joinedWith, e.a->id);
 	j.brokenAt = scene->iter;
-	// The mode: the damage components of the points' last separations.
-	const auto& p = e.params;
-	j.modeI = j.modeII = 0;
-	for (int k = 0; k < fdem::jointPoints; ++k) {
-		const auto l = fdem::jointLimits<Real>(p, j.length, j.opening[k]);
-		j.modeI += std::max(Real(0), (j.opening[k] - l.peakOpening) / l.softeningOpening);
-		j.modeII += std::max(Real(0), (std::abs(j.slip[k]) - l.peakSlip) / l.softeningSlip);
-	}
+	const auto modes = fdem::jointBreakageModes<Real>(e.params, j.length, j.kernelState());
+	j.modeI          = modes[0];
+	j.modeII         = modes[1];
 	handoverEnergy += contactPotentialAtOnset(e.a, e.b);
 	++brokenJoints;
 }

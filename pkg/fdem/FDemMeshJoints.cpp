@@ -113,7 +113,7 @@ void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
 	auto&       open = mesh.openVertices();
 	for (int j : broken) {
 		mesh.jointBrokenAt[j] = (int)scene->iter;
-		const auto modes      = fdem::arrays::breakageModes<Real>(m.params, mesh.jointLength[j], mesh.jointStates[j]);
+		const auto modes      = fdem::jointBreakageModes<Real>(m.params, mesh.jointLength[j], mesh.jointStates[j]);
 		mesh.jointModes[2 * j]     = modes[0];
 		mesh.jointModes[2 * j + 1] = modes[1];
 		const int a = mesh.jointElements[2 * j], b = mesh.jointElements[2 * j + 1];

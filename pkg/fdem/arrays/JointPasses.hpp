@@ -144,9 +144,11 @@ bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementSt
 template <class R> struct JointOutputs {
 	Vec2s<R>       slotForce; // 4 per joint
 	std::vector<R> stored, dissipated, friction, booked;
+	std::vector<char> brokeNow; // 1 where the joint broke in this step
 	void           resize(size_t joints)
 	{
 		slotForce.resize(4 * joints);
+		brokeNow.resize(joints);
 		stored.resize(joints);
 		dissipated.resize(joints);
 		friction.resize(joints);
@@ -168,8 +170,8 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 {
 	const long n = (long)states.size();
 	out.resize(n);
-	std::vector<char> broke(n, 0);
-	long              bad = std::numeric_limits<long>::max();
+	std::vector<char>& broke = out.brokeNow;
+	long               bad   = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : bad)
 	for (long j = 0; j < n; ++j) {
 		const bool wasBroken = states[j].broken;
@@ -228,19 +230,6 @@ R jointsCriticalDt(const JointParams<R>& p, const std::vector<int>& joints, cons
 	for (size_t i = 0; i < mass.size(); ++i)
 		if (row[i] > 0 && prescribed[i] != prescribedXY) dt = std::min(dt, 2 * std::sqrt(mass[i] / row[i]));
 	return dt;
-}
-
-// The damage components of joint j's points at breakage (sums over the points of D_I, D_II), as FDemJoints books them.
-template <class R> std::array<R, 2> breakageModes(const JointParams<R>& p, R h0, const JointElementState<R>& st)
-{
-	std::array<R, 2> m { 0, 0 };
-	for (int k = 0; k < jointPoints; ++k) {
-		const auto& q = st.points[k];
-		const auto  l = jointLimits<R>(p, h0, q.opening);
-		m[0] += std::max(R(0), (q.opening - l.peakOpening) / l.softeningOpening);
-		m[1] += std::max(R(0), (std::abs(q.slip) - l.peakSlip) / l.softeningSlip);
-	}
-	return m;
 }
 
 } // namespace fdem::arrays

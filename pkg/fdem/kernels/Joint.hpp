@@ -202,4 +202,18 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 	return out;
 }
 
+// The mode of a breakage: the sums over the points of the damage components D_I, D_II of their
+// last separations (st as committed by the step that broke the element).
+template <class R> std::array<R, 2> jointBreakageModes(const JointParams<R>& p, R h0, const JointElementState<R>& st)
+{
+	std::array<R, 2> m { 0, 0 };
+	for (int k = 0; k < jointPoints; ++k) {
+		const auto& q = st.points[k];
+		const auto  l = jointLimits<R>(p, h0, q.opening);
+		m[0] += std::max(R(0), (q.opening - l.peakOpening) / l.softeningOpening);
+		m[1] += std::max(R(0), (std::abs(q.slip) - l.peakSlip) / l.softeningSlip);
+	}
+	return m;
+}
+
 } // namespace fdem
