@@ -117,6 +117,24 @@ def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
         np.testing.assert_array_equal(values["arrays"][key], value, err_msg=key)
 
 
+@pytest.mark.parametrize("damp_gravity", [True, False])
+def test_array_core_damps_as_newton_integrator_damps_node_bodies(scene, damp_gravity):
+    out = {}
+    for core, damping in (("bodies", 0.4), ("arrays", 0.4), ("arrays", 0.0)):
+        O.reset()
+        block = build(core, damping=0.0)
+        newton = fdem.engine("newton")
+        newton.damping, newton.dampGravity = damping, damp_gravity
+        fdem.run(STEPS)
+        out[core, damping] = (block.positions(), block.velocities(), O.energy["nonviscDamp"] if damping else 0.0,
+                              block.kinetic_energy())
+    old, new, free = out["bodies", 0.4], out["arrays", 0.4], out["arrays", 0.0]
+    np.testing.assert_array_equal(new[0], old[0])  # Cundall's damping per DOF, NewtonIntegrator's arithmetic
+    np.testing.assert_array_equal(new[1], old[1])
+    assert new[2] == pytest.approx(old[2], rel=1e-12) and new[2] > 0  # its energy entry, summed in another order
+    assert new[3] < 0.5 * free[3]  # it took out most of the swinging block's kinetic energy
+
+
 def test_array_core_refuses_what_it_cannot_do_yet(scene):
     rock = fdem.material(young=10e9, poisson=0.3, density=2500)
     mesh = fdem.mesh.rectangle(0.01, 0.01, 0.002)

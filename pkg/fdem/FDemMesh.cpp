@@ -53,6 +53,27 @@ void FDemMesh::validate() const
 			                            + std::to_string(triangles[3 * k + 2]) + " must be counter-clockwise)");
 	}
 	validateJoints();
+	validatePieces();
+}
+
+void FDemMesh::validatePieces() const
+{
+	if (elementPiece.empty()) return;
+	if ((long)elementPiece.size() != elementCount())
+		throw std::invalid_argument("FDemMesh: elementPiece holds " + std::to_string(elementPiece.size()) + " entries, not 1 per element ("
+		                            + std::to_string(elementCount()) + ")");
+	std::vector<int> pieceOfNode(nodeCount(), -1);
+	for (long k = 0; k < elementCount(); ++k) {
+		const int p = elementPiece[k];
+		if (p < 0) throw std::invalid_argument("FDemMesh: element " + std::to_string(k) + " is in the negative piece " + std::to_string(p));
+		for (int c = 0; c < 3; ++c) {
+			int& q = pieceOfNode[triangles[3 * k + c]];
+			if (q >= 0 && q != p)
+				throw std::invalid_argument("FDemMesh: " + nodeName(triangles[3 * k + c]) + " belongs to pieces " + std::to_string(q) + " and "
+				                            + std::to_string(p) + " (element " + std::to_string(k) + "): pieces share no node");
+			q = p;
+		}
+	}
 }
 
 namespace {
@@ -192,6 +213,7 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	else if (name == "stress") b = bytesOf(elementOut.stress);
 	else if (name == "strainEnergy") b = bytesOf(elementOut.strainEnergy);
 	else if (name == "jacobian") b = bytesOf(elementOut.jacobian);
+	else if (name == "elementPiece") b = bytesOf(elementPiece);
 	else if (name == "elementVertex") b = bytesOf(elementVertex);
 	else if (name == "joints") b = bytesOf(joints);
 	else if (name == "jointElements") b = bytesOf(jointElements);
@@ -244,6 +266,7 @@ void FDemMesh::setArray(const std::string& name, boost::python::object buffer)
 	else if (name == "mass") mass = recordsFrom<Real>(name, obj, 1, 'd');
 	else if (name == "prescribed") prescribed = recordsFrom<int>(name, obj, 1, 'i');
 	else if (name == "triangles") triangles = recordsFrom<int>(name, obj, 1, 'i');
+	else if (name == "elementPiece") elementPiece = recordsFrom<int>(name, obj, 1, 'i');
 	else if (name == "elementVertex") elementVertex = recordsFrom<int>(name, obj, 1, 'i');
 	else if (name == "jointElements") jointElements = recordsFrom<int>(name, obj, 1, 'i');
 	else if (name == "jointLength") jointLength = recordsFrom<Real>(name, obj, 1, 'd');
@@ -251,7 +274,7 @@ void FDemMesh::setArray(const std::string& name, boost::python::object buffer)
 		joints = recordsFrom<int>(name, obj, 1, 'i');
 		resetJoints();
 	} else
-		throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementVertex, "
+		throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementVertex, "
 		                            "jointElements, jointLength, joints)");
 	arraysChanged();
 }

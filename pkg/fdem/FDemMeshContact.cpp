@@ -32,8 +32,9 @@ namespace {
 		long contained = 0, contacts = 0;
 	};
 
-	// The Verlet list of a pair of meshes, or of one fracturable mesh with itself (&A == &B: the
-	// pairs its joints leave to contact, arrays/JointPasses.hpp).
+	// The Verlet list of a pair of meshes, or of one mesh with itself (&A == &B: a fracturable
+	// mesh, the pairs its joints leave to contact, arrays/JointPasses.hpp; a group, the pairs of
+	// elements of different pieces).
 	void updateCandidates(FDemMesh& A, FDemMesh& B, FDemMeshPair& pair, Real margin)
 	{
 		const bool arraysChanged = pair.revisionA != A.revision || pair.revisionB != B.revision;
@@ -46,8 +47,13 @@ namespace {
 		}
 		const bool rulesChanged = pair.rulesRevision != A.contactRulesRevision;
 		pair.rulesRevision      = A.contactRulesRevision;
-		const auto& topology    = A.jointTopology();
-		const auto& open        = A.openVertices();
+		if (A.jointCount() == 0) { // a group body: its pieces meet, a piece never meets itself
+			const auto& piece = A.elementPiece;
+			pair.candidates.updateSelf(A.pos, A.triangles, margin, rulesChanged, [&](int a, int b) { return piece[a] != piece[b]; });
+			return;
+		}
+		const auto& topology = A.jointTopology();
+		const auto& open     = A.openVertices();
 		pair.candidates.updateSelf(A.pos, A.triangles, margin, rulesChanged, [&](int a, int b) {
 			return fdem::arrays::selfContactAllowed<Real>(topology, A.jointStates, open, A.elementVertex, A.jointElements, a, b);
 		});
@@ -209,10 +215,10 @@ void FDemMeshContact::action()
 		contacts += t.contacts;
 		containedPairs += t.contained;
 	}
-	// Inside each fracturable mesh: the pieces its broken joints have made.
+	// Inside each group or fracturable mesh: its pieces, or those its broken joints have made.
 	for (Body* b : meshBodies) {
 		FDemMesh* mesh = static_cast<FDemMesh*>(b->shape.get());
-		if (mesh->jointCount() == 0) continue;
+		if (!mesh->hasSelfContact()) continue;
 		const auto mat = dynamic_cast<const FDemMat*>(b->material.get());
 		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);

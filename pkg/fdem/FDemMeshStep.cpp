@@ -145,11 +145,11 @@ void FDemMeshStep::action()
 	if (cachedBodies.changed(*scene->bodies)) rebuildCache();
 	if (meshes.empty()) return;
 	const NewtonIntegrator* integrator = newton();
-	if (integrator && integrator->damping != 0)
-		throw std::runtime_error("FDemMeshStep: NewtonIntegrator.damping = " + std::to_string(integrator->damping)
-		                         + ", but the meshes' nodes are integrated without YADE's numerical damping: set it to 0 (the element law's "
-		                           "viscosity eta is the FDEM damping).");
-	const fdem::Vec2<Real> g = integrator ? fdem::Vec2<Real>(integrator->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
+	const fdem::Vec2<Real>  g          = integrator ? fdem::Vec2<Real>(integrator->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
+	// NewtonIntegrator's numerical damping on the nodes too, as it damps node bodies (a settling aid:
+	// the element law's viscosity eta is the FDEM damping).
+	fdem::arrays::NumericalDamping<Real> damping;
+	if (integrator) damping = { integrator->damping, integrator->dampGravity };
 	criticalDt               = std::numeric_limits<Real>::infinity();
 	for (Mesh& m : meshes) {
 		refresh(m);
@@ -171,7 +171,10 @@ void FDemMeshStep::action()
 		evaluateElements(m, track, t);
 		if (track) addLedger(m, g, startNow, t);
 		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
-		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos);
+		if (damping.damping != 0 && scene->trackEnergy)
+			scene->energy->add(fdem::arrays::numericalDampingWork<Real>(mesh.mass, mesh.force, mesh.vel, g, scene->dt, damping.damping), "nonviscDamp",
+			                   nonviscDampIndex, /*cumulative*/ false);
+		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos, damping);
 		// A node out of its body's (swept) bound: the collider must run before the next contact pass,
 		// which it would not do by itself when NewtonIntegrator moves other bodies (it does not see these nodes).
 		if (m.body->bound && !fdem::arrays::insideBox<Real>(mesh.pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))

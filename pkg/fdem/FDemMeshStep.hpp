@@ -30,6 +30,7 @@ private:
 	};
 	std::vector<Mesh> meshes;
 	FDemBodySlots     cachedBodies;
+	int               nonviscDampIndex = -1; // NewtonIntegrator's ledger entry of its numerical damping
 
 	struct Totals {
 		Real                     kinetic = 0, gravity = 0, strain = 0;
@@ -48,7 +49,8 @@ public:
 		"Steps every :yref:`FDemMesh` of the scene: the element law of Cai et al. 2023, Eq. 8 with viscous damping "
 		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
 		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
-		"gravity; its damping must be 0). Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
+		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out as "
+		"it does for node bodies). Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
 		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
 		"The ledger (with :yref:`trackEnergy<FDemMeshStep.trackEnergy>`) is the one :yref:`FDemElasticity` keeps for node "

@@ -17,7 +17,7 @@ Typical use, inside ``scripts/yade-fdem script.py``::
 The verbs (``help(fdem.NAME)`` for each):
 
 - scene: ``material``, ``add_body`` (a :class:`DiscreteBody`), ``add_bodies`` (meshes of one
-  gmsh file), ``joints`` (the cohesive law of a fracturable body, ``add_body(..., fracture=...)``),
+  gmsh file), ``add_group`` (many bodies held as one body of the array core), ``joints`` (the cohesive law of a fracturable body, ``add_body(..., fracture=...)``),
   ``bodies``, ``allow_initial_overlap`` (bodies that start in overlap on purpose);
 - running: ``engines`` (the engine list), ``engine`` (one of it by name), ``run`` (steps, with
   callbacks and the checks of a scene that would run silently wrong), ``stable_dt``,
@@ -35,7 +35,7 @@ import importlib
 from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
-_GROUP_NAMES = {"add_bodies"}
+_GROUP_NAMES = {"add_bodies", "add_group"}
 _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
 _FRACTURE_NAMES = {"joints"}
 _PREFLIGHT_NAMES = {"allow_initial_overlap"}

@@ -29,22 +29,26 @@ PRESCRIBED_X, PRESCRIBED_Y = 1, 2
 _AXES = {"x": PRESCRIBED_X, "y": PRESCRIBED_Y, "xy": PRESCRIBED_X | PRESCRIBED_Y}
 
 
-def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=None, mesh_triangles=None):
+def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=None, mesh_triangles=None, pieces=None):
     """Append the YADE body of discrete body ``index`` (a checked mesh: nodes N x 2, counter-clockwise
-    triangles M x 3, lumped masses N) and return its :class:`ArrayBody`. A fracturable body:
-    ``fracture`` its joint law, ``nodes`` and ``triangles`` those of
-    :func:`fdem.fracture.separate_triangles` of the mesh, whose ``mesh_triangles`` give the joints."""
+    triangles M x 3, lumped masses N; ``velocity`` (2,) or one per node) and return its
+    :class:`ArrayBody`. A fracturable body: ``fracture`` its joint law, ``nodes`` and ``triangles``
+    those of :func:`fdem.fracture.separate_triangles` of the mesh, whose ``mesh_triangles`` give the
+    joints. A group (:func:`fdem.add_group`): ``pieces``, per element its piece, and an
+    :class:`ArrayGroup` returned."""
     shape = FDemMesh(discreteBody=index)
     nodes = np.ascontiguousarray(nodes, dtype=np.float64)
     shape.setArray("refPos", nodes)
     shape.setArray("pos", nodes)
-    vel = np.zeros_like(nodes) if fixed else np.tile(np.asarray(velocity, dtype=np.float64), (len(nodes), 1))
+    vel = np.zeros_like(nodes) if fixed else np.ascontiguousarray(np.broadcast_to(np.asarray(velocity, dtype=np.float64), nodes.shape))
     shape.setArray("vel", vel)
     shape.setArray("mass", np.ascontiguousarray(masses, dtype=np.float64))
     shape.setArray("prescribed", np.full(len(nodes), PRESCRIBED_X | PRESCRIBED_Y if fixed else 0, dtype=np.int32))
     shape.setArray("triangles", np.ascontiguousarray(triangles, dtype=np.int32).ravel())
     if fracture is not None:
         _set_joints(shape, nodes, fracture, mesh_triangles)
+    if pieces is not None:
+        shape.setArray("elementPiece", np.ascontiguousarray(pieces, dtype=np.int32))
     shape.validate()
     b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # not NewtonIntegrator's: FDemMeshStep moves the nodes
     c = nodes.mean(axis=0)
@@ -52,6 +56,8 @@ def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=N
     b.state.mass = 0
     b.state.blockedDOFs = "xyzXYZ"
     body_id = int(O.bodies.append(b))
+    if pieces is not None:
+        return ArrayGroup(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material, pieces)
     return ArrayBody(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material)
 
 
@@ -256,6 +262,54 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         prescribed = self.prescribed().copy()
         prescribed[self._node_indices(nodes)] = 0
         self.shape.setArray("prescribed", prescribed)
+
+
+class ArrayGroup(ArrayBody):
+    """Handle on a group (:func:`fdem.add_group`): many deformable bodies, the pieces, held in one
+    :class:`FDemMesh` whose elements of different pieces contact each other. The verbs of
+    :class:`ArrayBody` act on every node; the ``piece_*`` ones give one row per piece (numpy, in
+    the order the pieces were given)."""
+
+    def __init__(self, index, body_id, reference_nodes, triangles, material, pieces):
+        super().__init__(index, body_id, reference_nodes, triangles, material)
+        self.element_pieces = np.asarray(pieces, dtype=np.int64)
+        self.piece_count = int(self.element_pieces.max()) + 1 if len(self.element_pieces) else 0
+        self.node_pieces = np.empty(len(reference_nodes), dtype=np.int64)
+        self.node_pieces[np.asarray(triangles).ravel()] = np.repeat(self.element_pieces, 3)
+
+    def __repr__(self):
+        return f"<fdem.ArrayGroup {self.index}: {self.piece_count} pieces, {len(self.triangles)} triangles>"
+
+    def piece_nodes(self, piece):
+        """Node indices of ``piece`` (an int array)."""
+        if not 0 <= piece < self.piece_count:
+            raise ValueError(f"{self!r}: piece {piece} is not in 0 .. {self.piece_count - 1}")
+        return np.flatnonzero(self.node_pieces == piece)
+
+    def _per_piece(self, values):
+        return np.bincount(self.node_pieces, weights=values, minlength=self.piece_count)
+
+    def piece_masses(self):
+        """Mass of every piece (P,) [kg/m]."""
+        return self._per_piece(self.masses())
+
+    def piece_momenta(self):
+        """Linear momentum of every piece (P x 2) [kg m/s per m]."""
+        mv = self.masses()[:, None] * self.velocities()
+        return np.stack([self._per_piece(mv[:, 0]), self._per_piece(mv[:, 1])], axis=1)
+
+    def piece_velocities(self):
+        """Mass-weighted mean velocity of every piece (P x 2) [m/s]."""
+        return self.piece_momenta() / self.piece_masses()[:, None]
+
+    def piece_centroids(self):
+        """Centre of mass of every piece (P x 2) [m]."""
+        mx = self.masses()[:, None] * self.positions()
+        return np.stack([self._per_piece(mx[:, 0]), self._per_piece(mx[:, 1])], axis=1) / self.piece_masses()[:, None]
+
+    def piece_kinetic_energies(self):
+        """Kinetic energy of every piece's nodes (P,) [J/m]."""
+        return self._per_piece(0.5 * self.masses() * (self.velocities() ** 2).sum(axis=1))
 
 
 def meshes():

@@ -1,10 +1,12 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Scenes from named parts: :func:`add_bodies` adds the meshes of :func:`fdem.mesh.read_groups`
+"""Scenes of many bodies: :func:`add_bodies` adds the meshes of :func:`fdem.mesh.read_groups`
 (one per gmsh physical surface) as discrete bodies, with a material per name and the fixed parts
-by name."""
+by name; :func:`add_group` holds many bodies (a pile of blocks, a slope's rocks) in one YADE body
+of the array core."""
+import numpy as np
 
 from .mesh import Mesh
-from .scene import FDemMat, add_body
+from .scene import FDemMat, _next_body_index, _require_one_core_in_contact, add_body, lumped_masses, register_material
 
 SPLITS = ("surface", "region")
 
@@ -74,3 +76,75 @@ def _known(argument, names, meshes):
     unknown = [name for name in names if name not in meshes]
     if unknown:
         raise ValueError(f"{argument}: {unknown[0]!r} is not a part (parts: {', '.join(map(repr, meshes))})")
+
+
+def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
+    """Add the deformable bodies meshed by ``meshes`` as the pieces of one YADE body of the array
+    core (an :class:`FDemMesh`): every piece its own nodes and elements, as :func:`fdem.add_body`
+    would give it, pieces meeting each other through :class:`FDemMeshContact` as separate bodies do,
+    the elements of one piece never. One body for a whole pile or slope costs the collider and the
+    engines one entry instead of one per piece; its broad phase inside is the Verlet list of the
+    array core.
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh
+        The pieces, each conforming and one region (as :func:`fdem.add_body` checks); pieces may
+        touch or overlap each other.
+    material : FDemMat
+        The material of every piece.
+    velocities : (vx, vy) or sequence of them, optional
+        The initial velocity of every piece, or one per piece [m/s]; default at rest.
+    fixed : bool
+        Hold every node.
+    fracture : optional
+        The joint law (:func:`fdem.joints`) of pieces that may crack: a joint on every interior edge
+        of each piece, the rules of :mod:`fdem.fracture` inside it.
+
+    Returns
+    -------
+    fdem.arrays.ArrayGroup
+        Node and element indices of the pieces in their order; ``piece_*`` diagnostics per piece.
+
+    Raises
+    ------
+    ValueError
+        Naming the piece, for a mesh that is not conforming or not one region, a velocity that is
+        not finite or a count of velocities other than the pieces'; as :func:`fdem.add_body` for
+        the material.
+    """
+    from . import arrays
+    register_material(material)
+    _require_one_core_in_contact("arrays")
+    pieces = [Mesh(m.nodes, m.triangles) for m in meshes]
+    if not pieces:
+        raise ValueError("meshes: a group needs at least one piece")
+    for k, m in enumerate(pieces):
+        try:
+            m.check_conforming()
+            m.check_connected()
+        except ValueError as err:
+            raise ValueError(f"piece {k}: {err}") from None
+    v = np.zeros((len(pieces), 2)) if velocities is None else np.asarray(velocities, dtype=np.float64)
+    if v.shape == (2,):
+        v = np.tile(v, (len(pieces), 1))
+    if v.shape != (len(pieces), 2):
+        raise ValueError(f"velocities: one (vx, vy) or one per piece ({len(pieces)} x 2), not an array of shape {v.shape}")
+    bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
+    if len(bad):
+        raise ValueError(f"velocities: piece {int(bad[0])} has the velocity {tuple(v[bad[0]])}, not finite")
+    offsets = np.cumsum([0] + [len(m.nodes) for m in pieces])
+    nodes = np.vstack([m.nodes for m in pieces])
+    triangles = np.vstack([m.triangles + o for m, o in zip(pieces, offsets)])
+    element_piece = np.repeat(np.arange(len(pieces)), [len(m.triangles) for m in pieces])
+    areas = np.concatenate([m.areas() for m in pieces])
+    node_velocity = np.repeat(v, np.diff(offsets), axis=0)
+    mesh_triangles = triangles
+    if fracture is not None:
+        from . import fracture as _fracture
+        _fracture.require_joint_law(fracture)
+        node_velocity = node_velocity[triangles.ravel()]
+        nodes, triangles = _fracture.separate_triangles(nodes, triangles)
+    lumped = lumped_masses(nodes, triangles, material.density * areas)
+    return arrays.build(_next_body_index(), nodes, triangles, lumped, material, node_velocity, fixed, fracture,
+                        mesh_triangles, pieces=element_piece)

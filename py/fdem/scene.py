@@ -142,12 +142,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     indices), its joints (``fracture``) by :class:`FDemMeshJoints`; it has the per-pair contacts
     (energy-conserving and Munjiza's) only and no distributed runs yet, and refuses the rest.
     """
-    if not isinstance(material, FDemMat):
-        raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
-    material.validate()
-    if material.id < 0:
-        O.materials.append(material)
-    _preflight.remember_material(material)  # fdem.run refuses a density changed after this
+    register_material(material)
     vx = _finite_number("velocity[0]", velocity[0])
     vy = _finite_number("velocity[1]", velocity[1])
     if contact_elements not in CONTACT_ELEMENTS:
@@ -172,10 +167,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         nodes, tris = _fracture.separate_triangles(nodes, tris)
     k = _next_body_index()
 
-    lumped = np.zeros(len(nodes))
-    np.add.at(lumped, tris.ravel(), np.repeat(material.density * areas / 3, 3))
-    if np.any(lumped == 0):
-        raise ValueError(f"mesh node {int(np.flatnonzero(lumped == 0)[0])} belongs to no triangle")
+    lumped = lumped_masses(nodes, tris, material.density * areas)
 
     # node i of the mesh is node copies[i] of the body (a fracturable body has several copies of it)
     copies = [[i] for i in range(len(mesh.nodes))]
@@ -221,6 +213,26 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     if fracture is not None:
         _fracture.add_joints(body, mesh.triangles, fracture)
     return body
+
+
+def register_material(material):
+    """Check ``material`` (an :class:`FDemMat`) and register it in the scene (ValueError otherwise)."""
+    if not isinstance(material, FDemMat):
+        raise ValueError(f"material must be an FDemMat (see fdem.material), not {type(material).__name__}")
+    material.validate()
+    if material.id < 0:
+        O.materials.append(material)
+    _preflight.remember_material(material)  # fdem.run refuses a density changed after this
+
+
+def lumped_masses(nodes, triangles, masses):
+    """Per node, a third of the mass (``masses``, per triangle) of every triangle at it; ValueError
+    naming a node that belongs to no triangle."""
+    lumped = np.zeros(len(nodes))
+    np.add.at(lumped, np.asarray(triangles).ravel(), np.repeat(np.asarray(masses) / 3, 3))
+    if np.any(lumped == 0):
+        raise ValueError(f"mesh node {int(np.flatnonzero(lumped == 0)[0])} belongs to no triangle")
+    return lumped
 
 
 def _require_one_core_in_contact(core):

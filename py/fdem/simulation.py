@@ -49,7 +49,8 @@ def _element_geometry():
     """Every element of the scene, node bodies' triangles and those of meshes held as arrays: reference
     edge lengths (M x 3), reference areas (M,), its material's density, Young's modulus and normal
     penalty (M,), whether the integrator moves one of its nodes (M,), and the piece it belongs to (M,):
-    its discrete body, or for a fracturable body's element (its joints can break) the element itself."""
+    its discrete body, a group's piece, or for a fracturable body's element (its joints can break) the
+    element itself."""
     parts = []
     tris = _elements()
     if tris:
@@ -65,7 +66,12 @@ def _element_geometry():
         t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
         ref = np.frombuffer(b.shape.getArray("refPos")).reshape(-1, 2)[t]
         moves = (body.prescribed()[t] != _arrays.PRESCRIBED_X | _arrays.PRESCRIBED_Y).any(axis=1)
-        owner = [("mesh", b.id, i) for i in range(len(t))] if body.joint_count else [("body", b.shape.discreteBody)] * len(t)
+        if body.joint_count:
+            owner = [("mesh", b.id, i) for i in range(len(t))]
+        elif b.shape.hasSelfContact:  # a group: its pieces meet each other
+            owner = [("piece", b.id, int(p)) for p in np.frombuffer(b.shape.getArray("elementPiece"), dtype=np.int32)]
+        else:
+            owner = [("body", b.shape.discreteBody)] * len(t)
         parts.append((ref, [b.material] * len(t), moves, owner))
     if not parts:
         raise RuntimeError("the scene has no FDEM elements: add bodies with fdem.add_body first")

@@ -5,7 +5,7 @@ contact, against a pile of YADE's stock spheres on the same machine.
     scripts/yade-fdem scripts/bench/contact_scene.py [--quick] [--out DIR] [--sizes N,N,...]
         [--threads 1,2] [--rows R] [--cells K] [--contact-elements all|boundary]
         [--distributions paper,variational] [--seconds S] [--repeats R] [--settle-max K]
-        [--settle-seconds S] [--munjiza] [--no-spheres] [--no-kernel]
+        [--settle-seconds S] [--munjiza] [--no-spheres] [--no-kernel] [--core bodies|arrays]
 
 For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2; 6250 and 62500 blocks are 1e5 and
 1e6 triangles) and thread count, one worker
@@ -16,7 +16,11 @@ YADE's start) builds, settles and times
   of K x K 'cross' cells, default K = 2, in R rows, default min(20, round(sqrt N)), in running bond
   in a fixed container, pre-strained to gravity equilibrium; ``dt = fdem.stable_dt()``;
   ``--contact-elements`` as :func:`fdem.add_body`'s, default 'all': with K = 2 every triangle has
-  a node on its block's boundary, so 'boundary' drops bounds only from K = 3 on).
+  a node on its block's boundary, so 'boundary' drops bounds only from K = 3 on). ``--core arrays``:
+  the blocks the pieces of one group of the array core (:func:`fdem.add_group`), the container three
+  array bodies; real pairs are then FDemMeshContact's element pairs in contact, candidates its
+  Verlet lists' pairs, and the engine shares FDemMeshContact's and FDemMeshStep's in the columns of
+  InteractionLoop and FDemElasticity (no kernel estimate: it samples the node-body core's pairs).
   Settling: NewtonIntegrator damping 0.5 and the energy ledger on, in chunks of 100 steps until
   the kinetic energy is below 1e-4 of (strain + contact) energy and the real-pair count changed by
   less than 0.2 % over the chunk (at least 200 steps, at most ``--settle-max`` steps or
@@ -100,6 +104,7 @@ def _args(argv):
     p.add_argument("--munjiza", action="store_true", help="also build, settle and time the pile with Munjiza's contact")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
     p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
+    p.add_argument("--core", default="bodies", choices=("bodies", "arrays"), help="how the FDEM pile is held")
     return bench.parse_bench_args(bench.add_worker_options(p), argv)
 
 
@@ -133,10 +138,20 @@ def _share(record, cls):
     return e["share"] if e else None
 
 
-def _counters(collider):
+def _counters(collider, mesh_contact=None):
+    """(real pairs, candidate pairs, collider runs so far): the interactions' counts, or with the array
+    core's ``mesh_contact`` its element pairs in contact and its Verlet lists' pairs."""
     from yade import O
+    from yade.wrapper import FDemMesh, FDemMeshPair
 
-    return lambda: (O.interactions.countReal(), len(O.interactions), collider.numAction)
+    if mesh_contact is None:
+        return lambda: (O.interactions.countReal(), len(O.interactions), collider.numAction)
+
+    def counts():
+        lists = [I.phys for I in O.interactions.all() if isinstance(I.phys, FDemMeshPair)]
+        lists += [b.shape.selfContact for b in O.bodies if isinstance(b.shape, FDemMesh) and b.shape.selfContact]
+        return mesh_contact.contactPairs, sum(p.candidatePairs for p in lists), collider.numAction
+    return counts
 
 
 def _settle(max_steps, max_seconds, done):
@@ -164,26 +179,29 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
     from yade import O
 
     rss0 = bench.resident_bytes()
-    scene = pile.build(model, blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements)
+    scene = pile.build(model, blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements, core=a.core)
     info = dict(scene.info)
     rss_built = bench.resident_bytes()  # the scene's bodies, before the collider made any interaction
     build = info.pop("build")
-    collider, newton, elastic, law = (fdem.engine(name) for name in ("collider", "newton", "elasticity", "contact_law"))
+    arrays = a.core == "arrays"
+    collider, newton = fdem.engine("collider"), fdem.engine("newton")
+    elastic, law = (fdem.engine(n) for n in (("mesh_step", "mesh_contact") if arrays else ("elasticity", "contact_law")))
+    counters = _counters(collider, law if arrays else None)
     O.timingEnabled = True  # for the cost of the collider's initial sort
     bench.timed_step(build)
     O.timingEnabled = False
     build["first_collider_run_s"] = collider.execTime * 1e-9
     bench.reset_engine_times()
     build["total_s"] = sum(v for k, v in build.items() if k != "first_collider_run_s")
-    real_first = O.interactions.countReal()
+    real_first = counters()[0]
 
     # settle
     newton.damping = SETTLE_DAMPING
-    last = [O.interactions.countReal()]
+    last = [real_first]
 
     def done():
         e = fdem.energy()
-        real = O.interactions.countReal()
+        real = counters()[0]
         ratio = e["kinetic"] / max(e["strain"] + e["contact"], 1e-300)
         change = abs(real - last[0]) / max(last[0], 1)
         last[0] = real
@@ -204,12 +222,12 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
            "build": build, "settle": settle, "cases": [],
            "rss_bytes_per_triangle_built": (rss_built - rss0) / info["triangles"] if rss_built and rss0 else None}
     energy = model != "munjiza"
-    contained = (lambda: law.containedPairs) if energy else (lambda: 0)
+    contained = (lambda: law.containedPairs) if energy or arrays else (lambda: 0)
     for dist in [d.strip() for d in a.distributions.split(",") if d.strip()] if energy else ["munjiza"]:
         if energy:
             law.variational = dist == "variational"
         contained0, iter0 = contained(), O.iter
-        m = _measure(target_s, probe_s, a.repeats, _counters(collider))
+        m = _measure(target_s, probe_s, a.repeats, counters)
         # pairs with S > 0 but no force direction (grad S = 0), given no force: round-off slivers here
         m["contained_pairs_per_step"] = (contained() - contained0) / max(O.iter - iter0, 1)
         m["distribution"] = dist
@@ -220,7 +238,7 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
         m["rss_bytes"] = rss
         m["rss_bytes_per_triangle"] = (rss - rss0) / info["triangles"] if rss and rss0 else None
         out["cases"].append(m)
-    if not a.no_kernel:
+    if not a.no_kernel and not arrays:
         out["kernel_estimate"] = kernel_estimate(energy)
     return out
 
@@ -388,7 +406,9 @@ def _detail_rows(rec):
     out = []
     for f, c in _cases(rec):
         k = f.get("kernel_estimate")
-        il = bench.engine_entry(c, "InteractionLoop")
+        contact_engine, element_engine = ("FDemMeshContact", "FDemMeshStep") if f.get("core") == "arrays" else \
+            ("InteractionLoop", "FDemElasticity")
+        il = bench.engine_entry(c, contact_engine)
         geo = law = over = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
             kern = k["ig2_kernel_s_per_step"] + k[f"{c['distribution']}_law_kernel_s_per_step"]
@@ -400,8 +420,8 @@ def _detail_rows(rec):
             law = f"({k[c['distribution'] + '_law_kernel_s_per_step'] * 1e3:.2f} ms)"
         out.append([
             f"{f['blocks']:,}", rec["threads"], c["distribution"],
-            harness.fmt_pct(_share(c, "InteractionLoop")), harness.fmt_pct(_share(c, "InsertionSortCollider")),
-            harness.fmt_pct(_share(c, "FDemElasticity")), harness.fmt_pct(_share(c, "NewtonIntegrator")),
+            harness.fmt_pct(_share(c, contact_engine)), harness.fmt_pct(_share(c, "InsertionSortCollider")),
+            harness.fmt_pct(_share(c, element_engine)), harness.fmt_pct(_share(c, "NewtonIntegrator")),
             f"{f['bounded_triangles']:,}/{f['triangles']:,}",
             (f"{c['rss_bytes_per_triangle']:.0f}" if c.get("rss_bytes_per_triangle") else "-")
             + (f" ({f['rss_bytes_per_triangle_built']:.0f})" if f.get("rss_bytes_per_triangle_built") else ""),
@@ -444,7 +464,7 @@ def report(records):
          "load"],
         [row for r in records for row in _rows(r)])
     detail = harness.markdown_table(
-        ["blocks", "threads", "distribution", "InteractionLoop", "collider", "FDemElasticity", "Newton",
+        ["blocks", "threads", "distribution", "contact (IL / FDemMeshContact)", "collider", "elements (FDemElasticity / FDemMeshStep)", "Newton",
          "bounded/triangles", "RSS bytes/triangle (built)", "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "IL / kernels", "timed steps",
          "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
@@ -496,7 +516,7 @@ def parent(a):
     threads = a.threads
     info = harness.machine_info()
     extra = ["--out", a.out, "--cells", a.cells, "--contact-elements", a.contact_elements,
-             "--distributions", a.distributions, "--repeats", a.repeats]
+             "--distributions", a.distributions, "--repeats", a.repeats, "--core", a.core]
     for flag, value in (("--rows", a.rows), ("--seconds", a.seconds), ("--settle-max", a.settle_max),
                         ("--settle-seconds", a.settle_seconds)):
         if value is not None:
@@ -522,7 +542,7 @@ def parent(a):
         a.out, "contact_scene",
         "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
         "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
-        {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
+        {"quick": a.quick, "core": a.core, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
          "contact_elements": a.contact_elements, "munjiza": a.munjiza,
          "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
          "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,

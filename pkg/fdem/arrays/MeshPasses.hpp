@@ -196,19 +196,50 @@ void startAtHalfStep(const std::vector<R>& mass, const Vec2s<R>& f, const std::v
 		v[i] = halfStepStartVelocity<R>(ledgerNode<R>(mass[i], Vec2<R>::Zero(), v[i], f[i], prescribed[i]), gravity, dt);
 }
 
-// Central differences, as NewtonIntegrator: a = f/m + g on each free DOF (0 on a prescribed
-// one, which keeps its velocity), v += dt a, x += v dt.
-template <class R> void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, Vec2s<R>& v, Vec2s<R>& x)
+// YADE's numerical damping of NewtonIntegrator (its `damping`, and whether gravity is damped too).
+template <class R> struct NumericalDamping {
+	R    damping     = 0;
+	bool dampGravity = true;
+};
+
+// Cundall's damping of one acceleration component, NewtonIntegrator::cundallDamp2nd's arithmetic.
+template <class R> R cundallDamped(R a, R v, R dt, R damping)
 {
-	const long n = (long)x.size();
+	const R s = a * (v + R(0.5) * dt * a);
+	return a * (1 - damping * R((R(0) < s) - (s < R(0))));
+}
+
+// Central differences, as NewtonIntegrator: a = f/m + g on each free DOF (0 on a prescribed
+// one, which keeps its velocity), damped as its numerical damping does, v += dt a, x += v dt.
+template <class R>
+void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, Vec2s<R>& v, Vec2s<R>& x,
+              const NumericalDamping<R>& damping = {})
+{
+	const long n      = (long)x.size();
+	const R    c      = damping.damping;
+	const bool damped = c != 0;
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; ++i) {
 		for (int d = 0; d < 2; ++d) {
-			const R a = (prescribed[i] & (1 << d)) ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d];
+			const bool held = prescribed[i] & (1 << d);
+			R          a;
+			if (!damped) a = held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d];
+			else if (damping.dampGravity) a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d], v[i][d], dt, c);
+			else a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i], v[i][d], dt, c) + (held ? R(0) : gravity[d]);
 			v[i][d] += dt * a;
 		}
 		x[i] += v[i] * dt;
 	}
+}
+
+// The energy NewtonIntegrator books as 'nonviscDamp' in one step: sum |v_i| |f_i + m g_i| c dt over
+// the nodes' components, before the kick (its updateEnergy).
+template <class R> R numericalDampingWork(const std::vector<R>& mass, const Vec2s<R>& f, const Vec2s<R>& v, const Vec2<R>& gravity, R dt, R damping)
+{
+	R w = 0;
+	for (size_t i = 0; i < v.size(); ++i)
+		w += v[i].cwiseAbs().dot((f[i] + mass[i] * gravity).cwiseAbs()) * damping * dt;
+	return w;
 }
 
 // Whether every point of x lies in the box [lo, hi].

@@ -27,6 +27,8 @@ NewtonIntegrator with its usual damping ``SPHERE_DAMPING``), gravity -9.81 z,
 import math
 import time
 
+import numpy as np
+
 from .. import models
 from . import Scene, check_model
 
@@ -60,14 +62,17 @@ def block_mesh(size):
     return fdem.mesh.rectangle(A, A, size, pattern="cross")
 
 
-def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all"):
+def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all",
+                 core="bodies"):
     """Add the pile of ``blocks`` FDEM blocks (:func:`block_mesh` of element ``size`` [m]) in
     ``rows`` rows (None: :func:`layout`'s default), neighbours in a row and the walls overlapping by
     ``overlap`` [m], and its fixed container to the current scene, of ``material``
     (:func:`fdem.material`), the nodes pre-strained; ``contact_elements`` as
-    :func:`fdem.add_body`'s, for every body. Returns (bodies by name: 'base', 'left_wall',
-    'right_wall', 'block0', 'block1', ...; info: the pile's facts and ``build`` times [s] of its
-    parts)."""
+    :func:`fdem.add_body`'s, for every body. ``core`` 'bodies': every block a body of the node-body
+    core; 'arrays': the container's three parts bodies of the array core and the blocks the pieces
+    of one group (:func:`fdem.add_group`). Returns (bodies by name: 'base', 'left_wall',
+    'right_wall', then 'block0', 'block1', ... ('bodies') or 'pile' (the group, 'arrays'); info: the
+    pile's facts and ``build`` times [s] of its parts)."""
     import fdem
     from yade import O
     from yade.minieigenHP import Vector3
@@ -97,42 +102,52 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
     right = max(xs(j)[-1] for j in range(min(2, nrow))) + A
     base = fdem.add_body(fdem.mesh.rectangle(right + 2 * A, A / 2, A / 2, origin=(-A, -A / 2), pattern="diagonal"),
-                         material, fixed=True, contact_elements=contact_elements)
+                         material, fixed=True, contact_elements=contact_elements, core=core)
     wall_h = nrow * A - A / 10
     walls = [fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(x, A / 10), pattern="diagonal"),
-                           material, fixed=True, contact_elements=contact_elements) for x in (-A / 2 + dh, right - dh)]
+                           material, fixed=True, contact_elements=contact_elements, core=core) for x in (-A / 2 + dh, right - dh)]
     build["container_s"] = time.perf_counter() - t
     t = time.perf_counter()
     template = block_mesh(size)
-    pile = [fdem.add_body(template.translated(x, j * A), material, contact_elements=contact_elements)
-            for j in range(nrow) for x in xs(j)]
+    placed = [template.translated(x, j * A) for j in range(nrow) for x in xs(j)]
+    rows_of = np.repeat(np.arange(len(placed)) // ncol, len(template.nodes))  # per node of the pile, its row
+    if core == "arrays":
+        pile = [fdem.add_group(placed, material)]
+    else:
+        pile = [fdem.add_body(m, material, contact_elements=contact_elements) for m in placed]
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
-    for k, b in enumerate(pile):
-        j = k // ncol
-        cj = c_uni * sigma((j + 0.5) * A)
-        for i, (px, py) in zip(b.node_ids, b.reference_nodes):
-            O.bodies[int(i)].state.pos = Vector3(px, py - bottom[j] - cj * (py - j * A), 0)
+    ref = np.vstack([m.nodes for m in placed])
+    row_bottom = np.asarray(bottom)[rows_of]
+    strain = c_uni * np.array([sigma((j + 0.5) * A) for j in range(nrow)])[rows_of]
+    x = np.stack([ref[:, 0], ref[:, 1] - row_bottom - strain * (ref[:, 1] - rows_of * A)], axis=1)
+    if core == "arrays":
+        pile[0].shape.setArray("pos", np.ascontiguousarray(x))
+    else:
+        for i, (px, py) in zip((i for b in pile for i in b.node_ids), x):
+            O.bodies[int(i)].state.pos = Vector3(px, py, 0)
     build["prestrain_s"] = time.perf_counter() - t
     fdem.allow_initial_overlap()  # the lateral overlap and the preload's contact overlap, on purpose
-    info = {"rows": nrow, "columns": ncol, "blocks": len(pile),
+    container = [base, *walls]
+    info = {"rows": nrow, "columns": ncol, "blocks": len(placed), "core": core,
             "triangles_per_block": int(len(template.triangles)), "nodes_per_block": int(len(template.nodes)),
-            "block_triangles": int(len(template.triangles)) * len(pile),
-            "container_triangles": int(len(base.triangle_ids) + sum(len(w.triangle_ids) for w in walls)),
+            "block_triangles": int(len(template.triangles)) * len(placed),
+            "container_triangles": int(sum(len(b.triangles) for b in container)),
             "normal_penalty": pn, "settlement_bottom_row_m": bottom[0], "settlement_top_row_m": bottom[-1]}
     info["triangles"] = info["block_triangles"] + info["container_triangles"]
     info["contact_elements"] = contact_elements
-    info["bounded_triangles"] = sum(O.bodies[int(i)].bounded for b in [base, *walls, *pile] for i in b.triangle_ids)
+    info["bounded_triangles"] = info["triangles"] if core == "arrays" else \
+        sum(O.bodies[int(i)].bounded for b in [*container, *pile] for i in b.triangle_ids)
     info["build"] = build
-    bodies = {"base": base, "left_wall": walls[0], "right_wall": walls[1],
-              **{f"block{k}": b for k, b in enumerate(pile)}}
+    bodies = {"base": base, "left_wall": walls[0], "right_wall": walls[1]}
+    bodies.update({"pile": pile[0]} if core == "arrays" else {f"block{k}": b for k, b in enumerate(pile)})
     return bodies, info
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CELLS, overlap=LATERAL_OVERLAP,
-          track_energy=True, contact_elements="all"):
+          track_energy=True, contact_elements="all", core="bodies"):
     """Reset the scene and build the FDEM pile of ``blocks`` blocks (:func:`build_blocks`, with
-    ``contact_elements``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
+    ``contact_elements`` and ``core``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
     size ``mesh`` x A / ``cells``, the energy ledger on (``track_energy``); ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
     :func:`fdem.capped_dt`). ``info`` holds :func:`build_blocks`'s facts, its ``build`` times
     with ``engines_s`` (the engine list and the time step) added."""
@@ -148,7 +163,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CEL
     O.reset()
     material = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, friction=MU,
                              normal_penalty=penalty * PN, shear_penalty=penalty * PS)
-    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap, contact_elements)
+    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap, contact_elements, core)
     t = time.perf_counter()
     O.engines = fdem.engines(gravity=(0, -G), track_energy=track_energy, **models.engine_options(model))
     O.dt, capped = fdem.capped_dt(dt * fdem.stable_dt())
