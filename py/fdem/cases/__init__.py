@@ -11,7 +11,9 @@ One module per case (``fdem.cases.incline``, ``fdem.cases.collision``, ...). Eve
 * ``build(model, dt=1.0, penalty=1.0, mesh=1.0, **options)``: resets the YADE scene, builds the
   case for ``model`` with the paper's time step, penalties and element size multiplied by the
   three factors, sets ``O.engines`` and ``O.dt``, and returns a :class:`Scene`. A model the case
-  cannot be built with raises ValueError naming it (never a silent fallback).
+  cannot be built with raises ValueError naming it (never a silent fallback). Most builds take
+  ``core`` too (:data:`fdem.scene.CORES`: how the deformable bodies are held, see
+  :func:`fdem.add_body`), checked by :func:`check_core`.
 
 Two cases measure the joints alone and need no contact model: ``joint_patch`` (the critical time
 step) and ``joint_compliance`` (the apparent modulus). Their ``build`` takes the case's own
@@ -25,7 +27,7 @@ import dataclasses
 
 from .. import models
 
-__all__ = ["Scene", "check_model"]
+__all__ = ["Scene", "check_model", "check_core"]
 
 
 @dataclasses.dataclass
@@ -48,3 +50,16 @@ class Scene:
 def check_model(model, allowed):
     """``model`` if the case can be built with it (one of ``allowed``), else ValueError."""
     return models.check(model, allowed)
+
+
+def check_core(model, core):
+    """``core`` if the case's bodies can be held so for ``model`` (None: a case without a contact
+    model), else ValueError: one of :data:`fdem.scene.CORES`, and 'arrays' only with the models of
+    :data:`fdem.models.ARRAY_MODELS` (the array core has neither rigid prisms nor the body-level and
+    depth potentials)."""
+    from ..scene import CORES
+    if core not in CORES:
+        raise ValueError(f"core = {core!r} must be one of {CORES}")
+    if core == "arrays" and model is not None and model not in models.ARRAY_MODELS:
+        raise ValueError(f"core = 'arrays': model = {model!r} is not one the array core has {models.ARRAY_MODELS}")
+    return core

@@ -33,7 +33,7 @@ friction work (``fdem.energy()['friction']``), so between two friction cases the
 the mechanical energy is the difference of those works.
 """
 from .. import models
-from . import Scene, check_model
+from . import Scene, check_core, check_model
 
 SECTION = "4.1"
 WIDTH, HEIGHT = 10.0, 20.0
@@ -85,14 +85,16 @@ def ground_mesh(h=SIZE):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
-          track_energy=True, bounds=False):
+          track_energy=True, bounds=False, core="bodies"):
     """Build the rock mass for ``model`` (an FDEM model of :data:`MODELS`; the polyhedra raise)
     with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
     friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the
-    network and meshes of :data:`MESH_BOUNDS` (module notes). Bodies 'block0', 'block1', ... and
+    network and meshes of :data:`MESH_BOUNDS` (module notes); every body held by ``core``
+    (:func:`fdem.cases.check_core`). Bodies 'block0', 'block1', ... and
     'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
     counts, the network's statistics and (``bounds``) the worst of the blocks' mesh reports."""
     check_model(model, MODELS)
+    check_core(model, core)
     from yade import O
     import fdem
     O.reset()
@@ -100,13 +102,13 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     meshes, net = block_meshes(h, seed, size, bounds)
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=mu)
-    bodies = {f"block{i}": fdem.add_body(m, rock) for i, m in enumerate(meshes)}
-    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True)
+    bodies = {f"block{i}": fdem.add_body(m, rock, core=core) for i, m in enumerate(meshes)}
+    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True, core=core)
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
-            "ground_triangles": len(bodies["ground"].triangle_ids), "cells": net.stats["cells"],
+    info = {"h": h, "core": core, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
+            "ground_triangles": len(bodies["ground"].triangles), "cells": net.stats["cells"],
             "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
             "block_area_sum": float(sum(net.stats["areas"])), "time_steps": steps, "mu": mu}
     if bounds:
