@@ -8,7 +8,7 @@ The total momentum must stay m v0 (the paper reports a maximum deviation of ~3.7
 the energy ledger E(t) + dissipated(t) must stay E(0). The gap between the blocks is not given in
 the paper; we take 1 mm, so that they meet at t = 2 ms.
 
-Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--core arrays]
 """
 import numpy as np
 
@@ -19,9 +19,9 @@ from fdem.cases import collision
 QUICK_GAP, QUICK_DURATION = 1e-4, 1.2e-3  # quick: 0.1 mm apart, stopped after the rebound
 
 
-def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
+def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, core="bodies"):
     from yade import O
-    scene = collision.build(model, gap=gap)
+    scene = collision.build(model, gap=gap, core=core)
     block1, block2 = scene["block1"], scene["block2"]
     p0 = block1.momentum() + block2.momentum()
     steps = int(round(duration / O.dt))
@@ -48,8 +48,12 @@ def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
-    run = simulate(QUICK_DURATION, gap=QUICK_GAP) if args.quick else simulate(collision.DURATION)
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
+    run = simulate(QUICK_DURATION, gap=QUICK_GAP, core=args.core) if args.quick else \
+        simulate(collision.DURATION, core=args.core)
     ledger = run["total"] + run["dissipated"]
     ledger_error = float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
     dp_max = float(run["dp"].max())
@@ -66,7 +70,7 @@ def main():
         "triangles": int(run["triangles"]), "momentum_error_max": dp_max, "momentum_error_rel": dp_max / run["p0"],
         "momentum_error_paper": collision.PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
         "dissipated_fraction": float(run["dissipated"][-1] / ledger[0]),
-        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick),
+        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick), "core": args.core,
     })
     plot(run, args.out)
 

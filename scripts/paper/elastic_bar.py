@@ -5,7 +5,7 @@ The case (geometry, the first-mode excitation, T = 2L/c and the end displacement
 :mod:`fdem.cases.elastic_bar`. Prints the period and amplitude against the analytical ones, the
 energy ledger's drift at three time steps (second order expected) and the momentum error.
 
-Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR] [--core arrays]
 """
 import numpy as np
 
@@ -16,23 +16,23 @@ from fdem.cases import elastic_bar as case
 MODEL = "energy/paper"   # one body, no contact: the model does not matter
 
 
-def simulate(mesh, periods, dt=1.0, samples_per_period=200):
+def simulate(mesh, periods, dt=1.0, samples_per_period=200, core="bodies"):
     """Run the bar (element size ``mesh`` x case.SIZE, step ``dt`` x fdem.stable_dt()) for
     ``periods`` analytical periods; returns its time series (t, u_end, energy, momentum)."""
     from yade import O
-    scene = case.build(MODEL, dt=dt, mesh=mesh)
+    scene = case.build(MODEL, dt=dt, mesh=mesh, core=core)
     bar = scene["bar"]
     T = case.period()
     steps = int(round(periods * T / O.dt))
     every = max(1, int(T / O.dt / samples_per_period))
-    right = case.end_nodes(bar)
+    right = np.isclose(bar.reference_nodes[:, 0], case.LENGTH)  # the free end's nodes
     series = {k: [] for k in ("t", "u_end", "kinetic", "strain", "dissipated", "total", "px", "py")}
 
     def sample():
         e = fdem.energy()
         p = bar.momentum()
         series["t"].append(O.time)
-        series["u_end"].append(np.mean([O.bodies[i].state.pos[0] for i in right]) - case.LENGTH)
+        series["u_end"].append(np.mean(bar.positions()[right, 0]) - case.LENGTH)
         for k in ("kinetic", "strain", "dissipated", "total"):
             series[k].append(e[k])
         series["px"].append(p[0])
@@ -62,10 +62,13 @@ def energy_drift(run):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bar is held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
     mesh, periods = (2.0, 2.2) if args.quick else (1.0, 4.2)
     T = case.period()
-    base = simulate(mesh, periods)
+    base = simulate(mesh, periods, core=args.core)
     T_num = measured_period(base["t"], base["u_end"])
     amp = float(np.max(np.abs(base["u_end"])))
     amp_ref = case.end_amplitude()
@@ -75,7 +78,7 @@ def main():
     factors = (0.5, 0.25) if args.quick else (0.5, 0.25, 0.125)
     drift_runs = [(base["dt"], energy_drift(base))]
     for f in factors:
-        r = simulate(mesh, 1.2, dt=f)
+        r = simulate(mesh, 1.2, dt=f, core=args.core)
         drift_runs.append((r["dt"], energy_drift(r)))
     dts, drifts = np.array(drift_runs).T
     order = float(np.polyfit(np.log(dts), np.log(drifts), 1)[0])
@@ -94,7 +97,7 @@ def main():
         "amplitude_rel_error": amp / amp_ref - 1,
         "momentum_error_max": momentum_error, "momentum_error_rel": momentum_error / p_scale,
         "energy_drift": {f"{dt:.6g}": d for dt, d in drift_runs}, "energy_drift_order": order,
-        "quick": bool(args.quick),
+        "quick": bool(args.quick), "core": args.core,
     }
     harness.write_metrics(args.out, metrics)
     plot(base, T, dts, drifts, args.out)

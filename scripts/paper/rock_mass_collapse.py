@@ -13,6 +13,7 @@ case. --quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, t
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview] [--resume]
+     [--core arrays]
 """
 import os
 import time
@@ -27,13 +28,13 @@ from fdem.cases import rock_mass
 QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 0.3)
 
 
-def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None):
+def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None, core="bodies"):
     """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures."""
     from yade import O
     key = f"mu={mu}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = rock_mass.build(mu=mu, mesh=mesh)
+    scene = rock_mass.build(mu=mu, mesh=mesh, core=core)
     blocks = rock_mass.blocks(scene)
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work", "vmax", "ymin")
 
@@ -43,9 +44,8 @@ def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None
         series["t"].append(O.time)
         for k in keys[1:7]:
             series[k].append(e[k])
-        v = [np.linalg.norm(O.bodies[i].state.vel) for b in blocks for i in b.node_ids]
-        series["vmax"].append(float(max(v)))
-        series["ymin"].append(min(O.bodies[i].state.pos[1] for b in blocks for i in b.node_ids))
+        series["vmax"].append(float(max(np.linalg.norm(b.velocities(), axis=1).max() for b in blocks)))
+        series["ymin"].append(float(min(b.positions()[:, 1].min() for b in blocks)))
         if O.iter - st["iter0"] in snap_marks:
             st["snaps"].append((O.time, fdem.plot.velocity_picture()))
         now = time.perf_counter()
@@ -85,6 +85,8 @@ def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", action="store_true", help="write a ParaView series per case under OUT/paraview")
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
@@ -95,8 +97,8 @@ def main():
     if args.resume and args.paraview:
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
-    runs = [simulate(mu, duration, mesh, times, run, paraview=os.path.join(args.out, "paraview") if args.paraview else None)
-            for mu in frictions]
+    paraview = os.path.join(args.out, "paraview") if args.paraview else None
+    runs = [simulate(mu, duration, mesh, times, run, paraview=paraview, core=args.core) for mu in frictions]
     run.close()
     plt = harness.pyplot()
     vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
@@ -143,7 +145,7 @@ def main():
     harness.write_metrics(args.out, {"quick": bool(args.quick), "blocks": info["blocks"], "triangles": info["triangles"],
                                      "intensity": info["intensity"], "seed": rock_mass.SEED, "dt": base["dt"],
                                      "dt_paper": rock_mass.DT, "time_steps": info["time_steps"], "cases": cases,
-                                     "full_run_steps_per_case": full_steps})
+                                     "full_run_steps_per_case": full_steps, "core": args.core})
     plot(runs, args.out)
 
 
