@@ -195,9 +195,10 @@ def test_ledger_drop_on_both_cores(scene, model):
     assert_round_off(old, new, skip_energy=("friction", "dissipated"))  # those: the next test
 
 
-@pytest.mark.xfail(strict=True, reason="the friction work of the dropped block differs between the cores by 3 % "
-                   "(energy) and 19 % (Munjiza) while the trajectories agree to round-off: the two cores' "
-                   "booking of the friction work on a fixed body differs (C++, doc/notes/array_core.md)")
+@pytest.mark.xfail(strict=True, reason="array core (C++): when the block leaves the slab the collider erases the "
+                   "bodies' interaction (not real: no IGeom) as their node boxes part, and with it the FDemMeshPair "
+                   "table, so its pairs' shear-spring energy is never booked as friction work, which the node-body "
+                   "core books (doc/notes/array_core.md, 'Cases on the array core')")
 @pytest.mark.parametrize("model", ["energy/paper", "munjiza"])
 def test_ledger_drop_friction_work_on_both_cores(scene, model):
     old, new = run_both(lambda core: ledger.build_drop(model, core=core), 400)
