@@ -66,7 +66,7 @@ def assert_prescribed(old, new):
         assert abs(new["energy"][key] - value) <= ULPS * EPS * e_scale, key
 
 
-def assert_round_off(old, new, skip_energy=()):
+def assert_round_off(old, new):
     """``new`` equals ``old`` within the round-off of the contact forces' order (the notes above)."""
     tol_x = ULPS * EPS * np.abs(old["x"]).max()
     tol_v = tol_x / old["dt"]
@@ -75,8 +75,7 @@ def assert_round_off(old, new, skip_energy=()):
     v_scale = max(np.abs(old["v"]).max(), tol_v)
     e_scale = max(abs(v) for v in old["energy"].values())
     for key, value in old["energy"].items():
-        if key not in skip_energy:
-            assert abs(new["energy"][key] - value) <= 2 * tol_v / v_scale * e_scale, key
+        assert abs(new["energy"][key] - value) <= 2 * tol_v / v_scale * e_scale, key
 
 
 def contact_force(name1, name2):
@@ -190,19 +189,12 @@ def test_ledger_collision_on_both_cores(scene, model):
 
 @pytest.mark.parametrize("model", ARRAY_MODELS)
 def test_ledger_drop_on_both_cores(scene, model):
+    # The block leaves the slab at step 313: the collider erases the two bodies' interaction and its
+    # contact table with it; FDemMeshContact books the table's shear springs as friction work, as
+    # the node-body law books the pairs that end (7.7e-5 J/m of 2e-3).
     old, new = run_both(lambda core: ledger.build_drop(model, core=core), 400)
     assert old["energy"]["friction"] > 0
-    assert_round_off(old, new, skip_energy=("friction", "dissipated"))  # those: the next test
-
-
-@pytest.mark.xfail(strict=True, reason="array core (C++): when the block leaves the slab the collider erases the "
-                   "bodies' interaction (not real: no IGeom) as their node boxes part, and with it the FDemMeshPair "
-                   "table, so its pairs' shear-spring energy is never booked as friction work, which the node-body "
-                   "core books (doc/notes/array_core.md, 'Cases on the array core')")
-@pytest.mark.parametrize("model", ["energy/paper", "munjiza"])
-def test_ledger_drop_friction_work_on_both_cores(scene, model):
-    old, new = run_both(lambda core: ledger.build_drop(model, core=core), 400)
-    assert abs(new["energy"]["friction"] - old["energy"]["friction"]) < 1e-9 * old["energy"]["friction"]
+    assert_round_off(old, new)
 
 
 @pytest.mark.parametrize("mode", ["I", "II"])

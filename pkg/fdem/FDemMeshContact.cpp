@@ -8,6 +8,7 @@
 #include <core/Interaction.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/InsertionSortCollider.hpp>
+#include <algorithm>
 #include <utility>
 
 namespace yade {
@@ -29,6 +30,7 @@ namespace {
 
 	struct PairTotals {
 		Real energy = 0, slipWork = 0;
+		Real springs = 0; // the energy the new table's shear springs hold (with law.track)
 		long contained = 0, contacts = 0;
 	};
 
@@ -172,8 +174,34 @@ namespace {
 		while (next < last1.size())
 			release(next++);
 		pair.forceOn2 = onB;
+		if (law.track)
+			for (size_t k = 0; k < pair.elements1.size(); ++k)
+				t.springs += releasedSpringEnergy(&pair.shear[stride * k], c, law);
 		return t;
 	}
+}
+
+// The springs of the last step's tables whose interactions the collider has erased since (their
+// tables went with them, so stepPair could not release them); remembers this step's `held`.
+Real FDemMeshContact::releaseErasedTables(std::vector<std::pair<std::pair<int, int>, Real>>& held)
+{
+	std::sort(held.begin(), held.end());
+	Real   released = 0;
+	size_t k        = 0;
+	for (size_t j = 0; j < heldSpringEnergy.size(); ++j) {
+		const std::pair<int, int> last { heldPairs[2 * j], heldPairs[2 * j + 1] };
+		while (k < held.size() && held[k].first < last)
+			++k;
+		if (k == held.size() || held[k].first != last) released += heldSpringEnergy[j];
+	}
+	heldPairs.clear();
+	heldSpringEnergy.clear();
+	for (const auto& [ids, e] : held) {
+		heldPairs.push_back(ids.first);
+		heldPairs.push_back(ids.second);
+		heldSpringEnergy.push_back(e);
+	}
+	return released;
 }
 
 void FDemMeshContact::action()
@@ -191,6 +219,7 @@ void FDemMeshContact::action()
 	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
+	std::vector<std::pair<std::pair<int, int>, Real>> held; // this step's body pairs whose tables hold springs
 	for (const auto& I : *scene->interactions) {
 		const shared_ptr<Body>& b1 = Body::byId(I->getId1(), scene);
 		const shared_ptr<Body>& b2 = Body::byId(I->getId2(), scene);
@@ -214,7 +243,10 @@ void FDemMeshContact::action()
 		slipWork += t.slipWork;
 		contacts += t.contacts;
 		containedPairs += t.contained;
+		if (t.springs > 0) held.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs });
 	}
+	const Real erased = releaseErasedTables(held); // held is empty without trackEnergy: nothing stale is kept
+	if (scene->trackEnergy) slipWork += erased;
 	// Inside each group or fracturable mesh: its pieces, or those its broken joints have made.
 	for (Body* b : meshBodies) {
 		FDemMesh* mesh = static_cast<FDemMesh*>(b->shape.get());

@@ -24,12 +24,14 @@ public:
 		"with the six edge slides). Forces go to the meshes' nodes (added by "
 		":yref:`FDemMeshStep`); place it after the collider and before :yref:`FDemMeshStep`. Energy (with "
 		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work), as the "
-		"node-body contact law.",
+		"node-body contact law (the springs of a table whose interaction the collider erases included).",
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
 		((long, contactPairs, 0, Attr::readonly, "Element pairs in contact at the last step."))
+		((vector<int>, heldPairs, , Attr::readonly, "The body pairs (id1, id2, 2 per pair) whose contact tables held shear springs at the last step (with Omega.trackEnergy)."))
+		((vector<Real>, heldSpringEnergy, , Attr::readonly, "The energy of those springs [J/m]: booked as friction work when the collider erases the pair's interaction, whose table goes with it."))
 	);
 	// clang-format on
 	DECLARE_LOGGER;
@@ -37,6 +39,7 @@ public:
 	void postLoad(FDemMeshContact&) { cachedBodies.forget(); }
 
 private:
+	Real               releaseErasedTables(std::vector<std::pair<std::pair<int, int>, Real>>& held);
 	int                contactEnergyIndex = -1, frictionWorkIndex = -1;
 	FDemBodySlots      cachedBodies;
 	std::vector<Body*> meshBodies; // the scene's FDemMesh bodies (none: the engine has nothing to do)
