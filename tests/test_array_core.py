@@ -208,6 +208,43 @@ def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, contact
         assert abs(new["energy"][key] - old["energy"][key]) < 1e-13 * e0, key
 
 
+def test_a_pair_of_array_bodies_takes_its_own_friction_coefficient(scene):
+    runs = []
+    for friction, own in ((0.0, None), (0.3, 0.0)):
+        O.reset()
+        a, b = collide("arrays", friction=friction)
+
+        def set_own():  # FDemMeshPair.friction over the materials' 0.3, on the pair the collider made
+            for I in O.interactions.withBodyAll(a.body_id):
+                I.phys.friction = own
+
+        # the interaction of the two bodies comes and goes with their boxes before they meet; a new
+        # one steps with the materials' friction until this sets it, before any element pair touches
+        fdem.run(1600, every=1, callback=set_own if own is not None else None)
+        runs.append((np.vstack([a.positions(), b.positions()]), fdem.energy()))
+    (x0, e0), (x1, e1) = runs
+    np.testing.assert_array_equal(x1, x0)  # exactly the frictionless materials' run
+    assert e1 == e0  # (with the materials' 0.3 the blocks slide: friction work > 0, the test above)
+
+
+@pytest.mark.parametrize("apart", [True, False])
+def test_a_contact_table_erased_with_its_interaction_books_its_springs(scene, apart):
+    a, b = collide("arrays")
+    fdem.run(800)  # the blocks in contact, sticking and slipping
+    springs = sum(fdem.engine("mesh_contact").heldSpringEnergy)
+    assert springs > 0
+    before = fdem.energy()["friction"]
+    O.interactions.erase(a.body_id, b.body_id)  # its table, with the pairs' shear springs, goes with it
+    if apart:  # nothing else happens in the step: b is taken away
+        b.shape.setArray("pos", np.ascontiguousarray(b.positions() + (1.0, 0.0)))
+    fdem.run(1)
+    booked = fdem.energy()["friction"] - before
+    if apart:
+        assert booked == pytest.approx(springs, rel=1e-12)
+    else:  # the collider pairs the bodies again at once: a new table, whose pairs' shear starts from zero
+        assert booked >= springs * (1 - 1e-12)  # the old springs and the new table's slip work (>= 0)
+
+
 def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):
     """A YADE sphere moving far away makes the collider run only when the bodies it integrates have
     moved past the sweep distance; the meshes' nodes, which it does not see, must still trigger it,

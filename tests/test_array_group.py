@@ -126,6 +126,9 @@ def test_group_refuses_bad_pieces_and_velocities(scene):
                                  np.vstack([blocks()[0].triangles, blocks()[0].triangles + len(blocks()[0].nodes)]))
     with pytest.raises(ValueError, match="piece 1: the mesh has 2 disconnected regions"):
         fdem.add_group([blocks()[0], two_regions], mat)
+    split = fdem.mesh.Mesh([(0, 0), (1e-3, 0), (1e-3, 1e-3), (0, 0), (1e-3, 1e-3), (0, 1e-3)], [(0, 1, 2), (3, 4, 5)])
+    with pytest.raises(ValueError, match="piece 2: nodes 0 and 3 coincide"):  # the diagonal's nodes doubled
+        fdem.add_group(blocks()[:2] + [split], mat)
     with pytest.raises(ValueError, match=r"one per piece \(3 x 2\)"):
         fdem.add_group(blocks(), mat, velocities=[(1.0, 0.0)] * 2)
     with pytest.raises(ValueError, match="piece 1 has the velocity"):

@@ -292,8 +292,8 @@ void Bo1_FDemMesh_Aabb::go(const shared_ptr<Shape>& shape, shared_ptr<Bound>& bv
 		lo = lo.cwiseMin(x);
 		hi = hi.cwiseMax(x);
 	}
-	bv->min = Vector3r(lo.x(), lo.y(), 0);
-	bv->max = Vector3r(hi.x(), hi.y(), 0);
+	bv->min = Vector3r(lo.x() - margin, lo.y() - margin, 0);
+	bv->max = Vector3r(hi.x() + margin, hi.y() + margin, 0);
 }
 
 YADE_PLUGIN((FDemMesh)(Bo1_FDemMesh_Aabb));

@@ -137,8 +137,12 @@ public:
 	void go(const shared_ptr<Shape>&, shared_ptr<Bound>&, const Se3r&, const Body*) override;
 	FUNCTOR1D(FDemMesh);
 	// clang-format off
-	YADE_CLASS_BASE_DOC(Bo1_FDemMesh_Aabb, BoundFunctor,
-		"Bounds an :yref:`FDemMesh` by the box of its current nodes (thickness 0 in z); the dispatcher enlarges it by the sweep distance.");
+	YADE_CLASS_BASE_DOC_ATTRS(Bo1_FDemMesh_Aabb, BoundFunctor,
+		"Bounds an :yref:`FDemMesh` by the box of its current nodes (thickness 0 in z) enlarged by :yref:`margin<Bo1_FDemMesh_Aabb.margin>`: "
+		"the body itself never moves, so the dispatcher's sweep, which follows the body's displacement, is 0 after the first step, "
+		"and :yref:`FDemMeshStep` asks the collider to run when a node leaves the box.",
+		((Real, margin, 0, , "Added on every side of the nodes' box [m] (fdem.engines: the collider's verletDist), so that the collider pairs two mesh bodies before their elements meet and runs only when a node has moved that far."))
+	);
 	// clang-format on
 };
 REGISTER_SERIALIZABLE(Bo1_FDemMesh_Aabb);

@@ -152,7 +152,8 @@ namespace {
 		pair.shear.clear();
 		size_t next = 0;
 
-		const FDemContactParameters c(matA, matB);
+		FDemContactParameters c(matA, matB);
+		if (pair.friction >= 0) c.friction = pair.friction;
 		PairTotals                  t;
 		Vector2r                    onB = Vector2r::Zero();
 		// A pair of the last table whose contact ends drops its history: its springs' energy is
@@ -182,24 +183,28 @@ namespace {
 }
 
 // The springs of the last step's tables whose interactions the collider has erased since (their
-// tables went with them, so stepPair could not release them); remembers this step's `held`.
-Real FDemMeshContact::releaseErasedTables(std::vector<std::pair<std::pair<int, int>, Real>>& held)
+// tables went with them, so stepPair could not release them; a pair still stepped released its
+// own, unless its interaction is new: the collider erased the old one and made another); remembers
+// the tables of `stepped` that hold springs.
+Real FDemMeshContact::releaseErasedTables(std::vector<SteppedTable>& stepped)
 {
-	std::sort(held.begin(), held.end());
+	std::sort(stepped.begin(), stepped.end(), [](const SteppedTable& a, const SteppedTable& b) { return a.bodies < b.bodies; });
 	Real   released = 0;
 	size_t k        = 0;
 	for (size_t j = 0; j < heldSpringEnergy.size(); ++j) {
 		const std::pair<int, int> last { heldPairs[2 * j], heldPairs[2 * j + 1] };
-		while (k < held.size() && held[k].first < last)
+		while (k < stepped.size() && stepped[k].bodies < last)
 			++k;
-		if (k == held.size() || held[k].first != last) released += heldSpringEnergy[j];
+		const bool kept = k < stepped.size() && stepped[k].bodies == last && !stepped[k].fresh;
+		if (!kept) released += heldSpringEnergy[j];
 	}
 	heldPairs.clear();
 	heldSpringEnergy.clear();
-	for (const auto& [ids, e] : held) {
-		heldPairs.push_back(ids.first);
-		heldPairs.push_back(ids.second);
-		heldSpringEnergy.push_back(e);
+	for (const SteppedTable& t : stepped) {
+		if (!(t.springs > 0)) continue;
+		heldPairs.push_back(t.bodies.first);
+		heldPairs.push_back(t.bodies.second);
+		heldSpringEnergy.push_back(t.springs);
 	}
 	return released;
 }
@@ -219,7 +224,7 @@ void FDemMeshContact::action()
 	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
-	std::vector<std::pair<std::pair<int, int>, Real>> held; // this step's body pairs whose tables hold springs
+	std::vector<SteppedTable> stepped; // this step's body pairs
 	for (const auto& I : *scene->interactions) {
 		const shared_ptr<Body>& b1 = Body::byId(I->getId1(), scene);
 		const shared_ptr<Body>& b2 = Body::byId(I->getId2(), scene);
@@ -233,7 +238,8 @@ void FDemMeshContact::action()
 		if (!matCon || !matTar)
 			throw std::invalid_argument("FDemMeshContact: mesh bodies #" + std::to_string(b1->id) + " and #" + std::to_string(b2->id)
 			                            + " need FDemMat materials");
-		if (!I->phys) I->phys = shared_ptr<IPhys>(new FDemMeshPair);
+		const bool fresh = !I->phys; // a new interaction (perhaps of bodies whose old one the collider just erased)
+		if (fresh) I->phys = shared_ptr<IPhys>(new FDemMeshPair);
 		auto pair = dynamic_cast<FDemMeshPair*>(I->phys.get());
 		if (!pair) continue; // another engine's interaction
 		for (FDemMesh* m : { &con, &tar })
@@ -243,9 +249,9 @@ void FDemMeshContact::action()
 		slipWork += t.slipWork;
 		contacts += t.contacts;
 		containedPairs += t.contained;
-		if (t.springs > 0) held.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs });
+		stepped.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs, fresh });
 	}
-	const Real erased = releaseErasedTables(held); // held is empty without trackEnergy: nothing stale is kept
+	const Real erased = releaseErasedTables(stepped); // no spring energy without trackEnergy: nothing stale is kept
 	if (scene->trackEnergy) slipWork += erased;
 	// Inside each group or fracturable mesh: its pieces, or those its broken joints have made.
 	for (Body* b : meshBodies) {

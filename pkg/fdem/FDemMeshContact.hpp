@@ -39,7 +39,12 @@ public:
 	void postLoad(FDemMeshContact&) { cachedBodies.forget(); }
 
 private:
-	Real               releaseErasedTables(std::vector<std::pair<std::pair<int, int>, Real>>& held);
+	struct SteppedTable {
+		std::pair<int, int> bodies; // ids, lower first
+		Real                springs; // the energy its shear springs hold after the step
+		bool                fresh;   // its interaction is new this step
+	};
+	Real               releaseErasedTables(std::vector<SteppedTable>& stepped);
 	int                contactEnergyIndex = -1, frictionWorkIndex = -1;
 	FDemBodySlots      cachedBodies;
 	std::vector<Body*> meshBodies; // the scene's FDemMesh bodies (none: the engine has nothing to do)

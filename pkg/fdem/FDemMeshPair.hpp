@@ -24,6 +24,7 @@ public:
 		((vector<int>, elements1, , Attr::readonly, "Element of body 1 (the contactor) of each pair in contact."))
 		((vector<int>, elements2, , Attr::readonly, "Element of body 2 of each pair in contact."))
 		((vector<Real>, shear, , Attr::readonly, "The friction history of each pair: the energy-conserving law's tangential force Fs on its contactor, along the pair's tangent [N/m]; Munjiza's six edge slides [m] (contactor edges in the target's potential, then the target's)."))
+		((Real, friction, -1, , "The Coulomb coefficient of this pair of bodies; < 0 (default): the smaller of the two materials' (FDemContactParameters), as every pair of node-body triangles takes it."))
 		((Vector2r, forceOn2, Vector2r::Zero(), Attr::readonly, "Total contact force of body 1 on body 2 at the last step [N/m]."))
 		((long, candidatePairs, 0, Attr::readonly, "Element pairs in the current Verlet list."))
 		((long, listBuilds, 0, Attr::readonly, "How many times the Verlet list was built.")),

@@ -119,12 +119,7 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
     pieces = [Mesh(m.nodes, m.triangles) for m in meshes]
     if not pieces:
         raise ValueError("meshes: a group needs at least one piece")
-    for k, m in enumerate(pieces):
-        try:
-            m.check_conforming()
-            m.check_connected()
-        except ValueError as err:
-            raise ValueError(f"piece {k}: {err}") from None
+    _check_pieces(pieces)
     v = np.zeros((len(pieces), 2)) if velocities is None else np.asarray(velocities, dtype=np.float64)
     if v.shape == (2,):
         v = np.tile(v, (len(pieces), 1))
@@ -148,3 +143,35 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
     lumped = lumped_masses(nodes, triangles, material.density * areas)
     return arrays.build(_next_body_index(), nodes, triangles, lumped, material, node_velocity, fixed, fracture,
                         mesh_triangles, pieces=element_piece)
+
+
+def _check_pieces(pieces):
+    """ValueError naming the first piece that is not conforming or not one region (as
+    :func:`fdem.add_body` checks a body). All pieces are checked at once, laid apart on a grid so that
+    none can meet another, with the smallest piece's tolerance; only where that finds something are
+    they checked one by one, each with its own (the message then names the piece and its nodes)."""
+    from ._conformity import default_tolerance
+    counts = np.array([len(m.nodes) for m in pieces])
+    lo = np.array([m.nodes.min(axis=0) for m in pieces])
+    extent = np.array([np.ptp(m.nodes, axis=0) for m in pieces])
+    side = int(np.ceil(np.sqrt(len(pieces))))
+    cell = 2 * extent.max() + 1e-300
+    slot = cell * np.stack([np.arange(len(pieces)) % side, np.arange(len(pieces)) // side], axis=1)
+    nodes = np.vstack([m.nodes for m in pieces]) + np.repeat(slot - lo, counts, axis=0)
+    offsets = np.cumsum(counts) - counts
+    triangles = np.vstack([m.triangles + o for m, o in zip(pieces, offsets)])
+    laid = Mesh(nodes, triangles)
+    regions = laid.regions()
+    first = np.cumsum([len(m.triangles) for m in pieces]) - [len(m.triangles) for m in pieces]
+    try:
+        laid.check_conforming(tolerance=min(default_tolerance(m.nodes) for m in pieces))
+        if int(regions.max()) + 1 == len(pieces) and (regions == np.repeat(regions[first], [len(m.triangles) for m in pieces])).all():
+            return
+    except ValueError:
+        pass
+    for k, m in enumerate(pieces):
+        try:
+            m.check_conforming()
+            m.check_connected()
+        except ValueError as err:
+            raise ValueError(f"piece {k}: {err}") from None

@@ -285,7 +285,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         if _elements():
             raise ValueError("the scene holds bodies of both cores, which do not touch each other: build every body "
                              "with one core (fdem.add_body(..., core=...))")
-    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_FDemMesh_Aabb(), Bo1_Sphere_Aabb()],
+    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_FDemMesh_Aabb(margin=verlet_dist), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
     if contact == "energy" and potential == "depth":
