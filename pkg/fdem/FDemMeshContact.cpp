@@ -66,6 +66,7 @@ namespace {
 		bool munjiza;     // else the energy-conserving contact
 		bool variational; // energy-conserving: the normal force's distribution
 		bool track;       // Munjiza: evaluate its potential (three clips) for the ledger
+		bool record;      // keep each pair's forces and overlap in the table (recordPairs)
 		Real dt;
 		int  historyLength() const { return munjiza ? 6 : 1; } // per pair: the six edge slides, or Fs
 	};
@@ -81,10 +82,34 @@ namespace {
 		return fdem::munjizaSpringEnergy<Real>(h, c.shearPenalty);
 	}
 
+	// The record of a pair in contact (recordPairs): its forces on body 2's element, as the node-body
+	// core's contact physics holds them, and the energy-conserving law's overlap.
+	void recordForces(FDemMeshPair& p, const Vector2r& normalOn2, const Vector2r& shearOn2)
+	{
+		p.normalForces.insert(p.normalForces.end(), { normalOn2.x(), normalOn2.y() });
+		p.shearForces.insert(p.shearForces.end(), { shearOn2.x(), shearOn2.y() });
+	}
+
+	void recordOverlap(FDemMeshPair& p, const fdem::OverlapRecord<Real>& o, bool sliding)
+	{
+		p.areas.push_back(o.area);
+		p.gradients.insert(p.gradients.end(), { o.grad.x(), o.grad.y() });
+		p.contactPoints.insert(p.contactPoints.end(), { o.point.x(), o.point.y() });
+		p.sliding.push_back(sliding);
+	}
+
+	void clearRecords(FDemMeshPair& p)
+	{
+		for (auto* v : { &p.normalForces, &p.shearForces, &p.areas, &p.gradients, &p.contactPoints })
+			v->clear();
+		p.sliding.clear();
+	}
+
 	// One candidate pair (a of A the contactor, b of B): whether it is in contact; if so its forces
-	// are added and its new history appended to `history` (prev: the last step's, null if new).
+	// are added and its new history appended to `history` (prev: the last step's, null if new), and
+	// its record to `records` (null: not asked for).
 	bool stepElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const FDemContactParameters& c, const PairLaw& law, const Real* prev,
-	                     std::vector<Real>& history, PairTotals& t, Vector2r& onB)
+	                     std::vector<Real>& history, PairTotals& t, Vector2r& onB, FDemMeshPair* records)
 	{
 		const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
 		const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(B.pos, B.triangles, b);
@@ -105,6 +130,7 @@ namespace {
 			tar = f.tar;
 			if (law.track) t.energy += fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty) + f.springEnergy;
 			t.slipWork += f.slipWork;
+			if (records) recordForces(*records, -f.Fn, -f.Ft);
 		} else {
 			if (fdem::separatedForOverlap<Real>(xa, xb)) return false;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
@@ -121,6 +147,10 @@ namespace {
 			tar = f.tar;
 			t.energy += f.potential + f.shearEnergy;
 			t.slipWork += f.slipWork;
+			if (records) {
+				recordForces(*records, -f.Fn * overlap.normal, -f.Fs * overlap.tangent);
+				recordOverlap(*records, overlap, f.sliding);
+			}
 		}
 		for (int i = 0; i < 3; ++i) {
 			A.interactionForce[A.triangles[3 * a + i]] += con[i];
@@ -150,6 +180,8 @@ namespace {
 		pair.elements1.clear();
 		pair.elements2.clear();
 		pair.shear.clear();
+		clearRecords(pair); // also of the steps before recordPairs was turned off
+		FDemMeshPair* records = law.record ? &pair : nullptr;
 		size_t next = 0;
 
 		const FDemContactParameters c(matA, matB);
@@ -164,7 +196,7 @@ namespace {
 			const bool  kept = next < last1.size() && last1[next] == a && last2[next] == b;
 			const Real* prev = kept ? &lastHistory[stride * next] : nullptr;
 			if (kept) ++next;
-			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB)) {
+			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB, records)) {
 				if (kept) release(next - 1);
 				continue;
 			}
@@ -216,7 +248,7 @@ void FDemMeshContact::action()
 	if (law != "energy" && law != "munjiza")
 		throw std::invalid_argument("FDemMeshContact.law = '" + law + "' is not 'energy' or 'munjiza'");
 	const Real    margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
-	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, scene->dt };
+	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, recordPairs, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	std::vector<std::pair<std::pair<int, int>, Real>> held; // this step's body pairs whose tables hold springs

@@ -28,6 +28,7 @@ public:
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
+		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (what the node-body core's interactions hold; off: nothing is kept, at no cost)."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
 		((long, contactPairs, 0, Attr::readonly, "Element pairs in contact at the last step."))
 		((vector<int>, heldPairs, , Attr::readonly, "The body pairs (id1, id2, 2 per pair) whose contact tables held shear springs at the last step (with Omega.trackEnergy)."))

@@ -22,7 +22,8 @@ The verbs (``help(fdem.NAME)`` for each):
 - running: ``engines`` (the engine list), ``engine`` (one of it by name), ``run`` (steps, with
   callbacks and the checks of a scene that would run silently wrong), ``stable_dt``,
   ``time_steps``, ``capped_dt`` (the time-step bounds), ``energy`` (the ledger: total + dissipated
-  - boundary_work is conserved);
+  - boundary_work is conserved), ``contained_pairs`` (pair-steps without a force direction),
+  ``record_pairs`` (the per-pair records of bodies held as arrays, ``contact_pairs``);
 - submodules: ``fdem.mesh`` (meshes; needs no YADE), ``fdem.output`` (ParaView files),
   ``fdem.plot``, ``fdem.fracture``, ``fdem.fracture_network``, ``fdem.polyhedra`` (YADE's stock
   polyhedra, the baseline), ``fdem.models``, ``fdem.cases`` (the paper's scenes), ``fdem.mpi``,
@@ -36,7 +37,8 @@ from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
 _SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
 _GROUP_NAMES = {"add_bodies", "add_group"}
-_SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run"}
+_SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run", "record_pairs",
+                     "contained_pairs"}
 _FRACTURE_NAMES = {"joints"}
 _PREFLIGHT_NAMES = {"allow_initial_overlap"}
 

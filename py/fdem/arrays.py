@@ -4,8 +4,10 @@
 ``fdem.add_body(mesh, material, core='arrays')`` builds one and returns an :class:`ArrayBody`, whose
 methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velocities``, ``mass``,
 ``centroid``, ``momentum``, ``fix``, ``set_velocity``, ``nodes_where``, ...) plus numpy copies of the
-arrays (``masses``, ``forces``, ``stresses``, ``jacobians``). Node ids are the mesh's node indices
-(0 .. N-1), not YADE body ids.
+arrays (``masses``, ``forces``, ``stresses``, ``jacobians``) and, per element pair in contact with
+another body, ``contact_pairs`` (the records of :attr:`FDemMeshContact.recordPairs`, which
+:func:`fdem.record_pairs` turns on). Node ids are the mesh's node indices (0 .. N-1), not YADE body
+ids.
 
 A fracturable body (``fracture=fdem.joints(...)``) gives every element its own three nodes and holds
 a cohesive joint on every interior edge of the mesh in the same :class:`FDemMesh` (``joints``,
@@ -22,7 +24,7 @@ from yade.wrapper import Body, FDemMesh, FDemMeshPair
 
 from . import _preflight
 
-from .body import LumpedNodes
+from .body import LumpedNodes, pair_table
 from .scene import ELEMENT_MASK, _finite_number
 
 PRESCRIBED_X, PRESCRIBED_Y = 1, 2
@@ -156,6 +158,32 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
             on2 = np.array([I.phys.forceOn2[0], I.phys.forceOn2[1]])  # on the pair's higher body id
             f += on2 if self.body_id == max(I.id1, I.id2) else -on2
         return f
+
+    def contact_pairs(self, other):
+        """The element pairs of this body and ``other`` (an :class:`ArrayBody`) in contact at the
+        last step, one row each, from their :class:`FDemMeshPair` table: a dict of numpy arrays as
+        :func:`fdem.body.pair_table` describes, the values the node-body core's interactions hold.
+        Needs the records of :attr:`FDemMeshContact.recordPairs` (:func:`fdem.record_pairs`):
+        RuntimeError without them."""
+        from .simulation import engine
+        if other.body_id == self.body_id:
+            raise ValueError(f"{self!r}.contact_pairs: other is this body (the pairs inside one body are in its FDemMesh.selfContact)")
+        contact = engine("mesh_contact")
+        if not contact.recordPairs:
+            raise RuntimeError(f"{self!r}.contact_pairs: FDemMeshContact.recordPairs is off, so no pair is recorded: "
+                               "call fdem.record_pairs() before running")
+        I = O.interactions[self.body_id, other.body_id] if O.interactions.has(self.body_id, other.body_id) else None
+        table = I.phys if I is not None and isinstance(I.phys, FDemMeshPair) else FDemMeshPair()
+        e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
+        if len(table.normalForces) != 2 * len(e1):  # stepped before recordPairs was set
+            raise RuntimeError(f"{self!r}.contact_pairs: the table of the last step holds {len(e1)} pairs but "
+                               f"{len(table.normalForces) // 2} records: run a step with recordPairs on first")
+        is2 = self.body_id > other.body_id  # body 2 of the table: the higher id
+        overlap = {}
+        if contact.law == "energy":
+            overlap = dict(area=table.areas, gradient=table.gradients, point=table.contactPoints, sliding=table.sliding)
+        return pair_table(e2 if is2 else e1, e1 if is2 else e2, table.normalForces, table.shearForces,
+                          np.full(len(e1), is2), **overlap)
 
     @property
     def joint_count(self):

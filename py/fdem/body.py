@@ -65,5 +65,23 @@ class LumpedNodes:
         return float(0.5 * self.masses() @ (self.velocities() ** 2).sum(axis=1))
 
 
+def pair_table(mine, theirs, normal_on2, shear_on2, self_is_2, area=None, gradient=None, point=None, sliding=None):
+    """The per-pair records of ``contact_pairs`` (either core's handle), one row per element pair
+    in contact, from values in the pair's own frame: forces on its body 2 (YADE's convention) and
+    the overlap's gradient with respect to its body 1 (the contactor); ``self_is_2`` (bool per
+    pair) says which side this body is on. Keys: 'elements', 'other_elements' (int), 'normal_force',
+    'shear_force' (P x 2, of the other body on this one) and, where the law computes them (the
+    energy-conserving one), 'area' (P,), 'gradient' (P x 2, of S with respect to a translation of
+    this body's element), 'point' (P x 2) and 'sliding' (P, bool)."""
+    sign = np.where(np.asarray(self_is_2, dtype=bool), 1.0, -1.0)[:, None]
+    out = {"elements": np.asarray(mine, dtype=np.int64), "other_elements": np.asarray(theirs, dtype=np.int64),
+           "normal_force": sign * np.asarray(normal_on2, dtype=float).reshape(-1, 2),
+           "shear_force": sign * np.asarray(shear_on2, dtype=float).reshape(-1, 2)}
+    if area is not None:
+        out.update(area=np.asarray(area, dtype=float), gradient=-sign * np.asarray(gradient, dtype=float).reshape(-1, 2),
+                   point=np.asarray(point, dtype=float).reshape(-1, 2), sliding=np.asarray(sliding, dtype=bool))
+    return out
+
+
 #: The names of the protocol, for checks.
 PROTOCOL = ("fixed", "mass", "centroid", "velocity", "momentum", "kinetic_energy", "contact_force", "resultant_force")

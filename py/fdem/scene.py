@@ -7,7 +7,7 @@ from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle
 from yade.minieigenHP import Vector2, Vector3
 
 from . import _preflight
-from .body import LumpedNodes
+from .body import LumpedNodes, pair_table
 from .mesh import Mesh
 
 # groupMask scheme. The collider pairs two bodies with a common bit, except equal masks holding a
@@ -256,6 +256,13 @@ def _require_one_core_in_contact(core):
                          "do not have yet (only the per-pair contacts)")
 
 
+def _munjiza_contact():
+    """Whether O.engines holds Munjiza's contact law (whose interactions have no overlap record)."""
+    from yade.wrapper import InteractionLoop, Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza
+    return any(isinstance(f, Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)
+               for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors)
+
+
 class DiscreteBody(LumpedNodes):  # follows fdem.body.Body
     """Handle on one deformable body of the scene: its node and triangle body ids (lists of plain
     ints, which YADE's containers take: ``O.bodies[body.node_ids[0]]``) and diagnostics.
@@ -337,6 +344,26 @@ class DiscreteBody(LumpedNodes):  # follows fdem.body.Body
             g = I.phys.normalForce + I.phys.shearForce
             f += sign * np.array([g[0], g[1]])
         return f
+
+    def contact_pairs(self, other):
+        """The element pairs of this body and ``other`` (a :class:`DiscreteBody`) in contact at the
+        last step, one row each, from their interactions: a dict of numpy arrays as
+        :func:`fdem.body.pair_table` describes (element indices into ``triangles``; forces of
+        ``other`` on this body; with the energy-conserving contact, the overlap's area, gradient,
+        contact point and sliding flag)."""
+        index = {int(t): k for k, t in enumerate(self.triangle_ids)}
+        theirs = {int(t): k for k, t in enumerate(other.triangle_ids)}
+        rows = [(I, sign > 0) for I, sign in self.contacts_with(other)]
+        mine = [index[I.id2 if is2 else I.id1] for I, is2 in rows]
+        partner = [theirs[I.id1 if is2 else I.id2] for I, is2 in rows]
+        normal = [tuple(I.phys.normalForce)[:2] for I, _ in rows]
+        shear = [tuple(I.phys.shearForce)[:2] for I, _ in rows]
+        overlap = {}
+        if not _munjiza_contact():  # the energy-conserving contact's geometry and sliding flag
+            overlap = dict(area=[I.geom.area for I, _ in rows], gradient=[tuple(I.geom.gradient)[:2] for I, _ in rows],
+                           point=[tuple(I.geom.contactPoint)[:2] for I, _ in rows],
+                           sliding=[bool(I.phys.sliding) for I, _ in rows])
+        return pair_table(mine, partner, normal, shear, [is2 for _, is2 in rows], **overlap)
 
     @property
     def joint_count(self):

@@ -381,6 +381,24 @@ def engine(name):
     raise RuntimeError(f"no engine labelled {label!r} ({name}) in O.engines: use O.engines = fdem.engines(...)")
 
 
+def record_pairs(on=True):
+    """Whether the contact of the bodies held as arrays keeps, per element pair in contact, the last
+    step's forces and overlap (:attr:`FDemMeshContact.recordPairs`, off by default: no cost), which
+    ``ArrayBody.contact_pairs`` reads; node bodies' interactions always hold them, so a scene
+    without :class:`FDemMeshContact` is left as it is."""
+    for e in O.engines:
+        if isinstance(e, FDemMeshContact):
+            e.recordPairs = bool(on)
+
+
+def contained_pairs():
+    """Pair-steps so far in which one triangle lay wholly inside one of another body (no force
+    direction, so no force): the sum of the ``containedPairs`` of O.engines' contact laws, either
+    core's."""
+    parts = [f for e in O.engines for f in (e.lawDispatcher.functors if isinstance(e, InteractionLoop) else [e])]
+    return int(sum(getattr(f, "containedPairs", 0) for f in parts))
+
+
 def _mesh_step():
     """The FDemMeshStep of O.engines; a stand-in holding zeros if there is none and no body is held as
     arrays (an engine list made before the array core); RuntimeError if such bodies would not move."""

@@ -27,7 +27,7 @@ import dataclasses
 
 from .. import models
 
-__all__ = ["Scene", "check_model", "check_core"]
+__all__ = ["Scene", "check_model", "check_core", "core_for"]
 
 
 @dataclasses.dataclass
@@ -63,3 +63,12 @@ def check_core(model, core):
     if core == "arrays" and model is not None and model not in models.ARRAY_MODELS:
         raise ValueError(f"core = 'arrays': model = {model!r} is not one the array core has {models.ARRAY_MODELS}")
     return core
+
+
+def core_for(model, core):
+    """``core`` where the array core has ``model``, else 'bodies' (the body-level and depth
+    potentials): how a script asked to run on ``core`` holds the bodies of each model it compares."""
+    from ..scene import CORES
+    if core not in CORES:
+        raise ValueError(f"core = {core!r} must be one of {CORES}")
+    return core if model in models.ARRAY_MODELS else "bodies"
