@@ -14,9 +14,10 @@ Measured quantities:
   touching the incline, zero overlap; it settles into the incline by ~2.5e-11 m, with a penalty
   penetration of ~1e-12 m, negligible against s).
 - v(t): mass-weighted mean node velocity along the incline (the integrator's half-step values).
-- F_n, F_s: the total force of Block-2 on Block-1, the vector sum over all real interactions between
-  the triangles of the two bodies (normalForce + shearForce is the force on body 2 of a pair),
-  projected on the incline's outward normal and on its up-slope tangent.
+- F_n, F_s: the total force of Block-2 on Block-1, the vector sum of the normal and shear forces of
+  every element pair in contact (block1.contact_pairs(block2): the interactions of node bodies, the
+  FDemMeshPair records of bodies held as arrays), projected on the incline's outward normal and on
+  its up-slope tangent.
 - Errors: `*_rel_error` at the final time, |x(T) - x_a(T)| / x_a(T); `*_rel_error_max` the largest
   |x(t) - x_a(t)| / x_a(t) over the samples after the settling interval T_SETTLE; forces the mean
   over the window t >= T_SETTLE against the analytical value, and the fluctuation (standard
@@ -43,7 +44,7 @@ Deviations from the paper (stated in metrics.json too):
 - --quick: 0.012 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
   same element size at the contact. The full mode simulates the paper's 0.18 s (3e6 steps per case).
 
-Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR] [--core arrays]
 """
 import math
 
@@ -59,11 +60,12 @@ T_SETTLE = 1e-3                     # settling interval left out of the error wi
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 
 
-def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper"):
+def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper", core="bodies"):
     """One friction case; returns the time series (t, s, v, fn, fs, pairs, sliding, energies) and
     the run's sizes and timings."""
     from yade import O
-    scene = incline.build(model, mu=mu, height=height)
+    scene = incline.build(model, mu=mu, height=height, core=core)
+    fdem.record_pairs()
     if scene.capped:
         raise RuntimeError(f"the paper's dt = {DT} s is above a stability bound: {scene.info}")
     block1, block2 = scene["block"], scene["incline"]
@@ -74,24 +76,17 @@ def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/pa
     series = {k: [] for k in keys}
 
     def sample():
-        force = np.zeros(2)  # force of Block-2 on Block-1
-        pairs = sliding = 0
-        overlap = 0.0
-        for i, sign in block1.contacts_with(block2):
-            f = i.phys.normalForce + i.phys.shearForce
-            force += sign * np.array([f[0], f[1]])
-            pairs += 1
-            sliding += bool(i.phys.sliding)
-            overlap += i.geom.area
+        p = block1.contact_pairs(block2)
+        force = (p["normal_force"] + p["shear_force"]).sum(axis=0)  # force of Block-2 on Block-1
         e = fdem.energy()
         series["t"].append(O.time)
         series["s"].append(float((block1.centroid() - x0) @ TANGENT))
         series["v"].append(float(block1.velocity() @ TANGENT))
         series["fn"].append(float(force @ NORMAL))
         series["fs"].append(float(-force @ TANGENT))
-        series["pairs"].append(pairs)
-        series["sliding"].append(sliding)
-        series["overlap"].append(overlap)
+        series["pairs"].append(len(p["elements"]))
+        series["sliding"].append(int(p["sliding"].sum()))
+        series["overlap"].append(float(p["area"].sum()))
         series["settlement"].append(float(-(block1.centroid() - x0) @ NORMAL))
         for k in keys[9:]:
             series[k].append(e[k])
@@ -104,10 +99,10 @@ def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/pa
     wall = clock.wall
     out = {k: np.array(v) for k, v in series.items()}
     out.update(mu=mu, mass=block1.mass(), steps=steps, wall=wall, step_cost=wall / steps,
-               triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
-               triangles_block1=len(block1.triangle_ids), triangles_block2=len(block2.triangle_ids),
+               triangles=len(block1.triangles) + len(block2.triangles),
+               triangles_block1=len(block1.triangles), triangles_block2=len(block2.triangles),
                incline_length=height / math.sin(PSI), block1_critical_dt=critical,
-               contained_pairs=int(fdem.engine("contact_law").containedPairs))
+               contained_pairs=fdem.contained_pairs())
     return out
 
 
@@ -172,12 +167,15 @@ def analyse(run):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
     duration = DURATION_QUICK if args.quick else incline.DURATION
     height = incline.HEIGHT_QUICK if args.quick else incline.HEIGHT
     cases = sorted(set(KINEMATIC_MU) | set(FORCE_MU))
     with harness.Stopwatch() as clock:
-        runs = {mu: simulate(mu, duration, height=height) for mu in cases}
+        runs = {mu: simulate(mu, duration, height=height, core=args.core) for mu in cases}
     total_wall = clock.wall
     res = {mu: analyse(r) for mu, r in runs.items()}
     r0 = runs[cases[0]]
@@ -234,7 +232,7 @@ def main():
     ]
     harness.report("Frictional sliding on an incline (paper 3.2)", rows)
     harness.write_metrics(args.out, {
-        "quick": bool(args.quick), "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
+        "quick": bool(args.quick), "core": args.core, "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
         "triangles": int(r0["triangles"]), "triangles_block1": int(r0["triangles_block1"]),
         "triangles_block2": int(r0["triangles_block2"]), "triangles_paper": incline.PAPER_TRIANGLES,
         "incline_length": r0["incline_length"], "block2_vertical_leg": height,

@@ -17,11 +17,11 @@ mean of the two bodies' areas, so F = P_n S_ab |grad S_ab| / S_d,ab = 3 MN/m her
 meshes), the overlap-integrated depth potential ("energy-depth", energy/depth: F = P DEPTH (SIDE -
 DEPTH/2), P = P_n/DEPTH_LENGTH, whatever the meshes; doc/depth_potential.md) and Munjiza's ("munjiza").
 
-Measured: the total normal force F_n, the y component of the sum over the real interactions
-between the two bodies of the force on Block-1 (normalForce is the force on body 2 of a pair);
+Measured: the total normal force F_n, the y component of the contact force of Block-2 on Block-1;
 the x component (F_x) is reported too. `fluctuation` = (max - min) / mean of F_n over the whole
-slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the
-interactions, the script also evaluates
+slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the element
+pairs in contact (block1.contact_pairs(block2): the interactions of node bodies, the FDemMeshPair
+records of bodies held as arrays), the script also evaluates
 - for "energy", the notes' flat-intrusion estimate (doc/notes/algorithms.md A3, caution 2):
   F = P_n DEPTH sum_i w_i^2 / S_d,i, w_i the part of target element i's top side under Block-1
   and S_d,i = (25 mm^2 + A_i)/2 (pairs are not additive, so F depends on how Block-1's side cuts
@@ -56,10 +56,13 @@ Findings of the full run (5.4 min on one core; forces in MN/m, EC = energy-conse
 --quick: Case-1 and Case-4, a 12 mm slide from X_START = 22 mm (across the first segment border)
 and the structured meshes over one element length each.
 
+--core arrays: the per-pair energy-conserving and Munjiza runs with both blocks held as arrays; the
+body-level and depth potentials, which the array core lacks, on node bodies.
+
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint): the cases already run are
 not run again.
 
-Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume]
+Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume] [--core arrays]
 """
 import os
 
@@ -67,6 +70,7 @@ import numpy as np
 
 import fdem
 from fdem import checkpoint, harness
+from fdem.cases import core_for
 from fdem.cases import mesh_sensitivity as case
 
 # the runs' names (metrics.json keys) and their models
@@ -76,15 +80,17 @@ PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", 
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 
 
-def simulate(run, key, name, duration, x_start, every=EVERY, **mesh_options):
+def simulate(run, key, name, duration, x_start, every=EVERY, core="bodies", **mesh_options):
     """Slide Block-1 over Block-2 (``mesh_options``: case or structured and offset of
-    case.build) with the model of run ``name``; returns the sampled forces (on Block-1) and
+    case.build) with the model of run ``name``, its bodies held by ``core`` where the array core
+    has the model; returns the sampled forces (on Block-1) and
     diagnostics, recorded as case ``key`` of the checkpoint ``run`` (each case takes seconds: a
     resumed run repeats at most the one it was in)."""
     from yade import O
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = case.build(MODELS[name], x_start=x_start, **mesh_options)
+    scene = case.build(MODELS[name], x_start=x_start, core=core_for(MODELS[name], core), **mesh_options)
+    fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = name.startswith("energy")
     edges = scene.info["block2_top_edges"]
@@ -93,14 +99,11 @@ def simulate(run, key, name, duration, x_start, every=EVERY, **mesh_options):
     series = {k: [] for k in keys}
 
     def sample():
-        gs, s_tot, fs, n = np.zeros(2), 0.0, 0.0, 0
-        for I, sign in block1.contacts_with(block2):
-            fs = max(fs, float(np.hypot(I.phys.shearForce[0], I.phys.shearForce[1])))
-            if energy_model:
-                s_tot += I.geom.area
-                # gradient of S w.r.t. a translation of body 1, so -sign times that of Block-1's
-                gs += -sign * np.array([I.geom.gradient[0], I.geom.gradient[1]])
-            n += 1
+        p = block1.contact_pairs(block2)
+        n = len(p["elements"])
+        fs = float(np.hypot(*p["shear_force"].T).max(initial=0.0))
+        # S and its gradient with respect to a translation of Block-1
+        s_tot, gs = (float(p["area"].sum()), p["gradient"].sum(axis=0)) if energy_model else (0.0, np.zeros(2))
         f = block1.contact_force(block2)   # no friction: the normal force
         x_left = float(block1.positions()[:, 0].min())
         series["t"].append(O.time)
@@ -122,7 +125,7 @@ def simulate(run, key, name, duration, x_start, every=EVERY, **mesh_options):
     out["wall"] = watch.wall
     out["steps"] = steps
     out["triangles2"] = scene.info["block2_triangles"]
-    out["contained"] = int(fdem.engine("contact_law").containedPairs) if energy_model else 0
+    out["contained"] = fdem.contained_pairs()
     if energy_model:  # the body-level force from the interactions' S and grad S, evaluated here
         g = np.hypot(out["gx_total"], out["gy_total"])
         out["body_level"] = case.PN * out["s_total"] * g / case.BODY_AREAS_MEAN
@@ -165,7 +168,10 @@ def summarise(run, name):
 
 
 def main():
-    args = harness.parse_args(checkpoint.add_option(harness.parser(__doc__.splitlines()[0])))
+    p = checkpoint.add_option(harness.parser(__doc__.splitlines()[0]))
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
     run = checkpoint.from_args(args)
     if args.quick:
         cases, duration, x_start = (1, 4), 0.0024, 0.022
@@ -181,7 +187,7 @@ def main():
             entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(case.CASES[c]),
                                                     "block2_triangles": len(case.block2_mesh(c))}
             for name in MODELS:
-                r = simulate(run, f"case{c} {name}", name, duration, x_start, case=c)
+                r = simulate(run, f"case{c} {name}", name, duration, x_start, core=args.core, case=c)
                 runs[(c, name)] = r
                 entry[name] = summarise(r, name)
                 print(f"case {c} {name}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, "
@@ -191,8 +197,8 @@ def main():
                 entry = metrics["structured"][f"h={h * 1e3:g}mm,offset={offset * 1e3:g}mm"] = {"h": h, "offset": offset}
                 for name in MODELS:
                     # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
-                    r = simulate(run, f"h={h} offset={k} {name}", name, structured_duration[h], case.X_START, structured=h,
-                                 offset=offset)
+                    r = simulate(run, f"h={h} offset={k} {name}", name, structured_duration[h], case.X_START,
+                                 core=args.core, structured=h, offset=offset)
                     runs[("structured", h, k, name)] = r
                     entry[name] = summarise(r, name)
     run.close()
@@ -224,7 +230,7 @@ def main():
                          "", f"change {b['mean'] / a['mean'] - 1:+.2e}; fluct {a['fluctuation']:.3f}/{b['fluctuation']:.3f}"))
     rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
     harness.report("Mesh-size sensitivity (paper 3.3)", rows)
-    metrics.update(quick=bool(args.quick), depth=case.DEPTH, body_level_force_analytical=body_force,
+    metrics.update(quick=bool(args.quick), core=args.core, depth=case.DEPTH, body_level_force_analytical=body_force,
                    depth_force_analytical=depth_force, depth_length=case.DEPTH_LENGTH,
                    x_start=x_start, duration=duration, dt=case.DT, velocity=case.V0,
                    wall_s=wall, paper_triangles=case.PAPER_TRIANGLES,

@@ -10,7 +10,10 @@ Block-1 (centroid O). The case (constants, the overlap not given in the paper, t
 is fdem.cases.normal_direction. The same run is made with the plugin's Munjiza contact for the
 figure's second curve.
 
-Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR]
+--core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (their contact
+points from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
+
+Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR] [--core arrays]
 """
 import math
 
@@ -18,14 +21,17 @@ import numpy as np
 
 import fdem
 from fdem import harness
+from fdem.cases import core_for
 from fdem.cases import normal_direction as case
 
 
-def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600):
-    """Slide Block-2 at ``velocity`` for ``duration`` with ``model``; returns the sampled force on
-    Block-1, its direction and the contact points."""
+def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core="bodies"):
+    """Slide Block-2 at ``velocity`` for ``duration`` with ``model`` (its bodies held by ``core`` where
+    the array core has the model); returns the sampled force on Block-1, its direction and the
+    contact points."""
     from yade import O
-    scene = case.build(model, velocity=velocity, duration=duration)
+    scene = case.build(model, velocity=velocity, duration=duration, core=core_for(model, core))
+    fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = model.startswith("energy")
     steps = int(round(duration / O.dt))
@@ -33,11 +39,9 @@ def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600):
     series = {k: [] for k in keys}
 
     def sample():
-        p, n = np.zeros(2), 0
-        for I, _ in block1.contacts_with(block2):
-            if energy_model:
-                p += np.array([I.geom.contactPoint[0], I.geom.contactPoint[1]])
-            n += 1
+        pairs = block1.contact_pairs(block2)
+        n = len(pairs["elements"])
+        p = pairs["point"].sum(axis=0) if energy_model else np.zeros(2)
         f = block1.contact_force(block2)   # no friction: the normal force
         apex = block2.positions()[2]
         series["t"].append(O.time)
@@ -56,17 +60,20 @@ def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600):
     out = {k: np.array(v) for k, v in series.items()}
     out.update(dt=scene.dt, steps=steps, time_steps=scene.info["time_steps"], x_start=scene.info["x_start"],
                apex_x_end=float(block2.positions()[2][0]),
-               triangles=len(block1.triangle_ids) + len(block2.triangle_ids))
+               triangles=len(block1.triangles) + len(block2.triangles))
     return out
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
     # quick: the same slide, ten times faster (frictionless, rigid: the path is all that counts)
     speed = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
-    run = simulate("energy/paper", **speed)
-    munjiza = simulate("munjiza", **speed)
-    depth = simulate("energy/depth", **speed)
+    run = simulate("energy/paper", core=args.core, **speed)
+    munjiza = simulate("munjiza", core=args.core, **speed)
+    depth = simulate("energy/depth", core=args.core, **speed)
     touching = run["pairs"] > 0
     if not touching.any():
         raise RuntimeError("the blocks never touched")
@@ -112,7 +119,7 @@ def main():
         "depth_gamma_max_deviation_deg": dev_d,
         "dt": float(run["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "time_steps": dict(ts), "depth": case.DEPTH, "sub_triangles": visited,
-        "quick": bool(args.quick),
+        "quick": bool(args.quick), "core": args.core,
     })
     plot(run, munjiza, depth, args.out)
 

@@ -8,20 +8,25 @@ diagonal of Block-1's upper triangle enters Block-2 at 45 degrees); both are run
 (constants, the gap and cut not given in the paper, the rigid and deformable drives, their time
 steps and the rigid normal force) is fdem.cases.tangential.
 
-Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR]
+--core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (the per-pair
+forces from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
+
+Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR] [--core arrays]
 """
 import numpy as np
 
 import fdem
 from fdem import harness
+from fdem.cases import core_for
 from fdem.cases import tangential as case
 
 
-def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800):
-    """Drive Block-1 into Block-2 with ``model``; returns the sampled normal and tangential forces
-    on Block-1 and diagnostics."""
+def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800, core="bodies"):
+    """Drive Block-1 into Block-2 with ``model`` (its bodies held by ``core`` where the array core has
+    the model); returns the sampled normal and tangential forces on Block-1 and diagnostics."""
     from yade import O
-    scene = case.build(model, deformable=deformable, velocity=velocity)
+    scene = case.build(model, deformable=deformable, velocity=velocity, core=core_for(model, core))
+    fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = model.startswith("energy")
     steps = int(round(duration / O.dt))
@@ -29,15 +34,12 @@ def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, def
     series = {k: [] for k in keys}
 
     def sample():
-        fn, fs, fs_pair, n, sliding, area = np.zeros(2), np.zeros(2), 0.0, 0, 0, 0.0
-        for I, sign in block1.contacts_with(block2):
-            fn += sign * np.array([I.phys.normalForce[0], I.phys.normalForce[1]])
-            fs += sign * np.array([I.phys.shearForce[0], I.phys.shearForce[1]])
-            fs_pair = max(fs_pair, float(np.linalg.norm(np.array(I.phys.shearForce))))
-            if energy_model:
-                sliding += int(I.phys.sliding)
-                area += I.geom.area
-            n += 1
+        p = block1.contact_pairs(block2)
+        fn, fs = p["normal_force"].sum(axis=0), p["shear_force"].sum(axis=0)
+        fs_pair = float(np.linalg.norm(p["shear_force"], axis=1).max(initial=0.0))
+        sliding = int(p["sliding"].sum()) if energy_model else 0
+        area = float(p["area"].sum()) if energy_model else 0.0
+        n = len(p["elements"])
         series["t"].append(O.time)
         series["y1"].append(float(block1.positions()[:, 1].min()))
         series["fnx"].append(fn[0])
@@ -55,8 +57,8 @@ def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, def
     out = {k: np.array(v) for k, v in series.items()}
     out.update(dt=scene.dt, steps=steps, velocity=velocity, time_steps=scene.info["time_steps"],
                critical_block1=scene.info["critical_block1"],
-               triangles=len(block1.triangle_ids) + len(block2.triangle_ids),
-               contained=fdem.engine("contact_law").containedPairs if energy_model else 0)
+               triangles=len(block1.triangles) + len(block2.triangles),
+               contained=fdem.contained_pairs())
     return out
 
 
@@ -71,9 +73,13 @@ def summarise(run):
 
 
 def main():
-    args = harness.parse_args(__doc__.splitlines()[0])
+    p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    args = harness.parse_args(p)
     # quick: the same approach ten times faster (the rigid drive is pure kinematics)
     kw = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
+    kw["core"] = args.core
     rigid = simulate(**kw)
     soft = simulate(deformable=True, **kw)
     munjiza = simulate("munjiza", **kw)
@@ -122,7 +128,7 @@ def main():
         "depth_normal_force_final_analytical": fn_ref_depth, "depth_normal_force_x_max": d["fnx_max"],
         "dt": float(rigid["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
-        "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick),
+        "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick), "core": args.core,
     })
     plot(rigid, soft, munjiza, depth, args.out)
 
