@@ -56,7 +56,8 @@ namespace {
 		return d;
 	}
 
-	py::dict pointDict(const JointPointResponse<double>& r)
+	// r: the law at opening o of joint (p, h0).
+	py::dict pointDict(const JointPointResponse<double>& r, const Params& p, double h0, double o)
 	{
 		py::dict d;
 		d["sigma"]         = r.sigma;
@@ -72,7 +73,7 @@ namespace {
 		d["shear_secant"]  = r.shearSecant;
 		d["stored_energy"] = r.storedEnergy;
 		d["branch"]        = branchName(r.branch);
-		d["limits"]        = limitsDict(r.limits);
+		d["limits"]        = limitsDict(jointLimits<double>(p, h0, o));
 		return d;
 	}
 
@@ -84,14 +85,14 @@ namespace {
 		return q;
 	}
 
-	py::dict elementDict(const JointElementResponse<double>& r)
+	py::dict elementDict(const JointElementResponse<double>& r, const Params& p, double h0)
 	{
 		QuadNodes f;
 		for (int i = 0; i < 4; ++i)
 			f.row(i) = r.force[i].transpose();
 		py::list points;
-		for (const auto& p : r.points)
-			points.append(pointDict(p));
+		for (int k = 0; k < jointPoints; ++k)
+			points.append(pointDict(r.points[k], p, h0, r.geometry.opening[k]));
 		py::dict d;
 		d["forces"]        = f;
 		d["points"]        = points;
@@ -163,14 +164,14 @@ void bindJoint(py::module_& m)
 	m.def("joint_traction",
 	      [](const Params& p, double h0, double o, double s, const PointState* st) {
 		      requireLength(h0);
-		      return pointDict(jointTraction<double>(p, h0, st ? *st : PointState {}, o, s));
+		      return pointDict(jointTraction<double>(p, h0, st ? *st : PointState {}, o, s), p, h0, o);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("opening"), py::arg("slip"), py::arg("state") = nullptr,
 	      "The law at (o, s) for a point with history `state` (default: virgin), without changing it.");
 	m.def("joint_point_advance",
 	      [](const Params& p, double h0, PointState& st, double o, double s) {
 		      requireLength(h0);
-		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s));
+		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s), p, h0, o);
 		      d["work"]       = st.work;
 		      d["dissipated"] = st.work - d["stored_energy"].cast<double>();
 		      d["friction_work"] = st.frictionWork;
@@ -181,14 +182,14 @@ void bindJoint(py::module_& m)
 	m.def("joint_forces",
 	      [](const Params& p, double h0, const QuadNodes& x, const ElemState* st) {
 		      requireLength(h0);
-		      return elementDict(jointElementForces<double>(p, h0, st ? *st : ElemState {}, toQuad(x)));
+		      return elementDict(jointElementForces<double>(p, h0, st ? *st : ElemState {}, toQuad(x)), p, h0);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("x"), py::arg("state") = nullptr,
 	      "Forces (4x2) and energies of a 4-node joint at nodes x (rows 0..3), reference length h0, without changing the state.");
 	m.def("joint_element_advance",
 	      [](const Params& p, double h0, ElemState& st, const QuadNodes& x) {
 		      requireLength(h0);
-		      return elementDict(jointElementAdvance<double>(p, h0, st, toQuad(x)));
+		      return elementDict(jointElementAdvance<double>(p, h0, st, toQuad(x)), p, h0);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("x"), "One step of a 4-node joint to nodes x; changes `state` (damage, breakage).");
 }

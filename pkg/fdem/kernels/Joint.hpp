@@ -105,52 +105,57 @@ template <class R> Quad2<R> jointNodalForces(const JointGeometry<R>& g, const st
 }
 
 namespace detail {
-	template <class R> JointElementResponse<R> assemble(const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>& pts, const JointElementState<R>& st)
+	// The sums of out (its points' responses set) and its forces at geometry out.geometry.
+	template <class R> void assemble(JointElementResponse<R>& out, R h0, const JointElementState<R>& st)
 	{
-		JointElementResponse<R>      out;
-		const auto                   w = jointWeights<R>(h0);
-		std::array<R, jointPoints>   sigma, tau;
-		out.geometry = g;
-		out.points   = pts;
+		const auto                 w = jointWeights<R>(h0);
+		std::array<R, jointPoints> sigma, tau;
 		for (int k = 0; k < jointPoints; ++k) {
-			sigma[k] = pts[k].sigma;
-			tau[k]   = pts[k].tau;
-			out.storedEnergy += w[k] * pts[k].storedEnergy;
+			const JointPointResponse<R>& q = out.points[k];
+			sigma[k]                       = q.sigma;
+			tau[k]                         = q.tau;
+			out.storedEnergy += w[k] * q.storedEnergy;
 			out.work += w[k] * st.points[k].work;
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
-			out.pointDissipated[k] = st.points[k].work - pts[k].storedEnergy;
+			out.pointDissipated[k] = st.points[k].work - q.storedEnergy;
 		}
-		out.force = jointNodalForces<R>(g, w, sigma, tau);
-		return out;
+		out.force            = jointNodalForces<R>(out.geometry, w, sigma, tau);
+		out.dissipated       = out.work - out.storedEnergy;
+		out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
 	}
 
-	template <class R> JointElementResponse<R> brokenResponse(const JointGeometry<R>& g, R h0, const JointElementState<R>& st)
+	// out (its geometry set) as the response of broken element st: no force, no stored energy.
+	template <class R> void brokenResponse(JointElementResponse<R>& out, R h0, const JointElementState<R>& st)
 	{
-		JointElementResponse<R> out;
-		const auto              w = jointWeights<R>(h0);
-		out.geometry              = g;
+		const auto w = jointWeights<R>(h0);
 		for (int i = 0; i < 4; ++i)
 			out.force[i] = Vec2<R>::Zero();
 		for (int k = 0; k < jointPoints; ++k) {
+			out.points[k] = JointPointResponse<R> {};
 			out.work += w[k] * st.points[k].work;
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work;
 		}
+		out.storedEnergy     = 0;
 		out.dissipated       = out.work;
 		out.ledgerDissipated = st.ledgerWork;
 		out.broken           = true;
-		return out;
 	}
 
-	// The trapezoid of the tractions from the committed state `before` to geometry g (tractions pts;
-	// none: the element broke, no force at g), sum over the points with their weights (J/m).
+	// A point's committed separation and tractions at the start of a step: what the trapezoid needs.
+	template <class R> struct JointPointStart {
+		R opening, slip, normalStress, shearStress;
+	};
+
+	// The trapezoid of the tractions from the step's start to geometry g (tractions pts; none: the
+	// element broke, no force at g), sum over the points with their weights (J/m).
 	template <class R>
-	R trapezoidWork(const JointElementState<R>& before, const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>* pts)
+	R trapezoidWork(const std::array<JointPointStart<R>, jointPoints>& before, const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>* pts)
 	{
 		const auto w = jointWeights<R>(h0);
 		R          W = 0;
 		for (int k = 0; k < jointPoints; ++k) {
-			const JointPointState<R>& b     = before.points[k];
+			const JointPointStart<R>& b     = before[k];
 			const R                   sigma = pts ? (*pts)[k].sigma : R(0), tau = pts ? (*pts)[k].tau : R(0);
 			W += w[k] * ((b.normalStress + sigma) * (g.opening[k] - b.opening) + (b.shearStress + tau) * (g.slip[k] - b.slip)) / 2;
 		}
@@ -161,15 +166,16 @@ namespace detail {
 // Forces and energies of the element at nodes x with history st, changing nothing.
 template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const Quad2<R>& x)
 {
-	const JointGeometry<R> g = jointGeometry<R>(x);
-	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
-	const JointLimits<R>                           base = jointBaseLimits<R>(p, h0); // once for the three points
-	std::array<JointPointResponse<R>, jointPoints> pts;
+	JointElementResponse<R> out;
+	out.geometry = jointGeometry<R>(x);
+	if (st.broken) {
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
+	}
+	const JointLimits<R> base = jointBaseLimits<R>(p, h0); // once for the three points
 	for (int k = 0; k < jointPoints; ++k)
-		pts[k] = jointTractionAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
-	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
-	out.dissipated              = out.work - out.storedEnergy;
-	out.ledgerDissipated        = st.ledgerWork - out.storedEnergy;
+		out.points[k] = jointTractionAt<R>(p, base, st.points[k], out.geometry.opening[k], out.geometry.slip[k]);
+	detail::assemble<R>(out, h0, st);
 	return out;
 }
 
@@ -177,28 +183,40 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 // element breaks if 2 of the 3 points have failed.
 template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
 {
-	const JointGeometry<R> g = jointGeometry<R>(x);
-	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
-	const JointElementState<R>                     before = st;
-	const JointLimits<R>                           base   = jointBaseLimits<R>(p, h0); // once for the three points
-	std::array<JointPointResponse<R>, jointPoints> pts;
-	int                                            failed = 0;
+	JointElementResponse<R> out;
+	out.geometry              = jointGeometry<R>(x);
+	const JointGeometry<R>& g = out.geometry;
+	if (st.broken) {
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
+	}
+	std::array<detail::JointPointStart<R>, jointPoints> before;
+	bool                                                compression = false; // an evaluation of this step may be: the paths are straight
 	for (int k = 0; k < jointPoints; ++k) {
-		pts[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
+		const JointPointState<R>& q = st.points[k];
+		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
+		compression                 = compression || q.opening < 0 || g.opening[k] < 0;
+	}
+	const JointLimits<R> base   = detail::baseLimits<R>(p, h0, compression); // once for the three points
+	int                  failed = 0;
+	for (int k = 0; k < jointPoints; ++k) {
+		out.points[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
 	}
-	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
 	if (failed >= 2) {
-		st.broken   = true;
-		st.released = out.storedEnergy;
 		// The glue applies no force in the step the element breaks: the nodes felt the last step's
 		// tractions and then none, the half trapezoid of the last tractions.
+		R stored = 0;
+		for (int k = 0; k < jointPoints; ++k)
+			stored += jointWeights<R>(h0)[k] * out.points[k].storedEnergy;
+		st.broken   = true;
+		st.released = stored;
 		st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, nullptr);
-		return detail::brokenResponse<R>(g, h0, st);
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
 	}
-	st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, &pts);
-	out.dissipated       = out.work - out.storedEnergy;
-	out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
+	st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, &out.points);
+	detail::assemble<R>(out, h0, st);
 	return out;
 }
 

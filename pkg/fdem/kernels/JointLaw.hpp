@@ -58,6 +58,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -151,36 +152,46 @@ template <class R> struct JointLimits {
 	R tanFrictionAngle;  // tan(phi)
 };
 
+namespace detail {
+	template <class R> R compressionAt(const JointLimits<R>& l, R o) { return o < 0 ? -l.stiffness * o : R(0); }
+}
+
 // The limits at opening o from those of the same joint at any opening: only the compression
 // depends on o. A joint's limits are computed once per step (jointBaseLimits) and moved to each
 // evaluation's opening with this, the same arithmetic as jointLimits.
 template <class R> JointLimits<R> jointLimitsAt(JointLimits<R> l, R o)
 {
-	l.compression = o < 0 ? -l.stiffness * o : R(0);
+	l.compression = detail::compressionAt<R>(l, o);
 	return l;
 }
 
-// The limits of joint (p, h0) at zero opening (no compression).
-template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0)
-{
-	using std::max;
-	JointLimits<R> l;
-	l.stiffness         = p.penalty / h0;
-	l.compression       = 0;
-	l.frictionStiffness = p.frictionPenalty / h0;
-	l.tanFrictionAngle  = std::tan(p.frictionAngle);
-	l.shearStrength     = p.cohesion;
-	l.peakOpening       = 2 * h0 * p.tensileStrength / p.penalty;
-	l.peakSlip         = 2 * h0 * l.shearStrength / p.penalty;
-	if (p.softening == JointSoftening::Codes) {
-		l.softeningOpening = max(3 * p.fractureEnergyI / p.tensileStrength, 2 * l.peakOpening);
-		l.softeningSlip    = max(3 * p.fractureEnergyII / l.shearStrength, 2 * l.peakSlip);
-	} else {
-		l.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
-		l.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * l.shearStrength);
+namespace detail {
+	// jointBaseLimits; friction false leaves tan(phi) unset (NaN), for a step in which no evaluation
+	// can be in compression (the slider's cap, the only use of tan(phi), is then 0).
+	template <class R> JointLimits<R> baseLimits(const JointParams<R>& p, R h0, bool friction)
+	{
+		using std::max;
+		JointLimits<R> l;
+		l.stiffness         = p.penalty / h0;
+		l.compression       = 0;
+		l.frictionStiffness = p.frictionPenalty / h0;
+		l.tanFrictionAngle  = friction ? std::tan(p.frictionAngle) : std::numeric_limits<R>::quiet_NaN();
+		l.shearStrength     = p.cohesion;
+		l.peakOpening       = 2 * h0 * p.tensileStrength / p.penalty;
+		l.peakSlip          = 2 * h0 * l.shearStrength / p.penalty;
+		if (p.softening == JointSoftening::Codes) {
+			l.softeningOpening = max(3 * p.fractureEnergyI / p.tensileStrength, 2 * l.peakOpening);
+			l.softeningSlip    = max(3 * p.fractureEnergyII / l.shearStrength, 2 * l.peakSlip);
+		} else {
+			l.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
+			l.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * l.shearStrength);
+		}
+		return l;
 	}
-	return l;
 }
+
+// The limits of joint (p, h0) at zero opening (no compression).
+template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0) { return detail::baseLimits<R>(p, h0, true); }
 
 template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o) { return jointLimitsAt<R>(jointBaseLimits<R>(p, h0), o); }
 
@@ -208,18 +219,17 @@ template <class R> struct JointPointState {
 };
 
 template <class R> struct JointPointResponse {
-	R              sigma = 0, tau = 0; // tau = cohesiveShear + frictionStress
-	R              cohesiveShear  = 0; // tau_c
-	R              frictionStress = 0; // tau_f
-	R              frictionSlip   = 0; // s_f after this evaluation
-	R              frictionLimit  = 0; // mu(z) |sigma_c|
-	R              damage    = 0; // D of the current (o, s) on the envelope
-	R              maxDamage = 0; // D_max after this evaluation
-	R              z         = 1; // softening factor in effect (of D_max)
-	R              normalSecant = 0, shearSecant = 0; // k_n, k_s after this evaluation
-	R              storedEnergy = 0; // recoverable energy psi per unit length (the slider's included)
-	JointBranch    branch       = JointBranch::Intact;
-	JointLimits<R> limits;
+	R           sigma = 0, tau = 0; // tau = cohesiveShear + frictionStress
+	R           cohesiveShear  = 0; // tau_c
+	R           frictionStress = 0; // tau_f
+	R           frictionSlip   = 0; // s_f after this evaluation
+	R           frictionLimit  = 0; // mu(z) |sigma_c|
+	R           damage    = 0; // D of the current (o, s) on the envelope
+	R           maxDamage = 0; // D_max after this evaluation
+	R           z         = 1; // softening factor in effect (of D_max)
+	R           normalSecant = 0, shearSecant = 0; // k_n, k_s after this evaluation
+	R           storedEnergy = 0; // recoverable energy psi per unit length (the slider's included)
+	JointBranch branch       = JointBranch::Intact;
 };
 
 namespace detail {
@@ -240,27 +250,38 @@ namespace detail {
 		return std::hypot(dI, dII);
 	}
 
-	// The normal traction and the cohesive shear part (tau holds tau_c), with their energy.
-	template <class R> JointPointResponse<R> cohesiveTraction(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& state, R o, R s)
+	// The normal traction and the cohesive shear part (tau holds tau_c), with their energy; `l` the
+	// joint's base limits. full = false (an evaluation whose response only the next one of the same
+	// step reads: a Simpson midpoint, a leg's end) leaves out what that one does not read: the stored
+	// energy, an intact point's secants (read only once damaged; the step's last evaluation sets
+	// them) and a damaged point's z in tension (read only by the slider's cap, 0 there).
+	template <bool full, class R> JointPointResponse<R> cohesiveTraction(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& state, R o, R s)
 	{
 		using std::abs;
 		using std::max;
 		JointPointResponse<R> r;
-		const JointLimits<R>  l = jointLimitsAt<R>(base, o);
-		r.limits                = l;
-		r.damage                = detail::envelopeDamage<R>(l, o, s);
-		const R sigmaComp       = o < 0 ? l.stiffness * o : R(0);
-		const R energyComp      = o < 0 ? l.stiffness * o * o / 2 : R(0);
-		const R oT              = max(o, R(0)), sAbs = abs(s);
-		const R sign            = s < 0 ? R(-1) : R(1);
-		const bool onEnvelope   = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
+		r.damage              = detail::envelopeDamage<R>(l, o, s);
+		const R sigmaComp     = o < 0 ? l.stiffness * o : R(0);
+		const R oT            = max(o, R(0)), sAbs = abs(s);
+		const R sign          = s < 0 ? R(-1) : R(1);
+		const bool onEnvelope = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
 		if (onEnvelope) {
-			r.maxDamage    = r.damage;
-			r.z            = evansMaratheZ<R>(r.damage);
+			r.maxDamage = r.damage;
+			r.z         = evansMaratheZ<R>(r.damage);
+			r.sigma     = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
+			r.tau       = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
+			if (r.damage == 0) { // intact (then state.maxDamage == 0: no cap below)
+				r.branch = JointBranch::Intact;
+				if (full) {
+					r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
+					r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
+					r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
+					        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
+				}
+				return r;
+			}
 			r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
 			r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
-			r.sigma        = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
-			r.tau          = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
 			// A damaged point's secants never grow: a component that shrinks while the other drives the
 			// damage (slip falling back at the shear plateau while the joint opens) unloads along its old
 			// secant instead of keeping the plateau traction, which would return more than it stored.
@@ -274,24 +295,18 @@ namespace detail {
 					r.tau         = r.shearSecant * s;
 				}
 			}
-			if (r.damage == 0) {
-				r.branch       = JointBranch::Intact;
-				r.storedEnergy = energyComp + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
-				        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
-			} else {
-				r.branch       = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
-				r.storedEnergy = energyComp + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
-			}
+			r.branch = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
+			if (full) r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
 			return r;
 		}
 		r.maxDamage    = state.maxDamage;
-		r.z            = evansMaratheZ<R>(state.maxDamage);
+		r.z            = full || (o < 0 && l.frictionStiffness > 0) ? evansMaratheZ<R>(state.maxDamage) : R(1);
 		r.normalSecant = state.normalSecant;
 		r.shearSecant  = state.shearSecant;
 		r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
 		r.tau          = state.shearSecant * s;
-		r.storedEnergy = energyComp + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
-		r.branch       = state.failed ? JointBranch::Failed : JointBranch::Elastic;
+		if (full) r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
+		r.branch = state.failed ? JointBranch::Failed : JointBranch::Elastic;
 		return r;
 	}
 }
@@ -299,31 +314,40 @@ namespace detail {
 // The friction coefficient of a point whose cohesion is at z: tan(phi) intact, mu at z = 0.
 template <class R> R jointFrictionCoefficient(const JointParams<R>& p, const JointLimits<R>& l, R z) { return p.friction + (l.tanFrictionAngle - p.friction) * z; }
 
+namespace detail {
+	// jointTractionAt, with cohesiveTraction's `full`.
+	template <bool full, class R> JointPointResponse<R> tractionAt(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& state, R o, R s)
+	{
+		using std::abs;
+		JointPointResponse<R> r = detail::cohesiveTraction<full, R>(p, l, state, o, s);
+		r.cohesiveShear         = r.tau;
+		r.frictionSlip          = s;
+		const R k               = l.frictionStiffness;
+		if (!(k > 0)) return r;
+		// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
+		// elastic evaluation keeps it bit for bit (no rounding dissipation). In tension the cap is 0
+		// (skipping the tangent of the coefficient: a few % of the joints' step).
+		const R compression = compressionAt<R>(l, o);
+		if (compression > 0) r.frictionLimit = jointFrictionCoefficient<R>(p, l, r.z) * compression;
+		const R trial = k * (s - state.frictionSlip);
+		if (abs(trial) > r.frictionLimit) {
+			r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
+			r.frictionSlip   = s - r.frictionStress / k;
+		} else {
+			r.frictionStress = trial;
+			r.frictionSlip   = state.frictionSlip;
+		}
+		r.tau += r.frictionStress;
+		if (full) r.storedEnergy += r.frictionStress * r.frictionStress / (2 * k);
+		return r;
+	}
+}
+
 // The law at (o, s) for a point with history `state`, without changing it; `base` the joint's
 // jointBaseLimits.
 template <class R> JointPointResponse<R> jointTractionAt(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& state, R o, R s)
 {
-	using std::abs;
-	JointPointResponse<R> r = detail::cohesiveTraction<R>(p, base, state, o, s);
-	r.cohesiveShear         = r.tau;
-	r.frictionSlip          = s;
-	const R k               = r.limits.frictionStiffness;
-	if (!(k > 0)) return r;
-	// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
-	// elastic evaluation keeps it bit for bit (no rounding dissipation). In tension the cap is 0
-	// (skipping the tangent of the coefficient: a few % of the joints' step).
-	if (r.limits.compression > 0) r.frictionLimit = jointFrictionCoefficient<R>(p, r.limits, r.z) * r.limits.compression;
-	const R trial   = k * (s - state.frictionSlip);
-	if (abs(trial) > r.frictionLimit) {
-		r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
-		r.frictionSlip   = s - r.frictionStress / k;
-	} else {
-		r.frictionStress = trial;
-		r.frictionSlip   = state.frictionSlip;
-	}
-	r.tau += r.frictionStress;
-	r.storedEnergy += r.frictionStress * r.frictionStress / (2 * k);
-	return r;
+	return detail::tractionAt<true, R>(p, base, state, o, s);
 }
 
 template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, R h0, const JointPointState<R>& state, R o, R s)
@@ -349,27 +373,28 @@ namespace detail {
 
 	// The slider's work from the committed state to r, stored energy change plus dissipation
 	// tau_f ds_f (exact for the return mapping: the elastic part is the trapezoid of a linear
-	// spring); adds the dissipation to st.frictionWork. Call before commit.
-	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r)
+	// spring); adds the dissipation to st.frictionWork. k: the slider's stiffness. Call before commit.
+	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r, R k)
 	{
-		const R k = r.limits.frictionStiffness;
 		if (!(k > 0)) return 0;
 		const R dissipated = r.frictionStress * (r.frictionSlip - st.frictionSlip);
 		st.frictionWork += dissipated;
 		return (r.frictionStress * r.frictionStress - st.frictionStress * st.frictionStress) / (2 * k) + dissipated;
 	}
 
-	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1).
-	template <class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, const JointLimits<R>& base, JointPointState<R>& st, R o1, R s1)
+	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1); full: the response
+	// at (o1, s1) complete (the step's last leg), see cohesiveTraction.
+	template <bool full, class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1)
 	{
 		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
 		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
 		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
-		const JointPointResponse<R> mid = jointTractionAt<R>(p, base, st, om, sm);
-		R                           friction = frictionWorkStep<R>(st, mid);
+		const R k  = l.frictionStiffness;
+		const JointPointResponse<R> mid = tractionAt<false, R>(p, l, st, om, sm);
+		R                           friction = frictionWorkStep<R>(st, mid, k);
 		commit<R>(st, mid, om, sm);
-		const JointPointResponse<R> end = jointTractionAt<R>(p, base, st, o1, s1);
-		friction += frictionWorkStep<R>(st, end);
+		const JointPointResponse<R> end = tractionAt<full, R>(p, l, st, o1, s1);
+		friction += frictionWorkStep<R>(st, end, k);
 		commit<R>(st, end, o1, s1);
 		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
 		return end;
@@ -382,7 +407,7 @@ namespace detail {
 // (s_p of the tension side): there the elastic branches change their polynomial, and between these
 // points they are polynomials of degree <= 2 along the leg, which Simpson integrates exactly. So an
 // elastic cycle adds zero work to rounding; on the envelope the error is O(step^5) per leg.
-// Dissipated energy so far: state.work - response.storedEnergy.
+// Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
 template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s)
 {
 	const R              o0 = st.opening, s0 = st.slip;
@@ -398,8 +423,8 @@ template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R
 	crossing(s0, s, -l.peakSlip);
 	std::sort(cut.begin(), cut.begin() + n);
 	for (int i = 0; i < n; ++i)
-		detail::simpsonLeg<R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
-	return detail::simpsonLeg<R>(p, l, st, o, s);
+		detail::simpsonLeg<false, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
+	return detail::simpsonLeg<true, R>(p, l, st, o, s);
 }
 
 template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s)
