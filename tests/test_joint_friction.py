@@ -190,3 +190,35 @@ def test_random_paths_never_decrease_the_dissipation(waypoints, mu, softening, p
             max_d, last_d, last_f = r["max_damage"], r["dissipated"], state.friction_work
         prev = target
     assert last_d >= -1e-12 * scale - 1e-290
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(0.0, 1.5), st.floats(0.0, 1.5), st.sampled_from(["codes", "exact"]),
+       st.lists(st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)), min_size=2, max_size=10), st.integers(1, 30))
+def test_single_evaluation_legs_are_the_simpson_legs(pre_o, pre_s, softening, waypoints, steps):
+    # A leg inside the peaks whose slider the midpoint does not move takes one evaluation (kernels/
+    # JointLaw.hpp, advanceLeg), its work the potential's difference: the same tractions and state as
+    # Simpson's two evaluations, bit for bit, and the same work to rounding. Intact (pre = 0) or damaged
+    # first (pre > 1: past a peak, then inside the peaks on the secants), in tension and compression.
+    p = params(softening)
+    lim = K.joint_limits(p, H)
+    op, sp = lim["peak_opening"], lim["peak_slip"]
+    a, b = K.JointPointState(), K.JointPointState()
+    for st_ in (a, b):
+        r = K.joint_point_advance(p, H, st_, pre_o * op, pre_s * sp, simpson=True)
+    prev = (a.opening, a.slip)
+    scale = max(abs(r["work"]), r["stored_energy"])  # the work's round-off is relative to the largest energy on the path
+    for u, v in waypoints:
+        target = (u * op * (1 if u > 0 else 5), v * sp)
+        for t in np.linspace(0, 1, steps + 1)[1:]:
+            o, s = prev[0] + t * (target[0] - prev[0]), prev[1] + t * (target[1] - prev[1])
+            ra = K.joint_point_advance(p, H, a, o, s)
+            rb = K.joint_point_advance(p, H, b, o, s, simpson=True)
+            for key in ("sigma", "tau", "friction_stress", "friction_slip", "max_damage", "normal_secant", "shear_secant",
+                        "stored_energy", "friction_work", "branch"):
+                assert ra[key] == rb[key], (key, ra[key], rb[key])
+            for name in ("max_damage", "normal_secant", "shear_secant", "opening", "slip", "friction_slip", "friction_stress"):
+                assert getattr(a, name) == getattr(b, name), name
+            scale = max(scale, abs(rb["work"]), rb["stored_energy"], abs(ra["sigma"] * o), abs(ra["tau"] * s))
+            assert abs(ra["work"] - rb["work"]) <= 1e-13 * scale, (ra["work"], rb["work"], scale)
+        prev = target

@@ -169,16 +169,17 @@ void bindJoint(py::module_& m)
 	      py::arg("params"), py::arg("length"), py::arg("opening"), py::arg("slip"), py::arg("state") = nullptr,
 	      "The law at (o, s) for a point with history `state` (default: virgin), without changing it.");
 	m.def("joint_point_advance",
-	      [](const Params& p, double h0, PointState& st, double o, double s) {
+	      [](const Params& p, double h0, PointState& st, double o, double s, bool simpson) {
 		      requireLength(h0);
-		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s), p, h0, o);
+		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s, simpson), p, h0, o);
 		      d["work"]       = st.work;
 		      d["dissipated"] = st.work - d["stored_energy"].cast<double>();
 		      d["friction_work"] = st.frictionWork;
 		      return d;
 	      },
-	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("opening"), py::arg("slip"),
-	      "Advance `state` (changed in place) along the straight path to (o, s); adds the work and reports dissipated = work - stored.");
+	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("opening"), py::arg("slip"), py::arg("simpson") = false,
+	      "Advance `state` (changed in place) along the straight path to (o, s); adds the work and reports dissipated = work - stored. "
+	      "simpson=True: two evaluations on every leg, also where the kernel's single one gives the same law (the reference for it).");
 	m.def("joint_forces",
 	      [](const Params& p, double h0, const QuadNodes& x, const ElemState* st) {
 		      requireLength(h0);

@@ -4,7 +4,7 @@
 // Conventions:
 //   Nodes 0 -> 1 are an edge of triangle A in its counter-clockwise order; nodes 3 and 2 are the
 //   facing nodes of triangle B (3 faces 0, 2 faces 1; B's edge runs 2 -> 3).
-//   e = (x1 + x2 - x0 - x3)/2, e1 = e/|e|, n = zhat x e1 = (-e1_y, e1_x): A lies on the +n side.
+//   e = (x1 + x2 - x0 - x3)/2, e1 = e (1/|e|), n = zhat x e1 = (-e1_y, e1_x): A lies on the +n side.
 //   Separations d_A = x0 - x3, d_B = x1 - x2 and their mean d_m; at each point o = d.n, s = d.e1.
 //   Points 0, 1, 2 = end at pair 0-3, middle, end at pair 1-2, weights h0/6, 2 h0/3, h0/6 with h0
 //   the reference length: tractions and energies are per unit reference length, so the element's
@@ -45,7 +45,7 @@ template <class R> JointGeometry<R> jointGeometry(const Quad2<R>& x)
 	JointGeometry<R> g;
 	const Vec2<R>    e = (x[1] + x[2] - x[0] - x[3]) / 2;
 	g.length          = e.norm();
-	g.tangent         = e / g.length;
+	g.tangent         = e * (1 / g.length); // one division
 	g.normal          = Vec2<R>(-g.tangent.y(), g.tangent.x());
 	g.separation[0]   = x[0] - x[3];
 	g.separation[2]   = x[1] - x[2];
@@ -105,10 +105,10 @@ template <class R> Quad2<R> jointNodalForces(const JointGeometry<R>& g, const st
 }
 
 namespace detail {
-	// The sums of out (its points' responses set) and its forces at geometry out.geometry.
-	template <class R> void assemble(JointElementResponse<R>& out, R h0, const JointElementState<R>& st)
+	// The sums of out (its points' responses set) and its forces at geometry out.geometry; w the
+	// jointWeights.
+	template <class R> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
 	{
-		const auto                 w = jointWeights<R>(h0);
 		std::array<R, jointPoints> sigma, tau;
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointResponse<R>& q = out.points[k];
@@ -150,10 +150,9 @@ namespace detail {
 	// The trapezoid of the tractions from the step's start to geometry g (tractions pts; none: the
 	// element broke, no force at g), sum over the points with their weights (J/m).
 	template <class R>
-	R trapezoidWork(const std::array<JointPointStart<R>, jointPoints>& before, const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>* pts)
+	R trapezoidWork(const std::array<JointPointStart<R>, jointPoints>& before, const JointGeometry<R>& g, const std::array<R, jointPoints>& w, const std::array<JointPointResponse<R>, jointPoints>* pts)
 	{
-		const auto w = jointWeights<R>(h0);
-		R          W = 0;
+		R W = 0;
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointStart<R>& b     = before[k];
 			const R                   sigma = pts ? (*pts)[k].sigma : R(0), tau = pts ? (*pts)[k].tau : R(0);
@@ -175,7 +174,7 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 	const JointLimits<R> base = jointBaseLimits<R>(p, h0); // once for the three points
 	for (int k = 0; k < jointPoints; ++k)
 		out.points[k] = jointTractionAt<R>(p, base, st.points[k], out.geometry.opening[k], out.geometry.slip[k]);
-	detail::assemble<R>(out, h0, st);
+	detail::assemble<R>(out, jointWeights<R>(h0), st);
 	return out;
 }
 
@@ -197,8 +196,9 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
 		compression                 = compression || q.opening < 0 || g.opening[k] < 0;
 	}
-	const JointLimits<R> base   = detail::baseLimits<R>(p, h0, compression); // once for the three points
-	int                  failed = 0;
+	const JointLimits<R>             base   = detail::baseLimits<R>(p, h0, compression); // once for the three points
+	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
+	int                              failed = 0;
 	for (int k = 0; k < jointPoints; ++k) {
 		out.points[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
@@ -208,15 +208,15 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 		// tractions and then none, the half trapezoid of the last tractions.
 		R stored = 0;
 		for (int k = 0; k < jointPoints; ++k)
-			stored += jointWeights<R>(h0)[k] * out.points[k].storedEnergy;
+			stored += w[k] * out.points[k].storedEnergy;
 		st.broken   = true;
 		st.released = stored;
-		st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, nullptr);
+		st.ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
 		detail::brokenResponse<R>(out, h0, st);
 		return out;
 	}
-	st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, &out.points);
-	detail::assemble<R>(out, h0, st);
+	st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
+	detail::assemble<R>(out, w, st);
 	return out;
 }
 

@@ -53,6 +53,11 @@
 // o >= 0 on which o and |s| never decrease never meet that cap: there this is the notes' law.
 // At the onset of damage psi drops from the parabola's energy to its chord's (mode I: from 2/3 to
 // 1/2 of f_t o_p): the area between them, f_t o_p/6, is dissipated then.
+//
+// Arithmetic: the reciprocals 1/o_p, 1/s_p and 1/k_f once per joint and step (JointLimits), each
+// evaluation multiplies by them (the parabola (2 - u) u with u = x/x_p, its integral x u (1 - u/3));
+// the damage components divide, so that D is exactly 1 at o_p + o_t and s_p + s_t. (1 - D)^6 by
+// multiplications. The work of a step: see jointPointAdvanceAt.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <algorithm>
@@ -122,21 +127,31 @@ namespace evansMarathe {
 	constexpr double integral = 0.386307294743942625;
 }
 
+namespace detail {
+	// (1 - D)^(c - 1) for the fit's c = 6, by multiplications (pow costs several times as much).
+	static_assert(evansMarathe::c == 6.0, "evansMaratheU5 multiplies out (1 - D)^5");
+	template <class R> R evansMaratheU5(R u)
+	{
+		const R u2 = u * u;
+		return u2 * u2 * u;
+	}
+}
+
 template <class R> R evansMaratheZ(R D)
 {
 	using namespace evansMarathe;
 	if (!(D < 1)) return 0;
 	if (!(D > 0)) return 1; // the formula's value, exactly: an intact point carries exactly f_t at o_p
 	const R u = 1 - D;
-	return (1 - R(amplitude) * std::exp(R(rate) * D)) * (R(a) * u + R(b) * std::pow(u, R(c)));
+	return (1 - R(amplitude) * std::exp(R(rate) * D)) * (R(a) * u + R(b) * (detail::evansMaratheU5<R>(u) * u));
 }
 
 template <class R> R evansMaratheDz(R D)
 {
 	using namespace evansMarathe;
 	if (!(D < 1) || D < 0) return 0;
-	const R u = 1 - D, ex = std::exp(R(rate) * D);
-	return -R(amplitude) * R(rate) * ex * (R(a) * u + R(b) * std::pow(u, R(c))) + (1 - R(amplitude) * ex) * (-R(a) - R(c) * R(b) * std::pow(u, R(c) - 1));
+	const R u = 1 - D, ex = std::exp(R(rate) * D), u5 = detail::evansMaratheU5<R>(u);
+	return -R(amplitude) * R(rate) * ex * (R(a) * u + R(b) * (u5 * u)) + (1 - R(amplitude) * ex) * (-R(a) - R(c) * R(b) * u5);
 }
 
 // The strengths and lengths of the law at opening o (o sets the compression the friction uses).
@@ -150,6 +165,8 @@ template <class R> struct JointLimits {
 	R compression;      // |sigma_c| = (P_f/h0) max(-o, 0)
 	R frictionStiffness; // k_f = P_s/h0
 	R tanFrictionAngle;  // tan(phi)
+	// Reciprocals, so that an evaluation multiplies: 1/o_p, 1/s_p, 1/k_f (0 if k_f = 0).
+	R invPeakOpening, invPeakSlip, invFrictionStiffness;
 };
 
 namespace detail {
@@ -186,6 +203,9 @@ namespace detail {
 			l.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
 			l.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * l.shearStrength);
 		}
+		l.invPeakOpening       = 1 / l.peakOpening;
+		l.invPeakSlip          = 1 / l.peakSlip;
+		l.invFrictionStiffness = l.frictionStiffness > 0 ? 1 / l.frictionStiffness : R(0);
 		return l;
 	}
 }
@@ -218,36 +238,65 @@ template <class R> struct JointPointState {
 	R frictionSlip = 0, frictionStress = 0, frictionWork = 0;
 };
 
+// No default values: the law sets every field of each evaluation's response (zeroing it first cost
+// 6 % of the joint's step); JointPointResponse<R> {} is all zeros.
 template <class R> struct JointPointResponse {
-	R           sigma = 0, tau = 0; // tau = cohesiveShear + frictionStress
-	R           cohesiveShear  = 0; // tau_c
-	R           frictionStress = 0; // tau_f
-	R           frictionSlip   = 0; // s_f after this evaluation
-	R           frictionLimit  = 0; // mu(z) |sigma_c|
-	R           damage    = 0; // D of the current (o, s) on the envelope
-	R           maxDamage = 0; // D_max after this evaluation
-	R           z         = 1; // softening factor in effect (of D_max)
-	R           normalSecant = 0, shearSecant = 0; // k_n, k_s after this evaluation
-	R           storedEnergy = 0; // recoverable energy psi per unit length (the slider's included)
-	JointBranch branch       = JointBranch::Intact;
+	R           sigma, tau;     // tau = cohesiveShear + frictionStress
+	R           cohesiveShear;  // tau_c
+	R           frictionStress; // tau_f
+	R           frictionSlip;   // s_f after this evaluation
+	R           frictionLimit;  // mu(z) |sigma_c|
+	R           damage;         // D of the current (o, s) on the envelope
+	R           maxDamage;      // D_max after this evaluation
+	R           z;              // softening factor in effect (of D_max)
+	R           normalSecant, shearSecant; // k_n, k_s after this evaluation
+	R           storedEnergy; // recoverable energy psi per unit length (the slider's included)
+	JointBranch branch;
 };
 
 namespace detail {
 	// The pre-peak parabola g(x) = 2 x/x_p - (x/x_p)^2 (x in [0, x_p]), 1 beyond, its secant ratio
-	// g(x)/x (finite at 0: 2/x_p) and its integral G(x) over [0, x] for x <= x_p.
-	template <class R> R parabola(R x, R xp) { return x < xp ? (2 - x / xp) * x / xp : R(1); }
-	template <class R> R parabolaSecant(R x, R xp) { return x < xp ? (2 - x / xp) / xp : 1 / x; }
-	template <class R> R parabolaIntegral(R x, R xp) { return x * x / xp - x * x * x / (3 * xp * xp); }
+	// g(x)/x (finite at 0: 2/x_p) and its integral G(x) = x^2/x_p - x^3/(3 x_p^2) over [0, x] for
+	// x <= x_p; ixp = 1/x_p.
+	constexpr double third = 1.0 / 3;
+	template <class R> R parabola(R x, R xp, R ixp)
+	{
+		const R u = x * ixp;
+		return x < xp ? (2 - u) * u : R(1);
+	}
+	template <class R> R parabolaSecant(R x, R xp, R ixp) { return x < xp ? (2 - x * ixp) * ixp : 1 / x; }
+	template <class R> R parabolaIntegral(R x, R ixp)
+	{
+		const R u = x * ixp;
+		return x * u * (1 - u * R(third));
+	}
 
 	template <class R> R envelopeDamage(const JointLimits<R>& l, R o, R s)
 	{
 		using std::abs;
-		using std::max;
-		const R dI  = max(R(0), (o - l.peakOpening) / l.softeningOpening);
-		const R dII = max(R(0), (abs(s) - l.peakSlip) / l.softeningSlip);
+		// Divided, not multiplied by reciprocals: D is exactly 1 at o_p + o_t and s_p + s_t, where the
+		// point fails; only past a peak (an intact point pays no division).
+		const R dI  = o > l.peakOpening ? (o - l.peakOpening) / l.softeningOpening : R(0);
+		const R dII = abs(s) > l.peakSlip ? (abs(s) - l.peakSlip) / l.softeningSlip : R(0);
 		if (dII == 0) return dI; // hypot's value exactly (an intact point: both 0), without its cost
 		if (dI == 0) return dII;
 		return std::hypot(dI, dII);
+	}
+
+	// The cohesive part's energy (the slider's excluded): intact, the envelope's potential; damaged,
+	// the secants' (k_n, k_s), with the compression penalty's for o < 0.
+	template <class R> R intactEnergy(const JointParams<R>& p, const JointLimits<R>& l, R o, R s)
+	{
+		using std::abs;
+		using std::max;
+		return (o < 0 ? l.stiffness * o * o / 2 : R(0)) + p.tensileStrength * detail::parabolaIntegral<R>(max(o, R(0)), l.invPeakOpening)
+		        + l.shearStrength * detail::parabolaIntegral<R>(abs(s), l.invPeakSlip);
+	}
+	template <class R> R secantEnergy(const JointLimits<R>& l, R kn, R ks, R o, R s)
+	{
+		using std::max;
+		const R oT = max(o, R(0));
+		return (o < 0 ? l.stiffness * o * o / 2 : R(0)) + (kn * oT * oT + ks * s * s) / 2;
 	}
 
 	// The normal traction and the cohesive shear part (tau holds tau_c), with their energy; `l` the
@@ -260,6 +309,7 @@ namespace detail {
 		using std::abs;
 		using std::max;
 		JointPointResponse<R> r;
+		r.storedEnergy        = 0; // full = false: not computed
 		r.damage              = detail::envelopeDamage<R>(l, o, s);
 		const R sigmaComp     = o < 0 ? l.stiffness * o : R(0);
 		const R oT            = max(o, R(0)), sAbs = abs(s);
@@ -268,20 +318,20 @@ namespace detail {
 		if (onEnvelope) {
 			r.maxDamage = r.damage;
 			r.z         = evansMaratheZ<R>(r.damage);
-			r.sigma     = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening);
-			r.tau       = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip);
+			r.sigma     = o < 0 ? sigmaComp : p.tensileStrength * r.z * detail::parabola<R>(o, l.peakOpening, l.invPeakOpening);
+			r.tau       = sign * l.shearStrength * r.z * detail::parabola<R>(sAbs, l.peakSlip, l.invPeakSlip);
 			if (r.damage == 0) { // intact (then state.maxDamage == 0: no cap below)
-				r.branch = JointBranch::Intact;
+				r.branch       = JointBranch::Intact;
+				r.normalSecant = r.shearSecant = 0; // full = false: not computed
 				if (full) {
-					r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
-					r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
-					r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + p.tensileStrength * detail::parabolaIntegral<R>(oT, l.peakOpening)
-					        + l.shearStrength * detail::parabolaIntegral<R>(sAbs, l.peakSlip);
+					r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening, l.invPeakOpening);
+					r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip, l.invPeakSlip);
+					r.storedEnergy = detail::intactEnergy<R>(p, l, o, s);
 				}
 				return r;
 			}
-			r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening);
-			r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip);
+			r.normalSecant = p.tensileStrength * r.z * detail::parabolaSecant<R>(oT, l.peakOpening, l.invPeakOpening);
+			r.shearSecant  = l.shearStrength * r.z * detail::parabolaSecant<R>(sAbs, l.peakSlip, l.invPeakSlip);
 			// A damaged point's secants never grow: a component that shrinks while the other drives the
 			// damage (slip falling back at the shear plateau while the joint opens) unloads along its old
 			// secant instead of keeping the plateau traction, which would return more than it stored.
@@ -296,7 +346,7 @@ namespace detail {
 				}
 			}
 			r.branch = r.damage >= 1 ? JointBranch::Failed : JointBranch::Loading;
-			if (full) r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + (r.normalSecant * oT * oT + r.shearSecant * s * s) / 2;
+			if (full) r.storedEnergy = detail::secantEnergy<R>(l, r.normalSecant, r.shearSecant, o, s);
 			return r;
 		}
 		r.maxDamage    = state.maxDamage;
@@ -305,7 +355,7 @@ namespace detail {
 		r.shearSecant  = state.shearSecant;
 		r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
 		r.tau          = state.shearSecant * s;
-		if (full) r.storedEnergy = (o < 0 ? l.stiffness * o * o / 2 : R(0)) + (state.normalSecant * oT * oT + state.shearSecant * s * s) / 2;
+		if (full) r.storedEnergy = detail::secantEnergy<R>(l, state.normalSecant, state.shearSecant, o, s);
 		r.branch = state.failed ? JointBranch::Failed : JointBranch::Elastic;
 		return r;
 	}
@@ -315,15 +365,16 @@ namespace detail {
 template <class R> R jointFrictionCoefficient(const JointParams<R>& p, const JointLimits<R>& l, R z) { return p.friction + (l.tanFrictionAngle - p.friction) * z; }
 
 namespace detail {
-	// jointTractionAt, with cohesiveTraction's `full`.
-	template <bool full, class R> JointPointResponse<R> tractionAt(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& state, R o, R s)
+	// Adds the slider to r, the cohesive part at (o, s) (cohesiveTraction's, `full` the same).
+	template <bool full, class R> void addSlider(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& state, R o, R s, JointPointResponse<R>& r)
 	{
 		using std::abs;
-		JointPointResponse<R> r = detail::cohesiveTraction<full, R>(p, l, state, o, s);
 		r.cohesiveShear         = r.tau;
 		r.frictionSlip          = s;
+		r.frictionStress        = 0;
+		r.frictionLimit         = 0;
 		const R k               = l.frictionStiffness;
-		if (!(k > 0)) return r;
+		if (!(k > 0)) return;
 		// Return mapping of the slider from its committed slip: s_f moves only when the cap binds, so an
 		// elastic evaluation keeps it bit for bit (no rounding dissipation). In tension the cap is 0
 		// (skipping the tangent of the coefficient: a few % of the joints' step).
@@ -332,13 +383,20 @@ namespace detail {
 		const R trial = k * (s - state.frictionSlip);
 		if (abs(trial) > r.frictionLimit) {
 			r.frictionStress = trial > 0 ? r.frictionLimit : -r.frictionLimit;
-			r.frictionSlip   = s - r.frictionStress / k;
+			r.frictionSlip   = s - r.frictionStress * l.invFrictionStiffness;
 		} else {
 			r.frictionStress = trial;
 			r.frictionSlip   = state.frictionSlip;
 		}
 		r.tau += r.frictionStress;
-		if (full) r.storedEnergy += r.frictionStress * r.frictionStress / (2 * k);
+		if (full) r.storedEnergy += r.frictionStress * r.frictionStress * l.invFrictionStiffness / 2;
+	}
+
+	// jointTractionAt, with cohesiveTraction's `full`.
+	template <bool full, class R> JointPointResponse<R> tractionAt(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& state, R o, R s)
+	{
+		JointPointResponse<R> r = cohesiveTraction<full, R>(p, l, state, o, s);
+		addSlider<full, R>(p, l, state, o, s, r);
 		return r;
 	}
 }
@@ -373,28 +431,62 @@ namespace detail {
 
 	// The slider's work from the committed state to r, stored energy change plus dissipation
 	// tau_f ds_f (exact for the return mapping: the elastic part is the trapezoid of a linear
-	// spring); adds the dissipation to st.frictionWork. k: the slider's stiffness. Call before commit.
-	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r, R k)
+	// spring); adds the dissipation to st.frictionWork. Call before commit.
+	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r, const JointLimits<R>& l)
 	{
-		if (!(k > 0)) return 0;
+		if (!(l.frictionStiffness > 0)) return 0;
 		const R dissipated = r.frictionStress * (r.frictionSlip - st.frictionSlip);
 		st.frictionWork += dissipated;
-		return (r.frictionStress * r.frictionStress - st.frictionStress * st.frictionStress) / (2 * k) + dissipated;
+		return (r.frictionStress * r.frictionStress - st.frictionStress * st.frictionStress) * l.invFrictionStiffness / 2 + dissipated;
 	}
 
-	// One Simpson leg of jointPointAdvance, from the committed (o, s) to (o1, s1); full: the response
-	// at (o1, s1) complete (the step's last leg), see cohesiveTraction.
-	template <bool full, class R> JointPointResponse<R> simpsonLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1)
+	// Whether the law is a potential's gradient on the whole leg from the committed (o, s) to (o1, s1)
+	// with midpoint (om, sm), so that its work there is the potential's difference: both ends inside
+	// the peaks (envelope damage 0, hence at the midpoint too: no damage growth, the intact envelope or
+	// the secants throughout, polynomials of degree <= 2 along a leg), and a slider that the midpoint
+	// does not move where its cap is not 0 (in tension the slider follows s with no traction, whatever
+	// the evaluations).
+	template <class R> bool potentialLeg(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& st, R o1, R s1, R om, R sm)
+	{
+		using std::abs;
+		if (!(st.opening <= l.peakOpening && abs(st.slip) <= l.peakSlip && o1 <= l.peakOpening && abs(s1) <= l.peakSlip)) return false;
+		const R k = l.frictionStiffness, compression = compressionAt<R>(l, om);
+		if (!(k > 0) || !(compression > 0)) return true;
+		const R z = st.maxDamage == 0 && !st.failed ? R(1) : evansMaratheZ<R>(st.maxDamage); // the law's z at the midpoint
+		return !(abs(k * (sm - st.frictionSlip)) > jointFrictionCoefficient<R>(p, l, z) * compression);
+	}
+
+	// The cohesive energy of st's law at (o, s) inside the peaks.
+	template <class R> R insideEnergy(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& st, R o, R s)
+	{
+		return st.maxDamage == 0 && !st.failed ? intactEnergy<R>(p, l, o, s) : secantEnergy<R>(l, st.normalSecant, st.shearSecant, o, s);
+	}
+
+	// One leg of jointPointAdvance, from the committed (o, s) to (o1, s1); full: the response at
+	// (o1, s1) complete (the step's last leg), see cohesiveTraction. simpson: always the two
+	// evaluations (the reference for the potential legs' single one).
+	template <bool full, class R> JointPointResponse<R> advanceLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, bool simpson)
 	{
 		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
 		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
 		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
-		const R k  = l.frictionStiffness;
+		if (!simpson && potentialLeg<R>(p, l, st, o1, s1, om, sm)) {
+			// Simpson is exact there: its midpoint changes nothing the end reads (the slider's cap does
+			// not bind at it), so the end alone gives the same tractions and state, and the work the
+			// same to rounding (the potential's difference; the slider's energy telescopes).
+			JointPointResponse<R> end  = cohesiveTraction<true, R>(p, l, st, o1, s1); // its stored energy: insideEnergy's
+			const R               work = end.storedEnergy - insideEnergy<R>(p, l, st, o0, s0);
+			addSlider<full, R>(p, l, st, o1, s1, end);
+			const R friction = frictionWorkStep<R>(st, end, l);
+			commit<R>(st, end, o1, s1);
+			st.work += work + friction;
+			return end;
+		}
 		const JointPointResponse<R> mid = tractionAt<false, R>(p, l, st, om, sm);
-		R                           friction = frictionWorkStep<R>(st, mid, k);
+		R                           friction = frictionWorkStep<R>(st, mid, l);
 		commit<R>(st, mid, om, sm);
 		const JointPointResponse<R> end = tractionAt<full, R>(p, l, st, o1, s1);
-		friction += frictionWorkStep<R>(st, end, k);
+		friction += frictionWorkStep<R>(st, end, l);
 		commit<R>(st, end, o1, s1);
 		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
 		return end;
@@ -407,8 +499,12 @@ namespace detail {
 // (s_p of the tension side): there the elastic branches change their polynomial, and between these
 // points they are polynomials of degree <= 2 along the leg, which Simpson integrates exactly. So an
 // elastic cycle adds zero work to rounding; on the envelope the error is O(step^5) per leg.
+// A leg on which the law is a potential's gradient (both ends inside the peaks, the slider's cap not
+// binding at the midpoint: potentialLeg) takes one evaluation, at its end, and its work is the
+// potential's difference, what Simpson gives there to rounding (simpson = true: two evaluations on
+// every leg, the reference the tests compare with).
 // Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
-template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s)
+template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s, bool simpson = false)
 {
 	const R              o0 = st.opening, s0 = st.slip;
 	std::array<R, 6>     cut;
@@ -423,13 +519,13 @@ template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R
 	crossing(s0, s, -l.peakSlip);
 	std::sort(cut.begin(), cut.begin() + n);
 	for (int i = 0; i < n; ++i)
-		detail::simpsonLeg<false, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0));
-	return detail::simpsonLeg<true, R>(p, l, st, o, s);
+		detail::advanceLeg<false, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
+	return detail::advanceLeg<true, R>(p, l, st, o, s, simpson);
 }
 
-template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s)
+template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s, bool simpson = false)
 {
-	return jointPointAdvanceAt<R>(p, jointBaseLimits<R>(p, h0), st, o, s);
+	return jointPointAdvanceAt<R>(p, jointBaseLimits<R>(p, h0), st, o, s, simpson);
 }
 
 } // namespace fdem
