@@ -442,16 +442,17 @@ namespace detail {
 
 	// Whether the law is a potential's gradient on the whole leg from the committed (o, s) to (o1, s1)
 	// with midpoint (om, sm), so that its work there is the potential's difference: both ends inside
-	// the peaks (envelope damage 0, hence at the midpoint too: no damage growth, the intact envelope or
-	// the secants throughout, polynomials of degree <= 2 along a leg), and a slider that the midpoint
-	// does not move where its cap is not 0 (in tension the slider follows s with no traction, whatever
-	// the evaluations).
+	// the peaks (envelope damage 0, hence on the whole segment: no damage growth, the intact envelope
+	// or the secants throughout, whose potential is C1 across o = 0 and s = 0), and a slider that
+	// takes the same slip with the midpoint as without: one that the midpoint does not move, or one in
+	// tension at both ends (its cap 0 along the leg: it follows s and carries nothing).
 	template <class R> bool potentialLeg(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& st, R o1, R s1, R om, R sm)
 	{
 		using std::abs;
 		if (!(st.opening <= l.peakOpening && abs(st.slip) <= l.peakSlip && o1 <= l.peakOpening && abs(s1) <= l.peakSlip)) return false;
 		const R k = l.frictionStiffness, compression = compressionAt<R>(l, om);
-		if (!(k > 0) || !(compression > 0)) return true;
+		if (!(k > 0)) return true;
+		if (!(compression > 0)) return !(st.opening < 0) && !(o1 < 0);
 		const R z = st.maxDamage == 0 && !st.failed ? R(1) : evansMaratheZ<R>(st.maxDamage); // the law's z at the midpoint
 		return !(abs(k * (sm - st.frictionSlip)) > jointFrictionCoefficient<R>(p, l, z) * compression);
 	}
@@ -500,7 +501,7 @@ namespace detail {
 // points they are polynomials of degree <= 2 along the leg, which Simpson integrates exactly. So an
 // elastic cycle adds zero work to rounding; on the envelope the error is O(step^5) per leg.
 // A leg on which the law is a potential's gradient (both ends inside the peaks, the slider's cap not
-// binding at the midpoint: potentialLeg) takes one evaluation, at its end, and its work is the
+// binding at the midpoint or 0 on the whole leg: potentialLeg) takes one evaluation, at its end, and its work is the
 // potential's difference, what Simpson gives there to rounding (simpson = true: two evaluations on
 // every leg, the reference the tests compare with).
 // Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
