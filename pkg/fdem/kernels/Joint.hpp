@@ -190,7 +190,7 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 		return out;
 	}
 	std::array<detail::JointPointStart<R>, jointPoints> before;
-	bool                                                compression = false; // an evaluation of this step may be: the paths are straight
+	bool                                                compression = false; // whether an evaluation of this step can be in compression (the paths are straight)
 	for (int k = 0; k < jointPoints; ++k) {
 		const JointPointState<R>& q = st.points[k];
 		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
