@@ -4,7 +4,7 @@
 // Conventions:
 //   Nodes 0 -> 1 are an edge of triangle A in its counter-clockwise order; nodes 3 and 2 are the
 //   facing nodes of triangle B (3 faces 0, 2 faces 1; B's edge runs 2 -> 3).
-//   e = (x1 + x2 - x0 - x3)/2, e1 = e/|e|, n = zhat x e1 = (-e1_y, e1_x): A lies on the +n side.
+//   e = (x1 + x2 - x0 - x3)/2, e1 = e (1/|e|), n = zhat x e1 = (-e1_y, e1_x): A lies on the +n side.
 //   Separations d_A = x0 - x3, d_B = x1 - x2 and their mean d_m; at each point o = d.n, s = d.e1.
 //   Points 0, 1, 2 = end at pair 0-3, middle, end at pair 1-2, weights h0/6, 2 h0/3, h0/6 with h0
 //   the reference length: tractions and energies are per unit reference length, so the element's
@@ -45,7 +45,7 @@ template <class R> JointGeometry<R> jointGeometry(const Quad2<R>& x)
 	JointGeometry<R> g;
 	const Vec2<R>    e = (x[1] + x[2] - x[0] - x[3]) / 2;
 	g.length          = e.norm();
-	g.tangent         = e / g.length;
+	g.tangent         = e * (1 / g.length); // one division
 	g.normal          = Vec2<R>(-g.tangent.y(), g.tangent.x());
 	g.separation[0]   = x[0] - x[3];
 	g.separation[2]   = x[1] - x[2];
@@ -105,52 +105,56 @@ template <class R> Quad2<R> jointNodalForces(const JointGeometry<R>& g, const st
 }
 
 namespace detail {
-	template <class R> JointElementResponse<R> assemble(const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>& pts, const JointElementState<R>& st)
+	// The sums of out (its points' responses set) and its forces at geometry out.geometry; w the
+	// jointWeights.
+	template <class R> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
 	{
-		JointElementResponse<R>      out;
-		const auto                   w = jointWeights<R>(h0);
-		std::array<R, jointPoints>   sigma, tau;
-		out.geometry = g;
-		out.points   = pts;
+		std::array<R, jointPoints> sigma, tau;
 		for (int k = 0; k < jointPoints; ++k) {
-			sigma[k] = pts[k].sigma;
-			tau[k]   = pts[k].tau;
-			out.storedEnergy += w[k] * pts[k].storedEnergy;
+			const JointPointResponse<R>& q = out.points[k];
+			sigma[k]                       = q.sigma;
+			tau[k]                         = q.tau;
+			out.storedEnergy += w[k] * q.storedEnergy;
 			out.work += w[k] * st.points[k].work;
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
-			out.pointDissipated[k] = st.points[k].work - pts[k].storedEnergy;
+			out.pointDissipated[k] = st.points[k].work - q.storedEnergy;
 		}
-		out.force = jointNodalForces<R>(g, w, sigma, tau);
-		return out;
+		out.force            = jointNodalForces<R>(out.geometry, w, sigma, tau);
+		out.dissipated       = out.work - out.storedEnergy;
+		out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
 	}
 
-	template <class R> JointElementResponse<R> brokenResponse(const JointGeometry<R>& g, R h0, const JointElementState<R>& st)
+	// out (its geometry set) as the response of broken element st: no force, no stored energy.
+	template <class R> void brokenResponse(JointElementResponse<R>& out, R h0, const JointElementState<R>& st)
 	{
-		JointElementResponse<R> out;
-		const auto              w = jointWeights<R>(h0);
-		out.geometry              = g;
+		const auto w = jointWeights<R>(h0);
 		for (int i = 0; i < 4; ++i)
 			out.force[i] = Vec2<R>::Zero();
 		for (int k = 0; k < jointPoints; ++k) {
+			out.points[k] = JointPointResponse<R> {};
 			out.work += w[k] * st.points[k].work;
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work;
 		}
+		out.storedEnergy     = 0;
 		out.dissipated       = out.work;
 		out.ledgerDissipated = st.ledgerWork;
 		out.broken           = true;
-		return out;
 	}
 
-	// The trapezoid of the tractions from the committed state `before` to geometry g (tractions pts;
-	// none: the element broke, no force at g), sum over the points with their weights (J/m).
+	// A point's committed separation and tractions at the start of a step: what the trapezoid needs.
+	template <class R> struct JointPointStart {
+		R opening, slip, normalStress, shearStress;
+	};
+
+	// The trapezoid of the tractions from the step's start to geometry g (tractions pts; none: the
+	// element broke, no force at g), sum over the points with their weights (J/m).
 	template <class R>
-	R trapezoidWork(const JointElementState<R>& before, const JointGeometry<R>& g, R h0, const std::array<JointPointResponse<R>, jointPoints>* pts)
+	R trapezoidWork(const std::array<JointPointStart<R>, jointPoints>& before, const JointGeometry<R>& g, const std::array<R, jointPoints>& w, const std::array<JointPointResponse<R>, jointPoints>* pts)
 	{
-		const auto w = jointWeights<R>(h0);
-		R          W = 0;
+		R W = 0;
 		for (int k = 0; k < jointPoints; ++k) {
-			const JointPointState<R>& b     = before.points[k];
+			const JointPointStart<R>& b     = before[k];
 			const R                   sigma = pts ? (*pts)[k].sigma : R(0), tau = pts ? (*pts)[k].tau : R(0);
 			W += w[k] * ((b.normalStress + sigma) * (g.opening[k] - b.opening) + (b.shearStress + tau) * (g.slip[k] - b.slip)) / 2;
 		}
@@ -161,15 +165,16 @@ namespace detail {
 // Forces and energies of the element at nodes x with history st, changing nothing.
 template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const Quad2<R>& x)
 {
-	const JointGeometry<R> g = jointGeometry<R>(x);
-	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
-	const JointLimits<R>                           base = jointBaseLimits<R>(p, h0); // once for the three points
-	std::array<JointPointResponse<R>, jointPoints> pts;
+	JointElementResponse<R> out;
+	out.geometry = jointGeometry<R>(x);
+	if (st.broken) {
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
+	}
+	const JointLimits<R> base = jointBaseLimits<R>(p, h0); // once for the three points
 	for (int k = 0; k < jointPoints; ++k)
-		pts[k] = jointTractionAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
-	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
-	out.dissipated              = out.work - out.storedEnergy;
-	out.ledgerDissipated        = st.ledgerWork - out.storedEnergy;
+		out.points[k] = jointTractionAt<R>(p, base, st.points[k], out.geometry.opening[k], out.geometry.slip[k]);
+	detail::assemble<R>(out, jointWeights<R>(h0), st);
 	return out;
 }
 
@@ -177,28 +182,41 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 // element breaks if 2 of the 3 points have failed.
 template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
 {
-	const JointGeometry<R> g = jointGeometry<R>(x);
-	if (st.broken) return detail::brokenResponse<R>(g, h0, st);
-	const JointElementState<R>                     before = st;
-	const JointLimits<R>                           base   = jointBaseLimits<R>(p, h0); // once for the three points
-	std::array<JointPointResponse<R>, jointPoints> pts;
-	int                                            failed = 0;
+	JointElementResponse<R> out;
+	out.geometry              = jointGeometry<R>(x);
+	const JointGeometry<R>& g = out.geometry;
+	if (st.broken) {
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
+	}
+	std::array<detail::JointPointStart<R>, jointPoints> before;
+	bool                                                compression = false; // whether an evaluation of this step can be in compression (the paths are straight)
 	for (int k = 0; k < jointPoints; ++k) {
-		pts[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
+		const JointPointState<R>& q = st.points[k];
+		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
+		compression                 = compression || q.opening < 0 || g.opening[k] < 0;
+	}
+	const JointLimits<R>             base   = detail::baseLimits<R>(p, h0, compression); // once for the three points
+	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
+	int                              failed = 0;
+	for (int k = 0; k < jointPoints; ++k) {
+		out.points[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
 	}
-	JointElementResponse<R> out = detail::assemble<R>(g, h0, pts, st);
 	if (failed >= 2) {
-		st.broken   = true;
-		st.released = out.storedEnergy;
 		// The glue applies no force in the step the element breaks: the nodes felt the last step's
 		// tractions and then none, the half trapezoid of the last tractions.
-		st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, nullptr);
-		return detail::brokenResponse<R>(g, h0, st);
+		R stored = 0;
+		for (int k = 0; k < jointPoints; ++k)
+			stored += w[k] * out.points[k].storedEnergy;
+		st.broken   = true;
+		st.released = stored;
+		st.ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
+		detail::brokenResponse<R>(out, h0, st);
+		return out;
 	}
-	st.ledgerWork += detail::trapezoidWork<R>(before, g, h0, &pts);
-	out.dissipated       = out.work - out.storedEnergy;
-	out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
+	st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
+	detail::assemble<R>(out, w, st);
 	return out;
 }
 
