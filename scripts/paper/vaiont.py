@@ -17,7 +17,12 @@ that span. The full run (30 s at the full mesh) takes many hours: the script pri
 from the first timed steps, before going on. --resume: continue from the checkpoint in OUT/checkpoint
 (fdem.checkpoint) to the same results.
 
+--core arrays: the rocks the pieces of one group of the array core (fdem.add_group), the base an
+array body (fdem.cases.vaiont's notes); the per-pair law at the deepest base contact is node bodies'
+only (the array core keeps no per-pair geometry yet).
+
 Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR] [--resume]
+     [--core bodies|arrays]
 """
 import math
 import time
@@ -32,25 +37,25 @@ from fdem.cases import vaiont
 QUICK_MESH, QUICK_DURATION = 4.0, 1.5
 SAMPLES, PARAVIEW_FRAMES, PROBE_STEPS = 300, 100, 20
 STOPPED = 0.05  # sliding has ended when the mean speed is back below this fraction of its peak
+DEEPEST_CONTACT_NOTE = ("skipped on the array core: its contact tables keep no per-pair geometry yet (the line GH, "
+                        "the overlap area, the pair's normal force); the rock nodes' depth below the base is measured")
 
 
 class Slide:
-    """The rock triangles' nodes as arrays: masses, positions, velocities, and the measures built on
-    them."""
+    """The rock triangles' nodes as arrays (the case's helpers, either core): masses, positions,
+    velocities, and the measures built on them."""
 
     def __init__(self, scene):
-        from yade import O
-        self.O = O
+        self.scene = scene
         self.rocks = vaiont.rocks(scene)
-        self.ids = [i for b in self.rocks for i in b.node_ids]
-        self.tris = np.arange(len(self.ids)).reshape(-1, 3)
-        self.mass = np.array([O.bodies[i].state.mass for i in self.ids])
+        self.mass = vaiont.rock_masses(scene)
+        self.tris = np.arange(len(self.mass)).reshape(-1, 3)
 
     def pos(self):
-        return np.array([tuple(self.O.bodies[i].state.pos)[:2] for i in self.ids])
+        return vaiont.rock_positions(self.scene)
 
     def vel(self):
-        return np.array([tuple(self.O.bodies[i].state.vel)[:2] for i in self.ids])
+        return vaiont.rock_velocities(self.scene)
 
     def centroid(self, pos):
         return self.mass @ pos / self.mass.sum()
@@ -86,14 +91,14 @@ def outlines(points, tris):
     return [np.array(p.exterior.coords) for p in parts]
 
 
-def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
+def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, core="bodies"):
     """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks."""
     from yade import O
     if run.finished("slide") is not None:
         return run.finished("slide")
-    scene = vaiont.build(mesh=mesh)
+    scene = vaiont.build(mesh=mesh, core=core)
     slide = Slide(scene)
-    monitors = {name: scene[body] for name, body in scene.info["monitors"].items()}
+    monitors = list(scene.info["monitors"])
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work")
     writer = None
     if paraview:
@@ -115,8 +120,8 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
         series["cx"].append(float(c[0]))
         series["cy"].append(float(c[1]))
         series["depth"].append(base_depth(x, scene.info["h"])[0])
-        for name, b in monitors.items():
-            series[name].append(float(np.linalg.norm(b.velocity())))
+        for name in monitors:
+            series[name].append(float(np.linalg.norm(vaiont.monitor(scene, name)[1])))
 
     steps = int(round(duration / O.dt)) - 1
     probe = min(PROBE_STEPS, steps)
@@ -134,7 +139,7 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
         r = fdem.run(probe)
         st["wall"] = r.wall
         st["estimate"] = r.wall / max(probe, 1) * steps
-        print(f"{scene.info['triangles']} triangles, dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
+        print(f"{scene.info['triangles']} triangles ({core}), dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
               f"{steps + 1} steps for {duration:g} s: {1e3 * r.wall / max(probe, 1):.3g} ms/step over the first {probe} "
               f"steps, estimated {st['estimate'] / 3600:.3g} h ({st['estimate']:.0f} s) of stepping", flush=True)
         sample()
@@ -170,7 +175,7 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
     out.update(e0=e0, drift=drift, released=float(np.max(e0["gravity"] - out["gravity"])), snapshots=st["snaps"],
                dt=scene.dt, capped=scene.capped, steps=steps + 1, wall=st["wall"], step_cost=st["wall"] / (steps + 1),
                info=scene.info, x0=st["x0"], x=x, tris=slide.tris, c0=st["c0"], front0=st["front0"],
-               monitors=list(monitors), base_depth=base_depth(x, scene.info["h"]),
+               monitors=monitors, base_depth=base_depth(x, scene.info["h"]),
                base_depth0=base_depth(st["x0"], scene.info["h"]),
                in_base=in_base(x, slide.tris, scene.info["h"]), estimate=st["estimate"],
                base_contact=vaiont.deepest_base_contact(scene))
@@ -181,6 +186,8 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", metavar="DIR", help="write a ParaView series (vaiont.pvd) under DIR")
+    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
+                   help="how the rocks are held: node bodies, or one group of the array core (default bodies)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
@@ -191,7 +198,7 @@ def main():
     if args.resume and args.paraview:
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
-    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True)
+    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True, core=args.core)
     run.close()
     plt = harness.pyplot()
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 2.6 * len(times)), squeeze=False,
@@ -221,7 +228,7 @@ def main():
     drift_rel = float(np.max(np.abs(r["drift"])) / released) if released > 0 else float("nan")
     finite = all(np.all(np.isfinite(r[k])) for k in ("total", "mean_speed", "vmax", *r["monitors"]))
     metrics = {
-        "quick": bool(args.quick), "mesh_factor": mesh, "triangles": r["info"]["triangles"],
+        "quick": bool(args.quick), "core": args.core, "mesh_factor": mesh, "triangles": r["info"]["triangles"],
         "triangles_paper": vaiont.PAPER_TRIANGLES, "base_triangles": r["info"]["base_triangles"],
         "dt": r["dt"], "dt_paper": vaiont.DT, "dt_capped": bool(r["capped"]), "time_steps": r["info"]["time_steps"],
         "duration": duration, "steps": r["steps"], "step_cost_s": r["step_cost"],
@@ -241,7 +248,7 @@ def main():
         "post_slide_profile": None, "post_slide_note": vaiont.profile()["post_slide_note"],
         "base_penetration_max": r["base_depth"][0], "base_penetration_at": r["base_depth"][1],
         "base_penetration_initial": r["base_depth0"][0], "base_penetration_series_max": float(r["depth"].max()),
-        "deepest_base_contact": r["base_contact"],
+        "deepest_base_contact": r["base_contact"] if args.core == "bodies" else DEEPEST_CONTACT_NOTE,
         "element_size": r["info"]["h"], "triangles_below_base": r["in_base"],
         "released_potential": released, "friction_work": float(r["friction"][-1]),
         "dissipated": float(r["dissipated"][-1]), "kinetic_final": float(r["kinetic"][-1]),
@@ -274,7 +281,9 @@ def main():
                  ("  corner law (2 F S_d / (P_n c^2))^(1/3) [m]", contact["corner_depth"], contact["depth"],
                   f"c = {contact['c']:.3g}, S_d = {contact['reference_area']:.3g} m^2"),
                  ("  a flat edge under F: F S_d / (P_n L^2) [m]", contact["flat_depth"], "", "")]
-    harness.report("Vaiont landslide (paper 4.2)", rows)
+    harness.report(f"Vaiont landslide (paper 4.2), core = {args.core}", rows)
+    if args.core == "arrays":
+        print("deepest base contact: " + DEEPEST_CONTACT_NOTE)
     print("No numeric post-slide profile is known (" + vaiont.profile()["post_slide_note"] + "): the deposit is "
           "shown against the pre-slide profile, not compared.")
     harness.write_metrics(args.out, metrics)

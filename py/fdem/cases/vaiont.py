@@ -21,8 +21,14 @@ and 3.2e-5 s): doc/notes/stability.md.
 Friction: the FDEM contact takes the smaller of the two materials' coefficients
 (FDemContactParameters in pkg/fdem/FDemMat.hpp), so rock 0.15 and base 0.20 would give 0.15 on the
 base too. The rock gets 0.15 and the base 0.20, and :func:`base_friction` (a PyRunner every
-``FRICTION_EVERY`` steps) sets 0.20 on every real contact with a base triangle that lacks it: a new
-base contact has 0.15 for at most that many steps.
+``FRICTION_EVERY`` steps, from the end of the first step) sets 0.20 where it is missing. Node
+bodies (``core='bodies'``): on every real contact with a base triangle, so that a new base contact
+has 0.15 for at most that many steps. The array core (``core='arrays'``: the rocks the pieces of one
+group, :func:`fdem.add_group`, the base one fixed array body): on the slide-base body pair
+(``FDemMeshPair.friction``), which every element pair of the two takes at once; the collider keeps
+that interaction while the two boxes are within ``Bo1_FDemMesh_Aabb.margin`` (the slide always lies
+on its base), so the runner sets it once, after the first step, as the node-body one sets the
+first contacts.
 
 Known values for checks (notes/applications.md): mean slide speed up to ~20 m/s in published runs,
 ~30 s of sliding; energy ledger total + dissipated - boundary work = E(0).
@@ -31,8 +37,10 @@ import json
 import math
 import os
 
+import numpy as np
+
 from .. import models
-from . import Scene, check_model
+from . import Scene, check_core, check_model
 
 SECTION = "4.2"
 SIZE = 4.2
@@ -92,12 +100,20 @@ def monitoring_points():
     return {k: tuple(v) for k, v in profile()["monitoring_points"].items() if k.startswith("MP")}
 
 
-def base_friction(base_ids, mu=MU_BASE):
-    """Set ``mu`` on every real contact of the base triangles ``base_ids`` that lacks it; returns
-    how many it set."""
+def base_friction(scene, mu=MU_BASE):
+    """Set ``mu`` where a rock-base contact lacks it (module notes: every real contact of a base
+    triangle on node bodies, the slide-base pair on arrays); returns how many it set."""
     from yade import O
+    if scene.info["core"] == "arrays":
+        from yade.wrapper import FDemMeshPair
+        slide, base = scene["slide"].body_id, scene["base"].body_id
+        I = O.interactions[slide, base] if O.interactions.has(slide, base) else None
+        if I is None or not isinstance(I.phys, FDemMeshPair) or I.phys.friction == mu:
+            return 0
+        I.phys.friction = mu
+        return 1
     n = 0
-    for i in base_ids:
+    for i in scene["base"].triangle_ids:
         if O.bodies[i] is None:
             continue  # a rank of a distributed run (fdem.mpi) holds only the base elements near its rocks
         for I in O.interactions.withBody(i):
@@ -107,13 +123,15 @@ def base_friction(base_ids, mu=MU_BASE):
     return n
 
 
-def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False):
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False, core="bodies"):
     """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
     size times ``dt``, ``penalty``, ``mesh``; ``bounds``: slide and base meshed with
-    :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports). Bodies
-    'base' (fixed) and 'rock0', 'rock1', ... (one triangle each); ``info['monitors']``: {MP name:
-    body name of the triangle holding it}."""
+    :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports); ``core``
+    (:func:`fdem.cases.check_core`). Bodies 'base' (fixed) and, on node bodies, 'rock0', 'rock1',
+    ... (one triangle each), on arrays 'slide' (the group whose piece k is rock k).
+    ``info['monitors']``: {MP name: k, the rock triangle holding it} (:func:`monitor`)."""
     check_model(model, MODELS)
+    check_core(model, core)
     from yade import O, PyRunner
     import fdem
     from .. import mesh as fmesh
@@ -126,33 +144,61 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
                          shear_penalty=PS * penalty, friction=MU_ROCK)
     ground = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                            shear_penalty=PS * penalty, friction=MU_BASE)
-    bodies = {}
-    for k, t in enumerate(slide.triangles):
-        bodies[f"rock{k}"] = fdem.add_body(fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]), rock)
-    bodies["base"] = fdem.add_body(base, ground, fixed=True)
-    monitors = {}
+    pieces = [fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]) for t in slide.triangles]
+    if core == "arrays":
+        bodies = {"slide": fdem.add_group(pieces, rock)}
+    else:
+        bodies = {f"rock{k}": fdem.add_body(m, rock) for k, m in enumerate(pieces)}
+    bodies["base"] = fdem.add_body(base, ground, fixed=True, core=core)
     centroids = slide.nodes[slide.triangles].mean(axis=1)
-    for name, p in monitoring_points().items():
-        k = int(((centroids - p) ** 2).sum(axis=1).argmin())
-        monitors[name] = f"rock{k}"
+    monitors = {name: int(((centroids - p) ** 2).sum(axis=1).argmin()) for name, p in monitoring_points().items()}
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
-    base_ids = list(bodies["base"].triangle_ids)
+    info = {"h": h, "core": core, "triangles": len(slide.triangles), "base_triangles": len(base.triangles),
+            "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": steps}
+    if bounds:
+        info["mesh_quality"] = {"slide": slide.quality, "base": base.quality}
+    scene = Scene(model, bodies, step, capped, info)
     import __main__
-    __main__._fdem_vaiont_base_friction = lambda: base_friction(base_ids)
+    __main__._fdem_vaiont_base_friction = lambda: base_friction(scene)
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model)) + [
         # updateGlobals=False: YADE's default copies the stepping frame's locals (fdem.run's) into __main__
         PyRunner(iterPeriod=FRICTION_EVERY, initRun=True, command="_fdem_vaiont_base_friction()", label="baseFriction",
                  updateGlobals=False)]
-    info = {"h": h, "triangles": len(slide.triangles), "base_triangles": len(base_ids),
-            "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": steps}
-    if bounds:
-        info["mesh_quality"] = {"slide": slide.quality, "base": base.quality}
-    return Scene(model, bodies, step, capped, info)
+    return scene
 
 
 def rocks(scene):
+    """The bodies holding the rocks: the one-triangle bodies (node bodies) or the group (arrays)."""
     return [b for n, b in scene.bodies.items() if n != "base"]
+
+
+def rock_masses(scene):
+    """The rock nodes' masses (3 K,): rock k's nodes are 3 k .. 3 k + 2 on both cores [kg/m]."""
+    return np.concatenate([b.masses() for b in rocks(scene)])
+
+
+def rock_positions(scene):
+    """The rock nodes' positions (3 K x 2), as :func:`rock_masses` [m]."""
+    return np.vstack([b.positions() for b in rocks(scene)])
+
+
+def rock_velocities(scene):
+    """The rock nodes' velocities (3 K x 2), as :func:`rock_masses` [m/s]."""
+    return np.vstack([b.velocities() for b in rocks(scene)])
+
+
+def monitor(scene, name):
+    """Monitoring point ``name``: the centre of mass (2,) [m] and the mass-weighted velocity (2,)
+    [m/s] of the rock triangle holding it (``info['monitors']``), on either core."""
+    k = scene.info["monitors"][name]
+    if scene.info["core"] == "arrays":
+        group = scene["slide"]
+        nodes = group.piece_nodes(k)
+        m = group.masses()[nodes]
+        return m @ group.positions()[nodes] / m.sum(), m @ group.velocities()[nodes] / m.sum()
+    body = scene[f"rock{k}"]
+    return body.centroid(), body.velocity()
 
 
 def deepest_base_contact(scene):
@@ -171,9 +217,11 @@ def deepest_base_contact(scene):
     [Pa], ``corner_depth`` and ``flat_depth`` [m] (L: the mean edge of the rock triangle),
     ``runs`` of the pair, ``point`` (the node); None without a rock-base contact. Pairs without a
     run (one triangle inside the other) have no line GH and are left out: :func:`fdem.run` stops
-    at the first one."""
-    import numpy as np
+    at the first one. Node bodies only: None on the array core, whose contact tables keep no
+    per-pair geometry yet."""
     from yade import O
+    if scene.info["core"] == "arrays":
+        return None
     base = set(scene["base"].triangle_ids)
     best = None
     for I in O.interactions:
