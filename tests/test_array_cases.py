@@ -239,34 +239,37 @@ def test_rock_mass_on_both_cores(scene, model):
     assert new["probe"][1] < 0
 
 
-def test_vaiont_on_both_cores_with_the_base_friction(scene):
+@pytest.mark.parametrize("model", ARRAY_MODELS)
+def test_vaiont_on_both_cores_with_the_base_friction(scene, model):
     """The quick build (573 one-triangle rocks: node bodies, or the pieces of one group) sliding for
     300 steps from rest. With one coefficient everywhere (the base-friction runner off: 0.15) the two
     cores agree to round-off. With 0.20 on the base the array core sets it on the slide-base pair,
     which every element pair takes at once, where the node-body runner sets it on each real contact
-    after its first step (and a new one up to FRICTION_EVERY steps late): the cores then differ by
-    that, far less than the base friction's own effect, which slows the slide."""
+    after its first step (and a new one up to FRICTION_EVERY steps late): the slide's momentum and
+    kinetic energy then differ between the cores by that lag, far less than the base friction's own
+    effect, which slows the slide."""
     def build(friction):
         def build_core(core):
-            s = vaiont.build(mesh=4.0, core=core)
+            s = vaiont.build(model, mesh=4.0, core=core)
             next(e for e in O.engines if e.label == "baseFriction").dead = not friction
             return s
         return build_core
 
-    def rocks(s):
-        return vaiont.rock_positions(s), vaiont.rock_velocities(s)
+    def momentum(s):
+        return vaiont.rock_masses(s) @ vaiont.rock_velocities(s)
 
     def base_pair(s):
         if s.info["core"] == "arrays":
             assert O.interactions[s["slide"].body_id, s["base"].body_id].phys.friction == vaiont.MU_BASE
             assert vaiont.base_friction(s) == 0  # the pair persisted: set once, after the first step
-    old, new = run_both(build(False), 300, rocks)
+    old, new = run_both(build(False), 300, momentum)
     assert_round_off(old, new)
-    assert old["energy"]["friction"] > 0 and np.abs(old["probe"][1]).max() > 0.1  # it slides, with friction
-    on_old, on_new = run_both(build(True), 300, rocks, base_pair)
-    effect = np.abs(on_new["probe"][1] - new["probe"][1]).max()
-    assert np.abs(on_new["probe"][1] - on_old["probe"][1]).max() < 0.05 * effect
-    assert on_new["energy"]["kinetic"] < 0.99 * new["energy"]["kinetic"]
+    assert old["energy"]["friction"] > 0 and np.abs(new["v"]).max() > 0.1  # it slides, with friction
+    on_old, on_new = run_both(build(True), 300, momentum, base_pair)
+    assert np.linalg.norm(on_new["probe"] - on_old["probe"]) < 0.05 * np.linalg.norm(on_new["probe"] - new["probe"])
+    kinetic = [r["energy"]["kinetic"] for r in (new, on_old, on_new)]
+    assert abs(kinetic[2] - kinetic[1]) < 0.05 * (kinetic[0] - kinetic[2])
+    assert kinetic[2] < 0.99 * kinetic[0]
 
 
 @pytest.mark.parametrize("build", [collision.build, incline.build, resting.build])
