@@ -73,6 +73,14 @@ public:
 	std::vector<Vector2r>                     interactionForce;  // added by FDemMeshJoints and FDemMeshContact, taken (and zeroed) by FDemMeshStep
 	fdem::arrays::JointOutputs<Real>          jointOut;
 	long                                      contactRulesRevision = 0; // counts the breakages that changed which element pairs may touch
+	// The elements' critical step (FDemMeshStep's), kept for the arrays' revision and the material
+	// values it was computed for: every engine list, time-step bound and first step asks for it.
+	struct CriticalStep {
+		long                revision = -1;
+		std::array<Real, 5> material {};
+		Real                dt = 0;
+	};
+	CriticalStep criticalStep;
 
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMesh, Shape,

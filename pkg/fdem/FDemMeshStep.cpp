@@ -15,9 +15,12 @@ CREATE_LOGGER(FDemMeshStep);
 namespace {
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
 
-	// The critical step of one mesh's elements over the DOFs the integrator moves.
+	// The critical step of one mesh's elements over the DOFs the integrator moves (kept on the mesh).
 	Real meshCriticalDt(FDemMesh& mesh, const FDemMat& mat)
 	{
+		const std::array<Real, 5> material { mat.young, mat.poisson, mat.density, mat.damping, Real(mat.planeStress) };
+		auto&                     cached = mesh.criticalStep;
+		if (cached.revision == mesh.revision && cached.material == material) return cached.dt;
 		Real dt = std::numeric_limits<Real>::infinity();
 		for (long k = 0; k < mesh.elementCount(); ++k) {
 			std::array<bool, 6> free;
@@ -29,6 +32,7 @@ namespace {
 			        fdem::cstCriticalTimeStep<Real>(
 			                fdem::arrays::cornerValues<Real>(mesh.refPos, mesh.triangles, k), lameOf(mat), mat.damping, mat.density, free));
 		}
+		cached = { mesh.revision, material, dt };
 		return dt;
 	}
 }
