@@ -58,18 +58,26 @@ def rot(X, a, about=(0.0, 0.0)):
 
 
 def sensitivity(fn, C, T, delta):
-    """Largest change of fn per unit input perturbation, over random perturbations of size delta and
-    of size 1e-4 delta: an edge crossing at a grazing angle theta is linear only for perturbations
-    well below theta L, so the coarse step alone can miss (by orders of magnitude) the sensitivity
-    that amplifies a rounding of the inputs."""
+    """Largest change of fn per unit input perturbation (max norm), at steps delta and 1e-4 delta: an
+    edge crossing at a grazing angle theta is linear only for perturbations well below theta L, so
+    the coarse step alone can miss (by orders of magnitude) the sensitivity that amplifies a rounding
+    of the inputs. At each step, over random perturbations and the worst one of the linearisation:
+    the row sums of the finite-difference Jacobian (one coordinate perturbed at a time), which bound
+    the change for any perturbation of that size (random directions alone can fall short of it)."""
     rng = np.random.default_rng(1)
-    y0 = fn(C, T)
+    y0 = np.asarray(fn(C, T))
     k = 0.0
     for step in (delta, 1e-4 * delta):
         for _ in range(6):
             d = rng.standard_normal((6, 2))
             d *= step / np.abs(d).max()
             k = max(k, np.abs(fn(C + d[:3], T + d[3:]) - y0).max() / step)
+        rows = np.zeros(y0.shape)
+        for i in range(12):
+            d = np.zeros((6, 2))
+            d.flat[i] = step
+            rows += np.abs(fn(C + d[:3], T + d[3:]) - y0) / step
+        k = max(k, float(rows.max()))
     return k
 
 

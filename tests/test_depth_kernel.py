@@ -320,9 +320,16 @@ def test_contained_fragment_feels_half_P_A_grad_g():
 GRAZING_VERTEX = ("vertex_vertex", [2.0**-23, 1.0] + [0.0] * 9 + [0.5] + [0.0] * 4 + [1.0] + [0.0] * 35)
 
 
+# two vertices at a grazing crossing (the suite of 3e0c356): the random probes of the sensitivity fell
+# 1.7 % short of the force change the two orders show; the Jacobian's row sums bound it
+GRAZING_VERTICES = ("vertex_vertex", [0.0001220703125000004] + [0.0] * 12 + [1.0, 0.0, 0.08288574218750001] + [0.0] * 20
+                    + [1.0] + [0.0] * 5 + [1.0] + [0.0] * 9)
+
+
 @settings(max_examples=300, deadline=None)
 @given(pair_params)
 @example(GRAZING_VERTEX)
+@example(GRAZING_VERTICES)
 def test_roles_are_symmetric(kp):
     """Swapping contactor and target (symmetric form) gives the same phi and the same forces.
     Except where an edge of one lies on an edge line of the other: phi is only one-sided
