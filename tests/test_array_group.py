@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("yade", reason="needs YADE: run under scripts/yade-fdem --python -m pytest")
 import fdem  # noqa: E402
 from yade import O  # noqa: E402
+from thread_runs import run_with_threads  # noqa: E402
 
 STEPS = 1200
 GAP = 0.05e-3
@@ -146,3 +147,16 @@ def test_group_refuses_bad_pieces_and_velocities(scene):
     shape.setArray("elementPiece", pieces[:-1].copy())
     with pytest.raises(ValueError, match="elementPiece holds"):
         shape.validate()
+
+
+def test_a_pile_as_a_group_does_not_depend_on_the_number_of_threads(scene):
+    # 60 blocks in touch (> 2,000 element pairs: the contact pass evaluates them in parallel blocks)
+    body = ("import fdem\nfrom fdem.cases import pile\n"
+            "s = pile.build('energy/paper', blocks=60, core='arrays')\nfdem.run(300)\n"
+            "g = s.bodies['pile']\n"
+            "result({'x': g.positions().tolist(), 'v': g.velocities().tolist(), 'energy': fdem.energy(),"
+            " 'pairs': fdem.engine('mesh_contact').contactPairs})\n")
+    one, two = (run_with_threads(body, n) for n in (1, 2))
+    assert one["pairs"] > 1000
+    for key in ("x", "v", "energy", "pairs"):
+        assert one[key] == two[key], key

@@ -90,14 +90,6 @@ namespace {
 		p.shearForces.insert(p.shearForces.end(), { shearOn2.x(), shearOn2.y() });
 	}
 
-	void recordOverlap(FDemMeshPair& p, const fdem::OverlapRecord<Real>& o, bool sliding)
-	{
-		p.areas.push_back(o.area);
-		p.gradients.insert(p.gradients.end(), { o.grad.x(), o.grad.y() });
-		p.contactPoints.insert(p.contactPoints.end(), { o.point.x(), o.point.y() });
-		p.sliding.push_back(sliding);
-	}
-
 	void clearRecords(FDemMeshPair& p)
 	{
 		for (auto* v : { &p.normalForces, &p.shearForces, &p.areas, &p.gradients, &p.contactPoints })
@@ -105,19 +97,21 @@ namespace {
 		p.sliding.clear();
 	}
 
-	// One candidate pair (a of A the contactor, b of B): whether it is in contact; if so its forces
-	// are added and its new history appended to `history` (prev: the last step's, null if new), and
-	// its record to `records` (null: not asked for).
-	bool stepElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const FDemContactParameters& c, const PairLaw& law, const Real* prev,
-	                     std::vector<Real>& history, PairTotals& t, Vector2r& onB, FDemMeshPair* records)
+	using PairResult = FDemMeshContact::PairResult;
+
+	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
+	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
+	void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
+	                         const std::vector<fdem::CstReference<Real>>& refsB, int a, int b, const FDemContactParameters& c, const PairLaw& law,
+	                         const Real* prev, PairResult& r)
 	{
+		r.contact              = false;
 		const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
 		const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(B.pos, B.triangles, b);
-		const fdem::Tri2<Real> va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
-		const fdem::Tri2<Real> vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
-		fdem::Tri2<Real>       con, tar;
 		if (law.munjiza) {
-			if (!fdem::trianglesOverlap<Real>(xa, xb)) return false; // separated: the pair's history ends
+			if (!fdem::trianglesOverlap<Real>(xa, xb)) return; // separated: the pair's history ends
+			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
+			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
 			fdem::MunjizaHistory<Real> h;
 			for (int q = 0; q < 2; ++q)
 				for (int k = 0; k < 3; ++k)
@@ -125,44 +119,74 @@ namespace {
 			const auto f = fdem::munjizaContact<Real>(xa, xb, va, vb, { c.normalPenalty, c.shearPenalty, c.friction }, h, law.dt);
 			for (int q = 0; q < 2; ++q)
 				for (int k = 0; k < 3; ++k)
-					history.push_back(f.history.slide[q][k]);
-			con = f.con;
-			tar = f.tar;
-			if (law.track) t.energy += fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty) + f.springEnergy;
-			t.slipWork += f.slipWork;
-			if (records) recordForces(*records, -f.Fn, -f.Ft);
+					r.history[3 * q + k] = f.history.slide[q][k];
+			r.con      = f.con;
+			r.tar      = f.tar;
+			r.energy   = law.track ? fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty) + f.springEnergy : Real(0);
+			r.slipWork = f.slipWork;
+			if (law.record) {
+				r.normalOn2 = -f.Fn;
+				r.shearOn2  = -f.Ft;
+			}
 		} else {
-			if (fdem::separatedForOverlap<Real>(xa, xb)) return false;
+			if (fdem::separatedForOverlap<Real>(xa, xb)) return;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
-			if (!(overlap.area > 0)) return false; // separated: the pair's shear history ends
-			const auto&                refsA = A.references();
-			const auto&                refsB = B.references();
+			if (!(overlap.area > 0)) return; // separated: the pair's shear history ends
+			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
+			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
 			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
 			const auto                 f = fdem::ecContactForces<Real>(
                                 overlap, va, vb, params, prev ? *prev : Real(0), law.dt,
                                 law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
-			if (f.contained) ++t.contained;
-			history.push_back(f.Fs);
-			con = f.con;
-			tar = f.tar;
-			t.energy += f.potential + f.shearEnergy;
-			t.slipWork += f.slipWork;
-			if (records) {
-				recordForces(*records, -f.Fn * overlap.normal, -f.Fs * overlap.tangent);
-				recordOverlap(*records, overlap, f.sliding);
+			r.contained  = f.contained;
+			r.history[0] = f.Fs;
+			r.con        = f.con;
+			r.tar        = f.tar;
+			r.energy     = f.potential + f.shearEnergy;
+			r.slipWork   = f.slipWork;
+			if (law.record) {
+				r.normalOn2 = -f.Fn * overlap.normal;
+				r.shearOn2  = -f.Fs * overlap.tangent;
+				r.area      = overlap.area;
+				r.grad      = overlap.grad;
+				r.point     = overlap.point;
+				r.sliding   = f.sliding;
+			}
+		}
+		r.contact = true;
+	}
+
+	// A pair in contact: its forces added, its history appended to `history`, its energies to the
+	// sums and its record to `records` (null: not asked for).
+	void applyElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const PairResult& r, const PairLaw& law, std::vector<Real>& history, PairTotals& t,
+	                      Vector2r& onB, FDemMeshPair* records)
+	{
+		if (r.contained) ++t.contained;
+		history.insert(history.end(), r.history.begin(), r.history.begin() + law.historyLength());
+		if (!law.munjiza || law.track) t.energy += r.energy;
+		t.slipWork += r.slipWork;
+		if (records) {
+			recordForces(*records, r.normalOn2, r.shearOn2);
+			if (!law.munjiza) {
+				records->areas.push_back(r.area);
+				records->gradients.insert(records->gradients.end(), { r.grad.x(), r.grad.y() });
+				records->contactPoints.insert(records->contactPoints.end(), { r.point.x(), r.point.y() });
+				records->sliding.push_back(r.sliding);
 			}
 		}
 		for (int i = 0; i < 3; ++i) {
-			A.interactionForce[A.triangles[3 * a + i]] += con[i];
-			B.interactionForce[B.triangles[3 * b + i]] += tar[i];
-			onB += tar[i];
+			A.interactionForce[A.triangles[3 * a + i]] += r.con[i];
+			B.interactionForce[B.triangles[3 * b + i]] += r.tar[i];
+			onB += r.tar[i];
 		}
 		++t.contacts;
-		return true;
 	}
 
 	// One pair of mesh bodies (or one mesh with itself): candidates, overlaps, forces into the meshes' interactionForce.
-	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, const PairLaw& law)
+	constexpr size_t pairBlock = 4096; // candidates evaluated in parallel at a time (their results fit in the caches)
+
+	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, const PairLaw& law,
+	                    std::vector<PairResult>& results)
 	{
 		updateCandidates(A, B, pair, margin);
 		pair.candidatePairs = (long)pair.candidates.pairs.size();
@@ -191,18 +215,42 @@ namespace {
 		// A pair of the last table whose contact ends drops its history: its springs' energy is
 		// dissipated (kernels: ecShearRelease, munjizaSpringEnergy), as the node core's laws book it.
 		const auto release = [&](size_t entry) { t.slipWork += releasedSpringEnergy(&lastHistory[stride * entry], c, law); };
-		for (const auto& [a, b] : pair.candidates.pairs) {
-			while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
-				release(next++);
-			const bool  kept = next < last1.size() && last1[next] == a && last2[next] == b;
-			const Real* prev = kept ? &lastHistory[stride * next] : nullptr;
-			if (kept) ++next;
-			if (!stepElementPair(A, B, a, b, c, law, prev, pair.shear, t, onB, records)) {
-				if (kept) release(next - 1);
-				continue;
+		// Per block of candidates: their last entries found by the forward merge, the pairs evaluated
+		// in parallel, then applied in candidate order with the merge's releases, as one serial loop.
+		const auto& candidates = pair.candidates.pairs;
+		const auto& refsA      = A.references(); // built here, before the threads read them
+		const auto& refsB      = B.references();
+		results.resize(std::min(pairBlock, candidates.size()));
+		for (size_t first = 0; first < candidates.size(); first += pairBlock) {
+			const long count = (long)std::min(pairBlock, candidates.size() - first);
+			size_t     probe = next;
+			for (long k = 0; k < count; ++k) {
+				const auto& [a, b] = candidates[first + k];
+				while (probe < last1.size() && std::make_pair(last1[probe], last2[probe]) < std::make_pair(a, b))
+					++probe;
+				const bool kept = probe < last1.size() && last1[probe] == a && last2[probe] == b;
+				results[k].last = kept ? (long)probe++ : -1;
 			}
-			pair.elements1.push_back(a);
-			pair.elements2.push_back(b);
+#pragma omp parallel for schedule(static) if (count > 256)
+			for (long k = 0; k < count; ++k) {
+				const auto& [a, b] = candidates[first + k];
+				const long last    = results[k].last;
+				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, results[k]);
+			}
+			for (long k = 0; k < count; ++k) {
+				const auto& [a, b] = candidates[first + k];
+				while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
+					release(next++);
+				const bool kept = results[k].last >= 0; // the entry at `next`
+				if (kept) ++next;
+				if (!results[k].contact) {
+					if (kept) release(next - 1);
+					continue;
+				}
+				applyElementPair(A, B, a, b, results[k], law, pair.shear, t, onB, records);
+				pair.elements1.push_back(a);
+				pair.elements2.push_back(b);
+			}
 		}
 		while (next < last1.size())
 			release(next++);
@@ -257,11 +305,17 @@ void FDemMeshContact::action()
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	std::vector<SteppedTable> stepped; // this step's body pairs
-	for (const auto& I : *scene->interactions) {
+	// The pairs of mesh bodies in the order of their ids: the collider makes interactions in an order
+	// that depends on its threads, and a node touched by two pairs sums their forces in this order.
+	meshPairs.clear();
+	for (const auto& I : *scene->interactions)
+		if (meshOf(Body::byId(I->getId1(), scene)) && meshOf(Body::byId(I->getId2(), scene))) meshPairs.push_back(I.get());
+	const auto bodies = [](const Interaction* I) { return std::make_pair(std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2())); };
+	std::sort(meshPairs.begin(), meshPairs.end(), [&](const Interaction* x, const Interaction* y) { return bodies(x) < bodies(y); });
+	for (Interaction* I : meshPairs) {
 		const shared_ptr<Body>& b1 = Body::byId(I->getId1(), scene);
 		const shared_ptr<Body>& b2 = Body::byId(I->getId2(), scene);
 		FDemMesh *              A = meshOf(b1), *B = meshOf(b2);
-		if (!A || !B) continue;
 		const bool ordered = I->getId1() < I->getId2(); // body 1 of the pair: the lower id, the contactors
 		FDemMesh&  con = ordered ? *A : *B;
 		FDemMesh&  tar = ordered ? *B : *A;
@@ -276,7 +330,7 @@ void FDemMeshContact::action()
 		if (!pair) continue; // another engine's interaction
 		for (FDemMesh* m : { &con, &tar })
 			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw);
+		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
@@ -293,7 +347,7 @@ void FDemMeshContact::action()
 		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
 		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw);
+		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;

@@ -9,6 +9,8 @@
 
 namespace yade {
 
+class Interaction;
+
 class FDemMeshContact : public GlobalEngine {
 public:
 	void action() override;
@@ -21,7 +23,7 @@ public:
 		"pairs whose boxes, enlarged by :yref:`margin<FDemMeshContact.margin>`, overlap (rebuilt when a node of either "
 		"body has moved more than half the margin, or a joint broke), then for each the separating-line test, the overlap geometry and the "
 		"force of kernels/EnergyContact.hpp with its shear history (Munjiza: the overlap test and the forces of kernels/Munjiza.hpp "
-		"with the six edge slides). Forces go to the meshes' nodes (added by "
+		"with the six edge slides), the candidates evaluated in parallel a block at a time and applied in their order (the result does not depend on the number of threads). Forces go to the meshes' nodes (added by "
 		":yref:`FDemMeshStep`); place it after the collider and before :yref:`FDemMeshStep`. Energy (with "
 		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work), as the "
 		"node-body contact law (the springs of a table whose interaction the collider erases included).",
@@ -39,6 +41,21 @@ public:
 
 	void postLoad(FDemMeshContact&) { cachedBodies.forget(); }
 
+	// What one candidate element pair gives: evaluated in parallel, a block of candidates at a time,
+	// then applied to the forces, the table and the sums in candidate order (so the result does not
+	// depend on the number of threads).
+	struct PairResult {
+		long                last    = -1; // its entry in the last step's table (-1: none)
+		bool                contact = false, contained = false, sliding = false;
+		fdem::Tri2<Real>    con, tar;             // forces on the contactor's and the target's nodes
+		std::array<Real, 6> history;              // the pair's new friction history (1 or 6 values)
+		Real                energy = 0, slipWork = 0;
+		Vector2r            normalOn2, shearOn2;  // recordPairs: the forces on body 2's element
+		Real                area = 0;             // recordPairs, energy law: the overlap's S, grad S, point
+		Vector2r            grad, point;
+	};
+	std::vector<PairResult> pairResults; // the block's results (not saved)
+
 private:
 	struct SteppedTable {
 		std::pair<int, int> bodies; // ids, lower first
@@ -49,6 +66,7 @@ private:
 	int                contactEnergyIndex = -1, frictionWorkIndex = -1;
 	FDemBodySlots      cachedBodies;
 	std::vector<Body*> meshBodies; // the scene's FDemMesh bodies (none: the engine has nothing to do)
+	std::vector<Interaction*> meshPairs; // this step's interactions of two mesh bodies, in id order
 };
 REGISTER_SERIALIZABLE(FDemMeshContact);
 
