@@ -10,6 +10,14 @@ for path in (os.path.join(BUILD, "py"), os.path.join(REPO, "py")):
         sys.path.insert(0, path)
 
 import pytest
+from hypothesis import settings
+
+# CI (CI=true, .ci/run): every run draws the same examples (seeded from each test), so a submission's
+# result does not depend on the draw; elsewhere hypothesis explores anew on every run, and what it
+# finds is kept in its local database.
+settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI") == "true":
+    settings.load_profile("ci")
 
 
 @pytest.fixture
