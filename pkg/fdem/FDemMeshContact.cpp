@@ -228,8 +228,9 @@ namespace {
 				const auto& [a, b] = candidates[first + k];
 				while (probe < last1.size() && std::make_pair(last1[probe], last2[probe]) < std::make_pair(a, b))
 					++probe;
-				const bool kept = probe < last1.size() && last1[probe] == a && last2[probe] == b;
-				results[k].last = kept ? (long)probe++ : -1;
+				results[k].releaseTo = probe; // the entries before it end before this candidate
+				const bool kept      = probe < last1.size() && last1[probe] == a && last2[probe] == b;
+				results[k].last      = kept ? (long)probe++ : -1;
 			}
 #pragma omp parallel for schedule(static) if (count > 256)
 			for (long k = 0; k < count; ++k) {
@@ -239,7 +240,7 @@ namespace {
 			}
 			for (long k = 0; k < count; ++k) {
 				const auto& [a, b] = candidates[first + k];
-				while (next < last1.size() && std::make_pair(last1[next], last2[next]) < std::make_pair(a, b))
+				while (next < results[k].releaseTo)
 					release(next++);
 				const bool kept = results[k].last >= 0; // the entry at `next`
 				if (kept) ++next;
@@ -265,10 +266,9 @@ namespace {
 // The springs of the last step's tables whose interactions the collider has erased since (their
 // tables went with them, so stepPair could not release them; a pair still stepped released its
 // own, unless its interaction is new: the collider erased the old one and made another); remembers
-// the tables of `stepped` that hold springs.
-Real FDemMeshContact::releaseErasedTables(std::vector<SteppedTable>& stepped)
+// the tables of `stepped` (in id order, as action steps them) that hold springs.
+Real FDemMeshContact::releaseErasedTables()
 {
-	std::sort(stepped.begin(), stepped.end(), [](const SteppedTable& a, const SteppedTable& b) { return a.bodies < b.bodies; });
 	Real   released = 0;
 	size_t k        = 0;
 	for (size_t j = 0; j < heldSpringEnergy.size(); ++j) {
@@ -304,7 +304,7 @@ void FDemMeshContact::action()
 	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, recordPairs, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
-	std::vector<SteppedTable> stepped; // this step's body pairs
+	stepped.clear();
 	// The pairs of mesh bodies in the order of their ids: the collider makes interactions in an order
 	// that depends on its threads, and a node touched by two pairs sums their forces in this order.
 	meshPairs.clear();
@@ -337,7 +337,7 @@ void FDemMeshContact::action()
 		containedPairs += t.contained;
 		stepped.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs, fresh });
 	}
-	const Real erased = releaseErasedTables(stepped); // no spring energy without trackEnergy: nothing stale is kept
+	const Real erased = releaseErasedTables(); // no spring energy without trackEnergy: nothing stale is kept
 	if (scene->trackEnergy) slipWork += erased;
 	// Inside each group or fracturable mesh: its pieces, or those its broken joints have made.
 	for (Body* b : meshBodies) {

@@ -46,6 +46,7 @@ public:
 	// depend on the number of threads).
 	struct PairResult {
 		long                last    = -1; // its entry in the last step's table (-1: none)
+		size_t              releaseTo = 0; // the last table's entries before this index end before this pair
 		bool                contact = false, contained = false, sliding = false;
 		fdem::Tri2<Real>    con, tar;             // forces on the contactor's and the target's nodes
 		std::array<Real, 6> history;              // the pair's new friction history (1 or 6 values)
@@ -62,7 +63,8 @@ private:
 		Real                springs; // the energy its shear springs hold after the step
 		bool                fresh;   // its interaction is new this step
 	};
-	Real               releaseErasedTables(std::vector<SteppedTable>& stepped);
+	std::vector<SteppedTable> stepped; // this step's body pairs
+	Real                      releaseErasedTables();
 	int                contactEnergyIndex = -1, frictionWorkIndex = -1;
 	FDemBodySlots      cachedBodies;
 	std::vector<Body*> meshBodies; // the scene's FDemMesh bodies (none: the engine has nothing to do)

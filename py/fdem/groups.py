@@ -119,7 +119,11 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
     pieces = [Mesh(m.nodes, m.triangles) for m in meshes]
     if not pieces:
         raise ValueError("meshes: a group needs at least one piece")
-    _check_pieces(pieces)
+    node_counts = np.array([len(m.nodes) for m in pieces])
+    nodes = np.vstack([m.nodes for m in pieces])
+    triangles = np.vstack([m.triangles + o for m, o in zip(pieces, np.cumsum(node_counts) - node_counts)])
+    element_piece = np.repeat(np.arange(len(pieces)), [len(m.triangles) for m in pieces])
+    _check_pieces(pieces, nodes, triangles, np.repeat(np.arange(len(pieces)), node_counts), element_piece)
     v = np.zeros((len(pieces), 2)) if velocities is None else np.asarray(velocities, dtype=np.float64)
     if v.shape == (2,):
         v = np.tile(v, (len(pieces), 1))
@@ -128,12 +132,8 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
     bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
     if len(bad):
         raise ValueError(f"velocities: piece {int(bad[0])} has the velocity {tuple(v[bad[0]])}, not finite")
-    offsets = np.cumsum([0] + [len(m.nodes) for m in pieces])
-    nodes = np.vstack([m.nodes for m in pieces])
-    triangles = np.vstack([m.triangles + o for m, o in zip(pieces, offsets)])
-    element_piece = np.repeat(np.arange(len(pieces)), [len(m.triangles) for m in pieces])
     areas = np.concatenate([m.areas() for m in pieces])
-    node_velocity = np.repeat(v, np.diff(offsets), axis=0)
+    node_velocity = np.repeat(v, node_counts, axis=0)
     mesh_triangles = triangles
     if fracture is not None:
         from . import fracture as _fracture
@@ -145,27 +145,23 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
                         mesh_triangles, pieces=element_piece)
 
 
-def _check_pieces(pieces):
+def _check_pieces(pieces, nodes, triangles, node_piece, element_piece):
     """ValueError naming the first piece that is not conforming or not one region (as
-    :func:`fdem.add_body` checks a body). All pieces are checked at once, laid apart on a grid so that
-    none can meet another, with the smallest piece's tolerance; only where that finds something are
-    they checked one by one, each with its own (the message then names the piece and its nodes)."""
+    :func:`fdem.add_body` checks a body); ``nodes``, ``triangles``: the pieces' together, with each
+    node's and element's piece. All pieces are checked at once, laid apart on a grid so that none can
+    meet another, with the smallest piece's tolerance; only where that finds something are they
+    checked one by one, each with its own (the message then names the piece and its nodes)."""
     from ._conformity import default_tolerance
-    counts = np.array([len(m.nodes) for m in pieces])
     lo = np.array([m.nodes.min(axis=0) for m in pieces])
-    extent = np.array([np.ptp(m.nodes, axis=0) for m in pieces])
+    cell = 2 * np.array([np.ptp(m.nodes, axis=0) for m in pieces]).max() + 1e-300
     side = int(np.ceil(np.sqrt(len(pieces))))
-    cell = 2 * extent.max() + 1e-300
     slot = cell * np.stack([np.arange(len(pieces)) % side, np.arange(len(pieces)) // side], axis=1)
-    nodes = np.vstack([m.nodes for m in pieces]) + np.repeat(slot - lo, counts, axis=0)
-    offsets = np.cumsum(counts) - counts
-    triangles = np.vstack([m.triangles + o for m, o in zip(pieces, offsets)])
-    laid = Mesh(nodes, triangles)
+    laid = Mesh(nodes + (slot - lo)[node_piece], triangles)
     regions = laid.regions()
-    first = np.cumsum([len(m.triangles) for m in pieces]) - [len(m.triangles) for m in pieces]
     try:
         laid.check_conforming(tolerance=min(default_tolerance(m.nodes) for m in pieces))
-        if int(regions.max()) + 1 == len(pieces) and (regions == np.repeat(regions[first], [len(m.triangles) for m in pieces])).all():
+        # one region per piece: the labels run over the pieces in order, so label == piece
+        if (regions == element_piece).all():
             return
     except ValueError:
         pass
