@@ -126,19 +126,21 @@ def test_sliding_block_decelerates_at_mu_g(scene):
     assert fdem.energy()["friction"] > 0
 
 
-def test_contained_triangle_is_counted_not_a_nan(scene):
+@pytest.mark.parametrize("core, named", [
+    ("bodies", r"triangle #\d+ \(discrete body \d+\) and triangle #\d+ "),
+    ("arrays", r"element 0 of mesh body #0 and element 0 of mesh body #1 at x = \(0\.333333, 0\.333333\)")])
+def test_contained_triangle_is_counted_not_a_nan(scene, core, named):
     mat = fdem.material(young=1e9, poisson=0.25, density=1000, normal_penalty=1e9)
-    fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]]), mat, fixed=True)
-    small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat)
+    fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]]), mat, fixed=True, core=core)
+    small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat, core=core)
     scene.engines = fdem.engines(contact="energy", verlet_dist=0.0)
     scene.dt = 1e-6
     fdem.allow_initial_overlap()  # the contained triangle under test
-    with pytest.raises(RuntimeError, match=r"triangle #\d+ \(discrete body \d+\) and triangle #\d+ .*wholly inside"):
+    with pytest.raises(RuntimeError, match=named + ".*wholly inside"):
         fdem.run(5)  # fdem.run stops at the first contained pair (tunnelling), naming it
     assert scene.iter == 1
     fdem.run(4, allow_contained=True)
-    law = [e for e in scene.engines if type(e).__name__ == "InteractionLoop"][0].lawDispatcher.functors[0]
-    assert law.containedPairs == 5
+    assert fdem.contained_pairs() == 5
     assert np.all(np.isfinite(small.positions()))
     assert np.all(small.velocities() == 0)  # no force: the fallback is documented as none
 

@@ -32,6 +32,7 @@ namespace {
 		Real energy = 0, slipWork = 0;
 		Real springs = 0; // the energy the new table's shear springs hold (with law.track)
 		long contained = 0, contacts = 0;
+		int  containedA = -1, containedB = -1; // the elements of the first pair with one inside the other
 	};
 
 	// The Verlet list of a pair of meshes, or of one mesh with itself (&A == &B: a fracturable
@@ -161,7 +162,10 @@ namespace {
 	void applyElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const PairResult& r, const PairLaw& law, std::vector<Real>& history, PairTotals& t,
 	                      Vector2r& onB, FDemMeshPair* records)
 	{
-		if (r.contained) ++t.contained;
+		if (r.contained && !t.contained++) {
+			t.containedA = a;
+			t.containedB = b;
+		}
 		history.insert(history.end(), r.history.begin(), r.history.begin() + law.historyLength());
 		if (!law.munjiza || law.track) t.energy += r.energy;
 		t.slipWork += r.slipWork;
@@ -305,6 +309,15 @@ void FDemMeshContact::action()
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	stepped.clear();
+	// The pair fdem.run names when one triangle lay wholly inside another (the step's first such pair).
+	bool       containedNamed = false;
+	const auto noteContained  = [&](const PairTotals& t, Body::id_t con, Body::id_t tar) {
+		containedPairs += t.contained;
+		if (t.contained && !containedNamed) {
+			lastContained  = { con, t.containedA, tar, t.containedB };
+			containedNamed = true;
+		}
+	};
 	// The pairs of mesh bodies in the order of their ids: the collider makes interactions in an order
 	// that depends on its threads, and a node touched by two pairs sums their forces in this order.
 	meshPairs.clear();
@@ -334,7 +347,7 @@ void FDemMeshContact::action()
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
-		containedPairs += t.contained;
+		noteContained(t, ordered ? b1->id : b2->id, ordered ? b2->id : b1->id);
 		stepped.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs, fresh });
 	}
 	const Real erased = releaseErasedTables(); // no spring energy without trackEnergy: nothing stale is kept
@@ -351,7 +364,7 @@ void FDemMeshContact::action()
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
-		containedPairs += t.contained;
+		noteContained(t, b->id, b->id);
 	}
 	contactPairs = contacts;
 	if (scene->trackEnergy) {

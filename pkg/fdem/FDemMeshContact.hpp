@@ -32,6 +32,7 @@ public:
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
 		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (what the node-body core's interactions hold; off: nothing is kept, at no cost)."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
+		((vector<int>, lastContained, , Attr::readonly, "The first such pair of the last step that had one: (body id, element) of the contactor, then of the target ([] before any)."))
 		((long, contactPairs, 0, Attr::readonly, "Element pairs in contact at the last step."))
 		((vector<int>, heldPairs, , Attr::readonly, "The body pairs (id1, id2, 2 per pair) whose contact tables held shear springs at the last step (with Omega.trackEnergy)."))
 		((vector<Real>, heldSpringEnergy, , Attr::readonly, "The energy of those springs [J/m]: booked as friction work when the collider erases the pair's interaction, whose table goes with it."))

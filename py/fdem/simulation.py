@@ -497,32 +497,44 @@ class RunTime(collections.namedtuple("RunTime", "wall cpu steps")):
     the number of ``steps``."""
 
 
-def _contained_law():
-    """The per-pair energy-conserving law of O.engines, which counts contained pairs, or None."""
-    for e in O.engines:
-        if isinstance(e, InteractionLoop):
-            for f in e.lawDispatcher.functors:
-                if isinstance(f, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving):
-                    return f
-    return None
+def _contained_laws():
+    """The contact laws of O.engines that count contained pairs: the per-pair energy-conserving law
+    of node bodies, the contact of bodies held as arrays (either may be absent)."""
+    laws = [f for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
+            if isinstance(f, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving)]
+    return laws + [e for e in O.engines if isinstance(e, FDemMeshContact)]
 
 
-def _contained_error():
-    """RuntimeError naming the first pair of triangles of which one lies wholly inside the other."""
+def _contained_count(laws):
+    return sum(law.containedPairs for law in laws)
+
+
+def _contained_pair(laws):
+    """Where the first pair of triangles lies of which one is wholly inside the other, in words."""
+    for law in laws:
+        if isinstance(law, FDemMeshContact) and law.lastContained:
+            (b1, e1, b2, e2), x = law.lastContained, None
+            mesh = O.bodies[b1].shape
+            nodes = np.frombuffer(mesh.getArray("pos")).reshape(-1, 2)
+            x = nodes[np.frombuffer(mesh.getArray("triangles"), dtype=np.int32).reshape(-1, 3)[e1]].mean(axis=0)
+            return (f"element {e1} of mesh body #{b1} and element {e2} of mesh body #{b2}"
+                    f"{' (inside one mesh body)' if b1 == b2 else ''} at x = ({x[0]:.6g}, {x[1]:.6g})")
     for i in O.interactions:
         if i.isReal and getattr(i.geom, "contained", False):
             b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
-            where = (f"triangle #{i.id1} (discrete body {b1.shape.discreteBody}) and triangle #{i.id2} "
-                     f"(discrete body {b2.shape.discreteBody}) at x = ({b1.state.pos[0]:.6g}, {b1.state.pos[1]:.6g})")
-            break
-    else:
-        where = "a pair of triangles (no longer in contact)"
+            return (f"triangle #{i.id1} (discrete body {b1.shape.discreteBody}) and triangle #{i.id2} "
+                    f"(discrete body {b2.shape.discreteBody}) at x = ({b1.state.pos[0]:.6g}, {b1.state.pos[1]:.6g})")
+    return "a pair of triangles (no longer in contact)"
+
+
+def _contained_error(laws):
+    """RuntimeError naming the first pair of triangles of which one lies wholly inside the other."""
     return RuntimeError(
-        f"fdem.run: at step {O.iter}, {where}: one triangle lies wholly inside the other, so their overlap has no "
-        "gradient and the contact no force (the bodies would pass through each other: tunnelling, when a step moves "
-        "a body by more than the thickness of the elements it meets, or a penetration deeper than an element). "
-        "Reduce dt, mesh the thin body with elements larger than the approach per step, or pass "
-        "fdem.run(..., allow_contained=True) to run on with no force on such pairs (counted in the law's containedPairs)")
+        f"fdem.run: at step {O.iter}, {_contained_pair(laws)}: one triangle lies wholly inside the other, so their "
+        "overlap has no gradient and the contact no force (the bodies would pass through each other: tunnelling, when "
+        "a step moves a body by more than the thickness of the elements it meets, or a penetration deeper than an "
+        "element). Reduce dt, mesh the thin body with elements larger than the approach per step, or pass "
+        "fdem.run(..., allow_contained=True) to run on with no force on such pairs (counted in the laws' containedPairs)")
 
 
 def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_contained=False):
@@ -560,28 +572,28 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
             raise ValueError(f"steps = {steps} but the chunks add up to {sum(chunks)}")
     report = progress_reporter(progress, sum(chunks))
     step = O.step
-    law = None if allow_contained else _contained_law()
-    contained = law.containedPairs if law is not None else 0
+    laws = [] if allow_contained else _contained_laws()
+    contained = _contained_count(laws)
     wall = cpu = 0.0
     for n in chunks:
         for part in report.parts(n):  # [n] unless reporting
             c0, t0 = time.thread_time(), time.perf_counter()
-            if law is None:
+            if not laws:
                 for _ in range(part):
                     step()
             else:
                 for _ in range(part):
                     step()
-                    if law.containedPairs != contained:
-                        raise _contained_error()
+                    if _contained_count(laws) != contained:
+                        raise _contained_error(laws)
             wall += time.perf_counter() - t0
             cpu += time.thread_time() - c0
             report.update(part)
         if callback is not None:
             callback()
-            if law is not None:  # the callback may have reloaded the scene (fdem.checkpoint): its law
-                law = _contained_law()
-                contained = law.containedPairs
+            if laws:  # the callback may have reloaded the scene (fdem.checkpoint): its laws
+                laws = _contained_laws()
+                contained = _contained_count(laws)
     report.close()
     return RunTime(wall, cpu, sum(chunks))
 

@@ -18,8 +18,7 @@ from the first timed steps, before going on. --resume: continue from the checkpo
 (fdem.checkpoint) to the same results.
 
 --core arrays: the rocks the pieces of one group of the array core (fdem.add_group), the base an
-array body (fdem.cases.vaiont's notes); the per-pair law at the deepest base contact is node bodies'
-only (the array core keeps no per-pair geometry yet).
+array body (fdem.cases.vaiont's notes).
 
 Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR] [--resume]
      [--core bodies|arrays]
@@ -37,8 +36,6 @@ from fdem.cases import vaiont
 QUICK_MESH, QUICK_DURATION = 4.0, 1.5
 SAMPLES, PARAVIEW_FRAMES, PROBE_STEPS = 300, 100, 20
 STOPPED = 0.05  # sliding has ended when the mean speed is back below this fraction of its peak
-DEEPEST_CONTACT_NOTE = ("skipped on the array core: its contact tables keep no per-pair geometry yet (the line GH, "
-                        "the overlap area, the pair's normal force); the rock nodes' depth below the base is measured")
 
 
 class Slide:
@@ -248,7 +245,7 @@ def main():
         "post_slide_profile": None, "post_slide_note": vaiont.profile()["post_slide_note"],
         "base_penetration_max": r["base_depth"][0], "base_penetration_at": r["base_depth"][1],
         "base_penetration_initial": r["base_depth0"][0], "base_penetration_series_max": float(r["depth"].max()),
-        "deepest_base_contact": r["base_contact"] if args.core == "bodies" else DEEPEST_CONTACT_NOTE,
+        "deepest_base_contact": r["base_contact"],
         "element_size": r["info"]["h"], "triangles_below_base": r["in_base"],
         "released_potential": released, "friction_work": float(r["friction"][-1]),
         "dissipated": float(r["dissipated"][-1]), "kinetic_final": float(r["kinetic"][-1]),
@@ -282,8 +279,6 @@ def main():
                   f"c = {contact['c']:.3g}, S_d = {contact['reference_area']:.3g} m^2"),
                  ("  a flat edge under F: F S_d / (P_n L^2) [m]", contact["flat_depth"], "", "")]
     harness.report(f"Vaiont landslide (paper 4.2), core = {args.core}", rows)
-    if args.core == "arrays":
-        print("deepest base contact: " + DEEPEST_CONTACT_NOTE)
     print("No numeric post-slide profile is known (" + vaiont.profile()["post_slide_note"] + "): the deposit is "
           "shown against the pre-slide profile, not compared.")
     harness.write_metrics(args.out, metrics)

@@ -217,37 +217,87 @@ def deepest_base_contact(scene):
     [Pa], ``corner_depth`` and ``flat_depth`` [m] (L: the mean edge of the rock triangle),
     ``runs`` of the pair, ``point`` (the node); None without a rock-base contact. Pairs without a
     run (one triangle inside the other) have no line GH and are left out: :func:`fdem.run` stops
-    at the first one. Node bodies only: None on the array core, whose contact tables keep no
-    per-pair geometry yet."""
-    from yade import O
-    if scene.info["core"] == "arrays":
-        return None
-    base = set(scene["base"].triangle_ids)
+    at the first one. Node bodies: the interactions' geometry and physics; arrays: the element
+    pairs of the slide-base contact table, their geometry from the same overlap kernel at the
+    nodes of the last step's forces, F the energy-conserving law's P_n S |grad S| / S_d (the
+    script's model; Munjiza's law has no overlap: None)."""
+    pairs = _base_pairs_on_arrays(scene) if scene.info["core"] == "arrays" else _base_pairs_on_bodies(scene)
     best = None
-    for I in O.interactions:
-        if not I.isReal or (I.id1 in base) == (I.id2 in base) or I.geom.area <= 0 or I.geom.runs == 0:
+    for p in pairs:
+        if p["area"] <= 0 or p["runs"] == 0:
             continue
-        rock = I.id2 if I.id1 in base else I.id1
-        # where the nodes were when this step's forces were computed (leapfrog: x += v dt after them)
-        x = np.array([tuple(n.state.pos - O.dt * n.state.vel)[:2] for n in O.bodies[rock].shape.nodes])
-        g, h = np.array(tuple(I.geom.pointG)[:2]), np.array(tuple(I.geom.pointH)[:2])
+        x, g, h = p["rock"], p["G"], p["H"]
         t = (h - g) / np.linalg.norm(h - g)
         n = np.array([-t[1], t[0]])
         n = n if n @ (x.mean(axis=0) - g) > 0 else -n  # from the base into the rock
         below = -(x - g) @ n
         k = int(below.argmax())
         if best is None or below[k] > best[0]:
-            best = (below[k], I, x, k, t, n, int((below > 0).sum()))
+            best = (below[k], p, k, t, n, int((below > 0).sum()))
     if best is None:
         return None
-    d, I, x, k, t, n, nodes_below = best
+    d, p, k, t, n, nodes_below = best
+    x = p["rock"]
     edges = [x[(k + j) % 3] - x[k] for j in (1, 2)]
     c = abs(sum(s * (e @ t) / (e @ n) for s, e in zip((1, -1), edges)))
-    F, sd, pn = I.phys.normalMagnitude, I.phys.referenceArea, I.phys.normalPenalty
+    F, sd, pn = p["force"], p["reference_area"], p["penalty"]
     mean_edge = float(np.mean([np.linalg.norm(x[j] - x[j - 1]) for j in range(3)]))
-    return {"depth": float(d), "nodes_below": nodes_below, "area": I.geom.area,
-            "width": float(np.linalg.norm(np.array(tuple(I.geom.pointH)[:2]) - np.array(tuple(I.geom.pointG)[:2]))),
+    return {"depth": float(d), "nodes_below": nodes_below, "area": p["area"],
+            "width": float(np.linalg.norm(p["H"] - p["G"])),
             "c": float(c), "force": F, "reference_area": sd, "penalty": pn,
             "corner_depth": float((2 * F * sd / (pn * c * c)) ** (1 / 3)) if c > 0 else math.inf,
-            "flat_depth": F * sd / (pn * mean_edge ** 2), "runs": I.geom.runs,
+            "flat_depth": F * sd / (pn * mean_edge ** 2), "runs": p["runs"],
             "point": x[k].tolist()}
+
+
+def _base_pairs_on_bodies(scene):
+    """The rock-base contacts of node bodies, as :func:`deepest_base_contact` reads them: the rock
+    triangle's nodes (3 x 2) where the last step's forces were computed, its interaction's G, H,
+    runs, area, F_n, S_d and P_n."""
+    from yade import O
+    base = set(scene["base"].triangle_ids)
+    for I in O.interactions:
+        if not I.isReal or (I.id1 in base) == (I.id2 in base):
+            continue
+        rock = I.id2 if I.id1 in base else I.id1
+        # where the nodes were when this step's forces were computed (leapfrog: x += v dt after them)
+        x = np.array([tuple(n.state.pos - O.dt * n.state.vel)[:2] for n in O.bodies[rock].shape.nodes])
+        yield {"rock": x, "G": np.array(tuple(I.geom.pointG)[:2]), "H": np.array(tuple(I.geom.pointH)[:2]),
+               "runs": I.geom.runs, "area": I.geom.area, "force": I.phys.normalMagnitude,
+               "reference_area": I.phys.referenceArea, "penalty": I.phys.normalPenalty}
+
+
+def _base_pairs_on_arrays(scene):
+    """The same for the slide group and the base held as arrays: the element pairs of their contact
+    table (those in contact at the last step), the geometry from the overlap kernel."""
+    import _fdem_kernels
+    from yade import O
+    from yade.wrapper import FDemMeshPair
+    from ..simulation import engine
+    slide, base = scene["slide"], scene["base"]
+    I = O.interactions[slide.body_id, base.body_id] if O.interactions.has(slide.body_id, base.body_id) else None
+    law = engine("mesh_contact").law
+    if I is None or not isinstance(I.phys, FDemMeshPair) or law != "energy":
+        return
+    # the slide is body 1 of the table (the lower id: built first), the contactor of its pairs
+    rocks, bases = np.array(I.phys.elements1, dtype=np.int64), np.array(I.phys.elements2, dtype=np.int64)
+    at_forces = [b.positions() - O.dt * b.velocities() for b in (slide, base)]
+    corners = [x[b.triangles] for x, b in zip(at_forces, (slide, base))]
+    ref_areas = [_reference_areas(b) for b in (slide, base)]
+    penalty = min(slide.material.normalPenalty, base.material.normalPenalty)
+    for r, b in zip(rocks, bases):
+        C, T = corners[0][r], corners[1][b]
+        g = _fdem_kernels.triangle_overlap(C, T)
+        if g["runs"] == 0:
+            continue  # no line GH (one triangle inside the other)
+        sd = (ref_areas[0][r] + ref_areas[1][b]) / 2
+        yield {"rock": C, "G": g["G"][0], "H": g["H"][0], "runs": g["runs"],  # the first run, as node bodies' geometry
+               "area": g["area"], "force": penalty * g["area"] * np.linalg.norm(g["grad"]) / sd,
+               "reference_area": sd, "penalty": penalty}
+
+
+def _reference_areas(body):
+    """The reference area of each triangle of ``body`` [m^2]."""
+    x = body.reference_nodes[body.triangles]
+    e1, e2 = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]
+    return 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
