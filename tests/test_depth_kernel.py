@@ -10,11 +10,12 @@ import math
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
 
 import _fdem_kernels as K
 from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
 from kernel_helpers import (PLACED_KINDS, collinear_edges, cross, min_height, pair_strategy, pair_triangles, place_contactor, rot,
-                            sensitivity, tri_area)
+                            tri_area)
 
 U = np.finfo(float).eps
 T1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -92,24 +93,21 @@ def with_normals(spec):
 
 
 def rounding_scales(C, T, sa, sb, r):
-    """Rounding floors of one pair's results: (phi, the gradient's own sums, the gradient's change
-    under a rounding of the inputs). The kernel sums boundary terms ~ g x perimeter and interior
-    terms ~ |dg/dp| S, |dg/dp| <~ (1 + |grad g|)(1 + L/l) (free-edge lines: tau = (x - X_k).e/l^2,
-    l the shortest edge), besides the results themselves (max |dphi/dp| = fmax). A rounding of the
-    inputs, ~u L, moves the gradient by u L phi'', phi'' <~ fmax/w (w the smallest height) +
-    (1 + |grad g|) x perimeter (g varying along the moving boundary)."""
+    """Rounding floors of one pair's results: (phi, the gradient's own sums). The kernel sums
+    boundary terms ~ g x perimeter and interior terms ~ |dg/dp| S, |dg/dp| <~ (1 + |grad g|)(1 + L/l)
+    (free-edge lines: tau = (x - X_k).e/l^2, l the shortest edge), besides the results themselves
+    (max |dphi/dp| = fmax)."""
     L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
     lmin = min(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
-    w = min(min_height(C), min_height(T))
     if r["area"] <= 0:
-        return 0.0, 0.0, 0.0
+        return 0.0, 0.0
     poly = K.triangle_overlap(C, T)["polygon"]
     g = np.abs(K.depth_value(C, with_normals(sa), poly)) + np.abs(K.depth_value(T, with_normals(sb), poly))
     per = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
     beta = max(np.linalg.norm(pc["beta"]) for s, X in ((sa, C), (sb, T)) for pc in K.depth_field(X, with_normals(s))["pieces"])
     fmax = np.abs(analytic_vector(r)).max()
     fscale = fmax + g.max() * per + (1 + beta) * (1 + L / lmin) * r["area"]
-    return U * (abs(r["Ia"]) + abs(r["Ib"]) + L * fscale), U * fscale, U * L * (fmax / w + (1 + beta) * per)
+    return U * (abs(r["Ia"]) + abs(r["Ib"]) + L * fscale), U * fscale
 
 
 def signature(r):
@@ -306,7 +304,7 @@ def test_contained_fragment_feels_half_P_A_grad_g():
         e = T[1] - T[0]
         n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
         gb = n @ (T[0] - C.mean(0))
-        phi_round, f_round, _ = rounding_scales(C, T, sa, sb, r)
+        phi_round, f_round = rounding_scales(C, T, sa, sb, r)
         assert abs(r["Ib"] - A * gb) <= 32 * phi_round
         Fa = -r["dphi_dx_a"].sum(0)
         np.testing.assert_allclose(Fa, P / 2 * A * n, rtol=0, atol=64 * P * f_round)
@@ -315,43 +313,15 @@ def test_contained_fragment_feels_half_P_A_grad_g():
     assert count >= 25
 
 
-# a vertex on a nearly collinear edge (7.5e-7 rad): found by hypothesis when the sensitivity was
-# probed at 1e-7 only (0.33 there, 58 locally); the two orders differ by 3.7e-15
+# Pairs where the two orders differed by rounding before the kernel's canonical order (found by
+# hypothesis against the rounding models the symmetry test had then). A vertex on a nearly collinear
+# edge (7.5e-7 rad): the orders differed by 3.7e-15.
 GRAZING_VERTEX = ("vertex_vertex", [2.0**-23, 1.0] + [0.0] * 9 + [0.5] + [0.0] * 4 + [1.0] + [0.0] * 35)
 
 
-# two vertices at a grazing crossing (the suite of 3e0c356): the random probes of the sensitivity fell
-# 1.7 % short of the force change the two orders show; the Jacobian's row sums bound it
+# Two vertices at a grazing crossing (the suite of 3e0c356).
 GRAZING_VERTICES = ("vertex_vertex", [0.0001220703125000004] + [0.0] * 12 + [1.0, 0.0, 0.08288574218750001] + [0.0] * 20
                     + [1.0] + [0.0] * 5 + [1.0] + [0.0] * 9)
-
-
-@settings(max_examples=300, deadline=None)
-@given(pair_params)
-@example(GRAZING_VERTEX)
-@example(GRAZING_VERTICES)
-def test_roles_are_symmetric(kp):
-    """Swapping contactor and target (symmetric form) gives the same phi and the same forces.
-    Except where an edge of one lies on an edge line of the other: phi is only one-sided
-    differentiable there, and Overlap.hpp's tags pick the side by role (the target's), so the two
-    orders give the two one-sided derivatives."""
-    kind, u = kp
-    C, T, sa, sb = build_pair(kind, u)
-    L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
-    if collinear_edges(C, T, 1e-9 * L) or collinear_edges(T, C, 1e-9 * L):
-        return
-    r1 = contact(C, sa, T, sb)
-    r2 = contact(T, sb, C, sa)
-    phi_round, f_round, f_sens = np.maximum(rounding_scales(C, T, sa, sb, r1), rounding_scales(T, C, sb, sa, r2))
-    assert abs(r1["phi"] - r2["phi"]) <= 64 * phi_round
-    # the two orders clip in different orders and about other origins: the overlap's vertices agree
-    # to ~u max|x|, which moves the forces by that times their measured sensitivity kappa (large at
-    # grazing crossings, where an intersection point is ill-conditioned), or by f_sens
-    kappa = sensitivity(lambda x, y: np.vstack([contact(x, sa, y, sb)["dphi_dx_a"], contact(x, sa, y, sb)["dphi_dx_b"]]), C, T, 1e-7)
-    tol = 16 * kappa * U * np.abs(np.vstack([C, T])).max() + 64 * (f_round + f_sens)
-    np.testing.assert_allclose(r1["dphi_dx_a"], r2["dphi_dx_b"], rtol=0, atol=tol)
-    np.testing.assert_allclose(r1["dphi_dx_b"], r2["dphi_dx_a"], rtol=0, atol=tol)
-    np.testing.assert_allclose(r1["dphi_dn_a"], r2["dphi_dn_b"], rtol=0, atol=tol)
 
 
 # Two triangles touching along collinear edges whose lines differ by rounding: an overlap one ulp
@@ -359,6 +329,34 @@ def test_roles_are_symmetric(kp):
 # before the floor knew the overlap's thickness (found by hypothesis; the same before and after the
 # pair record of 2026-12-22).
 ULP_THICK_SLIVER = ("vertex_vertex", [0.5, 0.0, 0.0, 1.0] + [0.0] * 7 + [0.5] + [0.0] * 40)
+
+
+# Two grazing vertices: 8.2e-13 in forces of 0.02, 1.1x the rounding model's bound.
+GRAZING_VERTEX_PAIR = ("vertex_vertex", [2.0**-13, 0.0, 0.5] + [0.0] * 10 + [1.0, 0.0, 0.40625] + [0.0] * 20
+                       + [1.0] + [0.0] * 5 + [1.0] + [0.0] * (NPAR - 43))
+
+
+@settings(max_examples=300, deadline=None)
+@given(pair_params, st.sampled_from([(0.5, 0.5), (0.0, 1.0), (0.3, 0.7)]))
+@example(GRAZING_VERTEX, (0.5, 0.5))
+@example(GRAZING_VERTICES, (0.5, 0.5))
+@example(GRAZING_VERTEX_PAIR, (0.5, 0.5))
+@example(ULP_THICK_SLIVER, (0.0, 1.0))
+def test_roles_are_symmetric(kp, weights):
+    """Swapping contactor and target, with their weights, gives the same phi and the same forces
+    bit for bit: the kernel evaluates a pair in one canonical order (DepthContact.hpp). In exact
+    arithmetic the potential is symmetric; in floating point the clipping's order and origin would
+    change the rounding (8.2e-13 of forces of 0.02 at grazing vertices), and where an edge of one
+    lies on an edge line of the other the one-sided derivative the tags pick."""
+    kind, u = kp
+    wa, wb = weights
+    C, T, sa, sb = build_pair(kind, u)
+    r1 = K.depth_contact(C, sa, T, sb, 1.0, wa, wb)
+    r2 = K.depth_contact(T, sb, C, sa, 1.0, wb, wa)
+    assert r1["phi"] == r2["phi"] and r1["area"] == r2["area"]
+    assert (r1["Ia"], r1["Ib"]) == (r2["Ib"], r2["Ia"])
+    for x, y in (("dphi_dx_a", "dphi_dx_b"), ("dphi_dn_a", "dphi_dn_b")):
+        assert np.array_equal(r1[x], r2[y]) and np.array_equal(r1[y], r2[x])
 
 
 @settings(max_examples=300, deadline=None)
@@ -374,7 +372,7 @@ def test_total_force_and_moment_vanish(kp):
     C, T, sa, sb = build_pair(kind, u)
     r = contact(C, sa, T, sb)
     g = np.vstack([r["dphi_dx_a"], r["dphi_dx_b"]])
-    _, f_round, _ = rounding_scales(C, T, sa, sb, r)
+    _, f_round = rounding_scales(C, T, sa, sb, r)
     f_thin = 0.0
     if r["area"] > 0:
         poly = K.triangle_overlap(C, T)["polygon"]
@@ -408,7 +406,7 @@ def test_corner_touched_on_its_bisector_feels_balanced_forces():
     match central differences, there and wherever the corner meets the target's bottom edge."""
     r = fd_check(CORNER_A, CORNER_B, CORNER_SPEC_A, CORNER_SPEC_B)
     assert r is not None and r["area"] > 0
-    _, f_round, _ = rounding_scales(CORNER_A, CORNER_B, CORNER_SPEC_A, CORNER_SPEC_B, r)
+    _, f_round = rounding_scales(CORNER_A, CORNER_B, CORNER_SPEC_A, CORNER_SPEC_B, r)
     assert np.abs(r["dphi_dx_a"].sum(0) + r["dphi_dx_b"].sum(0)).max() <= 32 * f_round
     checked = 0
     for depth in 10.0 ** -np.arange(2.0, 9.0, 0.5):
@@ -417,7 +415,7 @@ def test_corner_touched_on_its_bisector_feels_balanced_forces():
             r = contact(CORNER_A, CORNER_SPEC_A, T, CORNER_SPEC_B)
             if not r["area"] > 0:
                 continue
-            _, f_round, _ = rounding_scales(CORNER_A, T, CORNER_SPEC_A, CORNER_SPEC_B, r)
+            _, f_round = rounding_scales(CORNER_A, T, CORNER_SPEC_A, CORNER_SPEC_B, r)
             assert np.abs(r["dphi_dx_a"].sum(0) + r["dphi_dx_b"].sum(0)).max() <= 32 * f_round, (depth, dx)
             checked += 1
     assert checked >= 40

@@ -10,9 +10,10 @@
 // the target. Both are this one kernel.
 //
 // Conventions:
-//   Triangles counter-clockwise; a is the contactor of Overlap.hpp's polygon, b the target. The
-//   overlap is computed relative to Xb[0], the integrals relative to the overlap's centroid (a
-//   translation of the pair changes only the rounding of the inputs). R(a) = (a_y, -a_x).
+//   Triangles counter-clockwise. The pair is evaluated in a canonical order (depthContact below),
+//   in which a is the contactor of Overlap.hpp's polygon and b the target; the overlap is computed
+//   relative to Xb[0], the integrals relative to the overlap's centroid (a translation of the pair
+//   changes only the rounding of the inputs). R(a) = (a_y, -a_x).
 //   Evaluation: the overlap polygon (Overlap.hpp, with its edge tags) is split by the half-planes
 //   of every pair of pieces (piece of g_a) x (piece of g_b); on each part both g are affine, so
 //   the integral of alpha + beta.x is alpha S + beta.M exactly (PolygonClip.hpp).
@@ -36,6 +37,7 @@
 #include "kernels/Overlap.hpp"
 #include "kernels/PolygonClip.hpp"
 #include <algorithm>
+#include <tuple>
 
 namespace fdem {
 
@@ -83,8 +85,55 @@ template <class R> struct DepthContactResult {
 	int                                   nVertices = 0;              // their vertices, all together (a change marks a kink of phi)
 };
 
+namespace detail {
+	// Whether (X, spec, w) comes before (Y, specY, wY) in the kernel's canonical order of a pair:
+	// lexicographic in the coordinates, then the normals, the nodal depths, the flags and the weight.
+	template <class R> bool comesFirst(const Tri2<R>& X, const DepthSpec<R>& s, R w, const Tri2<R>& Y, const DepthSpec<R>& t, R v)
+	{
+		std::array<R, 6 + 12 + 3 + 1> x, y;
+		int                           n = 0;
+		for (int i = 0; i < 3; ++i)
+			for (int c = 0; c < 2; ++c, ++n) {
+				x[n] = X[i][c];
+				y[n] = Y[i][c];
+			}
+		for (int i = 0; i < 3; ++i)
+			for (int k = 0; k < 2; ++k)
+				for (int c = 0; c < 2; ++c, ++n) {
+					x[n] = s.normals[i][k][c];
+					y[n] = t.normals[i][k][c];
+				}
+		for (int i = 0; i < 3; ++i, ++n) {
+			x[n] = s.nodalDepth[i];
+			y[n] = t.nodalDepth[i];
+		}
+		x[n] = w;
+		y[n] = v;
+		if (x != y) return x < y;
+		return std::tie(s.freeEdge, s.boundaryNode, s.vertexKind) < std::tie(t.freeEdge, t.boundaryNode, t.vertexKind);
+	}
+
+	template <class R>
+	DepthContactResult<R> depthContactInOrder(const Tri2<R>& XaAbs, const DepthSpec<R>& specA, const Tri2<R>& XbAbs, const DepthSpec<R>& specB, R P, R wa, R wb);
+}
+
+// The kernel evaluates a pair in one canonical order (detail::comesFirst), so that swapping the
+// roles of a and b (with their weights) swaps the results bit for bit: the clipping, its origin
+// and the order of the sums depend on the order, by rounding, and where an edge of one triangle
+// lies on an edge line of the other the one-sided derivative the tags pick would too.
 template <class R>
-DepthContactResult<R> depthContact(const Tri2<R>& XaAbs, const DepthSpec<R>& specA, const Tri2<R>& XbAbs, const DepthSpec<R>& specB, R P, R wa, R wb)
+DepthContactResult<R> depthContact(const Tri2<R>& Xa, const DepthSpec<R>& specA, const Tri2<R>& Xb, const DepthSpec<R>& specB, R P, R wa, R wb)
+{
+	if (!detail::comesFirst(Xb, specB, wb, Xa, specA, wa)) return detail::depthContactInOrder(Xa, specA, Xb, specB, P, wa, wb);
+	DepthContactResult<R> r = detail::depthContactInOrder(Xb, specB, Xa, specA, P, wb, wa);
+	std::swap(r.Ia, r.Ib);
+	std::swap(r.dphiDxA, r.dphiDxB);
+	std::swap(r.dphiDnormalA, r.dphiDnormalB);
+	return r;
+}
+
+template <class R>
+DepthContactResult<R> detail::depthContactInOrder(const Tri2<R>& XaAbs, const DepthSpec<R>& specA, const Tri2<R>& XbAbs, const DepthSpec<R>& specB, R P, R wa, R wb)
 {
 	DepthContactResult<R> out;
 	const Vec2<R>         zero = Vec2<R>::Zero();
