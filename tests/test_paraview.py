@@ -143,6 +143,44 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     assert n_cells(elements) == len(lower.triangle_ids) + len(upper.triangle_ids)
 
 
+def _pressed_pair_contacts(core, directory):
+    """The contacts file of the pressed pair above, held on ``core``, after one step: per contact
+    its two centroids, normal and shear force (on the second one's triangle) and contact point,
+    every contact turned so that its first triangle is the lower body's, sorted."""
+    from yade import O
+    O.reset()
+    mat = fdem.material(young=E, poisson=NU, density=RHO, friction=0.5)
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005), mat, fixed=True, core=core)
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.002, 0.0099)), mat, velocity=(0.3, -0.1), core=core)
+    O.engines = fdem.engines(contact="energy")
+    O.dt = 1e-9
+    fdem.allow_initial_overlap()
+    writer = ParaviewWriter(directory)
+    fdem.run(2)
+    writer.write()
+    contacts = read([p for _, part, p in frames(writer.pvd) if part == 1][0])
+    ends = points(contacts)[cells(contacts, 2)][..., :2]
+    upper_first = ends[:, 0, 1] > ends[:, 1, 1]  # centroids: the upper body's lie higher
+    sign = np.where(upper_first, -1.0, 1.0)[:, None]
+    ends = np.where(upper_first[:, None, None], ends[:, ::-1], ends)
+    rows = np.hstack([ends.reshape(-1, 4), sign * cell_array(contacts, "normal_force"), sign * cell_array(contacts, "shear_force"),
+                      cell_array(contacts, "contact_point")])
+    return rows[np.lexsort(rows[:, :4].T[::-1])]
+
+
+def test_array_contacts_are_written_as_node_bodies_are(tmp_path):
+    """The pressed pair, sliding, on both cores: the same contacts (the array core's from its
+    tables' records, which the writer turns on), forces and points to the round-off of the contact
+    forces' summation order."""
+    old, new = (_pressed_pair_contacts(core, tmp_path / core) for core in ("bodies", "arrays"))
+    assert len(old) > 0 and new.shape == old.shape
+    scale = np.abs(old[:, 4:8]).max()
+    np.testing.assert_allclose(new[:, :4], old[:, :4], rtol=0, atol=1e-17)
+    np.testing.assert_allclose(new[:, 4:8], old[:, 4:8], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(new[:, 8:], old[:, 8:], rtol=0, atol=1e-17)
+    assert np.abs(old[:, 6:8]).max() > 0  # sliding: shear forces written too
+
+
 def test_cracks_of_a_tearing_block(scene, tmp_path):
     """The broken joints of a fracturable block torn apart, as line cells along the cracks: one per
     broken joint, from the middle of its node pair 0-3 to that of its pair 1-2, with its breakage

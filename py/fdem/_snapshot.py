@@ -54,10 +54,33 @@ def _array_parts(bodies):
     return parts
 
 
+def _array_contacts(bodies, first_triangles):
+    """The element pairs in contact between and inside ``bodies`` (held as arrays; their first
+    triangles' indices in the snapshot): (pairs (C, 2), normal and shear force on the pair's body-2
+    element (C, 2), contact point (C, 2), NaN where the law has none), from the tables' records of
+    the last step (:attr:`FDemMeshContact.recordPairs`; a table stepped without them gives none)."""
+    from yade.wrapper import FDemMeshPair
+    first = {b.body_id: k for b, k in zip(bodies, first_triangles)}
+    tables = [(min(I.id1, I.id2), max(I.id1, I.id2), I.phys) for I in O.interactions.all(onlyReal=False)  # no geom: not "real"
+              if I.id1 in first and I.id2 in first and isinstance(I.phys, FDemMeshPair)]
+    tables += [(b.body_id, b.body_id, b.shape.selfContact) for b in bodies if b.shape.selfContact is not None]
+    out = []
+    for id1, id2, t in sorted(tables, key=lambda x: x[:2]):
+        n = len(t.elements1)
+        if n == 0 or len(t.normalForces) != 2 * n:
+            continue
+        point = np.asarray(t.contactPoints, dtype=np.float64).reshape(-1, 2) if len(t.contactPoints) else np.full((n, 2), np.nan)
+        out.append((np.stack([first[id1] + np.asarray(t.elements1), first[id2] + np.asarray(t.elements2)], axis=1),
+                    np.asarray(t.normalForces, dtype=np.float64).reshape(-1, 2),
+                    np.asarray(t.shearForces, dtype=np.float64).reshape(-1, 2), point))
+    return out
+
+
 def take(bodies=None):
     """The snapshot of the elements of ``bodies`` (:class:`fdem.DiscreteBody` or
     :class:`fdem.arrays.ArrayBody` list; None: every element of the scene) and of the contacts
-    between node-body elements (those of bodies held as arrays are not in it yet)."""
+    between their elements: node bodies' interactions, and the per-pair records of bodies held as
+    arrays (:attr:`FDemMeshContact.recordPairs`, which :class:`fdem.ParaviewWriter` turns on)."""
     from . import arrays
     if bodies is None:
         elements = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
@@ -95,14 +118,16 @@ def take(bodies=None):
               points - np.array(reference, dtype=np.float64).reshape(-1, 2), np.array(triangles, dtype=np.int64).reshape(-1, 3),
               np.array(body, dtype=np.int64), np.array(stress, dtype=np.float64).reshape(-1, 2, 2),
               np.array(energy, dtype=np.float64))]
-    offset = len(points)
+    offset, first_triangles = len(points), []
     for part in _array_parts(bodies):  # their nodes after the node bodies', their triangles renumbered
+        first_triangles.append(sum(len(p[3]) for p in parts))
         parts.append((*part[:3], part[3] + offset, *part[4:]))
         offset += len(part[0])
     x, v, u, tri, bod, sig, w = (np.concatenate([p[k] for p in parts]) for k in range(7))
-    return Snapshot(O.time, x, v, u, tri, bod, sig, w,
-                    np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(fn, dtype=np.float64).reshape(-1, 2),
-                    np.array(fs, dtype=np.float64).reshape(-1, 2), np.array(cp, dtype=np.float64).reshape(-1, 2))
+    contacts = [(np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(fn, dtype=np.float64).reshape(-1, 2),
+                 np.array(fs, dtype=np.float64).reshape(-1, 2), np.array(cp, dtype=np.float64).reshape(-1, 2))]
+    contacts += _array_contacts(array_bodies(bodies), first_triangles)
+    return Snapshot(O.time, x, v, u, tri, bod, sig, w, *(np.concatenate([c[k] for c in contacts]) for k in range(4)))
 
 
 def von_mises(stress):

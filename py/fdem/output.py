@@ -11,7 +11,9 @@ per contact, from the centroid of the interaction's body-1 triangle to its body-
 pair 0-3 to the middle of its pair 1-2, i.e. along the crack, with ``mode_angle`` atan2(D_II, D_I)
 at breakage [rad], ``released`` [J/m] and ``broken_at`` (the iteration)). The
 ``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Bodies held
-as arrays (``core='arrays'``) give their elements and cracks; their contacts are not written yet. Use it as the
+as arrays (``core='arrays'``) give the same, their contacts from the per-pair records of the last
+step, which the writer turns on (:func:`fdem.record_pairs`: a few per cent of the contact pass; a
+frame written before any step with them has no contacts of those bodies). Use it as the
 callback of :func:`fdem.run`: ``fdem.run(steps, every=n, callback=ParaviewWriter("out"))``.
 """
 import base64
@@ -40,6 +42,9 @@ class ParaviewWriter:
         self.bodies = bodies
         self.steps = []  # (time, elements file, contacts file, cracks file)
         os.makedirs(self.directory, exist_ok=True)
+        if _snapshot.array_bodies(bodies):
+            from .simulation import record_pairs
+            record_pairs(True)
 
     @property
     def pvd(self):
