@@ -114,6 +114,18 @@ def signature(r):
     return (r["area"] > 0, r["parts"], r["vertices"], r["contained"])
 
 
+def one_sided_match(derivative, phi0, rs, changed, h, floor):
+    """Whether ``derivative`` is the one-sided difference of phi on a side of the stencil whose
+    points (``rs`` at +h, -h, +h/2, -h/2) keep the base's parts (``changed`` False), within its
+    Richardson estimate 2 |E(h) - E(h/2)| plus ``floor``."""
+    for side, (i, j) in ((1.0, (0, 2)), (-1.0, (1, 3))):
+        if not (changed[i] or changed[j]):
+            E1, E2 = side * (rs[i]["phi"] - phi0) / h, side * (rs[j]["phi"] - phi0) / (h / 2)
+            if abs(derivative - E2) <= 2 * abs(E1 - E2) + floor:
+                return True
+    return False
+
+
 def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
     """All 36 analytic derivatives against central differences.
 
@@ -122,9 +134,13 @@ def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
     estimate of the truncation error of D(h/2)) + 8 noise/h, `noise` the rounding of phi measured
     at tiny random perturbations (where the linear model is exact far below rounding), + 16 u of
     the largest derivative; and only where the stencil crosses a kink of phi (the parts of the
-    split overlap change: a vertex meets an edge or a piece boundary), the variation of the analytic
-    derivative over the stencil, of which D(h) is a mean. Pairs with collinear overlapping edges
-    (within 10 h) are not checked (returns None)."""
+    split overlap change: a vertex meets an edge or a piece boundary, a contact begins), the
+    variation of the analytic derivative over the stencil, of which D(h) is a mean, or else the
+    one-sided difference on a side whose points keep the base's parts (with the same Richardson
+    estimate): the kernel's derivative at a kink is a one-sided one, and a kink within h/2 can be a
+    feature far smaller than h (the corner of a vertex passing 2e-10 from another), whose steep
+    derivative no central difference samples: phi then steps between the points. Pairs with
+    collinear overlapping edges (within 10 h) are not checked (returns None)."""
     rng = rng or np.random.default_rng(0)
     sa, sb = with_normals(sa), with_normals(sb)
     x0 = np.concatenate([C.ravel(), T.ravel(), sa["normals"].ravel(), sb["normals"].ravel()])
@@ -160,9 +176,12 @@ def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
         D1 = (rs[0]["phi"] - rs[1]["phi"]) / (2 * h)
         D2 = (rs[2]["phi"] - rs[3]["phi"]) / h
         tol = 2 * abs(D1 - D2) + 8 * noise / h + 16 * U * scale
-        if any(signature(r) != signature(base) for r in rs):
+        changed = [signature(r) != signature(base) for r in rs]
+        if any(changed):
             tol += max(abs(analytic_vector(r)[k] - an[k]) for r in rs)
         err = abs(an[k] - D2)
+        if err > tol and any(changed) and one_sided_match(an[k], base["phi"], rs, changed, h, 16 * noise / h + 16 * U * scale):
+            continue  # at a kink the kernel's derivative is a one-sided one
         assert err <= tol, f"parameter {k}: analytic {an[k]!r} FD {D2!r} err {err:.3e} tol {tol:.3e}; C={C.tolist()} T={T.tolist()} sa={sa} sb={sb}"
     return base
 
@@ -174,8 +193,23 @@ def fd_check(C, T, sa, sb, wa=0.5, wb=0.5, rng=None):
 pair_params = pair_strategy(KINDS, NPAR)
 
 
+# A vertex of C passing 2e-10 below one of T (found by a scan): the stencil's left half meets a
+# corner of T of 2.3e-20 m^2, whole from 1e-9 on, so phi steps by 5.9e-21 between the points and the
+# central difference read -1.94e-15 where phi' = 0 (the Richardson estimate at exactly that size).
+PASSING_VERTEX = ("vertex_vertex", [0.5939861666696896, 1.0, 0.8598395828359316, 0.40656055031490435, 0.0, 1.0, 0.5,
+                                    0.8486289802859371, 0.0001220703125, 0.5, 0.7728913848809584, 1.0, 0.0,
+                                    0.5642123256289195, 0.99999, 0.44909065748783683, 0.5, 0.99999, 0.99999, 1.0, 0.5,
+                                    0.6948738181336791, 0.0, 0.5, 0.09892670602268705, 0.0, 0.0001220703125, 0.0, 1.0,
+                                    0.0001220703125, 0.6702518828984371, 0.99999, 0.99999, 0.5, 0.3214316081557337, 0.5,
+                                    0.8787563637005328, 0.0, 0.99999, 0.8635583564380789, 0.9542346823110904,
+                                    0.5780027074552503, 0.0001220703125, 1.0, 0.3726909090455176, 0.9483884952530971,
+                                    0.7474482726154514, 0.99999, 0.9972381631497077, 0.00594533218984139,
+                                    0.1848325223713051, 0.0])
+
+
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pair_params)
+@example(PASSING_VERTEX)
 def test_gradients_match_finite_differences_hypothesis(kp):
     kind, u = kp
     C, T, sa, sb = build_pair(kind, u)
