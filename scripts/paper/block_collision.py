@@ -8,7 +8,7 @@ The total momentum must stay m v0 (the paper reports a maximum deviation of ~3.7
 the energy ledger E(t) + dissipated(t) must stay E(0). The gap between the blocks is not given in
 the paper; we take 1 mm, so that they meet at t = 2 ms.
 
-Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--core arrays|bodies]
 """
 import numpy as np
 
@@ -19,7 +19,7 @@ from fdem.cases import collision
 QUICK_GAP, QUICK_DURATION = 1e-4, 1.2e-3  # quick: 0.1 mm apart, stopped after the rebound
 
 
-def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, core="bodies"):
+def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, core="arrays"):
     from yade import O
     scene = collision.build(model, gap=gap, core=core)
     block1, block2 = scene["block1"], scene["block2"]
@@ -49,8 +49,7 @@ def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, cor
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(p)
     run = simulate(QUICK_DURATION, gap=QUICK_GAP, core=args.core) if args.quick else \
         simulate(collision.DURATION, core=args.core)

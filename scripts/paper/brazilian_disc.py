@@ -25,7 +25,7 @@ SAMPLES_PER_UM = 1          # load samples per micrometre of closure
 CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
 
 
-def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies"):
+def simulate(model, D_over_h, plate_speed, dt_factor, run, core="arrays"):
     """One disc to past the peak load, resumable (:mod:`fdem.checkpoint`)."""
     from yade import O
     key = f"{model} D/h={D_over_h}"
@@ -70,8 +70,7 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies"):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(checkpoint.add_option(p))
     speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
     sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES

@@ -5,7 +5,7 @@ The case (geometry, the first-mode excitation, T = 2L/c and the end displacement
 :mod:`fdem.cases.elastic_bar`. Prints the period and amplitude against the analytical ones, the
 energy ledger's drift at three time steps (second order expected) and the momentum error.
 
-Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR] [--core arrays|bodies]
 """
 import numpy as np
 
@@ -16,7 +16,7 @@ from fdem.cases import elastic_bar as case
 MODEL = "energy/paper"   # one body, no contact: the model does not matter
 
 
-def simulate(mesh, periods, dt=1.0, samples_per_period=200, core="bodies"):
+def simulate(mesh, periods, dt=1.0, samples_per_period=200, core="arrays"):
     """Run the bar (element size ``mesh`` x case.SIZE, step ``dt`` x fdem.stable_dt()) for
     ``periods`` analytical periods; returns its time series (t, u_end, energy, momentum)."""
     from yade import O
@@ -63,8 +63,7 @@ def energy_drift(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bar is held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p, "the bar")
     args = harness.parse_args(p)
     mesh, periods = (2.0, 2.2) if args.quick else (1.0, 4.2)
     T = case.period()

@@ -44,7 +44,7 @@ Deviations from the paper (stated in metrics.json too):
 - --quick: 0.012 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
   same element size at the contact. The full mode simulates the paper's 0.18 s (3e6 steps per case).
 
-Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR] [--core arrays|bodies]
 """
 import math
 
@@ -60,7 +60,7 @@ T_SETTLE = 1e-3                     # settling interval left out of the error wi
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 
 
-def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper", core="bodies"):
+def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper", core="arrays"):
     """One friction case; returns the time series (t, s, v, fn, fs, pairs, sliding, energies) and
     the run's sizes and timings."""
     from yade import O
@@ -168,8 +168,7 @@ def analyse(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(p)
     duration = DURATION_QUICK if args.quick else incline.DURATION
     height = incline.HEIGHT_QUICK if args.quick else incline.HEIGHT

@@ -62,7 +62,7 @@ body-level and depth potentials, which the array core lacks, on node bodies.
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint): the cases already run are
 not run again.
 
-Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume] [--core arrays|bodies]
 """
 import os
 
@@ -80,7 +80,7 @@ PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", 
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 
 
-def simulate(run, key, name, duration, x_start, every=EVERY, core="bodies", **mesh_options):
+def simulate(run, key, name, duration, x_start, every=EVERY, core="arrays", **mesh_options):
     """Slide Block-1 over Block-2 (``mesh_options``: case or structured and offset of
     case.build) with the model of run ``name``, its bodies held by ``core`` where the array core
     has the model; returns the sampled forces (on Block-1) and
@@ -169,8 +169,7 @@ def summarise(run, name):
 
 def main():
     p = checkpoint.add_option(harness.parser(__doc__.splitlines()[0]))
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(p)
     run = checkpoint.from_args(args)
     if args.quick:

@@ -13,7 +13,7 @@ figure's second curve.
 --core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (their contact
 points from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
 
-Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR] [--core arrays|bodies]
 """
 import math
 
@@ -25,7 +25,7 @@ from fdem.cases import core_for
 from fdem.cases import normal_direction as case
 
 
-def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core="bodies"):
+def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core="arrays"):
     """Slide Block-2 at ``velocity`` for ``duration`` with ``model`` (its bodies held by ``core`` where
     the array core has the model); returns the sampled force on Block-1, its direction and the
     contact points."""
@@ -66,8 +66,7 @@ def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core=
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(p)
     # quick: the same slide, ten times faster (frictionless, rigid: the path is all that counts)
     speed = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}

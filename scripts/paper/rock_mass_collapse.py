@@ -13,7 +13,7 @@ case. --quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, t
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview] [--resume]
-     [--core arrays]
+     [--core arrays|bodies]
 """
 import os
 import time
@@ -28,7 +28,7 @@ from fdem.cases import rock_mass
 QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 0.3)
 
 
-def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None, core="bodies"):
+def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None, core="arrays"):
     """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures."""
     from yade import O
     key = f"mu={mu}"
@@ -85,8 +85,7 @@ def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", action="store_true", help="write a ParaView series per case under OUT/paraview")
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:

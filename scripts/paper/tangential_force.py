@@ -11,7 +11,7 @@ steps and the rigid normal force) is fdem.cases.tangential.
 --core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (the per-pair
 forces from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
 
-Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR] [--core arrays]
+Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR] [--core arrays|bodies]
 """
 import numpy as np
 
@@ -21,7 +21,7 @@ from fdem.cases import core_for
 from fdem.cases import tangential as case
 
 
-def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800, core="bodies"):
+def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800, core="arrays"):
     """Drive Block-1 into Block-2 with ``model`` (its bodies held by ``core`` where the array core has
     the model); returns the sampled normal and tangential forces on Block-1 and diagnostics."""
     from yade import O
@@ -74,8 +74,7 @@ def summarise(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     args = harness.parse_args(p)
     # quick: the same approach ten times faster (the rigid drive is pure kinematics)
     kw = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}

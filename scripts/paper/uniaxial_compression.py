@@ -40,7 +40,7 @@ POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction o
 MAX_STRAIN = 0.02             # ... or at this nominal strain
 
 
-def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN, core="bodies"):
+def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN, core="arrays"):
     """One UC run to past the peak, resumable (:mod:`fdem.checkpoint`); returns its series, peak,
     timings and crack snapshots."""
     from yade import O
@@ -130,8 +130,7 @@ def parse_ratios(text, default):
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the bodies are held (fdem.add_body's core; default bodies)")
+    harness.add_core_option(p)
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED

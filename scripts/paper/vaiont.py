@@ -88,7 +88,7 @@ def outlines(points, tris):
     return [np.array(p.exterior.coords) for p in parts]
 
 
-def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, core="bodies"):
+def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, core="arrays"):
     """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks."""
     from yade import O
     if run.finished("slide") is not None:
@@ -183,8 +183,7 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", metavar="DIR", help="write a ParaView series (vaiont.pvd) under DIR")
-    p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
-                   help="how the rocks are held: node bodies, or one group of the array core (default bodies)")
+    harness.add_core_option(p, "the rocks (node bodies, or one group of the array core)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
