@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Histories of a small case, serial or distributed, for tests/test_mpi.py (run as a script).
 
-    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json            serial, fdem.run
-    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers]
+    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core arrays]           serial, fdem.run
+    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core arrays]
 
-CASE: 'collision' (paper 3.1's blocks, coarse, a small gap) or 'incline' (3.2's quick incline,
-the block launched down the slope). Every EVERY steps it records each body's momentum and
-centroid, the ledger and (distributed) how many mirror bodies the ranks hold, and which ranks
-own the bodies; rank 0 writes OUT.json. The collider's sweep distance is small, so mpy's
-collision detection, and its mirrors, change every few steps.
+CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
+the block launched down the slope) or 'fracture' (two fracturable blocks meeting off-centre at
+20 m/s each, held as arrays only). ``--core``: how the bodies are held (fdem.add_body's core).
+Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
+(distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
+writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
+mpy's collision detection, and its mirrors, change every few steps.
 """
 import argparse
 import json
@@ -17,34 +19,68 @@ import numpy as np
 
 import fdem
 import fdem.mpi
-from fdem.cases import collision, incline
+from fdem.cases import Scene, collision, incline
+from yade.wrapper import Bo1_FDemMesh_Aabb
 
-VERLET = 2e-7  # [m], ~1/10 000 of the elements: a collision detection every few steps
+# [m], ~1/10 000 of the elements: a collision detection every few steps. A mesh body's bound adds it
+# twice (its margin and the collider's sweep), so the arrays take half: the blocks' bounds, 1e-6 m
+# apart, meet after the first record, and their mirrors come then
+VERLET = {"bodies": 2e-7, "arrays": 1e-7}
 LAUNCH = 20.0  # [m/s] down the incline: the block passes over new incline elements
+WHAT = ("momentum", "centroid", "resultant_force")  # per body, on its owner
 
 
-def build(case):
+def build(case, core):
     if case == "collision":
-        scene = collision.build("energy/variational", mesh=5.0, gap=1e-6)
+        scene = collision.build("energy/variational", mesh=5.0, gap=1e-6, core=core)
         steps, every = 360, 30
-    else:
-        scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK)
-        from yade import O
-        for i in scene["block"].node_ids:  # an initial velocity (set_velocity would prescribe it)
-            O.bodies[i].state.vel = (*(LAUNCH * incline.TANGENT), 0.0)
+    elif case == "incline":
+        scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK, core=core)
+        launch(scene["block"], LAUNCH * incline.TANGENT)
         steps, every = 300, 30
-    fdem.engine("collider").verletDist = VERLET
+    else:
+        scene = fractured_blocks(core)
+        steps, every = 300, 30
+    collider = fdem.engine("collider")
+    collider.verletDist = VERLET[core]
+    for f in collider.boundDispatcher.functors:
+        if isinstance(f, Bo1_FDemMesh_Aabb):
+            f.margin = VERLET[core]  # a mesh body's bound, as fdem.engines(verlet_dist=...) sets it
     return scene, steps, every
+
+
+def launch(body, velocity):
+    """An initial velocity on every node (set_velocity would prescribe it)."""
+    if hasattr(body, "set_velocities"):
+        body.set_velocities(np.tile(velocity, (len(body.node_ids), 1)))
+        return
+    from yade import O
+    for i in body.node_ids:
+        O.bodies[i].state.vel = (*velocity, 0.0)
+
+
+def fractured_blocks(core):
+    """Two fracturable 6 mm blocks of 1.5 mm elements meeting off-centre at 20 m/s each (tests/test_array_joints.py's)."""
+    from yade import O
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9, shear_penalty=30e9, friction=0.5)
+    law = fdem.joints(f_t=3e6, c=10e6, phi=0.5, G_I=10.0, G_II=50.0, P_f=300e9)
+    side, h = 0.006, 0.0015
+    a = fdem.add_body(fdem.mesh.rectangle(side, side, h), rock, velocity=(20.0, 0.0), fracture=law, core=core)
+    b = fdem.add_body(fdem.mesh.rectangle(side, side, h, origin=(side + 0.05e-3, 0.4 * side)), rock, velocity=(-20.0, 0.0),
+                      fracture=law, core=core)
+    O.engines = fdem.engines(contact="energy", dt="auto")
+    return Scene("energy/variational", {"block1": a, "block2": b}, O.dt)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=("collision", "incline"))
+    ap.add_argument("case", choices=("collision", "incline", "fracture"))
     ap.add_argument("out")
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")
+    ap.add_argument("--core", choices=("bodies", "arrays"), default="bodies")
     args = ap.parse_args()
-    scene, steps, every = build(args.case)
+    scene, steps, every = build(args.case, args.core)
     names = sorted(scene.bodies)
     bodies = [scene[n] for n in names]
     if args.mpi:
@@ -64,14 +100,14 @@ def main():
         def mirror_count():
             return 0
     history = {"owners": dict(zip(names, owners)), "steps": [], "ledger": [], "mirrors": [],
-               **{f"{n}/{w}": [] for n in names for w in ("momentum", "centroid")}}
+               **{f"{n}/{w}": [] for n in names for w in WHAT}}
     for k in range(steps // every):
         advance(every)
         history["steps"].append((k + 1) * every)
         history["ledger"].append(ledger())
         history["mirrors"].append(mirror_count())
         for n, b in zip(names, bodies):
-            for w in ("momentum", "centroid"):
+            for w in WHAT:
                 history[f"{n}/{w}"].append([float(v) for v in np.asarray(probe(b, w))])
     if not args.mpi or fdem.mpi.rank() == 0:
         with open(args.out, "w") as f:

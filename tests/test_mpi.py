@@ -13,18 +13,25 @@ DRIVER = os.path.join(REPO, "tests", "mpi_history.py")
 MPIEXEC = shutil.which("mpiexec")
 needs_mpiexec = pytest.mark.skipif(MPIEXEC is None, reason="no mpiexec (Debian: openmpi-bin python3-mpi4py)")
 
-# (case, ranks, driver options, the owner rank of each body)
+# (core, case, ranks, driver options, the owner rank of each body, whether the mirrors change)
 RUNS = [
-    ("collision", 2, (), {"block1": 1, "block2": 1}),
-    ("collision", 3, (), {"block1": 1, "block2": 2}),                      # a pair of two workers
-    ("incline", 2, (), {"block": 1, "incline": 0}),                        # a worker's block on the master's incline
-    ("incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}),   # the fixed incline on a worker
+    ("bodies", "collision", 2, (), {"block1": 1, "block2": 1}, True),
+    ("bodies", "collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
+    ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                        # a worker's block on the master's incline
+    ("bodies", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, True),   # the fixed incline on a worker
+    # whole mesh bodies: a mirror comes when the bodies' bounds meet; on the incline the block and the
+    # incline are each other's mirrors throughout (never none), their node states shipped every step
+    ("arrays", "collision", 2, (), {"block1": 1, "block2": 1}, True),
+    ("arrays", "collision", 3, (), {"block1": 1, "block2": 2}, True),
+    ("arrays", "incline", 2, (), {"block": 1, "incline": 0}, False),
+    ("arrays", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, False),
+    ("arrays", "fracture", 3, (), {"block1": 1, "block2": 2}, True),                       # joints breaking on two workers
 ]
 
 
-def _history(tmp_path, case, ranks=None, options=()):
-    out = tmp_path / f"{case}-{ranks or 'serial'}.json"
-    cmd = [os.path.join(REPO, "scripts", "yade-fdem"), "--python", DRIVER, case, str(out), *options]
+def _history(tmp_path, case, core, ranks=None, options=()):
+    out = tmp_path / f"{case}-{core}-{ranks or 'serial'}.json"
+    cmd = [os.path.join(REPO, "scripts", "yade-fdem"), "--python", DRIVER, case, str(out), "--core", core, *options]
     if ranks:
         cmd = [MPIEXEC, "-n", str(ranks), "--oversubscribe", *cmd, "--mpi"]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
@@ -38,24 +45,28 @@ def _history(tmp_path, case, ranks=None, options=()):
 def serial(tmp_path_factory):
     cache = {}
 
-    def get(case):
-        if case not in cache:
-            cache[case] = _history(tmp_path_factory.mktemp("serial"), case)
-        return cache[case]
+    def get(case, core="bodies"):
+        if (case, core) not in cache:
+            cache[case, core] = _history(tmp_path_factory.mktemp("serial"), case, core)
+        return cache[case, core]
     return get
 
 
 @needs_mpiexec
-@pytest.mark.parametrize("case, ranks, options, owners", RUNS, ids=[f"{r[0]}-{r[1]}ranks" for r in RUNS])
-def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, options, owners):
-    ref, par = serial(case), _history(tmp_path, case, ranks, options)
+@pytest.mark.parametrize("core, case, ranks, options, owners, mirrors_change", RUNS,
+                         ids=[f"{r[0]}-{r[1]}-{r[2]}ranks" for r in RUNS])
+def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ranks, options, owners, mirrors_change):
+    ref, par = serial(case, core), _history(tmp_path, case, core, ranks, options)
     assert par["owners"] == owners
     assert par["steps"] == ref["steps"]
     mirrors = np.array(par["mirrors"])
     if len(set(owners.values())) > 1:
-        assert mirrors.max() > mirrors.min(), "the mirrors must change during the run"
+        if mirrors_change:
+            assert mirrors.max() > mirrors.min(), "the mirrors must change during the run"
+        else:
+            assert mirrors.min() > 0, "the bodies in contact must be mirrored throughout"
     bodies = sorted(owners)
-    for what in ("momentum", "centroid"):
+    for what in ("momentum", "centroid", "resultant_force"):
         got = np.array([par[f"{b}/{what}"] for b in bodies])
         want = np.array([ref[f"{b}/{what}"] for b in bodies])
         scale = np.abs(want).max()
@@ -68,16 +79,17 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, o
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
 
 
-def test_serial_histories_hold_the_physics(serial):
+@pytest.mark.parametrize("core", ["bodies", "arrays"])
+def test_serial_histories_hold_the_physics(serial, core):
     """What the distributed runs are compared with: the collision conserves momentum and hands it
     over; the launched block slides down the incline; both ledgers close."""
     from fdem.cases import collision, incline
-    c = serial("collision")
+    c = serial("collision", core)
     p0 = collision.block_mass() * collision.V0
     total = np.array(c["block1/momentum"]) + np.array(c["block2/momentum"])
     np.testing.assert_allclose(total, [[p0, 0.0]] * len(total), rtol=0, atol=1e-13 * p0)
     assert c["block2/momentum"][-1][0] > 0.5 * p0, "the blocks must have collided"
-    s = serial("incline")
+    s = serial("incline", core)
     travel = (np.array(s["block/centroid"][-1]) - np.array(s["block/centroid"][0])) @ incline.TANGENT
     assert travel > 0
     # the impact's integration error (measured 4.7e-4 of the kinetic energy); the slide's 4.1e-9
@@ -86,42 +98,57 @@ def test_serial_histories_hold_the_physics(serial):
         assert np.ptp(closed) < bound * abs(h["ledger"][0]["kinetic"])
 
 
+def test_serial_fracture_history_breaks_joints_and_conserves_momentum(serial):
+    """The fracturing collision compared distributed: the blocks meet, joints break (fracture work
+    booked), and the total momentum (0: equal and opposite) stays 0."""
+    f = serial("fracture", "arrays")
+    p0 = abs(f["block1/momentum"][0][0])
+    total = np.array(f["block1/momentum"]) + np.array(f["block2/momentum"])
+    np.testing.assert_allclose(total, 0 * total, rtol=0, atol=1e-13 * p0)
+    assert f["ledger"][-1]["fracture"] > 0, "joints must have broken"
+    assert f["block1/momentum"][-1][0] < 0.9 * p0, "the blocks must have met"
+
+
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
-def _row_of_blocks(fdem, sizes, base=True):
+def _row_of_blocks(fdem, sizes, base=True, core="bodies"):
     """Blocks of 10 mm side meshed at ``sizes`` in a row along x (shuffled), on a fixed slab."""
     mat = fdem.material(young=1e9, poisson=0.25, density=1000)
     order = [k for k in (3, 0, 5, 1, 4, 2) if k < len(sizes)]  # not added in x order
-    blocks = [fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, sizes[k], origin=(0.012 * k, 0.0)), mat) for k in order]
+    blocks = [fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, sizes[k], origin=(0.012 * k, 0.0)), mat, core=core) for k in order]
     if base:
-        blocks.append(fdem.add_body(fdem.mesh.rectangle(0.08, 0.01, 0.01, origin=(0.0, -0.0101)), mat, fixed=True))
+        blocks.append(fdem.add_body(fdem.mesh.rectangle(0.08, 0.01, 0.01, origin=(0.0, -0.0101)), mat, fixed=True, core=core))
     return blocks
 
 
+@pytest.mark.parametrize("core", ["bodies", "arrays"])
 @pytest.mark.parametrize("ranks", [2, 3, 4])
-def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks):
+def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.002, 0.005, 0.0025, 0.01, 0.004, 0.003])
+    bodies = _row_of_blocks(fdem, [0.002, 0.005, 0.0025, 0.01, 0.004, 0.003], core=core)
     owners = fdem.mpi.split(bodies, ranks)
     assert owners[-1] == 0 and all(1 <= r < ranks for r in owners[:-1])  # the fixed slab on the master
     x = [b.centroid()[0] for b in bodies[:-1]]
     along = [r for _, r in sorted(zip(x, owners[:-1]))]
     assert along == sorted(along) and set(along) == set(range(1, ranks))  # contiguous runs, every worker busy
-    load = [sum(len(b.triangle_ids) for b, r in zip(bodies, owners) if r == w) for w in range(1, ranks)]
-    total, largest = sum(load), max(len(b.triangle_ids) for b in bodies[:-1])
+    load = [sum(len(b.triangles) for b, r in zip(bodies, owners) if r == w) for w in range(1, ranks)]
+    total, largest = sum(load), max(len(b.triangles) for b in bodies[:-1])
     assert max(load) <= total / (ranks - 1) + largest  # balanced to within one body
 
 
-def test_split_on_one_rank_and_with_too_few_bodies(scene):
+@pytest.mark.parametrize("core", ["bodies", "arrays"])
+def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.005, 0.005])
+    bodies = _row_of_blocks(fdem, [0.005, 0.005], core=core)
     assert fdem.mpi.split(bodies, 1) == [0, 0, 0]
     with pytest.raises(ValueError, match="2 bodies for 3 workers"):
         fdem.mpi.split(bodies, 4)
     assert sorted(fdem.mpi.split(bodies, 4, fixed_on_master=False)) == [1, 2, 3]
     with pytest.raises(ValueError, match="ranks = 0"):
         fdem.mpi.split(bodies, 0)
+    bodies[-1].set_velocity((0.1, 0.0))  # held, but moving: mpy would not ship its states from the master
+    assert bodies[-1].fixed and fdem.mpi.split(bodies, 3)[-1] != 0
 
 
 def test_distribute_refuses_what_mpy_cannot_carry(scene):
@@ -134,6 +161,49 @@ def test_distribute_refuses_what_mpy_cannot_carry(scene):
     scene.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match=f"body #{bodies[-1].node_ids[0]} belongs to none"):
         fdem.mpi.distribute(bodies[:-1])
+
+
+def test_distribute_refuses_what_it_cannot_carry_on_arrays(scene):
+    """Bodies held as arrays: a body not given, another shape in the scene and a mix of the two
+    cores are refused by name, before mpy is touched."""
+    fdem = pytest.importorskip("fdem")
+    import fdem.mpi
+    from yade import utils
+    bodies = _row_of_blocks(fdem, [0.005, 0.005], core="arrays")
+    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material)  # no contact yet
+    with pytest.raises(ValueError, match="bodies of both cores"):
+        fdem.mpi.distribute(bodies + [node_body])
+    for i in list(node_body.node_ids) + list(node_body.triangle_ids):
+        scene.bodies.erase(int(i))
+    scene.engines = fdem.engines(contact="energy")
+    with pytest.raises(ValueError, match=f"body #{bodies[-1].body_id} belongs to none"):
+        fdem.mpi.distribute(bodies[:-1])
+    sphere = scene.bodies.append(utils.sphere((0.2, 0.0, 0.0), 0.001))
+    with pytest.raises(ValueError, match=rf"body #{sphere} is a Sphere: fdem.mpi distributes FDEM bodies held as arrays"):
+        fdem.mpi.distribute(bodies)
+
+
+def test_mirror_node_states_and_master_forces(scene):
+    """What fdem.mpi ships of a mesh body: its node positions and velocities set on a mirror
+    without counting as an assignment (the revision, hence the Verlet lists and element data, stay),
+    and forces added to the last step's; a buffer of another size is refused by name."""
+    fdem = pytest.importorskip("fdem")
+    block = _row_of_blocks(fdem, [0.005], base=False, core="arrays")[0]
+    mesh, n = block.shape, len(block.node_ids)
+    x, v = block.positions() + 1e-4, np.random.default_rng(1).normal(size=(n, 2))
+    revision = mesh.revision
+    mesh.setNodeStates(np.concatenate([x.ravel(), v.ravel()]))
+    assert mesh.revision == revision
+    np.testing.assert_array_equal(block.positions(), x)
+    np.testing.assert_array_equal(block.velocities(), v)
+    np.testing.assert_array_equal(np.frombuffer(mesh.nodeStates()), np.concatenate([x.ravel(), v.ravel()]))
+    mesh.addForces(v.ravel().copy())
+    mesh.addForces(v.ravel().copy())
+    np.testing.assert_array_equal(block.forces(), 2 * v)
+    with pytest.raises(ValueError, match=f"setNodeStates: {4 * n - 2} values, expected {4 * n}"):
+        mesh.setNodeStates(np.zeros(4 * n - 2))
+    with pytest.raises(ValueError, match=f"addForces: {2 * n + 2} values, expected {2 * n}"):
+        mesh.addForces(np.zeros(2 * n + 2))
 
 
 def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMesh.hpp"
 #include <core/Aabb.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -277,6 +278,40 @@ void FDemMesh::setArray(const std::string& name, boost::python::object buffer)
 		throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementVertex, "
 		                            "jointElements, jointLength, joints)");
 	arraysChanged();
+}
+
+boost::python::object FDemMesh::nodeStates() const
+{
+	std::vector<Vector2r> out(pos);
+	out.insert(out.end(), vel.begin(), vel.end());
+	return bytesObject(out);
+}
+
+namespace {
+	// A buffer of exactly `records` 2-vectors of float64 (ValueError naming `what` otherwise).
+	std::vector<Vector2r> vectorsFrom(const std::string& what, PyObject* obj, size_t records)
+	{
+		std::vector<Vector2r> v = recordsFrom<Vector2r>(what, obj, 2, 'd');
+		if (v.size() != records)
+			throw std::invalid_argument("FDemMesh." + what + ": " + std::to_string(2 * v.size()) + " values, expected " + std::to_string(2 * records));
+		return v;
+	}
+}
+
+void FDemMesh::setNodeStates(boost::python::object buffer)
+{
+	const size_t          n = pos.size();
+	std::vector<Vector2r> v = vectorsFrom("setNodeStates", buffer.ptr(), 2 * n);
+	std::copy(v.begin(), v.begin() + n, pos.begin());
+	std::copy(v.begin() + n, v.end(), vel.begin());
+}
+
+void FDemMesh::addForces(boost::python::object buffer)
+{
+	const std::vector<Vector2r> f = vectorsFrom("addForces", buffer.ptr(), pos.size());
+	if (force.size() != f.size()) force.assign(f.size(), Vector2r::Zero());
+	for (size_t i = 0; i < f.size(); ++i)
+		force[i] += f[i];
 }
 
 void Bo1_FDemMesh_Aabb::go(const shared_ptr<Shape>& shape, shared_ptr<Bound>& bv, const Se3r& se3, const Body*)

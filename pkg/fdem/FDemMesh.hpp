@@ -65,6 +65,12 @@ public:
 	// Python: the named array as bytes of doubles (or int32), row-major; the setter copies a buffer of the same size in.
 	boost::python::object getArray(const std::string& name) const;
 	void                  setArray(const std::string& name, boost::python::object buffer);
+	// fdem.mpi: a mirror's node positions and velocities from its owner's (not an assignment: the
+	// derived data, Verlet lists and checks stay), and the contact forces the workers evaluated on a
+	// master's body added to its last step's forces.
+	boost::python::object nodeStates() const;
+	void                  setNodeStates(boost::python::object buffer);
+	void                  addForces(boost::python::object buffer);
 
 	// Not saved: the last step's total nodal forces (gravity excluded) and the per-element outputs.
 	std::vector<Vector2r>                     force;
@@ -122,6 +128,12 @@ public:
 		     "ValueError on another name, item type or a size that is not a whole number of records. The arrays are checked together "
 		     "(validate) before the next step.")
 		.def("validate", &FDemMesh::validate, "Raise ValueError naming the first inconsistency of the arrays.")
+		.def("nodeStates", &FDemMesh::nodeStates, "The node positions then velocities as bytes of doubles (4 per node: what a mirror of the body on another MPI rank needs every step, fdem.mpi).")
+		.def("setNodeStates", &FDemMesh::setNodeStates, (boost::python::arg("buffer")), "Replace the node positions and velocities by a buffer of "
+		     "float64 laid out as nodeStates (4 per node), without counting as an assignment of the arrays (revision unchanged: the "
+		     "element references, Verlet lists and checks stay). ValueError on another item type or size.")
+		.def("addForces", &FDemMesh::addForces, (boost::python::arg("buffer")), "Add a buffer of float64 (2 per node) to the last step's "
+		     "nodal forces 'force' (fdem.mpi: the contact forces the workers evaluated on a master's body). ValueError on another item type or size.")
 		.add_property("nodeCount", &FDemMesh::nodeCount)
 		.add_property("elementCount", &FDemMesh::elementCount)
 		.add_property("jointCount", &FDemMesh::jointCount)

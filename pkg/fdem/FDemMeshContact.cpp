@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshContact.hpp"
 #include "FDemMat.hpp"
+#include "FDemRanks.hpp"
 #include "kernels/EnergyContact.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
@@ -315,7 +316,11 @@ void FDemMeshContact::action()
 	for (Interaction* I : meshPairs) {
 		const shared_ptr<Body>& b1 = Body::byId(I->getId1(), scene);
 		const shared_ptr<Body>& b2 = Body::byId(I->getId2(), scene);
-		FDemMesh *              A = meshOf(b1), *B = meshOf(b2);
+		// fdem.mpi: a pair of two mirrors is its owners' to evaluate; a pair with a mirror is evaluated
+		// on both ranks (each keeping the forces on its own nodes) and its energies count on one
+		if (!fdemRanks::ownedHere(*scene, *b1) && !fdemRanks::ownedHere(*scene, *b2)) continue;
+		const bool counted = fdemRanks::pairCountedHere(*scene, *b1, *b2);
+		FDemMesh * A = meshOf(b1), *B = meshOf(b2);
 		const bool ordered = I->getId1() < I->getId2(); // body 1 of the pair: the lower id, the contactors
 		FDemMesh&  con = ordered ? *A : *B;
 		FDemMesh&  tar = ordered ? *B : *A;
@@ -331,18 +336,20 @@ void FDemMeshContact::action()
 		for (FDemMesh* m : { &con, &tar })
 			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
 		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults);
-		energy += t.energy;
-		slipWork += t.slipWork;
+		if (counted) {
+			energy += t.energy;
+			slipWork += t.slipWork;
+		}
 		contacts += t.contacts;
 		containedPairs += t.contained;
-		stepped.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, t.springs, fresh });
+		stepped.push_back({ { std::min(I->getId1(), I->getId2()), std::max(I->getId1(), I->getId2()) }, counted ? t.springs : Real(0), fresh });
 	}
 	const Real erased = releaseErasedTables(); // no spring energy without trackEnergy: nothing stale is kept
 	if (scene->trackEnergy) slipWork += erased;
 	// Inside each group or fracturable mesh: its pieces, or those its broken joints have made.
 	for (Body* b : meshBodies) {
 		FDemMesh* mesh = static_cast<FDemMesh*>(b->shape.get());
-		if (!mesh->hasSelfContact()) continue;
+		if (!mesh->hasSelfContact() || !fdemRanks::ownedHere(*scene, *b)) continue; // a mirror's inside is its owner's
 		const auto mat = dynamic_cast<const FDemMat*>(b->material.get());
 		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);

@@ -26,7 +26,9 @@ public:
 		"with the six edge slides), the candidates evaluated in parallel a block at a time and applied in their order (the result does not depend on the number of threads). Forces go to the meshes' nodes (added by "
 		":yref:`FDemMeshStep`); place it after the collider and before :yref:`FDemMeshStep`. Energy (with "
 		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work), as the "
-		"node-body contact law (the springs of a table whose interaction the collider erases included).",
+		"node-body contact law (the springs of a table whose interaction the collider erases included). In a distributed run "
+		"(fdem.mpi) a pair with another rank's mesh is evaluated on both ranks and its energies count on one (FDemRanks.hpp); "
+		"a pair of two mirrors, and a mirror's inside, are left to their owners.",
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))

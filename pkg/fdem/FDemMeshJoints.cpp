@@ -2,6 +2,7 @@
 #include "FDemMeshJoints.hpp"
 #include "FDemMeshContact.hpp"
 #include "FDemMeshStep.hpp"
+#include "FDemRanks.hpp"
 #include "kernels/EnergyContact.hpp"
 #include "kernels/Ledger.hpp"
 #include "kernels/Munjiza.hpp"
@@ -146,6 +147,7 @@ void FDemMeshJoints::action()
 	requireStableTimeStep();
 	Real stored = 0, dissipated = 0, friction = 0, booked = 0;
 	for (Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body)) continue; // a mirror (fdem.mpi): its joints are its owner's
 		FDemMesh&  mesh = *m.shape;
 		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut);
 		if (r.nonFinite >= 0)

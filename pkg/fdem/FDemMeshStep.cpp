@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshStep.hpp"
+#include "FDemRanks.hpp"
 #include <core/Bound.hpp>
 #include <core/Scene.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
@@ -79,6 +80,7 @@ Real FDemMeshStep::criticalTimeStep()
 	rebuildCache();
 	criticalDt = std::numeric_limits<Real>::infinity();
 	for (Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body)) continue;
 		m.checkedRevision = -1;
 		refresh(m);
 		criticalDt = std::min(criticalDt, m.criticalDt);
@@ -107,6 +109,13 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 		}
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
+}
+
+void FDemMeshStep::takeMirrorForces(FDemMesh& mesh)
+{
+	if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
+	mesh.force.swap(mesh.interactionForce);
+	mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
 }
 
 void FDemMeshStep::addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t)
@@ -156,6 +165,7 @@ void FDemMeshStep::action()
 	if (integrator) damping = { integrator->damping, integrator->dampGravity };
 	criticalDt               = std::numeric_limits<Real>::infinity();
 	for (Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body)) continue;
 		refresh(m);
 		criticalDt = std::min(criticalDt, m.criticalDt);
 	}
@@ -172,6 +182,10 @@ void FDemMeshStep::action()
 	minJacobian = std::numeric_limits<Real>::infinity();
 	for (Mesh& m : meshes) {
 		FDemMesh& mesh = *m.shape;
+		if (!fdemRanks::ownedHere(*scene, *m.body)) { // a mirror (fdem.mpi): its owner steps it
+			takeMirrorForces(mesh);
+			continue;
+		}
 		evaluateElements(m, track, t);
 		if (track) addLedger(m, g, startNow, t);
 		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
@@ -200,6 +214,7 @@ void FDemMeshStep::evaluateLedger()
 	Totals                  t;
 	minJacobian = std::numeric_limits<Real>::infinity();
 	for (Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body)) continue;
 		refresh(m);
 		evaluateElements(m, false, t); // no viscous power: the works start with the first step
 		addLedger(m, g, halfStepStart, t);

@@ -40,6 +40,9 @@ private:
 	void                    refresh(Mesh& m); // validate and recompute the critical step after an array change
 	const NewtonIntegrator* newton() const;
 	void                    evaluateElements(Mesh& m, bool ledger, Totals& t);
+	// A mirror of another rank's mesh (fdem.mpi): 'force' becomes the contact forces this rank's
+	// pairs put on it this step (what a master's body gets back), not integrated here.
+	static void             takeMirrorForces(FDemMesh& mesh);
 	void                    addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t);
 	void                    bookLedger(const Totals& t);
 
@@ -50,7 +53,7 @@ public:
 		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
 		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
 		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out as "
-		"it does for node bodies). Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
+		"it does for node bodies). In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
 		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
 		"The ledger (with :yref:`trackEnergy<FDemMeshStep.trackEnergy>`) is the one :yref:`FDemElasticity` keeps for node "

@@ -15,8 +15,8 @@ a cohesive joint on every interior edge of the mesh in the same :class:`FDemMesh
 pieces meet through :class:`FDemMeshContact` once the joints between them break (the rules of
 :mod:`fdem.fracture`).
 
-What this core does not do yet: the body-level or depth potentials, distributed runs;
-``fdem.engines`` and ``fdem.mpi`` refuse those scenes by name.
+What this core does not do yet: the body-level or depth potentials, which ``fdem.engines``
+refuses by name. Distributed runs (:mod:`fdem.mpi`) take whole mesh bodies per rank.
 """
 import numpy as np
 from yade import O
