@@ -5,8 +5,8 @@
     mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core arrays]
 
 CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
-the block launched down the slope) or 'fracture' (two fracturable blocks meeting off-centre at
-20 m/s each, held as arrays only). ``--core``: how the bodies are held (fdem.add_body's core).
+the block launched down the slope), 'fracture' (two fracturable blocks meeting off-centre at
+20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only). ``--core``: how the bodies are held (fdem.add_body's core).
 Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
 (distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
 writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
@@ -38,8 +38,11 @@ def build(case, core):
         scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK, core=core)
         launch(scene["block"], LAUNCH * incline.TANGENT)
         steps, every = 300, 30
-    else:
+    elif case == "fracture":
         scene = fractured_blocks(core)
+        steps, every = 300, 30
+    else:
+        scene = two_groups(core)
         steps, every = 300, 30
     collider = fdem.engine("collider")
     collider.verletDist = VERLET[core]
@@ -72,9 +75,27 @@ def fractured_blocks(core):
     return Scene("energy/variational", {"block1": a, "block2": b}, O.dt)
 
 
+def two_groups(core):
+    """Two groups (fdem.add_group) of two stacked 4 mm blocks each: the upper piece of the left group
+    pressed down onto its lower one, the left group driven at 5 m/s into the right one, at rest 14 um
+    away (about 50 steps), whose pieces are then pushed against each other."""
+    from yade import O
+    if core != "arrays":
+        raise SystemExit("case 'groups' holds its bodies as arrays (fdem.add_group): --core arrays")
+    rock = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9, shear_penalty=30e9, friction=0.5)
+    side, h, gap = 0.004, 0.002, 1.4e-5
+
+    def stack(x0):
+        return [fdem.mesh.rectangle(side, side, h, origin=(x0, 0.0)), fdem.mesh.rectangle(side, side, h, origin=(x0, side + 1e-6))]
+    left = fdem.add_group(stack(0.0), rock, velocities=[(5.0, 0.0), (5.0, -5.0)])
+    right = fdem.add_group(stack(side + gap), rock)
+    O.engines = fdem.engines(contact="energy", dt="auto")
+    return Scene("energy/variational", {"group1": left, "group2": right}, O.dt)
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=("collision", "incline", "fracture"))
+    ap.add_argument("case", choices=("collision", "incline", "fracture", "groups"))
     ap.add_argument("out")
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")

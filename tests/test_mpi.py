@@ -26,6 +26,7 @@ RUNS = [
     ("arrays", "incline", 2, (), {"block": 1, "incline": 0}, False),
     ("arrays", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, False),
     ("arrays", "fracture", 3, (), {"block1": 1, "block2": 2}, True),                       # joints breaking on two workers
+    ("arrays", "groups", 3, (), {"group1": 1, "group2": 2}, True),                          # pieces meeting inside and across
 ]
 
 
@@ -98,15 +99,18 @@ def test_serial_histories_hold_the_physics(serial, core):
         assert np.ptp(closed) < bound * abs(h["ledger"][0]["kinetic"])
 
 
-def test_serial_fracture_history_breaks_joints_and_conserves_momentum(serial):
-    """The fracturing collision compared distributed: the blocks meet, joints break (fracture work
-    booked), and the total momentum (0: equal and opposite) stays 0."""
-    f = serial("fracture", "arrays")
-    p0 = abs(f["block1/momentum"][0][0])
-    total = np.array(f["block1/momentum"]) + np.array(f["block2/momentum"])
-    np.testing.assert_allclose(total, 0 * total, rtol=0, atol=1e-13 * p0)
-    assert f["ledger"][-1]["fracture"] > 0, "joints must have broken"
-    assert f["block1/momentum"][-1][0] < 0.9 * p0, "the blocks must have met"
+@pytest.mark.parametrize("case, a, b", [("fracture", "block1", "block2"), ("groups", "group1", "group2")])
+def test_serial_free_histories_conserve_momentum_and_meet(serial, case, a, b):
+    """The free cases compared distributed (arrays): the fracturing collision (equal and opposite
+    blocks, joints break: fracture work booked) and the two groups (the left driven into the right,
+    which takes momentum): the total momentum stays its initial value."""
+    h = serial(case, "arrays")
+    p = np.array(h[f"{a}/momentum"]) + np.array(h[f"{b}/momentum"])
+    p0 = np.abs(h[f"{a}/momentum"][0]).max()
+    np.testing.assert_allclose(p, p[:1].repeat(len(p), axis=0), rtol=0, atol=1e-13 * p0)
+    assert h[f"{a}/momentum"][-1][0] < 0.9 * h[f"{a}/momentum"][0][0], "the bodies must have met"
+    if case == "fracture":
+        assert h["ledger"][-1]["fracture"] > 0, "joints must have broken"
 
 
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
