@@ -6,7 +6,8 @@
 
 CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
 the block launched down the slope), 'fracture' (two fracturable blocks meeting off-centre at
-20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only). ``--core``: how the bodies are held (fdem.add_body's core).
+20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only).
+``--core``: how the bodies are held (fdem.add_body's core).
 Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
 (distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
 writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
@@ -86,7 +87,8 @@ def two_groups(core):
     side, h, gap = 0.004, 0.002, 1.4e-5
 
     def stack(x0):
-        return [fdem.mesh.rectangle(side, side, h, origin=(x0, 0.0)), fdem.mesh.rectangle(side, side, h, origin=(x0, side + 1e-6))]
+        return [fdem.mesh.rectangle(side, side, h, origin=(x0, 0.0)),
+                fdem.mesh.rectangle(side, side, h, origin=(x0, side + 1e-6))]
     left = fdem.add_group(stack(0.0), rock, velocities=[(5.0, 0.0), (5.0, -5.0)])
     right = fdem.add_group(stack(side + gap), rock)
     O.engines = fdem.engines(contact="energy", dt="auto")

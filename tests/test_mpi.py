@@ -1,5 +1,7 @@
 """Distributed runs on YADE's MPI module yade.mpy (fdem.mpi): a case split over 2 and 3 ranks
-follows the serial run, with mirrors coming and going (tests/mpi_history.py runs the cases)."""
+follows the serial run, with mirrors coming and going (tests/mpi_history.py runs the cases), on
+node bodies and on bodies held as arrays (whole mesh bodies per rank, their node states shipped
+next to mpy's)."""
 import json
 import os
 import shutil
@@ -17,7 +19,7 @@ needs_mpiexec = pytest.mark.skipif(MPIEXEC is None, reason="no mpiexec (Debian: 
 RUNS = [
     ("bodies", "collision", 2, (), {"block1": 1, "block2": 1}, True),
     ("bodies", "collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
-    ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                        # a worker's block on the master's incline
+    ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                       # the master's incline
     ("bodies", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, True),   # the fixed incline on a worker
     # whole mesh bodies: a mirror comes when the bodies' bounds meet; on the incline the block and the
     # incline are each other's mirrors throughout (never none), their node states shipped every step

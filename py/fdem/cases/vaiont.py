@@ -107,6 +107,8 @@ def base_friction(scene, mu=MU_BASE):
     if scene.info["core"] == "arrays":
         from yade.wrapper import FDemMeshPair
         slide, base = scene["slide"].body_id, scene["base"].body_id
+        if O.bodies[slide] is None or O.bodies[base] is None:
+            return 0  # a rank of a distributed run (fdem.mpi) without the other body (interactions.has would abort)
         I = O.interactions[slide, base] if O.interactions.has(slide, base) else None
         if I is None or not isinstance(I.phys, FDemMeshPair) or I.phys.friction == mu:
             return 0
