@@ -1,13 +1,13 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Histories of a small case, serial or distributed, for tests/test_mpi.py (run as a script).
 
-    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core arrays]           serial, fdem.run
+    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core arrays] [--model M]  serial, fdem.run
     mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core arrays]
 
 CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
 the block launched down the slope), 'fracture' (two fracturable blocks meeting off-centre at
 20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only).
-``--core``: how the bodies are held (fdem.add_body's core).
+``--core``: how the bodies are held (fdem.add_body's core); ``--model``: the collision's model.
 Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
 (distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
 writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
@@ -31,9 +31,9 @@ LAUNCH = 20.0  # [m/s] down the incline: the block passes over new incline eleme
 WHAT = ("momentum", "centroid", "resultant_force")  # per body, on its owner
 
 
-def build(case, core):
+def build(case, core, model):
     if case == "collision":
-        scene = collision.build("energy/variational", mesh=5.0, gap=1e-6, core=core)
+        scene = collision.build(model, mesh=5.0, gap=1e-6, core=core)
         steps, every = 360, 30
     elif case == "incline":
         scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK, core=core)
@@ -102,8 +102,9 @@ def main():
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")
     ap.add_argument("--core", choices=("bodies", "arrays"), default="bodies")
+    ap.add_argument("--model", default="energy/variational", help="the collision's model (fdem.models)")
     args = ap.parse_args()
-    scene, steps, every = build(args.case, args.core)
+    scene, steps, every = build(args.case, args.core, args.model)
     names = sorted(scene.bodies)
     bodies = [scene[n] for n in names]
     if args.mpi:

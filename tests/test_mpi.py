@@ -25,6 +25,7 @@ RUNS = [
     # incline are each other's mirrors throughout (never none), their node states shipped every step
     ("arrays", "collision", 2, (), {"block1": 1, "block2": 1}, True),
     ("arrays", "collision", 3, (), {"block1": 1, "block2": 2}, True),
+    ("arrays", "collision", 3, ("--model", "munjiza"), {"block1": 1, "block2": 2}, True),  # six slides per pair on both ranks
     ("arrays", "incline", 2, (), {"block": 1, "incline": 0}, False),
     ("arrays", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, False),
     ("arrays", "fracture", 3, (), {"block1": 1, "block2": 2}, True),                       # joints breaking on two workers
@@ -33,7 +34,7 @@ RUNS = [
 
 
 def _history(tmp_path, case, core, ranks=None, options=()):
-    out = tmp_path / f"{case}-{core}-{ranks or 'serial'}.json"
+    out = tmp_path / f"{case}-{core}-{'-'.join(options).replace('/', '')}-{ranks or 'serial'}.json"
     cmd = [os.path.join(REPO, "scripts", "yade-fdem"), "--python", DRIVER, case, str(out), "--core", core, *options]
     if ranks:
         cmd = [MPIEXEC, "-n", str(ranks), "--oversubscribe", *cmd, "--mpi"]
@@ -48,18 +49,24 @@ def _history(tmp_path, case, core, ranks=None, options=()):
 def serial(tmp_path_factory):
     cache = {}
 
-    def get(case, core="bodies"):
-        if (case, core) not in cache:
-            cache[case, core] = _history(tmp_path_factory.mktemp("serial"), case, core)
-        return cache[case, core]
+    def get(case, core="bodies", model=()):
+        if (case, core, model) not in cache:
+            cache[case, core, model] = _history(tmp_path_factory.mktemp("serial"), case, core, options=model)
+        return cache[case, core, model]
     return get
+
+
+def _model(options):
+    """The driver's model options among ``options`` (what the serial run must share)."""
+    k = list(options).index("--model") if "--model" in options else -1
+    return tuple(options[k:k + 2]) if k >= 0 else ()
 
 
 @needs_mpiexec
 @pytest.mark.parametrize("core, case, ranks, options, owners, mirrors_change", RUNS,
-                         ids=[f"{r[0]}-{r[1]}-{r[2]}ranks" for r in RUNS])
+                         ids=["-".join([r[0], r[1], *_model(r[3])[1:], f"{r[2]}ranks"]) for r in RUNS])
 def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ranks, options, owners, mirrors_change):
-    ref, par = serial(case, core), _history(tmp_path, case, core, ranks, options)
+    ref, par = serial(case, core, _model(options)), _history(tmp_path, case, core, ranks, options)
     assert par["owners"] == owners
     assert par["steps"] == ref["steps"]
     mirrors = np.array(par["mirrors"])
