@@ -172,7 +172,9 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         if not contact.recordPairs:
             raise RuntimeError(f"{self!r}.contact_pairs: FDemMeshContact.recordPairs is off, so no pair is recorded: "
                                "call fdem.record_pairs() before running")
-        I = O.interactions[self.body_id, other.body_id] if O.interactions.has(self.body_id, other.body_id) else None
+        # a rank of a distributed run (fdem.mpi) may lack the other body (interactions.has would abort)
+        held = O.bodies[other.body_id] is not None and O.interactions.has(self.body_id, other.body_id)
+        I = O.interactions[self.body_id, other.body_id] if held else None
         table = I.phys if I is not None and isinstance(I.phys, FDemMeshPair) else FDemMeshPair()
         e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
         if len(table.normalForces) != 2 * len(e1):  # stepped before recordPairs was set
