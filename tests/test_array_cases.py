@@ -16,6 +16,13 @@ from fdem.cases import (collision, elastic_bar, incline, joint_compliance, joint
 from yade import O  # noqa: E402
 
 ARRAY_MODELS = fdem.models.ARRAY_MODELS
+
+
+def on_arrays(case_models):
+    """The models of a case's ``case_models`` that the array core has."""
+    return [m for m in ARRAY_MODELS if m in case_models]
+
+
 EPS = np.finfo(float).eps
 # Where bodies touch, the array core adds the contact forces after the element forces, in
 # element-pair order, the node-body core before them, in the collider's interaction order: the
@@ -160,8 +167,10 @@ def test_tangential_deformable_drive_on_both_cores(scene):
 @pytest.mark.parametrize("model", ARRAY_MODELS)
 def test_mesh_sensitivity_on_both_cores(scene, model):
     def check(s):
-        if model.startswith("energy"):  # the per-pair model's flat-intrusion estimate (notes A3), within 5 %
-            f = s["block1"].contact_force(s["block2"])[1]
+        f = s["block1"].contact_force(s["block2"])[1]
+        if model == "energy/body":  # P_n S_ab |grad S_ab|/S_d,ab whatever the meshes (as tests/test_cases_b.py)
+            assert f == pytest.approx(mesh_sensitivity.body_level_force(), rel=1e-12)
+        elif model.startswith("energy"):  # the per-pair model's flat-intrusion estimate (notes A3), within 5 %
             flat = mesh_sensitivity.flat_estimate(s.info["block2_top_edges"], s["block1"].positions()[:, 0].min())
             assert abs(f / flat - 1) < 0.05
     old, new = run_both(lambda core: mesh_sensitivity.build(model, structured=5e-3, core=core), 200,
@@ -170,7 +179,7 @@ def test_mesh_sensitivity_on_both_cores(scene, model):
     assert new["probe"][1] > 0
 
 
-@pytest.mark.parametrize("model", ARRAY_MODELS)
+@pytest.mark.parametrize("model", on_arrays(ledger.MODELS))
 def test_ledger_collision_on_both_cores(scene, model):
     def check(s):  # no gravity, p0 = 0: conserved
         p = s["block1"].momentum() + s["block2"].momentum()
@@ -187,7 +196,7 @@ def test_ledger_collision_on_both_cores(scene, model):
     assert len(old["probe"]) > 0 and new["probe"] == old["probe"]  # the same joints break at the same steps
 
 
-@pytest.mark.parametrize("model", ARRAY_MODELS)
+@pytest.mark.parametrize("model", on_arrays(ledger.MODELS))
 def test_ledger_drop_on_both_cores(scene, model):
     # The block leaves the slab at step 313: the collider erases the two bodies' interaction and its
     # contact table with it; FDemMeshContact books the table's shear springs as friction work, as
@@ -239,7 +248,7 @@ def test_rock_mass_on_both_cores(scene, model):
     assert new["probe"][1] < 0
 
 
-@pytest.mark.parametrize("model", ARRAY_MODELS)
+@pytest.mark.parametrize("model", on_arrays(vaiont.MODELS))
 def test_vaiont_on_both_cores_with_the_base_friction(scene, model):
     """The quick build (573 one-triangle rocks: node bodies, or the pieces of one group) sliding for
     300 steps from rest. With one coefficient everywhere (the base-friction runner off: 0.15) the two
@@ -273,7 +282,7 @@ def test_vaiont_on_both_cores_with_the_base_friction(scene, model):
 
 
 @pytest.mark.parametrize("build", [collision.build, incline.build, resting.build])
-@pytest.mark.parametrize("model", ["polyhedra", "energy/body"])
+@pytest.mark.parametrize("model", ["polyhedra", "energy/depth"])
 def test_cases_refuse_a_model_the_array_core_lacks(scene, build, model):
     with pytest.raises(ValueError, match="core = 'arrays'"):
         build(model, core="arrays")

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshContact.hpp"
 #include "FDemMat.hpp"
+#include "arrays/BodyLevel.hpp"
 #include "kernels/EnergyContact.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
@@ -65,6 +66,7 @@ namespace {
 	struct PairLaw {
 		bool munjiza;     // else the energy-conserving contact
 		bool variational; // energy-conserving: the normal force's distribution
+		bool bodyLevel;   // energy-conserving: one potential per pair of bodies (arrays/BodyLevel.hpp), else per element pair
 		bool track;       // Munjiza: evaluate its potential (three clips) for the ledger
 		bool record;      // keep each pair's forces and overlap in the table (recordPairs)
 		Real dt;
@@ -101,9 +103,10 @@ namespace {
 
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
+	// bodyLevel: the pass's sums (law.bodyLevel), the pair its candidate number `candidate` there.
 	void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
 	                         const std::vector<fdem::CstReference<Real>>& refsB, int a, int b, const FDemContactParameters& c, const PairLaw& law,
-	                         const Real* prev, PairResult& r)
+	                         const Real* prev, const fdem::arrays::BodyPairSums<Real>& bodyLevel, size_t candidate, PairResult& r)
 	{
 		r.contact              = false;
 		const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
@@ -129,15 +132,18 @@ namespace {
 				r.shearOn2  = -f.Ft;
 			}
 		} else {
-			if (fdem::separatedForOverlap<Real>(xa, xb)) return;
+			if (law.bodyLevel ? !(bodyLevel.area[candidate] > 0) : fdem::separatedForOverlap<Real>(xa, xb)) return;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
 			if (!(overlap.area > 0)) return; // separated: the pair's shear history ends
 			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
 			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
 			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
-			const auto                 f = fdem::ecContactForces<Real>(
-                                overlap, va, vb, params, prev ? *prev : Real(0), law.dt,
-                                law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper);
+			const auto dist = law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper;
+			const Real Fs0  = prev ? *prev : Real(0);
+			// body level: the body pair's phi' (its potential is the pass's, not the element pair's)
+			const auto f = law.bodyLevel ? fdem::ecPairForces<Real>(overlap, bodyLevel.dphi(candidate, c.normalPenalty), va, vb, c.shearPenalty,
+			                                                        c.friction, Fs0, law.dt, dist)
+			                             : fdem::ecContactForces<Real>(overlap, va, vb, params, Fs0, law.dt, dist);
 			r.contained  = f.contained;
 			r.history[0] = f.Fs;
 			r.con        = f.con;
@@ -186,7 +192,7 @@ namespace {
 	constexpr size_t pairBlock = 4096; // candidates evaluated in parallel at a time (their results fit in the caches)
 
 	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, const PairLaw& law,
-	                    std::vector<PairResult>& results)
+	                    std::vector<PairResult>& results, fdem::arrays::BodyPairSums<Real>& bodyLevel)
 	{
 		updateCandidates(A, B, pair, margin);
 		pair.candidatePairs = (long)pair.candidates.pairs.size();
@@ -220,6 +226,14 @@ namespace {
 		const auto& candidates = pair.candidates.pairs;
 		const auto& refsA      = A.references(); // built here, before the threads read them
 		const auto& refsB      = B.references();
+		if (law.bodyLevel) { // every overlap before any force: the sums of the body pairs
+			if (A.jointCount() > 0 || B.jointCount() > 0)
+				throw std::invalid_argument("FDemMeshContact.potential = 'body' does not support fracturable meshes (the body-level "
+				                            "potential has no notion of two fragments of one body): use potential = 'pair'");
+			fdem::arrays::sumBodyPairs<Real>({ A.pos, A.triangles, refsA, A.elementPiece }, { B.pos, B.triangles, refsB, B.elementPiece }, &A == &B,
+			                                 candidates, bodyLevel);
+			t.energy += bodyLevel.potential(c.normalPenalty);
+		}
 		results.resize(std::min(pairBlock, candidates.size()));
 		for (size_t first = 0; first < candidates.size(); first += pairBlock) {
 			const long count = (long)std::min(pairBlock, candidates.size() - first);
@@ -236,7 +250,8 @@ namespace {
 			for (long k = 0; k < count; ++k) {
 				const auto& [a, b] = candidates[first + k];
 				const long last    = results[k].last;
-				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, results[k]);
+				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, bodyLevel, first + k,
+				                    results[k]);
 			}
 			for (long k = 0; k < count; ++k) {
 				const auto& [a, b] = candidates[first + k];
@@ -300,8 +315,12 @@ void FDemMeshContact::action()
 	if (meshBodies.empty()) return;
 	if (law != "energy" && law != "munjiza")
 		throw std::invalid_argument("FDemMeshContact.law = '" + law + "' is not 'energy' or 'munjiza'");
+	if (potential != "pair" && potential != "body")
+		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' is not 'pair' or 'body'");
+	if (potential != "pair" && law != "energy")
+		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' needs law = 'energy', not '" + law + "'");
 	const Real    margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
-	const PairLaw pairLaw { law == "munjiza", variational, scene->trackEnergy, recordPairs, scene->dt };
+	const PairLaw pairLaw { law == "munjiza", variational, potential == "body", scene->trackEnergy, recordPairs, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	stepped.clear();
@@ -330,7 +349,7 @@ void FDemMeshContact::action()
 		if (!pair) continue; // another engine's interaction
 		for (FDemMesh* m : { &con, &tar })
 			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults);
+		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults, bodyPairSums);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
@@ -347,7 +366,7 @@ void FDemMeshContact::action()
 		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
 		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults);
+		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults, bodyPairSums);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;

@@ -1,11 +1,13 @@
 // Contact between FDEM bodies held as arrays (FDemMesh): for each pair of mesh bodies the collider
 // pairs, the element pairs of a Verlet list (arrays/ElementPairs.hpp), the overlap geometry and
-// the energy-conserving force of the kernels, with each element pair's Coulomb shear history.
+// the energy-conserving force of the kernels (per element pair, or per pair of bodies:
+// arrays/BodyLevel.hpp), with each element pair's Coulomb shear history.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/GlobalEngine.hpp>
 #include "FDemBodySlots.hpp"
 #include "FDemMesh.hpp"
+#include "arrays/BodyLevel.hpp"
 
 namespace yade {
 
@@ -29,6 +31,7 @@ public:
 		"node-body contact law (the springs of a table whose interaction the collider erases included).",
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
+		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair) or 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; the physics of :yref:`FDemBodyLevelContact`, arrays/BodyLevel.hpp; no fracturable meshes)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
 		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (what the node-body core's interactions hold; off: nothing is kept, at no cost)."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
@@ -56,6 +59,7 @@ public:
 		Vector2r            grad, point;
 	};
 	std::vector<PairResult> pairResults; // the block's results (not saved)
+	fdem::arrays::BodyPairSums<Real> bodyPairSums; // potential 'body': the pass's sums (not saved)
 
 private:
 	struct SteppedTable {

@@ -24,8 +24,8 @@ FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
 OPT_IN_MODELS = ("energy/depth",)
 POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
 #: The FDEM models that bodies held as arrays (``fdem.add_body(..., core='arrays')``) have: the
-#: per-pair contacts; not the body-level or depth potentials.
-ARRAY_MODELS = ("energy/paper", "energy/variational", "munjiza")
+#: per-pair contacts and the body-level potential; not the depth potential.
+ARRAY_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
 
 _ENGINE_OPTIONS = {
     "energy/paper": dict(contact="energy", distribution="paper", potential="pair"),

@@ -238,7 +238,7 @@ def lumped_masses(nodes, triangles, masses):
 def _require_one_core_in_contact(core):
     """ValueError if a body of ``core`` would share a scene that has contact engines with bodies of the
     other core (the two cores do not touch each other), or meet a contact law the array core lacks."""
-    from yade.wrapper import FDemBodyLevelContact, FDemMesh, FDemMeshContact, InteractionLoop
+    from yade.wrapper import FDemMesh, FDemMeshContact, InteractionLoop
     laws = [type(f).__name__ for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
             if type(f).__name__.startswith("Law2_FDem")]
     contact = bool(laws) or any(isinstance(e, FDemMeshContact) for e in O.engines)
@@ -250,10 +250,9 @@ def _require_one_core_in_contact(core):
     if held:
         raise ValueError(f"core = {core!r}: the scene has contact and bodies of core = {other!r}; bodies of the two cores "
                          "do not touch each other: build every body with one core")
-    body_level = any(isinstance(e, FDemBodyLevelContact) for e in O.engines)
-    if core == "arrays" and (body_level or any(name.startswith("Law2_FDemContactGeom_FDemContactPhys_Depth") for name in laws)):
-        raise ValueError("core = 'arrays': O.engines holds the body-level or depth potential, which bodies held as arrays "
-                         "do not have yet (only the per-pair contacts)")
+    if core == "arrays" and any(name.startswith("Law2_FDemContactGeom_FDemContactPhys_Depth") for name in laws):
+        raise ValueError("core = 'arrays': O.engines holds the depth potential, which bodies held as arrays "
+                         "do not have yet (only the per-pair and body-level contacts)")
 
 
 def _munjiza_contact():

@@ -279,9 +279,9 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt, potential, depth_length)  # the contact bound of the potential being built
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     if contact is not None and _arrays.meshes():
-        if potential != "pair":
+        if potential == "depth":
             raise ValueError(f"contact = {contact!r}, potential = {potential!r}: bodies of core = 'arrays' have the "
-                             "per-pair contacts only (contact = 'energy' or 'munjiza', potential = 'pair')")
+                             "per-pair and body-level contacts only (potential = 'pair' or 'body')")
         if _elements():
             raise ValueError("the scene holds bodies of both cores, which do not touch each other: build every body "
                              "with one core (fdem.add_body(..., core=...))")
@@ -313,7 +313,8 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         loop,
         *body_level,
         # the bodies held as arrays: their contact, then whole steps (forces and leapfrog) on their nodes
-        *([FDemMeshContact(law=contact, variational=distribution == "variational", label=ENGINE_LABELS["mesh_contact"])]
+        *([FDemMeshContact(law=contact, variational=distribution == "variational", potential=potential,
+                           label=ENGINE_LABELS["mesh_contact"])]
           if contact is not None else []),
         FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                      label=ENGINE_LABELS["mesh_step"]),
