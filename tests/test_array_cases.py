@@ -143,8 +143,13 @@ def test_normal_direction_on_both_cores(scene, model):
     assert_prescribed(old, new)
     f = new["probe"]
     assert f[1] > 0
-    if model.startswith("energy"):  # the paper's claim (Fig. 9): along +y wherever the apex is; not Munjiza's
-        assert abs(math.degrees(math.atan2(f[1], f[0])) - normal_direction.GAMMA) < 1e-6
+    angle = math.degrees(math.atan2(f[1], f[0]))
+    if model == "energy/depth":  # the apex still over ABO: Block-1's depth follows AB there, the force tilts
+        v = 10 * normal_direction.V0
+        assert not normal_direction.overlap_in_boc(normal_direction.start_apex_x(v, normal_direction.DURATION / 10) + 200 * new["dt"] * v)
+        assert abs(angle - normal_direction.GAMMA) > 1.0
+    elif model.startswith("energy"):  # the paper's claim (Fig. 9): along +y wherever the apex is; not Munjiza's
+        assert abs(angle - normal_direction.GAMMA) < 1e-6
 
 
 @pytest.mark.parametrize("model", ARRAY_MODELS)
@@ -170,6 +175,8 @@ def test_mesh_sensitivity_on_both_cores(scene, model):
         f = s["block1"].contact_force(s["block2"])[1]
         if model == "energy/body":  # P_n S_ab |grad S_ab|/S_d,ab whatever the meshes (as tests/test_cases_b.py)
             assert f == pytest.approx(mesh_sensitivity.body_level_force(), rel=1e-12)
+        elif model == "energy/depth":  # the flat punch's P delta (L - delta/2) whatever the meshes
+            assert f == pytest.approx(mesh_sensitivity.depth_force(), rel=1e-12)
         elif model.startswith("energy"):  # the per-pair model's flat-intrusion estimate (notes A3), within 5 %
             flat = mesh_sensitivity.flat_estimate(s.info["block2_top_edges"], s["block1"].positions()[:, 0].min())
             assert abs(f / flat - 1) < 0.05
@@ -235,7 +242,7 @@ def test_joint_patch_on_both_cores_bit_for_bit_and_stable_below_its_bound(scene)
     assert joint_patch.grows(4 * new["info"]["time_steps"]["critical_combined"], core="arrays", steps=400)
 
 
-@pytest.mark.parametrize("model", ARRAY_MODELS)
+@pytest.mark.parametrize("model", on_arrays(rock_mass.MODELS))
 def test_rock_mass_on_both_cores(scene, model):
     """A 4 x 6 m rock mass of 1 m elements collapsing under gravity, friction 0.3."""
     def build(core):
@@ -282,10 +289,9 @@ def test_vaiont_on_both_cores_with_the_base_friction(scene, model):
 
 
 @pytest.mark.parametrize("build", [collision.build, incline.build, resting.build])
-@pytest.mark.parametrize("model", ["polyhedra", "energy/depth"])
-def test_cases_refuse_a_model_the_array_core_lacks(scene, build, model):
+def test_cases_refuse_a_model_the_array_core_lacks(scene, build):
     with pytest.raises(ValueError, match="core = 'arrays'"):
-        build(model, core="arrays")
+        build("polyhedra", core="arrays")
 
 
 def test_check_core_names_a_bad_core(scene):

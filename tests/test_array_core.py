@@ -141,8 +141,6 @@ def test_array_core_refuses_what_it_cannot_do_yet(scene):
     with pytest.raises(ValueError, match="core = 'bricks' must be one of"):
         fdem.add_body(mesh, rock, core="bricks")
     fdem.add_body(mesh, rock, core="arrays")
-    with pytest.raises(ValueError, match="per-pair and body-level contacts only"):
-        fdem.engines(contact="energy", potential="depth")
     O.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match="do not touch each other"):
         fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock)

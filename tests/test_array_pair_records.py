@@ -122,7 +122,11 @@ def test_nothing_recorded_unless_asked(scene, model):
 def test_pair_forces_add_up_to_the_total(scene, model):
     """The records hold -F_n r and -F_s t (Munjiza: the resultants) of each pair, forceOn2 the sum
     of its nodal forces on body 2's elements: equal but for the round-off of that sum (a few ulps
-    of each pair's largest nodal force, which is of the order of the pair's force)."""
+    of each pair's largest nodal force, which is of the order of the pair's force). The depth
+    potential records minus its force on body 1, as the node-body law does; the kernel's gradients
+    sum to zero only to u L/w of the largest, w = 2 S/perimeter >~ S/L the overlap's thickness
+    (tests/test_depth_kernel.py, test_total_force_and_moment_vanish): here S ~ 1e-14 m^2, a
+    penetration of 1e-12 m, so that floor is ~1e-6 of the force (measured 3e-9)."""
     s = incline.build(model, height=incline.HEIGHT_QUICK, core="arrays")
     fdem.record_pairs()
     fdem.run(400)
@@ -132,8 +136,13 @@ def test_pair_forces_add_up_to_the_total(scene, model):
     total = np.array([table.forceOn2[0], table.forceOn2[1]])
     assert len(pair) >= 2 and np.linalg.norm(total) > 0
     scale = np.linalg.norm(pair, axis=1).sum()
-    assert np.abs(pair.sum(axis=0) - total).max() <= 8 * EPS * scale
+    bound = 8 * EPS * scale
+    if model == "energy/depth":
+        L = max(np.linalg.norm(b.reference_nodes[t] - b.reference_nodes[np.roll(t, -1, axis=1)], axis=2).max()
+                for b in (s["block"], s["incline"]) for t in [b.triangles])
+        bound += EPS * L ** 2 / np.min(table.areas) * np.linalg.norm(pair, axis=1).max()
+    assert np.abs(pair.sum(axis=0) - total).max() <= bound
     # and what contact_pairs gives the block is the force of the incline on it, contact_force's
     p = s["block"].contact_pairs(s["incline"])
     f = (p["normal_force"] + p["shear_force"]).sum(axis=0)
-    assert np.abs(f - s["block"].contact_force(s["incline"])).max() <= 8 * EPS * scale
+    assert np.abs(f - s["block"].contact_force(s["incline"])).max() <= bound

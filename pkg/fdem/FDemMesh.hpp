@@ -107,6 +107,10 @@ public:
 		((vector<Real>, jointModes, , Attr::readonly, "Per joint, the sums over its points of the mode I and II damage components at breakage (2 per joint)."))
 		((shared_ptr<FDemJointMat>, jointLaw, , , "The cohesive law of the joints (none without joints); its friction and slider stiffness are the body material's contact friction and shear penalty."))
 		((shared_ptr<FDemMeshPair>, selfContact, , Attr::readonly, "Contact table of the body's elements with each other (a group body: its pieces meet; a fracturable body: pieces that broke apart meet, its joints' rule deciding; kept by FDemMeshContact)."))
+		((vector<int>, depthFreeEdges, , , "Depth data (:yref:`FDemMeshContact.potential` = 'depth', set by ``fdem.engines``; empty otherwise): per element, bit k set when its edge k (node k -> k + 1) is on the free boundary of its body (a piece of a group: of the piece)."))
+		((vector<int>, depthNeighbours, , , "Depth data, 2 per node: the node the free boundary arrives from and the one it leaves to (the body on its left); -1 for a node not on the boundary."))
+		((vector<int>, depthKinds, , , "Depth data, per node: 0 not on the boundary, 1 line, 2 reflex, 3 convex corner (kernels/DepthField.hpp, DepthVertex), from the reference turn of the boundary."))
+		((vector<Real>, depthNodalDepths, , , "Depth data, per node: the reference depth [m] (distance to the nearest free edge of its body's reference mesh)."))
 		((long, revision, 0, Attr::readonly, "Counts the assignments of the arrays (the engine's checks and derived data follow it).")),
 		/* ctor */ createIndex();,
 		/* py */

@@ -2,6 +2,7 @@
 #include "FDemMeshContact.hpp"
 #include "FDemMat.hpp"
 #include "arrays/BodyLevel.hpp"
+#include "arrays/Depth.hpp"
 #include "kernels/EnergyContact.hpp"
 #include "kernels/Munjiza.hpp"
 #include "kernels/Overlap.hpp"
@@ -66,7 +67,9 @@ namespace {
 	struct PairLaw {
 		bool munjiza;     // else the energy-conserving contact
 		bool variational; // energy-conserving: the normal force's distribution
-		bool bodyLevel;   // energy-conserving: one potential per pair of bodies (arrays/BodyLevel.hpp), else per element pair
+		enum class Potential { Pair, Body, Depth };
+		Potential potential; // energy-conserving: per element pair, per pair of bodies (arrays/BodyLevel.hpp) or the depth potential (arrays/Depth.hpp)
+		Real      depthLength; // depth: l_ref, P = P_n/l_ref
 		bool track;       // Munjiza: evaluate its potential (three clips) for the ledger
 		bool record;      // keep each pair's forces and overlap in the table (recordPairs)
 		Real dt;
@@ -100,13 +103,20 @@ namespace {
 	}
 
 	using PairResult = FDemMeshContact::PairResult;
+	using Potential  = PairLaw::Potential;
+
+	fdem::arrays::DepthMesh<Real> depthMesh(const FDemMesh& m)
+	{
+		return { m.pos, m.triangles, m.depthFreeEdges, m.depthNeighbours, m.depthKinds, m.depthNodalDepths };
+	}
 
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
-	// bodyLevel: the pass's sums (law.bodyLevel), the pair its candidate number `candidate` there.
+	// The potentials' scratch: the pass's body-pair sums (candidate number `candidate` there) and the
+	// depth potential's normal terms (`inBlock`: the pair's slot in the block).
 	void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
 	                         const std::vector<fdem::CstReference<Real>>& refsB, int a, int b, const FDemContactParameters& c, const PairLaw& law,
-	                         const Real* prev, const fdem::arrays::BodyPairSums<Real>& bodyLevel, size_t candidate, PairResult& r)
+	                         const Real* prev, FDemMeshContact::PotentialScratch& scratch, size_t candidate, size_t inBlock, PairResult& r)
 	{
 		r.contact              = false;
 		const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(A.pos, A.triangles, a);
@@ -132,31 +142,46 @@ namespace {
 				r.shearOn2  = -f.Ft;
 			}
 		} else {
-			if (law.bodyLevel ? !(bodyLevel.area[candidate] > 0) : fdem::separatedForOverlap<Real>(xa, xb)) return;
+			const bool bodyLevel = law.potential == Potential::Body;
+			if (bodyLevel ? !(scratch.bodyLevel.area[candidate] > 0) : fdem::separatedForOverlap<Real>(xa, xb)) return;
 			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
 			if (!(overlap.area > 0)) return; // separated: the pair's shear history ends
 			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
 			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
-			const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
-			const auto dist = law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper;
-			const Real Fs0  = prev ? *prev : Real(0);
-			// body level: the body pair's phi' (its potential is the pass's, not the element pair's)
-			const auto f = law.bodyLevel ? fdem::ecPairForces<Real>(overlap, bodyLevel.dphi(candidate, c.normalPenalty), va, vb, c.shearPenalty,
-			                                                        c.friction, Fs0, law.dt, dist)
-			                             : fdem::ecContactForces<Real>(overlap, va, vb, params, Fs0, law.dt, dist);
-			r.contained  = f.contained;
-			r.history[0] = f.Fs;
-			r.con        = f.con;
-			r.tar        = f.tar;
-			r.energy     = f.potential + f.shearEnergy;
-			r.slipWork   = f.slipWork;
+			const Real                 Fs0 = prev ? *prev : Real(0);
+			if (law.potential == Potential::Depth) {
+				const auto f = fdem::arrays::depthPairForces<Real>(depthMesh(A), a, depthMesh(B), b, overlap, va, vb, c.normalPenalty / law.depthLength,
+				                                                   c.shearPenalty, c.friction, Fs0, law.dt);
+				scratch.depthNormals[inBlock] = { f.dphiDnA, f.dphiDnB };
+				r.contained                   = overlap.contained;
+				r.history[0]                  = f.Fs;
+				r.con                         = f.con;
+				r.tar                         = f.tar;
+				r.energy                      = f.phi + f.shearEnergy;
+				r.slipWork                    = f.slipWork;
+				r.sliding                     = f.sliding;
+				r.normalOn2                   = -f.depthOnA; // the whole depth force, as the node-body law records it
+			} else {
+				const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
+				const auto                 dist = law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper;
+				// body level: the body pair's phi' (its potential is the pass's, not the element pair's)
+				const auto f = bodyLevel ? fdem::ecPairForces<Real>(overlap, scratch.bodyLevel.dphi(candidate, c.normalPenalty), va, vb,
+				                                                    c.shearPenalty, c.friction, Fs0, law.dt, dist)
+				                         : fdem::ecContactForces<Real>(overlap, va, vb, params, Fs0, law.dt, dist);
+				r.contained  = f.contained;
+				r.history[0] = f.Fs;
+				r.con        = f.con;
+				r.tar        = f.tar;
+				r.energy     = f.potential + f.shearEnergy;
+				r.slipWork   = f.slipWork;
+				r.sliding    = f.sliding;
+				r.normalOn2  = -f.Fn * overlap.normal;
+			}
 			if (law.record) {
-				r.normalOn2 = -f.Fn * overlap.normal;
-				r.shearOn2  = -f.Fs * overlap.tangent;
-				r.area      = overlap.area;
-				r.grad      = overlap.grad;
-				r.point     = overlap.point;
-				r.sliding   = f.sliding;
+				r.shearOn2 = -r.history[0] * overlap.tangent;
+				r.area     = overlap.area;
+				r.grad     = overlap.grad;
+				r.point    = overlap.point;
 			}
 		}
 		r.contact = true;
@@ -164,8 +189,9 @@ namespace {
 
 	// A pair in contact: its forces added, its history appended to `history`, its energies to the
 	// sums and its record to `records` (null: not asked for).
+	// depthNormals: the depth potential's normal terms of the two elements (null for the other potentials).
 	void applyElementPair(FDemMesh& A, FDemMesh& B, int a, int b, const PairResult& r, const PairLaw& law, std::vector<Real>& history, PairTotals& t,
-	                      Vector2r& onB, FDemMeshPair* records)
+	                      Vector2r& onB, FDemMeshPair* records, const FDemMeshContact::DepthNormals* depthNormals)
 	{
 		if (r.contained) ++t.contained;
 		history.insert(history.end(), r.history.begin(), r.history.begin() + law.historyLength());
@@ -185,6 +211,10 @@ namespace {
 			B.interactionForce[B.triangles[3 * b + i]] += r.tar[i];
 			onB += r.tar[i];
 		}
+		if (depthNormals) { // the normals' share, to the elements' boundary nodes and their neighbours (it sums to zero per element)
+			fdem::arrays::addNormalChain<Real>(depthMesh(A), a, (*depthNormals)[0], [&](int n, const Vector2r& f) { A.interactionForce[n] += f; });
+			fdem::arrays::addNormalChain<Real>(depthMesh(B), b, (*depthNormals)[1], [&](int n, const Vector2r& f) { B.interactionForce[n] += f; });
+		}
 		++t.contacts;
 	}
 
@@ -192,7 +222,7 @@ namespace {
 	constexpr size_t pairBlock = 4096; // candidates evaluated in parallel at a time (their results fit in the caches)
 
 	PairTotals stepPair(FDemMesh& A, FDemMesh& B, const FDemMat& matA, const FDemMat& matB, FDemMeshPair& pair, Real margin, const PairLaw& law,
-	                    std::vector<PairResult>& results, fdem::arrays::BodyPairSums<Real>& bodyLevel)
+	                    std::vector<PairResult>& results, FDemMeshContact::PotentialScratch& scratch)
 	{
 		updateCandidates(A, B, pair, margin);
 		pair.candidatePairs = (long)pair.candidates.pairs.size();
@@ -226,15 +256,18 @@ namespace {
 		const auto& candidates = pair.candidates.pairs;
 		const auto& refsA      = A.references(); // built here, before the threads read them
 		const auto& refsB      = B.references();
-		if (law.bodyLevel) { // every overlap before any force: the sums of the body pairs
-			if (A.jointCount() > 0 || B.jointCount() > 0)
-				throw std::invalid_argument("FDemMeshContact.potential = 'body' does not support fracturable meshes (the body-level "
-				                            "potential has no notion of two fragments of one body): use potential = 'pair'");
+		if (law.potential != Potential::Pair && (A.jointCount() > 0 || B.jointCount() > 0))
+			throw std::invalid_argument("FDemMeshContact.potential = '" + std::string(law.potential == Potential::Body ? "body" : "depth")
+			                            + "' does not support fracturable meshes (the body-level potential has no notion of two fragments "
+			                              "of one body; the depth data's free boundary is fixed): use potential = 'pair'");
+		if (law.potential == Potential::Body) { // every overlap before any force: the sums of the body pairs
 			fdem::arrays::sumBodyPairs<Real>({ A.pos, A.triangles, refsA, A.elementPiece }, { B.pos, B.triangles, refsB, B.elementPiece }, &A == &B,
-			                                 candidates, bodyLevel);
-			t.energy += bodyLevel.potential(c.normalPenalty);
+			                                 candidates, scratch.bodyLevel);
+			t.energy += scratch.bodyLevel.potential(c.normalPenalty);
 		}
+		const bool depth = law.potential == Potential::Depth;
 		results.resize(std::min(pairBlock, candidates.size()));
+		if (depth) scratch.depthNormals.resize(results.size());
 		for (size_t first = 0; first < candidates.size(); first += pairBlock) {
 			const long count = (long)std::min(pairBlock, candidates.size() - first);
 			size_t     probe = next;
@@ -250,7 +283,7 @@ namespace {
 			for (long k = 0; k < count; ++k) {
 				const auto& [a, b] = candidates[first + k];
 				const long last    = results[k].last;
-				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, bodyLevel, first + k,
+				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, scratch, first + k, k,
 				                    results[k]);
 			}
 			for (long k = 0; k < count; ++k) {
@@ -263,7 +296,7 @@ namespace {
 					if (kept) release(next - 1);
 					continue;
 				}
-				applyElementPair(A, B, a, b, results[k], law, pair.shear, t, onB, records);
+				applyElementPair(A, B, a, b, results[k], law, pair.shear, t, onB, records, depth ? &scratch.depthNormals[k] : nullptr);
 				pair.elements1.push_back(a);
 				pair.elements2.push_back(b);
 			}
@@ -315,12 +348,23 @@ void FDemMeshContact::action()
 	if (meshBodies.empty()) return;
 	if (law != "energy" && law != "munjiza")
 		throw std::invalid_argument("FDemMeshContact.law = '" + law + "' is not 'energy' or 'munjiza'");
-	if (potential != "pair" && potential != "body")
-		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' is not 'pair' or 'body'");
+	if (potential != "pair" && potential != "body" && potential != "depth")
+		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' is not 'pair', 'body' or 'depth'");
 	if (potential != "pair" && law != "energy")
 		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' needs law = 'energy', not '" + law + "'");
+	using P = PairLaw::Potential;
+	const P pot = potential == "body" ? P::Body : potential == "depth" ? P::Depth : P::Pair;
+	if (pot == P::Depth) {
+		if (!(depthLength > 0))
+			throw std::invalid_argument("FDemMeshContact.depthLength = " + std::to_string(depthLength)
+			                            + " m must be > 0 (fdem.engines(potential='depth') sets it)");
+		for (const Body* b : meshBodies)
+			if (!depthMesh(*static_cast<const FDemMesh*>(b->shape.get())).complete())
+				throw std::runtime_error("FDemMeshContact: mesh body #" + std::to_string(b->id) + " has no depth data (FDemMesh.depth*) for "
+				                         "its arrays: build the engines with fdem.engines(potential='depth') after adding every body");
+	}
 	const Real    margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
-	const PairLaw pairLaw { law == "munjiza", variational, potential == "body", scene->trackEnergy, recordPairs, scene->dt };
+	const PairLaw pairLaw { law == "munjiza", variational, pot, depthLength, scene->trackEnergy, recordPairs, scene->dt };
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	stepped.clear();
@@ -349,7 +393,7 @@ void FDemMeshContact::action()
 		if (!pair) continue; // another engine's interaction
 		for (FDemMesh* m : { &con, &tar })
 			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults, bodyPairSums);
+		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults, potentialScratch);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
@@ -366,7 +410,7 @@ void FDemMeshContact::action()
 		if (!mat) throw std::invalid_argument("FDemMeshContact: mesh body #" + std::to_string(b->id) + " needs an FDemMat material");
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
 		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
-		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults, bodyPairSums);
+		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults, potentialScratch);
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;

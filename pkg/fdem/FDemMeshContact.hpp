@@ -31,7 +31,8 @@ public:
 		"node-body contact law (the springs of a table whose interaction the collider erases included).",
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
-		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair) or 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; the physics of :yref:`FDemBodyLevelContact`, arrays/BodyLevel.hpp; no fracturable meshes)."))
+		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair), 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; the physics of :yref:`FDemBodyLevelContact`, arrays/BodyLevel.hpp) or 'depth' (the overlap-integrated depth potential of each element pair with its normal chain, P = P_n/:yref:`depthLength<FDemMeshContact.depthLength>`, on the meshes' depth data FDemMesh.depth*; the physics of :yref:`Law2_FDemContactGeom_FDemContactPhys_Depth`, arrays/Depth.hpp); 'body' and 'depth': no fracturable meshes."))
+		((Real, depthLength, 0, , "potential = 'depth': l_ref [m], > 0, P = P_n/l_ref (``fdem.engines`` sets it as the depth law's)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
 		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (what the node-body core's interactions hold; off: nothing is kept, at no cost)."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
@@ -59,7 +60,15 @@ public:
 		Vector2r            grad, point;
 	};
 	std::vector<PairResult> pairResults; // the block's results (not saved)
-	fdem::arrays::BodyPairSums<Real> bodyPairSums; // potential 'body': the pass's sums (not saved)
+	// What the body-level and depth potentials keep during a pass (not saved): the body pairs' sums,
+	// and per candidate of the block the depth potential's d phi/dn of the contactor's and the
+	// target's element (kernels/DepthContact.hpp), applied with the pair's forces.
+	using DepthNormals = std::array<std::array<std::array<Vector2r, 2>, 3>, 2>;
+	struct PotentialScratch {
+		fdem::arrays::BodyPairSums<Real> bodyLevel;
+		std::vector<DepthNormals>        depthNormals;
+	};
+	PotentialScratch potentialScratch;
 
 private:
 	struct SteppedTable {

@@ -15,7 +15,7 @@ a cohesive joint on every interior edge of the mesh in the same :class:`FDemMesh
 pieces meet through :class:`FDemMeshContact` once the joints between them break (the rules of
 :mod:`fdem.fracture`).
 
-What this core does not do yet: the depth potential, distributed runs;
+What this core does not do yet: distributed runs;
 ``fdem.engines`` and ``fdem.mpi`` refuse those scenes by name.
 """
 import numpy as np

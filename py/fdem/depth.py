@@ -3,7 +3,9 @@
 (:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`, ``fdem.engines(potential='depth')``;
 doc/depth_potential.md), computed by :func:`fdem.engines` from the reference mesh of every body in
 the scene (its triangles' node ids and reference nodes) and stored on the law, by body id (saved
-with the scene). Bodies added after ``fdem.engines`` have none (the law raises on meeting them).
+with the scene); for the bodies of the array core in their :class:`FDemMesh` (per element and per
+node, :func:`set_mesh_depth_data`). Bodies added after ``fdem.engines`` have none (the law, or
+:class:`FDemMeshContact`, raises on meeting them).
 
 Per triangle: which edges are free (an edge of one triangle of the mesh: the body's boundary), per
 node its two boundary neighbours (the node the boundary arrives from and the one it leaves to,
@@ -90,3 +92,38 @@ def scene_depth_data():
             kinds[3 * i:3 * i + 3] = [int(kind[j]) for j in t]
             depths[3 * i:3 * i + 3] = [float(depth[j]) for j in t]
     return {"freeEdges": free, "boundaryNeighbours": neigh, "vertexKinds": kinds, "nodalDepths": depths}
+
+
+def set_mesh_depth_data():
+    """Give every body of the array core (:class:`FDemMesh`) its depth data (``depthFreeEdges``,
+    ``depthNeighbours``, ``depthKinds``, ``depthNodalDepths``), from its reference mesh, each piece
+    of a group its own boundary (a node's depth is measured to its piece's free edges only).
+    NoDepthData naming the body and piece whose mesh cannot be described."""
+    from yade import O
+    from yade.wrapper import FDemMesh
+    for b in O.bodies:
+        if b is None or not isinstance(b.shape, FDemMesh):
+            continue
+        m = b.shape
+        nodes = np.frombuffer(m.getArray("refPos"), dtype=np.float64).reshape(-1, 2)
+        tris = np.frombuffer(m.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
+        piece = np.frombuffer(m.getArray("elementPiece"), dtype=np.int32)
+        free = np.zeros((len(tris), 3), bool)
+        neighbours, kind, depth = -np.ones((len(nodes), 2), int), np.zeros(len(nodes), int), np.zeros(len(nodes))
+        pieces = np.split(np.argsort(piece, kind="stable"), np.flatnonzero(np.diff(np.sort(piece))) + 1) if len(piece) \
+            else [np.arange(len(tris))]
+        for k, elements in enumerate(pieces):
+            ids = np.unique(tris[elements])  # the piece's nodes (no node belongs to two pieces)
+            local = np.searchsorted(ids, tris[elements])
+            try:
+                f, nb, kd, dp = mesh_depth_data(nodes[ids], local)
+            except NoDepthData as e:
+                where = f"piece {k} of " if len(piece) else ""
+                raise NoDepthData(f"{where}mesh body #{b.id} (discrete body {m.discreteBody}): {e}") from None
+            free[elements] = f
+            neighbours[ids] = np.where(nb >= 0, ids[np.maximum(nb, 0)], -1)
+            kind[ids], depth[ids] = kd, dp
+        m.depthFreeEdges = [int(v) for v in free.astype(int) @ (1, 2, 4)]  # bit k: edge k
+        m.depthNeighbours = [int(v) for v in neighbours.ravel()]
+        m.depthKinds = [int(v) for v in kind]
+        m.depthNodalDepths = [float(v) for v in depth]

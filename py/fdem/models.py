@@ -23,9 +23,9 @@ FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
 #: FDEM_MODELS, which every case and benchmark iterates): ``energy/depth`` (collision, incline, mesh_sensitivity, normal_direction, tangential).
 OPT_IN_MODELS = ("energy/depth",)
 POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
-#: The FDEM models that bodies held as arrays (``fdem.add_body(..., core='arrays')``) have: the
-#: per-pair contacts and the body-level potential; not the depth potential.
-ARRAY_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
+#: The FDEM models that bodies held as arrays (``fdem.add_body(..., core='arrays')``) have: all
+#: (the rigid prisms are not a core).
+ARRAY_MODELS = ("energy/paper", "energy/variational", "energy/body", "energy/depth", "munjiza")
 
 _ENGINE_OPTIONS = {
     "energy/paper": dict(contact="energy", distribution="paper", potential="pair"),

@@ -237,7 +237,7 @@ def lumped_masses(nodes, triangles, masses):
 
 def _require_one_core_in_contact(core):
     """ValueError if a body of ``core`` would share a scene that has contact engines with bodies of the
-    other core (the two cores do not touch each other), or meet a contact law the array core lacks."""
+    other core (the two cores do not touch each other)."""
     from yade.wrapper import FDemMesh, FDemMeshContact, InteractionLoop
     laws = [type(f).__name__ for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
             if type(f).__name__.startswith("Law2_FDem")]
@@ -250,9 +250,6 @@ def _require_one_core_in_contact(core):
     if held:
         raise ValueError(f"core = {core!r}: the scene has contact and bodies of core = {other!r}; bodies of the two cores "
                          "do not touch each other: build every body with one core")
-    if core == "arrays" and any(name.startswith("Law2_FDemContactGeom_FDemContactPhys_Depth") for name in laws):
-        raise ValueError("core = 'arrays': O.engines holds the depth potential, which bodies held as arrays "
-                         "do not have yet (only the per-pair and body-level contacts)")
 
 
 def _munjiza_contact():

@@ -270,6 +270,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
                              "(the variational distribution); leave distribution at its default")
         _fracture.joint_engines(potential)  # ValueError naming fracturable bodies
         depth_length = _depth_length(depth_length)  # the depth data: fdem.depth, below
+        _depth.set_mesh_depth_data()
     gx, gy = _plane_vector("gravity", gravity)
     if verlet_dist is None:
         verlet_dist = 0.1 * _element_geometry().edges.min() if _has_elements() else 0.0
@@ -279,9 +280,6 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt, potential, depth_length)  # the contact bound of the potential being built
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     if contact is not None and _arrays.meshes():
-        if potential == "depth":
-            raise ValueError(f"contact = {contact!r}, potential = {potential!r}: bodies of core = 'arrays' have the "
-                             "per-pair and body-level contacts only (potential = 'pair' or 'body')")
         if _elements():
             raise ValueError("the scene holds bodies of both cores, which do not touch each other: build every body "
                              "with one core (fdem.add_body(..., core=...))")
@@ -314,7 +312,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         *body_level,
         # the bodies held as arrays: their contact, then whole steps (forces and leapfrog) on their nodes
         *([FDemMeshContact(law=contact, variational=distribution == "variational", potential=potential,
-                           label=ENGINE_LABELS["mesh_contact"])]
+                           depthLength=depth_length or 0.0, label=ENGINE_LABELS["mesh_contact"])]
           if contact is not None else []),
         FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                      label=ENGINE_LABELS["mesh_step"]),

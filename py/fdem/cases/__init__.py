@@ -55,8 +55,7 @@ def check_model(model, allowed):
 def check_core(model, core):
     """``core`` if the case's bodies can be held so for ``model`` (None: a case without a contact
     model), else ValueError: one of :data:`fdem.scene.CORES`, and 'arrays' only with the models of
-    :data:`fdem.models.ARRAY_MODELS` (the array core has neither rigid prisms nor the depth
-    potential)."""
+    :data:`fdem.models.ARRAY_MODELS` (the array core has no rigid prisms)."""
     from ..scene import CORES
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
@@ -66,8 +65,8 @@ def check_core(model, core):
 
 
 def core_for(model, core):
-    """``core`` where the array core has ``model``, else 'bodies' (the depth
-    potential, rigid prisms): how a script asked to run on ``core`` holds the bodies of each model it compares."""
+    """``core`` where the array core has ``model``, else 'bodies' (the rigid
+    prisms): how a script asked to run on ``core`` holds the bodies of each model it compares."""
     from ..scene import CORES
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
