@@ -158,3 +158,29 @@ def test_group_pieces_have_their_own_depth_data(scene):
     neighbours = cat("depthNeighbours").reshape(-1, 2)
     np.testing.assert_array_equal(np.asarray(g.depthNeighbours).reshape(-1, 2), np.where(neighbours >= 0, neighbours + shift[:, None], -1))
     assert np.asarray(g.depthNodalDepths).max() == pytest.approx(0.5)  # the centre node, 0.5 from its own boundary
+
+
+THREADS_SCRIPT = """
+import fdem, numpy as np
+mat = fdem.material(young=1e6, poisson=0.25, density=1.0, normal_penalty=1e7, shear_penalty=1e7, friction=0.3)
+meshes = [fdem.mesh.rectangle(2.0, 0.5, 0.04, pattern="diagonal"),
+          fdem.mesh.rectangle(2.0, 0.5, 0.04, pattern="diagonal", origin=(0.013, 0.499))]
+g = fdem.add_group(meshes, mat, velocities=[(0.0, 0.0), (0.1, -1.0)])
+O.engines = fdem.engines(contact="energy", potential={potential!r}, dt="auto")
+fdem.allow_initial_overlap()
+pairs = []
+fdem.run(50, 1, lambda: pairs.append(fdem.engine("mesh_contact").contactPairs))
+result(dict(x=g.positions().tolist(), v=g.velocities().tolist(), energy=fdem.energy(), pairs=pairs,
+            candidates=O.bodies[g.body_id].shape.selfContact.candidatePairs))
+"""
+
+
+@pytest.mark.parametrize("potential", ["body", "depth"])
+def test_array_potentials_do_not_depend_on_the_number_of_threads(potential):
+    """Two finely meshed blocks pressed into each other as the pieces of a group (> 256 candidates:
+    the pass evaluates them in parallel): positions, velocities and ledger equal on 1 and 2 threads."""
+    from thread_runs import run_with_threads
+    one, two = (run_with_threads(THREADS_SCRIPT.format(potential=potential), n) for n in (1, 2))
+    assert one["candidates"] > 256 and max(one["pairs"]) > 100
+    for key in ("x", "v", "energy", "pairs"):
+        assert one[key] == two[key], key
