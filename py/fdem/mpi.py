@@ -136,10 +136,11 @@ def _check_scene(bodies):
         if b.id not in listed:
             raise ValueError(f"body #{b.id} belongs to none of the bodies given to fdem.mpi.distribute")
     labels = {e.label for e in O.engines}
-    if ENGINE_LABELS["body_level"] in labels:
+    mesh_potentials = {e.potential for e in O.engines if type(e).__name__ == "FDemMeshContact"}
+    if ENGINE_LABELS["body_level"] in labels or "body" in mesh_potentials:
         raise ValueError("potential = 'body' cannot run distributed: a body pair's reference area needs both whole bodies")
     law = [e for e in O.engines if e.label == ENGINE_LABELS["interactions"]]
-    if law and any(type(f).__name__.endswith("_Depth") for f in law[0].lawDispatcher.functors):
+    if "depth" in mesh_potentials or law and any(type(f).__name__.endswith("_Depth") for f in law[0].lawDispatcher.functors):
         raise ValueError("potential = 'depth' cannot run distributed (untested with mirrors)")
 
 
