@@ -206,10 +206,22 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         """Largest damage D_max at the three Simpson points of every joint (J x 3)."""
         return self._array("jointDamage", columns=3)
 
+    def joint_openings(self):
+        """Opening o at the three Simpson points of every joint at the last step (J x 3) [m]."""
+        return self._array("jointOpening", columns=3)
+
+    def joint_slips(self):
+        """Slip s at the three Simpson points of every joint at the last step (J x 3) [m]."""
+        return self._array("jointSlip", columns=3)
+
+    def joint_lengths(self):
+        """Reference length h0 of every joint (J,) [m]."""
+        return self._array("jointLength")
+
     def joints(self):
         """Per joint a dict as :func:`fdem.fracture.joint_states`; ``id`` the joint's index."""
         broken, damage = self.joint_broken(), self.joint_damage()
-        opening, slip = self._array("jointOpening", columns=3), self._array("jointSlip", columns=3)
+        opening, slip = self.joint_openings(), self.joint_slips()
         stored, dissipated = self._array("jointStored"), self._array("jointDissipated")
         if len(stored) != len(broken):  # before the first step
             stored, dissipated = np.zeros(len(broken)), np.zeros(len(broken))

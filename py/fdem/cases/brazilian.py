@@ -23,6 +23,9 @@ PLATE_SPEED = 0.05
 PLATE_THICKNESS = 0.005
 PLATE_WIDTH = 0.03
 MODELS = uc.MODELS
+JAWS = ("flat", "curved")   # the plates' face: flat, or the ISRM jaws' arc of JAW_RADIUS
+JAW_RADIUS = 1.5 * DIAMETER / 2
+JAW_ARC_SEGMENTS = 120      # a fine polygon: the jaw's face is smooth on the disc's element scale
 
 
 def splitting_strength(force):
@@ -30,42 +33,106 @@ def splitting_strength(force):
     return 2 * force / (math.pi * DIAMETER)
 
 
-def disc_mesh(D_over_h=D_OVER_H):
-    """Delaunay mesh of the disc centred at the origin, boundary polygon at h = D / (D/h)."""
+def point_load_stress(x, y, force):
+    """The plane elastic stress (sxx, syy, sxy) [Pa] at (``x``, ``y``) [m] (arrays; the disc centred
+    at the origin) under two diametral point loads ``force`` [N/m] at the poles (0, +-D/2): each
+    load's Flamant radial field plus a uniform tension 2 P / (pi D), which leaves the rim
+    traction-free (Frocht 1948, Photoelasticity vol. 2). On the loaded diameter sxx = 2 P / (pi D)
+    everywhere, the centre has syy = -6 P / (pi D)."""
+    import numpy as np
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    R = DIAMETER / 2
+    sxx = syy = sxy = 0.0
+    for sign in (1.0, -1.0):  # the load at (0, sign R), pointing to the centre
+        a = R - sign * y                              # depth below the load point along the axis
+        r4 = (x * x + a * a) ** 2
+        c = -2 * force / math.pi * a / r4             # sigma_rr / r^2 of Flamant's field: -2 P cos(theta) / (pi r)
+        sxx, syy, sxy = sxx + c * x * x, syy + c * a * a, sxy - sign * c * x * a
+    t = splitting_strength(force)
+    return sxx + t, syy + t, sxy
+
+
+def hertz_contact_width(force, modulus):
+    """The width 2 b = 4 sqrt(P R / (pi E*)) [m] over which a disc of plane-strain modulus
+    ``modulus`` = E* [Pa] touches a rigid flat plate under ``force`` [N/m] (Hertz, 2D)."""
+    return 4 * math.sqrt(force * DIAMETER / 2 / (math.pi * modulus))
+
+
+def disc_mesh(D_over_h=D_OVER_H, seam=False, quarter_turns=0):
+    """Delaunay mesh of the disc centred at the origin, boundary polygon at h = D / (D/h) with
+    vertices at the poles; ``seam``: the two half-discs meshed apart and merged, so that the loaded
+    diameter is a straight line of element edges (of joints) a central crack can follow;
+    ``quarter_turns``: the mesh turned by that many 90 degrees about the centre (the rim maps onto
+    itself, the poles stay vertices): another realisation of the same mesh relative to the load (an
+    even number with a seam, ValueError otherwise)."""
     from .. import mesh as fmesh
+    if seam and int(quarter_turns) % 2:
+        raise ValueError(f"quarter_turns = {quarter_turns} with seam: the seam would lie across the loaded diameter")
     h = DIAMETER / D_over_h
     n = 4 * max(3, int(math.ceil(math.pi * DIAMETER / h / 4)))  # a multiple of 4: vertices at the poles
-    pts = [(0.5 * DIAMETER * math.cos(2 * math.pi * k / n), 0.5 * DIAMETER * math.sin(2 * math.pi * k / n))
+    rim = [(0.5 * DIAMETER * math.cos(2 * math.pi * k / n), 0.5 * DIAMETER * math.sin(2 * math.pi * k / n))
            for k in range(n)]
-    return fmesh.polygon(pts, h)
+    if seam:
+        q = n // 4  # the top pole is rim[q], the bottom one rim[3 q]
+        right = rim[3 * q:] + rim[:q + 1]      # bottom pole -> top pole; the mesher splits the diameter
+        left = rim[q:3 * q + 1]                # top pole -> bottom pole
+        m = fmesh.merge(fmesh.polygon(right, h), fmesh.polygon(left, h))
+    else:
+        m = fmesh.polygon(rim, h)
+    turns = int(quarter_turns) % 4
+    if turns:
+        c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][turns]  # exact cos, sin: the poles stay at x = 0
+        m = fmesh.Mesh(m.nodes @ [[c, s], [-s, c]], m.triangles)
+    return m
+
+
+def jaw_mesh(jaws, y_pole, top):
+    """A loading plate touching the disc's pole at height ``y_pole`` from above (``top``) or below:
+    'flat', a PLATE_WIDTH x PLATE_THICKNESS rectangle (structured, 'cross'); 'curved', the ISRM
+    suggested method's jaw (ISRM 1978, Suggested methods for determining tensile strength of rock
+    materials, IJRMMS 15:99): a face of radius JAW_RADIUS = 1.5 R across PLATE_WIDTH, concave towards
+    the disc, PLATE_THICKNESS thick at its middle (Delaunay)."""
+    import numpy as np
+    from .. import mesh as fmesh
+    side = 1.0 if top else -1.0
+    if jaws == "flat":
+        y0 = y_pole if top else y_pole - PLATE_THICKNESS
+        return fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
+                               origin=(-PLATE_WIDTH / 2, y0))
+    x = np.linspace(-PLATE_WIDTH / 2, PLATE_WIDTH / 2, JAW_ARC_SEGMENTS + 1)
+    face = y_pole + side * (JAW_RADIUS - np.sqrt(JAW_RADIUS ** 2 - x ** 2))
+    back = y_pole + side * PLATE_THICKNESS
+    pts = [(float(a), float(b)) for a, b in zip(x, face)] + [(PLATE_WIDTH / 2, back), (-PLATE_WIDTH / 2, back)]
+    return fmesh.polygon(pts, PLATE_THICKNESS / 2)
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="bodies"):
+          track_energy=True, core="bodies", jaws="flat", seam=False, quarter_turns=0):
     """The Brazilian test for ``model`` (one of :data:`MODELS`) at h = D / ``D_over_h`` times
-    ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`). Bodies 'disc', 'top',
-    'bottom'; info: h, triangles, joints, time-step bounds."""
+    ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`), loaded by ``jaws`` (one of
+    :data:`JAWS`, :func:`jaw_mesh`), the disc meshed with a ``seam`` on the loaded diameter or not
+    and turned by ``quarter_turns`` (:func:`disc_mesh`). Bodies 'disc', 'top', 'bottom'; info: h,
+    triangles, joints, time-step bounds."""
     check_model(model, MODELS)
+    if jaws not in JAWS:
+        raise ValueError(f"jaws = {jaws!r} is not one of {JAWS}")
     import numpy as np
     import fdem
     from yade import O
-    from .. import mesh as fmesh
     O.reset()
-    m = disc_mesh(D_over_h / mesh)
+    m = disc_mesh(D_over_h / mesh, seam, quarter_turns)
     plate_mat = uc.rock(uc.MU_PLATE, penalty)
     disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening), core=core)
     y_top, y_bottom = float(np.max(m.nodes[:, 1])), float(np.min(m.nodes[:, 1]))
-    top = fdem.add_body(fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
-                                        origin=(-PLATE_WIDTH / 2, y_top)), plate_mat, core=core)
-    bottom = fdem.add_body(fmesh.rectangle(PLATE_WIDTH, PLATE_THICKNESS, PLATE_THICKNESS / 2, pattern="cross",
-                                           origin=(-PLATE_WIDTH / 2, y_bottom - PLATE_THICKNESS)), plate_mat, core=core)
+    top = fdem.add_body(jaw_mesh(jaws, y_top, True), plate_mat, core=core)
+    bottom = fdem.add_body(jaw_mesh(jaws, y_bottom, False), plate_mat, core=core)
     top.set_velocity((0.0, -plate_speed))
     bottom.set_velocity((0.0, plate_speed))
     step, capped = fdem.capped_dt(uc.DT * dt)
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
     info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh, "core": core,
             "triangles": len(disc.triangles), "joints": disc.joint_count, "plate_speed": plate_speed, "time_steps": fdem.time_steps(),
-            "diameter_loaded": y_top - y_bottom}
+            "diameter_loaded": y_top - y_bottom, "jaws": jaws, "seam": seam, "quarter_turns": quarter_turns}
     return Scene(model, {"disc": disc, "top": top, "bottom": bottom}, step, capped, info)
 
 
@@ -74,3 +141,49 @@ def load(scene):
     f_top = scene["top"].contact_force(scene["disc"])[1]
     f_bottom = scene["bottom"].contact_force(scene["disc"])[1]
     return 0.5 * (f_top - f_bottom)
+
+
+def element_centroids(body):
+    """Current centroids (M x 2) [m] and areas (M,) [m^2] of ``body``'s elements."""
+    import numpy as np
+    x = body.positions()[np.asarray(body.triangles)]
+    e1, e2 = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]
+    return x.mean(axis=1), 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+def centre_stress(scene, radius=DIAMETER / 8):
+    """The area-weighted mean horizontal stress sxx [Pa] of the disc's elements whose centroid lies
+    within ``radius`` of the centre, and the elastic point-load solution's (:func:`point_load_stress`
+    at the same centroids, for the plates' :func:`load`): (model, elastic)."""
+    import numpy as np
+    disc = scene["disc"]
+    c, area = element_centroids(disc)
+    inside = np.hypot(c[:, 0], c[:, 1]) < radius
+    w = area[inside] / area[inside].sum()
+    model = float(w @ disc.stresses()[inside, 0, 0])
+    elastic = float(w @ point_load_stress(c[inside, 0], c[inside, 1], load(scene))[0])
+    return model, elastic
+
+
+def plate_contact_width(scene):
+    """The width [m] of the disc's overlap with each plate's face, mean of the two plates: the span
+    of the element edges' crossings of the face line (linear along each edge) and of the nodes beyond
+    it; 0 before they touch."""
+    import numpy as np
+    disc = scene["disc"]
+    x = disc.positions()
+    tri = np.asarray(disc.triangles)
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    widths = []
+    for name, side in (("top", 1.0), ("bottom", -1.0)):
+        face = side * float(np.min(side * scene[name].positions()[:, 1]))
+        depth = side * (x[:, 1] - face)  # > 0 beyond the face
+        beyond = x[depth > 0, 0]
+        da, db = depth[edges[:, 0]], depth[edges[:, 1]]
+        cross = (da > 0) != (db > 0)
+        t = da[cross] / (da[cross] - db[cross])
+        xa, xb = x[edges[cross, 0], 0], x[edges[cross, 1], 0]
+        span = np.concatenate([beyond, xa + t * (xb - xa)])
+        widths.append(float(np.ptp(span)) if len(span) > 1 else 0.0)
+    return 0.5 * (widths[0] + widths[1])
+
