@@ -64,13 +64,12 @@ def test_brazilian_point_load_stress_is_the_elastic_disc_solution():
     assert np.trapz(brazilian.point_load_stress(xs, 0 * xs, P)[1], xs) == pytest.approx(-P, rel=1e-6)
 
 
-@pytest.mark.parametrize("turns", (0, 2))
-def test_brazilian_seam_mesh_has_the_loaded_diameter_as_edges(turns):
+def test_brazilian_seam_mesh_has_the_loaded_diameter_as_edges():
     """disc_mesh(seam=True): a straight line of edges from pole to pole at x = 0, no longer than
-    h; the rim's polygon area either way; turns keep the poles on x = 0 and the area."""
+    h; the rim's polygon area either way."""
     import numpy as np
     n, R = 12, brazilian.DIAMETER / 2
-    plain, seam = brazilian.disc_mesh(n, quarter_turns=turns), brazilian.disc_mesh(n, seam=True, quarter_turns=turns)
+    plain, seam = brazilian.disc_mesh(n), brazilian.disc_mesh(n, seam=True)
     assert seam.areas().sum() == pytest.approx(plain.areas().sum(), rel=1e-12)
     assert (plain.areas() > 0).all() and (seam.areas() > 0).all()
     for m in (plain, seam):
@@ -86,17 +85,22 @@ def test_brazilian_seam_mesh_has_the_loaded_diameter_as_edges(turns):
     assert len(np.flatnonzero(np.abs(plain.nodes[:, 0]) < 1e-12 * R)) < len(on)
 
 
-@pytest.mark.parametrize("turns", (1, 3))
-def test_brazilian_turned_mesh_keeps_its_poles_and_a_seam_refuses_a_quarter_turn(turns):
+@pytest.mark.parametrize("turn", (1, 10))
+def test_brazilian_turned_mesh_keeps_its_rim_and_poles_and_a_seam_refuses_a_turn(turn):
+    """A turn by rim steps (10 of the 40 at D/h = 12: a quarter turn) is a rotation: the same
+    areas (no reflection), the rim's vertices onto the rim's, a vertex at each pole."""
     import numpy as np
     m, R = brazilian.disc_mesh(12), brazilian.DIAMETER / 2
-    t = brazilian.disc_mesh(12, quarter_turns=turns)
-    assert t.areas() == pytest.approx(m.areas(), rel=1e-12)
-    assert np.sort(np.round(np.hypot(*t.nodes.T) / R, 12)) == pytest.approx(np.sort(np.round(np.hypot(*m.nodes.T) / R, 12)))
-    top = t.nodes[np.argmax(t.nodes[:, 1])]
-    assert abs(top[0]) < 1e-15 and top[1] == pytest.approx(R, rel=1e-15)
-    with pytest.raises(ValueError, match=f"quarter_turns = {turns} with seam"):
-        brazilian.disc_mesh(12, seam=True, quarter_turns=turns)
+    t = brazilian.disc_mesh(12, turn=turn)
+    assert t.areas() == pytest.approx(m.areas(), rel=1e-12) and (t.areas() > 0).all()
+    k = np.arctan2(t.nodes[:, 1], t.nodes[:, 0])[np.abs(np.hypot(*t.nodes.T) - R) < 1e-12 * R] / (2 * math.pi / 40)
+    assert np.abs(k - np.round(k)).max() < 1e-9 and sorted(np.round(k).astype(int) % 40) == list(range(40))
+    for pole in (1, -1):
+        p = t.nodes[np.argmax(pole * t.nodes[:, 1])]
+        assert abs(p[0]) < 1e-15 and pole * p[1] == pytest.approx(R, rel=1e-15)
+    assert not np.allclose(np.sort(t.nodes[:, 0]), np.sort(m.nodes[:, 0]))  # another realisation
+    with pytest.raises(ValueError, match=f"turn = {turn} with seam"):
+        brazilian.disc_mesh(12, seam=True, turn=turn)
 
 
 def test_brazilian_curved_jaws_touch_the_poles_with_the_isrm_radius(scene):
@@ -134,3 +138,15 @@ def test_brazilian_centre_stress_follows_the_elastic_solution_before_the_first_b
     assert top / bottom == pytest.approx(1.0, abs=0.03)
     hertz = brazilian.hertz_contact_width(P, uniaxial.E / (1 - uniaxial.NU ** 2))
     assert 0.5 * hertz < brazilian.plate_contact_width(sc) < 3 * hertz
+
+
+def test_brazilian_splitting_peak_is_the_load_before_the_first_drop_not_the_largest():
+    """A split disc between flat plates reloads (the halves crush) past the splitting load: the
+    splitting peak is the largest load before the first 5 % drop; noise under 5 % is no split."""
+    import numpy as np
+    rise = np.linspace(0, 1, 50)
+    noisy = rise * (1 + 0.02 * np.sin(np.arange(50)))                       # < 5 % wiggles: no split
+    loads = np.concatenate([noisy, [0.8, 0.7], np.linspace(0.75, 1.6, 20)])  # split, then reload higher
+    k = brazilian.splitting_peak(loads)
+    assert k == int(np.argmax(noisy)) and loads.max() > loads[k]
+    assert brazilian.splitting_peak(rise) == 49 and brazilian.splitting_peak([]) == 0

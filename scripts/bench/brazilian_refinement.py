@@ -4,7 +4,7 @@ peak, the centre stress against the elastic solution, where the first joints fai
 traction, the plates' contact width.
 
     scripts/yade-fdem --python scripts/bench/brazilian_refinement.py [--quick] [--out DIR]
-        [--sizes 12,20,30,40] [--speeds 0.5] [--dt 2] [--model energy/paper] [--jaws flat] [--seam] [--turns 0]
+        [--sizes 12,20,30,40] [--speeds 0.5] [--dt 2] [--model energy/paper] [--jaws flat] [--seam] [--angles 0]
 
 fdem.cases.brazilian on the array core, one run per (D/h, plate speed), each to half its peak load
 (or MAX_CLOSURE). Sampled every SAMPLE_CLOSURE of plate closure: the load P (mean of the plates),
@@ -52,20 +52,42 @@ def joint_event(disc, j, before):
             "elastic_traction": float(n @ elastic @ n / uc.F_T)}
 
 
+def opened_joints(disc):
+    """Per joint, whether a point of it has opened past the tensile peak o_p = 2 h0 f_t / P_f."""
+    return disc.joint_openings().max(axis=1) > 2 * disc.joint_lengths() * uc.F_T / uc.P_F
+
+
+def crack_traction_factor(disc, opened, half_length=0.5):
+    """Over the ``opened`` joints (:func:`opened_joints` at the peak: the tensile crack) whose midpoint
+    lies within |y| < ``half_length`` R (reference positions), the length-weighted mean of the
+    elastic normal traction per unit centre tension, n.sigma.n / (2 P / (pi D)) (1 for a vertical
+    joint on the loaded diameter, cos^2 - 3 sin^2 of its tilt at the centre), and their number."""
+    x = disc.reference_nodes[disc.joint_nodes()[:, :2]]
+    mid = x.mean(axis=1)
+    w = opened * (np.abs(mid[:, 1]) < half_length * brazilian.DIAMETER / 2)
+    t = x[:, 1] - x[:, 0]
+    length = np.hypot(t[:, 0], t[:, 1])
+    n = np.stack([-t[:, 1], t[:, 0]], axis=1) / length[:, None]
+    sxx, syy, sxy = brazilian.point_load_stress(mid[:, 0], mid[:, 1], 1.0)
+    tn = (n[:, 0] ** 2 * sxx + 2 * n[:, 0] * n[:, 1] * sxy + n[:, 1] ** 2 * syy) / brazilian.splitting_strength(1.0)
+    w = w * length
+    return (float(w @ tn / w.sum()) if w.sum() > 0 else float("nan")), int(np.count_nonzero(w))
+
+
 def inner_joints(disc):
     """Per joint, whether its midpoint lies within |y| < PLATE_BAND R (away from the plates)."""
     x = disc.positions()[disc.joint_nodes()[:, :2]].mean(axis=1)
     return np.abs(x[:, 1]) < PLATE_BAND * brazilian.DIAMETER / 2
 
 
-def measure(model, D_over_h, speed, dt_factor, jaws, seam, turns):
+def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn):
     from yade import O
     scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=speed, core="arrays",
-                            track_energy=False, jaws=jaws, seam=seam, quarter_turns=turns)
+                            track_energy=False, jaws=jaws, seam=seam, turn=turn)
     disc = scene["disc"]
     every = max(1, int(round(SAMPLE_CLOSURE / (2 * speed * O.dt))))
     s = {k: [] for k in ("closure", "load", "top", "bottom", "centre", "centre_elastic", "width", "damaged", "broken")}
-    events, peak, cpu = {}, -np.inf, 0.0
+    events, peak, split, cpu = {}, -np.inf, False, 0.0
     inner = inner_joints(disc)
     before = (0.0, disc.stresses().copy())
     while True:
@@ -84,14 +106,17 @@ def measure(model, D_over_h, speed, dt_factor, jaws, seam, turns):
                      ("centre_elastic", elastic_c), ("width", brazilian.plate_contact_width(scene)),
                      ("damaged", int(damaged.sum())), ("broken", int(broken.sum()))):
             s[k].append(v)
-        peak = max(peak, p)
+        if p > peak and not split:
+            peak, opened_at_peak = p, opened_joints(disc)
+        split = split or p < (1 - brazilian.SPLIT_DROP) * peak
         if (peak > 0 and p < POST_PEAK_DROP * peak) or s["closure"][-1] > MAX_CLOSURE:
             break
     s = {k: np.array(v) for k, v in s.items()}
-    k = int(np.argmax(s["load"]))
+    k = brazilian.splitting_peak(s["load"])
     R = brazilian.DIAMETER / 2
     mids = np.array([c["nodes"][:2].mean(axis=0) for c in disc.cracks()]).reshape(-1, 2) / R
     E_star = uc.E / (1 - uc.NU ** 2)
+    factor, central = crack_traction_factor(disc, opened_at_peak)
 
     def at(load):  # the sample closest below a load on the rising branch
         i = max(0, int(np.searchsorted(s["load"][:k + 1], load)) - 1)
@@ -101,14 +126,17 @@ def measure(model, D_over_h, speed, dt_factor, jaws, seam, turns):
 
     first = events.get("first_inner_damage", {"load": s["load"][k]})
     f_t_load = np.pi * brazilian.DIAMETER * uc.F_T / 2
-    return {"D_over_h": D_over_h, "plate_speed": speed, "dt": scene.dt, "jaws": jaws, "seam": seam, "quarter_turns": turns, "model": model,
-            "triangles": scene.info["triangles"], "joints": scene.info["joints"], "cpu_s": cpu,
+    return {"D_over_h": D_over_h, "plate_speed": speed, "dt": scene.dt, "jaws": jaws, "seam": seam, "turn": turn,
+            "turn_deg": 360 * turn / brazilian.rim_vertices(D_over_h),
+            "model": model,            "triangles": scene.info["triangles"], "joints": scene.info["joints"], "cpu_s": cpu,
             "peak_load": s["load"][k], "peak_closure": s["closure"][k], "broken_at_peak": int(s["broken"][k]),
             "sigma_t_over_f_t": brazilian.splitting_strength(s["load"][k]) / uc.F_T, "events": events,
+            "largest_load_over_splitting": float(s["load"].max() / s["load"][k]),
             "at_half_f_t": at(0.5 * f_t_load), "at_f_t": at(f_t_load), "at_first_inner_damage": at(first["load"]),
             "at_peak": at(s["load"][k]),
             "broken_at_end": len(mids), "broken_central": int(np.sum(np.abs(mids[:, 0]) < CENTRAL_BAND)),
             "broken_at_plates": int(np.sum(np.abs(mids[:, 1]) > PLATE_BAND)),
+            "crack_traction_factor": factor, "crack_central_joints": central,
             "series": {k2: v.tolist() for k2, v in s.items()}}
 
 
@@ -120,7 +148,9 @@ def main():
     p.add_argument("--model", default="energy/paper", choices=brazilian.MODELS)
     p.add_argument("--jaws", default="flat", choices=brazilian.JAWS)
     p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
-    p.add_argument("--turns", default="0", help="quarter turns of the disc's mesh, comma-separated (default 0)")
+    p.add_argument("--angles", default="0",
+                   help="the disc's mesh turned by these angles [deg], comma-separated, each rounded to rim steps "
+                        "(brazilian.disc_mesh's turn; default 0)")
     args = harness.parse_args(p)
     sizes = [int(x) for x in (args.sizes or ("12,20" if args.quick else "12,20,30,40")).split(",")]
     speeds = [float(x) for x in (args.speeds or "0.5").split(",")]
@@ -128,10 +158,11 @@ def main():
     results = []
     for v in speeds:
         for n in sizes:
-            for k in (int(x) for x in args.turns.split(",")):
+            for angle in (float(x) for x in args.angles.split(",")):
+                k = int(round(angle / 360 * brazilian.rim_vertices(n)))
                 results.append(measure(args.model, n, v, args.dt, args.jaws, args.seam, k))
                 r = results[-1]
-                print(f"D/h {n}, {v} m/s, {k} quarter turns: sigma_t {r['sigma_t_over_f_t']:.3f} f_t, {r['cpu_s']:.0f} s CPU",
+                print(f"D/h {n}, {v} m/s, turned {r['turn_deg']:.1f} deg: sigma_t {r['sigma_t_over_f_t']:.3f} f_t, {r['cpu_s']:.0f} s CPU",
                       flush=True)
     print()
     print(table(results))
@@ -142,7 +173,7 @@ def main():
 
 
 def _mesh_name(r):
-    return r["jaws"] + (", seam" if r["seam"] else "") + (f", {r['quarter_turns']} x 90 deg" if r["quarter_turns"] else "")
+    return r["jaws"] + (", seam" if r["seam"] else "") + (f", turned {r['turn_deg']:.0f} deg" if r["turn"] else "")
 
 
 def table(results):
@@ -164,18 +195,20 @@ def table(results):
         rows.append([r["D_over_h"], r["plate_speed"], f"{r['dt']:.3g}", _mesh_name(r), r["triangles"],
                      f"{d['load'] / f_t_load:.3f} ({d['y_over_R']:+.2f})" if d else "-",
                      *event(r, "first_inner_damage"), *event(r, "first_inner_break"),
-                     f"{r['sigma_t_over_f_t']:.3f}",
+                     f"{r['sigma_t_over_f_t']:.3f} ({r['largest_load_over_splitting']:.2f})",
                      ", ".join(f"{r[k]['centre_over_elastic']:.3f}" for k in ("at_half_f_t", "at_f_t", "at_peak")),
                      f"{r['at_f_t']['width_mm']:.2f}, {r['at_peak']['width_mm']:.2f} / {r['at_f_t']['hertz_width_mm']:.2f}, "
                      f"{r['at_peak']['hertz_width_mm']:.2f}",
                      f"{r['broken_at_peak']} / {r['broken_at_end']} ({r['broken_central']}, {r['broken_at_plates']})",
+                     f"{r['crack_traction_factor']:.2f} ({r['crack_central_joints']})",
                      f"{r['cpu_s']:.0f}"])
     return harness.markdown_table(
         ["D/h", "v [m/s]", "dt [s]", "mesh", "triangles", "P first damage / P(f_t) (y/R)",
          "P first inner damage / P(f_t)", "its x/R, y/R, angle; o/o_p, s/s_p", "its traction elements / elastic / f_t",
          "P first inner break / P(f_t)", "its x/R, y/R, angle; o/o_p, s/s_p", "its traction elements / elastic / f_t",
-         "sigma_t / f_t", "centre sxx / elastic at 0.5 P(f_t), P(f_t), peak",
-         "contact width at P(f_t), peak / Hertz [mm]", "broken at peak / end (central, at plates)", "CPU [s]"], rows)
+         "sigma_t / f_t (largest load / splitting)", "centre sxx / elastic at 0.5 P(f_t), P(f_t), peak",
+         "contact width at P(f_t), peak / Hertz [mm]", "broken at peak / end (central, at plates)",
+         "opened joints' elastic traction / centre tension at peak, |y| < R/2 (joints)", "CPU [s]"], rows)
 
 
 if __name__ == "__main__":

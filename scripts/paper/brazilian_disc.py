@@ -4,11 +4,18 @@ Table 2 rock between two rigid plates closing at 0.05 m/s each; the splitting st
 sigma_t = 2 P / (pi D t) (t = 1) against the tensile strength f_t = 2 MPa, and the central
 vertical crack (broken joints near the loaded diameter), for two mesh sizes (D/h = 20, 40).
 
---quick: D/h = 12 and 20, plates at QUICK_SPEED = 0.5 m/s each (the quasi-static limit of the
-literature for FDEM tests) and 2 x the paper's dt (3e-8 s), the energy-conserving contact only.
+--quick: D/h = 12 and 20, plates at QUICK_SPEED = 0.5 m/s each (the literature's bound for FDEM
+lab tests, but not quasi-static here: it raises sigma_t by 1.35 x at D/h = 12 and 1.18 x at 20 over
+0.0625 m/s, doc/notes/fracture.md section 10) and 2 x the paper's dt (3e-8 s), the
+energy-conserving contact only. sigma_t is the splitting load (brazilian.splitting_peak), not the
+largest load: between flat plates the split halves can carry more.
+--seam: the loaded diameter meshed as a line of joints (brazilian.disc_mesh): without it the crack
+zigzags across edges inclined to the load, and sigma_t depends on the mesh (1.35-2.10 f_t at D/h =
+12-40); with it sigma_t = 1.07-1.08 f_t at every D/h (section 10). --jaws curved: the ISRM jaws.
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR] [--resume]
+     [--core arrays] [--seam] [--jaws curved]
 """
 import numpy as np
 
@@ -25,13 +32,14 @@ SAMPLES_PER_UM = 1          # load samples per micrometre of closure
 CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
 
 
-def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies"):
-    """One disc to past the peak load, resumable (:mod:`fdem.checkpoint`)."""
+def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies", seam=False, jaws="flat"):
+    """One disc to past the splitting load, resumable (:mod:`fdem.checkpoint`)."""
     from yade import O
     key = f"{model} D/h={D_over_h}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed, core=core)
+    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed, core=core, seam=seam,
+                            jaws=jaws)
     recommended = scene.info["time_steps"]["recommended"]
     every = max(1, int(round(1e-6 / SAMPLES_PER_UM / (2 * plate_speed * O.dt))))
     st = run.start(key)
@@ -50,8 +58,9 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run, core="bodies"):
         s["load"].append(p)
         s["broken"].append(int(fdem.fracture.joints_engine().brokenJoints))
         s["ledger"].append(e["total"] + e["dissipated"] - e["boundary_work"] - ledger0)
-        if p > peak["load"]:
+        if p > peak["load"] and not st.get("split"):  # the splitting load (brazilian.splitting_peak)
             peak = st["peak"] = {"load": p, "closure": s["closure"][-1], "iter": O.iter, "broken": s["broken"][-1]}
+        st["split"] = st.get("split") or p < (1 - brazilian.SPLIT_DROP) * peak["load"]
         if (peak["load"] > 0 and p < POST_PEAK_DROP * peak["load"]) or s["closure"][-1] > MAX_CLOSURE:
             break
         run.boundary(st)
@@ -72,12 +81,15 @@ def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--core", choices=fdem.scene.CORES, default="bodies",
                    help="how the bodies are held (fdem.add_body's core; default bodies)")
+    p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
+    p.add_argument("--jaws", choices=brazilian.JAWS, default="flat", help="the loading plates (brazilian.jaw_mesh)")
     args = harness.parse_args(checkpoint.add_option(p))
     speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
     sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
     run = checkpoint.from_args(args)
-    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, core=args.core) for n in sizes for m in models]
+    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, core=args.core, seam=args.seam, jaws=args.jaws)
+            for n in sizes for m in models]
     run.close()
     rows = []
     for r in runs:
@@ -88,7 +100,8 @@ def main():
                   float(np.max(np.abs(r["ledger"]))) / r["boundary_work"], 0.0, "")]
     harness.report("Brazilian disc", rows)
     harness.write_metrics(args.out, {
-        "quick": bool(args.quick), "plate_speed": speed, "f_t": uniaxial.F_T, "dt": runs[0]["dt"],
+        "quick": bool(args.quick), "plate_speed": speed, "f_t": uniaxial.F_T, "dt": runs[0]["dt"], "seam": args.seam,
+        "jaws": args.jaws,
         "recommended_dt": [r["recommended_dt"] for r in runs],
         "runs": [{"model": r["model"], "D_over_h": r["D_over_h"], "triangles": r["triangles"], "joints": r["joints"],
                   "peak_load": r["peak"]["load"], "sigma_t": r["sigma_t"], "sigma_t_over_f_t": r["sigma_t"] / uniaxial.F_T,

@@ -4,11 +4,14 @@ constants and joint law), diameter D = 50 mm, fracturable, between two rigid fla
 at the plate speed each (plate friction 0.1), plane strain, no gravity, the paper's dt.
 
 Analytical: the elastic solution of a disc under two diametral point loads P (per unit
-thickness) has a uniform horizontal tension 2 P / (pi D) across the loaded diameter, so the
-splitting (indirect tensile) strength is sigma_t = 2 P_peak / (pi D t) with t = 1; for a brittle
-material it is of the order of the tensile strength f_t (2 MPa): the disc splits along the loaded
-diameter (a central vertical crack). Flat plates spread the load over a contact width, and the
-FDEM joints' mixed-mode law and the mesh bias the crack, so sigma_t / f_t is of order 1, not 1.
+thickness, :func:`point_load_stress`) has a uniform horizontal tension 2 P / (pi D) across the
+loaded diameter, so the splitting (indirect tensile) strength is sigma_t = 2 P_split / (pi D t) with
+t = 1 (:func:`splitting_peak`); for a brittle material it is of the order of the tensile strength
+f_t (2 MPa): the disc splits along the loaded diameter (a central vertical crack). Measured
+(doc/notes/fracture.md section 10): a crack that must follow the edges of the Delaunay mesh
+zigzags across joints inclined to the load, which the vertical compression (-3 times the tension
+at the centre) holds shut, and sigma_t = 1.35-2.10 f_t depending on the mesh at D/h = 12-40; with a
+line of joints on the loaded diameter (``seam``) sigma_t = 1.07-1.08 f_t at every D/h.
 """
 import math
 
@@ -23,6 +26,7 @@ PLATE_SPEED = 0.05
 PLATE_THICKNESS = 0.005
 PLATE_WIDTH = 0.03
 MODELS = uc.MODELS
+SPLIT_DROP = 0.05           # the splitting load: the largest load before it first falls 5 % below it
 JAWS = ("flat", "curved")   # the plates' face: flat, or the ISRM jaws' arc of JAW_RADIUS
 JAW_RADIUS = 1.5 * DIAMETER / 2
 JAW_ARC_SEGMENTS = 120      # a fine polygon: the jaw's face is smooth on the disc's element scale
@@ -31,6 +35,19 @@ JAW_ARC_SEGMENTS = 120      # a fine polygon: the jaw's face is smooth on the di
 def splitting_strength(force):
     """2 P / (pi D) [Pa] for a load ``force`` [N/m]."""
     return 2 * force / (math.pi * DIAMETER)
+
+
+def splitting_peak(loads, drop=SPLIT_DROP):
+    """Index of the splitting load in a loading history ``loads`` (samples in time): the largest
+    load before the first sample that falls ``drop`` (a fraction) below the running maximum, the
+    last sample if none does. Not the largest load of the history: between flat plates the two
+    halves of a split disc go on carrying (and crushing under) a load that can exceed it."""
+    import numpy as np
+    p = np.asarray(loads, dtype=float)
+    running = np.maximum.accumulate(p)
+    fell = np.flatnonzero(p < (1 - drop) * running)
+    end = int(fell[0]) if len(fell) else len(p)
+    return int(np.argmax(p[:end])) if end else 0
 
 
 def point_load_stress(x, y, force):
@@ -58,18 +75,25 @@ def hertz_contact_width(force, modulus):
     return 4 * math.sqrt(force * DIAMETER / 2 / (math.pi * modulus))
 
 
-def disc_mesh(D_over_h=D_OVER_H, seam=False, quarter_turns=0):
+def rim_vertices(D_over_h):
+    """The number n of the disc's rim vertices at D/h: pi D / h rounded up to a multiple of 4 (a
+    vertex at each pole), at least 12."""
+    return 4 * max(3, int(math.ceil(math.pi * D_over_h / 4)))
+
+
+def disc_mesh(D_over_h=D_OVER_H, seam=False, turn=0):
     """Delaunay mesh of the disc centred at the origin, boundary polygon at h = D / (D/h) with
     vertices at the poles; ``seam``: the two half-discs meshed apart and merged, so that the loaded
     diameter is a straight line of element edges (of joints) a central crack can follow;
-    ``quarter_turns``: the mesh turned by that many 90 degrees about the centre (the rim maps onto
-    itself, the poles stay vertices): another realisation of the same mesh relative to the load (an
-    even number with a seam, ValueError otherwise)."""
+    ``turn``: the mesh turned about the centre by that many steps 2 pi / n of its n rim vertices
+    (the rim maps onto itself, the poles stay vertices): another realisation of the mesh relative to
+    the load; turns 0 .. n/2 - 1 differ (the test is symmetric under a half turn). A seam lies on
+    the loaded diameter only unturned: ValueError otherwise."""
     from .. import mesh as fmesh
-    if seam and int(quarter_turns) % 2:
-        raise ValueError(f"quarter_turns = {quarter_turns} with seam: the seam would lie across the loaded diameter")
+    if seam and turn:
+        raise ValueError(f"turn = {turn} with seam: the seam would leave the loaded diameter")
     h = DIAMETER / D_over_h
-    n = 4 * max(3, int(math.ceil(math.pi * DIAMETER / h / 4)))  # a multiple of 4: vertices at the poles
+    n = rim_vertices(D_over_h)
     rim = [(0.5 * DIAMETER * math.cos(2 * math.pi * k / n), 0.5 * DIAMETER * math.sin(2 * math.pi * k / n))
            for k in range(n)]
     if seam:
@@ -79,9 +103,9 @@ def disc_mesh(D_over_h=D_OVER_H, seam=False, quarter_turns=0):
         m = fmesh.merge(fmesh.polygon(right, h), fmesh.polygon(left, h))
     else:
         m = fmesh.polygon(rim, h)
-    turns = int(quarter_turns) % 4
-    if turns:
-        c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][turns]  # exact cos, sin: the poles stay at x = 0
+    if turn:
+        a = 2 * math.pi * turn / n
+        c, s = math.cos(a), math.sin(a)
         m = fmesh.Mesh(m.nodes @ [[c, s], [-s, c]], m.triangles)
     return m
 
@@ -107,11 +131,11 @@ def jaw_mesh(jaws, y_pole, top):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="bodies", jaws="flat", seam=False, quarter_turns=0):
+          track_energy=True, core="bodies", jaws="flat", seam=False, turn=0):
     """The Brazilian test for ``model`` (one of :data:`MODELS`) at h = D / ``D_over_h`` times
     ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`), loaded by ``jaws`` (one of
     :data:`JAWS`, :func:`jaw_mesh`), the disc meshed with a ``seam`` on the loaded diameter or not
-    and turned by ``quarter_turns`` (:func:`disc_mesh`). Bodies 'disc', 'top', 'bottom'; info: h,
+    and turned by ``turn`` rim steps (:func:`disc_mesh`). Bodies 'disc', 'top', 'bottom'; info: h,
     triangles, joints, time-step bounds."""
     check_model(model, MODELS)
     if jaws not in JAWS:
@@ -120,7 +144,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=P
     import fdem
     from yade import O
     O.reset()
-    m = disc_mesh(D_over_h / mesh, seam, quarter_turns)
+    m = disc_mesh(D_over_h / mesh, seam, turn)
     plate_mat = uc.rock(uc.MU_PLATE, penalty)
     disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening), core=core)
     y_top, y_bottom = float(np.max(m.nodes[:, 1])), float(np.min(m.nodes[:, 1]))
@@ -132,7 +156,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=P
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
     info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh, "core": core,
             "triangles": len(disc.triangles), "joints": disc.joint_count, "plate_speed": plate_speed, "time_steps": fdem.time_steps(),
-            "diameter_loaded": y_top - y_bottom, "jaws": jaws, "seam": seam, "quarter_turns": quarter_turns}
+            "diameter_loaded": y_top - y_bottom, "jaws": jaws, "seam": seam, "turn": turn}
     return Scene(model, {"disc": disc, "top": top, "bottom": bottom}, step, capped, info)
 
 
