@@ -150,3 +150,17 @@ def test_brazilian_splitting_peak_is_the_load_before_the_first_drop_not_the_larg
     k = brazilian.splitting_peak(loads)
     assert k == int(np.argmax(noisy)) and loads.max() > loads[k]
     assert brazilian.splitting_peak(rise) == 49 and brazilian.splitting_peak([]) == 0
+
+
+def test_brazilian_joint_penalty_scales_p_f_and_with_it_the_joints_time_step(scene):
+    """joint_penalty = 4: the law's P_f is 4 x Table 2's, and the joints' critical step, ~ h sqrt(rho / k)
+    with k = P_f + P_s per joint (the cohesive penalty and the frictional slider, section 9), falls
+    by sqrt((P_f + P_s) / (4 P_f + P_s)) = 1 / sqrt(3) for Table 2's P_s = P_f / 2."""
+    import fdem
+    steps = []
+    for factor in (1.0, 4.0):
+        sc = brazilian.build("energy/paper", D_over_h=12, core="arrays", joint_penalty=factor)
+        assert sc["disc"].shape.jointLaw.penalty == pytest.approx(uniaxial.P_F * factor, rel=1e-15)
+        steps.append(fdem.time_steps()["critical_joints"])
+    ps = uniaxial.PS
+    assert steps[1] / steps[0] == pytest.approx(math.sqrt((uniaxial.P_F + ps) / (4 * uniaxial.P_F + ps)), rel=1e-9)

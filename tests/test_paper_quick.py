@@ -18,8 +18,9 @@ UC_PEAK_BAND = (0.7, 1.05)
 # it at breakage: the integration error of the joints' breakage, first order in dt (measured at
 # L/h = 5: 6.4e-4 at dt = 6e-8 s, 1.67e-4 at 1.5e-8 s).
 UC_LEDGER_REL = 1.5e-3
-# Brazilian splitting strength / f_t, measured 1.83 (D/h = 12) and 2.06 (D/h = 20): flat plates
-# spread the load over a contact width; "of the order of f_t".
+# Brazilian splitting strength / f_t, measured 1.83 (D/h = 12) and 2.13 (D/h = 20): the quick 0.5 m/s
+# adds 22-43 % to the quasi-static strength and the crack's zigzag along the Delaunay mesh's edges the
+# rest (doc/notes/fracture.md section 10); "of the order of f_t".
 BRAZILIAN_BAND = (0.8, 3.0)
 
 

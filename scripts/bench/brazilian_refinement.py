@@ -4,7 +4,7 @@ peak, the centre stress against the elastic solution, where the first joints fai
 traction, the plates' contact width.
 
     scripts/yade-fdem --python scripts/bench/brazilian_refinement.py [--quick] [--out DIR]
-        [--sizes 12,20,30,40] [--speeds 0.5] [--dt 2] [--model energy/paper] [--jaws flat] [--seam] [--angles 0]
+        [--sizes 12,20,30,40] [--speeds 0.5] [--dt 2] [--model energy/paper] [--jaws flat] [--seam] [--angles 0] [--joint-penalty 1]
 
 fdem.cases.brazilian on the array core, one run per (D/h, plate speed), each to half its peak load
 (or MAX_CLOSURE). Sampled every SAMPLE_CLOSURE of plate closure: the load P (mean of the plates),
@@ -31,7 +31,7 @@ CENTRAL_BAND = 0.2          # a broken joint is 'central' within +-0.2 R of the 
 PLATE_BAND = 0.8            # and 'at a plate' beyond |y| = 0.8 R
 
 
-def joint_event(disc, j, before):
+def joint_event(disc, j, before, P_f):
     """Joint ``j``: position, mode, and its elements' normal traction n.sigma.n against the elastic
     solution's at its midpoint, / f_t, at the sample ``before`` (load, element stresses) the joint
     changed."""
@@ -46,15 +46,15 @@ def joint_event(disc, j, before):
     R = brazilian.DIAMETER / 2
     return {"joint": int(j), "x_over_R": mid[0] / R, "y_over_R": mid[1] / R,
             "angle_deg": float(np.degrees(np.arctan2(t[1], t[0])) % 180),
-            "o_over_op": float(disc.joint_openings()[j].max() / (2 * h0 * uc.F_T / uc.P_F)),
-            "s_over_sp": float(np.abs(disc.joint_slips()[j]).max() / (2 * h0 * uc.COH / uc.P_F)),
+            "o_over_op": float(disc.joint_openings()[j].max() / (2 * h0 * uc.F_T / P_f)),
+            "s_over_sp": float(np.abs(disc.joint_slips()[j]).max() / (2 * h0 * uc.COH / P_f)),
             "element_traction": float(np.mean([n @ si @ n for si in stresses[disc.joint_elements()[j]]]) / uc.F_T),
             "elastic_traction": float(n @ elastic @ n / uc.F_T)}
 
 
-def opened_joints(disc):
+def opened_joints(disc, P_f):
     """Per joint, whether a point of it has opened past the tensile peak o_p = 2 h0 f_t / P_f."""
-    return disc.joint_openings().max(axis=1) > 2 * disc.joint_lengths() * uc.F_T / uc.P_F
+    return disc.joint_openings().max(axis=1) > 2 * disc.joint_lengths() * uc.F_T / P_f
 
 
 def crack_traction_factor(disc, opened, half_length=0.5):
@@ -80,10 +80,11 @@ def inner_joints(disc):
     return np.abs(x[:, 1]) < PLATE_BAND * brazilian.DIAMETER / 2
 
 
-def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn):
+def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn, joint_penalty):
     from yade import O
     scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=speed, core="arrays",
-                            track_energy=False, jaws=jaws, seam=seam, turn=turn)
+                            track_energy=False, jaws=jaws, seam=seam, turn=turn, joint_penalty=joint_penalty)
+    P_f = uc.P_F * joint_penalty
     disc = scene["disc"]
     every = max(1, int(round(SAMPLE_CLOSURE / (2 * speed * O.dt))))
     s = {k: [] for k in ("closure", "load", "top", "bottom", "centre", "centre_elastic", "width", "damaged", "broken")}
@@ -98,7 +99,7 @@ def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn):
                             ("first_inner_damage", damaged & inner), ("first_inner_break", broken & inner)):
             if name not in events and flags.any():
                 events[name] = {"load": p, "closure": 2 * speed * O.time, "count": int(flags.sum()),
-                                **joint_event(disc, int(np.flatnonzero(flags)[0]), before)}
+                                **joint_event(disc, int(np.flatnonzero(flags)[0]), before, P_f)}
         before = (p, disc.stresses().copy())
         model_c, elastic_c = brazilian.centre_stress(scene)
         for k, v in (("closure", 2 * speed * O.time), ("load", p), ("top", scene["top"].contact_force(disc)[1]),
@@ -107,7 +108,7 @@ def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn):
                      ("damaged", int(damaged.sum())), ("broken", int(broken.sum()))):
             s[k].append(v)
         if p > peak and not split:
-            peak, opened_at_peak = p, opened_joints(disc)
+            peak, opened_at_peak = p, opened_joints(disc, P_f)
         split = split or p < (1 - brazilian.SPLIT_DROP) * peak
         if (peak > 0 and p < POST_PEAK_DROP * peak) or s["closure"][-1] > MAX_CLOSURE:
             break
@@ -126,7 +127,7 @@ def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn):
 
     first = events.get("first_inner_damage", {"load": s["load"][k]})
     f_t_load = np.pi * brazilian.DIAMETER * uc.F_T / 2
-    return {"D_over_h": D_over_h, "plate_speed": speed, "dt": scene.dt, "jaws": jaws, "seam": seam, "turn": turn,
+    return {"D_over_h": D_over_h, "plate_speed": speed, "dt": scene.dt, "jaws": jaws, "seam": seam, "turn": turn, "joint_penalty": joint_penalty,
             "turn_deg": 360 * turn / brazilian.rim_vertices(D_over_h),
             "model": model,            "triangles": scene.info["triangles"], "joints": scene.info["joints"], "cpu_s": cpu,
             "peak_load": s["load"][k], "peak_closure": s["closure"][k], "broken_at_peak": int(s["broken"][k]),
@@ -148,6 +149,7 @@ def main():
     p.add_argument("--model", default="energy/paper", choices=brazilian.MODELS)
     p.add_argument("--jaws", default="flat", choices=brazilian.JAWS)
     p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
+    p.add_argument("--joint-penalty", type=float, default=1.0, help="the joints' P_f / Table 2's (default 1)")
     p.add_argument("--angles", default="0",
                    help="the disc's mesh turned by these angles [deg], comma-separated, each rounded to rim steps "
                         "(brazilian.disc_mesh's turn; default 0)")
@@ -160,7 +162,7 @@ def main():
         for n in sizes:
             for angle in (float(x) for x in args.angles.split(",")):
                 k = int(round(angle / 360 * brazilian.rim_vertices(n)))
-                results.append(measure(args.model, n, v, args.dt, args.jaws, args.seam, k))
+                results.append(measure(args.model, n, v, args.dt, args.jaws, args.seam, k, args.joint_penalty))
                 r = results[-1]
                 print(f"D/h {n}, {v} m/s, turned {r['turn_deg']:.1f} deg: sigma_t {r['sigma_t_over_f_t']:.3f} f_t, {r['cpu_s']:.0f} s CPU",
                       flush=True)
@@ -173,7 +175,8 @@ def main():
 
 
 def _mesh_name(r):
-    return r["jaws"] + (", seam" if r["seam"] else "") + (f", turned {r['turn_deg']:.0f} deg" if r["turn"] else "")
+    return r["jaws"] + (", seam" if r["seam"] else "") + (f", turned {r['turn_deg']:.0f} deg" if r["turn"] else "") + \
+        (f", P_f x {r['joint_penalty']:g}" if r["joint_penalty"] != 1 else "")
 
 
 def table(results):

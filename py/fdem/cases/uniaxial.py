@@ -81,10 +81,10 @@ def rock(friction=MU_SAMPLE, penalty=1.0):
                          shear_penalty=PS * penalty, friction=friction)
 
 
-def joint_law(softening="codes"):
-    """Table 2's joint law (:func:`fdem.joints`)."""
+def joint_law(softening="codes", penalty=1.0):
+    """Table 2's joint law (:func:`fdem.joints`), P_f times ``penalty``."""
     import fdem
-    return fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F, softening=softening)
+    return fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F * penalty, softening=softening)
 
 
 # --- build ----------------------------------------------------------------------------------------
