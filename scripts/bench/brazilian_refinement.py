@@ -1,19 +1,22 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Brazilian disc against refinement: load at the first damaged and first broken joint and at the
-peak, the centre stress against the elastic solution, where the first joints fail and at what
-traction, the plates' contact width.
+"""Brazilian disc against refinement: the splitting load, the centre stress against the elastic
+solution, where the first joints fail and at what traction, the plates' contact width.
 
     scripts/yade-fdem --python scripts/bench/brazilian_refinement.py [--quick] [--out DIR]
-        [--sizes 12,20,30,40] [--speeds 0.5] [--dt 2] [--model energy/paper] [--jaws flat] [--seam] [--angles 0] [--joint-penalty 1]
+        [--sizes 12,20,30,40] [--speeds 0.0625] [--dt 2] [--model energy/paper] [--jaws flat]
+        [--seam] [--angles 0] [--joint-penalty 1]
 
-fdem.cases.brazilian on the array core, one run per (D/h, plate speed), each to half its peak load
-(or MAX_CLOSURE). Sampled every SAMPLE_CLOSURE of plate closure: the load P (mean of the plates),
-the mean sxx of the elements within D/8 of the centre against brazilian.point_load_stress at the same
-centroids, the contact width, the damaged and broken joints. At the first damaged (D_max > 0) and
-the first broken joint: its midpoint (x/R, y/R), the largest o/o_p and |s|/s_p of its points (which
-mode started it), the normal traction n.sigma.n of its two elements and the elastic solution's at its
-midpoint for the same P, / f_t. --quick: D/h = 12, 20 at 0.5 m/s. Writes DIR/brazilian_refinement.json
-(default results/bench).
+fdem.cases.brazilian on the array core, one run per (D/h, plate speed, mesh turn), each to half its
+splitting load (brazilian.splitting_peak) or MAX_CLOSURE. Sampled every SAMPLE_CLOSURE of plate
+closure: the load P (mean of the plates), the mean sxx of the elements within D/8 of the centre
+against brazilian.point_load_stress at the same centroids, the contact width, the damaged and
+broken joints. At the first damaged (D_max > 0) joint, the first one away from the plates and the
+first broken one: its midpoint (x/R, y/R) and angle, the largest o/o_p and |s|/s_p of its points
+(which mode started it), the normal traction n.sigma.n of its two elements and the elastic
+solution's at its midpoint for the same P, / f_t. At the splitting load: the opened joints' mean
+elastic traction (crack_traction_factor). --quick: D/h = 12, 20 at 0.5 m/s. Prints a markdown
+table and writes DIR/brazilian_refinement.json (default results/bench); doc/notes/fracture.md
+section 10 has the measurements.
 """
 import os
 import time
@@ -155,7 +158,7 @@ def main():
                         "(brazilian.disc_mesh's turn; default 0)")
     args = harness.parse_args(p)
     sizes = [int(x) for x in (args.sizes or ("12,20" if args.quick else "12,20,30,40")).split(",")]
-    speeds = [float(x) for x in (args.speeds or "0.5").split(",")]
+    speeds = [float(x) for x in (args.speeds or ("0.5" if args.quick else "0.0625")).split(",")]
     t0 = time.perf_counter()
     results = []
     for v in speeds:
@@ -164,8 +167,8 @@ def main():
                 k = int(round(angle / 360 * brazilian.rim_vertices(n)))
                 results.append(measure(args.model, n, v, args.dt, args.jaws, args.seam, k, args.joint_penalty))
                 r = results[-1]
-                print(f"D/h {n}, {v} m/s, turned {r['turn_deg']:.1f} deg: sigma_t {r['sigma_t_over_f_t']:.3f} f_t, {r['cpu_s']:.0f} s CPU",
-                      flush=True)
+                print(f"D/h {n}, {v} m/s, turned {r['turn_deg']:.1f} deg: sigma_t {r['sigma_t_over_f_t']:.3f} f_t, "
+                      f"{r['cpu_s']:.0f} s CPU", flush=True)
     print()
     print(table(results))
     path = harness.write_json(os.path.join(args.out, "brazilian_refinement.json"), {
