@@ -101,7 +101,8 @@ namespace {
 
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
-	void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
+	// Flattened: GCC at -O2 leaves the kernels' small functions (and Eigen's) as calls.
+	[[gnu::flatten]] void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
 	                         const std::vector<fdem::CstReference<Real>>& refsB, int a, int b, const FDemContactParameters& c, const PairLaw& law,
 	                         const Real* prev, PairResult& r)
 	{

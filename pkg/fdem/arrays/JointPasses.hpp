@@ -163,6 +163,26 @@ template <class R> struct JointPassResult {
 	long             nonFinite = -1;                           // the first joint with a non-finite force
 };
 
+// One step of joint j (see jointPass); false where a force is not finite. Flattened: GCC at -O2
+// leaves most of the kernel's small functions (and Eigen's) as calls, a fifth of the pass.
+template <class R>
+[[gnu::flatten]] bool jointStep(const JointParams<R>& p, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
+{
+	const bool wasBroken = st.broken;
+	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, length, st, jointNodes<R>(x, joints, j));
+	out.stored[j]        = r.broken ? R(0) : r.storedEnergy;
+	out.dissipated[j]    = r.dissipated;
+	out.friction[j]      = r.frictionDissipated;
+	out.booked[j]        = r.ledgerDissipated;
+	out.brokeNow[j]      = r.broken && !wasBroken;
+	bool finite          = true;
+	for (int i = 0; i < 4; ++i) {
+		out.slotForce[4 * j + i] = r.force[i];
+		finite                   = finite && r.force[i].allFinite();
+	}
+	return finite;
+}
+
 // One step of every joint at nodes x: intact ones advance (kernels/Joint.hpp) and write their
 // forces; broken ones give none and keep their whole work as dissipation.
 template <class R>
@@ -170,24 +190,12 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 {
 	const long n = (long)states.size();
 	out.resize(n);
-	std::vector<char>& broke = out.brokeNow;
-	long               bad   = std::numeric_limits<long>::max();
+	long bad = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : bad)
-	for (long j = 0; j < n; ++j) {
-		const bool wasBroken = states[j].broken;
-		const auto r         = wasBroken ? jointElementForces<R>(p, lengths[j], states[j], jointNodes<R>(x, joints, j))
-		                                 : jointElementAdvance<R>(p, lengths[j], states[j], jointNodes<R>(x, joints, j));
-		out.stored[j]     = r.broken ? R(0) : r.storedEnergy;
-		out.dissipated[j] = r.dissipated;
-		out.friction[j]   = r.frictionDissipated;
-		out.booked[j]     = r.ledgerDissipated;
-		broke[j]          = r.broken && !wasBroken;
-		for (int i = 0; i < 4; ++i) {
-			out.slotForce[4 * j + i] = r.force[i];
-			if (!r.force[i].allFinite()) bad = std::min(bad, j);
-		}
-	}
+	for (long j = 0; j < n; ++j)
+		if (!jointStep<R>(p, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
 	JointPassResult<R> res;
+	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {
 		res.stored += out.stored[j];
 		res.dissipated += out.dissipated[j];

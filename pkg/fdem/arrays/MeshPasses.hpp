@@ -87,6 +87,28 @@ template <class R> struct ElementPassResult {
 	long badElement   = -1; // the first element with J <= 0 (or NaN), -1 if none
 };
 
+// Element k of elementPass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
+// written then), else cstRespond's J and the element's outputs written. Flattened: GCC at -O2
+// leaves Eigen's small functions (asserts inside) as calls through the PLT.
+template <class R>
+[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out)
+{
+	const Tri2<R> xk = cornerValues<R>(x, triangles, k);
+	const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * ref.area);
+	if (!(J > 0)) return J; // inverted, degenerate or NaN
+	const auto r = cstRespond<R>(ref, lame, eta, xk, cornerValues<R>(v, triangles, k));
+	for (int c = 0; c < 3; ++c) {
+		out.cornerForce[3 * k + c] = r.force[c];
+		if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
+	}
+	out.stress[3 * k]     = r.sigma(0, 0);
+	out.stress[3 * k + 1] = r.sigma(1, 1);
+	out.stress[3 * k + 2] = r.sigma(0, 1);
+	out.strainEnergy[k]   = r.strainEnergy;
+	out.jacobian[k]       = r.J;
+	return r.J;
+}
+
 // The element law on every element: corner forces, stress, strain energy and J.
 template <class R>
 ElementPassResult<R> elementPass(
@@ -104,24 +126,9 @@ ElementPassResult<R> elementPass(
 	long       bad    = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
-		const Tri2<R> xk = cornerValues<R>(x, triangles, k);
-		const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * refs[k].area);
-		if (!(J > 0)) { // inverted, degenerate or NaN: the caller stops the run
-			bad  = std::min(bad, k);
-			minJ = std::min(minJ, J);
-			continue;
-		}
-		const auto r = cstRespond<R>(refs[k], lame, eta, xk, cornerValues<R>(v, triangles, k));
-		for (int c = 0; c < 3; ++c) {
-			out.cornerForce[3 * k + c] = r.force[c];
-			if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
-		}
-		out.stress[3 * k]     = r.sigma(0, 0);
-		out.stress[3 * k + 1] = r.sigma(1, 1);
-		out.stress[3 * k + 2] = r.sigma(0, 1);
-		out.strainEnergy[k]   = r.strainEnergy;
-		out.jacobian[k]       = r.J;
-		minJ                  = std::min(minJ, r.J);
+		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out);
+		if (!(J > 0)) bad = std::min(bad, k);
+		minJ = std::min(minJ, J);
 	}
 	if (bad != std::numeric_limits<long>::max()) return { 0, minJ, bad };
 	R strain = 0; // summed in element order: the same total for any number of threads

@@ -40,10 +40,10 @@ template <class R> struct JointGeometry {
 	std::array<R, jointPoints> opening, slip;
 };
 
-template <class R> JointGeometry<R> jointGeometry(const Quad2<R>& x)
+// Fills g (in place: a copy of the struct costs as much as its arithmetic).
+template <class R> void jointGeometryAt(JointGeometry<R>& g, const Quad2<R>& x)
 {
-	JointGeometry<R> g;
-	const Vec2<R>    e = (x[1] + x[2] - x[0] - x[3]) / 2;
+	const Vec2<R> e = (x[1] + x[2] - x[0] - x[3]) / 2;
 	g.length          = e.norm();
 	g.tangent         = e * (1 / g.length); // one division
 	g.normal          = Vec2<R>(-g.tangent.y(), g.tangent.x());
@@ -54,7 +54,6 @@ template <class R> JointGeometry<R> jointGeometry(const Quad2<R>& x)
 		g.opening[k] = g.separation[k].dot(g.normal);
 		g.slip[k]    = g.separation[k].dot(g.tangent);
 	}
-	return g;
 }
 
 // Simpson weights of the three points, for reference length h0.
@@ -166,7 +165,7 @@ namespace detail {
 template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
-	out.geometry = jointGeometry<R>(x);
+	jointGeometryAt<R>(out.geometry, x);
 	if (st.broken) {
 		detail::brokenResponse<R>(out, h0, st);
 		return out;
@@ -183,7 +182,7 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
-	out.geometry              = jointGeometry<R>(x);
+	jointGeometryAt<R>(out.geometry, x);
 	const JointGeometry<R>& g = out.geometry;
 	if (st.broken) {
 		detail::brokenResponse<R>(out, h0, st);

@@ -494,6 +494,36 @@ namespace detail {
 	}
 }
 
+namespace detail {
+	// The step of an intact point whose segment crosses neither o = 0 nor s = 0 and is a potential
+	// leg (potentialLeg; then it crosses no peak either): advanceLeg's single evaluation with what an
+	// intact point's law knows, D = 0 and z = 1, the same arithmetic without the envelope's damage and
+	// z (the common step of a joint before its peak). False, st unchanged, for any other step.
+	template <class R> bool intactPotentialAdvance(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, JointPointResponse<R>& r)
+	{
+		using std::abs;
+		using std::max;
+		const R o0 = st.opening, s0 = st.slip;
+		if (!(st.maxDamage == 0 && !st.failed) || o0 * o1 < 0 || s0 * s1 < 0) return false;
+		if (!potentialLeg<R>(p, l, st, o1, s1, (o0 + o1) / 2, (s0 + s1) / 2)) return false;
+		const R oT = max(o1, R(0)), sAbs = abs(s1);
+		r.damage = r.maxDamage = 0;
+		r.z            = 1;
+		r.sigma        = o1 < 0 ? l.stiffness * o1 : p.tensileStrength * parabola<R>(o1, l.peakOpening, l.invPeakOpening);
+		r.tau          = (s1 < 0 ? -l.shearStrength : l.shearStrength) * parabola<R>(sAbs, l.peakSlip, l.invPeakSlip);
+		r.normalSecant = p.tensileStrength * parabolaSecant<R>(oT, l.peakOpening, l.invPeakOpening);
+		r.shearSecant  = l.shearStrength * parabolaSecant<R>(sAbs, l.peakSlip, l.invPeakSlip);
+		r.storedEnergy = intactEnergy<R>(p, l, o1, s1);
+		r.branch       = JointBranch::Intact;
+		const R work   = r.storedEnergy - intactEnergy<R>(p, l, o0, s0);
+		addSlider<true, R>(p, l, st, o1, s1, r);
+		const R friction = frictionWorkStep<R>(st, r, l);
+		commit<R>(st, r, o1, s1);
+		st.work += work + friction;
+		return true;
+	}
+}
+
 // Moves the point along the straight segment from its last (o, s) to the new one and commits the
 // history. The work of the tractions is Simpson's rule with the law evaluated (and committed) at
 // each midpoint first, on legs split where the segment crosses o = 0, o = o_p, s = 0 or |s| = s_p
@@ -507,6 +537,8 @@ namespace detail {
 // Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
 template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s, bool simpson = false)
 {
+	JointPointResponse<R> r;
+	if (!simpson && detail::intactPotentialAdvance<R>(p, l, st, o, s, r)) return r;
 	const R              o0 = st.opening, s0 = st.slip;
 	std::array<R, 6>     cut;
 	int                  n = 0;
