@@ -99,12 +99,9 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 		    << ": the element inverted or the run went unstable (too large a time step or penetration?).";
 		throw std::runtime_error(msg.str());
 	}
-	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force);
-	if (mesh.interactionForce.size() == mesh.force.size()) // this step's joint and contact forces, then cleared for the next
-		for (size_t i = 0; i < mesh.force.size(); ++i) {
-			mesh.force[i] += mesh.interactionForce[i];
-			mesh.interactionForce[i].setZero();
-		}
+	// with this step's joint and contact forces, then cleared for the next
+	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force,
+	                                       mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr);
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
 }

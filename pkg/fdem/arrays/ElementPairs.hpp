@@ -67,8 +67,10 @@ std::vector<std::pair<int, int>> candidatePairs(const Vec2s<R>& xA, const std::v
 // Largest squared displacement of any node from where it was.
 template <class R> R maxSquaredDisplacement(const Vec2s<R>& x, const Vec2s<R>& was)
 {
-	R m = 0;
-	for (size_t i = 0; i < x.size(); ++i)
+	const long n = (long)x.size();
+	R          m = 0;
+#pragma omp parallel for schedule(static) reduction(max : m) // a maximum: the same for any split
+	for (long i = 0; i < n; ++i)
 		m = std::max(m, (x[i] - was[i]).squaredNorm());
 	return m;
 }

@@ -214,7 +214,7 @@ template <class R> void addJointForces(const NodeCorners& slots, const Vec2s<R>&
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; ++i) {
 		if (slots.begin[i] == slots.begin[i + 1]) continue;
-		Vec2<R> sum = Vec2<R>::Zero();
+		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
 		for (int e = slots.begin[i]; e < slots.begin[i + 1]; ++e)
 			sum += slotForce[slots.corners[e]];
 		f[i] += sum;

@@ -137,16 +137,22 @@ ElementPassResult<R> elementPass(
 	return { strain, minJ, -1 };
 }
 
-// f_i = sum of the corner forces at node i, in increasing element order.
-template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f)
+// f_i = sum of the corner forces at node i, in increasing element order; then f_i += extra_i where
+// extra is given (the joints' and contacts' forces of the step), which is cleared for the next step
+// (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part).
+template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr)
 {
 	const long n = (long)f.size();
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; ++i) {
-		Vec2<R> sum = Vec2<R>::Zero();
+		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
 		for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
 			sum += cornerForce[nc.corners[e]];
 		f[i] = sum;
+		if (extra) {
+			f[i] += (*extra)[i];
+			(*extra)[i].setZero();
+		}
 	}
 }
 
@@ -234,8 +240,8 @@ void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<i
 			else if (damping.dampGravity) a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d], v[i][d], dt, c);
 			else a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i], v[i][d], dt, c) + (held ? R(0) : gravity[d]);
 			v[i][d] += dt * a;
+			x[i][d] += v[i][d] * dt; // per component: v[i] * dt is a call per node (as Zero() above)
 		}
-		x[i] += v[i] * dt;
 	}
 }
 
@@ -252,9 +258,12 @@ template <class R> R numericalDampingWork(const std::vector<R>& mass, const Vec2
 // Whether every point of x lies in the box [lo, hi].
 template <class R> bool insideBox(const Vec2s<R>& x, const Vec2<R>& lo, const Vec2<R>& hi)
 {
-	for (const Vec2<R>& p : x)
-		if (!(p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y())) return false;
-	return true;
+	const long n      = (long)x.size();
+	bool       inside = true;
+#pragma omp parallel for schedule(static) reduction(&& : inside)
+	for (long i = 0; i < n; ++i)
+		inside = inside && x[i].x() >= lo.x() && x[i].y() >= lo.y() && x[i].x() <= hi.x() && x[i].y() <= hi.y();
+	return inside;
 }
 
 } // namespace fdem::arrays

@@ -550,7 +550,9 @@ template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R
 	crossing(s0, s, R(0));
 	crossing(s0, s, l.peakSlip);
 	crossing(s0, s, -l.peakSlip);
-	std::sort(cut.begin(), cut.begin() + n);
+	for (int i = 1; i < n; ++i) // at most 5 (std::sort, inlined, warns of array bounds it cannot see)
+		for (int k = i; k > 0 && cut[k] < cut[k - 1]; --k)
+			std::swap(cut[k], cut[k - 1]);
 	for (int i = 0; i < n; ++i)
 		detail::advanceLeg<false, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
 	return detail::advanceLeg<true, R>(p, l, st, o, s, simpson);
