@@ -71,7 +71,9 @@ if(FDEM_BUILD_PLUGIN)
 
   file(GLOB FDEM_PLUGIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/pkg/fdem/*.cpp)
   add_library(yade_fdem SHARED ${FDEM_PLUGIN_SOURCES})
-  target_compile_definitions(yade_fdem PRIVATE ${YADE_DEFS})
+  # EIGEN_NO_DEBUG: Eigen's own index asserts off (ours stay): with them GCC at -O2 calls Eigen's
+  # constant expressions (v * s, Zero()) through the PLT, out of the flattened passes (a few % of a step).
+  target_compile_definitions(yade_fdem PRIVATE ${YADE_DEFS} EIGEN_NO_DEBUG)
   target_compile_options(yade_fdem PRIVATE ${YADE_OPTS} -Wall -Wextra -Wno-unused-parameter -Wno-deprecated-copy -Wno-comment)
   target_include_directories(yade_fdem SYSTEM PRIVATE ${YADE_SOURCE_DIR} ${Python3_INCLUDE_DIRS} ${MPI_CXX_INCLUDE_DIRS})
   target_include_directories(yade_fdem PRIVATE ${CMAKE_SOURCE_DIR}/pkg/fdem)
