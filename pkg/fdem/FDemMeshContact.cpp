@@ -115,8 +115,9 @@ namespace {
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
 	// The potentials' scratch: the pass's body-pair sums (candidate number `candidate` there) and the
-	// depth potential's normal terms (`inBlock`: the pair's slot in the block).
-	void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
+	// depth potential's normal terms (`inBlock`: the pair's slot in the block). Flattened: GCC at -O2
+	// leaves the kernels' small functions (and Eigen's) as calls.
+	[[gnu::flatten]] void evaluateElementPair(const FDemMesh& A, const FDemMesh& B, const std::vector<fdem::CstReference<Real>>& refsA,
 	                         const std::vector<fdem::CstReference<Real>>& refsB, int a, int b, const FDemContactParameters& c, const PairLaw& law,
 	                         const Real* prev, FDemMeshContact::PotentialScratch& scratch, size_t candidate, size_t inBlock, PairResult& r)
 	{

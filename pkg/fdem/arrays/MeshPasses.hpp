@@ -87,6 +87,28 @@ template <class R> struct ElementPassResult {
 	long badElement   = -1; // the first element with J <= 0 (or NaN), -1 if none
 };
 
+// Element k of elementPass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
+// written then), else cstRespond's J and the element's outputs written. Flattened: GCC at -O2
+// leaves Eigen's small functions (asserts inside) as calls through the PLT.
+template <class R>
+[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out)
+{
+	const Tri2<R> xk = cornerValues<R>(x, triangles, k);
+	const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * ref.area);
+	if (!(J > 0)) return J; // inverted, degenerate or NaN
+	const auto r = cstRespond<R>(ref, lame, eta, xk, cornerValues<R>(v, triangles, k));
+	for (int c = 0; c < 3; ++c) {
+		out.cornerForce[3 * k + c] = r.force[c];
+		if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
+	}
+	out.stress[3 * k]     = r.sigma(0, 0);
+	out.stress[3 * k + 1] = r.sigma(1, 1);
+	out.stress[3 * k + 2] = r.sigma(0, 1);
+	out.strainEnergy[k]   = r.strainEnergy;
+	out.jacobian[k]       = r.J;
+	return r.J;
+}
+
 // The element law on every element: corner forces, stress, strain energy and J.
 template <class R>
 ElementPassResult<R> elementPass(
@@ -104,24 +126,9 @@ ElementPassResult<R> elementPass(
 	long       bad    = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
-		const Tri2<R> xk = cornerValues<R>(x, triangles, k);
-		const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * refs[k].area);
-		if (!(J > 0)) { // inverted, degenerate or NaN: the caller stops the run
-			bad  = std::min(bad, k);
-			minJ = std::min(minJ, J);
-			continue;
-		}
-		const auto r = cstRespond<R>(refs[k], lame, eta, xk, cornerValues<R>(v, triangles, k));
-		for (int c = 0; c < 3; ++c) {
-			out.cornerForce[3 * k + c] = r.force[c];
-			if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
-		}
-		out.stress[3 * k]     = r.sigma(0, 0);
-		out.stress[3 * k + 1] = r.sigma(1, 1);
-		out.stress[3 * k + 2] = r.sigma(0, 1);
-		out.strainEnergy[k]   = r.strainEnergy;
-		out.jacobian[k]       = r.J;
-		minJ                  = std::min(minJ, r.J);
+		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out);
+		if (!(J > 0)) bad = std::min(bad, k);
+		minJ = std::min(minJ, J);
 	}
 	if (bad != std::numeric_limits<long>::max()) return { 0, minJ, bad };
 	R strain = 0; // summed in element order: the same total for any number of threads
@@ -130,16 +137,22 @@ ElementPassResult<R> elementPass(
 	return { strain, minJ, -1 };
 }
 
-// f_i = sum of the corner forces at node i, in increasing element order.
-template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f)
+// f_i = sum of the corner forces at node i, in increasing element order; then f_i += extra_i where
+// extra is given (the joints' and contacts' forces of the step), which is cleared for the next step
+// (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part).
+template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr)
 {
 	const long n = (long)f.size();
 #pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; ++i) {
-		Vec2<R> sum = Vec2<R>::Zero();
+		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
 		for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
 			sum += cornerForce[nc.corners[e]];
 		f[i] = sum;
+		if (extra) {
+			f[i] += (*extra)[i];
+			(*extra)[i].setZero();
+		}
 	}
 }
 
@@ -227,8 +240,8 @@ void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<i
 			else if (damping.dampGravity) a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d], v[i][d], dt, c);
 			else a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i], v[i][d], dt, c) + (held ? R(0) : gravity[d]);
 			v[i][d] += dt * a;
+			x[i][d] += v[i][d] * dt; // per component: v[i] * dt is a call per node (as Zero() above)
 		}
-		x[i] += v[i] * dt;
 	}
 }
 
@@ -245,9 +258,12 @@ template <class R> R numericalDampingWork(const std::vector<R>& mass, const Vec2
 // Whether every point of x lies in the box [lo, hi].
 template <class R> bool insideBox(const Vec2s<R>& x, const Vec2<R>& lo, const Vec2<R>& hi)
 {
-	for (const Vec2<R>& p : x)
-		if (!(p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y())) return false;
-	return true;
+	const long n      = (long)x.size();
+	bool       inside = true;
+#pragma omp parallel for schedule(static) reduction(&& : inside)
+	for (long i = 0; i < n; ++i)
+		inside = inside && x[i].x() >= lo.x() && x[i].y() >= lo.y() && x[i].x() <= hi.x() && x[i].y() <= hi.y();
+	return inside;
 }
 
 } // namespace fdem::arrays
