@@ -217,6 +217,10 @@ def test_mirror_node_states_and_master_forces(scene):
         mesh.setNodeStates(np.zeros(4 * n - 2))
     with pytest.raises(ValueError, match=f"addForces: {2 * n + 2} values, expected {2 * n}"):
         mesh.addForces(np.zeros(2 * n + 2))
+    with pytest.raises(ValueError, match=r"^FDemMesh\.setNodeStates: items of format 'i'.*expected float64"):
+        mesh.setNodeStates(np.zeros(4 * n, dtype=np.int32))
+    with pytest.raises(ValueError, match=r"^FDemMesh\.setArray\('vel'\): items of format 'i'"):
+        mesh.setArray("vel", np.zeros(2 * n, dtype=np.int32))
 
 
 def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):

@@ -228,13 +228,14 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 }
 
 namespace {
-	// The buffer's bytes, checked to hold whole records of the expected item type.
-	template <class T> std::vector<T> recordsFrom(const std::string& name, PyObject* obj, size_t itemsPerRecord, char format)
+	// The buffer's bytes, checked to hold whole records of the expected item type (ValueError
+	// naming `where`, the method and array, otherwise).
+	template <class T> std::vector<T> recordsFrom(const std::string& where, PyObject* obj, size_t itemsPerRecord, char format)
 	{
 		Py_buffer view;
 		if (PyObject_GetBuffer(obj, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) {
 			PyErr_Clear();
-			throw std::invalid_argument("FDemMesh.setArray('" + name + "'): the value is not a C-contiguous buffer (pass a numpy array)");
+			throw std::invalid_argument(where + ": the value is not a C-contiguous buffer (pass a numpy array)");
 		}
 		const std::string fmt   = view.format ? view.format : "B";
 		const size_t      bytes = size_t(view.len);
@@ -249,33 +250,34 @@ namespace {
 		}
 		PyBuffer_Release(&view);
 		if (!okFormat)
-			throw std::invalid_argument("FDemMesh.setArray('" + name + "'): items of format '" + fmt + "', size " + std::to_string(view.itemsize)
+			throw std::invalid_argument(where + ": items of format '" + fmt + "', size " + std::to_string(view.itemsize)
 			                            + "; expected " + (format == 'd' ? "float64" : "int32"));
 		if (bytes % recordBytes != 0)
-			throw std::invalid_argument("FDemMesh.setArray('" + name + "'): " + std::to_string(bytes) + " bytes is not a whole number of records of "
+			throw std::invalid_argument(where + ": " + std::to_string(bytes) + " bytes is not a whole number of records of "
 			                            + std::to_string(itemsPerRecord) + " items");
 		return out;
 	}
 }
 
-void FDemMesh::setArray(const std::string& name, boost::python::object buffer)
+void FDemMesh::setArray(const std::string& key, boost::python::object buffer)
 {
-	PyObject* obj = buffer.ptr();
-	if (name == "pos") pos = recordsFrom<Vector2r>(name, obj, 2, 'd');
-	else if (name == "vel") vel = recordsFrom<Vector2r>(name, obj, 2, 'd');
-	else if (name == "refPos") refPos = recordsFrom<Vector2r>(name, obj, 2, 'd');
-	else if (name == "mass") mass = recordsFrom<Real>(name, obj, 1, 'd');
-	else if (name == "prescribed") prescribed = recordsFrom<int>(name, obj, 1, 'i');
-	else if (name == "triangles") triangles = recordsFrom<int>(name, obj, 1, 'i');
-	else if (name == "elementPiece") elementPiece = recordsFrom<int>(name, obj, 1, 'i');
-	else if (name == "elementVertex") elementVertex = recordsFrom<int>(name, obj, 1, 'i');
-	else if (name == "jointElements") jointElements = recordsFrom<int>(name, obj, 1, 'i');
-	else if (name == "jointLength") jointLength = recordsFrom<Real>(name, obj, 1, 'd');
-	else if (name == "joints") {
-		joints = recordsFrom<int>(name, obj, 1, 'i');
+	PyObject*         obj  = buffer.ptr();
+	const std::string where = "FDemMesh.setArray('" + key + "')";
+	if (key == "pos") pos = recordsFrom<Vector2r>(where, obj, 2, 'd');
+	else if (key == "vel") vel = recordsFrom<Vector2r>(where, obj, 2, 'd');
+	else if (key == "refPos") refPos = recordsFrom<Vector2r>(where, obj, 2, 'd');
+	else if (key == "mass") mass = recordsFrom<Real>(where, obj, 1, 'd');
+	else if (key == "prescribed") prescribed = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "triangles") triangles = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "elementPiece") elementPiece = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "elementVertex") elementVertex = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "jointElements") jointElements = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "jointLength") jointLength = recordsFrom<Real>(where, obj, 1, 'd');
+	else if (key == "joints") {
+		joints = recordsFrom<int>(where, obj, 1, 'i');
 		resetJoints();
 	} else
-		throw std::invalid_argument("FDemMesh.setArray: '" + name + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementVertex, "
+		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementVertex, "
 		                            "jointElements, jointLength, joints)");
 	arraysChanged();
 }
@@ -291,7 +293,7 @@ namespace {
 	// A buffer of exactly `records` 2-vectors of float64 (ValueError naming `what` otherwise).
 	std::vector<Vector2r> vectorsFrom(const std::string& what, PyObject* obj, size_t records)
 	{
-		std::vector<Vector2r> v = recordsFrom<Vector2r>(what, obj, 2, 'd');
+		std::vector<Vector2r> v = recordsFrom<Vector2r>("FDemMesh." + what, obj, 2, 'd');
 		if (v.size() != records)
 			throw std::invalid_argument("FDemMesh." + what + ": " + std::to_string(2 * v.size()) + " values, expected " + std::to_string(2 * records));
 		return v;
