@@ -13,6 +13,8 @@
 # straight on (|sin| <= 1e-12), 1 with the normalised sum of the two normals. Reference nodal
 # depth: the distance of the node to the nearest free edge.
 # SPDX-License-Identifier: GPL-2.0-or-later
+import types
+
 import numpy as np
 
 import _fdem_kernels as K
@@ -205,3 +207,24 @@ def flat_target(W, D, top_layers, rng, nx, jitter=0.3, grade=1.0):
     flips = rng.random((ny, nxx)) < 0.5
     nodes, tris = grid_mesh(X, [Y[j] for j in range(ny)], lambda i, j: flips[j, i])
     return nodes, tris
+
+
+# The flat-punch scenes of the depth tests: punch width and height, target width and depth [m],
+# and the targets by name (flat_target's keyword arguments, seeded by the name's rank).
+L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
+FLAT_TARGETS = {
+    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
+    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
+    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
+}
+
+
+def named_target(name, targets=FLAT_TARGETS):
+    """(nodes, triangles) of target ``name`` of ``targets``."""
+    return flat_target(W_T, D_T, rng=np.random.default_rng(sorted(targets).index(name)), **targets[name])
+
+
+def as_mesh(nodes_tris):
+    """(nodes, triangles) as the mesh object fdem.add_body takes."""
+    nodes, tris = nodes_tris
+    return types.SimpleNamespace(nodes=nodes, triangles=tris)

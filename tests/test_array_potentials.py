@@ -5,27 +5,16 @@ momentum to round-off and energy to second order (the normal chain is the exact 
 the pieces of a group as bodies of their own (their own free boundary, their own body pairs)
 against the node-body core, save/load, and the refusals. The cases themselves on both cores:
 tests/test_array_cases.py."""
-import types
 
 import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
-from depth_helpers import flat_target, punch_mesh  # noqa: E402
+from depth_helpers import FLAT_TARGETS, H_P, L_P, as_mesh, named_target, punch_mesh  # noqa: E402
 from yade import O  # noqa: E402
 
 U = np.finfo(float).eps
-L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
-TARGETS = {  # as tests/test_depth_contact.py
-    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
-    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
-    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
-}
-
-
-def _mesh(nodes_tris):
-    nodes, tris = nodes_tris
-    return types.SimpleNamespace(nodes=nodes, triangles=tris)
+TARGETS = FLAT_TARGETS
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
@@ -37,9 +26,8 @@ def test_depth_flat_punch_on_arrays_is_P_delta_L_less_the_corners(scene, name, p
     delta, pn, l_ref = 0.01, 3.0, 1.5
     P = pn / l_ref
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=pn)
-    rng = np.random.default_rng(sorted(TARGETS).index(name))
-    slab = fdem.add_body(_mesh(flat_target(W_T, D_T, rng=rng, **TARGETS[name])), mat, fixed=True, core="arrays")
-    block = fdem.add_body(_mesh(punch_mesh(L_P, H_P, *punch, x0=0.37, y0=-delta)), mat, fixed=True, core="arrays")
+    slab = fdem.add_body(as_mesh(named_target(name)), mat, fixed=True, core="arrays")
+    block = fdem.add_body(as_mesh(punch_mesh(L_P, H_P, *punch, x0=0.37, y0=-delta)), mat, fixed=True, core="arrays")
     O.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
     fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)

@@ -5,34 +5,23 @@ P delta (L - delta/2) on graded and random meshes, a block sliding with friction
 energy O(dt^2) and momentum in a bounce of deformable blocks, save/load, one and two threads, and
 the refusals."""
 import os
-import types
 
 import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
-from depth_helpers import flat_target, punch_mesh  # noqa: E402
+from depth_helpers import FLAT_TARGETS, H_P, L_P, as_mesh, named_target, punch_mesh  # noqa: E402
 from pair_runs import record_impact  # noqa: E402
 from thread_runs import run_with_threads  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 U = np.finfo(float).eps
 
-L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
-TARGETS = {  # name: flat_target keyword arguments (seeded per name), as tests/test_depth_kernel.py
-    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
-    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
-    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
-}
-
-
-def _mesh(nodes_tris):
-    nodes, tris = nodes_tris
-    return types.SimpleNamespace(nodes=nodes, triangles=tris)
+TARGETS = FLAT_TARGETS
 
 
 def _target(name):
-    return _mesh(flat_target(W_T, D_T, rng=np.random.default_rng(sorted(TARGETS).index(name)), **TARGETS[name]))
+    return as_mesh(named_target(name))
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
@@ -47,7 +36,7 @@ def test_flat_punch_force_is_P_delta_L_less_the_corners_on_every_mesh(scene, nam
     P = pn / l_ref
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=pn)
     slab = fdem.add_body(_target(name), mat, fixed=True)
-    block = fdem.add_body(_mesh(punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)), mat, fixed=True)
+    block = fdem.add_body(as_mesh(punch_mesh(L_P, H_P, *punch, x0=x0, y0=-delta)), mat, fixed=True)
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
     fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)
@@ -67,7 +56,7 @@ def _triangle_punch(scene, delta, l_ref, pn, rho):
     mat = fdem.material(young=1.0, poisson=0.25, density=rho, normal_penalty=pn)
     slab = fdem.add_body(_target("uniform"), mat, fixed=True)
     nodes = np.array([[-L_P / 2, -delta], [L_P / 2, -delta], [0.0, H_P - delta]])
-    punch = fdem.add_body(_mesh((nodes, np.array([[0, 1, 2]]))), mat)
+    punch = fdem.add_body(as_mesh((nodes, np.array([[0, 1, 2]]))), mat)
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
     fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)

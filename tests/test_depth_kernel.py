@@ -13,7 +13,8 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import _fdem_kernels as K
-from depth_helpers import flat_target, grid_mesh, mesh_potential, mesh_specs, normal_chain, punch_mesh
+from depth_helpers import (FLAT_TARGETS, H_P, L_P, grid_mesh, mesh_potential, mesh_specs, named_target,
+                           normal_chain, punch_mesh)
 from kernel_helpers import (PLACED_KINDS, collinear_edges, cross, min_height, pair_strategy, pair_triangles, place_contactor, rot,
                             tri_area)
 
@@ -92,6 +93,16 @@ def with_normals(spec):
     return out
 
 
+def overlap_polygons(C, T):
+    """The overlap polygons of both orders of the pair that are not empty: the kernel clips in its
+    canonical order, and the two differ by rounding (one of a sliver an ulp thick can be empty)."""
+    return [p for p in (K.triangle_overlap(C, T)["polygon"], K.triangle_overlap(T, C)["polygon"]) if len(p)]
+
+
+def perimeter(poly):
+    return np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
+
+
 def rounding_scales(C, T, sa, sb, r):
     """Rounding floors of one pair's results: (phi, the gradient's own sums). The kernel sums
     boundary terms ~ g x perimeter and interior terms ~ |dg/dp| S, |dg/dp| <~ (1 + |grad g|)(1 + L/l)
@@ -101,9 +112,10 @@ def rounding_scales(C, T, sa, sb, r):
     lmin = min(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
     if r["area"] <= 0:
         return 0.0, 0.0
-    poly = K.triangle_overlap(C, T)["polygon"]
+    polys = overlap_polygons(C, T)
+    poly = np.vstack(polys)
     g = np.abs(K.depth_value(C, with_normals(sa), poly)) + np.abs(K.depth_value(T, with_normals(sb), poly))
-    per = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
+    per = max(perimeter(p) for p in polys)
     beta = max(np.linalg.norm(pc["beta"]) for s, X in ((sa, C), (sb, T)) for pc in K.depth_field(X, with_normals(s))["pieces"])
     fmax = np.abs(analytic_vector(r)).max()
     fscale = fmax + g.max() * per + (1 + beta) * (1 + L / lmin) * r["area"]
@@ -393,9 +405,17 @@ def test_roles_are_symmetric(kp, weights):
         assert np.array_equal(r1[x], r2[y]) and np.array_equal(r1[y], r2[x])
 
 
+# Vertex pairs whose overlap (1.1e-22 m^2) only the kernel's canonical order (target first) finds:
+# the floors took the other order's empty polygon (found by hypothesis after the canonical order).
+SLIVER_ONE_ORDER = ("vertex_vertex", [1.0, 0.0, 0.0, 0.0, 0.5] + [0.0] * (NPAR - 5))
+SLIVER_ONE_ORDER_B = ("vertex_vertex", [1.0, 0.0, 0.0, 0.0, 0.5, 0.501220703125] + [0.0] * (NPAR - 6))
+
+
 @settings(max_examples=300, deadline=None)
 @given(pair_params)
 @example(ULP_THICK_SLIVER)
+@example(SLIVER_ONE_ORDER)
+@example(SLIVER_ONE_ORDER_B)
 def test_total_force_and_moment_vanish(kp):
     """phi is invariant under a translation of the pair (normals fixed) and a rotation (normals turning
     with it): the 6 nodal gradients sum to zero, and their moment plus n x dphi/dn of every normal too.
@@ -409,8 +429,7 @@ def test_total_force_and_moment_vanish(kp):
     _, f_round = rounding_scales(C, T, sa, sb, r)
     f_thin = 0.0
     if r["area"] > 0:
-        poly = K.triangle_overlap(C, T)["polygon"]
-        per = np.linalg.norm(np.roll(poly, -1, 0) - poly, axis=1).sum()
+        per = max(perimeter(p) for p in overlap_polygons(C, T))
         L = max(np.linalg.norm(Y[(k + 1) % 3] - Y[k]) for Y in (C, T) for k in range(3))
         f_thin = U * L / (2 * r["area"] / per) * np.abs(g).max()
     assert np.abs(g.sum(0)).max() <= 32 * f_round + 8 * f_thin
@@ -528,17 +547,11 @@ def test_mesh_gradient_with_the_normals_chained(seed):
 # ---------------------------------------------------------------------------------------------
 # flat punch over multi-element meshes
 
-L_P, H_P, W_T, D_T = 4.0, 1.0, 10.0, 3.0
-TARGETS = {  # name: flat_target keyword arguments (seeded per name)
-    "uniform": dict(top_layers=[0.25], nx=24, jitter=0.0),
-    "random": dict(top_layers=[0.25], nx=24, jitter=0.4),
-    "graded": dict(top_layers=[0.05], nx=30, jitter=0.3, grade=1.08),
-    "two_layers": dict(top_layers=[0.006, 0.02], nx=36, jitter=0.3),
-}
+TARGETS = dict(FLAT_TARGETS, two_layers=dict(top_layers=[0.006, 0.02], nx=36, jitter=0.3))
 
 
 def target(name):
-    return flat_target(W_T, D_T, rng=np.random.default_rng(sorted(TARGETS).index(name)), **TARGETS[name])
+    return named_target(name, TARGETS)
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
