@@ -114,6 +114,19 @@ namespace {
 
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
+	// An energy-conserving or depth pair's forces (kernels' Fs, con, tar, slipWork, sliding) into its result.
+	template <class Forces> void takeForces(PairResult& r, const Forces& f, bool contained, Real energy, const Vector2r& normalOn2)
+	{
+		r.contained  = contained;
+		r.history[0] = f.Fs;
+		r.con        = f.con;
+		r.tar        = f.tar;
+		r.energy     = energy;
+		r.slipWork   = f.slipWork;
+		r.sliding    = f.sliding;
+		r.normalOn2  = normalOn2;
+	}
+
 	// The potentials' scratch: the pass's body-pair sums (candidate number `candidate` there) and the
 	// depth potential's normal terms (`inBlock`: the pair's slot in the block). Flattened: GCC at -O2
 	// leaves the kernels' small functions (and Eigen's) as calls.
@@ -156,14 +169,8 @@ namespace {
 				const auto f = fdem::arrays::depthPairForces<Real>(depthMesh(A), a, depthMesh(B), b, overlap, va, vb, c.normalPenalty / law.depthLength,
 				                                                   c.shearPenalty, c.friction, Fs0, law.dt);
 				scratch.depthNormals[inBlock] = { f.dphiDnA, f.dphiDnB };
-				r.contained                   = overlap.contained;
-				r.history[0]                  = f.Fs;
-				r.con                         = f.con;
-				r.tar                         = f.tar;
-				r.energy                      = f.phi + f.shearEnergy;
-				r.slipWork                    = f.slipWork;
-				r.sliding                     = f.sliding;
-				r.normalOn2                   = -f.depthOnA; // the whole depth force, as the node-body law records it
+				// the whole depth force on body 2, as the node-body law records it
+				takeForces(r, f, overlap.contained, f.phi + f.shearEnergy, -f.depthOnA);
 			} else {
 				const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
 				const auto                 dist = law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper;
@@ -171,14 +178,7 @@ namespace {
 				const auto f = bodyLevel ? fdem::ecPairForces<Real>(overlap, scratch.bodyLevel.dphi(candidate, c.normalPenalty), va, vb,
 				                                                    c.shearPenalty, c.friction, Fs0, law.dt, dist)
 				                         : fdem::ecContactForces<Real>(overlap, va, vb, params, Fs0, law.dt, dist);
-				r.contained  = f.contained;
-				r.history[0] = f.Fs;
-				r.con        = f.con;
-				r.tar        = f.tar;
-				r.energy     = f.potential + f.shearEnergy;
-				r.slipWork   = f.slipWork;
-				r.sliding    = f.sliding;
-				r.normalOn2  = -f.Fn * overlap.normal;
+				takeForces(r, f, f.contained, f.potential + f.shearEnergy, -f.Fn * overlap.normal);
 			}
 			if (law.record) {
 				r.shearOn2 = -r.history[0] * overlap.tangent;
