@@ -24,9 +24,9 @@ DT = 1e-8
 MODELS = ("energy/paper", "munjiza")
 
 
-def build(model="energy/paper", nx=NX, ny=NY, core="bodies"):
+def build(model="energy/paper", nx=NX, ny=NY, core="arrays"):
     """The block of ``nx`` x ``ny`` cells of CELL for ``model`` (one of :data:`MODELS`), held by
-    ``core`` (:data:`fdem.scene.CORES`). Body
+    ``core`` (:data:`fdem.scene.CORES`; default arrays, as the paper scripts). Body
     'block'; info: triangles, joints, interior_edges (of the mesh, which the joints must match)."""
     check_model(model, MODELS)
     import fdem
