@@ -112,35 +112,31 @@ CORES = ("bodies", "arrays")
 
 
 def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
-             contact_elements="all", core="bodies"):
+             contact_elements="all", core="arrays"):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
-    Each node becomes a point-mass body (lumped mass rho A0/3 from every adjacent triangle, 2D:
-    z and rotations blocked); each triangle a massless :class:`FDemTriangle` body. ``velocity`` is
-    the initial velocity of every node; ``fixed=True`` blocks all nodes. Returns a
-    :class:`DiscreteBody`. The mesh must be conforming (:meth:`fdem.mesh.Mesh.check_conforming`:
-    no coincident or hanging nodes); ValueError otherwise, naming the nodes. It must also be one
-    region of triangles sharing edges (:meth:`fdem.mesh.Mesh.check_connected`), unless
-    ``allow_disconnected``: separate parts of one body never contact each other. The mesh's
-    ``node_sets`` become the body's (:meth:`DiscreteBody.nodes_on`). ``fracture``: the joint
-    law (:func:`fdem.joints`) of a fracturable body, whose triangles get their own nodes and a
-    cohesive joint on every interior edge (see :mod:`fdem.fracture`); a node set then holds every
-    copy of its nodes.
+    Every node gets the lumped mass rho A0/3 from each adjacent triangle (2D: z and rotations
+    blocked). ``velocity`` is the initial velocity of every node; ``fixed=True`` blocks all nodes.
+    The mesh must be conforming (:meth:`fdem.mesh.Mesh.check_conforming`: no coincident or hanging
+    nodes); ValueError otherwise, naming the nodes. It must also be one region of triangles sharing
+    edges (:meth:`fdem.mesh.Mesh.check_connected`), unless ``allow_disconnected``: separate parts of
+    one body never contact each other. The mesh's ``node_sets`` become the body's (``nodes_on``).
+    ``fracture``: the joint law (:func:`fdem.joints`) of a fracturable body, whose triangles get their
+    own nodes and a cohesive joint on every interior edge (see :mod:`fdem.fracture`); a node set then
+    holds every copy of its nodes.
 
-    ``contact_elements``: which triangles take part in collision detection. 'all' (default): every
-    one. 'boundary' (a body without ``fracture`` only): those with a node on the mesh boundary;
-    the others get no collider bound (``Body.bounded`` False), so they make no candidate pairs and
-    cost the collider nothing. Exact while no other body reaches past the boundary layer: a
-    triangle of another body that gets deeper (a fast body tunnelling, a penetration of more than
-    one element) meets no interior triangle there, so it feels no force from them and
-    :func:`fdem.run`'s contained-pair check does not see it either.
+    ``core``: how the body is held. 'arrays' (default): one YADE body whose :class:`FDemMesh` holds
+    the nodes and elements as arrays, stepped by :class:`FDemMeshStep`, its joints (``fracture``) by
+    :class:`FDemMeshJoints`; returns an :class:`fdem.arrays.ArrayBody` (node ids are the body's node
+    indices). 'bodies': the former core, a YADE body per node (:class:`FDemNode`) and per triangle
+    (:class:`FDemTriangle`), returning a :class:`DiscreteBody`; kept until every test reads the
+    arrays, then removed.
 
-    ``core``: how the body is held. 'bodies' (default): a YADE body per node and per triangle.
-    'arrays': one YADE body whose :class:`FDemMesh` holds the nodes and elements as arrays, stepped
-    by :class:`FDemMeshStep` (returns an :class:`fdem.arrays.ArrayBody`, node ids the body's node
-    indices), its joints (``fracture``) by :class:`FDemMeshJoints`; it has the per-pair contacts
-    (energy-conserving and Munjiza's) only and no distributed runs yet, and refuses the rest.
+    ``contact_elements`` (core 'bodies' only): which triangles take part in collision detection.
+    'all' (default): every one. 'boundary' (a body without ``fracture`` only): those with a node on
+    the mesh boundary; the others get no collider bound, so they make no candidate pairs. Exact
+    while no other body reaches past the boundary layer.
     """
     register_material(material)
     vx = _finite_number("velocity[0]", velocity[0])

@@ -54,13 +54,13 @@ def check_model(model, allowed):
 
 def check_core(model, core):
     """``core`` if the case's bodies can be held so for ``model`` (None: a case without a contact
-    model), else ValueError: one of :data:`fdem.scene.CORES`, and 'arrays' only with the models of
-    :data:`fdem.models.ARRAY_MODELS` (the array core has no rigid prisms)."""
+    model), else ValueError: one of :data:`fdem.scene.CORES`. The polyhedra models build YADE's own
+    rigid prisms, which no core holds: for them ``core`` is checked and returned but not used."""
     from ..scene import CORES
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
-    if core == "arrays" and model is not None and model not in models.ARRAY_MODELS:
-        raise ValueError(f"core = 'arrays': model = {model!r} is not one the array core has {models.ARRAY_MODELS}")
+    if model is not None:
+        models.check(model)
     return core
 
 

@@ -6,7 +6,7 @@ from . import Scene
 from .incline import DT, E, ETA, G, NU, PN, PS, RHO, SIDE, SOFT_PENETRATION_FACTOR
 
 
-def build_fdem(model, block_mesh, support_mesh, support, dt, penalty, mu, track_energy, h, core="bodies"):
+def build_fdem(model, block_mesh, support_mesh, support, dt, penalty, mu, track_energy, h, core="arrays"):
     """The deformable block on the fixed deformable support (named ``support``), 3.2's dt and
     penalties times ``dt`` and ``penalty`` (a step above a stability bound capped); energy/depth
     with l_ref = ``h``, the element size, whatever the support's coarser core; both bodies held by

@@ -131,7 +131,7 @@ def jaw_mesh(jaws, y_pole, top):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="bodies", jaws="flat", seam=False, turn=0,
+          track_energy=True, core="arrays", jaws="flat", seam=False, turn=0,
           joint_penalty=1.0):
     """The Brazilian test for ``model`` (one of :data:`MODELS`) at h = D / ``D_over_h`` times
     ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`), loaded by ``jaws`` (one of

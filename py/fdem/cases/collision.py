@@ -79,7 +79,7 @@ def _square(x0):
 
 
 # --- build --------------------------------------------------------------------------------------
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True, core="bodies"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True, core="arrays"):
     """Build the collision for ``model`` (any of :data:`MODELS`; 'polyhedra/soft' raises
     ValueError: its kn is set by a resting weight) with the paper's dt, P_n = P_s and element size
     times ``dt``, ``penalty``, ``mesh``, the blocks ``gap`` [m] apart; ``track_energy`` keeps the

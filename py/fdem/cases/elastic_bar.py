@@ -59,7 +59,7 @@ def end_nodes(bar):
     return bar.nodes_where(lambda x, y: np.isclose(x, LENGTH))
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, v0=V0, core="bodies"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, v0=V0, core="arrays"):
     """The bar of element size ``mesh`` x SIZE, its nodes at :func:`initial_velocity`, the step
     ``dt`` x :func:`fdem.stable_dt` (the paper's Eqs. 5-7) and the default penalty 10 E x
     ``penalty``; the bar held by ``core`` (:func:`fdem.cases.check_core`). Bodies: 'bar'."""

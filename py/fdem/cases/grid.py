@@ -54,7 +54,7 @@ def sphere_grid(count):
     return count // nz // ny, ny, nz
 
 
-def build(triangles, dt=1.0, node_bounds=True, core="bodies"):
+def build(triangles, dt=1.0, node_bounds=True, core="arrays"):
     """Reset the scene and build the still FDEM grid of ``triangles`` elements with the standard
     engines (no contact, no energy ledger), ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
     :func:`fdem.capped_dt`). ``node_bounds=False`` drops Bo1_FDemNode_Aabb from the collider (the

@@ -146,7 +146,7 @@ def penalty_length(height=HEIGHT, size=SIZE, layout="banded"):
 
 # --- build --------------------------------------------------------------------------------------
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="banded", track_energy=True,
-          core="bodies"):
+          core="arrays"):
     """Build the incline for ``model`` (any of :data:`MODELS`) with the paper's dt, P_n = P_s and
     element size times ``dt``, ``penalty``, ``mesh``; friction ``mu``, Block-2's vertical leg
     ``height`` [m] and mesh ``layout`` (see the module notes); ``track_energy`` keeps the energy

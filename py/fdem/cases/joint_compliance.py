@@ -55,7 +55,7 @@ def square_mesh(L_over_h=L_OVER_H[0], pattern="delaunay"):
     return fmesh.rectangle(SIDE, SIDE, SIDE / L_over_h, pattern=pattern)
 
 
-def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRANSITS, core="bodies"):
+def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRANSITS, core="arrays"):
     """The square, fully jointed (``fracture``: Table 2's joint law) or plain, undamped, no contact,
     supported and loaded as the module says, dt = fdem.stable_dt(), held by ``core``
     (:data:`fdem.scene.CORES`). Body 'square'; info: triangles, joints, the ``bottom`` and ``top``

@@ -56,7 +56,7 @@ def patch_mesh(pattern="diagonal", h=H, cells=CELLS):
     return fmesh.rectangle(cells * h, cells * h, h, pattern=pattern)
 
 
-def build(damping=0.0, pattern="diagonal", h=H, seed=0, core="bodies"):
+def build(damping=0.0, pattern="diagonal", h=H, seed=0, core="arrays"):
     """The free, fully jointed patch (Table 2 rock with viscosity ``damping`` [Pa s], Table 2
     joints), every node at a random velocity (``seed``; zero mean, rms PERTURBATION_SPEED), the
     engines without contact and with their time-step checks off (the trials step beyond the
@@ -97,7 +97,7 @@ def mechanical_energy():
     return e["kinetic"] + e["strain"] + e["joint"]
 
 
-def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0, core="bodies"):
+def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0, core="arrays"):
     """True if the patch (held by ``core``) is unstable at ``dt`` [s]: within ``steps`` its
     mechanical energy exceeds GROWTH x the initial one (stops there)."""
     import fdem
@@ -112,7 +112,7 @@ def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0, core="bodies
     return False
 
 
-def critical_dt(damping=0.0, pattern="diagonal", rel_tol=1e-3, steps=STEPS, core="bodies"):
+def critical_dt(damping=0.0, pattern="diagonal", rel_tol=1e-3, steps=STEPS, core="arrays"):
     """The measured critical step [s] of the patch (held by ``core``), by bisection between half and
     four times the code's bound (each end checked), to ``rel_tol``; returns (dt_c, trials) with
     trials the list of (dt, unstable) in the order tried."""

@@ -57,7 +57,7 @@ def collision_mesh(origin):
 
 
 def build_collision(model="energy/variational", dt=1.0, friction=MU_COLLISION, joints=True, damping=uniaxial.ETA,
-                    track_energy=True, core="bodies"):
+                    track_energy=True, core="arrays"):
     """The off-centre collision for ``model`` (one of :data:`MODELS`) at dt = fdem's recommended
     step times ``dt``, contact ``friction``, Table 2's joints on every interior edge if ``joints``,
     viscosity ``damping`` [Pa s], the blocks held by ``core`` (:data:`fdem.scene.CORES`). Bodies
@@ -81,7 +81,7 @@ def build_collision(model="energy/variational", dt=1.0, friction=MU_COLLISION, j
 
 
 def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DROP_VELOCITY, track_energy=True,
-               core="bodies"):
+               core="arrays"):
     """The dropped block for ``model`` at dt = fdem's recommended step times ``dt``, contact
     ``friction``, launched at ``velocity``, both bodies held by ``core``. Bodies 'block', 'slab'
     (fixed); info ``steps``: DROP_STEPS / dt, the same time at every dt."""
@@ -105,7 +105,7 @@ def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DR
     return Scene(model, {"block": block, "slab": slab}, O.dt, False, info)
 
 
-def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True, core="bodies"):
+def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True, core="arrays"):
     """The single joint loaded to failure in ``mode`` ('I' or 'II') for ``model`` at dt = fdem's
     recommended step times ``dt``, held by ``core``. Body 'pair' (its first three nodes, A's, held;
     the other three, B's, loaded); info ``joint``: the joint's body id (core 'bodies') or index in

@@ -111,7 +111,7 @@ def depth_force(pn=PN):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=0.0, x_start=X_START,
-          velocity=V0, core="bodies"):
+          velocity=V0, core="arrays"):
     """Block-1 at ``x_start`` driven at (``velocity``, 0) over the fixed Block-2 of Table 1's
     ``case`` or, with ``structured`` = h [m], the structured mesh shifted by ``offset`` [m] (then
     ``case`` is ignored); step DT x ``dt`` (:func:`fdem.capped_dt`), P_n = P_s = PN x ``penalty``,

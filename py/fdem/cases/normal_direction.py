@@ -87,7 +87,7 @@ def depth_normal_force(pn=PN):
     return SQ3 / 4 * pn / DEPTH_LENGTH * DEPTH ** 2
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION, core="bodies"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION, core="arrays"):
     """Block-1 fixed and Block-2 driven at (``velocity``, 0) from :func:`start_apex_x`, so that
     its apex slides over the middle of BC in ``duration`` [s]; step DT x ``dt``
     (:func:`fdem.capped_dt`: no bound, every DOF is prescribed), P_n = P_s = PN x ``penalty``.

@@ -63,7 +63,7 @@ def block_mesh(size):
 
 
 def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all",
-                 core="bodies"):
+                 core="arrays"):
     """Add the pile of ``blocks`` FDEM blocks (:func:`block_mesh` of element ``size`` [m]) in
     ``rows`` rows (None: :func:`layout`'s default), neighbours in a row and the walls overlapping by
     ``overlap`` [m], and its fixed container to the current scene, of ``material``
@@ -145,7 +145,7 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CELLS, overlap=LATERAL_OVERLAP,
-          track_energy=True, contact_elements="all", core="bodies"):
+          track_energy=True, contact_elements="all", core="arrays"):
     """Reset the scene and build the FDEM pile of ``blocks`` blocks (:func:`build_blocks`, with
     ``contact_elements`` and ``core``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
     size ``mesh`` x A / ``cells``, the energy ledger on (``track_energy``); ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by

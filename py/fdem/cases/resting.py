@@ -43,7 +43,7 @@ def _slab_outline():
     return [(-0.5 * SIDE, -0.5 * SIDE), (1.5 * SIDE, -0.5 * SIDE), (1.5 * SIDE, 0.0), (-0.5 * SIDE, 0.0)]
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True, core="bodies"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True, core="arrays"):
     """Build the resting block for ``model`` (any of :data:`MODELS`) with the paper's (3.2) dt,
     P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, friction ``mu``; a requested
     step above a stability bound is capped. Bodies 'block' and 'slab' (fixed). 'polyhedra': kn =

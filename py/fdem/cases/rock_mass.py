@@ -85,7 +85,7 @@ def ground_mesh(h=SIZE):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
-          track_energy=True, bounds=False, core="bodies"):
+          track_energy=True, bounds=False, core="arrays"):
     """Build the rock mass for ``model`` (an FDEM model of :data:`MODELS`; the polyhedra raise)
     with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
     friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the

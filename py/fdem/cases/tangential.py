@@ -63,7 +63,7 @@ def depth_rigid_normal_force(delta, pn=PN):
     return pn / DEPTH_LENGTH * d * (SIDE - d / 2)
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, core="bodies"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, core="arrays"):
     """Block-1 driven down at ``velocity`` into the fixed Block-2: every node (``deformable``
     False, the paper's test) or only its top nodes, x held on all; step DT x ``dt``
     (:func:`fdem.capped_dt`); P_n = P_s = PN x ``penalty``. Two elements per block: ``mesh``

@@ -89,7 +89,7 @@ def joint_law(softening="codes", penalty=1.0):
 
 # --- build ----------------------------------------------------------------------------------------
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, L_over_h=L_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="bodies"):
+          track_energy=True, core="arrays"):
     """The UC test for ``model`` (one of :data:`MODELS`): specimen at h = L / ``L_over_h`` times
     ``mesh``, contact penalties times ``penalty`` (P_f is the joint law's, unscaled), the paper's
     dt times ``dt`` (capped by :func:`fdem.capped_dt` when above the combined bound of elements,

@@ -48,7 +48,7 @@ def block_mesh(nx=NX, ny=NY, cell=CELL):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, friction=MU, speed=SPEED, softening="codes",
-          track_energy=True, core="bodies"):
+          track_energy=True, core="arrays"):
     """The block for ``model`` (one of :data:`MODELS`), contact penalties times ``penalty``, the
     issue's dt times ``dt``, cells of CELL times ``mesh`` (the block's size kept: NX / mesh and
     NY / mesh must be whole numbers, e.g. mesh = 2 for 10 x 13 cells), contact

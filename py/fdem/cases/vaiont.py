@@ -125,7 +125,7 @@ def base_friction(scene, mu=MU_BASE):
     return n
 
 
-def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False, core="bodies"):
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False, core="arrays"):
     """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
     size times ``dt``, ``penalty``, ``mesh``; ``bounds``: slide and base meshed with
     :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports); ``core``
