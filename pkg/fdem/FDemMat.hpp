@@ -14,7 +14,7 @@ public:
 	void postLoad(FDemMat&) { validate(); }
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMat, Material,
-		"Material of a deformable FDEM body meshed with :yref:`FDemTriangle` elements. The elements follow the finite-strain "
+		"Material of a deformable FDEM body (an :yref:`FDemMesh` of constant-strain triangles). The elements follow the finite-strain "
 		"law of Cai et al. (2023), Eq. 8: sigma = lambda/2 (J - 1/J) I + mu/J (B - I) + eta D, in plane strain by default. "
 		"The penalties and the friction coefficient are used by the FDEM contact laws between triangles of different bodies. "
 		"Per unit thickness throughout (forces in N/m). Invalid values raise ValueError when set from Python.",

@@ -5,7 +5,7 @@
 #pragma once
 #include <core/Dispatching.hpp>
 #include <core/Shape.hpp>
-#include "FDemJoint.hpp"
+#include "FDemJointMat.hpp"
 #include "FDemMeshPair.hpp"
 #include "arrays/JointPasses.hpp"
 #include "arrays/MeshPasses.hpp"
@@ -102,10 +102,10 @@ public:
 		((vector<Real>, mass, , Attr::triggerPostLoad, "Lumped node masses [kg/m], > 0."))
 		((vector<int>, prescribed, , Attr::triggerPostLoad, "Per node: bit 0 x, bit 1 y held at its velocity (the integrator keeps it)."))
 		((vector<int>, triangles, , Attr::triggerPostLoad, "Three node indices per element, counter-clockwise in the reference configuration."))
-		((int, discreteBody, -1, , "Index of the discrete body (as FDemTriangle.discreteBody)."))
+		((int, discreteBody, -1, , "Index of the discrete body (fdem.scene: the collider mask bits that keep a body's own elements apart)."))
 		((vector<int>, elementPiece, , Attr::triggerPostLoad, "A group body (fdem.add_group): per element the piece it belongs to (>= 0); elements of different pieces contact each other (FDemMeshContact), those of one piece never do, and no node belongs to two pieces. Empty: one piece."))
 		((vector<int>, elementVertex, , Attr::triggerPostLoad, "Fracturable body: per element corner, the vertex of the original mesh it is a copy of (3 per element; empty otherwise)."))
-		((vector<int>, joints, , Attr::triggerPostLoad, "Four node indices per cohesive joint: element A's edge 0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (as FDemJoint.nodes)."))
+		((vector<int>, joints, , Attr::triggerPostLoad, "Four node indices per cohesive joint: element A's edge 0 -> 1 counter-clockwise, then B's facing nodes 2, 3 ."))
 		((vector<int>, jointElements, , Attr::triggerPostLoad, "Elements A and B of each joint (2 per joint)."))
 		((vector<Real>, jointLength, , Attr::triggerPostLoad, "Reference length h0 of each joint [m]."))
 		((vector<fdem::JointElementState<Real>>, jointStates, , Attr::hidden, "Per joint, the history of its three Simpson points and whether it broke (kernels/Joint.hpp); numpy views through getArray."))

@@ -89,8 +89,8 @@ namespace {
 		return fdem::munjizaSpringEnergy<Real>(h, c.shearPenalty);
 	}
 
-	// The record of a pair in contact (recordPairs): its forces on body 2's element, as the node-body
-	// core's contact physics holds them, and the energy-conserving law's overlap.
+	// The record of a pair in contact (recordPairs): its forces on body 2's element and the
+	// energy-conserving law's overlap.
 	void recordForces(FDemMeshPair& p, const Vector2r& normalOn2, const Vector2r& shearOn2)
 	{
 		p.normalForces.insert(p.normalForces.end(), { normalOn2.x(), normalOn2.y() });
@@ -169,7 +169,7 @@ namespace {
 				const auto f = fdem::arrays::depthPairForces<Real>(depthMesh(A), a, depthMesh(B), b, overlap, va, vb, c.normalPenalty / law.depthLength,
 				                                                   c.shearPenalty, c.friction, Fs0, law.dt);
 				scratch.depthNormals[inBlock] = { f.dphiDnA, f.dphiDnB };
-				// the whole depth force on body 2, as the node-body law records it
+				// the whole depth force on body 2
 				takeForces(r, f, overlap.contained, f.phi + f.shearEnergy, -f.depthOnA);
 			} else {
 				const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };

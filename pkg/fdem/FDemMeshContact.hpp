@@ -27,16 +27,16 @@ public:
 		"force of kernels/EnergyContact.hpp with its shear history (Munjiza: the overlap test and the forces of kernels/Munjiza.hpp "
 		"with the six edge slides), the candidates evaluated in parallel a block at a time and applied in their order (the result does not depend on the number of threads). Forces go to the meshes' nodes (added by "
 		":yref:`FDemMeshStep`); place it after the collider and before :yref:`FDemMeshStep`. Energy (with "
-		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work), as the "
-		"node-body contact law (the springs of a table whose interaction the collider erases included). In a distributed run "
+		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work; the springs of a table whose interaction the collider "
+		"erases included). In a distributed run "
 		"(fdem.mpi) a pair with another rank's mesh is evaluated on both ranks and its energies count on one (FDemRanks.hpp); "
 		"a pair of two mirrors, and a mirror's inside, are left to their owners.",
-		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp, as Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)."))
+		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
-		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair), 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; the physics of :yref:`FDemBodyLevelContact`, arrays/BodyLevel.hpp) or 'depth' (the overlap-integrated depth potential of each element pair with its normal chain, P = P_n/:yref:`depthLength<FDemMeshContact.depthLength>`, on the meshes' depth data FDemMesh.depth*; the physics of :yref:`Law2_FDemContactGeom_FDemContactPhys_Depth`, arrays/Depth.hpp); 'body' and 'depth': no fracturable meshes."))
+		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair), 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; arrays/BodyLevel.hpp) or 'depth' (the overlap-integrated depth potential of each element pair with its normal chain, P = P_n/:yref:`depthLength<FDemMeshContact.depthLength>`, on the meshes' depth data FDemMesh.depth*; arrays/Depth.hpp, doc/notes/depth_potential.md); 'body' and 'depth': no fracturable meshes."))
 		((Real, depthLength, 0, , "potential = 'depth': l_ref [m], > 0, P = P_n/l_ref (``fdem.engines`` sets it as the depth law's)."))
 		((Real, margin, -1, , "Verlet margin of the element lists [m]; < 0: the collider's verletDist."))
-		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (what the node-body core's interactions hold; off: nothing is kept, at no cost)."))
+		((bool, recordPairs, false, , "Keep, per element pair in contact, the last step's forces (both laws) and, for the energy-conserving law, its overlap area, gradient, contact point and sliding flag in the pair's :yref:`FDemMeshPair` (off: nothing is kept, at no cost)."))
 		((long, containedPairs, 0, Attr::readonly, "Element pairs met so far with one triangle wholly inside the other (no force direction: no force)."))
 		((vector<int>, lastContained, , Attr::readonly, "The first such pair of the last step that had one: (body id, element) of the contactor, then of the target ([] before any)."))
 		((long, contactPairs, 0, Attr::readonly, "Element pairs in contact at the last step."))

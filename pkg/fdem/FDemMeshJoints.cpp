@@ -98,7 +98,7 @@ Real FDemMeshJoints::contactPotential(Mesh& m, int a, int b) const
                 return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (refs[a].area + refs[b].area) / 2);
 	};
 	// Its force acts from x_n on, which the leapfrog's balance sees from the half step: the mean of
-	// the potential at x_n and x_{n-1} (kernels/Ledger.hpp, switchOnEnergy), as FDemJoints books it.
+	// the potential at x_n and x_{n-1} (kernels/Ledger.hpp, switchOnEnergy).
 	const fdem::Tri2<Real> xa = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, a);
 	const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, b);
 	const fdem::Tri2<Real> va = fdem::arrays::cornerValues<Real>(mesh.vel, mesh.triangles, a);

@@ -1,6 +1,6 @@
 // The cohesive joints of fracturable FDEM bodies held as arrays (FDemMesh): forces, breakage, the
 // hand-over of broken pairs to contact, the joints' part of the ledger and their time-step bound,
-// as FDemJoints does for node bodies (arrays/JointPasses.hpp).
+// (arrays/JointPasses.hpp).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include <core/GlobalEngine.hpp>
@@ -40,14 +40,13 @@ private:
 public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMeshJoints, GlobalEngine,
-		"Advances every intact cohesive joint of every :yref:`FDemMesh` (the arrays of :yref:`FDemMesh.joints`) one step, as "
-		":yref:`FDemJoints` does for node bodies: the law at the three Simpson points (kernels/Joint.hpp), the four nodal "
+		"Advances every intact cohesive joint of every :yref:`FDemMesh` (the arrays of :yref:`FDemMesh.joints`) one step: the law at the three Simpson points (kernels/Joint.hpp), the four nodal "
 		"forces gathered per node in joint order (the same for any number of threads), breakage at 2 of 3 failed points. "
 		"Place it after the collider and before :yref:`FDemMeshContact` (fdem.engines does): a pair whose joint breaks in a "
 		"step is taken by contact in the same step. A broken joint releases its pair of elements to contact, and the first "
 		"broken joint at a vertex of the original mesh releases the pairs that share only that vertex; the contact potential "
 		"these pairs start with joins ``fdemHandover``. Energy (with :yref:`Omega.trackEnergy`): ``fdemJoint``, "
-		"``fdemFracture``, ``fdemHandover``, as FDemJoints. Time step: the joints' bound of FDemJoints over the meshes' nodes, "
+		"``fdemFracture``, ``fdemHandover``. Time step: the joints' bound over the meshes' free nodes (a joint's stiffness against its nodes' masses), "
 		"combined with the elements' (:yref:`FDemMeshStep.criticalDt`) by 1/dt^2 = 1/dt_e^2 + 1/dt_j^2; the run stops with an "
 		"error when O.dt exceeds it.",
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds :yref:`combinedCriticalDt<FDemMeshJoints.combinedCriticalDt>`."))

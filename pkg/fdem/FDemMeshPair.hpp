@@ -22,13 +22,13 @@ public:
 		"The contact state of two :yref:`FDemMesh` bodies (interaction id1 < id2; body 1's elements are the contactors), or of a "
 		"fracturable mesh with itself (:yref:`FDemMesh.selfContact`; the lower element of each pair is the contactor), kept by "
 		":yref:`FDemMeshContact`: the element pairs that overlapped at the last step and their incremental Coulomb shear force; "
-		"with :yref:`FDemMeshContact.recordPairs`, per pair the record the node-body core's interaction holds (forces, and for "
+		"with :yref:`FDemMeshContact.recordPairs`, per pair its record (forces, and for "
 		"the energy-conserving law the overlap area, its gradient, the contact point and the sliding flag), numpy arrays through "
 		"``fdem.arrays.ArrayBody.contact_pairs``. The records are saved with the table.",
 		((vector<int>, elements1, , Attr::readonly, "Element of body 1 (the contactor) of each pair in contact."))
 		((vector<int>, elements2, , Attr::readonly, "Element of body 2 of each pair in contact."))
 		((vector<Real>, shear, , Attr::readonly, "The friction history of each pair: the energy-conserving law's tangential force Fs on its contactor, along the pair's tangent [N/m]; Munjiza's six edge slides [m] (contactor edges in the target's potential, then the target's)."))
-		((Real, friction, -1, , "The Coulomb coefficient of this pair of bodies; < 0 (default): the smaller of the two materials' (FDemContactParameters), as every pair of node-body triangles takes it."))
+		((Real, friction, -1, , "The Coulomb coefficient of this pair of bodies; < 0 (default): the smaller of the two materials' (FDemContactParameters)."))
 		((Vector2r, forceOn2, Vector2r::Zero(), Attr::readonly, "Total contact force of body 1 on body 2 at the last step [N/m]."))
 		((vector<Real>, normalForces, , Attr::readonly, "Per pair in contact (the order of elements1), the normal force on body 2's element, x and y [N/m] (YADE's convention, as :yref:`FDemContactPhys` and :yref:`FDemMunjizaPhys` hold it): -F_n r (energy-conserving law), minus the normal part's resultant on body 1's element (Munjiza: -Fn of kernels/Munjiza.hpp). Only with :yref:`FDemMeshContact.recordPairs`, else empty."))
 		((vector<Real>, shearForces, , Attr::readonly, "Per pair, the tangential force on body 2's element, x and y [N/m]: -F_s t (energy-conserving), minus the resultant of the edges' friction forces on body 1's element (Munjiza: -Ft). Only with recordPairs."))

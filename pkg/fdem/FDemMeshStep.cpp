@@ -156,7 +156,7 @@ void FDemMeshStep::action()
 	if (meshes.empty()) return;
 	const NewtonIntegrator* integrator = newton();
 	const fdem::Vec2<Real>  g          = integrator ? fdem::Vec2<Real>(integrator->gravity.head<2>()) : fdem::Vec2<Real>::Zero();
-	// NewtonIntegrator's numerical damping on the nodes too, as it damps node bodies (a settling aid:
+	// NewtonIntegrator's numerical damping on the nodes too, as it damps YADE's bodies (a settling aid:
 	// the element law's viscosity eta is the FDEM damping).
 	fdem::arrays::NumericalDamping<Real> damping;
 	if (integrator) damping = { integrator->damping, integrator->dampGravity };

@@ -52,15 +52,18 @@ public:
 		"Steps every :yref:`FDemMesh` of the scene: the element law of Cai et al. 2023, Eq. 8 with viscous damping "
 		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
 		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
-		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out as "
-		"it does for node bodies). In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
+		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out)." In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
 		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
-		"The ledger (with :yref:`trackEnergy<FDemMeshStep.trackEnergy>`) is the one :yref:`FDemElasticity` keeps for node "
-		"bodies, over the meshes' nodes and elements: fdem.energy() adds the two.",
+		"With :yref:`trackEnergy<FDemMeshStep.trackEnergy>` it keeps the meshes' energy ledger, evaluated at whole steps "
+		"(velocities synchronised from the leapfrog half steps with the current total nodal forces), so kinetic + strain + "
+		"gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2); fdem.energy() reads it.",
 		((bool, trackEnergy, true, , "Keep the energy ledger."))
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds the critical step of the elements."))
-		((bool, halfStepStart, false, , "Start the leapfrog at a half step on the scene's first step, as :yref:`FDemElasticity.halfStepStart`."))
+		((bool, halfStepStart, false, , "Start the leapfrog at a half step: on the first step (O.iter = 0) set each free DOF of the meshes' nodes to "
+		                                 "v0 - dt/2 a0, so that the kick gives v(dt/2) = v0 + dt/2 a0 and the given velocities are those at t = 0. Off, "
+		                                 "YADE's convention: the given velocity is v(-dt/2), so v(dt/2) = v0 + dt a0, and displacements carry an O(dt) "
+		                                 "offset (a block from rest under a constant acceleration a moves a t (t + dt)/2 instead of a t^2/2)."))
 		((Real, strainEnergy, 0, Attr::readonly, "Total strain energy of the meshes at the last step [J/m]."))
 		((Real, kineticEnergy, 0, Attr::readonly, "Kinetic energy of the meshes' nodes at the last whole step [J/m] (tracked only)."))
 		((Real, gravityEnergy, 0, Attr::readonly, "Gravitational potential -sum m g.x of the meshes' nodes [J/m] (tracked only)."))

@@ -1,7 +1,8 @@
 """fdem: the 2D combined finite-discrete element method (FDEM) in YADE.
 
-Deformable bodies are meshed with constant-strain triangles (:class:`yade.wrapper.FDemTriangle`)
-whose nodes are point-mass YADE bodies integrated by :class:`yade.wrapper.NewtonIntegrator`.
+Deformable bodies are meshes of constant-strain triangles on lumped-mass nodes, each held as one
+YADE body whose :class:`yade.wrapper.FDemMesh` keeps the nodes, elements and joints as arrays,
+stepped by :class:`yade.wrapper.FDemMeshStep` (central differences, as YADE's NewtonIntegrator).
 Everything is per unit thickness, in SI units (forces in N/m, energies in J/m).
 
 Typical use, inside ``scripts/yade-fdem script.py``::
@@ -16,14 +17,14 @@ Typical use, inside ``scripts/yade-fdem script.py``::
 
 The verbs (``help(fdem.NAME)`` for each):
 
-- scene: ``material``, ``add_body`` (a :class:`DiscreteBody`), ``add_bodies`` (meshes of one
+- scene: ``material``, ``add_body`` (an :class:`fdem.arrays.ArrayBody`), ``add_bodies`` (meshes of one
   gmsh file), ``add_group`` (many bodies held as one body of the array core), ``joints`` (the cohesive law of a fracturable body, ``add_body(..., fracture=...)``),
   ``bodies``, ``allow_initial_overlap`` (bodies that start in overlap on purpose);
 - running: ``engines`` (the engine list), ``engine`` (one of it by name), ``run`` (steps, with
   callbacks and the checks of a scene that would run silently wrong), ``stable_dt``,
   ``time_steps``, ``capped_dt`` (the time-step bounds), ``energy`` (the ledger: total + dissipated
   - boundary_work is conserved), ``contained_pairs`` (pair-steps without a force direction),
-  ``record_pairs`` (the per-pair records of bodies held as arrays, ``contact_pairs``);
+  ``record_pairs`` (the per-pair contact records, ``contact_pairs``);
 - submodules: ``fdem.mesh`` (meshes; needs no YADE), ``fdem.output`` (ParaView files),
   ``fdem.plot``, ``fdem.fracture``, ``fdem.fracture_network``, ``fdem.polyhedra`` (YADE's stock
   polyhedra, the baseline), ``fdem.models``, ``fdem.cases`` (the paper's scenes), ``fdem.mpi``,
@@ -35,7 +36,7 @@ import importlib
 
 from . import mesh  # noqa: F401  (re-exported: fdem.mesh needs no YADE)
 
-_SCENE_NAMES = {"material", "add_body", "DiscreteBody", "bodies"}
+_SCENE_NAMES = {"material", "add_body", "bodies"}
 _GROUP_NAMES = {"add_bodies", "add_group"}
 _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt", "energy", "run", "record_pairs",
                      "contained_pairs"}

@@ -5,7 +5,6 @@ import dataclasses
 
 import numpy as np
 from yade import O
-from yade.wrapper import FDemTriangle
 
 
 @dataclasses.dataclass
@@ -14,7 +13,7 @@ class Snapshot:
     [m/s, m] (from the elements' reference nodes), ``triangles`` (M, 3) indices into the points,
     ``body`` (M,) discrete body index, ``stress`` (M, 2, 2) Cauchy stress [Pa],
     ``strain_energy_density`` (M,) strain energy per reference area [J/m^3]; contacts: ``pairs``
-    (C, 2) triangle indices (body 1, body 2 of the interaction), ``normal_force`` and
+    (C, 2) triangle indices (body 1, body 2 of the pair's table), ``normal_force`` and
     ``shear_force`` (C, 2) on the body-2 triangle [N/m], ``contact_point`` (C, 2) [m]."""
     time: float
     points: np.ndarray
@@ -77,55 +76,18 @@ def _array_contacts(bodies, first_triangles):
 
 
 def take(bodies=None):
-    """The snapshot of the elements of ``bodies`` (:class:`fdem.DiscreteBody` or
-    :class:`fdem.arrays.ArrayBody` list; None: every element of the scene) and of the contacts
-    between their elements: node bodies' interactions, and the per-pair records of bodies held as
-    arrays (:attr:`FDemMeshContact.recordPairs`, which :class:`fdem.ParaviewWriter` turns on)."""
-    from . import arrays
-    if bodies is None:
-        elements = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
-    else:
-        elements = [O.bodies[i] for body in bodies if not isinstance(body, arrays.ArrayBody) for i in body.triangle_ids]
-    point_of, points, velocity, reference = {}, [], [], []
-    triangles, body, stress, energy = [], [], [], []
-    for e in elements:
-        corners = []
-        for node, ref in zip(e.shape.nodes, e.shape.refNodes):
-            if node.id not in point_of:
-                point_of[node.id] = len(points)
-                points.append((node.state.pos[0], node.state.pos[1]))
-                velocity.append((node.state.vel[0], node.state.vel[1]))
-                reference.append((ref[0], ref[1]))
-            corners.append(point_of[node.id])
-        triangles.append(corners)
-        body.append(e.shape.discreteBody)
-        s = e.shape.stress
-        stress.append(((s[0, 0], s[0, 1]), (s[1, 0], s[1, 1])))
-        r = np.array([(v[0], v[1]) for v in e.shape.refNodes])
-        area = 0.5 * abs(np.cross(r[1] - r[0], r[2] - r[0]))
-        energy.append(e.shape.strainEnergy / area)
-    element_of = {e.id: k for k, e in enumerate(elements)}
-    pairs, fn, fs, cp = [], [], [], []
-    for I in O.interactions:
-        if I.isReal and I.id1 in element_of and I.id2 in element_of:
-            pairs.append((element_of[I.id1], element_of[I.id2]))
-            fn.append((I.phys.normalForce[0], I.phys.normalForce[1]))
-            fs.append((I.phys.shearForce[0], I.phys.shearForce[1]))
-            p = getattr(I.geom, "contactPoint", None)
-            cp.append((np.nan, np.nan) if p is None else (p[0], p[1]))
-    points = np.array(points, dtype=np.float64).reshape(-1, 2)
-    parts = [(points, np.array(velocity, dtype=np.float64).reshape(-1, 2),
-              points - np.array(reference, dtype=np.float64).reshape(-1, 2), np.array(triangles, dtype=np.int64).reshape(-1, 3),
-              np.array(body, dtype=np.int64), np.array(stress, dtype=np.float64).reshape(-1, 2, 2),
-              np.array(energy, dtype=np.float64))]
-    offset, first_triangles = len(points), []
-    for part in _array_parts(bodies):  # their nodes after the node bodies', their triangles renumbered
+    """The snapshot of the elements of ``bodies`` (:class:`fdem.arrays.ArrayBody` list; None: every
+    element of the scene) and of the contacts between their elements, from the per-pair records of
+    the last step (:attr:`FDemMeshContact.recordPairs`, which :class:`fdem.ParaviewWriter` turns on)."""
+    parts, offset, first_triangles = [], 0, []
+    for part in _array_parts(bodies):  # each body's nodes after the previous ones', its triangles renumbered
         first_triangles.append(sum(len(p[3]) for p in parts))
         parts.append((*part[:3], part[3] + offset, *part[4:]))
         offset += len(part[0])
-    x, v, u, tri, bod, sig, w = (np.concatenate([p[k] for p in parts]) for k in range(7))
-    contacts = [(np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(fn, dtype=np.float64).reshape(-1, 2),
-                 np.array(fs, dtype=np.float64).reshape(-1, 2), np.array(cp, dtype=np.float64).reshape(-1, 2))]
+    empty = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64),
+             np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)), np.zeros(0))
+    x, v, u, tri, bod, sig, w = (np.concatenate([p[k] for p in [empty, *parts]]) for k in range(7))
+    contacts = [(np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)))]
     contacts += _array_contacts(array_bodies(bodies), first_triangles)
     return Snapshot(O.time, x, v, u, tri, bod, sig, w, *(np.concatenate([c[k] for c in contacts]) for k in range(4)))
 

@@ -1,10 +1,10 @@
 """Deformable bodies held as arrays: one YADE body per discrete body, its nodes and elements in an
 :class:`FDemMesh` (structure of arrays), stepped by :class:`FDemMeshStep`.
 
-``fdem.add_body(mesh, material, core='arrays')`` builds one and returns an :class:`ArrayBody`, whose
-methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velocities``, ``mass``,
-``centroid``, ``momentum``, ``fix``, ``set_velocity``, ``nodes_where``, ...) plus numpy copies of the
-arrays (``masses``, ``forces``, ``stresses``, ``jacobians``) and, per element pair in contact with
+``fdem.add_body(mesh, material)`` builds one and returns an :class:`ArrayBody`: the body protocol
+of :mod:`fdem.body` (``positions``, ``velocities``, ``mass``, ``centroid``, ``momentum``), the verbs
+(``fix``, ``set_velocity``, ``release``, ``nodes_where``, ``nodes_on``), numpy views of the arrays
+(``masses``, ``forces``, ``stresses``, ``jacobians``) and, per element pair in contact with
 another body, ``contact_pairs`` (the records of :attr:`FDemMeshContact.recordPairs`, which
 :func:`fdem.record_pairs` turns on). Node ids are the mesh's node indices (0 .. N-1), not YADE body
 ids.
@@ -15,8 +15,8 @@ a cohesive joint on every interior edge of the mesh in the same :class:`FDemMesh
 pieces meet through :class:`FDemMeshContact` once the joints between them break (the rules of
 :mod:`fdem.fracture`).
 
-What this core does not do yet: distributed runs of the body-level and depth potentials, which
-``fdem.mpi`` refuses by name. Distributed runs (:mod:`fdem.mpi`) take whole mesh bodies per rank.
+Distributed runs (:mod:`fdem.mpi`) take whole mesh bodies per rank; the body-level and depth
+potentials, which need every body on one rank, are refused there by name.
 """
 import numpy as np
 from yade import O
@@ -65,7 +65,7 @@ def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=N
 
 def _set_joints(shape, nodes, law, mesh_triangles):
     """A joint on every interior edge of ``mesh_triangles`` between the separated elements of ``shape``
-    (element t has nodes 3 t, 3 t + 1, 3 t + 2; node order as FDemJoint's)."""
+    (element t has nodes 3 t, 3 t + 1, 3 t + 2; node order as FDemMesh.joints')."""
     from .fracture import interior_edges
     if law.id < 0:
         O.materials.append(law)  # where fdem.run's check of changed parameters finds it
@@ -162,7 +162,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     def contact_pairs(self, other):
         """The element pairs of this body and ``other`` (an :class:`ArrayBody`) in contact at the
         last step, one row each, from their :class:`FDemMeshPair` table: a dict of numpy arrays as
-        :func:`fdem.body.pair_table` describes, the values the node-body core's interactions hold.
+        :func:`fdem.body.pair_table` describes.
         Needs the records of :attr:`FDemMeshContact.recordPairs` (:func:`fdem.record_pairs`):
         RuntimeError without them."""
         from .simulation import engine
@@ -193,7 +193,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         return self.shape.jointCount
 
     def joint_nodes(self):
-        """The four node indices of every joint (J x 4; FDemJoint's order)."""
+        """The four node indices of every joint (J x 4: A's edge 0 -> 1, then B's facing nodes 2, 3)."""
         return self._array("joints", dtype=np.int32, columns=4)
 
     def joint_elements(self):
@@ -274,8 +274,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
 
     def set_velocity(self, velocity, nodes=None, axes="xy"):
         """Prescribe a constant velocity on ``nodes`` (indices; default all): the DOFs in ``axes`` are
-        held at the given velocity components, the other in-plane DOF is freed (as
-        :meth:`fdem.scene.DiscreteBody.set_velocity`)."""
+        held at the given velocity components, the other in-plane DOF is freed."""
         if axes not in _AXES:
             raise ValueError(f"axes = {axes!r}: use 'x', 'y' or 'xy'")
         v = (_finite_number("velocity[0]", velocity[0]), _finite_number("velocity[1]", velocity[1]))

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""The body protocol that both front-ends' handles follow: :class:`fdem.DiscreteBody` (a deformable
-FDEM body) and :class:`fdem.polyhedra.Prism` (a rigid prism of YADE's stock polyhedra). Cases,
+"""The body protocol that both front-ends' handles follow: :class:`fdem.arrays.ArrayBody` (a
+deformable FDEM body) and :class:`fdem.polyhedra.Prism` (a rigid prism of YADE's stock polyhedra). Cases,
 scripts and benchmarks measure bodies through these names only, whatever the model.
 
 Everything is per unit thickness, SI units; velocities are the integrator's (leapfrog half-step)
@@ -41,7 +41,7 @@ class Body(typing.Protocol):
 
 class LumpedNodes:
     """The protocol's mass diagnostics of a body of lumped-mass nodes, from its ``masses()`` (N,),
-    ``positions()`` and ``velocities()`` (N x 2): what both cores' handles share."""
+    ``positions()`` and ``velocities()`` (N x 2)."""
 
     def mass(self):
         """Total mass [kg/m]."""
@@ -66,7 +66,7 @@ class LumpedNodes:
 
 
 def pair_table(mine, theirs, normal_on2, shear_on2, self_is_2, area=None, gradient=None, point=None, sliding=None):
-    """The per-pair records of ``contact_pairs`` (either core's handle), one row per element pair
+    """The per-pair records of ``contact_pairs``, one row per element pair
     in contact, from values in the pair's own frame: forces on its body 2 (YADE's convention) and
     the overlap's gradient with respect to its body 1 (the contactor); ``self_is_2`` (bool per
     pair) says which side this body is on. Keys: 'elements', 'other_elements' (int), 'normal_force',

@@ -1,11 +1,9 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Depth data of a body's mesh for the overlap-integrated depth contact
-(:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`, ``fdem.engines(potential='depth')``;
-doc/depth_potential.md), computed by :func:`fdem.engines` from the reference mesh of every body in
-the scene (its triangles' node ids and reference nodes) and stored on the law, by body id (saved
-with the scene); for the bodies of the array core in their :class:`FDemMesh` (per element and per
-node, :func:`set_mesh_depth_data`). Bodies added after ``fdem.engines`` have none (the law, or
-:class:`FDemMeshContact`, raises on meeting them).
+(``fdem.engines(potential='depth')``, :attr:`FDemMeshContact.potential`; doc/notes/depth_potential.md),
+computed by :func:`fdem.engines` from the reference mesh of every body in the scene and stored in
+its :class:`FDemMesh` (per element and per node, :func:`set_mesh_depth_data`; saved with the scene).
+Bodies added after ``fdem.engines`` have none (:class:`FDemMeshContact` raises on meeting them).
 
 Per triangle: which edges are free (an edge of one triangle of the mesh: the body's boundary), per
 node its two boundary neighbours (the node the boundary arrives from and the one it leaves to,
@@ -62,40 +60,8 @@ def mesh_depth_data(nodes, tris):
     return free, neighbours, kind, depth
 
 
-def scene_depth_data():
-    """The law's depth attributes for the current scene, as a dict (freeEdges, boundaryNeighbours,
-    vertexKinds, nodalDepths: lists by body id, -1 / 0 where a body is no triangle). NoDepthData
-    naming the discrete body whose mesh cannot be described."""
-    from yade import O
-    from yade.wrapper import FDemTriangle
-    n = len(O.bodies)
-    free, neigh, kinds, depths = [-1] * n, [-1] * (6 * n), [0] * (3 * n), [0.0] * (3 * n)
-    by_body = {}
-    for b in O.bodies:
-        if b is not None and isinstance(b.shape, FDemTriangle):
-            by_body.setdefault(b.shape.discreteBody, []).append(b)
-    for k, tris in by_body.items():
-        ids = np.array([b.shape.nodeIds() for b in tris], int)
-        uniq, local = np.unique(ids.ravel(), return_inverse=True)
-        local = local.reshape(-1, 3)
-        nodes = np.zeros((len(uniq), 2))
-        nodes[local.ravel()] = np.array([(v[0], v[1]) for b in tris for v in b.shape.refNodes])
-        try:
-            f, nb, kind, depth = mesh_depth_data(nodes, local)
-        except NoDepthData as e:
-            raise NoDepthData(f"discrete body {k}: {e}") from None
-        nb_ids = np.where(nb >= 0, uniq[np.maximum(nb, 0)], -1)
-        for b, t, fr in zip(tris, local, f):
-            i = b.id
-            free[i] = int(fr[0]) | (int(fr[1]) << 1) | (int(fr[2]) << 2)
-            neigh[6 * i:6 * i + 6] = [int(nb_ids[j, c]) for j in t for c in (0, 1)]
-            kinds[3 * i:3 * i + 3] = [int(kind[j]) for j in t]
-            depths[3 * i:3 * i + 3] = [float(depth[j]) for j in t]
-    return {"freeEdges": free, "boundaryNeighbours": neigh, "vertexKinds": kinds, "nodalDepths": depths}
-
-
 def set_mesh_depth_data():
-    """Give every body of the array core (:class:`FDemMesh`) its depth data (``depthFreeEdges``,
+    """Give every mesh body (:class:`FDemMesh`) its depth data (``depthFreeEdges``,
     ``depthNeighbours``, ``depthKinds``, ``depthNodalDepths``), from its reference mesh, each piece
     of a group its own boundary (a node's depth is measured to its piece's free edges only).
     NoDepthData naming the body and piece whose mesh cannot be described."""

@@ -3,26 +3,24 @@
 
 A fracturable body (``fdem.add_body(mesh, material, fracture=fdem.joints(...))``) gives every
 triangle its own three nodes (lumped mass of that triangle only) and joins each pair of triangles
-that share an edge of the mesh by a 4-node :class:`FDemJoint` (one massless, unbounded body per
-joint, advanced by the :class:`FDemJoints` engine; the nodes coincide pairwise at the start).
+that share an edge of the mesh by a 4-node joint (:attr:`FDemMesh.joints`, advanced by the
+:class:`FDemMeshJoints` engine; the nodes coincide pairwise at the start).
 
-Contact inside a fracturable body. Its triangles get the collider mask ``ELEMENT_MASK | (k << 2)``, without
-the self bit of ordinary bodies, so YADE's collider pairs them with each other. The contact functors
-refuse a pair while an intact joint holds it (``FDemTriangle.joinedWith``, cleared when the joint
-breaks): the joint's compression branch resists its overlap. Triangles that only share a vertex
-(the "vertex neighbours": both incident to one node of the original mesh, each with its own copy
-of it) are refused too while every joint on the mesh edges at that vertex is intact
-(``FDemTriangle.vertexNeighbours``, ``cornerJoints``): the chain of intact joints around the vertex
-then ties all the copies of the vertex to within the joints' separations delta (openings and slips
-at their end points), and two corners of a fan that meet with an angular gap alpha > 0 (at least
-one triangle between them) can overlap only over a region of size ~delta / sin(alpha) next to the
-vertex: area S <= C delta^2, second order, against the joints' first-order forces P_f delta / h.
-The first broken joint at a vertex releases all its vertex-neighbour pairs to contact, and
-FDemJoints books their contact potential at that step into the hand-over (``fdem.energy()
-['handover']``), as for the joint's own pair: the ledger stays exact, and the model simply omits
-the second-order contact of vertex neighbours held by intact joints (doc/notes/fracture.md,
-section 6, for the measured size of what is omitted). Without the rule, these pairs cost the
-overlap kernel every step (12456 pairs in a 1914-triangle body).
+Contact inside a fracturable body (its :attr:`FDemMesh.selfContact` table). A pair of elements is
+refused while an intact joint holds it: the joint's compression branch resists its overlap.
+Elements that only share a vertex (the "vertex neighbours": both incident to one node of the
+original mesh, :attr:`FDemMesh.elementVertex`, each with its own copy of it) are refused too while
+every joint on the mesh edges at that vertex is intact: the chain of intact joints around the
+vertex then ties all the copies of the vertex to within the joints' separations delta (openings
+and slips at their end points), and two corners of a fan that meet with an angular gap alpha > 0
+(at least one triangle between them) can overlap only over a region of size ~delta / sin(alpha)
+next to the vertex: area S <= C delta^2, second order, against the joints' first-order forces
+P_f delta / h. The first broken joint at a vertex releases all its vertex-neighbour pairs to
+contact, and FDemMeshJoints books their contact potential at that step into the hand-over
+(``fdem.energy()['handover']``), as for the joint's own pair: the ledger stays exact, and the model
+simply omits the second-order contact of vertex neighbours held by intact joints
+(doc/notes/fracture.md, section 6, for the measured size of what is omitted). Without the rule,
+these pairs cost the overlap kernel every step (12456 pairs in a 1914-triangle body).
 
 Everything is per unit thickness, SI units; angles in radians.
 """
@@ -30,14 +28,10 @@ import math
 
 import numpy as np
 from yade import O
-from yade.minieigenHP import Vector3
-from yade.wrapper import Body, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshJoints
-
-from . import _preflight
+from yade.wrapper import FDemJointMat, FDemMesh, FDemMeshJoints
 
 SOFTENING = ("codes", "exact")
-ENGINE_LABEL = "fdemJoints"
-MESH_ENGINE_LABEL = "fdemMeshJoints"  # the joints of bodies held as arrays
+ENGINE_LABEL = "fdemMeshJoints"
 #: Classification of a crack by the angle atan2(D_II, D_I) of its damage at breakage [rad]:
 #: below the first bound mode 'I', above the second mode 'II', 'mixed' between.
 MODE_BOUNDS = (math.radians(15), math.radians(75))
@@ -106,100 +100,22 @@ def interior_edges(triangles):
     return np.array(out, dtype=int).reshape(-1, 4)
 
 
-def add_joints(body, mesh_triangles, jointmat):
-    """Join the triangles of ``body`` (built from ``separate_triangles`` of ``mesh_triangles``)
-    along every interior edge of the mesh; returns the joint body ids."""
-    if jointmat.id < 0:
-        O.materials.append(jointmat)
-    _preflight.remember_material(jointmat)
-    nodes = np.asarray(body.node_ids).reshape(-1, 3)   # per triangle its own three node ids
-    tri_ids = body.triangle_ids
-    ref = body.reference_nodes
-    joint_bodies, joined = [], {}
-    for tA, iA, tB, iB in interior_edges(mesh_triangles):
-        # A's edge iA -> iA+1 is B's edge iB -> iB+1 reversed: B's node iB+1 faces A's node iA.
-        n0, n1 = nodes[tA, iA], nodes[tA, (iA + 1) % 3]
-        n3, n2 = nodes[tB, (iB + 1) % 3], nodes[tB, iB]
-        x0, x1 = ref[3 * tA + iA], ref[3 * tA + (iA + 1) % 3]
-        shape = FDemJoint(nodes=[O.bodies[int(i)] for i in (n0, n1, n2, n3)],
-                          triangles=[tri_ids[tA], tri_ids[tB]], length=float(np.linalg.norm(x1 - x0)))
-        b = Body(shape=shape, material=jointmat, groupMask=0)
-        b.bounded = False  # never collides: the collider skips it
-        mid = (x0 + x1) / 2
-        b.state.pos = Vector3(mid[0], mid[1], 0)
-        b.state.mass = 0
-        b.state.blockedDOFs = "xyzXYZ"
-        joint_bodies.append(b)
-        joined.setdefault(tA, []).append(tri_ids[tB])
-        joined.setdefault(tB, []).append(tri_ids[tA])
-    for t, partners in joined.items():
-        O.bodies[int(tri_ids[t])].shape.joinedWith = partners
-    ids = [int(i) for i in O.bodies.append(joint_bodies)] if joint_bodies else []
-    _set_vertex_neighbours(tri_ids, mesh_triangles, interior_edges(mesh_triangles), ids)
-    body.joint_ids = ids
-    return ids
-
-
-def vertex_fans(mesh_triangles, edges):
-    """Per node of the mesh, (the (triangle, corner) pairs at it, the indices in ``edges`` (rows of
-    :func:`interior_edges`) of the joints on the edges at it)."""
-    tris = np.asarray(mesh_triangles)
-    corners, joints_at = {}, {}
-    for t, tri in enumerate(tris):
-        for i in range(3):
-            corners.setdefault(int(tri[i]), []).append((t, i))
-    for k, (tA, iA, _tB, _iB) in enumerate(edges):
-        for v in (int(tris[tA, iA]), int(tris[tA, (iA + 1) % 3])):
-            joints_at.setdefault(v, []).append(k)
-    return {v: (c, joints_at.get(v, [])) for v, c in corners.items()}
-
-
-def _set_vertex_neighbours(tri_ids, mesh_triangles, edges, joint_ids):
-    """Fill each triangle's ``vertexIndex``, ``vertexNeighbours`` (+ corners) and ``cornerJoints``:
-    the contact functors refuse a pair of triangles that share only an original vertex while every
-    joint at that vertex is intact (see the module docstring)."""
-    tris = np.asarray(mesh_triangles)
-    edge_partners = {}
-    for tA, _iA, tB, _iB in edges:
-        edge_partners.setdefault(int(tA), set()).add(int(tB))
-        edge_partners.setdefault(int(tB), set()).add(int(tA))
-    fans = vertex_fans(tris, edges)
-    joint_bodies = [O.bodies[i] for i in joint_ids]
-    for t, tri in enumerate(tris):
-        neighbours, neighbour_corner, corner_joints, ends = [], [], [], []
-        partners = edge_partners.get(t, set())
-        for i in range(3):
-            fan, jts = fans[int(tri[i])]
-            for u, _c in fan:
-                if u != t and u not in partners:
-                    neighbours.append(int(tri_ids[u]))
-                    neighbour_corner.append(i)
-            corner_joints.extend(joint_bodies[k] for k in jts)
-            ends.append(len(corner_joints))
-        shape = O.bodies[int(tri_ids[t])].shape
-        shape.vertexIndex = [int(v) for v in tri]
-        shape.vertexNeighbours = neighbours
-        shape.vertexNeighbourCorner = neighbour_corner
-        shape.cornerJoints = corner_joints
-        shape.cornerJointsEnd = ends
-
-
 def _has_mesh_joints():
     return any(isinstance(b.shape, FDemMesh) and b.shape.jointCount > 0 for b in O.bodies)
 
 
 def joint_engines(potential="pair"):
-    """[FDemJoints, FDemMeshJoints], the part of :func:`fdem.engines` that goes after the collider
+    """[FDemMeshJoints], the part of :func:`fdem.engines` that goes after the collider
     and before the contact engines: always with the per-pair potential, so that a fracturable body
     added after the engines were made has its joints acted on (the engines cost nothing without
     joints). With
     potential='body' or 'depth', [] without joints and ValueError with them: the body-level contact
     sums every element pair of two bodies into one potential and has no notion of two fragments of
     one body; the depth potential's free boundary is built once (:func:`fdem.run` refuses joints
-    added later without an FDemJoints engine)."""
+    added later without an FDemMeshJoints engine)."""
     if potential == "pair":
-        return [FDemJoints(label=ENGINE_LABEL), FDemMeshJoints(label=MESH_ENGINE_LABEL)]
-    if not any(isinstance(b.shape, FDemJoint) for b in O.bodies) and not _has_mesh_joints():
+        return [FDemMeshJoints(label=ENGINE_LABEL)]
+    if not _has_mesh_joints():
         return []
     if potential == "body":
         raise ValueError("potential = 'body' does not support fracturable bodies (fdem.add_body(..., fracture=...)): use potential='pair'")
@@ -210,24 +126,19 @@ def joint_engines(potential="pair"):
 
 
 def joints_engine():
-    """The engine of the scene's joints in ``O.engines``: :class:`FDemMeshJoints` where the
-    fracturable bodies are held as arrays, else :class:`FDemJoints` (RuntimeError if none)."""
-    cls = FDemMeshJoints if _has_mesh_joints() else FDemJoints
+    """The engine of the scene's joints in ``O.engines``, :class:`FDemMeshJoints` (RuntimeError if none)."""
     for e in O.engines:
-        if isinstance(e, cls):
+        if isinstance(e, FDemMeshJoints):
             return e
-    raise RuntimeError(f"no {cls.__name__} engine in O.engines: build them with O.engines = fdem.engines(...)")
+    raise RuntimeError("no FDemMeshJoints engine in O.engines: build them with O.engines = fdem.engines(...)")
 
 
 def time_step_bounds():
     """{'critical_joints', 'critical_combined'} [s] of the scene's joints (empty without joints):
-    see :class:`FDemJoints` for the bound."""
-    if _has_mesh_joints():
-        e = FDemMeshJoints()
-    elif any(isinstance(b.shape, FDemJoint) for b in O.bodies):
-        e = FDemJoints()
-    else:
+    see :class:`FDemMeshJoints` for the bound."""
+    if not _has_mesh_joints():
         return {}
+    e = FDemMeshJoints()
     combined = e.updateCriticalDt()
     return {"critical_joints": e.criticalDt, "critical_combined": combined}
 
@@ -241,33 +152,15 @@ def _mode_name(angle):
 
 
 def joint_states(body):
-    """Per joint of ``body``, a dict: ``id`` (joint body id), ``triangles``, ``damage`` (D_max at
-    the 3 points), ``broken``, ``opening``, ``slip`` (at the 3 points, m), ``stored_energy``,
-    ``dissipated`` [J/m]."""
-    if not hasattr(body, "joint_ids"):
-        return body.joints()  # held as arrays
-    out = []
-    for i in body.joint_ids:
-        j = O.bodies[i].shape
-        out.append({"id": i, "triangles": tuple(j.triangles), "damage": list(j.maxDamage), "broken": j.broken,
-                    "opening": list(j.opening), "slip": list(j.slip), "stored_energy": j.storedEnergy,
-                    "dissipated": j.dissipated})
-    return out
+    """Per joint of ``body``, a dict (:meth:`fdem.arrays.ArrayBody.joints`)."""
+    return body.joints()
 
 
 def cracks(body):
     """The broken joints of ``body``: per joint a dict with ``id``, ``nodes`` (4 x 2 current node
     positions, m), ``iteration`` (when it broke), ``mode`` ('I', 'II' or 'mixed'), ``mode_angle``
     (atan2(D_II, D_I) at breakage, rad) and ``released`` (energy it held then, J/m)."""
-    if not hasattr(body, "joint_ids"):
-        return body.cracks()  # held as arrays
-    out = []
-    for i in body.joint_ids:
-        j = O.bodies[i].shape
-        if j.broken:
-            out.append(crack_record(i, np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]), j.brokenAt, j.modeI,
-                                    j.modeII, j.released))
-    return out
+    return body.cracks()
 
 
 def crack_record(joint_id, nodes, iteration, mode_I, mode_II, released):

@@ -2,11 +2,11 @@
 """Scenes of many bodies: :func:`add_bodies` adds the meshes of :func:`fdem.mesh.read_groups`
 (one per gmsh physical surface) as discrete bodies, with a material per name and the fixed parts
 by name; :func:`add_group` holds many bodies (a pile of blocks, a slope's rocks) in one YADE body
-of the array core."""
+(one :class:`FDemMesh`)."""
 import numpy as np
 
 from .mesh import Mesh
-from .scene import FDemMat, _next_body_index, _require_one_core_in_contact, add_body, lumped_masses, register_material
+from .scene import FDemMat, _next_body_index, add_body, lumped_masses, register_material
 
 SPLITS = ("surface", "region")
 
@@ -17,7 +17,7 @@ def add_bodies(meshes, materials, fixed=(), velocities=None, split="surface"):
     Parameters
     ----------
     meshes : mapping of str to Mesh
-        The parts by name; their node sets become the bodies' (:meth:`DiscreteBody.nodes_on`).
+        The parts by name; their node sets become the bodies' (:meth:`fdem.arrays.ArrayBody.nodes_on`).
     materials : FDemMat or mapping of str to FDemMat
         One material for all, or one per name (every name needs one).
     fixed : iterable of str
@@ -31,7 +31,7 @@ def add_bodies(meshes, materials, fixed=(), velocities=None, split="surface"):
 
     Returns
     -------
-    dict of str to DiscreteBody
+    dict of str to fdem.arrays.ArrayBody
         In the order of ``meshes`` (and of the regions).
 
     Raises
@@ -115,7 +115,6 @@ def add_group(meshes, material, velocities=None, fixed=False, fracture=None):
     """
     from . import arrays
     register_material(material)
-    _require_one_core_in_contact("arrays")
     pieces = [Mesh(m.nodes, m.triangles) for m in meshes]
     if not pieces:
         raise ValueError("meshes: a group needs at least one piece")

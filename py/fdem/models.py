@@ -7,9 +7,9 @@ Names (``MODELS``), used by :mod:`fdem.cases`, the paper scripts and the benchma
   spread to the nodes by the paper's scheme (at the contact point, by shape functions);
 * ``energy/variational``: the same potential, nodal forces exactly -phi' dS/dx;
 * ``energy/body``: one potential of the summed overlap of each pair of bodies
-  (:class:`FDemBodyLevelContact`), the paper's distribution;
+  (:attr:`FDemMeshContact.potential` 'body'), the paper's distribution;
 * ``energy/depth`` (opt-in, :data:`OPT_IN_MODELS`): the overlap-integrated depth potential per element pair
-  (:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`), the per-pair law's Coulomb shear;
+  (:attr:`FDemMeshContact.potential` 'depth'), the per-pair law's Coulomb shear;
 * ``munjiza``: Munjiza's potential contact with its edge-slide friction;
 * ``polyhedra``: YADE's stock rigid polyhedra (:mod:`fdem.polyhedra`), the FDEM penalty mapped onto
   the stock law through the meshes' penalty length;

@@ -9,8 +9,10 @@ other ranks' bodies near them. A pair of bodies on two workers is evaluated by b
 the forces on its own nodes; a pair with a master's body is evaluated by the worker, which sends
 the master the forces on the master's nodes.
 
-The unit of distribution is the whole discrete body: all its nodes and triangles on one rank, so
-a body's internal forces are complete where it is integrated. What FDEM adds to mpy:
+The unit of distribution is the whole mesh body (:class:`FDemMesh`: a discrete body, a fracturable
+body with its joints and inner contacts, or a group of pieces, ``fdem.add_group``): all its nodes
+and elements on one rank, so a body's internal forces are complete where it is integrated. What
+FDEM adds to mpy:
 
 - :func:`split`: movable bodies to the workers in contiguous runs along the scene's longer axis,
   balanced by triangle count; fixed bodies at rest to the master (mpy does not ship the master's
@@ -21,16 +23,7 @@ a body's internal forces are complete where it is integrated. What FDEM adds to 
   and friction work count on one rank (the higher), so :func:`energy` sums the ranks' ledgers
   without counting a mirror or a pair twice.
 
-Node bodies (``core='bodies'``: a YADE body per node and per triangle):
-
-- The node bodies of every triangle mpy lists for another rank join that list, so their states
-  travel with the triangle (nodes have no collider bound of their own to put them there).
-- After each of mpy's collision detections, a mirror triangle received from another rank gets
-  its ``nodes`` pointed at this scene's node bodies (it arrives with private copies of them).
-
-Bodies held as arrays (``core='arrays'``: one YADE body per mesh, :class:`FDemMesh`; fracturable
-bodies and groups of pieces, ``fdem.add_group``, are one body each, their joints and inner contacts
-on their owner): mpy ships a mirror whole (serialized, its arrays with it) when it enters another
+The node states. mpy ships a mirror whole (serialized, its arrays with it) when it enters another
 rank's lists, and its State every step, which says nothing of its nodes. So, after mpy's states,
 every worker sends each rank the node positions and velocities of its mesh bodies in that rank's
 list, one message of float64 per rank pair (mpi4py on the arrays' bytes, no loop over nodes), and
@@ -41,11 +34,10 @@ master the contact forces its pairs put on the master's mesh bodies, which the m
 lists are those of mpy's last collision detection.
 
 Limits: one body cannot be split (the load balance is per body, so one body larger than
-total/(N-1) triangles sets the slowest rank; a group is one body); the models ``energy/body`` and
-the depth potential, fracturable node bodies (joints as bodies) and YADE bodies of other shapes are
-refused; :func:`split` keeps movable bodies off the master; the contacts of a body on the master
-are evaluated on the workers, so its ``contact_force`` there misses them (``resultant_force`` has
-them).
+total/(N-1) triangles sets the slowest rank; a group is one body); the model ``energy/body``, the
+depth potential and YADE bodies of other shapes are refused; :func:`split` keeps movable bodies off
+the master; the contacts of a body on the master are evaluated on the workers, so its
+``contact_force`` there misses them (``resultant_force`` has them).
 """
 import numpy as np
 from yade import O
@@ -56,17 +48,15 @@ _NODE_STATES_TAG, _NODE_FORCES_TAG = 171, 172  # mpy's own tags are 11..22
 
 
 class _Run:
-    """This process's share of the run: the owner rank of each distributed body, by index, and
-    (bodies held as arrays) the mesh messages of mpy's last collision detection."""
+    """This process's share of the run: the owner rank of each distributed body, by index, and the
+    mesh messages of mpy's last collision detection."""
     owners = None
     comm = None
-    arrays = False
     plan = None
 
 
 def split(bodies, ranks, fixed_on_master=True):
-    """The rank of each of ``bodies`` (a list of :class:`fdem.DiscreteBody` or of
-    :class:`fdem.arrays.ArrayBody`) on ``ranks``
+    """The rank of each of ``bodies`` (a list of :class:`fdem.arrays.ArrayBody`) on ``ranks``
     processes, as a list of ints. One rank: all 0. Otherwise the workers 1..ranks-1 take the
     movable bodies (and the fixed ones at rest too unless ``fixed_on_master``) in contiguous runs of the
     bodies ordered along the longer extent of their centroids, each run closing when its
@@ -105,49 +95,26 @@ def _at_rest(body):
     return body.fixed and not np.any(body.velocities())
 
 
-def _is_array(body):
-    return hasattr(body, "body_id")
-
-
 def _check_scene(bodies):
     """ValueError naming what mpy cannot carry here: bodies outside ``bodies`` or of another shape,
-    bodies of both cores, and the refused models."""
-    from yade.wrapper import FDemMesh, FDemNode, FDemTriangle
-    from .simulation import ENGINE_LABELS
-    arrays = [_is_array(b) for b in bodies]
-    if any(arrays) and not all(arrays):
-        raise ValueError("bodies of both cores (core = 'bodies' and 'arrays') cannot be distributed together: "
-                         "build every body with one core")
-    listed = set()
-    for b in bodies:
-        if _is_array(b):
-            listed.add(int(b.body_id))
-        else:
-            listed.update(int(i) for i in b.node_ids)
-            listed.update(int(i) for i in b.triangle_ids)
-    shapes = (FDemMesh,) if any(arrays) else (FDemNode, FDemTriangle)
+    and the refused models."""
+    from yade.wrapper import FDemMesh, FDemMeshContact
+    listed = {int(b.body_id) for b in bodies}
     for b in O.bodies:
-        if not isinstance(b.shape, shapes):
-            if any(arrays):
-                what = "FDEM bodies held as arrays (FDemMesh) only"
-            else:
-                what = "FDEM nodes and triangles only (fracturable node bodies' joints are not supported)"
-            raise ValueError(f"body #{b.id} is a {type(b.shape).__name__}: fdem.mpi distributes {what}")
+        if not isinstance(b.shape, FDemMesh):
+            raise ValueError(f"body #{b.id} is a {type(b.shape).__name__}: fdem.mpi distributes FDEM mesh bodies (FDemMesh) only")
         if b.id not in listed:
             raise ValueError(f"body #{b.id} belongs to none of the bodies given to fdem.mpi.distribute")
-    labels = {e.label for e in O.engines}
-    mesh_potentials = {e.potential for e in O.engines if type(e).__name__ == "FDemMeshContact"}
-    if ENGINE_LABELS["body_level"] in labels or "body" in mesh_potentials:
+    potentials = {e.potential for e in O.engines if isinstance(e, FDemMeshContact)}
+    if "body" in potentials:
         raise ValueError("potential = 'body' cannot run distributed: a body pair's reference area needs both whole bodies")
-    law = [e for e in O.engines if e.label == ENGINE_LABELS["interactions"]]
-    if "depth" in mesh_potentials or law and any(type(f).__name__.endswith("_Depth") for f in law[0].lawDispatcher.functors):
+    if "depth" in potentials:
         raise ValueError("potential = 'depth' cannot run distributed (untested with mirrors)")
 
 
 def distribute(bodies, fixed_on_master=True):
-    """Assign ``bodies`` (every :class:`fdem.DiscreteBody`, or every :class:`fdem.arrays.ArrayBody`,
-    of the scene) to this run's MPI ranks (:func:`split`, which sets ``Body.subdomain`` of their
-    nodes and triangles, or of their mesh body) and prepare
+    """Assign ``bodies`` (every :class:`fdem.arrays.ArrayBody` of the scene) to this run's MPI ranks
+    (:func:`split`, which sets ``Body.subdomain`` of their mesh bodies) and prepare
     :mod:`yade.mpy` to carry FDEM. Call it on every rank after the scene and its engines are built,
     then :func:`run`. ValueError naming what it cannot carry (see the module notes). Returns the
     rank of each body."""
@@ -155,8 +122,7 @@ def distribute(bodies, fixed_on_master=True):
     from yade import mpy  # initializes MPI
     owners = split(bodies, mpy.numThreads, fixed_on_master)
     for b, r in zip(bodies, owners):
-        for i in [b.body_id] if _is_array(b) else list(b.node_ids) + list(b.triangle_ids):
-            O.bodies[int(i)].subdomain = r
+        O.bodies[int(b.body_id)].subdomain = r
     import __main__
     import sys
     __main__.sys = sys  # mpy's PyRunners run "sys.modules['yade.mpy']..." in __main__, which a plain python3 lacks
@@ -165,65 +131,26 @@ def distribute(bodies, fixed_on_master=True):
     mpy.REALLOCATE_FREQUENCY = 0      # whole bodies stay where split() put them
     mpy.ENABLE_PFACETS = False
     if not getattr(mpy, "_fdem_patched", False):
-        mpy.genLocalIntersections = _with_nodes(mpy.genLocalIntersections, mpy)
-        mpy.parallelCollide = _then_plan(_then_repoint(mpy.parallelCollide, mpy), mpy)
+        mpy.parallelCollide = _then_plan(_with_element_mask(mpy.parallelCollide), mpy)
         mpy.sendRecvStates = _then_node_states(mpy.sendRecvStates)
         mpy.isendRecvForces = _then_node_forces(mpy.isendRecvForces)
         mpy._fdem_patched = True
     _Run.owners = {b.index: r for b, r in zip(bodies, owners)}
     _Run.comm = mpy.comm
-    _Run.arrays = bool(bodies) and _is_array(bodies[0])
     _Run.plan = None
     return owners
 
 
-def _with_nodes(generate, mpy):
-    """mpy's genLocalIntersections, with each listed triangle's nodes appended to the list of every
-    other rank this one sends states to (on a worker, not the master's list: it sends the master
-    forces, by the master's list)."""
-    from yade.wrapper import FDemTriangle
-
-    def generate_with_nodes(subdomains):
-        lists = generate(subdomains)
-        for k, ids in enumerate(lists):
-            if k == mpy.rank or (mpy.rank != MASTER and k == MASTER):
-                continue  # lists[rank] holds ranks, not body ids
-            seen = set(ids)
-            for i in list(ids):
-                b = O.bodies[i]
-                if b is not None and isinstance(b.shape, FDemTriangle):
-                    for n in b.shape.nodes:
-                        if n.id not in seen:
-                            seen.add(n.id)
-                            ids.append(n.id)
-        return lists
-    return generate_with_nodes
-
-
-def _then_repoint(collide, mpy):
-    """mpy's parallelCollide, then every mirror triangle's ``nodes`` pointed at this scene's node
-    bodies. The copies a triangle arrived with held the states of that moment, equal to the
-    scene's nodes, so the bounds the collide computed from them hold. Before it, the subdomain
-    bodies get the elements' groupMask bit, without which the collider would find no element in
-    any subdomain (they have YADE's default groupMask 1, which FDEM elements lack)."""
-    from yade.wrapper import FDemTriangle
-
-    def collide_and_repoint():
+def _with_element_mask(collide):
+    """mpy's parallelCollide, the subdomain bodies given the mesh bodies' groupMask bit first, without
+    which the collider would find no mesh body in any subdomain (they have YADE's default groupMask
+    1, which mesh bodies lack)."""
+    def collide_with_mask():
         for b in O.bodies:
             if b.isSubdomain:
                 b.groupMask |= ELEMENT_MASK
         collide()
-        for b in O.bodies:
-            if b.subdomain == mpy.rank or not isinstance(b.shape, FDemTriangle):
-                continue
-            nodes = []
-            for n in b.shape.nodes:
-                mine = O.bodies[n.id]
-                if mine is None:
-                    raise RuntimeError(f"rank {mpy.rank}: mirror triangle #{b.id} arrived without its node #{n.id}")
-                nodes.append(mine)
-            b.shape.nodes = nodes
-    return collide_and_repoint
+    return collide_with_mask
 
 
 class _MeshPlan:
@@ -260,11 +187,10 @@ def _buffer(shapes, per_node):
 
 
 def _then_plan(collide, mpy):
-    """mpy's parallelCollide, then (bodies held as arrays) the mesh messages of its new lists."""
+    """mpy's parallelCollide, then the mesh messages of its new lists."""
     def collide_and_plan():
         collide()
-        if _Run.arrays:
-            _Run.plan = _MeshPlan(O.subD, mpy.rank)
+        _Run.plan = _MeshPlan(O.subD, mpy.rank)
     return collide_and_plan
 
 
@@ -360,9 +286,9 @@ def on_owner(body, method, *args):
 
 def mirrors():
     """How many mirror bodies (held, not integrated) all ranks hold together now."""
-    from yade.wrapper import FDemMesh, FDemNode, FDemTriangle
+    from yade.wrapper import FDemMesh
     me = rank()
-    mine = sum(1 for b in O.bodies if b.subdomain != me and isinstance(b.shape, (FDemMesh, FDemNode, FDemTriangle)))
+    mine = sum(1 for b in O.bodies if b.subdomain != me and isinstance(b.shape, FDemMesh))
     return mine if _Run.comm is None else int(_Run.comm.allreduce(mine))
 
 

@@ -10,10 +10,10 @@ per contact, from the centroid of the interaction's body-1 triangle to its body-
 ``<name>_cracks_<k>.vtu`` (one line cell per broken cohesive joint, from the middle of its node
 pair 0-3 to the middle of its pair 1-2, i.e. along the crack, with ``mode_angle`` atan2(D_II, D_I)
 at breakage [rad], ``released`` [J/m] and ``broken_at`` (the iteration)). The
-``.pvd`` file is rewritten after every step, so a run can be opened while it goes. Bodies held
-as arrays (``core='arrays'``) give the same, their contacts from the per-pair records of the last
-step, which the writer turns on (:func:`fdem.record_pairs`: a few per cent of the contact pass; a
-frame written before any step with them has no contacts of those bodies). Use it as the
+``.pvd`` file is rewritten after every step, so a run can be opened while it goes. The contacts
+come from the per-pair records of the last step, which the writer turns on
+(:func:`fdem.record_pairs`: a few per cent of the contact pass; a frame written before any step
+with them has no contacts). Use it as the
 callback of :func:`fdem.run`: ``fdem.run(steps, every=n, callback=ParaviewWriter("out"))``.
 """
 import base64
@@ -32,7 +32,7 @@ _VTK_TYPES = {"f8": "Float64", "i8": "Int64", "u1": "UInt8"}
 
 class ParaviewWriter:
     """Writes ``directory/<name>.pvd`` and its VTU files; ``bodies`` (a list of
-    :class:`fdem.DiscreteBody`, None: every element of the scene) chooses what is written."""
+    :class:`fdem.arrays.ArrayBody`, None: every element of the scene) chooses what is written."""
 
     def __init__(self, directory, name="fdem", bodies=None):
         if not isinstance(name, str) or not name or os.sep in name:
@@ -110,16 +110,7 @@ def _contacts(snap):
 
 
 def _cracks(bodies):
-    from yade import O
-    from yade.wrapper import FDemJoint
-    if bodies is None:
-        joints = [b.shape for b in O.bodies if isinstance(b.shape, FDemJoint)]
-    else:
-        joints = [O.bodies[i].shape for body in bodies for i in getattr(body, "joint_ids", [])]
-    broken = [j for j in joints if j.broken]
-    records = [{"nodes": np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes]), "mode_angle": np.arctan2(j.modeII, j.modeI),
-                "released": j.released, "iteration": j.brokenAt} for j in broken]
-    records += [c for b in _snapshot.array_bodies(bodies) for c in b.cracks()]
+    records = [c for b in _snapshot.array_bodies(bodies) for c in b.cracks()]
     x = np.array([c["nodes"] for c in records]).reshape(-1, 4, 2)
     ends = np.stack([(x[:, 0] + x[:, 3]) / 2, (x[:, 1] + x[:, 2]) / 2], axis=1).reshape(-1, 2)
     grid = _Grid(ends, np.arange(len(ends)).reshape(-1, 2), VTK_LINE)

@@ -8,7 +8,7 @@ __all__ = ["velocity_field", "velocity_picture", "draw_velocity"]
 
 
 def velocity_field(ax, bodies=None, vmax=None, cmap="jet", **kw):
-    """Draw every triangle of ``bodies`` (:class:`fdem.DiscreteBody` list; None: the whole scene)
+    """Draw every triangle of ``bodies`` (:class:`fdem.arrays.ArrayBody` list; None: the whole scene)
     on the matplotlib axes ``ax``, filled by the magnitude of the mean velocity of its three nodes
     [m/s], on the colour scale [0, ``vmax``] (None: the largest of this picture; give one ``vmax`` to
     pictures that share a colour bar); labels the axes x, y [m]. Returns the PolyCollection:

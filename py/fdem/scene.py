@@ -3,28 +3,17 @@ import math
 
 import numpy as np
 from yade import O
-from yade.wrapper import Body, FDemMat, FDemNode, FDemTriangle
-from yade.minieigenHP import Vector2, Vector3
+from yade.wrapper import FDemMat, FDemMesh
 
 from . import _preflight
-from .body import LumpedNodes, pair_table
 from .mesh import Mesh
 
-# groupMask scheme. The collider pairs two bodies with a common bit, except equal masks holding a
-# bit of its avoidSelfInteractionMask (SELF_MASK | NODE_MASK); NewtonIntegrator moves the bodies with
-# a bit of NEWTON_MASK (YADE's default groupMask 1, and nodes), not the massless element and joint
-# bodies, which it would visit every step for nothing.
-#   ELEMENT_MASK (bit 29): every element; elements of different bodies share it and may pair.
-#   SELF_MASK (bit 1): the elements of a non-fracturable body: one mask, so they never pair.
-#   bits 2..28: the discrete body index k, which makes the masks of two bodies differ.
-#   NODE_MASK (bit 30): nodes, bounded so that a node moving past the sweep distance triggers the
-#       collider; equal masks in the avoid mask and no bit shared with anything else: they never pair.
-SELF_MASK = 1 << 1
+# groupMask scheme: a mesh body has ELEMENT_MASK (bit 29) only, which every mesh body shares, so the
+# collider pairs any two of them (the contact inside one mesh body is its own table's:
+# FDemMesh.selfContact); NewtonIntegrator moves the bodies with bit 0 (NEWTON_MASK, YADE's default
+# groupMask: spheres, facets), not the mesh bodies, whose nodes FDemMeshStep moves.
 ELEMENT_MASK = 1 << 29
-NODE_MASK = 1 << 30
-NEWTON_MASK = 1 | NODE_MASK
-AVOID_SELF_MASK = SELF_MASK | NODE_MASK
-MAX_BODIES = 1 << 27
+NEWTON_MASK = 1
 _NEXT_BODY_TAG = "fdem.nextBody"
 
 
@@ -99,8 +88,6 @@ def _next_body_index():
         k = int(O.tags[_NEXT_BODY_TAG])
     except KeyError:
         k = 0
-    if k >= MAX_BODIES:
-        raise ValueError(f"too many discrete bodies ({k}); the collider mask holds at most {MAX_BODIES}")
     O.tags[_NEXT_BODY_TAG] = str(k + 1)
     return k
 
@@ -108,7 +95,7 @@ def _next_body_index():
 CONTACT_ELEMENTS = ("all", "boundary")
 
 
-CORES = ("bodies", "arrays")
+CORES = ("arrays",)
 
 
 def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
@@ -126,14 +113,12 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     own nodes and a cohesive joint on every interior edge (see :mod:`fdem.fracture`); a node set then
     holds every copy of its nodes.
 
-    ``core``: how the body is held. 'arrays' (default): one YADE body whose :class:`FDemMesh` holds
-    the nodes and elements as arrays, stepped by :class:`FDemMeshStep`, its joints (``fracture``) by
-    :class:`FDemMeshJoints`; returns an :class:`fdem.arrays.ArrayBody` (node ids are the body's node
-    indices). 'bodies': the former core, a YADE body per node (:class:`FDemNode`) and per triangle
-    (:class:`FDemTriangle`), returning a :class:`DiscreteBody`; kept until every test reads the
-    arrays, then removed.
+    The body is one YADE body whose :class:`FDemMesh` holds the nodes and elements as arrays, stepped
+    by :class:`FDemMeshStep`, its joints (``fracture``) by :class:`FDemMeshJoints`; returns an
+    :class:`fdem.arrays.ArrayBody` (node ids are the body's node indices). ``core``: 'arrays', the
+    only one.
 
-    ``contact_elements`` (core 'bodies' only): which triangles take part in collision detection.
+    ``contact_elements``: which triangles take part in collision detection.
     'all' (default): every one. 'boundary' (a body without ``fracture`` only): those with a node on
     the mesh boundary; the others get no collider bound, so they make no candidate pairs. Exact
     while no other body reaches past the boundary layer.
@@ -145,10 +130,8 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         raise ValueError(f"contact_elements = {contact_elements!r} must be one of {CONTACT_ELEMENTS}")
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
-    if core == "arrays":
-        if contact_elements != "all":
-            raise ValueError(f"contact_elements = {contact_elements!r} applies to core = 'bodies' only")
-    _require_one_core_in_contact(core)
+    if contact_elements != "all":
+        raise ValueError(f"contact_elements = {contact_elements!r}: not on the array core yet")
     if contact_elements == "boundary" and fracture is not None:
         raise ValueError("contact_elements = 'boundary' needs a body without fracture: a crack makes interior "
                          "triangles boundary ones")
@@ -171,43 +154,9 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         copies = [[] for _ in range(len(mesh.nodes))]
         for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
             copies[i].append(j)
-    if core == "arrays":
-        from . import arrays
-        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles)
-        body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
-        return body
-
-    node_bodies = []
-    for (x, y), m in zip(nodes, lumped):
-        b = Body(shape=FDemNode(), material=material, groupMask=NODE_MASK)
-        b.state.pos = Vector3(x, y, 0)
-        b.state.mass = m
-        b.state.vel = Vector3(vx, vy, 0) if not fixed else Vector3(0, 0, 0)
-        b.state.blockedDOFs = "xyzXYZ" if fixed else "zXYZ"
-        node_bodies.append(b)
-    node_ids = [int(i) for i in O.bodies.append(node_bodies)]
-
-    # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
-    mask = (ELEMENT_MASK | (k << 2)) if fracture is not None else (ELEMENT_MASK | SELF_MASK | (k << 2))
-    touchable = np.ones(len(tris), dtype=bool)
-    if contact_elements == "boundary":
-        touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
-    tri_bodies = []
-    for t, bounded in zip(tris, touchable):
-        ref = [Vector2(*nodes[i]) for i in t]
-        shape = FDemTriangle(nodes=[node_bodies[i] for i in t], refNodes=ref, discreteBody=k)
-        b = Body(shape=shape, material=material, groupMask=mask)
-        c = nodes[t].mean(axis=0)
-        b.state.pos = Vector3(c[0], c[1], 0)
-        b.state.mass = 0
-        b.state.blockedDOFs = "xyzXYZ"
-        b.bounded = bool(bounded)
-        tri_bodies.append(b)
-    tri_ids = [int(i) for i in O.bodies.append(tri_bodies)]
-    body = DiscreteBody(k, node_ids, tri_ids, nodes, tris, material)
-    body.node_sets = {name: [node_ids[j] for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
-    if fracture is not None:
-        _fracture.add_joints(body, mesh.triangles, fracture)
+    from . import arrays
+    body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles)
+    body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
     return body
 
 
@@ -231,205 +180,6 @@ def lumped_masses(nodes, triangles, masses):
     return lumped
 
 
-def _require_one_core_in_contact(core):
-    """ValueError if a body of ``core`` would share a scene that has contact engines with bodies of the
-    other core (the two cores do not touch each other)."""
-    from yade.wrapper import FDemMesh, FDemMeshContact, InteractionLoop
-    laws = [type(f).__name__ for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
-            if type(f).__name__.startswith("Law2_FDem")]
-    contact = bool(laws) or any(isinstance(e, FDemMeshContact) for e in O.engines)
-    if not contact:
-        return
-    other = "bodies" if core == "arrays" else "arrays"
-    held = any(isinstance(b.shape, FDemMesh) for b in O.bodies) if other == "arrays" else \
-        any(isinstance(b.shape, FDemTriangle) for b in O.bodies)
-    if held:
-        raise ValueError(f"core = {core!r}: the scene has contact and bodies of core = {other!r}; bodies of the two cores "
-                         "do not touch each other: build every body with one core")
-
-
-def _munjiza_contact():
-    """Whether O.engines holds Munjiza's contact law (whose interactions have no overlap record)."""
-    from yade.wrapper import InteractionLoop, Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza
-    return any(isinstance(f, Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza)
-               for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors)
-
-
-class DiscreteBody(LumpedNodes):  # follows fdem.body.Body
-    """Handle on one deformable body of the scene: its node and triangle body ids (lists of plain
-    ints, which YADE's containers take: ``O.bodies[body.node_ids[0]]``) and diagnostics.
-
-    Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
-    whole-step energy ledger of the scene.
-    """
-
-    def __init__(self, index, node_ids, triangle_ids, reference_nodes, triangles, material):
-        self.index = index
-        self.node_ids = node_ids
-        self.triangle_ids = triangle_ids
-        self.reference_nodes = reference_nodes
-        self.triangles = triangles
-        self.material = material
-        self._triangle_set = frozenset(int(i) for i in triangle_ids)
-        self.node_sets = {}  # name -> node ids, from the mesh's node sets (add_body)
-
-    def __repr__(self):
-        return f"<fdem.DiscreteBody {self.index}: {len(self.node_ids)} nodes, {len(self.triangle_ids)} triangles>"
-
-    def _states(self, ids=None):
-        return [O.bodies[int(i)].state for i in (self.node_ids if ids is None else ids)]  # int(): numpy ids too
-
-    def cracks(self):
-        """The broken joints of a fracturable body (see :func:`fdem.fracture.cracks`)."""
-        from . import fracture
-        return fracture.cracks(self)
-
-    def joints(self):
-        """The state of every joint of a fracturable body (see :func:`fdem.fracture.joint_states`)."""
-        from . import fracture
-        return fracture.joint_states(self)
-
-    def masses(self):
-        return np.array([s.mass for s in self._states()])
-
-    def positions(self):
-        """Current node positions (N x 2) [m]."""
-        return np.array([(s.pos[0], s.pos[1]) for s in self._states()])
-
-    def velocities(self):
-        """Node velocities (N x 2) [m/s]."""
-        return np.array([(s.vel[0], s.vel[1]) for s in self._states()])
-
-    def strain_energy(self):
-        """Strain energy of the body's elements at the last step [J/m]."""
-        return float(sum(O.bodies[int(i)].shape.strainEnergy for i in self.triangle_ids))
-
-    def stresses(self):
-        """Cauchy stress of every element (M x 2 x 2) at the last step [Pa]."""
-        return np.array([[[s[0][0], s[0][1]], [s[1][0], s[1][1]]]
-                         for s in (O.bodies[int(i)].shape.stress for i in self.triangle_ids)])
-
-    def contacts_with(self, other=None):
-        """The real contact interactions between this body's triangles and ``other``'s (a
-        :class:`DiscreteBody`; None: any other body's), as pairs (interaction, sign): sign times
-        ``interaction.phys.normalForce`` (or ``shearForce``) is the force on this body, since YADE's
-        contact physics holds the force on the interaction's body 2."""
-        mine = self._triangle_set
-        theirs = None if other is None else other._triangle_set
-        for I in O.interactions:
-            if not I.isReal:
-                continue
-            if I.id2 in mine and I.id1 not in mine:
-                sign, partner = 1.0, I.id1
-            elif I.id1 in mine and I.id2 not in mine:
-                sign, partner = -1.0, I.id2
-            else:
-                continue
-            if theirs is None or partner in theirs:
-                yield I, sign
-
-    def contact_force(self, other=None):
-        """Total contact force, normal + shear, of ``other`` (None: every other body) on this body
-        (2,) [N/m]."""
-        f = np.zeros(2)
-        for I, sign in self.contacts_with(other):
-            g = I.phys.normalForce + I.phys.shearForce
-            f += sign * np.array([g[0], g[1]])
-        return f
-
-    def contact_pairs(self, other):
-        """The element pairs of this body and ``other`` (a :class:`DiscreteBody`) in contact at the
-        last step, one row each, from their interactions: a dict of numpy arrays as
-        :func:`fdem.body.pair_table` describes (element indices into ``triangles``; forces of
-        ``other`` on this body; with the energy-conserving contact, the overlap's area, gradient,
-        contact point and sliding flag)."""
-        index = {int(t): k for k, t in enumerate(self.triangle_ids)}
-        theirs = {int(t): k for k, t in enumerate(other.triangle_ids)}
-        rows = [(I, sign > 0) for I, sign in self.contacts_with(other)]
-        mine = [index[I.id2 if is2 else I.id1] for I, is2 in rows]
-        partner = [theirs[I.id1 if is2 else I.id2] for I, is2 in rows]
-        normal = [tuple(I.phys.normalForce)[:2] for I, _ in rows]
-        shear = [tuple(I.phys.shearForce)[:2] for I, _ in rows]
-        overlap = {}
-        if not _munjiza_contact():  # the energy-conserving contact's geometry and sliding flag
-            overlap = dict(area=[I.geom.area for I, _ in rows], gradient=[tuple(I.geom.gradient)[:2] for I, _ in rows],
-                           point=[tuple(I.geom.contactPoint)[:2] for I, _ in rows],
-                           sliding=[bool(I.phys.sliding) for I, _ in rows])
-        return pair_table(mine, partner, normal, shear, [is2 for _, is2 in rows], **overlap)
-
-    @property
-    def joint_count(self):
-        """Number of cohesive joints (0 unless the body is fracturable)."""
-        return len(getattr(self, "joint_ids", []))
-
-    def forces(self, nodes=None):
-        """The last step's total force on each of ``nodes`` (node ids; default all) in ``O.forces``,
-        gravity excluded (len x 2) [N/m]."""
-        ids = self.node_ids if nodes is None else nodes
-        return np.array([tuple(O.forces.f(int(i)))[:2] for i in ids]).reshape(-1, 2)
-
-    def resultant_force(self):
-        """Total force (2,) on the body's nodes in ``O.forces`` after the last step, gravity (added
-        by the integrator) excluded [N/m]: the internal elastic and viscous forces cancel, so it is
-        the contact force (equal to :meth:`contact_force` to round-off)."""
-        f = np.zeros(2)
-        for i in self.node_ids:
-            v = O.forces.f(i)
-            f += (v[0], v[1])
-        return f
-
-    @property
-    def fixed(self):
-        """True when every node is held in x and y."""
-        return all({"x", "y"} <= set(s.blockedDOFs) for s in self._states())
-
-    def nodes_where(self, condition):
-        """Ids (a list of ints) of the nodes whose reference position satisfies ``condition(x, y)``
-        (numpy-vectorised)."""
-        x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
-        return [i for i, keep in zip(self.node_ids, np.asarray(condition(x, y), dtype=bool)) if keep]
-
-    def nodes_on(self, name):
-        """Ids (a list of ints) of the nodes of the named node set (a gmsh physical curve or point
-        on this body, :func:`fdem.mesh.read_groups`); ValueError naming the body's sets otherwise."""
-        if name not in self.node_sets:
-            raise ValueError(f"{self!r} has no node set {name!r}; its node sets: "
-                             f"{', '.join(map(repr, self.node_sets)) or 'none'}")
-        return list(self.node_sets[name])
-
-    def set_velocity(self, velocity, nodes=None, axes="xy"):
-        """Prescribe a constant velocity on ``nodes`` (ids; default all): the DOFs in ``axes`` are
-        blocked and keep the given velocity components."""
-        if axes not in ("x", "y", "xy"):
-            raise ValueError(f"axes = {axes!r}: use 'x', 'y' or 'xy'")
-        v = (_finite_number("velocity[0]", velocity[0]), _finite_number("velocity[1]", velocity[1]))
-        for s in self._states(nodes):
-            vel = s.vel
-            if "x" in axes:
-                vel[0] = v[0]
-            if "y" in axes:
-                vel[1] = v[1]
-            s.vel = vel
-            s.blockedDOFs = axes + "zXYZ"
-
-    def set_velocities(self, velocities):
-        """Set every node's velocity (N x 2) [m/s], prescribed DOFs included (their held value)."""
-        v = np.asarray(velocities, dtype=float)
-        if v.shape != (len(self.node_ids), 2) or not np.isfinite(v).all():
-            raise ValueError(f"{self!r}: velocities must be {len(self.node_ids)} x 2 finite values, not {v.shape}")
-        for s, (vx, vy) in zip(self._states(), v):
-            s.vel = Vector3(vx, vy, 0)
-
-    def fix(self, nodes=None):
-        """Hold ``nodes`` (default all) in place."""
-        self.set_velocity((0.0, 0.0), nodes)
-
-    def release(self, nodes=None):
-        """Free the in-plane DOFs of ``nodes`` (default all)."""
-        for s in self._states(nodes):
-            s.blockedDOFs = "zXYZ"
-
-
 def bodies():
-    """Indices of the discrete bodies in the scene (from the elements' ``discreteBody``)."""
-    return sorted({b.shape.discreteBody for b in O.bodies if isinstance(b.shape, FDemTriangle)})
+    """Indices of the discrete bodies in the scene (the meshes' ``discreteBody``)."""
+    return sorted({b.shape.discreteBody for b in O.bodies if isinstance(b.shape, FDemMesh)})

@@ -5,13 +5,8 @@ import time
 
 import numpy as np
 from yade import O
-from yade.wrapper import (Bo1_FDemNode_Aabb, Bo1_FDemTriangle_Aabb, Bo1_Sphere_Aabb, FDemBodyLevelContact, FDemElasticity,
-                          FDemJoint, FDemMeshContact, FDemMeshStep, FDemTriangle, Bo1_FDemMesh_Aabb,
-                          ForceResetter, Ig2_FDemTriangle_FDemTriangle_FDemContactGeom,
-                          Ig2_FDemTriangle_FDemTriangle_FDemPairGeom, InsertionSortCollider, InteractionLoop,
-                          Ip2_FDemMat_FDemMat_FDemContactPhys, Ip2_FDemMat_FDemMat_FDemMunjizaPhys,
-                          Law2_FDemContactGeom_FDemContactPhys_Depth, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
-                          Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza, NewtonIntegrator)
+from yade.wrapper import (Bo1_FDemMesh_Aabb, Bo1_Sphere_Aabb, FDemMeshContact, FDemMeshStep, ForceResetter,
+                          InsertionSortCollider, InteractionLoop, NewtonIntegrator)
 
 from . import _preflight
 from . import arrays as _arrays
@@ -30,37 +25,21 @@ ENGINE_LABELS = {
     "collider": "collider",
     "interactions": "fdemInteractions",
     "contact_law": "fdemContactLaw",
-    "body_level": "fdemBodyLevelContact",
-    "elasticity": "fdemElasticity",
     "mesh_contact": "fdemMeshContact",
     "mesh_step": "fdemMeshStep",
     "newton": "fdemNewton",
 }
 
 
-def _elements():
-    return [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
-
-
 ElementGeometry = collections.namedtuple("ElementGeometry", "edges areas density young normal_penalty moves owner")
 
 
 def _element_geometry():
-    """Every element of the scene, node bodies' triangles and those of meshes held as arrays: reference
-    edge lengths (M x 3), reference areas (M,), its material's density, Young's modulus and normal
+    """Every element of the scene's meshes: reference edge lengths (M x 3), reference areas (M,), its material's density, Young's modulus and normal
     penalty (M,), whether the integrator moves one of its nodes (M,), and the piece it belongs to (M,):
     its discrete body, a group's piece, or for a fracturable body's element (its joints can break) the
     element itself."""
     parts = []
-    tris = _elements()
-    if tris:
-        ref = np.array([[(v[0], v[1]) for v in b.shape.refNodes] for b in tris])
-        mats = [b.material for b in tris]
-        moves = np.array([any(_moves(n.state) for n in b.shape.nodes) for b in tris])
-        jointed = {t for j in O.bodies if isinstance(j.shape, FDemJoint) for t in j.shape.triangles}
-        fracturable = {b.shape.discreteBody for b in tris if b.id in jointed}
-        owner = [("element", b.id) if b.shape.discreteBody in fracturable else ("body", b.shape.discreteBody) for b in tris]
-        parts.append((ref, mats, moves, owner))
     for b in _arrays.meshes():
         body = _arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material)
         t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
@@ -86,12 +65,7 @@ def _element_geometry():
 
 
 def _has_elements():
-    return bool(_elements() or _arrays.meshes())
-
-
-def _moves(state):
-    """The integrator moves this node in x or y (its DOFs there are not blocked)."""
-    return not ({"x", "y"} <= set(state.blockedDOFs))
+    return bool(_arrays.meshes())
 
 
 def time_steps(potential=None, depth_length=None):
@@ -101,7 +75,7 @@ def time_steps(potential=None, depth_length=None):
     - ``dem``: Eq. 7, (pi/5) sqrt(m/P_n), m the smallest element mass (absent without penalty);
     - ``critical_elements``: the critical step of central differences for the elements (lumped
       masses, viscosity included) over the DOFs the integrator moves, which
-      :class:`FDemElasticity` enforces (+inf when every DOF is prescribed);
+      :class:`FDemMeshStep` enforces (+inf when every DOF is prescribed);
     - ``critical_contact``: 2 sqrt(m_node/k_node) over the elements with a node the integrator
       moves (a fixed support has no contact dynamics of its own), k_e the stiffness of a full-edge
       flat intrusion into each edge (L_e its length, A the element's area): P_n L_e^2/A for the
@@ -114,7 +88,7 @@ def time_steps(potential=None, depth_length=None):
       for equilateral elements);
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
-      elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemJoints` enforces;
+      elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemMeshJoints` enforces;
     - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements,
       0.9 critical_contact nor 0.9 critical_combined (so never above :func:`capped_dt`'s step): heavy
       viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6, and a
@@ -137,7 +111,7 @@ def time_steps(potential=None, depth_length=None):
         moving = g.moves[penalised]
         if moving.any():
             out["critical_contact"] = _contact_bound(g, penalised, depth_length)
-    out["critical_elements"] = min(FDemElasticity().updateCriticalDt(), FDemMeshStep().criticalTimeStep())
+    out["critical_elements"] = FDemMeshStep().criticalTimeStep()
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
     candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"],
                   "critical_contact": 0.9 * out["critical_contact"]}
@@ -170,8 +144,7 @@ def _contact_bound(g, penalised, depth_length):
 def _contact_depth_length(potential, depth_length):
     """l_ref [m] of the depth potential that the contact bound is for, or None for the other potentials."""
     if potential is None:
-        law = next((i for e in O.engines if isinstance(e, InteractionLoop) for i in e.lawDispatcher.functors
-                    if isinstance(i, Law2_FDemContactGeom_FDemContactPhys_Depth)), None)
+        law = next((e for e in O.engines if isinstance(e, FDemMeshContact) and e.potential == "depth"), None)
         if law is None:
             potential = "pair"
         else:
@@ -223,13 +196,13 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     potential : 'pair' or 'body'
         Energy-conserving contact only: the paper's potential P_n S^2/(2 S_d) of each element pair,
         or one potential of the summed overlap of all element pairs between two bodies, with S_d
-        the mean of the two bodies' areas (:class:`FDemBodyLevelContact`): independent of how the
+        the mean of the two bodies' areas (:attr:`FDemMeshContact.potential` 'body'): independent of how the
         bodies are meshed, but stiffer for longer contacts, and separate patches of the same two
         bodies share it.
         'depth': the overlap-integrated depth potential of each element pair, (P/2) times the
         integral over the overlap of the two bodies' depth fields (distance to each body's free
         boundary), P = P_n/depth_length, with the per-pair Coulomb shear
-        (:class:`Law2_FDemContactGeom_FDemContactPhys_Depth`): a flat punch of width L pressed
+        (doc/notes/depth_potential.md): a flat punch of width L pressed
         delta deep gets P delta (L - delta/2) on any mesh, with a tilt stiffness. Not with
         'munjiza', nor with fracturable bodies (their free boundary changes); ``distribution``
         does not apply (the forces are the exact gradient).
@@ -240,7 +213,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         stiffness per node near the per-pair model's (P_n); give it explicitly to compare meshes
         (the default changes with the mesh, and so would the force).
     half_step_start : bool
-        How the leapfrog starts (:attr:`FDemElasticity.halfStepStart`). False (default): YADE's and
+        How the leapfrog starts (:attr:`FDemMeshStep.halfStepStart`). False (default): YADE's and
         the paper's (Eqs. 3-4) convention, the given velocities are those of t = -dt/2, so
         v(dt/2) = v0 + dt a0 and every displacement is off by O(dt) from the continuous solution
         (a block from rest under an acceleration a moves a t (t + dt)/2, not a t^2/2: a relative
@@ -249,10 +222,8 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         expects and the paper's scheme step for step (the reproduction compares with the paper);
         take True to compare with analytical solutions. The energy ledger follows either convention.
 
-    NewtonIntegrator gets ``mask = fdem.scene.NEWTON_MASK``: it moves the nodes and every body with
-    bit 0 of its groupMask (YADE's default) and skips the massless element and joint bodies;
-    :class:`FDemElasticity` stops the run naming a body it would leave standing (``mask = -1``
-    integrates every body, at a third more of NewtonIntegrator's time on a brick pile).
+    FDemMeshStep moves the meshes' nodes; NewtonIntegrator (``mask = fdem.scene.NEWTON_MASK``, YADE's
+    default groupMask bit) moves YADE's other bodies of the scene (spheres, facets), not the mesh bodies.
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
@@ -279,46 +250,22 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
     if dt is not None:
         _set_time_step(dt, potential, depth_length)  # the contact bound of the potential being built
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
-    if contact is not None and _arrays.meshes():
-        if _elements():
-            raise ValueError("the scene holds bodies of both cores, which do not touch each other: build every body "
-                             "with one core (fdem.add_body(..., core=...))")
-    collider = InsertionSortCollider([Bo1_FDemTriangle_Aabb(), Bo1_FDemNode_Aabb(), Bo1_FDemMesh_Aabb(margin=verlet_dist), Bo1_Sphere_Aabb()],
+    collider = InsertionSortCollider([Bo1_FDemMesh_Aabb(margin=verlet_dist), Bo1_Sphere_Aabb()],
                                      verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
                                      label=ENGINE_LABELS["collider"])
-    if contact == "energy" and potential == "depth":
-        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
-                               [Law2_FDemContactGeom_FDemContactPhys_Depth(depthLength=depth_length,
-                                                                           label=ENGINE_LABELS["contact_law"],
-                                                                           **_depth.scene_depth_data())])
-    elif contact == "energy":
-        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemContactGeom()], [Ip2_FDemMat_FDemMat_FDemContactPhys()],
-                               [Law2_FDemContactGeom_FDemContactPhys_EnergyConserving(
-                                   variational=distribution == "variational", bodyLevel=potential == "body",
-                                   label=ENGINE_LABELS["contact_law"])])
-    elif contact == "munjiza":
-        loop = InteractionLoop([Ig2_FDemTriangle_FDemTriangle_FDemPairGeom()], [Ip2_FDemMat_FDemMat_FDemMunjizaPhys()],
-                               [Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza(label=ENGINE_LABELS["contact_law"])])
-    else:
-        loop = InteractionLoop([], [], [])
-    loop.label = ENGINE_LABELS["interactions"]
+    loop = InteractionLoop([], [], [], label=ENGINE_LABELS["interactions"])
     O.trackEnergy = bool(track_energy)
-    body_level = [FDemBodyLevelContact(label=ENGINE_LABELS["body_level"])] if potential == "body" else []
     return [
         ForceResetter(),
         collider,
-        *_fracture.joint_engines(potential),  # before the loop: a pair whose joint breaks gets contact in the same step
+        *_fracture.joint_engines(potential),  # before the contact: a pair whose joint breaks gets contact in the same step
         loop,
-        *body_level,
-        # the bodies held as arrays: their contact, then whole steps (forces and leapfrog) on their nodes
         *([FDemMeshContact(law=contact, variational=distribution == "variational", potential=potential,
                            depthLength=depth_length or 0.0, label=ENGINE_LABELS["mesh_contact"])]
           if contact is not None else []),
+        # whole steps (forces and leapfrog) on the meshes' nodes
         FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
                      label=ENGINE_LABELS["mesh_step"]),
-        FDemElasticity(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
-                       label=ENGINE_LABELS["elasticity"]),
-        # mask: the massless element and joint bodies are skipped (fdem.scene's groupMask scheme)
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), mask=NEWTON_MASK, label=ENGINE_LABELS["newton"]),
     ]
 
@@ -364,8 +311,8 @@ def _set_time_step(dt, potential=None, depth_length=None):
 
 def engine(name):
     """The engine (or contact-law functor) of ``O.engines`` that :func:`engines` labelled ``name``,
-    one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law', 'body_level',
-    'elasticity', 'mesh_contact', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
+    one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law' (the polyhedra's),
+    'mesh_contact', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
     fdem.engines or fdem.polyhedra.engines, or the model has no such part)."""
     if name not in ENGINE_LABELS:
         raise ValueError(f"engine name {name!r} is not one of {tuple(ENGINE_LABELS)}")
@@ -381,10 +328,9 @@ def engine(name):
 
 
 def record_pairs(on=True):
-    """Whether the contact of the bodies held as arrays keeps, per element pair in contact, the last
-    step's forces and overlap (:attr:`FDemMeshContact.recordPairs`, off by default: no cost), which
-    ``ArrayBody.contact_pairs`` reads; node bodies' interactions always hold them, so a scene
-    without :class:`FDemMeshContact` is left as it is."""
+    """Whether the contact of the meshes keeps, per element pair in contact, the last step's forces
+    and overlap (:attr:`FDemMeshContact.recordPairs`, off by default: no cost), which
+    ``ArrayBody.contact_pairs`` reads; a scene without :class:`FDemMeshContact` is left as it is."""
     for e in O.engines:
         if isinstance(e, FDemMeshContact):
             e.recordPairs = bool(on)
@@ -392,22 +338,9 @@ def record_pairs(on=True):
 
 def contained_pairs():
     """Pair-steps so far in which one triangle lay wholly inside one of another body (no force
-    direction, so no force): the sum of the ``containedPairs`` of O.engines' contact laws, either
-    core's."""
+    direction, so no force): the sum of the ``containedPairs`` of O.engines' contact laws."""
     parts = [f for e in O.engines for f in (e.lawDispatcher.functors if isinstance(e, InteractionLoop) else [e])]
     return int(sum(getattr(f, "containedPairs", 0) for f in parts))
-
-
-def _mesh_step():
-    """The FDemMeshStep of O.engines; a stand-in holding zeros if there is none and no body is held as
-    arrays (an engine list made before the array core); RuntimeError if such bodies would not move."""
-    try:
-        return engine("mesh_step")
-    except RuntimeError:
-        if _arrays.meshes():
-            raise RuntimeError("the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep: "
-                               "use O.engines = fdem.engines(...)") from None
-        return FDemMeshStep(trackEnergy=engine("elasticity").trackEnergy)
 
 
 def _tracked(name):
@@ -417,74 +350,41 @@ def _tracked(name):
         return 0.0
 
 
-def _bodies_overlap():
-    """Whether elements of different discrete bodies overlap (positive area) in the current state."""
-    import _fdem_kernels
-
-    tris = _elements()
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
-    owner = np.array([b.shape.discreteBody for b in tris])
-    lo, hi = x.min(axis=1), x.max(axis=1)
-    ids = np.unique(owner)
-    for k, a in enumerate(ids):
-        for b in ids[k + 1:]:
-            ia, ib = np.flatnonzero(owner == a), np.flatnonzero(owner == b)
-            box_lo = np.maximum(lo[ia].min(axis=0), lo[ib].min(axis=0))
-            box_hi = np.minimum(hi[ia].max(axis=0), hi[ib].max(axis=0))
-            if np.any(box_lo > box_hi):
-                continue  # the bodies' boxes are apart
-            ia = ia[np.all((hi[ia] >= box_lo) & (lo[ia] <= box_hi), axis=1)]  # only elements in the common box
-            ib = ib[np.all((hi[ib] >= box_lo) & (lo[ib] <= box_hi), axis=1)]
-            i, j = np.meshgrid(ia, ib, indexing="ij")
-            close = np.all((hi[i] >= lo[j]) & (lo[i] <= hi[j]), axis=2)
-            if close.any() and np.any(_fdem_kernels.overlap_batch(x[i[close]], x[j[close]])["area"] > 0):
-                return True
-    return False
-
-
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
     ``contact`` (contact potential and shear-spring energy), ``joint`` (recoverable energy of the
     intact cohesive joints), ``gravity`` (potential), ``dissipated`` (cumulative viscous, friction
     and fracture work, less the hand-over), ``friction`` and ``fracture`` (its parts; fracture: the
-    work the nodes did on the joints less what they store, :attr:`FDemJoint.ledgerWork`, which
+    work the nodes did on the joints less what they store (each joint's ledgerWork, kernels/Ledger.hpp), which
     telescopes with the leapfrog's kinetic energy, doc/notes/ledger.md), ``handover``
     (contact potential that pairs broken while overlapping start with, at the half step),
     ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
     contact + joint + gravity). For a closed run, total + dissipated - boundary_work stays constant.
 
     Before the first step it is the ledger of the initial state, as the first step will report it
-    (:meth:`FDemElasticity.evaluateLedger`): with ``half_step_start`` the kinetic energy of the given
+    (:meth:`FDemMeshStep.evaluateLedger`): with ``half_step_start`` the kinetic energy of the given
     velocities, otherwise of YADE's whole-step velocities v0 + dt/2 a0 (a0 from the elastic forces and
     gravity); the contact energy is 0 then, and an initial overlap of two bodies raises, since its
     contact energy needs the contact laws (take one step, ``fdem.run(1)``, which reports t = 0)."""
-    e = engine("elasticity")
-    if not e.trackEnergy:
+    m = engine("mesh_step")
+    if not m.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
-    m = _mesh_step()  # the nodes and elements of the bodies held as arrays
-    if m.trackEnergy != e.trackEnergy:
-        raise RuntimeError(f"FDemMeshStep.trackEnergy = {m.trackEnergy} but FDemElasticity.trackEnergy = {e.trackEnergy}: "
-                           "the ledger needs both")
-    if O.iter == 0 and not e.firstStepDone:
-        if _elements() and _bodies_overlap():
-            raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
-                               "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
-        e.evaluateLedger()
+    if O.iter == 0 and not m.firstStepDone:
         m.evaluateLedger()
     out = {
-        "kinetic": e.kineticEnergy + m.kineticEnergy,
-        "strain": e.strainEnergy + m.strainEnergy,
+        "kinetic": m.kineticEnergy,
+        "strain": m.strainEnergy,
         "contact": _tracked("fdemContact"),
         "joint": _tracked("fdemJoint"),
-        "gravity": e.gravityEnergy + m.gravityEnergy,
+        "gravity": m.gravityEnergy,
         # fracture: the joints' dissipation; handover: contact potential of pairs that broke while
         # overlapping, energy the contact starts with (so it counts against the dissipation)
-        "dissipated": (e.viscousDissipation + m.viscousDissipation + _tracked("fdemFriction") + _tracked("fdemFracture")
+        "dissipated": (m.viscousDissipation + _tracked("fdemFriction") + _tracked("fdemFracture")
                        - _tracked("fdemHandover")),
         "friction": _tracked("fdemFriction"),
         "fracture": _tracked("fdemFracture"),
         "handover": _tracked("fdemHandover"),
-        "boundary_work": e.boundaryWork + m.boundaryWork,
+        "boundary_work": m.boundaryWork,
     }
     out["total"] = out["kinetic"] + out["strain"] + out["contact"] + out["joint"] + out["gravity"]
     return out
@@ -497,11 +397,8 @@ class RunTime(collections.namedtuple("RunTime", "wall cpu steps")):
 
 
 def _contained_laws():
-    """The contact laws of O.engines that count contained pairs: the per-pair energy-conserving law
-    of node bodies, the contact of bodies held as arrays (either may be absent)."""
-    laws = [f for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
-            if isinstance(f, Law2_FDemContactGeom_FDemContactPhys_EnergyConserving)]
-    return laws + [e for e in O.engines if isinstance(e, FDemMeshContact)]
+    """The contact engines of O.engines that count contained pairs (none without contact)."""
+    return [e for e in O.engines if isinstance(e, FDemMeshContact)]
 
 
 def _contained_count(laws):
@@ -518,11 +415,6 @@ def _contained_pair(laws):
             x = nodes[np.frombuffer(mesh.getArray("triangles"), dtype=np.int32).reshape(-1, 3)[e1]].mean(axis=0)
             return (f"element {e1} of mesh body #{b1} and element {e2} of mesh body #{b2}"
                     f"{' (inside one mesh body)' if b1 == b2 else ''} at x = ({x[0]:.6g}, {x[1]:.6g})")
-    for i in O.interactions:
-        if i.isReal and getattr(i.geom, "contained", False):
-            b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
-            return (f"triangle #{i.id1} (discrete body {b1.shape.discreteBody}) and triangle #{i.id2} "
-                    f"(discrete body {b2.shape.discreteBody}) at x = ({b1.state.pos[0]:.6g}, {b1.state.pos[1]:.6g})")
     return "a pair of triangles (no longer in contact)"
 
 
@@ -550,7 +442,7 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
     the pair, unless ``allow_contained`` (such pairs then get no force, as ``O.run`` does).
 
     Before stepping, RuntimeError for a scene that would run silently wrong (:mod:`fdem._preflight`):
-    O.engines not made by :func:`engines` for it (none of its engines, or FDemElasticity, FDemJoints
+    O.engines not made by :func:`engines` for it (none of its engines, or FDemMeshStep, FDemMeshJoints
     of fracturable bodies, NewtonIntegrator missing), a material changed after :func:`add_body` in a
     way the scene cannot follow, elements or joints removed, and, before the first step, two bodies
     that start in overlap, unless the scene was built so on purpose (:func:`allow_initial_overlap`)."""
@@ -600,7 +492,7 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
 def capped_dt(requested, fraction=0.9, potential=None, depth_length=None):
     """``(dt, capped)``: the requested step [s] if the scene is stable with it, else ``fraction``
     of the binding bound of :func:`time_steps` (the elements' critical step, which
-    :class:`FDemElasticity` enforces, or the contact bound of the elements that move, for
+    :class:`FDemMeshStep` enforces, or the contact bound of the elements that move, for
     ``potential`` and ``depth_length`` as :func:`time_steps` takes them)."""
     steps = time_steps(potential, depth_length)
     bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf), steps.get("critical_combined", math.inf))

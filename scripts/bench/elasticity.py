@@ -13,7 +13,7 @@ start) builds and times
   velocity field (0.1 m/s at the edges), so the elements carry stress, and optionally a uniform
   drift that makes the collider re-run about every K steps (``--collide-every``, default 0: none).
   Reported: triangle-steps/s of the whole engine loop, and each engine's share of the loop from
-  ``O.timingEnabled`` (FDemElasticity, collider, NewtonIntegrator).
+  ``O.timingEnabled`` (FDemMeshStep, collider, NewtonIntegrator).
 * spheres: N stock spheres on the simple cubic grid of :func:`fdem.cases.grid.build_spheres`
   (touching, bottom layer fixed, gravity, YADE's standard engine list). Reported: body-steps/s.
 
@@ -25,9 +25,8 @@ one more of the same length with timing on (the engine shares). Build times
 (mesh, add_body, engines(), stable_dt(), first step) are reported too.
 
 Collider probe (``--collider-probe K,R``, first thread count only): the cost of R collider
-re-runs, one every K steps, for the FDEM body drifting by verletDist every K steps, the same
-without node bounds (Bo1_FDemNode_Aabb dropped), and as many drifting stock spheres on a plane
-grid with 0.1 r gaps (:func:`fdem.cases.grid.build_sphere_plane`).
+re-runs, one every K steps, for the FDEM body drifting by verletDist every K steps, and as many
+drifting stock spheres on a plane grid with 0.1 r gaps (:func:`fdem.cases.grid.build_sphere_plane`).
 
 The parent's own ``-j`` does not matter: the workers get ``--threads``.
 
@@ -98,7 +97,7 @@ def fdem_case(triangles, target_s, probe_s, repeats, collide_every):
     # ones (with stock spheres too).
     n = scene.info["triangles"]
     m = _measure(target_s, probe_s, n, repeats, WARMUP_STEPS + (collide_every + 1 if collide_every else 0))
-    el = bench.engine_entry(m, "FDemElasticity")
+    el = bench.engine_entry(m, "FDemMeshStep")
     col = bench.engine_entry(m, "InsertionSortCollider")
     return {
         "scene": "fdem",
@@ -116,7 +115,7 @@ def fdem_case(triangles, target_s, probe_s, repeats, collide_every):
         "collider_share": col["share"],
         "collider_runs": col["count"],
         "collider_per_run_s": col["per_call_s"],
-        "min_jacobian": fdem.engine("elasticity").minJacobian,
+        "min_jacobian": fdem.engine("mesh_step").minJacobian,
     }
 
 
@@ -148,20 +147,19 @@ def _summary(costs, bodies):
 
 def collider_probe(triangles, every, reruns):
     """Cost of InsertionSortCollider re-runs: the FDEM body drifting by verletDist every ``every``
-    steps, with and without node bounds, and a stock reference of as many spheres on a plane grid
+    steps, and a stock reference of as many spheres on a plane grid
     with 0.1 r gaps (no contact, swept bounds overlapping the neighbours') drifting alike (same verletDist and dt). The first re-run after the
     initial sort is left out (it is slow for all three)."""
     import fdem
     from yade import O
 
     out = {"every": every, "reruns": reruns}
-    for key, node_bounds in (("fdem", True), ("fdem_no_node_bounds", False)):
-        scene = grid.build(triangles, node_bounds=node_bounds)
-        collider = fdem.engine("collider")
-        grid.stretch(scene["grid"], _drift(collider, every))
-        fdem.run(every + 2)  # the first step and the first re-run
-        costs, counts = _collider_reruns(collider, every, reruns)
-        out[key] = {"bodies": len(O.bodies), "collider_runs": counts, **_summary(costs, len(O.bodies))}
+    scene = grid.build(triangles)
+    collider = fdem.engine("collider")
+    grid.stretch(scene["grid"], _drift(collider, every))
+    fdem.run(every + 2)  # the first step and the first re-run
+    costs, counts = _collider_reruns(collider, every, reruns)
+    out["fdem"] = {"bodies": len(O.bodies), "collider_runs": counts, **_summary(costs, len(O.bodies))}
     n, dt, verlet = len(O.bodies), O.dt, collider.verletDist
 
     grid.build_sphere_plane(n, verlet, dt, verlet / (every * dt))
@@ -232,7 +230,7 @@ def _detail_row(rec):
 
 def report(records):
     main = harness.markdown_table(
-        ["triangles", "threads", "triangle-steps/s", "FDemElasticity share", "sphere body-steps/s", "ratio FDEM/sphere"],
+        ["triangles", "threads", "triangle-steps/s", "FDemMeshStep share", "sphere body-steps/s", "ratio FDEM/sphere"],
         [_row(r) for r in records])
     detail = harness.markdown_table(
         ["triangles", "threads", "FDEM ms/step", "elasticity ns/tri", "Newton share", "collider share",
@@ -241,18 +239,18 @@ def report(records):
         [_detail_row(r) for r in records])
     probes = [r for r in records if "collider_probe" in r]
     collider = harness.markdown_table(
-        ["triangles", "threads", "FDEM bodies", "FDEM ms/re-run", "max", "no node bounds ms/re-run", "max",
-         "spheres ms/re-run", "max", "FDEM us/body", "spheres us/body"],
+        ["triangles", "threads", "FDEM bodies", "FDEM ms/re-run", "max", "spheres ms/re-run", "max", "FDEM us/body",
+         "spheres us/body"],
         [_probe_row(r) for r in probes]) if probes else None
     return main, detail, collider
 
 
 def _probe_row(rec):
     p = rec["collider_probe"]
-    f, nn, s = p["fdem"], p["fdem_no_node_bounds"], p["spheres"]
+    f, s = p["fdem"], p["spheres"]
     ms = lambda x: f"{x * 1e3:.1f}"  # noqa: E731
     return [f"{rec['fdem']['triangles']:,}", rec["threads"], f"{f['bodies']:,}", ms(f["median_s"]), ms(f["max_s"]),
-            ms(nn["median_s"]), ms(nn["max_s"]), ms(s["median_s"]), ms(s["max_s"]),
+            ms(s["median_s"]), ms(s["max_s"]),
             f"{f['median_us_per_body']:.2f}", f"{s['median_us_per_body']:.2f}"]
 
 

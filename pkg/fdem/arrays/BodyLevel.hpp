@@ -1,4 +1,4 @@
-// The body-level potential on the array core (the physics of FDemBodyLevelContact): the element
+// The body-level potential on the array core: the element
 // pairs of two bodies share one potential phi_ab = P_n S_ab^2/(2 S_d,ab) of their summed overlap
 // S_ab = sum S_ij, with S_d,ab = (A_a + A_b)/2 of the bodies' reference areas, and each pair in
 // contact gets the forces of phi_ab' = P_n S_ab/S_d,ab (kernels/EnergyContact.hpp, ecPairForces).

@@ -1,5 +1,5 @@
 // The overlap-integrated depth potential on the array core (the physics of
-// Law2_FDemContactGeom_FDemContactPhys_Depth; doc/notes/depth_potential.md): per element pair in
+// doc/notes/depth_potential.md): per element pair in
 // contact, phi = (P/2) integral over the overlap of [g_a + g_b] dA with its exact gradient
 // (kernels/DepthContact.hpp), on each element's depth description (kernels/DepthField.hpp) built
 // from the mesh's depth data and the current positions of its boundary nodes' neighbours; the

@@ -6,7 +6,7 @@
 // Conventions (those of arrays/MeshPasses.hpp, plus):
 // - A fracturable mesh gives every element its own three nodes. Joint j joins elements
 //   jointElements[2 j] (A) and [2 j + 1] (B); its nodes joints[4 j .. 4 j + 3] are A's edge
-//   0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (3 faces 0, 2 faces 1), as FDemJoint.
+//   0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (3 faces 0, 2 faces 1).
 // - elementVertex[3 k + c]: the vertex of the original (conforming) mesh that corner c of
 //   element k is a copy of. Elements that share an original vertex are neighbours there.
 // - Forces reach the nodes without races and in a fixed order: each joint writes its four forces
@@ -221,7 +221,7 @@ template <class R> void addJointForces(const NodeCorners& slots, const Vec2s<R>&
 	}
 }
 
-// The joints' critical step over the nodes the integrator moves (FDemJoints' bound: a joint's
+// The joints' critical step over the nodes the integrator moves (a joint's
 // row sum at each of its nodes is P_f + P_s, P_s where its slider can carry friction; rows add
 // over the intact joints; dt = min 2 sqrt(m / row)). +inf without intact joints.
 template <class R>

@@ -13,7 +13,7 @@
 //   element order (NodeCorners). The result does not depend on the number of threads, and equals,
 //   bit for bit, the sum a serial loop over the elements would make.
 // - The leapfrog is YADE's NewtonIntegrator's, operation for operation (a = f/m + g on a free DOF,
-//   v += dt a, x += v dt), so a mesh moves exactly as the same mesh of node bodies would.
+//   v += dt a, x += v dt), so a mesh's nodes move exactly as YADE bodies of the same masses would.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "kernels/Cst.hpp"

@@ -40,7 +40,7 @@ template <class R> struct OverlapPolygon {
 };
 
 // What a force law reads of a pair's overlap: all a contact keeps from one step's geometry to its
-// law (FDemContactGeom stores this: 232 of the 576 bytes of the whole OverlapGeometry below, in double).
+// law (232 of the 576 bytes of the whole OverlapGeometry below, in double).
 template <class R> struct OverlapRecord {
 	R                area = 0;      // S
 	Vec2<R>          grad;          // grad_{x_C} S
@@ -182,7 +182,7 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 		T[i] = Tabs[i] - g.origin;
 	}
 	// A flat or inverted triangle has no inside: no contact (the shape functions of P would divide
-	// by its zero area). A scene never gets here with one, FDemElasticity stops at an inversion.
+	// by its zero area). A scene never gets here with one, FDemMeshStep stops at an inversion.
 	if (!(twiceSignedArea<R>(C[0], C[1], C[2]) > 0) || !(twiceSignedArea<R>(T[0], T[1], T[2]) > 0)) {
 		g.polygon.n = 0;
 		return g;

@@ -32,7 +32,7 @@ __all__ = ["Scene", "check_model", "check_core", "core_for"]
 
 @dataclasses.dataclass
 class Scene:
-    """A built case: the ``model``, its ``bodies`` by name (:class:`fdem.DiscreteBody` or
+    """A built case: the ``model``, its ``bodies`` by name (:class:`fdem.arrays.ArrayBody` or
     :class:`fdem.polyhedra.Prism`, which share the body protocol of :mod:`fdem.body`), the time step
     ``dt`` [s] set as ``O.dt``, whether it was ``capped`` below the requested one by a stability
     bound (then 0.9 of the binding bound, see :func:`fdem.capped_dt`), and ``info``: facts of the

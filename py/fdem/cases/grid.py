@@ -54,17 +54,14 @@ def sphere_grid(count):
     return count // nz // ny, ny, nz
 
 
-def build(triangles, dt=1.0, node_bounds=True, core="arrays"):
+def build(triangles, dt=1.0, core="arrays"):
     """Reset the scene and build the still FDEM grid of ``triangles`` elements with the standard
     engines (no contact, no energy ledger), ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
-    :func:`fdem.capped_dt`). ``node_bounds=False`` drops Bo1_FDemNode_Aabb from the collider (the
-    nodes then have no bounds: a variant for the collider's cost). ``core``: how the body is held
-    (:func:`fdem.add_body`'s 'bodies' or 'arrays'). Scene: model None, bodies
+    :func:`fdem.capped_dt`). ``core``: how the body is held (:func:`fdem.add_body`). Scene: model None, bodies
     {'grid'}, info: grid (nx, ny), triangles, nodes and the ``build`` times [s] (mesh_s,
     add_body_s, engines_s, stable_dt_s)."""
     import fdem
     from yade import O
-    from yade.wrapper import Bo1_FDemNode_Aabb
 
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt = {dt!r} must be a positive factor")
@@ -83,9 +80,6 @@ def build(triangles, dt=1.0, node_bounds=True, core="arrays"):
     t = time.perf_counter()
     O.dt, capped = fdem.capped_dt(dt * fdem.stable_dt())
     build["stable_dt_s"] = time.perf_counter() - t
-    if not node_bounds:
-        disp = fdem.engine("collider").boundDispatcher
-        disp.functors = [f for f in disp.functors if not isinstance(f, Bo1_FDemNode_Aabb)]
     info = {"grid": [nx, ny], "triangles": int(len(mesh.triangles)), "nodes": int(len(mesh.nodes)), "build": build}
     return Scene(None, {"grid": body}, O.dt, capped, info)
 

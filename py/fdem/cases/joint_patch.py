@@ -19,7 +19,7 @@ half-step kinetic energy of a mode near the limit is overstated by 1/(1 - (omega
 No contact engine: the intact joints hold every pair of the patch. The rock's shear penalty is 0,
 so the joints have no frictional slider (doc/notes/fracture.md section 9): at rest, o ~ 0, its cap
 mu |sigma| vanishes and the patch would not mobilise the stiffness P_s / h0 that the code's bound
-adds for it (FDemJoints: P_f + P_s per joint and node).
+adds for it (FDemMeshJoints: P_f + P_s per joint and node).
 
 Estimates of the notes (section 3), structured right-triangle mesh, lumped masses:
 ~0.58 h_min sqrt(rho / P_f) = 5.7e-8 s undamped, 4.5e-8 s with eta = 4300 Pa s (the elements'

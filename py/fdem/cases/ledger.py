@@ -129,5 +129,5 @@ def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True,
                              **models.engine_options(model))
     O.dt *= dt
     return Scene(model, {"pair": pair}, O.dt, False,
-                 {"joint": pair.joint_ids[0] if core == "bodies" else 0, "mode": mode,
+                 {"joint": 0, "mode": mode,
                   "steps": int(round(JOINT_STEPS[mode] / dt))})

@@ -68,14 +68,11 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
     ``rows`` rows (None: :func:`layout`'s default), neighbours in a row and the walls overlapping by
     ``overlap`` [m], and its fixed container to the current scene, of ``material``
     (:func:`fdem.material`), the nodes pre-strained; ``contact_elements`` as
-    :func:`fdem.add_body`'s, for every body. ``core`` 'bodies': every block a body of the node-body
-    core; 'arrays': the container's three parts bodies of the array core and the blocks the pieces
-    of one group (:func:`fdem.add_group`). Returns (bodies by name: 'base', 'left_wall',
-    'right_wall', then 'block0', 'block1', ... ('bodies') or 'pile' (the group, 'arrays'); info: the
-    pile's facts and ``build`` times [s] of its parts)."""
+    :func:`fdem.add_body`'s, for every body of the container; the blocks the pieces of one group
+    (:func:`fdem.add_group`). Returns (bodies by name: 'base', 'left_wall', 'right_wall', 'pile' (the
+    group); info: the pile's facts and ``build`` times [s] of its parts)."""
     import fdem
     from yade import O
-    from yade.minieigenHP import Vector3
 
     nrow, ncol = layout(blocks, rows)
     if not (math.isfinite(overlap) and 0 <= overlap < A / 2):
@@ -111,21 +108,14 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
     template = block_mesh(size)
     placed = [template.translated(x, j * A) for j in range(nrow) for x in xs(j)]
     rows_of = np.repeat(np.arange(len(placed)) // ncol, len(template.nodes))  # per node of the pile, its row
-    if core == "arrays":
-        pile = [fdem.add_group(placed, material)]
-    else:
-        pile = [fdem.add_body(m, material, contact_elements=contact_elements) for m in placed]
+    pile = fdem.add_group(placed, material)
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
     ref = np.vstack([m.nodes for m in placed])
     row_bottom = np.asarray(bottom)[rows_of]
     strain = c_uni * np.array([sigma((j + 0.5) * A) for j in range(nrow)])[rows_of]
     x = np.stack([ref[:, 0], ref[:, 1] - row_bottom - strain * (ref[:, 1] - rows_of * A)], axis=1)
-    if core == "arrays":
-        pile[0].shape.setArray("pos", np.ascontiguousarray(x))
-    else:
-        for i, (px, py) in zip((i for b in pile for i in b.node_ids), x):
-            O.bodies[int(i)].state.pos = Vector3(px, py, 0)
+    pile.shape.setArray("pos", np.ascontiguousarray(x))
     build["prestrain_s"] = time.perf_counter() - t
     fdem.allow_initial_overlap()  # the lateral overlap and the preload's contact overlap, on purpose
     container = [base, *walls]
@@ -136,11 +126,10 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
             "normal_penalty": pn, "settlement_bottom_row_m": bottom[0], "settlement_top_row_m": bottom[-1]}
     info["triangles"] = info["block_triangles"] + info["container_triangles"]
     info["contact_elements"] = contact_elements
-    info["bounded_triangles"] = info["triangles"] if core == "arrays" else \
-        sum(O.bodies[int(i)].bounded for b in [*container, *pile] for i in b.triangle_ids)
+    info["bounded_triangles"] = info["triangles"]
     info["build"] = build
     bodies = {"base": base, "left_wall": walls[0], "right_wall": walls[1]}
-    bodies.update({"pile": pile[0]} if core == "arrays" else {f"block{k}": b for k, b in enumerate(pile)})
+    bodies["pile"] = pile
     return bodies, info
 
 

@@ -90,9 +90,8 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
     friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the
     network and meshes of :data:`MESH_BOUNDS` (module notes); the bodies held by ``core``
-    (:func:`fdem.cases.check_core`). Bodies 'block0', 'block1', ... (node bodies) or 'blocks' (the
-    array core: the blocks the pieces of one group, :func:`fdem.add_group`, which steps the quick
-    run 1.4x faster than one array body per block, to the same round-off against node bodies) and
+    (:func:`fdem.cases.check_core`). Bodies 'blocks' (the blocks the pieces of one group,
+    :func:`fdem.add_group`, which steps the quick run 1.4x faster than one body per block) and
     'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
     counts, the network's statistics and (``bounds``) the worst of the blocks' mesh reports."""
     check_model(model, MODELS)
@@ -104,10 +103,7 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     meshes, net = block_meshes(h, seed, size, bounds)
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=mu)
-    if core == "arrays":
-        bodies = {"blocks": fdem.add_group(meshes, rock)}
-    else:
-        bodies = {f"block{i}": fdem.add_body(m, rock) for i, m in enumerate(meshes)}
+    bodies = {"blocks": fdem.add_group(meshes, rock)}
     bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True, core=core)
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()

@@ -20,15 +20,12 @@ and 3.2e-5 s): doc/notes/stability.md.
 
 Friction: the FDEM contact takes the smaller of the two materials' coefficients
 (FDemContactParameters in pkg/fdem/FDemMat.hpp), so rock 0.15 and base 0.20 would give 0.15 on the
-base too. The rock gets 0.15 and the base 0.20, and :func:`base_friction` (a PyRunner every
-``FRICTION_EVERY`` steps, from the end of the first step) sets 0.20 where it is missing. Node
-bodies (``core='bodies'``): on every real contact with a base triangle, so that a new base contact
-has 0.15 for at most that many steps. The array core (``core='arrays'``: the rocks the pieces of one
-group, :func:`fdem.add_group`, the base one fixed array body): on the slide-base body pair
+base too. The rock gets 0.15 and the base 0.20 (the rocks are the pieces of one group,
+:func:`fdem.add_group`, the base one fixed body), and :func:`base_friction` (a PyRunner every
+``FRICTION_EVERY`` steps, from the end of the first step) sets 0.20 on the slide-base body pair
 (``FDemMeshPair.friction``), which every element pair of the two takes at once; the collider keeps
 that interaction while the two boxes are within ``Bo1_FDemMesh_Aabb.margin`` (the slide always lies
-on its base), so the runner sets it once, after the first step, as the node-body one sets the
-first contacts.
+on its base), so the runner sets it once, after the first step.
 
 Known values for checks (notes/applications.md): mean slide speed up to ~20 m/s in published runs,
 ~30 s of sliding; energy ledger total + dissipated - boundary work = E(0).
@@ -101,36 +98,26 @@ def monitoring_points():
 
 
 def base_friction(scene, mu=MU_BASE):
-    """Set ``mu`` where a rock-base contact lacks it (module notes: every real contact of a base
-    triangle on node bodies, the slide-base pair on arrays); returns how many it set."""
+    """Set ``mu`` on the slide-base body pair where it lacks it (module notes); returns how many
+    pairs it set (0 or 1)."""
     from yade import O
-    if scene.info["core"] == "arrays":
-        from yade.wrapper import FDemMeshPair
-        slide, base = scene["slide"].body_id, scene["base"].body_id
-        if O.bodies[slide] is None or O.bodies[base] is None:
-            return 0  # a rank of a distributed run (fdem.mpi) without the other body (interactions.has would abort)
-        I = O.interactions[slide, base] if O.interactions.has(slide, base) else None
-        if I is None or not isinstance(I.phys, FDemMeshPair) or I.phys.friction == mu:
-            return 0
-        I.phys.friction = mu
-        return 1
-    n = 0
-    for i in scene["base"].triangle_ids:
-        if O.bodies[i] is None:
-            continue  # a rank of a distributed run (fdem.mpi) holds only the base elements near its rocks
-        for I in O.interactions.withBody(i):
-            if I.isReal and I.phys.tangensOfFrictionAngle != mu:
-                I.phys.tangensOfFrictionAngle = mu
-                n += 1
-    return n
+    from yade.wrapper import FDemMeshPair
+    slide, base = scene["slide"].body_id, scene["base"].body_id
+    if O.bodies[slide] is None or O.bodies[base] is None:
+        return 0  # a rank of a distributed run (fdem.mpi) without the other body (interactions.has would abort)
+    I = O.interactions[slide, base] if O.interactions.has(slide, base) else None
+    if I is None or not isinstance(I.phys, FDemMeshPair) or I.phys.friction == mu:
+        return 0
+    I.phys.friction = mu
+    return 1
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False, core="arrays"):
     """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
     size times ``dt``, ``penalty``, ``mesh``; ``bounds``: slide and base meshed with
     :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports); ``core``
-    (:func:`fdem.cases.check_core`). Bodies 'base' (fixed) and, on node bodies, 'rock0', 'rock1',
-    ... (one triangle each), on arrays 'slide' (the group whose piece k is rock k).
+    (:func:`fdem.cases.check_core`). Bodies 'base' (fixed) and 'slide' (the group whose piece k is
+    rock k).
     ``info['monitors']``: {MP name: k, the rock triangle holding it} (:func:`monitor`)."""
     check_model(model, MODELS)
     check_core(model, core)
@@ -147,10 +134,7 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
     ground = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                            shear_penalty=PS * penalty, friction=MU_BASE)
     pieces = [fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]) for t in slide.triangles]
-    if core == "arrays":
-        bodies = {"slide": fdem.add_group(pieces, rock)}
-    else:
-        bodies = {f"rock{k}": fdem.add_body(m, rock) for k, m in enumerate(pieces)}
+    bodies = {"slide": fdem.add_group(pieces, rock)}
     bodies["base"] = fdem.add_body(base, ground, fixed=True, core=core)
     centroids = slide.nodes[slide.triangles].mean(axis=1)
     monitors = {name: int(((centroids - p) ** 2).sum(axis=1).argmin()) for name, p in monitoring_points().items()}
@@ -171,12 +155,12 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
 
 
 def rocks(scene):
-    """The bodies holding the rocks: the one-triangle bodies (node bodies) or the group (arrays)."""
+    """The bodies holding the rocks (the group)."""
     return [b for n, b in scene.bodies.items() if n != "base"]
 
 
 def rock_masses(scene):
-    """The rock nodes' masses (3 K,): rock k's nodes are 3 k .. 3 k + 2 on both cores [kg/m]."""
+    """The rock nodes' masses (3 K,): rock k's nodes are 3 k .. 3 k + 2 [kg/m]."""
     return np.concatenate([b.masses() for b in rocks(scene)])
 
 
@@ -192,15 +176,12 @@ def rock_velocities(scene):
 
 def monitor(scene, name):
     """Monitoring point ``name``: the centre of mass (2,) [m] and the mass-weighted velocity (2,)
-    [m/s] of the rock triangle holding it (``info['monitors']``), on either core."""
+    [m/s] of the rock triangle holding it (``info['monitors']``)."""
     k = scene.info["monitors"][name]
-    if scene.info["core"] == "arrays":
-        group = scene["slide"]
-        nodes = group.piece_nodes(k)
-        m = group.masses()[nodes]
-        return m @ group.positions()[nodes] / m.sum(), m @ group.velocities()[nodes] / m.sum()
-    body = scene[f"rock{k}"]
-    return body.centroid(), body.velocity()
+    group = scene["slide"]
+    nodes = group.piece_nodes(k)
+    m = group.masses()[nodes]
+    return m @ group.positions()[nodes] / m.sum(), m @ group.velocities()[nodes] / m.sum()
 
 
 def deepest_base_contact(scene):
@@ -219,11 +200,10 @@ def deepest_base_contact(scene):
     [Pa], ``corner_depth`` and ``flat_depth`` [m] (L: the mean edge of the rock triangle),
     ``runs`` of the pair, ``point`` (the node); None without a rock-base contact. Pairs without a
     run (one triangle inside the other) have no line GH and are left out: :func:`fdem.run` stops
-    at the first one. Node bodies: the interactions' geometry and physics; arrays: the element
-    pairs of the slide-base contact table, their geometry from the same overlap kernel at the
-    nodes of the last step's forces, F the energy-conserving law's P_n S |grad S| / S_d (the
-    script's model; Munjiza's law has no overlap: None)."""
-    pairs = _base_pairs_on_arrays(scene) if scene.info["core"] == "arrays" else _base_pairs_on_bodies(scene)
+    at the first one. The pairs are the element pairs of the slide-base contact table, their
+    geometry from the overlap kernel at the nodes of the last step's forces, F the energy-conserving
+    law's P_n S |grad S| / S_d (the script's model; Munjiza's law has no overlap: None)."""
+    pairs = _base_pairs(scene)
     best = None
     for p in pairs:
         if p["area"] <= 0 or p["runs"] == 0:
@@ -252,26 +232,11 @@ def deepest_base_contact(scene):
             "point": x[k].tolist()}
 
 
-def _base_pairs_on_bodies(scene):
-    """The rock-base contacts of node bodies, as :func:`deepest_base_contact` reads them: the rock
-    triangle's nodes (3 x 2) where the last step's forces were computed, its interaction's G, H,
-    runs, area, F_n, S_d and P_n."""
-    from yade import O
-    base = set(scene["base"].triangle_ids)
-    for I in O.interactions:
-        if not I.isReal or (I.id1 in base) == (I.id2 in base):
-            continue
-        rock = I.id2 if I.id1 in base else I.id1
-        # where the nodes were when this step's forces were computed (leapfrog: x += v dt after them)
-        x = np.array([tuple(n.state.pos - O.dt * n.state.vel)[:2] for n in O.bodies[rock].shape.nodes])
-        yield {"rock": x, "G": np.array(tuple(I.geom.pointG)[:2]), "H": np.array(tuple(I.geom.pointH)[:2]),
-               "runs": I.geom.runs, "area": I.geom.area, "force": I.phys.normalMagnitude,
-               "reference_area": I.phys.referenceArea, "penalty": I.phys.normalPenalty}
-
-
-def _base_pairs_on_arrays(scene):
-    """The same for the slide group and the base held as arrays: the element pairs of their contact
-    table (those in contact at the last step), the geometry from the overlap kernel."""
+def _base_pairs(scene):
+    """The rock-base contacts as :func:`deepest_base_contact` reads them: per element pair of the
+    slide-base table (those in contact at the last step) the rock triangle's nodes (3 x 2) where the
+    last step's forces were computed, the overlap's G, H, runs and area from the overlap kernel,
+    F_n, S_d and P_n."""
     import _fdem_kernels
     from yade import O
     from yade.wrapper import FDemMeshPair
@@ -293,7 +258,7 @@ def _base_pairs_on_arrays(scene):
         if g["runs"] == 0:
             continue  # no line GH (one triangle inside the other)
         sd = (ref_areas[0][r] + ref_areas[1][b]) / 2
-        yield {"rock": C, "G": g["G"][0], "H": g["H"][0], "runs": g["runs"],  # the first run, as node bodies' geometry
+        yield {"rock": C, "G": g["G"][0], "H": g["H"][0], "runs": g["runs"],  # the first run
                "area": g["area"], "force": penalty * g["area"] * np.linalg.norm(g["grad"]) / sd,
                "reference_area": sd, "penalty": penalty}
 
