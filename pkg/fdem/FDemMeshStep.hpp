@@ -52,7 +52,7 @@ public:
 		"Steps every :yref:`FDemMesh` of the scene: the element law of Cai et al. 2023, Eq. 8 with viscous damping "
 		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
 		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
-		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out)." In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
+		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out). In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
 		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
 		"With :yref:`trackEnergy<FDemMeshStep.trackEnergy>` it keeps the meshes' energy ledger, evaluated at whole steps "

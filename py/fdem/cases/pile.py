@@ -72,7 +72,6 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
     (:func:`fdem.add_group`). Returns (bodies by name: 'base', 'left_wall', 'right_wall', 'pile' (the
     group); info: the pile's facts and ``build`` times [s] of its parts)."""
     import fdem
-    from yade import O
 
     nrow, ncol = layout(blocks, rows)
     if not (math.isfinite(overlap) and 0 <= overlap < A / 2):
