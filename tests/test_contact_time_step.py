@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
-from yade.wrapper import FDemTriangle  # noqa: E402
 
 from fdem._contact_modes import linearised_contact_step  # noqa: E402
 
@@ -53,8 +52,7 @@ def test_contact_bound_of_moving_elements_that_meet_is_safe_and_tight(scene):
     steps = fdem.time_steps()
     m_node, k = RHO * S3 / 4 / 3, PN * 1.0 / (S3 / 4)  # unit equilateral elements: every k_e = P_n L^2 / A
     assert steps["critical_contact"] == pytest.approx(2 * math.sqrt(m_node / (2 * k)), rel=1e-12)
-    from yade import O
-    tris = [b.id for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+    tris = [(b.id, 0) for b in fdem.arrays.meshes()]  # one element per body
     every_pair = [(a, b) for k, a in enumerate(tris) for b in tris[k + 1:]]  # not the collider's
     exact = linearised_contact_step(every_pair)["dt"]  # 4.68e-4 s against the bound's 3.54e-4 s
     assert steps["critical_contact"] <= exact < 1.5 * steps["critical_contact"]

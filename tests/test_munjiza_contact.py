@@ -56,18 +56,17 @@ def test_corner_pushed_into_a_face_gets_spurious_friction(scene):
     for model in ("munjiza", "energy"):
         scene.reset()
         mat = fdem.material(young=30e9, poisson=0.2, density=2700, normal_penalty=30e9, friction=0.2)
-        fdem.add_body(fdem.mesh.rectangle(0.02, 0.005, 0.02, pattern="diagonal"), mat, fixed=True)
+        face = fdem.add_body(fdem.mesh.rectangle(0.02, 0.005, 0.02, pattern="diagonal"), mat, fixed=True)
         # apex 1 um into the face already, driven straight down
         corner = fdem.add_body(fdem.mesh.Mesh([[0.008, 0.004999], [0.012, 0.008999], [0.004, 0.008999]], [[0, 1, 2]]), mat)
         corner.set_velocity((0.0, -0.01))
         scene.engines = fdem.engines(contact=model)
         scene.dt = 1e-6
         fdem.allow_initial_overlap()  # the corner pushed into the face
+        fdem.record_pairs()  # the pairs' forces of the last step
         fdem.run(300)
-        tangential = 0.0
-        for i in scene.interactions:
-            if i.isReal:
-                tangential = max(tangential, np.linalg.norm(np.array(i.phys.shearForce)))
-        shear[model] = tangential
+        pairs = corner.contact_pairs(face)
+        assert len(pairs["elements"]) > 0, "the corner must be in the face"
+        shear[model] = np.linalg.norm(pairs["shear_force"], axis=1).max()
     assert shear["munjiza"] > 1e-3
     assert shear["energy"] < 1e-9

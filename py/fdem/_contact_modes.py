@@ -8,47 +8,70 @@ import math
 
 import numpy as np
 from yade import O
-from yade.wrapper import FDemTriangle
+from yade.wrapper import FDemMeshPair
 
 import _fdem_kernels
+
+from .arrays import PRESCRIBED_X, PRESCRIBED_Y, meshes
 
 DENSE_DOFS = 2000  # up to this many DOFs the eigenvalues are exact (eigvalsh), above by power iteration
 
 
-def _reference_area(body):
-    r = np.array([(v[0], v[1]) for v in body.shape.refNodes])
-    d1, d2 = r[1] - r[0], r[2] - r[0]
-    return 0.5 * (d1[0] * d2[1] - d1[1] * d2[0])
+def _array(shape, name, dtype=np.float64, columns=None):
+    a = np.frombuffer(shape.getArray(name), dtype=dtype)
+    return a.reshape(-1, columns) if columns else a
+
+
+def _table_pairs():
+    """The element pairs in contact at the last step, from the contact tables of the mesh bodies
+    (their pairs and, inside a body, its selfContact): ((body id, element), (body id, element))."""
+    pairs = []
+    for I in O.interactions:
+        if isinstance(I.phys, FDemMeshPair):
+            pairs += [((I.id1, a), (I.id2, b)) for a, b in zip(I.phys.elements1, I.phys.elements2)]
+    for b in meshes():
+        t = b.shape.selfContact
+        if t is not None:
+            pairs += [((b.id, e1), (b.id, e2)) for e1, e2 in zip(t.elements1, t.elements2)]
+    return pairs
 
 
 def linearised_contact_step(pairs=None, iterations=500, top=6):
     """``{'dt', 'pairs', 'mode_nodes'}``: 2 / omega_max of the linearised contact stiffness over
-    ``pairs`` (element body id pairs; default the real interactions between elements), the number
-    of pairs that overlap, and the ``top`` node ids carrying most of the mode's kinetic energy with
-    their shares."""
-    from .simulation import _moves
-    tris = {b.id: b for b in O.bodies if isinstance(b.shape, FDemTriangle)}
-    if pairs is None:
-        pairs = [(i.id1, i.id2) for i in O.interactions if i.isReal and i.id1 in tris and i.id2 in tris]
-    pairs = [(a, b) for a, b in pairs if a in tris and b in tris]
+    ``pairs`` (element pairs ((mesh body id, element), (mesh body id, element)) of the bodies held
+    as arrays; default those in contact at the last step), the number of pairs that overlap, and the
+    ``top`` nodes (mesh body id, node index) carrying most of the mode's kinetic energy with their
+    shares."""
+    bodies = {b.id: b for b in meshes()}
+    pairs = [(a, b) for a, b in (_table_pairs() if pairs is None else pairs) if a[0] in bodies and b[0] in bodies]
     if not pairs:
         raise ValueError("linearised_contact_step: no pair of elements to linearise")
-    nodes = sorted({n.id for b in tris.values() for n in b.shape.nodes})
-    index = {n: k for k, n in enumerate(nodes)}
-    mass = np.array([O.bodies[n].state.mass for n in nodes]).repeat(2)
-    free = np.array([_moves(O.bodies[n].state) for n in nodes]).repeat(2)
+    offset, start = {}, 0  # the scene's nodes numbered body after body
+    for i, b in bodies.items():
+        offset[i], start = start, start + b.shape.nodeCount
+    nodes = [(i, n) for i, b in bodies.items() for n in range(b.shape.nodeCount)]
+    tris = {i: _array(b.shape, "triangles", np.int32, 3) for i, b in bodies.items()}
+    pos = {i: _array(b.shape, "pos", columns=2) for i, b in bodies.items()}
+    ref = {i: _array(b.shape, "refPos", columns=2) for i, b in bodies.items()}
+    mass = np.concatenate([_array(b.shape, "mass") for b in bodies.values()]).repeat(2)
+    held = np.concatenate([_array(b.shape, "prescribed", np.int32) for b in bodies.values()])
+    free = np.stack([held & PRESCRIBED_X == 0, held & PRESCRIBED_Y == 0], axis=1).ravel().astype(float)
 
-    def positions(ids):
-        return np.array([[(n.state.pos[0], n.state.pos[1]) for n in tris[i].shape.nodes] for i in ids])
+    def positions(side):
+        return np.array([pos[p[side][0]][tris[p[side][0]][p[side][1]]] for p in pairs])
 
-    r = _fdem_kernels.overlap_batch(positions([a for a, _ in pairs]), positions([b for _, b in pairs]))
+    def reference_area(i, e):
+        r = ref[i][tris[i][e]]
+        d1, d2 = r[1] - r[0], r[2] - r[0]
+        return 0.5 * (d1[0] * d2[1] - d1[1] * d2[0])
+
+    r = _fdem_kernels.overlap_batch(positions(0), positions(1))
     hit = np.flatnonzero(r["area"] > 0)
     pairs = [pairs[p] for p in hit]
     grad = np.concatenate([r["dS_dx_con"][hit].reshape(-1, 6), r["dS_dx_tar"][hit].reshape(-1, 6)], axis=1)
-    dofs = np.array([[2 * index[n.id] + d for i in pair for n in tris[i].shape.nodes for d in (0, 1)] for pair in pairs])
+    dofs = np.array([[2 * (offset[i] + n) + d for i, e in pair for n in tris[i][e] for d in (0, 1)] for pair in pairs])
     grad = grad * free[dofs]  # a prescribed DOF does not move
-    k = np.array([tris[a].material.normalPenalty / ((_reference_area(tris[a]) + _reference_area(tris[b])) / 2)
-                  for a, b in pairs])
+    k = np.array([bodies[a[0]].material.normalPenalty / ((reference_area(*a) + reference_area(*b)) / 2) for a, b in pairs])
     if free.sum() <= DENSE_DOFS:
         K = np.zeros((len(mass),) * 2)
         for g, d, kp in zip(grad, dofs, k):

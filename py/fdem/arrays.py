@@ -4,8 +4,8 @@
 ``fdem.add_body(mesh, material, core='arrays')`` builds one and returns an :class:`ArrayBody`, whose
 methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velocities``, ``mass``,
 ``centroid``, ``momentum``, ``fix``, ``set_velocity``, ``nodes_where``, ...) plus numpy copies of the
-arrays (``masses``, ``forces``, ``stresses``, ``jacobians``) and, per element pair in contact with
-another body, ``contact_pairs`` (the records of :attr:`FDemMeshContact.recordPairs`, which
+arrays (``masses``, ``forces``, ``stresses``, ``jacobians``), the element pairs in contact with another
+body (``contact_elements``) and, per such pair, ``contact_pairs`` (the records of :attr:`FDemMeshContact.recordPairs`, which
 :func:`fdem.record_pairs` turns on). Node ids are the mesh's node indices (0 .. N-1), not YADE body
 ids.
 
@@ -159,6 +159,27 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
             f += on2 if self.body_id == max(I.id1, I.id2) else -on2
         return f
 
+    def _pair_table(self, other):
+        """The :class:`FDemMeshPair` of this body and ``other`` (an empty one where they have none)
+        and whether this body is its body 2 (the higher id)."""
+        if other.body_id == self.body_id:
+            return self.shape.selfContact or FDemMeshPair(), False
+        # a rank of a distributed run (fdem.mpi) may lack the other body (interactions.has would abort)
+        held = O.bodies[other.body_id] is not None and O.interactions.has(self.body_id, other.body_id)
+        I = O.interactions[self.body_id, other.body_id] if held else None
+        table = I.phys if I is not None and isinstance(I.phys, FDemMeshPair) else FDemMeshPair()
+        return table, self.body_id > other.body_id
+
+    def contact_elements(self, other):
+        """Which elements of this body touch ``other`` (an :class:`ArrayBody`) at the last step: two
+        int arrays (P,), this body's element and the other's of each element pair in contact (indices
+        into ``triangles``), from their contact table (no :func:`fdem.record_pairs` needed).
+        ``other`` this body itself: the pairs inside it (a group's pieces, a fracturable body's
+        broken pieces), each once, its lower element first."""
+        table, is2 = self._pair_table(other)
+        e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
+        return (e2, e1) if is2 else (e1, e2)
+
     def contact_pairs(self, other):
         """The element pairs of this body and ``other`` (an :class:`ArrayBody`) in contact at the
         last step, one row each, from their :class:`FDemMeshPair` table: a dict of numpy arrays as
@@ -172,15 +193,11 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         if not contact.recordPairs:
             raise RuntimeError(f"{self!r}.contact_pairs: FDemMeshContact.recordPairs is off, so no pair is recorded: "
                                "call fdem.record_pairs() before running")
-        # a rank of a distributed run (fdem.mpi) may lack the other body (interactions.has would abort)
-        held = O.bodies[other.body_id] is not None and O.interactions.has(self.body_id, other.body_id)
-        I = O.interactions[self.body_id, other.body_id] if held else None
-        table = I.phys if I is not None and isinstance(I.phys, FDemMeshPair) else FDemMeshPair()
+        table, is2 = self._pair_table(other)  # is2: this body is the table's body 2, the higher id
         e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
         if len(table.normalForces) != 2 * len(e1):  # stepped before recordPairs was set
             raise RuntimeError(f"{self!r}.contact_pairs: the table of the last step holds {len(e1)} pairs but "
                                f"{len(table.normalForces) // 2} records: run a step with recordPairs on first")
-        is2 = self.body_id > other.body_id  # body 2 of the table: the higher id
         overlap = {}
         if contact.law == "energy":
             overlap = dict(area=table.areas, gradient=table.gradients, point=table.contactPoints, sliding=table.sliding)
