@@ -14,7 +14,7 @@ def record_impact(scene, a, b, steps, every):
     def sample():
         totals.append(fdem.energy()["total"])
         dp.append(np.abs(a.momentum() + b.momentum() - p0).max())
-        touching.append(any(i.isReal for i in scene.interactions))
+        touching.append(len(a.contact_elements(b)[0]) > 0)
 
     fdem.run(steps, every, sample)
     totals = np.array(totals)

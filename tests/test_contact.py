@@ -113,9 +113,9 @@ def test_sliding_block_decelerates_at_mu_g(scene):
     block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025), mat)
     scene.engines = fdem.engines(contact="energy", gravity=(0, -g), dt="auto")
     fdem.run(5000)  # settle onto the base
-    for nid in block.node_ids:
-        v = scene.bodies[int(nid)].state.vel
-        scene.bodies[int(nid)].state.vel = type(v)(v0, v[1], 0)
+    v = block.velocities().copy()
+    v[:, 0] = v0
+    block.set_velocities(v)
     t0, x0 = scene.time, block.centroid()[0]
     fdem.run(30000)
     t = scene.time - t0
@@ -151,7 +151,7 @@ def test_penetration_deep_enough_to_invert_an_element_stops_the_run(scene):
     fdem.add_body(fdem.mesh.rectangle(0.2, 0.2, 0.2, pattern="diagonal", origin=(0.4, 0.0)), mat, velocity=(0, -50))
     scene.engines = fdem.engines(contact="energy")
     scene.dt = 1e-5
-    scene.engines[3].checkTimeStep = False  # provoke it: far too stiff a penalty for this step
+    fdem.engine("mesh_step").checkTimeStep = False  # provoke it: far too stiff a penalty for this step
     with pytest.raises(RuntimeError, match="J = A/A0"):
         fdem.run(2000)
 
@@ -185,16 +185,16 @@ PUNCH_BASES = {
 }
 
 
-def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None):
+def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None, core="arrays"):
     """A 10 mm square pressed PUNCH_DEPTH into a fixed 30 mm base (turned by ``tilt`` about the
     middle of its bottom side c): the total contact force on it and its moment about c, after one
     step (and, given ``then``, after ``then(scene)`` and a second step)."""
     scene.reset()
     mat = fdem.material(young=30e9, poisson=0.1, density=2700, normal_penalty=PUNCH_PEN)
-    fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True)
+    fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True, core=core)
     c = np.array([0.015, BASE_H - PUNCH_DEPTH])
     punch = fdem.add_body(fdem.mesh.rectangle(PUNCH_SIDE, PUNCH_SIDE, PUNCH_SIDE, pattern="cross", origin=(0.01, c[1]))
-                          .rotated(tilt, center=c), mat, fixed=True)
+                          .rotated(tilt, center=c), mat, fixed=True, core=core)
     scene.engines = fdem.engines(contact="energy", potential=potential, distribution=distribution)
     scene.dt = 1e-8
     fdem.allow_initial_overlap()  # the punch pressed in on purpose
@@ -204,7 +204,7 @@ def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None):
         fdem.run(1)
     # the punch is unstrained, so its nodes carry the contact forces only
     arm = punch.positions() - c
-    f = np.array([[scene.forces.f(int(i))[0], scene.forces.f(int(i))[1]] for i in punch.node_ids])
+    f = punch.forces()
     return punch.contact_force(), float(np.sum(arm[:, 0] * f[:, 1] - arm[:, 1] * f[:, 0]))
 
 
@@ -224,7 +224,9 @@ def test_body_level_force_of_a_flat_punch_is_analytical_on_every_mesh(scene, dis
 
 def test_body_level_areas_follow_a_body_erased_at_its_id(scene):
     """yade.mpy erases and inserts bodies at existing ids, which leaves the container's size as it
-    was: S_d,ab must still lose the area of a base element erased far from the punch."""
+    was: S_d,ab must still lose the area of a base element erased far from the punch. Node bodies
+    only (an element of an array body is no YADE body, and S_d,ab is the two mesh bodies' areas):
+    delete with the core."""
     from yade.wrapper import FDemTriangle
     erased = []
 
@@ -237,7 +239,7 @@ def test_body_level_areas_follow_a_body_erased_at_its_id(scene):
         o.bodies.erase(far.id)
         assert len(o.bodies) == size
 
-    f, _ = _flat_punch(scene, "body", "variational", "diagonal h=2mm", then=erase_leftmost_base_element)
+    f, _ = _flat_punch(scene, "body", "variational", "diagonal h=2mm", then=erase_leftmost_base_element, core="bodies")
     area = (PUNCH_SIDE ** 2 + BASE_W * BASE_H - erased[0]) / 2
     assert erased[0] > 1e-3 * area
     np.testing.assert_allclose(f, [0.0, PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / area], rtol=1e-13,
@@ -276,14 +278,19 @@ def test_body_level_impact_conserves_momentum_and_energy_to_second_order(scene):
     assert 3.5 < drifts[0] / drifts[1] < 4.5, drifts
 
 
-def test_body_level_needs_its_engine_and_the_energy_model(scene):
+def test_body_level_needs_the_energy_model(scene):
     with pytest.raises(ValueError, match="potential = 'body' needs contact = 'energy'"):
         fdem.engines(contact="munjiza", potential="body")
     with pytest.raises(ValueError, match="potential = 'bodies'"):
         fdem.engines(contact="energy", potential="bodies")
+
+
+def test_body_level_engine_needs_its_law(scene):
+    """FDemBodyLevelContact (node bodies; the array core's body level is FDemMeshContact.potential)
+    with a law that applies its forces itself: delete with the core."""
     from yade.wrapper import FDemBodyLevelContact
     mat = fdem.material(young=1e9, poisson=0.25, density=1000, normal_penalty=1e9)
-    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 1.0), mat)
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 1.0), mat, core="bodies")
     per_pair = fdem.engines(contact="energy")  # its law applies the forces itself: nothing to defer
     scene.engines = per_pair[:3] + [FDemBodyLevelContact()] + per_pair[3:]
     with pytest.raises(RuntimeError, match="bodyLevel=True"):
@@ -293,12 +300,12 @@ def test_body_level_needs_its_engine_and_the_energy_model(scene):
 def test_body_level_contact_survives_save_and_load_mid_impact(scene, tmp_path):
     mat = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=90e9, friction=0.3)
     a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross"), mat, velocity=(0.5, 0.1))
-    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross", origin=(0.00999, 0.002)), mat)
+    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, pattern="cross", origin=(0.00999, 0.002)), mat)
     scene.engines = fdem.engines(contact="energy", potential="body")
     scene.dt = 1e-8
     fdem.allow_initial_overlap()  # 10 um into each other on purpose
     fdem.run(200)
-    assert scene.engines[3].bodyPairs == 1, "the blocks must be in contact when saved"
+    assert len(a.contact_elements(b)[0]) > 0, "the blocks must be in contact when saved"
     path = str(tmp_path / "impact.yade.gz")
     scene.save(path)
     fdem.run(300)
@@ -326,7 +333,7 @@ def _block_on_incline(scene, potential, psi=math.radians(30.0), h=0.0025, side=0
     def sample():
         d = block.positions()[front] - block.positions()[back]
         tilt.append(float(d @ normal / (d @ tangent)))
-        pairs.append(sum(1 for _ in block.contacts_with(incline)))
+        pairs.append(len(block.contact_elements(incline)[0]))
         fn.append(float(block.contact_force(incline) @ normal))
 
     fdem.run(20000, 100, sample)
@@ -348,44 +355,32 @@ def test_body_level_contact_carries_a_moment_by_lifting_part_of_the_face(scene):
     assert fn_body.std() > 1e-2 * fn_body.mean()
 
 
-def test_interaction_geometry_reads_the_kernels_overlap_of_the_current_nodes(scene):
-    """FDemContactGeom keeps only the record the laws read; its Python view is the overlap kernel's
-    result on the nodes the InteractionLoop saw, bit for bit, and reads zero after a load until the
-    next step recomputes it."""
+def test_pair_records_are_the_kernels_overlap_of_the_nodes_the_step_saw(scene):
+    """The contact table's records of each element pair in contact (fdem.record_pairs) are the overlap
+    kernel's result on the nodes the step's contact pass saw, bit for bit; they are saved with the
+    scene, and the next step recomputes them."""
     import _fdem_kernels as K
 
     mat = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9)
-    fdem.add_body(fdem.mesh.rectangle(0.03, 0.005, 0.0025, origin=(-0.01, -0.005)), mat, fixed=True)
-    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, origin=(0.0003, -2e-7)), mat, velocity=(0.3, -0.2))
+    base = fdem.add_body(fdem.mesh.rectangle(0.03, 0.005, 0.0025, origin=(-0.01, -0.005)), mat, fixed=True)
+    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025, origin=(0.0003, -2e-7)), mat, velocity=(0.3, -0.2))
     scene.engines = fdem.engines(contact="energy", dt="auto")
     fdem.allow_initial_overlap()  # 0.2 um into the base on purpose
+    fdem.record_pairs()
     fdem.run(30)
-    fdem.engine("newton").dead = True  # one more step whose loop sees the nodes as they stand now
+    seen = base.positions().copy(), block.positions().copy()  # the nodes the next step's contact pass sees
     scene.step()
-
-    def nodes(i):
-        return np.array([tuple(n.state.pos)[:2] for n in scene.bodies[i].shape.nodes])
-
-    def view(I):
-        g = I.geom
-        return {"area": g.area, "gradient": tuple(g.gradient), "normal": tuple(g.normal), "tangent": tuple(g.tangent),
-                "contactPoint": tuple(g.contactPoint), "pointG": tuple(g.pointG), "pointH": tuple(g.pointH),
-                "runs": g.runs, "contained": g.contained}
-
-    real = [I for I in scene.interactions if I.isReal]
-    assert len(real) >= 4
-    for I in real:
-        k = K.triangle_overlap(nodes(I.id1), nodes(I.id2))
-        z = lambda v: tuple(float(c) for c in v) + (0.0,)  # noqa: E731
-        first = (z(k["G"][0]), z(k["H"][0])) if k["runs"] else ((0.0,) * 3, (0.0,) * 3)
-        assert view(I) == {"area": k["area"], "gradient": z(k["grad"]), "normal": z(k["normal"]),
-                           "tangent": z(k["tangent"]), "contactPoint": z(k["point"]), "pointG": first[0],
-                           "pointH": first[1], "runs": k["runs"], "contained": k["contained"]}
-    before = {(I.id1, I.id2): view(I) for I in real}
+    pairs = base.contact_pairs(block)  # the base has the lower id: its elements are the contactors
+    assert len(pairs["elements"]) >= 4
+    for k, (i, j) in enumerate(zip(pairs["elements"], pairs["other_elements"])):
+        o = K.triangle_overlap(seen[0][base.triangles[i]], seen[1][block.triangles[j]])
+        assert pairs["area"][k] == o["area"]
+        assert tuple(pairs["gradient"][k]) == tuple(float(c) for c in o["grad"])
+        assert tuple(pairs["point"][k]) == tuple(float(c) for c in o["point"])
     scene.saveTmp("geom")
     scene.loadTmp("geom")
-    loaded = [I for I in scene.interactions if I.isReal]
-    assert {(I.id1, I.id2) for I in loaded} == set(before)
-    assert all(I.geom.area == 0 and I.geom.runs == 0 for I in loaded)  # not saved
+    loaded = base.contact_pairs(block)
+    for key, value in pairs.items():
+        np.testing.assert_array_equal(loaded[key], value, err_msg=key)
     fdem.run(1)
-    assert all(I.geom.area > 0 for I in scene.interactions if I.isReal)
+    assert (base.contact_pairs(block)["area"] > 0).all()

@@ -39,7 +39,7 @@ def _corner_impact(scene, duration=4e-5, **engine_options):
     scene.engines = fdem.engines(contact="energy", dt="auto", **engine_options)
     ledger, touching = [], []
     fdem.run(int(round(duration / scene.dt)), 1,
-             lambda: (ledger.append(_ledger()), touching.append(any(i.isReal for i in scene.interactions))))
+             lambda: (ledger.append(_ledger()), touching.append(len(block.contact_elements(slab)[0]) > 0)))
     ledger = np.array(ledger)
     return block, slab, np.abs(ledger - ledger[0]).max() / ledger[0], touching
 
@@ -82,7 +82,7 @@ def test_collision_far_from_the_origin_exchanges_the_same_momentum(scene):
     penetration, ~1e-5 h here, which sets the force. The bounds are twice the measured."""
     a, b = _head_on(scene, steps=20000)
     near = b.momentum().copy()
-    assert near[0] > 0.1 and not any(i.isReal for i in scene.interactions), "collided and separated"
+    assert near[0] > 0.1 and len(a.contact_elements(b)[0]) == 0, "collided and separated"
     for x0, bound in ((1.0, 3e-8), (1e4, 1e-4)):
         scene.reset()
         a, b = _head_on(scene, x0=x0, steps=20000)
@@ -113,9 +113,10 @@ def test_save_load_in_contact_resumes_bit_for_bit(scene, tmp_path):
     energy included) as the straight run, bit for bit."""
     block, slab = _corner_block(50.0, friction=0.3)
     scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.record_pairs()  # the pairs' shear forces
     steps = int(round(1.5e-5 / scene.dt))  # mid-impact
     fdem.run(steps)
-    assert any(i.isReal and i.phys.shearScalar != 0 for i in scene.interactions), "save in contact, shear loaded"
+    assert np.any(block.contact_pairs(slab)["shear_force"] != 0), "save in contact, shear loaded"
     path = str(tmp_path / "contact.yade.gz")
     scene.save(path)
     fdem.run(100)
@@ -169,8 +170,7 @@ def test_deep_penetration_gives_finite_separating_forces(scene, depth):
     if depth <= 0.9:  # mostly along x (measured |F_y/F_x| = 0.31-0.37: the 2 mm offset corners)
         assert abs(fa[1]) < 0.5 * abs(fa[0])
     np.testing.assert_allclose(fa, -fb, rtol=0, atol=1e-12 * abs(fa[0]))
-    forces = np.array([tuple(scene.forces.f(int(i)))[:2] for i in list(a.node_ids) + list(b.node_ids)])
-    assert np.isfinite(forces).all()
+    assert np.isfinite(a.forces()).all() and np.isfinite(b.forces()).all()
 
 
 def test_element_inversion_stops_the_run_naming_the_element(scene):
@@ -179,17 +179,15 @@ def test_element_inversion_stops_the_run_naming_the_element(scene):
     mat = fdem.material(young=1e6, poisson=0.25, density=1000)
     body = fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0.5, 1], [1.5, 1]], [[0, 1, 2], [1, 3, 2]]), mat)
     scene.engines = fdem.engines(dt="auto")
-    apex = int(body.node_ids[2])
-    body.fix([int(body.node_ids[0]), int(body.node_ids[1])])  # the base of the first triangle held
-    body.set_velocity((0, -1.0 / (20 * scene.dt)), [apex])  # prescribed: through the base in ~20 steps
-    with pytest.raises(RuntimeError, match=r"element body #(\d+)") as err:
+    body.fix([0, 1])  # the base of the first triangle held
+    body.set_velocity((0, -1.0 / (20 * scene.dt)), [2])  # its apex prescribed: through the base in ~20 steps
+    # the first triangle inverts (the second, node 2 going down, would at y < -1): element 0 of this body
+    with pytest.raises(RuntimeError, match=rf"element 0 \(nodes 0, 1, 2\) of mesh body #{body.body_id} has J = A/A0"):
         fdem.run(200)
-    bad = int(__import__("re").search(r"element body #(\d+)", str(err.value)).group(1))
-    assert bad in [int(i) for i in body.triangle_ids]
     assert np.isfinite(body.positions()).all()
 
 
-def _thin_slab(scene, v, thickness, slab_material, core="bodies"):
+def _thin_slab(scene, v, thickness, slab_material, core="arrays"):
     """A 5 mm rock block (2.5 mm elements) at v m/s onto a fixed 10 mm slab ``thickness`` thick,
     meshed with elements as thick as the slab, both held on ``core``; dt = 'auto'."""
     rock = _rock()
@@ -225,4 +223,4 @@ def test_fast_block_bounces_off_a_slab_thick_for_the_step(scene):
     block, steps = _thin_slab(scene, 100, 2e-4, _rock())
     fdem.run(steps)
     assert block.velocity()[1] > 50
-    assert fdem.engine("contact_law").containedPairs == 0
+    assert fdem.engine("mesh_contact").containedPairs == 0
