@@ -85,12 +85,11 @@ def test_contact_time_step_follows_the_depth_potentials_stiffness(scene):
 
 def test_default_depth_length_is_the_mean_reference_edge(scene):
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=1.0)
-    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
+    b = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
     scene.engines = fdem.engines(contact="energy", potential="depth")
-    law = fdem.engine("contact_law")
-    edges = [np.linalg.norm(np.subtract(b.shape.refNodes[(k + 1) % 3], b.shape.refNodes[k]))
-             for b in scene.bodies if hasattr(b.shape, "refNodes") for k in range(3)]
-    assert law.depthLength == pytest.approx(np.mean(edges), rel=1e-15)
+    x = b.reference_nodes[b.triangles]
+    edges = np.linalg.norm(x[:, [1, 2, 0]] - x, axis=2)
+    assert fdem.engine("mesh_contact").depthLength == pytest.approx(np.mean(edges), rel=1e-15)
 
 
 def test_depth_data_of_a_block(scene):
@@ -99,19 +98,14 @@ def test_depth_data_of_a_block(scene):
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0)
     b = fdem.add_body(fdem.mesh.rectangle(2.0, 1.0, 1.0, pattern="diagonal"), mat)
     scene.engines = fdem.engines(contact="energy", potential="depth")
-    law = fdem.engine("contact_law")
-    kinds, free = {}, 0
-    for t in b.triangle_ids:
-        free += bin(law.freeEdges[t]).count("1")
-        for i, n in enumerate(scene.bodies[t].shape.nodeIds()):
-            kinds[n] = law.vertexKinds[3 * t + i]
-            if kinds[n]:
-                u, w = law.boundaryNeighbours[6 * t + 2 * i], law.boundaryNeighbours[6 * t + 2 * i + 1]
-                pu, pn_, pw = (np.array(scene.bodies[k].state.pos)[:2] for k in (u, n, w))
-                e_in, e_out = pn_ - pu, pw - pn_
-                assert e_in[0] * e_out[1] - e_in[1] * e_out[0] >= 0
-    assert free == 6 and sorted(kinds.values()) == [1, 1, 3, 3, 3, 3]
-    assert all(law.freeEdges[i] == -1 for i in b.node_ids)
+    free_edges, kinds = np.array(b.shape.depthFreeEdges), np.array(b.shape.depthKinds)
+    neighbours, x = np.array(b.shape.depthNeighbours).reshape(-1, 2), b.positions()
+    assert len(free_edges) == len(b.triangles) and len(kinds) == len(x)  # per element, per node
+    for n in np.flatnonzero(kinds):
+        u, w = neighbours[n]
+        e_in, e_out = x[n] - x[u], x[w] - x[n]
+        assert e_in[0] * e_out[1] - e_in[1] * e_out[0] >= 0
+    assert sum(bin(f).count("1") for f in free_edges) == 6 and sorted(kinds) == [1, 1, 3, 3, 3, 3]
 
 
 def test_refusals(scene):
@@ -169,7 +163,7 @@ def _bounce(scene, dt, friction=0.0, steps=None, every=10):
     scene.engines = fdem.engines(contact="energy", potential="depth", depth_length=1.0, verlet_dist=0.0)
     scene.dt = dt
     drift, dp, touching = record_impact(scene, a, b, int(round(BOUNCE_TIME / dt)) if steps is None else steps, every)
-    return drift, dp, touching, a
+    return drift, dp, touching, a, b
 
 
 BOUNCE_TIME = 8.0
@@ -180,7 +174,7 @@ def test_bounce_conserves_energy_to_second_order(scene):
     (ratios 4.34, 4.00)."""
     out = [_bounce(scene, dt) for dt in (8e-3, 4e-3, 2e-3)]
     d = [o[0] for o in out]
-    for drift, dp, touching, _ in out:
+    for drift, dp, touching, _, _ in out:
         assert any(touching) and not touching[-1], "the blocks must meet and separate again"
     assert 3.5 < d[0] / d[1] < 4.5 and 3.5 < d[1] / d[2] < 4.5
 
@@ -191,31 +185,30 @@ def test_bounce_conserves_momentum_to_round_off(scene, dt):
     first touch on the bisector of a corner element (its diagonal): |dp| was 4.0e-11 there (1.6e-16 and
     7.4e-16 at the larger steps) until the kernel's boundary term left the split overlap's zero-area
     parts (tests/test_depth_kernel.py, test_corner_touched_on_its_bisector_feels_balanced_forces)."""
-    _, dp, _, _ = _bounce(scene, dt)
+    _, dp, _, _, _ = _bounce(scene, dt)
     assert dp < 1e-15  # |p| of each block is 0.05
 
 
 def test_save_and_load_continue_bit_for_bit(scene, tmp_path):
-    _bounce(scene, 4e-3, friction=0.3, steps=400)
-    assert any(i.isReal for i in scene.interactions), "the blocks must be in contact when saved"
-    a_nodes = [b.id for b in scene.bodies if b.shape.__class__.__name__ == "FDemNode"]
+    *_, a, b = _bounce(scene, 4e-3, friction=0.3, steps=400)
+    assert len(a.contact_elements(b)[0]) > 0, "the blocks must be in contact when saved"
     path = str(tmp_path / "bounce.yade.gz")
     scene.save(path)
     fdem.run(300)
-    straight = np.array([tuple(scene.bodies[i].state.pos) for i in a_nodes])
+    straight = np.vstack([a.positions(), b.positions()])
     e_straight = fdem.energy()
     scene.load(path)
     fdem.run(300)
-    np.testing.assert_array_equal(np.array([tuple(scene.bodies[i].state.pos) for i in a_nodes]), straight)
+    np.testing.assert_array_equal(np.vstack([a.positions(), b.positions()]), straight)
     assert fdem.energy() == e_straight
 
 
 THREADS_SCRIPT = """
 import fdem
+import numpy as np
 import test_depth_contact as T
-T._bounce(O, 4e-3, friction=0.3, steps=400, every=400)
-result(dict(pos=[tuple(b.state.pos)[:2] for b in O.bodies if b.shape.__class__.__name__ == "FDemNode"],
-            contacts=sum(1 for i in O.interactions if i.isReal)))
+*_, a, b = T._bounce(O, 4e-3, friction=0.3, steps=400, every=400)
+result(dict(pos=np.vstack([a.positions(), b.positions()]).tolist(), contacts=len(a.contact_elements(b)[0])))
 """
 
 
