@@ -99,7 +99,7 @@ def test_incline_builds_every_model(scene):
             assert block.resultant_force() == pytest.approx(block.contact_force(), rel=1e-12)
             assert built.info["start_depths"][0] < 0  # mu = 0.4: the up-slope corner lifted
         else:
-            assert built.info["triangles_moving"] == len(block.triangle_ids)
+            assert built.info["triangles_moving"] == block.shape.elementCount
 
 
 def test_time_step_above_a_bound_is_capped(scene):

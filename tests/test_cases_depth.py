@@ -125,10 +125,13 @@ def test_rigid_approach_gives_the_flat_punch_force_and_no_tangential_force(scene
     built = tangential.build(MODEL, velocity=v)
     block1, block2 = built["block1"], built["block2"]
     assert built.dt == tangential.DT and not built.capped
+    fdem.record_pairs()  # the pairs' shear forces
     fdem.run(3000)   # 1.2 ms: 0.1 mm past the first touch
     depth = tangential.H2 - block1.positions()[:, 1].min() - v * built.dt
     fx, fy = block1.contact_force(block2)
     assert fy == pytest.approx(float(tangential.depth_rigid_normal_force(depth)), rel=1e-12)
     assert abs(fx) < 1e-12 * fy
-    shear = sum(np.linalg.norm(np.array(i.phys.shearForce)[:2]) for i, _ in block1.contacts_with(block2))
+    pairs = block1.contact_pairs(block2)
+    assert len(pairs["elements"]) == 2  # the base pair and the upper triangle's corner
+    shear = np.linalg.norm(pairs["shear_force"], axis=1).sum()
     assert shear < 1e-12 * fy

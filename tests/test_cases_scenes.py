@@ -22,9 +22,9 @@ def test_rock_mass_blocks_tile_the_domain():
 @pytest.mark.parametrize("model", ["energy/paper", "energy/variational", "munjiza"])
 def test_rock_mass_builds(model):
     scene = rock_mass.build(model, mesh=1.0 / rock_mass.SIZE, mu=0.2)
-    blocks = rock_mass.blocks(scene)
-    assert len(blocks) == scene.info["blocks"] == 27
-    mass = sum(b.mass() for b in blocks)
+    blocks, = rock_mass.blocks(scene)  # the group whose pieces are the blocks
+    assert blocks.piece_count == scene.info["blocks"] == 27
+    mass = blocks.piece_masses().sum()
     assert abs(mass / (rock_mass.RHO * rock_mass.WIDTH * rock_mass.HEIGHT) - 1) < 1e-12  # the meshes tile it
     assert scene["ground"].fixed
     assert scene.capped and scene.dt < rock_mass.DT  # the paper's 7e-6 s is above the critical step here
@@ -57,10 +57,11 @@ def test_vaiont_profile_data():
         assert poly.contains(sg.Point(p)), name
 
 
-def test_vaiont_builds_one_body_per_triangle():
+def test_vaiont_builds_one_piece_per_triangle():
+    import numpy as np
     scene = vaiont.build(mesh=4.0)
-    rocks = vaiont.rocks(scene)
-    assert all(len(b.triangle_ids) == 1 for b in rocks) and len(rocks) == scene.info["triangles"]
+    slide, = vaiont.rocks(scene)  # the group whose pieces are the rocks
+    assert (np.bincount(slide.element_pieces) == 1).all() and slide.piece_count == scene.info["triangles"]
     assert abs(scene.info["slide_area"] / sg.Polygon(vaiont.slide_polygon()).area - 1) < 1e-9
     assert scene["base"].fixed
     assert set(scene.info["monitors"]) == {"MP-1", "MP-2", "MP-3"}
@@ -71,12 +72,11 @@ def test_vaiont_base_friction_is_0_20_rock_0_15():
     import fdem
     scene = vaiont.build(mesh=4.0)
     fdem.run(2 * vaiont.FRICTION_EVERY)
-    base = set(scene["base"].triangle_ids)
-    mus = {True: set(), False: set()}
-    for I in O.interactions:
-        if I.isReal:
-            mus[I.id1 in base or I.id2 in base].add(round(I.phys.tangensOfFrictionAngle, 12))
-    assert mus[True] == {vaiont.MU_BASE} and mus[False] == {vaiont.MU_ROCK}
+    slide, base = scene["slide"], scene["base"]
+    assert len(slide.contact_elements(base)[0]) > 0 and len(slide.contact_elements(slide)[0]) > 0
+    # the slide-base table holds the base's coefficient; the rocks' own pairs take the smaller material's
+    assert O.interactions[slide.body_id, base.body_id].phys.friction == vaiont.MU_BASE
+    assert slide.shape.selfContact.friction < 0 and slide.material.friction == vaiont.MU_ROCK
 
 
 def test_vaiont_friction_runner_leaves_the_script_globals_alone():

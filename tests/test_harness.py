@@ -219,6 +219,21 @@ def test_layouts():
         grid.fdem_grid(0)
 
 
+def _touching(s):
+    """The pairs of a pile's container parts ('base', 'left_wall', 'right_wall') and blocks ('block<k>',
+    piece k of the group 'pile') in contact at the last step, each pair in the order the pile lists them."""
+    group = s["pile"]
+    parts = [name for name in s.bodies if name != "pile"]
+    order = parts + [f"block{k}" for k in range(group.piece_count)]
+    pairs = set()
+    for i, a in enumerate(parts):
+        pairs |= {(a, b) for b in parts[i + 1:] if len(s[a].contact_elements(s[b])[0])}
+        pairs |= {(a, f"block{k}") for k in group.element_pieces[s[a].contact_elements(group)[1]]}
+    e1, e2 = group.contact_elements(group)
+    pairs |= {(f"block{p}", f"block{q}") for p, q in zip(group.element_pieces[e1], group.element_pieces[e2]) if p != q}
+    return {tuple(sorted(pair, key=order.index)) for pair in pairs}
+
+
 def test_pile_starts_touching(scene):
     import fdem
 
@@ -229,15 +244,12 @@ def test_pile_starts_touching(scene):
     fdem.run(1)
     # running bond in 2 rows of 2 (the upper row shifted right by 0.37 A): every neighbour in a row,
     # below and at a wall touches from the first step
-    names = list(s.bodies)
-    touching = {(a, b) for i, a in enumerate(names) for b in names[i + 1:]
-                if any(True for _ in s[a].contacts_with(s[b]))}
-    assert touching == {("base", "block0"), ("base", "block1"), ("left_wall", "block0"), ("block0", "block1"),
+    assert _touching(s) == {("base", "block0"), ("base", "block1"), ("left_wall", "block0"), ("block0", "block1"),
                         ("block0", "block2"), ("block1", "block2"), ("block1", "block3"), ("block2", "block3"),
                         ("right_wall", "block3")}
     s = pile.build("munjiza", mesh=2.0, penalty=0.5, blocks=4)  # one 'cross' cell per block, half the penalty
     assert s.info["triangles_per_block"] == 4 and s.info["normal_penalty"] == 0.5 * pile.PN
-    assert type(fdem.engine("contact_law")).__name__ == "Law2_FDemPairGeom_FDemMunjizaPhys_Munjiza"
+    assert fdem.engine("mesh_contact").law == "munjiza"
     with pytest.raises(ValueError, match="'polyhedra' is not one of"):
         pile.build("polyhedra", blocks=4)
     with pytest.raises(ValueError, match="penalty = 0"):
