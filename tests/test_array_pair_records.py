@@ -1,12 +1,14 @@
 # The per-pair records of the array core (FDemMeshContact.recordPairs, FDemMeshPair, read by
-# ArrayBody.contact_pairs) against the node-body core's interactions (DiscreteBody.contact_pairs) on
-# the same scenes; nothing recorded unless asked; the records' forces add up to the table's total.
+# ArrayBody.contact_pairs): the overlap kernel's result on the nodes the step saw, action and
+# reaction from either body, the Coulomb cap of a sliding block; nothing recorded unless asked; the
+# records' forces add up to the table's total.
 # Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
 # SPDX-License-Identifier: GPL-2.0-or-later
 import numpy as np
 import pytest
 
 pytest.importorskip("yade", reason="needs YADE: run under scripts/yade-fdem --python -m pytest")
+import _fdem_kernels as K  # noqa: E402
 import fdem  # noqa: E402
 from fdem.cases import incline, mesh_sensitivity, tangential  # noqa: E402
 from yade import O  # noqa: E402
@@ -23,14 +25,15 @@ def sorted_pairs(p):
     return {k: v[order] for k, v in p.items()}
 
 
-def records(build, core, steps, names=("block1", "block2")):
-    """Body ``names[0]``'s pairs with ``names[1]``, those seen from ``names[1]``, and the two
-    bodies' positions stacked, after ``steps`` of the scene ``build(core)``."""
-    scene = build(core)
+def records(scene, steps, names=("block1", "block2")):
+    """Body ``names[0]``'s pairs with ``names[1]``, those seen from ``names[1]``, and the two bodies'
+    positions that the last of ``steps`` steps saw (before its leapfrog) and after it."""
     fdem.record_pairs()
-    fdem.run(steps)
     a, b = scene[names[0]], scene[names[1]]
-    return sorted_pairs(a.contact_pairs(b)), sorted_pairs(b.contact_pairs(a)), np.vstack([a.positions(), b.positions()])
+    fdem.run(steps - 1)
+    seen = np.vstack([a.positions(), b.positions()])
+    fdem.run(1)
+    return sorted_pairs(a.contact_pairs(b)), sorted_pairs(b.contact_pairs(a)), seen
 
 
 def expected_keys(model):
@@ -38,25 +41,31 @@ def expected_keys(model):
         set(OVERLAP_KEYS) if model.startswith("energy") else set())
 
 
-# Every DOF prescribed: both cores put the same nodes and velocities into the same kernels, so each
-# pair's record is the same to the last bit (only the sums over pairs differ by their order).
+# Every DOF prescribed: the nodes' positions and velocities are those the scene prescribes.
 PRESCRIBED = {
-    "mesh_sensitivity": (lambda model: lambda core: mesh_sensitivity.build(model, structured=5e-3, core=core), 200),
-    "tangential": (lambda model: lambda core: tangential.build(model, velocity=0.1, core=core), 800),
+    "mesh_sensitivity": (lambda model: mesh_sensitivity.build(model, structured=5e-3), 200),
+    "tangential": (lambda model: tangential.build(model, velocity=0.1), 800),
 }
 
 
 @pytest.mark.parametrize("case", PRESCRIBED)
 @pytest.mark.parametrize("model", ARRAY_MODELS)
-def test_pair_records_equal_the_node_body_interactions(scene, model, case):
+def test_pair_records_are_the_overlap_kernels_on_the_nodes_the_step_saw(scene, model, case):
     make, steps = PRESCRIBED[case]
-    old, old_reverse, _ = records(make(model), "bodies", steps)
-    new, new_reverse, _ = records(make(model), "arrays", steps)
-    assert set(new) == set(old) == expected_keys(model)
+    s = make(model)
+    new, new_reverse, seen = records(s, steps)
+    a, b = s["block1"], s["block2"]
+    assert set(new) == expected_keys(model)
     assert len(new["elements"]) >= 2
-    for k in old:
-        np.testing.assert_array_equal(new[k], old[k], err_msg=k)
-        np.testing.assert_array_equal(new_reverse[k], old_reverse[k], err_msg=k)
+    if model.startswith("energy"):  # area, grad S and P, bit for bit (the lower body id's element the contactor)
+        xa, xb = seen[:len(a.reference_nodes)], seen[len(a.reference_nodes):]
+        sign = 1.0 if a.body_id < b.body_id else -1.0  # grad S of a translation of block1's element
+        for k, (i, j) in enumerate(zip(new["elements"], new["other_elements"])):
+            ea, eb = xa[a.triangles[i]], xb[b.triangles[j]]
+            o = K.triangle_overlap(ea, eb) if sign > 0 else K.triangle_overlap(eb, ea)
+            assert new["area"][k] == o["area"]
+            assert tuple(new["gradient"][k]) == tuple(sign * float(c) for c in o["grad"])
+            assert tuple(new["point"][k]) == tuple(float(c) for c in o["point"])
     # the same pairs seen from the other body: the reaction, and the gradient of a translation of it
     back = sorted_pairs(new_reverse | {"elements": new_reverse["other_elements"], "other_elements": new_reverse["elements"]})
     np.testing.assert_array_equal(back["normal_force"], -new["normal_force"])
@@ -70,39 +79,26 @@ def test_pair_records_equal_the_node_body_interactions(scene, model, case):
 
 
 @pytest.mark.parametrize("model", ARRAY_MODELS)
-def test_pair_records_of_a_sliding_block_within_round_off(scene, model):
-    """The block slides down the incline on free nodes: the cores' positions may differ by the
-    round-off of the contact forces' summation order (tests/test_array_cases.py, 64 ulps), and each
-    pair's record by what that difference dx makes of it (forces: dF/dx ~ P_n |grad S|^2 / S_d, a
-    few P_n for a side contact; the area: |grad S| dx, at most the element size times dx; the
-    contact point: dx, its edges crossing at right angles) plus a few ulps of its own evaluation."""
-    steps = 400
-    build = lambda core: incline.build(model, height=incline.HEIGHT_QUICK, core=core)  # noqa: E731
-    old, _, x_old = records(build, "bodies", steps, ("block", "incline"))
-    new, _, x_new = records(build, "arrays", steps, ("block", "incline"))
-    dx = np.abs(x_new - x_old).max()
-    assert dx <= 64 * EPS * np.abs(x_old).max()
-    np.testing.assert_array_equal(new["elements"], old["elements"])
-    np.testing.assert_array_equal(new["other_elements"], old["other_elements"])
+def test_pair_records_of_a_sliding_block(scene, model):
+    """The block slides down the incline on free nodes (mu = 0.2 < tan 30 deg): its bottom elements
+    on the incline's, the shear forces holding back the slide, every pair at the Coulomb cap
+    |F_s| = mu |F_n| (the per-pair potentials: measured within 5e-17 of |F_n|; the depth potential's
+    record of the normal force includes its normals' share, which the cap does not see)."""
+    s = incline.build(model, height=incline.HEIGHT_QUICK)
+    new, _, _ = records(s, 400, ("block", "incline"))
     assert len(new["elements"]) >= 4  # the block's bottom elements on the incline's
-
-    def within(key, per_dx):
-        assert np.abs(new[key] - old[key]).max() <= per_dx * dx + 8 * EPS * np.abs(old[key]).max(), key
-    within("normal_force", 8 * incline.PN)
-    within("shear_force", 8 * incline.PN)
     # friction acts: the shear force holds back the slide, which goes along incline.TANGENT (down the slope)
     assert (new["shear_force"].sum(axis=0) @ incline.TANGENT) < 0
     if model.startswith("energy"):
-        np.testing.assert_array_equal(new["sliding"], old["sliding"])
         assert new["sliding"].any()  # mu = 0.2 < tan 30 deg: the block slides at the Coulomb cap
-        within("area", incline.SIZE)
-        within("gradient", 8)
-        within("point", 8)
+        if model != "energy/depth":
+            fn, fs = (np.linalg.norm(new[k][new["sliding"]], axis=1) for k in ("normal_force", "shear_force"))
+            assert np.abs(fs - incline.MU * fn).max() <= 8 * EPS * fn.max()
 
 
 @pytest.mark.parametrize("model", ARRAY_MODELS)
 def test_nothing_recorded_unless_asked(scene, model):
-    s = tangential.build(model, velocity=0.1, core="arrays")
+    s = tangential.build(model, velocity=0.1)
     fdem.run(800)
     tables = [I.phys for I in O.interactions.all() if isinstance(I.phys, FDemMeshPair)]
     assert tables and len(tables[0].elements1) >= 2  # in contact
@@ -127,7 +123,7 @@ def test_pair_forces_add_up_to_the_total(scene, model):
     sum to zero only to u L/w of the largest, w = 2 S/perimeter >~ S/L the overlap's thickness
     (tests/test_depth_kernel.py, test_total_force_and_moment_vanish): here S ~ 1e-14 m^2, a
     penetration of 1e-12 m, so that floor is ~1e-6 of the force (measured 3e-9)."""
-    s = incline.build(model, height=incline.HEIGHT_QUICK, core="arrays")
+    s = incline.build(model, height=incline.HEIGHT_QUICK)
     fdem.record_pairs()
     fdem.run(400)
     I = O.interactions[s["block"].body_id, s["incline"].body_id]
