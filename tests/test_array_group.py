@@ -86,6 +86,19 @@ def test_pieces_exchange_momentum_and_keep_the_total(scene):
     np.testing.assert_allclose(group.piece_kinetic_energies().sum(), group.kinetic_energy(), rtol=1e-12)
 
 
+def test_contact_elements_inside_a_group_are_its_pieces_meeting(scene):
+    """ArrayBody.contact_elements(itself): the element pairs of the group's own table, each once (its
+    lower element first), every one between two pieces; all the pairs in contact in the scene."""
+    group, = build(True)
+    fdem.run(STEPS // 2)  # the first two pieces in contact
+    mine, theirs = group.contact_elements(group)
+    assert mine.dtype == theirs.dtype == np.int64 and len(mine) == fdem.engine("mesh_contact").contactPairs > 0
+    assert (mine < theirs).all()
+    pieces = group.element_pieces
+    assert (pieces[mine] != pieces[theirs]).all()
+    assert (0, 1) in set(zip(pieces[mine], pieces[theirs]))
+
+
 def test_one_piece_never_touches_itself(scene):
     mat = rock()
     group = fdem.add_group([fdem.mesh.rectangle(0.01, 0.01, 0.001)], mat, velocities=(1.0, 0.0))

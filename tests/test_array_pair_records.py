@@ -96,6 +96,30 @@ def test_pair_records_of_a_sliding_block(scene, model):
             assert np.abs(fs - incline.MU * fn).max() <= 8 * EPS * fn.max()
 
 
+def test_contact_elements_are_the_pairs_in_contact_without_records(scene):
+    """ArrayBody.contact_elements: which elements of one body touch the other, from either side, the
+    pairs contact_pairs records; empty for two bodies that do not touch."""
+    s = tangential.build("energy/paper", velocity=0.1)
+    a, b = s["block1"], s["block2"]
+    fdem.run(799)
+    mine, theirs = a.contact_elements(b)
+    assert mine.dtype == theirs.dtype == np.int64 and len(mine) == fdem.engine("mesh_contact").contactPairs >= 2
+    back = b.contact_elements(a)
+    np.testing.assert_array_equal(back[0], theirs)
+    np.testing.assert_array_equal(back[1], mine)
+    fdem.record_pairs()
+    fdem.run(1)
+    p = a.contact_pairs(b)
+    np.testing.assert_array_equal(a.contact_elements(b)[0], p["elements"])
+    np.testing.assert_array_equal(a.contact_elements(b)[1], p["other_elements"])
+    O.reset()
+    mat = fdem.material(young=1e9, poisson=0.25, density=1000)
+    far = [fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, origin=(2.0 * k, 0.0)), mat) for k in range(2)]
+    O.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.run(1)
+    assert [len(e) for e in far[0].contact_elements(far[1])] == [0, 0]
+
+
 @pytest.mark.parametrize("model", ARRAY_MODELS)
 def test_nothing_recorded_unless_asked(scene, model):
     s = tangential.build(model, velocity=0.1)

@@ -5,8 +5,8 @@
 methods are those of :class:`fdem.scene.DiscreteBody` (``positions``, ``velocities``, ``mass``,
 ``centroid``, ``momentum``, ``fix``, ``set_velocity``, ``nodes_where``, ...) plus numpy copies of the
 arrays (``masses``, ``forces``, ``stresses``, ``jacobians``), the element pairs in contact with another
-body (``contact_elements``) and, per such pair, ``contact_pairs`` (the records of :attr:`FDemMeshContact.recordPairs`, which
-:func:`fdem.record_pairs` turns on). Node ids are the mesh's node indices (0 .. N-1), not YADE body
+body (``contact_elements``, numpy) and, per such pair, ``contact_pairs`` (the records of
+:attr:`FDemMeshContact.recordPairs`, which :func:`fdem.record_pairs` turns on). Node ids are the mesh's node indices (0 .. N-1), not YADE body
 ids.
 
 A fracturable body (``fracture=fdem.joints(...)``) gives every element its own three nodes and holds
