@@ -57,6 +57,14 @@ def test_contact_bound_of_moving_elements_that_meet_is_safe_and_tight(scene):
     exact = linearised_contact_step(every_pair)["dt"]  # 4.68e-4 s against the bound's 3.54e-4 s
     assert steps["critical_contact"] <= exact < 1.5 * steps["critical_contact"]
     assert 2 * math.sqrt(m_node / k) > exact  # the stiffest edge alone (the bound before): not safe here
+    # by default, the pairs of the contact tables: after a step, those of every pair that overlap
+    from yade import O
+    O.engines = fdem.engines(contact="energy", dt=steps["critical_contact"] / 10)
+    fdem.allow_initial_overlap()  # the patch pressed on purpose
+    fdem.run(1)
+    tables, every = linearised_contact_step(), linearised_contact_step(every_pair)
+    assert tables["pairs"] == every["pairs"] == fdem.engine("mesh_contact").contactPairs
+    assert tables["dt"] == pytest.approx(every["dt"], rel=1e-12)
 
 
 def _two_edge_bound(nodes, triangles):

@@ -26,7 +26,7 @@ def _table_pairs():
     """The element pairs in contact at the last step, from the contact tables of the mesh bodies
     (their pairs and, inside a body, its selfContact): ((body id, element), (body id, element))."""
     pairs = []
-    for I in O.interactions:
+    for I in O.interactions.all():  # the tables' interactions are not real (no IGeom)
         if isinstance(I.phys, FDemMeshPair):
             pairs += [((I.id1, a), (I.id2, b)) for a, b in zip(I.phys.elements1, I.phys.elements2)]
     for b in meshes():
