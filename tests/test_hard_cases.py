@@ -173,16 +173,25 @@ def test_deep_penetration_gives_finite_separating_forces(scene, depth):
     assert np.isfinite(a.forces()).all() and np.isfinite(b.forces()).all()
 
 
-def test_element_inversion_stops_the_run_naming_the_element(scene):
+@pytest.mark.parametrize("grouped", [False, True])
+def test_element_inversion_stops_the_run_naming_the_element(scene, grouped):
     """A node driven through the opposite edge of its triangle (a sliver, then inverted): the run
-    stops with an error naming the element, before any NaN reaches the state."""
+    stops with an error naming the element (its index, nodes, body and, in a group, piece), before
+    any NaN reaches the state."""
     mat = fdem.material(young=1e6, poisson=0.25, density=1000)
-    body = fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0.5, 1], [1.5, 1]], [[0, 1, 2], [1, 3, 2]]), mat)
+    sliver = fdem.mesh.Mesh([[0, 0], [1, 0], [0.5, 1], [1.5, 1]], [[0, 1, 2], [1, 3, 2]])
+    if grouped:  # the same mesh as piece 1 of a group, after a triangle of its own: element 1, nodes 3 ..
+        body = fdem.add_group([fdem.mesh.Mesh([[-3, 0], [-2, 0], [-3, 1]], [[0, 1, 2]]), sliver], mat)
+    else:
+        body = fdem.add_body(sliver, mat)
+    first = 3 if grouped else 0
     scene.engines = fdem.engines(dt="auto")
-    body.fix([0, 1])  # the base of the first triangle held
-    body.set_velocity((0, -1.0 / (20 * scene.dt)), [2])  # its apex prescribed: through the base in ~20 steps
-    # the first triangle inverts (the second, node 2 going down, would at y < -1): element 0 of this body
-    with pytest.raises(RuntimeError, match=rf"element 0 \(nodes 0, 1, 2\) of mesh body #{body.body_id} has J = A/A0"):
+    body.fix([first, first + 1])  # the base of the sliver's first triangle held
+    body.set_velocity((0, -1.0 / (20 * scene.dt)), [first + 2])  # its apex prescribed: through the base in ~20 steps
+    # the first triangle inverts (the second, node 2 going down, would at y < -1)
+    named = (rf"element {first // 3} \(nodes {first}, {first + 1}, {first + 2}{'; piece 1' if grouped else ''}\) "
+             rf"of mesh body #{body.body_id} \(discrete body {body.index}\) has J = A/A0")
+    with pytest.raises(RuntimeError, match=named):
         fdem.run(200)
     assert np.isfinite(body.positions()).all()
 

@@ -97,8 +97,10 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 		const long         k = r.badElement;
 		std::ostringstream msg;
 		msg << "FDemMeshStep: element " << k << " (nodes " << mesh.triangles[3 * k] << ", " << mesh.triangles[3 * k + 1] << ", "
-		    << mesh.triangles[3 * k + 2] << ") of mesh body #" << m.body->id << " has J = A/A0 = " << r.minJacobian << " at iteration " << scene->iter
-		    << ": the element inverted or the run went unstable (too large a time step or penetration?).";
+		    << mesh.triangles[3 * k + 2];
+		if (!mesh.elementPiece.empty()) msg << "; piece " << mesh.elementPiece[k]; // a group: which of its bodies
+		msg << ") of mesh body #" << m.body->id << " (discrete body " << mesh.discreteBody << ") has J = A/A0 = " << r.minJacobian
+		    << " at iteration " << scene->iter << ": the element inverted or the run went unstable (too large a time step or penetration?).";
 		throw std::runtime_error(msg.str());
 	}
 	// with this step's joint and contact forces, then cleared for the next
