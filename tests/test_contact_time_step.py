@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 fdem = pytest.importorskip("fdem")
-from yade.wrapper import FDemTriangle  # noqa: E402
 
 from fdem._contact_modes import linearised_contact_step  # noqa: E402
 
@@ -53,12 +52,19 @@ def test_contact_bound_of_moving_elements_that_meet_is_safe_and_tight(scene):
     steps = fdem.time_steps()
     m_node, k = RHO * S3 / 4 / 3, PN * 1.0 / (S3 / 4)  # unit equilateral elements: every k_e = P_n L^2 / A
     assert steps["critical_contact"] == pytest.approx(2 * math.sqrt(m_node / (2 * k)), rel=1e-12)
-    from yade import O
-    tris = [b.id for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+    tris = [(b.id, 0) for b in fdem.arrays.meshes()]  # one element per body
     every_pair = [(a, b) for k, a in enumerate(tris) for b in tris[k + 1:]]  # not the collider's
     exact = linearised_contact_step(every_pair)["dt"]  # 4.68e-4 s against the bound's 3.54e-4 s
     assert steps["critical_contact"] <= exact < 1.5 * steps["critical_contact"]
     assert 2 * math.sqrt(m_node / k) > exact  # the stiffest edge alone (the bound before): not safe here
+    # by default, the pairs of the contact tables: after a step, those of every pair that overlap
+    from yade import O
+    O.engines = fdem.engines(contact="energy", dt=steps["critical_contact"] / 10)
+    fdem.allow_initial_overlap()  # the patch pressed on purpose
+    fdem.run(1)
+    tables, every = linearised_contact_step(), linearised_contact_step(every_pair)
+    assert tables["pairs"] == every["pairs"] == fdem.engine("mesh_contact").contactPairs
+    assert tables["dt"] == pytest.approx(every["dt"], rel=1e-12)
 
 
 def _two_edge_bound(nodes, triangles):
