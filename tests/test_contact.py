@@ -126,13 +126,11 @@ def test_sliding_block_decelerates_at_mu_g(scene):
     assert fdem.energy()["friction"] > 0
 
 
-@pytest.mark.parametrize("core, named", [
-    ("bodies", r"triangle #\d+ \(discrete body \d+\) and triangle #\d+ "),
-    ("arrays", r"element 0 of mesh body #0 and element 0 of mesh body #1 at x = \(0\.333333, 0\.333333\)")])
-def test_contained_triangle_is_counted_not_a_nan(scene, core, named):
+def test_contained_triangle_is_counted_not_a_nan(scene):
+    named = r"element 0 of mesh body #0 and element 0 of mesh body #1 at x = \(0\.333333, 0\.333333\)"
     mat = fdem.material(young=1e9, poisson=0.25, density=1000, normal_penalty=1e9)
-    fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]]), mat, fixed=True, core=core)
-    small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat, core=core)
+    fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0, 1]], [[0, 1, 2]]), mat, fixed=True)
+    small = fdem.add_body(fdem.mesh.Mesh([[0.2, 0.2], [0.4, 0.2], [0.2, 0.4]], [[0, 1, 2]]), mat)
     scene.engines = fdem.engines(contact="energy", verlet_dist=0.0)
     scene.dt = 1e-6
     fdem.allow_initial_overlap()  # the contained triangle under test
@@ -222,30 +220,6 @@ def test_body_level_force_of_a_flat_punch_is_analytical_on_every_mesh(scene, dis
     assert (max(per_pair) - min(per_pair)) / min(per_pair) > 0.05
 
 
-def test_body_level_areas_follow_a_body_erased_at_its_id(scene):
-    """yade.mpy erases and inserts bodies at existing ids, which leaves the container's size as it
-    was: S_d,ab must still lose the area of a base element erased far from the punch. Node bodies
-    only (an element of an array body is no YADE body, and S_d,ab is the two mesh bodies' areas):
-    delete with the core."""
-    from yade.wrapper import FDemTriangle
-    erased = []
-
-    def erase_leftmost_base_element(o):
-        base = [b for b in o.bodies if isinstance(b.shape, FDemTriangle) and b.shape.discreteBody == 0]
-        far = min(base, key=lambda b: b.state.pos[0])
-        (x0, y0), (x1, y1), (x2, y2) = far.shape.refNodes
-        erased.append(0.5 * ((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)))
-        size = len(o.bodies)
-        o.bodies.erase(far.id)
-        assert len(o.bodies) == size
-
-    f, _ = _flat_punch(scene, "body", "variational", "diagonal h=2mm", then=erase_leftmost_base_element, core="bodies")
-    area = (PUNCH_SIDE ** 2 + BASE_W * BASE_H - erased[0]) / 2
-    assert erased[0] > 1e-3 * area
-    np.testing.assert_allclose(f, [0.0, PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / area], rtol=1e-13,
-                               atol=1e-14 * PUNCH_PEN * PUNCH_SIDE ** 2 * PUNCH_DEPTH / area)
-
-
 @pytest.mark.parametrize("distribution", ["paper", "variational"])
 def test_body_level_contact_resists_a_tilt_only_through_the_side_faces(scene, distribution):
     """A limit of the body-level potential, exactly: turning the punch about c leaves the bottom
@@ -283,18 +257,6 @@ def test_body_level_needs_the_energy_model(scene):
         fdem.engines(contact="munjiza", potential="body")
     with pytest.raises(ValueError, match="potential = 'bodies'"):
         fdem.engines(contact="energy", potential="bodies")
-
-
-def test_body_level_engine_needs_its_law(scene):
-    """FDemBodyLevelContact (node bodies; the array core's body level is FDemMeshContact.potential)
-    with a law that applies its forces itself: delete with the core."""
-    from yade.wrapper import FDemBodyLevelContact
-    mat = fdem.material(young=1e9, poisson=0.25, density=1000, normal_penalty=1e9)
-    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 1.0), mat, core="bodies")
-    per_pair = fdem.engines(contact="energy")  # its law applies the forces itself: nothing to defer
-    scene.engines = per_pair[:3] + [FDemBodyLevelContact()] + per_pair[3:]
-    with pytest.raises(RuntimeError, match="bodyLevel=True"):
-        scene.step()
 
 
 def test_body_level_contact_survives_save_and_load_mid_impact(scene, tmp_path):

@@ -207,9 +207,8 @@ def _thin_slab(scene, v, thickness, slab_material, core="arrays"):
     return block, int(4 * (thickness + 0.005) / (v * scene.dt)) + 50
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
 @pytest.mark.parametrize("v, thickness, soft", [(500, 1e-5, True), (100, 1e-5, True), (500, 2e-4, False)])
-def test_fast_block_does_not_tunnel_silently_through_a_thin_slab(scene, v, thickness, soft, core):
+def test_fast_block_does_not_tunnel_silently_through_a_thin_slab(scene, v, thickness, soft):
     """Measured without the check: a rock block at 100 or 500 m/s passes through a fixed 10 um
     rubber film (dt = 'auto' = 3.2e-8 s, 3.2 and 16 um per step) and at 500 m/s through a fixed
     0.2 mm rock slab (3 um per step), keeping its speed (-100, -500, -465 m/s): the slab's small
@@ -217,7 +216,7 @@ def test_fast_block_does_not_tunnel_silently_through_a_thin_slab(scene, v, thick
     fdem.run now stops at the first such pair and names it; with allow_contained=True the run goes
     on as before and the block does come out below the slab (which documents the failure)."""
     slab = fdem.material(young=1e6, poisson=0.25, density=1000) if soft else _rock()
-    block, steps = _thin_slab(scene, v, thickness, slab, core)
+    block, steps = _thin_slab(scene, v, thickness, slab)
     with pytest.raises(RuntimeError, match=r"wholly inside.*tunnelling"):
         fdem.run(steps)
     assert block.positions()[:, 1].min() > -thickness - 0.0025  # stopped in the slab, not below it

@@ -160,32 +160,32 @@ def test_run_rejects_bad_input(scene, kwargs, message):
 
 def test_engine_finds_each_labelled_engine(scene):
     import fdem
-    from yade.wrapper import (FDemBodyLevelContact, FDemElasticity, FDemMeshContact, FDemMeshStep, InsertionSortCollider,
-                              InteractionLoop,
-                              Law2_FDemContactGeom_FDemContactPhys_EnergyConserving, NewtonIntegrator)
+    from fdem import polyhedra
+    from yade.wrapper import (FDemMeshContact, FDemMeshStep, InsertionSortCollider, InteractionLoop,
+                              Law2_PolyhedraGeom_PolyhedraPhys_Volumetric, NewtonIntegrator)
 
     scene.engines = _tiny_scene(fdem, contact="energy", potential="body")
-    expected = {"collider": InsertionSortCollider, "interactions": InteractionLoop,
-                "contact_law": Law2_FDemContactGeom_FDemContactPhys_EnergyConserving,
-                "body_level": FDemBodyLevelContact, "elasticity": FDemElasticity, "mesh_step": FDemMeshStep,
+    expected = {"collider": InsertionSortCollider, "interactions": InteractionLoop, "mesh_step": FDemMeshStep,
                 "mesh_contact": FDemMeshContact, "newton": NewtonIntegrator}
-    assert set(expected) == set(fdem.simulation.ENGINE_LABELS)
+    assert set(expected) | {"contact_law"} == set(fdem.simulation.ENGINE_LABELS)
     for name, cls in expected.items():
         e = fdem.engine(name)
         assert type(e) is cls and e.label == fdem.simulation.ENGINE_LABELS[name]
-    assert fdem.engine("contact_law") is scene.engines[2].lawDispatcher.functors[0]
+    assert fdem.engine("mesh_contact").potential == "body"
+    scene.engines = polyhedra.engines(verlet_dist=1e-4)  # 'contact_law': the stock polyhedra's law
+    assert type(fdem.engine("contact_law")) is Law2_PolyhedraGeom_PolyhedraPhys_Volumetric
 
 
 def test_engine_raises_for_unknown_or_absent_names(scene):
     import fdem
 
-    scene.engines = _tiny_scene(fdem)  # no contact: no law, no body-level engine
+    scene.engines = _tiny_scene(fdem)  # no contact: no contact engine
     with pytest.raises(ValueError, match="'integrator' is not one of"):
         fdem.engine("integrator")
+    with pytest.raises(RuntimeError, match="fdemMeshContact"):
+        fdem.engine("mesh_contact")
     with pytest.raises(RuntimeError, match="fdemContactLaw"):
         fdem.engine("contact_law")
-    with pytest.raises(RuntimeError, match="fdemBodyLevelContact"):
-        fdem.engine("body_level")
 
 
 def test_measure_times_the_scene(scene):
@@ -198,9 +198,9 @@ def test_measure_times_the_scene(scene):
     before, after, steps = counts
     assert before == 3 and after - before == steps >= rec["probe"]["steps"] + 3 * rec["steps"]
     assert sum(e["share"] for e in rec["engines"]) == pytest.approx(1.0)
-    assert {e["name"] for e in rec["engines"]} >= {"collider", "fdemElasticity", "fdemNewton"}
+    assert {e["name"] for e in rec["engines"]} >= {"collider", "fdemMeshStep", "fdemNewton"}
     counted = {e["name"]: e["count"] for e in rec["engines"]}
-    assert counted["fdemElasticity"] == counted["fdemNewton"] == rec["steps"]  # the timed-on run only
+    assert counted["fdemMeshStep"] == counted["fdemNewton"] == rec["steps"]  # the timed-on run only
 
 
 # --- the benchmark scenes -------------------------------------------------------------------------
