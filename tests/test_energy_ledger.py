@@ -61,25 +61,29 @@ def test_adding_a_body_mid_run_loses_no_increment(scene):
         assert mid_run[k] == at_start[k], k
 
 
-def test_element_replaced_at_its_id_is_evaluated(scene):
-    """Erasing an element and inserting another at the same id leaves the container's size alone;
-    the engine must still see the new element (and not use the erased one)."""
+def test_body_replaced_at_its_id_is_evaluated(scene):
+    """Erasing a mesh body and inserting another at the same id leaves the container's size alone;
+    the engines must still see the new body's arrays (and not use the erased one's)."""
     import fdem
-    from yade.wrapper import Body, FDemTriangle
+    from yade.wrapper import Body, FDemMesh
     mat = fdem.material(young=1e6, poisson=0.25, density=1000)
     body = fdem.add_body(fdem.mesh.Mesh([[0, 0], [1, 0], [0, 1], [1, 1]], [[0, 1, 2], [1, 3, 2]]), mat)
     body.set_velocity((0.1, 0), body.nodes_where(lambda x, y: x > 0.5))
     scene.engines = fdem.engines(dt="auto")
     fdem.run(20)
-    old = scene.bodies[int(body.triangle_ids[1])]
-    new = Body(shape=FDemTriangle(nodes=list(old.shape.nodes), refNodes=list(old.shape.refNodes), discreteBody=old.shape.discreteBody),
-               material=old.material, groupMask=old.groupMask)
-    new.state.blockedDOFs = "xyzXYZ"
+    old = scene.bodies[body.body_id]
+    shape = FDemMesh(discreteBody=old.shape.discreteBody)
+    for name, dtype in (("refPos", np.float64), ("pos", np.float64), ("vel", np.float64), ("mass", np.float64),
+                        ("prescribed", np.int32), ("triangles", np.int32)):
+        shape.setArray(name, np.frombuffer(old.shape.getArray(name), dtype=dtype).copy())
+    new = Body(shape=shape, material=old.material, groupMask=old.groupMask)
+    new.state.pos, new.state.mass, new.state.blockedDOFs = old.state.pos, 0, "xyzXYZ"
     scene.bodies.erase(old.id)
-    assert scene.bodies.insertAtId(new, int(body.triangle_ids[1])) == int(body.triangle_ids[1])
+    assert scene.bodies.insertAtId(new, body.body_id) == body.body_id
     fdem.run(1)
-    assert new.shape.strainEnergy > 0 and new.shape.jacobian != 1
-    assert fdem.energy()["strain"] == sum(scene.bodies[int(i)].shape.strainEnergy for i in body.triangle_ids)
+    strain = np.frombuffer(new.shape.getArray("strainEnergy"))
+    assert strain[1] > 0 and np.frombuffer(new.shape.getArray("jacobian"))[1] != 1
+    assert fdem.energy()["strain"] == strain[0] + strain[1]
 
 
 def _falling_block(fdem, half_step_start, velocity=(0.0, 0.0)):
@@ -113,9 +117,7 @@ def test_energy_before_the_first_step_is_that_of_the_initial_state(scene, half_s
     """fdem.energy() at O.iter = 0 is the ledger of t = 0 that the first step reports, bit for bit."""
     import fdem
     block, scene.engines = _falling_block(fdem, half_step_start, velocity=(0.3, 0.4))
-    from yade.minieigenHP import Vector3
-    for i, (x, y) in zip(block.node_ids, block.positions()):
-        scene.bodies[int(i)].state.pos = Vector3(1.001 * x, y, 0)  # stretched: strain energy and internal forces
+    block.shape.setArray("pos", block.positions() * [1.001, 1.0])  # stretched: strain energy and internal forces
     before = fdem.energy()
     M = block.mass()
     if half_step_start:

@@ -422,8 +422,13 @@ def _bodies_overlap():
     import _fdem_kernels
 
     tris = _elements()
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
-    owner = np.array([b.shape.discreteBody for b in tris])
+    xs = [np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)]
+    owners = [np.array([b.shape.discreteBody for b in tris], dtype=np.int64)]
+    for b in _arrays.meshes():  # the elements of the bodies held as arrays
+        pos = np.frombuffer(b.shape.getArray("pos")).reshape(-1, 2)
+        xs.append(pos[np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)])
+        owners.append(np.full(len(xs[-1]), b.shape.discreteBody, dtype=np.int64))
+    x, owner = np.concatenate(xs), np.concatenate(owners)
     lo, hi = x.min(axis=1), x.max(axis=1)
     ids = np.unique(owner)
     for k, a in enumerate(ids):
@@ -466,7 +471,7 @@ def energy():
         raise RuntimeError(f"FDemMeshStep.trackEnergy = {m.trackEnergy} but FDemElasticity.trackEnergy = {e.trackEnergy}: "
                            "the ledger needs both")
     if O.iter == 0 and not e.firstStepDone:
-        if _elements() and _bodies_overlap():
+        if (_elements() or _arrays.meshes()) and _bodies_overlap():
             raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
                                "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
         e.evaluateLedger()
