@@ -30,7 +30,7 @@ def test_uniaxial_build_has_the_papers_dt_joint_law_and_plates(scene):
     assert sc.dt == uniaxial.DT and not sc.capped and scene.dt == uniaxial.DT
     assert sc.dt < sc.info["time_steps"]["critical_combined"]
     assert 400 < sc.info["triangles"] < 560 and sc.info["joints"] > sc.info["triangles"]
-    law = scene.bodies[sc["sample"].joint_ids[0]].material
+    law = sc["sample"].shape.jointLaw
     assert (law.tensileStrength, law.cohesion, law.penalty, law.softening) == (2e6, 18e6, 125e9, "codes")
     assert np.allclose(sc["top"].velocity(), (0, -0.05)) and np.allclose(sc["bottom"].velocity(), (0, 0.05))
     assert uniaxial.axial_stress(sc) == 0.0  # touching, no overlap before the first step
@@ -39,7 +39,7 @@ def test_uniaxial_build_has_the_papers_dt_joint_law_and_plates(scene):
 def test_brazilian_build_touches_the_disc_at_its_poles(scene):
     import numpy as np
     sc = brazilian.build("energy/paper", D_over_h=12)
-    nodes = np.array([scene.bodies[i].state.pos[1] for i in sc["disc"].node_ids])
+    nodes = sc["disc"].positions()[:, 1]
     assert nodes.max() == pytest.approx(brazilian.DIAMETER / 2, rel=1e-12)
     assert sc.info["diameter_loaded"] == pytest.approx(brazilian.DIAMETER, rel=1e-12)
 

@@ -49,7 +49,6 @@ def test_single_joint_loaded_to_failure_closes_the_ledger_at_second_order(mode):
     # One joint of Table 2 pulled apart (I) or sheared under compression (II) by a body force on B
     # until it breaks: the ledger, relative to the fracture work, is second order in dt.
     import fdem
-    from yade import O
     out = []
     for f in (1, 2, 4):
         scene = cases.build_joint(mode, dt=1.0 / f)
@@ -61,7 +60,7 @@ def test_single_joint_loaded_to_failure_closes_the_ledger_at_second_order(mode):
             fdem.run(1)
             e = fdem.energy()
             worst = max(worst, abs(e["total"] + e["dissipated"] - e["boundary_work"] - c0))
-        assert O.bodies[scene.info["joint"]].shape.broken
+        assert scene["pair"].joint_broken()[scene.info["joint"]]
         out.append(worst / e["fracture"])
     assert out[0] / out[1] >= 3 and out[1] / out[2] >= 3, out
 

@@ -48,7 +48,7 @@ def test_it_opens_the_writers_triangles_with_their_velocities(scene, tmp_path, s
     assert opened == run and len(opened) == 3  # every step, the triangles only
     assert all(re.fullmatch(r"slide_elements_\d{6}\.vtu", f) for _, f in opened)
     grid = meshio.read(os.path.join(os.path.dirname(path), opened[-1][1]))
-    assert len(grid.cells_dict["triangle"]) == sum(len(b.triangle_ids) for b in bodies)
+    assert len(grid.cells_dict["triangle"]) == sum(len(b.triangles) for b in bodies)
     v = grid.point_data[script["VELOCITY"]]
     assert v.shape[1] == 3
     speeds = np.sort(np.linalg.norm(v, axis=1))
