@@ -65,9 +65,7 @@ def stretched_block(e=1e-3):
     """A 20 x 10 mm block stretched along x by e, held: uniform sigma_xx after one step."""
     mesh = fdem.mesh.rectangle(0.02, 0.01, 0.004)
     body = fdem.add_body(mesh, fdem.material(young=E, poisson=NU, density=RHO), velocity=(0.3, -0.1))
-    from yade import O
-    for i, p in zip(body.node_ids, mesh.nodes):
-        O.bodies[i].state.pos = (p[0] * (1 + e), p[1], 0.0)
+    body.shape.setArray("pos", np.ascontiguousarray(mesh.nodes * [1 + e, 1.0]))
     return body
 
 
@@ -83,12 +81,12 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
     assert series[0][0] == pytest.approx(2 * scene.dt, rel=1e-15)
     grid = read(series[3][2])
     tri = cells(grid, 3)
-    assert n_cells(grid) == len(body.triangle_ids) + len(other.triangle_ids)
+    assert n_cells(grid) == len(body.triangles) + len(other.triangles)
     x, v = points(grid), point_array(grid, "velocity")
     u = point_array(grid, "displacement")
     # the first body's nodes come first, in its triangles' order: compare through the triangles
     for k, b in enumerate((body, other)):
-        rows = slice(0, len(b.triangle_ids)) if k == 0 else slice(len(body.triangle_ids), None)
+        rows = slice(0, len(b.triangles)) if k == 0 else slice(len(body.triangles), None)
         pos, vel = b.positions(), b.velocities()
         np.testing.assert_array_equal(x[tri[rows]][..., :2], pos[b.triangles])
         np.testing.assert_array_equal(v[tri[rows]][..., :2], vel[b.triangles])
@@ -106,11 +104,10 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
     np.testing.assert_allclose(mises, np.sqrt(s[:, 0, 0] ** 2 - s[:, 0, 0] * s[:, 1, 1] + s[:, 1, 1] ** 2
                                               + 3 * s[:, 0, 1] ** 2), rtol=1e-15)
     w = cell_array(grid, "strain_energy_density")
-    from yade import O
-    energies = np.array([O.bodies[i].shape.strainEnergy for b in (body, other) for i in b.triangle_ids])
+    energies = np.concatenate([np.frombuffer(b.shape.getArray("strainEnergy")) for b in (body, other)])
     np.testing.assert_allclose(w * np.concatenate([fdem.mesh.Mesh(b.reference_nodes, b.triangles).areas()
                                                    for b in (body, other)]), energies, rtol=1e-14)
-    assert w[: len(body.triangle_ids)].sum() > 0 and (w[len(body.triangle_ids):] == 0).all()
+    assert w[: len(body.triangles)].sum() > 0 and (w[len(body.triangles):] == 0).all()
 
 
 def test_contacts_of_a_pressed_pair(scene, tmp_path):
@@ -120,27 +117,26 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     scene.engines = fdem.engines(contact="energy")
     scene.dt = 1e-9
     fdem.allow_initial_overlap()  # pressed 0.1 mm into each other on purpose
+    writer = ParaviewWriter(tmp_path)  # turns on the contact tables' per-pair records
     fdem.run(1)
-    writer = ParaviewWriter(tmp_path)
     writer.write()
     elements, contacts, cracks = (read(p) for _, _, p in frames(writer.pvd))
     assert n_cells(cracks) == 0  # no fracturable body
-    real = [I for I in scene.interactions if I.isReal]
-    assert n_cells(contacts) == len(real) > 0
+    pairs = upper.contact_pairs(lower)  # the table's pairs in its order: lower's element (body 1) to upper's
+    assert n_cells(contacts) == len(pairs["elements"]) > 0
     ends = points(contacts)[cells(contacts, 2)][..., :2]
-    centroid = {i: np.mean([(n.state.pos[0], n.state.pos[1]) for n in scene.bodies[i].shape.nodes], axis=0)
-                for i in lower.triangle_ids + upper.triangle_ids}
+    centroid = {b.body_id: b.positions()[b.triangles].mean(axis=1) for b in (lower, upper)}
     fn, fs = cell_array(contacts, "normal_force"), cell_array(contacts, "shear_force")
     cp = cell_array(contacts, "contact_point")
-    for k, I in enumerate(real):
-        np.testing.assert_allclose(ends[k], [centroid[I.id1], centroid[I.id2]], rtol=1e-15)
-        np.testing.assert_array_equal(fn[k], tuple(I.phys.normalForce))
-        np.testing.assert_array_equal(fs[k], tuple(I.phys.shearForce))
-        np.testing.assert_array_equal(cp[k], tuple(I.geom.contactPoint))
+    for k, (mine, theirs) in enumerate(zip(pairs["elements"], pairs["other_elements"])):
+        np.testing.assert_allclose(ends[k], [centroid[lower.body_id][theirs], centroid[upper.body_id][mine]], rtol=1e-15)
+        np.testing.assert_array_equal(fn[k], (*pairs["normal_force"][k], 0.0))  # on upper's element: body 2
+        np.testing.assert_array_equal(fs[k], (*pairs["shear_force"][k], 0.0))
+        np.testing.assert_array_equal(cp[k], (*pairs["point"][k], 0.0))
     # the forces on the upper body add up to what the scene says
-    on_upper = sum(sign * np.array(I.phys.normalForce)[:2] for I, sign in upper.contacts_with(lower))
+    on_upper = pairs["normal_force"].sum(axis=0)
     assert on_upper[1] > 0
-    assert n_cells(elements) == len(lower.triangle_ids) + len(upper.triangle_ids)
+    assert n_cells(elements) == len(lower.triangles) + len(upper.triangles)
 
 
 def _pressed_pair_contacts(core, directory):
