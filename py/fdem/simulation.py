@@ -418,33 +418,22 @@ def _tracked(name):
 
 
 def _bodies_overlap():
-    """Whether elements of different discrete bodies overlap (positive area) in the current state."""
+    """Whether elements of different discrete bodies overlap (positive area) in the current state,
+    node bodies' and those held as arrays."""
     import _fdem_kernels
 
     tris = _elements()
     xs = [np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)]
     owners = [np.array([b.shape.discreteBody for b in tris], dtype=np.int64)]
-    for b in _arrays.meshes():  # the elements of the bodies held as arrays
+    for b in _arrays.meshes():
         pos = np.frombuffer(b.shape.getArray("pos")).reshape(-1, 2)
         xs.append(pos[np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)])
         owners.append(np.full(len(xs[-1]), b.shape.discreteBody, dtype=np.int64))
     x, owner = np.concatenate(xs), np.concatenate(owners)
-    lo, hi = x.min(axis=1), x.max(axis=1)
-    ids = np.unique(owner)
-    for k, a in enumerate(ids):
-        for b in ids[k + 1:]:
-            ia, ib = np.flatnonzero(owner == a), np.flatnonzero(owner == b)
-            box_lo = np.maximum(lo[ia].min(axis=0), lo[ib].min(axis=0))
-            box_hi = np.minimum(hi[ia].max(axis=0), hi[ib].max(axis=0))
-            if np.any(box_lo > box_hi):
-                continue  # the bodies' boxes are apart
-            ia = ia[np.all((hi[ia] >= box_lo) & (lo[ia] <= box_hi), axis=1)]  # only elements in the common box
-            ib = ib[np.all((hi[ib] >= box_lo) & (lo[ib] <= box_hi), axis=1)]
-            i, j = np.meshgrid(ia, ib, indexing="ij")
-            close = np.all((hi[i] >= lo[j]) & (lo[i] <= hi[j]), axis=2)
-            if close.any() and np.any(_fdem_kernels.overlap_batch(x[i[close]], x[j[close]])["area"] > 0):
-                return True
-    return False
+    if len(np.unique(owner)) < 2:
+        return False
+    i, j = _preflight._candidate_pairs(x.min(axis=1), x.max(axis=1), owner)  # a grid: touching piles stay ~ linear
+    return bool(len(i)) and bool(np.any(_fdem_kernels.overlap_batch(x[i], x[j])["area"] > 0))
 
 
 def energy():
@@ -471,7 +460,7 @@ def energy():
         raise RuntimeError(f"FDemMeshStep.trackEnergy = {m.trackEnergy} but FDemElasticity.trackEnergy = {e.trackEnergy}: "
                            "the ledger needs both")
     if O.iter == 0 and not e.firstStepDone:
-        if (_elements() or _arrays.meshes()) and _bodies_overlap():
+        if _bodies_overlap():
             raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
                                "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
         e.evaluateLedger()
