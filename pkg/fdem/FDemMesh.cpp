@@ -197,6 +197,23 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 			released.push_back(st.released);
 		return bytesObject(released);
 	}
+	if (name == "jointLedgerWork") {
+		std::vector<Real> work;
+		for (const auto& st : jointStates)
+			work.push_back(st.ledgerWork);
+		return bytesObject(work);
+	}
+	if (name == "jointFailed") {
+		std::vector<int> failed;
+		for (const auto& st : jointStates)
+			for (const auto& p : st.points)
+				failed.push_back(p.failed ? 1 : 0);
+		return bytesObject(failed);
+	}
+	if (name == "vertexOpen") { // the derived flags FDemMeshJoints keeps (contact between the elements at an open vertex)
+		const std::vector<char>& open = const_cast<FDemMesh*>(this)->openVertices();
+		return bytesObject(std::vector<int>(open.begin(), open.end()));
+	}
 	if (name == "jointBroken") {
 		std::vector<int> broken;
 		for (const auto& st : jointStates)

@@ -124,8 +124,9 @@ public:
 		     "'mass' (1 per node), 'prescribed' (int32 per node), 'triangles' (int32, 3 per element), 'stress' (sxx, syy, sxy per element), "
 		     "'strainEnergy', 'jacobian' (1 per element); joints: 'joints' (int32, 4 per joint), 'jointElements' (int32, 2), "
 		     "'elementPiece' (int32 per element, a group body's), 'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
+		     "'jointLedgerWork' (the work the nodes did on each joint so far, what the ledger books), 'vertexOpen' (int32 per vertex of the original mesh: 1 where a joint at it has broken), "
 		     "'jointStored', 'jointDissipated' (1 per joint, of the last step), and per point (3 per joint) 'jointDamage' (D_max), "
-		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork'. Per-element and per-joint outputs and 'force' are those of "
+		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork', 'jointFailed' (int32). Per-element and per-joint outputs and 'force' are those of "
 		     "the last step (zeros before it).")
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
 		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "

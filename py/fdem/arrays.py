@@ -220,16 +220,35 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         """Reference length h0 of every joint (J,) [m]."""
         return self._array("jointLength")
 
+    def joint_work(self):
+        """Work of the tractions so far at the three Simpson points of every joint, the law's own
+        integral (J x 3) [J/m^2]."""
+        return self._array("jointWork", columns=3)
+
+    def joint_failed(self):
+        """Whether each Simpson point of every joint has failed (J x 3) bool."""
+        return self._array("jointFailed", dtype=np.int32, columns=3).astype(bool)
+
+    def joint_ledger_work(self):
+        """Work the nodes did on every joint so far, the trapezoid over the steps that the energy
+        ledger books (J,) [J/m]."""
+        return self._array("jointLedgerWork")
+
     def joints(self):
-        """Per joint a dict as :func:`fdem.fracture.joint_states`; ``id`` the joint's index."""
+        """Per joint a dict as :func:`fdem.fracture.joint_states`; ``id`` the joint's index, and the
+        arrays' ``length``, per point ``work`` and ``failed``, ``ledger_work`` and ``released``."""
         broken, damage = self.joint_broken(), self.joint_damage()
         opening, slip = self.joint_openings(), self.joint_slips()
         stored, dissipated = self._array("jointStored"), self._array("jointDissipated")
         if len(stored) != len(broken):  # before the first step
             stored, dissipated = np.zeros(len(broken)), np.zeros(len(broken))
+        length, work, failed = self.joint_lengths(), self.joint_work(), self.joint_failed()
+        ledger, released = self.joint_ledger_work(), self._array("jointReleased")
         return [{"id": j, "triangles": tuple(int(t) for t in tri), "damage": list(damage[j]), "broken": bool(broken[j]),
                  "opening": list(opening[j]), "slip": list(slip[j]), "stored_energy": float(stored[j]),
-                 "dissipated": float(dissipated[j])} for j, tri in enumerate(self.joint_elements())]
+                 "dissipated": float(dissipated[j]), "length": float(length[j]), "work": list(work[j]),
+                 "failed": [bool(f) for f in failed[j]], "ledger_work": float(ledger[j]), "released": float(released[j])}
+                for j, tri in enumerate(self.joint_elements())]
 
     def cracks(self):
         """The broken joints, per joint a dict as :func:`fdem.fracture.cracks`; ``id`` the joint's index."""
