@@ -1,4 +1,4 @@
-"""The energy ledger of FDemElasticity in a running scene: how it starts (fdem.energy() before the
+"""The energy ledger of FDemMeshStep in a running scene: how it starts (fdem.energy() before the
 first step, the half-step start), and that it survives save/load and changes of the body container."""
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Cohesive fracture in YADE (fdem.fracture, FDemJoint, FDemJoints): a fracturable body's joints
+"""Cohesive fracture in YADE (fdem.fracture; the joints of a fracturable FDemMesh, FDemMeshJoints): a fracturable body's joints
 against the kernel, the energy ledger through fracture, the contact hand-over, continuum behaviour
 of an intact body, save/load and threads. Parameters of the paper's Table 2."""
 import math
@@ -75,7 +75,6 @@ def test_bad_fracture_arguments_raise(scene):
 
 def test_fracturable_body_gets_own_nodes_per_triangle_and_a_joint_per_interior_edge(scene):
     import fdem
-    from yade.wrapper import FDemJoint
     mesh = fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3, pattern="diagonal")
     body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem))
     n_tri = len(mesh.triangles)
@@ -90,36 +89,40 @@ def test_fracturable_body_gets_own_nodes_per_triangle_and_a_joint_per_interior_e
             key = tuple(sorted((int(t[i]), int(t[(i + 1) % 3]))))
             edges[key] = edges.get(key, 0) + 1
     interior = sum(1 for c in edges.values() if c == 2)
-    joints = [b for b in scene.bodies if isinstance(b.shape, FDemJoint)]
-    assert len(joints) == len(body.joint_ids) == interior
-    for b in joints:
-        j = b.shape
-        x = np.array([(n.state.pos[0], n.state.pos[1]) for n in j.nodes])
-        np.testing.assert_array_equal(x[0], x[3])  # the nodes coincide pairwise at the start
-        np.testing.assert_array_equal(x[1], x[2])
-        assert j.length == pytest.approx(np.linalg.norm(x[1] - x[0]), rel=1e-15)
-        a, bb = (scene.bodies[t].shape for t in j.triangles)
-        assert j.triangles[1] in a.joinedWith and j.triangles[0] in bb.joinedWith
-        assert set(n.id for n in j.nodes[:2]) <= set(a.nodeIds()) and set(n.id for n in j.nodes[2:]) <= set(bb.nodeIds())
-    # a fracturable body's triangles lack the collider's self bit; a plain body's have it
-    plain = fdem.add_body(mesh, _rock(fdem))
-    assert scene.bodies[body.triangle_ids[0]].groupMask & 2 == 0
-    assert scene.bodies[plain.triangle_ids[0]].groupMask & 2 == 2
+    nodes, elements = body.joint_nodes(), body.joint_elements()
+    assert body.joint_count == len(nodes) == len(elements) == interior
+    x = body.positions()
+    for j, (n, (a, b)) in enumerate(zip(nodes, elements)):
+        np.testing.assert_array_equal(x[n[0]], x[n[3]])  # the nodes coincide pairwise at the start
+        np.testing.assert_array_equal(x[n[1]], x[n[2]])
+        assert body.joint_lengths()[j] == pytest.approx(np.linalg.norm(x[n[1]] - x[n[0]]), rel=1e-15)
+        assert len(set(mesh.triangles[a]) & set(mesh.triangles[b])) == 2  # the joint joins the two elements of its edge
+        assert set(n[:2]) <= set(body.triangles[a]) and set(n[2:]) <= set(body.triangles[b])
+    # every element corner copies its vertex of the original mesh
+    elementVertex = np.frombuffer(body.shape.getArray("elementVertex"), dtype=np.int32).reshape(-1, 3)
+    np.testing.assert_array_equal(elementVertex, mesh.triangles)
+    # a fracturable body's elements may contact each other (its pieces, once joints break): it gets
+    # a contact table with itself; a plain body's never do
+    plain = fdem.add_body(fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3, pattern="diagonal", origin=(5e-3, 0)), _rock(fdem))
+    scene.engines = fdem.engines(contact="energy", dt="auto")
+    fdem.run(1)
+    assert body.shape.selfContact is not None
+    assert plain.shape.selfContact is None
 
 
 # --- a single joint against the kernel ----------------------------------------------------------
 
 def _pull_single_joint(scene, v, rigid, steps_after=20, contact=None):
     """A left fixed, B pulled in +x at v: rigidly (all of B's nodes prescribed) or by its far node
-    only. Runs until the joint has broken plus steps_after steps; returns (body, joint, positions
-    per step, the ledger invariant total + dissipated - boundary_work after the first step)."""
+    only. Runs until the joint has broken plus steps_after steps; returns (body, the joint's state
+    (ArrayBody.joints), positions per step, the ledger invariant total + dissipated - boundary_work
+    after the first step)."""
     import fdem
     body = fdem.add_body(_two_triangles(), _rock(fdem), fracture=_table2_joints(fdem))
     a_nodes, b_nodes = body.node_ids[:3], body.node_ids[3:]
     body.fix(a_nodes if rigid else [a_nodes[0]])
     body.set_velocity((v, 0.0), b_nodes if rigid else [b_nodes[0]])
     scene.engines = fdem.engines(contact=contact, dt="auto")
-    joint = scene.bodies[body.joint_ids[0]].shape
     history = [body.positions()]
     after, ledger0 = 0, None
     while after < steps_after:
@@ -128,10 +131,10 @@ def _pull_single_joint(scene, v, rigid, steps_after=20, contact=None):
         if ledger0 is None:
             e = fdem.energy()
             ledger0 = e["total"] + e["dissipated"] - e["boundary_work"]
-        if joint.broken:
+        if body.joint_broken()[0]:
             after += 1
         assert scene.iter < 200000
-    return body, joint, history, ledger0
+    return body, body.joints()[0], history, ledger0
 
 
 def test_single_joint_pulled_rigidly_matches_kernel_step_for_step_and_dissipates_the_mode_I_energy(scene):
@@ -140,14 +143,14 @@ def test_single_joint_pulled_rigidly_matches_kernel_step_for_step_and_dissipates
     # The same node positions through the kernel's binding give the same state, bit for bit.
     params = K.JointParams(F_T, COH, PHI, G_I, G_II, P_F, "codes")
     state = K.JointElementState()
-    local = [body.node_ids.index(i) for i in joint.nodeIds()]
+    local = body.joint_nodes()[0]
     for x in history[:-1]:  # the engine evaluates each step at the positions before the move
-        r = K.joint_element_advance(params, joint.length, state, x[local])
-    assert state.broken and joint.broken
-    assert r["dissipated"] == joint.dissipated
-    assert [p.max_damage for p in state.points] == list(joint.maxDamage)
+        r = K.joint_element_advance(params, joint["length"], state, x[local])
+    assert state.broken and joint["broken"]
+    assert r["dissipated"] == joint["dissipated"]
+    assert [p.max_damage for p in state.points] == joint["damage"]
     # Mode I: the work per unit length is the notes' W (9.30 J/m^2 with the codes' factor 3).
-    w = joint.dissipated / joint.length
+    w = joint["dissipated"] / joint["length"]
     assert w == pytest.approx(_mode_I_work_per_length(), rel=1e-9)  # measured 3.5e-10
     assert _mode_I_work_per_length() == pytest.approx(9.30, abs=5e-3)
     # The ledger: the work through the prescribed nodes went into fracture.
@@ -156,10 +159,10 @@ def test_single_joint_pulled_rigidly_matches_kernel_step_for_step_and_dissipates
     # The ledger books the work the nodes did on the joint (doc/notes/ledger.md section 5), the same
     # trapezoid over the steps as the boundary's: equal to round-off. The law's own (Simpson)
     # integral differs from it by the steps' quadrature error (measured 3.9e-6).
-    assert e["fracture"] == joint.ledgerWork
+    assert e["fracture"] == joint["ledger_work"]
     assert e["joint"] == 0.0
-    assert e["boundary_work"] == pytest.approx(joint.ledgerWork, rel=1e-12)
-    assert joint.ledgerWork == pytest.approx(joint.dissipated, rel=1e-5)
+    assert e["boundary_work"] == pytest.approx(joint["ledger_work"], rel=1e-12)
+    assert joint["ledger_work"] == pytest.approx(joint["dissipated"], rel=1e-5)
     crack, = body.cracks()
     assert crack["mode"] == "I" and crack["mode_angle"] == 0.0
     assert body.joints()[0]["broken"]
@@ -174,13 +177,13 @@ def test_single_joint_pulled_through_elastic_triangles_opens_from_one_end_and_cl
     import fdem
     body, joint, _, ledger0 = _pull_single_joint(scene, v=0.02, rigid=False)
     W = _mode_I_work_per_length()
-    failed = [k for k in range(3) if joint.failed[k]]
+    failed = [k for k in range(3) if joint["failed"][k]]
     assert len(failed) == 2 and 1 in failed
     for k in failed:
-        assert joint.work[k] == pytest.approx(W, rel=5e-6)
+        assert joint["work"][k] == pytest.approx(W, rel=5e-6)
     weights = (1 / 6, 2 / 3, 1 / 6)
-    assert joint.dissipated == pytest.approx(joint.length * sum(w * a for w, a in zip(weights, joint.work)), rel=1e-13)
-    assert joint.dissipated / joint.length < W
+    assert joint["dissipated"] == pytest.approx(joint["length"] * sum(w * a for w, a in zip(weights, joint["work"])), rel=1e-13)
+    assert joint["dissipated"] / joint["length"] < W
     e = fdem.energy()
     closure = e["total"] + e["dissipated"] - e["boundary_work"] - ledger0
     assert abs(closure) < LEDGER_REL_SINGLE * e["boundary_work"]
@@ -203,13 +206,12 @@ def _tearing_block(scene, v=4.0, contact="energy", damping=0.0):
     """A free fracturable block, its left half moving at -v, its right half at +v (x): zero
     momentum, the middle tears."""
     import fdem
-    from yade.minieigenHP import Vector3
     mesh = fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3, pattern="diagonal")
     body = fdem.add_body(mesh, _rock(fdem, damping=damping), fracture=_table2_joints(fdem))
-    tri_x = body.reference_nodes.reshape(-1, 3, 2)[:, :, 0].mean(axis=1)
-    for t, cx in enumerate(tri_x):  # per triangle, so its three own nodes move together
-        for i in body.node_ids[3 * t:3 * t + 3]:
-            scene.bodies[i].state.vel = Vector3(v if cx > 1e-3 else -v, 0, 0)
+    tri_x = body.reference_nodes[body.triangles][:, :, 0].mean(axis=1)
+    right = np.repeat(tri_x > 1e-3, 3)  # per triangle, so its three own nodes (3 t .. 3 t + 2) move together
+    assert (body.triangles.ravel() == np.arange(3 * len(tri_x))).all()
+    body.set_velocities(np.where(right[:, None], [v, 0.0], [-v, 0.0]))
     scene.engines = fdem.engines(contact=contact, dt="auto")
     return body
 
@@ -304,7 +306,7 @@ def _bar_stiffness(scene, fracture, steps=6000, v=1e-4):
     u, f = [], []
     def record():
         u.append(scene.iter * dt * v)
-        f.append(sum(scene.forces.f(i)[0] for i in left))  # the bar pulls its clamp in +x
+        f.append(body.forces(left)[:, 0].sum())  # the bar pulls its clamp in +x
     fdem.run(steps, every=10, callback=record)
     half = len(u) // 2
     slope = np.polyfit(u[half:], f[half:], 1)[0]
@@ -324,12 +326,11 @@ def test_intact_fracturable_bar_behaves_as_the_continuum_softened_by_the_joint_c
     # triangles sharing only a vertex may touch, but their overlap is of second order (notes in fdem.fracture)
     e = fdem.energy()
     assert e["contact"] < 1e-12 * e["strain"]
-    # joined pairs never became contacts
-    joined = {(min(a, b), max(a, b)) for t in body.triangle_ids for a, b in
-              ((t, o) for o in scene.bodies[t].shape.joinedWith)}
-    for I in scene.interactions:
-        if I.isReal:
-            assert (min(I.id1, I.id2), max(I.id1, I.id2)) not in joined
+    # joined pairs never became contacts (the body's table of contacts with itself: pairs a < b)
+    joined = {(min(a, b), max(a, b)) for a, b in body.joint_elements().tolist()}
+    inner = body.shape.selfContact
+    assert inner is not None
+    assert not joined & set(zip(inner.elements1, inner.elements2))
 
 
 def test_fragments_of_one_body_contact_each_other_after_breakage(scene):
@@ -337,16 +338,16 @@ def test_fragments_of_one_body_contact_each_other_after_breakage(scene):
     triangles of the same body now meet through the contact law."""
     import fdem
     body, joint, _, _ = _pull_single_joint(scene, v=0.05, rigid=True, contact="energy")
-    a_id, b_id = body.triangle_ids
-    assert not scene.bodies[a_id].shape.joinedWith and not scene.bodies[b_id].shape.joinedWith
+    assert joint["broken"] and body.joint_count == 1  # A and B joined by nothing now
     gap = body.positions()[3:, 0].min()
     assert gap > 0
     body.set_velocity((-0.5, 0.0), body.node_ids[3:])
     steps = int(math.ceil((gap + 0.5e-6) / (0.5 * scene.dt)))
+    fdem.record_pairs()
     fdem.run(steps)
-    contacts = [I for I in scene.interactions if I.isReal and {I.id1, I.id2} == {a_id, b_id}]
-    assert len(contacts) == 1
-    assert contacts[0].phys.normalMagnitude > 0
+    inner = body.shape.selfContact  # the pairs of the body's elements in contact
+    assert list(zip(inner.elements1, inner.elements2)) == [(0, 1)]
+    assert np.linalg.norm(inner.normalForces[:2]) > 0
     assert fdem.energy()["contact"] > 0
 
 
@@ -368,7 +369,7 @@ def test_time_steps_report_the_joint_bound_and_which_bound_binds(scene):
     with pytest.raises(ValueError, match="critical step"):
         fdem.engines(dt=1.01 * steps["critical_combined"])
     O.dt = 1.01 * steps["critical_combined"]
-    with pytest.raises(RuntimeError, match="FDemJoints: time step"):
+    with pytest.raises(RuntimeError, match="FDemMeshJoints: time step"):
         fdem.run(1)
 
 
@@ -382,9 +383,8 @@ def test_joint_broken_in_compression_hands_over_to_contact_and_the_ledger_books_
     body.fix(body.node_ids[:3])
     body.set_velocity((-0.01, 0.0), body.node_ids[3:])
     scene.engines = fdem.engines(contact=contact, dt="auto")
-    joint = scene.bodies[body.joint_ids[0]].shape
     fdem.run(int(round(1e-7 / (0.01 * scene.dt))))  # about 0.1 um of closing
-    assert max(joint.opening) < -5e-8 and not joint.broken
+    assert max(body.joint_openings()[0]) < -5e-8 and not body.joint_broken()[0]
     body.set_velocity((0.0, 0.2), body.node_ids[3:])
 
     def invariant():
@@ -392,24 +392,27 @@ def test_joint_broken_in_compression_hands_over_to_contact_and_the_ledger_books_
         return e["total"] + e["dissipated"] - e["boundary_work"], e
     before, e_before = invariant()
     jumps = []
-    a_id, b_id = body.triangle_ids
-    while not joint.broken:
+    while not body.joint_broken()[0]:
         # x_n and v_{n-1/2} of the step about to run: the contact's configurations at n and n - 1
-        x_n = [np.array([[n.state.pos[0], n.state.pos[1]] for n in scene.bodies[t].shape.nodes]) for t in (a_id, b_id)]
-        v_n = [np.array([[n.state.vel[0], n.state.vel[1]] for n in scene.bodies[t].shape.nodes]) for t in (a_id, b_id)]
+        x_n = [body.positions()[body.triangles[t]] for t in (0, 1)]
+        v_n = [body.velocities()[body.triangles[t]] for t in (0, 1)]
         fdem.run(1)
         after, e = invariant()
         jumps.append(after - before)
         before = after
         assert scene.iter < 100000
-    contact_I, = [I for I in scene.interactions if I.isReal and {I.id1, I.id2} == {a_id, b_id}]
+    inner = body.shape.selfContact
+    assert list(zip(inner.elements1, inner.elements2)) == [(0, 1)]  # A and B in contact, the only pair
     assert e["handover"] > 0
     # The contact's force acts from x_n on, which the leapfrog's balance sees from the half step: the
-    # hand-over is the mean of the pair's potential at x_n (the law's) and at x_{n-1} = x_n - dt v.
+    # hand-over is the mean of the pair's potential at x_n (the law's: the scene's contact energy, of
+    # the one frictionless pair) and at x_{n-1} = x_n - dt v.
+    potential = e["contact"]
     x_prev = [x - scene.dt * v for x, v in zip(x_n, v_n)]
-    assert _pair_potential(contact, *x_n) == pytest.approx(contact_I.phys.potential, rel=1e-12)
-    assert e["handover"] == pytest.approx((contact_I.phys.potential + _pair_potential(contact, *x_prev)) / 2, rel=1e-12)
-    assert joint.released > 0 and joint.released > e["handover"]
+    assert _pair_potential(contact, *x_n) == pytest.approx(potential, rel=1e-12)
+    assert e["handover"] == pytest.approx((potential + _pair_potential(contact, *x_prev)) / 2, rel=1e-12)
+    released = body.joints()[0]["released"]
+    assert released > 0 and released > e["handover"]
     # The joint's booked work is the nodes' (its ledger work): the other steps close to round-off
     # (measured 1.4e-12 of the hand-over; 4.4e-5 with the law's own integral booked). The breaking
     # step's jump is the O(dx^2) of the hand-over at the half step, where the unbooked hand-over
@@ -451,7 +454,7 @@ def test_vertex_neighbours_are_the_triangles_sharing_only_an_original_vertex(sce
     that node."""
     import fdem
     mesh = fdem.mesh.rectangle(4e-3, 3e-3, 1e-3, pattern="delaunay")
-    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem))
+    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem), core="bodies")  # the node-body core's cache
     tris, ids = np.asarray(mesh.triangles), list(body.triangle_ids)
     joint_edges = [tuple(sorted(int(v) for v in scene.bodies[i].shape.triangles)) for i in body.joint_ids]
     for t, tri in enumerate(tris):
@@ -478,16 +481,17 @@ def test_no_contact_inside_an_intact_body_and_vertex_pairs_released_after_breaka
     import fdem
     from fdem.cases import uniaxial
     sc = uniaxial.build("energy/paper", dt=4.0, L_over_h=5, plate_speed=0.5)
-    own = set(sc["sample"].triangle_ids)
+    sample = sc["sample"]
 
     def inner_real():
-        return sum(1 for I in scene.interactions if I.isReal and I.id1 in own and I.id2 in own)
+        inner = sample.shape.selfContact  # the pairs of the sample's elements in contact
+        return len(inner.elements1) if inner is not None else 0
 
     fdem.run(1)
     e0 = fdem.energy()
     start = e0["total"] + e0["dissipated"] - e0["boundary_work"]
     fdem.run(3000)  # 0.18 % strain, 19 MPa: loaded, nothing broken yet
-    assert fdem.fracture.joints_engine().brokenJoints == 0
+    assert not sample.joint_broken().any()
     assert inner_real() == 0
     e = fdem.energy()
     assert e["contact"] > 0 and e["joint"] > 0
@@ -496,12 +500,15 @@ def test_no_contact_inside_an_intact_body_and_vertex_pairs_released_after_breaka
         fdem.run(150)
         e = fdem.energy()
         worst = max(worst, abs(e["total"] + e["dissipated"] - e["boundary_work"] - start))
-    assert fdem.fracture.joints_engine().brokenJoints > 0
+    assert sample.joint_broken().any()
     assert inner_real() > 0  # fragments touch
     assert worst < LEDGER_REL_SQUEEZE * e["boundary_work"], (worst, e["boundary_work"])
-    for t in own:  # the per-corner cache FDemJoints keeps agrees with the joints
-        sh = scene.bodies[t].shape
-        ends = [0] + list(sh.cornerJointsEnd)
-        joints_at = list(sh.cornerJoints)
-        assert list(sh.cornerOpen) == [int(any(j.shape.broken for j in joints_at[ends[c]:ends[c + 1]])) for c in range(3)]
-    assert any(any(scene.bodies[t].shape.cornerOpen) for t in own)
+    # the open vertices FDemMeshJoints keeps agree with the joints: a vertex of the original mesh is
+    # open where a joint on a mesh edge at it has broken
+    vertex = np.frombuffer(sample.shape.getArray("elementVertex"), dtype=np.int32)
+    is_open = np.frombuffer(sample.shape.getArray("vertexOpen"), dtype=np.int32)
+    expected = np.zeros(len(is_open), dtype=np.int32)
+    for j in np.flatnonzero(sample.joint_broken()):
+        expected[vertex[sample.joint_nodes()[j, :2]]] = 1  # the joint's edge: its nodes 0 and 1 on element A
+    np.testing.assert_array_equal(is_open, expected)
+    assert is_open.any()
