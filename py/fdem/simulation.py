@@ -350,6 +350,22 @@ def _tracked(name):
         return 0.0
 
 
+def _bodies_overlap():
+    """Whether elements of different discrete bodies overlap (positive area) in the current state."""
+    import _fdem_kernels
+
+    xs, owners = [np.zeros((0, 3, 2))], [np.zeros(0, dtype=np.int64)]
+    for b in _arrays.meshes():
+        pos = np.frombuffer(b.shape.getArray("pos")).reshape(-1, 2)
+        xs.append(pos[np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)])
+        owners.append(np.full(len(xs[-1]), b.shape.discreteBody, dtype=np.int64))
+    x, owner = np.concatenate(xs), np.concatenate(owners)
+    if len(np.unique(owner)) < 2:
+        return False
+    i, j = _preflight._candidate_pairs(x.min(axis=1), x.max(axis=1), owner)  # a grid: touching piles stay ~ linear
+    return bool(len(i)) and bool(np.any(_fdem_kernels.overlap_batch(x[i], x[j])["area"] > 0))
+
+
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
     ``contact`` (contact potential and shear-spring energy), ``joint`` (recoverable energy of the
@@ -370,6 +386,9 @@ def energy():
     if not m.trackEnergy:
         raise RuntimeError("energy tracking is off: use fdem.engines(track_energy=True)")
     if O.iter == 0 and not m.firstStepDone:
+        if _bodies_overlap():
+            raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
+                               "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
         m.evaluateLedger()
     out = {
         "kinetic": m.kineticEnergy,
