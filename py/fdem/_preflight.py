@@ -12,6 +12,8 @@
 """
 import json
 
+import numpy as np
+
 from yade import O
 from yade.wrapper import FDemJointMat, FDemMesh, FDemMeshJoints, FDemMeshStep
 
@@ -79,6 +81,32 @@ def _check_engines():
         names = ", ".join(type(e).__name__ for e in engines) or "none"
         raise RuntimeError(f"fdem.run: O.engines ({names}) was not made by fdem.engines (or fdem.polyhedra.engines): "
                            "set O.engines = fdem.engines(...) after adding the bodies")
+
+
+def _candidate_pairs(lo, hi, owner):
+    """Pairs (i, j), i < j, of elements of different bodies whose boxes meet: a uniform grid of
+    the median element size, so that touching piles cost ~ their number of elements."""
+    size = float(np.median((hi - lo).max(axis=1)))
+    size = size if size > 0 else 1.0
+    c0 = np.floor((lo - lo.min(axis=0)) / size).astype(np.int64)
+    c1 = np.floor((hi - lo.min(axis=0)) / size).astype(np.int64)
+    span = c1 - c0 + 1
+    counts = span[:, 0] * span[:, 1]
+    elem = np.repeat(np.arange(len(lo)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    cx = c0[elem, 0] + local % span[elem, 0]
+    cy = c0[elem, 1] + local // span[elem, 0]
+    cell = cx * (int(c1[:, 1].max()) + 2) + cy
+    order = np.argsort(cell, kind="stable")
+    cell, elem = cell[order], elem[order]
+    end = np.searchsorted(cell, cell, side="right")  # one past the last entry of each entry's cell
+    after = end - np.arange(len(cell)) - 1  # the entries after it in its cell
+    first = np.repeat(np.arange(len(cell)), after)
+    second = first + 1 + np.arange(after.sum()) - np.repeat(np.cumsum(after) - after, after)
+    i, j = elem[first], elem[second]
+    keep = (owner[i] != owner[j]) & np.all((hi[i] >= lo[j]) & (lo[i] <= hi[j]), axis=1)
+    pairs = np.unique(np.sort(np.column_stack([i[keep], j[keep]]), axis=1), axis=0)
+    return pairs[:, 0], pairs[:, 1]
 
 
 def allow_initial_overlap():
