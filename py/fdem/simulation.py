@@ -12,7 +12,7 @@ from . import _preflight
 from . import arrays as _arrays
 from . import depth as _depth
 from . import fracture as _fracture
-from .scene import AVOID_SELF_MASK, NEWTON_MASK
+from .scene import NEWTON_MASK
 from .progress import reporter as progress_reporter
 
 CONTACT_MODELS = (None, "energy", "munjiza")
@@ -251,7 +251,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         _set_time_step(dt, potential, depth_length)  # the contact bound of the potential being built
     # labelled 'collider' as YADE expects (yade.mpy looks it up by that label)
     collider = InsertionSortCollider([Bo1_FDemMesh_Aabb(margin=verlet_dist), Bo1_Sphere_Aabb()],
-                                     verletDist=verlet_dist, avoidSelfInteractionMask=AVOID_SELF_MASK,
+                                     verletDist=verlet_dist,
                                      label=ENGINE_LABELS["collider"])
     loop = InteractionLoop([], [], [], label=ENGINE_LABELS["interactions"])
     O.trackEnergy = bool(track_energy)
