@@ -1,13 +1,13 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Histories of a small case, serial or distributed, for tests/test_mpi.py (run as a script).
 
-    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core arrays] [--model M]  serial, fdem.run
-    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core arrays]
+    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core bodies] [--model M]  serial, fdem.run
+    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core bodies]
 
 CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
 the block launched down the slope), 'fracture' (two fracturable blocks meeting off-centre at
 20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only).
-``--core``: how the bodies are held (fdem.add_body's core); ``--model``: the collision's model.
+``--core``: how the bodies are held (fdem.add_body's core; default 'arrays'); ``--model``: the collision's model.
 Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
 (distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
 writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
@@ -101,7 +101,7 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")
-    ap.add_argument("--core", choices=("bodies", "arrays"), default="bodies")
+    ap.add_argument("--core", choices=("bodies", "arrays"), default="arrays")
     ap.add_argument("--model", default="energy/variational", help="the collision's model (fdem.models)")
     args = ap.parse_args()
     scene, steps, every = build(args.case, args.core, args.model)

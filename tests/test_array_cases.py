@@ -289,9 +289,18 @@ def test_vaiont_on_both_cores_with_the_base_friction(scene, model):
 
 
 @pytest.mark.parametrize("build", [collision.build, incline.build, resting.build])
-def test_cases_refuse_a_model_the_array_core_lacks(scene, build):
-    with pytest.raises(ValueError, match="core = 'arrays'"):
-        build("polyhedra", core="arrays")
+def test_cases_build_the_polyhedra_models_on_either_core(scene, build):
+    """The polyhedra models are YADE's own rigid prisms, which no core holds (fdem.cases.check_core):
+    core='arrays' builds the scene core='bodies' builds, with no FDEM body in it; a bad core is refused."""
+    shapes = {}
+    for core in fdem.scene.CORES:
+        O.reset()
+        build("polyhedra", core=core)
+        shapes[core] = sorted(type(b.shape).__name__ for b in O.bodies)
+    assert shapes["arrays"] == shapes["bodies"] and "Polyhedra" in shapes["arrays"]
+    assert not {"FDemMesh", "FDemTriangle", "FDemNode"} & set(shapes["arrays"])
+    with pytest.raises(ValueError, match="'tubes'"):
+        build("polyhedra", core="tubes")
 
 
 def test_check_core_names_a_bad_core(scene):

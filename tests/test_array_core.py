@@ -143,7 +143,7 @@ def test_array_core_refuses_what_it_cannot_do_yet(scene):
     fdem.add_body(mesh, rock, core="arrays")
     O.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match="do not touch each other"):
-        fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock)
+        fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock, core="bodies")
     O.engines = fdem.engines(contact=None)
     O.dt = 1.0
     with pytest.raises(RuntimeError, match="exceeds the critical step"):

@@ -49,7 +49,7 @@ def _history(tmp_path, case, core, ranks=None, options=()):
 def serial(tmp_path_factory):
     cache = {}
 
-    def get(case, core="bodies", model=()):
+    def get(case, core, model=()):
         if (case, core, model) not in cache:
             cache[case, core, model] = _history(tmp_path_factory.mktemp("serial"), case, core, options=model)
         return cache[case, core, model]
@@ -123,7 +123,7 @@ def test_serial_free_histories_conserve_momentum_and_meet(serial, case, a, b):
 
 
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
-def _row_of_blocks(fdem, sizes, base=True, core="bodies"):
+def _row_of_blocks(fdem, sizes, core, base=True):
     """Blocks of 10 mm side meshed at ``sizes`` in a row along x (shuffled), on a fixed slab."""
     mat = fdem.material(young=1e9, poisson=0.25, density=1000)
     order = [k for k in (3, 0, 5, 1, 4, 2) if k < len(sizes)]  # not added in x order
@@ -164,15 +164,18 @@ def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     assert bodies[-1].fixed and fdem.mpi.split(bodies, 3)[-1] != 0
 
 
-def test_distribute_refuses_what_mpy_cannot_carry(scene):
+@pytest.mark.parametrize("core", ["bodies", "arrays"])
+def test_distribute_refuses_what_mpy_cannot_carry(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.005, 0.005])
-    scene.engines = fdem.engines(contact="energy", potential="body")
-    with pytest.raises(ValueError, match="potential = 'body'"):
-        fdem.mpi.distribute(bodies)
+    bodies = _row_of_blocks(fdem, [0.005, 0.005], core=core)
+    for potential in ("body", "depth"):
+        scene.engines = fdem.engines(contact="energy", potential=potential)
+        with pytest.raises(ValueError, match=f"potential = '{potential}'"):
+            fdem.mpi.distribute(bodies)
     scene.engines = fdem.engines(contact="energy")
-    with pytest.raises(ValueError, match=f"body #{bodies[-1].node_ids[0]} belongs to none"):
+    first = bodies[-1].node_ids[0] if core == "bodies" else bodies[-1].body_id  # a YADE body of the slab
+    with pytest.raises(ValueError, match=f"body #{first} belongs to none"):
         fdem.mpi.distribute(bodies[:-1])
 
 
@@ -183,7 +186,8 @@ def test_distribute_refuses_what_it_cannot_carry_on_arrays(scene):
     import fdem.mpi
     from yade import utils
     bodies = _row_of_blocks(fdem, [0.005, 0.005], core="arrays")
-    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material)  # no contact yet
+    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material,
+                              core="bodies")  # no contact yet
     with pytest.raises(ValueError, match="bodies of both cores"):
         fdem.mpi.distribute(bodies + [node_body])
     for i in list(node_body.node_ids) + list(node_body.triangle_ids):
@@ -231,7 +235,7 @@ def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
     import types
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    block = _row_of_blocks(fdem, [0.005], base=False)[0]
+    block = _row_of_blocks(fdem, [0.005], "bodies", base=False)[0]  # node bodies: delete with the core
     t = int(block.triangle_ids[0])
     mirror = pickle.loads(pickle.dumps(scene.bodies[t]))  # what a serialized body brings: its own node copies
     mirror.subdomain = 1  # another rank's

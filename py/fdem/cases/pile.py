@@ -114,7 +114,7 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
     if core == "arrays":
         pile = [fdem.add_group(placed, material)]
     else:
-        pile = [fdem.add_body(m, material, contact_elements=contact_elements) for m in placed]
+        pile = [fdem.add_body(m, material, contact_elements=contact_elements, core=core) for m in placed]
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
     ref = np.vstack([m.nodes for m in placed])

@@ -107,7 +107,7 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     if core == "arrays":
         bodies = {"blocks": fdem.add_group(meshes, rock)}
     else:
-        bodies = {f"block{i}": fdem.add_body(m, rock) for i, m in enumerate(meshes)}
+        bodies = {f"block{i}": fdem.add_body(m, rock, core=core) for i, m in enumerate(meshes)}
     bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True, core=core)
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()

@@ -150,7 +150,7 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
     if core == "arrays":
         bodies = {"slide": fdem.add_group(pieces, rock)}
     else:
-        bodies = {f"rock{k}": fdem.add_body(m, rock) for k, m in enumerate(pieces)}
+        bodies = {f"rock{k}": fdem.add_body(m, rock, core=core) for k, m in enumerate(pieces)}
     bodies["base"] = fdem.add_body(base, ground, fixed=True, core=core)
     centroids = slide.nodes[slide.triangles].mean(axis=1)
     monitors = {name: int(((centroids - p) ** 2).sum(axis=1).argmin()) for name, p in monitoring_points().items()}
