@@ -21,10 +21,8 @@ def _joints(fdem):
 def _stretched_fracturable(fdem, mat):
     """A fracturable block whose nodes move apart (v = 2 x/L m/s): its joints open at once."""
     body = fdem.add_body(fdem.mesh.rectangle(L, L, H), mat, fracture=_joints(fdem))
-    from yade import O
-    for i in body.node_ids:
-        s = O.bodies[i].state
-        s.vel = (2 * s.pos[0] / L, 0, 0)
+    x = body.positions()
+    body.set_velocities(np.column_stack([2 * x[:, 0] / L, np.zeros(len(x))]))
     return body
 
 
@@ -59,7 +57,7 @@ def test_fracturable_body_after_engines_without_joints_engine_raises(scene, pote
     scene.engines = fdem.engines(contact="energy", potential=potential)
     _stretched_fracturable(fdem, mat)
     scene.dt = 0.5 * fdem.stable_dt()
-    with pytest.raises(RuntimeError, match="no FDemJoints.*fracturable"):
+    with pytest.raises(RuntimeError, match="no FDemMeshJoints.*fracturable"):
         fdem.run(1)
     assert scene.iter == 0
 
@@ -76,21 +74,32 @@ def test_run_without_fdem_engines_raises(scene):
     assert scene.iter == 0
 
 
+def _at(engines, cls):
+    return next(i for i, e in enumerate(engines) if isinstance(e, cls))
+
+
 def test_engine_list_edited_by_hand_raises(scene):
     import fdem
-    from yade.wrapper import FDemElasticity, NewtonIntegrator
+    from yade.wrapper import FDemMeshContact, FDemMeshStep, NewtonIntegrator
     fdem.add_body(fdem.mesh.rectangle(L, L, H), _material(fdem), velocity=(1, 0))
     full = fdem.engines()
     scene.dt = fdem.stable_dt()
-    scene.engines = [e for e in full if not isinstance(e, FDemElasticity)]
-    with pytest.raises(RuntimeError, match="no FDemElasticity"):
+    scene.engines = [e for e in full if not isinstance(e, FDemMeshStep)]
+    with pytest.raises(RuntimeError, match="no FDemMeshStep"):
         fdem.run(1)
-    newton = next(i for i, e in enumerate(full) if isinstance(e, NewtonIntegrator))
-    elasticity = next(i for i, e in enumerate(full) if isinstance(e, FDemElasticity))
+    scene.engines = [e for e in full if not isinstance(e, NewtonIntegrator)]  # FDemMeshStep's gravity
+    with pytest.raises(RuntimeError, match="no NewtonIntegrator"):
+        fdem.run(1)
+    newton, step = _at(full, NewtonIntegrator), _at(full, FDemMeshStep)
     swapped = list(full)
-    swapped[newton], swapped[elasticity] = swapped[elasticity], swapped[newton]
+    swapped[newton], swapped[step] = swapped[step], swapped[newton]
     scene.engines = swapped
-    with pytest.raises(RuntimeError, match="then FDemElasticity, then NewtonIntegrator"):
+    with pytest.raises(RuntimeError, match="then FDemMeshStep, then NewtonIntegrator"):
+        fdem.run(1)
+    late = fdem.engines(contact="energy")  # the contact after FDemMeshStep: its forces a step late
+    late.insert(_at(late, FDemMeshStep), late.pop(_at(late, FDemMeshContact)))
+    scene.engines = late
+    with pytest.raises(RuntimeError, match="FDemMeshContact, then FDemMeshStep"):
         fdem.run(1)
     assert scene.iter == 0
     scene.engines = full
@@ -124,12 +133,31 @@ def test_initial_overlap_is_refused_with_the_pair_and_its_size(scene, overlap):
     assert scene.iter == 1
 
 
+def test_pieces_of_a_group_in_overlap_are_refused_by_name(scene):
+    """The pieces of a group (fdem.add_group) contact each other as bodies do: the same band of two
+    blocks as two pieces of one body."""
+    import fdem
+    from fdem import _preflight
+    overlap = 1e-3
+    fdem.add_group([fdem.mesh.rectangle(L, L, H), fdem.mesh.rectangle(L, L, H, origin=(L - overlap, H / 2))], _material(fdem))
+    scene.engines = fdem.engines(contact="energy")
+    scene.dt = fdem.stable_dt()
+    _, owners, areas = _preflight.initial_overlaps()
+    assert set(map(tuple, owners)) == {(0, 0)}
+    assert areas.sum() == pytest.approx(overlap * (L - H / 2), rel=1e-12)
+    with pytest.raises(RuntimeError, match=rf"piece 0 of discrete body 0 and piece 1 of discrete body 0 start in overlap"
+                                           rf".*{overlap:.3g} m deep.*element \d+ of mesh body #0"):
+        fdem.run(1)
+    assert scene.iter == 0
+
+
 @pytest.mark.parametrize("overlap", [0.0, -1e-6])
 def test_bodies_in_touch_or_apart_start(scene, overlap):
     import fdem
     from fdem import _preflight
     _two_blocks(fdem, overlap)
     assert len(_preflight.initial_overlaps()[2]) == 0
+    assert fdem.energy()["contact"] == 0  # the ledger of t = 0 before the first step
     fdem.run(2)
 
 
@@ -138,24 +166,23 @@ def test_overlap_search_finds_every_pair_brute_force_does(scene):
     import _fdem_kernels
     import fdem
     from fdem import _preflight
-    from yade.wrapper import FDemTriangle
     rng = np.random.default_rng(5)
     mat = _material(fdem)
+    bodies = []
     for k in range(12):
         size = rng.choice([0.002, 0.005, 0.02])
-        fdem.add_body(fdem.mesh.rectangle(size, size, size / 3, origin=tuple(rng.uniform(0, 0.03, 2))), mat)
-    tris = [b for b in scene.bodies if isinstance(b.shape, FDemTriangle)]
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris])
-    owner = np.array([b.shape.discreteBody for b in tris])
-    i, j = np.triu_indices(len(tris), 1)
+        bodies.append(fdem.add_body(fdem.mesh.rectangle(size, size, size / 3, origin=tuple(rng.uniform(0, 0.03, 2))), mat))
+    x = np.concatenate([b.positions()[b.triangles] for b in bodies])
+    owner = np.concatenate([np.full(len(b.triangles), b.index) for b in bodies])
+    ids = [(b.body_id, e) for b in bodies for e in range(len(b.triangles))]  # (mesh body, element)
+    i, j = np.triu_indices(len(x), 1)
     keep = owner[i] != owner[j]
     i, j = i[keep], j[keep]
     area = _fdem_kernels.overlap_batch(x[i], x[j])["area"]
-    ids = np.array([b.id for b in tris])
     expected = {(ids[a], ids[b]) for a, b, s in zip(i, j, area) if s > 0}
     pairs, _, found = _preflight.initial_overlaps()
     assert len(expected) > 20
-    assert {tuple(sorted(p)) for p in pairs} == expected
+    assert {tuple(sorted(map(tuple, p))) for p in pairs} == expected
 
 
 def test_auto_time_step_respects_every_bound(scene):
@@ -208,11 +235,11 @@ def test_penalty_changed_during_the_run_raises(scene):
 
 
 def test_stiffer_material_during_the_run_refreshes_the_critical_step(scene):
-    """young x 100 shortens the elements' critical step 10 times: FDemElasticity must see it."""
+    """young x 100 shortens the elements' critical step 10 times: FDemMeshStep must see it."""
     import fdem
     mat, _ = _running_block(fdem, scene)
     mat.young = 100 * E
-    with pytest.raises(RuntimeError, match="FDemElasticity: time step"):
+    with pytest.raises(RuntimeError, match="FDemMeshStep: time step"):
         fdem.run(1)
     scene.dt = fdem.stable_dt()  # the new critical step, and the run goes on
     fdem.run(1)
@@ -223,29 +250,47 @@ def test_joint_law_changed_after_add_body_raises(scene):
     body = _stretched_fracturable(fdem, _material(fdem))
     scene.engines = fdem.engines()
     scene.dt = 0.5 * fdem.stable_dt()
-    scene.bodies[body.joint_ids[0]].material.tensileStrength = 1e6
+    body.shape.jointLaw.tensileStrength = 1e6
     with pytest.raises(RuntimeError, match="joint law.*tensileStrength"):
         fdem.run(1)
 
 
-@pytest.mark.parametrize("part", ["triangle_ids", "joint_ids"])
+def _without(values, k):
+    """``values`` (records) without record ``k``, flat, as FDemMesh.setArray takes them."""
+    return np.ascontiguousarray(np.delete(values, k, axis=0)).ravel()
+
+
+@pytest.mark.parametrize("part", ["elements", "joints"])
 def test_body_removed_during_the_run_raises(scene, part):
+    """An element taken out of a moving body's arrays (FDemMesh.setArray: its nodes keep the mass
+    lumped from it), or a joint out of a fracturable body's (its load and energy go with it)."""
     import fdem
-    body = _stretched_fracturable(fdem, _material(fdem))
-    scene.engines = fdem.engines()
-    scene.dt = 0.5 * fdem.stable_dt()
-    fdem.run(2)
-    scene.bodies.erase(getattr(body, part)[3])
-    with pytest.raises(RuntimeError, match="removed since the last run"):
+    if part == "elements":
+        _, body = _running_block(fdem, scene)
+        body.shape.setArray("triangles", _without(body.triangles.astype(np.int32), 3))
+    else:
+        body = _stretched_fracturable(fdem, _material(fdem))
+        scene.engines = fdem.engines()
+        scene.dt = 0.5 * fdem.stable_dt()
+        fdem.run(2)
+        mesh = body.shape
+        mesh.setArray("jointElements", _without(body.joint_elements(), 3))
+        mesh.setArray("jointLength", _without(body.joint_lengths(), 3))
+        mesh.setArray("joints", _without(body.joint_nodes(), 3))
+    with pytest.raises(RuntimeError, match=f"removed since the last run.*{part} "):
         fdem.run(1)
     assert scene.iter == 2
 
 
 def test_fixed_body_may_lose_triangles(scene):
-    """A held body's node masses are never used: removing its elements (as yade.mpy does) is no error."""
+    """A held body's node masses are never used: removing its elements is no error, nor is erasing a
+    whole body (its nodes go with it), as yade.mpy does on the ranks that do not hold it."""
     import fdem
     base = fdem.add_body(fdem.mesh.rectangle(L, L, H, origin=(0, -L)), _material(fdem), fixed=True)
     _running_block(fdem, scene)
-    scene.bodies.erase(base.triangle_ids[0])
+    base.shape.setArray("triangles", _without(base.triangles.astype(np.int32), 0))
     fdem.run(1)
     assert scene.iter == 3
+    scene.bodies.erase(base.body_id)
+    fdem.run(1)
+    assert scene.iter == 4

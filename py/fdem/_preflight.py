@@ -3,19 +3,21 @@
 
 - O.engines not made for the scene: YADE's default engines, an FDEM scene without FDemElasticity,
   NewtonIntegrator or ForceResetter, fracturable bodies without FDemJoints (their joints never act);
-- two discrete bodies that start in overlap (their contact potential, released at once, throws
-  them apart at speeds far above any in the run);
+  bodies of core 'arrays' without FDemMeshStep or NewtonIntegrator (its gravity), fracturable ones
+  without FDemMeshJoints, their joints' or contact's engine after FDemMeshStep (a step late);
+- two discrete bodies (or pieces of a group) that start in overlap (their contact potential,
+  released at once, throws them apart at speeds far above any in the run);
 - a material changed after :func:`fdem.add_body` in a way the scene cannot follow (the density
   the node masses were lumped from, the penalties and friction the contacts copied, a joint law the
-  FDemJoints engine holds), or elements and joints removed from a body (their nodes keep the mass
-  and the other joints the load).
+  FDemJoints engine holds), or elements and joints removed from a body, or from a moving mesh
+  body's arrays (their nodes keep the mass and the other joints the load).
 """
 import json
 
 import numpy as np
 from yade import O
-from yade.wrapper import (FDemElasticity, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshJoints, FDemMeshStep, FDemTriangle,
-                          ForceResetter, NewtonIntegrator)
+from yade.wrapper import (FDemElasticity, FDemJoint, FDemJointMat, FDemJoints, FDemMesh, FDemMeshContact, FDemMeshJoints, FDemMeshStep,
+                          FDemTriangle, ForceResetter, NewtonIntegrator)
 
 _MATERIAL_TAG = "fdem.material.{}"
 _COUNTS_TAG = "fdem.elementCounts"
@@ -74,15 +76,18 @@ def _check_materials():
 
 
 def _scan():
-    """({discrete body index: number of triangles}, number of joint bodies) of the scene."""
-    triangles, joints = {}, 0
+    """({discrete body index: number of triangles}, number of joint bodies, {mesh body id: [elements,
+    joints]}) of the scene."""
+    triangles, joints, meshes = {}, 0, {}
     for b in O.bodies:
         s = b.shape
         if isinstance(s, FDemTriangle):
             triangles[s.discreteBody] = triangles.get(s.discreteBody, 0) + 1
         elif isinstance(s, FDemJoint):
             joints += 1
-    return triangles, joints
+        elif isinstance(s, FDemMesh):
+            meshes[b.id] = [s.elementCount, s.jointCount]
+    return triangles, joints, meshes
 
 
 def _moves(body):
@@ -92,36 +97,58 @@ def _moves(body):
                if isinstance(b.shape, FDemTriangle) and b.shape.discreteBody == body for n in b.shape.nodes)
 
 
+def _mesh_moves(body_id):
+    """Whether a node of mesh body ``body_id`` may move (not held in x and y)."""
+    held = 3  # fdem.arrays.PRESCRIBED_X | PRESCRIBED_Y
+    return bool((np.frombuffer(O.bodies[body_id].shape.getArray("prescribed"), dtype=np.int32) != held).any())
+
+
 def _counts():
-    """({discrete body index: triangles}, joint bodies) of the scene, as the last run left them
-    unless bodies were added or erased since (O.bodies' length; its useRedirection, which YADE sets
-    on the first erase); then scanned again, RuntimeError if triangles of a moving body or joints
-    were removed."""
+    """({discrete body index: triangles}, joint bodies, {mesh body id: [elements, joints]}) of the
+    scene; the node bodies as the last run left them unless bodies were added or erased since
+    (O.bodies' length; its useRedirection, which YADE sets on the first erase), then scanned again;
+    RuntimeError if triangles of a moving body or joints were removed, or elements of a moving mesh
+    body or joints were removed from its arrays (a whole mesh body erased takes its nodes with it:
+    no error)."""
     try:
         before = json.loads(O.tags[_COUNTS_TAG])
     except KeyError:
-        before = {"bodies": -1, "triangles": {}, "joints": 0}
+        before = {"bodies": -1, "triangles": {}, "joints": 0, "meshes": {}}
+    meshes_before = {int(k): n for k, n in before.get("meshes", {}).items()}
     if before["bodies"] == len(O.bodies) and not O.bodies.useRedirection:
-        return {int(k): n for k, n in before["triangles"].items()}, before["joints"]
-    triangles, joints = _scan()
+        triangles, joints = {int(k): n for k, n in before["triangles"].items()}, before["joints"]
+        meshes = {k: [O.bodies[k].shape.elementCount, O.bodies[k].shape.jointCount] for k in meshes_before}
+        if meshes == meshes_before:
+            return triangles, joints, meshes
+    else:
+        triangles, joints, meshes = _scan()
     lost = [f"discrete body {k}: triangles {n} -> {triangles.get(int(k), 0)}"
             for k, n in before["triangles"].items() if triangles.get(int(k), 0) < n and _moves(int(k))]
     if joints < before["joints"]:
         lost.append(f"joints {before['joints']} -> {joints}")
+    for k, (elements, mesh_joints) in meshes_before.items():
+        if k not in meshes:
+            continue
+        if meshes[k] != [elements, mesh_joints]:
+            O.bodies[k].shape.validate()  # ValueError naming what is inconsistent in the arrays, if anything
+        if meshes[k][0] < elements and _mesh_moves(k):
+            lost.append(f"mesh body #{k}: elements {elements} -> {meshes[k][0]}")
+        if meshes[k][1] < mesh_joints:
+            lost.append(f"mesh body #{k}: joints {mesh_joints} -> {meshes[k][1]}")
     if lost:
         raise RuntimeError(f"fdem.run: bodies were removed since the last run ({'; '.join(lost)}): the nodes keep the "
                            "mass lumped from removed triangles, and removed joints take their load and energy with "
                            "them. Build the scene again without them (O.reset()), or let joints break through their law")
     O.tags[_COUNTS_TAG] = json.dumps({"bodies": len(O.bodies), "triangles": {str(k): n for k, n in triangles.items()},
-                                      "joints": joints})
-    return triangles, joints
+                                      "joints": joints, "meshes": {str(k): n for k, n in meshes.items()}})
+    return triangles, joints, meshes
 
 
 def _position(engines, cls):
     return next((i for i, e in enumerate(engines) if isinstance(e, cls)), None)
 
 
-def _check_engines(has_elements, has_joints):
+def _check_engines(has_elements, has_joints, meshes):
     from .simulation import ENGINE_LABELS
     engines = list(O.engines)
     fdem_labels = set(ENGINE_LABELS.values()) | {"fdemJoints", "fdemMeshJoints"}
@@ -129,6 +156,8 @@ def _check_engines(has_elements, has_joints):
         names = ", ".join(type(e).__name__ for e in engines) or "none"
         raise RuntimeError(f"fdem.run: O.engines ({names}) was not made by fdem.engines (or fdem.polyhedra.engines): "
                            "set O.engines = fdem.engines(...) after adding the bodies")
+    if meshes:
+        _check_mesh_engines(engines, any(j for _, j in meshes.values()))
     if not has_elements:
         return
     where = {cls.__name__: _position(engines, cls) for cls in (ForceResetter, FDemElasticity, NewtonIntegrator)}
@@ -144,6 +173,32 @@ def _check_engines(has_elements, has_joints):
         raise RuntimeError("fdem.run: O.engines must run ForceResetter, then FDemElasticity, then NewtonIntegrator "
                            f"(they are at positions {where['ForceResetter']}, {where['FDemElasticity']}, "
                            f"{where['NewtonIntegrator']}): use O.engines = fdem.engines(...)")
+
+
+def _check_mesh_engines(engines, has_joints):
+    """The engines the bodies of core 'arrays' need, in their order: FDemMeshJoints (fracturable
+    bodies) and FDemMeshContact (if any) put this step's forces into the meshes, FDemMeshStep sums
+    and integrates them (run before them, it would take the last step's), with NewtonIntegrator's
+    gravity and damping (without it, none)."""
+    step = _position(engines, FDemMeshStep)
+    if step is None:
+        raise RuntimeError("fdem.run: the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep, so "
+                           "they would not move: build the engines with O.engines = fdem.engines(...) after adding every body")
+    if has_joints and _position(engines, FDemMeshJoints) is None:
+        raise RuntimeError("fdem.run: O.engines has no FDemMeshJoints (the scene has fracturable bodies of core = "
+                           "'arrays' whose joints no engine would act on): build them with O.engines = fdem.engines(...) "
+                           "after adding every body")
+    newton = _position(engines, NewtonIntegrator)
+    if newton is None:
+        raise RuntimeError("fdem.run: O.engines has no NewtonIntegrator (FDemMeshStep takes the gravity and damping of the "
+                           "bodies of core = 'arrays' from it): build them with O.engines = fdem.engines(...)")
+    before = {cls.__name__: _position(engines, cls) for cls in (FDemMeshJoints, FDemMeshContact)}
+    late = [n for n, i in before.items() if i is not None and i > step]
+    if late or not step < newton:
+        at = ", ".join(f"{n} {i}" for n, i in before.items() if i is not None)
+        raise RuntimeError(f"fdem.run: O.engines must run FDemMeshJoints and FDemMeshContact, then FDemMeshStep, then "
+                           f"NewtonIntegrator (positions: {at + ', ' if at else ''}FDemMeshStep {step}, NewtonIntegrator "
+                           f"{newton}): use O.engines = fdem.engines(...)")
 
 
 def _candidate_pairs(lo, hi, owner):
@@ -180,79 +235,139 @@ def _inside(a, b):
     return (edge[:, None, :, 0] * rel[..., 1] - edge[:, None, :, 1] * rel[..., 0] > 0).all(axis=2)
 
 
-def _boundary_distance(points, body):
-    """Distance [m] of ``points`` (P x 2) to the free boundary of discrete body ``body`` (its
-    element edges that no other of its elements shares; every edge for a fracturable body)."""
-    tris = [b.shape for b in O.bodies if isinstance(b.shape, FDemTriangle) and b.shape.discreteBody == body]
-    edges = {}
-    for t in tris:
-        for k in range(3):
-            a, b = t.nodes[k], t.nodes[(k + 1) % 3]
-            edges.setdefault(frozenset((a.id, b.id)), []).append((a.state.pos, b.state.pos))
-    seg = np.array([[(p[0], p[1]) for p in e[0]] for e in edges.values() if len(e) == 1])  # S x 2 x 2
-    d = seg[:, 1] - seg[:, 0]
-    rel = points[:, None, :] - seg[None, :, 0]
-    t = np.clip((rel * d).sum(axis=2) / (d * d).sum(axis=1), 0, 1)
-    return np.linalg.norm(rel - t[..., None] * d, axis=2).min(axis=1)
+class _Elements:
+    """Every element of the scene, node bodies' triangles and the elements of the FDemMesh bodies, as
+    arrays: ``x`` node positions (M x 3 x 2), ``nodes`` node keys unique in the scene (M x 3), ``part``
+    what may not overlap another part (a discrete body, or a group's piece), ``body`` its discrete
+    body, ``where`` (YADE body id, element index; 0 for a node-body triangle) (M x 2), ``piece`` a
+    group's piece (-1 elsewhere)."""
+
+    def __init__(self):
+        x, nodes, body, where, piece = [], [], [], [], []
+        tris = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
+        if tris:
+            x.append(np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2))
+            nodes.append(np.array([[n.id for n in b.shape.nodes] for b in tris]).reshape(-1, 3))
+            body.append(np.array([b.shape.discreteBody for b in tris]))
+            where.append(np.array([(b.id, 0) for b in tris]))
+            piece.append(np.full(len(tris), -1))
+        offset = len(O.bodies)  # a mesh's node keys after every node body's id
+        for b in O.bodies:
+            if not isinstance(b.shape, FDemMesh):
+                continue
+            t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
+            pos = np.frombuffer(b.shape.getArray("pos")).reshape(-1, 2)
+            if not len(t) or t.max() >= len(pos):
+                continue  # inconsistent arrays: the first step names them (FDemMesh.validate)
+            x.append(pos[t])
+            nodes.append(offset + t)
+            offset += len(pos)
+            body.append(np.full(len(t), b.shape.discreteBody))
+            where.append(np.column_stack([np.full(len(t), b.id), np.arange(len(t))]))
+            p = np.frombuffer(b.shape.getArray("elementPiece"), dtype=np.int32)
+            piece.append(p if len(p) == len(t) else np.full(len(t), -1))
+        cat = (lambda parts, shape: np.concatenate(parts) if parts else np.zeros(shape, int))
+        self.x = np.concatenate(x) if x else np.zeros((0, 3, 2))
+        self.nodes, self.body = cat(nodes, (0, 3)), cat(body, 0)
+        self.where, self.piece = cat(where, (0, 2)), cat(piece, 0)
+        keys = np.column_stack([self.body, self.piece])
+        self.part = np.unique(keys, axis=0, return_inverse=True)[1].ravel() if len(keys) else np.zeros(0, int)
+
+    def keep(self, mask):
+        for name in ("x", "nodes", "body", "where", "piece", "part"):
+            setattr(self, name, getattr(self, name)[mask])
+
+    def name(self, k):
+        """Element ``k`` in words."""
+        body_id, e = (int(v) for v in self.where[k])
+        c = self.x[k].mean(axis=0)
+        what = f"element {e} of mesh body #{body_id}" if isinstance(O.bodies[body_id].shape, FDemMesh) else f"triangle #{body_id}"
+        return f"{what} at x = ({c[0]:.6g}, {c[1]:.6g})"
+
+    def parts_name(self, k, m):
+        """The parts of elements ``k`` and ``m`` in words."""
+        if self.piece[k] < 0 and self.piece[m] < 0:
+            return f"discrete bodies {self.body[k]} and {self.body[m]}"
+        return " and ".join(f"piece {self.piece[n]} of discrete body {self.body[n]}" if self.piece[n] >= 0
+                            else f"discrete body {self.body[n]}" for n in (k, m))
+
+    def boundary_distance(self, points, part):
+        """Distance [m] of ``points`` (P x 2) to the free boundary of ``part`` (its element edges that
+        no other of its elements shares; every edge for a fracturable body)."""
+        edges = {}
+        for k in np.flatnonzero(self.part == part):
+            for c in range(3):
+                a, b = self.nodes[k, c], self.nodes[k, (c + 1) % 3]
+                edges.setdefault(frozenset((int(a), int(b))), []).append((self.x[k, c], self.x[k, (c + 1) % 3]))
+        seg = np.array([e[0] for e in edges.values() if len(e) == 1])  # S x 2 x 2
+        d = seg[:, 1] - seg[:, 0]
+        rel = points[:, None, :] - seg[None, :, 0]
+        t = np.clip((rel * d).sum(axis=2) / (d * d).sum(axis=1), 0, 1)
+        return np.linalg.norm(rel - t[..., None] * d, axis=2).min(axis=1)
 
 
-def _depth(pairs, bodies):
-    """The deepest node of either of ``bodies`` (a, b) inside the other, from the other's free
-    boundary [m]; ``pairs`` (K x 2): their overlapping triangles, a's first."""
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in O.bodies[int(t)].shape.nodes] for t in pairs.ravel()])
-    x = x.reshape(-1, 2, 3, 2)
+def _depth(elements, i, j, parts):
+    """The deepest node of either of ``parts`` (a, b) inside the other, from the other's free
+    boundary [m]; ``i``, ``j``: their overlapping elements, a's in ``i``."""
     depth = 0.0
     for c in (0, 1):
-        inside = _inside(x[:, c], x[:, 1 - c])
+        mine, other = (i, j) if c == 0 else (j, i)
+        inside = _inside(elements.x[mine], elements.x[other])
         if inside.any():
-            depth = max(depth, _boundary_distance(np.unique(x[:, c][inside], axis=0), bodies[1 - c]).max())
+            points = np.unique(elements.x[mine][inside], axis=0)
+            depth = max(depth, elements.boundary_distance(points, parts[1 - c]).max())
     return depth
 
 
-def initial_overlaps():
-    """The overlapping element pairs of different discrete bodies now: (triangle bodies (K x 2),
-    discrete bodies (K x 2), areas (K,) [m^2]), each area above OVERLAP_AREA_TOLERANCE of the
-    smaller triangle's."""
+def _overlaps():
+    """(elements, i, j, areas): the pairs (i, j) of elements of different parts that overlap now, each
+    area above OVERLAP_AREA_TOLERANCE of the smaller element's."""
     import _fdem_kernels
 
-    tris = [b for b in O.bodies if isinstance(b.shape, FDemTriangle)]
-    empty = (np.zeros((0, 2), int), np.zeros((0, 2), int), np.zeros(0))
-    if not tris:
-        return empty
-    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
-    owner = np.array([b.shape.discreteBody for b in tris])
-    ids = np.array([b.id for b in tris])
-    finite = np.isfinite(x).all(axis=(1, 2))  # a non-finite node stops the first step, naming its element
-    x, owner, ids = x[finite], owner[finite], ids[finite]
-    if not len(ids):
-        return empty
-    i, j = _candidate_pairs(x.min(axis=1), x.max(axis=1), owner)
+    elements = _Elements()
+    elements.keep(np.isfinite(elements.x).all(axis=(1, 2)))  # a non-finite node stops the first step, naming its element
+    none = np.zeros(0, int)
+    if not len(elements.x):
+        return elements, none, none, np.zeros(0)
+    x = elements.x
+    i, j = _candidate_pairs(x.min(axis=1), x.max(axis=1), elements.part)
     if not len(i):
-        return empty
+        return elements, none, none, np.zeros(0)
     area = _fdem_kernels.overlap_batch(x[i], x[j])["area"]
     d1, d2 = x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]
     own = np.abs(0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]))
     hit = area > OVERLAP_AREA_TOLERANCE * np.minimum(own[i], own[j])
-    i, j = i[hit], j[hit]
-    return np.column_stack([ids[i], ids[j]]), np.column_stack([owner[i], owner[j]]), area[hit]
+    return elements, i[hit], j[hit], area[hit]
+
+
+def initial_overlaps():
+    """The overlapping element pairs of different discrete bodies (or pieces of a group) now:
+    (elements (K x 2 x 2): per side its YADE body id and element index, 0 for a node-body triangle;
+    discrete bodies (K x 2); areas (K,) [m^2]), each area above OVERLAP_AREA_TOLERANCE of the smaller
+    element's."""
+    elements, i, j, areas = _overlaps()
+    return (np.stack([elements.where[i], elements.where[j]], axis=1).reshape(-1, 2, 2),
+            np.column_stack([elements.body[i], elements.body[j]]).reshape(-1, 2), areas)
 
 
 def _check_initial_overlap():
-    pairs, owners, areas = initial_overlaps()
+    elements, i, j, areas = _overlaps()
     if not len(areas):
         return
     k = int(np.argmax(areas))
-    same = np.all(np.sort(owners, axis=1) == np.sort(owners[k]), axis=1)
-    flip = owners[same, 0] != owners[k, 0]  # every row body k[0]'s triangle first
-    depth = _depth(np.where(flip[:, None], pairs[same][:, ::-1], pairs[same]), owners[k])
-    a, b = (O.bodies[int(t)] for t in pairs[k])
+    parts = (elements.part[i[k]], elements.part[j[k]])
+    same = np.sort(np.column_stack([elements.part[i], elements.part[j]]), axis=1) == np.sort(parts)
+    same = same.all(axis=1)
+    flip = elements.part[i[same]] != parts[0]  # every pair part a's element first
+    a, b = np.where(flip, j[same], i[same]), np.where(flip, i[same], j[same])
+    depth = _depth(elements, a, b, parts)
     raise RuntimeError(
-        f"fdem.run: discrete bodies {owners[k][0]} and {owners[k][1]} start in overlap: {int(same.sum())} pairs of their "
-        f"triangles overlap, {areas[same].sum():.3g} m^2 in all, a node up to {depth:.3g} m deep; the largest, triangle "
-        f"#{a.id} and #{b.id} at x = ({a.state.pos[0]:.6g}, {a.state.pos[1]:.6g}), by {areas[k]:.3g} m^2 "
-        f"({len(areas)} overlapping pairs in the scene). Their contact potential would throw the bodies apart at "
-        "the first steps. Move the bodies apart (place them touching, or with a gap), or call "
-        "fdem.allow_initial_overlap() before fdem.run to start from this state on purpose")
+        f"fdem.run: {elements.parts_name(i[k], j[k])} start in overlap: {int(same.sum())} pairs "
+        f"of their elements overlap, {areas[same].sum():.3g} m^2 in all, a node up to {depth:.3g} m deep; the largest, "
+        f"{elements.name(i[k])} and {elements.name(j[k])}, by {areas[k]:.3g} m^2 ({len(areas)} overlapping pairs in the "
+        "scene). Their contact potential would throw the bodies apart at the first steps. Move the bodies apart (place "
+        "them touching, or with a gap), or call fdem.allow_initial_overlap() before fdem.run to start from this state on "
+        "purpose")
 
 
 def allow_initial_overlap():
@@ -265,24 +380,11 @@ def allow_initial_overlap():
 def check():
     """RuntimeError naming what is wrong with the scene, its engines or its initial state; see the
     module docstring. The overlap check runs before the first step only."""
-    triangles, joints = _counts()
-    _check_engines(bool(triangles), bool(joints))
-    mesh_step = any(isinstance(e, FDemMeshStep) for e in O.engines)
-    if not triangles or not mesh_step:  # a scan of the bodies only where it can find something
-        meshes = any(isinstance(b.shape, FDemMesh) for b in O.bodies)
-        if meshes and not mesh_step:
-            raise RuntimeError("fdem.run: the scene holds bodies of core = 'arrays' but O.engines has no FDemMeshStep, so "
-                               "they would not move: build the engines with O.engines = fdem.engines(...) after adding every body")
-        if meshes and not any(isinstance(e, FDemMeshJoints) for e in O.engines) and \
-                any(isinstance(b.shape, FDemMesh) and b.shape.jointCount > 0 for b in O.bodies):
-            raise RuntimeError("fdem.run: O.engines has no FDemMeshJoints (the scene has fracturable bodies of core = "
-                               "'arrays' whose joints no engine would act on): build them with O.engines = fdem.engines(...) "
-                               "after adding every body")
-        if not triangles:
-            if meshes:
-                _check_materials()
-            return
+    triangles, joints, meshes = _counts()
+    _check_engines(bool(triangles), bool(joints), meshes)
+    if not triangles and not meshes:
+        return
     _check_materials()
-    first = O.iter == 0 and not any(isinstance(e, FDemElasticity) and e.firstStepDone for e in O.engines)
-    if first and _OVERLAP_TAG not in O.tags.keys():
+    stepped = any(isinstance(e, (FDemElasticity, FDemMeshStep)) and e.firstStepDone for e in O.engines)
+    if O.iter == 0 and not stepped and _OVERLAP_TAG not in O.tags.keys():
         _check_initial_overlap()
