@@ -43,6 +43,7 @@ def run_both(**kw):
     return out["bodies"], out["arrays"]
 
 
+# compares the cores only: delete with the node-body core
 @pytest.mark.parametrize("half_step_start", [False, True])
 def test_array_core_moves_the_mesh_exactly_as_node_bodies_do(scene, half_step_start):
     old, new = run_both(half_step_start=half_step_start)
@@ -104,6 +105,21 @@ def test_saved_and_loaded_array_scene_continues_the_same_trajectory(scene, tmp_p
     assert resumed["energy"] == straight["energy"]
 
 
+def test_array_body_diagnostics_are_the_sums_over_its_nodes(scene):
+    """mass rho A, and the centroid, momentum and kinetic energy of the lumped node masses."""
+    block = build("arrays")
+    fdem.run(50)
+    m, x, v = block.masses(), block.positions(), block.velocities()
+    assert block.mass() == pytest.approx(2500 * 0.02 * 0.01, rel=1e-14)
+    assert m.sum() == pytest.approx(block.mass(), rel=1e-14)
+    np.testing.assert_allclose(block.centroid(), m @ x / m.sum(), rtol=1e-14)
+    np.testing.assert_allclose(block.momentum(), m @ v, rtol=1e-14)
+    assert block.kinetic_energy() == pytest.approx(0.5 * m @ (v ** 2).sum(axis=1), rel=1e-14)
+    assert not block.fixed
+    assert block.nodes_where(lambda x, y: y < 0.005) == [int(i) for i in np.flatnonzero(block.reference_nodes[:, 1] < 0.005)]
+
+
+# compares the cores only: delete with the node-body core
 def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
     values = {}
     for core in ("bodies", "arrays"):
@@ -117,22 +133,31 @@ def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
         np.testing.assert_array_equal(values["arrays"][key], value, err_msg=key)
 
 
+def damped(core, damping, damp_gravity):
+    """The block of :func:`build`, without viscosity, under NewtonIntegrator's numerical damping:
+    positions, velocities, the damping's energy entry and the kinetic energy after STEPS."""
+    O.reset()
+    block = build(core, damping=0.0)
+    newton = fdem.engine("newton")
+    newton.damping, newton.dampGravity = damping, damp_gravity
+    fdem.run(STEPS)
+    return block.positions(), block.velocities(), O.energy["nonviscDamp"] if damping else 0.0, block.kinetic_energy()
+
+
+@pytest.mark.parametrize("damp_gravity", [True, False])
+def test_numerical_damping_takes_out_the_kinetic_energy_on_arrays(scene, damp_gravity):
+    new, free = damped("arrays", 0.4, damp_gravity), damped("arrays", 0.0, damp_gravity)
+    assert new[2] > 0  # its energy entry
+    assert new[3] < 0.5 * free[3]  # it took out most of the swinging block's kinetic energy
+
+
+# compares the cores only: delete with the node-body core
 @pytest.mark.parametrize("damp_gravity", [True, False])
 def test_array_core_damps_as_newton_integrator_damps_node_bodies(scene, damp_gravity):
-    out = {}
-    for core, damping in (("bodies", 0.4), ("arrays", 0.4), ("arrays", 0.0)):
-        O.reset()
-        block = build(core, damping=0.0)
-        newton = fdem.engine("newton")
-        newton.damping, newton.dampGravity = damping, damp_gravity
-        fdem.run(STEPS)
-        out[core, damping] = (block.positions(), block.velocities(), O.energy["nonviscDamp"] if damping else 0.0,
-                              block.kinetic_energy())
-    old, new, free = out["bodies", 0.4], out["arrays", 0.4], out["arrays", 0.0]
+    old, new = damped("bodies", 0.4, damp_gravity), damped("arrays", 0.4, damp_gravity)
     np.testing.assert_array_equal(new[0], old[0])  # Cundall's damping per DOF, NewtonIntegrator's arithmetic
     np.testing.assert_array_equal(new[1], old[1])
-    assert new[2] == pytest.approx(old[2], rel=1e-12) and new[2] > 0  # its energy entry, summed in another order
-    assert new[3] < 0.5 * free[3]  # it took out most of the swinging block's kinetic energy
+    assert new[2] == pytest.approx(old[2], rel=1e-12)  # its energy entry, summed in another order
 
 
 def test_array_core_refuses_what_it_cannot_do_yet(scene):
@@ -142,7 +167,7 @@ def test_array_core_refuses_what_it_cannot_do_yet(scene):
         fdem.add_body(mesh, rock, core="bricks")
     fdem.add_body(mesh, rock, core="arrays")
     O.engines = fdem.engines(contact="energy")
-    with pytest.raises(ValueError, match="do not touch each other"):
+    with pytest.raises(ValueError, match="do not touch each other"):  # delete with the node-body core
         fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock, core="bodies")
     O.engines = fdem.engines(contact=None)
     O.dt = 1.0
@@ -178,22 +203,37 @@ def collide(core, friction=0.3, distribution="variational", gap=0.05e-3, contact
     return a, b
 
 
-@pytest.mark.parametrize("contact, distribution", [("energy", "variational"), ("energy", "paper"), ("munjiza", "variational")])
+CONTACTS = [("energy", "variational"), ("energy", "paper"), ("munjiza", "variational")]
+
+
+def collided(core, contact, distribution):
+    """The blocks of :func:`collide` after 1600 steps: positions, velocities, momentum change, ledger
+    and the largest contact energy on the way."""
+    O.reset()
+    a, b = collide(core, distribution=distribution, contact=contact)
+    p0 = a.momentum() + b.momentum()
+    peak = [0.0]
+
+    def watch():
+        peak[0] = max(peak[0], fdem.energy()["contact"])
+
+    fdem.run(1600, every=20, callback=watch)
+    return {"x": np.vstack([a.positions(), b.positions()]), "v": np.vstack([a.velocities(), b.velocities()]),
+            "p": a.momentum() + b.momentum() - p0, "energy": fdem.energy(), "peak": peak[0]}
+
+
+@pytest.mark.parametrize("contact, distribution", CONTACTS)
+def test_array_contact_keeps_momentum_through_impact_sticking_and_slip(scene, contact, distribution):
+    new = collided("arrays", contact, distribution)
+    assert new["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
+    assert new["energy"]["friction"] > 0  # and slid
+    assert np.abs(new["p"]).max() < 1e-15 * 2700 * 2e-4 * 5  # momentum kept to round-off
+
+
+# compares the cores only: delete with the node-body core
+@pytest.mark.parametrize("contact, distribution", CONTACTS)
 def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, contact, distribution):
-    out = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        a, b = collide(core, distribution=distribution, contact=contact)
-        p0 = a.momentum() + b.momentum()
-        peak = [0.0]
-
-        def watch():
-            peak[0] = max(peak[0], fdem.energy()["contact"])
-
-        fdem.run(1600, every=20, callback=watch)
-        out[core] = {"x": np.vstack([a.positions(), b.positions()]), "v": np.vstack([a.velocities(), b.velocities()]),
-                     "p": a.momentum() + b.momentum() - p0, "energy": fdem.energy(), "peak": peak[0]}
-    old, new = out["bodies"], out["arrays"]
+    old, new = collided("bodies", contact, distribution), collided("arrays", contact, distribution)
     assert old["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
     assert old["energy"]["friction"] > 0  # and slid
     # round-off of a different summation order (measured 1.7e-18 m, 5.7e-12 m/s, 2.7e-15 J/m)

@@ -62,6 +62,26 @@ def run_both(build, steps):
     return out["bodies"], out["arrays"]
 
 
+def test_pulled_bar_breaks_in_mode_I_on_arrays(scene):
+    bar = pulled_bar("arrays")
+    fdem.run(3000)
+    assert bar.joint_broken().sum() > 0 and fdem.energy()["fracture"] > 0  # the bar broke
+    assert {c["mode"] for c in bar.cracks()} == {"I"}  # pulled apart: in tension
+
+
+@pytest.mark.parametrize("contact", ["energy", "munjiza"])
+def test_fracturing_collision_on_arrays_breaks_both_blocks_and_keeps_momentum(scene, contact):
+    a, b = collision("arrays", contact=contact)
+    p0 = a.momentum() + b.momentum()
+    fdem.run(COMPARE_STEPS)
+    broken = [int(body.joint_broken().sum()) for body in (a, b)]
+    assert sum(broken) >= 10 and all(n > 0 for n in broken)  # the impact broke joints in both blocks
+    e = fdem.energy()
+    assert e["friction"] > 0 and e["handover"] >= 0
+    assert np.abs(a.momentum() + b.momentum() - p0).max() < 1e-14 * a.mass() * SPEED  # free space: round-off
+
+
+# compares the cores only: delete with the node-body core
 def test_pulled_bar_breaks_on_arrays_exactly_as_on_node_bodies(scene):
     old, new = run_both(pulled_bar, 3000)
     assert old["broken"][0] > 0  # the bar broke
@@ -75,6 +95,7 @@ def test_pulled_bar_breaks_on_arrays_exactly_as_on_node_bodies(scene):
         assert new["energy"][key] == old["energy"][key], key
 
 
+# compares the cores only: delete with the node-body core
 @pytest.mark.parametrize("contact", ["energy", "munjiza"])
 def test_fracturing_collision_on_arrays_agrees_with_node_bodies_to_round_off(scene, contact):
     old, new = run_both(lambda core: collision(core, contact=contact), COMPARE_STEPS)
@@ -123,6 +144,7 @@ def test_saved_and_loaded_fracturing_scene_continues_the_same_run(scene, tmp_pat
     assert resumed["cracks"] == straight["cracks"]
 
 
+# compares the cores only: delete with the node-body core
 def test_array_joint_time_step_bounds_are_the_node_body_ones(scene):
     bounds = {}
     for core in ("bodies", "arrays"):
@@ -131,7 +153,11 @@ def test_array_joint_time_step_bounds_are_the_node_body_ones(scene):
         bounds[core] = fdem.time_steps()
     for key in ("critical_elements", "critical_joints", "critical_combined", "recommended"):
         assert bounds["arrays"][key] == bounds["bodies"][key], key
-    O.dt = 1.05 * bounds["arrays"]["critical_combined"]
+
+
+def test_a_step_above_the_combined_bound_stops_the_run_on_arrays(scene):
+    collision("arrays")
+    O.dt = 1.05 * fdem.time_steps()["critical_combined"]
     with pytest.raises(RuntimeError, match="exceeds the critical step .* joints and elements"):
         fdem.run(1)
 

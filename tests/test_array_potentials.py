@@ -3,7 +3,7 @@
 arrays/Depth.hpp): the depth potential's flat punch on graded and random meshes, a bounce that keeps
 momentum to round-off and energy to second order (the normal chain is the exact gradient's part),
 the pieces of a group as bodies of their own (their own free boundary, their own body pairs)
-against the node-body core, save/load, and the refusals. The cases themselves on both cores:
+against separate bodies, save/load, and the refusals. The cases themselves on both cores:
 tests/test_array_cases.py."""
 
 import numpy as np
@@ -83,13 +83,14 @@ def test_depth_bounce_on_arrays_conserves_energy_to_second_order_and_momentum_to
     assert max(o[1] for o in out) < 1e-15  # |p| of each block is 0.05
 
 
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 @pytest.mark.parametrize("potential", ["depth", "body"])
-def test_group_pieces_are_bodies_of_their_own_as_on_node_bodies(scene, potential):
-    """The two blocks as the pieces of one group (their pass with themselves) against two node-body
-    bodies: the same motion to the round-off of the summation order, with friction (400 steps at
+def test_group_pieces_are_bodies_of_their_own(scene, potential, core):
+    """The two blocks as the pieces of one group (their pass with themselves) against two bodies of
+    ``core``: the same motion to the round-off of the summation order, with friction (400 steps at
     dt 4e-3, through the impact). Depth: each piece's free boundary its own (a piece measured to
     the other's would feel no contact where they meet); body: the piece pair is the body pair."""
-    old = _bounce(4e-3, friction=0.3, steps=400, core="bodies", potential=potential)
+    old = _bounce(4e-3, friction=0.3, steps=400, core=core, potential=potential)
     new = _bounce(4e-3, friction=0.3, steps=400, group=True, potential=potential)
     assert old[2] and new[2]  # they met
     assert np.abs(new[4] - old[4]).max() <= 64 * U * np.abs(old[4]).max()

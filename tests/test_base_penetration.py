@@ -54,7 +54,7 @@ def deepest_on(core):
     return found
 
 
-@pytest.fixture(params=["bodies", "arrays"])
+@pytest.fixture(params=["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def vaiont_deepest(request):
     return deepest_on(request.param)
 
@@ -69,6 +69,7 @@ def test_the_deepest_vaiont_node_is_a_corner_on_the_cubic_law(vaiont_deepest):
     assert r["depth"] > 1e3 * r["flat_depth"]  # an edge would carry that force three decades higher
 
 
+# compares the cores only: delete with the node-body core
 def test_both_cores_find_the_same_deepest_base_contact():
     """The node-body interactions and the array core's table with the overlap kernel read the same
     contact: the slide's first 2000 steps agree to round-off between the cores (the base's friction
