@@ -17,6 +17,7 @@ needs_mpiexec = pytest.mark.skipif(MPIEXEC is None, reason="no mpiexec (Debian: 
 
 # (core, case, ranks, driver options, the owner rank of each body, whether the mirrors change)
 RUNS = [
+    # node bodies: delete with the node-body core (the array rows below cover each case)
     ("bodies", "collision", 2, (), {"block1": 1, "block2": 1}, True),
     ("bodies", "collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
     ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                       # the master's incline
@@ -89,7 +90,7 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ra
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def test_serial_histories_hold_the_physics(serial, core):
     """What the distributed runs are compared with: the collision conserves momentum and hands it
     over; the launched block slides down the incline; both ledgers close."""
@@ -133,7 +134,7 @@ def _row_of_blocks(fdem, sizes, core, base=True):
     return blocks
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 @pytest.mark.parametrize("ranks", [2, 3, 4])
 def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks, core):
     fdem = pytest.importorskip("fdem")
@@ -149,7 +150,7 @@ def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene
     assert max(load) <= total / (ranks - 1) + largest  # balanced to within one body
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
@@ -164,7 +165,7 @@ def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     assert bodies[-1].fixed and fdem.mpi.split(bodies, 3)[-1] != 0
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def test_distribute_refuses_what_mpy_cannot_carry(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
@@ -227,6 +228,7 @@ def test_mirror_node_states_and_master_forces(scene):
         mesh.setArray("vel", np.zeros(2 * n, dtype=np.int32))
 
 
+# node bodies' own mechanism (a triangle's private node copies): delete with the node-body core
 def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
     """mpy delivers a triangle serialized with private copies of its node bodies; where its nodes
     were already held (mirrors of another triangle) the copies would never be updated. After
@@ -235,7 +237,7 @@ def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
     import types
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    block = _row_of_blocks(fdem, [0.005], "bodies", base=False)[0]  # node bodies: delete with the core
+    block = _row_of_blocks(fdem, [0.005], "bodies", base=False)[0]
     t = int(block.triangle_ids[0])
     mirror = pickle.loads(pickle.dumps(scene.bodies[t]))  # what a serialized body brings: its own node copies
     mirror.subdomain = 1  # another rank's
