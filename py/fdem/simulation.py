@@ -417,6 +417,31 @@ def _tracked(name):
         return 0.0
 
 
+def _bodies_overlap():
+    """Whether elements of different discrete bodies overlap (positive area) in the current state."""
+    import _fdem_kernels
+
+    tris = _elements()
+    x = np.array([[(n.state.pos[0], n.state.pos[1]) for n in b.shape.nodes] for b in tris]).reshape(-1, 3, 2)
+    owner = np.array([b.shape.discreteBody for b in tris])
+    lo, hi = x.min(axis=1), x.max(axis=1)
+    ids = np.unique(owner)
+    for k, a in enumerate(ids):
+        for b in ids[k + 1:]:
+            ia, ib = np.flatnonzero(owner == a), np.flatnonzero(owner == b)
+            box_lo = np.maximum(lo[ia].min(axis=0), lo[ib].min(axis=0))
+            box_hi = np.minimum(hi[ia].max(axis=0), hi[ib].max(axis=0))
+            if np.any(box_lo > box_hi):
+                continue  # the bodies' boxes are apart
+            ia = ia[np.all((hi[ia] >= box_lo) & (lo[ia] <= box_hi), axis=1)]  # only elements in the common box
+            ib = ib[np.all((hi[ib] >= box_lo) & (lo[ib] <= box_hi), axis=1)]
+            i, j = np.meshgrid(ia, ib, indexing="ij")
+            close = np.all((hi[i] >= lo[j]) & (lo[i] <= hi[j]), axis=2)
+            if close.any() and np.any(_fdem_kernels.overlap_batch(x[i[close]], x[j[close]])["area"] > 0):
+                return True
+    return False
+
+
 def energy():
     """The scene's energy ledger at the last whole step [J/m], as a dict with ``kinetic``, ``strain``,
     ``contact`` (contact potential and shear-spring energy), ``joint`` (recoverable energy of the
@@ -441,7 +466,7 @@ def energy():
         raise RuntimeError(f"FDemMeshStep.trackEnergy = {m.trackEnergy} but FDemElasticity.trackEnergy = {e.trackEnergy}: "
                            "the ledger needs both")
     if O.iter == 0 and not e.firstStepDone:
-        if len(_preflight.initial_overlaps()[2]):  # either core's bodies, or a group's pieces
+        if _elements() and _bodies_overlap():
             raise RuntimeError("bodies overlap in the initial state: their contact energy is known after the contact "
                                "laws have run; take one step (fdem.run(1)), whose ledger is that of t = 0")
         e.evaluateLedger()
