@@ -17,6 +17,7 @@ needs_mpiexec = pytest.mark.skipif(MPIEXEC is None, reason="no mpiexec (Debian: 
 
 # (core, case, ranks, driver options, the owner rank of each body, whether the mirrors change)
 RUNS = [
+    # node bodies: delete with the node-body core (the array rows below cover each case)
     ("bodies", "collision", 2, (), {"block1": 1, "block2": 1}, True),
     ("bodies", "collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
     ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                       # the master's incline
@@ -49,7 +50,7 @@ def _history(tmp_path, case, core, ranks=None, options=()):
 def serial(tmp_path_factory):
     cache = {}
 
-    def get(case, core="bodies", model=()):
+    def get(case, core, model=()):
         if (case, core, model) not in cache:
             cache[case, core, model] = _history(tmp_path_factory.mktemp("serial"), case, core, options=model)
         return cache[case, core, model]
@@ -89,7 +90,7 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ra
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def test_serial_histories_hold_the_physics(serial, core):
     """What the distributed runs are compared with: the collision conserves momentum and hands it
     over; the launched block slides down the incline; both ledgers close."""
@@ -123,7 +124,7 @@ def test_serial_free_histories_conserve_momentum_and_meet(serial, case, a, b):
 
 
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
-def _row_of_blocks(fdem, sizes, base=True, core="bodies"):
+def _row_of_blocks(fdem, sizes, core, base=True):
     """Blocks of 10 mm side meshed at ``sizes`` in a row along x (shuffled), on a fixed slab."""
     mat = fdem.material(young=1e9, poisson=0.25, density=1000)
     order = [k for k in (3, 0, 5, 1, 4, 2) if k < len(sizes)]  # not added in x order
@@ -133,7 +134,7 @@ def _row_of_blocks(fdem, sizes, base=True, core="bodies"):
     return blocks
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 @pytest.mark.parametrize("ranks", [2, 3, 4])
 def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks, core):
     fdem = pytest.importorskip("fdem")
@@ -149,7 +150,7 @@ def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene
     assert max(load) <= total / (ranks - 1) + largest  # balanced to within one body
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
@@ -164,15 +165,18 @@ def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     assert bodies[-1].fixed and fdem.mpi.split(bodies, 3)[-1] != 0
 
 
-def test_distribute_refuses_what_mpy_cannot_carry(scene):
+@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
+def test_distribute_refuses_what_mpy_cannot_carry(scene, core):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.005, 0.005])
-    scene.engines = fdem.engines(contact="energy", potential="body")
-    with pytest.raises(ValueError, match="potential = 'body'"):
-        fdem.mpi.distribute(bodies)
+    bodies = _row_of_blocks(fdem, [0.005, 0.005], core=core)
+    for potential in ("body", "depth"):
+        scene.engines = fdem.engines(contact="energy", potential=potential)
+        with pytest.raises(ValueError, match=f"potential = '{potential}'"):
+            fdem.mpi.distribute(bodies)
     scene.engines = fdem.engines(contact="energy")
-    with pytest.raises(ValueError, match=f"body #{bodies[-1].node_ids[0]} belongs to none"):
+    first = bodies[-1].node_ids[0] if core == "bodies" else bodies[-1].body_id  # a YADE body of the slab
+    with pytest.raises(ValueError, match=f"body #{first} belongs to none"):
         fdem.mpi.distribute(bodies[:-1])
 
 
@@ -183,7 +187,8 @@ def test_distribute_refuses_what_it_cannot_carry_on_arrays(scene):
     import fdem.mpi
     from yade import utils
     bodies = _row_of_blocks(fdem, [0.005, 0.005], core="arrays")
-    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material)  # no contact yet
+    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material,
+                              core="bodies")  # no contact yet
     with pytest.raises(ValueError, match="bodies of both cores"):
         fdem.mpi.distribute(bodies + [node_body])
     for i in list(node_body.node_ids) + list(node_body.triangle_ids):
@@ -223,6 +228,7 @@ def test_mirror_node_states_and_master_forces(scene):
         mesh.setArray("vel", np.zeros(2 * n, dtype=np.int32))
 
 
+# node bodies' own mechanism (a triangle's private node copies): delete with the node-body core
 def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
     """mpy delivers a triangle serialized with private copies of its node bodies; where its nodes
     were already held (mirrors of another triangle) the copies would never be updated. After
@@ -231,7 +237,7 @@ def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
     import types
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    block = _row_of_blocks(fdem, [0.005], base=False)[0]
+    block = _row_of_blocks(fdem, [0.005], "bodies", base=False)[0]
     t = int(block.triangle_ids[0])
     mirror = pickle.loads(pickle.dumps(scene.bodies[t]))  # what a serialized body brings: its own node copies
     mirror.subdomain = 1  # another rank's
