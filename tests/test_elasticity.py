@@ -1,5 +1,5 @@
-# Tests of the FDEM element law inside YADE: FDemMat, FDemNode, FDemTriangle, FDemElasticity and
-# the fdem Python package (lumped masses, patch test, uniaxial stress, objectivity, balance of
+# Tests of the FDEM element law inside YADE: FDemMat, the bodies held as arrays (FDemMesh stepped by
+# FDemMeshStep) and the fdem Python package (lumped masses, patch test, uniaxial stress, objectivity, balance of
 # forces and moments, free vibration and the energy ledger, time-step control, inversion and bad
 # input). Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
 # Law and numbers: doc/notes/algorithms.md, part C.
@@ -17,7 +17,7 @@ import _fdem_kernels as K
 pytest.importorskip("yade", reason="needs YADE: run under scripts/yade-fdem --python -m pytest")
 import fdem  # noqa: E402  (after the importorskip)
 from yade import O  # noqa: E402  (one Omega; the scene fixture resets it)
-from yade.wrapper import FDemElasticity, FDemMat  # noqa: E402
+from yade.wrapper import FDemMat  # noqa: E402
 
 E, NU, RHO = 30e9, 0.25, 2700.0
 X1 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -42,27 +42,26 @@ def make(mesh, plane_stress=False, damping=0.0, **kw):
 
 
 def elasticity():
-    return next(e for e in O.engines if isinstance(e, FDemElasticity))
+    """The engine stepping the element law of the bodies held as arrays (its ledger and checks)."""
+    return fdem.engine("mesh_step")
 
 
 def set_positions(body, x):
-    for i, p in zip(body.node_ids, x):
-        O.bodies[int(i)].state.pos = (float(p[0]), float(p[1]), 0.0)
+    body.shape.setArray("pos", np.ascontiguousarray(x, dtype=np.float64))
 
 
 def set_velocities(body, v):
-    for i, p in zip(body.node_ids, v):
-        O.bodies[int(i)].state.vel = (float(p[0]), float(p[1]), 0.0)
+    body.set_velocities(v)
 
 
 def forces(body):
-    return np.array([[O.forces.f(int(i))[0], O.forces.f(int(i))[1]] for i in body.node_ids])
+    return body.forces()
 
 
 def one_step(scene, body, fix=True):
     """Evaluate the internal forces of the current configuration with one step. With fix, every node
-    is held (blocked DOFs, zero velocity), so nothing moves; either way FDemElasticity sees the
-    positions and velocities as set, and the force container keeps its forces after the step."""
+    is held (prescribed DOFs, zero velocity), so nothing moves; either way FDemMeshStep sees the
+    positions and velocities as set, and the mesh keeps its nodal forces after the step."""
     scene.engines = fdem.engines()
     scene.dt = 0.5 * fdem.time_steps()["critical_elements"]  # of the free body: held nodes set no limit
     if fix:
@@ -109,11 +108,11 @@ def test_lumped_masses(scene, kind):
     assert body.mass() == pytest.approx(RHO * A.sum(), rel=1e-13)
     if kind != "holed":
         assert body.mass() == pytest.approx(RHO * 0.02 * 0.012, rel=1e-13)  # the rectangle's area
-    # The element bodies are massless, the nodes are 2D point masses.
-    for i in body.triangle_ids:
-        assert scene.bodies[int(i)].state.mass == 0
-    for i in body.node_ids:
-        assert "z" in scene.bodies[int(i)].state.blockedDOFs
+    # The mesh's YADE body is massless and held (FDemMeshStep, not NewtonIntegrator, moves the nodes),
+    # the nodes are 2D point masses.
+    assert scene.bodies[body.body_id].state.mass == 0
+    assert set("xyzXYZ") <= set(scene.bodies[body.body_id].state.blockedDOFs)
+    assert body.positions().shape == (len(mesh.nodes), 2) and body.masses().shape == (len(mesh.nodes),)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -165,8 +164,8 @@ def test_patch_test_homogeneous_deformation(scene, plane_stress):
         assert np.abs(sigma @ nl).max() > 1e3 * tol  # the traction is not negligible
     # Every element has the same J = det F and the strain energy is A0 W(F).
     J = np.linalg.det(F)
-    for i in body.triangle_ids:
-        assert scene.bodies[int(i)].shape.jacobian == pytest.approx(J, rel=1e-13)
+    for j in body.jacobians():
+        assert j == pytest.approx(J, rel=1e-13)
     lam, mu = K.lame_constants(E, NU, plane_stress)
     W = mu / 2 * (np.trace(F @ F.T) - 2 - 2 * math.log(J)) + lam / 4 * (J * J - 1 - 2 * math.log(J))
     assert body.strain_energy() == pytest.approx(W * mesh.area(), rel=1e-10)
@@ -293,7 +292,7 @@ def test_total_force_and_moment_vanish(scene, damping):
     set_positions(body, x)
     set_velocities(body, rng.normal(0, 5, x.shape))
     one_step(scene, body, fix=False)
-    J = np.array([scene.bodies[int(i)].shape.jacobian for i in body.triangle_ids])
+    J = body.jacobians()
     assert np.ptp(J) > 0.05  # a genuinely non-uniform, finite deformation
     f = forces(body)
     fabs = np.abs(f).sum()
@@ -324,8 +323,8 @@ def bar_run(dt, damping, periods=3.0):
     set_velocities(body, np.column_stack([V0 * np.cos(k * X), NU / (1 - NU) * V0 * k * np.sin(k * X) * (Y - BAR_H / 2)]))
     O.engines = fdem.engines()
     O.dt = dt
-    end = [O.bodies[int(i)].state for i in body.nodes_where(lambda x, y: np.isclose(x, BAR_L))]
-    end0 = np.mean([s.pos[0] for s in end])
+    end = body.nodes_where(lambda x, y: np.isclose(x, BAR_L))
+    end0 = body.positions()[end, 0].mean()
     c = math.sqrt(E / (1 - NU**2) / RHO)
     T = 2 * BAR_L / c
     p0 = body.momentum()
@@ -334,7 +333,7 @@ def bar_run(dt, damping, periods=3.0):
 
     def sample():
         t.append(O.time - O.dt)  # the ledger and positions of this step are those before its move
-        u.append(np.mean([s.pos[0] for s in end]) - end0)
+        u.append(body.positions()[end, 0].mean() - end0)
         total.append(el.kineticEnergy + el.strainEnergy + el.gravityEnergy)
         dissipated.append(el.viscousDissipation)
 
@@ -513,12 +512,14 @@ def test_inverted_element_raises(scene, where):
         x[tri[0]] = (b[0], mid[1])
     else:
         x[tri[0]] = (float("nan"), 0.0)
-    set_positions(body, x)
     scene.engines = fdem.engines()
-    scene.dt = 0.5 * fdem.time_steps()["critical_elements"]
-    with pytest.raises(RuntimeError, match="J = "):
+    scene.dt = 0.5 * fdem.time_steps()["critical_elements"]  # of the mesh as made
+    set_positions(body, x)
+    # a non-finite position is refused before any element is evaluated, naming the node
+    error, match = (ValueError, f"node {tri[0]} has a non-finite position") if where == "nan" else (RuntimeError, "J = ")
+    with pytest.raises(error, match=match):
         fdem.run(1)
-    with pytest.raises(RuntimeError, match="J = "):
+    with pytest.raises(error, match=match):
         scene.step()
 
 
