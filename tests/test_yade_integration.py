@@ -10,9 +10,9 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def test_plugin_reads_what_python_wrote(scene):
     """Guards the ABI: class layouts of the plugin must match Debian's YADE (cmake/YadeAbi.cmake)."""
-    from yade.wrapper import Body, FDemAbiProbe, FDemNode
+    from yade.wrapper import Body, FDemAbiProbe, FDemMesh
     from yade.minieigenHP import Vector3
-    b = Body(shape=FDemNode(), groupMask=0b1011)
+    b = Body(shape=FDemMesh(), groupMask=0b1011)
     b.state.mass = 1.2345
     b.state.pos = Vector3(1.5, -2.25, 3.125)
     b.state.vel = Vector3(-0.5, 0.75, 6.0)
@@ -39,61 +39,59 @@ def _overlapping_blocks(fdem):
 
 def test_triangles_of_one_body_never_become_interactions(scene):
     import fdem
+    from yade.wrapper import FDemMeshPair
     a, b = _overlapping_blocks(fdem)
-    scene.engines = fdem.engines(verlet_dist=0.0)
+    scene.engines = fdem.engines(verlet_dist=0.0, contact="energy")
     scene.dt = 1e-7
     fdem.allow_initial_overlap()  # overlapping blocks on purpose
+
+    def boxes(body):  # of the elements where the list was built, before the step
+        x = body.positions()[body.triangles]
+        return x.min(axis=1), x.max(axis=1)
+    (lo1, hi1), (lo2, hi2) = boxes(a), boxes(b)
     fdem.run(1)
-    body_of = {int(i): 0 for i in a.triangle_ids} | {int(i): 1 for i in b.triangle_ids}
     pairs = [(i.id1, i.id2) for i in scene.interactions.all()]
-    assert pairs, "the overlapping strip of the two bodies must give candidate pairs"
-    for id1, id2 in pairs:
-        assert id1 in body_of and id2 in body_of, "nodes (mask 0) must never pair"
-        assert body_of[id1] != body_of[id2], "triangles of one body must never pair"
-    # Every pair of triangles of different bodies whose boxes overlap is found.
-    def box(i):
-        x = np.array([[v[0], v[1]] for v in (n.state.pos for n in scene.bodies[i].shape.nodes)])
-        return x.min(axis=0), x.max(axis=0)
-    expected = set()
-    for i in a.triangle_ids:
-        lo1, hi1 = box(int(i))
-        for j in b.triangle_ids:
-            lo2, hi2 = box(int(j))
-            if np.all(lo1 <= hi2) and np.all(lo2 <= hi1):
-                expected.add((min(int(i), int(j)), max(int(i), int(j))))
-    assert {(min(p), max(p)) for p in pairs} == expected
+    # one interaction, of the two mesh bodies: a body never pairs with itself
+    assert pairs == [(a.body_id, b.body_id)], pairs
+    # a body without fracture holds no contact table of its elements with each other
+    assert not scene.bodies[a.body_id].shape.hasSelfContact and scene.bodies[a.body_id].shape.selfContact is None
+    assert not scene.bodies[b.body_id].shape.hasSelfContact and scene.bodies[b.body_id].shape.selfContact is None
+    table = scene.interactions[a.body_id, b.body_id].phys
+    assert isinstance(table, FDemMeshPair)
+    assert table.candidatePairs > 0, "the overlapping strip of the two bodies must give candidate pairs"
+
+    # Every pair of triangles of different bodies whose boxes overlap is found (margin 0), and no other.
+    expected = {(i, j) for i in range(len(lo1)) for j in range(len(lo2))
+                if np.all(lo1[i] <= hi2[j]) and np.all(lo2[j] <= hi1[i])}
+    assert table.candidatePairs == len(expected)
 
 
 def test_deforming_triangle_with_fixed_centroid_gets_fresh_bounds(scene):
-    """A body that expands about its centroid hardly moves its elements' bodies, but its nodes
-    trigger the collider, so when contacts are detected every element box contains its nodes."""
+    """A body that expands about its centroid does not move its YADE body (the mesh's), but its
+    nodes trigger the collider, so when contacts are detected the mesh's box contains its nodes."""
     import __main__
     import fdem
-    from yade.minieigenHP import Vector3
     from yade.wrapper import PyRunner
     mat = fdem.material(young=1e6, poisson=0.2, density=1000)
     body = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="cross", origin=(-0.5, -0.5)), mat)
     engines = fdem.engines(verlet_dist=0.01)
     outside = []
 
-    def check():  # runs right after the collider, where the interaction loop relies on the boxes
-        for i in body.triangle_ids:
-            aabb = scene.bodies[int(i)].bound
-            for n in scene.bodies[int(i)].shape.nodes:
-                p = n.state.pos
-                if not (aabb.min[0] <= p[0] <= aabb.max[0] and aabb.min[1] <= p[1] <= aabb.max[1]):
-                    outside.append((scene.iter, int(i)))
+    def check():  # runs right after the collider, where the contact relies on the boxes
+        aabb = scene.bodies[body.body_id].bound
+        for i, p in enumerate(body.positions()):
+            if not (aabb.min[0] <= p[0] <= aabb.max[0] and aabb.min[1] <= p[1] <= aabb.max[1]):
+                outside.append((scene.iter, i))
 
     __main__._fdem_bound_check = check
     scene.engines = engines[:2] + [PyRunner(command="_fdem_bound_check()", iterPeriod=1)] + engines[2:]
-    for nid in body.node_ids:
-        s = scene.bodies[int(nid)].state
-        s.vel = Vector3(s.pos[0], s.pos[1], 0)  # radial expansion at 1/s
-        s.blockedDOFs = "xyzXYZ"  # keep the expansion going
+    body.fix()  # keep the expansion going
+    body.set_velocities(body.positions())  # radial expansion at 1/s
     scene.dt = 1e-3
     fdem.run(60)  # grows by 6 %: six times the 0.01 m sweep distance
     del __main__._fdem_bound_check
     assert scene.iter == 60
+    assert np.abs(body.positions() - 1.06 * body.reference_nodes).max() < 1e-12  # it did expand
     assert not outside
 
 
@@ -129,20 +127,19 @@ def test_held_still_elements_keep_their_state_and_wake_up_when_released(scene):
     """Elements whose nodes are all held still are not re-evaluated; the stored state must be the
     one they would have, and releasing or moving a node brings them back."""
     import fdem
-    from yade.minieigenHP import Vector3
     mat = fdem.material(young=1e9, poisson=0.25, density=1000)
     body = fdem.add_body(fdem.mesh.rectangle(0.1, 0.1, 0.05, pattern="diagonal"), mat, fixed=True)
-    for nid in body.node_ids:  # pre-stretch by 1 % in x, then hold
-        s = scene.bodies[int(nid)].state
-        s.pos = Vector3(1.01 * s.pos[0], s.pos[1], 0)
+    x = body.positions() * (1.01, 1.0)  # pre-stretch by 1 % in x, then hold
+    body.shape.setArray("pos", np.ascontiguousarray(x))
     scene.engines = fdem.engines(dt="auto")
     fdem.run(1)
     first = body.strain_energy()
     assert first > 0
     fdem.run(5)
     assert body.strain_energy() == first
-    moved = scene.bodies[int(body.node_ids[-1])].state
-    moved.pos = Vector3(moved.pos[0] + 1e-4, moved.pos[1], 0)  # a held node teleported: re-evaluate
+    x = body.positions().copy()
+    x[-1, 0] += 1e-4  # a held node teleported: re-evaluate
+    body.shape.setArray("pos", x)
     fdem.run(1)
     assert body.strain_energy() != first
     body.release()
@@ -169,17 +166,18 @@ def test_prescribed_dofs_do_not_limit_the_time_step_until_released(scene):
 
 
 def test_body_ids_index_yade_containers_directly(scene):
-    """DiscreteBody's ids are plain ints: YADE's containers refuse numpy integers."""
+    """ArrayBody's ids are plain ints: YADE's containers refuse numpy integers."""
     import fdem
     mat = fdem.material(young=1e9, poisson=0.2, density=1000)
     body = fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"), mat)
     left = body.nodes_where(lambda x, y: x < 1e-9)
     assert len(left) == 3
-    for ids in (body.node_ids, body.triangle_ids, left):
+    for ids in (body.node_ids, left):
         assert all(type(i) is int for i in ids)
-    assert scene.bodies[body.node_ids[0]].state.mass > 0
-    assert scene.bodies[body.triangle_ids[-1]].shape.discreteBody == body.index
-    assert scene.bodies[left[0]].state.pos[0] == 0.0
+    assert type(body.body_id) is int
+    assert body.masses()[body.node_ids[0]] > 0
+    assert scene.bodies[body.body_id].shape.discreteBody == body.index
+    assert body.positions()[left[0], 0] == 0.0
 
 
 def test_fixed_body_reports_fixed_and_a_released_one_not(scene):
