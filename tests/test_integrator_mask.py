@@ -1,5 +1,5 @@
-"""NewtonIntegrator's mask (fdem.scene's groupMask scheme): it moves the nodes and ordinary YADE
-bodies and skips the massless element and joint bodies, with the same physics, bit for bit, as
+"""NewtonIntegrator's mask (fdem.scene's groupMask scheme): it moves ordinary YADE bodies and skips
+the massless mesh bodies, whose nodes FDemMeshStep moves, with the same physics, bit for bit, as
 when it visits every body; a body it would leave standing stops the run, naming it."""
 import math
 
@@ -24,16 +24,14 @@ def _state(block, slab):
 
 
 def test_skipping_element_and_joint_bodies_changes_nothing(scene):
-    from yade.wrapper import FDemJoint, FDemNode, FDemTriangle
+    from yade.wrapper import FDemMesh
     block, slab, steps = _fracturable_impact(scene)
-    newton = fdem.engine("newton")
-    kinds = {"node": FDemNode, "element": FDemTriangle, "joint": FDemJoint}
-    moved = {k: [b for b in scene.bodies if isinstance(b.shape, c) and b.groupMask & newton.mask] for k, c in kinds.items()}
-    counts = {k: sum(isinstance(b.shape, c) for b in scene.bodies) for k, c in kinds.items()}
-    assert counts["joint"] > 0 and len(moved["node"]) == counts["node"]
-    assert moved["element"] == [] and moved["joint"] == []
+    newton, contact = fdem.engine("newton"), fdem.engine("mesh_contact")
+    meshes = [b for b in scene.bodies if isinstance(b.shape, FDemMesh)]
+    assert len(meshes) == 2 and block.joint_count > 0
+    assert [b for b in meshes if b.groupMask & newton.mask] == []  # FDemMeshStep moves their nodes
     real = []
-    fdem.run(steps, 1, lambda: real.append(scene.interactions.countReal()))
+    fdem.run(steps, 1, lambda: real.append(contact.contactPairs))
     assert sum(n > 0 for n in real) > 50, "in contact over many steps"
     masked = _state(block, slab)
 

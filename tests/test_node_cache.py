@@ -1,7 +1,8 @@
 """The node cache of FDemTriangle (its nodes' states and ids, filled by FDemElasticity, which the
 contact functors read instead of going through the node bodies): purely derived from
 ``FDemTriangle.nodes``. The same steps with it as without it, bit for bit; a node whose state
-object is replaced mid-run stops the run, naming it."""
+object is replaced mid-run stops the run, naming it. A mechanism of the node-body core only (the array
+core has no node bodies): these tests go with that core."""
 import numpy as np
 import pytest
 
@@ -12,8 +13,9 @@ def _impact(scene):
     """A 10 mm block at 2 m/s hitting a free slab obliquely, friction 0.3 (normal and shear forces,
     sliding and sticking pairs), the default (variational) distribution."""
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, friction=0.3)
-    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025).translated(0, 1e-6), rock, velocity=(1.0, -2.0))
-    slab = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.0025, origin=(-0.015, -0.01)), rock)
+    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.0025).translated(0, 1e-6), rock, velocity=(1.0, -2.0),
+                          core="bodies")
+    slab = fdem.add_body(fdem.mesh.rectangle(0.04, 0.01, 0.0025, origin=(-0.015, -0.01)), rock, core="bodies")
     scene.engines = fdem.engines(contact="energy", dt="auto")
     return block, slab, int(round(1e-5 / scene.dt))  # landing (from step ~18), rebound (~step 120) and flight
 
