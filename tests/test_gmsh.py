@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Named gmsh parts: fdem.mesh.read_groups on meshes that Debian's gmsh makes from tests/data/*.geo
-(formats 2.2 and 4.1), connected regions, fdem.add_bodies and DiscreteBody.nodes_on, and the 3.2
+(formats 2.2 and 4.1), connected regions, fdem.add_bodies and ArrayBody.nodes_on, and the 3.2
 incline built from a .geo against the built-in mesher's run."""
 import os
 import shutil
@@ -125,7 +125,7 @@ def test_add_body_rejects_disconnected_meshes(scene):
     two = fm.merge(fm.rectangle(1, 1, 1, pattern="diagonal"), fm.rectangle(1, 1, 1, pattern="diagonal", origin=(2, 0)))
     with pytest.raises(ValueError, match="2 disconnected regions"):
         fdem.add_body(two, mat)
-    assert len(fdem.add_body(two, mat, allow_disconnected=True).triangle_ids) == 4
+    assert len(fdem.add_body(two, mat, allow_disconnected=True).triangles) == 4
 
 
 @pytest.mark.parametrize("file_format", FORMATS)
@@ -155,17 +155,15 @@ def test_add_bodies_by_name(scene, tmp_path, file_format):
     assert sorted(rock.nodes_on("interface")) == sorted(rock.nodes_where(lambda x, y: y == 0.01))
     with pytest.raises(ValueError, match="has no node set 'bottom'; its node sets: 'interface'"):
         rock.nodes_on("bottom")
-    # node sets drive fix, set_velocity and loads
+    # node sets drive fix and set_velocity (prescribed: bit 0 x, bit 1 y)
+    from fdem.arrays import PRESCRIBED_X, PRESCRIBED_Y
     rock.set_velocity((0.0, -0.2), nodes=rock.nodes_on("interface"), axes="y")
-    assert all(scene.bodies[i].state.vel[1] == -0.2 and scene.bodies[i].state.blockedDOFs == "yzXYZ"
-               for i in rock.nodes_on("interface"))
+    assert all(rock.velocities()[i, 1] == -0.2 and rock.prescribed()[i] == PRESCRIBED_Y for i in rock.nodes_on("interface"))
     base.release()
     base.fix(base.nodes_on("bottom"))
     held = set(base.nodes_on("bottom"))
-    assert all((scene.bodies[i].state.blockedDOFs == "xyzXYZ") == (i in held) for i in base.node_ids)
-    from yade.minieigenHP import Vector3
-    for i in rock.nodes_on("interface"):
-        scene.forces.setPermF(i, Vector3(0, 1.0, 0))  # plain-int ids index YADE's containers
+    assert all((base.prescribed()[i] == PRESCRIBED_X | PRESCRIBED_Y) == (i in held) for i in base.node_ids)
+    assert (rock.positions()[rock.nodes_on("interface"), 1] == 0.01).all()  # plain-int ids index the body's arrays
 
 
 # --- paper 3.2 from a .geo ------------------------------------------------------------------------
