@@ -214,10 +214,17 @@ def test_a_kill_while_writing_leaves_the_previous_checkpoint(checkpoint, scene, 
     assert state == {"n": 1} and scene.iter == 10
 
 
+def _nodes(name):
+    """The named node array ('pos', 'vel') of every mesh body of the scene, stacked (N x 2)."""
+    import fdem
+    return np.vstack([np.frombuffer(b.shape.getArray(name)).reshape(-1, 2) for b in fdem.arrays.meshes()])
+
+
 def test_reset_points_keep_the_trajectory_of_a_loaded_scene(checkpoint, scene, tmp_path):
-    """Why reset points: the rock mass continued after O.load leaves the straight run at round-off
-    within ~30 steps (the reloaded collider); with reset points every 100 steps, a run resumed from
-    a checkpoint gives the straight run's positions and ledger bit for bit over 600 steps."""
+    """With reset points every 100 steps, a run of the rock mass resumed from a checkpoint gives the
+    straight run's positions and ledger bit for bit over 600 steps. (Reset points were introduced
+    for the node-body core, whose scene continued after O.load left the straight run at round-off
+    within ~30 steps, the reloaded collider; the array core's continues bit for bit even without.)"""
     import fdem
     from fdem.cases import rock_mass
 
@@ -235,7 +242,7 @@ def test_reset_points_keep_the_trajectory_of_a_loaded_scene(checkpoint, scene, t
                 run.close()
                 return None
         run.close()
-        return np.array([tuple(b.state.pos) + tuple(b.state.vel) for b in scene.bodies]), fdem.energy()
+        return np.hstack([_nodes("pos"), _nodes("vel")]), fdem.energy()
 
     pos, ledger = straight(span=100)
     assert straight(span=100, resume_at="write") is None
@@ -244,16 +251,16 @@ def test_reset_points_keep_the_trajectory_of_a_loaded_scene(checkpoint, scene, t
     np.testing.assert_array_equal(pos2, pos)
     assert ledger2 == ledger
 
-    def plain(load):  # no reset points: a save and load half-way changes the trajectory
+    def plain(load):  # no reset points: a save and load half-way changes nothing on arrays either
         rock_mass.build(mu=0.3, mesh=1 / 0.3)
         fdem.run(200)
         if load:
             scene.save(str(tmp_path / "plain.yade"))
             scene.load(str(tmp_path / "plain.yade"))
         fdem.run(400)
-        return np.array([tuple(b.state.pos) for b in scene.bodies])
+        return _nodes("pos")
 
-    assert not np.array_equal(plain(True), plain(False))
+    np.testing.assert_array_equal(plain(True), plain(False))
 
 
 if __name__ == "__main__":
