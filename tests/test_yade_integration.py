@@ -64,6 +64,7 @@ def test_triangles_of_one_body_never_become_interactions(scene):
     expected = {(i, j) for i in range(len(lo1)) for j in range(len(lo2))
                 if np.all(lo1[i] <= hi2[j]) and np.all(lo2[j] <= hi1[i])}
     assert table.candidatePairs == len(expected)
+    assert set(table.candidateElements) == expected
 
 
 def test_deforming_triangle_with_fixed_centroid_gets_fresh_bounds(scene):

@@ -55,6 +55,21 @@ void FDemMesh::validate() const
 	}
 	validateJoints();
 	validatePieces();
+	validateContactFlags();
+}
+
+void FDemMesh::validateContactFlags() const
+{
+	if (elementContact.empty()) return;
+	if ((long)elementContact.size() != elementCount())
+		throw std::invalid_argument("FDemMesh: elementContact holds " + std::to_string(elementContact.size()) + " entries, not 1 per element ("
+		                            + std::to_string(elementCount()) + ")");
+	if (hasSelfContact())
+		throw std::invalid_argument(std::string("FDemMesh: elementContact is set on a body whose elements contact each other (")
+		                            + (jointCount() > 0 ? "joints" : "pieces") + "): a crack or a piece makes interior elements boundary ones");
+	for (long k = 0; k < elementCount(); ++k)
+		if (elementContact[k] != 0 && elementContact[k] != 1)
+			throw std::invalid_argument("FDemMesh: element " + std::to_string(k) + " has elementContact = " + std::to_string(elementContact[k]) + " (0 or 1)");
 }
 
 void FDemMesh::validatePieces() const
@@ -215,6 +230,7 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	else if (name == "strainEnergy") b = bytesOf(elementOut.strainEnergy);
 	else if (name == "jacobian") b = bytesOf(elementOut.jacobian);
 	else if (name == "elementPiece") b = bytesOf(elementPiece);
+	else if (name == "elementContact") b = bytesOf(elementContact);
 	else if (name == "elementVertex") b = bytesOf(elementVertex);
 	else if (name == "joints") b = bytesOf(joints);
 	else if (name == "jointElements") b = bytesOf(jointElements);
@@ -270,6 +286,7 @@ void FDemMesh::setArray(const std::string& key, boost::python::object buffer)
 	else if (key == "prescribed") prescribed = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "triangles") triangles = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "elementPiece") elementPiece = recordsFrom<int>(where, obj, 1, 'i');
+	else if (key == "elementContact") elementContact = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "elementVertex") elementVertex = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "jointElements") jointElements = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "jointLength") jointLength = recordsFrom<Real>(where, obj, 1, 'd');
@@ -277,7 +294,7 @@ void FDemMesh::setArray(const std::string& key, boost::python::object buffer)
 		joints = recordsFrom<int>(where, obj, 1, 'i');
 		resetJoints();
 	} else
-		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementVertex, "
+		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementContact, elementVertex, "
 		                            "jointElements, jointLength, joints)");
 	arraysChanged();
 }

@@ -42,11 +42,14 @@ public:
 	// Whether FDemMeshContact steps the body's elements against each other: the pieces of a group
 	// body, or those a fracturable body's broken joints make.
 	bool hasSelfContact() const { return jointCount() > 0 || !elementPiece.empty(); }
+	// Which elements take part in contact (arrays/ElementPairs.hpp's takesPart): null for every one.
+	const std::vector<int>* contactFlags() const { return elementContact.empty() ? nullptr : &elementContact; }
 	// Throws std::invalid_argument naming the first inconsistency (array sizes, node indices,
 	// masses, an inverted or degenerate reference triangle).
 	void validate() const;
 	void validateJoints() const;
 	void validatePieces() const;
+	void validateContactFlags() const;
 	// Every joint intact, with no history (after its arrays were assigned).
 	void resetJoints();
 	// Derived data (element references, node corners, the joints' topology and open vertices),
@@ -104,6 +107,7 @@ public:
 		((vector<int>, triangles, , Attr::triggerPostLoad, "Three node indices per element, counter-clockwise in the reference configuration."))
 		((int, discreteBody, -1, , "Index of the discrete body (as FDemTriangle.discreteBody)."))
 		((vector<int>, elementPiece, , Attr::triggerPostLoad, "A group body (fdem.add_group): per element the piece it belongs to (>= 0); elements of different pieces contact each other (FDemMeshContact), those of one piece never do, and no node belongs to two pieces. Empty: one piece."))
+		((vector<int>, elementContact, , Attr::triggerPostLoad, "Per element, 1 when it takes part in contact, 0 when it takes no part in :yref:`FDemMeshContact`'s broad phase (no candidate pair, no cost: fdem.add_body(..., contact_elements='boundary') clears it on the elements with no node on the mesh boundary, exact while no other body reaches past that layer); empty (default): every element takes part. Only on a body without self contact (no joints, no pieces: a crack or a piece makes interior elements boundary ones)."))
 		((vector<int>, elementVertex, , Attr::triggerPostLoad, "Fracturable body: per element corner, the vertex of the original mesh it is a copy of (3 per element; empty otherwise)."))
 		((vector<int>, joints, , Attr::triggerPostLoad, "Four node indices per cohesive joint: element A's edge 0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (as FDemJoint.nodes)."))
 		((vector<int>, jointElements, , Attr::triggerPostLoad, "Elements A and B of each joint (2 per joint)."))
@@ -123,12 +127,12 @@ public:
 		.def("getArray", &FDemMesh::getArray, (boost::python::arg("name")), "The named array as bytes: 'pos', 'vel', 'refPos', 'force' (doubles, 2 per node), "
 		     "'mass' (1 per node), 'prescribed' (int32 per node), 'triangles' (int32, 3 per element), 'stress' (sxx, syy, sxy per element), "
 		     "'strainEnergy', 'jacobian' (1 per element); joints: 'joints' (int32, 4 per joint), 'jointElements' (int32, 2), "
-		     "'elementPiece' (int32 per element, a group body's), 'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
+		     "'elementPiece' (int32 per element, a group body's), 'elementContact' (int32 per element, or empty), 'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
 		     "'jointStored', 'jointDissipated' (1 per joint, of the last step), and per point (3 per joint) 'jointDamage' (D_max), "
 		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork'. Per-element and per-joint outputs and 'force' are those of "
 		     "the last step (zeros before it).")
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
-		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
+		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementContact', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
 		     "ValueError on another name, item type or a size that is not a whole number of records. The arrays are checked together "
 		     "(validate) before the next step.")
 		.def("validate", &FDemMesh::validate, "Raise ValueError naming the first inconsistency of the arrays.")

@@ -48,7 +48,7 @@ namespace {
 		pair.revisionA = A.revision;
 		pair.revisionB = B.revision;
 		if (&A != &B) {
-			pair.candidates.update(A.pos, A.triangles, B.pos, B.triangles, margin);
+			pair.candidates.update(A.pos, A.triangles, B.pos, B.triangles, margin, A.contactFlags(), B.contactFlags());
 			return;
 		}
 		const bool rulesChanged = pair.rulesRevision != A.contactRulesRevision;

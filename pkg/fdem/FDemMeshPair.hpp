@@ -6,6 +6,7 @@
 #pragma once
 #include <core/IPhys.hpp>
 #include "arrays/ElementPairs.hpp"
+#include <boost/python.hpp>
 
 namespace yade {
 
@@ -17,8 +18,16 @@ public:
 	fdem::arrays::VerletPairs<Real> candidates; // rebuilt after a load
 	long                            revisionA = -1, revisionB = -1; // of the meshes the list was built for
 	long                            rulesRevision = -1;             // of the self-contact rules (FDemMesh.contactRulesRevision)
+	// Python: the Verlet list as (element of body 1, element of body 2) tuples.
+	boost::python::list candidateElements() const
+	{
+		boost::python::list out;
+		for (const auto& [a, b] : candidates.pairs)
+			out.append(boost::python::make_tuple(a, b));
+		return out;
+	}
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR(FDemMeshPair, IPhys,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMeshPair, IPhys,
 		"The contact state of two :yref:`FDemMesh` bodies (interaction id1 < id2; body 1's elements are the contactors), or of a "
 		"fracturable mesh with itself (:yref:`FDemMesh.selfContact`; the lower element of each pair is the contactor), kept by "
 		":yref:`FDemMeshContact`: the element pairs that overlapped at the last step and their incremental Coulomb shear force; "
@@ -38,7 +47,8 @@ public:
 		((vector<int>, sliding, , Attr::readonly, "Per pair, 1 where the Coulomb cap was active in the last step (energy-conserving law with recordPairs)."))
 		((long, candidatePairs, 0, Attr::readonly, "Element pairs in the current Verlet list."))
 		((long, listBuilds, 0, Attr::readonly, "How many times the Verlet list was built.")),
-		/* ctor */ createIndex();
+		/* ctor */ createIndex();,
+		/* py */ .add_property("candidateElements", &FDemMeshPair::candidateElements, "The current Verlet list: per candidate pair, (element of body 1, element of body 2) (a fracturable or group mesh's own table: the lower element first); empty after a load until the next step.")
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(FDemMeshPair, IPhys);

@@ -31,13 +31,15 @@ PRESCRIBED_X, PRESCRIBED_Y = 1, 2
 _AXES = {"x": PRESCRIBED_X, "y": PRESCRIBED_Y, "xy": PRESCRIBED_X | PRESCRIBED_Y}
 
 
-def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=None, mesh_triangles=None, pieces=None):
+def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=None, mesh_triangles=None, pieces=None,
+          in_contact=None):
     """Append the YADE body of discrete body ``index`` (a checked mesh: nodes N x 2, counter-clockwise
     triangles M x 3, lumped masses N; ``velocity`` (2,) or one per node) and return its
     :class:`ArrayBody`. A fracturable body: ``fracture`` its joint law, ``nodes`` and ``triangles``
     those of :func:`fdem.fracture.separate_triangles` of the mesh, whose ``mesh_triangles`` give the
     joints. A group (:func:`fdem.add_group`): ``pieces``, per element its piece, and an
-    :class:`ArrayGroup` returned."""
+    :class:`ArrayGroup` returned. ``in_contact``: per element whether it takes part in contact
+    (:attr:`FDemMesh.elementContact`; None: every element)."""
     shape = FDemMesh(discreteBody=index)
     nodes = np.ascontiguousarray(nodes, dtype=np.float64)
     shape.setArray("refPos", nodes)
@@ -51,6 +53,8 @@ def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=N
         _set_joints(shape, nodes, fracture, mesh_triangles)
     if pieces is not None:
         shape.setArray("elementPiece", np.ascontiguousarray(pieces, dtype=np.int32))
+    if in_contact is not None:
+        shape.setArray("elementContact", np.ascontiguousarray(in_contact, dtype=np.int32))
     shape.validate()
     b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # not NewtonIntegrator's: FDemMeshStep moves the nodes
     c = nodes.mean(axis=0)
@@ -129,6 +133,12 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         (len x 2) [N/m]."""
         f = self._array("force", columns=2)
         return f if nodes is None else f[self._node_indices(nodes)]
+
+    def contact_elements(self):
+        """Per element, whether it takes part in contact (M,) bool: all but the interior ones of
+        ``add_body(..., contact_elements='boundary')`` (:attr:`FDemMesh.elementContact`)."""
+        flags = self._array("elementContact", dtype=np.int32)
+        return flags.astype(bool) if len(flags) else np.ones(len(self.triangles), dtype=bool)
 
     def prescribed(self):
         """Per node, the prescribed DOFs: bit 0 x, bit 1 y (N,)."""

@@ -133,10 +133,11 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     (:class:`FDemTriangle`), returning a :class:`DiscreteBody`; kept until every test reads the
     arrays, then removed.
 
-    ``contact_elements`` (core 'bodies' only): which triangles take part in collision detection.
-    'all' (default): every one. 'boundary' (a body without ``fracture`` only): those with a node on
-    the mesh boundary; the others get no collider bound, so they make no candidate pairs. Exact
-    while no other body reaches past the boundary layer.
+    ``contact_elements``: which triangles take part in collision detection. 'all' (default): every
+    one. 'boundary' (a body without ``fracture`` only): those with a node on the mesh boundary; the
+    others take no part in the contact's broad phase (arrays: :attr:`FDemMesh.elementContact`, saved
+    with the scene; node bodies: no collider bound), so they make no candidate pairs and cost
+    nothing. Exact while no other body reaches past the boundary layer.
     """
     register_material(material)
     vx = _finite_number("velocity[0]", velocity[0])
@@ -145,9 +146,6 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         raise ValueError(f"contact_elements = {contact_elements!r} must be one of {CONTACT_ELEMENTS}")
     if core not in CORES:
         raise ValueError(f"core = {core!r} must be one of {CORES}")
-    if core == "arrays":
-        if contact_elements != "all":
-            raise ValueError(f"contact_elements = {contact_elements!r} applies to core = 'bodies' only")
     _require_one_core_in_contact(core)
     if contact_elements == "boundary" and fracture is not None:
         raise ValueError("contact_elements = 'boundary' needs a body without fracture: a crack makes interior "
@@ -171,9 +169,13 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
         copies = [[] for _ in range(len(mesh.nodes))]
         for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
             copies[i].append(j)
+    touchable = None  # every triangle
+    if contact_elements == "boundary":
+        touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
     if core == "arrays":
         from . import arrays
-        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles)
+        body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles,
+                            in_contact=touchable)
         body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
         return body
 
@@ -189,9 +191,8 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     # A fracturable body's triangles lack the self bit: they meet each other once their joints break.
     mask = (ELEMENT_MASK | (k << 2)) if fracture is not None else (ELEMENT_MASK | SELF_MASK | (k << 2))
-    touchable = np.ones(len(tris), dtype=bool)
-    if contact_elements == "boundary":
-        touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
+    if touchable is None:
+        touchable = np.ones(len(tris), dtype=bool)
     tri_bodies = []
     for t, bounded in zip(tris, touchable):
         ref = [Vector2(*nodes[i]) for i in t]

@@ -29,26 +29,36 @@ template <class R> Box<R> elementBox(const Vec2s<R>& x, const std::vector<int>& 
 	return { b.lo - dm, b.hi + dm };
 }
 
-// Candidate pairs (element of A, element of B), in increasing order of A's element, then B's.
+// Which elements of a mesh take part: null (every one) or one flag per element (0: none of its
+// pairs is a candidate, and it costs the broad phase nothing).
+inline bool takesPart(const std::vector<int>* inContact, long k) { return !inContact || (*inContact)[k] != 0; }
+
+// Candidate pairs (element of A, element of B), in increasing order of A's element, then B's;
+// only elements that take part (inContactA, inContactB: see takesPart).
 template <class R>
-std::vector<std::pair<int, int>> candidatePairs(const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R margin)
+std::vector<std::pair<int, int>> candidatePairs(
+        const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R margin,
+        const std::vector<int>* inContactA = nullptr, const std::vector<int>* inContactB = nullptr)
 {
 	const long       nA = (long)trianglesA.size() / 3, nB = (long)trianglesB.size() / 3;
 	std::vector<Box<R>> boxesB(nB);
-	std::vector<int>    order(nB);
-	R                   widest = 0;
+	std::vector<int>    order;
+	order.reserve(nB);
+	R widest = 0;
 	for (long k = 0; k < nB; ++k) {
+		if (!takesPart(inContactB, k)) continue;
 		boxesB[k] = elementBox<R>(xB, trianglesB, k, margin);
-		order[k]  = (int)k;
-		widest    = std::max(widest, boxesB[k].hi.x() - boxesB[k].lo.x());
+		order.push_back((int)k);
+		widest = std::max(widest, boxesB[k].hi.x() - boxesB[k].lo.x());
 	}
 	std::sort(order.begin(), order.end(), [&](int i, int j) { return boxesB[i].lo.x() < boxesB[j].lo.x() || (boxesB[i].lo.x() == boxesB[j].lo.x() && i < j); });
-	std::vector<R> left(nB);
-	for (long k = 0; k < nB; ++k)
+	std::vector<R> left(order.size());
+	for (size_t k = 0; k < order.size(); ++k)
 		left[k] = boxesB[order[k]].lo.x();
 	std::vector<std::pair<int, int>> pairs;
 	std::vector<int>                 hits;
 	for (long a = 0; a < nA; ++a) {
+		if (!takesPart(inContactA, a)) continue;
 		const Box<R> boxA  = elementBox<R>(xA, trianglesA, a, margin);
 		auto         first = std::lower_bound(left.begin(), left.end(), boxA.lo.x() - widest);
 		auto         last  = std::upper_bound(first, left.end(), boxA.hi.x());
@@ -83,15 +93,17 @@ template <class R> struct VerletPairs {
 	long                             builds = 0;
 
 	// Rebuild if never built, if the margin or a mesh's size changed, or if a node of either mesh
-	// has moved more than margin/2 since the build. Returns whether it rebuilt.
-	bool update(const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R newMargin)
+	// has moved more than margin/2 since the build. Returns whether it rebuilt. inContactA, B: which
+	// elements take part (takesPart; a change of them must come with a fresh list).
+	bool update(const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R newMargin,
+	            const std::vector<int>* inContactA = nullptr, const std::vector<int>* inContactB = nullptr)
 	{
 		const R limit = margin * margin / 4;
 		if (builds > 0 && newMargin == margin && builtA.size() == xA.size() && builtB.size() == xB.size()
 		    && maxSquaredDisplacement<R>(xA, builtA) <= limit && maxSquaredDisplacement<R>(xB, builtB) <= limit)
 			return false;
 		margin = newMargin;
-		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin);
+		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin, inContactA, inContactB);
 		builtA = xA;
 		builtB = xB;
 		++builds;
