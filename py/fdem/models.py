@@ -23,8 +23,7 @@ FDEM_MODELS = ("energy/paper", "energy/variational", "energy/body", "munjiza")
 #: FDEM_MODELS, which every case and benchmark iterates): ``energy/depth`` (collision, incline, mesh_sensitivity, normal_direction, tangential).
 OPT_IN_MODELS = ("energy/depth",)
 POLYHEDRA_MODELS = ("polyhedra", "polyhedra/soft")
-#: The FDEM models that bodies held as arrays (``fdem.add_body(..., core='arrays')``) have: all
-#: (the rigid prisms are not a core).
+#: The FDEM models of the deformable bodies (:class:`FDemMesh`): all but the rigid prisms'.
 ARRAY_MODELS = ("energy/paper", "energy/variational", "energy/body", "energy/depth", "munjiza")
 
 _ENGINE_OPTIONS = {

@@ -95,11 +95,8 @@ def _next_body_index():
 CONTACT_ELEMENTS = ("all", "boundary")
 
 
-CORES = ("arrays",)
-
-
 def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
-             contact_elements="all", core="arrays"):
+             contact_elements="all"):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
     with ``nodes`` (N x 2) and counter-clockwise ``triangles`` (M x 3)).
 
@@ -115,8 +112,7 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     The body is one YADE body whose :class:`FDemMesh` holds the nodes and elements as arrays, stepped
     by :class:`FDemMeshStep`, its joints (``fracture``) by :class:`FDemMeshJoints`; returns an
-    :class:`fdem.arrays.ArrayBody` (node ids are the body's node indices). ``core``: 'arrays', the
-    only one.
+    :class:`fdem.arrays.ArrayBody` (node ids are the body's node indices).
 
     ``contact_elements``: which triangles take part in collision detection.
     'all' (default): every one. 'boundary' (a body without ``fracture`` only): those with a node on
@@ -128,8 +124,6 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     vy = _finite_number("velocity[1]", velocity[1])
     if contact_elements not in CONTACT_ELEMENTS:
         raise ValueError(f"contact_elements = {contact_elements!r} must be one of {CONTACT_ELEMENTS}")
-    if core not in CORES:
-        raise ValueError(f"core = {core!r} must be one of {CORES}")
     if contact_elements != "all":
         raise ValueError(f"contact_elements = {contact_elements!r}: not on the array core yet")
     if contact_elements == "boundary" and fracture is not None:

@@ -8,7 +8,7 @@ The total momentum must stay m v0 (the paper reports a maximum deviation of ~3.7
 the energy ledger E(t) + dissipated(t) must stay E(0). The gap between the blocks is not given in
 the paper; we take 1 mm, so that they meet at t = 2 ms.
 
-Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR]
 """
 import numpy as np
 
@@ -19,9 +19,9 @@ from fdem.cases import collision
 QUICK_GAP, QUICK_DURATION = 1e-4, 1.2e-3  # quick: 0.1 mm apart, stopped after the rebound
 
 
-def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, core="arrays"):
+def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
     from yade import O
-    scene = collision.build(model, gap=gap, core=core)
+    scene = collision.build(model, gap=gap)
     block1, block2 = scene["block1"], scene["block2"]
     p0 = block1.momentum() + block2.momentum()
     steps = int(round(duration / O.dt))
@@ -49,10 +49,9 @@ def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, cor
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     args = harness.parse_args(p)
-    run = simulate(QUICK_DURATION, gap=QUICK_GAP, core=args.core) if args.quick else \
-        simulate(collision.DURATION, core=args.core)
+    run = simulate(QUICK_DURATION, gap=QUICK_GAP) if args.quick else \
+        simulate(collision.DURATION)
     ledger = run["total"] + run["dissipated"]
     ledger_error = float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
     dp_max = float(run["dp"].max())
@@ -69,7 +68,7 @@ def main():
         "triangles": int(run["triangles"]), "momentum_error_max": dp_max, "momentum_error_rel": dp_max / run["p0"],
         "momentum_error_paper": collision.PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
         "dissipated_fraction": float(run["dissipated"][-1] / ledger[0]),
-        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick), "core": args.core,
+        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick),
     })
     plot(run, args.out)
 

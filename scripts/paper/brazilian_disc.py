@@ -15,7 +15,7 @@ zigzags across edges inclined to the load, and sigma_t depends on the mesh (1.35
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR] [--resume]
-     [--core arrays] [--seam] [--jaws curved]
+     [--seam] [--jaws curved]
 """
 import numpy as np
 
@@ -32,13 +32,13 @@ SAMPLES_PER_UM = 1          # load samples per micrometre of closure
 CENTRAL_BAND = 0.2          # a crack is 'central' within +-0.2 D/2 of the loaded diameter
 
 
-def simulate(model, D_over_h, plate_speed, dt_factor, run, core="arrays", seam=False, jaws="flat"):
+def simulate(model, D_over_h, plate_speed, dt_factor, run, seam=False, jaws="flat"):
     """One disc to past the splitting load, resumable (:mod:`fdem.checkpoint`)."""
     from yade import O
     key = f"{model} D/h={D_over_h}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed, core=core, seam=seam,
+    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=plate_speed, seam=seam,
                             jaws=jaws)
     recommended = scene.info["time_steps"]["recommended"]
     every = max(1, int(round(1e-6 / SAMPLES_PER_UM / (2 * plate_speed * O.dt))))
@@ -79,7 +79,6 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run, core="arrays", seam=F
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
     p.add_argument("--jaws", choices=brazilian.JAWS, default="flat", help="the loading plates (brazilian.jaw_mesh)")
     args = harness.parse_args(checkpoint.add_option(p))
@@ -87,7 +86,7 @@ def main():
     sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
     run = checkpoint.from_args(args)
-    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, core=args.core, seam=args.seam, jaws=args.jaws)
+    runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, seam=args.seam, jaws=args.jaws)
             for n in sizes for m in models]
     run.close()
     rows = []

@@ -5,7 +5,7 @@ The case (geometry, the first-mode excitation, T = 2L/c and the end displacement
 :mod:`fdem.cases.elastic_bar`. Prints the period and amplitude against the analytical ones, the
 energy ledger's drift at three time steps (second order expected) and the momentum error.
 
-Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/elastic_bar.py [--quick] [--out DIR]
 """
 import numpy as np
 
@@ -16,11 +16,11 @@ from fdem.cases import elastic_bar as case
 MODEL = "energy/paper"   # one body, no contact: the model does not matter
 
 
-def simulate(mesh, periods, dt=1.0, samples_per_period=200, core="arrays"):
+def simulate(mesh, periods, dt=1.0, samples_per_period=200):
     """Run the bar (element size ``mesh`` x case.SIZE, step ``dt`` x fdem.stable_dt()) for
     ``periods`` analytical periods; returns its time series (t, u_end, energy, momentum)."""
     from yade import O
-    scene = case.build(MODEL, dt=dt, mesh=mesh, core=core)
+    scene = case.build(MODEL, dt=dt, mesh=mesh)
     bar = scene["bar"]
     T = case.period()
     steps = int(round(periods * T / O.dt))
@@ -63,11 +63,10 @@ def energy_drift(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p, "the bar")
     args = harness.parse_args(p)
     mesh, periods = (2.0, 2.2) if args.quick else (1.0, 4.2)
     T = case.period()
-    base = simulate(mesh, periods, core=args.core)
+    base = simulate(mesh, periods)
     T_num = measured_period(base["t"], base["u_end"])
     amp = float(np.max(np.abs(base["u_end"])))
     amp_ref = case.end_amplitude()
@@ -77,7 +76,7 @@ def main():
     factors = (0.5, 0.25) if args.quick else (0.5, 0.25, 0.125)
     drift_runs = [(base["dt"], energy_drift(base))]
     for f in factors:
-        r = simulate(mesh, 1.2, dt=f, core=args.core)
+        r = simulate(mesh, 1.2, dt=f)
         drift_runs.append((r["dt"], energy_drift(r)))
     dts, drifts = np.array(drift_runs).T
     order = float(np.polyfit(np.log(dts), np.log(drifts), 1)[0])
@@ -96,7 +95,7 @@ def main():
         "amplitude_rel_error": amp / amp_ref - 1,
         "momentum_error_max": momentum_error, "momentum_error_rel": momentum_error / p_scale,
         "energy_drift": {f"{dt:.6g}": d for dt, d in drift_runs}, "energy_drift_order": order,
-        "quick": bool(args.quick), "core": args.core,
+        "quick": bool(args.quick),
     }
     harness.write_metrics(args.out, metrics)
     plot(base, T, dts, drifts, args.out)

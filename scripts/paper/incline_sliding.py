@@ -44,7 +44,7 @@ Deviations from the paper (stated in metrics.json too):
 - --quick: 0.012 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
   same element size at the contact. The full mode simulates the paper's 0.18 s (3e6 steps per case).
 
-Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR]
 """
 import math
 
@@ -60,11 +60,11 @@ T_SETTLE = 1e-3                     # settling interval left out of the error wi
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 
 
-def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper", core="arrays"):
+def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper"):
     """One friction case; returns the time series (t, s, v, fn, fs, pairs, sliding, energies) and
     the run's sizes and timings."""
     from yade import O
-    scene = incline.build(model, mu=mu, height=height, core=core)
+    scene = incline.build(model, mu=mu, height=height)
     fdem.record_pairs()
     if scene.capped:
         raise RuntimeError(f"the paper's dt = {DT} s is above a stability bound: {scene.info}")
@@ -168,13 +168,12 @@ def analyse(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     duration = DURATION_QUICK if args.quick else incline.DURATION
     height = incline.HEIGHT_QUICK if args.quick else incline.HEIGHT
     cases = sorted(set(KINEMATIC_MU) | set(FORCE_MU))
     with harness.Stopwatch() as clock:
-        runs = {mu: simulate(mu, duration, height=height, core=args.core) for mu in cases}
+        runs = {mu: simulate(mu, duration, height=height) for mu in cases}
     total_wall = clock.wall
     res = {mu: analyse(r) for mu, r in runs.items()}
     r0 = runs[cases[0]]
@@ -231,7 +230,7 @@ def main():
     ]
     harness.report("Frictional sliding on an incline (paper 3.2)", rows)
     harness.write_metrics(args.out, {
-        "quick": bool(args.quick), "core": args.core, "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
+        "quick": bool(args.quick), "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
         "triangles": int(r0["triangles"]), "triangles_block1": int(r0["triangles_block1"]),
         "triangles_block2": int(r0["triangles_block2"]), "triangles_paper": incline.PAPER_TRIANGLES,
         "incline_length": r0["incline_length"], "block2_vertical_leg": height,

@@ -56,13 +56,10 @@ Findings of the full run (5.4 min on one core; forces in MN/m, EC = energy-conse
 --quick: Case-1 and Case-4, a 12 mm slide from X_START = 22 mm (across the first segment border)
 and the structured meshes over one element length each.
 
---core arrays: the per-pair energy-conserving and Munjiza runs with both blocks held as arrays; the
-body-level and depth potentials, which the array core lacks, on node bodies.
-
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint): the cases already run are
 not run again.
 
-Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/mesh_sensitivity.py [--quick] [--out DIR] [--resume]
 """
 import os
 
@@ -70,7 +67,6 @@ import numpy as np
 
 import fdem
 from fdem import checkpoint, harness
-from fdem.cases import core_for
 from fdem.cases import mesh_sensitivity as case
 
 # the runs' names (metrics.json keys) and their models
@@ -80,16 +76,15 @@ PAPER_SAYS = {"energy": "nearly constant", "energy-body": "(not in the paper)", 
 EVERY = 20                       # sample every EVERY steps (6 um of slide)
 
 
-def simulate(run, key, name, duration, x_start, every=EVERY, core="arrays", **mesh_options):
+def simulate(run, key, name, duration, x_start, every=EVERY, **mesh_options):
     """Slide Block-1 over Block-2 (``mesh_options``: case or structured and offset of
-    case.build) with the model of run ``name``, its bodies held by ``core`` where the array core
-    has the model; returns the sampled forces (on Block-1) and
+    case.build) with the model of run ``name``; returns the sampled forces (on Block-1) and
     diagnostics, recorded as case ``key`` of the checkpoint ``run`` (each case takes seconds: a
     resumed run repeats at most the one it was in)."""
     from yade import O
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = case.build(MODELS[name], x_start=x_start, core=core_for(MODELS[name], core), **mesh_options)
+    scene = case.build(MODELS[name], x_start=x_start, **mesh_options)
     fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = name.startswith("energy")
@@ -169,7 +164,6 @@ def summarise(run, name):
 
 def main():
     p = checkpoint.add_option(harness.parser(__doc__.splitlines()[0]))
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     run = checkpoint.from_args(args)
     if args.quick:
@@ -186,7 +180,7 @@ def main():
             entry = metrics["cases"][f"case{c}"] = {"sizes_mm": list(case.CASES[c]),
                                                     "block2_triangles": len(case.block2_mesh(c))}
             for name in MODELS:
-                r = simulate(run, f"case{c} {name}", name, duration, x_start, core=args.core, case=c)
+                r = simulate(run, f"case{c} {name}", name, duration, x_start, case=c)
                 runs[(c, name)] = r
                 entry[name] = summarise(r, name)
                 print(f"case {c} {name}: mean {r['fy'].mean():.4g} N/m, fluctuation {fluctuation(r['fy']):.3f}, "
@@ -197,7 +191,7 @@ def main():
                 for name in MODELS:
                     # start with Block-1's left side on a node of Block-2 (offset 0) or mid-element (offset h/2)
                     r = simulate(run, f"h={h} offset={k} {name}", name, structured_duration[h], case.X_START,
-                                 core=args.core, structured=h, offset=offset)
+                                 structured=h, offset=offset)
                     runs[("structured", h, k, name)] = r
                     entry[name] = summarise(r, name)
     run.close()
@@ -229,7 +223,7 @@ def main():
                          "", f"change {b['mean'] / a['mean'] - 1:+.2e}; fluct {a['fluctuation']:.3f}/{b['fluctuation']:.3f}"))
     rows.append(("wall time [s]", wall, "", "quick" if args.quick else "full"))
     harness.report("Mesh-size sensitivity (paper 3.3)", rows)
-    metrics.update(quick=bool(args.quick), core=args.core, depth=case.DEPTH, body_level_force_analytical=body_force,
+    metrics.update(quick=bool(args.quick), depth=case.DEPTH, body_level_force_analytical=body_force,
                    depth_force_analytical=depth_force, depth_length=case.DEPTH_LENGTH,
                    x_start=x_start, duration=duration, dt=case.DT, velocity=case.V0,
                    wall_s=wall, paper_triangles=case.PAPER_TRIANGLES,

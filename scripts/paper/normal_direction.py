@@ -10,10 +10,7 @@ Block-1 (centroid O). The case (constants, the overlap not given in the paper, t
 is fdem.cases.normal_direction. The same run is made with the plugin's Munjiza contact for the
 figure's second curve.
 
---core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (their contact
-points from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
-
-Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/normal_direction.py [--quick] [--out DIR]
 """
 import math
 
@@ -21,16 +18,14 @@ import numpy as np
 
 import fdem
 from fdem import harness
-from fdem.cases import core_for
 from fdem.cases import normal_direction as case
 
 
-def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core="arrays"):
-    """Slide Block-2 at ``velocity`` for ``duration`` with ``model`` (its bodies held by ``core`` where
-    the array core has the model); returns the sampled force on Block-1, its direction and the
-    contact points."""
+def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600):
+    """Slide Block-2 at ``velocity`` for ``duration`` with ``model``; returns the sampled force
+    on Block-1, its direction and the contact points."""
     from yade import O
-    scene = case.build(model, velocity=velocity, duration=duration, core=core_for(model, core))
+    scene = case.build(model, velocity=velocity, duration=duration)
     fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = model.startswith("energy")
@@ -66,13 +61,12 @@ def simulate(model, velocity=case.V0, duration=case.DURATION, samples=600, core=
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     # quick: the same slide, ten times faster (frictionless, rigid: the path is all that counts)
     speed = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
-    run = simulate("energy/paper", core=args.core, **speed)
-    munjiza = simulate("munjiza", core=args.core, **speed)
-    depth = simulate("energy/depth", core=args.core, **speed)
+    run = simulate("energy/paper", **speed)
+    munjiza = simulate("munjiza", **speed)
+    depth = simulate("energy/depth", **speed)
     touching = run["pairs"] > 0
     if not touching.any():
         raise RuntimeError("the blocks never touched")
@@ -118,7 +112,7 @@ def main():
         "depth_gamma_max_deviation_deg": dev_d,
         "dt": float(run["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "time_steps": dict(ts), "depth": case.DEPTH, "sub_triangles": visited,
-        "quick": bool(args.quick), "core": args.core,
+        "quick": bool(args.quick),
     })
     plot(run, munjiza, depth, args.out)
 

@@ -13,7 +13,6 @@ case. --quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, t
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview] [--resume]
-     [--core arrays|bodies]
 """
 import os
 import time
@@ -28,13 +27,13 @@ from fdem.cases import rock_mass
 QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 0.3)
 
 
-def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None, core="arrays"):
+def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None):
     """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures."""
     from yade import O
     key = f"mu={mu}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = rock_mass.build(mu=mu, mesh=mesh, core=core)
+    scene = rock_mass.build(mu=mu, mesh=mesh)
     blocks = rock_mass.blocks(scene)
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work", "vmax", "ymin")
 
@@ -85,7 +84,6 @@ def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", action="store_true", help="write a ParaView series per case under OUT/paraview")
-    harness.add_core_option(p)
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
@@ -97,7 +95,7 @@ def main():
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
     paraview = os.path.join(args.out, "paraview") if args.paraview else None
-    runs = [simulate(mu, duration, mesh, times, run, paraview=paraview, core=args.core) for mu in frictions]
+    runs = [simulate(mu, duration, mesh, times, run, paraview=paraview) for mu in frictions]
     run.close()
     plt = harness.pyplot()
     vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
@@ -144,7 +142,7 @@ def main():
     harness.write_metrics(args.out, {"quick": bool(args.quick), "blocks": info["blocks"], "triangles": info["triangles"],
                                      "intensity": info["intensity"], "seed": rock_mass.SEED, "dt": base["dt"],
                                      "dt_paper": rock_mass.DT, "time_steps": info["time_steps"], "cases": cases,
-                                     "full_run_steps_per_case": full_steps, "core": args.core})
+                                     "full_run_steps_per_case": full_steps})
     plot(runs, args.out)
 
 

@@ -8,24 +8,20 @@ diagonal of Block-1's upper triangle enters Block-2 at 45 degrees); both are run
 (constants, the gap and cut not given in the paper, the rigid and deformable drives, their time
 steps and the rigid normal force) is fdem.cases.tangential.
 
---core arrays: the energy-conserving and Munjiza runs with both blocks held as arrays (the per-pair
-forces from the FDemMeshPair records); the depth potential, which the array core lacks, on node bodies.
-
-Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/tangential_force.py [--quick] [--out DIR]
 """
 import numpy as np
 
 import fdem
 from fdem import harness
-from fdem.cases import core_for
 from fdem.cases import tangential as case
 
 
-def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800, core="arrays"):
-    """Drive Block-1 into Block-2 with ``model`` (its bodies held by ``core`` where the array core has
-    the model); returns the sampled normal and tangential forces on Block-1 and diagnostics."""
+def simulate(model="energy/paper", duration=case.DURATION, velocity=case.V0, deformable=False, samples=800):
+    """Drive Block-1 into Block-2 with ``model``; returns the sampled normal and tangential
+    forces on Block-1 and diagnostics."""
     from yade import O
-    scene = case.build(model, deformable=deformable, velocity=velocity, core=core_for(model, core))
+    scene = case.build(model, deformable=deformable, velocity=velocity)
     fdem.record_pairs()
     block1, block2 = scene["block1"], scene["block2"]
     energy_model = model.startswith("energy")
@@ -74,11 +70,9 @@ def summarise(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     # quick: the same approach ten times faster (the rigid drive is pure kinematics)
     kw = dict(velocity=10 * case.V0, duration=case.DURATION / 10) if args.quick else {}
-    kw["core"] = args.core
     rigid = simulate(**kw)
     soft = simulate(deformable=True, **kw)
     munjiza = simulate("munjiza", **kw)
@@ -127,7 +121,7 @@ def main():
         "depth_normal_force_final_analytical": fn_ref_depth, "depth_normal_force_x_max": d["fnx_max"],
         "dt": float(rigid["dt"]), "dt_paper": case.DT, "critical_dt_elements": float(ts["critical_elements"]),
         "critical_dt_block1": float(rigid["critical_block1"]),
-        "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick), "core": args.core,
+        "time_steps": dict(ts), "gap": case.GAP, "quick": bool(args.quick),
     })
     plot(rigid, soft, munjiza, depth, args.out)
 

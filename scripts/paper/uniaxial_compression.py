@@ -40,7 +40,7 @@ POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction o
 MAX_STRAIN = 0.02             # ... or at this nominal strain
 
 
-def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN, core="arrays"):
+def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN):
     """One UC run to past the peak, resumable (:mod:`fdem.checkpoint`); returns its series, peak,
     timings and crack snapshots."""
     from yade import O
@@ -48,7 +48,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN
     key = f"{model} L/h={L_over_h}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed, core=core)
+    scene = uniaxial.build(model, dt=dt_factor, L_over_h=L_over_h, plate_speed=plate_speed)
     sample = scene["sample"]
     closure_per_step = 2 * plate_speed * O.dt
     every = max(1, int(round(1e-3 / SAMPLES_PER_MM / closure_per_step)))
@@ -130,7 +130,6 @@ def parse_ratios(text, default):
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
-    harness.add_core_option(p)
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
@@ -145,7 +144,7 @@ def main():
     run = checkpoint.from_args(args)
     for n in series:
         for model, _name in MODELS:
-            r = simulate(model, n, speed, dt_factor, run, core=args.core)
+            r = simulate(model, n, speed, dt_factor, run)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
                   f"{r['peak']['strain'] * 100:.3f} %, {r['steps_to_peak']} steps to peak, {r['peak']['wall']:.1f} s wall, "

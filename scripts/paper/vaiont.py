@@ -17,11 +17,11 @@ that span. The full run (30 s at the full mesh) takes many hours: the script pri
 from the first timed steps, before going on. --resume: continue from the checkpoint in OUT/checkpoint
 (fdem.checkpoint) to the same results.
 
---core arrays: the rocks the pieces of one group of the array core (fdem.add_group), the base an
-array body (fdem.cases.vaiont's notes).
+The rocks are the pieces of one group (fdem.add_group), the base one more body (fdem.cases.vaiont's
+notes).
 
 Run: scripts/yade-fdem --python scripts/paper/vaiont.py [--quick] [--out DIR] [--paraview DIR] [--resume]
-     [--core bodies|arrays]
+    
 """
 import math
 import time
@@ -39,7 +39,7 @@ STOPPED = 0.05  # sliding has ended when the mean speed is back below this fract
 
 
 class Slide:
-    """The rock triangles' nodes as arrays (the case's helpers, either core): masses, positions,
+    """The rock triangles' nodes as arrays (the case's helpers): masses, positions,
     velocities, and the measures built on them."""
 
     def __init__(self, scene):
@@ -88,12 +88,12 @@ def outlines(points, tris):
     return [np.array(p.exterior.coords) for p in parts]
 
 
-def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, core="arrays"):
+def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
     """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks."""
     from yade import O
     if run.finished("slide") is not None:
         return run.finished("slide")
-    scene = vaiont.build(mesh=mesh, core=core)
+    scene = vaiont.build(mesh=mesh)
     slide = Slide(scene)
     monitors = list(scene.info["monitors"])
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work")
@@ -136,7 +136,7 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, 
         r = fdem.run(probe)
         st["wall"] = r.wall
         st["estimate"] = r.wall / max(probe, 1) * steps
-        print(f"{scene.info['triangles']} triangles ({core}), dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
+        print(f"{scene.info['triangles']} triangles, dt = {scene.dt:.4g} s{' (capped)' if scene.capped else ''}, "
               f"{steps + 1} steps for {duration:g} s: {1e3 * r.wall / max(probe, 1):.3g} ms/step over the first {probe} "
               f"steps, estimated {st['estimate'] / 3600:.3g} h ({st['estimate']:.0f} s) of stepping", flush=True)
         sample()
@@ -183,7 +183,6 @@ def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--paraview", metavar="DIR", help="write a ParaView series (vaiont.pvd) under DIR")
-    harness.add_core_option(p, "the rocks (node bodies, or one group of the array core)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     if args.quick:
@@ -194,7 +193,7 @@ def main():
     if args.resume and args.paraview:
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
-    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True, core=args.core)
+    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True)
     run.close()
     plt = harness.pyplot()
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 2.6 * len(times)), squeeze=False,
@@ -224,7 +223,7 @@ def main():
     drift_rel = float(np.max(np.abs(r["drift"])) / released) if released > 0 else float("nan")
     finite = all(np.all(np.isfinite(r[k])) for k in ("total", "mean_speed", "vmax", *r["monitors"]))
     metrics = {
-        "quick": bool(args.quick), "core": args.core, "mesh_factor": mesh, "triangles": r["info"]["triangles"],
+        "quick": bool(args.quick), "mesh_factor": mesh, "triangles": r["info"]["triangles"],
         "triangles_paper": vaiont.PAPER_TRIANGLES, "base_triangles": r["info"]["base_triangles"],
         "dt": r["dt"], "dt_paper": vaiont.DT, "dt_capped": bool(r["capped"]), "time_steps": r["info"]["time_steps"],
         "duration": duration, "steps": r["steps"], "step_cost_s": r["step_cost"],
@@ -277,7 +276,7 @@ def main():
                  ("  corner law (2 F S_d / (P_n c^2))^(1/3) [m]", contact["corner_depth"], contact["depth"],
                   f"c = {contact['c']:.3g}, S_d = {contact['reference_area']:.3g} m^2"),
                  ("  a flat edge under F: F S_d / (P_n L^2) [m]", contact["flat_depth"], "", "")]
-    harness.report(f"Vaiont landslide (paper 4.2), core = {args.core}", rows)
+    harness.report("Vaiont landslide (paper 4.2)", rows)
     print("No numeric post-slide profile is known (" + vaiont.profile()["post_slide_note"] + "): the deposit is "
           "shown against the pre-slide profile, not compared.")
     harness.write_metrics(args.out, metrics)

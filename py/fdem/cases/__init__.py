@@ -11,9 +11,7 @@ One module per case (``fdem.cases.incline``, ``fdem.cases.collision``, ...). Eve
 * ``build(model, dt=1.0, penalty=1.0, mesh=1.0, **options)``: resets the YADE scene, builds the
   case for ``model`` with the paper's time step, penalties and element size multiplied by the
   three factors, sets ``O.engines`` and ``O.dt``, and returns a :class:`Scene`. A model the case
-  cannot be built with raises ValueError naming it (never a silent fallback). Most builds take
-  ``core`` too (:data:`fdem.scene.CORES`: how the deformable bodies are held, see
-  :func:`fdem.add_body`), checked by :func:`check_core`.
+  cannot be built with raises ValueError naming it (never a silent fallback).
 
 Two cases measure the joints alone and need no contact model: ``joint_patch`` (the critical time
 step) and ``joint_compliance`` (the apparent modulus). Their ``build`` takes the case's own
@@ -27,7 +25,7 @@ import dataclasses
 
 from .. import models
 
-__all__ = ["Scene", "check_model", "check_core", "core_for"]
+__all__ = ["Scene", "check_model"]
 
 
 @dataclasses.dataclass
@@ -51,23 +49,3 @@ def check_model(model, allowed):
     """``model`` if the case can be built with it (one of ``allowed``), else ValueError."""
     return models.check(model, allowed)
 
-
-def check_core(model, core):
-    """``core`` if the case's bodies can be held so for ``model`` (None: a case without a contact
-    model), else ValueError: one of :data:`fdem.scene.CORES`. The polyhedra models build YADE's own
-    rigid prisms, which no core holds: for them ``core`` is checked and returned but not used."""
-    from ..scene import CORES
-    if core not in CORES:
-        raise ValueError(f"core = {core!r} must be one of {CORES}")
-    if model is not None:
-        models.check(model)
-    return core
-
-
-def core_for(model, core):
-    """``core`` where the array core has ``model``, else 'bodies' (the rigid
-    prisms): how a script asked to run on ``core`` holds the bodies of each model it compares."""
-    from ..scene import CORES
-    if core not in CORES:
-        raise ValueError(f"core = {core!r} must be one of {CORES}")
-    return core if model in models.ARRAY_MODELS else "bodies"

@@ -6,21 +6,20 @@ from . import Scene
 from .incline import DT, E, ETA, G, NU, PN, PS, RHO, SIDE, SOFT_PENETRATION_FACTOR
 
 
-def build_fdem(model, block_mesh, support_mesh, support, dt, penalty, mu, track_energy, h, core="arrays"):
+def build_fdem(model, block_mesh, support_mesh, support, dt, penalty, mu, track_energy, h):
     """The deformable block on the fixed deformable support (named ``support``), 3.2's dt and
     penalties times ``dt`` and ``penalty`` (a step above a stability bound capped); energy/depth
-    with l_ref = ``h``, the element size, whatever the support's coarser core; both bodies held by
-    ``core`` (:data:`fdem.scene.CORES`)."""
+    with l_ref = ``h``, the element size, whatever the support's coarser core."""
     import fdem
     from yade import O
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                         shear_penalty=PS * penalty, friction=mu)
-    block = fdem.add_body(block_mesh, mat, core=core)
-    base = fdem.add_body(support_mesh, mat, fixed=True, core=core)
+    block = fdem.add_body(block_mesh, mat)
+    base = fdem.add_body(support_mesh, mat, fixed=True)
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, h))
     bounds = fdem.time_steps(**models.step_options(model, h))  # critical_contact: over the elements that move, the block's
     O.engines = fdem.engines(gravity=(0.0, -G), dt=step, track_energy=track_energy, **models.engine_options(model, h))
-    info = {"h": h, "core": core, "mass": block.mass(), "triangles": len(block.triangles) + len(base.triangles),
+    info = {"h": h, "mass": block.mass(), "triangles": len(block.triangles) + len(base.triangles),
             "triangles_moving": len(block.triangles), f"triangles_{support}": len(base.triangles),
             "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
     return Scene(model, {"block": block, support: base}, step, capped, info)

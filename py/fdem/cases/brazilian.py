@@ -131,10 +131,10 @@ def jaw_mesh(jaws, y_pole, top):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="arrays", jaws="flat", seam=False, turn=0,
+          track_energy=True, jaws="flat", seam=False, turn=0,
           joint_penalty=1.0):
     """The Brazilian test for ``model`` (one of :data:`MODELS`) at h = D / ``D_over_h`` times
-    ``mesh``, every body held by ``core`` (:data:`fdem.scene.CORES`), loaded by ``jaws`` (one of
+    ``mesh``, loaded by ``jaws`` (one of
     :data:`JAWS`, :func:`jaw_mesh`), the disc meshed with a ``seam`` on the loaded diameter or not
     and turned by ``turn`` rim steps (:func:`disc_mesh`), the joints' P_f times ``joint_penalty``.
     Bodies 'disc', 'top', 'bottom'; info: h, triangles, joints, time-step bounds."""
@@ -147,15 +147,15 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, D_over_h=D_OVER_H, plate_speed=P
     O.reset()
     m = disc_mesh(D_over_h / mesh, seam, turn)
     plate_mat = uc.rock(uc.MU_PLATE, penalty)
-    disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening, joint_penalty), core=core)
+    disc = fdem.add_body(m, uc.rock(uc.MU_SAMPLE, penalty), fracture=uc.joint_law(softening, joint_penalty))
     y_top, y_bottom = float(np.max(m.nodes[:, 1])), float(np.min(m.nodes[:, 1]))
-    top = fdem.add_body(jaw_mesh(jaws, y_top, True), plate_mat, core=core)
-    bottom = fdem.add_body(jaw_mesh(jaws, y_bottom, False), plate_mat, core=core)
+    top = fdem.add_body(jaw_mesh(jaws, y_top, True), plate_mat)
+    bottom = fdem.add_body(jaw_mesh(jaws, y_bottom, False), plate_mat)
     top.set_velocity((0.0, -plate_speed))
     bottom.set_velocity((0.0, plate_speed))
     step, capped = fdem.capped_dt(uc.DT * dt)
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh, "core": core,
+    info = {"h": DIAMETER / D_over_h * mesh, "D_over_h": D_over_h / mesh,
             "triangles": len(disc.triangles), "joints": disc.joint_count, "plate_speed": plate_speed, "time_steps": fdem.time_steps(),
             "diameter_loaded": y_top - y_bottom, "jaws": jaws, "seam": seam, "turn": turn,
             "joint_penalty": joint_penalty}

@@ -13,7 +13,7 @@ a peak force v0 sqrt(k m_r) (m_r = m / 2). The gap between the blocks is not giv
 import math
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SECTION = "3.1"
 SIDE, SIZE = 0.01, 0.001
@@ -79,19 +79,17 @@ def _square(x0):
 
 
 # --- build --------------------------------------------------------------------------------------
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True, core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True):
     """Build the collision for ``model`` (any of :data:`MODELS`; 'polyhedra/soft' raises
     ValueError: its kn is set by a resting weight) with the paper's dt, P_n = P_s and element size
     times ``dt``, ``penalty``, ``mesh``, the blocks ``gap`` [m] apart; ``track_energy`` keeps the
     energy ledger. A requested step above a stability bound is capped. Bodies 'block1' (moving at
     v0) and 'block2'. 'polyhedra': rigid prisms, kn = P_n / l (l the FDEM meshes' penalty length at
-    that element size). ``core``: how the FDEM blocks are held (:func:`fdem.cases.check_core`).
-    Returns a :class:`fdem.cases.Scene`."""
+    that element size). Returns a :class:`fdem.cases.Scene`."""
     if model == "polyhedra/soft":
         raise ValueError("model = 'polyhedra/soft' cannot be built for the collision: its kn is set by the static "
                          "penetration of a resting weight, and colliding blocks without gravity have none")
     check_model(model, MODELS)
-    check_core(model, core)
     from yade import O
     O.reset()
     h = SIZE * mesh
@@ -100,12 +98,12 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True, core
     import fdem
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                         shear_penalty=PS * penalty)
-    block1 = fdem.add_body(block_mesh(h), mat, velocity=(V0, 0), core=core)
-    block2 = fdem.add_body(block_mesh(h, origin=(SIDE + gap, 0)), mat, core=core)
+    block1 = fdem.add_body(block_mesh(h), mat, velocity=(V0, 0))
+    block2 = fdem.add_body(block_mesh(h, origin=(SIDE + gap, 0)), mat)
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, h))
     bounds = fdem.time_steps(**models.step_options(model, h))
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model, h))
-    info = {"h": h, "core": core, "triangles": len(block1.triangles) + len(block2.triangles),
+    info = {"h": h, "triangles": len(block1.triangles) + len(block2.triangles),
             "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
     return Scene(model, {"block1": block1, "block2": block2}, step, capped, info)
 

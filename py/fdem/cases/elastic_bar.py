@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 E, NU, RHO = 30e9, 0.25, 2700.0   # rock [Pa, -, kg/m^3]
 LENGTH, HEIGHT = 0.1, 0.01        # bar [m]
@@ -59,20 +59,19 @@ def end_nodes(bar):
     return bar.nodes_where(lambda x, y: np.isclose(x, LENGTH))
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, v0=V0, core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, v0=V0):
     """The bar of element size ``mesh`` x SIZE, its nodes at :func:`initial_velocity`, the step
     ``dt`` x :func:`fdem.stable_dt` (the paper's Eqs. 5-7) and the default penalty 10 E x
-    ``penalty``; the bar held by ``core`` (:func:`fdem.cases.check_core`). Bodies: 'bar'."""
+    ``penalty``. Bodies: 'bar'."""
     import fdem
     from yade import O
     if model in models.POLYHEDRA_MODELS:
         raise ValueError(f"model = {model!r}: the elastic bar needs a deformable body, not a rigid prism")
     check_model(model, MODELS)
-    check_core(model, core)
     O.reset()
     mat = fdem.material(young=E, poisson=NU, density=RHO, normal_penalty=10 * E * penalty)
-    bar = fdem.add_body(bar_mesh(SIZE * mesh), mat, core=core)
+    bar = fdem.add_body(bar_mesh(SIZE * mesh), mat)
     bar.set_velocities([(initial_velocity(x, v0), 0.0) for x in bar.reference_nodes[:, 0]])
     O.engines = fdem.engines(**models.engine_options(model))
     O.dt = dt * fdem.stable_dt()
-    return Scene(model, {"bar": bar}, O.dt, info={"triangles": len(bar.triangles), "core": core})
+    return Scene(model, {"bar": bar}, O.dt, info={"triangles": len(bar.triangles)})

@@ -54,10 +54,10 @@ def sphere_grid(count):
     return count // nz // ny, ny, nz
 
 
-def build(triangles, dt=1.0, core="arrays"):
+def build(triangles, dt=1.0):
     """Reset the scene and build the still FDEM grid of ``triangles`` elements with the standard
     engines (no contact, no energy ledger), ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
-    :func:`fdem.capped_dt`). ``core``: how the body is held (:func:`fdem.add_body`). Scene: model None, bodies
+    :func:`fdem.capped_dt`). Scene: model None, bodies
     {'grid'}, info: grid (nx, ny), triangles, nodes and the ``build`` times [s] (mesh_s,
     add_body_s, engines_s, stable_dt_s)."""
     import fdem
@@ -72,7 +72,7 @@ def build(triangles, dt=1.0, core="arrays"):
     mesh = fdem.mesh.rectangle(nx * CELL, ny * CELL, CELL, pattern="diagonal")
     build["mesh_s"] = time.perf_counter() - t
     t = time.perf_counter()
-    body = fdem.add_body(mesh, fdem.material(young=E, poisson=NU, density=RHO), core=core)
+    body = fdem.add_body(mesh, fdem.material(young=E, poisson=NU, density=RHO))
     build["add_body_s"] = time.perf_counter() - t
     t = time.perf_counter()
     O.engines = fdem.engines(track_energy=False)

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from .. import models
-from . import check_core, check_model
+from . import check_model
 
 SECTION = "3.2"
 SIDE, SIZE = 0.01, 0.0025           # Block-1's side, the element size [m]
@@ -145,13 +145,11 @@ def penalty_length(height=HEIGHT, size=SIZE, layout="banded"):
 
 
 # --- build --------------------------------------------------------------------------------------
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="banded", track_energy=True,
-          core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="banded", track_energy=True):
     """Build the incline for ``model`` (any of :data:`MODELS`) with the paper's dt, P_n = P_s and
     element size times ``dt``, ``penalty``, ``mesh``; friction ``mu``, Block-2's vertical leg
     ``height`` [m] and mesh ``layout`` (see the module notes); ``track_energy`` keeps the energy
-    ledger. A requested step above a stability bound is capped (:func:`fdem.capped_dt`). ``core``:
-    how the FDEM bodies are held (:func:`fdem.cases.check_core`).
+    ledger. A requested step above a stability bound is capped (:func:`fdem.capped_dt`).
 
     FDEM models: bodies 'block' (Block-1, just touching) and 'incline' (Block-2, fixed).
     'polyhedra': rigid prisms, kn = P_n / l with l the penalty length of the FDEM meshes at that
@@ -161,7 +159,6 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="ba
     whose ``info`` holds the element size ``h``, the mass and the bounds (FDEM) or the stiffnesses,
     the penalty length and the start depths (polyhedra)."""
     check_model(model, MODELS)
-    check_core(model, core)
     from yade import O
     O.reset()
     h = SIZE * mesh
@@ -172,4 +169,4 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="ba
                                        TANGENT, analytical_forces(mu, block_mass())[0], min(mu, math.tan(PSI)), ell,
                                        "incline", dt, penalty, mu, track_energy, h)
     return support.build_fdem(model, block_mesh(height, h), incline_mesh(height, h, layout), "incline", dt, penalty, mu,
-                              track_energy, h, core)
+                              track_energy, h)

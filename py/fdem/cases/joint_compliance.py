@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from . import Scene, check_core
+from . import Scene
 from . import uniaxial as uc
 
 SIDE = uc.WIDTH
@@ -55,18 +55,16 @@ def square_mesh(L_over_h=L_OVER_H[0], pattern="delaunay"):
     return fmesh.rectangle(SIDE, SIDE, SIDE / L_over_h, pattern=pattern)
 
 
-def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRANSITS, core="arrays"):
+def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRANSITS):
     """The square, fully jointed (``fracture``: Table 2's joint law) or plain, undamped, no contact,
-    supported and loaded as the module says, dt = fdem.stable_dt(), held by ``core``
-    (:data:`fdem.scene.CORES`). Body 'square'; info: triangles, joints, the ``bottom`` and ``top``
+    supported and loaded as the module says, dt = fdem.stable_dt().
+    Body 'square'; info: triangles, joints, the ``bottom`` and ``top``
     node ids, ``steps`` (``transits`` wave transits)."""
     import fdem
     from yade import O
-    check_core(None, core)
     O.reset()
     mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, shear_penalty=0.0)
-    square = fdem.add_body(square_mesh(L_over_h, pattern), mat, fracture=uc.joint_law() if fracture else None,
-                           core=core)
+    square = fdem.add_body(square_mesh(L_over_h, pattern), mat, fracture=uc.joint_law() if fracture else None)
     eps = 1e-9 * SIDE
     bottom = square.nodes_where(lambda x, y: y < eps)
     top = square.nodes_where(lambda x, y: y > SIDE - eps)
@@ -75,7 +73,7 @@ def build(L_over_h=L_OVER_H[0], pattern="delaunay", fracture=True, transits=TRAN
     square.set_velocity((0.0, -SPEED), top, axes="y")
     O.engines = fdem.engines(contact=None, dt="auto")
     transit = SIDE / math.sqrt(uc.E / uc.RHO)
-    info = {"L_over_h": L_over_h, "pattern": pattern, "fracture": fracture, "core": core,
+    info = {"L_over_h": L_over_h, "pattern": pattern, "fracture": fracture,
             "triangles": len(square.triangles), "joints": square.joint_count, "bottom": bottom, "top": top,
             "steps": int(math.ceil(transits * transit / O.dt))}
     return Scene(None, {"square": square}, O.dt, False, info)

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from . import Scene, check_core
+from . import Scene
 from . import uniaxial as uc
 
 H = uc.element_size(70)               # 0.714 mm, the paper's finest mesh
@@ -56,30 +56,27 @@ def patch_mesh(pattern="diagonal", h=H, cells=CELLS):
     return fmesh.rectangle(cells * h, cells * h, h, pattern=pattern)
 
 
-def build(damping=0.0, pattern="diagonal", h=H, seed=0, core="arrays"):
+def build(damping=0.0, pattern="diagonal", h=H, seed=0):
     """The free, fully jointed patch (Table 2 rock with viscosity ``damping`` [Pa s], Table 2
     joints), every node at a random velocity (``seed``; zero mean, rms PERTURBATION_SPEED), the
     engines without contact and with their time-step checks off (the trials step beyond the
-    bound on purpose); O.dt is left for the caller; the patch held by ``core``
-    (:data:`fdem.scene.CORES`). Body 'patch'; info: triangles, joints, the smallest edge ``h_min``
+    bound on purpose); O.dt is left for the caller. Body 'patch'; info: triangles, joints, the smallest edge ``h_min``
     and ``time_steps`` (fdem.time_steps())."""
     import fdem
     from yade import O
-    check_core(None, core)
     O.reset()
     mat = fdem.material(young=uc.E, poisson=uc.NU, density=uc.RHO, damping=damping, shear_penalty=0.0)
-    patch = fdem.add_body(patch_mesh(pattern, h), mat, fracture=uc.joint_law(), core=core)
+    patch = fdem.add_body(patch_mesh(pattern, h), mat, fracture=uc.joint_law())
     rng = np.random.default_rng(seed)
     v = rng.standard_normal((len(patch.reference_nodes), 2))
     v -= v.mean(axis=0)
     v *= PERTURBATION_SPEED / np.sqrt(np.mean(np.sum(v ** 2, axis=1)))
     patch.set_velocities(v)
     O.engines = fdem.engines(contact=None)
-    for name in ("elasticity", "mesh_step"):  # the elements' checks of both cores
-        fdem.engine(name).checkTimeStep = False
+    fdem.engine("mesh_step").checkTimeStep = False
     fdem.fracture.joints_engine().checkTimeStep = False
     mesh = patch_mesh(pattern, h)
-    info = {"triangles": len(patch.triangles), "joints": patch.joint_count, "core": core, "h_min": _shortest_edge(mesh),
+    info = {"triangles": len(patch.triangles), "joints": patch.joint_count, "h_min": _shortest_edge(mesh),
             "damping": damping, "pattern": pattern, "time_steps": fdem.time_steps()}
     return Scene(None, {"patch": patch}, O.dt, False, info)
 
@@ -97,12 +94,12 @@ def mechanical_energy():
     return e["kinetic"] + e["strain"] + e["joint"]
 
 
-def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0, core="arrays"):
-    """True if the patch (held by ``core``) is unstable at ``dt`` [s]: within ``steps`` its
+def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0):
+    """True if the patch is unstable at ``dt`` [s]: within ``steps`` its
     mechanical energy exceeds GROWTH x the initial one (stops there)."""
     import fdem
     from yade import O
-    build(damping, pattern, seed=seed, core=core)
+    build(damping, pattern, seed=seed)
     O.dt = dt
     e0 = mechanical_energy()
     for _ in range(steps):
@@ -112,19 +109,19 @@ def grows(dt, damping=0.0, pattern="diagonal", steps=STEPS, seed=0, core="arrays
     return False
 
 
-def critical_dt(damping=0.0, pattern="diagonal", rel_tol=1e-3, steps=STEPS, core="arrays"):
-    """The measured critical step [s] of the patch (held by ``core``), by bisection between half and
+def critical_dt(damping=0.0, pattern="diagonal", rel_tol=1e-3, steps=STEPS):
+    """The measured critical step [s] of the patch, by bisection between half and
     four times the code's bound (each end checked), to ``rel_tol``; returns (dt_c, trials) with
     trials the list of (dt, unstable) in the order tried."""
-    bound = build(damping, pattern, core=core).info["time_steps"]["critical_combined"]
+    bound = build(damping, pattern).info["time_steps"]["critical_combined"]
     lo, hi = 0.5 * bound, 4.0 * bound
-    trials = [(lo, grows(lo, damping, pattern, steps, core=core)), (hi, grows(hi, damping, pattern, steps, core=core))]
+    trials = [(lo, grows(lo, damping, pattern, steps)), (hi, grows(hi, damping, pattern, steps))]
     if trials[0][1] or not trials[1][1]:
         raise RuntimeError(f"the patch ({pattern}, eta = {damping} Pa s) is not stable at {lo:.3e} s and unstable at "
                            f"{hi:.3e} s: no bracket for the bisection ({trials})")
     while hi - lo > rel_tol * lo:
         mid = 0.5 * (lo + hi)
-        unstable = grows(mid, damping, pattern, steps, core=core)
+        unstable = grows(mid, damping, pattern, steps)
         trials.append((mid, unstable))
         lo, hi = (lo, mid) if unstable else (mid, hi)
     return 0.5 * (lo + hi), trials

@@ -24,9 +24,8 @@ DT = 1e-8
 MODELS = ("energy/paper", "munjiza")
 
 
-def build(model="energy/paper", nx=NX, ny=NY, core="arrays"):
-    """The block of ``nx`` x ``ny`` cells of CELL for ``model`` (one of :data:`MODELS`), held by
-    ``core`` (:data:`fdem.scene.CORES`; default arrays, as the paper scripts). Body
+def build(model="energy/paper", nx=NX, ny=NY):
+    """The block of ``nx`` x ``ny`` cells of CELL for ``model`` (one of :data:`MODELS`). Body
     'block'; info: triangles, joints, interior_edges (of the mesh, which the joints must match)."""
     check_model(model, MODELS)
     import fdem
@@ -39,13 +38,13 @@ def build(model="energy/paper", nx=NX, ny=NY, core="arrays"):
     mat = fdem.material(young=E, poisson=NU, density=RHO, normal_penalty=PN, shear_penalty=PS, friction=MU)
     law = fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F)
     mesh = fdem.mesh.rectangle(nx * CELL, ny * CELL, CELL, pattern="diagonal")
-    block = fdem.add_body(mesh, mat, fracture=law, core=core)
+    block = fdem.add_body(mesh, mat, fracture=law)
     eps = 1e-9 * CELL
     block.fix(block.nodes_where(lambda x, y: y < eps))
     block.set_velocity((0.0, -SPEED), block.nodes_where(lambda x, y: y > ny * CELL - eps))
     O.engines = fdem.engines(dt=DT, track_energy=False, **models.engine_options(model))
     edges = 3 * len(mesh.triangles)  # each interior edge counted twice, each boundary edge once
     boundary = 2 * (nx + ny)
-    info = {"cells": [int(nx), int(ny)], "core": core, "triangles": len(block.triangles), "joints": block.joint_count,
+    info = {"cells": [int(nx), int(ny)], "triangles": len(block.triangles), "joints": block.joint_count,
             "interior_edges": (edges - boundary) // 2}
     return Scene(model, {"block": block}, O.dt, False, info)

@@ -20,7 +20,7 @@ relative to the initial kinetic energy (the joint: to the fracture work), at dt 
 halves (fdem.energy()).
 """
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 from . import uniaxial
 
 SECTION = "issue 21"
@@ -57,21 +57,20 @@ def collision_mesh(origin):
 
 
 def build_collision(model="energy/variational", dt=1.0, friction=MU_COLLISION, joints=True, damping=uniaxial.ETA,
-                    track_energy=True, core="arrays"):
+                    track_energy=True):
     """The off-centre collision for ``model`` (one of :data:`MODELS`) at dt = fdem's recommended
     step times ``dt``, contact ``friction``, Table 2's joints on every interior edge if ``joints``,
-    viscosity ``damping`` [Pa s], the blocks held by ``core`` (:data:`fdem.scene.CORES`). Bodies
+    viscosity ``damping`` [Pa s]. Bodies
     'block1' (moving at +SPEED), 'block2' (at -SPEED)."""
     check_model(model, MODELS)
-    check_core(model, core)
     import fdem
     from yade import O
     O.reset()
     mat = fdem.material(young=uniaxial.E, poisson=uniaxial.NU, density=uniaxial.RHO, damping=damping,
                         normal_penalty=uniaxial.PN, shear_penalty=uniaxial.PS, friction=friction)
     law = uniaxial.joint_law() if joints else None
-    block1 = fdem.add_body(collision_mesh((0.0, 0.0)), mat, velocity=(SPEED, 0.0), fracture=law, core=core)
-    block2 = fdem.add_body(collision_mesh((SIDE + GAP, OFFSET)), mat, velocity=(-SPEED, 0.0), fracture=law, core=core)
+    block1 = fdem.add_body(collision_mesh((0.0, 0.0)), mat, velocity=(SPEED, 0.0), fracture=law)
+    block2 = fdem.add_body(collision_mesh((SIDE + GAP, OFFSET)), mat, velocity=(-SPEED, 0.0), fracture=law)
     O.engines = fdem.engines(dt="auto", track_energy=track_energy, **models.engine_options(model))
     O.dt *= dt
     info = {"triangles": len(block1.triangles) + len(block2.triangles),
@@ -80,13 +79,11 @@ def build_collision(model="energy/variational", dt=1.0, friction=MU_COLLISION, j
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, False, info)
 
 
-def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DROP_VELOCITY, track_energy=True,
-               core="arrays"):
+def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DROP_VELOCITY, track_energy=True):
     """The dropped block for ``model`` at dt = fdem's recommended step times ``dt``, contact
-    ``friction``, launched at ``velocity``, both bodies held by ``core``. Bodies 'block', 'slab'
+    ``friction``, launched at ``velocity``. Bodies 'block', 'slab'
     (fixed); info ``steps``: DROP_STEPS / dt, the same time at every dt."""
     check_model(model, MODELS)
-    check_core(model, core)
     import fdem
     from yade import O
     from .. import mesh as fmesh
@@ -94,9 +91,9 @@ def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DR
     mat = fdem.material(young=DROP_E, poisson=DROP_NU, density=DROP_RHO, damping=0.0, normal_penalty=DROP_PENALTY,
                         shear_penalty=DROP_PENALTY, friction=friction)
     slab = fdem.add_body(fmesh.rectangle(SLAB_WIDTH, SLAB_HEIGHT, DROP_SIZE, pattern="cross",
-                                         origin=(-SLAB_WIDTH / 2, -SLAB_HEIGHT)), mat, fixed=True, core=core)
+                                         origin=(-SLAB_WIDTH / 2, -SLAB_HEIGHT)), mat, fixed=True)
     block = fdem.add_body(fmesh.rectangle(SIDE, SIDE, DROP_SIZE, pattern="cross", origin=(-SIDE / 2, DROP_GAP)), mat,
-                          velocity=velocity, core=core)
+                          velocity=velocity)
     O.engines = fdem.engines(dt="auto", gravity=(0.0, -DROP_G), track_energy=track_energy,
                              **models.engine_options(model))
     O.dt *= dt
@@ -105,13 +102,12 @@ def build_drop(model="energy/variational", dt=1.0, friction=DROP_MU, velocity=DR
     return Scene(model, {"block": block, "slab": slab}, O.dt, False, info)
 
 
-def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True, core="arrays"):
+def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True):
     """The single joint loaded to failure in ``mode`` ('I' or 'II') for ``model`` at dt = fdem's
-    recommended step times ``dt``, held by ``core``. Body 'pair' (its first three nodes, A's, held;
-    the other three, B's, loaded); info ``joint``: the joint's body id (core 'bodies') or index in
-    the body (core 'arrays'), ``steps``: JOINT_STEPS[mode] / dt, the same time at every dt."""
+    recommended step times ``dt``. Body 'pair' (its first three nodes, A's, held;
+    the other three, B's, loaded); info ``joint``: the joint's index in
+    the body, ``steps``: JOINT_STEPS[mode] / dt, the same time at every dt."""
     check_model(model, MODELS)
-    check_core(model, core)
     if mode not in JOINT_LOAD:
         raise ValueError(f"mode = {mode!r}: use 'I' or 'II'")
     import numpy as np
@@ -123,7 +119,7 @@ def build_joint(mode="I", model="energy/variational", dt=1.0, track_energy=True,
     mat = fdem.material(young=uniaxial.E, poisson=uniaxial.NU, density=uniaxial.RHO, normal_penalty=uniaxial.PN,
                         shear_penalty=uniaxial.PS, friction=JOINT_FRICTION[mode])
     mesh = Mesh(np.array([[0.0, 0.0], [0.0, h], [-h, h / 2], [h, h / 2]]), np.array([[2, 0, 1], [3, 1, 0]]))
-    pair = fdem.add_body(mesh, mat, fracture=uniaxial.joint_law(), core=core)
+    pair = fdem.add_body(mesh, mat, fracture=uniaxial.joint_law())
     pair.fix(pair.node_ids[:3])
     O.engines = fdem.engines(dt="auto", gravity=JOINT_LOAD[mode], track_energy=track_energy,
                              **models.engine_options(model))

@@ -23,7 +23,7 @@ P = P_n/DEPTH_LENGTH, which does not either (model energy/depth, opt-in: doc/dep
 import numpy as np
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SIDE = 0.01                      # Block-1 [m]
 W2, H2, SEG = 0.09, 0.01, 0.03   # Block-2 and its segments [m]
@@ -111,11 +111,11 @@ def depth_force(pn=PN):
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=0.0, x_start=X_START,
-          velocity=V0, core="arrays"):
+          velocity=V0):
     """Block-1 at ``x_start`` driven at (``velocity``, 0) over the fixed Block-2 of Table 1's
     ``case`` or, with ``structured`` = h [m], the structured mesh shifted by ``offset`` [m] (then
     ``case`` is ignored); step DT x ``dt`` (:func:`fdem.capped_dt`), P_n = P_s = PN x ``penalty``,
-    Block-2's sizes x ``mesh``; both blocks held by ``core`` (:func:`fdem.cases.check_core`).
+    Block-2's sizes x ``mesh``.
     Bodies: 'block1', 'block2'; info: Block-2's triangle count and top edges (:func:`top_edges`)."""
     import fdem
     from yade import O
@@ -123,19 +123,17 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, case=1, structured=None, offset=
         raise ValueError(f"model = {model!r}: the mesh-sensitivity case compares meshes of deformable bodies, "
                          "rigid prisms have none")
     check_model(model, MODELS)
-    check_core(model, core)
     mesh2 = block2_mesh(case=None if structured is not None else case, structured=structured, offset=offset,
                         mesh=mesh)
     O.reset()
     pn = PN * penalty
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=pn, shear_penalty=pn,
                         friction=0.0)
-    block2 = fdem.add_body(mesh2, mat, fixed=True, core=core)
-    block1 = fdem.add_body(block1_mesh(x_start), mat, core=core)
+    block2 = fdem.add_body(mesh2, mat, fixed=True)
+    block1 = fdem.add_body(block1_mesh(x_start), mat)
     fdem.allow_initial_overlap()  # Block-1 pressed DEPTH into Block-2 from the start
     block1.set_velocity((velocity, 0.0))               # every DOF prescribed: x driven, y held
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
     O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
-                 info={"block2_triangles": len(mesh2), "block2_top_edges": top_edges(mesh2), "penalty": pn,
-                       "core": core})
+                 info={"block2_triangles": len(mesh2), "block2_top_edges": top_edges(mesh2), "penalty": pn})

@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SQ3 = math.sqrt(3.0)
 L1, L2 = 0.01, 0.005             # sides of Block-1 (target, fixed) and Block-2 (driven) [m]
@@ -87,12 +87,11 @@ def depth_normal_force(pn=PN):
     return SQ3 / 4 * pn / DEPTH_LENGTH * DEPTH ** 2
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION, core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION):
     """Block-1 fixed and Block-2 driven at (``velocity``, 0) from :func:`start_apex_x`, so that
     its apex slides over the middle of BC in ``duration`` [s]; step DT x ``dt``
     (:func:`fdem.capped_dt`: no bound, every DOF is prescribed), P_n = P_s = PN x ``penalty``.
-    One element per block: ``mesh`` must be 1. Both blocks held by ``core``
-    (:func:`fdem.cases.check_core`). Bodies: 'block1', 'block2'; info: the time-step bounds, the
+    One element per block: ``mesh`` must be 1. Bodies: 'block1', 'block2'; info: the time-step bounds, the
     apex's start x."""
     import fdem
     from yade import O
@@ -100,7 +99,6 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION, 
         raise ValueError(f"model = {model!r}: the normal-direction case is not defined for rigid prisms "
                          "(it compares the FDEM contact laws on two elements)")
     check_model(model, MODELS)
-    check_core(model, core)
     if mesh != 1.0:
         raise ValueError(f"mesh = {mesh!r}: the normal-direction case is one element per block, it has no element size")
     O.reset()
@@ -109,12 +107,12 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, velocity=V0, duration=DURATION, 
                         friction=0.0)
     x_start = start_apex_x(velocity, duration)
     tri = [(0, 1, 2)]
-    block1 = fdem.add_body(fdem.mesh.Mesh(block1_nodes(), tri), mat, fixed=True, core=core)
-    block2 = fdem.add_body(fdem.mesh.Mesh(block2_nodes(x_start), tri), mat, core=core)
+    block1 = fdem.add_body(fdem.mesh.Mesh(block1_nodes(), tri), mat, fixed=True)
+    block2 = fdem.add_body(fdem.mesh.Mesh(block2_nodes(x_start), tri), mat)
     fdem.allow_initial_overlap()  # the constant overlap of the test, from the start
     block2.set_velocity((velocity, 0.0))          # x driven, y held: every DOF prescribed
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, DEPTH_LENGTH))
     steps = fdem.time_steps(**models.step_options(model, DEPTH_LENGTH))
     O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
-                 info={"time_steps": steps, "x_start": x_start, "penalty": pn, "core": core})
+                 info={"time_steps": steps, "x_start": x_start, "penalty": pn})

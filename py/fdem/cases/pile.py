@@ -62,8 +62,7 @@ def block_mesh(size):
     return fdem.mesh.rectangle(A, A, size, pattern="cross")
 
 
-def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all",
-                 core="arrays"):
+def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OVERLAP, contact_elements="all"):
     """Add the pile of ``blocks`` FDEM blocks (:func:`block_mesh` of element ``size`` [m]) in
     ``rows`` rows (None: :func:`layout`'s default), neighbours in a row and the walls overlapping by
     ``overlap`` [m], and its fixed container to the current scene, of ``material``
@@ -98,10 +97,10 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
     right = max(xs(j)[-1] for j in range(min(2, nrow))) + A
     base = fdem.add_body(fdem.mesh.rectangle(right + 2 * A, A / 2, A / 2, origin=(-A, -A / 2), pattern="diagonal"),
-                         material, fixed=True, contact_elements=contact_elements, core=core)
+                         material, fixed=True, contact_elements=contact_elements)
     wall_h = nrow * A - A / 10
     walls = [fdem.add_body(fdem.mesh.rectangle(A / 2, wall_h, A / 2, origin=(x, A / 10), pattern="diagonal"),
-                           material, fixed=True, contact_elements=contact_elements, core=core) for x in (-A / 2 + dh, right - dh)]
+                           material, fixed=True, contact_elements=contact_elements) for x in (-A / 2 + dh, right - dh)]
     build["container_s"] = time.perf_counter() - t
     t = time.perf_counter()
     template = block_mesh(size)
@@ -118,7 +117,7 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
     build["prestrain_s"] = time.perf_counter() - t
     fdem.allow_initial_overlap()  # the lateral overlap and the preload's contact overlap, on purpose
     container = [base, *walls]
-    info = {"rows": nrow, "columns": ncol, "blocks": len(placed), "core": core,
+    info = {"rows": nrow, "columns": ncol, "blocks": len(placed),
             "triangles_per_block": int(len(template.triangles)), "nodes_per_block": int(len(template.nodes)),
             "block_triangles": int(len(template.triangles)) * len(placed),
             "container_triangles": int(sum(len(b.triangles) for b in container)),
@@ -133,9 +132,9 @@ def build_blocks(material, blocks, rows=None, size=A / CELLS, overlap=LATERAL_OV
 
 
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CELLS, overlap=LATERAL_OVERLAP,
-          track_energy=True, contact_elements="all", core="arrays"):
+          track_energy=True, contact_elements="all"):
     """Reset the scene and build the FDEM pile of ``blocks`` blocks (:func:`build_blocks`, with
-    ``contact_elements`` and ``core``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
+    ``contact_elements``) for ``model`` (one of ``MODELS``), penalties ``penalty`` x 10 E, element
     size ``mesh`` x A / ``cells``, the energy ledger on (``track_energy``); ``O.dt`` = ``dt`` x :func:`fdem.stable_dt` (capped by
     :func:`fdem.capped_dt`). ``info`` holds :func:`build_blocks`'s facts, its ``build`` times
     with ``engines_s`` (the engine list and the time step) added."""
@@ -151,7 +150,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, blocks=100, rows=None, cells=CEL
     O.reset()
     material = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, friction=MU,
                              normal_penalty=penalty * PN, shear_penalty=penalty * PS)
-    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap, contact_elements, core)
+    bodies, info = build_blocks(material, blocks, rows, mesh * A / cells, overlap, contact_elements)
     t = time.perf_counter()
     O.engines = fdem.engines(gravity=(0, -G), track_energy=track_energy, **models.engine_options(model))
     O.dt, capped = fdem.capped_dt(dt * fdem.stable_dt())

@@ -10,7 +10,7 @@ rigid prism of the polyhedra models at the stock contact's static penetration (a
 import numpy as np
 
 from .. import models
-from . import check_core, check_model
+from . import check_model
 from .incline import G, MU, RHO, SIDE, SIZE
 
 SLAB = (2 * SIDE, 0.5 * SIDE)               # the slab's width and depth [m]
@@ -43,16 +43,15 @@ def _slab_outline():
     return [(-0.5 * SIDE, -0.5 * SIDE), (1.5 * SIDE, -0.5 * SIDE), (1.5 * SIDE, 0.0), (-0.5 * SIDE, 0.0)]
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True, core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True):
     """Build the resting block for ``model`` (any of :data:`MODELS`) with the paper's (3.2) dt,
     P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, friction ``mu``; a requested
     step above a stability bound is capped. Bodies 'block' and 'slab' (fixed). 'polyhedra': kn =
     P_n / l, l the penalty length of the FDEM meshes' contact edges, ks = (L / h) P_s;
     'polyhedra/soft': kn such that the static penetration is 100 x CGAL's DISTANCE_LIMIT (times
-    ``penalty``); ``core``: how the FDEM bodies are held (:func:`fdem.cases.check_core`). Returns a
+    ``penalty``). Returns a
     :class:`fdem.cases.Scene`; ``info`` as :func:`fdem.cases.incline.build`."""
     check_model(model, MODELS)
-    check_core(model, core)
     from yade import O
     O.reset()
     h = SIZE * mesh
@@ -64,4 +63,4 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True, core="
             block_mesh, slab_mesh, select=lambda m: np.abs(m[:, 1]) < 1e-9)
         return support.build_polyhedra(model, _slab_outline(), (0.0, 0.0), TANGENT, analytical_force(block_mass())[1],
                                        0.0, ell, "slab", dt, penalty, mu, track_energy, h)
-    return support.build_fdem(model, block_mesh, slab_mesh, "slab", dt, penalty, mu, track_energy, h, core)
+    return support.build_fdem(model, block_mesh, slab_mesh, "slab", dt, penalty, mu, track_energy, h)

@@ -33,7 +33,7 @@ friction work (``fdem.energy()['friction']``), so between two friction cases the
 the mechanical energy is the difference of those works.
 """
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SECTION = "4.1"
 WIDTH, HEIGHT = 10.0, 20.0
@@ -85,17 +85,15 @@ def ground_mesh(h=SIZE):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
-          track_energy=True, bounds=False, core="arrays"):
+          track_energy=True, bounds=False):
     """Build the rock mass for ``model`` (an FDEM model of :data:`MODELS`; the polyhedra raise)
     with the paper's dt, P_n = P_s and element size times ``dt``, ``penalty``, ``mesh``, block
     friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the
-    network and meshes of :data:`MESH_BOUNDS` (module notes); the bodies held by ``core``
-    (:func:`fdem.cases.check_core`). Bodies 'blocks' (the blocks the pieces of one group,
+    network and meshes of :data:`MESH_BOUNDS` (module notes). Bodies 'blocks' (the blocks the pieces of one group,
     :func:`fdem.add_group`, which steps the quick run 1.4x faster than one body per block) and
     'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
     counts, the network's statistics and (``bounds``) the worst of the blocks' mesh reports."""
     check_model(model, MODELS)
-    check_core(model, core)
     from yade import O
     import fdem
     O.reset()
@@ -104,11 +102,11 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=mu)
     bodies = {"blocks": fdem.add_group(meshes, rock)}
-    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True, core=core)
+    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True)
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
-    info = {"h": h, "core": core, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
+    info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
             "ground_triangles": len(bodies["ground"].triangles), "cells": net.stats["cells"],
             "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
             "block_area_sum": float(sum(net.stats["areas"])), "time_steps": steps, "mu": mu}

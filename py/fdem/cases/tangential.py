@@ -22,7 +22,7 @@ energy/depth, l_ref = DEPTH_LENGTH: :func:`depth_rigid_normal_force`).
 import numpy as np
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SIDE, W2, H2 = 0.01, 0.02, 0.005          # Block-1 side; Block-2 width and height [m]
 X1, GAP = 0.005, 2e-5                      # Block-1's left edge; initial gap [m] (not in the paper)
@@ -63,11 +63,11 @@ def depth_rigid_normal_force(delta, pn=PN):
     return pn / DEPTH_LENGTH * d * (SIDE - d / 2)
 
 
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, core="arrays"):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0):
     """Block-1 driven down at ``velocity`` into the fixed Block-2: every node (``deformable``
     False, the paper's test) or only its top nodes, x held on all; step DT x ``dt``
     (:func:`fdem.capped_dt`); P_n = P_s = PN x ``penalty``. Two elements per block: ``mesh``
-    must be 1. Both blocks held by ``core`` (:func:`fdem.cases.check_core`). Bodies: 'block1',
+    must be 1. Bodies: 'block1',
     'block2'; info: the time-step bounds and Block-1's critical step when free."""
     import fdem
     from yade import O
@@ -75,7 +75,6 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, c
         raise ValueError(f"model = {model!r}: the tangential-force case needs deformable bodies "
                          "(its deformable drive, the FDEM laws' shear), not rigid prisms")
     check_model(model, MODELS)
-    check_core(model, core)
     if mesh != 1.0:
         raise ValueError(f"mesh = {mesh!r}: the tangential-force case is two elements per block, "
                          "it has no element size")
@@ -83,9 +82,9 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, c
     pn = PN * penalty
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=pn, shear_penalty=pn,
                         friction=MU)
-    block1 = fdem.add_body(block1_mesh(), mat, velocity=(0.0, -velocity), core=core)
+    block1 = fdem.add_body(block1_mesh(), mat, velocity=(0.0, -velocity))
     critical1 = fdem.time_steps()["critical_elements"]   # Block-1 alone and free, for the report
-    block2 = fdem.add_body(block2_mesh(), mat, fixed=True, core=core)
+    block2 = fdem.add_body(block2_mesh(), mat, fixed=True)
     if deformable:
         block1.set_velocity((0.0, 0.0), axes="x")
         block1.set_velocity((0.0, -velocity), nodes=block1.nodes_where(lambda x, y: y > H2 + GAP + SIDE / 2),
@@ -96,4 +95,4 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, deformable=False, velocity=V0, c
     steps = fdem.time_steps(**models.step_options(model, DEPTH_LENGTH))
     O.engines = fdem.engines(dt=step, **models.engine_options(model, DEPTH_LENGTH))
     return Scene(model, {"block1": block1, "block2": block2}, O.dt, capped=capped,
-                 info={"time_steps": steps, "critical_block1": critical1, "penalty": pn, "core": core})
+                 info={"time_steps": steps, "critical_block1": critical1, "penalty": pn})

@@ -89,12 +89,11 @@ def joint_law(softening="codes", penalty=1.0):
 
 # --- build ----------------------------------------------------------------------------------------
 def build(model, dt=1.0, penalty=1.0, mesh=1.0, L_over_h=L_OVER_H, plate_speed=PLATE_SPEED, softening="codes",
-          track_energy=True, core="arrays"):
+          track_energy=True):
     """The UC test for ``model`` (one of :data:`MODELS`): specimen at h = L / ``L_over_h`` times
     ``mesh``, contact penalties times ``penalty`` (P_f is the joint law's, unscaled), the paper's
     dt times ``dt`` (capped by :func:`fdem.capped_dt` when above the combined bound of elements,
-    joints and contact), plates closing at ``plate_speed`` each, every body held by ``core``
-    (:data:`fdem.scene.CORES`). Bodies 'sample', 'top', 'bottom'; info: h, triangles, joints,
+    joints and contact), plates closing at ``plate_speed`` each. Bodies 'sample', 'top', 'bottom'; info: h, triangles, joints,
     time-step bounds (``time_steps``)."""
     check_model(model, MODELS)
     import fdem
@@ -103,15 +102,15 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, L_over_h=L_OVER_H, plate_speed=P
     h = element_size(L_over_h) * mesh
     plate_mat = rock(MU_PLATE, penalty)
     specimen = specimen_mesh(L_over_h / mesh)
-    sample = fdem.add_body(specimen, rock(MU_SAMPLE, penalty), fracture=joint_law(softening), core=core)
-    top = fdem.add_body(plate_mesh(True), plate_mat, core=core)
-    bottom = fdem.add_body(plate_mesh(False), plate_mat, core=core)
+    sample = fdem.add_body(specimen, rock(MU_SAMPLE, penalty), fracture=joint_law(softening))
+    top = fdem.add_body(plate_mesh(True), plate_mat)
+    bottom = fdem.add_body(plate_mesh(False), plate_mat)
     top.set_velocity((0.0, -plate_speed))
     bottom.set_velocity((0.0, plate_speed))
     step, capped = fdem.capped_dt(DT * dt)
     O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model))
     bounds = fdem.time_steps()
-    info = {"h": h, "L_over_h": WIDTH / h, "core": core, "triangles": len(sample.triangles), "joints": sample.joint_count,
+    info = {"h": h, "L_over_h": WIDTH / h, "triangles": len(sample.triangles), "joints": sample.joint_count,
             "plate_speed": plate_speed, "softening": softening, "time_steps": bounds}
     return Scene(model, {"sample": sample, "top": top, "bottom": bottom}, step, capped, info)
 

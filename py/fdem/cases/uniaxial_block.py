@@ -48,11 +48,11 @@ def block_mesh(nx=NX, ny=NY, cell=CELL):
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, friction=MU, speed=SPEED, softening="codes",
-          track_energy=True, core="arrays"):
+          track_energy=True):
     """The block for ``model`` (one of :data:`MODELS`), contact penalties times ``penalty``, the
     issue's dt times ``dt``, cells of CELL times ``mesh`` (the block's size kept: NX / mesh and
     NY / mesh must be whole numbers, e.g. mesh = 2 for 10 x 13 cells), contact
-    ``friction``, top pressed at ``speed``, held by ``core`` (:data:`fdem.scene.CORES`). Body
+    ``friction``, top pressed at ``speed``. Body
     'block'; info: triangles, joints, the ``bottom`` and ``top`` node ids, ``speed``, ``friction``."""
     check_model(model, MODELS)
     import fdem
@@ -65,14 +65,14 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, friction=MU, spee
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                         shear_penalty=PS * penalty, friction=friction)
     law = fdem.joints(f_t=F_T, c=COH, phi=PHI, G_I=G_I, G_II=G_II, P_f=P_F, softening=softening)
-    block = fdem.add_body(block_mesh(nx, ny, WIDTH / nx), mat, fracture=law, core=core)
+    block = fdem.add_body(block_mesh(nx, ny, WIDTH / nx), mat, fracture=law)
     eps = 1e-9 * HEIGHT
     bottom = block.nodes_where(lambda x, y: y < eps)
     top = block.nodes_where(lambda x, y: y > HEIGHT - eps)
     block.fix(bottom)
     block.set_velocity((0.0, -speed), top)
     O.engines = fdem.engines(dt=DT * dt, track_energy=track_energy, **models.engine_options(model))
-    info = {"core": core, "triangles": len(block.triangles), "joints": block.joint_count, "bottom": bottom, "top": top,
+    info = {"triangles": len(block.triangles), "joints": block.joint_count, "bottom": bottom, "top": top,
             "speed": speed, "friction": friction, "softening": softening}
     return Scene(model, {"block": block}, O.dt, False, info)
 

@@ -37,7 +37,7 @@ import os
 import numpy as np
 
 from .. import models
-from . import Scene, check_core, check_model
+from . import Scene, check_model
 
 SECTION = "4.2"
 SIZE = 4.2
@@ -112,15 +112,13 @@ def base_friction(scene, mu=MU_BASE):
     return 1
 
 
-def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False, core="arrays"):
+def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True, bounds=False):
     """Build the landslide for ``model`` (:data:`MODELS`) with the paper's dt, P_n = P_s and element
     size times ``dt``, ``penalty``, ``mesh``; ``bounds``: slide and base meshed with
-    :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports); ``core``
-    (:func:`fdem.cases.check_core`). Bodies 'base' (fixed) and 'slide' (the group whose piece k is
+    :data:`MESH_BOUNDS` (``info['mesh_quality']``: the slide's and the base's reports). Bodies 'base' (fixed) and 'slide' (the group whose piece k is
     rock k).
     ``info['monitors']``: {MP name: k, the rock triangle holding it} (:func:`monitor`)."""
     check_model(model, MODELS)
-    check_core(model, core)
     from yade import O, PyRunner
     import fdem
     from .. import mesh as fmesh
@@ -135,12 +133,12 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, track_energy=True
                            shear_penalty=PS * penalty, friction=MU_BASE)
     pieces = [fmesh.Mesh(slide.nodes[t], [[0, 1, 2]]) for t in slide.triangles]
     bodies = {"slide": fdem.add_group(pieces, rock)}
-    bodies["base"] = fdem.add_body(base, ground, fixed=True, core=core)
+    bodies["base"] = fdem.add_body(base, ground, fixed=True)
     centroids = slide.nodes[slide.triangles].mean(axis=1)
     monitors = {name: int(((centroids - p) ** 2).sum(axis=1).argmin()) for name, p in monitoring_points().items()}
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
-    info = {"h": h, "core": core, "triangles": len(slide.triangles), "base_triangles": len(base.triangles),
+    info = {"h": h, "triangles": len(slide.triangles), "base_triangles": len(base.triangles),
             "slide_area": float(slide.areas().sum()), "monitors": monitors, "time_steps": steps}
     if bounds:
         info["mesh_quality"] = {"slide": slide.quality, "base": base.quality}

@@ -47,16 +47,6 @@ def parser(description, default_out=None):
     return p
 
 
-def add_core_option(p, held="the bodies"):
-    """``--core bodies|arrays`` on parser ``p``: how ``held`` are held (fdem.add_body's core). Default
-    arrays: every quick metric is the node-body core's to round-off (doc/notes/array_core.md), in a
-    third to a half of the time; the models the array core lacks stay on node bodies
-    (:func:`fdem.cases.core_for`). Returns ``p``."""
-    from ..scene import CORES
-    p.add_argument("--core", choices=CORES, default="arrays", help=f"how {held} are held (fdem.add_body's core; default arrays)")
-    return p
-
-
 def parse_args(description_or_parser, argv=None):
     """Parse the command line (``argv``: default ``sys.argv[1:]``) with :func:`parser` (given a
     description) or the given parser; fills in and creates ``args.out``."""
