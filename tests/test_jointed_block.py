@@ -16,9 +16,8 @@ from yade import O  # noqa: E402
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-@pytest.mark.parametrize("core", ["bodies", "arrays"])
-def test_every_interior_edge_is_a_joint_and_the_top_is_pressed_at_the_stated_speed(scene, core):
-    s = jointed_block.build("energy/paper", nx=4, ny=5, core=core)
+def test_every_interior_edge_is_a_joint_and_the_top_is_pressed_at_the_stated_speed(scene):
+    s = jointed_block.build("energy/paper", nx=4, ny=5)
     assert s.info["triangles"] == 2 * 4 * 5
     assert s.info["joints"] == s.info["interior_edges"] == 4 * 6 + 5 * 5 + 4 * 5 - 2 * (4 + 5)
     block = s["block"]
@@ -36,11 +35,14 @@ def test_every_interior_edge_is_a_joint_and_the_top_is_pressed_at_the_stated_spe
 
 def test_jointed_block_benchmark_reports_both_contacts(tmp_path):
     run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), os.path.join(REPO, "scripts", "bench", "jointed_block.py"),
-                          "--quick", "--threads", "1", "--warmup", "2", "--steps", "5", "--out", str(tmp_path)],
+                          "--quick", "--threads", "1,2", "--warmup", "2", "--steps", "5", "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
-    records = json.loads((tmp_path / "jointed_block.json").read_text())["results"]
-    assert [(r["model"], r["core"]) for r in records] == [(m, c) for m in jointed_block.MODELS for c in ("bodies", "arrays")]
+    data = json.loads((tmp_path / "jointed_block.json").read_text())
+    records = data["results"]
+    assert [(r["model"], r["threads"]) for r in records] == [(m, j) for m in jointed_block.MODELS for j in (1, 2)]
     for r in records:
         assert r["triangles"] == 2 * 20 * 26 and r["joints"] == r["interior_edges"]
         assert r["ns_wall"] > 0 and r["ns_cpu"] > 0 and r["rss_bytes"] > 0
+    assert [(r["model"], r["threads"]) for r in data["speedups"]] == [(m, 2) for m in jointed_block.MODELS]
+    assert all(r["wall_speedup"] > 0 for r in data["speedups"])

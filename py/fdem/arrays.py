@@ -393,3 +393,17 @@ class ArrayGroup(ArrayBody):
 def meshes():
     """The :class:`FDemMesh` bodies of the scene."""
     return [b for b in O.bodies if isinstance(b.shape, FDemMesh)]
+
+
+def pair_tables():
+    """The contact tables (:class:`FDemMeshPair`) of the scene: one per interaction of two mesh
+    bodies, and each fracturable body's or group's ``selfContact``."""
+    tables = [I.phys for I in O.interactions.all(onlyReal=False) if isinstance(I.phys, FDemMeshPair)]
+    return tables + [m.shape.selfContact for m in meshes() if m.shape.selfContact]
+
+
+def element_pair_counts():
+    """(element pairs in contact, element pairs in the Verlet lists) at the last step, over every
+    contact table of the scene."""
+    tables = pair_tables()
+    return sum(len(t.elements1) for t in tables), sum(t.candidatePairs for t in tables)

@@ -6,7 +6,7 @@ solution, where the first joints fail and at what traction, the plates' contact 
         [--sizes 12,20,30,40] [--speeds 0.0625] [--dt 2] [--model energy/paper] [--jaws flat]
         [--seam] [--angles 0] [--joint-penalty 1]
 
-fdem.cases.brazilian on the array core, one run per (D/h, plate speed, mesh turn), each to half its
+fdem.cases.brazilian, one run per (D/h, plate speed, mesh turn), each to half its
 splitting load (brazilian.splitting_peak) or MAX_CLOSURE. Sampled every SAMPLE_CLOSURE of plate
 closure: the load P (mean of the plates), the mean sxx of the elements within D/8 of the centre
 against brazilian.point_load_stress at the same centroids, the contact width, the damaged and
@@ -85,8 +85,8 @@ def inner_joints(disc):
 
 def measure(model, D_over_h, speed, dt_factor, jaws, seam, turn, joint_penalty):
     from yade import O
-    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=speed, core="arrays",
-                            track_energy=False, jaws=jaws, seam=seam, turn=turn, joint_penalty=joint_penalty)
+    scene = brazilian.build(model, dt=dt_factor, D_over_h=D_over_h, plate_speed=speed, track_energy=False,
+                            jaws=jaws, seam=seam, turn=turn, joint_penalty=joint_penalty)
     P_f = uc.P_F * joint_penalty
     disc = scene["disc"]
     every = max(1, int(round(SAMPLE_CLOSURE / (2 * speed * O.dt))))

@@ -5,7 +5,7 @@ its real pairs (fdem._contact_modes) and the nodes its stiffest mode sits on.
 
     scripts/yade-fdem --python scripts/bench/contact_modes.py [--quick] [--out DIR] [--dt S] [--rock-friction MU]
 
---dt: the step [s] (default the case's, capped by fdem.capped_dt), run with FDemElasticity's check
+--dt: the step [s] (default the case's, capped by fdem.capped_dt), run with FDemMeshStep's check
 off for DURATION s (--quick: a third); --rock-friction: the rocks' Coulomb coefficient (default the
 case's 0.15; the base keeps its 0.20). Printed: the ledger drift (total + dissipated - boundary work,
 largest over the run) against the run's energy scale (as scripts/bench/mesh_bounds.py), the bound,
@@ -39,7 +39,7 @@ def main():
         vaiont.MU_ROCK = args.rock_friction  # read by build(); the base's friction is its own
     scene = vaiont.build(bounds=True)
     steps_bounds = fdem.time_steps()
-    fdem.engine("elasticity").checkTimeStep = False
+    fdem.engine("mesh_step").checkTimeStep = False
     O.dt = scene.dt if args.dt is None else args.dt
     steps = math.ceil(DURATION / (3 if args.quick else 1) / O.dt)
     ledger, scale, g0 = [], [0.0], [None]

@@ -3,10 +3,10 @@
 recommended step of fdem.time_steps(), against the bounds it estimates.
 
     scripts/yade-fdem --python scripts/bench/dt_sweep.py [--quick] [--out DIR] [--scenes NAME,...]
-        [--factors F,...] [--core arrays|bodies]
+        [--factors F,...]
 
 Each trial builds the scene, sets O.dt = factor x recommended with the engines' time-step checks
-off (FDemElasticity, FDemJoints: they would refuse a step above their bound before it could go
+off (FDemMeshStep, FDemMeshJoints: they would refuse a step above their bound before it could go
 unstable), and runs the same simulated time, STEPS steps of the recommended dt (--quick: a third).
 A trial is unstable if an engine stops it (an inverted element, a contained contact pair), a value
 turns non-finite, or the ledger total + dissipated - boundary work drifts by more than DRIFT of the
@@ -31,30 +31,28 @@ SAMPLES = 60
 DRIFT = 0.05
 #: the paper scenes as their --quick scripts build them
 SCENES = {
-    "block_collision": lambda core: collision.build("energy/paper", gap=1e-6, core=core),  # touching within ~100 steps
-    "incline_sliding": lambda core: incline.build("energy/paper", mu=0.2, core=core),
-    "uniaxial_compression": lambda core: uniaxial.build("energy/paper", L_over_h=10, plate_speed=0.5, core=core),
-    "brazilian_disc": lambda core: brazilian.build("energy/paper", D_over_h=12, plate_speed=0.5, core=core),
-    "rock_mass_collapse": lambda core: rock_mass.build(mu=0.3, mesh=1.0 / rock_mass.SIZE, core=core),
-    "vaiont": lambda core: vaiont.build(mesh=4.0, core=core),
+    "block_collision": lambda: collision.build("energy/paper", gap=1e-6),  # touching within ~100 steps
+    "incline_sliding": lambda: incline.build("energy/paper", mu=0.2),
+    "uniaxial_compression": lambda: uniaxial.build("energy/paper", L_over_h=10, plate_speed=0.5),
+    "brazilian_disc": lambda: brazilian.build("energy/paper", D_over_h=12, plate_speed=0.5),
+    "rock_mass_collapse": lambda: rock_mass.build(mu=0.3, mesh=1.0 / rock_mass.SIZE),
+    "vaiont": lambda: vaiont.build(mesh=4.0),
 }
 
 
 def _checks_off():
-    """The engines' time-step checks off (either core's elements and joints)."""
-    for label in ("elasticity", "mesh_step"):
-        fdem.engine(label).checkTimeStep = False
+    """The engines' time-step checks off (the elements' and the joints')."""
+    fdem.engine("mesh_step").checkTimeStep = False
     try:
         fdem.fracture.joints_engine().checkTimeStep = False
     except (RuntimeError, AttributeError):  # no fracturable body
         pass
 
 
-def trial(name, factor, steps, core="arrays"):
-    """One run of scene ``name`` held on ``core`` at ``factor`` x its recommended step: its bounds
-    and verdict."""
+def trial(name, factor, steps):
+    """One run of scene ``name`` at ``factor`` x its recommended step: its bounds and verdict."""
     from yade import O
-    SCENES[name](core)
+    SCENES[name]()
     bounds = fdem.time_steps()
     _checks_off()
     O.dt = factor * bounds["recommended"]
@@ -89,7 +87,6 @@ def main():
     p.add_argument("--scenes", help="comma-separated scene names (default all: " + ",".join(SCENES) + ")")
     p.add_argument("--factors", default=",".join(f"{f:g}" for f in FACTORS),
                    help="comma-separated multiples of the recommended step (default %(default)s)")
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     try:
         factors = sorted(float(f) for f in args.factors.split(","))
@@ -105,7 +102,7 @@ def main():
     t0 = time.perf_counter()
     results = []
     for name in names:
-        trials = [trial(name, f, steps, args.core) for f in factors]
+        trials = [trial(name, f, steps) for f in factors]
         for t in trials:
             print(f"{name:22s} x{t['factor']:<4g} dt {t['dt']:.3e} s, {t['steps']:6d} steps: "
                   f"{'UNSTABLE: ' + t['reason'] if t['unstable'] else 'stable'} (drift {t['drift_rel']:.2g})", flush=True)
@@ -123,7 +120,7 @@ def main():
             for k in ("critical_elements", "critical_contact", "critical_combined")]
          + [f"{r['first_unstable_factor']:g}" if r["first_unstable_factor"] else f"> {factors[-1]:g}"] for r in results]))
     path = harness.write_json(os.path.join(args.out, "dt_sweep.json"),
-                              {"factors": factors, "core": args.core, "steps": steps, "drift_threshold": DRIFT, "results": results,
+                              {"factors": factors, "steps": steps, "drift_threshold": DRIFT, "results": results,
                                "wall_s": time.perf_counter() - t0, "command": harness.command_line(),
                                "machine": harness.machine_info()})
     print(f"wrote {path}")

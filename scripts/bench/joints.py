@@ -7,13 +7,13 @@
 For each L/h (default 10, 20, 30; --quick: 10, 20), model and thread count, one worker process
 (``scripts/yade-fdem -jT`` on this script with ``--worker``) builds :func:`fdem.cases.uniaxial.build`
 (the paper's dt, plates at 0.5 m/s), loads it for PRELOAD_STRAIN of nominal strain (the plates
-in contact, the specimen stressed, no joint broken yet), then times it twice with
-:func:`fdem.harness.bench.measure`: as built ('vertex rule'), and with every triangle's
-``vertexNeighbours`` cleared ('no rule': pairs of triangles that share only a vertex of the
-original mesh go to the contact functors every step, as before the rule). Reported: joint-steps/s
-of FDemJoints (joints x calls / its time), ms/step, the step split (elements: FDemElasticity;
-joints: FDemJoints; contact: InteractionLoop; YADE's loop: collider, Newton and the rest), the
-interactions (potential and real) the loop visits.
+in contact, the specimen stressed, no joint broken yet), then times it with
+:func:`fdem.harness.bench.measure`, the vertex rule on (pairs of elements that share only a vertex
+of the original mesh whose joints are all intact take no contact; the array core has no switch to
+turn it off, so the former 'no rule' variant is gone). Reported: joint-steps/s of FDemMeshJoints
+(joints x calls / its time), ms/step, the step split (elements: FDemMeshStep; joints:
+FDemMeshJoints; contact: FDemMeshContact; YADE's loop: collider, Newton and the rest), the element
+pairs in FDemMeshContact's Verlet lists ('interactions') and in contact ('real').
 
 Writes DIR/joints.json (default results/bench) and prints markdown tables.
 """
@@ -46,19 +46,19 @@ def _split(m):
     by_class = {}
     for e in m["engines"]:
         by_class[e["class"]] = by_class.get(e["class"], 0.0) + (e["share"] or 0.0)
-    elements = by_class.pop("FDemElasticity", 0.0)
-    joints = by_class.pop("FDemJoints", 0.0)
-    contact = by_class.pop("InteractionLoop", 0.0)
+    elements = by_class.pop("FDemMeshStep", 0.0)
+    joints = by_class.pop("FDemMeshJoints", 0.0)
+    contact = by_class.pop("FDemMeshContact", 0.0)
     return {"elements": elements, "joints": joints, "contact": contact, "yade_loop": sum(by_class.values())}
 
 
-def _case(target_s, probe_s, repeats):
-    from yade import O
+def _case(target_s, probe_s, repeats, n_joints):
+    from fdem.arrays import element_pair_counts
     m = bench.measure(target_s, probe_s, repeats, WARMUP_STEPS)[0]
-    j = bench.engine_entry(m, "FDemJoints")
-    n_joints = sum(1 for b in O.bodies if type(b.shape).__name__ == "FDemJoint")
+    j = bench.engine_entry(m, "FDemMeshJoints")
+    real, candidates = element_pair_counts()
     return {**m, "split": _split(m), "joint_steps_per_s": n_joints * j["count"] / j["time_s"] if j["time_s"] else None,
-            "interactions": len(O.interactions), "real_interactions": O.interactions.countReal()}
+            "interactions": candidates, "real_interactions": real}
 
 
 def worker(a):
@@ -71,21 +71,15 @@ def worker(a):
     rec = {"L_over_h": a.size, "model": a.model, "threads": O.numThreads, "triangles": scene.info["triangles"],
            "joints": scene.info["joints"], "dt": O.dt, "preload_steps": steps,
            "broken": int(fdem.fracture.joints_engine().brokenJoints)}
-    rec["rule"] = _case(target, probe, a.repeats)
-    sample = scene["sample"]
-    for t in sample.triangle_ids:
-        sh = O.bodies[t].shape
-        sh.vertexNeighbours = []
-        sh.vertexNeighbourCorner = []
-    rec["no_rule"] = _case(target, probe, a.repeats)
+    rec["rule"] = _case(target, probe, a.repeats, scene.info["joints"])
     bench.emit(rec)
 
 
-def _row(rec, key):
-    c = rec[key]
+def _row(rec):
+    c = rec["rule"]
     s = c["split"]
     return [rec["L_over_h"], f"{rec['triangles']:,}", f"{rec['joints']:,}", rec["model"], rec["threads"],
-            "vertex rule" if key == "rule" else "no rule", f"{c['step_s'] * 1e3:.3f}",
+            f"{c['step_s'] * 1e3:.3f}",
             harness.fmt_rate(c["joint_steps_per_s"]), harness.fmt_pct(s["elements"]), harness.fmt_pct(s["joints"]),
             harness.fmt_pct(s["contact"]), harness.fmt_pct(s["yade_loop"]), f"{c['interactions']:,}",
             f"{c['real_interactions']:,}"]
@@ -104,14 +98,15 @@ def parent(a):
             for j in a.threads:
                 rec = bench.run_worker(SCRIPT, ["--worker", "--size", n, "--model", model, *extra], j, timeout=1800)
                 records.append(rec)
-                print(f"L/h {n} {model} threads {j}: {rec['rule']['step_s'] * 1e3:.3f} ms/step with the vertex rule, "
-                      f"{rec['no_rule']['step_s'] * 1e3:.3f} without ({rec['worker_wall_s']:.1f} s)", flush=True)
+                print(f"L/h {n} {model} threads {j}: {rec['rule']['step_s'] * 1e3:.3f} ms/step, "
+                      f"{harness.fmt_rate(rec['rule']['joint_steps_per_s'])} joint-steps/s ({rec['worker_wall_s']:.1f} s)",
+                      flush=True)
     table = harness.markdown_table(
-        ["L/h", "triangles", "joints", "model", "threads", "contact rule", "ms/step", "joint-steps/s", "elements",
-         "joints", "contact", "YADE loop", "interactions", "real"],
-        [_row(r, k) for r in records for k in ("no_rule", "rule")])
+        ["L/h", "triangles", "joints", "model", "threads", "ms/step", "joint-steps/s", "elements",
+         "joints", "contact", "YADE loop", "element pairs listed", "in contact"],
+        [_row(r) for r in records])
     out, path = bench.write_results(
-        a.out, "joints", "joint-steps/s and the uniaxial-compression step split, with and without the vertex-neighbour rule",
+        a.out, "joints", "joint-steps/s and the uniaxial-compression step split (the vertex rule on)",
         {"quick": a.quick, "repeats": a.repeats, "sizes": sizes, "threads": a.threads, "models": model_list,
          "seconds": a.seconds, "plate_speed": SPEED, "preload_strain": PRELOAD_STRAIN}, info, t_all, records)
     print()

@@ -71,7 +71,7 @@ def trial(name, bounds, duration):
     for k, (label, dt) in enumerate(dts):
         if k:
             case.build(bounds=bounds, **options)
-        fdem.engine("elasticity").checkTimeStep = False
+        fdem.engine("mesh_step").checkTimeStep = False
         O.dt = dt
         steps = math.ceil(duration / dt)
         if label.startswith("case"):

@@ -1,24 +1,22 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Scaling of distributed runs (fdem.mpi on yade.mpy) on the Vaiont-like scene of many one-triangle bodies.
+"""What distributing the Vaiont scene (fdem.mpi on yade.mpy) costs: its slide and base over the ranks.
 
     scripts/yade-fdem --python scripts/bench/mpi_scaling.py [--quick] [--out DIR] [--ranks 1,2,3]
-        [--steps N] [--mesh F] [--core bodies|arrays]
+        [--steps N] [--mesh F]
 
 For each rank count R, one ``mpiexec -n R --oversubscribe`` run of this script (``--worker``)
 builds :func:`fdem.cases.vaiont.build` (element size times F: default 4, the quick paper run's
-573 rock triangles; --quick: 6), distributes it (:func:`fdem.mpi.distribute`: the fixed base on
-rank 0, the rocks in contiguous runs over the R-1 workers; R = 1 is the serial run), takes
+573 rock triangles; --quick: 6): its rocks one group body (``fdem.add_group``), the base one body.
+A whole body is the unit of distribution (:func:`fdem.mpi.distribute`), so there is nothing to
+share out: R = 1 is the serial run, R = 2 puts the slide on the worker and the base on the master,
+R = 3 the base on worker 1 and the slide on worker 2 (``fixed_on_master=False``). Each run takes
 WARMUP_STEPS steps (the split), then times N steps (default 400; --quick 100). Reported per R:
 the wall time per step on rank 0 (the ranks step in lockstep), the speedup against R = 1 measured
-in the same invocation, the CPU seconds of every rank (MPI waits by polling, so a rank waiting for
-another still burns CPU), the rock triangles per worker, the mirrors all ranks hold, and the
-kinetic energy at the end against R = 1's (a distributed run must give the serial one).
-
-``--core arrays``: the case held as arrays, its rocks one group body (``fdem.add_group``) and the
-base one body. A whole body is the unit of distribution, so there is nothing to share out: R = 2
-puts the slide on the worker and the base on the master, R = 3 the base on worker 1 and the
-slide on worker 2 (``fixed_on_master=False``), and the table measures what the distribution costs
-(mpy's steps, the slide's and the base's node states shipped every step), not a speedup.
+in the same invocation (what the distribution costs: mpy's steps, the slide's and the base's node
+states shipped every step; not a speedup), the CPU seconds of every rank (MPI waits by polling, so
+a rank waiting for another still burns CPU), the rock triangles per worker, the mirrors all ranks
+hold, and the kinetic energy at the end against R = 1's (a distributed run must give the serial
+one).
 
 Writes DIR/mpi_scaling.json (default results/bench) and prints a markdown table. The numbers of
 a machine with fewer cores than ranks measure the contention, not the method: see the table's note.
@@ -45,7 +43,6 @@ def _args(argv):
     p.add_argument("--ranks", default="1,2,3", help="comma-separated MPI rank counts")
     p.add_argument("--steps", type=int, help="timed steps per run")
     p.add_argument("--mesh", type=float, help="element size factor of the Vaiont case")
-    p.add_argument("--core", choices=("bodies", "arrays"), default="bodies", help="how the bodies are held")
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     a = harness.parse_args(p, argv)
     a.ranks = bench.parse_counts(a.ranks, ())
@@ -62,9 +59,9 @@ def _worker(a):
     import fdem
     import fdem.mpi
     from yade import O
-    scene = vaiont.build(mesh=a.mesh, core=a.core)
+    scene = vaiont.build(mesh=a.mesh)
     from yade import mpy
-    on_master = a.core == "bodies" or mpy.numThreads <= 2  # arrays: two bodies, one per worker on 3 ranks
+    on_master = mpy.numThreads <= 2  # two bodies: one per worker on 3 ranks
     owners = dict(zip(scene.bodies, fdem.mpi.distribute(list(scene.bodies.values()), fixed_on_master=on_master)))
     fdem.mpi.run(WARMUP_STEPS)
     comm = fdem.mpi.communicator()
@@ -78,7 +75,7 @@ def _worker(a):
     if fdem.mpi.rank() == 0:
         rocks = {n: len(b.triangles) for n, b in scene.bodies.items() if n != "base"}
         per_worker = [sum(t for n, t in rocks.items() if owners[n] == w) for w in sorted({owners[n] for n in rocks})]
-        bench.emit({"ranks": comm.Get_size(), "core": a.core, "steps": a.steps, "wall_s": wall,
+        bench.emit({"ranks": comm.Get_size(), "steps": a.steps, "wall_s": wall,
                     "ms_per_step": 1e3 * wall / a.steps,
                     "cpu_s": cpus, "rock_triangles": sum(rocks.values()), "triangles_per_worker": per_worker,
                     "mirrors": mirrors, "kinetic": kinetic, "dt": O.dt})
@@ -92,7 +89,7 @@ def _parent(a):
     machine, t0 = harness.machine_info(), time.perf_counter()
     results = []
     for r in a.ranks:
-        rec = bench.run_worker(SCRIPT, ["--worker", "--steps", a.steps, "--mesh", a.mesh, "--core", a.core], 1, timeout=1800,
+        rec = bench.run_worker(SCRIPT, ["--worker", "--steps", a.steps, "--mesh", a.mesh], 1, timeout=1800,
                                prefix=(mpiexec, "-n", str(r), "--oversubscribe"))
         results.append(rec)
         print(f"  {r} ranks: {rec['ms_per_step']:.2f} ms/step", flush=True)

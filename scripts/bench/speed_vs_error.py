@@ -62,7 +62,7 @@ same window from the block's impulse balance, (P(T) - P(t_s)) / (T - t_s) - m g,
 Sweeps (``--sweeps``, default all), one parameter at a time from the paper's values: ``dt`` x 1,
 1/2, 1/4; ``penalty`` (P_n and P_s together) x 0.3, 1, 3; ``mesh`` (element size h) x 2, 1, 0.5. The
 requested step is used unless it exceeds a stability bound (fdem.capped_dt): for FDEM the elements'
-critical step (fdem.time_steps()['critical_elements'], which FDemElasticity enforces) or the
+critical step (fdem.time_steps()['critical_elements'], which FDemMeshStep enforces) or the
 full-edge contact bound 2 sqrt(m_node / k) over the moving bodies' elements
 (fdem.time_steps()['critical_contact']); for the prisms fdem.polyhedra.time_steps()'s estimate
 (fdem.polyhedra.capped_dt). It is then

@@ -5,7 +5,8 @@ engine's share, and the wall time of 30 s against a target of minutes.
 
     scripts/yade-fdem [-jN] scripts/bench/vaiont_step.py [--quick] [--out DIR] [--mesh M] [--seconds S]
 
-Builds the case at element size 4.2 m x M (default 1: 9074 one-triangle bodies; --quick: M = 4),
+Builds the case at element size 4.2 m x M (default 1: 9074 rock triangles, the pieces of one group
+body; --quick: M = 4),
 steps WARMUP steps from rest (the slide's first settling on its base), then times it with
 :func:`fdem.harness.bench.measure` (the fastest of two runs of ~S s with timing off, one more with
 ``O.timingEnabled`` for the engine shares) and reports the stepping thread's CPU time per step
@@ -32,14 +33,14 @@ def main():
     if not mesh > 0 or not a.seconds > 0:
         raise SystemExit(f"--mesh {mesh} and --seconds {a.seconds} must be > 0")
     import fdem
+    from fdem.arrays import element_pair_counts, meshes
     from yade import O
-    from yade.wrapper import FDemNode
 
     t = time.perf_counter()
     scene = vaiont.build(mesh=mesh)
     build_s = time.perf_counter() - t
     fdem.run(WARMUP)
-    real = sum(1 for I in O.interactions if I.isReal)
+    real, candidates = element_pair_counts()  # element pairs: in contact, in the Verlet lists
     record = bench.measure(a.seconds, min(0.5, a.seconds / 4), repeats=2, warmup=0)[0]
     # the stepping thread's CPU time: what a step costs whatever the machine's load (all of it
     # with one thread; with more, the other threads' share is not in it)
@@ -50,9 +51,9 @@ def main():
     info = scene.info
     out = {"benchmark": "vaiont_step", "command": harness.command_line(), "mesh": mesh, "threads": O.numThreads,
            "triangles": info["triangles"], "base_triangles": info["base_triangles"],
-           "nodes": sum(1 for b in O.bodies if isinstance(b.shape, FDemNode)),
+           "nodes": sum(len(m.shape.pos) for m in meshes()),
            "build_s": build_s, "warmup_steps": WARMUP, "dt": scene.dt, "dt_paper": vaiont.DT, "capped": scene.capped,
-           "time_steps": info["time_steps"], "real_pairs": real, "interactions": len(O.interactions),
+           "time_steps": info["time_steps"], "real_pairs": real, "interactions": candidates,
            "steps_30s": steps_30, "steps_30s_paper_dt": steps_paper, "wall_30s_s": wall_30,
            "step_s_for_target": TARGET_WALL_S / steps_30, "speedup_for_target": wall_30 / TARGET_WALL_S,
            "speedup_for_target_at_paper_dt": steps_paper * record["step_s"] / TARGET_WALL_S,
@@ -63,7 +64,7 @@ def main():
             ["OpenMP threads", O.numThreads],
             ["dt [s]", f"{scene.dt:.3g} (paper {vaiont.DT:g}{', capped' if scene.capped else ''})"],
             ["critical steps: contact, elements [s]", f"{ts['critical_contact']:.3g}, {ts['critical_elements']:.3g}"],
-            ["real contact pairs / candidates", f"{real} / {len(O.interactions)}"],
+            ["real contact pairs / candidates", f"{real} / {candidates}"],
             ["ms per step: wall, CPU of the stepping thread", f"{1e3 * record['step_s']:.3g}, {1e3 * cpu:.3g}"]]
     rows += [[f"  {e['name']}", f"{100 * e['share']:.1f} %"] for e in record["engines"] if e["share"]]
     rows += [["steps for 30 s (at the paper's dt)", f"{steps_30:.4g} ({steps_paper:.4g})"],
