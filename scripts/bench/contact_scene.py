@@ -5,7 +5,7 @@ contact, against a pile of YADE's stock spheres on the same machine.
     scripts/yade-fdem scripts/bench/contact_scene.py [--quick] [--out DIR] [--sizes N,N,...]
         [--threads 1,2] [--rows R] [--cells K] [--contact-elements all|boundary]
         [--distributions paper,variational] [--seconds S] [--repeats R] [--settle-max K]
-        [--settle-seconds S] [--munjiza] [--no-spheres] [--no-kernel] [--core bodies|arrays]
+        [--settle-seconds S] [--munjiza] [--no-spheres] [--no-kernel]
 
 For each size N (blocks; default 1e2, 1e3, 1e4; --quick: 1e2; 6250 and 62500 blocks are 1e5 and
 1e6 triangles) and thread count, one worker
@@ -16,11 +16,10 @@ YADE's start) builds, settles and times
   of K x K 'cross' cells, default K = 2, in R rows, default min(20, round(sqrt N)), in running bond
   in a fixed container, pre-strained to gravity equilibrium; ``dt = fdem.stable_dt()``;
   ``--contact-elements`` as :func:`fdem.add_body`'s, default 'all': with K = 2 every triangle has
-  a node on its block's boundary, so 'boundary' drops bounds only from K = 3 on). ``--core arrays``:
-  the blocks the pieces of one group of the array core (:func:`fdem.add_group`), the container three
-  array bodies; real pairs are then FDemMeshContact's element pairs in contact, candidates its
-  Verlet lists' pairs, and the engine shares FDemMeshContact's and FDemMeshStep's in the columns of
-  InteractionLoop and FDemElasticity (no kernel estimate: it samples the node-body core's pairs).
+  a node on its block's boundary, so 'boundary' drops bounds only from K = 3 on). The blocks are
+  the pieces of one group body (:func:`fdem.add_group`), the container three more bodies; real
+  pairs are FDemMeshContact's element pairs in contact, candidates the element pairs of its Verlet
+  lists (:func:`fdem.arrays.element_pair_counts`).
   Settling: NewtonIntegrator damping 0.5 and the energy ledger on, in chunks of 100 steps until
   the kinetic energy is below 1e-4 of (strain + contact) energy and the real-pair count changed by
   less than 0.2 % over the chunk (at least 200 steps, at most ``--settle-max`` steps or
@@ -39,30 +38,34 @@ YADE's start) builds, settles and times
 Reported per case: contact-steps/s (real contact pairs x steps / wall s, the real count the mean
 of its values before and after the timed runs), triangle-steps/s (all elements, the fixed
 container's included), block-steps/s, ms per step, real and candidate (potential + real) pairs,
-each engine's share of the loop from ``O.timingEnabled`` (InteractionLoop, collider,
-FDemElasticity, NewtonIntegrator), collider runs per 1000 steps (InsertionSortCollider.numAction
+each engine's share of the loop from ``O.timingEnabled`` (FDemMeshContact, collider,
+FDemMeshStep, NewtonIntegrator; the spheres' InteractionLoop), collider runs per 1000 steps (InsertionSortCollider.numAction
 over all timed runs), the law's containedPairs per step (pairs with S > 0 but grad S = 0,
 given no force: in this pile, round-off slivers where block corners meet), and the memory: the
 worker's VmRSS after the timed runs less its VmRSS before the pile was built, per triangle
-(bodies, shapes, bounds, interactions and the Python side of the scene; nothing else is built in
-between; the sphere pile comes after), and in brackets the same right after the build, before the
-first step (the bodies alone: no bounds, collider arrays or interactions yet); for the spheres
+(bodies, shapes, bounds, interactions, contact tables and the Python side of the scene; nothing
+else is built in between; the sphere pile comes after), and in brackets the same right after the
+build, before the first step (the bodies alone: no bounds, collider arrays or contact tables yet); for the spheres
 contact-steps/s and body-steps/s, and the FDEM/sphere ratios. Timing (:func:`fdem.harness.bench.measure`,
 every step by :func:`fdem.run`): 5 warm-up steps, probes of doubling length to size the run to
 ``--seconds`` (default 2 s, 0.5 s with ``--quick``), ``--repeats`` (default 2) timed runs with
 ``O.timingEnabled = False`` (the fastest gives the rate: the machine may be shared), then one more
 of the same length with timing on (the engine shares).
 
-Kernel estimate (``--no-kernel`` to skip): up to 20000 of the scene's candidate and real pairs are
-handed, as they stand after the timed runs, to the stand-alone kernels of ``_fdem_kernels``
-(``overlap_benchmark``, one thread, no YADE): the Ig2's path on the candidates ('screened': the
-separating-line pre-test, then the overlap geometry where it does not settle the pair; the plain
-geometry is reported beside it; for Munjiza its separating-axis test) and geometry + force law on
-the real pairs (for Munjiza the test + law less the test) give an estimate of
-what Ig2 (every candidate, every step) and Law2 (the real pairs) cost per step, against
-InteractionLoop's measured time ("IL / kernels", the issue's goal <= 2); the rest is YADE's
-dispatch, interaction bookkeeping and force accumulation. InteractionLoop has no timing
-checkpoints of its own, so this is the only split of it available.
+Kernel estimate (``--no-kernel`` to skip): up to 20000 of the scene's element pairs in contact (from
+the contact tables) and as many candidates are handed, as they stand after the timed runs, to the
+stand-alone kernels of ``_fdem_kernels`` (``overlap_benchmark``, one thread, no YADE). The Verlet
+lists themselves are not exposed: the candidates sampled are element pairs of each table whose
+boxes, enlarged by the collider's verletDist, overlap (of different pieces inside the group), drawn
+in proportion to each table's candidatePairs, whose sum is the count used. The narrow phase on the
+candidates ('screened': the separating-line pre-test, then the overlap geometry where it does not
+settle the pair; the plain geometry is reported beside it; for Munjiza its separating-axis test)
+and geometry + force law on the pairs in contact (for Munjiza the test + law less the test) give an
+estimate of what the geometry (every candidate, every step; "Ig2" in the fields) and the law (the
+pairs in contact; "Law2") cost per step, against FDemMeshContact's measured time ("contact /
+kernels", the issue's goal <= 2); the rest is its Verlet lists, the tables and the force
+accumulation. FDemMeshContact has no timing checkpoints of its own, so this is the only split of
+it available.
 
 Scaling: for each thread count, the slope of log(s per step) against log(triangles) over the sizes
 (least squares; 1 is linear), with the collider's share of the step at each size.
@@ -104,7 +107,6 @@ def _args(argv):
     p.add_argument("--munjiza", action="store_true", help="also build, settle and time the pile with Munjiza's contact")
     p.add_argument("--no-spheres", action="store_true", help="skip the sphere reference")
     p.add_argument("--no-kernel", action="store_true", help="skip the stand-alone kernel estimate")
-    p.add_argument("--core", default="bodies", choices=("bodies", "arrays"), help="how the FDEM pile is held")
     return bench.parse_bench_args(bench.add_worker_options(p), argv)
 
 
@@ -138,20 +140,15 @@ def _share(record, cls):
     return e["share"] if e else None
 
 
-def _counters(collider, mesh_contact=None):
-    """(real pairs, candidate pairs, collider runs so far): the interactions' counts, or with the array
-    core's ``mesh_contact`` its element pairs in contact and its Verlet lists' pairs."""
+def _counters(collider, fdem_scene=True):
+    """(real pairs, candidate pairs, collider runs so far): the FDEM scene's element pairs in contact
+    and in the Verlet lists (:func:`fdem.arrays.element_pair_counts`), or the spheres' interactions."""
     from yade import O
-    from yade.wrapper import FDemMesh, FDemMeshPair
 
-    if mesh_contact is None:
-        return lambda: (O.interactions.countReal(), len(O.interactions), collider.numAction)
-
-    def counts():
-        lists = [I.phys for I in O.interactions.all() if isinstance(I.phys, FDemMeshPair)]
-        lists += [b.shape.selfContact for b in O.bodies if isinstance(b.shape, FDemMesh) and b.shape.selfContact]
-        return mesh_contact.contactPairs, sum(p.candidatePairs for p in lists), collider.numAction
-    return counts
+    if fdem_scene:
+        from fdem.arrays import element_pair_counts
+        return lambda: (*element_pair_counts(), collider.numAction)
+    return lambda: (O.interactions.countReal(), len(O.interactions), collider.numAction)
 
 
 def _settle(max_steps, max_seconds, done):
@@ -179,14 +176,13 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
     from yade import O
 
     rss0 = bench.resident_bytes()
-    scene = pile.build(model, blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements, core=a.core)
+    scene = pile.build(model, blocks=a.size, rows=a.rows, cells=a.cells, contact_elements=a.contact_elements)
     info = dict(scene.info)
     rss_built = bench.resident_bytes()  # the scene's bodies, before the collider made any interaction
     build = info.pop("build")
-    arrays = a.core == "arrays"
     collider, newton = fdem.engine("collider"), fdem.engine("newton")
-    elastic, law = (fdem.engine(n) for n in (("mesh_step", "mesh_contact") if arrays else ("elasticity", "contact_law")))
-    counters = _counters(collider, law if arrays else None)
+    elastic, law = fdem.engine("mesh_step"), fdem.engine("mesh_contact")
+    counters = _counters(collider)
     O.timingEnabled = True  # for the cost of the collider's initial sort
     bench.timed_step(build)
     O.timingEnabled = False
@@ -222,7 +218,7 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
            "build": build, "settle": settle, "cases": [],
            "rss_bytes_per_triangle_built": (rss_built - rss0) / info["triangles"] if rss_built and rss0 else None}
     energy = model != "munjiza"
-    contained = (lambda: law.containedPairs) if energy or arrays else (lambda: 0)
+    contained = lambda: law.containedPairs  # noqa: E731
     for dist in [d.strip() for d in a.distributions.split(",") if d.strip()] if energy else ["munjiza"]:
         if energy:
             law.variational = dist == "variational"
@@ -238,22 +234,88 @@ def fdem_case(a, target_s, probe_s, model="energy/paper"):
         m["rss_bytes"] = rss
         m["rss_bytes_per_triangle"] = (rss - rss0) / info["triangles"] if rss and rss0 else None
         out["cases"].append(m)
-    if not a.no_kernel and not arrays:
-        out["kernel_estimate"] = kernel_estimate(energy)
+    if not a.no_kernel:
+        out["kernel_estimate"] = kernel_estimate(energy, collider.verletDist)
     return out
 
 
-def _pairs_xy(pairs):
-    """(M,3,2) contactor and target node coordinates of interaction ``pairs`` [(id1, id2)]."""
+def _element_xy(shape):
+    """(E,3,2) node coordinates of the elements of FDemMesh ``shape``."""
     import numpy as np
+    pos = np.frombuffer(shape.getArray("pos"), dtype=np.float64).reshape(-1, 2)
+    return pos[np.frombuffer(shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)]
+
+
+def _tables():
+    """(table, body-1 elements' xy, body-2 elements' xy, body-2 == body 1) of every contact table:
+    each interaction of two mesh bodies (body 1 the lower id, the contactor of ``elements1``), each
+    group's or fracturable body's ``selfContact``."""
     from yade import O
+    from yade.wrapper import FDemMeshPair
+    from fdem.arrays import meshes
 
-    def tri(i):
-        return [(n.state.pos[0], n.state.pos[1]) for n in O.bodies[i].shape.nodes]
+    out = []
+    for I in O.interactions.all(onlyReal=False):
+        if isinstance(I.phys, FDemMeshPair):
+            lo, hi = sorted((I.id1, I.id2))
+            out.append((I.phys, _element_xy(O.bodies[lo].shape), _element_xy(O.bodies[hi].shape), None))
+    for b in meshes():
+        if b.shape.selfContact:
+            out.append((b.shape.selfContact, _element_xy(b.shape), None, b.shape))
+    return out
 
-    C = np.array([tri(i) for i, _ in pairs], dtype=float).reshape(-1, 3, 2)
-    T = np.array([tri(j) for _, j in pairs], dtype=float).reshape(-1, 3, 2)
-    return C, T
+
+def _candidates(x1, x2, shape, margin, count, rng, chunk_cells=4_000_000):
+    """Up to ``count`` element pairs (i, j) of ``x1`` and ``x2`` (or, ``x2`` None, of ``x1`` with
+    itself, i < j, of different pieces of group ``shape``) whose boxes enlarged by ``margin``
+    overlap, from the elements of ``x1`` in random order."""
+    import numpy as np
+
+    same = x2 is None
+    x2 = x1 if same else x2
+    lo1, hi1 = x1.min(axis=1) - margin, x1.max(axis=1) + margin
+    lo2, hi2 = x2.min(axis=1), x2.max(axis=1)
+    piece = np.frombuffer(shape.getArray("elementPiece"), dtype=np.int32) if same else None
+    order = rng.permutation(len(x1))
+    step = max(1, chunk_cells // max(len(x2), 1))
+    found = []
+    for k in range(0, len(order), step):
+        c = order[k:k + step]
+        hit = np.all((lo1[c, None] <= hi2[None]) & (hi1[c, None] >= lo2[None]), axis=2)
+        if same:
+            hit &= c[:, None] < np.arange(len(x2))[None]
+            if len(piece):
+                hit &= piece[c, None] != piece[None]
+        a, b = np.nonzero(hit)
+        found.append(np.stack([c[a], b], axis=1))
+        if sum(len(f) for f in found) >= count:
+            break
+    pairs = np.concatenate(found) if found else np.zeros((0, 2), dtype=np.int64)
+    return pairs[:count]
+
+
+def _sample_pairs(margin, max_pairs, seed=0):
+    """The kernels' input: (candidates' contactor and target xy, their count in the Verlet lists,
+    contact pairs' xy, their count), each sample at most ``max_pairs`` pairs."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    tables = _tables()
+    n_cand = sum(t.candidatePairs for t, *_ in tables)
+    n_real = sum(len(t.elements1) for t, *_ in tables)
+    stride = max(1, int(math.ceil(n_real / max_pairs)))
+    Cc, Tc, Cr, Tr = [], [], [], []
+    for t, x1, x2, shape in tables:
+        if t.candidatePairs:
+            pairs = _candidates(x1, x2, shape, margin, int(math.ceil(max_pairs * t.candidatePairs / n_cand)), rng)
+            Cc.append(x1[pairs[:, 0]])
+            Tc.append((x1 if x2 is None else x2)[pairs[:, 1]])
+        e1, e2 = np.asarray(t.elements1, dtype=np.int64), np.asarray(t.elements2, dtype=np.int64)
+        Cr.append(x1[e1])
+        Tr.append((x1 if x2 is None else x2)[e2])
+    empty = np.zeros((0, 3, 2))
+    join = lambda xs: np.ascontiguousarray(np.concatenate(xs)) if xs else empty  # noqa: E731
+    return join(Cc)[:max_pairs], join(Tc)[:max_pairs], n_cand, join(Cr)[::stride], join(Tr)[::stride], n_real
 
 
 def _kernel_rate(K, C, T, dist, seconds=0.15):
@@ -267,25 +329,14 @@ def _kernel_rate(K, C, T, dist, seconds=0.15):
     return max(K.overlap_benchmark(C, T, reps, dist) for _ in range(5))
 
 
-def kernel_estimate(energy=True, max_pairs=KERNEL_PAIRS):
-    """The stand-alone kernels' cost on a sample of the scene's pairs (see the module notes), of the
-    energy-conserving contact or (``energy`` False) of Munjiza's."""
+def kernel_estimate(energy, margin, max_pairs=KERNEL_PAIRS):
+    """The stand-alone kernels' cost on a sample of the scene's element pairs (see the module notes;
+    candidates within ``margin`` [m]), of the energy-conserving contact or (``energy`` False) of
+    Munjiza's."""
     import _fdem_kernels as K
-    from yade import O
 
     t0 = time.perf_counter()
-    real, cand = [], []
-    for i in O.interactions.all():
-        cand.append((i.id1, i.id2))
-        if i.isReal:
-            real.append((i.id1, i.id2))
-    n_real, n_cand = len(real), len(cand)
-
-    def sample(lst):
-        return lst if len(lst) <= max_pairs else lst[:: int(math.ceil(len(lst) / max_pairs))]
-
-    Cc, Tc = _pairs_xy(sample(cand))
-    Cr, Tr = _pairs_xy(sample(real))
+    Cc, Tc, n_cand, Cr, Tr, n_real = _sample_pairs(margin, max_pairs)
     if not energy:
         test_cand = _kernel_rate(K, Cc, Tc, "overlap-test")
         test_real = _kernel_rate(K, Cr, Tr, "overlap-test")
@@ -303,7 +354,7 @@ def kernel_estimate(energy=True, max_pairs=KERNEL_PAIRS):
            "geometry_ns_per_candidate": 1e9 / geom_cand if geom_cand else None,
            "screened_ns_per_candidate": 1e9 / screened_cand if screened_cand else None,
            "geometry_ns_per_real": 1e9 / geom_real if geom_real else None}
-    geom_step = n_cand / screened_cand if screened_cand else 0.0  # the Ig2's path: pre-test, then the geometry
+    geom_step = n_cand / screened_cand if screened_cand else 0.0  # the narrow phase: pre-test, then the geometry
     out["ig2_kernel_s_per_step"] = geom_step
     for dist in ("paper", "variational"):
         full = _kernel_rate(K, Cr, Tr, dist)
@@ -338,7 +389,7 @@ def sphere_case(a, target_s, probe_s):
     steps, wall, settled, trace = _settle(max_steps, max_seconds, done) if max_steps > 0 else (0, 0.0, False, [])
     settle = {"steps": steps, "wall_s": wall, "settled": settled, "final": trace[-1] if trace else None,
               "trace": trace[:: max(1, len(trace) // 10)], "newton_damping": pile.SPHERE_DAMPING}
-    m = _measure(target_s, probe_s, a.repeats, _counters(collider))
+    m = _measure(target_s, probe_s, a.repeats, _counters(collider, fdem_scene=False))
     return {
         "scene": "spheres",
         "spheres": info["spheres"],
@@ -406,8 +457,7 @@ def _detail_rows(rec):
     out = []
     for f, c in _cases(rec):
         k = f.get("kernel_estimate")
-        contact_engine, element_engine = ("FDemMeshContact", "FDemMeshStep") if f.get("core") == "arrays" else \
-            ("InteractionLoop", "FDemElasticity")
+        contact_engine, element_engine = "FDemMeshContact", "FDemMeshStep"
         il = bench.engine_entry(c, contact_engine)
         geo = law = over = "-"
         if k and rec["threads"] == 1 and il and il["per_step_s"]:
@@ -464,8 +514,8 @@ def report(records):
          "load"],
         [row for r in records for row in _rows(r)])
     detail = harness.markdown_table(
-        ["blocks", "threads", "distribution", "contact (IL / FDemMeshContact)", "collider", "elements (FDemElasticity / FDemMeshStep)", "Newton",
-         "bounded/triangles", "RSS bytes/triangle (built)", "collider runs /1000 steps", "IL ns/candidate", "Ig2 kernel est.", "Law2 kernel est.", "IL / kernels", "timed steps",
+        ["blocks", "threads", "distribution", "contact (FDemMeshContact)", "collider", "elements (FDemMeshStep)", "Newton",
+         "bounded/triangles", "RSS bytes/triangle (built)", "collider runs /1000 steps", "contact ns/candidate", "geometry kernel est.", "law kernel est.", "contact / kernels", "timed steps",
          "settle steps", "build s", "1st collider ms", "real pairs before->after", "contained /step"],
         [row for r in records for row in _detail_rows(r)])
     spheres = harness.markdown_table(
@@ -475,7 +525,7 @@ def report(records):
     krows = [row for r in records for row in _kernel_rows(r)]
     kernel = harness.markdown_table(
         ["blocks", "candidates", "real", "geometry ns/candidate", "screened ns/candidate", "geometry ns/real", "paper ns/real",
-         "variational ns/real", "Ig2 kernel ms/step", "paper Law2 ms/step", "variational Law2 ms/step"],
+         "variational ns/real", "geometry kernel ms/step", "paper law ms/step", "variational law ms/step"],
         krows) if krows else None
     return main, detail, spheres, kernel, harness.markdown_table(
         ["threads", "distribution", "triangles", "ms/step", "collider share", "slope log(s/step) vs log(triangles)"],
@@ -516,7 +566,7 @@ def parent(a):
     threads = a.threads
     info = harness.machine_info()
     extra = ["--out", a.out, "--cells", a.cells, "--contact-elements", a.contact_elements,
-             "--distributions", a.distributions, "--repeats", a.repeats, "--core", a.core]
+             "--distributions", a.distributions, "--repeats", a.repeats]
     for flag, value in (("--rows", a.rows), ("--seconds", a.seconds), ("--settle-max", a.settle_max),
                         ("--settle-seconds", a.settle_seconds)):
         if value is not None:
@@ -542,7 +592,7 @@ def parent(a):
         a.out, "contact_scene",
         "whole-step throughput of a settled pile of touching FDEM blocks (energy-conserving contact) "
         "vs a pile of stock YADE spheres: contact-steps/s, triangle-steps/s, body-steps/s",
-        {"quick": a.quick, "core": a.core, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
+        {"quick": a.quick, "sizes": sizes, "threads": threads, "rows": a.rows, "cells": a.cells,
          "contact_elements": a.contact_elements, "munjiza": a.munjiza,
          "distributions": a.distributions.split(","), "seconds": a.seconds, "repeats": a.repeats,
          "settle_max": a.settle_max, "settle_seconds": a.settle_seconds, "spheres": not a.no_spheres,
@@ -560,7 +610,7 @@ def parent(a):
           f"each worker ({info['nproc']} CPUs)\n")
     print(detail)
     print("\nshares from one more run with O.timingEnabled; kernel estimates: the stand-alone kernels (one thread) on "
-          "the scene's pairs, as a share of the 1-thread InteractionLoop time (ms per step in brackets for other "
+          "the scene's pairs, as a share of the 1-thread FDemMeshContact time (ms per step in brackets for other "
           "thread counts)\n")
     if spheres.count("\n") > 1:
         print(spheres)
