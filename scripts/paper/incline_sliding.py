@@ -15,8 +15,7 @@ Measured quantities:
   penetration of ~1e-12 m, negligible against s).
 - v(t): mass-weighted mean node velocity along the incline (the integrator's half-step values).
 - F_n, F_s: the total force of Block-2 on Block-1, the vector sum of the normal and shear forces of
-  every element pair in contact (block1.contact_pairs(block2): the interactions of node bodies, the
-  FDemMeshPair records of bodies held as arrays), projected on the incline's outward normal and on
+  every element pair in contact (block1.contact_pairs(block2): the FDemMeshPair records), projected on the incline's outward normal and on
   its up-slope tangent.
 - Errors: `*_rel_error` at the final time, |x(T) - x_a(T)| / x_a(T); `*_rel_error_max` the largest
   |x(t) - x_a(t)| / x_a(t) over the samples after the settling interval T_SETTLE; forces the mean

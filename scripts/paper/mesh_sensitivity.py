@@ -20,8 +20,7 @@ DEPTH/2), P = P_n/DEPTH_LENGTH, whatever the meshes; doc/depth_potential.md) and
 Measured: the total normal force F_n, the y component of the contact force of Block-2 on Block-1;
 the x component (F_x) is reported too. `fluctuation` = (max - min) / mean of F_n over the whole
 slide; the segment means are taken while Block-1 lies wholly inside one segment. Per step, from the element
-pairs in contact (block1.contact_pairs(block2): the interactions of node bodies, the FDemMeshPair
-records of bodies held as arrays), the script also evaluates
+pairs in contact (block1.contact_pairs(block2): the FDemMeshPair records), the script also evaluates
 - for "energy", the notes' flat-intrusion estimate (doc/notes/algorithms.md A3, caution 2):
   F = P_n DEPTH sum_i w_i^2 / S_d,i, w_i the part of target element i's top side under Block-1
   and S_d,i = (25 mm^2 + A_i)/2 (pairs are not additive, so F depends on how Block-1's side cuts
