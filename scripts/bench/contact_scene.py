@@ -61,10 +61,10 @@ in proportion to each table's candidatePairs, whose sum is the count used. The n
 candidates ('screened': the separating-line pre-test, then the overlap geometry where it does not
 settle the pair; the plain geometry is reported beside it; for Munjiza its separating-axis test)
 and geometry + force law on the pairs in contact (for Munjiza the test + law less the test) give an
-estimate of what the geometry (every candidate, every step; "Ig2" in the fields) and the law (the
-pairs in contact; "Law2") cost per step, against FDemMeshContact's measured time ("contact /
-kernels", the issue's goal <= 2); the rest is its Verlet lists, the tables and the force
-accumulation. FDemMeshContact has no timing checkpoints of its own, so this is the only split of
+estimate of what the geometry (every candidate, every step: ``ig2_kernel_s_per_step``) and the law
+(the pairs in contact: ``<distribution>_law_kernel_s_per_step``) cost per step, against
+FDemMeshContact's measured time ("contact / kernels", the issue's goal <= 2); the rest is its
+Verlet lists, the tables and the force accumulation. FDemMeshContact has no timing checkpoints of its own, so this is the only split of
 it available.
 
 Scaling: for each thread count, the slope of log(s per step) against log(triangles) over the sizes
@@ -247,9 +247,9 @@ def _element_xy(shape):
 
 
 def _tables():
-    """(table, body-1 elements' xy, body-2 elements' xy, body-2 == body 1) of every contact table:
-    each interaction of two mesh bodies (body 1 the lower id, the contactor of ``elements1``), each
-    group's or fracturable body's ``selfContact``."""
+    """(table, body 1's element xy, body 2's (None: body 1 itself), the FDemMesh of a table inside
+    one body (else None)) of every contact table: each interaction of two mesh bodies (body 1 the
+    lower id, whose elements are ``elements1``), each group's or fracturable body's ``selfContact``."""
     from yade import O
     from yade.wrapper import FDemMeshPair
     from fdem.arrays import meshes
