@@ -53,9 +53,9 @@ script steps, measures and reports), each a few ms of simulated time at most:
   from rest (FDEM: just touching; prisms: at the static penetration), 2 ms. Error: the normal
   (vertical) contact force, the mean of the samples over t >= 1 ms, against the weight m g.
 
-Contact forces: the total force on the block's nodes in O.forces (the internal elastic and viscous
-forces cancel and gravity is not there; equal to the sum over the block pairs' normalForce +
-shearForce to round-off), or on the prism. Besides the sampled mean, the exact time mean over the
+Contact forces: the total force on the block's nodes (``resultant_force()``: the internal elastic
+and viscous forces cancel and gravity is not there; equal to the sum over the block's element
+pairs' normal and shear forces to round-off), or on the prism. Besides the sampled mean, the exact time mean over the
 same window from the block's impulse balance, (P(T) - P(t_s)) / (T - t_s) - m g, is reported
 (``*_impulse_error``): they differ where the force history is spiky (a flickering contact).
 
