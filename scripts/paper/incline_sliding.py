@@ -15,8 +15,7 @@ Measured quantities:
   penetration of ~1e-12 m, negligible against s).
 - v(t): mass-weighted mean node velocity along the incline (the integrator's half-step values).
 - F_n, F_s: the total force of Block-2 on Block-1, the vector sum of the normal and shear forces of
-  every element pair in contact (block1.contact_pairs(block2): the interactions of node bodies, the
-  FDemMeshPair records of bodies held as arrays), projected on the incline's outward normal and on
+  every element pair in contact (block1.contact_pairs(block2): the FDemMeshPair records), projected on the incline's outward normal and on
   its up-slope tangent.
 - Errors: `*_rel_error` at the final time, |x(T) - x_a(T)| / x_a(T); `*_rel_error_max` the largest
   |x(t) - x_a(t)| / x_a(t) over the samples after the settling interval T_SETTLE; forces the mean
@@ -44,7 +43,7 @@ Deviations from the paper (stated in metrics.json too):
 - --quick: 0.012 s per friction case on a shorter Block-2 (10 mm vertical leg, 20 mm incline),
   same element size at the contact. The full mode simulates the paper's 0.18 s (3e6 steps per case).
 
-Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR] [--core arrays|bodies]
+Run: scripts/yade-fdem --python scripts/paper/incline_sliding.py [--quick] [--out DIR]
 """
 import math
 
@@ -60,11 +59,11 @@ T_SETTLE = 1e-3                     # settling interval left out of the error wi
 KINEMATIC_MU, FORCE_MU = (0.0, 0.2, 0.4), (0.2, 0.8)
 
 
-def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper", core="arrays"):
+def simulate(mu, duration, height=incline.HEIGHT, samples=1500, model="energy/paper"):
     """One friction case; returns the time series (t, s, v, fn, fs, pairs, sliding, energies) and
     the run's sizes and timings."""
     from yade import O
-    scene = incline.build(model, mu=mu, height=height, core=core)
+    scene = incline.build(model, mu=mu, height=height)
     fdem.record_pairs()
     if scene.capped:
         raise RuntimeError(f"the paper's dt = {DT} s is above a stability bound: {scene.info}")
@@ -168,13 +167,12 @@ def analyse(run):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    harness.add_core_option(p)
     args = harness.parse_args(p)
     duration = DURATION_QUICK if args.quick else incline.DURATION
     height = incline.HEIGHT_QUICK if args.quick else incline.HEIGHT
     cases = sorted(set(KINEMATIC_MU) | set(FORCE_MU))
     with harness.Stopwatch() as clock:
-        runs = {mu: simulate(mu, duration, height=height, core=args.core) for mu in cases}
+        runs = {mu: simulate(mu, duration, height=height) for mu in cases}
     total_wall = clock.wall
     res = {mu: analyse(r) for mu, r in runs.items()}
     r0 = runs[cases[0]]
@@ -231,7 +229,7 @@ def main():
     ]
     harness.report("Frictional sliding on an incline (paper 3.2)", rows)
     harness.write_metrics(args.out, {
-        "quick": bool(args.quick), "core": args.core, "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
+        "quick": bool(args.quick), "duration": duration, "dt": DT, "settling_interval": T_SETTLE,
         "triangles": int(r0["triangles"]), "triangles_block1": int(r0["triangles_block1"]),
         "triangles_block2": int(r0["triangles_block2"]), "triangles_paper": incline.PAPER_TRIANGLES,
         "incline_length": r0["incline_length"], "block2_vertical_leg": height,
