@@ -75,8 +75,7 @@ def build(damping=0.0, pattern="diagonal", h=H, seed=0, core="arrays"):
     v *= PERTURBATION_SPEED / np.sqrt(np.mean(np.sum(v ** 2, axis=1)))
     patch.set_velocities(v)
     O.engines = fdem.engines(contact=None)
-    for name in ("elasticity", "mesh_step"):  # the elements' checks of both cores
-        fdem.engine(name).checkTimeStep = False
+    fdem.engine("mesh_step").checkTimeStep = False  # the elements' check
     fdem.fracture.joints_engine().checkTimeStep = False
     mesh = patch_mesh(pattern, h)
     info = {"triangles": len(patch.triangles), "joints": patch.joint_count, "core": core, "h_min": _shortest_edge(mesh),
