@@ -1,7 +1,7 @@
-# The array core (fdem.add_body(..., core='arrays'): one YADE body whose FDemMesh holds the nodes
-# and elements, stepped by FDemMeshStep) against the node-body core on the same scenes: the same
-# trajectory, stresses and ledger bit for bit, independent of the number of threads; save/load;
-# what it refuses. Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
+# The array core (fdem.add_body: one YADE body whose FDemMesh holds the nodes and elements, stepped
+# by FDemMeshStep): the ledger, independence of the number of threads, save/load, diagnostics,
+# damping, contact between array bodies, what it refuses.
+# Run with scripts/yade-fdem --python -m pytest (the `scene` fixture gives a fresh O).
 # SPDX-License-Identifier: GPL-2.0-or-later
 import numpy as np
 import pytest
@@ -14,13 +14,13 @@ from thread_runs import run_with_threads  # noqa: E402
 STEPS = 400
 
 
-def build(core, pattern="delaunay", gravity=(0.0, -9.81), damping=2e3, half_step_start=False):
+def build(pattern="delaunay", gravity=(0.0, -9.81), damping=2e3, half_step_start=False):
     """A 20 x 10 mm block of 1.5 mm elements, swinging and stretching under gravity, its left edge
     held and its top-right corner driven at a prescribed velocity: every part of the step (element
     law with viscosity, prescribed DOFs, gravity, boundary work) is exercised."""
     rock = fdem.material(young=10e9, poisson=0.3, density=2500, damping=damping)
     mesh = fdem.mesh.rectangle(0.02, 0.01, 0.0015, pattern=pattern)
-    block = fdem.add_body(mesh, rock, velocity=(0.3, -0.2), core=core)
+    block = fdem.add_body(mesh, rock, velocity=(0.3, -0.2))
     block.fix(block.nodes_where(lambda x, y: x < 1e-9))
     block.set_velocity((0.0, 0.4), block.nodes_where(lambda x, y: (x > 0.02 - 1e-9) & (y > 0.01 - 1e-9)), axes="y")
     O.engines = fdem.engines(contact=None, gravity=gravity, dt="auto", half_step_start=half_step_start)
@@ -32,38 +32,12 @@ def state(block):
             "strain": block.strain_energy(), "energy": fdem.energy()}
 
 
-def run_both(**kw):
-    out = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        block = build(core, **kw)
-        e0 = fdem.energy()
-        fdem.run(STEPS)
-        out[core] = dict(state(block), e0=e0)
-    return out["bodies"], out["arrays"]
-
-
-# compares the cores only: delete with the node-body core
-@pytest.mark.parametrize("half_step_start", [False, True])
-def test_array_core_moves_the_mesh_exactly_as_node_bodies_do(scene, half_step_start):
-    old, new = run_both(half_step_start=half_step_start)
-    assert np.abs(old["x"] - old["x"][0]).max() > 1e-5  # it moved and deformed
-    assert old["strain"] > 1e-6
-    # the same floating-point operations in the same order: equal to the last bit
-    np.testing.assert_array_equal(new["x"], old["x"])
-    np.testing.assert_array_equal(new["v"], old["v"])
-    np.testing.assert_array_equal(new["stress"], old["stress"])
-    for key in ("kinetic", "strain", "gravity", "dissipated", "boundary_work", "total"):
-        assert new["energy"][key] == old["energy"][key], key
-        assert new["e0"][key] == old["e0"][key], key
-
-
 def test_array_core_ledger_closes_to_second_order_in_dt(scene):
     """total + dissipated - boundary_work is conserved to O(dt^2): halving dt cuts the drift ~4x."""
     drift = []
     for scale in (1.0, 0.5):
         O.reset()
-        block = build("arrays")
+        block = build()
         O.dt *= scale
         e0 = fdem.energy()
         balance0 = e0["total"] + e0["dissipated"] - e0["boundary_work"]
@@ -82,7 +56,7 @@ def test_array_core_ledger_closes_to_second_order_in_dt(scene):
 def test_array_core_does_not_depend_on_the_number_of_threads(scene):
     """Forces are gathered per node in a fixed order, so 2 threads give the 1-thread run bit for bit."""
     body = ("import fdem, test_array_core as t\n"
-            "block = t.build('arrays')\nfdem.run(t.STEPS)\n"
+            "block = t.build()\nfdem.run(t.STEPS)\n"
             "result({'x': block.positions().tolist(), 'v': block.velocities().tolist(), 'energy': fdem.energy()})\n")
     one, two = (run_with_threads(body, n) for n in (1, 2))
     assert one["x"] == two["x"]
@@ -91,7 +65,7 @@ def test_array_core_does_not_depend_on_the_number_of_threads(scene):
 
 
 def test_saved_and_loaded_array_scene_continues_the_same_trajectory(scene, tmp_path):
-    block = build("arrays")
+    block = build()
     fdem.run(STEPS // 2)
     path = str(tmp_path / "scene.yade.gz")
     O.save(path)
@@ -107,7 +81,7 @@ def test_saved_and_loaded_array_scene_continues_the_same_trajectory(scene, tmp_p
 
 def test_array_body_diagnostics_are_the_sums_over_its_nodes(scene):
     """mass rho A, and the centroid, momentum and kinetic energy of the lumped node masses."""
-    block = build("arrays")
+    block = build()
     fdem.run(50)
     m, x, v = block.masses(), block.positions(), block.velocities()
     assert block.mass() == pytest.approx(2500 * 0.02 * 0.01, rel=1e-14)
@@ -119,56 +93,27 @@ def test_array_body_diagnostics_are_the_sums_over_its_nodes(scene):
     assert block.nodes_where(lambda x, y: y < 0.005) == [int(i) for i in np.flatnonzero(block.reference_nodes[:, 1] < 0.005)]
 
 
-# compares the cores only: delete with the node-body core
-def test_array_body_diagnostics_agree_with_the_node_body_ones(scene):
-    values = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        block = build(core)
-        fdem.run(50)
-        values[core] = {"mass": block.mass(), "centroid": block.centroid(), "momentum": block.momentum(),
-                        "kinetic": block.kinetic_energy(), "fixed": block.fixed,
-                        "nodes": len(block.nodes_where(lambda x, y: y < 0.005))}
-    for key, value in values["bodies"].items():
-        np.testing.assert_array_equal(values["arrays"][key], value, err_msg=key)
-
-
-def damped(core, damping, damp_gravity):
+def damped(damping, damp_gravity):
     """The block of :func:`build`, without viscosity, under NewtonIntegrator's numerical damping:
-    positions, velocities, the damping's energy entry and the kinetic energy after STEPS."""
+    the damping's energy entry and the kinetic energy after STEPS."""
     O.reset()
-    block = build(core, damping=0.0)
+    block = build(damping=0.0)
     newton = fdem.engine("newton")
     newton.damping, newton.dampGravity = damping, damp_gravity
     fdem.run(STEPS)
-    return block.positions(), block.velocities(), O.energy["nonviscDamp"] if damping else 0.0, block.kinetic_energy()
+    return O.energy["nonviscDamp"] if damping else 0.0, block.kinetic_energy()
 
 
 @pytest.mark.parametrize("damp_gravity", [True, False])
 def test_numerical_damping_takes_out_the_kinetic_energy_on_arrays(scene, damp_gravity):
-    new, free = damped("arrays", 0.4, damp_gravity), damped("arrays", 0.0, damp_gravity)
-    assert new[2] > 0  # its energy entry
-    assert new[3] < 0.5 * free[3]  # it took out most of the swinging block's kinetic energy
+    new, free = damped(0.4, damp_gravity), damped(0.0, damp_gravity)
+    assert new[0] > 0  # its energy entry
+    assert new[1] < 0.5 * free[1]  # it took out most of the swinging block's kinetic energy
 
 
-# compares the cores only: delete with the node-body core
-@pytest.mark.parametrize("damp_gravity", [True, False])
-def test_array_core_damps_as_newton_integrator_damps_node_bodies(scene, damp_gravity):
-    old, new = damped("bodies", 0.4, damp_gravity), damped("arrays", 0.4, damp_gravity)
-    np.testing.assert_array_equal(new[0], old[0])  # Cundall's damping per DOF, NewtonIntegrator's arithmetic
-    np.testing.assert_array_equal(new[1], old[1])
-    assert new[2] == pytest.approx(old[2], rel=1e-12)  # its energy entry, summed in another order
-
-
-def test_array_core_refuses_what_it_cannot_do_yet(scene):
+def test_a_step_over_the_critical_one_stops_the_run(scene):
     rock = fdem.material(young=10e9, poisson=0.3, density=2500)
-    mesh = fdem.mesh.rectangle(0.01, 0.01, 0.002)
-    with pytest.raises(ValueError, match="core = 'bricks' must be one of"):
-        fdem.add_body(mesh, rock, core="bricks")
-    fdem.add_body(mesh, rock, core="arrays")
-    O.engines = fdem.engines(contact="energy")
-    with pytest.raises(ValueError, match="do not touch each other"):  # delete with the node-body core
-        fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002, origin=(0.02, 0)), rock, core="bodies")
+    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.002), rock)
     O.engines = fdem.engines(contact=None)
     O.dt = 1.0
     with pytest.raises(RuntimeError, match="exceeds the critical step"):
@@ -176,7 +121,7 @@ def test_array_core_refuses_what_it_cannot_do_yet(scene):
 
 
 def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(scene):
-    block = build("arrays")
+    block = build()
     with pytest.raises(ValueError, match="expected int32"):
         block.shape.setArray("prescribed", np.zeros(3))
     with pytest.raises(ValueError, match="whole number of records"):
@@ -192,13 +137,13 @@ def test_inconsistent_or_inverted_arrays_stop_the_run_with_the_element_named(sce
         fdem.run(1)
 
 
-def collide(core, friction=0.3, distribution="variational", gap=0.05e-3, contact="energy"):
+def collide(friction=0.3, distribution="variational", gap=0.05e-3, contact="energy"):
     """Paper 3.1's blocks (10 mm, 1 mm elements, E 30 GPa, P_n = P_s = 90 GPa, eta 9e3), here with
     friction, ``gap`` [m] apart, meeting off-centre and obliquely at 5 m/s: contact, sticking and slip."""
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, damping=9e3, normal_penalty=90e9, shear_penalty=90e9,
                          friction=friction)
-    a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), rock, velocity=(5.0, 1.0), core=core)
-    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01 + gap, 0.003)), rock, velocity=(0.0, -1.0), core=core)
+    a = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001), rock, velocity=(5.0, 1.0))
+    b = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.001, origin=(0.01 + gap, 0.003)), rock, velocity=(0.0, -1.0))
     O.engines = fdem.engines(contact=contact, dt="auto", distribution=distribution)
     return a, b
 
@@ -206,11 +151,11 @@ def collide(core, friction=0.3, distribution="variational", gap=0.05e-3, contact
 CONTACTS = [("energy", "variational"), ("energy", "paper"), ("munjiza", "variational")]
 
 
-def collided(core, contact, distribution):
+def collided(contact, distribution):
     """The blocks of :func:`collide` after 1600 steps: positions, velocities, momentum change, ledger
     and the largest contact energy on the way."""
     O.reset()
-    a, b = collide(core, distribution=distribution, contact=contact)
+    a, b = collide(distribution=distribution, contact=contact)
     p0 = a.momentum() + b.momentum()
     peak = [0.0]
 
@@ -224,32 +169,17 @@ def collided(core, contact, distribution):
 
 @pytest.mark.parametrize("contact, distribution", CONTACTS)
 def test_array_contact_keeps_momentum_through_impact_sticking_and_slip(scene, contact, distribution):
-    new = collided("arrays", contact, distribution)
+    new = collided(contact, distribution)
     assert new["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
     assert new["energy"]["friction"] > 0  # and slid
     assert np.abs(new["p"]).max() < 1e-15 * 2700 * 2e-4 * 5  # momentum kept to round-off
-
-
-# compares the cores only: delete with the node-body core
-@pytest.mark.parametrize("contact, distribution", CONTACTS)
-def test_array_contact_agrees_with_node_body_contact_to_round_off(scene, contact, distribution):
-    old, new = collided("bodies", contact, distribution), collided("arrays", contact, distribution)
-    assert old["peak"] > 1e-3 * 0.5 * 2700 * 1e-4 * 26  # the blocks met: contact energy of a fair part of the kinetic
-    assert old["energy"]["friction"] > 0  # and slid
-    # round-off of a different summation order (measured 1.7e-18 m, 5.7e-12 m/s, 2.7e-15 J/m)
-    assert np.abs(new["x"] - old["x"]).max() < 100 * np.spacing(0.02)  # 100 ulps of the coordinates
-    assert np.abs(new["v"] - old["v"]).max() < 1e-11 * 5.0
-    assert np.abs(new["p"]).max() < 1e-15 * 2700 * 2e-4 * 5  # momentum kept to round-off
-    e0 = 0.5 * 2700 * 1e-4 * 26
-    for key in ("kinetic", "strain", "contact", "friction", "dissipated", "total"):
-        assert abs(new["energy"][key] - old["energy"][key]) < 1e-13 * e0, key
 
 
 def test_a_pair_of_array_bodies_takes_its_own_friction_coefficient(scene):
     runs = []
     for friction, own in ((0.0, None), (0.3, 0.0)):
         O.reset()
-        a, b = collide("arrays", friction=friction)
+        a, b = collide(friction=friction)
 
         def set_own():  # FDemMeshPair.friction over the materials' 0.3, on the pair the collider made
             for I in O.interactions.withBodyAll(a.body_id):
@@ -266,7 +196,7 @@ def test_a_pair_of_array_bodies_takes_its_own_friction_coefficient(scene):
 
 @pytest.mark.parametrize("apart", [True, False])
 def test_a_contact_table_erased_with_its_interaction_books_its_springs(scene, apart):
-    a, b = collide("arrays")
+    a, b = collide()
     fdem.run(800)  # the blocks in contact, sticking and slipping
     springs = sum(fdem.engine("mesh_contact").heldSpringEnergy)
     assert springs > 0
@@ -290,7 +220,7 @@ def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):
     runs = {}
     for with_sphere in (False, True):
         O.reset()
-        a, b = collide("arrays", gap=1e-3)  # 10 sweep distances: the bodies' first bounds do not meet
+        a, b = collide(gap=1e-3)  # 10 sweep distances: the bodies' first bounds do not meet
         if with_sphere:
             O.bodies.append(utils.sphere((1.0, 1.0, 0.0), 0.01))
             O.bodies[-1].state.vel = (0.01, 0.0, 0.0)
@@ -302,7 +232,7 @@ def test_array_bodies_meet_while_newton_moves_a_sphere_elsewhere(scene):
 
 
 def test_array_contact_force_is_the_resultant_and_opposite_on_the_other_body(scene):
-    a, b = collide("arrays")
+    a, b = collide()
     fdem.run(700)  # in contact
     f = a.contact_force(b)
     assert np.linalg.norm(f) > 1e3  # N/m: the blocks press on each other

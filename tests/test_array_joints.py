@@ -1,8 +1,7 @@
-# Fracturable bodies held as arrays (fdem.add_body(..., fracture=..., core='arrays'): the joints in
-# the FDemMesh, stepped by FDemMeshJoints; the pieces meet through FDemMeshContact) against the
-# node-body core (FDemJoint bodies, FDemJoints) on the same scenes: the same breakage, trajectory
-# and ledger; threads, save/load, time steps and bad arrays. Run with scripts/yade-fdem --python -m
-# pytest (the `scene` fixture gives a fresh O).
+# Fracturable bodies (fdem.add_body(..., fracture=...): the joints in the FDemMesh, stepped by
+# FDemMeshJoints; the pieces meet through FDemMeshContact): breakage, momentum, threads, save/load,
+# time steps and bad arrays. Run with scripts/yade-fdem --python -m pytest (the `scene` fixture
+# gives a fresh O).
 # SPDX-License-Identifier: GPL-2.0-or-later
 import numpy as np
 import pytest
@@ -17,26 +16,26 @@ LAW = dict(f_t=3e6, c=10e6, phi=0.5, G_I=10.0, G_II=50.0, P_f=300e9)
 SIDE, H = 0.006, 0.0015
 SPEED = 20.0
 COLLISION_STEPS = 600  # through the impact: ~50 joints broken, pieces in contact
-COMPARE_STEPS = 300  # the two cores compared: 42 (energy) and 50 (Munjiza) joints broken by then
+BREAK_STEPS = 300  # 42 (energy) and 50 (Munjiza) joints broken by then
 
 
-def collision(core, friction=0.5, contact="energy"):
+def collision(friction=0.5, contact="energy"):
     """Two fracturable 6 mm blocks of 1.5 mm elements meeting off-centre at 20 m/s each in free space:
     joints break under the impact, the pieces of each block meet each other and the other block."""
     rock = fdem.material(friction=friction, **ROCK)
     law = fdem.joints(**LAW)
-    a = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H), rock, velocity=(SPEED, 0.0), fracture=law, core=core)
+    a = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H), rock, velocity=(SPEED, 0.0), fracture=law)
     b = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H, origin=(SIDE + 0.05e-3, 0.4 * SIDE)), rock, velocity=(-SPEED, 0.0),
-                      fracture=law, core=core)
+                      fracture=law)
     O.engines = fdem.engines(contact=contact, dt="auto")
     return a, b
 
 
-def pulled_bar(core):
+def pulled_bar():
     """A fracturable 12 x 3 mm bar, its left end held and its right end pulled at 2 m/s, no contact:
     the joints open in mode I until the bar breaks."""
     rock = fdem.material(**ROCK)
-    bar = fdem.add_body(fdem.mesh.rectangle(0.012, 0.003, H), rock, fracture=fdem.joints(**LAW), core=core)
+    bar = fdem.add_body(fdem.mesh.rectangle(0.012, 0.003, H), rock, fracture=fdem.joints(**LAW))
     bar.fix(bar.nodes_where(lambda x, y: x < 1e-9))
     bar.set_velocity((2.0, 0.0), bar.nodes_where(lambda x, y: x > 0.012 - 1e-9))
     O.engines = fdem.engines(contact=None, dt="auto")
@@ -46,24 +45,11 @@ def pulled_bar(core):
 def outcome(bodies):
     e = fdem.energy()
     return {"x": np.vstack([b.positions() for b in bodies]), "v": np.vstack([b.velocities() for b in bodies]),
-            "energy": e, "cracks": [sorted((c["iteration"], c["mode"]) for c in b.cracks()) for b in bodies],
-            "broken": [sum(j["broken"] for j in b.joints()) for b in bodies]}
-
-
-def run_both(build, steps):
-    out = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        bodies = build(core)
-        bodies = bodies if isinstance(bodies, tuple) else (bodies,)
-        e0 = fdem.energy()
-        fdem.run(steps)
-        out[core] = dict(outcome(bodies), e0=e0, dt=O.dt)
-    return out["bodies"], out["arrays"]
+            "energy": e, "cracks": [sorted((c["iteration"], c["mode"]) for c in b.cracks()) for b in bodies]}
 
 
 def test_pulled_bar_breaks_in_mode_I_on_arrays(scene):
-    bar = pulled_bar("arrays")
+    bar = pulled_bar()
     fdem.run(3000)
     assert bar.joint_broken().sum() > 0 and fdem.energy()["fracture"] > 0  # the bar broke
     assert {c["mode"] for c in bar.cracks()} == {"I"}  # pulled apart: in tension
@@ -71,9 +57,9 @@ def test_pulled_bar_breaks_in_mode_I_on_arrays(scene):
 
 @pytest.mark.parametrize("contact", ["energy", "munjiza"])
 def test_fracturing_collision_on_arrays_breaks_both_blocks_and_keeps_momentum(scene, contact):
-    a, b = collision("arrays", contact=contact)
+    a, b = collision(contact=contact)
     p0 = a.momentum() + b.momentum()
-    fdem.run(COMPARE_STEPS)
+    fdem.run(BREAK_STEPS)
     broken = [int(body.joint_broken().sum()) for body in (a, b)]
     assert sum(broken) >= 10 and all(n > 0 for n in broken)  # the impact broke joints in both blocks
     e = fdem.energy()
@@ -81,44 +67,9 @@ def test_fracturing_collision_on_arrays_breaks_both_blocks_and_keeps_momentum(sc
     assert np.abs(a.momentum() + b.momentum() - p0).max() < 1e-14 * a.mass() * SPEED  # free space: round-off
 
 
-# compares the cores only: delete with the node-body core
-def test_pulled_bar_breaks_on_arrays_exactly_as_on_node_bodies(scene):
-    old, new = run_both(pulled_bar, 3000)
-    assert old["broken"][0] > 0  # the bar broke
-    assert old["energy"]["fracture"] > 0
-    assert new["dt"] == old["dt"]
-    assert new["cracks"] == old["cracks"]
-    # the same operations in the same order (joint forces summed per node in joint order)
-    np.testing.assert_array_equal(new["x"], old["x"])
-    np.testing.assert_array_equal(new["v"], old["v"])
-    for key in ("kinetic", "strain", "joint", "fracture", "boundary_work"):
-        assert new["energy"][key] == old["energy"][key], key
-
-
-# compares the cores only: delete with the node-body core
-@pytest.mark.parametrize("contact", ["energy", "munjiza"])
-def test_fracturing_collision_on_arrays_agrees_with_node_bodies_to_round_off(scene, contact):
-    old, new = run_both(lambda core: collision(core, contact=contact), COMPARE_STEPS)
-    assert sum(old["broken"]) >= 10  # the impact broke joints in both blocks
-    assert all(n > 0 for n in old["broken"])
-    assert old["energy"]["friction"] > 0 and old["energy"]["handover"] >= 0
-    assert new["dt"] == old["dt"]
-    assert new["cracks"] == old["cracks"]  # the same joints broke at the same steps, in the same mode
-    e0 = old["e0"]["kinetic"]
-    # Round-off of the contact forces' summation order, which the fracturing impact amplifies: the
-    # largest position difference grows smoothly from ~1e-18 m at step 160 to 1.7e-17 m (energy) and
-    # 2.7e-16 m (Munjiza) at step 300, 1e-15 and 5e-15 m at step 600, 9e-11 m at step 1500 (energy),
-    # with no jump at any breakage; Munjiza's friction work jumps by 1.7e-11 J/m at one stick-slip
-    # switch (step 280), the largest ledger difference at step 300 (3.7e-11 J/m).
-    assert np.abs(new["x"] - old["x"]).max() < 1e-13 * SIDE
-    assert np.abs(new["v"] - old["v"]).max() < 1e-9 * SPEED
-    for key in ("kinetic", "strain", "contact", "joint", "friction", "fracture", "handover", "total"):
-        assert abs(new["energy"][key] - old["energy"][key]) < 1e-11 * e0, key
-
-
 def test_array_joints_do_not_depend_on_the_number_of_threads(scene):
     body = ("import fdem, test_array_joints as t\n"
-            "a, b = t.collision('arrays')\nfdem.run(t.COLLISION_STEPS)\n"
+            "a, b = t.collision()\nfdem.run(t.COLLISION_STEPS)\n"
             "result({'x': [a.positions().tolist(), b.positions().tolist()], 'energy': fdem.energy(),"
             " 'broken': [int(a.joint_broken().sum()), int(b.joint_broken().sum())]})\n")
     one, two = (run_with_threads(body, n) for n in (1, 2))
@@ -128,7 +79,7 @@ def test_array_joints_do_not_depend_on_the_number_of_threads(scene):
 
 
 def test_saved_and_loaded_fracturing_scene_continues_the_same_run(scene, tmp_path):
-    a, b = collision("arrays")
+    a, b = collision()
     fdem.run(COLLISION_STEPS // 2)
     assert a.joint_broken().any() or b.joint_broken().any()  # saved with joints broken and pieces in contact
     path = str(tmp_path / "scene.yade.gz")
@@ -144,19 +95,8 @@ def test_saved_and_loaded_fracturing_scene_continues_the_same_run(scene, tmp_pat
     assert resumed["cracks"] == straight["cracks"]
 
 
-# compares the cores only: delete with the node-body core
-def test_array_joint_time_step_bounds_are_the_node_body_ones(scene):
-    bounds = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        collision(core)
-        bounds[core] = fdem.time_steps()
-    for key in ("critical_elements", "critical_joints", "critical_combined", "recommended"):
-        assert bounds["arrays"][key] == bounds["bodies"][key], key
-
-
 def test_a_step_above_the_combined_bound_stops_the_run_on_arrays(scene):
-    collision("arrays")
+    collision()
     O.dt = 1.05 * fdem.time_steps()["critical_combined"]
     with pytest.raises(RuntimeError, match="exceeds the critical step .* joints and elements"):
         fdem.run(1)
@@ -165,7 +105,7 @@ def test_a_step_above_the_combined_bound_stops_the_run_on_arrays(scene):
 def test_pieces_of_an_array_body_meet_only_where_joints_broke(scene):
     """Contact inside a fracturable body acts on the pairs its broken joints released: none while
     every joint is intact, however the joints deform."""
-    a, b = collision("arrays", friction=0.0)
+    a, b = collision(friction=0.0)
     fdem.run(20)  # the blocks have not met yet
     assert fdem.energy()["contact"] == 0 and not a.joint_broken().any()
     pairs = a.shape.selfContact
@@ -186,7 +126,7 @@ def test_pieces_of_an_array_body_meet_only_where_joints_broke(scene):
 
 
 def test_bad_joint_arrays_stop_the_run_naming_the_joint(scene):
-    a, _ = collision("arrays")
+    a, _ = collision()
     joints = a.joint_nodes().copy()
     joints[3, [0, 1]] = joints[3, [1, 0]]  # joint 3's edge run clockwise
     a.shape.setArray("joints", np.ascontiguousarray(joints.ravel()))
