@@ -1,13 +1,13 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Histories of a small case, serial or distributed, for tests/test_mpi.py (run as a script).
 
-    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--core bodies] [--model M]  serial, fdem.run
-    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers] [--core bodies]
+    scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json [--model M]  serial, fdem.run
+    mpiexec -n N scripts/yade-fdem --python tests/mpi_history.py CASE OUT.json --mpi [--fixed-on-workers]
 
 CASE: 'collision' (paper 3.1's blocks, coarse, a small gap), 'incline' (3.2's quick incline,
 the block launched down the slope), 'fracture' (two fracturable blocks meeting off-centre at
-20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group, arrays only).
-``--core``: how the bodies are held (fdem.add_body's core; default 'arrays'); ``--model``: the collision's model.
+20 m/s each) or 'groups' (two groups of two pieces each, fdem.add_group).
+``--model``: the collision's model.
 Every EVERY steps it records each body's momentum, centroid and resultant force, the ledger and
 (distributed) how many mirror bodies the ranks hold, and which ranks own the bodies; rank 0
 writes OUT.json. The collider's sweep distance (and the mesh bodies' bound margin) is small, so
@@ -23,66 +23,55 @@ import fdem.mpi
 from fdem.cases import Scene, collision, incline
 from yade.wrapper import Bo1_FDemMesh_Aabb
 
-# [m], ~1/10 000 of the elements: a collision detection every few steps. A mesh body's bound adds it
-# twice (its margin and the collider's sweep), so the arrays take half: the blocks' bounds, 1e-6 m
-# apart, meet after the first record, and their mirrors come then
-VERLET = {"bodies": 2e-7, "arrays": 1e-7}
+# [m], ~1/20 000 of the elements: a collision detection every few steps. A mesh body's bound adds it
+# twice (its margin and the collider's sweep): the blocks' bounds, 1e-6 m apart, meet after the
+# first record, and their mirrors come then
+VERLET = 1e-7
 LAUNCH = 20.0  # [m/s] down the incline: the block passes over new incline elements
 WHAT = ("momentum", "centroid", "resultant_force")  # per body, on its owner
 
 
-def build(case, core, model):
+def build(case, model):
     if case == "collision":
-        scene = collision.build(model, mesh=5.0, gap=1e-6, core=core)
+        scene = collision.build(model, mesh=5.0, gap=1e-6)
         steps, every = 360, 30
     elif case == "incline":
-        scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK, core=core)
-        launch(scene["block"], LAUNCH * incline.TANGENT)
+        scene = incline.build("energy/variational", mu=0.2, height=incline.HEIGHT_QUICK)
+        block = scene["block"]
+        block.set_velocities(np.tile(LAUNCH * incline.TANGENT, (len(block.reference_nodes), 1)))  # set_velocity would prescribe it
         steps, every = 300, 30
     elif case == "fracture":
-        scene = fractured_blocks(core)
+        scene = fractured_blocks()
         steps, every = 300, 30
     else:
-        scene = two_groups(core)
+        scene = two_groups()
         steps, every = 300, 30
     collider = fdem.engine("collider")
-    collider.verletDist = VERLET[core]
+    collider.verletDist = VERLET
     for f in collider.boundDispatcher.functors:
         if isinstance(f, Bo1_FDemMesh_Aabb):
-            f.margin = VERLET[core]  # a mesh body's bound, as fdem.engines(verlet_dist=...) sets it
+            f.margin = VERLET  # a mesh body's bound, as fdem.engines(verlet_dist=...) sets it
     return scene, steps, every
 
 
-def launch(body, velocity):
-    """An initial velocity on every node (set_velocity would prescribe it)."""
-    if hasattr(body, "set_velocities"):
-        body.set_velocities(np.tile(velocity, (len(body.node_ids), 1)))
-        return
-    from yade import O
-    for i in body.node_ids:
-        O.bodies[i].state.vel = (*velocity, 0.0)
-
-
-def fractured_blocks(core):
+def fractured_blocks():
     """Two fracturable 6 mm blocks of 1.5 mm elements meeting off-centre at 20 m/s each (tests/test_array_joints.py's)."""
     from yade import O
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9, shear_penalty=30e9, friction=0.5)
     law = fdem.joints(f_t=3e6, c=10e6, phi=0.5, G_I=10.0, G_II=50.0, P_f=300e9)
     side, h = 0.006, 0.0015
-    a = fdem.add_body(fdem.mesh.rectangle(side, side, h), rock, velocity=(20.0, 0.0), fracture=law, core=core)
+    a = fdem.add_body(fdem.mesh.rectangle(side, side, h), rock, velocity=(20.0, 0.0), fracture=law)
     b = fdem.add_body(fdem.mesh.rectangle(side, side, h, origin=(side + 0.05e-3, 0.4 * side)), rock, velocity=(-20.0, 0.0),
-                      fracture=law, core=core)
+                      fracture=law)
     O.engines = fdem.engines(contact="energy", dt="auto")
     return Scene("energy/variational", {"block1": a, "block2": b}, O.dt)
 
 
-def two_groups(core):
+def two_groups():
     """Two groups (fdem.add_group) of two stacked 4 mm blocks each: the upper piece of the left group
     pressed down onto its lower one, the left group driven at 5 m/s into the right one, at rest 14 um
     away (about 50 steps), whose pieces are then pushed against each other."""
     from yade import O
-    if core != "arrays":
-        raise SystemExit("case 'groups' holds its bodies as arrays (fdem.add_group): --core arrays")
     rock = fdem.material(young=30e9, poisson=0.25, density=2700, normal_penalty=300e9, shear_penalty=30e9, friction=0.5)
     side, h, gap = 0.004, 0.002, 1.4e-5
 
@@ -101,10 +90,9 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")
-    ap.add_argument("--core", choices=("bodies", "arrays"), default="arrays")
     ap.add_argument("--model", default="energy/variational", help="the collision's model (fdem.models)")
     args = ap.parse_args()
-    scene, steps, every = build(args.case, args.core, args.model)
+    scene, steps, every = build(args.case, args.model)
     names = sorted(scene.bodies)
     bodies = [scene[n] for n in names]
     if args.mpi:

@@ -1,7 +1,6 @@
 """Distributed runs on YADE's MPI module yade.mpy (fdem.mpi): a case split over 2 and 3 ranks
-follows the serial run, with mirrors coming and going (tests/mpi_history.py runs the cases), on
-node bodies and on bodies held as arrays (whole mesh bodies per rank, their node states shipped
-next to mpy's)."""
+follows the serial run, with mirrors coming and going (tests/mpi_history.py runs the cases): whole
+mesh bodies per rank, their node states shipped next to mpy's."""
 import json
 import os
 import shutil
@@ -15,28 +14,23 @@ DRIVER = os.path.join(REPO, "tests", "mpi_history.py")
 MPIEXEC = shutil.which("mpiexec")
 needs_mpiexec = pytest.mark.skipif(MPIEXEC is None, reason="no mpiexec (Debian: openmpi-bin python3-mpi4py)")
 
-# (core, case, ranks, driver options, the owner rank of each body, whether the mirrors change)
+# (case, ranks, driver options, the owner rank of each body, whether the mirrors change). A mirror
+# comes when the bodies' bounds meet; on the incline the block and the incline are each other's
+# mirrors throughout (never none), their node states shipped every step
 RUNS = [
-    # node bodies: delete with the node-body core (the array rows below cover each case)
-    ("bodies", "collision", 2, (), {"block1": 1, "block2": 1}, True),
-    ("bodies", "collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
-    ("bodies", "incline", 2, (), {"block": 1, "incline": 0}, True),                       # the master's incline
-    ("bodies", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, True),   # the fixed incline on a worker
-    # whole mesh bodies: a mirror comes when the bodies' bounds meet; on the incline the block and the
-    # incline are each other's mirrors throughout (never none), their node states shipped every step
-    ("arrays", "collision", 2, (), {"block1": 1, "block2": 1}, True),
-    ("arrays", "collision", 3, (), {"block1": 1, "block2": 2}, True),
-    ("arrays", "collision", 3, ("--model", "munjiza"), {"block1": 1, "block2": 2}, True),  # six slides per pair on both ranks
-    ("arrays", "incline", 2, (), {"block": 1, "incline": 0}, False),
-    ("arrays", "incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, False),
-    ("arrays", "fracture", 3, (), {"block1": 1, "block2": 2}, True),                       # joints breaking on two workers
-    ("arrays", "groups", 3, (), {"group1": 1, "group2": 2}, True),                          # pieces meeting inside and across
+    ("collision", 2, (), {"block1": 1, "block2": 1}, True),
+    ("collision", 3, (), {"block1": 1, "block2": 2}, True),                      # a pair of two workers
+    ("collision", 3, ("--model", "munjiza"), {"block1": 1, "block2": 2}, True),  # six slides per pair on both ranks
+    ("incline", 2, (), {"block": 1, "incline": 0}, False),                       # the master's incline
+    ("incline", 3, ("--fixed-on-workers",), {"block": 2, "incline": 1}, False),  # the fixed incline on a worker
+    ("fracture", 3, (), {"block1": 1, "block2": 2}, True),                       # joints breaking on two workers
+    ("groups", 3, (), {"group1": 1, "group2": 2}, True),                         # pieces meeting inside and across
 ]
 
 
-def _history(tmp_path, case, core, ranks=None, options=()):
-    out = tmp_path / f"{case}-{core}-{'-'.join(options).replace('/', '')}-{ranks or 'serial'}.json"
-    cmd = [os.path.join(REPO, "scripts", "yade-fdem"), "--python", DRIVER, case, str(out), "--core", core, *options]
+def _history(tmp_path, case, ranks=None, options=()):
+    out = tmp_path / f"{case}-{'-'.join(options).replace('/', '')}-{ranks or 'serial'}.json"
+    cmd = [os.path.join(REPO, "scripts", "yade-fdem"), "--python", DRIVER, case, str(out), *options]
     if ranks:
         cmd = [MPIEXEC, "-n", str(ranks), "--oversubscribe", *cmd, "--mpi"]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
@@ -50,10 +44,10 @@ def _history(tmp_path, case, core, ranks=None, options=()):
 def serial(tmp_path_factory):
     cache = {}
 
-    def get(case, core, model=()):
-        if (case, core, model) not in cache:
-            cache[case, core, model] = _history(tmp_path_factory.mktemp("serial"), case, core, options=model)
-        return cache[case, core, model]
+    def get(case, model=()):
+        if (case, model) not in cache:
+            cache[case, model] = _history(tmp_path_factory.mktemp("serial"), case, options=model)
+        return cache[case, model]
     return get
 
 
@@ -64,10 +58,10 @@ def _model(options):
 
 
 @needs_mpiexec
-@pytest.mark.parametrize("core, case, ranks, options, owners, mirrors_change", RUNS,
-                         ids=["-".join([r[0], r[1], *_model(r[3])[1:], f"{r[2]}ranks"]) for r in RUNS])
-def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ranks, options, owners, mirrors_change):
-    ref, par = serial(case, core, _model(options)), _history(tmp_path, case, core, ranks, options)
+@pytest.mark.parametrize("case, ranks, options, owners, mirrors_change", RUNS,
+                         ids=["-".join([r[0], *_model(r[2])[1:], f"{r[1]}ranks"]) for r in RUNS])
+def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, options, owners, mirrors_change):
+    ref, par = serial(case, _model(options)), _history(tmp_path, case, ranks, options)
     assert par["owners"] == owners
     assert par["steps"] == ref["steps"]
     mirrors = np.array(par["mirrors"])
@@ -90,17 +84,16 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, core, case, ra
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
 
 
-@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
-def test_serial_histories_hold_the_physics(serial, core):
+def test_serial_histories_hold_the_physics(serial):
     """What the distributed runs are compared with: the collision conserves momentum and hands it
     over; the launched block slides down the incline; both ledgers close."""
     from fdem.cases import collision, incline
-    c = serial("collision", core)
+    c = serial("collision")
     p0 = collision.block_mass() * collision.V0
     total = np.array(c["block1/momentum"]) + np.array(c["block2/momentum"])
     np.testing.assert_allclose(total, [[p0, 0.0]] * len(total), rtol=0, atol=1e-13 * p0)
     assert c["block2/momentum"][-1][0] > 0.5 * p0, "the blocks must have collided"
-    s = serial("incline", core)
+    s = serial("incline")
     travel = (np.array(s["block/centroid"][-1]) - np.array(s["block/centroid"][0])) @ incline.TANGENT
     assert travel > 0
     # the impact's integration error (measured 4.7e-4 of the kinetic energy); the slide's 4.1e-9
@@ -111,10 +104,10 @@ def test_serial_histories_hold_the_physics(serial, core):
 
 @pytest.mark.parametrize("case, a, b", [("fracture", "block1", "block2"), ("groups", "group1", "group2")])
 def test_serial_free_histories_conserve_momentum_and_meet(serial, case, a, b):
-    """The free cases compared distributed (arrays): the fracturing collision (equal and opposite
+    """The free cases compared distributed: the fracturing collision (equal and opposite
     blocks, joints break: fracture work booked) and the two groups (the left driven into the right,
     which takes momentum): the total momentum stays its initial value."""
-    h = serial(case, "arrays")
+    h = serial(case)
     p = np.array(h[f"{a}/momentum"]) + np.array(h[f"{b}/momentum"])
     p0 = np.abs(h[f"{a}/momentum"][0]).max()
     np.testing.assert_allclose(p, p[:1].repeat(len(p), axis=0), rtol=0, atol=1e-13 * p0)
@@ -124,22 +117,21 @@ def test_serial_free_histories_conserve_momentum_and_meet(serial, case, a, b):
 
 
 # --- the split and what is refused (no MPI needed) ------------------------------------------------
-def _row_of_blocks(fdem, sizes, core, base=True):
+def _row_of_blocks(fdem, sizes, base=True):
     """Blocks of 10 mm side meshed at ``sizes`` in a row along x (shuffled), on a fixed slab."""
     mat = fdem.material(young=1e9, poisson=0.25, density=1000)
     order = [k for k in (3, 0, 5, 1, 4, 2) if k < len(sizes)]  # not added in x order
-    blocks = [fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, sizes[k], origin=(0.012 * k, 0.0)), mat, core=core) for k in order]
+    blocks = [fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, sizes[k], origin=(0.012 * k, 0.0)), mat) for k in order]
     if base:
-        blocks.append(fdem.add_body(fdem.mesh.rectangle(0.08, 0.01, 0.01, origin=(0.0, -0.0101)), mat, fixed=True, core=core))
+        blocks.append(fdem.add_body(fdem.mesh.rectangle(0.08, 0.01, 0.01, origin=(0.0, -0.0101)), mat, fixed=True))
     return blocks
 
 
-@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 @pytest.mark.parametrize("ranks", [2, 3, 4])
-def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks, core):
+def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene, ranks):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.002, 0.005, 0.0025, 0.01, 0.004, 0.003], core=core)
+    bodies = _row_of_blocks(fdem, [0.002, 0.005, 0.0025, 0.01, 0.004, 0.003])
     owners = fdem.mpi.split(bodies, ranks)
     assert owners[-1] == 0 and all(1 <= r < ranks for r in owners[:-1])  # the fixed slab on the master
     x = [b.centroid()[0] for b in bodies[:-1]]
@@ -150,11 +142,10 @@ def test_split_gives_workers_contiguous_whole_bodies_balanced_by_triangles(scene
     assert max(load) <= total / (ranks - 1) + largest  # balanced to within one body
 
 
-@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
-def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
+def test_split_on_one_rank_and_with_too_few_bodies(scene):
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.005, 0.005], core=core)
+    bodies = _row_of_blocks(fdem, [0.005, 0.005])
     assert fdem.mpi.split(bodies, 1) == [0, 0, 0]
     with pytest.raises(ValueError, match="2 bodies for 3 workers"):
         fdem.mpi.split(bodies, 4)
@@ -165,39 +156,22 @@ def test_split_on_one_rank_and_with_too_few_bodies(scene, core):
     assert bodies[-1].fixed and fdem.mpi.split(bodies, 3)[-1] != 0
 
 
-@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
-def test_distribute_refuses_what_mpy_cannot_carry(scene, core):
+def test_distribute_refuses_what_it_cannot_carry(scene):
+    """The body-level and depth potentials, a body not given and another shape in the scene are
+    refused by name, before mpy is touched."""
     fdem = pytest.importorskip("fdem")
     import fdem.mpi
-    bodies = _row_of_blocks(fdem, [0.005, 0.005], core=core)
+    from yade import utils
+    bodies = _row_of_blocks(fdem, [0.005, 0.005])
     for potential in ("body", "depth"):
         scene.engines = fdem.engines(contact="energy", potential=potential)
         with pytest.raises(ValueError, match=f"potential = '{potential}'"):
             fdem.mpi.distribute(bodies)
     scene.engines = fdem.engines(contact="energy")
-    first = bodies[-1].node_ids[0] if core == "bodies" else bodies[-1].body_id  # a YADE body of the slab
-    with pytest.raises(ValueError, match=f"body #{first} belongs to none"):
-        fdem.mpi.distribute(bodies[:-1])
-
-
-def test_distribute_refuses_what_it_cannot_carry_on_arrays(scene):
-    """Bodies held as arrays: a body not given, another shape in the scene and a mix of the two
-    cores are refused by name, before mpy is touched."""
-    fdem = pytest.importorskip("fdem")
-    import fdem.mpi
-    from yade import utils
-    bodies = _row_of_blocks(fdem, [0.005, 0.005], core="arrays")
-    node_body = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.1, 0.0)), bodies[0].material,
-                              core="bodies")  # no contact yet
-    with pytest.raises(ValueError, match="bodies of both cores"):
-        fdem.mpi.distribute(bodies + [node_body])
-    for i in list(node_body.node_ids) + list(node_body.triangle_ids):
-        scene.bodies.erase(int(i))
-    scene.engines = fdem.engines(contact="energy")
     with pytest.raises(ValueError, match=f"body #{bodies[-1].body_id} belongs to none"):
         fdem.mpi.distribute(bodies[:-1])
     sphere = scene.bodies.append(utils.sphere((0.2, 0.0, 0.0), 0.001))
-    with pytest.raises(ValueError, match=rf"body #{sphere} is a Sphere: fdem.mpi distributes FDEM bodies held as arrays"):
+    with pytest.raises(ValueError, match=rf"body #{sphere} is a Sphere: fdem.mpi distributes FDEM mesh bodies"):
         fdem.mpi.distribute(bodies)
 
 
@@ -206,7 +180,7 @@ def test_mirror_node_states_and_master_forces(scene):
     without counting as an assignment (the revision, hence the Verlet lists and element data, stay),
     and forces added to the last step's; a buffer of another size is refused by name."""
     fdem = pytest.importorskip("fdem")
-    block = _row_of_blocks(fdem, [0.005], base=False, core="arrays")[0]
+    block = _row_of_blocks(fdem, [0.005], base=False)[0]
     mesh, n = block.shape, len(block.node_ids)
     x, v = block.positions() + 1e-4, np.random.default_rng(1).normal(size=(n, 2))
     revision = mesh.revision
@@ -226,30 +200,3 @@ def test_mirror_node_states_and_master_forces(scene):
         mesh.setNodeStates(np.zeros(4 * n, dtype=np.int32))
     with pytest.raises(ValueError, match=r"^FDemMesh\.setArray\('vel'\): items of format 'i'"):
         mesh.setArray("vel", np.zeros(2 * n, dtype=np.int32))
-
-
-# node bodies' own mechanism (a triangle's private node copies): delete with the node-body core
-def test_a_mirror_triangle_is_pointed_at_the_scene_nodes(scene):
-    """mpy delivers a triangle serialized with private copies of its node bodies; where its nodes
-    were already held (mirrors of another triangle) the copies would never be updated. After
-    mpy's collide, fdem.mpi points the mirror's nodes at the scene's bodies."""
-    import pickle
-    import types
-    fdem = pytest.importorskip("fdem")
-    import fdem.mpi
-    block = _row_of_blocks(fdem, [0.005], "bodies", base=False)[0]
-    t = int(block.triangle_ids[0])
-    mirror = pickle.loads(pickle.dumps(scene.bodies[t]))  # what a serialized body brings: its own node copies
-    mirror.subdomain = 1  # another rank's
-    scene.bodies.erase(t)
-    scene.bodies.insertAtId(mirror, t)
-    ids = [n.id for n in scene.bodies[t].shape.nodes]
-
-    def held(k):  # the mass the triangle sees at its node k, after the scene's node k changes it
-        scene.bodies[ids[k]].state.mass = 1.0 + k
-        return scene.bodies[t].shape.nodes[k].state.mass
-
-    assert [held(k) for k in range(3)] != [1.0, 2.0, 3.0]  # the private copies do not follow
-    fdem.mpi._then_repoint(lambda: None, types.SimpleNamespace(rank=0))()
-    assert [n.id for n in scene.bodies[t].shape.nodes] == ids
-    assert [held(k) for k in range(3)] == [1.0, 2.0, 3.0]
