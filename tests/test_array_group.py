@@ -36,7 +36,7 @@ def build(grouped, contact="energy"):
     if grouped:
         bodies = [fdem.add_group(blocks(), mat, velocities=VELOCITIES)]
     else:
-        bodies = [fdem.add_body(m, mat, velocity=v, core="arrays") for m, v in zip(blocks(), VELOCITIES)]
+        bodies = [fdem.add_body(m, mat, velocity=v) for m, v in zip(blocks(), VELOCITIES)]
     O.engines = fdem.engines(contact=contact, dt="auto")
     return bodies
 
@@ -165,7 +165,7 @@ def test_group_refuses_bad_pieces_and_velocities(scene):
 def test_a_pile_as_a_group_does_not_depend_on_the_number_of_threads(scene):
     # 60 blocks in touch (> 2,000 element pairs: the contact pass evaluates them in parallel blocks)
     body = ("import fdem\nfrom fdem.cases import pile\n"
-            "s = pile.build('energy/paper', blocks=60, core='arrays')\nfdem.run(300)\n"
+            "s = pile.build('energy/paper', blocks=60)\nfdem.run(300)\n"
             "g = s.bodies['pile']\n"
             "result({'x': g.positions().tolist(), 'v': g.velocities().tolist(), 'energy': fdem.energy(),"
             " 'pairs': fdem.engine('mesh_contact').contactPairs})\n")

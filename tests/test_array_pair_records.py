@@ -20,7 +20,7 @@ OVERLAP_KEYS = ("area", "gradient", "point", "sliding")
 
 
 def sorted_pairs(p):
-    """The records in the order of the element pairs (the cores list them in different orders)."""
+    """The records in the order of the element pairs (elements, then the other body's elements)."""
     order = np.lexsort((p["other_elements"], p["elements"]))
     return {k: v[order] for k, v in p.items()}
 
@@ -143,7 +143,7 @@ def test_pair_forces_add_up_to_the_total(scene, model):
     """The records hold -F_n r and -F_s t (Munjiza: the resultants) of each pair, forceOn2 the sum
     of its nodal forces on body 2's elements: equal but for the round-off of that sum (a few ulps
     of each pair's largest nodal force, which is of the order of the pair's force). The depth
-    potential records minus its force on body 1, as the node-body law does; the kernel's gradients
+    potential records minus its force on body 1; the kernel's gradients
     sum to zero only to u L/w of the largest, w = 2 S/perimeter >~ S/L the overlap's thickness
     (tests/test_depth_kernel.py, test_total_force_and_moment_vanish): here S ~ 1e-14 m^2, a
     penetration of 1e-12 m, so that floor is ~1e-6 of the force (measured 3e-9)."""

@@ -3,7 +3,7 @@
 arrays/Depth.hpp): the depth potential's flat punch on graded and random meshes, a bounce that keeps
 momentum to round-off and energy to second order (the normal chain is the exact gradient's part),
 the pieces of a group as bodies of their own (their own free boundary, their own body pairs)
-against separate bodies, save/load, and the refusals. The cases themselves on both cores:
+against separate bodies, save/load, and the refusals. The cases themselves:
 tests/test_array_cases.py."""
 
 import numpy as np
@@ -26,8 +26,8 @@ def test_depth_flat_punch_on_arrays_is_P_delta_L_less_the_corners(scene, name, p
     delta, pn, l_ref = 0.01, 3.0, 1.5
     P = pn / l_ref
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=pn)
-    slab = fdem.add_body(as_mesh(named_target(name)), mat, fixed=True, core="arrays")
-    block = fdem.add_body(as_mesh(punch_mesh(L_P, H_P, *punch, x0=0.37, y0=-delta)), mat, fixed=True, core="arrays")
+    slab = fdem.add_body(as_mesh(named_target(name)), mat, fixed=True)
+    block = fdem.add_body(as_mesh(punch_mesh(L_P, H_P, *punch, x0=0.37, y0=-delta)), mat, fixed=True)
     O.engines = fdem.engines(contact="energy", potential="depth", depth_length=l_ref, dt=1e-3)
     fdem.allow_initial_overlap()  # the punch pressed delta deep on purpose
     fdem.run(1)
@@ -43,9 +43,9 @@ def test_depth_flat_punch_on_arrays_is_P_delta_L_less_the_corners(scene, name, p
 BOUNCE_TIME = 8.0
 
 
-def _bounce(dt, friction=0.0, steps=None, group=False, core="arrays", potential="depth"):
+def _bounce(dt, friction=0.0, steps=None, group=False, potential="depth"):
     """tests/test_depth_contact.py's bounce (two deformable 1 x 1 blocks of 8 triangles meeting
-    off-centre) on ``core`` with ``potential``, the blocks two bodies or (``group``) the pieces of
+    off-centre) with ``potential``, the blocks two bodies or (``group``) the pieces of
     one group; returns (ledger drift / initial total, max |dp|, whether they touched and parted,
     the positions)."""
     O.reset()
@@ -54,7 +54,7 @@ def _bounce(dt, friction=0.0, steps=None, group=False, core="arrays", potential=
               fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal", origin=(0.3, 1.05))]
     v = [(0.0, 0.05), (0.0, -0.05)]
     bodies = [fdem.add_group(meshes, mat, velocities=v)] if group else \
-        [fdem.add_body(m, mat, velocity=u, core=core) for m, u in zip(meshes, v)]
+        [fdem.add_body(m, mat, velocity=u) for m, u in zip(meshes, v)]
     O.engines = fdem.engines(contact="energy", potential=potential, depth_length=1.0 if potential == "depth" else None,
                              verlet_dist=0.0)
     O.dt = dt
@@ -65,7 +65,7 @@ def _bounce(dt, friction=0.0, steps=None, group=False, core="arrays", potential=
     def sample():
         totals.append(fdem.energy()["total"])
         dp.append(np.abs(sum(b.momentum() for b in bodies) - p0).max())
-        touching.append(contact.contactPairs > 0 if core == "arrays" else any(i.isReal for i in O.interactions))
+        touching.append(contact.contactPairs > 0)
     fdem.run(int(round(BOUNCE_TIME / dt)) if steps is None else steps, 10, sample)
     totals = np.array(totals)
     met = any(touching) and not touching[-1]
@@ -73,7 +73,7 @@ def _bounce(dt, friction=0.0, steps=None, group=False, core="arrays", potential=
 
 
 def test_depth_bounce_on_arrays_conserves_energy_to_second_order_and_momentum_to_round_off(scene):
-    """As on node bodies (tests/test_depth_contact.py: drift 2.19e-5, 5.05e-6, 1.26e-6 at dt = 8e-3,
+    """As tests/test_depth_contact.py's bounce (drift 2.19e-5, 5.05e-6, 1.26e-6 at dt = 8e-3,
     4e-3, 2e-3; |dp| < 1e-15): a wrong or missing normal chain is no gradient, and the drift would
     not fall as dt^2."""
     out = [_bounce(dt) for dt in (8e-3, 4e-3, 2e-3)]
@@ -83,14 +83,13 @@ def test_depth_bounce_on_arrays_conserves_energy_to_second_order_and_momentum_to
     assert max(o[1] for o in out) < 1e-15  # |p| of each block is 0.05
 
 
-@pytest.mark.parametrize("core", ["arrays", "bodies"])  # 'bodies': delete with the node-body core
 @pytest.mark.parametrize("potential", ["depth", "body"])
-def test_group_pieces_are_bodies_of_their_own(scene, potential, core):
-    """The two blocks as the pieces of one group (their pass with themselves) against two bodies of
-    ``core``: the same motion to the round-off of the summation order, with friction (400 steps at
+def test_group_pieces_are_bodies_of_their_own(scene, potential):
+    """The two blocks as the pieces of one group (their pass with themselves) against two bodies:
+    the same motion to the round-off of the summation order, with friction (400 steps at
     dt 4e-3, through the impact). Depth: each piece's free boundary its own (a piece measured to
     the other's would feel no contact where they meet); body: the piece pair is the body pair."""
-    old = _bounce(4e-3, friction=0.3, steps=400, core=core, potential=potential)
+    old = _bounce(4e-3, friction=0.3, steps=400, potential=potential)
     new = _bounce(4e-3, friction=0.3, steps=400, group=True, potential=potential)
     assert old[2] and new[2]  # they met
     assert np.abs(new[4] - old[4]).max() <= 64 * U * np.abs(old[4]).max()
@@ -113,14 +112,14 @@ def test_depth_on_arrays_saves_and_loads_bit_for_bit(scene, tmp_path):
 
 def test_array_potentials_refuse_what_they_cannot_do(scene):
     mat = fdem.material(young=1.0, poisson=0.25, density=1.0, normal_penalty=1.0)
-    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5), mat, core="arrays")
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5), mat)
     O.engines = fdem.engines(contact="energy", potential="depth", depth_length=1.0, dt=1e-3)
-    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, origin=(2.0, 0.0)), mat, core="arrays")  # after the engines: no depth data
+    fdem.add_body(fdem.mesh.rectangle(1.0, 1.0, 0.5, origin=(2.0, 0.0)), mat)  # after the engines: no depth data
     with pytest.raises(RuntimeError, match=r"mesh body #1 has no depth data"):
         fdem.run(1)
     O.reset()
     fdem.add_body(fdem.mesh.rectangle(2e-3, 1e-3, 0.5e-3), fdem.material(young=12.5e9, poisson=0.25, density=2400),
-                  fracture=fdem.joints(f_t=2e6, c=18e6, phi=0.5, G_I=8.0, G_II=60.0, P_f=125e9), core="arrays")
+                  fracture=fdem.joints(f_t=2e6, c=18e6, phi=0.5, G_I=8.0, G_II=60.0, P_f=125e9))
     for potential in ("body", "depth"):
         with pytest.raises(ValueError, match=f"potential = '{potential}' does not support fracturable bodies"):
             fdem.engines(contact="energy", potential=potential)
@@ -135,7 +134,7 @@ def test_group_pieces_have_their_own_depth_data(scene):
     meshes = [fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal"),
               fdem.mesh.rectangle(1.0, 1.0, 0.5, pattern="diagonal", origin=(0.0, 0.6))]
     group = fdem.add_group(meshes, mat)
-    alone = [fdem.add_body(m, mat, core="arrays") for m in meshes]
+    alone = [fdem.add_body(m, mat) for m in meshes]
     O.engines = fdem.engines(contact="energy", potential="depth", depth_length=1.0)
     g = O.bodies[group.body_id].shape
     shift = np.repeat([0, len(meshes[0].nodes)], [len(m.nodes) for m in meshes])

@@ -6,8 +6,6 @@ d, where a flat edge gets one linear in d. Checked on the kernel against the wed
 and on the quick Vaiont scene: its deepest rock node is such a corner, at the depth the cubic law
 gives for the force its contact carries, not a missed or gradient-less contact (a contained
 pair would have stopped fdem.run)."""
-import functools
-
 import numpy as np
 import pytest
 
@@ -39,24 +37,18 @@ def test_a_flat_edge_pushes_back_linearly(d):
     assert normal_force([(-L / 2, -d), (L / 2, -d), (0.0, top)]) == pytest.approx(PN * S * w / SD, rel=1e-9)
 
 
-@functools.lru_cache(maxsize=None)
-def deepest_on(core):
-    """The quick Vaiont scene (elements x4) on ``core`` after 2000 steps (0.32 s), its deepest
-    rock node."""
+@pytest.fixture
+def vaiont_deepest():
+    """The quick Vaiont scene (elements x4) after 2000 steps (0.32 s), its deepest rock node."""
     pytest.importorskip("yade", reason="needs scripts/yade-fdem --python -m pytest")
     from yade import O
     import fdem
     from fdem.cases import vaiont
-    scene = vaiont.build(mesh=4.0, core=core)
+    scene = vaiont.build(mesh=4.0)
     fdem.run(2000)
     found = vaiont.deepest_base_contact(scene)
     O.reset()
     return found
-
-
-@pytest.fixture(params=["arrays", "bodies"])  # 'bodies': delete with the node-body core
-def vaiont_deepest(request):
-    return deepest_on(request.param)
 
 
 def test_the_deepest_vaiont_node_is_a_corner_on_the_cubic_law(vaiont_deepest):
@@ -67,15 +59,3 @@ def test_the_deepest_vaiont_node_is_a_corner_on_the_cubic_law(vaiont_deepest):
     assert r["width"] == pytest.approx(r["c"] * r["depth"], rel=1e-9)  # |grad S| = c d
     assert r["corner_depth"] == pytest.approx(r["depth"], rel=1e-9)  # the force it carries puts it there
     assert r["depth"] > 1e3 * r["flat_depth"]  # an edge would carry that force three decades higher
-
-
-# compares the cores only: delete with the node-body core
-def test_both_cores_find_the_same_deepest_base_contact():
-    """The node-body interactions and the array core's table with the overlap kernel read the same
-    contact: the slide's first 2000 steps agree to round-off between the cores (the base's friction
-    a step late on a new contact on node bodies: doc/notes/array_core.md), and so do depth and force."""
-    a, b = deepest_on("bodies"), deepest_on("arrays")
-    assert a["runs"] == b["runs"] and a["nodes_below"] == b["nodes_below"] and a["penalty"] == b["penalty"]
-    assert b["point"] == pytest.approx(a["point"], abs=1e-9)
-    for key in ("depth", "area", "force", "reference_area", "c"):
-        assert b[key] == pytest.approx(a[key], rel=1e-6), key

@@ -65,18 +65,18 @@ def _same_signatures(protocol, cls, names):
 
 
 def test_both_bodies_follow_the_body_protocol(scene):
-    """DiscreteBody and Prism are fdem.body.Body, with the protocol's signatures."""
+    """ArrayBody and Prism are fdem.body.Body, with the protocol's signatures."""
     from fdem import body
+    from fdem.arrays import ArrayBody
     from fdem.cases import resting
     from fdem.polyhedra import Prism
-    from fdem.scene import DiscreteBody
     for model in ("energy/paper", "polyhedra"):
         built = resting.build(model)
         for b in built.bodies.values():
             assert isinstance(b, body.Body)
         assert built["slab"].fixed and not built["block"].fixed
         assert built["block"].mass() == pytest.approx(resting.block_mass(), rel=1e-12)
-    _same_signatures(body.Body, DiscreteBody, body.PROTOCOL)
+    _same_signatures(body.Body, ArrayBody, body.PROTOCOL)
     _same_signatures(body.Body, Prism, body.PROTOCOL)
 
 

@@ -105,7 +105,7 @@ def test_brazilian_turned_mesh_keeps_its_rim_and_poles_and_a_seam_refuses_a_turn
 
 def test_brazilian_curved_jaws_touch_the_poles_with_the_isrm_radius(scene):
     import numpy as np
-    sc = brazilian.build("energy/paper", D_over_h=12, jaws="curved", core="arrays")
+    sc = brazilian.build("energy/paper", D_over_h=12, jaws="curved")
     R, Rj = brazilian.DIAMETER / 2, brazilian.JAW_RADIUS
     assert Rj == pytest.approx(1.5 * R)
     for name, side in (("top", 1.0), ("bottom", -1.0)):
@@ -126,7 +126,7 @@ def test_brazilian_centre_stress_follows_the_elastic_solution_before_the_first_b
     two plates' loads equal within 3 %, and the contact wider than a point, of the order of the
     Hertz width."""
     import fdem
-    sc = brazilian.build("energy/paper", dt=2.0, D_over_h=12, plate_speed=0.5, core="arrays", seam=True,
+    sc = brazilian.build("energy/paper", dt=2.0, D_over_h=12, plate_speed=0.5, seam=True,
                          track_energy=False)
     fdem.run(int(round(140e-6 / (2 * 0.5 * sc.dt))))  # 140 um of closure
     P = brazilian.load(sc)
@@ -159,7 +159,7 @@ def test_brazilian_joint_penalty_scales_p_f_and_with_it_the_joints_time_step(sce
     import fdem
     steps = []
     for factor in (1.0, 4.0):
-        sc = brazilian.build("energy/paper", D_over_h=12, core="arrays", joint_penalty=factor)
+        sc = brazilian.build("energy/paper", D_over_h=12, joint_penalty=factor)
         assert sc["disc"].shape.jointLaw.penalty == pytest.approx(uniaxial.P_F * factor, rel=1e-15)
         steps.append(fdem.time_steps()["critical_joints"])
     ps = uniaxial.PS

@@ -154,7 +154,7 @@ def test_penetration_deep_enough_to_invert_an_element_stops_the_run(scene):
         fdem.run(2000)
 
 
-# The body-level variant (FDemBodyLevelContact): one potential P_n S_ab^2/(2 S_d,ab) of the summed
+# The body-level variant (potential='body', arrays/BodyLevel.hpp): one potential P_n S_ab^2/(2 S_d,ab) of the summed
 # overlap of two bodies, S_d,ab the mean of the bodies' areas.
 
 def _oblique_triangles(scene, potential):
@@ -183,16 +183,16 @@ PUNCH_BASES = {
 }
 
 
-def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None, core="arrays"):
+def _flat_punch(scene, potential, distribution, base, tilt=0.0, then=None):
     """A 10 mm square pressed PUNCH_DEPTH into a fixed 30 mm base (turned by ``tilt`` about the
     middle of its bottom side c): the total contact force on it and its moment about c, after one
     step (and, given ``then``, after ``then(scene)`` and a second step)."""
     scene.reset()
     mat = fdem.material(young=30e9, poisson=0.1, density=2700, normal_penalty=PUNCH_PEN)
-    fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True, core=core)
+    fdem.add_body(fdem.mesh.rectangle(BASE_W, BASE_H, **PUNCH_BASES[base]), mat, fixed=True)
     c = np.array([0.015, BASE_H - PUNCH_DEPTH])
     punch = fdem.add_body(fdem.mesh.rectangle(PUNCH_SIDE, PUNCH_SIDE, PUNCH_SIDE, pattern="cross", origin=(0.01, c[1]))
-                          .rotated(tilt, center=c), mat, fixed=True, core=core)
+                          .rotated(tilt, center=c), mat, fixed=True)
     scene.engines = fdem.engines(contact="energy", potential=potential, distribution=distribution)
     scene.dt = 1e-8
     fdem.allow_initial_overlap()  # the punch pressed in on purpose

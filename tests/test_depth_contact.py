@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""The overlap-integrated depth contact inside YADE (Law2_FDemContactGeom_FDemContactPhys_Depth,
+"""The overlap-integrated depth contact inside YADE (FDemMeshContact, arrays/Depth.hpp,
 fdem.engines(contact='energy', potential='depth'); doc/depth_potential.md): the flat punch's force
 P delta (L - delta/2) on graded and random meshes, a block sliding with friction without chatter,
 energy O(dt^2) and momentum in a bounce of deformable blocks, save/load, one and two threads, and

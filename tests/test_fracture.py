@@ -446,32 +446,7 @@ def test_energy_ledger_closes_while_a_block_cracks_under_impact(scene):
     assert worst < LEDGER_REL_IMPACT * start
 
 
-# --- vertex neighbours ----------------------------------------------------------------------------
-
-def test_vertex_neighbours_are_the_triangles_sharing_only_an_original_vertex(scene):
-    """Each triangle lists the triangles that share exactly one node of the original mesh with it
-    (symmetrically, with its corner at that node), and per corner the joints on the mesh edges at
-    that node."""
-    import fdem
-    mesh = fdem.mesh.rectangle(4e-3, 3e-3, 1e-3, pattern="delaunay")
-    body = fdem.add_body(mesh, _rock(fdem), fracture=_table2_joints(fdem), core="bodies")  # the node-body core's cache
-    tris, ids = np.asarray(mesh.triangles), list(body.triangle_ids)
-    joint_edges = [tuple(sorted(int(v) for v in scene.bodies[i].shape.triangles)) for i in body.joint_ids]
-    for t, tri in enumerate(tris):
-        sh = scene.bodies[ids[t]].shape
-        assert list(sh.vertexIndex) == [int(v) for v in tri]
-        expected = sorted((ids[u], i) for u, other in enumerate(tris) for i in range(3)
-                          if len(set(tri) & set(other)) == 1 and tri[i] in set(other))
-        assert sorted(zip(sh.vertexNeighbours, sh.vertexNeighbourCorner)) == expected
-        ends = [0] + list(sh.cornerJointsEnd)
-        for i in range(3):
-            at_vertex = sorted(k for k, (a, b) in enumerate(joint_edges)
-                               if tri[i] in set(tris[ids.index(a)]) & set(tris[ids.index(b)]))
-            got = sorted(body.joint_ids.index(j.id) for j in sh.cornerJoints[ends[i]:ends[i + 1]])
-            assert got == at_vertex
-        for u in sh.vertexNeighbours:  # symmetric
-            assert ids[t] in scene.bodies[u].shape.vertexNeighbours
-
+# --- vertex pairs ---------------------------------------------------------------------------------
 
 def test_no_contact_inside_an_intact_body_and_vertex_pairs_released_after_breakage(scene):
     """A fracturable block squeezed between two plates before any joint breaks has no real

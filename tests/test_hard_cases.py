@@ -196,13 +196,13 @@ def test_element_inversion_stops_the_run_naming_the_element(scene, grouped):
     assert np.isfinite(body.positions()).all()
 
 
-def _thin_slab(scene, v, thickness, slab_material, core="arrays"):
+def _thin_slab(scene, v, thickness, slab_material):
     """A 5 mm rock block (2.5 mm elements) at v m/s onto a fixed 10 mm slab ``thickness`` thick,
-    meshed with elements as thick as the slab, both held on ``core``; dt = 'auto'."""
+    meshed with elements as thick as the slab; dt = 'auto'."""
     rock = _rock()
-    block = fdem.add_body(fdem.mesh.rectangle(0.005, 0.005, 0.0025), rock, velocity=(0, -v), core=core)
+    block = fdem.add_body(fdem.mesh.rectangle(0.005, 0.005, 0.0025), rock, velocity=(0, -v))
     fdem.add_body(fdem.mesh.rectangle(0.01, thickness, thickness, origin=(-0.0025, -thickness - 1e-6), pattern="diagonal"),
-                  slab_material, fixed=True, core=core)
+                  slab_material, fixed=True)
     scene.engines = fdem.engines(contact="energy", dt="auto")
     return block, int(4 * (thickness + 0.005) / (v * scene.dt)) + 50
 

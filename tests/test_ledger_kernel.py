@@ -25,7 +25,7 @@ def leapfrog(mass, x0, v0, force_of, gravity, dt, steps, half_step_start=True, p
     for n in range(steps + 1):
         t = n * dt
         node = K.LedgerNode(mass, x, v, force_of(x, t), prescribed)
-        # as FDemElasticity: after a half-step start the given velocity is the one at t = 0
+        # as FDemMeshStep: after a half-step start the given velocity is the one at t = 0
         w = np.array(v0, float) if (n == 0 and half_step_start) else K.whole_step_velocity(node, g, dt)
         e = K.node_energy(node, w, g)
         rows.append((t, x.copy(), w, e["kinetic"], e["gravity"], e["boundary_power"]))
@@ -132,7 +132,7 @@ def test_trapezoid_work_of_a_linear_power_is_exact():
 
 def test_viscous_dissipation_matches_the_kinetic_energy_lost_to_second_order():
     """A mass on a dashpot f = -c v, its force from the whole-step velocity lagged by half a step
-    as FDemElasticity's (it sees v_{n-1/2}): KE(0) - KE(T) - dissipation = O(dt^2)."""
+    as FDemMeshStep's (it sees v_{n-1/2}): KE(0) - KE(T) - dissipation = O(dt^2)."""
     def residual(dt):
         m, c, v, diss, prev, T = 1.0, 2.0, 1.0, 0.0, None, 1.0
         ke0 = None

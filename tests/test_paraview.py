@@ -110,15 +110,19 @@ def test_elements_nodes_and_time_series(scene, tmp_path):
     assert w[: len(body.triangles)].sum() > 0 and (w[len(body.triangles):] == 0).all()
 
 
-def test_contacts_of_a_pressed_pair(scene, tmp_path):
-    mat = fdem.material(young=E, poisson=NU, density=RHO)
+@pytest.mark.parametrize("sliding", [False, True])
+def test_contacts_of_a_pressed_pair(scene, tmp_path, sliding):
+    """Pressed (one step at rest) or sliding (friction 0.5, two steps at 0.3 m/s along): every pair of
+    the table written as a line cell between the centroids, with its forces and point."""
+    mat = fdem.material(young=E, poisson=NU, density=RHO, friction=0.5 if sliding else 0.0)
     lower = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005), mat, fixed=True)
-    upper = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.002, 0.0099)), mat)
+    upper = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.002, 0.0099)), mat,
+                          velocity=(0.3, -0.1) if sliding else (0.0, 0.0))
     scene.engines = fdem.engines(contact="energy")
     scene.dt = 1e-9
     fdem.allow_initial_overlap()  # pressed 0.1 mm into each other on purpose
     writer = ParaviewWriter(tmp_path)  # turns on the contact tables' per-pair records
-    fdem.run(1)
+    fdem.run(2 if sliding else 1)
     writer.write()
     elements, contacts, cracks = (read(p) for _, _, p in frames(writer.pvd))
     assert n_cells(cracks) == 0  # no fracturable body
@@ -136,45 +140,9 @@ def test_contacts_of_a_pressed_pair(scene, tmp_path):
     # the forces on the upper body add up to what the scene says
     on_upper = pairs["normal_force"].sum(axis=0)
     assert on_upper[1] > 0
+    if sliding:
+        assert np.abs(fs).max() > 0  # shear forces written too
     assert n_cells(elements) == len(lower.triangles) + len(upper.triangles)
-
-
-def _pressed_pair_contacts(core, directory):
-    """The contacts file of the pressed pair above, held on ``core``, after one step: per contact
-    its two centroids, normal and shear force (on the second one's triangle) and contact point,
-    every contact turned so that its first triangle is the lower body's, sorted."""
-    from yade import O
-    O.reset()
-    mat = fdem.material(young=E, poisson=NU, density=RHO, friction=0.5)
-    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005), mat, fixed=True, core=core)
-    fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005, origin=(0.002, 0.0099)), mat, velocity=(0.3, -0.1), core=core)
-    O.engines = fdem.engines(contact="energy")
-    O.dt = 1e-9
-    fdem.allow_initial_overlap()
-    writer = ParaviewWriter(directory)
-    fdem.run(2)
-    writer.write()
-    contacts = read([p for _, part, p in frames(writer.pvd) if part == 1][0])
-    ends = points(contacts)[cells(contacts, 2)][..., :2]
-    upper_first = ends[:, 0, 1] > ends[:, 1, 1]  # centroids: the upper body's lie higher
-    sign = np.where(upper_first, -1.0, 1.0)[:, None]
-    ends = np.where(upper_first[:, None, None], ends[:, ::-1], ends)
-    rows = np.hstack([ends.reshape(-1, 4), sign * cell_array(contacts, "normal_force"), sign * cell_array(contacts, "shear_force"),
-                      cell_array(contacts, "contact_point")])
-    return rows[np.lexsort(rows[:, :4].T[::-1])]
-
-
-def test_array_contacts_are_written_as_node_bodies_are(tmp_path):
-    """The pressed pair, sliding, on both cores: the same contacts (the array core's from its
-    tables' records, which the writer turns on), forces and points to the round-off of the contact
-    forces' summation order."""
-    old, new = (_pressed_pair_contacts(core, tmp_path / core) for core in ("bodies", "arrays"))
-    assert len(old) > 0 and new.shape == old.shape
-    scale = np.abs(old[:, 4:8]).max()
-    np.testing.assert_allclose(new[:, :4], old[:, :4], rtol=0, atol=1e-17)
-    np.testing.assert_allclose(new[:, 4:8], old[:, 4:8], rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(new[:, 8:], old[:, 8:], rtol=0, atol=1e-17)
-    assert np.abs(old[:, 6:8]).max() > 0  # sliding: shear forces written too
 
 
 def test_cracks_of_a_tearing_block(scene, tmp_path):
@@ -198,31 +166,6 @@ def test_cracks_of_a_tearing_block(scene, tmp_path):
     np.testing.assert_array_equal(cell_array(after, "mode_angle"), [c["mode_angle"] for c in cracks])
     np.testing.assert_array_equal(cell_array(after, "released"), [c["released"] for c in cracks])
     np.testing.assert_array_equal(cell_array(after, "broken_at"), [c["iteration"] for c in cracks])
-
-
-def test_array_bodies_are_written_as_node_bodies_are(scene, tmp_path):
-    """A fracturable bar pulled apart, once of node bodies and once as arrays (the same trajectory
-    bit for bit, tests/test_array_joints.py): the same elements, point and cell data and cracks."""
-    from test_array_joints import pulled_bar
-    from yade import O
-    files = {}
-    for core in ("bodies", "arrays"):
-        O.reset()
-        pulled_bar(core)
-        writer = ParaviewWriter(tmp_path / core, name="bar")
-        fdem.run(3000, callback=writer)
-        files[core] = [read(f) for t, part, f in frames(writer.pvd) if part != 1]  # elements, cracks
-    (old_elements, old_cracks), (new_elements, new_cracks) = files["bodies"], files["arrays"]
-    assert n_cells(old_cracks) > 0
-    for old, new in ((old_elements, new_elements), (old_cracks, new_cracks)):
-        np.testing.assert_array_equal(points(new), points(old))
-        np.testing.assert_array_equal(cells(new, 3 if old is old_elements else 2), cells(old, 3 if old is old_elements else 2))
-    for name in ("velocity", "displacement"):
-        np.testing.assert_array_equal(point_array(new_elements, name), point_array(old_elements, name))
-    for name in ("body", "stress", "von_mises", "strain_energy_density"):
-        np.testing.assert_allclose(cell_array(new_elements, name), cell_array(old_elements, name), rtol=1e-14, atol=0)
-    for name in ("mode_angle", "released", "broken_at"):
-        np.testing.assert_array_equal(cell_array(new_cracks, name), cell_array(old_cracks, name))
 
 
 def test_bad_name(tmp_path):
