@@ -96,9 +96,9 @@ def test_stopwatch_measures_wall_and_cpu():
 
 def test_bench_records():
     rec = {"wall_s_all": [3.0, 1.0, 2.0, 4.0],
-           "engines": [{"class": "NewtonIntegrator", "share": 0.5}, {"class": "FDemElasticity", "share": 0.5}]}
+           "engines": [{"class": "NewtonIntegrator", "share": 0.5}, {"class": "FDemMeshStep", "share": 0.5}]}
     assert bench.median_wall(rec) == 3.0  # the upper median of an even count
-    assert bench.engine_entry(rec, "FDemElasticity")["share"] == 0.5
+    assert bench.engine_entry(rec, "FDemMeshStep")["share"] == 0.5
     assert bench.engine_entry(rec, "InteractionLoop") is None
 
 
