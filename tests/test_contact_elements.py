@@ -29,15 +29,15 @@ def test_interior_triangles_get_no_bound_and_no_candidates(scene):
     fdem.run(1)
     tris = block.triangles
     boundary_nodes = set(np.unique(fdem.mesh.Mesh(block.reference_nodes, tris).boundary_edges()))
-    for in_contact, t in zip(block.contact_elements(), tris):
+    for in_contact, t in zip(block.in_broad_phase(), tris):
         assert in_contact == bool(boundary_nodes & set(int(n) for n in t))
-    assert (~block.contact_elements()).sum() == 24
-    assert (~slab.contact_elements()).sum() > 0
-    assert slab.shape.elementContact == [int(c) for c in slab.contact_elements()]  # the attribute saved with the scene
+    assert (~block.in_broad_phase()).sum() == 24
+    assert (~slab.in_broad_phase()).sum() > 0
+    assert slab.shape.elementContact == [int(c) for c in slab.in_broad_phase()]  # the attribute saved with the scene
     table = scene.interactions[block.body_id, slab.body_id].phys  # body 1: the block (the lower id)
     candidates = table.candidateElements
     assert candidates and len(candidates) == table.candidatePairs
-    interior = (np.flatnonzero(~block.contact_elements()), np.flatnonzero(~slab.contact_elements()))
+    interior = (np.flatnonzero(~block.in_broad_phase()), np.flatnonzero(~slab.in_broad_phase()))
     assert not any(a in interior[0] or b in interior[1] for a, b in candidates)
 
 
@@ -106,10 +106,10 @@ def test_contact_flags_are_saved_with_the_scene(scene, tmp_path):
     scene.save(path)
     fdem.run(150)
     straight = block.positions().copy(), block.velocities().copy(), fdem.energy()
-    flags = block.contact_elements().copy()
+    flags = block.in_broad_phase().copy()
     scene.load(path)
     assert scene.iter == 150
-    np.testing.assert_array_equal(block.contact_elements(), flags)
+    np.testing.assert_array_equal(block.in_broad_phase(), flags)
     assert (~flags).sum() == 24
     fdem.run(150)
     np.testing.assert_array_equal(block.positions(), straight[0])

@@ -246,3 +246,15 @@ def test_brazilian_disc(tmp_path):
         assert r["ledger_drift"] < UC_LEDGER_REL * r["boundary_work"], r
     quoted = readme_numbers(r"quick, D/h = 12 and 20: ([\d.]+) and ([\d.]+) MPa")
     assert quoted == [round(r["sigma_t"] / 1e6, 2) for r in sorted(m["runs"], key=lambda r: r["D_over_h"])]
+
+
+def test_brazilian_disc_refuses_bad_sizes_speeds_and_models(tmp_path):
+    """--sizes, --speed and --models name the bad value and stop before building anything."""
+    for option, bad, says in (("--sizes", "2", "must be >= 4, got 2"), ("--sizes", "20,x", "expected comma-separated"),
+                              ("--speed", "-1", "must be a positive number"),
+                              ("--models", "energy/paper,foo", "'foo' is not one of")):
+        run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python",
+                              os.path.join(REPO, "scripts", "paper", "brazilian_disc.py"), option, bad,
+                              "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+        assert run.returncode != 0 and says in run.stderr, run.stderr[-2000:]
+        assert not os.path.exists(tmp_path / "metrics.json")

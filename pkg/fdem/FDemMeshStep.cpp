@@ -45,13 +45,32 @@ const NewtonIntegrator* FDemMeshStep::newton() const
 	return nullptr;
 }
 
+// fdem.engines gives NewtonIntegrator a mask that skips the mesh bodies (this engine moves their
+// nodes). Any other body without one of its bits would silently stand still: refuse it, unless it is
+// fully blocked and at rest (nothing to integrate).
+void FDemMeshStep::requireIntegratorMoves(const Body& b, int mask)
+{
+	if (mask <= 0 || b.maskCompatible(mask)) return;
+	const State& s = *b.state;
+	if (s.blockedDOFs == State::DOF_ALL && s.vel == Vector3r::Zero() && s.angVel == Vector3r::Zero()) return;
+	throw std::invalid_argument("FDemMeshStep: body #" + std::to_string(b.id) + " (groupMask " + std::to_string(b.groupMask)
+	                            + ") has no bit of NewtonIntegrator.mask = " + std::to_string(mask)
+	                            + ", so NewtonIntegrator would not move it. Set bit 0 of its groupMask (YADE's default groupMask is 1), "
+	                              "or set NewtonIntegrator.mask = -1 to integrate every body.");
+}
+
 void FDemMeshStep::rebuildCache()
 {
 	meshes.clear();
+	const NewtonIntegrator* integrator = newton();
+	const int               mask       = integrator ? integrator->mask : -1;
 	for (const auto& b : *scene->bodies) {
 		if (!b || !b->shape) continue;
 		auto mesh = dynamic_cast<FDemMesh*>(b->shape.get());
-		if (!mesh) continue;
+		if (!mesh) {
+			requireIntegratorMoves(*b, mask);
+			continue;
+		}
 		auto mat = dynamic_cast<const FDemMat*>(b->material.get());
 		if (!mat) throw std::invalid_argument("FDemMeshStep: mesh body #" + std::to_string(b->id) + " has no FDemMat material");
 		mat->validate();

@@ -37,6 +37,7 @@ private:
 		fdem::LedgerPowers<Real> powers { 0, 0 };
 	};
 	void                    rebuildCache();
+	static void             requireIntegratorMoves(const Body& b, int mask); // throws naming a body no engine would move
 	void                    refresh(Mesh& m); // validate and recompute the critical step after an array change
 	const NewtonIntegrator* newton() const;
 	void                    evaluateElements(Mesh& m, bool ledger, Totals& t);
@@ -54,7 +55,8 @@ public:
 		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
 		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out). In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
-		"(J <= 0), when O.dt exceeds the critical step of the elements, or when a mesh's arrays are inconsistent.\n\n"
+		"(J <= 0), when O.dt exceeds the critical step of the elements, when a mesh's arrays are inconsistent, or when a "
+		"body that is neither a mesh nor blocked at rest has no bit of NewtonIntegrator.mask (nothing would move it).\n\n"
 		"With :yref:`trackEnergy<FDemMeshStep.trackEnergy>` it keeps the meshes' energy ledger, evaluated at whole steps "
 		"(velocities synchronised from the leapfrog half steps with the current total nodal forces), so kinetic + strain + "
 		"gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2); fdem.energy() reads it.",

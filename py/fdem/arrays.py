@@ -135,9 +135,9 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         f = self._array("force", columns=2)
         return f if nodes is None else f[self._node_indices(nodes)]
 
-    def contact_elements(self):
-        """Per element, whether it takes part in contact (M,) bool: all but the interior ones of
-        ``add_body(..., contact_elements='boundary')`` (:attr:`FDemMesh.elementContact`)."""
+    def in_broad_phase(self):
+        """Per element, whether it takes part in the contact's broad phase (M,) bool: all but the
+        interior ones of ``add_body(..., contact_elements='boundary')`` (:attr:`FDemMesh.elementContact`)."""
         flags = self._array("elementContact", dtype=np.int32)
         return flags.astype(bool) if len(flags) else np.ones(len(self.triangles), dtype=bool)
 

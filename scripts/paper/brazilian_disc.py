@@ -14,8 +14,11 @@ zigzags across edges inclined to the load, and sigma_t depends on the mesh (1.35
 12-40); with it sigma_t = 1.07-1.08 f_t at every D/h (section 10). --jaws curved: the ISRM jaws.
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
+--sizes, --speed, --models: other D/h, plate speeds and contacts than the mode's (the convergence runs
+of doc/results/brazilian_disc).
+
 Run: scripts/yade-fdem --python scripts/paper/brazilian_disc.py [--quick] [--out DIR] [--resume]
-     [--seam] [--jaws curved]
+     [--seam] [--jaws curved] [--sizes D/h,...] [--speed V] [--models MODEL,...]
 """
 import numpy as np
 
@@ -77,14 +80,38 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run, seam=False, jaws="fla
     return out
 
 
+def _parse_sizes(text):
+    """The D/h of ``--sizes`` (comma-separated positive integers)."""
+    try:
+        sizes = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise SystemExit(f"--sizes {text!r}: expected comma-separated integers D/h such as 20,40") from None
+    bad = [v for v in sizes if v < 4]
+    if bad:
+        raise SystemExit(f"--sizes {text!r}: D/h must be >= 4, got {bad[0]}")
+    return sizes
+
+
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
     p.add_argument("--jaws", choices=brazilian.JAWS, default="flat", help="the loading plates (brazilian.jaw_mesh)")
+    p.add_argument("--sizes", metavar="D/h,...", help="run these D/h (default: quick 12,20; full 20,40)")
+    p.add_argument("--speed", type=float, help="plate speed [m/s], each plate (default: quick 0.5; full 0.05)")
+    p.add_argument("--models", metavar="MODEL,...", help="contact models (default: quick energy/paper; full energy/paper,munjiza)")
     args = harness.parse_args(checkpoint.add_option(p))
     speed = QUICK_SPEED if args.quick else brazilian.PLATE_SPEED
-    sizes = QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES
+    if args.speed is not None:
+        if not (np.isfinite(args.speed) and args.speed > 0):
+            raise SystemExit(f"--speed {args.speed}: the plate speed must be a positive number of m/s")
+        speed = args.speed
+    sizes = _parse_sizes(args.sizes) if args.sizes else (QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES)
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
+    if args.models:
+        try:
+            models = tuple(fdem.models.check(m, brazilian.MODELS) for m in args.models.split(","))
+        except ValueError as e:
+            raise SystemExit(f"--models {args.models!r}: {e}") from None
     run = checkpoint.from_args(args)
     runs = [simulate(m, n, speed, QUICK_DT_FACTOR if args.quick else 1.0, run, seam=args.seam, jaws=args.jaws)
             for n in sizes for m in models]
