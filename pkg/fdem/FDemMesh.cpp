@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 namespace yade {
@@ -56,6 +57,21 @@ void FDemMesh::validate() const
 	validateJoints();
 	validatePieces();
 	validateContactFlags();
+	validateLoads();
+}
+
+void FDemMesh::validateLoads() const
+{
+	if (load.empty()) return;
+	if ((long)load.size() != nodeCount())
+		throw std::invalid_argument("FDemMesh: load holds " + std::to_string(load.size()) + " loads, not 1 per node (" + std::to_string(nodeCount())
+		                            + ") or none");
+	for (long i = 0; i < nodeCount(); ++i)
+		if (!load[i].allFinite()) {
+			std::ostringstream msg;
+			msg << "FDemMesh: " << nodeName(i) << " has the non-finite load (" << load[i].x() << ", " << load[i].y() << ")";
+			throw std::invalid_argument(msg.str());
+		}
 }
 
 void FDemMesh::validateContactFlags() const
@@ -240,6 +256,7 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	else if (name == "vel") b = bytesOf(vel);
 	else if (name == "refPos") b = bytesOf(refPos);
 	else if (name == "force") b = bytesOf(force);
+	else if (name == "load") b = bytesOf(load);
 	else if (name == "mass") b = bytesOf(mass);
 	else if (name == "prescribed") b = bytesOf(prescribed);
 	else if (name == "triangles") b = bytesOf(triangles);
@@ -307,11 +324,21 @@ void FDemMesh::setArray(const std::string& key, boost::python::object buffer)
 	else if (key == "elementVertex") elementVertex = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "jointElements") jointElements = recordsFrom<int>(where, obj, 1, 'i');
 	else if (key == "jointLength") jointLength = recordsFrom<Real>(where, obj, 1, 'd');
-	else if (key == "joints") {
+	else if (key == "load") { // not an assignment of the arrays: checked now, nothing derived from it
+		std::vector<Vector2r> previous = recordsFrom<Vector2r>(where, obj, 2, 'd');
+		load.swap(previous);
+		try {
+			validateLoads();
+		} catch (const std::invalid_argument& e) {
+			load.swap(previous);
+			throw std::invalid_argument(where + ": " + e.what());
+		}
+		return;
+	} else if (key == "joints") {
 		joints = recordsFrom<int>(where, obj, 1, 'i');
 		resetJoints();
 	} else
-		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, mass, prescribed, triangles, elementPiece, elementContact, elementVertex, "
+		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, load, mass, prescribed, triangles, elementPiece, elementContact, elementVertex, "
 		                            "jointElements, jointLength, joints)");
 	arraysChanged();
 }

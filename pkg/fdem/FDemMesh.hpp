@@ -50,6 +50,9 @@ public:
 	void validateJoints() const;
 	void validatePieces() const;
 	void validateContactFlags() const;
+	void validateLoads() const;
+	// The nodal loads FDemMeshStep adds to the forces, null when there are none.
+	const std::vector<Vector2r>* loads() const { return load.empty() ? nullptr : &load; }
 	// Every joint intact, with no history (after its arrays were assigned).
 	void resetJoints();
 	// Derived data (element references, node corners, the joints' topology and open vertices),
@@ -97,13 +100,15 @@ public:
 		"arrays in one YADE body: nodes (position, velocity, mass, prescribed DOFs, reference position) and elements (three "
 		"node indices each, counter-clockwise). :yref:`FDemMeshStep` evaluates the elements and integrates the nodes in "
 		"passes over these arrays; the body itself is massless with every DOF blocked (NewtonIntegrator skips it by mask). "
-		"A prescribed DOF keeps its velocity (a fixed node: velocity 0). From Python use fdem.add_body(..., core='arrays'), "
+		"A prescribed DOF keeps its velocity (a fixed node: velocity 0). Optional permanent nodal loads (:yref:`load<FDemMesh.load>`, "
+		"fdem.arrays.ArrayBody.set_loads) are added to the nodes' forces every step. From Python use fdem.add_body(..., core='arrays'), "
 		"whose fdem.arrays.ArrayBody reads and writes the arrays as numpy arrays (getArray/setArray copy them).",
 		((vector<Vector2r>, pos, , Attr::triggerPostLoad, "Current node positions [m]."))
 		((vector<Vector2r>, vel, , Attr::triggerPostLoad, "Node velocities [m/s] (of t - dt/2 between steps, YADE's leapfrog)."))
 		((vector<Vector2r>, refPos, , Attr::triggerPostLoad, "Reference (undeformed) node positions [m]."))
 		((vector<Real>, mass, , Attr::triggerPostLoad, "Lumped node masses [kg/m], > 0."))
 		((vector<int>, prescribed, , Attr::triggerPostLoad, "Per node: bit 0 x, bit 1 y held at its velocity (the integrator keeps it)."))
+		((vector<Vector2r>, load, , , "Permanent nodal loads [N/m], one per node (empty, the default: none): :yref:`FDemMeshStep` adds node i's to its force every step, before the leapfrog, until it is changed (the array core's O.forces.setPermF). On a prescribed DOF it moves nothing: it is part of the reaction (and of the boundary work, with which its own work cancels). The ledger books its work in boundary_work (the trapezoid of F.v at whole steps, doc/notes/ledger.md). Finite, checked by validate; saved with the scene; set through setArray('load') (ArrayBody.set_loads), which does not count as an assignment of the arrays (revision unchanged)."))
 		((vector<int>, triangles, , Attr::triggerPostLoad, "Three node indices per element, counter-clockwise in the reference configuration."))
 		((int, discreteBody, -1, , "Index of the discrete body (fdem.scene: the collider mask bits that keep a body's own elements apart)."))
 		((vector<int>, elementPiece, , Attr::triggerPostLoad, "A group body (fdem.add_group): per element the piece it belongs to (>= 0); elements of different pieces contact each other (FDemMeshContact), those of one piece never do, and no node belongs to two pieces. Empty: one piece."))
@@ -124,7 +129,7 @@ public:
 		((long, revision, 0, Attr::readonly, "Counts the assignments of the arrays (the engine's checks and derived data follow it).")),
 		/* ctor */ createIndex();,
 		/* py */
-		.def("getArray", &FDemMesh::getArray, (boost::python::arg("name")), "The named array as bytes: 'pos', 'vel', 'refPos', 'force' (doubles, 2 per node), "
+		.def("getArray", &FDemMesh::getArray, (boost::python::arg("name")), "The named array as bytes: 'pos', 'vel', 'refPos', 'force', 'load' (doubles, 2 per node), "
 		     "'mass' (1 per node), 'prescribed' (int32 per node), 'triangles' (int32, 3 per element), 'stress' (sxx, syy, sxy per element), "
 		     "'strainEnergy', 'jacobian' (1 per element); joints: 'joints' (int32, 4 per joint), 'jointElements' (int32, 2), "
 		     "'elementPiece' (int32 per element, a group body's), 'elementContact' (int32 per element, or empty), 'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
@@ -135,7 +140,8 @@ public:
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
 		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementContact', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
 		     "ValueError on another name, item type or a size that is not a whole number of records. The arrays are checked together "
-		     "(validate) before the next step.")
+		     "(validate) before the next step. 'load' (doubles, 2 per node, or empty for none) is checked at once (its size and values) "
+		     "and is not an assignment of the arrays (revision unchanged).")
 		.def("validate", &FDemMesh::validate, "Raise ValueError naming the first inconsistency of the arrays.")
 		.def("nodeStates", &FDemMesh::nodeStates, "The node positions then velocities as bytes of doubles (4 per node: what a mirror of the body on another MPI rank needs every step, fdem.mpi).")
 		.def("setNodeStates", &FDemMesh::setNodeStates, (boost::python::arg("buffer")), "Replace the node positions and velocities by a buffer of "

@@ -122,9 +122,10 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 		    << " at iteration " << scene->iter << ": the element inverted or the run went unstable (too large a time step or penetration?).";
 		throw std::runtime_error(msg.str());
 	}
-	// with this step's joint and contact forces, then cleared for the next
+	// with this step's joint and contact forces, then cleared for the next, and the nodal loads
 	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force,
-	                                       mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr);
+	                                       mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr,
+	                                       mesh.loads());
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
 }
@@ -150,7 +151,8 @@ void FDemMeshStep::addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocities
                 velocitiesAreWholeStep,
                 mesh.triangles,
                 mesh.elementOut.cornerViscousForce,
-                mesh.wholeStepVelocity);
+                mesh.wholeStepVelocity,
+                mesh.loads());
 	t.kinetic += s.kinetic;
 	t.gravity += s.gravity;
 	t.powers.viscous += s.powers.viscous;

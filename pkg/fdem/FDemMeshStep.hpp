@@ -52,7 +52,7 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(FDemMeshStep, GlobalEngine,
 		"Steps every :yref:`FDemMesh` of the scene: the element law of Cai et al. 2023, Eq. 8 with viscous damping "
 		"(kernels/Cst.hpp) on every element, the nodal forces gathered per node in a fixed order (the same for any number of "
-		"threads), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
+		"threads) with the meshes' nodal loads (:yref:`FDemMesh.load`), the energy ledger at whole steps, and central differences exactly as :yref:`NewtonIntegrator`'s (its "
 		"gravity, and its numerical damping with its energy entry 'nonviscDamp', a settling aid the FDEM ledger leaves out). In a distributed run (fdem.mpi) it steps only this rank's meshes. Each is one pass over the mesh's arrays (arrays/MeshPasses.hpp), parallel over "
 		"elements and nodes. Place it before :yref:`NewtonIntegrator`. It stops the run with an error when an element inverts "
 		"(J <= 0), when O.dt exceeds the critical step of the elements, when a mesh's arrays are inconsistent, or when a "
@@ -70,9 +70,9 @@ public:
 		((Real, kineticEnergy, 0, Attr::readonly, "Kinetic energy of the meshes' nodes at the last whole step [J/m] (tracked only)."))
 		((Real, gravityEnergy, 0, Attr::readonly, "Gravitational potential -sum m g.x of the meshes' nodes [J/m] (tracked only)."))
 		((Real, viscousDissipation, 0, Attr::readonly, "Cumulative work dissipated by eta D [J/m] (tracked only)."))
-		((Real, boundaryWork, 0, Attr::readonly, "Cumulative work done through prescribed DOFs [J/m] (tracked only)."))
+		((Real, boundaryWork, 0, Attr::readonly, "Cumulative work done through prescribed DOFs and by the nodal loads (:yref:`FDemMesh.load`) [J/m] (tracked only)."))
 		((Real, prevViscousPower, 0, Attr::readonly, "Viscous power at the last whole step [W/m] (saved: a resumed run loses no increment)."))
-		((Real, prevBoundaryPower, 0, Attr::readonly, "Boundary power at the last whole step [W/m]."))
+		((Real, prevBoundaryPower, 0, Attr::readonly, "Boundary power (nodal loads' included) at the last whole step [W/m]."))
 		((bool, havePrevPower, false, Attr::readonly, "Whether the powers of a previous whole step are known."))
 		((bool, firstStepDone, false, Attr::readonly, "Whether this engine has stepped (the half-step start happens once)."))
 		((Real, minJacobian, 1, Attr::readonly, "Smallest J = A/A0 over the meshes' elements at the last step."))

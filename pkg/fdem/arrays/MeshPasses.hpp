@@ -139,8 +139,10 @@ ElementPassResult<R> elementPass(
 
 // f_i = sum of the corner forces at node i, in increasing element order; then f_i += extra_i where
 // extra is given (the joints' and contacts' forces of the step), which is cleared for the next step
-// (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part).
-template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr)
+// (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part);
+// then f_i += load_i where given (the permanent nodal loads, kept).
+template <class R>
+void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr, const Vec2s<R>* load = nullptr)
 {
 	const long n = (long)f.size();
 #pragma omp parallel for schedule(static)
@@ -153,6 +155,7 @@ template <class R> void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>
 			f[i] += (*extra)[i];
 			(*extra)[i].setZero();
 		}
+		if (load) f[i] += (*load)[i];
 	}
 }
 
@@ -169,6 +172,9 @@ template <class R> struct LedgerSums {
 // The ledger's state at whole step n: kinetic and gravity energy of the nodes, boundary power
 // through prescribed DOFs, viscous power of the elements at the whole-step velocities (wholeV,
 // a per-node scratch array). velocitiesAreWholeStep: v already holds v_n (a half-step start).
+// load (the nodal loads, included in f; null: none): their power F.v_n joins the boundary power,
+// on every DOF (on a prescribed one it cancels the load's share of the reaction -(f + m g).v):
+// its trapezoid telescopes with the leapfrog for any load history (doc/notes/ledger.md).
 template <class R>
 LedgerSums<R> ledgerSums(
         const std::vector<R>&   mass,
@@ -181,7 +187,8 @@ LedgerSums<R> ledgerSums(
         bool                    velocitiesAreWholeStep,
         const std::vector<int>& triangles,
         const Vec2s<R>&         cornerViscousForce,
-        Vec2s<R>&               wholeV)
+        Vec2s<R>&               wholeV,
+        const Vec2s<R>*         load = nullptr)
 {
 	LedgerSums<R> s;
 	wholeV.resize(x.size());
@@ -192,6 +199,7 @@ LedgerSums<R> ledgerSums(
 		s.kinetic += e.kinetic;
 		s.gravity += e.gravity;
 		s.powers.boundary += e.boundaryPower;
+		if (load) s.powers.boundary += (*load)[i].dot(wholeV[i]);
 	}
 	if (!cornerViscousForce.empty())
 		for (size_t k = 0; k < triangles.size() / 3; ++k)
