@@ -135,6 +135,35 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         f = self._array("force", columns=2)
         return f if nodes is None else f[self._node_indices(nodes)]
 
+    def loads(self):
+        """The permanent nodal loads (N x 2) [N/m] that every step adds to the nodes' forces (zeros
+        where none was set; :attr:`FDemMesh.load`)."""
+        f = self._array("load", columns=2)
+        return f if len(f) else np.zeros((len(self.reference_nodes), 2))
+
+    def set_loads(self, forces, nodes=None):
+        """Replace the permanent loads on ``nodes`` (indices; default all) by ``forces`` [N/m]: one
+        (2,) load for every listed node, or one row each (len(nodes) x 2). Every step adds a node's
+        load to its force until it is changed (YADE's ``O.forces.setPermF`` of a node); on a
+        prescribed DOF it moves nothing and is part of the reaction. The ledger books its work in
+        ``boundary_work`` (:func:`fdem.energy`). ValueError naming a bad shape, value or node index."""
+        idx = self._node_indices(nodes)
+        try:
+            f = np.array(forces, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{self!r}.set_loads: forces = {forces!r} is not an array of numbers ({e})") from None
+        if f.shape == (2,):
+            f = np.broadcast_to(f, (len(idx), 2))
+        elif f.shape != (len(idx), 2):
+            raise ValueError(f"{self!r}.set_loads: forces of shape {f.shape}; expected (2,) or ({len(idx)}, 2), "
+                             f"one row per listed node")
+        bad = np.flatnonzero(~np.isfinite(f).all(axis=1))
+        if len(bad):
+            raise ValueError(f"{self!r}.set_loads: the load {f[bad[0]].tolist()} on node {int(idx[bad[0]])} is not finite")
+        load = self.loads().copy()
+        load[idx] = f
+        self.shape.setArray("load", np.ascontiguousarray(load))
+
     def in_broad_phase(self):
         """Per element, whether it takes part in the contact's broad phase (M,) bool: all but the
         interior ones of ``add_body(..., contact_elements='boundary')`` (:attr:`FDemMesh.elementContact`)."""

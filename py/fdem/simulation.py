@@ -374,7 +374,8 @@ def energy():
     work the nodes did on the joints less what they store (each joint's ledgerWork, kernels/Ledger.hpp), which
     telescopes with the leapfrog's kinetic energy, doc/notes/ledger.md), ``handover``
     (contact potential that pairs broken while overlapping start with, at the half step),
-    ``boundary_work`` (cumulative work through prescribed DOFs) and ``total`` (kinetic + strain +
+    ``boundary_work`` (cumulative work through prescribed DOFs and of the nodal loads,
+    :meth:`ArrayBody.set_loads`) and ``total`` (kinetic + strain +
     contact + joint + gravity). For a closed run, total + dissipated - boundary_work stays constant.
 
     Before the first step it is the ledger of the initial state, as the first step will report it
