@@ -91,10 +91,14 @@ def main():
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--fixed-on-workers", action="store_true")
     ap.add_argument("--model", default="energy/variational", help="the collision's model (fdem.models)")
+    ap.add_argument("--loads", action="store_true", help="nodal loads on every body (ArrayBody.set_loads)")
     args = ap.parse_args()
     scene, steps, every = build(args.case, args.model)
     names = sorted(scene.bodies)
     bodies = [scene[n] for n in names]
+    if args.loads:  # on held nodes too (a fixed body's: part of its reaction), before the split
+        for k, b in enumerate(bodies):
+            b.set_loads((1e2 * (k + 1), -3e2))
     if args.mpi:
         owners = fdem.mpi.distribute(bodies, fixed_on_master=not args.fixed_on_workers)
         advance, ledger = fdem.mpi.run, fdem.mpi.energy

@@ -70,7 +70,11 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, o
             assert mirrors.max() > mirrors.min(), "the mirrors must change during the run"
         else:
             assert mirrors.min() > 0, "the bodies in contact must be mirrored throughout"
-    bodies = sorted(owners)
+    _assert_follows(par, ref, sorted(owners))
+
+
+def _assert_follows(par, ref, bodies):
+    """The distributed history ``par`` equals the serial ``ref`` to the round-off of the ranks' sums."""
     for what in ("momentum", "centroid", "resultant_force"):
         got = np.array([par[f"{b}/{what}"] for b in bodies])
         want = np.array([ref[f"{b}/{what}"] for b in bodies])
@@ -82,6 +86,20 @@ def test_distributed_run_follows_the_serial_one(tmp_path, serial, case, ranks, o
     want = np.array([[e[k] for k in keys] for e in ref["ledger"]])
     # the reduction sums the ranks' entries in another order: round-off (measured <= 4.6e-16)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max(), err_msg=str(keys))
+
+
+@needs_mpiexec
+def test_distributed_nodal_loads_act_once_on_the_owner(tmp_path, serial):
+    """Nodal loads on the launched block (worker 1) and on the fixed incline (the master), each the
+    other's mirror throughout: the owner adds a body's loads, its mirrors do not (else the master's
+    resultant force, which gets the workers' forces on its mirrors, would count them twice)."""
+    ref, par = _history(tmp_path, "incline", options=("--loads",)), _history(tmp_path, "incline", 2, ("--loads",))
+    assert par["owners"] == {"block": 1, "incline": 0}
+    assert min(par["mirrors"]) > 0
+    _assert_follows(par, ref, ["block", "incline"])
+    plain = serial("incline")
+    for what in ("incline/resultant_force", "block/momentum"):  # the loads act (on the held incline: its reaction)
+        assert np.abs(np.array(ref[what]) - np.array(plain[what])).max() > 1e-3 * np.abs(plain[what]).max(), what
 
 
 def test_serial_histories_hold_the_physics(serial):
