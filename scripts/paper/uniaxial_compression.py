@@ -101,6 +101,11 @@ def crack_lines(run, up_to_iter=None):
     return [c["nodes"][:2] for c in run["cracks"] if up_to_iter is None or c["iteration"] <= up_to_iter]
 
 
+#: CPU cost per triangle-step of the pre-run estimate: measured 0.95 us at L/h = 10, the paper's
+#: conditions, energy-conserving contact (doc/results/uniaxial_compression).
+STEP_S_PER_TRIANGLE = 1e-6
+
+
 def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, plate_speed=uniaxial.PLATE_SPEED,
                        dt=uniaxial.DT):
     """Estimated wall time [s] from a cost per triangle-step: every L/h of ``L_over_h_list`` for
@@ -136,8 +141,8 @@ def main():
     series = parse_ratios(args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES)
     dt_factor = QUICK_DT_FACTOR if args.quick else 1.0
     print(f"L/h {', '.join(map(str, series))} at {speed:g} m/s: estimated "
-          f"{estimate_full_wall(3e-6, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "
-          f"at 3 us per triangle-step", flush=True)
+          f"{estimate_full_wall(STEP_S_PER_TRIANGLE, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "
+          f"at {STEP_S_PER_TRIANGLE * 1e6:g} us per triangle-step", flush=True)
     ucs = uniaxial.mohr_coulomb_ucs()
     runs = {}
     t_start = time.perf_counter()
