@@ -80,18 +80,6 @@ def simulate(model, D_over_h, plate_speed, dt_factor, run, seam=False, jaws="fla
     return out
 
 
-def _parse_sizes(text):
-    """The D/h of ``--sizes`` (comma-separated positive integers)."""
-    try:
-        sizes = tuple(int(v) for v in text.split(","))
-    except ValueError:
-        raise SystemExit(f"--sizes {text!r}: expected comma-separated integers D/h such as 20,40") from None
-    bad = [v for v in sizes if v < 4]
-    if bad:
-        raise SystemExit(f"--sizes {text!r}: D/h must be >= 4, got {bad[0]}")
-    return sizes
-
-
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--seam", action="store_true", help="the loaded diameter a line of joints (brazilian.disc_mesh)")
@@ -105,7 +93,8 @@ def main():
         if not (np.isfinite(args.speed) and args.speed > 0):
             raise SystemExit(f"--speed {args.speed}: the plate speed must be a positive number of m/s")
         speed = args.speed
-    sizes = _parse_sizes(args.sizes) if args.sizes else (QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES)
+    sizes = harness.parse_integers("--sizes", args.sizes, QUICK_SIZES if args.quick else brazilian.D_OVER_H_SERIES, 4,
+                                   "D/h", "20,40")
     models = ("energy/paper",) if args.quick else ("energy/paper", "munjiza")
     if args.models:
         try:

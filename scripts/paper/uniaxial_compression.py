@@ -118,27 +118,14 @@ def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, p
     return total
 
 
-def parse_ratios(text, default):
-    """The L/h of ``--ratios`` (comma-separated, each a positive integer), or ``default``."""
-    if text is None:
-        return tuple(default)
-    try:
-        ratios = tuple(int(r) for r in text.split(","))
-    except ValueError:
-        raise SystemExit(f"--ratios {text!r}: expected comma-separated integers L/h such as 10,20") from None
-    bad = [r for r in ratios if r < 1]
-    if bad:
-        raise SystemExit(f"--ratios {text!r}: L/h must be >= 1, got {bad[0]}")
-    return ratios
-
-
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
-    series = parse_ratios(args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES)
+    series = harness.parse_integers("--ratios", args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES, 1, "L/h",
+                                    "10,20")
     dt_factor = QUICK_DT_FACTOR if args.quick else 1.0
     print(f"L/h {', '.join(map(str, series))} at {speed:g} m/s: estimated "
           f"{estimate_full_wall(STEP_S_PER_TRIANGLE, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "

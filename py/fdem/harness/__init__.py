@@ -47,6 +47,22 @@ def parser(description, default_out=None):
     return p
 
 
+def parse_integers(option, text, default, minimum, what, example):
+    """The comma-separated integers ``text`` of command-line ``option`` (``what`` they are, e.g.
+    'L/h'; ``example`` a valid value), each >= ``minimum``, or ``default`` when ``text`` is None;
+    SystemExit naming the option and the bad value otherwise."""
+    if text is None:
+        return tuple(default)
+    try:
+        values = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise SystemExit(f"{option} {text!r}: expected comma-separated integers {what} such as {example}") from None
+    bad = [v for v in values if v < minimum]
+    if bad:
+        raise SystemExit(f"{option} {text!r}: {what} must be >= {minimum}, got {bad[0]}")
+    return values
+
+
 def parse_args(description_or_parser, argv=None):
     """Parse the command line (``argv``: default ``sys.argv[1:]``) with :func:`parser` (given a
     description) or the given parser; fills in and creates ``args.out``."""
