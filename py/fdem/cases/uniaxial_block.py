@@ -10,7 +10,8 @@ friction 0.6; dt 1e-8 s.
 
 What it measures: the peak, the strain of the first broken joint and the post-peak stress; with
 the joint law of kernels/JointLaw.hpp the post-peak stress depends on the contact friction (the
-joints carry it under compression, doc/notes/fracture.md section 9).
+joints carry it under compression, doc/notes/fracture.md section 9). :func:`residual_estimate`
+sets the stress beside the Mohr-Coulomb limit of the band that slides (section 9.1).
 """
 import math
 
@@ -94,9 +95,10 @@ def broken_joints(scene):
     return len(at), (min(at) if at else -1)
 
 
-def run_curve(scene, strain_end, samples=200):
+def run_curve(scene, strain_end, samples=200, on_sample=None):
     """Load ``scene`` to ``strain_end``; arrays of strain and stress, sampled ``samples`` times,
-    and the iteration of the first broken joint (-1: none)."""
+    and the iteration of the first broken joint (-1: none). ``on_sample(scene)``, if given, is
+    called at every sample (after the stress is read)."""
     import fdem
     from yade import O
     steps = int(math.ceil(strain_end * HEIGHT / scene.info["speed"] / O.dt))
@@ -105,5 +107,77 @@ def run_curve(scene, strain_end, samples=200):
     def record():
         eps.append(strain(scene))
         sig.append(axial_stress(scene))
+        if on_sample is not None:
+            on_sample(scene)
     fdem.run(steps, every=max(1, steps // samples), callback=record)
     return np.array(eps), np.array(sig), broken_joints(scene)[1]
+
+
+BAND_SHARE = 0.5     # a diagonal joint belongs to the sliding band when its D_max is >= this share of the largest
+SIMPSON = np.array([1.0, 4.0, 1.0]) / 6.0
+
+
+def band_axial_stress(theta, friction, cohesion=0.0, confinement=0.0):
+    """Mohr-Coulomb limit of a straight band inclined at ``theta`` [rad] to the lateral axis (its
+    normal at theta to the load): the axial stress sigma_1 [Pa, compression positive] at which it
+    slides, tau = cohesion + friction sigma_n, under the lateral stress ``confinement`` sigma_3
+    (sigma_n = sigma_1 cos^2 + sigma_3 sin^2, tau = (sigma_1 - sigma_3) sin cos of theta):
+
+        sigma_1 = [cohesion (1 + t^2) + sigma_3 t (1 + friction t)] / (t - friction),  t = tan(theta).
+
+    +inf where t <= friction (the band locks). ValueError naming a bad argument."""
+    for name, v in (("theta", theta), ("friction", friction), ("cohesion", cohesion), ("confinement", confinement)):
+        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)):
+            raise ValueError(f"band_axial_stress: {name} = {v!r} is not a finite number")
+    if not 0.0 < theta < math.pi / 2:
+        raise ValueError(f"band_axial_stress: theta = {theta!r} rad must lie in (0, pi/2)")
+    if friction < 0.0 or cohesion < 0.0:
+        raise ValueError(f"band_axial_stress: friction = {friction!r} and cohesion = {cohesion!r} must be >= 0")
+    t = math.tan(theta)
+    if t <= friction:
+        return math.inf
+    return (cohesion * (1.0 + t * t) + confinement * t * (1.0 + friction * t)) / (t - friction)
+
+
+def band(scene, share=BAND_SHARE):
+    """The band that slides now: the joints on the mesh's diagonals (the only straight lines of
+    joints across the block besides its rows and columns) whose D_max reaches ``share`` of the
+    largest among them. A dict: ``joints`` (indices), ``theta`` (their mean angle to the lateral
+    axis, reference configuration, rad), ``z`` (Evans-Marathe z(D_max) over their Simpson points,
+    length-weighted), and, from the mean stress of each joint's two elements resolved on it
+    (compression positive, length-weighted), ``normal`` sigma_n, ``shear`` |tau|, ``lateral``
+    sigma_xx [Pa]."""
+    import _fdem_kernels
+    b = scene["block"]
+    x0, nodes = b.reference_nodes, b.joint_nodes()
+    d = x0[nodes[:, 1]] - x0[nodes[:, 0]]
+    length = np.hypot(d[:, 0], d[:, 1])
+    diagonal = np.abs(np.abs(d[:, 0]) - np.abs(d[:, 1])) < 1e-9 * length
+    damage = b.joint_damage()
+    top = damage.max(axis=1)
+    j = np.flatnonzero(diagonal & (top >= share * top[diagonal].max()))
+    w = length[j] / length[j].sum()
+    z = np.vectorize(_fdem_kernels.evans_marathe_z)(damage[j]) @ SIMPSON
+    t, s = d[j] / length[j, None], -b.stresses()[b.joint_elements()[j]].mean(axis=1)
+    n = np.column_stack([-t[:, 1], t[:, 0]])
+    sn = np.einsum("ki,kij,kj->k", n, s, n)
+    tau = np.einsum("ki,kij,kj->k", t, s, n)
+    return {"joints": j, "theta": float(w @ np.arctan(np.abs(d[j, 1] / d[j, 0]))), "z": float(w @ z),
+            "normal": float(w @ sn), "shear": float(w @ np.abs(tau)), "lateral": float(w @ s[:, 0, 0])}
+
+
+def residual_estimate(scene, share=BAND_SHARE):
+    """Mohr-Coulomb estimate of the block's axial stress [Pa] from its band now (:func:`band`), as
+    doc/notes/fracture.md section 9.1 derives it: the band at its angle, the cohesion left on it
+    c z and the joints' friction mu(z) = mu + (tan(phi) - mu) z (section 9; mu the contact's,
+    ``scene.info['friction']``), unconfined (the band runs from free side to free side). It is the
+    band's strength: the stress while the band slides, above it before the peak. A dict:
+    ``estimate``, ``residual`` (the same with z = 0: c z = 0, mu(z) = mu), ``friction`` mu(z),
+    ``mobilised`` (|tau| - c z) / sigma_n of the resolved element stress (mu(z) where the band
+    slides; None where the band carries no compression) and :func:`band`'s entries."""
+    bd = band(scene, share)
+    mu = scene.info["friction"]
+    mu_z = mu + (math.tan(PHI) - mu) * bd["z"]
+    return dict(bd, friction=mu_z, estimate=band_axial_stress(bd["theta"], mu_z, COH * bd["z"]),
+                residual=band_axial_stress(bd["theta"], mu),
+                mobilised=(bd["shear"] - COH * bd["z"]) / bd["normal"] if bd["normal"] > 0 else None)
