@@ -59,3 +59,29 @@ def test_post_peak_stress_carries_the_contact_friction(scene):
     assert np.allclose(frictional[early], frictionless[early], rtol=1e-2, atol=1e-3 * frictional.max())
     assert frictional.max() > 35e6 and frictional[-1] > 2 * frictionless[-1] > 0
     assert abs(ledger_f) < LEDGER_REL and abs(ledger_0) < LEDGER_REL
+
+
+BAND_REL = 0.02  # |stress - band estimate| / peak past the peak, coarse block at 0.05 m/s (measured <= 0.004)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.6])
+def test_post_peak_stress_is_the_mohr_coulomb_strength_of_its_sliding_band(scene, friction):
+    # Past the peak one 45-degree band slides from free side to free side, unconfined: the block carries
+    # 2 c z / (1 - mu(z)) with z the cohesion left on the band and mu(z) = mu + (tan(phi) - mu) z the
+    # joints' friction (doc/notes/fracture.md section 9.1): 40 z MPa with mu = 0.6, 16 z / (1 - 0.6 z)
+    # with mu = 0; the cohesionless limit, 0, for both.
+    sc = ub.build(mesh=2, friction=friction, speed=0.05)
+    est = []
+    eps, sig, _ = ub.run_curve(sc, 0.0025, samples=50, on_sample=lambda s: est.append(ub.residual_estimate(s)))
+    k = int(np.argmax(sig))
+    fall = k + int(np.argmax(sig[k:] < 0.9 * sig[k]))
+    # With mu = 0 the stress drops from the peak in 0.01 % strain, dynamically (mu(z) softens with z),
+    # and the block rings about as long again: compare from 0.015 % strain after the fall begins.
+    after = np.flatnonzero(eps >= eps[fall] + 1.5e-4)
+    assert sig[k] > 35e6 and sig[fall] < 0.9 * sig[k] and len(after) > 10 and est[-1]["z"] < 0.4
+    for i in after:
+        e = est[i]
+        assert e["theta"] == pytest.approx(np.pi / 4, abs=1e-9)
+        assert e["friction"] == pytest.approx(friction + (0.6 - friction) * e["z"], rel=1e-12)
+        assert abs(sig[i] - e["estimate"]) < BAND_REL * sig[k], (eps[i], sig[i], e["estimate"])
+    assert est[-1]["residual"] == 0.0
