@@ -61,7 +61,7 @@ def test_post_peak_stress_carries_the_contact_friction(scene):
     assert abs(ledger_f) < LEDGER_REL and abs(ledger_0) < LEDGER_REL
 
 
-BAND_REL = 0.02  # |stress - band estimate| / peak past the peak, coarse block at 0.05 m/s (measured <= 0.004)
+BAND_REL = 0.01  # |stress - band estimate| / peak past the fall, coarse block at 0.05 m/s (measured 0.0021 and 0.0006)
 
 
 @pytest.mark.parametrize("friction", [0.0, 0.6])
