@@ -85,3 +85,16 @@ def test_post_peak_stress_is_the_mohr_coulomb_strength_of_its_sliding_band(scene
         assert e["friction"] == pytest.approx(friction + (0.6 - friction) * e["z"], rel=1e-12)
         assert abs(sig[i] - e["estimate"]) < BAND_REL * sig[k], (eps[i], sig[i], e["estimate"])
     assert est[-1]["residual"] == 0.0
+
+
+def test_band_refuses_a_share_outside_0_1_and_an_unstepped_block(scene):
+    sc = ub.build(mesh=2)
+    with pytest.raises(RuntimeError, match="step"):
+        ub.band(sc)
+    fdem.run(1)
+    for share in (0.0, 1.5, "half"):
+        with pytest.raises(ValueError, match="share"):
+            ub.band(sc, share)
+    # Undamaged, every diagonal (one per cell) is a candidate, with its whole cohesion.
+    bd = ub.band(sc, 1.0)
+    assert len(bd["joints"]) == 10 * 13 and bd["z"] == pytest.approx(1.0, rel=1e-12) and bd["theta"] == pytest.approx(np.pi / 4, abs=1e-12)

@@ -146,19 +146,24 @@ def band(scene, share=BAND_SHARE):
     axis, reference configuration, rad), ``z`` (Evans-Marathe z(D_max) over their Simpson points,
     length-weighted), and, from the mean stress of each joint's two elements resolved on it
     (compression positive, length-weighted), ``normal`` sigma_n, ``shear`` |tau|, ``lateral``
-    sigma_xx [Pa]."""
+    sigma_xx [Pa]. ValueError for a ``share`` outside (0, 1]; RuntimeError before the first step
+    (no element stress yet)."""
     import _fdem_kernels
+    if not (isinstance(share, (int, float)) and 0.0 < share <= 1.0):
+        raise ValueError(f"band: share = {share!r} must be a number in (0, 1]")
     b = scene["block"]
     x0, nodes = b.reference_nodes, b.joint_nodes()
     d = x0[nodes[:, 1]] - x0[nodes[:, 0]]
     length = np.hypot(d[:, 0], d[:, 1])
     diagonal = np.abs(np.abs(d[:, 0]) - np.abs(d[:, 1])) < 1e-9 * length
-    damage = b.joint_damage()
+    damage, stress = b.joint_damage(), b.stresses()
+    if len(stress) != len(b.triangles):
+        raise RuntimeError("band: the block has not been stepped yet (no element stress): run a step first")
     top = damage.max(axis=1)
     j = np.flatnonzero(diagonal & (top >= share * top[diagonal].max()))
     w = length[j] / length[j].sum()
     z = np.vectorize(_fdem_kernels.evans_marathe_z)(damage[j]) @ SIMPSON
-    t, s = d[j] / length[j, None], -b.stresses()[b.joint_elements()[j]].mean(axis=1)
+    t, s = d[j] / length[j, None], -stress[b.joint_elements()[j]].mean(axis=1)
     n = np.column_stack([-t[:, 1], t[:, 0]])
     sn = np.einsum("ki,kij,kj->k", n, s, n)
     tau = np.einsum("ki,kij,kj->k", t, s, n)
