@@ -10,11 +10,13 @@ height on the opposite flank are given), the run-out (travel of the slide mass's
 centroid) and the peak speeds against the published values (mean slide speed up to ~20 m/s,
 ~30 s of sliding: the case module's PAPER_SPEED and PAPER_DURATION), and the energy ledger: total +
 dissipated - boundary work stays E(0), its drift measured against the released potential energy,
-with the friction work. The paper's dt = 2e-4 s is above the contact's critical step of this mesh
-(the case caps it and says so). --paraview DIR writes a ParaView series. --quick: the case's
-coarse mesh (elements x4), QUICK_DURATION s of simulated time, the snapshot times scaled down to
-that span. The full run (30 s at the full mesh) takes many hours: the script prints its estimate,
-from the first timed steps, before going on. --resume: continue from the checkpoint in OUT/checkpoint
+with the friction work. The full run meshes the slide and the base with the case's quality bounds
+(``vaiont.build(bounds=True)``, :data:`fdem.cases.vaiont.MESH_BOUNDS`: ~9,100 rocks, near the paper's
+8,750, whose shortest edges no longer set the step): the paper's dt = 2e-4 s is still above that
+mesh's contact bound and is capped to it (~1.44e-4 s; the case says so). --paraview DIR writes a
+ParaView series. --quick: the case's coarse mesh (elements x4, no bounds), QUICK_DURATION s of
+simulated time, the snapshot times scaled down to that span. The full run (30 s) takes about an hour
+here: the script prints its estimate, from the first timed steps, before going on. --resume: continue from the checkpoint in OUT/checkpoint
 (fdem.checkpoint) to the same results.
 
 The rocks are the pieces of one group (fdem.add_group), the base one more body (fdem.cases.vaiont's
@@ -88,12 +90,13 @@ def outlines(points, tris):
     return [np.array(p.exterior.coords) for p in parts]
 
 
-def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None):
-    """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks."""
+def simulate(mesh, duration, snapshot_times, run, paraview=None, progress=None, bounds=False):
+    """The slide, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures of the rocks;
+    ``bounds``: the bounded mesh of ``vaiont.build``."""
     from yade import O
     if run.finished("slide") is not None:
         return run.finished("slide")
-    scene = vaiont.build(mesh=mesh)
+    scene = vaiont.build(mesh=mesh, bounds=bounds)
     slide = Slide(scene)
     monitors = list(scene.info["monitors"])
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work")
@@ -193,7 +196,8 @@ def main():
     if args.resume and args.paraview:
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
-    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True)
+    r = simulate(mesh, duration, times, run, paraview=args.paraview, progress=None if args.quick else True,
+                 bounds=not args.quick)
     run.close()
     plt = harness.pyplot()
     fig, axes = plt.subplots(len(times), 1, figsize=(10, 2.6 * len(times)), squeeze=False,
@@ -223,7 +227,7 @@ def main():
     drift_rel = float(np.max(np.abs(r["drift"])) / released) if released > 0 else float("nan")
     finite = all(np.all(np.isfinite(r[k])) for k in ("total", "mean_speed", "vmax", *r["monitors"]))
     metrics = {
-        "quick": bool(args.quick), "mesh_factor": mesh, "triangles": r["info"]["triangles"],
+        "quick": bool(args.quick), "mesh_factor": mesh, "mesh_bounds": not args.quick, "triangles": r["info"]["triangles"],
         "triangles_paper": vaiont.PAPER_TRIANGLES, "base_triangles": r["info"]["base_triangles"],
         "dt": r["dt"], "dt_paper": vaiont.DT, "dt_capped": bool(r["capped"]), "time_steps": r["info"]["time_steps"],
         "duration": duration, "steps": r["steps"], "step_cost_s": r["step_cost"],
