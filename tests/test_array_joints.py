@@ -135,3 +135,49 @@ def test_bad_joint_arrays_stop_the_run_naming_the_joint(scene):
     a.shape.setArray("joints", np.ascontiguousarray(joints[:-1].ravel()))
     with pytest.raises(ValueError, match="joint arrays differ in length"):
         fdem.run(1)
+
+
+def _flat(records):
+    return np.ascontiguousarray(records).ravel()
+
+
+def test_joints_given_again_keep_their_history(scene):
+    """FDemMesh.setArray('joints') keeps the history of each joint whose four nodes are those of a
+    joint before it (a broken joint stays broken: nothing heals); only a new joint starts intact."""
+    a, b = collision()
+    fdem.run(COLLISION_STEPS // 2)
+    before = {"broken": a.joint_broken(), "damage": a.joint_damage(), "work": a.joint_ledger_work()}
+    assert before["broken"].any() and (before["damage"] > 0).sum() > before["broken"].sum()
+    order = np.arange(a.joint_count)[::-1]  # the same joints, listed backwards
+    nodes, elements, lengths = a.joint_nodes(), a.joint_elements(), a.joint_lengths()
+    a.shape.setArray("jointElements", _flat(elements[order]))
+    a.shape.setArray("jointLength", _flat(lengths[order]))
+    a.shape.setArray("joints", _flat(nodes[order]))
+    np.testing.assert_array_equal(a.joint_broken(), before["broken"][order])
+    np.testing.assert_array_equal(a.joint_damage(), before["damage"][order])
+    np.testing.assert_array_equal(a.joint_ledger_work(), before["work"][order])
+    renamed = nodes[order].copy()
+    renamed[0] = renamed[0][[1, 0, 3, 2]]  # joint 0's nodes in another order: not a joint before
+    a.shape.setArray("joints", _flat(renamed))
+    assert not a.joint_broken()[0] and (a.joint_damage()[0] == 0).all()
+    np.testing.assert_array_equal(a.joint_broken()[1:], before["broken"][order][1:])
+
+
+def test_without_the_vertex_rule_elements_sharing_a_vertex_are_contact_candidates(scene):
+    """FDemMesh.vertexRule = False: the pairs of an intact fracturable body that share one vertex
+    of the mesh (and no edge) are candidates like the pairs that share none; those sharing an edge
+    stay the joints'."""
+    a, b = collision(friction=0.0)
+    a.shape.vertexRule = False
+    fdem.run(20)  # the blocks have not met yet, no joint broken
+    assert not a.joint_broken().any()
+    x = a.reference_nodes[np.arange(3 * len(a.triangles)).reshape(-1, 3)]
+    margin = fdem.engine("collider").verletDist
+    lo, hi = x.min(axis=1) - margin, x.max(axis=1) + margin
+    vertex = np.frombuffer(a.shape.getArray("elementVertex"), dtype=np.int32).reshape(-1, 3)
+    shared = [[len(set(vertex[i]) & set(vertex[j])) for j in range(len(x))] for i in range(len(x))]
+    near = [(i, j) for i in range(len(x)) for j in range(i + 1, len(x)) if (lo[i] <= hi[j]).all() and (lo[j] <= hi[i]).all()]
+    candidates = [p for p in near if shared[p[0]][p[1]] < 2]
+    assert sum(1 for i, j in candidates if shared[i][j] == 1) > 0
+    assert a.shape.selfContact.candidatePairs == len(candidates)
+    assert fdem.energy()["contact"] == 0  # vertex neighbours touch at a point: no overlap

@@ -200,3 +200,24 @@ def test_standard_engines_carry_the_labels_yade_expects(scene):
     assert isinstance(fdem.engine("collider"), InsertionSortCollider)
     assert fdem.engine("collider").label == "collider"
     assert isinstance(fdem.engine("newton"), NewtonIntegrator)
+
+
+@pytest.mark.parametrize("size, origin", [((2.0, 0.5), (0.0, 0.4)), ((0.5, 2.0), (0.4, 0.0))], ids=["wide", "tall"])
+def test_candidate_pairs_are_the_overlapping_boxes_whichever_way_the_bodies_extend(scene, size, origin):
+    """The element broad phase sweeps along the axis the elements spread along most (y for the tall
+    blocks): every pair of elements of two bodies whose boxes overlap (margin 0) is a candidate, and
+    no other."""
+    import fdem
+    mat = fdem.material(young=1e9, poisson=0.2, density=1000)
+    a = fdem.add_body(fdem.mesh.rectangle(*size, 0.25, pattern="diagonal"), mat)
+    b = fdem.add_body(fdem.mesh.rectangle(*size, 0.25, pattern="diagonal", origin=origin), mat)
+    scene.engines = fdem.engines(verlet_dist=0.0, contact="energy")
+    scene.dt = 1e-7
+    fdem.allow_initial_overlap()
+    x1, x2 = (body.positions()[body.triangles] for body in (a, b))
+    lo1, hi1, lo2, hi2 = x1.min(axis=1), x1.max(axis=1), x2.min(axis=1), x2.max(axis=1)
+    fdem.run(1)
+    table = scene.interactions[a.body_id, b.body_id].phys
+    expected = {(i, j) for i in range(len(lo1)) for j in range(len(lo2))
+                if np.all(lo1[i] <= hi2[j]) and np.all(lo2[j] <= hi1[i])}
+    assert expected and set(table.candidateElements) == expected and table.candidatePairs == len(expected)

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMesh.hpp"
+#include <array>
+#include <map>
 #include <core/Aabb.hpp>
 #include <algorithm>
 #include <cmath>
@@ -153,12 +155,30 @@ void FDemMesh::validateJoints() const
 	}
 }
 
-void FDemMesh::resetJoints()
+void FDemMesh::carryJointHistory(const std::vector<int>& previous)
 {
-	const size_t n = joints.size() / 4;
-	jointStates.assign(n, fdem::JointElementState<Real>());
-	jointBrokenAt.assign(n, -1);
-	jointModes.assign(2 * n, 0);
+	// A joint is its four nodes: one whose nodes are those of a joint before keeps that joint's
+	// history (broken stays broken), a new one starts intact.
+	const size_t                        n = joints.size() / 4, before = previous.size() / 4;
+	const bool                          had = jointStates.size() == before && jointBrokenAt.size() == before && jointModes.size() == 2 * before;
+	std::map<std::array<int, 4>, size_t> wasAt;
+	if (had)
+		for (size_t j = 0; j < before; ++j)
+			wasAt.emplace(std::array<int, 4> { previous[4 * j], previous[4 * j + 1], previous[4 * j + 2], previous[4 * j + 3] }, j);
+	std::vector<fdem::JointElementState<Real>> states(n);
+	std::vector<int>                           brokenAt(n, -1);
+	std::vector<Real>                          modes(2 * n, 0);
+	for (size_t j = 0; j < n && !wasAt.empty(); ++j) {
+		const auto old = wasAt.find({ joints[4 * j], joints[4 * j + 1], joints[4 * j + 2], joints[4 * j + 3] });
+		if (old == wasAt.end()) continue;
+		states[j]        = jointStates[old->second];
+		brokenAt[j]      = jointBrokenAt[old->second];
+		modes[2 * j]     = jointModes[2 * old->second];
+		modes[2 * j + 1] = jointModes[2 * old->second + 1];
+	}
+	jointStates.swap(states);
+	jointBrokenAt.swap(brokenAt);
+	jointModes.swap(modes);
 }
 
 void FDemMesh::rebuildDerived()
@@ -335,8 +355,9 @@ void FDemMesh::setArray(const std::string& key, boost::python::object buffer)
 		}
 		return;
 	} else if (key == "joints") {
-		joints = recordsFrom<int>(where, obj, 1, 'i');
-		resetJoints();
+		const std::vector<int> previous = joints;
+		joints                          = recordsFrom<int>(where, obj, 1, 'i');
+		carryJointHistory(previous);
 	} else
 		throw std::invalid_argument("FDemMesh.setArray: '" + key + "' cannot be set (pos, vel, refPos, load, mass, prescribed, triangles, elementPiece, elementContact, elementVertex, "
 		                            "jointElements, jointLength, joints)");

@@ -53,8 +53,9 @@ public:
 	void validateLoads() const;
 	// The nodal loads FDemMeshStep adds to the forces, null when there are none.
 	const std::vector<Vector2r>* loads() const { return load.empty() ? nullptr : &load; }
-	// Every joint intact, with no history (after its arrays were assigned).
-	void resetJoints();
+	// After 'joints' was assigned (previous: the joints before): each joint keeps the history of
+	// the joint before with the same four nodes; the others start intact.
+	void carryJointHistory(const std::vector<int>& previous);
 	// Derived data (element references, node corners, the joints' topology and open vertices),
 	// rebuilt when the arrays they come from change.
 	const std::vector<fdem::CstReference<Real>>& references();
@@ -118,6 +119,7 @@ public:
 		((vector<int>, jointElements, , Attr::triggerPostLoad, "Elements A and B of each joint (2 per joint)."))
 		((vector<Real>, jointLength, , Attr::triggerPostLoad, "Reference length h0 of each joint [m]."))
 		((vector<fdem::JointElementState<Real>>, jointStates, , Attr::hidden, "Per joint, the history of its three Simpson points and whether it broke (kernels/Joint.hpp); numpy views through getArray."))
+		((bool, vertexRule, true, Attr::triggerPostLoad, "The vertex rule of a fracturable body's self contact: a pair of elements that share only one vertex of the original mesh takes no contact while every joint at that vertex is intact (doc/notes/fracture.md section 6). False: such pairs are contact candidates from the start, as any pair that shares no joint (what the rule leaves out, scripts/bench/joints.py)."))
 		((vector<int>, jointBrokenAt, , Attr::readonly, "Iteration at which each joint broke (-1: intact)."))
 		((vector<Real>, jointModes, , Attr::readonly, "Per joint, the sums over its points of the mode I and II damage components at breakage (2 per joint)."))
 		((shared_ptr<FDemJointMat>, jointLaw, , , "The cohesive law of the joints (none without joints); its friction and slider stiffness are the body material's contact friction and shear penalty."))
@@ -138,7 +140,7 @@ public:
 		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork', 'jointFailed' (int32). Per-element and per-joint outputs and 'force' are those of "
 		     "the last step (zeros before it).")
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
-		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementContact', 'elementVertex', 'jointElements', 'joints' (int32; 'joints' makes every joint intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
+		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementContact', 'elementVertex', 'jointElements', 'joints' (int32; a joint given by 'joints' keeps the history, broken or damaged, of the joint before it with the same four nodes, and a new one starts intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "
 		     "ValueError on another name, item type or a size that is not a whole number of records. The arrays are checked together "
 		     "(validate) before the next step. 'load' (doubles, 2 per node, or empty for none) is checked at once (its size and values) "
 		     "and is not an assignment of the arrays (revision unchanged).")

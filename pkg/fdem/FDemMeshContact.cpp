@@ -61,7 +61,7 @@ namespace {
 		const auto& topology = A.jointTopology();
 		const auto& open     = A.openVertices();
 		pair.candidates.updateSelf(A.pos, A.triangles, margin, rulesChanged, [&](int a, int b) {
-			return fdem::arrays::selfContactAllowed<Real>(topology, A.jointStates, open, A.elementVertex, A.jointElements, a, b);
+			return fdem::arrays::selfContactAllowed<Real>(topology, A.jointStates, open, A.elementVertex, A.jointElements, A.vertexRule, a, b);
 		});
 	}
 

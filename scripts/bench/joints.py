@@ -8,9 +8,9 @@ For each L/h (default 10, 20, 30; --quick: 10, 20), model and thread count, one 
 (``scripts/yade-fdem -jT`` on this script with ``--worker``) builds :func:`fdem.cases.uniaxial.build`
 (the paper's dt, plates at 0.5 m/s), loads it for PRELOAD_STRAIN of nominal strain (the plates
 in contact, the specimen stressed, no joint broken yet), then times it with
-:func:`fdem.harness.bench.measure`, the vertex rule on (pairs of elements that share only a vertex
-of the original mesh whose joints are all intact take no contact; the array core has no switch to
-turn it off, so the former 'no rule' variant is gone). Reported: joint-steps/s of FDemMeshJoints
+:func:`fdem.harness.bench.measure` twice: as built ('vertex rule': pairs of elements that share only
+a vertex of the original mesh whose joints are all intact take no contact), and with the specimen's
+``FDemMesh.vertexRule`` off ('no rule': those pairs are contact candidates every step). Reported: joint-steps/s of FDemMeshJoints
 (joints x calls / its time), ms/step, the step split (elements: FDemMeshStep; joints:
 FDemMeshJoints; contact: FDemMeshContact; YADE's loop: collider, Newton and the rest), the element
 pairs in FDemMeshContact's Verlet lists ('interactions') and in contact ('real').
@@ -72,14 +72,18 @@ def worker(a):
            "joints": scene.info["joints"], "dt": O.dt, "preload_steps": steps,
            "broken": int(fdem.fracture.joints_engine().brokenJoints)}
     rec["rule"] = _case(target, probe, a.repeats, scene.info["joints"])
+    for b in O.bodies:
+        if b is not None and getattr(b.shape, "jointCount", 0) > 0:
+            b.shape.vertexRule = False
+    rec["no_rule"] = _case(target, probe, a.repeats, scene.info["joints"])
     bench.emit(rec)
 
 
-def _row(rec):
-    c = rec["rule"]
+def _row(rec, key):
+    c = rec[key]
     s = c["split"]
     return [rec["L_over_h"], f"{rec['triangles']:,}", f"{rec['joints']:,}", rec["model"], rec["threads"],
-            f"{c['step_s'] * 1e3:.3f}",
+            "vertex rule" if key == "rule" else "no rule", f"{c['step_s'] * 1e3:.3f}",
             harness.fmt_rate(c["joint_steps_per_s"]), harness.fmt_pct(s["elements"]), harness.fmt_pct(s["joints"]),
             harness.fmt_pct(s["contact"]), harness.fmt_pct(s["yade_loop"]), f"{c['interactions']:,}",
             f"{c['real_interactions']:,}"]
@@ -98,15 +102,16 @@ def parent(a):
             for j in a.threads:
                 rec = bench.run_worker(SCRIPT, ["--worker", "--size", n, "--model", model, *extra], j, timeout=1800)
                 records.append(rec)
-                print(f"L/h {n} {model} threads {j}: {rec['rule']['step_s'] * 1e3:.3f} ms/step, "
+                print(f"L/h {n} {model} threads {j}: {rec['rule']['step_s'] * 1e3:.3f} ms/step with the vertex rule, "
+                      f"{rec['no_rule']['step_s'] * 1e3:.3f} without, "
                       f"{harness.fmt_rate(rec['rule']['joint_steps_per_s'])} joint-steps/s ({rec['worker_wall_s']:.1f} s)",
                       flush=True)
     table = harness.markdown_table(
-        ["L/h", "triangles", "joints", "model", "threads", "ms/step", "joint-steps/s", "elements",
+        ["L/h", "triangles", "joints", "model", "threads", "contact rule", "ms/step", "joint-steps/s", "elements",
          "joints", "contact", "YADE loop", "element pairs listed", "in contact"],
-        [_row(r) for r in records])
+        [_row(r, k) for r in records for k in ("rule", "no_rule")])
     out, path = bench.write_results(
-        a.out, "joints", "joint-steps/s and the uniaxial-compression step split (the vertex rule on)",
+        a.out, "joints", "joint-steps/s and the uniaxial-compression step split, with and without the vertex rule",
         {"quick": a.quick, "repeats": a.repeats, "sizes": sizes, "threads": a.threads, "models": model_list,
          "seconds": a.seconds, "plate_speed": SPEED, "preload_strain": PRELOAD_STRAIN}, info, t_all, records)
     print()

@@ -1,8 +1,10 @@
 // Broad phase between the elements of two meshes held as arrays, or of one mesh with itself: the
 // candidate element pairs whose boxes, enlarged by a Verlet margin, overlap. YADE-free.
 //
-// Sort and sweep on x: B's boxes sorted by their left edge; for each box of A, the boxes of B whose
-// left edge lies in [a.xmin - widest B box, a.xmax] are tested in y and x. O(N log N + pairs).
+// Sort and sweep on the axis along which B's boxes spread the most (x or y: a tall mesh swept on x
+// would test each box against a whole column): B's boxes sorted by their low edge on that axis; for
+// each box of A, the boxes of B whose low edge lies in [a.lo - widest B box, a.hi] are tested on
+// both axes. The pairs found do not depend on the axis. O(N log N + pairs).
 // The list holds for as long as no node of either mesh has moved more than margin/2 since it was
 // built (then no pair outside it can have come to touch): VerletPairs keeps the positions of the
 // build and says when to rebuild.
@@ -10,6 +12,7 @@
 #pragma once
 #include "arrays/MeshPasses.hpp"
 #include <algorithm>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -44,27 +47,32 @@ std::vector<std::pair<int, int>> candidatePairs(
 	std::vector<Box<R>> boxesB(nB);
 	std::vector<int>    order;
 	order.reserve(nB);
-	R widest = 0;
+	Box<R> span { Vec2<R>::Constant(std::numeric_limits<R>::infinity()), Vec2<R>::Constant(-std::numeric_limits<R>::infinity()) };
 	for (long k = 0; k < nB; ++k) {
 		if (!takesPart(inContactB, k)) continue;
 		boxesB[k] = elementBox<R>(xB, trianglesB, k, margin);
 		order.push_back((int)k);
-		widest = std::max(widest, boxesB[k].hi.x() - boxesB[k].lo.x());
+		span.lo = span.lo.cwiseMin(boxesB[k].lo);
+		span.hi = span.hi.cwiseMax(boxesB[k].hi);
 	}
-	std::sort(order.begin(), order.end(), [&](int i, int j) { return boxesB[i].lo.x() < boxesB[j].lo.x() || (boxesB[i].lo.x() == boxesB[j].lo.x() && i < j); });
-	std::vector<R> left(order.size());
+	const int axis   = order.empty() || span.hi.x() - span.lo.x() >= span.hi.y() - span.lo.y() ? 0 : 1;
+	R         widest = 0;
+	for (int k : order)
+		widest = std::max(widest, boxesB[k].hi[axis] - boxesB[k].lo[axis]);
+	std::sort(order.begin(), order.end(), [&](int i, int j) { return boxesB[i].lo[axis] < boxesB[j].lo[axis] || (boxesB[i].lo[axis] == boxesB[j].lo[axis] && i < j); });
+	std::vector<R> low(order.size());
 	for (size_t k = 0; k < order.size(); ++k)
-		left[k] = boxesB[order[k]].lo.x();
+		low[k] = boxesB[order[k]].lo[axis];
 	std::vector<std::pair<int, int>> pairs;
 	std::vector<int>                 hits;
 	for (long a = 0; a < nA; ++a) {
 		if (!takesPart(inContactA, a)) continue;
 		const Box<R> boxA  = elementBox<R>(xA, trianglesA, a, margin);
-		auto         first = std::lower_bound(left.begin(), left.end(), boxA.lo.x() - widest);
-		auto         last  = std::upper_bound(first, left.end(), boxA.hi.x());
+		auto         first = std::lower_bound(low.begin(), low.end(), boxA.lo[axis] - widest);
+		auto         last  = std::upper_bound(first, low.end(), boxA.hi[axis]);
 		hits.clear();
 		for (auto it = first; it != last; ++it) {
-			const int b = order[it - left.begin()];
+			const int b = order[it - low.begin()];
 			if (boxA.overlaps(boxesB[b])) hits.push_back(b);
 		}
 		std::sort(hits.begin(), hits.end());

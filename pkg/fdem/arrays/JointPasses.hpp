@@ -15,7 +15,8 @@
 // - Contact inside the body (doc: fdem.fracture's module docstring): a pair of elements held by
 //   an intact joint is the joint's, not contact's; so is a pair that shares only an original
 //   vertex while every joint at that vertex is intact (the vertex is "closed"). The first joint
-//   that breaks at a vertex opens it for good.
+//   that breaks at a vertex opens it for good. Without the vertex rule (vertexRule false) every
+//   vertex is open.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
@@ -129,7 +130,7 @@ inline SharedVertices sharedVertices(const std::vector<int>& elementVertex, int 
 
 // Whether contact may act between elements a != b of one fracturable mesh (see the header).
 template <class R>
-bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementState<R>>& states, const std::vector<char>& openVertex, const std::vector<int>& elementVertex, const std::vector<int>& jointElements, int a, int b)
+bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementState<R>>& states, const std::vector<char>& openVertex, const std::vector<int>& elementVertex, const std::vector<int>& jointElements, bool vertexRule, int a, int b)
 {
 	const SharedVertices s = sharedVertices(elementVertex, a, b);
 	if (s.count == 0) return true;
@@ -137,7 +138,7 @@ bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementSt
 		const int j = t.elementJoints.items[e];
 		if (jointElements[2 * j] == b || jointElements[2 * j + 1] == b) return states[j].broken;
 	}
-	return s.count > 1 || openVertex[s.vertex];
+	return s.count > 1 || !vertexRule || openVertex[s.vertex];
 }
 
 // What the joint pass writes per joint.
