@@ -167,10 +167,10 @@ template <class R> struct JointPassResult {
 // One step of joint j (see jointPass); false where a force is not finite. Flattened: GCC at -O2
 // leaves most of the kernel's small functions (and Eigen's) as calls, a fifth of the pass.
 template <class R>
-[[gnu::flatten]] bool jointStep(const JointParams<R>& p, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
+[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
 {
 	const bool wasBroken = st.broken;
-	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, length, st, jointNodes<R>(x, joints, j));
+	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, u, length, st, jointNodes<R>(x, joints, j));
 	out.stored[j]        = r.broken ? R(0) : r.storedEnergy;
 	out.dissipated[j]    = r.dissipated;
 	out.friction[j]      = r.frictionDissipated;
@@ -189,12 +189,13 @@ template <class R>
 template <class R>
 JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
 {
-	const long n = (long)states.size();
+	const long              n = (long)states.size();
+	const JointLawScales<R> u = jointLawScales<R>(p);
 	out.resize(n);
 	long bad = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : bad)
 	for (long j = 0; j < n; ++j)
-		if (!jointStep<R>(p, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
+		if (!jointStep<R>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {

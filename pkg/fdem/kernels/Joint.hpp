@@ -178,8 +178,8 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 }
 
 // One step to nodes x: every point advances along its straight path (jointPointAdvance), then the
-// element breaks if 2 of the 3 points have failed.
-template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
+// element breaks if 2 of the 3 points have failed. u: jointLawScales(p), computed once for a pass.
+template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, const JointLawScales<R>& u, R h0, JointElementState<R>& st, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
 	jointGeometryAt<R>(out.geometry, x);
@@ -189,13 +189,11 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 		return out;
 	}
 	std::array<detail::JointPointStart<R>, jointPoints> before;
-	bool                                                compression = false; // whether an evaluation of this step can be in compression (the paths are straight)
 	for (int k = 0; k < jointPoints; ++k) {
 		const JointPointState<R>& q = st.points[k];
 		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
-		compression                 = compression || q.opening < 0 || g.opening[k] < 0;
 	}
-	const JointLimits<R>             base   = detail::baseLimits<R>(p, h0, compression); // once for the three points
+	const JointLimits<R>             base   = jointBaseLimits<R>(p, u, h0); // once for the three points
 	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
 	int                              failed = 0;
 	for (int k = 0; k < jointPoints; ++k) {
@@ -217,6 +215,11 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 	st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
 	detail::assemble<R>(out, w, st);
 	return out;
+}
+
+template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
+{
+	return jointElementAdvance<R>(p, jointLawScales<R>(p), h0, st, x);
 }
 
 // The mode of a breakage: the sums over the points of the damage components D_I, D_II of their

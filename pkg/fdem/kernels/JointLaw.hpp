@@ -182,36 +182,63 @@ template <class R> JointLimits<R> jointLimitsAt(JointLimits<R> l, R o)
 	return l;
 }
 
-namespace detail {
-	// jointBaseLimits; friction false leaves tan(phi) unset (NaN), for a step in which no evaluation
-	// can be in compression (the slider's cap, the only use of tan(phi), is then 0).
-	template <class R> JointLimits<R> baseLimits(const JointParams<R>& p, R h0, bool friction)
-	{
-		using std::max;
-		JointLimits<R> l;
-		l.stiffness         = p.penalty / h0;
-		l.compression       = 0;
-		l.frictionStiffness = p.frictionPenalty / h0;
-		l.tanFrictionAngle  = friction ? std::tan(p.frictionAngle) : std::numeric_limits<R>::quiet_NaN();
-		l.shearStrength     = p.cohesion;
-		l.peakOpening       = 2 * h0 * p.tensileStrength / p.penalty;
-		l.peakSlip          = 2 * h0 * l.shearStrength / p.penalty;
-		if (p.softening == JointSoftening::Codes) {
-			l.softeningOpening = max(3 * p.fractureEnergyI / p.tensileStrength, 2 * l.peakOpening);
-			l.softeningSlip    = max(3 * p.fractureEnergyII / l.shearStrength, 2 * l.peakSlip);
-		} else {
-			l.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
-			l.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * l.shearStrength);
-		}
-		l.invPeakOpening       = 1 / l.peakOpening;
-		l.invPeakSlip          = 1 / l.peakSlip;
-		l.invFrictionStiffness = l.frictionStiffness > 0 ? 1 / l.frictionStiffness : R(0);
-		return l;
+// What a joint's limits are per unit reference length h0: the lengths o_p, s_p grow with h0, the
+// stiffnesses fall as 1/h0 (JointLimits). Computed once per law, so that a pass over many joints
+// pays one division per joint (jointBaseLimits) instead of nine and a tangent.
+template <class R> struct JointLawScales {
+	R peakOpening, peakSlip;           // o_p / h0 = 2 f_t / P_f, s_p / h0 = 2 c / P_f
+	R invPeakOpening, invPeakSlip;     // h0 / o_p, h0 / s_p
+	R softeningOpening, softeningSlip; // o_t, s_t: 'codes' 3 G / f (floored per joint at 2 o_p, 2 s_p), 'exact' G / (I_z f)
+	R invFrictionPenalty;              // 1 / P_s (0 without a slider)
+	R tanFrictionAngle;                // tan(phi)
+};
+
+template <class R> JointLawScales<R> jointLawScales(const JointParams<R>& p)
+{
+	JointLawScales<R> u;
+	u.peakOpening    = 2 * p.tensileStrength / p.penalty;
+	u.peakSlip       = 2 * p.cohesion / p.penalty;
+	u.invPeakOpening = p.penalty / (2 * p.tensileStrength);
+	u.invPeakSlip    = p.penalty / (2 * p.cohesion);
+	if (p.softening == JointSoftening::Codes) {
+		u.softeningOpening = 3 * p.fractureEnergyI / p.tensileStrength;
+		u.softeningSlip    = 3 * p.fractureEnergyII / p.cohesion;
+	} else {
+		u.softeningOpening = p.fractureEnergyI / (R(evansMarathe::integral) * p.tensileStrength);
+		u.softeningSlip    = p.fractureEnergyII / (R(evansMarathe::integral) * p.cohesion);
 	}
+	u.invFrictionPenalty = p.frictionPenalty > 0 ? 1 / p.frictionPenalty : R(0);
+	u.tanFrictionAngle   = std::tan(p.frictionAngle);
+	return u;
 }
 
-// The limits of joint (p, h0) at zero opening (no compression).
-template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0) { return detail::baseLimits<R>(p, h0, true); }
+// The limits of joint (p, h0) at zero opening (no compression), u = jointLawScales(p).
+template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, const JointLawScales<R>& u, R h0)
+{
+	using std::max;
+	const R        perLength = 1 / h0;
+	JointLimits<R> l;
+	l.stiffness         = p.penalty * perLength;
+	l.compression       = 0;
+	l.frictionStiffness = p.frictionPenalty * perLength;
+	l.tanFrictionAngle  = u.tanFrictionAngle;
+	l.shearStrength     = p.cohesion;
+	l.peakOpening       = u.peakOpening * h0;
+	l.peakSlip          = u.peakSlip * h0;
+	if (p.softening == JointSoftening::Codes) {
+		l.softeningOpening = max(u.softeningOpening, 2 * l.peakOpening);
+		l.softeningSlip    = max(u.softeningSlip, 2 * l.peakSlip);
+	} else {
+		l.softeningOpening = u.softeningOpening;
+		l.softeningSlip    = u.softeningSlip;
+	}
+	l.invPeakOpening       = u.invPeakOpening * perLength;
+	l.invPeakSlip          = u.invPeakSlip * perLength;
+	l.invFrictionStiffness = u.invFrictionPenalty * h0;
+	return l;
+}
+
+template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0) { return jointBaseLimits<R>(p, jointLawScales<R>(p), h0); }
 
 template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o) { return jointLimitsAt<R>(jointBaseLimits<R>(p, h0), o); }
 
