@@ -15,7 +15,8 @@
 // - Contact inside the body (doc: fdem.fracture's module docstring): a pair of elements held by
 //   an intact joint is the joint's, not contact's; so is a pair that shares only an original
 //   vertex while every joint at that vertex is intact (the vertex is "closed"). The first joint
-//   that breaks at a vertex opens it for good.
+//   that breaks at a vertex opens it for good. Without the vertex rule (vertexRule false) every
+//   vertex is open.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
@@ -129,7 +130,7 @@ inline SharedVertices sharedVertices(const std::vector<int>& elementVertex, int 
 
 // Whether contact may act between elements a != b of one fracturable mesh (see the header).
 template <class R>
-bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementState<R>>& states, const std::vector<char>& openVertex, const std::vector<int>& elementVertex, const std::vector<int>& jointElements, int a, int b)
+bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementState<R>>& states, const std::vector<char>& openVertex, const std::vector<int>& elementVertex, const std::vector<int>& jointElements, bool vertexRule, int a, int b)
 {
 	const SharedVertices s = sharedVertices(elementVertex, a, b);
 	if (s.count == 0) return true;
@@ -137,7 +138,7 @@ bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementSt
 		const int j = t.elementJoints.items[e];
 		if (jointElements[2 * j] == b || jointElements[2 * j + 1] == b) return states[j].broken;
 	}
-	return s.count > 1 || openVertex[s.vertex];
+	return s.count > 1 || !vertexRule || openVertex[s.vertex];
 }
 
 // What the joint pass writes per joint.
@@ -166,10 +167,10 @@ template <class R> struct JointPassResult {
 // One step of joint j (see jointPass); false where a force is not finite. Flattened: GCC at -O2
 // leaves most of the kernel's small functions (and Eigen's) as calls, a fifth of the pass.
 template <class R>
-[[gnu::flatten]] bool jointStep(const JointParams<R>& p, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
+[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
 {
 	const bool wasBroken = st.broken;
-	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, length, st, jointNodes<R>(x, joints, j));
+	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, u, length, st, jointNodes<R>(x, joints, j));
 	out.stored[j]        = r.broken ? R(0) : r.storedEnergy;
 	out.dissipated[j]    = r.dissipated;
 	out.friction[j]      = r.frictionDissipated;
@@ -188,12 +189,13 @@ template <class R>
 template <class R>
 JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
 {
-	const long n = (long)states.size();
+	const long              n = (long)states.size();
+	const JointLawScales<R> u = jointLawScales<R>(p);
 	out.resize(n);
 	long bad = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : bad)
 	for (long j = 0; j < n; ++j)
-		if (!jointStep<R>(p, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
+		if (!jointStep<R>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {
