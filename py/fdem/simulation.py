@@ -8,6 +8,7 @@ from yade import O
 from yade.wrapper import (Bo1_FDemMesh_Aabb, Bo1_Sphere_Aabb, FDemMeshContact, FDemMeshStep, ForceResetter,
                           InsertionSortCollider, InteractionLoop, NewtonIntegrator)
 
+from . import _linearised
 from . import _preflight
 from . import arrays as _arrays
 from . import depth as _depth
@@ -89,6 +90,16 @@ def time_steps(potential=None, depth_length=None):
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
       elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemMeshJoints` enforces;
+    - ``critical_linearised``: the critical step of central differences for the current state's
+      linearisation, lambda_max(h^2 M^-1 K + 2 h M^-1 C) = 4 by Lanczos over the DOFs the integrator
+      moves (lumped masses): the elements' small-strain tangent and viscosity on the current
+      triangles, the intact joints' initial slopes P_f/h0 (plus the slider's P_s/h0 in slip at the
+      points in compression now, where the law has friction), and the element pairs in contact at the
+      last step (energy-conserving law, per-pair potential: P_n/S_d grad S grad S^T and the shear
+      spring P_s; another law adds its ``critical_contact`` bound instead). It is the current
+      configuration's, not a bound over the contacts, compressions and breakages to come: the
+      worst-case bounds above are what is safe for a run not known in advance (fdem._linearised,
+      doc/notes/stability.md). It does not enter ``recommended``;
     - ``recommended``: min(fem, dem), the paper's Eq. 5, and never above 0.9 critical_elements,
       0.9 critical_contact nor 0.9 critical_combined (so never above :func:`capped_dt`'s step): heavy
       viscous damping (eta D is velocity-lagged) shortens the stable step below Eq. 6, and a
@@ -100,6 +111,13 @@ def time_steps(potential=None, depth_length=None):
     of :data:`POTENTIALS`; ``depth_length`` [m]: the depth potential's l_ref (default: the law's
     in the scene, else that :func:`engines` would take).
     """
+    return _steps(potential, depth_length, linearised=True)
+
+
+def _steps(potential, depth_length, linearised):
+    """:func:`time_steps`, with ``critical_linearised`` only if ``linearised`` (the callers that need
+    ``recommended`` or the enforced bounds alone skip its Lanczos iterations: about 1 s on the
+    L/h = 50 uniaxial specimen)."""
     depth_length = _contact_depth_length(potential, depth_length)
     g = _element_geometry()
     out = {"fem": float(np.min(g.edges.min(axis=1) / 10 * np.sqrt(g.density / g.young))), "dem": math.inf,
@@ -113,15 +131,17 @@ def time_steps(potential=None, depth_length=None):
             out["critical_contact"] = _contact_bound(g, penalised, depth_length)
     out["critical_elements"] = FDemMeshStep().criticalTimeStep()
     out.update(_fracture.time_step_bounds())  # critical_joints, critical_combined (fracturable bodies)
+    if linearised:
+        out["critical_linearised"] = _linearised.linearised_step(out["critical_contact"])["dt"]
     candidates = {"fem": out["fem"], "dem": out["dem"], "critical_elements": 0.9 * out["critical_elements"],
                   "critical_contact": 0.9 * out["critical_contact"]}
     if "critical_combined" in out:
         candidates["critical_combined"] = 0.9 * out["critical_combined"]
     binding = min(candidates, key=candidates.get)
     out["recommended"] = candidates[binding]
-    # Eq. 7 and the contact bound exist only where a penalty is set; the elements' critical step is
-    # +inf when every DOF is prescribed.
-    out = {k: v for k, v in out.items() if math.isfinite(v) or k == "critical_elements"}
+    # Eq. 7 and the contact bound exist only where a penalty is set; the elements' critical step and
+    # the linearised one are +inf when every DOF is prescribed.
+    out = {k: v for k, v in out.items() if math.isfinite(v) or k in ("critical_elements", "critical_linearised")}
     out["binding"] = binding  # the bound that sets 'recommended'
     return out
 
@@ -161,7 +181,7 @@ def _contact_depth_length(potential, depth_length):
 def stable_dt():
     """The paper's time step min(Eq. 6, Eq. 7), capped at 0.9 x the elements' critical step, for the
     current scene [s]; see :func:`time_steps`."""
-    return time_steps()["recommended"]
+    return _steps(None, None, linearised=False)["recommended"]
 
 
 def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="variational",
@@ -298,10 +318,10 @@ def _set_time_step(dt, potential=None, depth_length=None):
     if isinstance(dt, str):
         if dt != "auto":
             raise ValueError(f"dt = {dt!r}: give a number of seconds or 'auto'")
-        O.dt = time_steps(potential, depth_length)["recommended"]
+        O.dt = _steps(potential, depth_length, linearised=False)["recommended"]
         return
     dt = float(dt)
-    steps = time_steps(potential, depth_length)
+    steps = _steps(potential, depth_length, linearised=False)
     critical = min(steps["critical_elements"], steps.get("critical_combined", math.inf))
     if not (0 < dt <= critical):
         raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements (and joints); "
@@ -514,6 +534,6 @@ def capped_dt(requested, fraction=0.9, potential=None, depth_length=None):
     of the binding bound of :func:`time_steps` (the elements' critical step, which
     :class:`FDemMeshStep` enforces, or the contact bound of the elements that move, for
     ``potential`` and ``depth_length`` as :func:`time_steps` takes them)."""
-    steps = time_steps(potential, depth_length)
+    steps = _steps(potential, depth_length, linearised=False)
     bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf), steps.get("critical_combined", math.inf))
     return (float(requested), False) if requested <= bound else (fraction * bound, True)
