@@ -158,25 +158,27 @@ def test_jointed_pair_is_its_dense_eigenvalue_open_and_pressed(scene):
     assert pressed < 0.9 * at_rest
 
 
-@pytest.mark.parametrize("friction", [0.0, 0.5])
-def test_two_soft_triangles_pressed_flat_give_the_flat_punch(scene, friction):
+@pytest.mark.parametrize("friction, slide", [(0.0, False), (0.5, False), (0.5, True)])
+def test_two_soft_triangles_pressed_flat_give_the_flat_punch(scene, friction, slide):
     """Two free equilateral triangles pressed across a common edge of length L (soft elements, E = 1e-6
     P_n): the top mode is the punch between the edges' four nodes, omega^2 = P_n L^2 / (S_d m_node)
-    (normal), or P_s / m_node for the shear spring at the edge's middle when friction acts and
-    P_s > P_n L^2 / S_d."""
+    (normal), or P_s / m_node for the shear spring at the edge's middle where friction acts, the pair
+    sticks and P_s > P_n L^2 / S_d; sliding along the edge (at the Coulomb cap) the spring drops out."""
     pn, L, depth = 1e9, 1.0, 1e-6
     ps = 5 * pn
     mat = fdem.material(young=1e-6 * pn, poisson=NU, density=RHO, normal_penalty=pn, shear_penalty=ps, friction=friction)
     h = L * math.sqrt(3) / 2
-    _one_triangle([[0, -depth / 2], [L, -depth / 2], [L / 2, h]], mat)
+    lower = _one_triangle([[0, -depth / 2], [L, -depth / 2], [L / 2, h]], mat)
     _one_triangle([[0, depth / 2], [L / 2, -h], [L, depth / 2]], mat)
+    if slide:  # 1e-7 m a step along the edge: the spring reaches its cap mu F_n (2.3e-7 m of slip) in 3 steps
+        lower.set_velocities(np.tile([10.0, 0.0], (3, 1)))
     from yade import O
-    O.engines = fdem.engines(contact="energy", dt=1e-9)
+    O.engines = fdem.engines(contact="energy", dt=1e-8)
     fdem.allow_initial_overlap()
-    fdem.run(1)
+    fdem.run(10 if slide else 1)
     area = L * h / 2
     m_node = RHO * area / 3
-    k = max(pn * L ** 2 / area, ps if friction else 0.0)
+    k = max(pn * L ** 2 / area, ps if friction and not slide else 0.0)
     assert fdem.time_steps()["critical_linearised"] == pytest.approx(2 * math.sqrt(m_node / k), rel=1e-3)
 
 

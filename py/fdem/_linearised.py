@@ -18,8 +18,8 @@ nodes):
 - element pairs in contact at the last step (the contact tables), energy-conserving law with the
   per-pair potential: P_n / S_d grad S grad S^T (the Hessian of P_n S^2 / (2 S_d) less its
   S grad^2 S part, grad S the overlap kernel's exact gradient, S_d the mean reference area) plus the
-  shear spring P_s q q^T (q the shape functions of the contact point along the tangent) where
-  friction can act. The other contact laws and potentials are not linearised: their worst-case
+  shear spring P_s q q^T (q the shape functions of the contact point along the tangent) where the
+  pair sticks (a pair sliding at its Coulomb cap has no tangent in slip). The other contact laws and potentials are not linearised: their worst-case
   bound ``critical_contact`` is added, omega^2 = omega_K^2 + (2 / critical_contact)^2 (safe:
   lambda_max(A + B) <= lambda_max(A) + lambda_max(B)).
 """
@@ -124,16 +124,15 @@ def _joints(scene):
 
 
 def _table_pairs(scene):
-    """The element pairs in the contact tables of the last step: (body 1, elements 1, body 2, elements 2)."""
+    """The contact tables of the last step with pairs in them: (body 1, body 2, table)."""
     out = []
     for I in O.interactions.all(onlyReal=False):
         if isinstance(I.phys, FDemMeshPair) and I.id1 in scene.bodies and I.id2 in scene.bodies:
-            out.append((I.id1, np.array(I.phys.elements1, dtype=np.int64), I.id2, np.array(I.phys.elements2, dtype=np.int64)))
+            out.append((I.id1, I.id2, I.phys))
     for i, b in scene.bodies.items():
-        t = b.shape.selfContact
-        if t is not None:
-            out.append((i, np.array(t.elements1, dtype=np.int64), i, np.array(t.elements2, dtype=np.int64)))
-    return [p for p in out if len(p[1])]
+        if b.shape.selfContact is not None:
+            out.append((i, i, b.shape.selfContact))
+    return [p for p in out if len(p[2].elements1)]
 
 
 def _reference_areas(body):
@@ -143,32 +142,41 @@ def _reference_areas(body):
 
 
 def _contacts(scene):
-    """Per overlapping pair of the contact tables its DOFs (P, 12) and stiffness (P, 12, 12)."""
+    """Per overlapping pair of the contact tables its DOFs (P, 12) and stiffness (P, 12, 12): the
+    normal P_n / S_d grad S grad S^T, and the shear spring P_s q q^T where friction acts and the pair
+    sticks (a sliding pair, |F_s| at its cap mu F_n, F_n = P_n S |grad S| / S_d, has no tangent in
+    slip: its spring follows)."""
     dofs, K = [], []
     areas = {}
-    for i1, e1, i2, e2 in _table_pairs(scene):
+    for i1, i2, table in _table_pairs(scene):
         b1, b2 = scene.bodies[i1], scene.bodies[i2]
         for i in (i1, i2):
             if i not in areas:
                 areas[i] = _reference_areas(scene.bodies[i])
+        e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
         pn = min(b1.material.normalPenalty, b2.material.normalPenalty)
-        mu = min(b1.material.friction, b2.material.friction)
-        ps = min(b1.material.shearPenalty, b2.material.shearPenalty) if mu > 0 else 0.0
+        ps = min(b1.material.shearPenalty, b2.material.shearPenalty)
+        mu = table.friction if table.friction >= 0 else min(b1.material.friction, b2.material.friction)
+        shear = np.abs(np.array(table.shear)) if len(table.shear) == len(e1) else np.zeros(len(e1))
         t1, t2 = scene.tris[i1][e1], scene.tris[i2][e2]
         x1, x2 = scene.pos[i1][t1], scene.pos[i2][t2]
-        g, q, hit = [], [], []
+        rows = []
         for c, t in zip(x1, x2):  # the overlap kernel, one pair a call (no batch gives P's shape functions)
             r = _fdem_kernels.triangle_overlap(c, t)
-            hit.append(r["area"] > 0)
-            g.append(np.concatenate([np.ravel(r["dS_dx_con"]), np.ravel(r["dS_dx_tar"])]))
             tangent = np.asarray(r["tangent"])
-            q.append(np.concatenate([np.outer(r["N_con"], tangent).ravel(), -np.outer(r["N_tar"], tangent).ravel()]))
-        hit = np.array(hit)
+            rows.append((r["area"], np.linalg.norm(r["grad"]),
+                         np.concatenate([np.ravel(r["dS_dx_con"]), np.ravel(r["dS_dx_tar"])]),
+                         np.concatenate([np.outer(r["N_con"], tangent).ravel(), -np.outer(r["N_tar"], tangent).ravel()])))
+        area, grad_norm = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+        hit = area > 0
         if not hit.any():
             continue
-        g, q = np.array(g)[hit], np.array(q)[hit]
+        g, q = np.array([r[2] for r in rows])[hit], np.array([r[3] for r in rows])[hit]
         sd = (areas[i1][e1[hit]] + areas[i2][e2[hit]]) / 2
-        K.append((pn / sd)[:, None, None] * np.einsum("pa,pb->pab", g, g) + ps * np.einsum("pa,pb->pab", q, q))
+        normal = pn * area[hit] * grad_norm[hit] / sd
+        sticks = (shear[hit] < 0.99 * mu * normal) if mu > 0 and ps > 0 else np.zeros(len(sd), dtype=bool)
+        K.append((pn / sd)[:, None, None] * np.einsum("pa,pb->pab", g, g)
+                 + (ps * sticks)[:, None, None] * np.einsum("pa,pb->pab", q, q))
         dofs.append(np.concatenate([scene.dofs(i1, t1[hit]), scene.dofs(i2, t2[hit])], axis=1))
     if not dofs:
         return np.zeros((0, 12), dtype=np.int64), np.zeros((0, 12, 12))

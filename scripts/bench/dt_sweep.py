@@ -14,8 +14,8 @@ run's energy scale (the largest kinetic + strain + contact + joint energy, plus 
 and the change of the potential energy); a stable run drifts by 1e-3 of it or less. Printed: the
 table of trials and per scene the first unstable factor against recommended, critical_elements,
 critical_contact, critical_combined and critical_linearised (the current state's linearised step: at
-the start, and its smallest value at the end of the stable trials, the state after loading). Writes
-DIR/dt_sweep.json (default results/bench).
+the start, and its smallest value over LINEARISED_SAMPLES states along each stable trial, with the
+contacts and compressions the run made). Writes DIR/dt_sweep.json (default results/bench).
 """
 import math
 import os
@@ -30,6 +30,7 @@ from fdem.cases import brazilian, collision, incline, rock_mass, uniaxial, vaion
 FACTORS = (0.5, 1.0, 1.5, 2.0, 3.0)
 STEPS = 3000
 SAMPLES = 60
+LINEARISED_SAMPLES = 10  # of the SAMPLES, how many also take critical_linearised
 DRIFT = 0.05
 #: the paper scenes as their --quick scripts build them
 SCENES = {
@@ -59,9 +60,11 @@ def trial(name, factor, steps):
     _checks_off()
     O.dt = factor * bounds["recommended"]
     n = int(round(steps / factor))
-    ledger, scale, g0, reason = [], [0.0], [None], None
+    ledger, scale, g0, reason, linearised = [], [0.0], [None], None, []
 
     def sample():
+        if len(ledger) % (SAMPLES // LINEARISED_SAMPLES) == 0:
+            linearised.append(fdem.time_steps()["critical_linearised"])
         e = fdem.energy()
         if g0[0] is None:
             g0[0] = e["gravity"]
@@ -80,10 +83,11 @@ def trial(name, factor, steps):
         reason = "non-finite energy"
     elif reason is None and drift > DRIFT * scale[0]:
         reason = f"ledger drift {drift / scale[0]:.2g} of the energy scale"
-    # the linearised step of the state the trial ends in (contacts made, joints compressed)
-    end = fdem.time_steps()["critical_linearised"] if reason is None else math.nan
+    if reason is None:  # and the state the trial ends in
+        linearised.append(fdem.time_steps()["critical_linearised"])
     return {"factor": factor, "dt": O.dt, "steps": n, "drift_rel": drift / scale[0] if scale[0] else math.nan,
-            "unstable": reason is not None, "reason": reason, "bounds": bounds, "linearised_end": end}
+            "unstable": reason is not None, "reason": reason, "bounds": bounds,
+            "linearised_min": min(linearised) if reason is None else math.nan}
 
 
 def main():
@@ -112,19 +116,19 @@ def main():
                   f"{'UNSTABLE: ' + t['reason'] if t['unstable'] else 'stable'} (drift {t['drift_rel']:.2g})", flush=True)
         b = trials[0]["bounds"]
         first = next((t["factor"] for t in trials if t["unstable"]), None)
-        ends = [t["linearised_end"] for t in trials if not t["unstable"]]
+        along = [t["linearised_min"] for t in trials if not t["unstable"]]
         results.append({"scene": name, "first_unstable_factor": first, "recommended": b["recommended"],
-                        "linearised_end": min(ends) if ends else None,
+                        "linearised_min": min(along) if along else None,
                         "binding": b["binding"], "bounds": {k: v for k, v in b.items() if k != "binding"},
                         "trials": [{k: v for k, v in t.items() if k != "bounds"} for t in trials]})
     print()
     print(harness.markdown_table(
         ["scene", "recommended [s]", "binding", "critical_elements / rec.", "critical_contact / rec.",
-         "critical_combined / rec.", "critical_linearised / rec.", "linearised at end / rec.", "first unstable factor"],
+         "critical_combined / rec.", "critical_linearised / rec.", "smallest along the runs / rec.", "first unstable factor"],
         [[r["scene"], f"{r['recommended']:.3e}", r["binding"]]
          + [f"{r['bounds'][k] / r['recommended']:.2f}" if k in r["bounds"] else "-"
             for k in ("critical_elements", "critical_contact", "critical_combined", "critical_linearised")]
-         + [f"{r['linearised_end'] / r['recommended']:.2f}" if r["linearised_end"] else "-"]
+         + [f"{r['linearised_min'] / r['recommended']:.2f}" if r["linearised_min"] else "-"]
          + [f"{r['first_unstable_factor']:g}" if r["first_unstable_factor"] else f"> {factors[-1]:g}"] for r in results]))
     path = harness.write_json(os.path.join(args.out, "dt_sweep.json"),
                               {"factors": factors, "steps": steps, "drift_threshold": DRIFT, "results": results,
