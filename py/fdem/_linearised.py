@@ -1,27 +1,27 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """The current state's critical step of central differences from the assembled linearisation of the
-scene's meshes (doc/notes/stability.md, "The linearised step"): omega_max^2 = lambda_max(M^-1 K) and
-gamma_max = lambda_max(M^-1 C) by Lanczos on M^-1/2 K M^-1/2 over the DOFs the integrator moves,
-lumped masses as the meshes hold them, then the damped step 2 / omega (sqrt(1 + xi^2) - xi),
-xi = gamma / (2 omega), as for the elements' own critical step (kernels/Cst.hpp).
+scene's meshes (doc/notes/stability.md, "The linearised step"): with A = M^-1/2 K M^-1/2 and
+B = M^-1/2 C M^-1/2 over the DOFs the integrator moves (lumped masses as the meshes hold them), the
+largest h with lambda_max(h^2 A + 2 h B) <= 4, by Lanczos (see _damped_step; for one mode it is the
+elements' own formula 2 / omega (sqrt(1 + xi^2) - xi), kernels/Cst.hpp).
 
 K and C, assembled from per-item blocks at the current positions (one numpy pass each, no loop over
 nodes):
 
 - elements: the CST's small-strain tangent A B^T D B (D of lambda, mu; plane strain or stress) and
   its viscosity A B^T diag(eta, eta, eta/2) B, on the current triangle (the finite-strain law's
-  tangent at the reference, rotated with the element; its stress terms, O(strain), left out);
+  tangent at the reference, turned with the element; its stress terms, O(strain), left out);
 - intact joints: the law's largest tangent, P_f / h0 in opening and slip, plus the slider's P_s / h0
-  in slip where the law has friction (mu or phi > 0: a point carries it in compression, and an
-  intact joint's points cross o = 0 as they please), at the three Simpson points in the current
-  frame (the frame's turning, O(traction / stiffness), left out); broken joints none;
+  in slip at the points in compression now where the law has friction (mu or phi > 0), at the three
+  Simpson points in the current frame (the frame's turning, O(traction / stiffness), left out);
+  broken joints none;
 - element pairs in contact at the last step (the contact tables), energy-conserving law with the
   per-pair potential: P_n / S_d grad S grad S^T (the Hessian of P_n S^2 / (2 S_d) less its
   S grad^2 S part, grad S the overlap kernel's exact gradient, S_d the mean reference area) plus the
   shear spring P_s q q^T (q the shape functions of the contact point along the tangent) where the
-  pair sticks (a pair sliding at its Coulomb cap has no tangent in slip). The other contact laws and potentials are not linearised: their worst-case
-  bound ``critical_contact`` is added, omega^2 = omega_K^2 + (2 / critical_contact)^2 (safe:
-  lambda_max(A + B) <= lambda_max(A) + lambda_max(B)).
+  pair sticks (a pair sliding at its Coulomb cap has no tangent in slip). The other contact laws
+  and potentials are not linearised: their worst-case bound ``critical_contact`` adds
+  (2 / critical_contact)^2 to A (safe: lambda_max(A + B) <= lambda_max(A) + lambda_max(B)).
 """
 import math
 
