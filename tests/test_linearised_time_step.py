@@ -182,6 +182,22 @@ def test_two_soft_triangles_pressed_flat_give_the_flat_punch(scene, friction, sl
     assert fdem.time_steps()["critical_linearised"] == pytest.approx(2 * math.sqrt(m_node / k), rel=1e-3)
 
 
+def test_a_law_not_linearised_adds_its_worst_case_bound(scene):
+    """Munjiza's law is not linearised: its critical_contact adds (2 / critical_contact)^2 to every
+    omega^2 (here two apart, free triangles: the element's dense eigenvalue plus that)."""
+    mat = fdem.material(young=E, poisson=NU, density=RHO, normal_penalty=10 * E)
+    X = np.array([[0, 0], [1.0, 0.1], [0.3, 0.8]])
+    body = _one_triangle(X, mat)
+    _one_triangle(X + [5.0, 0.0], mat)
+    from yade import O
+    O.engines = fdem.engines(contact="munjiza")
+    steps = fdem.time_steps()
+    m = np.repeat(body.masses(), 2)
+    omega2 = np.linalg.eigvalsh(_dense_body(body) / np.sqrt(np.outer(m, m)))[-1]
+    expected = 2 / math.sqrt(omega2 + (2 / steps["critical_contact"]) ** 2)
+    assert steps["critical_linearised"] == pytest.approx(expected, rel=1e-5)
+
+
 def _elastic_patch(eta, seed=0):
     """A free 4 x 4 Delaunay patch of the elastic material with viscosity eta, random nodal velocities
     of rms 1e-6 m/s, no contact, the elements' time-step check off."""
