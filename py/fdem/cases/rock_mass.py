@@ -25,9 +25,22 @@ snapping or blunting (the blocks still tile the rock mass exactly), and every bl
 every angle >= 25 deg and every edge >= 0.6 h (seed 29: 20 blocks, 5266 triangles;
 doc/notes/mesh_bounds.md has the time steps).
 
-The ground (not shown in the paper) is a fixed slab ``GROUND`` (16 m x 1 m under the rock mass)
-of the same rock; its contact with the blocks has the blocks' friction (the smaller of the two
-materials', FDemContactParameters). Nothing is known analytically beyond the energy ledger:
+The ground (not shown in the paper, which says the blocks are "dumped laterally") is a fixed slab
+of the same rock, ``GROUND_WIDTH`` = 80 m centred under the rock mass, top at y = 0: wide enough to
+hold the spread blocks for the 2.1 s (a 16 m slab let them fall past its edges). Measured on the
+1 m mesh with a 120 m ground, frictionless (the widest spread): the block nodes reach x = -22.5 and
+32.8 m at 2.1 s, moving outward at up to 24 m/s; mu = 0.3: -11.2 and 20.6 m; so 80 m (x from -35
+to 45) leaves ~12 m, half a second at that speed, on each side. It is one row of right triangles
+of the blocks' element size h, h thick (:func:`ground_mesh`): fixed, its thickness plays no part,
+and the element size keeps the contact the blocks' own (the energy-conserving contact's per-pair
+potential P_n S^2 / (2 S_d) has S_d the mean reference area of the two triangles: ground triangles
+of h^2 / 2 against the blocks' mean 0.038 m^2 at 0.3 m; coarser ones would soften the block-ground
+contact as 2 / (1 + k^2) at k times the size; Munjiza's potential scales with the target's height
+too). At 0.3 m: 534 triangles, all on the boundary (``contact_elements='boundary'`` would drop
+none), against 386 for the old 16 m x 1 m slab. Its contact with the blocks has the blocks'
+friction (the smaller of the two materials', FDemContactParameters), so with mu = 0 the blocks
+slide on it without friction. (The body-level potential, 'energy/body', takes the two bodies'
+areas instead: the ground's is 80 h m^2.) Nothing is known analytically beyond the energy ledger:
 total + dissipated - boundary work stays E(0), the dissipated part being the viscous work plus the
 friction work (``fdem.energy()['friction']``), so between two friction cases the difference of
 the mechanical energy is the difference of those works.
@@ -43,7 +56,7 @@ E, NU, RHO, PN, PS, ETA, DT, G = 30e9, 0.27, 2700.0, 90e9, 90e9, 2.1e6, 7e-6, 9.
 DURATION = 2.1
 FRICTIONS = (0.0, 0.1, 0.2, 0.3)
 SNAPSHOTS = (0.42, 0.63, 0.84)
-GROUND = (-3.0, -1.0, 16.0, 1.0)  # x0, y0, width, height [m]
+GROUND_WIDTH = 80.0  # [m], centred under the rock mass (module notes)
 PAPER_TRIANGLES = 5833
 #: The mesher's bounds with ``bounds=True`` (fdem.mesh.polygon's min_angle [deg], min_edge [of h]).
 MESH_BOUNDS = {"min_angle": 25.0, "min_edge": 0.6}
@@ -78,10 +91,16 @@ def block_meshes(h=SIZE, seed=SEED, size=(WIDTH, HEIGHT), bounds=False):
     return [fmesh.polygon(p, h, **options) for p in net.polygons], net
 
 
-def ground_mesh(h=SIZE):
+def ground_x(mass_width=WIDTH, width=GROUND_WIDTH):
+    """(left, right) ends of the ground's top [m] (:func:`ground_mesh`)."""
+    return (mass_width - width) / 2, (mass_width + width) / 2
+
+
+def ground_mesh(h=SIZE, width=GROUND_WIDTH, mass_width=WIDTH):
+    """The ground: one row of right triangles of side ``h`` (the blocks' element size), ``width``
+    [m] long, centred under a rock mass ``mass_width`` wide, its top at y = 0."""
     from .. import mesh as fmesh
-    x0, y0, w, t = GROUND
-    return fmesh.rectangle(w, t, max(h, SIZE), origin=(x0, y0))
+    return fmesh.rectangle(width, h, h, origin=(ground_x(mass_width, width)[0], -h), pattern="diagonal")
 
 
 def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED, size=(WIDTH, HEIGHT),
@@ -91,7 +110,7 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     friction ``mu``, fracture ``seed`` and rock mass ``size`` (width, height) [m]; ``bounds``: the
     network and meshes of :data:`MESH_BOUNDS` (module notes). Bodies 'blocks' (the blocks the pieces of one group,
     :func:`fdem.add_group`, which steps the quick run 1.4x faster than one body per block) and
-    'ground' (fixed). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
+    'ground' (fixed, :func:`ground_mesh`). Returns a :class:`fdem.cases.Scene` whose info has the block and triangle
     counts, the network's statistics and (``bounds``) the worst of the blocks' mesh reports."""
     check_model(model, MODELS)
     from yade import O
@@ -102,12 +121,12 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     rock = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
                          shear_penalty=PS * penalty, friction=mu)
     bodies = {"blocks": fdem.add_group(meshes, rock)}
-    bodies["ground"] = fdem.add_body(ground_mesh(h), rock, fixed=True)
+    bodies["ground"] = fdem.add_body(ground_mesh(h, mass_width=size[0]), rock, fixed=True)
     step, capped = fdem.capped_dt(DT * dt)
     steps = fdem.time_steps()
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
     info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
-            "ground_triangles": len(bodies["ground"].triangles), "cells": net.stats["cells"],
+            "ground_triangles": len(bodies["ground"].triangles), "ground_x": ground_x(size[0]), "cells": net.stats["cells"],
             "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
             "block_area_sum": float(sum(net.stats["areas"])), "time_steps": steps, "mu": mu}
     if bounds:
