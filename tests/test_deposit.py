@@ -31,6 +31,7 @@ def test_run_out_is_the_reach_of_the_resting_nodes_beyond_the_footprint():
 def test_run_out_is_zero_on_a_side_the_deposit_does_not_pass():
     x = pile()
     inside = x[x[:, 0] >= 0.5]
+    assert deposit.toes(inside, 0.0, 0.01)[0] == 1.0  # the toe is inside the footprint
     assert deposit.run_out(inside, FOOTPRINT, 0.0, 0.01)[0] == 0.0
 
 
@@ -44,8 +45,10 @@ def test_measures_do_not_change_under_a_translation():
     shift = np.array([-7.3, 2.9])
     x = pile() + shift
     footprint = (FOOTPRINT[0] + shift[0], FOOTPRINT[1] + shift[0])
-    assert deposit.run_out(x, footprint, shift[1], 0.01) == pytest.approx(deposit.run_out(pile(), FOOTPRINT, 0.0, 0.01))
-    assert deposit.crest_to_toe_angles(x, shift[1], 0.01) == pytest.approx(deposit.crest_to_toe_angles(pile(), 0.0, 0.01))
+    assert (deposit.run_out(x, footprint, shift[1], 0.01)
+            == pytest.approx(deposit.run_out(pile(), FOOTPRINT, 0.0, 0.01)))
+    assert (deposit.crest_to_toe_angles(x, shift[1], 0.01)
+            == pytest.approx(deposit.crest_to_toe_angles(pile(), 0.0, 0.01)))
 
 
 def test_mirrored_pile_swaps_the_sides():

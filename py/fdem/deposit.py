@@ -2,6 +2,7 @@
 """The geometry of a deposit of blocks on a flat ground, from node positions (numpy only).
 
 * :func:`resting` -- the nodes lying on the ground: within ``tolerance`` of its top, y_g;
+* :func:`toes` -- the outermost resting nodes' x on each side;
 * :func:`run_out` -- how far those nodes reach beyond the original footprint [x_l, x_r] on each
   side: left = max(0, x_l - min x), right = max(0, max x - x_r);
 * :func:`crest_to_toe_angles` -- the pile's angle on each side, the slope of the straight line
@@ -36,21 +37,26 @@ def resting(positions, ground_y, tolerance):
     return on
 
 
+def toes(positions, ground_y, tolerance):
+    """(left, right) [m]: the smallest and largest x of the resting nodes (:func:`resting`)."""
+    on = resting(positions, ground_y, tolerance)[:, 0]
+    return float(on.min()), float(on.max())
+
+
 def run_out(positions, footprint, ground_y, tolerance):
     """(left, right) [m]: how far the resting nodes (:func:`resting`) reach beyond ``footprint`` =
     (x_l, x_r), the deposit's original extent on the ground; 0 on a side where they stay inside."""
     x_l, x_r = footprint
     if not x_l < x_r:
         raise ValueError(f"footprint = {footprint!r} must be (x_left, x_right) with x_left < x_right")
-    on = resting(positions, ground_y, tolerance)[:, 0]
-    return max(0.0, float(x_l - on.min())), max(0.0, float(on.max() - x_r))
+    left, right = toes(positions, ground_y, tolerance)
+    return max(0.0, x_l - left), max(0.0, right - x_r)
 
 
 def crest_to_toe_angles(positions, ground_y, tolerance):
     """(left, right) [deg]: the slope from the crest (the highest node) down to the outermost
     resting node on each side (module notes); 90 where the toe lies under the crest."""
     x = _positions(positions)
-    on = resting(x, ground_y, tolerance)[:, 0]
     crest = x[np.argmax(x[:, 1])]
     height = crest[1] - ground_y
-    return tuple(float(np.degrees(np.arctan2(height, abs(crest[0] - toe)))) for toe in (on.min(), on.max()))
+    return tuple(float(np.degrees(np.arctan2(height, abs(crest[0] - toe)))) for toe in toes(x, ground_y, tolerance))
