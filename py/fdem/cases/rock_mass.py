@@ -126,7 +126,8 @@ def build(model="energy/paper", dt=1.0, penalty=1.0, mesh=1.0, mu=0.0, seed=SEED
     steps = fdem.time_steps()
     O.engines = fdem.engines(gravity=(0, -G), dt=step, track_energy=track_energy, **models.engine_options(model))
     info = {"h": h, "blocks": len(meshes), "triangles": sum(len(m.triangles) for m in meshes),
-            "ground_triangles": len(bodies["ground"].triangles), "ground_x": ground_x(size[0]), "cells": net.stats["cells"],
+            "ground_triangles": len(bodies["ground"].triangles), "ground_x": ground_x(size[0]),
+            "cells": net.stats["cells"],
             "intensity": net.stats["intensity"], "mean_block_area": net.stats["mean_area"],
             "block_area_sum": float(sum(net.stats["areas"])), "time_steps": steps, "mu": mu}
     if bounds:
