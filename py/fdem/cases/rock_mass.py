@@ -29,21 +29,24 @@ The ground (not shown in the paper, which says the blocks are "dumped laterally"
 of the same rock, ``GROUND_WIDTH`` = 80 m centred under the rock mass, top at y = 0: wide enough to
 hold the spread blocks for the 2.1 s (a 16 m slab let them fall past its edges). Measured on the
 1 m mesh with a 120 m ground, frictionless (the widest spread): the block nodes reach x = -22.5 and
-32.8 m at 2.1 s, moving outward at up to 24 m/s; mu = 0.3: -11.2 and 20.6 m; so 80 m (x from -35
-to 45) leaves ~12 m, half a second at that speed, on each side. It is one row of right triangles
-of the blocks' element size h, h thick (:func:`ground_mesh`): fixed, its thickness plays no part,
-and the element size keeps the contact the blocks' own (the energy-conserving contact's per-pair
-potential P_n S^2 / (2 S_d) has S_d the mean reference area of the two triangles: ground triangles
-of h^2 / 2 against the blocks' mean 0.038 m^2 at 0.3 m; coarser ones would soften the block-ground
-contact as 2 / (1 + k^2) at k times the size; Munjiza's potential scales with the target's height
-too). At 0.3 m: 534 triangles, all on the boundary (``contact_elements='boundary'`` would drop
-none), against 386 for the old 16 m x 1 m slab. Its contact with the blocks has the blocks'
-friction (the smaller of the two materials', FDemContactParameters), so with mu = 0 the blocks
-slide on it without friction. (The body-level potential, 'energy/body', takes the two bodies'
-areas instead: the ground's is 80 h m^2.) Nothing is known analytically beyond the energy ledger:
-total + dissipated - boundary work stays E(0), the dissipated part being the viscous work plus the
-friction work (``fdem.energy()['friction']``), so between two friction cases the difference of
-the mechanical energy is the difference of those works.
+32.8 m at 2.1 s, moving outward at up to 24 m/s; mu = 0.3: -11.2 and 20.6 m. So 80 m (x from -35
+to 45) leaves ~12 m, half a second at that speed, on each side (the script for 2.1 s on the 1 m
+mesh with it: no node came closer than 12.2 m (mu = 0) and 23.8 m (mu = 0.3) to its ends). It is
+one row of right triangles of the blocks' element size h, h thick (:func:`ground_mesh`): fixed,
+its thickness plays no part, and the element size keeps the contact the blocks' own (the
+energy-conserving contact's per-pair potential P_n S^2 / (2 S_d) has S_d the mean reference area
+of the two triangles: ground triangles of h^2 / 2 against the blocks' mean 0.038 m^2 at 0.3 m;
+ones k times coarser would soften the block-ground contact by 2 / (1 + k^2); Munjiza's potential
+scales with the target's height too). At 0.3 m: 534 triangles, all on the boundary
+(``contact_elements='boundary'`` would drop none), against 386 for the old 16 m x 1 m slab. Its
+contact with the blocks has the blocks' friction (the smaller of the two materials',
+FDemContactParameters), so with mu = 0 the blocks slide on it without friction. (The body-level
+potential, 'energy/body', takes the two bodies' areas instead: the ground's is 80 h m^2.)
+
+Nothing is known analytically beyond the energy ledger: total + dissipated - boundary work stays
+E(0), the dissipated part being the viscous work plus the friction work
+(``fdem.energy()['friction']``), so between two friction cases the difference of the mechanical
+energy is the difference of those works.
 """
 from .. import models
 from . import Scene, check_model
