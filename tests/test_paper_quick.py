@@ -151,14 +151,16 @@ def test_polyhedra_baseline_3_1_3_2(tmp_path):
 
 def test_rock_mass_collapse_4_1(tmp_path):
     """Quick 4.1 (1 m elements, 0.06 s, mu = 0 and 0.3): each ledger closes, friction takes
-    kinetic energy, and the lost mechanical energy differs between the cases by exactly the
-    difference of the friction and viscous works."""
+    kinetic energy, the lost mechanical energy differs between the cases by exactly the
+    difference of the friction and viscous works, and the deposit has not spread yet."""
     m = quick_metrics("rock_mass_collapse", tmp_path)
     c0, c3 = m["cases"]["mu=0.0"], m["cases"]["mu=0.3"]
     for c in (c0, c3):
         assert c["finite"]
         assert c["ledger_drift_rel"] < 1e-4  # of the released potential energy (measured 5.6e-7, 9.5e-6)
         assert c["lowest_node_y"] > -1e-3  # no block sinks into the ground (penetration << 1 mm)
+        # 0.06 s after release nothing has spread yet (nodes at < 1 m/s): the deposit is the footprint
+        assert c["run_out_left"] < 0.1 and c["run_out_right"] < 0.1  # measured 0.025 m at most
     assert c0["friction_work"] == 0.0  # frictionless: no friction work at all
     assert c3["friction_work"] > 0.05 * c3["mechanical_energy_lost"]  # friction dissipates
     assert c3["kinetic_final"] < 0.8 * c0["kinetic_final"]  # measured 34 against 56 kJ/m
