@@ -28,7 +28,7 @@ The verbs (``help(fdem.NAME)`` for each):
 - submodules: ``fdem.mesh`` (meshes; needs no YADE), ``fdem.output`` (ParaView files),
   ``fdem.plot``, ``fdem.fracture``, ``fdem.fracture_network``, ``fdem.polyhedra`` (YADE's stock
   polyhedra, the baseline), ``fdem.models``, ``fdem.cases`` (the paper's scenes), ``fdem.mpi``,
-  ``fdem.progress``, ``fdem.depth``.
+  ``fdem.progress``, ``fdem.depth``, ``fdem.deposit`` (run-out and angle of a pile).
 
 :mod:`fdem.mesh` needs no YADE; the other names import it on first use.
 """
@@ -44,7 +44,7 @@ _FRACTURE_NAMES = {"joints"}
 _PREFLIGHT_NAMES = {"allow_initial_overlap"}
 
 _SUBMODULES = {"output", "plot", "fracture", "fracture_network", "polyhedra", "models", "cases", "mpi", "progress",
-               "depth", "scene", "simulation", "groups", "harness"}
+               "depth", "scene", "simulation", "groups", "harness", "deposit"}
 
 __all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES | _PREFLIGHT_NAMES)
 
