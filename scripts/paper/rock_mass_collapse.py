@@ -12,9 +12,12 @@ on it): the run-out beyond the original footprint [0, 10] m on each side and the
 on each side (from the highest node to the outermost resting node), drawn in rock_mass_deposit.png;
 the paper gives neither. While blocks still move they are the deposit's extent and envelope at the
 end, not a final pile's. The ground margin is how close a block node came to the ground's ends.
-The paper's dt = 7e-6 s is above the elements' critical step of this mesh at the paper's eta
-(the case caps it at 0.9 of it and says so). --paraview writes a ParaView series per case.
---quick: elements of 1 m, 0.06 s, friction 0 and 0.3 (snapshots at half, three quarters and the end).
+The full run meshes the network with the case's quality bounds (``rock_mass.build(bounds=True)``,
+:data:`fdem.cases.rock_mass.MESH_BOUNDS`: its slivers merged, every angle >= 25 deg and edge >= 0.6 h,
+~5,300 triangles near the paper's 5,833), on which the paper's dt = 7e-6 s runs as given (on the
+unbounded mesh it is above the elements' critical step at the paper's eta, and the case caps it at 0.9
+of it and says so). --paraview writes a ParaView series per case.
+--quick: elements of 1 m, no bounds, 0.06 s, friction 0 and 0.3 (snapshots at half, three quarters and the end).
 --resume: continue from the checkpoint in OUT/checkpoint (fdem.checkpoint) to the same results.
 
 Run: scripts/yade-fdem --python scripts/paper/rock_mass_collapse.py [--quick] [--out DIR] [--paraview] [--resume]
@@ -33,13 +36,14 @@ QUICK_MESH, QUICK_DURATION, QUICK_FRICTIONS = 1.0 / rock_mass.SIZE, 0.06, (0.0, 
 REST_TOLERANCE = 0.1  # of the element size: a node this close to the ground's top rests on it
 
 
-def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None):
-    """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures."""
+def simulate(mu, duration, mesh, snapshot_times, run, samples=200, paraview=None, bounds=False):
+    """One friction case, resumable (:mod:`fdem.checkpoint`); its snapshots are velocity pictures;
+    ``bounds``: the bounded mesh of ``rock_mass.build``."""
     from yade import O
     key = f"mu={mu}"
     if run.finished(key) is not None:
         return run.finished(key)
-    scene = rock_mass.build(mu=mu, mesh=mesh)
+    scene = rock_mass.build(mu=mu, mesh=mesh, bounds=bounds)
     blocks = rock_mass.blocks(scene)
     keys = ("t", "kinetic", "gravity", "total", "dissipated", "friction", "boundary_work",
             "vmax", "ymin", "xmin", "xmax")
@@ -107,7 +111,7 @@ def main():
         raise SystemExit("error: --resume with --paraview: a resumed ParaView series would have a gap; run it afresh")
     run = checkpoint.from_args(args)
     paraview = os.path.join(args.out, "paraview") if args.paraview else None
-    runs = [simulate(mu, duration, mesh, times, run, paraview=paraview) for mu in frictions]
+    runs = [simulate(mu, duration, mesh, times, run, paraview=paraview, bounds=not args.quick) for mu in frictions]
     run.close()
     plt = harness.pyplot()
     vmax = rock_mass.G * max(times)  # free fall from rest: one colour scale for every picture
@@ -161,7 +165,7 @@ def main():
             ("dt [s]", base["dt"], rock_mass.DT, "capped" if base["capped"] else ""),
             ("step cost [ms]", 1e3 * base["step_cost"], "", "wall, this machine")] + rows
     harness.report("Rock mass collapse (paper 4.1)", rows)
-    harness.write_metrics(args.out, {"quick": bool(args.quick), "blocks": info["blocks"], "triangles": info["triangles"],
+    harness.write_metrics(args.out, {"quick": bool(args.quick), "mesh_bounds": not args.quick, "blocks": info["blocks"], "triangles": info["triangles"],
                                      "intensity": info["intensity"], "seed": rock_mass.SEED, "dt": base["dt"],
                                      "dt_paper": rock_mass.DT, "time_steps": info["time_steps"], "cases": cases,
                                      "full_run_steps_per_case": full_steps})
