@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""fdem.time_steps()['critical_linearised'] (fdem._linearised, doc/notes/stability.md): the critical
+"""fdem.time_steps(linearised=True)['critical_linearised'] (fdem._linearised, doc/notes/stability.md): the critical
 step of central differences for the current state's assembled linearisation. Checked against the
 dense eigenvalues of stiffness matrices built here by finite differences of the kernels' own forces
 (a free CST, a jointed pair open and pressed, two soft triangles pressed flat), against the exact
@@ -83,13 +83,13 @@ def test_free_element_is_its_dense_eigenvalue_and_the_element_bound_turned_or_no
     the same), and unchanged when the element is turned (the tangent turns with it)."""
     X = np.array([[0, 0], [1.0, 0.1], [0.3, 0.8]])
     body = _one_triangle(X, fdem.material(young=E, poisson=NU, density=RHO))
-    steps = fdem.time_steps()
+    steps = fdem.time_steps(linearised=True)
     exact = _critical(_dense_body(body), body.masses(), _free(body))
     assert steps["critical_linearised"] == pytest.approx(exact, rel=1e-5)
     assert steps["critical_linearised"] == pytest.approx(steps["critical_elements"], rel=1e-5)
     c, s = math.cos(0.7), math.sin(0.7)
     body.shape.setArray("pos", np.ascontiguousarray(X @ np.array([[c, s], [-s, c]]) + [3.0, -1.0]))
-    assert fdem.time_steps()["critical_linearised"] == pytest.approx(exact, rel=1e-5)
+    assert fdem.time_steps(linearised=True)["critical_linearised"] == pytest.approx(exact, rel=1e-5)
 
 
 def _amplification_critical(K, C, mass, free):
@@ -130,7 +130,7 @@ def test_damped_element_is_safe_and_tight_against_the_amplification_matrix(scene
         f = [_fdem_kernels.cst_respond(np.array(X), np.array(X), sgn * dv.reshape(3, 2), lam, mu, eta)["forces"] for sgn in (1, -1)]
         C[:, j] = -(f[0] - f[1]).ravel() / 2e-6
     exact = _amplification_critical(K, (C + C.T) / 2, body.masses(), _free(body))
-    steps = fdem.time_steps()
+    steps = fdem.time_steps(linearised=True)
     assert steps["critical_linearised"] <= exact * (1 + 1e-6)
     assert steps["critical_linearised"] > 0.999 * exact  # exact to 1e-10 here: one element's A and B
     assert steps["critical_elements"] <= steps["critical_linearised"] * (1 + 1e-9)
@@ -147,14 +147,14 @@ def test_jointed_pair_is_its_dense_eigenvalue_open_and_pressed(scene):
     without_slider = _fdem_kernels.JointParams(2e6, 5e6, 0.5, 8.0, 60.0, pf)
     with_slider = _fdem_kernels.JointParams(2e6, 5e6, 0.5, 8.0, 60.0, pf, friction=mu, friction_penalty=ps)
     at_rest = _critical(_dense_body(body, without_slider), body.masses(), _free(body))
-    steps = fdem.time_steps()
+    steps = fdem.time_steps(linearised=True)
     assert steps["critical_linearised"] == pytest.approx(at_rest, rel=1e-5)
     assert steps["critical_linearised"] >= steps["critical_combined"]  # Gershgorin's bound (with P_s) is below
     x = body.positions().copy()
     x[3:] += 1e-6 * np.array([1.0, -1.0]) / math.sqrt(2)  # element 1 moved rigidly into element 0
     body.shape.setArray("pos", np.ascontiguousarray(x))
     pressed = _critical(_dense_body(body, with_slider), body.masses(), _free(body))
-    assert fdem.time_steps()["critical_linearised"] == pytest.approx(pressed, rel=1e-4)
+    assert fdem.time_steps(linearised=True)["critical_linearised"] == pytest.approx(pressed, rel=1e-4)
     assert pressed < 0.9 * at_rest
 
 
@@ -179,7 +179,7 @@ def test_two_soft_triangles_pressed_flat_give_the_flat_punch(scene, friction, sl
     area = L * h / 2
     m_node = RHO * area / 3
     k = max(pn * L ** 2 / area, ps if friction and not slide else 0.0)
-    assert fdem.time_steps()["critical_linearised"] == pytest.approx(2 * math.sqrt(m_node / k), rel=1e-3)
+    assert fdem.time_steps(linearised=True)["critical_linearised"] == pytest.approx(2 * math.sqrt(m_node / k), rel=1e-3)
 
 
 def test_a_law_not_linearised_adds_its_worst_case_bound(scene):
@@ -191,7 +191,7 @@ def test_a_law_not_linearised_adds_its_worst_case_bound(scene):
     _one_triangle(X + [5.0, 0.0], mat)
     from yade import O
     O.engines = fdem.engines(contact="munjiza")
-    steps = fdem.time_steps()
+    steps = fdem.time_steps(linearised=True)
     m = np.repeat(body.masses(), 2)
     omega2 = np.linalg.eigvalsh(_dense_body(body) / np.sqrt(np.outer(m, m)))[-1]
     expected = 2 / math.sqrt(omega2 + (2 / steps["critical_contact"]) ** 2)
@@ -242,7 +242,7 @@ def test_damped_elastic_patch_is_stable_just_below_the_estimate_and_not_just_abo
     mesh's step is longer than the elements' own bound (a node's mass is that of all its elements)."""
     eta = xi_scale * math.sqrt(RHO * E) * 1.0
     _elastic_patch(eta)
-    steps = fdem.time_steps()
+    steps = fdem.time_steps(linearised=True)
     estimate = steps["critical_linearised"]
     assert estimate > 1.2 * steps["critical_elements"]  # the assembled mesh: heavier nodes than one element's
     assert not _elastic_grows(0.95 * estimate, eta)

@@ -69,7 +69,7 @@ def _has_elements():
     return bool(_arrays.meshes())
 
 
-def time_steps(potential=None, depth_length=None):
+def time_steps(potential=None, depth_length=None, linearised=False):
     """Time-step bounds of the current scene [s], as a dict:
 
     - ``fem``: the paper's Eq. 6, (h/10) sqrt(rho/E), h the shortest element edge;
@@ -90,7 +90,9 @@ def time_steps(potential=None, depth_length=None):
     - ``critical_joints``, ``critical_combined`` (fracturable bodies only): the cohesive joints'
       critical step, min over nodes of 2 sqrt(m_node / sum P_f), and the step of joints and
       elements together, 1/sqrt(1/dt_e^2 + 1/dt_j^2), which :class:`FDemMeshJoints` enforces;
-    - ``critical_linearised``: the critical step of central differences for the current state's
+    - ``critical_linearised`` (only with ``linearised=True``: its Lanczos iterations cost 0.02-1 s and
+      (steps x DOFs) doubles of memory, which the cases' builds need not pay): the critical step of
+      central differences for the current state's
       linearisation, lambda_max(h^2 M^-1 K + 2 h M^-1 C) = 4 by Lanczos over the DOFs the integrator
       moves (lumped masses): the elements' small-strain tangent and viscosity on the current
       triangles, the intact joints' initial slopes P_f/h0 (plus the slider's P_s/h0 in slip at the
@@ -111,7 +113,7 @@ def time_steps(potential=None, depth_length=None):
     of :data:`POTENTIALS`; ``depth_length`` [m]: the depth potential's l_ref (default: the law's
     in the scene, else that :func:`engines` would take).
     """
-    return _steps(potential, depth_length, linearised=True)
+    return _steps(potential, depth_length, linearised)
 
 
 def _steps(potential, depth_length, linearised):

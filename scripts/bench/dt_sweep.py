@@ -64,7 +64,7 @@ def trial(name, factor, steps):
 
     def sample():
         if len(ledger) % (SAMPLES // LINEARISED_SAMPLES) == 0:
-            linearised.append(fdem.time_steps()["critical_linearised"])
+            linearised.append(fdem.time_steps(linearised=True)["critical_linearised"])
         e = fdem.energy()
         if g0[0] is None:
             g0[0] = e["gravity"]
@@ -84,7 +84,7 @@ def trial(name, factor, steps):
     elif reason is None and drift > DRIFT * scale[0]:
         reason = f"ledger drift {drift / scale[0]:.2g} of the energy scale"
     if reason is None:  # and the state the trial ends in
-        linearised.append(fdem.time_steps()["critical_linearised"])
+        linearised.append(fdem.time_steps(linearised=True)["critical_linearised"])
     return {"factor": factor, "dt": O.dt, "steps": n, "drift_rel": drift / scale[0] if scale[0] else math.nan,
             "unstable": reason is not None, "reason": reason, "bounds": bounds,
             "linearised_min": min(linearised) if reason is None else math.nan}

@@ -61,7 +61,7 @@ def build(damping=0.0, pattern="diagonal", h=H, seed=0):
     joints), every node at a random velocity (``seed``; zero mean, rms PERTURBATION_SPEED), the
     engines without contact and with their time-step checks off (the trials step beyond the
     bound on purpose); O.dt is left for the caller. Body 'patch'; info: triangles, joints, the smallest edge ``h_min``
-    and ``time_steps`` (fdem.time_steps())."""
+    and ``time_steps`` (fdem.time_steps(linearised=True))."""
     import fdem
     from yade import O
     O.reset()
@@ -77,7 +77,7 @@ def build(damping=0.0, pattern="diagonal", h=H, seed=0):
     fdem.fracture.joints_engine().checkTimeStep = False
     mesh = patch_mesh(pattern, h)
     info = {"triangles": len(patch.triangles), "joints": patch.joint_count, "h_min": _shortest_edge(mesh),
-            "damping": damping, "pattern": pattern, "time_steps": fdem.time_steps()}
+            "damping": damping, "pattern": pattern, "time_steps": fdem.time_steps(linearised=True)}
     return Scene(None, {"patch": patch}, O.dt, False, info)
 
 
