@@ -29,9 +29,11 @@ def test_default_plan_runs_every_script_within_30_minutes():
 
 
 def test_long_plan_runs_every_script_in_full():
-    plan = _plan("--long")
+    plan, default = _plan("--long"), _plan()
     assert sorted(plan) == PAPER and {m for m, _ in plan.values()} == {"full"}
-    assert plan["vaiont"][1] > 3600
+    # what the default holds back at --quick is what costs the most in full: ten times its quick run or more
+    held = [n for n, (mode, _) in default.items() if mode == "quick"]
+    assert held and all(plan[n][1] >= 10 * default[n][1] for n in held), {n: (plan[n][1], default[n][1]) for n in held}
 
 
 def test_only_picks_scripts_and_refuses_unknown_names(tmp_path):
