@@ -36,6 +36,7 @@ def test_run_out_is_zero_on_a_side_the_deposit_does_not_pass():
 
 
 def test_crest_to_toe_angles_are_the_slopes_of_the_pile():
+    assert deposit.crest(pile()) == (4.0, 6.0)
     left, right = deposit.crest_to_toe_angles(pile(), 0.0, 0.01)
     assert left == pytest.approx(45.0, abs=1e-9)
     assert right == pytest.approx(30.0, abs=1e-9)

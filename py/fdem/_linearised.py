@@ -27,11 +27,12 @@ import math
 
 import numpy as np
 from yade import O
-from yade.wrapper import FDemMeshContact, FDemMeshPair
+from yade.wrapper import FDemMeshContact
 
 import _fdem_kernels
 
-from .arrays import PRESCRIBED_X, PRESCRIBED_Y, meshes
+from .arrays import PRESCRIBED_X, PRESCRIBED_Y, meshes, pair_tables
+from .mesh import _signed_areas
 
 LANCZOS_STEPS = 300   # at most; some tens reach the tolerance on the paper scenes
 TOLERANCE = 1e-6      # relative residual of the top Ritz pair
@@ -71,8 +72,7 @@ def _elements(scene):
         t, m = scene.tris[i], b.material
         x = scene.pos[i][t]                                        # (M, 3, 2)
         xj, xk = x[:, [1, 2, 0]], x[:, [2, 0, 1]]
-        area = 0.5 * ((x[:, 1, 0] - x[:, 0, 0]) * (x[:, 2, 1] - x[:, 0, 1])
-                      - (x[:, 1, 1] - x[:, 0, 1]) * (x[:, 2, 0] - x[:, 0, 0]))
+        area = _signed_areas(scene.pos[i], t)
         grad = np.stack([xj[..., 1] - xk[..., 1], xk[..., 0] - xj[..., 0]], axis=-1) / (2 * area[:, None, None])
         B = np.zeros((len(t), 3, 6))
         B[:, 0, 0::2], B[:, 1, 1::2] = grad[..., 0], grad[..., 1]
@@ -123,24 +123,6 @@ def _joints(scene):
     return np.concatenate(dofs), np.concatenate(K)
 
 
-def _table_pairs(scene):
-    """The contact tables of the last step with pairs in them: (body 1, body 2, table)."""
-    out = []
-    for I in O.interactions.all(onlyReal=False):
-        if isinstance(I.phys, FDemMeshPair) and I.id1 in scene.bodies and I.id2 in scene.bodies:
-            out.append((I.id1, I.id2, I.phys))
-    for i, b in scene.bodies.items():
-        if b.shape.selfContact is not None:
-            out.append((i, i, b.shape.selfContact))
-    return [p for p in out if len(p[2].elements1)]
-
-
-def _reference_areas(body):
-    r = _array(body.shape, "refPos", columns=2)[_array(body.shape, "triangles", np.int32, 3)]
-    d1, d2 = r[:, 1] - r[:, 0], r[:, 2] - r[:, 0]
-    return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-
-
 def _contacts(scene):
     """Per overlapping pair of the contact tables its DOFs (P, 12) and stiffness (P, 12, 12): the
     normal P_n / S_d grad S grad S^T, and the shear spring P_s q q^T where friction acts and the pair
@@ -148,11 +130,13 @@ def _contacts(scene):
     slip: its spring follows)."""
     dofs, K = [], []
     areas = {}
-    for i1, i2, table in _table_pairs(scene):
+    for i1, i2, table in pair_tables():
+        if not len(table.elements1):
+            continue
         b1, b2 = scene.bodies[i1], scene.bodies[i2]
         for i in (i1, i2):
             if i not in areas:
-                areas[i] = _reference_areas(scene.bodies[i])
+                areas[i] = _signed_areas(_array(scene.bodies[i].shape, "refPos", columns=2), scene.tris[i])
         e1, e2 = np.array(table.elements1, dtype=np.int64), np.array(table.elements2, dtype=np.int64)
         pn = min(b1.material.normalPenalty, b2.material.normalPenalty)
         ps = min(b1.material.shearPenalty, b2.material.shearPenalty)

@@ -435,14 +435,15 @@ def meshes():
 
 
 def pair_tables():
-    """The contact tables (:class:`FDemMeshPair`) of the scene: one per interaction of two mesh
-    bodies, and each fracturable body's or group's ``selfContact``."""
-    tables = [I.phys for I in O.interactions.all(onlyReal=False) if isinstance(I.phys, FDemMeshPair)]
-    return tables + [m.shape.selfContact for m in meshes() if m.shape.selfContact]
+    """The contact tables (:class:`FDemMeshPair`) of the scene as (id1, id2, table): one per
+    interaction of two mesh bodies (elements1 of body id1, elements2 of body id2), and each
+    fracturable body's or group's ``selfContact`` (id1 = id2)."""
+    tables = [(I.id1, I.id2, I.phys) for I in O.interactions.all(onlyReal=False) if isinstance(I.phys, FDemMeshPair)]
+    return tables + [(m.id, m.id, m.shape.selfContact) for m in meshes() if m.shape.selfContact]
 
 
 def element_pair_counts():
     """(element pairs in contact, element pairs in the Verlet lists) at the last step, over every
     contact table of the scene."""
-    tables = pair_tables()
+    tables = [t for _, _, t in pair_tables()]
     return sum(len(t.elements1) for t in tables), sum(t.candidatePairs for t in tables)

@@ -5,6 +5,7 @@
 * :func:`toes` -- the outermost resting nodes' x on each side;
 * :func:`run_out` -- how far those nodes reach beyond the original footprint [x_l, x_r] on each
   side: left = max(0, x_l - min x), right = max(0, max x - x_r);
+* :func:`crest` -- the highest node, (x_c, y_c);
 * :func:`crest_to_toe_angles` -- the pile's angle on each side, the slope of the straight line
   from the crest (the highest node, (x_c, y_c)) to the toe (the outermost resting node of that
   side, x_t): atan((y_c - y_g) / |x_c - x_t|), in degrees.
@@ -53,10 +54,16 @@ def run_out(positions, footprint, ground_y, tolerance):
     return max(0.0, x_l - left), max(0.0, right - x_r)
 
 
+def crest(positions):
+    """(x, y) [m] of the highest node."""
+    x = _positions(positions)
+    return tuple(float(c) for c in x[np.argmax(x[:, 1])])
+
+
 def crest_to_toe_angles(positions, ground_y, tolerance):
-    """(left, right) [deg]: the slope from the crest (the highest node) down to the outermost
+    """(left, right) [deg]: the slope from the crest (:func:`crest`) down to the outermost
     resting node on each side (module notes); 90 where the toe lies under the crest."""
     x = _positions(positions)
-    crest = x[np.argmax(x[:, 1])]
-    height = crest[1] - ground_y
-    return tuple(float(np.degrees(np.arctan2(height, abs(crest[0] - toe)))) for toe in toes(x, ground_y, tolerance))
+    top = crest(x)
+    height = top[1] - ground_y
+    return tuple(float(np.degrees(np.arctan2(height, abs(top[0] - toe)))) for toe in toes(x, ground_y, tolerance))

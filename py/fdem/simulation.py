@@ -113,13 +113,6 @@ def time_steps(potential=None, depth_length=None, linearised=False):
     of :data:`POTENTIALS`; ``depth_length`` [m]: the depth potential's l_ref (default: the law's
     in the scene, else that :func:`engines` would take).
     """
-    return _steps(potential, depth_length, linearised)
-
-
-def _steps(potential, depth_length, linearised):
-    """:func:`time_steps`, with ``critical_linearised`` only if ``linearised`` (the callers that need
-    ``recommended`` or the enforced bounds alone skip its Lanczos iterations: about 1 s on the
-    L/h = 50 uniaxial specimen)."""
     depth_length = _contact_depth_length(potential, depth_length)
     g = _element_geometry()
     out = {"fem": float(np.min(g.edges.min(axis=1) / 10 * np.sqrt(g.density / g.young))), "dem": math.inf,
@@ -183,7 +176,7 @@ def _contact_depth_length(potential, depth_length):
 def stable_dt():
     """The paper's time step min(Eq. 6, Eq. 7), capped at 0.9 x the elements' critical step, for the
     current scene [s]; see :func:`time_steps`."""
-    return _steps(None, None, linearised=False)["recommended"]
+    return time_steps()["recommended"]
 
 
 def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="variational",
@@ -320,10 +313,10 @@ def _set_time_step(dt, potential=None, depth_length=None):
     if isinstance(dt, str):
         if dt != "auto":
             raise ValueError(f"dt = {dt!r}: give a number of seconds or 'auto'")
-        O.dt = _steps(potential, depth_length, linearised=False)["recommended"]
+        O.dt = time_steps(potential, depth_length)["recommended"]
         return
     dt = float(dt)
-    steps = _steps(potential, depth_length, linearised=False)
+    steps = time_steps(potential, depth_length)
     critical = min(steps["critical_elements"], steps.get("critical_combined", math.inf))
     if not (0 < dt <= critical):
         raise ValueError(f"dt = {dt} s is not in (0, {critical:.6g}], the critical step of the elements (and joints); "
@@ -536,6 +529,6 @@ def capped_dt(requested, fraction=0.9, potential=None, depth_length=None):
     of the binding bound of :func:`time_steps` (the elements' critical step, which
     :class:`FDemMeshStep` enforces, or the contact bound of the elements that move, for
     ``potential`` and ``depth_length`` as :func:`time_steps` takes them)."""
-    steps = _steps(potential, depth_length, linearised=False)
+    steps = time_steps(potential, depth_length)
     bound = min(steps["critical_elements"], steps.get("critical_contact", math.inf), steps.get("critical_combined", math.inf))
     return (float(requested), False) if requested <= bound else (fraction * bound, True)

@@ -128,7 +128,7 @@ def main():
     cases, rows = {}, []
     for r in runs:
         lost = (r["e0"]["total"] - r["total"][-1])
-        pile = deposit_metrics(r)
+        pile = r["deposit"] = deposit_metrics(r)
         cases[f"mu={r['mu']}"] = {
             "kinetic_final": float(r["kinetic"][-1]), "kinetic_max": float(r["kinetic"].max()),
             "friction_work": float(r["friction"][-1]), "viscous_work": float(r["dissipated"][-1] - r["friction"][-1]),
@@ -179,21 +179,20 @@ def deposit_metrics(r):
     x, tol = r["final_positions"], REST_TOLERANCE * h
     left, right = deposit.run_out(x, (0.0, rock_mass.WIDTH), 0.0, tol)
     a_left, a_right = deposit.crest_to_toe_angles(x, 0.0, tol)
-    crest = x[np.argmax(x[:, 1])]
     return {"run_out_left": left, "run_out_right": right, "pile_angle_left": a_left, "pile_angle_right": a_right,
-            "crest": [float(crest[0]), float(crest[1])], "toes": list(deposit.toes(x, 0.0, tol)),
+            "crest": list(deposit.crest(x)), "toes": list(deposit.toes(x, 0.0, tol)),
             "rest_tolerance_m": tol,
             "ground_margin_min": float(min((r["xmin"] - g0).min(), (g1 - r["xmax"]).min())),
             "held_by_ground": bool((r["xmin"] > g0).all() and (r["xmax"] < g1).all() and r["ymin"].min() > -h)}
 
 
 def plot_deposit(runs, out):
-    """The deposit at the end per case, with its crest-to-toe lines."""
+    """The deposit at the end per case (its ``deposit``, :func:`deposit_metrics`), with its crest-to-toe lines."""
     plt = harness.pyplot()
     fig, axes = plt.subplots(len(runs), 1, figsize=(10, 3.2 * len(runs)), squeeze=False, constrained_layout=True)
     for ax, r in zip(axes[:, 0], runs):
         picture = fdem.plot.draw_velocity(ax, r["final_picture"])
-        p = deposit_metrics(r)
+        p = r["deposit"]
         (cx, cy), toes = p["crest"], p["toes"]
         ax.plot([toes[0], cx, toes[1]], [0, cy, 0], "k--", lw=1, label="crest to toe")
         ax.set_xlim(min(toes[0], r["xmin"][-1]) - 2, max(toes[1], r["xmax"][-1]) + 2)
