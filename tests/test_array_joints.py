@@ -19,7 +19,7 @@ COLLISION_STEPS = 600  # through the impact: ~50 joints broken, pieces in contac
 BREAK_STEPS = 300  # 42 (energy) and 50 (Munjiza) joints broken by then
 
 
-def collision(friction=0.5, contact="energy"):
+def collision(friction=0.5, contact="energy", track_energy=True):
     """Two fracturable 6 mm blocks of 1.5 mm elements meeting off-centre at 20 m/s each in free space:
     joints break under the impact, the pieces of each block meet each other and the other block."""
     rock = fdem.material(friction=friction, **ROCK)
@@ -27,7 +27,7 @@ def collision(friction=0.5, contact="energy"):
     a = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H), rock, velocity=(SPEED, 0.0), fracture=law)
     b = fdem.add_body(fdem.mesh.rectangle(SIDE, SIDE, H, origin=(SIDE + 0.05e-3, 0.4 * SIDE)), rock, velocity=(-SPEED, 0.0),
                       fracture=law)
-    O.engines = fdem.engines(contact=contact, dt="auto")
+    O.engines = fdem.engines(contact=contact, dt="auto", track_energy=track_energy)
     return a, b
 
 
@@ -65,6 +65,26 @@ def test_fracturing_collision_on_arrays_breaks_both_blocks_and_keeps_momentum(sc
     e = fdem.energy()
     assert e["friction"] > 0 and e["handover"] >= 0
     assert np.abs(a.momentum() + b.momentum() - p0).max() < 1e-14 * a.mass() * SPEED  # free space: round-off
+
+
+@pytest.mark.parametrize("contact", ["energy", "munjiza"])
+def test_joints_move_the_same_without_the_energy_ledger(scene, contact):
+    # Without O.trackEnergy the joints skip their works (kernels/Joint.hpp, energy = false): the
+    # forces, damage, sliders and breakage must not change by a bit.
+    runs = []
+    for track in (True, False):
+        O.reset()
+        a, b = collision(contact=contact, track_energy=track)
+        fdem.run(COLLISION_STEPS)
+        runs.append({"x": np.vstack([a.positions(), b.positions()]), "v": np.vstack([a.velocities(), b.velocities()]),
+                     "damage": np.concatenate([a.joint_damage(), b.joint_damage()]),
+                     "slips": np.concatenate([a.joint_slips(), b.joint_slips()]),
+                     "cracks": [sorted((c["iteration"], c["mode"]) for c in body.cracks()) for body in (a, b)]})
+    tracked, untracked = runs
+    assert sum(len(c) for c in tracked["cracks"]) >= 10  # joints broke, pieces in contact
+    for key in ("x", "v", "damage", "slips"):
+        np.testing.assert_array_equal(untracked[key], tracked[key], err_msg=key)
+    assert untracked["cracks"] == tracked["cracks"]
 
 
 def test_array_joints_do_not_depend_on_the_number_of_threads(scene):

@@ -149,7 +149,7 @@ void FDemMeshJoints::action()
 	for (Mesh& m : meshes) {
 		if (!fdemRanks::ownedHere(*scene, *m.body)) continue; // a mirror (fdem.mpi): its joints are its owner's
 		FDemMesh&  mesh = *m.shape;
-		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut);
+		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut, scene->trackEnergy);
 		if (r.nonFinite >= 0)
 			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
 			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");

@@ -50,8 +50,8 @@ public:
 		"combined with the elements' (:yref:`FDemMeshStep.criticalDt`) by 1/dt^2 = 1/dt_e^2 + 1/dt_j^2; the run stops with an "
 		"error when O.dt exceeds it.",
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds :yref:`combinedCriticalDt<FDemMeshJoints.combinedCriticalDt>`."))
-		((Real, jointEnergy, 0, Attr::readonly, "Recoverable energy of the intact joints at the last step [J/m]."))
-		((Real, fractureDissipation, 0, Attr::readonly, "Cumulative dissipation of all joints [J/m] (broken ones: their whole work)."))
+		((Real, jointEnergy, 0, Attr::readonly, "Recoverable energy of the intact joints at the last step [J/m]; 0 without :yref:`Omega.trackEnergy`, under which the joints' works and energies are not computed (their forces and history are the same bit for bit)."))
+		((Real, fractureDissipation, 0, Attr::readonly, "Cumulative dissipation of all joints [J/m] (broken ones: their whole work), counted while :yref:`Omega.trackEnergy` is on."))
 		((Real, frictionDissipation, 0, Attr::readonly, "The part of fractureDissipation that the joints' sliders dissipated by friction [J/m]."))
 		((Real, handoverEnergy, 0, Attr::readonly, "Cumulative contact potential of pairs at the step their joint (or vertex) opened [J/m]."))
 		((long, brokenJoints, 0, Attr::readonly, "Number of broken joints."))

@@ -166,16 +166,18 @@ template <class R> struct JointPassResult {
 
 // One step of joint j (see jointPass); false where a force is not finite. Flattened: GCC at -O2
 // leaves most of the kernel's small functions (and Eigen's) as calls, a fifth of the pass.
-template <class R>
+template <class R, bool energy>
 [[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
 {
 	const bool wasBroken = st.broken;
-	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R>(p, u, length, st, jointNodes<R>(x, joints, j));
-	out.stored[j]        = r.broken ? R(0) : r.storedEnergy;
-	out.dissipated[j]    = r.dissipated;
-	out.friction[j]      = r.frictionDissipated;
-	out.booked[j]        = r.ledgerDissipated;
-	out.brokeNow[j]      = r.broken && !wasBroken;
+	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R, energy>(p, u, length, st, jointNodes<R>(x, joints, j));
+	if (energy) {
+		out.stored[j]     = r.broken ? R(0) : r.storedEnergy;
+		out.dissipated[j] = r.dissipated;
+		out.friction[j]   = r.frictionDissipated;
+		out.booked[j]     = r.ledgerDissipated;
+	}
+	out.brokeNow[j] = r.broken && !wasBroken;
 	bool finite          = true;
 	for (int i = 0; i < 4; ++i) {
 		out.slotForce[4 * j + i] = r.force[i];
@@ -185,24 +187,36 @@ template <class R>
 }
 
 // One step of every joint at nodes x: intact ones advance (kernels/Joint.hpp) and write their
-// forces; broken ones give none and keep their whole work as dissipation.
-template <class R>
-JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
+// forces; broken ones give none and keep their whole work as dissipation. energy = false (a scene
+// without an energy ledger): the same forces and history without the works (kernels/Joint.hpp),
+// the result's energies 0.
+template <class R, bool energy>
+long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
 {
 	const long              n = (long)states.size();
 	const JointLawScales<R> u = jointLawScales<R>(p);
-	out.resize(n);
-	long bad = std::numeric_limits<long>::max();
+	long                    bad = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(static) reduction(min : bad)
 	for (long j = 0; j < n; ++j)
-		if (!jointStep<R>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
+		if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
+	return bad;
+}
+
+template <class R>
+JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, bool energy = true)
+{
+	const long n = (long)states.size();
+	out.resize(n);
+	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, out) : jointSteps<R, false>(p, lengths, joints, x, states, out);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {
-		res.stored += out.stored[j];
-		res.dissipated += out.dissipated[j];
-		res.friction += out.friction[j];
-		res.booked += out.booked[j];
+		if (energy) {
+			res.stored += out.stored[j];
+			res.dissipated += out.dissipated[j];
+			res.friction += out.friction[j];
+			res.booked += out.booked[j];
+		}
 		if (broke[j]) res.broken.push_back((int)j);
 	}
 	if (bad != std::numeric_limits<long>::max()) res.nonFinite = bad;

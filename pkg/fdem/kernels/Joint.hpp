@@ -105,20 +105,22 @@ template <class R> Quad2<R> jointNodalForces(const JointGeometry<R>& g, const st
 
 namespace detail {
 	// The sums of out (its points' responses set) and its forces at geometry out.geometry; w the
-	// jointWeights.
-	template <class R> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
+	// jointWeights. energy = false: the forces alone (the energies stay 0).
+	template <class R, bool energy = true> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
 	{
 		std::array<R, jointPoints> sigma, tau;
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointResponse<R>& q = out.points[k];
 			sigma[k]                       = q.sigma;
 			tau[k]                         = q.tau;
+			if (!energy) continue;
 			out.storedEnergy += w[k] * q.storedEnergy;
 			out.work += w[k] * st.points[k].work;
 			out.frictionDissipated += w[k] * st.points[k].frictionWork;
 			out.pointDissipated[k] = st.points[k].work - q.storedEnergy;
 		}
-		out.force            = jointNodalForces<R>(out.geometry, w, sigma, tau);
+		out.force = jointNodalForces<R>(out.geometry, w, sigma, tau);
+		if (!energy) return;
 		out.dissipated       = out.work - out.storedEnergy;
 		out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
 	}
@@ -179,7 +181,10 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 
 // One step to nodes x: every point advances along its straight path (jointPointAdvance), then the
 // element breaks if 2 of the 3 points have failed. u: jointLawScales(p), computed once for a pass.
-template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, const JointLawScales<R>& u, R h0, JointElementState<R>& st, const Quad2<R>& x)
+// energy = false (a scene without an energy ledger): the same forces and history, bit for bit,
+// without the works, the released energy and the response's energies (ledgerWork, released and the
+// points' work and frictionWork stay as they were; storedEnergy, work, dissipated 0).
+template <class R, bool energy = true> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, const JointLawScales<R>& u, R h0, JointElementState<R>& st, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
 	jointGeometryAt<R>(out.geometry, x);
@@ -189,31 +194,34 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 		return out;
 	}
 	std::array<detail::JointPointStart<R>, jointPoints> before;
-	for (int k = 0; k < jointPoints; ++k) {
-		const JointPointState<R>& q = st.points[k];
-		before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
-	}
+	if (energy)
+		for (int k = 0; k < jointPoints; ++k) {
+			const JointPointState<R>& q = st.points[k];
+			before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
+		}
 	const JointLimits<R>             base   = jointBaseLimits<R>(p, u, h0); // once for the three points
 	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
 	int                              failed = 0;
 	for (int k = 0; k < jointPoints; ++k) {
-		out.points[k] = jointPointAdvanceAt<R>(p, base, st.points[k], g.opening[k], g.slip[k]);
+		out.points[k] = jointPointAdvanceAt<R, energy>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
 	}
 	if (failed >= 2) {
-		// The glue applies no force in the step the element breaks: the nodes felt the last step's
-		// tractions and then none, the half trapezoid of the last tractions.
-		R stored = 0;
-		for (int k = 0; k < jointPoints; ++k)
-			stored += w[k] * out.points[k].storedEnergy;
-		st.broken   = true;
-		st.released = stored;
-		st.ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
+		st.broken = true;
+		if (energy) {
+			// The glue applies no force in the step the element breaks: the nodes felt the last step's
+			// tractions and then none, the half trapezoid of the last tractions.
+			R stored = 0;
+			for (int k = 0; k < jointPoints; ++k)
+				stored += w[k] * out.points[k].storedEnergy;
+			st.released = stored;
+			st.ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
+		}
 		detail::brokenResponse<R>(out, h0, st);
 		return out;
 	}
-	st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
-	detail::assemble<R>(out, w, st);
+	if (energy) st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
+	detail::assemble<R, energy>(out, w, st);
 	return out;
 }
 

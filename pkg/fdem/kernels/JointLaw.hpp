@@ -492,8 +492,9 @@ namespace detail {
 
 	// One leg of jointPointAdvance, from the committed (o, s) to (o1, s1); full: the response at
 	// (o1, s1) complete (the step's last leg), see cohesiveTraction. simpson: always the two
-	// evaluations (the reference for the potential legs' single one).
-	template <bool full, class R> JointPointResponse<R> advanceLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, bool simpson)
+	// evaluations (the reference for the potential legs' single one). energy = false: the works
+	// (work, frictionWork) are not advanced, and nothing else changes.
+	template <bool full, bool energy, class R> JointPointResponse<R> advanceLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, bool simpson)
 	{
 		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
 		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
@@ -502,8 +503,13 @@ namespace detail {
 			// Simpson is exact there: its midpoint changes nothing the end reads (the slider's cap does
 			// not bind at it), so the end alone gives the same tractions and state, and the work the
 			// same to rounding (the potential's difference; the slider's energy telescopes).
-			JointPointResponse<R> end  = cohesiveTraction<true, R>(p, l, st, o1, s1); // its stored energy: insideEnergy's
-			const R               work = end.storedEnergy - insideEnergy<R>(p, l, st, o0, s0);
+			JointPointResponse<R> end = cohesiveTraction<full || energy, R>(p, l, st, o1, s1); // its stored energy: insideEnergy's
+			if (!energy) {
+				addSlider<full, R>(p, l, st, o1, s1, end);
+				commit<R>(st, end, o1, s1);
+				return end;
+			}
+			const R work = end.storedEnergy - insideEnergy<R>(p, l, st, o0, s0);
 			addSlider<full, R>(p, l, st, o1, s1, end);
 			const R friction = frictionWorkStep<R>(st, end, l);
 			commit<R>(st, end, o1, s1);
@@ -511,9 +517,13 @@ namespace detail {
 			return end;
 		}
 		const JointPointResponse<R> mid = tractionAt<false, R>(p, l, st, om, sm);
-		R                           friction = frictionWorkStep<R>(st, mid, l);
+		R                           friction = energy ? frictionWorkStep<R>(st, mid, l) : R(0);
 		commit<R>(st, mid, om, sm);
 		const JointPointResponse<R> end = tractionAt<full, R>(p, l, st, o1, s1);
+		if (!energy) {
+			commit<R>(st, end, o1, s1);
+			return end;
+		}
 		friction += frictionWorkStep<R>(st, end, l);
 		commit<R>(st, end, o1, s1);
 		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
@@ -526,7 +536,8 @@ namespace detail {
 	// leg (potentialLeg; then it crosses no peak either): advanceLeg's single evaluation with what an
 	// intact point's law knows, D = 0 and z = 1, the same arithmetic without the envelope's damage and
 	// z (the common step of a joint before its peak). False, st unchanged, for any other step.
-	template <class R> bool intactPotentialAdvance(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, JointPointResponse<R>& r)
+	// energy = false: no stored energy (0) and no works.
+	template <bool energy, class R> bool intactPotentialAdvance(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, JointPointResponse<R>& r)
 	{
 		using std::abs;
 		using std::max;
@@ -540,8 +551,14 @@ namespace detail {
 		r.tau          = (s1 < 0 ? -l.shearStrength : l.shearStrength) * parabola<R>(sAbs, l.peakSlip, l.invPeakSlip);
 		r.normalSecant = p.tensileStrength * parabolaSecant<R>(oT, l.peakOpening, l.invPeakOpening);
 		r.shearSecant  = l.shearStrength * parabolaSecant<R>(sAbs, l.peakSlip, l.invPeakSlip);
-		r.storedEnergy = intactEnergy<R>(p, l, o1, s1);
 		r.branch       = JointBranch::Intact;
+		if (!energy) {
+			r.storedEnergy = 0;
+			addSlider<false, R>(p, l, st, o1, s1, r);
+			commit<R>(st, r, o1, s1);
+			return true;
+		}
+		r.storedEnergy = intactEnergy<R>(p, l, o1, s1);
 		const R work   = r.storedEnergy - intactEnergy<R>(p, l, o0, s0);
 		addSlider<true, R>(p, l, st, o1, s1, r);
 		const R friction = frictionWorkStep<R>(st, r, l);
@@ -562,10 +579,13 @@ namespace detail {
 // potential's difference, what Simpson gives there to rounding (simpson = true: two evaluations on
 // every leg, the reference the tests compare with).
 // Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
-template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s, bool simpson = false)
+// energy = false (a scene that keeps no energy ledger): the same tractions and history, bit for bit,
+// without the works (state.work, frictionWork stay) and with storedEnergy left out (0) where it
+// would be computed for them alone.
+template <class R, bool energy = true> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s, bool simpson = false)
 {
 	JointPointResponse<R> r;
-	if (!simpson && detail::intactPotentialAdvance<R>(p, l, st, o, s, r)) return r;
+	if (!simpson && detail::intactPotentialAdvance<energy, R>(p, l, st, o, s, r)) return r;
 	const R              o0 = st.opening, s0 = st.slip;
 	std::array<R, 6>     cut;
 	int                  n = 0;
@@ -581,8 +601,8 @@ template <class R> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R
 		for (int k = i; k > 0 && cut[k] < cut[k - 1]; --k)
 			std::swap(cut[k], cut[k - 1]);
 	for (int i = 0; i < n; ++i)
-		detail::advanceLeg<false, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
-	return detail::advanceLeg<true, R>(p, l, st, o, s, simpson);
+		detail::advanceLeg<false, energy, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
+	return detail::advanceLeg<true, energy, R>(p, l, st, o, s, simpson);
 }
 
 template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s, bool simpson = false)
