@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 import shapely.geometry as sg
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from fdem import mesh as fm
@@ -101,6 +101,7 @@ def test_a_sharp_corner_is_cut_off_by_the_stated_amount():
 
 @settings(max_examples=12, deadline=None)
 @given(st.integers(0, 2 ** 32 - 1), st.integers(5, 9), st.floats(0.5, 2.0), st.sampled_from([(20.0, 0.5), (25.0, 0.6), (25.0, 0.66)]))
+@example(35, 5, 2.0, (25.0, 0.66))  # a vertex snapped beside a corner then blunted: the two moves add up
 def test_bounds_are_met_or_refused_never_missed(seed, corners, size, bounds):
     """A random star-shaped polygon of radius ~10 m: the mesh meets both bounds or polygon raises ValueError."""
     rng = np.random.default_rng(seed)

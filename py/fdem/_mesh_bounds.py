@@ -12,7 +12,8 @@ least ``min_angle`` and every edge at least ``min_edge * size`` long, or raises:
    corner sharper than the blunting angle -- ``min_angle``, or 2 asin(min_edge / 2) where that is
    larger: the isosceles triangle with sides ``size`` at such a corner has a base shorter than
    ``min_edge * size`` -- is cut off by a segment ``size`` long (:data:`BLUNT_CUT`). Each such change
-   moves the boundary by a known distance, whose largest is ``deviation_bound``;
+   moves the boundary by a known distance; ``deviation_bound`` bounds the Hausdorff distance between
+   the input and the cleaned rings, composing the changes that meet at an edge;
 2. CGAL's Delaunay refinement of the cleaned rings (as :func:`fdem.mesh.polygon` without bounds);
 3. :func:`fdem._mesh_optimise.optimise`: smoothing, Delaunay flips and collapses of the edges
    shorter than ``min_edge * size``, then a climb on the smallest altitudes (towards
@@ -91,15 +92,23 @@ def _point_segment(x, a, b):
     return float(np.linalg.norm(a + t * d - x))
 
 
+# The clean-up's deviation bound, kept per edge of the ring: dev[k] bounds the Hausdorff distance
+# between edge k (p[k] -> p[k + 1]) and the piece of the input boundary it stands for. Replacing the
+# path a -> v -> b by the chord a -> b moves the boundary by dist(v, chord) (both ways: the path is
+# within the apex's distance of the chord and the chord within it of the path), so the chord's bound
+# is the larger of the two edges' plus that distance; the ring's deviation is the largest bound.
+# Steps compose this way: a vertex removed next to an earlier removal adds to it.
+
+
 def _snap(p, shortest, where):
     """Remove vertices of ring p until no edge is shorter than ``shortest``; returns (ring, removed,
-    deviation): each removed vertex is at most ``deviation`` from the new boundary."""
-    removed, deviation = 0, 0.0
+    dev), dev the per-edge deviation bounds (see above)."""
+    removed, dev = 0, np.zeros(len(p))
     while True:
         edges = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
         k = int(edges.argmin())
         if edges[k] >= shortest:
-            return p, removed, deviation
+            return p, removed, dev
         if len(p) <= 3:
             raise ValueError(f"{where}: edge {k} is {edges[k]:.6g} m long, under min_edge * size = {shortest:.6g} m, "
                              f"and the ring has only {len(p)} vertices: nothing to snap; lower min_edge or size")
@@ -113,21 +122,23 @@ def _snap(p, shortest, where):
             reflex = _corner_angles(p)[i] > math.pi and change > 1e-12 * edges[k] ** 2
             cost.append((reflex, change))
         i = ends[min(range(2), key=lambda j: cost[j])]
-        deviation = max(deviation, _point_segment(p[i], p[(i - 1) % len(p)], p[(i + 1) % len(p)]))
-        p = np.delete(p, i, axis=0)
+        before = (i - 1) % len(p)  # the edge into p[i]; edge i leaves it
+        dev[before] = max(dev[before], dev[i]) + _point_segment(p[i], p[before], p[(i + 1) % len(p)])
+        p, dev = np.delete(p, i, axis=0), np.delete(dev, i)
         removed += 1
 
 
-def _blunt(p, sharp, cut, shortest, where):
-    """Cut off every corner of ring p sharper than ``sharp`` [rad] by a segment ``cut`` long;
-    returns (ring, blunted, deviation)."""
-    out, blunted, deviation = [], 0, 0.0
+def _blunt(p, dev, sharp, cut, shortest, where):
+    """Cut off every corner of ring p sharper than ``sharp`` [rad] by a segment ``cut`` long; dev:
+    p's per-edge deviation bounds. Returns (ring, blunted, its per-edge deviation bounds)."""
+    out, out_dev, blunted = [], [], 0
     angles = _corner_angles(p)
     k = len(p)
     for i in range(k):
         alpha = angles[i]
         if alpha >= sharp:
             out.append(p[i])
+            out_dev.append(dev[i])
             continue
         d = cut / (2 * math.sin(alpha / 2))  # along each side from the apex
         prev, nxt = p[(i - 1) % k], p[(i + 1) % k]
@@ -141,11 +152,13 @@ def _blunt(p, sharp, cut, shortest, where):
                              f"than {math.degrees(sharp):.4g} deg (min_angle, min_edge) and its sides "
                              f"({sides[0]:.4g}, {sides[1]:.4g} m) are too short to cut it off by {cut:.4g} m; lower "
                              f"min_angle / min_edge or size")
+        # the cut replaces the apex's path between its two new ends (pieces of edges i - 1 and i)
         out.append(p[i] + d * (prev - p[i]) / sides[0])
+        out_dev.append(max(dev[(i - 1) % k], dev[i]) + d * math.cos(alpha / 2))
         out.append(p[i] + d * (nxt - p[i]) / sides[1])
+        out_dev.append(dev[i])
         blunted += 1
-        deviation = max(deviation, d * math.cos(alpha / 2))
-    return np.array(out), blunted, deviation
+    return np.array(out), blunted, np.array(out_dev)
 
 
 def clean_rings(outer, holes, shortest, sharp, cut):
@@ -161,11 +174,11 @@ def clean_rings(outer, holes, shortest, sharp, cut):
         where = "the outer boundary" if r == 0 else f"hole {r - 1}"
         if (_area(p) < 0) == (r == 0):
             p = p[::-1].copy()
-        p, snapped, dev_s = _snap(p, shortest, where)
-        p, blunted, dev_b = _blunt(p, sharp, cut, shortest, where)
+        p, snapped, dev = _snap(p, shortest, where)
+        p, blunted, dev = _blunt(p, dev, sharp, cut, shortest, where)
         report["snapped"] += snapped
         report["blunted"] += blunted
-        report["deviation_bound"] = max(report["deviation_bound"], dev_s, dev_b)
+        report["deviation_bound"] = max(report["deviation_bound"], float(dev.max()))
         cleaned.append(p)
     shape = Polygon(cleaned[0], cleaned[1:])
     if not shape.is_valid:
