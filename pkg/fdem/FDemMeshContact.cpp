@@ -160,7 +160,9 @@ namespace {
 		} else {
 			const bool bodyLevel = law.potential == Potential::Body;
 			if (bodyLevel ? !(scratch.bodyLevel.area[candidate] > 0) : fdem::separatedForOverlap<Real>(xa, xb)) return;
-			const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+			// what the law reads: the exact nodal derivatives only for the variational distribution's normal force
+			const bool derivatives = law.variational && law.potential != Potential::Depth;
+			const auto overlap     = derivatives ? fdem::triangleOverlap<Real, true, false>(xa, xb) : fdem::triangleOverlap<Real, false, false>(xa, xb);
 			if (!(overlap.area > 0)) return; // separated: the pair's shear history ends
 			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
 			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
@@ -246,6 +248,11 @@ namespace {
 		pair.elements1.clear();
 		pair.elements2.clear();
 		pair.shear.clear();
+		// the new table is about as long as the last: one allocation each, not a doubling's copies
+		const size_t expected = last1.size() + last1.size() / 8 + 16;
+		pair.elements1.reserve(expected);
+		pair.elements2.reserve(expected);
+		pair.shear.reserve(stride * expected);
 		clearRecords(pair); // also of the steps before recordPairs was turned off
 		FDemMeshPair* records = law.record ? &pair : nullptr;
 		size_t next = 0;

@@ -93,7 +93,7 @@ Real FDemMeshJoints::contactPotential(Mesh& m, int a, int b) const
 	const auto&                 refs      = mesh.references();
 	const auto                  potential = [&](const fdem::Tri2<Real>& xa, const fdem::Tri2<Real>& xb) -> Real {
                 if (contactLaw == "munjiza") return fdem::munjizaEnergy<Real>(xa, xb, c.normalPenalty);
-                const auto overlap = fdem::triangleOverlap<Real>(xa, xb);
+                const auto overlap = fdem::triangleOverlap<Real, false, false>(xa, xb);
                 if (!(overlap.area > 0)) return 0;
                 return fdem::ecPotential<Real>(overlap.area, c.normalPenalty, (refs[a].area + refs[b].area) / 2);
 	};

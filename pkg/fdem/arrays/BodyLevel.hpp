@@ -78,7 +78,7 @@ void sumBodyPairs(const BodyLevelMesh<R>& A, const BodyLevelMesh<R>& B, bool sel
 	for (long k = 0; k < n; ++k) {
 		const Tri2<R> xa = cornerValues<R>(A.x, A.triangles, candidates[k].first);
 		const Tri2<R> xb = cornerValues<R>(B.x, B.triangles, candidates[k].second);
-		out.area[k]      = separatedForOverlap<R>(xa, xb) ? R(0) : triangleOverlap<R>(xa, xb).area;
+		out.area[k]      = separatedForOverlap<R>(xa, xb) ? R(0) : triangleOverlap<R, false, false>(xa, xb).area;
 	}
 	out.keyed.clear();
 	for (long k = 0; k < n; ++k) {

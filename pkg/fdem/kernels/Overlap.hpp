@@ -162,8 +162,14 @@ template <class R> OverlapPolygon<R> clipTriangles(const Tri2<R>& C, const Tri2<
 	return *in;
 }
 
-// Full overlap geometry of contactor C and target T (absolute coordinates, both CCW).
-template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const Tri2<R>& Tabs)
+// Full overlap geometry of contactor C and target T (absolute coordinates, both CCW). Besides the
+// record's area, gradient, frame, contact point and shape functions it computes, where asked:
+//   nodalDerivatives: dSdxCon, dSdxTar (the variational distribution's normal forces);
+//   wholeGeometry: the polygon, the runs' ends G, H and the centroid (absolute) and dSdThetaOrigin
+//   (the bindings' and the notes' checks).
+// What is left out keeps its initial value (zero, the origin, an empty polygon); the rest is the
+// same bit for bit. A contact law asks only for what it reads (FDemMeshContact).
+template <class R, bool nodalDerivatives = true, bool wholeGeometry = true> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const Tri2<R>& Tabs)
 {
 	using std::max;
 	OverlapGeometry<R> g;
@@ -246,7 +252,7 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 	const R gn = grad.norm();
 	g.grad     = grad;
 	g.gradNorm = gn;
-	if (!g.contained) g.dSdThetaOrigin = detail::dSdThetaAbout<R>(poly, zero);
+	if (wholeGeometry && !g.contained) g.dSdThetaOrigin = detail::dSdThetaAbout<R>(poly, zero);
 
 	// Contact point: Eq. 17, x_P = x0 + (dS/dtheta(x0)/|grad|) zhat x r + lambda r, the line of
 	// action of the force fixed by the moment (the phi' cancels). One run: x0 = midpoint of GH,
@@ -267,7 +273,7 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 	// Exact nodal derivatives (notes A6): moving node a of an edge moves the point y of the edge
 	// by N_a(y) delta, so a piece of that edge inside the other triangle contributes b n N_a(mid).
 	// Contactor pieces change S with their own outward normal, target pieces likewise.
-	for (int i = 0; i < n; ++i) {
+	for (int i = 0; nodalDerivatives && i < n; ++i) {
 		const Vec2<R>& p0  = poly.v[i];
 		const Vec2<R>& p1  = poly.v[(i + 1) % n];
 		const Vec2<R>  bn  = detail::perpR<R>(p1 - p0);
@@ -281,6 +287,8 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 		dS[(k + 1) % 3] += tau * bn;
 	}
 
+	g.point = P + g.origin;
+	if (!wholeGeometry) return g;
 	g.polygon = poly;
 	for (int i = 0; i < n; ++i)
 		g.polygon.v[i] += g.origin;
@@ -289,7 +297,6 @@ template <class R> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const
 		g.H[k] = Hr[k] + g.origin;
 	}
 	g.centroid = cen + g.origin;
-	g.point    = P + g.origin;
 	return g;
 }
 
