@@ -309,21 +309,29 @@ template <class R, bool nodalDerivatives = true, bool wholeGeometry = true> Over
 template <class R> bool separatedForOverlap(const Tri2<R>& C, const Tri2<R>& T)
 {
 	using std::max;
-	R longest2 = 0;
-	for (int i = 0; i < 3; ++i)
-		longest2 = max(longest2, max((C[(i + 1) % 3] - C[i]).squaredNorm(), (T[(i + 1) % 3] - T[i]).squaredNorm()));
+	// the six edges and their squared lengths once, for the scale and for the tests
+	Tri2<R>          eC, eT;
+	std::array<R, 3> nC, nT;
+	R                longest2 = 0;
+	for (int i = 0; i < 3; ++i) {
+		eC[i]    = C[(i + 1) % 3] - C[i];
+		eT[i]    = T[(i + 1) % 3] - T[i];
+		nC[i]    = eC[i].squaredNorm();
+		nT[i]    = eT[i].squaredNorm();
+		longest2 = max(longest2, max(nC[i], nT[i]));
+	}
 	const R margin  = R(1e4) * std::numeric_limits<R>::epsilon();
 	const R margin2 = margin * margin * longest2; // (margin x longest edge)^2
 	// an edge a -> a + e of CCW P whose line has all of Q outside: cross(e, q - a) < -margin |e| |longest|
-	auto separates = [margin2](const Tri2<R>& P, const Tri2<R>& Q) {
+	auto separates = [margin2](const Tri2<R>& P, const Tri2<R>& e, const std::array<R, 3>& n, const Tri2<R>& Q) {
 		for (int i = 0; i < 3; ++i) {
-			const Vec2<R> a = P[i], e = P[(i + 1) % 3] - a;
-			const R       s = max(max(cross2<R>(e, Q[0] - a), cross2<R>(e, Q[1] - a)), cross2<R>(e, Q[2] - a));
-			if (s < 0 && s * s > margin2 * e.squaredNorm()) return true;
+			const Vec2<R>& a = P[i];
+			const R        s = max(max(cross2<R>(e[i], Q[0] - a), cross2<R>(e[i], Q[1] - a)), cross2<R>(e[i], Q[2] - a));
+			if (s < 0 && s * s > margin2 * n[i]) return true;
 		}
 		return false;
 	};
-	return separates(T, C) || separates(C, T);
+	return separates(T, eT, nT, C) || separates(C, eC, nC, T);
 }
 
 // dS/dtheta of rotating C about x0 (absolute), from the value about the local origin: the sum of
