@@ -51,8 +51,8 @@ public:
 		"error when O.dt exceeds it.",
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds :yref:`combinedCriticalDt<FDemMeshJoints.combinedCriticalDt>`."))
 		((Real, jointEnergy, 0, Attr::readonly, "Recoverable energy of the intact joints at the last step [J/m]; 0 without :yref:`Omega.trackEnergy`, under which the joints' works and energies are not computed (their forces and history are the same bit for bit)."))
-		((Real, fractureDissipation, 0, Attr::readonly, "Cumulative dissipation of all joints [J/m] (broken ones: their whole work), counted while :yref:`Omega.trackEnergy` is on."))
-		((Real, frictionDissipation, 0, Attr::readonly, "The part of fractureDissipation that the joints' sliders dissipated by friction [J/m]."))
+		((Real, fractureDissipation, 0, Attr::readonly, "Cumulative dissipation of all joints [J/m] (broken ones: their whole work); 0 while :yref:`Omega.trackEnergy` is off, and the joints' works count only the steps taken with it on."))
+		((Real, frictionDissipation, 0, Attr::readonly, "The part of fractureDissipation that the joints' sliders dissipated by friction [J/m] (0 while :yref:`Omega.trackEnergy` is off)."))
 		((Real, handoverEnergy, 0, Attr::readonly, "Cumulative contact potential of pairs at the step their joint (or vertex) opened [J/m]."))
 		((long, brokenJoints, 0, Attr::readonly, "Number of broken joints."))
 		((Real, criticalDt, 0, Attr::readonly, "Critical step of the joints alone over the nodes the integrator moves [s] (+inf without joints)."))
