@@ -79,8 +79,12 @@ def test_joints_move_the_same_without_the_energy_ledger(scene, contact):
         runs.append({"x": np.vstack([a.positions(), b.positions()]), "v": np.vstack([a.velocities(), b.velocities()]),
                      "damage": np.concatenate([a.joint_damage(), b.joint_damage()]),
                      "slips": np.concatenate([a.joint_slips(), b.joint_slips()]),
-                     "cracks": [sorted((c["iteration"], c["mode"]) for c in body.cracks()) for body in (a, b)]})
+                     "cracks": [sorted((c["iteration"], c["mode"]) for c in body.cracks()) for body in (a, b)],
+                     "stored": [j["stored_energy"] for body in (a, b) for j in body.joints()],
+                     "engine": fdem.fracture.joints_engine().jointEnergy})
     tracked, untracked = runs
+    assert tracked["engine"] > 0 and any(e > 0 for e in tracked["stored"])
+    assert untracked["engine"] == 0 and not any(untracked["stored"])  # not computed, and no stale values
     assert sum(len(c) for c in tracked["cracks"]) >= 10  # joints broke, pieces in contact
     for key in ("x", "v", "damage", "slips"):
         np.testing.assert_array_equal(untracked[key], tracked[key], err_msg=key)

@@ -146,14 +146,15 @@ template <class R> struct JointOutputs {
 	Vec2s<R>       slotForce; // 4 per joint
 	std::vector<R> stored, dissipated, friction, booked;
 	std::vector<char> brokeNow; // 1 where the joint broke in this step
-	void           resize(size_t joints)
+	// energy: whether the pass writes the energies (a scene that keeps the ledger); without, they
+	// hold nothing (no stale values, no memory)
+	void resize(size_t joints, bool energy)
 	{
 		slotForce.resize(4 * joints);
 		brokeNow.resize(joints);
-		stored.resize(joints);
-		dissipated.resize(joints);
-		friction.resize(joints);
-		booked.resize(joints);
+		for (std::vector<R>* v : { &stored, &dissipated, &friction, &booked })
+			if (energy) v->resize(joints);
+			else std::vector<R>().swap(*v);
 	}
 };
 
@@ -206,7 +207,7 @@ template <class R>
 JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, bool energy = true)
 {
 	const long n = (long)states.size();
-	out.resize(n);
+	out.resize(n, energy);
 	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, out) : jointSteps<R, false>(p, lengths, joints, x, states, out);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
