@@ -292,8 +292,13 @@ namespace {
 				const bool kept      = probe < last1.size() && last1[probe] == a && last2[probe] == b;
 				results[k].last      = kept ? (long)probe++ : -1;
 			}
+			const auto& far = pair.candidates.far;
 #pragma omp parallel for schedule(static) if (count > 256)
 			for (long k = 0; k < count; ++k) {
+				if (far[first + k]) { // cannot touch before the list's next build
+					results[k].contact = false;
+					continue;
+				}
 				const auto& [a, b] = candidates[first + k];
 				const long last    = results[k].last;
 				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, scratch, first + k, k,

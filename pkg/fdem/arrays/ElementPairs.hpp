@@ -7,10 +7,14 @@
 // both axes. The pairs found do not depend on the axis. O(N log N + pairs).
 // The list holds for as long as no node of either mesh has moved more than margin/2 since it was
 // built (then no pair outside it can have come to touch): VerletPairs keeps the positions of the
-// build and says when to rebuild.
+// build and says when to rebuild. For the same reason a listed pair whose triangles were more than
+// the margin apart at the build cannot touch before the next one: VerletPairs marks it `far`, and
+// the contact pass skips it (the boxes of a mesh's diagonal neighbours touch at a corner while
+// their triangles are a whole diagonal apart).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
+#include "kernels/Overlap.hpp"
 #include <algorithm>
 #include <limits>
 #include <utility>
@@ -82,6 +86,43 @@ std::vector<std::pair<int, int>> candidatePairs(
 	return pairs;
 }
 
+namespace detail {
+	template <class R> R pointSegmentSquared(const Vec2<R>& p, const Vec2<R>& a, const Vec2<R>& b)
+	{
+		const Vec2<R> d = b - a, q = p - a;
+		const R       l = d.squaredNorm();
+		const R       t = l > 0 ? std::min(R(1), std::max(R(0), q.dot(d) / l)) : R(0);
+		return (q - t * d).squaredNorm();
+	}
+}
+
+// Whether CCW triangles P and Q are farther apart than `gap`: an edge line of one leaves the other
+// outside (separatedForOverlap), and no vertex of either lies within gap of an edge of the other
+// (two disjoint convex polygons are as far apart as their nearest vertex and edge). Rounding counts
+// as near: only a distance above gap (1 + 1e-9) is far.
+template <class R> bool fartherThan(const Tri2<R>& P, const Tri2<R>& Q, R gap)
+{
+	if (!separatedForOverlap<R>(P, Q)) return false;
+	const R near2 = gap * gap * R(1 + 2e-9);
+	for (int i = 0; i < 3; ++i)
+		for (int j = 0; j < 3; ++j)
+			if (detail::pointSegmentSquared<R>(P[i], Q[j], Q[(j + 1) % 3]) <= near2 || detail::pointSegmentSquared<R>(Q[i], P[j], P[(j + 1) % 3]) <= near2)
+				return false;
+	return true;
+}
+
+// Per pair, 1 where its elements of A and B are farther apart than `gap` (fartherThan).
+template <class R>
+std::vector<char> farPairs(const std::vector<std::pair<int, int>>& pairs, const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R gap)
+{
+	std::vector<char> far(pairs.size());
+	const long        n = (long)pairs.size();
+#pragma omp parallel for schedule(static)
+	for (long k = 0; k < n; ++k)
+		far[k] = fartherThan<R>(cornerValues<R>(xA, trianglesA, pairs[k].first), cornerValues<R>(xB, trianglesB, pairs[k].second), gap) ? 1 : 0;
+	return far;
+}
+
 // Largest squared displacement of any node from where it was.
 template <class R> R maxSquaredDisplacement(const Vec2s<R>& x, const Vec2s<R>& was)
 {
@@ -96,6 +137,7 @@ template <class R> R maxSquaredDisplacement(const Vec2s<R>& x, const Vec2s<R>& w
 // The candidate list of two meshes and the node positions it was built at.
 template <class R> struct VerletPairs {
 	std::vector<std::pair<int, int>> pairs;
+	std::vector<char>                far; // per pair: its triangles farther apart than the margin at the build
 	Vec2s<R>                         builtA, builtB;
 	R                                margin = 0;
 	long                             builds = 0;
@@ -112,6 +154,7 @@ template <class R> struct VerletPairs {
 			return false;
 		margin = newMargin;
 		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin, inContactA, inContactB);
+		far    = farPairs<R>(pairs, xA, trianglesA, xB, trianglesB, margin);
 		builtA = xA;
 		builtB = xB;
 		++builds;
@@ -129,6 +172,7 @@ template <class R> struct VerletPairs {
 		pairs.clear();
 		for (const auto& [a, b] : candidatePairs<R>(x, triangles, x, triangles, margin))
 			if (a < b && allowed(a, b)) pairs.emplace_back(a, b);
+		far    = farPairs<R>(pairs, x, triangles, x, triangles, margin);
 		builtA = x;
 		builtB.clear();
 		++builds;
