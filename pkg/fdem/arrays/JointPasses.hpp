@@ -180,10 +180,11 @@ template <class R, bool energy>
 	}
 	out.brokeNow[j] = r.broken && !wasBroken;
 	bool finite          = true;
-	for (int i = 0; i < 4; ++i) {
-		out.slotForce[4 * j + i] = r.force[i];
-		finite                   = finite && r.force[i].allFinite();
-	}
+	for (int i = 0; i < 4; ++i) // component by component (kernels/Joint.hpp, jointNodalForces)
+		for (int c = 0; c < 2; ++c) {
+			out.slotForce[4 * j + i][c] = r.force[i][c];
+			finite                      = finite && std::isfinite(r.force[i][c]);
+		}
 	return finite;
 }
 
