@@ -22,7 +22,8 @@ The verbs (``help(fdem.NAME)`` for each):
   ``bodies``, ``allow_initial_overlap`` (bodies that start in overlap on purpose);
 - running: ``engines`` (the engine list), ``engine`` (one of it by name), ``run`` (steps, with
   callbacks and the checks of a scene that would run silently wrong), ``stable_dt``,
-  ``time_steps``, ``capped_dt`` (the time-step bounds), ``energy`` (the ledger: total + dissipated
+  ``time_steps``, ``capped_dt`` (the time-step bounds), ``adaptive_time_step`` (the step
+  re-evaluated along the run from the current state's linearisation), ``energy`` (the ledger: total + dissipated
   - boundary_work is conserved), ``contained_pairs`` (pair-steps without a force direction),
   ``record_pairs`` (the per-pair contact records, ``contact_pairs``);
 - submodules: ``fdem.mesh`` (meshes; needs no YADE), ``fdem.output`` (ParaView files),
@@ -42,11 +43,13 @@ _SIMULATION_NAMES = {"engines", "engine", "stable_dt", "time_steps", "capped_dt"
                      "contained_pairs"}
 _FRACTURE_NAMES = {"joints"}
 _PREFLIGHT_NAMES = {"allow_initial_overlap"}
+_ADAPTIVE_NAMES = {"adaptive_time_step"}
 
 _SUBMODULES = {"output", "plot", "fracture", "fracture_network", "polyhedra", "models", "cases", "mpi", "progress",
-               "depth", "scene", "simulation", "groups", "harness", "deposit"}
+               "depth", "scene", "simulation", "groups", "harness", "deposit", "adaptive"}
 
-__all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES | _PREFLIGHT_NAMES)
+__all__ = sorted({"mesh"} | _SCENE_NAMES | _GROUP_NAMES | _SIMULATION_NAMES | _FRACTURE_NAMES | _PREFLIGHT_NAMES
+                 | _ADAPTIVE_NAMES)
 
 
 def __dir__():
@@ -70,6 +73,9 @@ def __getattr__(name):
     if name in _PREFLIGHT_NAMES:
         from . import _preflight
         return getattr(_preflight, name)
+    if name in _ADAPTIVE_NAMES:
+        from . import adaptive
+        return getattr(adaptive, name)
     if name in _SUBMODULES:  # fdem.output.ParaviewWriter without an import of fdem.output first
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'fdem' has no attribute {name!r}")

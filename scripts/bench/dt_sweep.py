@@ -3,7 +3,7 @@
 recommended step of fdem.time_steps(), against the bounds it estimates.
 
     scripts/yade-fdem --python scripts/bench/dt_sweep.py [--quick] [--out DIR] [--scenes NAME,...]
-        [--factors F,...]
+        [--factors F,...] [--adaptive]
 
 Each trial builds the scene, sets O.dt = factor x recommended with the engines' time-step checks
 off (FDemMeshStep, FDemMeshJoints: they would refuse a step above their bound before it could go
@@ -15,7 +15,10 @@ and the change of the potential energy); a stable run drifts by 1e-3 of it or le
 table of trials and per scene the first unstable factor against recommended, critical_elements,
 critical_contact, critical_combined and critical_linearised (the current state's linearised step: at
 the start, and its smallest value over LINEARISED_SAMPLES states along each stable trial, with the
-contacts and compressions the run made). Writes DIR/dt_sweep.json (default results/bench).
+contacts and compressions the run made). --adaptive: each trial takes factor x the linearised step
+re-evaluated along the run instead (fdem.adaptive_time_step(safety=factor), which turns the engines'
+checks off itself), printed with its mean, smallest and largest step. Each trial's wall time counts
+its time steps and the adaptive step's evaluations, not this script's samples. Writes DIR/dt_sweep.json (default results/bench).
 """
 import math
 import os
@@ -52,19 +55,33 @@ def _checks_off():
         pass
 
 
-def trial(name, factor, steps):
-    """One run of scene ``name`` at ``factor`` x its recommended step: its bounds and verdict."""
+def trial(name, factor, steps, adaptive=False):
+    """One run of scene ``name`` at ``factor`` x its recommended step (``adaptive``: at ``factor`` x
+    the linearised step re-evaluated along the run, fdem.adaptive_time_step) for the simulated time of
+    ``steps`` recommended steps: its bounds and verdict."""
     from yade import O
     SCENES[name]()
+    t0 = time.perf_counter()
     bounds = fdem.time_steps()
-    _checks_off()
-    O.dt = factor * bounds["recommended"]
+    end = steps * bounds["recommended"]
+    if adaptive:
+        fdem.adaptive_time_step(safety=factor)
+    else:
+        _checks_off()
+        O.dt = factor * bounds["recommended"]
     n = int(round(steps / factor))
-    ledger, scale, g0, reason, linearised = [], [0.0], [None], None, []
+    ledger, scale, g0, reason, linearised, dts = [], [0.0], [None], None, [], [O.dt]
+    t0s = [t0]
 
-    def sample():
-        if len(ledger) % (SAMPLES // LINEARISED_SAMPLES) == 0:
+    def sample():  # its time is left out of the trial's wall time
+        ts = time.perf_counter()
+        _sample()
+        t0s[0] += time.perf_counter() - ts
+
+    def _sample():
+        if not adaptive and len(ledger) % (SAMPLES // LINEARISED_SAMPLES) == 0:
             linearised.append(fdem.time_steps(linearised=True)["critical_linearised"])
+        dts.append(O.dt)
         e = fdem.energy()
         if g0[0] is None:
             g0[0] = e["gravity"]
@@ -75,7 +92,12 @@ def trial(name, factor, steps):
     try:
         fdem.run(1)
         sample()
-        fdem.run(n - 1, max(1, n // SAMPLES), sample)
+        if adaptive:  # to the same simulated time, in chunks of a SAMPLES-th of it at the recommended step
+            while O.time < end * (1 - 1e-12):
+                fdem.run(max(1, min(steps // SAMPLES, math.ceil((end - O.time) / O.dt))))
+                sample()
+        else:
+            fdem.run(n - 1, max(1, n // SAMPLES), sample)
     except RuntimeError as e:
         reason = str(e).split(": the")[0][:160]  # the engine's message up to its advice
     drift = float(np.max(np.abs(np.array(ledger) - ledger[0]))) if ledger else math.nan
@@ -83,18 +105,24 @@ def trial(name, factor, steps):
         reason = "non-finite energy"
     elif reason is None and drift > DRIFT * scale[0]:
         reason = f"ledger drift {drift / scale[0]:.2g} of the energy scale"
-    if reason is None:  # and the state the trial ends in
+    wall = time.perf_counter() - t0s[0]
+    if reason is None and not adaptive:  # and the state the trial ends in
         linearised.append(fdem.time_steps(linearised=True)["critical_linearised"])
-    return {"factor": factor, "dt": O.dt, "steps": n, "drift_rel": drift / scale[0] if scale[0] else math.nan,
+    return {"factor": factor, "dt": O.time / max(O.iter, 1) if adaptive else O.dt, "steps": O.iter if adaptive else n,
+            "dt_min": min(dts), "dt_max": max(dts), "adaptive": adaptive, "wall_s": wall,
+            "drift_rel": drift / scale[0] if scale[0] else math.nan,
             "unstable": reason is not None, "reason": reason, "bounds": bounds,
-            "linearised_min": min(linearised) if reason is None else math.nan}
+            "linearised_min": min(linearised) if reason is None and linearised else math.nan}
 
 
 def main():
     p = harness.parser(__doc__.split("\n")[0], default_out=os.path.join(harness.REPO, "results", "bench"))
     p.add_argument("--scenes", help="comma-separated scene names (default all: " + ",".join(SCENES) + ")")
     p.add_argument("--factors", default=",".join(f"{f:g}" for f in FACTORS),
-                   help="comma-separated multiples of the recommended step (default %(default)s)")
+                   help="comma-separated multiples of the recommended step (default %(default)s); "
+                        "with --adaptive, the fractions of the linearised step taken")
+    p.add_argument("--adaptive", action="store_true",
+                   help="each trial re-evaluates its step along the run (fdem.adaptive_time_step(safety=factor))")
     args = harness.parse_args(p)
     try:
         factors = sorted(float(f) for f in args.factors.split(","))
@@ -110,9 +138,11 @@ def main():
     t0 = time.perf_counter()
     results = []
     for name in names:
-        trials = [trial(name, f, steps) for f in factors]
+        trials = [trial(name, f, steps, args.adaptive) for f in factors]
         for t in trials:
-            print(f"{name:22s} x{t['factor']:<4g} dt {t['dt']:.3e} s, {t['steps']:6d} steps: "
+            ratio = (f" (mean {t['dt'] / t['bounds']['recommended']:.2f} x rec., {t['dt_min'] / t['bounds']['recommended']:.2f}"
+                     f"-{t['dt_max'] / t['bounds']['recommended']:.2f})") if args.adaptive else ""
+            print(f"{name:22s} x{t['factor']:<4g} dt {t['dt']:.3e} s{ratio}, {t['steps']:6d} steps, {t['wall_s']:.2f} s wall: "
                   f"{'UNSTABLE: ' + t['reason'] if t['unstable'] else 'stable'} (drift {t['drift_rel']:.2g})", flush=True)
         b = trials[0]["bounds"]
         first = next((t["factor"] for t in trials if t["unstable"]), None)
@@ -131,7 +161,7 @@ def main():
          + [f"{r['linearised_min'] / r['recommended']:.2f}" if r["linearised_min"] else "-"]
          + [f"{r['first_unstable_factor']:g}" if r["first_unstable_factor"] else f"> {factors[-1]:g}"] for r in results]))
     path = harness.write_json(os.path.join(args.out, "dt_sweep.json"),
-                              {"factors": factors, "steps": steps, "drift_threshold": DRIFT, "results": results,
+                              {"factors": factors, "adaptive": args.adaptive, "steps": steps, "drift_threshold": DRIFT, "results": results,
                                "wall_s": time.perf_counter() - t0, "command": harness.command_line(),
                                "machine": harness.machine_info()})
     print(f"wrote {path}")
