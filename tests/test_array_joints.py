@@ -205,3 +205,13 @@ def test_without_the_vertex_rule_elements_sharing_a_vertex_are_contact_candidate
     assert sum(1 for i, j in candidates if shared[i][j] == 1) > 0
     assert a.shape.selfContact.candidatePairs == len(candidates)
     assert fdem.energy()["contact"] == 0  # vertex neighbours touch at a point: no overlap
+
+
+def test_a_joint_of_zero_length_stops_the_run_naming_it(scene):
+    bar = pulled_bar()
+    fdem.run(10)
+    x = bar.positions().copy()
+    x[bar.joint_nodes()[0]] = x[bar.joint_nodes()[0][0]]  # its four nodes at one point: no frame, no finite force
+    bar.shape.setArray("pos", np.ascontiguousarray(x))
+    with pytest.raises(RuntimeError, match="FDemMeshJoints: non-finite force of joint 0 "):
+        fdem.run(1)

@@ -179,13 +179,13 @@ template <class R, bool energy>
 		out.booked[j]     = r.ledgerDissipated;
 	}
 	out.brokeNow[j] = r.broken && !wasBroken;
-	bool finite          = true;
+	R zeroIfFinite = 0; // sum of f * 0: 0 where every component is finite, NaN otherwise (no branch per component)
 	for (int i = 0; i < 4; ++i) // component by component (kernels/Joint.hpp, jointNodalForces)
 		for (int c = 0; c < 2; ++c) {
 			out.slotForce[4 * j + i][c] = r.force[i][c];
-			finite                      = finite && std::isfinite(r.force[i][c]);
+			zeroIfFinite += r.force[i][c] * 0;
 		}
-	return finite;
+	return zeroIfFinite == 0;
 }
 
 // One step of every joint at nodes x: intact ones advance (kernels/Joint.hpp) and write their
