@@ -279,33 +279,30 @@ namespace {
 			t.energy += scratch.bodyLevel.potential(c.normalPenalty);
 		}
 		const bool depth = law.potential == Potential::Depth;
-		results.resize(std::min(pairBlock, candidates.size()));
+		// the candidates within the margin at the list's build: the others cannot touch before the next
+		const std::vector<int>& near = pair.candidates.near;
+		results.resize(std::min(pairBlock, near.size()));
 		if (depth) scratch.depthNormals.resize(results.size());
-		for (size_t first = 0; first < candidates.size(); first += pairBlock) {
-			const long count = (long)std::min(pairBlock, candidates.size() - first);
+		for (size_t first = 0; first < near.size(); first += pairBlock) {
+			const long count = (long)std::min(pairBlock, near.size() - first);
 			size_t     probe = next;
 			for (long k = 0; k < count; ++k) {
-				const auto& [a, b] = candidates[first + k];
+				const auto& [a, b] = candidates[near[first + k]];
 				while (probe < last1.size() && std::make_pair(last1[probe], last2[probe]) < std::make_pair(a, b))
 					++probe;
 				results[k].releaseTo = probe; // the entries before it end before this candidate
 				const bool kept      = probe < last1.size() && last1[probe] == a && last2[probe] == b;
 				results[k].last      = kept ? (long)probe++ : -1;
 			}
-			const auto& far = pair.candidates.far;
 #pragma omp parallel for schedule(static) if (count > 256)
 			for (long k = 0; k < count; ++k) {
-				if (far[first + k]) { // cannot touch before the list's next build
-					results[k].contact = false;
-					continue;
-				}
-				const auto& [a, b] = candidates[first + k];
+				const auto& [a, b] = candidates[near[first + k]];
 				const long last    = results[k].last;
-				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, scratch, first + k, k,
+				evaluateElementPair(A, B, refsA, refsB, a, b, c, law, last >= 0 ? &lastHistory[stride * last] : nullptr, scratch, near[first + k], k,
 				                    results[k]);
 			}
 			for (long k = 0; k < count; ++k) {
-				const auto& [a, b] = candidates[first + k];
+				const auto& [a, b] = candidates[near[first + k]];
 				while (next < results[k].releaseTo)
 					release(next++);
 				const bool kept = results[k].last >= 0; // the entry at `next`

@@ -8,9 +8,9 @@
 // The list holds for as long as no node of either mesh has moved more than margin/2 since it was
 // built (then no pair outside it can have come to touch): VerletPairs keeps the positions of the
 // build and says when to rebuild. For the same reason a listed pair whose triangles were more than
-// the margin apart at the build cannot touch before the next one: VerletPairs marks it `far`, and
-// the contact pass skips it (the boxes of a mesh's diagonal neighbours touch at a corner while
-// their triangles are a whole diagonal apart).
+// the margin apart at the build cannot touch before the next one: VerletPairs lists the others as
+// `near`, and the contact pass walks those alone (the boxes of a mesh's diagonal neighbours touch at
+// a corner while their triangles are a whole diagonal apart).
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
@@ -111,16 +111,20 @@ template <class R> bool fartherThan(const Tri2<R>& P, const Tri2<R>& Q, R gap)
 	return true;
 }
 
-// Per pair, 1 where its elements of A and B are farther apart than `gap` (fartherThan).
+// The indices, increasing, of the pairs whose elements of A and B are not farther apart than `gap`
+// (fartherThan).
 template <class R>
-std::vector<char> farPairs(const std::vector<std::pair<int, int>>& pairs, const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R gap)
+std::vector<int> nearPairs(const std::vector<std::pair<int, int>>& pairs, const Vec2s<R>& xA, const std::vector<int>& trianglesA, const Vec2s<R>& xB, const std::vector<int>& trianglesB, R gap)
 {
 	std::vector<char> far(pairs.size());
 	const long        n = (long)pairs.size();
 #pragma omp parallel for schedule(static)
 	for (long k = 0; k < n; ++k)
 		far[k] = fartherThan<R>(cornerValues<R>(xA, trianglesA, pairs[k].first), cornerValues<R>(xB, trianglesB, pairs[k].second), gap) ? 1 : 0;
-	return far;
+	std::vector<int> near;
+	for (long k = 0; k < n; ++k)
+		if (!far[k]) near.push_back((int)k);
+	return near;
 }
 
 // Largest squared displacement of any node from where it was.
@@ -137,7 +141,7 @@ template <class R> R maxSquaredDisplacement(const Vec2s<R>& x, const Vec2s<R>& w
 // The candidate list of two meshes and the node positions it was built at.
 template <class R> struct VerletPairs {
 	std::vector<std::pair<int, int>> pairs;
-	std::vector<char>                far; // per pair: its triangles farther apart than the margin at the build
+	std::vector<int>                 near; // the pairs (indices, increasing) whose triangles were within the margin at the build
 	Vec2s<R>                         builtA, builtB;
 	R                                margin = 0;
 	long                             builds = 0;
@@ -154,7 +158,7 @@ template <class R> struct VerletPairs {
 			return false;
 		margin = newMargin;
 		pairs  = candidatePairs<R>(xA, trianglesA, xB, trianglesB, margin, inContactA, inContactB);
-		far    = farPairs<R>(pairs, xA, trianglesA, xB, trianglesB, margin);
+		near   = nearPairs<R>(pairs, xA, trianglesA, xB, trianglesB, margin);
 		builtA = xA;
 		builtB = xB;
 		++builds;
@@ -172,7 +176,7 @@ template <class R> struct VerletPairs {
 		pairs.clear();
 		for (const auto& [a, b] : candidatePairs<R>(x, triangles, x, triangles, margin))
 			if (a < b && allowed(a, b)) pairs.emplace_back(a, b);
-		far    = farPairs<R>(pairs, x, triangles, x, triangles, margin);
+		near   = nearPairs<R>(pairs, x, triangles, x, triangles, margin);
 		builtA = x;
 		builtB.clear();
 		++builds;
