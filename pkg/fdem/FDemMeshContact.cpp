@@ -160,6 +160,15 @@ namespace {
 		} else {
 			const bool bodyLevel = law.potential == Potential::Body;
 			if (bodyLevel ? !(scratch.bodyLevel.area[candidate] > 0) : fdem::separatedForOverlap<Real>(xa, xb)) return;
+			// What the law reads after the overlap kernel, scattered over the meshes' arrays (the reference
+			// areas, the velocities): asked for now, they arrive while the kernel computes (else a cache miss
+			// each, 8 % of this function on the 1e4 pile).
+			__builtin_prefetch(&refsA[a].area);
+			__builtin_prefetch(&refsB[b].area);
+			for (int k = 0; k < 3; ++k) {
+				__builtin_prefetch(&A.vel[A.triangles[3 * a + k]]);
+				__builtin_prefetch(&B.vel[B.triangles[3 * b + k]]);
+			}
 			// what the law reads: the exact nodal derivatives only for the variational distribution's normal force
 			const bool derivatives = law.variational && law.potential != Potential::Depth;
 			const auto overlap     = derivatives ? fdem::triangleOverlap<Real, true, false>(xa, xb) : fdem::triangleOverlap<Real, false, false>(xa, xb);
