@@ -180,11 +180,10 @@ template <class R, bool energy>
 	}
 	out.brokeNow[j] = r.broken && !wasBroken;
 	R zeroIfFinite = 0; // sum of f * 0: 0 where every component is finite, NaN otherwise (no branch per component)
-	for (int i = 0; i < 4; ++i) // component by component (kernels/Joint.hpp, jointNodalForces)
-		for (int c = 0; c < 2; ++c) {
-			out.slotForce[4 * j + i][c] = r.force[i][c];
-			zeroIfFinite += r.force[i][c] * 0;
-		}
+	for (int i = 0; i < 4; ++i) {
+		out.slotForce[4 * j + i] = r.force[i];
+		zeroIfFinite += r.force[i].x() * 0 + r.force[i].y() * 0;
+	}
 	return zeroIfFinite == 0;
 }
 
