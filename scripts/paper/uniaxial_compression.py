@@ -22,8 +22,16 @@ paper's 0.05 m/s and dt; its wall time is estimated (printed) before it starts. 
 runs only those L/h (in either mode). --resume continues from the checkpoint in OUT/checkpoint
 (fdem.checkpoint) to the same results.
 
+``--collect DIR,...`` runs nothing: it merges the metrics.json of earlier runs (a full sweep done in
+parts, e.g. --ratios 10, then 20,30, then 50,70; a later directory wins for the same contact and L/h)
+into Fig. 11c over every L/h they hold (r_effi from CPU time to the peak beside the paper's value,
+with each engine's share of the step) and the peak strength against L/h (its convergence).
+
 Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...] [--resume]
+     scripts/yade-fdem --python scripts/paper/uniaxial_compression.py --collect DIR,DIR,... [--out DIR]
 """
+import json
+import os
 import time
 
 import numpy as np
@@ -121,8 +129,12 @@ def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, p
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    p.add_argument("--collect", metavar="DIR,...", help="run nothing: merge these runs' metrics.json into Fig. 11c and "
+                                                        "the peak against L/h")
     checkpoint.add_option(p)
     args = harness.parse_args(p)
+    if args.collect:
+        return collect([d for d in args.collect.split(",") if d], args.out)
     speed = QUICK_SPEED if args.quick else uniaxial.PLATE_SPEED
     series = harness.parse_integers("--ratios", args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES, 1, "L/h",
                                     "10,20")
@@ -182,6 +194,72 @@ def main():
             "modes": {m: sum(1 for c in r["cracks"] if c["mode"] == m) for m in ("I", "II", "mixed")}})
     harness.write_metrics(args.out, metrics)
     plot(runs, series, ucs, args.out)
+
+
+#: the engines of a run's shares (O.timingEnabled labels) as Fig. 11c groups them
+SHARE_GROUPS = (("joints", ("fdemMeshJoints",)), ("contact", ("fdemMeshContact", "fdemInteractions")),
+                ("elements and integration", ("fdemMeshStep", "fdemNewton", "ForceResetter")), ("collider", ("collider",)))
+
+
+def collect(dirs, out):
+    """Merge the runs of ``dirs`` (their metrics.json) into Fig. 11c and the peak against L/h."""
+    if not dirs:
+        raise SystemExit("--collect: give one or more run directories, comma-separated")
+    runs = {}
+    for d in dirs:
+        path = os.path.join(d, "metrics.json")
+        if not os.path.isfile(path):
+            raise SystemExit(f"--collect: {path} does not exist (a directory written by this script's --out)")
+        with open(path) as f:
+            m = json.load(f)
+        if "runs" not in m:
+            raise SystemExit(f"--collect: {path} has no 'runs': not this script's metrics")
+        for r in m["runs"]:
+            runs[(r["model"], r["L_over_h"])] = dict(r, source=d, quick=bool(m["quick"]), plate_speed=m["plate_speed"])
+    sizes = sorted({n for _, n in runs})
+    both = [n for n in sizes if all((model, n) in runs for model, _ in MODELS)]
+    r_effi = {n: runs[("munjiza", n)]["cpu_to_peak_s"] / runs[("energy/paper", n)]["cpu_to_peak_s"] for n in both}
+    ucs = uniaxial.mohr_coulomb_ucs()
+    rows = []
+    for n in sizes:
+        for model, name in MODELS:
+            if (model, n) in runs:
+                r = runs[(model, n)]
+                rows += [(f"L/h={n} {name}: peak [MPa]", r["peak_stress"] / 1e6, "", f"{r['triangles']} triangles, {r['source']}"),
+                         (f"L/h={n} {name}: CPU to peak [s]", r["cpu_to_peak_s"], "", f"{r['steps_to_peak']} steps")]
+        if n in r_effi:
+            rows.append((f"L/h={n}: r_effi (CPU)", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "", "Munjiza / energy-conserving"))
+    harness.report("Uniaxial compression (paper 3.6), collected", rows)
+    harness.write_metrics(out, {"collected_from": dirs, "quick": any(r["quick"] for r in runs.values()),
+                                "mohr_coulomb_ucs": ucs, "r_effi_cpu": {str(n): v for n, v in r_effi.items()},
+                                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "runs": list(runs.values())})
+    plt = harness.pyplot()
+    fig, (ax, bars) = plt.subplots(1, 2, figsize=(11, 4.5))
+    ax.plot(both, [r_effi[n] for n in both], "o-", label="this code, CPU time to the peak")
+    ax.plot([70], [uniaxial.PAPER_R_EFFI_70], "k*", ms=12, label="paper, L/h = 70")
+    ax.axhline(1, color="0.6", lw=0.8)
+    ax.set(xlabel="L/h", ylabel="r_effi (Munjiza / energy-conserving)", title="Efficiency (Fig. 11c)")
+    ax.legend(fontsize=8)
+    keys = [(model, n) for n in sizes for model, _ in MODELS if (model, n) in runs]
+    bottom = np.zeros(len(keys))
+    for group, labels in SHARE_GROUPS:
+        share = np.array([sum(runs[k]["engine_shares"].get(e, 0.0) for e in labels) for k in keys])
+        bars.bar(range(len(keys)), share * 100, bottom=bottom, label=group)
+        bottom += share * 100
+    bars.set_xticks(range(len(keys)), [f"{n}\n{'E' if model == 'energy/paper' else 'M'}" for model, n in keys], fontsize=8)
+    bars.set_ylim(0, 135)
+    bars.set(xlabel="L/h (E: energy-conserving, M: Munjiza)", ylabel="share of the step [%]", title="Each engine's share")
+    bars.legend(fontsize=8, ncol=2, loc="upper center")
+    harness.save_figure(fig, out, "uniaxial_r_effi_collected")
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    for model, name in MODELS:
+        ns = [n for n in sizes if (model, n) in runs]
+        ax.plot(ns, [runs[(model, n)]["peak_stress"] / 1e6 for n in ns], "o-", label=name)
+    ax.axhline(ucs / 1e6, color="k", ls="--", label="Mohr-Coulomb bound")
+    ax.set(xlabel="L/h", ylabel="peak stress [MPa]", title="Peak strength against the mesh")
+    ax.set_ylim(0, 1.3 * ucs / 1e6)
+    ax.legend(fontsize=8, loc="lower right")
+    harness.save_figure(fig, out, "uniaxial_peaks_collected")
 
 
 def plot(runs, series, ucs, out):
