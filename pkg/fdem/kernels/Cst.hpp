@@ -69,13 +69,10 @@ namespace detail {
 		using std::abs;
 		using std::log1p;
 		if (abs(j) > R(1e-3)) return j - log1p(j);
-		// j^2/2 - j^3/3 + ... + j^8/8: the first dropped term is below 1e-18 of the sum.
-		R sum = 0, power = j;
-		for (int k = 2; k <= 8; ++k) {
-			power *= j;
-			sum += (k % 2 == 0 ? power : -power) / k;
-		}
-		return sum;
+		// j^2/2 - j^3/3 + ... + j^8/8: the first dropped term is below 1e-18 of the sum. Written out
+		// (GCC at -O2 kept the loop, with a conversion of k per term); the terms are summed in order.
+		const R p2 = j * j, p3 = p2 * j, p4 = p3 * j, p5 = p4 * j, p6 = p5 * j, p7 = p6 * j, p8 = p7 * j;
+		return p2 / 2 + -p3 / 3 + p4 / 4 + -p5 / 5 + p6 / 6 + -p7 / 7 + p8 / 8;
 	}
 }
 
