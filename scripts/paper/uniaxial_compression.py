@@ -25,7 +25,8 @@ runs only those L/h (in either mode). --resume continues from the checkpoint in 
 ``--collect DIR,...`` runs nothing: it merges the metrics.json of earlier runs (a full sweep done in
 parts, e.g. --ratios 10, then 20,30, then 50,70; a later directory wins for the same contact and L/h)
 into Fig. 11c over every L/h they hold (r_effi from CPU time to the peak beside the paper's value,
-with each engine's share of the step) and the peak strength against L/h (its convergence).
+with each engine's share of the step) and the peak strength against L/h (its convergence): the two
+figures a run of several L/h writes of its own.
 
 Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...] [--resume]
      scripts/yade-fdem --python scripts/paper/uniaxial_compression.py --collect DIR,DIR,... [--out DIR]
@@ -194,6 +195,8 @@ def main():
             "modes": {m: sum(1 for c in r["cracks"] if c["mode"] == m) for m in ("I", "II", "mixed")}})
     harness.write_metrics(args.out, metrics)
     plot(runs, series, ucs, args.out)
+    if len(series) > 1:
+        sweep_figures({(r["model"], r["L_over_h"]): r for r in metrics["runs"]}, args.out)
 
 
 #: the engines of a run's shares (O.timingEnabled labels) as Fig. 11c groups them
@@ -217,8 +220,7 @@ def collect(dirs, out):
         for r in m["runs"]:
             runs[(r["model"], r["L_over_h"])] = dict(r, source=d, quick=bool(m["quick"]), plate_speed=m["plate_speed"])
     sizes = sorted({n for _, n in runs})
-    both = [n for n in sizes if all((model, n) in runs for model, _ in MODELS)]
-    r_effi = {n: runs[("munjiza", n)]["cpu_to_peak_s"] / runs[("energy/paper", n)]["cpu_to_peak_s"] for n in both}
+    r_effi = cpu_ratios(runs)
     ucs = uniaxial.mohr_coulomb_ucs()
     rows = []
     for n in sizes:
@@ -233,9 +235,26 @@ def collect(dirs, out):
     harness.write_metrics(out, {"collected_from": dirs, "quick": any(r["quick"] for r in runs.values()),
                                 "mohr_coulomb_ucs": ucs, "r_effi_cpu": {str(n): v for n, v in r_effi.items()},
                                 "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "runs": list(runs.values())})
+    sweep_figures(runs, out)
+
+
+def cpu_ratios(runs):
+    """r_effi from CPU time to the peak, {L/h: Munjiza / energy-conserving}, for each L/h that ``runs``
+    ({(model, L/h): a metrics.json run}) holds both contacts of."""
+    sizes = sorted({n for _, n in runs})
+    return {n: runs[("munjiza", n)]["cpu_to_peak_s"] / runs[("energy/paper", n)]["cpu_to_peak_s"]
+            for n in sizes if all((model, n) in runs for model, _ in MODELS)}
+
+
+def sweep_figures(runs, out):
+    """Fig. 11c over the L/h of ``runs`` ({(model, L/h): a metrics.json run}): r_effi from CPU time to
+    the peak beside the paper's value, with each engine's share; and the peak against L/h."""
     plt = harness.pyplot()
+    sizes = sorted({n for _, n in runs})
+    r_effi = cpu_ratios(runs)
+    ucs = uniaxial.mohr_coulomb_ucs()
     fig, (ax, bars) = plt.subplots(1, 2, figsize=(11, 4.5))
-    ax.plot(both, [r_effi[n] for n in both], "o-", label="this code, CPU time to the peak")
+    ax.plot(list(r_effi), list(r_effi.values()), "o-", label="this code, CPU time to the peak")
     ax.plot([70], [uniaxial.PAPER_R_EFFI_70], "k*", ms=12, label="paper, L/h = 70")
     ax.axhline(1, color="0.6", lw=0.8)
     ax.set(xlabel="L/h", ylabel="r_effi (Munjiza / energy-conserving)", title="Efficiency (Fig. 11c)")
@@ -250,7 +269,7 @@ def collect(dirs, out):
     bars.set_ylim(0, 135)
     bars.set(xlabel="L/h (E: energy-conserving, M: Munjiza)", ylabel="share of the step [%]", title="Each engine's share")
     bars.legend(fontsize=8, ncol=2, loc="upper center")
-    harness.save_figure(fig, out, "uniaxial_r_effi_collected")
+    harness.save_figure(fig, out, "uniaxial_r_effi")
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     for model, name in MODELS:
         ns = [n for n in sizes if (model, n) in runs]
@@ -259,7 +278,7 @@ def collect(dirs, out):
     ax.set(xlabel="L/h", ylabel="peak stress [MPa]", title="Peak strength against the mesh")
     ax.set_ylim(0, 1.3 * ucs / 1e6)
     ax.legend(fontsize=8, loc="lower right")
-    harness.save_figure(fig, out, "uniaxial_peaks_collected")
+    harness.save_figure(fig, out, "uniaxial_peaks")
 
 
 def plot(runs, series, ucs, out):
@@ -283,13 +302,6 @@ def plot(runs, series, ucs, out):
             a.add_collection(LineCollection(lines, colors="r", linewidths=1.2))
             a.set(aspect="equal", title=f"{name} {when}\n({len(lines)} broken)", xlabel="x [mm]", ylabel="y [mm]")
     harness.save_figure(fig, out, "uniaxial_cracks")
-    if len(series) > 1:
-        fig, ax = plt.subplots(figsize=(5, 4))
-        ax.plot(series, [runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series], "o-")
-        ax.axhline(uniaxial.PAPER_R_EFFI_70, color="k", ls="--", label="paper at L/h = 70")
-        ax.set(xlabel="L/h", ylabel="r_effi", title="Efficiency (Fig. 11c)")
-        ax.legend()
-        harness.save_figure(fig, out, "uniaxial_r_effi")
 
 
 if __name__ == "__main__":
