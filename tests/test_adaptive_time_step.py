@@ -60,7 +60,9 @@ def _run_to(end):
 def test_nine_tenths_of_the_step_is_stable_through_the_impact_and_eleven_tenths_is_not():
     rec = _collision()
     fdem.adaptive_time_step(safety=0.9)
-    assert _run_to(SIMULATED_STEPS * rec) < 5e-3
+    # the leapfrog's own error at the impact (doc/notes/ledger.md section 9): 2.35e-3 measured here,
+    # 2.67e-3 of E0 at the paper's fixed dt; an unstable run's is of order 1
+    assert _run_to(SIMULATED_STEPS * rec) < 3e-3
     assert fdem.engine("mesh_contact").contactPairs == 0 and O.iter > 300  # through the impact and apart
     rec = _collision()
     fdem.adaptive_time_step(safety=1.1)

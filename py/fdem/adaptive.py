@@ -13,7 +13,9 @@ within 1.0-1.75 x of the onset of instability (doc/notes/stability.md).
 What it costs and changes:
 
 - each evaluation is a few Lanczos iterations over the assembled linearisation, 0.02-1 s on the
-  paper scenes; the check between evaluations reads one attribute per step;
+  paper scenes; the check between evaluations is a PyRunner call per step, ~30 us (14 of them
+  YADE's PyRunner itself, measured with the command 'pass'): 45 % of the quick block collision's
+  66 us step, under 3 % of a step of a millisecond or more;
 - the engines' own checks of ``O.dt`` (:attr:`FDemMeshStep.checkTimeStep`,
   :attr:`FDemMeshJoints.checkTimeStep`) are turned off: they hold the step below bounds taken
   element by element and joint by joint (``critical_elements``, ``critical_combined``), which lie
