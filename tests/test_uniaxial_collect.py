@@ -46,3 +46,26 @@ def test_collect_merges_the_parts_of_a_sweep_into_r_effi_per_L_over_h(tmp_path):
 def test_collect_names_a_directory_without_metrics(tmp_path):
     run = _collect([str(tmp_path / "missing")], tmp_path / "out")
     assert run.returncode != 0 and "missing/metrics.json does not exist" in run.stdout + run.stderr
+
+
+def test_collect_draws_fig_12_with_each_curves_fluctuation_at_the_largest_recorded_L_over_h(tmp_path):
+    # A curve with one drop of 10 MPa on the way to its peak of 50: total variation 70, rise 50, so
+    # its fluctuation is (70 - 50) / 50 = 0.4; a monotone one has none. L/h 10 recorded no curves.
+    strain = [0, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3]
+    bumpy = dict(_run("munjiza", 20, 130.0, 50e6), strain=strain, stress=[0, 1e7, 3e7, 2e7, 4e7, 5e7, 3e7])
+    smooth = dict(_run("energy/paper", 20, 100.0, 50e6), strain=strain, stress=[0, 1e7, 2e7, 3e7, 4e7, 5e7, 3e7])
+    parts = _write(tmp_path / "a", [_run("energy/paper", 10, 100.0, 55e6), _run("munjiza", 10, 130.0, 54e6), bumpy, smooth])
+    run = _collect([parts], tmp_path / "out")
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    with open(tmp_path / "out" / "metrics.json") as f:
+        m = json.load(f)
+    assert m["fluctuation"] == {"munjiza L/h=20": 0.4, "energy/paper L/h=20": 0.0}
+    assert (tmp_path / "out" / "uniaxial_stress_strain_L20.png").is_file()
+    check_figures(tmp_path / "out")
+
+
+def test_models_option_names_an_unknown_contact(tmp_path):
+    run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python",
+                          os.path.join(REPO, "scripts", "paper", "uniaxial_compression.py"),
+                          "--models", "energy/paper,hertz", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert run.returncode != 0 and "'hertz' is not one of" in run.stdout + run.stderr

@@ -22,13 +22,18 @@ paper's 0.05 m/s and dt; its wall time is estimated (printed) before it starts. 
 runs only those L/h (in either mode). --resume continues from the checkpoint in OUT/checkpoint
 (fdem.checkpoint) to the same results.
 
+``--models energy/paper`` (or ``munjiza``) runs one contact only: two processes, one per core, make
+a sweep in half the wall time, and --collect merges their directories.
+
 ``--collect DIR,...`` runs nothing: it merges the metrics.json of earlier runs (a full sweep done in
 parts, e.g. --ratios 10, then 20,30, then 50,70; a later directory wins for the same contact and L/h)
 into Fig. 11c over every L/h they hold (r_effi from CPU time to the peak beside the paper's value,
-with each engine's share of the step) and the peak strength against L/h (its convergence): the two
+with each engine's share of the step), the peak strength against L/h (its convergence) and Fig. 12
+at the largest L/h both contacts' curves are recorded for, with the fluctuation of each: the
 figures a run of several L/h writes of its own.
 
-Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...] [--resume]
+Run: scripts/yade-fdem --python scripts/paper/uniaxial_compression.py [--quick] [--out DIR] [--ratios L/h,...]
+         [--models MODEL,...] [--resume]
      scripts/yade-fdem --python scripts/paper/uniaxial_compression.py --collect DIR,DIR,... [--out DIR]
 """
 import json
@@ -130,6 +135,8 @@ def estimate_full_wall(step_s_per_triangle, L_over_h_list, peak_strain=0.0057, p
 def main():
     p = harness.parser(__doc__.splitlines()[0])
     p.add_argument("--ratios", metavar="L/h,...", help="run only these L/h (default: quick 10; full 10,20,30,50,70)")
+    p.add_argument("--models", metavar="MODEL,...", help="run only these contacts, of "
+                   + ", ".join(m for m, _ in MODELS) + " (default both; --collect merges runs made apart)")
     p.add_argument("--collect", metavar="DIR,...", help="run nothing: merge these runs' metrics.json into Fig. 11c and "
                                                         "the peak against L/h")
     checkpoint.add_option(p)
@@ -140,6 +147,7 @@ def main():
     series = harness.parse_integers("--ratios", args.ratios, (10,) if args.quick else uniaxial.L_OVER_H_SERIES, 1, "L/h",
                                     "10,20")
     dt_factor = QUICK_DT_FACTOR if args.quick else 1.0
+    models = parse_models(args.models)
     print(f"L/h {', '.join(map(str, series))} at {speed:g} m/s: estimated "
           f"{estimate_full_wall(STEP_S_PER_TRIANGLE, series, plate_speed=speed, dt=dt_factor * uniaxial.DT) / 3600:.2f} h "
           f"at {STEP_S_PER_TRIANGLE * 1e6:g} us per triangle-step", flush=True)
@@ -148,7 +156,7 @@ def main():
     t_start = time.perf_counter()
     run = checkpoint.from_args(args)
     for n in series:
-        for model, _name in MODELS:
+        for model, _name in models:
             r = simulate(model, n, speed, dt_factor, run)
             runs[(model, n)] = r
             print(f"L/h = {n} {model}: {r['triangles']} triangles, peak {r['peak']['stress'] / 1e6:.2f} MPa at strain "
@@ -156,22 +164,25 @@ def main():
                   f"{r['peak']['cpu']:.1f} s CPU "
                   f"({r['step_s'] * 1e3:.3f} ms/step), {len(r['cracks'])} broken joints at the end", flush=True)
     run.close()
-    first = runs[(MODELS[0][0], series[0])]
+    first = runs[(models[0][0], series[0])]
     per_tri = first["peak"]["cpu"] / max(1, first["steps_to_peak"]) / first["triangles"]  # CPU: load-independent
     full_estimate = estimate_full_wall(per_tri, uniaxial.L_OVER_H_SERIES, first["peak"]["strain"])
-    r_effi = {n: runs[("munjiza", n)]["peak"]["wall"] / runs[("energy/paper", n)]["peak"]["wall"] for n in series}
-    r_effi_cpu = {n: runs[("munjiza", n)]["peak"]["cpu"] / runs[("energy/paper", n)]["peak"]["cpu"] for n in series}
+    r_effi = ratios(runs, lambda r: r["peak"]["wall"])
+    r_effi_cpu = ratios(runs, lambda r: r["peak"]["cpu"])
     rows = [("Mohr-Coulomb bound [MPa]", ucs / 1e6, 62.4, "2 c cos(phi)/(1 - sin(phi)), a bound, not a target")]
     for n in series:
-        for model, name in MODELS:
+        for model, name in models:
             r = runs[(model, n)]
             rows += [(f"L/h={n} {name}: peak [MPa]", r["peak"]["stress"] / 1e6, "", "Fig. 12"),
                      (f"L/h={n} {name}: peak strain [%]", r["peak"]["strain"] * 100, 0.57, "notes' estimate"),
                      (f"L/h={n} {name}: ledger drift / W_b", float(np.max(np.abs(r["ledger"]))) / r["ledger_scale"], 0.0,
-                      "max |E + D - W - E0| / W_b")]
-        rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
-                     "wall to peak, Munjiza / energy-conserving"))
-        rows.append((f"L/h={n}: r_effi (CPU)", r_effi_cpu[n], "", "stepping thread's CPU time to peak, same ratio"))
+                      "max |E + D - W - E0| / W_b"),
+                     (f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "",
+                      "Fig. 12: (total variation - rise) / peak")]
+        if n in r_effi:
+            rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
+                         "wall to peak, Munjiza / energy-conserving"))
+            rows.append((f"L/h={n}: r_effi (CPU)", r_effi_cpu[n], "", "stepping thread's CPU time to peak, same ratio"))
     rows += [("dt [s]", first["dt"], uniaxial.DT, "capped" if first["capped"] else (f"{QUICK_DT_FACTOR:g} x the paper's" if args.quick else "paper's")),
              ("critical_combined [s]", first["time_steps"].get("critical_combined", float("nan")), "", "fdem.time_steps"),
              ("plate speed [m/s]", speed, uniaxial.PLATE_SPEED, "quick: faster" if args.quick else ""),
@@ -180,8 +191,8 @@ def main():
     for (model, n), r in runs.items():
         print(f"engine shares to peak, L/h = {n} {model}: " + ", ".join(f"{k} {v:.1%}" for k, v in r["shares"].items()))
     metrics = {"quick": bool(args.quick), "plate_speed": speed, "mohr_coulomb_ucs": ucs, "dt": first["dt"],
-               "time_steps": first["time_steps"], "r_effi": {str(n): r_effi[n] for n in series},
-               "r_effi_cpu": {str(n): r_effi_cpu[n] for n in series},
+               "time_steps": first["time_steps"], "r_effi": {str(n): v for n, v in r_effi.items()},
+               "r_effi_cpu": {str(n): v for n, v in r_effi_cpu.items()},
                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "full_mode_estimate_s": full_estimate,
                "wall_s": time.perf_counter() - t_start, "runs": []}
     for (model, n), r in runs.items():
@@ -191,10 +202,11 @@ def main():
             "wall_to_peak_s": r["peak"]["wall"], "cpu_to_peak_s": r["peak"]["cpu"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
             "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
             "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["ledger_scale"],
-            "engine_shares": r["shares"],
+            "engine_shares": r["shares"], "fluctuation": fluctuation(r["stress"]),
+            "strain": r["strain"].tolist(), "stress": r["stress"].tolist(),
             "modes": {m: sum(1 for c in r["cracks"] if c["mode"] == m) for m in ("I", "II", "mixed")}})
     harness.write_metrics(args.out, metrics)
-    plot(runs, series, ucs, args.out)
+    plot(runs, series, models, ucs, args.out)
     if len(series) > 1:
         sweep_figures({(r["model"], r["L_over_h"]): r for r in metrics["runs"]}, args.out)
 
@@ -229,26 +241,58 @@ def collect(dirs, out):
                 r = runs[(model, n)]
                 rows += [(f"L/h={n} {name}: peak [MPa]", r["peak_stress"] / 1e6, "", f"{r['triangles']} triangles, {r['source']}"),
                          (f"L/h={n} {name}: CPU to peak [s]", r["cpu_to_peak_s"], "", f"{r['steps_to_peak']} steps")]
+                if "stress" in r:
+                    rows.append((f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "",
+                                 "Fig. 12: (total variation - rise) / peak"))
         if n in r_effi:
             rows.append((f"L/h={n}: r_effi (CPU)", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "", "Munjiza / energy-conserving"))
     harness.report("Uniaxial compression (paper 3.6), collected", rows)
     harness.write_metrics(out, {"collected_from": dirs, "quick": any(r["quick"] for r in runs.values()),
                                 "mohr_coulomb_ucs": ucs, "r_effi_cpu": {str(n): v for n, v in r_effi.items()},
-                                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70, "runs": list(runs.values())})
+                                "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70,
+                                "fluctuation": {f"{model} L/h={n}": fluctuation(r["stress"])
+                                                for (model, n), r in runs.items() if "stress" in r},
+                                "runs": list(runs.values())})
     sweep_figures(runs, out)
 
 
-def cpu_ratios(runs):
-    """r_effi from CPU time to the peak, {L/h: Munjiza / energy-conserving}, for each L/h that ``runs``
-    ({(model, L/h): a metrics.json run}) holds both contacts of."""
+def ratios(runs, cost):
+    """r_effi, {L/h: cost(Munjiza's run) / cost(the energy-conserving run)}, for each L/h that ``runs``
+    ({(model, L/h): run}) holds both contacts of."""
     sizes = sorted({n for _, n in runs})
-    return {n: runs[("munjiza", n)]["cpu_to_peak_s"] / runs[("energy/paper", n)]["cpu_to_peak_s"]
+    return {n: cost(runs[("munjiza", n)]) / cost(runs[("energy/paper", n)])
             for n in sizes if all((model, n) in runs for model, _ in MODELS)}
+
+
+def cpu_ratios(runs):
+    """r_effi from CPU time to the peak of metrics.json runs."""
+    return ratios(runs, lambda r: r["cpu_to_peak_s"])
+
+
+def fluctuation(stress):
+    """The stress-strain curve's fluctuation up to its peak (Fig. 12): its total variation less its
+    net rise, over the peak (2 x the sum of its drops / peak; 0 for a curve that only rises)."""
+    rising = np.asarray(stress[:int(np.argmax(stress)) + 1], dtype=float)
+    if len(rising) < 2 or rising[-1] <= 0:
+        return 0.0
+    return float((np.sum(np.abs(np.diff(rising))) - (rising[-1] - rising[0])) / rising[-1])
+
+
+def parse_models(text):
+    """The MODELS entries that --models names (None: both); SystemExit naming a bad one."""
+    if text is None:
+        return MODELS
+    try:
+        wanted = {fdem.models.check(m, tuple(dict(MODELS))) for m in text.split(",")}
+    except ValueError as e:
+        raise SystemExit(f"--models {text!r}: {e}") from None
+    return tuple(m for m in MODELS if m[0] in wanted)
 
 
 def sweep_figures(runs, out):
     """Fig. 11c over the L/h of ``runs`` ({(model, L/h): a metrics.json run}): r_effi from CPU time to
-    the peak beside the paper's value, with each engine's share; and the peak against L/h."""
+    the peak beside the paper's value, with each engine's share; the peak against L/h; and Fig. 12,
+    both contacts' stress-strain curves at the largest L/h whose runs recorded them."""
     plt = harness.pyplot()
     sizes = sorted({n for _, n in runs})
     r_effi = cpu_ratios(runs)
@@ -279,9 +323,21 @@ def sweep_figures(runs, out):
     ax.set_ylim(0, 1.3 * ucs / 1e6)
     ax.legend(fontsize=8, loc="lower right")
     harness.save_figure(fig, out, "uniaxial_peaks")
+    recorded = [n for n in sizes if all("stress" in runs.get((model, n), {}) for model, _ in MODELS)]
+    if recorded:
+        n = recorded[-1]
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for model, name in MODELS:
+            r = runs[(model, n)]
+            ax.plot(np.array(r["strain"]) * 100, np.array(r["stress"]) / 1e6,
+                    label=f"{name} (fluctuation to peak {fluctuation(r['stress']):.3f})")
+        ax.axhline(ucs / 1e6, color="k", ls="--", label="Mohr-Coulomb bound")
+        ax.set(xlabel="axial strain [%]", ylabel="axial stress [MPa]", title=f"Stress-strain at L/h = {n} (Fig. 12)")
+        ax.legend(fontsize=8)
+        harness.save_figure(fig, out, f"uniaxial_stress_strain_L{n}")
 
 
-def plot(runs, series, ucs, out):
+def plot(runs, series, models, ucs, out):
     plt = harness.pyplot()
     from matplotlib.collections import LineCollection
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -292,8 +348,9 @@ def plot(runs, series, ucs, out):
     ax.legend(fontsize=8)
     harness.save_figure(fig, out, "uniaxial_stress_strain")
     n = series[-1]
-    fig, axes = plt.subplots(1, 4, figsize=(12, 6))
-    for k, (model, name) in enumerate(MODELS):
+    fig, axes = plt.subplots(1, 2 * len(models), figsize=(6 * len(models), 6), squeeze=False)
+    axes = axes[0]
+    for k, (model, name) in enumerate(models):
         r = runs[(model, n)]
         for j, (when, it) in enumerate((("at peak", r["peak"]["iter"]), ("end", None))):
             a = axes[2 * k + j]
