@@ -31,23 +31,30 @@ template <class R> struct LedgerNode {
 	std::array<bool, 2> prescribed;
 };
 
-// v_n, from the node's state at step n.
+namespace detail {
+	// Component d of v + dt/2 (f/m + g) (sign +1) or v - dt/2 (f/m + g) (sign -1), the velocity
+	// where d is prescribed.
+	template <class R> R halfKick(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt, int d, bool forward)
+	{
+		if (n.prescribed[d]) return n.velocity[d];
+		const R kick = dt / 2 * (n.force[d] / n.mass + gravity[d]);
+		return forward ? n.velocity[d] + kick : n.velocity[d] - kick;
+	}
+}
+
+// v_n, from the node's state at step n. Built from its two components at once: set component by
+// component, the vector's 16-byte copy into the caller's array waited on the two 8-byte stores (a
+// store-forwarding stall, half of the ledger's pass over the nodes).
 template <class R> Vec2<R> wholeStepVelocity(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt)
 {
-	Vec2<R> v = n.velocity;
-	for (int d = 0; d < 2; ++d)
-		if (!n.prescribed[d]) v[d] += dt / 2 * (n.force[d] / n.mass + gravity[d]);
-	return v;
+	return Vec2<R>(detail::halfKick<R>(n, gravity, dt, 0, true), detail::halfKick<R>(n, gravity, dt, 1, true));
 }
 
 // The v_{-1/2} that makes the integrator's first kick land on v(dt/2) = v0 + dt/2 a0 (a half-step
 // start) rather than v0 + dt a0 (YADE's, which takes v0 as v_{-1/2}); n.velocity is v0.
 template <class R> Vec2<R> halfStepStartVelocity(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt)
 {
-	Vec2<R> v = n.velocity;
-	for (int d = 0; d < 2; ++d)
-		if (!n.prescribed[d]) v[d] -= dt / 2 * (n.force[d] / n.mass + gravity[d]);
-	return v;
+	return Vec2<R>(detail::halfKick<R>(n, gravity, dt, 0, false), detail::halfKick<R>(n, gravity, dt, 1, false));
 }
 
 template <class R> struct NodeEnergy {
