@@ -1,0 +1,115 @@
+# SPDX-License-Identifier: GPL-2.0-or-later
+"""Would sub-stepping the contact close the 3.1 collision's ledger (issue 21)? A 1D analogue
+measured: two elastic bars (N_NODES unit masses each, unit springs) meet head-on at +-1 through a
+one-sided penalty spring KC_OVER_KE x stiffer than an element (the paper's P_n = 3 E) between the
+facing end nodes, and part again. The net energy error the impact leaves, relative to the initial
+kinetic energy, for the leapfrog at dt = factor x its critical step with the contact closed:
+
+- plain: every force once per step (the scheme of the code);
+- contact sub-stepped (r-RESPA, symplectic): the element forces kick every step, the contact force
+  every dt/k, the nodes drifting between its kicks;
+- global dt/k: every force at the small step (what the sub-stepping would at best reach).
+
+The error is the mean of the energy over the last 30 % of the run (the bars apart, the contact open),
+less the initial energy: the leapfrog's bounded oscillation of the smooth vibration averages out,
+the impact's net error stays. It depends on where in a step the bars first touch, so it is taken
+as the root mean square over PHASES initial gaps spread over one step. No YADE, no plugin: numpy only.
+
+    scripts/yade-fdem --python scripts/bench/contact_substeps_1d.py [--quick] [--out DIR]
+
+Writes DIR/contact_substeps_1d.json (default results/bench).
+"""
+import os
+
+import numpy as np
+
+from fdem import harness
+
+N_NODES = 10
+KC_OVER_KE = 3.0
+FACTORS = (0.9, 0.7, 0.5, 0.25, 0.125)
+SUBSTEPS = (2, 4, 8)
+PHASES = 16  # first-contact phases within a step (the error of one impact depends on it)
+
+
+def bars(phases, n=N_NODES, kc_over_ke=KC_OVER_KE, dt=None):
+    """Positions and velocities of `phases` copies (rows), spring ends and the critical step of the
+    closed contact; the copies' gaps spread the first contact over one step dt (its phase)."""
+    a = np.array([i for i in range(2 * n - 1) if i != n - 1])
+    K = np.zeros((2 * n, 2 * n))
+    for i, k in [(i, 1.0) for i in a] + [(n - 1, kc_over_ke)]:
+        K[[i, i + 1], [i, i + 1]] += k
+        K[i, i + 1] -= k
+        K[i + 1, i] -= k
+    dt_crit = 2 / np.sqrt(np.linalg.eigvalsh(K).max())
+    x = np.tile(np.concatenate([np.arange(n), np.arange(n) + n - 0.5]).astype(float), (phases, 1))  # gap 0.5
+    x[:, n:] += (np.arange(phases) / phases * 2 * (dt or 0))[:, None]  # closing at 2: one step apart
+    v = np.tile(np.concatenate([np.ones(n), -np.ones(n)]), (phases, 1))
+    return x, v, a, dt_crit
+
+
+def impact_error(factor, substeps=1, global_step=False, phases=PHASES, n=N_NODES, kc=KC_OVER_KE):
+    """The impact's net energy error / initial kinetic energy, root mean square over `phases`
+    first-contact phases (see the module docstring)."""
+    dt_crit = bars(1, n, kc)[3]
+    dt = factor * dt_crit / (substeps if global_step else 1)
+    inner = 1 if global_step else substeps
+    h = dt / inner
+    x, v, a, _ = bars(phases, n, kc, dt)
+
+    def slow(x):
+        t = (x[:, a + 1] - x[:, a]) - 1.0
+        f = np.zeros_like(x)
+        f[:, a] += t
+        f[:, a + 1] -= t
+        return f
+
+    def fast(x):
+        pen = np.maximum(x[:, n - 1] - x[:, n], 0.0)
+        f = np.zeros_like(x)
+        f[:, n - 1], f[:, n] = -kc * pen, kc * pen
+        return f
+
+    def energy(x, v):
+        ext = (x[:, a + 1] - x[:, a]) - 1.0
+        return 0.5 * (v * v).sum(1) + 0.5 * (ext * ext).sum(1) + 0.5 * kc * np.maximum(x[:, n - 1] - x[:, n], 0.0) ** 2
+
+    e0, k0 = energy(x, v), 0.5 * (v[0] @ v[0])
+    steps = int((0.9 * n + 20.0) / dt)
+    fs, ff, tail = slow(x), fast(x), np.zeros(phases)
+    for step in range(steps):
+        v += dt / 2 * fs
+        for _ in range(inner):
+            v += h / 2 * ff
+            x += h * v
+            ff = fast(x)
+            v += h / 2 * ff
+        fs = slow(x)
+        v += dt / 2 * fs
+        if step > 0.7 * steps:
+            tail += energy(x, v)
+    if not np.all(x[:, n] > x[:, n - 1]):
+        raise RuntimeError(f"factor {factor}, {substeps} substeps: the bars are still in contact at the end")
+    err = (tail / (steps - 1 - int(0.7 * steps)) - e0) / k0
+    return float(np.sqrt(np.mean(err ** 2)))
+
+
+def main():
+    args = harness.parse_args(harness.parser(__doc__.splitlines()[0], default_out=os.path.join("results", "bench")))
+    factors = FACTORS[1:3] if args.quick else FACTORS
+    rows, table = [], []
+    for f in factors:
+        plain = impact_error(f)
+        for k in SUBSTEPS:
+            sub, glob = impact_error(f, k), impact_error(f, k, global_step=True)
+            table.append({"factor": f, "substeps": k, "plain": plain, "contact_substepped": sub, "global": glob})
+            rows.append((f"dt = {f:g} dt_crit, k = {k}: plain / contact sub-stepped / global dt/k",
+                         f"{plain:.2e} / {sub:.2e} / {glob:.2e}", "", f"|plain| / |sub-stepped| = {abs(plain / sub):.1f}"))
+    harness.report("Impact error of a 1D bar collision, the contact sub-stepped", rows)
+    path = harness.write_json(os.path.join(args.out, "contact_substeps_1d.json"),
+                              {"n_nodes": N_NODES, "kc_over_ke": KC_OVER_KE, "trials": table, "command": harness.command_line()})
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
