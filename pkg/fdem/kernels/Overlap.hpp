@@ -24,10 +24,12 @@
 namespace fdem {
 
 // The boundary an overlap edge lies on: a piece of contactor edge k (C[k] -> C[k+1]), or a piece
-// created on the clip line of target edge j (T[j] -> T[j+1]).
+// created on the clip line of target edge j (T[j] -> T[j+1]). No default values: the clip sets the
+// tag of every vertex it writes (initialising a polygon's nine tags for every pair cost a few % of
+// the contact pass).
 struct OverlapEdgeTag {
-	bool         onContactor = true;
-	std::uint8_t edge        = 0;
+	bool         onContactor;
+	std::uint8_t edge;
 };
 
 template <class R> struct OverlapPolygon {
@@ -167,20 +169,25 @@ template <class R> OverlapPolygon<R> clipTriangles(const Tri2<R>& C, const Tri2<
 //   nodalDerivatives: dSdxCon, dSdxTar (the variational distribution's normal forces);
 //   wholeGeometry: the polygon, the runs' ends G, H and the centroid (absolute) and dSdThetaOrigin
 //   (the bindings' and the notes' checks).
-// What is left out keeps its initial value (zero, the origin, an empty polygon); the rest is the
-// same bit for bit. A contact law asks only for what it reads (FDemMeshContact).
+// What is left out is not set (the polygon stays empty, n = 0; the derivatives, runs and centroid
+// undefined), the rest is the same bit for bit: setting them for every pair cost a few % of the
+// contact pass. A contact law asks only for what it reads (FDemMeshContact).
 template <class R, bool nodalDerivatives = true, bool wholeGeometry = true> OverlapGeometry<R> triangleOverlap(const Tri2<R>& Cabs, const Tri2<R>& Tabs)
 {
 	using std::max;
 	OverlapGeometry<R> g;
 	g.origin = Tabs[0];
 	const Vec2<R> zero = Vec2<R>::Zero();
-	g.centroid = g.point = g.origin;
+	g.point = g.origin;
 	g.grad = g.normal = g.tangent = zero;
-	for (int i = 0; i < 3; ++i)
-		g.dSdxCon[i] = g.dSdxTar[i] = zero;
-	for (int k = 0; k < OverlapGeometry<R>::maxRuns; ++k)
-		g.G[k] = g.H[k] = g.origin;
+	if (nodalDerivatives)
+		for (int i = 0; i < 3; ++i)
+			g.dSdxCon[i] = g.dSdxTar[i] = zero;
+	if (wholeGeometry) {
+		g.centroid = g.origin;
+		for (int k = 0; k < OverlapGeometry<R>::maxRuns; ++k)
+			g.G[k] = g.H[k] = g.origin;
+	}
 
 	Tri2<R> C, T;
 	for (int i = 0; i < 3; ++i) {
@@ -235,7 +242,7 @@ template <class R, bool nodalDerivatives = true, bool wholeGeometry = true> Over
 	}
 	if (nRuns == 0 && g.area <= tol * scale) { // a round-off sliver (e.g. where two corners meet): no contact
 		g.area      = 0;
-		g.centroid  = g.origin;
+		if (wholeGeometry) g.centroid = g.origin;
 		g.polygon.n = 0;
 		return g;
 	}
