@@ -227,6 +227,24 @@ def test_uniaxial_compression_3_6(tmp_path):
     assert readme_numbers(r"ledger (\de-\d) of the boundary work") == [float(f"{ec['ledger_drift'] / ec['boundary_work']:.0e}")]
 
 
+def test_uniaxial_compression_stops_past_the_rocks_peak_not_the_plates_impact_wave(tmp_path):
+    """The plates' impact wave rho c v (3.0 MPa at 0.5 m/s: c = 2500 m/s in plane strain) dips as it
+    steps up; at L/h = 5 under Munjiza's contact that dip once stopped the run after 85 steps at
+    2.78 MPa as if past the peak. The stop now waits for a peak above 5 x rho c v: the rock's, at
+    ~0.9 x the Mohr-Coulomb bound (measured 54.75 MPa, 41 broken joints)."""
+    from fdem.cases import uniaxial
+    assert uniaxial.impact_stress(0.5) == pytest.approx(2400 * 2500 * 0.5, rel=1e-12)
+    out = tmp_path / "uc5"
+    run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), "--python",
+                          os.path.join(REPO, "scripts", "paper", "uniaxial_compression.py"), "--quick", "--ratios", "5",
+                          "--models", "munjiza", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    with open(out / "metrics.json") as f:
+        (r,) = json.load(f)["runs"]
+    assert r["peak_stress"] > 0.7 * uniaxial.mohr_coulomb_ucs() and r["broken_at_end"] > 0, r
+    assert r["final_stress"] < 0.75 * r["peak_stress"]
+
+
 def test_uniaxial_compression_refuses_bad_ratios(tmp_path):
     """--ratios names the bad value and stops before building anything."""
     for bad, says in (("0", "must be >= 1, got 0"), ("10,x", "expected comma-separated integers")):

@@ -13,7 +13,9 @@ rock. Plates that start at v against the specimen at rest send a compression wav
 ~rho c v into it (c = sqrt((lambda + 2 mu)/rho) = 2500 m/s: 3.0 MPa at 0.5 m/s; measured 2.5-2.8 MPa),
 and each plate feels its own wave alone until the other plate's arrives, H/c = 40 us later, at
 the nominal strain 2 v / c = 0.04 %; the stress then climbs in steps of that period. It scales
-with v (measured 0.25-0.28 MPa up to 0.004 % at the paper's 0.05 m/s).
+with v (measured 0.25-0.28 MPa up to 0.004 % at the paper's 0.05 m/s). So the run stops past the
+peak (the stress below POST_PEAK_DROP of it) only for a peak above POST_PEAK_FLOOR x rho c v
+(fdem.cases.uniaxial.impact_stress): a dip of the wave's steps is not the rock's peak.
 
 --quick: L/h = 10 only, plates at QUICK_SPEED = 0.5 m/s each (the upper end of the quasi-static
 range for FDEM UC tests, Liu & Deng 2019) and 4 x the paper's dt (6e-8 s, under the
@@ -51,6 +53,8 @@ QUICK_DT_FACTOR = 4.0         # quick: 6e-8 s, below fdem.time_steps()['recommen
 MODELS = (("energy/paper", "energy-conserving"), ("munjiza", "Munjiza"))
 SAMPLES_PER_MM = 400          # stress samples per mm of plate closure
 POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction of the peak ...
+POST_PEAK_FLOOR = 5           # ... of a peak above this many times the plates' impact wave (rho c v): below,
+                              # the stress is the wave's, stepping up and down with its transits
 MAX_STRAIN = 0.02             # ... or at this nominal strain
 
 
@@ -66,6 +70,7 @@ def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN
     sample = scene["sample"]
     closure_per_step = 2 * plate_speed * O.dt
     every = max(1, int(round(1e-3 / SAMPLES_PER_MM / closure_per_step)))
+    floor = POST_PEAK_FLOOR * uniaxial.impact_stress(plate_speed)
     O.timingEnabled = True
     st = run.start(key)
     if st is None:
@@ -91,7 +96,8 @@ def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN
         if sigma > peak["stress"]:
             peak = st["peak"] = {"stress": sigma, "strain": s["strain"][-1], "iter": O.iter, "wall": wall, "cpu": cpu,
                                  "time": O.time, "engines": bench.engine_times(), "broken": s["broken"][-1]}
-        if (peak["stress"] > 0 and sigma < POST_PEAK_DROP * peak["stress"]) or s["strain"][-1] > max_strain:
+        past_peak = peak["stress"] > floor and sigma < POST_PEAK_DROP * peak["stress"]
+        if past_peak or s["strain"][-1] > max_strain:
             break
         run.boundary(st)
     cracks = sample.cracks()

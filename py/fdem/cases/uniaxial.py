@@ -47,6 +47,15 @@ def mohr_coulomb_ucs(c=COH, phi=PHI):
     return 2 * c * math.cos(phi) / (1 - math.sin(phi))
 
 
+def impact_stress(plate_speed=PLATE_SPEED):
+    """rho c v [Pa]: the compression wave a plate closing at v sends into the specimen at rest, c
+    the plane-strain P-wave speed sqrt((lambda + 2 mu)/rho) (2500 m/s for Table 2: 3.0 MPa at
+    0.5 m/s, 0.3 MPa at the paper's 0.05 m/s). The stress climbs from it in steps of the wave's
+    transits before the rock's own response takes over."""
+    lam, mu = E * NU / ((1 + NU) * (1 - 2 * NU)), E / (2 * (1 + NU))
+    return RHO * math.sqrt((lam + 2 * mu) / RHO) * plate_speed
+
+
 def element_size(L_over_h):
     """The average element size h = L / (L/h) [m]."""
     return WIDTH / L_over_h
