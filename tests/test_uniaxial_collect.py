@@ -6,6 +6,8 @@ import json
 import os
 import subprocess
 
+import pytest
+
 from test_paper_quick import REPO, check_figures
 
 SHARES = {"fdemMeshJoints": 0.5, "fdemMeshContact": 0.3, "fdemMeshStep": 0.19, "collider": 0.01}
@@ -60,6 +62,9 @@ def test_collect_draws_fig_12_with_each_curves_fluctuation_at_the_largest_record
     with open(tmp_path / "out" / "metrics.json") as f:
         m = json.load(f)
     assert m["fluctuation"] == {"munjiza L/h=20": 0.4, "energy/paper L/h=20": 0.0}
+    # simulated time from the last strain 2 v t / H (6e-3 at 0.05 m/s on 0.1 m: 6 ms); none without a curve
+    times = {(r["model"], r["L_over_h"]): r["simulated_time_s"] for r in m["runs"]}
+    assert times[("munjiza", 20)] == pytest.approx(6e-3, rel=1e-12) and times[("munjiza", 10)] is None
     assert (tmp_path / "out" / "uniaxial_stress_strain_L20.png").is_file()
     check_figures(tmp_path / "out")
 

@@ -204,6 +204,7 @@ def main():
     for (model, n), r in runs.items():
         metrics["runs"].append({
             "model": model, "L_over_h": n, "triangles": r["triangles"], "joints": r["joints"],
+            "simulated_time_s": float(r["t"][-1]),
             "peak_stress": r["peak"]["stress"], "peak_strain": r["peak"]["strain"], "steps_to_peak": r["steps_to_peak"],
             "wall_to_peak_s": r["peak"]["wall"], "cpu_to_peak_s": r["peak"]["cpu"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
             "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
@@ -236,7 +237,8 @@ def collect(dirs, out):
         if "runs" not in m:
             raise SystemExit(f"--collect: {path} has no 'runs': not this script's metrics")
         for r in m["runs"]:
-            runs[(r["model"], r["L_over_h"])] = dict(r, source=d, quick=bool(m["quick"]), plate_speed=m["plate_speed"])
+            runs[(r["model"], r["L_over_h"])] = dict(r, source=d, quick=bool(m["quick"]), plate_speed=m["plate_speed"],
+                                                     simulated_time_s=simulated_time(r, m["plate_speed"]))
     sizes = sorted({n for _, n in runs})
     r_effi = cpu_ratios(runs)
     ucs = uniaxial.mohr_coulomb_ucs()
@@ -268,6 +270,16 @@ def ratios(runs, cost):
     sizes = sorted({n for _, n in runs})
     return {n: cost(runs[("munjiza", n)]) / cost(runs[("energy/paper", n)])
             for n in sizes if all((model, n) in runs for model, _ in MODELS)}
+
+
+def simulated_time(run, plate_speed):
+    """A metrics.json run's simulated time [s]: recorded, or from its last strain (strain = 2 v t / H)
+    where it recorded its curve but not the time (the runs before the time was recorded), else None."""
+    if "simulated_time_s" in run:
+        return run["simulated_time_s"]
+    if "strain" in run:
+        return run["strain"][-1] * uniaxial.HEIGHT / (2 * plate_speed)
+    return None
 
 
 def cpu_ratios(runs):
