@@ -71,16 +71,18 @@ template <class R> struct OverlapGeometry : OverlapRecord<R> {
 // Barycentric coordinates (linear shape functions) of p in triangle X; exact for any p (also
 // outside). The largest one is taken as 1 minus the other two, so they sum to 1 to rounding
 // whatever the shape: forces spread with them then balance to rounding even on a sliver.
+// The three cases are written out: storing N[k] at a computed index, then copying the array,
+// stalled the copy on that store (3 % of the contact pass).
 template <class R> std::array<R, 3> barycentric(const Tri2<R>& X, const Vec2<R>& p)
 {
 	using std::abs;
-	const R          twoA = twiceSignedArea<R>(X[0], X[1], X[2]);
-	std::array<R, 3> N { twiceSignedArea<R>(p, X[1], X[2]) / twoA, twiceSignedArea<R>(X[0], p, X[2]) / twoA, twiceSignedArea<R>(X[0], X[1], p) / twoA };
-	int              k = 0;
-	for (int i = 1; i < 3; ++i)
-		if (abs(N[i]) > abs(N[k])) k = i;
-	N[k] = 1 - N[(k + 1) % 3] - N[(k + 2) % 3];
-	return N;
+	const R twoA = twiceSignedArea<R>(X[0], X[1], X[2]);
+	const R n0 = twiceSignedArea<R>(p, X[1], X[2]) / twoA, n1 = twiceSignedArea<R>(X[0], p, X[2]) / twoA, n2 = twiceSignedArea<R>(X[0], X[1], p) / twoA;
+	const bool first = !(abs(n1) > abs(n0)); // the largest: n0 unless n1 is larger, then n2 if larger still
+	const R    kept  = first ? abs(n0) : abs(n1);
+	if (abs(n2) > kept) return { n0, n1, 1 - n0 - n1 };
+	if (first) return { 1 - n1 - n2, n1, n2 };
+	return { n0, 1 - n2 - n0, n2 };
 }
 
 namespace detail {
