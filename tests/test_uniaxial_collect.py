@@ -13,9 +13,9 @@ from test_paper_quick import REPO, check_figures
 SHARES = {"fdemMeshJoints": 0.5, "fdemMeshContact": 0.3, "fdemMeshStep": 0.19, "collider": 0.01}
 
 
-def _run(model, n, cpu, peak):
+def _run(model, n, cpu, peak, shares=SHARES):
     return {"model": model, "L_over_h": n, "triangles": 10 * n, "steps_to_peak": 1000, "cpu_to_peak_s": cpu,
-            "peak_stress": peak, "engine_shares": SHARES}
+            "peak_stress": peak, "engine_shares": shares}
 
 
 def _write(path, runs):
@@ -32,7 +32,8 @@ def _collect(dirs, out):
 
 
 def test_collect_merges_the_parts_of_a_sweep_into_r_effi_per_L_over_h(tmp_path):
-    first = _write(tmp_path / "a", [_run("energy/paper", 10, 100.0, 55e6), _run("munjiza", 10, 130.0, 54e6),
+    heavier_contact = dict(SHARES, fdemMeshContact=0.6, fdemMeshJoints=0.2)
+    first = _write(tmp_path / "a", [_run("energy/paper", 10, 100.0, 55e6), _run("munjiza", 10, 130.0, 54e6, heavier_contact),
                                     _run("energy/paper", 20, 999.0, 1e6)])  # L/h 20 redone below
     second = _write(tmp_path / "b", [_run("energy/paper", 20, 200.0, 56e6), _run("munjiza", 20, 220.0, 55e6),
                                      _run("energy/paper", 70, 900.0, 57e6)])  # Munjiza 70 not done yet
@@ -41,6 +42,9 @@ def test_collect_merges_the_parts_of_a_sweep_into_r_effi_per_L_over_h(tmp_path):
     with open(tmp_path / "out" / "metrics.json") as f:
         m = json.load(f)
     assert m["r_effi_cpu"] == {"10": 1.3, "20": 1.1}  # 70 has one contact only: no ratio
+    # the contact pass alone, its share x the CPU time: 130 x 0.6 / (100 x 0.3) at L/h 10; at 20 the
+    # same share for both, so the whole step's ratio
+    assert m["r_effi_contact_cpu"] == pytest.approx({"10": 2.6, "20": 1.1}, rel=1e-12)
     assert {(r["model"], r["L_over_h"]): r["source"] for r in m["runs"]}[("energy/paper", 20)] == second
     check_figures(tmp_path / "out")
 

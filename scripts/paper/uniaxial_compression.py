@@ -240,7 +240,7 @@ def collect(dirs, out):
             runs[(r["model"], r["L_over_h"])] = dict(r, source=d, quick=bool(m["quick"]), plate_speed=m["plate_speed"],
                                                      simulated_time_s=simulated_time(r, m["plate_speed"]))
     sizes = sorted({n for _, n in runs})
-    r_effi = cpu_ratios(runs)
+    r_effi, r_contact = cpu_ratios(runs), contact_ratios(runs)
     ucs = uniaxial.mohr_coulomb_ucs()
     rows = []
     for n in sizes:
@@ -254,9 +254,12 @@ def collect(dirs, out):
                                  "Fig. 12: (total variation - rise) / peak"))
         if n in r_effi:
             rows.append((f"L/h={n}: r_effi (CPU)", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "", "Munjiza / energy-conserving"))
+            rows.append((f"L/h={n}: r_effi of the contact pass", r_contact[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
+                         "its share x CPU time, same ratio"))
     harness.report("Uniaxial compression (paper 3.6), collected", rows)
     harness.write_metrics(out, {"collected_from": dirs, "quick": any(r["quick"] for r in runs.values()),
                                 "mohr_coulomb_ucs": ucs, "r_effi_cpu": {str(n): v for n, v in r_effi.items()},
+                                "r_effi_contact_cpu": {str(n): v for n, v in r_contact.items()},
                                 "r_effi_paper_70": uniaxial.PAPER_R_EFFI_70,
                                 "fluctuation": {f"{model} L/h={n}": fluctuation(r["stress"])
                                                 for (model, n), r in runs.items() if "stress" in r},
@@ -287,6 +290,14 @@ def cpu_ratios(runs):
     return ratios(runs, lambda r: r["cpu_to_peak_s"])
 
 
+def contact_ratios(runs):
+    """The same ratio of the contact pass's CPU time alone (its share of the step x the CPU time to
+    the peak): the cost of the contact algorithm, which the paper's claim is about, without the
+    joints and elements both contacts share."""
+    labels = dict(SHARE_GROUPS)["contact"]
+    return ratios(runs, lambda r: r["cpu_to_peak_s"] * sum(r["engine_shares"].get(e, 0.0) for e in labels))
+
+
 def fluctuation(stress):
     """The stress-strain curve's fluctuation up to its peak (Fig. 12): its total variation less its
     net rise, over the peak (2 x the sum of its drops / peak; 0 for a curve that only rises)."""
@@ -313,10 +324,11 @@ def sweep_figures(runs, out):
     both contacts' stress-strain curves at the largest L/h whose runs recorded them."""
     plt = harness.pyplot()
     sizes = sorted({n for _, n in runs})
-    r_effi = cpu_ratios(runs)
+    r_effi, r_contact = cpu_ratios(runs), contact_ratios(runs)
     ucs = uniaxial.mohr_coulomb_ucs()
     fig, (ax, bars) = plt.subplots(1, 2, figsize=(11, 4.5))
     ax.plot(list(r_effi), list(r_effi.values()), "o-", label="this code, CPU time to the peak")
+    ax.plot(list(r_contact), list(r_contact.values()), "s--", label="this code, the contact pass alone")
     ax.plot([70], [uniaxial.PAPER_R_EFFI_70], "k*", ms=12, label="paper, L/h = 70")
     ax.axhline(1, color="0.6", lw=0.8)
     ax.set(xlabel="L/h", ylabel="r_effi (Munjiza / energy-conserving)", title="Efficiency (Fig. 11c)")
