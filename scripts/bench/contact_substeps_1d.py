@@ -32,30 +32,38 @@ SUBSTEPS = (2, 4, 8)
 PHASES = 16  # first-contact phases within a step (the error of one impact depends on it)
 
 
-def bars(phases, n=N_NODES, kc_over_ke=KC_OVER_KE, dt=None):
-    """Positions and velocities of `phases` copies (rows), spring ends and the critical step of the
-    closed contact; the copies' gaps spread the first contact over one step dt (its phase)."""
-    a = np.array([i for i in range(2 * n - 1) if i != n - 1])
+def springs(n=N_NODES):
+    """The left ends i of the element springs (i, i + 1): all but the gap between the bars."""
+    return np.array([i for i in range(2 * n - 1) if i != n - 1])
+
+
+def critical_step(n=N_NODES, kc_over_ke=KC_OVER_KE):
+    """The leapfrog's critical step 2 / omega_max with the contact closed (unit masses)."""
     K = np.zeros((2 * n, 2 * n))
-    for i, k in [(i, 1.0) for i in a] + [(n - 1, kc_over_ke)]:
+    for i, k in [(i, 1.0) for i in springs(n)] + [(n - 1, kc_over_ke)]:
         K[[i, i + 1], [i, i + 1]] += k
         K[i, i + 1] -= k
         K[i + 1, i] -= k
-    dt_crit = 2 / np.sqrt(np.linalg.eigvalsh(K).max())
-    x = np.tile(np.concatenate([np.arange(n), np.arange(n) + n - 0.5]).astype(float), (phases, 1))  # gap 0.5
-    x[:, n:] += (np.arange(phases) / phases * 2 * (dt or 0))[:, None]  # closing at 2: one step apart
+    return 2 / np.sqrt(np.linalg.eigvalsh(K).max())
+
+
+def initial_state(phases, dt, n=N_NODES):
+    """Positions and velocities of `phases` copies (rows) of the bars 0.5 apart, closing at 2: the
+    copies' gaps differ by fractions of 2 dt, spreading their first contact over one step."""
+    x = np.tile(np.concatenate([np.arange(n), np.arange(n) + n - 0.5]).astype(float), (phases, 1))
+    x[:, n:] += (np.arange(phases) / phases * 2 * dt)[:, None]
     v = np.tile(np.concatenate([np.ones(n), -np.ones(n)]), (phases, 1))
-    return x, v, a, dt_crit
+    return x, v
 
 
 def impact_error(factor, substeps=1, global_step=False, phases=PHASES, n=N_NODES, kc=KC_OVER_KE):
     """The impact's net energy error / initial kinetic energy, root mean square over `phases`
     first-contact phases (see the module docstring)."""
-    dt_crit = bars(1, n, kc)[3]
-    dt = factor * dt_crit / (substeps if global_step else 1)
+    dt = factor * critical_step(n, kc) / (substeps if global_step else 1)
     inner = 1 if global_step else substeps
     h = dt / inner
-    x, v, a, _ = bars(phases, n, kc, dt)
+    x, v = initial_state(phases, dt, n)
+    a = springs(n)
 
     def slow(x):
         t = (x[:, a + 1] - x[:, a]) - 1.0
