@@ -300,11 +300,12 @@ def contact_ratios(runs):
 
 def fluctuation(stress):
     """The stress-strain curve's fluctuation up to its peak (Fig. 12): its total variation less its
-    net rise, over the peak (2 x the sum of its drops / peak; 0 for a curve that only rises)."""
+    net rise, over the peak, i.e. 2 x the sum of its drops / peak (summed as drops: exactly 0 for a
+    curve that only rises)."""
     rising = np.asarray(stress[:int(np.argmax(stress)) + 1], dtype=float)
     if len(rising) < 2 or rising[-1] <= 0:
         return 0.0
-    return float((np.sum(np.abs(np.diff(rising))) - (rising[-1] - rising[0])) / rising[-1])
+    return float(2 * np.sum(np.maximum(0.0, -np.diff(rising))) / rising[-1])
 
 
 def parse_models(text):
