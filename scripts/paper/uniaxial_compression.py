@@ -56,6 +56,7 @@ POST_PEAK_DROP = 0.7          # stop once the stress falls below this fraction o
 POST_PEAK_FLOOR = 5           # ... of a peak above this many times the plates' impact wave (rho c v): below,
                               # the stress is the wave's, stepping up and down with its transits
 MAX_STRAIN = 0.02             # ... or at this nominal strain
+FLUCTUATION_NOTE = "Fig. 12: 2 x the drops / peak"
 
 
 def simulate(model, L_over_h, plate_speed, dt_factor, run, max_strain=MAX_STRAIN):
@@ -183,8 +184,7 @@ def main():
                      (f"L/h={n} {name}: peak strain [%]", r["peak"]["strain"] * 100, 0.57, "notes' estimate"),
                      (f"L/h={n} {name}: ledger drift / W_b", float(np.max(np.abs(r["ledger"]))) / r["ledger_scale"], 0.0,
                       "max |E + D - W - E0| / W_b"),
-                     (f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "",
-                      "Fig. 12: (total variation - rise) / peak")]
+                     (f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "", FLUCTUATION_NOTE)]
         if n in r_effi:
             rows.append((f"L/h={n}: r_effi", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",
                          "wall to peak, Munjiza / energy-conserving"))
@@ -209,8 +209,7 @@ def main():
             "wall_to_peak_s": r["peak"]["wall"], "cpu_to_peak_s": r["peak"]["cpu"], "step_s": r["step_s"], "broken_at_peak": r["peak"]["broken"],
             "broken_at_end": len(r["cracks"]), "final_stress": float(r["stress"][-1]),
             "ledger_drift": float(np.max(np.abs(r["ledger"]))), "boundary_work": r["ledger_scale"],
-            "engine_shares": r["shares"], "fluctuation": fluctuation(r["stress"]),
-            "strain": r["strain"].tolist(), "stress": r["stress"].tolist(),
+            "engine_shares": r["shares"], "strain": r["strain"].tolist(), "stress": r["stress"].tolist(),
             "modes": {m: sum(1 for c in r["cracks"] if c["mode"] == m) for m in ("I", "II", "mixed")}})
     harness.write_metrics(args.out, metrics)
     plot(runs, series, models, ucs, args.out)
@@ -250,8 +249,7 @@ def collect(dirs, out):
                 rows += [(f"L/h={n} {name}: peak [MPa]", r["peak_stress"] / 1e6, "", f"{r['triangles']} triangles, {r['source']}"),
                          (f"L/h={n} {name}: CPU to peak [s]", r["cpu_to_peak_s"], "", f"{r['steps_to_peak']} steps")]
                 if "stress" in r:
-                    rows.append((f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "",
-                                 "Fig. 12: (total variation - rise) / peak"))
+                    rows.append((f"L/h={n} {name}: fluctuation to peak", fluctuation(r["stress"]), "", FLUCTUATION_NOTE))
         if n in r_effi:
             rows.append((f"L/h={n}: r_effi (CPU)", r_effi[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "", "Munjiza / energy-conserving"))
             rows.append((f"L/h={n}: r_effi of the contact pass", r_contact[n], uniaxial.PAPER_R_EFFI_70 if n == 70 else "",

@@ -32,8 +32,7 @@ template <class R> struct LedgerNode {
 };
 
 namespace detail {
-	// Component d of v + dt/2 (f/m + g) (sign +1) or v - dt/2 (f/m + g) (sign -1), the velocity
-	// where d is prescribed.
+	// Component d of v + dt/2 (f/m + g) (forward) or v - dt/2 (f/m + g), or v where d is prescribed.
 	template <class R> R halfKick(const LedgerNode<R>& n, const Vec2<R>& gravity, R dt, int d, bool forward)
 	{
 		if (n.prescribed[d]) return n.velocity[d];

@@ -53,7 +53,7 @@ template <class R> struct OverlapRecord {
 	int              nRuns     = 0;     // maximal chains of consecutive c-edges
 	bool             contained = false; // S > 0 with no crossing: one triangle inside the other, grad = 0
 	std::array<R, 3> Ncon {}, Ntar {};  // barycentric coordinates of P in C and in T
-	Tri2<R>          dSdxCon, dSdxTar;  // exact dS/dx of the six nodes (they sum to zero)
+	Tri2<R>          dSdxCon, dSdxTar;  // exact dS/dx of the six nodes (they sum to zero); set where asked (triangleOverlap)
 	bool             touching() const { return area > 0; }
 };
 
@@ -62,7 +62,7 @@ template <class R> struct OverlapGeometry : OverlapRecord<R> {
 	static constexpr int maxRuns = 4; // a run needs a c-edge and a t-edge: at most 9/2
 	OverlapPolygon<R>    polygon;     // absolute coordinates
 	Vec2<R>              origin;      // local origin of the arithmetic (T[0])
-	Vec2<R>              centroid;    // of S (origin when S = 0)
+	Vec2<R>              centroid;    // of S (origin when S = 0); this, the polygon and G, H set where asked
 	std::array<Vec2<R>, maxRuns> G, H; // ends of run k, G_k -> H_k in CCW order along the boundary of S
 	int                  nIntersections = 0; // crossings of the two boundaries (= 2 nRuns)
 	R                    dSdThetaOrigin = 0; // dS/dtheta about `origin`
