@@ -45,9 +45,9 @@ const NewtonIntegrator* FDemMeshStep::newton() const
 	return nullptr;
 }
 
-// fdem.engines gives NewtonIntegrator a mask that skips the mesh bodies (this engine moves their
-// nodes). Any other body without one of its bits would silently stand still: refuse it, unless it is
-// fully blocked and at rest (nothing to integrate).
+// fdem.engines gives NewtonIntegrator a mask of YADE's default bit and the mesh bodies' (which it
+// leaves at rest: this engine moves their nodes). Any other body without one of its bits would
+// silently stand still: refuse it, unless it is fully blocked and at rest (nothing to integrate).
 void FDemMeshStep::requireIntegratorMoves(const Body& b, int mask)
 {
 	if (mask <= 0 || b.maskCompatible(mask)) return;
@@ -214,7 +214,7 @@ void FDemMeshStep::action()
 			                   nonviscDampIndex, /*cumulative*/ false);
 		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos, damping);
 		// A node out of its body's (swept) bound: the collider must run before the next contact pass,
-		// which it would not do by itself when NewtonIntegrator moves other bodies (it does not see these nodes).
+		// which it would not do by itself (NewtonIntegrator sees the mesh body at rest, not its nodes).
 		if (m.body->bound && !fdem::arrays::insideBox<Real>(mesh.pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))
 			scene->doSort = true;
 	}

@@ -10,10 +10,13 @@ from .mesh import Mesh
 
 # groupMask scheme: a mesh body has ELEMENT_MASK (bit 29) only, which every mesh body shares, so the
 # collider pairs any two of them (the contact inside one mesh body is its own table's:
-# FDemMesh.selfContact); NewtonIntegrator moves the bodies with bit 0 (NEWTON_MASK, YADE's default
-# groupMask: spheres, facets), not the mesh bodies, whose nodes FDemMeshStep moves.
+# FDemMesh.selfContact); NewtonIntegrator moves the bodies with bit 0 (YADE's default groupMask:
+# spheres, facets) and visits the mesh bodies without moving them (massless, every DOF blocked;
+# FDemMeshStep moves their nodes): seeing them at rest is what lets the collider skip the steps in
+# which no node has left its body's bound (InsertionSortCollider runs every step when NewtonIntegrator
+# visits no body; FDemMeshStep asks for a run when a node leaves the bound).
 ELEMENT_MASK = 1 << 29
-NEWTON_MASK = 1
+NEWTON_MASK = 1 | ELEMENT_MASK
 _NEXT_BODY_TAG = "fdem.nextBody"
 
 

@@ -237,8 +237,10 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         expects and the paper's scheme step for step (the reproduction compares with the paper);
         take True to compare with analytical solutions. The energy ledger follows either convention.
 
-    FDemMeshStep moves the meshes' nodes; NewtonIntegrator (``mask = fdem.scene.NEWTON_MASK``, YADE's
-    default groupMask bit) moves YADE's other bodies of the scene (spheres, facets), not the mesh bodies.
+    FDemMeshStep moves the meshes' nodes; NewtonIntegrator (``mask = fdem.scene.NEWTON_MASK``: YADE's
+    default groupMask bit and the mesh bodies') moves YADE's other bodies of the scene (spheres,
+    facets) and leaves the massless, blocked mesh bodies where they are, so that the collider runs
+    only in the steps in which a node has left its body's bound (or bodies or interactions changed).
     """
     if contact not in CONTACT_MODELS:
         raise ValueError(f"contact = {contact!r} is not a known contact model; choose one of {CONTACT_MODELS}")
