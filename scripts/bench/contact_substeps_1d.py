@@ -8,6 +8,9 @@ kinetic energy, for the leapfrog at dt = factor x its critical step with the con
 - plain: every force once per step (the scheme of the code);
 - contact sub-stepped (r-RESPA, symplectic): the element forces kick every step, the contact force
   every dt/k, the nodes drifting between its kicks;
+- contact zone sub-stepped (multi-rate, the same impulse scheme with more forces on the fast
+  clock): the contact and the ZONE_RADII elements nearest it on each side kick every dt/k, the
+  rest every step (a zone of the whole bars is global dt/k);
 - global dt/k: every force at the small step (what the sub-stepping would at best reach).
 
 The error is the mean of the energy over the last 30 % of the run (the bars apart, the contact open),
@@ -29,6 +32,8 @@ N_NODES = 10
 KC_OVER_KE = 3.0
 FACTORS = (0.9, 0.7, 0.5, 0.25, 0.125)
 SUBSTEPS = (2, 4, 8)
+ZONE_RADII = (1, 2, 4)  # elements on each side of the contact on its clock (the zone variant)
+ZONE_SUBSTEPS = 4
 PHASES = 16  # first-contact phases within a step (the error of one impact depends on it)
 
 
@@ -56,26 +61,35 @@ def initial_state(phases, dt, n=N_NODES):
     return x, v
 
 
-def impact_error(factor, substeps=1, global_step=False, phases=PHASES, n=N_NODES, kc=KC_OVER_KE):
+def spring_forces(x, a):
+    """Nodal forces of the unit springs with left ends a."""
+    t = (x[:, a + 1] - x[:, a]) - 1.0
+    f = np.zeros_like(x)
+    np.add.at(f, (slice(None), a), t)
+    np.add.at(f, (slice(None), a + 1), -t)
+    return f
+
+
+def impact_error(factor, substeps=1, global_step=False, zone=0, phases=PHASES, n=N_NODES, kc=KC_OVER_KE):
     """The impact's net energy error / initial kinetic energy, root mean square over `phases`
-    first-contact phases (see the module docstring)."""
+    first-contact phases (see the module docstring); `zone`: the elements on each side of the
+    contact that kick with it every dt/substeps."""
     dt = factor * critical_step(n, kc) / (substeps if global_step else 1)
     inner = 1 if global_step else substeps
     h = dt / inner
     x, v = initial_state(phases, dt, n)
     a = springs(n)
+    near = (a >= n - 1 - zone) & (a <= n - 1 + zone)  # the gap's zone elements on each side
+    a_slow, a_fast = a[~near], a[near]
 
     def slow(x):
-        t = (x[:, a + 1] - x[:, a]) - 1.0
-        f = np.zeros_like(x)
-        f[:, a] += t
-        f[:, a + 1] -= t
-        return f
+        return spring_forces(x, a_slow)
 
     def fast(x):
         pen = np.maximum(x[:, n - 1] - x[:, n], 0.0)
-        f = np.zeros_like(x)
-        f[:, n - 1], f[:, n] = -kc * pen, kc * pen
+        f = spring_forces(x, a_fast)
+        f[:, n - 1] -= kc * pen
+        f[:, n] += kc * pen
         return f
 
     def energy(x, v):
@@ -106,6 +120,7 @@ def main():
     args = harness.parse_args(harness.parser(__doc__.splitlines()[0], default_out=os.path.join("results", "bench")))
     factors = FACTORS[1:3] if args.quick else FACTORS
     rows, table = [], []
+    zones = []
     for f in factors:
         plain = impact_error(f)
         for k in SUBSTEPS:
@@ -113,9 +128,14 @@ def main():
             table.append({"factor": f, "substeps": k, "plain": plain, "contact_substepped": sub, "global": glob})
             rows.append((f"dt = {f:g} dt_crit, k = {k}: plain / contact sub-stepped / global dt/k",
                          f"{plain:.2e} / {sub:.2e} / {glob:.2e}", "", f"|plain| / |sub-stepped| = {abs(plain / sub):.1f}"))
-    harness.report("Impact error of a 1D bar collision, the contact sub-stepped", rows)
+        errs = {r: impact_error(f, ZONE_SUBSTEPS, zone=r) for r in ZONE_RADII}
+        zones.append({"factor": f, "substeps": ZONE_SUBSTEPS, "plain": plain, "zone": {str(r): e for r, e in errs.items()}})
+        rows.append((f"dt = {f:g} dt_crit, k = {ZONE_SUBSTEPS}: contact zone of " + " / ".join(map(str, ZONE_RADII)) + " elements",
+                     " / ".join(f"{e:.2e}" for e in errs.values()), "", f"|plain| / |zone {ZONE_RADII[-1]}| = {abs(plain / errs[ZONE_RADII[-1]]):.1f}"))
+    harness.report("Impact error of a 1D bar collision, the contact (and its zone) sub-stepped", rows)
     path = harness.write_json(os.path.join(args.out, "contact_substeps_1d.json"),
-                              {"n_nodes": N_NODES, "kc_over_ke": KC_OVER_KE, "trials": table, "command": harness.command_line()})
+                              {"n_nodes": N_NODES, "kc_over_ke": KC_OVER_KE, "trials": table, "zone_trials": zones,
+                               "command": harness.command_line()})
     print(f"wrote {path}")
 
 
