@@ -97,6 +97,7 @@ template <class R>
 	const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * ref.area);
 	if (!(J > 0)) return J; // inverted, degenerate or NaN
 	const auto r = cstRespond<R>(ref, lame, eta, xk, cornerValues<R>(v, triangles, k));
+#pragma GCC unroll 3
 	for (int c = 0; c < 3; ++c) {
 		out.cornerForce[3 * k + c] = r.force[c];
 		if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];

@@ -109,6 +109,7 @@ template <class R> CstResponse<R> cstRespond(const CstReference<R>& ref, const L
 	const R area     = J * ref.area;
 	out.viscousPower = area * eta * (D.array() * D.array()).sum();
 
+#pragma GCC unroll 3 // its arrays in registers (kernels/Joint.hpp's note)
 	for (int i = 0; i < 3; ++i) {
 		const Vec2<R>& xj = x[(i + 1) % 3];
 		const Vec2<R>& xk = x[(i + 2) % 3];
