@@ -33,7 +33,7 @@ def array_bodies(bodies=None):
     """The :class:`fdem.arrays.ArrayBody` handles among ``bodies`` (None: every body of the scene held as arrays)."""
     from . import arrays
     if bodies is None:
-        return [arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material) for b in arrays.meshes()]
+        return [arrays.ArrayBody(b.shape.discreteBody, b.id, b.material) for b in arrays.meshes()]
     return [b for b in bodies if isinstance(b, arrays.ArrayBody)]
 
 

@@ -64,8 +64,8 @@ def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=N
     b.state.blockedDOFs = "xyzXYZ"
     body_id = int(O.bodies.append(b))
     if pieces is not None:
-        return ArrayGroup(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material, pieces)
-    return ArrayBody(index, body_id, nodes.copy(), np.asarray(triangles).copy(), material)
+        return ArrayGroup(index, body_id, material, pieces)
+    return ArrayBody(index, body_id, material)
 
 
 def _set_joints(shape, nodes, law, mesh_triangles):
@@ -90,13 +90,12 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     """Handle on one deformable body held as arrays (:class:`FDemMesh` in YADE body ``body_id``).
 
     Velocities are the integrator's (leapfrog half-step) values; :func:`fdem.energy` gives the
-    whole-step energy ledger of the scene."""
+    whole-step energy ledger of the scene. The handle keeps no copy of the arrays: every view
+    (``reference_nodes``, ``triangles``, ``positions()``, ...) reads them from the shape."""
 
-    def __init__(self, index, body_id, reference_nodes, triangles, material):
+    def __init__(self, index, body_id, material):
         self.index = index
         self.body_id = body_id
-        self.reference_nodes = reference_nodes
-        self.triangles = triangles
         self.material = material
         self.node_sets = {}  # name -> node indices, from the mesh's node sets (add_body)
 
@@ -107,6 +106,16 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     def shape(self):
         """The :class:`FDemMesh` holding the arrays."""
         return O.bodies[self.body_id].shape
+
+    @property
+    def reference_nodes(self):
+        """Reference (undeformed) node positions (N x 2) [m] (:attr:`FDemMesh.refPos`, a copy)."""
+        return self._array("refPos", columns=2)
+
+    @property
+    def triangles(self):
+        """Three node indices per element, counter-clockwise (M x 3, int32; :attr:`FDemMesh.triangles`, a copy)."""
+        return self._array("triangles", np.int32, 3)
 
     @property
     def node_ids(self):
@@ -387,12 +396,12 @@ class ArrayGroup(ArrayBody):
     :class:`ArrayBody` act on every node; the ``piece_*`` ones give one row per piece (numpy, in
     the order the pieces were given)."""
 
-    def __init__(self, index, body_id, reference_nodes, triangles, material, pieces):
-        super().__init__(index, body_id, reference_nodes, triangles, material)
+    def __init__(self, index, body_id, material, pieces):
+        super().__init__(index, body_id, material)
         self.element_pieces = np.asarray(pieces, dtype=np.int64)
         self.piece_count = int(self.element_pieces.max()) + 1 if len(self.element_pieces) else 0
-        self.node_pieces = np.empty(len(reference_nodes), dtype=np.int64)
-        self.node_pieces[np.asarray(triangles).ravel()] = np.repeat(self.element_pieces, 3)
+        self.node_pieces = np.empty(len(self.reference_nodes), dtype=np.int64)
+        self.node_pieces[self.triangles.ravel()] = np.repeat(self.element_pieces, 3)
 
     def __repr__(self):
         return f"<fdem.ArrayGroup {self.index}: {self.piece_count} pieces, {len(self.triangles)} triangles>"

@@ -42,7 +42,7 @@ def _element_geometry():
     element itself."""
     parts = []
     for b in _arrays.meshes():
-        body = _arrays.ArrayBody(b.shape.discreteBody, b.id, None, None, b.material)
+        body = _arrays.ArrayBody(b.shape.discreteBody, b.id, b.material)
         t = np.frombuffer(b.shape.getArray("triangles"), dtype=np.int32).reshape(-1, 3)
         ref = np.frombuffer(b.shape.getArray("refPos")).reshape(-1, 2)[t]
         moves = (body.prescribed()[t] != _arrays.PRESCRIBED_X | _arrays.PRESCRIBED_Y).any(axis=1)
