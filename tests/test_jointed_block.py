@@ -35,7 +35,7 @@ def test_every_interior_edge_is_a_joint_and_the_top_is_pressed_at_the_stated_spe
 
 def test_jointed_block_benchmark_reports_both_contacts(tmp_path):
     run = subprocess.run([os.path.join(REPO, "scripts", "yade-fdem"), os.path.join(REPO, "scripts", "bench", "jointed_block.py"),
-                          "--quick", "--threads", "1,2", "--warmup", "2", "--steps", "5", "--out", str(tmp_path)],
+                          "--quick", "--threads", "1,2", "--warmup", "2", "--steps", "5", "--rounds", "2", "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     data = json.loads((tmp_path / "jointed_block.json").read_text())
@@ -43,6 +43,7 @@ def test_jointed_block_benchmark_reports_both_contacts(tmp_path):
     assert [(r["model"], r["threads"]) for r in records] == [(m, j) for m in jointed_block.MODELS for j in (1, 2)]
     for r in records:
         assert r["triangles"] == 2 * 20 * 26 and r["joints"] == r["interior_edges"]
-        assert r["ns_wall"] > 0 and r["ns_cpu"] > 0 and r["rss_bytes"] > 0
+        assert r["ns_wall"] > 0 and r["ns_cpu"] > 0 and r["rss_bytes"] > 0 and r["rss_running_bytes"] > 0
+        assert len(r["round_ns_wall"]) == 2 and r["ns_wall"] == min(r["round_ns_wall"])  # the fastest round counts
     assert [(r["model"], r["threads"]) for r in data["speedups"]] == [(m, 2) for m in jointed_block.MODELS]
     assert all(r["wall_speedup"] > 0 for r in data["speedups"])

@@ -100,7 +100,7 @@ public:
 		"A deformable FDEM body (the constant-strain triangles of Cai et al. 2023, Eq. 8, on lumped-mass nodes) held as "
 		"arrays in one YADE body: nodes (position, velocity, mass, prescribed DOFs, reference position) and elements (three "
 		"node indices each, counter-clockwise). :yref:`FDemMeshStep` evaluates the elements and integrates the nodes in "
-		"passes over these arrays; the body itself is massless with every DOF blocked (NewtonIntegrator skips it by mask). "
+		"passes over these arrays; the body itself is massless with every DOF blocked (NewtonIntegrator, whose mask from fdem.engines includes it so that the collider sees it at rest, moves nothing). "
 		"A prescribed DOF keeps its velocity (a fixed node: velocity 0). Optional permanent nodal loads (:yref:`load<FDemMesh.load>`, "
 		"fdem.arrays.ArrayBody.set_loads) are added to the nodes' forces every step. From Python use fdem.add_body(..., core='arrays'), "
 		"whose fdem.arrays.ArrayBody reads and writes the arrays as numpy arrays (getArray/setArray copy them).",

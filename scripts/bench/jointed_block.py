@@ -2,16 +2,20 @@
 """The jointed block of issue 19: ns per triangle-step and memory per triangle, both contacts.
 
     scripts/yade-fdem scripts/bench/jointed_block.py [--quick] [--out DIR] [--threads 1,2]
-        [--models energy/paper,munjiza] [--warmup 20] [--steps 300]
+        [--models energy/paper,munjiza] [--warmup 20] [--steps 300] [--repeats 1] [--rounds 1]
 
 For each model and thread count, one worker process (``scripts/yade-fdem -jT``) builds
 :func:`fdem.cases.jointed_block.build` (100 x 130 cells, 26,000 triangles, a joint on every interior
 edge; --quick: 20 x 26 cells; one FDemMesh body, its joints stepped by FDemMeshJoints), takes
 ``--warmup`` steps, then times ``--steps`` steps with :func:`fdem.run`. Reported: ns per
 triangle-step from the wall time and from the process's CPU time (every thread), the resident
-memory the build added per triangle and the process's resident memory per triangle after the
-steps, the build time, each engine's share of a further timed run, and for each model the
-speed-up of each thread count over one thread.
+memory the build added per triangle, the memory the scene holds running (after the steps, less
+before the build, both with the heap trimmed: :func:`fdem.harness.bench.trimmed_resident_bytes`)
+and the process's resident memory per triangle after the steps, the build time, each engine's share of a further timed run, and for each model the
+speed-up of each thread count over one thread. With ``--rounds N`` the whole set of workers runs N
+times, the cases taking turns, and each case's fastest round counts (the table shows every round's
+ns): this machine's speed changes by up to 2x within minutes, so a ratio is fair only between cases
+that each had a chance at the same speed.
 
 Writes DIR/jointed_block.json (default results/bench) and prints a markdown table.
 """
@@ -35,13 +39,14 @@ def _args(argv):
     p.add_argument("--warmup", type=int, default=20, help="steps before the timed ones (default 20)")
     p.add_argument("--steps", type=int, default=300, help="timed steps (default 300)")
     p.add_argument("--repeats", type=int, default=1, help="timed runs per case; the fastest counts")
+    p.add_argument("--rounds", type=int, default=1, help="runs of every case, taking turns; the fastest round counts")
     p.add_argument("--model", help=argparse.SUPPRESS)
     a = bench.parse_bench_args(bench.add_worker_options(p), argv)
     a.models = [m.strip() for m in a.models.split(",") if m.strip()]
     for m in a.models:
         jointed_block.check_model(m, jointed_block.MODELS)
-    if a.warmup < 0 or a.steps < 1:
-        raise SystemExit(f"--warmup {a.warmup} must be >= 0 and --steps {a.steps} >= 1")
+    if a.warmup < 0 or a.steps < 1 or a.rounds < 1:
+        raise SystemExit(f"--warmup {a.warmup} must be >= 0, --steps {a.steps} >= 1 and --rounds {a.rounds} >= 1")
     return a
 
 
@@ -54,7 +59,7 @@ def worker(a):
     import fdem
     from yade import O
 
-    rss0 = bench.resident_bytes()
+    rss0 = bench.trimmed_resident_bytes()  # the baseline of both figures below
     t = time.perf_counter()
     scene = jointed_block.build(a.model, *(QUICK_CELLS if a.quick else (jointed_block.NX, jointed_block.NY)))
     build_s = time.perf_counter() - t
@@ -71,6 +76,7 @@ def worker(a):
     O.timingEnabled = True
     fdem.run(a.steps)
     O.timingEnabled = False
+    running = bench.trimmed_resident_bytes() - rss0
     engines = bench.engine_times()
     total = sum(e["time_s"] for e in engines)
     for e in engines:
@@ -78,7 +84,8 @@ def worker(a):
     bench.emit({"model": a.model, "threads": O.numThreads, **scene.info, "dt": O.dt, "build_s": build_s,
                 "steps": a.steps, "wall_s": best[0], "cpu_s": best[1],
                 "ns_wall": best[0] / a.steps / n * 1e9, "ns_cpu": best[1] / a.steps / n * 1e9,
-                "rss_build_bytes": rss1 - rss0, "rss_bytes": bench.resident_bytes(), "engines": engines})
+                "rss_build_bytes": rss1 - rss0, "rss_running_bytes": running, "rss_bytes": bench.resident_bytes(),
+                "engines": engines})
 
 
 def report(records):
@@ -87,27 +94,31 @@ def report(records):
         top = sorted((e for e in r["engines"] if e["share"]), key=lambda e: -e["share"])[:3]
         rows.append([r["model"], r["threads"], f"{r['triangles']:,}", f"{r['joints']:,}", f"{r['ns_wall']:.0f}",
                      f"{r['ns_cpu']:.0f}", f"{r['rss_build_bytes'] / r['triangles']:.0f}",
+                     f"{r['rss_running_bytes'] / r['triangles']:.0f}",
                      f"{r['rss_bytes'] / r['triangles']:.0f}", f"{r['build_s']:.1f}",
-                     ", ".join(f"{e['name']} {harness.fmt_pct(e['share'])}" for e in top), f"{r['loadavg'][0]:.1f}"])
+                     ", ".join(f"{e['name']} {harness.fmt_pct(e['share'])}" for e in top), f"{r['loadavg'][0]:.1f}",
+                     ", ".join(f"{ns:.0f}" for ns in r["round_ns_wall"])])
     return harness.markdown_table(["model", "threads", "triangles", "joints", "ns/triangle-step (wall)", "CPU ns (all threads)",
-                                   "build bytes/triangle", "process bytes/triangle", "build s", "largest shares", "load"], rows)
+                                   "build bytes/triangle", "running bytes/triangle", "process bytes/triangle", "build s", "largest shares", "load",
+                                   "each round's ns (wall)"], rows)
 
 
 def parent(a):
     extra = ["--out", a.out, "--warmup", a.warmup, "--steps", a.steps, "--repeats", a.repeats] + (["--quick"] if a.quick else [])
     info = harness.machine_info()
-    records = []
+    rounds = {(model, j): [] for model in a.models for j in a.threads}
     t_all = time.perf_counter()
-    for model in a.models:
-        for j in a.threads:
+    for _ in range(a.rounds):
+        for (model, j), runs in rounds.items():
             rec = bench.run_worker(SCRIPT, ["--worker", "--model", model, *extra], j, timeout=3600)
-            records.append(rec)
+            runs.append(rec)
             print(f"{model:>13} threads {j}: {rec['ns_wall']:7.0f} ns wall, {rec['ns_cpu']:7.0f} ns CPU per "
                   f"triangle-step ({rec['worker_wall_s']:.1f} s)", flush=True)
+    records = [{**min(runs, key=lambda r: r["wall_s"]), "round_ns_wall": [r["ns_wall"] for r in runs]} for runs in rounds.values()]
     speedups = _speedups(records)
     bench.write_results(a.out, "jointed_block", "ns per triangle-step and memory per triangle of the issue-19 jointed block",
                         {"quick": a.quick, "models": a.models, "threads": a.threads, "warmup": a.warmup, "steps": a.steps,
-                         "repeats": a.repeats}, info, t_all, records, speedups=speedups)
+                         "repeats": a.repeats, "rounds": a.rounds}, info, t_all, records, speedups=speedups)
     print()
     print(report(records))
     for r in speedups:

@@ -196,6 +196,21 @@ def resident_bytes():
     return None
 
 
+def trimmed_resident_bytes():
+    """:func:`resident_bytes` after a garbage collection and glibc's ``malloc_trim(0)`` (where there
+    is one), so that heap a build freed but kept does not count as the scene's memory."""
+    import ctypes
+    import ctypes.util
+    import gc
+    gc.collect()
+    name = ctypes.util.find_library("c")
+    if name:
+        libc = ctypes.CDLL(name)
+        if hasattr(libc, "malloc_trim"):
+            libc.malloc_trim(0)
+    return resident_bytes()
+
+
 def run_lengths(seconds, quick):
     """(target, probe) [s] of a worker's timed runs: ``seconds`` or 0.5 (quick) or 2; probes of a
     quarter of that, at most 0.2 s."""
