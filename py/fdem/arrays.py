@@ -57,7 +57,7 @@ def build(index, nodes, triangles, masses, material, velocity, fixed, fracture=N
     if in_contact is not None:
         shape.setArray("elementContact", np.ascontiguousarray(in_contact, dtype=np.int32))
     shape.validate()
-    b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # not NewtonIntegrator's: FDemMeshStep moves the nodes
+    b = Body(shape=shape, material=material, groupMask=ELEMENT_MASK)  # NewtonIntegrator leaves it at rest: FDemMeshStep moves the nodes
     c = nodes.mean(axis=0)
     b.state.pos = (c[0], c[1], 0)
     b.state.mass = 0

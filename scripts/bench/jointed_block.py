@@ -11,8 +11,9 @@ edge; --quick: 20 x 26 cells; one FDemMesh body, its joints stepped by FDemMeshJ
 triangle-step from the wall time and from the process's CPU time (every thread), the resident
 memory the build added per triangle, the memory the scene holds running (after the steps, less
 before the build, both with the heap trimmed: :func:`fdem.harness.bench.trimmed_resident_bytes`)
-and the process's resident memory per triangle after the steps, the build time, each engine's share of a further timed run, and for each model the
-speed-up of each thread count over one thread. With ``--rounds N`` the whole set of workers runs N
+and the process's resident memory per triangle after the steps, the build time, each engine's
+share of a further timed run, and for each model the speed-up of each thread count over one
+thread. With ``--rounds N`` the whole set of workers runs N
 times, the cases taking turns, and each case's fastest round counts (the table shows every round's
 ns): this machine's speed changes by up to 2x within minutes, so a ratio is fair only between cases
 that each had a chance at the same speed.

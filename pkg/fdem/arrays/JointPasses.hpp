@@ -180,7 +180,7 @@ template <class R, bool energy>
 	}
 	out.brokeNow[j] = r.broken && !wasBroken;
 	R zeroIfFinite = 0; // sum of f * 0: 0 where every component is finite, NaN otherwise (no branch per component)
-	#pragma GCC unroll 4
+#pragma GCC unroll 4
 	for (int i = 0; i < 4; ++i) {
 		out.slotForce[4 * j + i] = r.force[i];
 		zeroIfFinite += r.force[i].x() * 0 + r.force[i].y() * 0;

@@ -53,7 +53,7 @@ template <class R> void jointGeometryAt(JointGeometry<R>& g, const Quad2<R>& x)
 	g.separation[0]   = x[0] - x[3];
 	g.separation[2]   = x[1] - x[2];
 	g.separation[1]   = (g.separation[0] + g.separation[2]) / 2;
-	#pragma GCC unroll 4
+#pragma GCC unroll 4
 	for (int k = 0; k < jointPoints; ++k) {
 		g.opening[k] = g.separation[k].dot(g.normal);
 		g.slip[k]    = g.separation[k].dot(g.tangent);
@@ -100,7 +100,7 @@ template <class R> void jointNodalForces(Quad2<R>& f, const JointGeometry<R>& g,
 {
 	std::array<Vec2<R>, jointPoints> t;
 	R                                frame = 0;
-	#pragma GCC unroll 4
+#pragma GCC unroll 4
 	for (int k = 0; k < jointPoints; ++k) {
 		t[k] = sigma[k] * g.normal + tau[k] * g.tangent;
 		frame += w[k] * (tau[k] * g.opening[k] - sigma[k] * g.slip[k]);
@@ -108,7 +108,7 @@ template <class R> void jointNodalForces(Quad2<R>& f, const JointGeometry<R>& g,
 	const Vec2<R> a  = w[0] * t[0] + w[1] * t[1] / 2;
 	const Vec2<R> b  = w[2] * t[2] + w[1] * t[1] / 2;
 	const Vec2<R> gh = (frame / g.length) * g.normal / 2;
-	#pragma GCC unroll 4
+#pragma GCC unroll 4
 	for (int c = 0; c < 2; ++c) {
 		f[0][c] = -a[c] + gh[c];
 		f[1][c] = -b[c] - gh[c];
@@ -123,7 +123,7 @@ namespace detail {
 	template <class R, bool energy = true> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
 	{
 		std::array<R, jointPoints> sigma, tau;
-		#pragma GCC unroll 4
+#pragma GCC unroll 4
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointResponse<R>& q = out.points[k];
 			sigma[k]                       = q.sigma;
@@ -169,7 +169,7 @@ namespace detail {
 	R trapezoidWork(const std::array<JointPointStart<R>, jointPoints>& before, const JointGeometry<R>& g, const std::array<R, jointPoints>& w, const std::array<JointPointResponse<R>, jointPoints>* pts)
 	{
 		R W = 0;
-		#pragma GCC unroll 4
+#pragma GCC unroll 4
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointStart<R>& b     = before[k];
 			const R                   sigma = pts ? (*pts)[k].sigma : R(0), tau = pts ? (*pts)[k].tau : R(0);
@@ -211,7 +211,7 @@ template <class R, bool energy = true> JointElementResponse<R> jointElementAdvan
 	}
 	std::array<detail::JointPointStart<R>, jointPoints> before;
 	if (energy)
-		#pragma GCC unroll 4
+#pragma GCC unroll 4
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointState<R>& q = st.points[k];
 			before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
@@ -219,7 +219,7 @@ template <class R, bool energy = true> JointElementResponse<R> jointElementAdvan
 	const JointLimits<R>             base   = jointBaseLimits<R>(p, u, h0); // once for the three points
 	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
 	int                              failed = 0;
-	#pragma GCC unroll 4
+#pragma GCC unroll 4
 	for (int k = 0; k < jointPoints; ++k) {
 		out.points[k] = jointPointAdvanceAt<R, energy>(p, base, st.points[k], g.opening[k], g.slip[k]);
 		failed += st.points[k].failed ? 1 : 0;
