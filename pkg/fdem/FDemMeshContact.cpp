@@ -303,7 +303,7 @@ namespace {
 				const bool kept      = probe < last1.size() && last1[probe] == a && last2[probe] == b;
 				results[k].last      = kept ? (long)probe++ : -1;
 			}
-#pragma omp parallel for schedule(static) if (count > 256)
+#pragma omp parallel for schedule(dynamic, 64) if (count > 256) // pairs in contact cost several times the others
 			for (long k = 0; k < count; ++k) {
 				const auto& [a, b] = candidates[near[first + k]];
 				const long last    = results[k].last;

@@ -198,7 +198,7 @@ long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const st
 	const long              n = (long)states.size();
 	const JointLawScales<R> u = jointLawScales<R>(p);
 	long                    bad = std::numeric_limits<long>::max();
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : bad)
 	for (long j = 0; j < n; ++j)
 		if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
 	return bad;
@@ -229,7 +229,7 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 template <class R> void addJointForces(const NodeCorners& slots, const Vec2s<R>& slotForce, Vec2s<R>& f)
 {
 	const long n = (long)f.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
 	for (long i = 0; i < n; ++i) {
 		if (slots.begin[i] == slots.begin[i + 1]) continue;
 		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT

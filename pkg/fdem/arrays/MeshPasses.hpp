@@ -12,6 +12,10 @@
 //   corner forces to its own slots, then each node sums the slots of its corners in increasing
 //   element order (NodeCorners). The result does not depend on the number of threads, and equals,
 //   bit for bit, the sum a serial loop over the elements would make.
+// - The parallel loops hand out their iterations in dynamic chunks (ompChunk): every iteration
+//   writes its own outputs and the reductions are minima, so the split changes nothing, and a
+//   thread on a slower core (a shared machine's) takes fewer chunks instead of holding the others
+//   at the loop's end.
 // - The leapfrog is YADE's NewtonIntegrator's, operation for operation (a = f/m + g on a free DOF,
 //   v += dt a, x += v dt), so a mesh's nodes move exactly as YADE bodies of the same masses would.
 // SPDX-License-Identifier: GPL-2.0-or-later
@@ -24,6 +28,10 @@
 #include <vector>
 
 namespace fdem::arrays {
+
+// Iterations per chunk of the dynamically scheduled loops: a chunk is microseconds of work, so the
+// scheduling costs nothing, and enough chunks remain to balance two threads of unequal speed.
+constexpr int ompChunk = 512;
 
 enum Prescribed : int { prescribedX = 1, prescribedY = 2, prescribedXY = 3 };
 
@@ -125,7 +133,7 @@ ElementPassResult<R> elementPass(
 	const bool ledger = !out.cornerViscousForce.empty();
 	R          minJ   = std::numeric_limits<R>::infinity();
 	long       bad    = std::numeric_limits<long>::max();
-#pragma omp parallel for schedule(static) reduction(min : minJ, bad)
+#pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
 		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out);
 		if (!(J > 0)) bad = std::min(bad, k);
@@ -146,7 +154,7 @@ template <class R>
 void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr, const Vec2s<R>* load = nullptr)
 {
 	const long n = (long)f.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
 	for (long i = 0; i < n; ++i) {
 		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
 		for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
@@ -240,7 +248,7 @@ void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<i
 	const long n      = (long)x.size();
 	const R    c      = damping.damping;
 	const bool damped = c != 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
 	for (long i = 0; i < n; ++i) {
 		for (int d = 0; d < 2; ++d) {
 			const bool held = prescribed[i] & (1 << d);
