@@ -12,10 +12,10 @@
 //   corner forces to its own slots, then each node sums the slots of its corners in increasing
 //   element order (NodeCorners). The result does not depend on the number of threads, and equals,
 //   bit for bit, the sum a serial loop over the elements would make.
-// - The parallel loops hand out their iterations in dynamic chunks (ompChunk): every iteration
-//   writes its own outputs and the reductions are minima, so the split changes nothing, and a
-//   thread on a slower core (a shared machine's) takes fewer chunks instead of holding the others
-//   at the loop's end.
+// - The passes' main loops (elements, joints, gathers, leapfrog) hand out their iterations in
+//   dynamic chunks (ompChunk): every iteration writes its own outputs and their reductions are
+//   minima, so the split changes nothing, and a thread on a slower core (a shared machine's) takes
+//   fewer chunks instead of holding the others at the loop's end.
 // - The leapfrog is YADE's NewtonIntegrator's, operation for operation (a = f/m + g on a free DOF,
 //   v += dt a, x += v dt), so a mesh's nodes move exactly as YADE bodies of the same masses would.
 // SPDX-License-Identifier: GPL-2.0-or-later
