@@ -39,7 +39,7 @@ def test_the_collider_skips_the_steps_no_node_leaves_its_bound_changing_nothing(
     assert sum(n > 0 for n in real) > 50, "in contact over many steps"
     strided, strided_runs = _state(block, slab), collider.numAction
     # the first step's run, then one per margin (the collider's verletDist) the nodes fly out of their bound
-    assert strided_runs == (1 if gap < 1e-4 else pytest.approx(1 + gap / collider.verletDist, abs=2)), (strided_runs, steps)
+    assert strided_runs == (1 if gap < 1e-4 else pytest.approx(1 + gap / collider.verletDist, abs=1)), (strided_runs, steps)
 
     scene.reset()
     block, slab, steps = _fracturable_impact(scene, gap, velocity, duration)

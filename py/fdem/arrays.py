@@ -100,7 +100,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         self.node_sets = {}  # name -> node indices, from the mesh's node sets (add_body)
 
     def __repr__(self):
-        return f"<fdem.ArrayBody {self.index}: {len(self.reference_nodes)} nodes, {len(self.triangles)} triangles>"
+        return f"<fdem.ArrayBody {self.index}: {self.shape.nodeCount} nodes, {self.shape.elementCount} triangles>"
 
     @property
     def shape(self):
@@ -120,7 +120,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     @property
     def node_ids(self):
         """Node indices 0 .. N-1 (what :meth:`fix`, :meth:`set_velocity` and :meth:`release` take)."""
-        return list(range(len(self.reference_nodes)))
+        return list(range(self.shape.nodeCount))
 
     def _array(self, name, dtype=np.float64, columns=None):
         a = np.frombuffer(self.shape.getArray(name), dtype=dtype)
@@ -148,7 +148,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         """The permanent nodal loads (N x 2) [N/m] that every step adds to the nodes' forces (zeros
         where none was set; :attr:`FDemMesh.load`)."""
         f = self._array("load", columns=2)
-        return f if len(f) else np.zeros((len(self.reference_nodes), 2))
+        return f if len(f) else np.zeros((self.shape.nodeCount, 2))
 
     def set_loads(self, forces, nodes=None):
         """Replace the permanent loads on ``nodes`` (indices; default all) by ``forces`` [N/m]: one
@@ -177,7 +177,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         """Per element, whether it takes part in the contact's broad phase (M,) bool: all but the
         interior ones of ``add_body(..., contact_elements='boundary')`` (:attr:`FDemMesh.elementContact`)."""
         flags = self._array("elementContact", dtype=np.int32)
-        return flags.astype(bool) if len(flags) else np.ones(len(self.triangles), dtype=bool)
+        return flags.astype(bool) if len(flags) else np.ones(self.shape.elementCount, dtype=bool)
 
     def prescribed(self):
         """Per node, the prescribed DOFs: bit 0 x, bit 1 y (N,)."""
@@ -337,7 +337,8 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     def nodes_where(self, condition):
         """Indices (a list of ints) of the nodes whose reference position satisfies ``condition(x, y)``
         (numpy-vectorised)."""
-        x, y = self.reference_nodes[:, 0], self.reference_nodes[:, 1]
+        ref = self.reference_nodes
+        x, y = ref[:, 0], ref[:, 1]
         return [int(i) for i in np.flatnonzero(np.asarray(condition(x, y), dtype=bool))]
 
     def nodes_on(self, name):
@@ -348,7 +349,7 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         return list(self.node_sets[name])
 
     def _node_indices(self, nodes):
-        n = len(self.reference_nodes)
+        n = self.shape.nodeCount
         if nodes is None:
             return np.arange(n)
         idx = np.asarray(nodes, dtype=np.int64).ravel()
@@ -375,8 +376,8 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
     def set_velocities(self, velocities):
         """Set every node's velocity (N x 2) [m/s], prescribed DOFs included (their held value)."""
         v = np.ascontiguousarray(velocities, dtype=np.float64)
-        if v.shape != (len(self.reference_nodes), 2) or not np.isfinite(v).all():
-            raise ValueError(f"{self!r}: velocities must be {len(self.reference_nodes)} x 2 finite values, not {v.shape}")
+        if v.shape != (self.shape.nodeCount, 2) or not np.isfinite(v).all():
+            raise ValueError(f"{self!r}: velocities must be {self.shape.nodeCount} x 2 finite values, not {v.shape}")
         self.shape.setArray("vel", v)
 
     def fix(self, nodes=None):
@@ -400,11 +401,11 @@ class ArrayGroup(ArrayBody):
         super().__init__(index, body_id, material)
         self.element_pieces = np.asarray(pieces, dtype=np.int64)
         self.piece_count = int(self.element_pieces.max()) + 1 if len(self.element_pieces) else 0
-        self.node_pieces = np.empty(len(self.reference_nodes), dtype=np.int64)
+        self.node_pieces = np.empty(self.shape.nodeCount, dtype=np.int64)
         self.node_pieces[self.triangles.ravel()] = np.repeat(self.element_pieces, 3)
 
     def __repr__(self):
-        return f"<fdem.ArrayGroup {self.index}: {self.piece_count} pieces, {len(self.triangles)} triangles>"
+        return f"<fdem.ArrayGroup {self.index}: {self.piece_count} pieces, {self.shape.elementCount} triangles>"
 
     def piece_nodes(self, piece):
         """Node indices of ``piece`` (an int array)."""

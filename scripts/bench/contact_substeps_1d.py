@@ -65,8 +65,8 @@ def spring_forces(x, a):
     """Nodal forces of the unit springs with left ends a."""
     t = (x[:, a + 1] - x[:, a]) - 1.0
     f = np.zeros_like(x)
-    np.add.at(f, (slice(None), a), t)
-    np.add.at(f, (slice(None), a + 1), -t)
+    f[:, a] += t  # each index once in a, once in a + 1
+    f[:, a + 1] -= t
     return f
 
 

@@ -200,14 +200,11 @@ def trimmed_resident_bytes():
     """:func:`resident_bytes` after a garbage collection and glibc's ``malloc_trim(0)`` (where there
     is one), so that heap a build freed but kept does not count as the scene's memory."""
     import ctypes
-    import ctypes.util
     import gc
     gc.collect()
-    name = ctypes.util.find_library("c")
-    if name:
-        libc = ctypes.CDLL(name)
-        if hasattr(libc, "malloc_trim"):
-            libc.malloc_trim(0)
+    process = ctypes.CDLL(None)  # the symbols the process has loaded, glibc's among them
+    if hasattr(process, "malloc_trim"):
+        process.malloc_trim(0)
     return resident_bytes()
 
 
