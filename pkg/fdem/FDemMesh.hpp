@@ -9,6 +9,7 @@
 #include "FDemMeshPair.hpp"
 #include "arrays/JointPasses.hpp"
 #include "arrays/MeshPasses.hpp"
+#include "arrays/Substeps.hpp"
 #include <boost/python.hpp>
 #include <boost/serialization/nvp.hpp>
 
@@ -85,6 +86,7 @@ public:
 	std::vector<Vector2r>                     wholeStepVelocity; // scratch of the ledger
 	std::vector<Vector2r>                     interactionForce;  // added by FDemMeshJoints and FDemMeshContact, taken (and zeroed) by FDemMeshStep
 	fdem::arrays::JointOutputs<Real>          jointOut;
+	bool                                      contactNear = false; // FDemMeshContact: element pairs of it within the margin this step (substeps > 1)
 	long                                      contactRulesRevision = 0; // counts the breakages that changed which element pairs may touch
 	// The elements' critical step (FDemMeshStep's), kept for the arrays' revision and the material
 	// values it was computed for: every engine list, time-step bound and first step asks for it.
@@ -128,6 +130,7 @@ public:
 		((vector<int>, depthNeighbours, , , "Depth data, 2 per node: the node the free boundary arrives from and the one it leaves to (the body on its left); -1 for a node not on the boundary."))
 		((vector<int>, depthKinds, , , "Depth data, per node: 0 not on the boundary, 1 line, 2 reflex, 3 convex corner (kernels/DepthField.hpp, DepthVertex), from the reference turn of the boundary."))
 		((vector<Real>, depthNodalDepths, , , "Depth data, per node: the reference depth [m] (distance to the nearest free edge of its body's reference mesh)."))
+		((bool, fastClock, false, Attr::readonly, "FDemMeshStep.substeps > 1: whether the body stepped on the fast clock (dt/substeps) in the last step, having element pairs within the Verlet margin of another body's; saved, as the next step's trailing half kick follows it."))
 		((long, revision, 0, Attr::readonly, "Counts the assignments of the arrays (the engine's checks and derived data follow it).")),
 		/* ctor */ createIndex();,
 		/* py */

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshContact.hpp"
 #include "FDemMat.hpp"
+#include "FDemMeshStep.hpp"
 #include "FDemRanks.hpp"
 #include "arrays/BodyLevel.hpp"
 #include "arrays/Depth.hpp"
@@ -29,6 +30,14 @@ namespace {
 		for (const auto& e : scene.engines)
 			if (auto c = dynamic_cast<const InsertionSortCollider*>(e.get())) return std::max(Real(0), c->verletDist);
 		return 0;
+	}
+
+	// FDemMeshStep.substeps: the contact kicks every dt/k (1 without that engine).
+	int substepsOf(const Scene& scene)
+	{
+		for (const auto& e : scene.engines)
+			if (auto s = dynamic_cast<const FDemMeshStep*>(e.get())) return std::max(1, s->substeps);
+		return 1;
 	}
 
 	struct PairTotals {
@@ -361,6 +370,22 @@ Real FDemMeshContact::releaseErasedTables()
 	return released;
 }
 
+namespace {
+	// The law the pairs are stepped with over a kick interval dt (the engine's attributes checked).
+	PairLaw pairLawOf(const FDemMeshContact& e, const Scene& scene, Real dt)
+	{
+		if (e.law != "energy" && e.law != "munjiza")
+			throw std::invalid_argument("FDemMeshContact.law = '" + e.law + "' is not 'energy' or 'munjiza'");
+		if (e.potential != "pair" && e.potential != "body" && e.potential != "depth")
+			throw std::invalid_argument("FDemMeshContact.potential = '" + e.potential + "' is not 'pair', 'body' or 'depth'");
+		if (e.potential != "pair" && e.law != "energy")
+			throw std::invalid_argument("FDemMeshContact.potential = '" + e.potential + "' needs law = 'energy', not '" + e.law + "'");
+		using P      = PairLaw::Potential;
+		const P pot  = e.potential == "body" ? P::Body : e.potential == "depth" ? P::Depth : P::Pair;
+		return { e.law == "munjiza", e.variational, pot, e.depthLength, scene.trackEnergy, e.recordPairs, dt };
+	}
+}
+
 void FDemMeshContact::action()
 {
 	if (cachedBodies.changed(*scene->bodies)) {
@@ -369,16 +394,13 @@ void FDemMeshContact::action()
 			if (meshOf(b)) meshBodies.push_back(b.get());
 		cachedBodies.remember(*scene->bodies);
 	}
+	substepPairs.clear();
 	if (meshBodies.empty()) return;
-	if (law != "energy" && law != "munjiza")
-		throw std::invalid_argument("FDemMeshContact.law = '" + law + "' is not 'energy' or 'munjiza'");
-	if (potential != "pair" && potential != "body" && potential != "depth")
-		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' is not 'pair', 'body' or 'depth'");
-	if (potential != "pair" && law != "energy")
-		throw std::invalid_argument("FDemMeshContact.potential = '" + potential + "' needs law = 'energy', not '" + law + "'");
-	using P = PairLaw::Potential;
-	const P pot = potential == "body" ? P::Body : potential == "depth" ? P::Depth : P::Pair;
-	if (pot == P::Depth) {
+	// with FDemMeshStep's fast clock (substeps k > 1) the contact kicks every dt/k (its shear
+	// increments are over dt/k), and the bodies with element pairs within the margin take that clock
+	const int     substeps = substepsOf(*scene);
+	const PairLaw pairLaw  = pairLawOf(*this, *scene, scene->dt / substeps);
+	if (pairLaw.potential == PairLaw::Potential::Depth) {
 		if (!(depthLength > 0))
 			throw std::invalid_argument("FDemMeshContact.depthLength = " + std::to_string(depthLength)
 			                            + " m must be > 0 (fdem.engines(potential='depth') sets it)");
@@ -387,8 +409,10 @@ void FDemMeshContact::action()
 				throw std::runtime_error("FDemMeshContact: mesh body #" + std::to_string(b->id) + " has no depth data (FDemMesh.depth*) for "
 				                         "its arrays: build the engines with fdem.engines(potential='depth') after adding every body");
 	}
-	const Real    margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
-	const PairLaw pairLaw { law == "munjiza", variational, pot, depthLength, scene->trackEnergy, recordPairs, scene->dt };
+	if (substeps > 1)
+		for (Body* b : meshBodies)
+			static_cast<FDemMesh*>(b->shape.get())->contactNear = false;
+	const Real margin = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
 	Real       energy = 0, slipWork = 0;
 	long       contacts = 0;
 	stepped.clear();
@@ -431,6 +455,10 @@ void FDemMeshContact::action()
 		for (FDemMesh* m : { &con, &tar })
 			if (m->interactionForce.size() != m->pos.size()) m->interactionForce.assign(m->pos.size(), Vector2r::Zero());
 		const PairTotals t = stepPair(con, tar, *matCon, *matTar, *pair, margin, pairLaw, pairResults, potentialScratch);
+		if (substeps > 1 && !pair->candidates.near.empty()) { // both bodies on the fast clock
+			con.contactNear = tar.contactNear = true;
+			substepPairs.push_back({ &con, &tar, matCon, matTar, pair });
+		}
 		if (counted) {
 			energy += t.energy;
 			slipWork += t.slipWork;
@@ -450,16 +478,37 @@ void FDemMeshContact::action()
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
 		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
 		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults, potentialScratch);
+		if (substeps > 1 && !mesh->selfContact->candidates.near.empty()) {
+			mesh->contactNear = true;
+			substepPairs.push_back({ mesh, mesh, mat, mat, mesh->selfContact.get() });
+		}
 		energy += t.energy;
 		slipWork += t.slipWork;
 		contacts += t.contacts;
 		noteContained(t, b->id, b->id);
 	}
 	contactPairs = contacts;
+	slipWork += pendingSlipWork; // the fast passes' after the last whole step: booked at this one
+	pendingSlipWork = 0;
 	if (scene->trackEnergy) {
 		scene->energy->add(energy, "fdemContact", contactEnergyIndex, /*reset every step*/ true);
 		scene->energy->add(slipWork, "fdemFriction", frictionWorkIndex, /*incremental*/ false);
 	}
+}
+
+// The pairs of this step's bodies on the fast clock again, at their positions of a fast step
+// (FDemMeshStep's substeps): forces into the meshes' interactionForce, shear histories advanced over
+// h; their slip work, done after this whole step, is booked at the next (the ledger is of whole
+// steps); the contact energy stays the whole step's.
+void FDemMeshContact::substepPass(Real h)
+{
+	if (substepPairs.empty()) return;
+	const PairLaw pairLaw  = pairLawOf(*this, *scene, h);
+	const Real    margin   = this->margin >= 0 ? this->margin : colliderVerletDist(*scene);
+	Real          slipWork = 0;
+	for (const PairToStep& p : substepPairs)
+		slipWork += stepPair(*p.con, *p.tar, *p.matCon, *p.matTar, *p.pair, margin, pairLaw, pairResults, potentialScratch).slipWork;
+	if (scene->trackEnergy) pendingSlipWork += slipWork;
 }
 
 } // namespace yade

@@ -6,6 +6,7 @@
 #pragma once
 #include <core/GlobalEngine.hpp>
 #include "FDemBodySlots.hpp"
+#include "FDemMat.hpp"
 #include "FDemMesh.hpp"
 #include "arrays/BodyLevel.hpp"
 
@@ -42,11 +43,16 @@ public:
 		((long, contactPairs, 0, Attr::readonly, "Element pairs in contact at the last step."))
 		((vector<int>, heldPairs, , Attr::readonly, "The body pairs (id1, id2, 2 per pair) whose contact tables held shear springs at the last step (with Omega.trackEnergy)."))
 		((vector<Real>, heldSpringEnergy, , Attr::readonly, "The energy of those springs [J/m]: booked as friction work when the collider erases the pair's interaction, whose table goes with it."))
+		((Real, pendingSlipWork, 0, Attr::readonly, "FDemMeshStep.substeps > 1: the slip work of the fast steps after the last whole step [J/m], booked as friction work at the next one (the ledger is of whole steps)."))
 	);
 	// clang-format on
 	DECLARE_LOGGER;
 
 	void postLoad(FDemMeshContact&) { cachedBodies.forget(); }
+	// FDemMeshStep.substeps > 1: this step's pairs once more over a fast kick of h, at the current
+	// positions (forces into interactionForce, shear histories and slip work; the contact energy
+	// stays the whole step's).
+	void substepPass(Real h);
 
 	// What one candidate element pair gives: evaluated in parallel, a block of candidates at a time,
 	// then applied to the forces, the table and the sums in candidate order (so the result does not
@@ -85,6 +91,12 @@ private:
 	FDemBodySlots      cachedBodies;
 	std::vector<Body*> meshBodies; // the scene's FDemMesh bodies (none: the engine has nothing to do)
 	std::vector<Interaction*> meshPairs; // this step's interactions of two mesh bodies, in id order
+	struct PairToStep {
+		FDemMesh *      con, *tar;
+		const FDemMat * matCon, *matTar;
+		FDemMeshPair*   pair;
+	};
+	std::vector<PairToStep> substepPairs; // this step's pairs, in their order, for the fast kicks (substeps > 1)
 };
 REGISTER_SERIALIZABLE(FDemMeshContact);
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshStep.hpp"
+#include "FDemMeshContact.hpp"
 #include "FDemRanks.hpp"
 #include <core/Bound.hpp>
 #include <core/Scene.hpp>
@@ -112,22 +113,24 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 	FDemMesh& mesh = *m.shape;
 	mesh.elementOut.resize(mesh.elementCount(), ledger);
 	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, mesh.elementOut);
-	if (r.badElement >= 0) {
-		const long         k = r.badElement;
-		std::ostringstream msg;
-		msg << "FDemMeshStep: element " << k << " (nodes " << mesh.triangles[3 * k] << ", " << mesh.triangles[3 * k + 1] << ", "
-		    << mesh.triangles[3 * k + 2];
-		if (!mesh.elementPiece.empty()) msg << "; piece " << mesh.elementPiece[k]; // a group: which of its bodies
-		msg << ") of mesh body #" << m.body->id << " (discrete body " << mesh.discreteBody << ") has J = A/A0 = " << r.minJacobian
-		    << " at iteration " << scene->iter << ": the element inverted or the run went unstable (too large a time step or penetration?).";
-		throw std::runtime_error(msg.str());
-	}
+	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
 	// with this step's joint and contact forces, then cleared for the next, and the nodal loads
 	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force,
 	                                       mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr,
 	                                       mesh.loads());
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
+}
+
+void FDemMeshStep::throwInverted(const Mesh& m, long k, Real J) const
+{
+	const FDemMesh&    mesh = *m.shape;
+	std::ostringstream msg;
+	msg << "FDemMeshStep: element " << k << " (nodes " << mesh.triangles[3 * k] << ", " << mesh.triangles[3 * k + 1] << ", " << mesh.triangles[3 * k + 2];
+	if (!mesh.elementPiece.empty()) msg << "; piece " << mesh.elementPiece[k]; // a group: which of its bodies
+	msg << ") of mesh body #" << m.body->id << " (discrete body " << mesh.discreteBody << ") has J = A/A0 = " << J << " at iteration " << scene->iter
+	    << ": the element inverted or the run went unstable (too large a time step or penetration?).";
+	throw std::runtime_error(msg.str());
 }
 
 void FDemMeshStep::takeMirrorForces(FDemMesh& mesh)
@@ -163,9 +166,11 @@ void FDemMeshStep::bookLedger(const Totals& t)
 {
 	if (havePrevPower) {
 		const auto w = fdem::workIncrements<Real>({ prevViscousPower, prevBoundaryPower }, t.powers, scene->dt);
-		viscousDissipation += w.dissipation;
-		boundaryWork += w.boundaryWork;
+		viscousDissipation += w.dissipation + pendingDissipation; // pending: after substepped steps (0 otherwise)
+		boundaryWork += w.boundaryWork + pendingBoundaryWork;
 	}
+	pendingDissipation  = 0;
+	pendingBoundaryWork = 0;
 	prevViscousPower  = t.powers.viscous;
 	prevBoundaryPower = t.powers.boundary;
 	havePrevPower     = true;
@@ -196,10 +201,15 @@ void FDemMeshStep::action()
 		       "Use O.dt = fdem.stable_dt(), or fdem.engines(dt='auto').";
 		throw std::runtime_error(msg.str());
 	}
+	checkSubstepsApply(integrator);
 	const bool track    = trackEnergy;
 	const bool startNow = halfStepStart && !firstStepDone && scene->iter == 0;
-	Totals     t;
-	minJacobian = std::numeric_limits<Real>::infinity();
+	minJacobian         = std::numeric_limits<Real>::infinity();
+	if (substeps > 1) {
+		stepSubstepped(g, startNow);
+		return;
+	}
+	Totals t;
 	for (Mesh& m : meshes) {
 		FDemMesh& mesh = *m.shape;
 		if (!fdemRanks::ownedHere(*scene, *m.body)) { // a mirror (fdem.mpi): its owner steps it
@@ -207,6 +217,7 @@ void FDemMeshStep::action()
 			continue;
 		}
 		evaluateElements(m, track, t);
+		mesh.fastClock = false; // a plain step after substepped ones
 		if (track) addLedger(m, g, startNow, t);
 		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
 		if (damping.damping != 0 && scene->trackEnergy)
@@ -221,6 +232,138 @@ void FDemMeshStep::action()
 	strainEnergy = t.strain;
 	if (track) bookLedger(t);
 	firstStepDone = true;
+}
+
+void FDemMeshStep::checkSubstepsApply(const NewtonIntegrator* integrator) const
+{
+	if (substeps < 1) throw std::invalid_argument("FDemMeshStep.substeps = " + std::to_string(substeps) + " must be >= 1 (1: the plain leapfrog)");
+	if (substeps == 1) return;
+	const std::string what = "FDemMeshStep.substeps = " + std::to_string(substeps) + ": ";
+	if (integrator && integrator->damping != 0)
+		throw std::invalid_argument(what + "not with NewtonIntegrator.damping = " + std::to_string(integrator->damping)
+		                            + " (numerical damping has no fast clock); set substeps = 1 or the damping to 0");
+	for (const Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body))
+			throw std::invalid_argument(what + "not in a distributed run (mesh body #" + std::to_string(m.body->id) + " is another rank's)");
+		if (m.shape->jointCount() > 0)
+			throw std::invalid_argument(what + "mesh body #" + std::to_string(m.body->id) + " has " + std::to_string(m.shape->jointCount())
+			                            + " joints, and the fast zone takes no joint forces yet; set substeps = 1");
+	}
+}
+
+// arrays/Substeps.hpp's step: the whole scene's forces at x_n (the engines before this one and the
+// element pass), the combined half kicks of the two steps' clocks, the drifts, then the fast bodies'
+// k - 1 more steps of h.
+void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
+{
+	const Real       dt = scene->dt, h = dt / substeps;
+	const bool       track     = trackEnergy;
+	const bool       afterStep = havePrevPower; // a step before: its trailing half kick's works are this step's to book
+	FDemMeshContact* contact   = nullptr;
+	for (const auto& e : scene->engines)
+		if (auto c = dynamic_cast<FDemMeshContact*>(e.get())) contact = c;
+	Totals t;
+	// The ledger is of whole step n: the works up to x_n are booked now (the step before's pending
+	// ones: a plain step's trapezoid half, or a substepped step's kicks after its whole step; and
+	// this step's trailing half kicks), those of this step's leading half kicks and fast steps at
+	// the next whole step (pendingDissipation, pendingBoundaryWork).
+	fdem::arrays::KickWorks<Real> booked, pending;
+	booked.dissipation = dt / 2 * prevViscousPower + pendingDissipation;
+	booked.boundary    = dt / 2 * prevBoundaryPower + pendingBoundaryWork;
+	bool anyFast       = false;
+	for (Mesh& m : meshes) {
+		FDemMesh& mesh = *m.shape;
+		evaluateElements(m, track, t);
+		const bool fast = mesh.contactNear;
+		const Real wA = (mesh.fastClock ? h : dt) / 2, wB = (fast ? h : dt) / 2; // the two half kicks' weights
+		const auto* load = mesh.loads();
+		const long  N    = mesh.nodeCount();
+		fdem::arrays::KickWorks<Real> trail;
+		trailMean.resize(N);
+		leadMean.resize(N);
+		for (long i = 0; i < N; ++i) {
+			const Real     mi    = mesh.mass[i];
+			const int      held  = mesh.prescribed[i];
+			const Vector2r F     = mesh.force[i] + mi * g;
+			const Vector2r loadI = load ? (*load)[i] : Vector2r::Zero();
+			Vector2r       before = mesh.vel[i];
+			if (startNow) // the given velocity is the whole step's: start where the trailing half kick lands on it
+				for (int d = 0; d < 2; ++d)
+					if (!(held & (1 << d))) before[d] -= wA * F[d] / mi;
+			const Vector2r whole = fdem::arrays::kickNode<Real>(before, wA * F, wA * loadI, mi, held, trail);
+			const Vector2r after = fdem::arrays::kickNode<Real>(whole, wB * F, wB * loadI, mi, held, pending);
+			trailMean[i]         = (before + whole) / 2;
+			leadMean[i]          = (whole + after) / 2;
+			t.kinetic += mi * whole.squaredNorm() / 2;
+			t.gravity -= mi * g.dot(mesh.pos[i]);
+			mesh.vel[i] = after;
+			mesh.pos[i] += (fast ? h : dt) * after;
+		}
+		if (track && !mesh.elementOut.cornerViscousForce.empty()) {
+			trail.dissipation += fdem::arrays::viscousKickWork<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, wA, trailMean);
+			pending.dissipation += fdem::arrays::viscousKickWork<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, wB, leadMean);
+		}
+		if (afterStep) {
+			booked.dissipation += trail.dissipation;
+			booked.boundary += trail.boundary;
+		}
+		mesh.fastClock = fast;
+		anyFast        = anyFast || fast;
+	}
+	for (int j = 1; j < substeps && anyFast; ++j) {
+		if (contact) contact->substepPass(h);
+		for (Mesh& m : meshes)
+			fastStep(m, g, h, pending);
+	}
+	for (Mesh& m : meshes) // the collider's run, as the plain step asks for it
+		if (m.body->bound && !fdem::arrays::insideBox<Real>(m.shape->pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))
+			scene->doSort = true;
+	strainEnergy = t.strain;
+	if (track) {
+		viscousDissipation += booked.dissipation;
+		boundaryWork += booked.boundary;
+		pendingDissipation  = pending.dissipation; // the next step books them, substepped or plain
+		pendingBoundaryWork = pending.boundary;
+		prevViscousPower    = 0; // booked per kick: no trapezoid half is left
+		prevBoundaryPower   = 0;
+		havePrevPower       = true;
+		kineticEnergy     = t.kinetic;
+		gravityEnergy     = t.gravity;
+	}
+	firstStepDone = true;
+}
+
+// One more step of h of a body on the fast clock at its current positions: its elements and the
+// contact forces of the pass just made, every free DOF kicked by h and drifted by h. Its outputs
+// (forces, stresses) stay the whole step's.
+void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::arrays::KickWorks<Real>& works)
+{
+	FDemMesh&  mesh = *m.shape;
+	const long N    = mesh.nodeCount();
+	if (!mesh.fastClock) { // the contact pass gave it nothing: only bodies on the fast clock have pairs in it
+		for (long i = 0; i < (long)mesh.interactionForce.size(); ++i)
+			if (mesh.interactionForce[i] != Vector2r::Zero())
+				throw std::logic_error("FDemMeshStep.substeps: a contact force on node " + std::to_string(i) + " of mesh body #"
+				                       + std::to_string(m.body->id) + ", which is on the slow clock");
+		return;
+	}
+	const bool ledger = trackEnergy;
+	fastOut.resize(mesh.elementCount(), ledger);
+	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, fastOut);
+	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
+	fastForce.resize(N);
+	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), fastOut.cornerForce, fastForce, &mesh.interactionForce, mesh.loads());
+	const auto* load = mesh.loads();
+	leadMean.resize(N);
+	for (long i = 0; i < N; ++i) {
+		const Real     mi    = mesh.mass[i];
+		const Vector2r J     = h * (fastForce[i] + mi * g);
+		const Vector2r after = fdem::arrays::kickNode<Real>(mesh.vel[i], J, load ? Vector2r(h * (*load)[i]) : Vector2r::Zero(), mi, mesh.prescribed[i], works);
+		leadMean[i]          = (mesh.vel[i] + after) / 2;
+		mesh.vel[i]          = after;
+		mesh.pos[i] += h * after;
+	}
+	if (ledger) works.dissipation += fdem::arrays::viscousKickWork<Real>(fastOut.cornerViscousForce, mesh.triangles, h, leadMean);
 }
 
 void FDemMeshStep::evaluateLedger()

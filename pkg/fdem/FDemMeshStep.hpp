@@ -6,6 +6,7 @@
 #include "FDemBodySlots.hpp"
 #include "FDemMat.hpp"
 #include "FDemMesh.hpp"
+#include "arrays/Substeps.hpp"
 
 namespace yade {
 
@@ -46,6 +47,15 @@ private:
 	static void             takeMirrorForces(FDemMesh& mesh);
 	void                    addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t);
 	void                    bookLedger(const Totals& t);
+	[[noreturn]] void       throwInverted(const Mesh& m, long element, Real J) const;
+	// substeps > 1 (arrays/Substeps.hpp): the step with the contact zone on the fast clock.
+	void                    checkSubstepsApply(const NewtonIntegrator* integrator) const;
+	void                    stepSubstepped(const fdem::Vec2<Real>& g, bool startNow);
+	void                    fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::arrays::KickWorks<Real>& works);
+	// the scheme's scratch (not saved): the nodes' mean velocities of the two half kicks, and a fast
+	// step's element outputs and nodal forces (a mesh's own stay those of the whole step)
+	std::vector<Vector2r>              trailMean, leadMean, fastForce;
+	fdem::arrays::ElementOutputs<Real> fastOut;
 
 public:
 	// clang-format off
@@ -62,6 +72,7 @@ public:
 		"gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2); fdem.energy() reads it.",
 		((bool, trackEnergy, true, , "Keep the energy ledger."))
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds the critical step of the elements."))
+		((int, substeps, 1, , "k >= 1: the mesh bodies in contact on a clock k times faster than O.dt (a multi-rate scheme, arrays/Substeps.hpp, doc/notes/ledger.md section 12). A body with element pairs within the Verlet margin of another body's (or of another piece of itself) steps k times by O.dt/k in the step, the contact (FDemMeshContact, its shear increments over O.dt/k) and its elements evaluated each time; the others step once by O.dt. Resolves stiff, brief contacts that O.dt resolves by a few steps only (the paper's 3.1 collision at P_n = 3 E: omega dt ~ 0.8) at k times the cost of the steps and bodies in contact. The ledger books its works per kick. 1 (default): the plain leapfrog, bit for bit. Not with joints (fracturable meshes), NewtonIntegrator's numerical damping or fdem.mpi mirrors yet."))
 		((bool, halfStepStart, false, , "Start the leapfrog at a half step: on the first step (O.iter = 0) set each free DOF of the meshes' nodes to "
 		                                 "v0 - dt/2 a0, so that the kick gives v(dt/2) = v0 + dt/2 a0 and the given velocities are those at t = 0. Off, "
 		                                 "YADE's convention: the given velocity is v(-dt/2), so v(dt/2) = v0 + dt a0, and displacements carry an O(dt) "
@@ -74,6 +85,8 @@ public:
 		((Real, prevViscousPower, 0, Attr::readonly, "Viscous power at the last whole step [W/m] (saved: a resumed run loses no increment)."))
 		((Real, prevBoundaryPower, 0, Attr::readonly, "Boundary power (nodal loads' included) at the last whole step [W/m]."))
 		((bool, havePrevPower, false, Attr::readonly, "Whether the powers of a previous whole step are known."))
+		((Real, pendingDissipation, 0, Attr::readonly, ":yref:`substeps<FDemMeshStep.substeps>` > 1: the viscous work of the kicks after the last whole step [J/m], booked at the next one (saved)."))
+		((Real, pendingBoundaryWork, 0, Attr::readonly, "The same for the boundary work [J/m]."))
 		((bool, firstStepDone, false, Attr::readonly, "Whether this engine has stepped (the half-step start happens once)."))
 		((Real, minJacobian, 1, Attr::readonly, "Smallest J = A/A0 over the meshes' elements at the last step."))
 		((Real, criticalDt, 0, Attr::readonly, "Critical step of the meshes' elements over the moving DOFs [s] (+inf if none), as last computed."))

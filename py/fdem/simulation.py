@@ -180,7 +180,7 @@ def stable_dt():
 
 
 def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet_dist=None, distribution="variational",
-            potential="pair", half_step_start=False, depth_length=None):
+            potential="pair", half_step_start=False, depth_length=None, substeps=1):
     """The standard FDEM engine list, for ``O.engines = fdem.engines(...)``.
 
     Parameters
@@ -236,6 +236,13 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         displacements are second order (a t^2/2 to round-off). The default keeps what a YADE user
         expects and the paper's scheme step for step (the reproduction compares with the paper);
         take True to compare with analytical solutions. The energy ledger follows either convention.
+    substeps : int
+        k >= 1 (:attr:`FDemMeshStep.substeps`): the contact, and the elements it may reach (those of
+        the element pairs within the Verlet margin and their neighbours), kicked k times per step, on
+        a clock of dt/k (a multi-rate impulse scheme; doc/notes/ledger.md section 12), the rest of
+        the scene once. For stiff, brief contacts that dt resolves by a few steps only: the paper's
+        3.1 collision at its dt leaves 2.7e-3 of its energy unbooked with 1, ~4e-5 with 8, at the
+        cost of the zone's share of the step k times. Not with joints (fracturable bodies) yet.
 
     FDemMeshStep moves the meshes' nodes; NewtonIntegrator (``mask = fdem.scene.NEWTON_MASK``: YADE's
     default groupMask bit and the mesh bodies') moves YADE's other bodies of the scene (spheres,
@@ -260,6 +267,8 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         depth_length = _depth_length(depth_length)  # the depth data: fdem.depth, below
         _depth.set_mesh_depth_data()
     gx, gy = _plane_vector("gravity", gravity)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise ValueError(f"substeps = {substeps!r} must be an integer >= 1 (1: the plain leapfrog)")
     if verlet_dist is None:
         verlet_dist = 0.1 * _element_geometry().edges.min() if _has_elements() else 0.0
     if not verlet_dist >= 0:
@@ -281,7 +290,7 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
                            depthLength=depth_length or 0.0, label=ENGINE_LABELS["mesh_contact"])]
           if contact is not None else []),
         # whole steps (forces and leapfrog) on the meshes' nodes
-        FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start),
+        FDemMeshStep(trackEnergy=bool(track_energy), halfStepStart=bool(half_step_start), substeps=substeps,
                      label=ENGINE_LABELS["mesh_step"]),
         NewtonIntegrator(damping=0.0, gravity=(gx, gy, 0.0), mask=NEWTON_MASK, label=ENGINE_LABELS["newton"]),
     ]

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """The energy ledger of issue 21's scenes (fdem.cases.ledger) at dt = 'auto', /2, /4.
 
-    scripts/yade-fdem --python scripts/bench/ledger.py [--quick] [--out DIR] [--variants a,b,...]
+    scripts/yade-fdem --python scripts/bench/ledger.py [--quick] [--out DIR] [--variants a,b,...] [--substeps 1,8]
 
 For each variant and step, the largest |C(t) - C(0)| over the run, C = total + dissipated -
 boundary_work (fdem.energy(), sampled every step), relative to the larger of the initial kinetic
@@ -10,6 +10,8 @@ and fracture works at the end (J/m). Variants: collision (energy contact,
 friction 0.5, fracture), collision_munjiza, collision_nojoints (friction 0.5), collision_frictionless
 (fracture), collision_elastic (no joints, frictionless), joint_I and joint_II (one joint to failure),
 drop (friction 0.3), drop_frictionless.
+--substeps k,...: each run also with the bodies in contact on a clock of dt/k (FDemMeshStep.substeps;
+the variants with joints are skipped for k > 1, which does not take them yet), with its CPU time.
 --quick: dt = 'auto' and /2 only. Writes DIR/ledger.json (default results/bench).
 """
 import os
@@ -37,8 +39,12 @@ def conserved(e):
     return e["total"] + e["dissipated"] - e["boundary_work"]
 
 
-def measure(variant, factor):
+JOINTED = {"collision", "collision_munjiza", "collision_frictionless", "joint_I", "joint_II"}
+
+
+def measure(variant, factor, substeps=1):
     scene = VARIANTS[variant](1.0 / factor)
+    fdem.engine("mesh_step").substeps = substeps
     fdem.run(1)  # the ledger of t = 0 (the contact laws have run once)
     e0 = fdem.energy()
     c0, k0 = conserved(e0), e0["kinetic"]
@@ -52,7 +58,7 @@ def measure(variant, factor):
     e = fdem.energy()
     ref = max(k0, e["fracture"])  # the joint starts from rest: its fracture work
     broken = sum(1 for b in O.bodies if b and hasattr(b.shape, "broken") and b.shape.broken)
-    return {"variant": variant, "dt_factor": 1.0 / factor, "dt": O.dt, "steps": scene.info["steps"],
+    return {"variant": variant, "dt_factor": 1.0 / factor, "substeps": substeps, "dt": O.dt, "steps": scene.info["steps"],
             "ledger": worst[0] / ref, "final": (conserved(e) - c0) / ref, "E_ref": ref, "friction": e["friction"],
             "fracture": e["fracture"], "viscous": e["dissipated"] - e["friction"] - e["fracture"] + e["handover"],
             "handover": e["handover"], "broken": broken, "cpu_s": w.cpu}
@@ -61,24 +67,29 @@ def measure(variant, factor):
 def main():
     p = harness.parser(__doc__.split("\n")[0], default_out=os.path.join(harness.REPO, "results", "bench"))
     p.add_argument("--variants", default=",".join(VARIANTS))
+    p.add_argument("--substeps", default="1", help="comma-separated FDemMeshStep.substeps values (default 1)")
     args = harness.parse_args(p)
     factors = (1, 2) if args.quick else (1, 2, 4)
+    substeps = [int(k) for k in args.substeps.split(",")]
     t0 = time.perf_counter()
     results = []
     for v in args.variants.split(","):
         if v not in VARIANTS:
             raise SystemExit(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
-        for f in factors:
-            r = measure(v, f)
-            results.append(r)
-            print(f"{v} dt/{f}: ledger {r['ledger']:.3e} of E_ref (final {r['final']:+.3e}), friction {r['friction']:.4e}, "
-                  f"fracture {r['fracture']:.4e} J/m, {r['broken']} broken", flush=True)
+        for k in substeps:
+            if k > 1 and v in JOINTED:
+                continue
+            for f in factors:
+                r = measure(v, f, k)
+                results.append(r)
+                print(f"{v} dt/{f} substeps {k}: ledger {r['ledger']:.3e} of E_ref (final {r['final']:+.3e}), friction {r['friction']:.4e}, "
+                      f"fracture {r['fracture']:.4e} J/m, {r['broken']} broken, {r['cpu_s']:.2f} s CPU", flush=True)
     print()
     rows = []
-    for v in dict.fromkeys(r["variant"] for r in results):
-        by = {round(1 / r["dt_factor"]): r for r in results if r["variant"] == v}
-        rows.append([v] + [f"{by[f]['ledger']:.2e}" if f in by else "-" for f in (1, 2, 4)])
-    print(harness.markdown_table(["variant", "auto dt", "dt/2", "dt/4"], rows))
+    for v, k in dict.fromkeys((r["variant"], r["substeps"]) for r in results):
+        by = {round(1 / r["dt_factor"]): r for r in results if r["variant"] == v and r["substeps"] == k}
+        rows.append([v, k] + [f"{by[f]['ledger']:.2e} ({by[f]['cpu_s']:.2f} s)" if f in by else "-" for f in (1, 2, 4)])
+    print(harness.markdown_table(["variant", "substeps", "auto dt (CPU)", "dt/2", "dt/4"], rows))
     path = harness.write_json(os.path.join(args.out, "ledger.json"), {
         "benchmark": "ledger", "command": harness.command_line(), "quick": args.quick,
         "machine": harness.machine_info(), "total_wall_s": time.perf_counter() - t0, "results": results})

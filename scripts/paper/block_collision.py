@@ -8,7 +8,11 @@ The total momentum must stay m v0 (the paper reports a maximum deviation of ~3.7
 the energy ledger E(t) + dissipated(t) must stay E(0). The gap between the blocks is not given in
 the paper; we take 1 mm, so that they meet at t = 2 ms.
 
-Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR]
+Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--substeps K]
+
+--substeps K: the blocks in contact on a clock of dt/K (fdem.engines(substeps=K)): the paper's dt
+resolves the stiff contact (P_n = 3 E) by a few steps only, which leaves 2.7e-3 of E0 out of the
+ledger; K = 8 closes it to ~4e-5 (doc/notes/ledger.md section 12).
 """
 import numpy as np
 
@@ -19,9 +23,9 @@ from fdem.cases import collision
 QUICK_GAP, QUICK_DURATION = 1e-4, 1.2e-3  # quick: 0.1 mm apart, stopped after the rebound
 
 
-def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
+def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, substeps=1):
     from yade import O
-    scene = collision.build(model, gap=gap)
+    scene = collision.build(model, gap=gap, substeps=substeps)
     block1, block2 = scene["block1"], scene["block2"]
     p0 = block1.momentum() + block2.momentum()
     steps = int(round(duration / O.dt))
@@ -49,9 +53,10 @@ def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600):
 
 def main():
     p = harness.parser(__doc__.splitlines()[0])
+    p.add_argument("--substeps", type=int, default=1, help="the blocks in contact on a clock of dt/K (default 1: the paper's scheme)")
     args = harness.parse_args(p)
-    run = simulate(QUICK_DURATION, gap=QUICK_GAP) if args.quick else \
-        simulate(collision.DURATION)
+    run = simulate(QUICK_DURATION, gap=QUICK_GAP, substeps=args.substeps) if args.quick else \
+        simulate(collision.DURATION, substeps=args.substeps)
     ledger = run["total"] + run["dissipated"]
     ledger_error = float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
     dp_max = float(run["dp"].max())
@@ -61,14 +66,14 @@ def main():
         ("relative momentum error", dp_max / run["p0"], collision.PAPER_MOMENTUM_ERROR / run["p0"], ""),
         ("final velocity block 1 [m/s]", run["v1"], "", "momentum exchanged, damped collision"),
         ("final velocity block 2 [m/s]", run["v2"], "", ""),
-        ("energy ledger error", ledger_error, 0.0, "max |E + D - E0| / E0"),
+        ("energy ledger error", ledger_error, 0.0, f"max |E + D - E0| / E0; goal 1e-4 (issue 21); substeps {args.substeps}"),
         ("dissipated fraction", float(run["dissipated"][-1] / ledger[0]), "", "viscous eta D"),
     ])
     harness.write_metrics(args.out, {
         "triangles": int(run["triangles"]), "momentum_error_max": dp_max, "momentum_error_rel": dp_max / run["p0"],
         "momentum_error_paper": collision.PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
         "dissipated_fraction": float(run["dissipated"][-1] / ledger[0]),
-        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick),
+        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick), "substeps": args.substeps,
     })
     plot(run, args.out)
 

@@ -79,13 +79,14 @@ def _square(x0):
 
 
 # --- build --------------------------------------------------------------------------------------
-def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True):
+def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True, substeps=1):
     """Build the collision for ``model`` (any of :data:`MODELS`; 'polyhedra/soft' raises
     ValueError: its kn is set by a resting weight) with the paper's dt, P_n = P_s and element size
     times ``dt``, ``penalty``, ``mesh``, the blocks ``gap`` [m] apart; ``track_energy`` keeps the
     energy ledger. A requested step above a stability bound is capped. Bodies 'block1' (moving at
     v0) and 'block2'. 'polyhedra': rigid prisms, kn = P_n / l (l the FDEM meshes' penalty length at
-    that element size). Returns a :class:`fdem.cases.Scene`."""
+    that element size). ``substeps``: the blocks in contact on a clock of dt/substeps
+    (:func:`fdem.engines`; FDEM models only). Returns a :class:`fdem.cases.Scene`."""
     if model == "polyhedra/soft":
         raise ValueError("model = 'polyhedra/soft' cannot be built for the collision: its kn is set by the static "
                          "penetration of a resting weight, and colliding blocks without gravity have none")
@@ -94,6 +95,8 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True):
     O.reset()
     h = SIZE * mesh
     if models.is_polyhedra(model):
+        if substeps != 1:
+            raise ValueError(f"substeps = {substeps!r}: the polyhedra model steps with YADE's NewtonIntegrator, which has no fast clock")
         return _build_polyhedra(model, dt, penalty, h, gap, track_energy)
     import fdem
     mat = fdem.material(young=E, poisson=NU, density=RHO, damping=ETA, normal_penalty=PN * penalty,
@@ -102,7 +105,7 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, gap=GAP, track_energy=True):
     block2 = fdem.add_body(block_mesh(h, origin=(SIDE + gap, 0)), mat)
     step, capped = fdem.capped_dt(DT * dt, **models.step_options(model, h))
     bounds = fdem.time_steps(**models.step_options(model, h))
-    O.engines = fdem.engines(dt=step, track_energy=track_energy, **models.engine_options(model, h))
+    O.engines = fdem.engines(dt=step, track_energy=track_energy, substeps=substeps, **models.engine_options(model, h))
     info = {"h": h, "triangles": len(block1.triangles) + len(block2.triangles),
             "critical_elements": bounds["critical_elements"], "critical_contact": bounds["critical_contact"]}
     return Scene(model, {"block1": block1, "block2": block2}, step, capped, info)
