@@ -3,7 +3,8 @@
 section 12): a body with element pairs within the Verlet margin of another's steps k times by dt/k,
 the others once by dt. While two bodies are on the fast clock they move exactly as the whole scene
 would at dt/k; the ledger, booked per kick, closes as it does there, below issue 21's 1e-4 at the
-recommended dt where the plain step leaves 2.9e-4; a saved run resumes exactly."""
+recommended dt where the plain step leaves 2.9e-4, with friction and fracture; a saved run resumes
+exactly."""
 import numpy as np
 import pytest
 
@@ -124,8 +125,22 @@ def test_the_engine_refuses_what_its_fast_clock_does_not_take():
     fdem.engine("newton").damping = 0.2
     with pytest.raises(ValueError, match="numerical damping"):
         fdem.run(1)
-    cases.build_collision("energy/variational", joints=True)
-    fdem.engine("mesh_step").substeps = 4
-    with pytest.raises(ValueError, match=r"mesh body #\d+ has \d+ joints"):
-        fdem.run(1)
     assert O.iter == 0
+
+
+def test_the_fast_clock_closes_the_fracturing_collisions_ledger_as_the_whole_scene_at_dt_over_k():
+    # Issue 21's scene: fracturable blocks, friction 0.5, ~90 of 245 joints breaking. The plain step
+    # leaves 2.9e-4 of E0; substeps 8 2.6e-6, what the whole scene at dt/8 leaves (2.6e-6), and the
+    # joints' fracture and the friction works are the whole scene's at dt/8 to 5 digits (their
+    # breakage and hand-over to contact happen in the fast steps too).
+    runs = {}
+    for k, dt in ((1, 1.0), (8, 1.0), (1, 1 / 8)):
+        s = cases.build_collision("energy/variational", dt)
+        fdem.engine("mesh_step").substeps = k
+        runs[k, dt] = ledger_error(s, s.info["steps"])
+    (plain, _), (fast, e), (whole, e8) = runs[1, 1.0], runs[8, 1.0], runs[1, 1 / 8]
+    assert plain > 1e-4
+    assert fast < 1e-5 and fast < 1.5 * whole
+    assert e["fracture"] == pytest.approx(e8["fracture"], rel=1e-5)
+    assert e["friction"] == pytest.approx(e8["friction"], rel=1e-5)
+    assert e["fracture"] > 0.1 * e["kinetic"]

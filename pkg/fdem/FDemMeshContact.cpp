@@ -32,14 +32,6 @@ namespace {
 		return 0;
 	}
 
-	// FDemMeshStep.substeps: the contact kicks every dt/k (1 without that engine).
-	int substepsOf(const Scene& scene)
-	{
-		for (const auto& e : scene.engines)
-			if (auto s = dynamic_cast<const FDemMeshStep*>(e.get())) return std::max(1, s->substeps);
-		return 1;
-	}
-
 	struct PairTotals {
 		Real energy = 0, slipWork = 0;
 		Real springs = 0; // the energy the new table's shear springs hold (with law.track)
@@ -398,7 +390,7 @@ void FDemMeshContact::action()
 	if (meshBodies.empty()) return;
 	// with FDemMeshStep's fast clock (substeps k > 1) the contact kicks every dt/k (its shear
 	// increments are over dt/k), and the bodies with element pairs within the margin take that clock
-	const int     substeps = substepsOf(*scene);
+	const int     substeps = FDemMeshStep::substepsIn(*scene);
 	const PairLaw pairLaw  = pairLawOf(*this, *scene, scene->dt / substeps);
 	if (pairLaw.potential == PairLaw::Potential::Depth) {
 		if (!(depthLength > 0))
@@ -478,7 +470,8 @@ void FDemMeshContact::action()
 		if (!mesh->selfContact) mesh->selfContact = shared_ptr<FDemMeshPair>(new FDemMeshPair);
 		if (mesh->interactionForce.size() != mesh->pos.size()) mesh->interactionForce.assign(mesh->pos.size(), Vector2r::Zero());
 		const PairTotals t = stepPair(*mesh, *mesh, *mat, *mat, *mesh->selfContact, margin, pairLaw, pairResults, potentialScratch);
-		if (substeps > 1 && !mesh->selfContact->candidates.near.empty()) {
+		// a body on the fast clock keeps its pieces' contact in the fast passes (its joints may break there)
+		if (substeps > 1 && (mesh->contactNear || !mesh->selfContact->candidates.near.empty())) {
 			mesh->contactNear = true;
 			substepPairs.push_back({ mesh, mesh, mat, mat, mesh->selfContact.get() });
 		}

@@ -103,8 +103,10 @@ Real FDemMeshJoints::contactPotential(Mesh& m, int a, int b) const
 	const fdem::Tri2<Real> xb = fdem::arrays::cornerValues<Real>(mesh.pos, mesh.triangles, b);
 	const fdem::Tri2<Real> va = fdem::arrays::cornerValues<Real>(mesh.vel, mesh.triangles, a);
 	const fdem::Tri2<Real> vb = fdem::arrays::cornerValues<Real>(mesh.vel, mesh.triangles, b);
-	return fdem::switchOnEnergy<Real>(
-	        potential(xa, xb), potential(fdem::previousPositions<Real>(xa, va, scene->dt), fdem::previousPositions<Real>(xb, vb, scene->dt)));
+	// x_{n-1}: before the body's last drift, by dt/substeps after a step on the fast clock (FDemMeshStep)
+	const Real drift = mesh.fastClock ? scene->dt / FDemMeshStep::substepsIn(*scene) : scene->dt;
+	return fdem::switchOnEnergy<Real>(potential(xa, xb),
+	                                  potential(fdem::previousPositions<Real>(xa, va, drift), fdem::previousPositions<Real>(xb, vb, drift)));
 }
 
 void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
@@ -136,6 +138,28 @@ void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
 	++mesh.contactRulesRevision;
 }
 
+FDemMeshJoints::PassTotals FDemMeshJoints::stepJoints(bool fastOnly)
+{
+	PassTotals t;
+	for (Mesh& m : meshes) {
+		if (!fdemRanks::ownedHere(*scene, *m.body)) continue; // a mirror (fdem.mpi): its joints are its owner's
+		FDemMesh& mesh = *m.shape;
+		if (fastOnly && !mesh.fastClock) continue;
+		const auto r = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut, scene->trackEnergy);
+		if (r.nonFinite >= 0)
+			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
+			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");
+		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
+		fdem::arrays::addJointForces<Real>(mesh.jointTopology().nodeSlots, mesh.jointOut.slotForce, mesh.interactionForce);
+		if (!r.broken.empty()) breakJoints(m, r.broken);
+		t.stored += r.stored;
+		t.dissipated += r.dissipated;
+		t.friction += r.friction;
+		t.booked += r.booked;
+	}
+	return t;
+}
+
 void FDemMeshJoints::action()
 {
 	if (cachedBodies.changed(*scene->bodies)) rebuildCache();
@@ -145,31 +169,23 @@ void FDemMeshJoints::action()
 		changed = changed || m.checkedRevision != m.shape->revision;
 	if (changed) updateCriticalDt();
 	requireStableTimeStep();
-	Real stored = 0, dissipated = 0, friction = 0, booked = 0;
-	for (Mesh& m : meshes) {
-		if (!fdemRanks::ownedHere(*scene, *m.body)) continue; // a mirror (fdem.mpi): its joints are its owner's
-		FDemMesh&  mesh = *m.shape;
-		const auto r    = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut, scene->trackEnergy);
-		if (r.nonFinite >= 0)
-			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
-			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");
-		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
-		fdem::arrays::addJointForces<Real>(mesh.jointTopology().nodeSlots, mesh.jointOut.slotForce, mesh.interactionForce);
-		if (!r.broken.empty()) breakJoints(m, r.broken);
-		stored += r.stored;
-		dissipated += r.dissipated;
-		friction += r.friction;
-		booked += r.booked;
-	}
-	jointEnergy         = stored;
-	fractureDissipation = dissipated;
-	frictionDissipation = friction;
+	const PassTotals t  = stepJoints(false);
+	jointEnergy         = t.stored;
+	fractureDissipation = t.dissipated;
+	frictionDissipation = t.friction;
 	if (scene->trackEnergy) {
-		scene->energy->add(stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
+		scene->energy->add(t.stored, "fdemJoint", jointEnergyIndex, /*reset every step*/ true);
 		// the work the nodes did on the joints less what they store: exact against the leapfrog's kinetic energy
-		scene->energy->add(booked, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
+		scene->energy->add(t.booked, "fdemFracture", fractureIndex, /*a cumulative total, re-added every step*/ true);
 		scene->energy->add(handoverEnergy, "fdemHandover", handoverIndex, true);
 	}
+}
+
+// The joints' works are cumulative in their states, and the hand-over in handoverEnergy: the next
+// whole step's pass books them.
+void FDemMeshJoints::substepPass()
+{
+	if (!meshes.empty()) stepJoints(true);
 }
 
 } // namespace yade

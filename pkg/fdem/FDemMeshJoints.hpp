@@ -17,6 +17,10 @@ public:
 	// (FDemMeshStep); fills the two attributes and returns the combined one.
 	Real updateCriticalDt();
 	void postLoad(FDemMeshJoints&) { cachedBodies.forget(); }
+	// FDemMeshStep.substeps > 1: the joints of the bodies on the fast clock again, at their positions
+	// of a fast step (forces into interactionForce, history, works, breakage and hand-over); the
+	// energies of the ledger stay the whole step's (their works are booked at the next one).
+	void substepPass();
 
 private:
 	struct Mesh {
@@ -34,6 +38,10 @@ private:
 	void rebuildCache();
 	void refresh(Mesh& m);
 	void requireStableTimeStep();
+	struct PassTotals {
+		Real stored = 0, dissipated = 0, friction = 0, booked = 0;
+	};
+	PassTotals stepJoints(bool fastOnly); // the joints of every owned mesh (fastOnly: of those on the fast clock)
 	void breakJoints(Mesh& m, const std::vector<int>& broken);
 	Real contactPotential(Mesh& m, int a, int b) const; // a < b: the contact's potential of the pair at the current nodes
 

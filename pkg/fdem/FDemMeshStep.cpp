@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #include "FDemMeshStep.hpp"
 #include "FDemMeshContact.hpp"
+#include "FDemMeshJoints.hpp"
 #include "FDemRanks.hpp"
 #include <core/Bound.hpp>
 #include <core/Scene.hpp>
@@ -37,6 +38,13 @@ namespace {
 		cached = { mesh.revision, material, dt };
 		return dt;
 	}
+}
+
+int FDemMeshStep::substepsIn(const Scene& scene)
+{
+	for (const auto& e : scene.engines)
+		if (auto s = dynamic_cast<const FDemMeshStep*>(e.get())) return std::max(1, s->substeps);
+	return 1;
 }
 
 const NewtonIntegrator* FDemMeshStep::newton() const
@@ -245,9 +253,6 @@ void FDemMeshStep::checkSubstepsApply(const NewtonIntegrator* integrator) const
 	for (const Mesh& m : meshes) {
 		if (!fdemRanks::ownedHere(*scene, *m.body))
 			throw std::invalid_argument(what + "not in a distributed run (mesh body #" + std::to_string(m.body->id) + " is another rank's)");
-		if (m.shape->jointCount() > 0)
-			throw std::invalid_argument(what + "mesh body #" + std::to_string(m.body->id) + " has " + std::to_string(m.shape->jointCount())
-			                            + " joints, and the fast zone takes no joint forces yet; set substeps = 1");
 	}
 }
 
@@ -260,8 +265,11 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 	const bool       track     = trackEnergy;
 	const bool       afterStep = havePrevPower; // a step before: its trailing half kick's works are this step's to book
 	FDemMeshContact* contact   = nullptr;
-	for (const auto& e : scene->engines)
+	FDemMeshJoints*  joints    = nullptr;
+	for (const auto& e : scene->engines) {
 		if (auto c = dynamic_cast<FDemMeshContact*>(e.get())) contact = c;
+		if (auto j = dynamic_cast<FDemMeshJoints*>(e.get())) joints = j;
+	}
 	Totals t;
 	// The ledger is of whole step n: the works up to x_n are booked now (the step before's pending
 	// ones: a plain step's trapezoid half, or a substepped step's kicks after its whole step; and
@@ -311,6 +319,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 		anyFast        = anyFast || fast;
 	}
 	for (int j = 1; j < substeps && anyFast; ++j) {
+		if (joints) joints->substepPass(); // in the engines' order: joints, contact, then the elements
 		if (contact) contact->substepPass(h);
 		for (Mesh& m : meshes)
 			fastStep(m, g, h, pending);
@@ -340,10 +349,10 @@ void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::ar
 {
 	FDemMesh&  mesh = *m.shape;
 	const long N    = mesh.nodeCount();
-	if (!mesh.fastClock) { // the contact pass gave it nothing: only bodies on the fast clock have pairs in it
+	if (!mesh.fastClock) { // the fast passes gave it nothing: only bodies on the fast clock have pairs and joints in them
 		for (long i = 0; i < (long)mesh.interactionForce.size(); ++i)
 			if (mesh.interactionForce[i] != Vector2r::Zero())
-				throw std::logic_error("FDemMeshStep.substeps: a contact force on node " + std::to_string(i) + " of mesh body #"
+				throw std::logic_error("FDemMeshStep.substeps: a contact or joint force on node " + std::to_string(i) + " of mesh body #"
 				                       + std::to_string(m.body->id) + ", which is on the slow clock");
 		return;
 	}

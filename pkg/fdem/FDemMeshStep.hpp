@@ -20,6 +20,8 @@ public:
 	// Ledger of the current state without stepping, for fdem.energy() before the first step.
 	void evaluateLedger();
 	void postLoad(FDemMeshStep&) { cachedBodies.forget(); }
+	// The scene's FDemMeshStep.substeps (1 without that engine): the contact and the joints kick every dt/k on the fast clock.
+	static int substepsIn(const Scene& scene);
 
 private:
 	struct Mesh {
@@ -72,7 +74,7 @@ public:
 		"gravity (+ contact) - boundary work + dissipation stays constant to O(dt^2); fdem.energy() reads it.",
 		((bool, trackEnergy, true, , "Keep the energy ledger."))
 		((bool, checkTimeStep, true, , "Stop with an error when O.dt exceeds the critical step of the elements."))
-		((int, substeps, 1, , "k >= 1: the mesh bodies in contact on a clock k times faster than O.dt (a multi-rate scheme, arrays/Substeps.hpp, doc/notes/ledger.md section 12). A body with element pairs within the Verlet margin of another body's (or of another piece of itself) steps k times by O.dt/k in the step, the contact (FDemMeshContact, its shear increments over O.dt/k) and its elements evaluated each time; the others step once by O.dt. Resolves stiff, brief contacts that O.dt resolves by a few steps only (the paper's 3.1 collision at P_n = 3 E: omega dt ~ 0.8) at k times the cost of the steps and bodies in contact. The ledger books its works per kick. 1 (default): the plain leapfrog, bit for bit. Not with joints (fracturable meshes), NewtonIntegrator's numerical damping or fdem.mpi mirrors yet."))
+		((int, substeps, 1, , "k >= 1: the mesh bodies in contact on a clock k times faster than O.dt (a multi-rate scheme, arrays/Substeps.hpp, doc/notes/ledger.md section 12). A body with element pairs within the Verlet margin of another body's (or of another piece of itself) steps k times by O.dt/k in the step, its joints (FDemMeshJoints), its contact pairs (FDemMeshContact, their shear increments over O.dt/k) and its elements evaluated each time; the others step once by O.dt. Resolves stiff, brief contacts that O.dt resolves by a few steps only (the paper's 3.1 collision at P_n = 3 E: omega dt ~ 0.8) at k times the cost of the steps and bodies in contact. The ledger books its works per kick, those after the whole step at the next (pendingDissipation, pendingBoundaryWork). 1 (default): the plain leapfrog, bit for bit. Not with NewtonIntegrator's numerical damping or fdem.mpi mirrors."))
 		((bool, halfStepStart, false, , "Start the leapfrog at a half step: on the first step (O.iter = 0) set each free DOF of the meshes' nodes to "
 		                                 "v0 - dt/2 a0, so that the kick gives v(dt/2) = v0 + dt/2 a0 and the given velocities are those at t = 0. Off, "
 		                                 "YADE's convention: the given velocity is v(-dt/2), so v(dt/2) = v0 + dt a0, and displacements carry an O(dt) "

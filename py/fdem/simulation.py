@@ -237,12 +237,15 @@ def engines(contact=None, gravity=(0.0, 0.0), dt=None, track_energy=True, verlet
         expects and the paper's scheme step for step (the reproduction compares with the paper);
         take True to compare with analytical solutions. The energy ledger follows either convention.
     substeps : int
-        k >= 1 (:attr:`FDemMeshStep.substeps`): the contact, and the elements it may reach (those of
-        the element pairs within the Verlet margin and their neighbours), kicked k times per step, on
-        a clock of dt/k (a multi-rate impulse scheme; doc/notes/ledger.md section 12), the rest of
-        the scene once. For stiff, brief contacts that dt resolves by a few steps only: the paper's
-        3.1 collision at its dt leaves 2.7e-3 of its energy unbooked with 1, ~4e-5 with 8, at the
-        cost of the zone's share of the step k times. Not with joints (fracturable bodies) yet.
+        k >= 1 (:attr:`FDemMeshStep.substeps`): the bodies in contact on a clock of dt/k (a
+        multi-rate scheme; doc/notes/ledger.md section 12). A body with element pairs within the
+        Verlet margin of another body's (or of another of its pieces) steps k times by dt/k, its
+        joints, contacts and elements evaluated each time; the others step once by dt. For stiff,
+        brief contacts that dt resolves by a few steps only: the paper's 3.1 collision at its dt
+        leaves 2.7e-3 of its energy out of the ledger with 1, 4.3e-5 with 8 (in 1.4x the time);
+        issue 21's fracturing collision 2.9e-4 and 2.6e-6. A scene whose bodies are all in contact
+        all the time costs k times as much. Not with NewtonIntegrator's numerical damping or
+        fdem.mpi.
 
     FDemMeshStep moves the meshes' nodes; NewtonIntegrator (``mask = fdem.scene.NEWTON_MASK``: YADE's
     default groupMask bit and the mesh bodies') moves YADE's other bodies of the scene (spheres,

@@ -10,8 +10,8 @@ and fracture works at the end (J/m). Variants: collision (energy contact,
 friction 0.5, fracture), collision_munjiza, collision_nojoints (friction 0.5), collision_frictionless
 (fracture), collision_elastic (no joints, frictionless), joint_I and joint_II (one joint to failure),
 drop (friction 0.3), drop_frictionless.
---substeps k,...: each run also with the bodies in contact on a clock of dt/k (FDemMeshStep.substeps;
-the variants with joints are skipped for k > 1, which does not take them yet), with its CPU time.
+--substeps k,...: each run also with the bodies in contact on a clock of dt/k (FDemMeshStep.substeps),
+with its CPU time.
 --quick: dt = 'auto' and /2 only. Writes DIR/ledger.json (default results/bench).
 """
 import os
@@ -37,9 +37,6 @@ VARIANTS = {
 
 def conserved(e):
     return e["total"] + e["dissipated"] - e["boundary_work"]
-
-
-JOINTED = {"collision", "collision_munjiza", "collision_frictionless", "joint_I", "joint_II"}
 
 
 def measure(variant, factor, substeps=1):
@@ -77,8 +74,6 @@ def main():
         if v not in VARIANTS:
             raise SystemExit(f"unknown variant {v!r}; choose from {', '.join(VARIANTS)}")
         for k in substeps:
-            if k > 1 and v in JOINTED:
-                continue
             for f in factors:
                 r = measure(v, f, k)
                 results.append(r)
