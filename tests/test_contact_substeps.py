@@ -144,3 +144,16 @@ def test_the_fast_clock_closes_the_fracturing_collisions_ledger_as_the_whole_sce
     assert e["fracture"] == pytest.approx(e8["fracture"], rel=1e-5)
     assert e["friction"] == pytest.approx(e8["friction"], rel=1e-5)
     assert e["fracture"] > 0.1 * e["kinetic"]
+
+
+def test_the_fast_clock_does_not_depend_on_the_number_of_threads():
+    """The fast steps gather forces in the fixed order of the plain step: 2 threads give 1 bit for bit
+    (the fracturing collision mid-impact, joints breaking in the fast steps)."""
+    from thread_runs import run_with_threads
+    body = ("import fdem\nfrom fdem.cases import ledger as cases\n"
+            "s = cases.build_collision('energy/variational')\nfdem.engine('mesh_step').substeps = 8\nfdem.run(500)\n"
+            "result({'x': [b.positions().tolist() for b in s.bodies.values()], "
+            "'v': [b.velocities().tolist() for b in s.bodies.values()], 'energy': fdem.energy()})\n")
+    one, two = (run_with_threads(body, n) for n in (1, 2))
+    assert one["x"] == two["x"] and one["v"] == two["v"]
+    assert one["energy"] == two["energy"]
