@@ -31,7 +31,8 @@ public:
 		":yref:`Omega.trackEnergy`): ``fdemContact`` (potential + shear spring) and ``fdemFriction`` (slip work; the springs of a table whose interaction the collider "
 		"erases included). In a distributed run "
 		"(fdem.mpi) a pair with another rank's mesh is evaluated on both ranks and its energies count on one (FDemRanks.hpp); "
-		"a pair of two mirrors, and a mirror's inside, are left to their owners.",
+		"a pair of two mirrors, and a mirror's inside, are left to their owners. With :yref:`FDemMeshStep.substeps` = k > 1 the pairs "
+		"are evaluated every O.dt/k (their shear increments over O.dt/k), the bodies with element pairs within the margin stepping on that fast clock.",
 		((std::string, law, "energy", , "The contact law: 'energy' (the energy-conserving contact) or 'munjiza' (Munjiza's potential contact with its edge-wise Coulomb friction, kernels/Munjiza.hpp)."))
 		((bool, variational, true, , "Energy-conserving law: the normal force as the exact gradient of the potential on every node (else the paper's: at the contact point, spread by shape functions)."))
 		((std::string, potential, "pair", , "Energy-conserving law: 'pair' (the paper's potential of each element pair), 'body' (one potential P_n S_ab^2/(2 S_d,ab) of the summed overlap of all element pairs of two bodies, S_d,ab = (A_a + A_b)/2, a body being a mesh body or a piece of a group; arrays/BodyLevel.hpp) or 'depth' (the overlap-integrated depth potential of each element pair with its normal chain, P = P_n/:yref:`depthLength<FDemMeshContact.depthLength>`, on the meshes' depth data FDemMesh.depth*; arrays/Depth.hpp, doc/notes/depth_potential.md); 'body' and 'depth': no fracturable meshes."))
