@@ -9,7 +9,6 @@
 #include "FDemMeshPair.hpp"
 #include "arrays/JointPasses.hpp"
 #include "arrays/MeshPasses.hpp"
-#include "arrays/Substeps.hpp"
 #include <boost/python.hpp>
 #include <boost/serialization/nvp.hpp>
 

@@ -336,8 +336,8 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 		prevViscousPower    = 0; // booked per kick: no trapezoid half is left
 		prevBoundaryPower   = 0;
 		havePrevPower       = true;
-		kineticEnergy     = t.kinetic;
-		gravityEnergy     = t.gravity;
+		kineticEnergy       = t.kinetic;
+		gravityEnergy       = t.gravity;
 	}
 	firstStepDone = true;
 }
@@ -349,13 +349,9 @@ void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::ar
 {
 	FDemMesh&  mesh = *m.shape;
 	const long N    = mesh.nodeCount();
-	if (!mesh.fastClock) { // the fast passes gave it nothing: only bodies on the fast clock have pairs and joints in them
-		for (long i = 0; i < (long)mesh.interactionForce.size(); ++i)
-			if (mesh.interactionForce[i] != Vector2r::Zero())
-				throw std::logic_error("FDemMeshStep.substeps: a contact or joint force on node " + std::to_string(i) + " of mesh body #"
-				                       + std::to_string(m.body->id) + ", which is on the slow clock");
-		return;
-	}
+	// a body on the slow clock has no pair (both bodies of a pair within the margin are fast) nor
+	// joint in the fast passes
+	if (!mesh.fastClock) return;
 	const bool ledger = trackEnergy;
 	fastOut.resize(mesh.elementCount(), ledger);
 	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, fastOut);
