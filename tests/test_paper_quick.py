@@ -73,6 +73,8 @@ def test_block_collision_3_1(tmp_path):
     # At the paper's dt (0.73 x the contact's critical step, 0.6 x its stiffest edge's alone) the ledger
     # closes to 2.7e-3: the integration error, which falls to 1.5e-5 at dt/4 (measured); a model error would not.
     assert m["energy_ledger_error"] < 4e-3
+    # the blocks in contact on a clock of dt/8 (substeps 8): 4.27e-5, what the whole scene at dt/8 gives
+    assert m["substeps"] == 8 and m["energy_ledger_error_substeps"] < 1e-4
 
 
 def test_normal_direction_3_4(tmp_path):

@@ -10,9 +10,10 @@ the paper; we take 1 mm, so that they meet at t = 2 ms.
 
 Run: scripts/yade-fdem --python scripts/paper/block_collision.py [--quick] [--out DIR] [--substeps K]
 
---substeps K: the blocks in contact on a clock of dt/K (fdem.engines(substeps=K)): the paper's dt
-resolves the stiff contact (P_n = 3 E) by a few steps only, which leaves 2.7e-3 of E0 out of the
-ledger; K = 8 closes it to ~4e-5 (doc/notes/ledger.md section 12).
+The paper's scheme resolves the stiff contact (P_n = 3 E) at its dt by a few steps only, which
+leaves 2.7e-3 of E0 out of the ledger. The run is repeated with the blocks in contact on a clock of
+dt/K (fdem.engines(substeps=K), default K = 8; 1 skips it), which closes it to ~4e-5
+(doc/notes/ledger.md section 12); the figures are the paper scheme's.
 """
 import numpy as np
 
@@ -51,14 +52,21 @@ def simulate(duration, gap=collision.GAP, model="energy/paper", samples=600, sub
     return out
 
 
+def max_ledger_error(run):
+    """max |E + D - E0| / E0 over a run of :func:`simulate`."""
+    ledger = run["total"] + run["dissipated"]
+    return float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
+
+
 def main():
     p = harness.parser(__doc__.splitlines()[0])
-    p.add_argument("--substeps", type=int, default=1, help="the blocks in contact on a clock of dt/K (default 1: the paper's scheme)")
+    p.add_argument("--substeps", type=int, default=8,
+                   help="the second run's clock dt/K for the blocks in contact (default 8; 1: no second run)")
     args = harness.parse_args(p)
-    run = simulate(QUICK_DURATION, gap=QUICK_GAP, substeps=args.substeps) if args.quick else \
-        simulate(collision.DURATION, substeps=args.substeps)
-    ledger = run["total"] + run["dissipated"]
-    ledger_error = float(np.max(np.abs(ledger - ledger[0])) / ledger[0])
+    duration, gap = (QUICK_DURATION, QUICK_GAP) if args.quick else (collision.DURATION, collision.GAP)
+    run = simulate(duration, gap=gap)
+    ledger_error = max_ledger_error(run)
+    fast_error = max_ledger_error(simulate(duration, gap=gap, substeps=args.substeps)) if args.substeps > 1 else None
     dp_max = float(run["dp"].max())
     harness.report("Block collision (paper 3.1)", [
         ("triangles", run["triangles"], collision.PAPER_TRIANGLES, ""),
@@ -66,14 +74,16 @@ def main():
         ("relative momentum error", dp_max / run["p0"], collision.PAPER_MOMENTUM_ERROR / run["p0"], ""),
         ("final velocity block 1 [m/s]", run["v1"], "", "momentum exchanged, damped collision"),
         ("final velocity block 2 [m/s]", run["v2"], "", ""),
-        ("energy ledger error", ledger_error, 0.0, f"max |E + D - E0| / E0; goal 1e-4 (issue 21); substeps {args.substeps}"),
-        ("dissipated fraction", float(run["dissipated"][-1] / ledger[0]), "", "viscous eta D"),
+        ("energy ledger error", ledger_error, 0.0, "max |E + D - E0| / E0, the paper's scheme; goal 1e-4 (issue 21)"),
+        *([(f"same, substeps {args.substeps}", fast_error, 0.0, "the blocks in contact on a clock of dt/K")] if fast_error is not None else []),
+        ("dissipated fraction", float(run["dissipated"][-1] / (run["total"][0] + run["dissipated"][0])), "", "viscous eta D"),
     ])
     harness.write_metrics(args.out, {
         "triangles": int(run["triangles"]), "momentum_error_max": dp_max, "momentum_error_rel": dp_max / run["p0"],
         "momentum_error_paper": collision.PAPER_MOMENTUM_ERROR, "energy_ledger_error": ledger_error,
-        "dissipated_fraction": float(run["dissipated"][-1] / ledger[0]),
-        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick), "substeps": args.substeps,
+        "energy_ledger_error_substeps": fast_error, "substeps": args.substeps,
+        "dissipated_fraction": float(run["dissipated"][-1] / (run["total"][0] + run["dissipated"][0])),
+        "final_velocities": [float(run["v1"]), float(run["v2"])], "quick": bool(args.quick),
     })
     plot(run, args.out)
 
