@@ -167,3 +167,35 @@ def test_bad_input_raises():
         K.half_step_start_velocity(node, ZERO, -1.0)
     with pytest.raises(ValueError, match="dt"):
         K.work_increments(0.0, 0.0, 0.0, 0.0, float("nan"))
+
+
+finite = st.floats(-1e3, 1e3, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(1e-3, 1e3), finite, finite, finite, finite)
+def test_a_kicks_booked_work_is_the_kinetic_energy_it_changes(mass, vx, vy, jx, jy):
+    # kernels/Ledger.hpp kickNode: m/2 (|v'|^2 - |v|^2) = J . (v + v')/2 exactly in real numbers;
+    # here to round-off of the energies involved
+    v, J = np.array([vx, vy]), np.array([jx, jy])
+    after, boundary = K.kick(mass, v, J)
+    np.testing.assert_array_equal(after, v + J / mass)
+    assert boundary == 0.0
+    dK = mass / 2 * (after @ after - v @ v)
+    work = J @ (v + after) / 2
+    scale = mass / 2 * (after @ after + v @ v) + abs(J) @ (abs(v) + abs(after))
+    assert abs(dK - work) <= 8 * EPS * scale
+
+
+def test_a_prescribed_dof_keeps_its_velocity_and_its_reaction_does_the_work():
+    after, boundary = K.kick(2.0, [1.5, -3.0], [4.0, 6.0], prescribed=(True, False))
+    np.testing.assert_array_equal(after, [1.5, -3.0 + 6.0 / 2.0])
+    assert boundary == -4.0 * 1.5  # the reaction -J holds x at its velocity
+
+
+def test_a_loads_work_is_its_impulse_at_the_kicks_mean_velocity():
+    # the load's impulse (1, 0) is part of J: its work (1, 0) . (v + v')/2 joins the boundary work
+    after, boundary = K.kick(2.0, [1.0, 0.0], [3.0, 0.0], load_impulse=[1.0, 0.0])
+    assert after[0] == 2.5 and boundary == 1.0 * (1.0 + 2.5) / 2
+    with pytest.raises(ValueError, match="mass"):
+        K.kick(0.0, [0.0, 0.0], [1.0, 0.0])

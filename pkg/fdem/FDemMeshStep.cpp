@@ -16,6 +16,8 @@ YADE_PLUGIN((FDemMeshStep));
 CREATE_LOGGER(FDemMeshStep);
 
 namespace {
+	std::array<bool, 2> heldDofs(int prescribed) { return { bool(prescribed & 1), bool(prescribed & 2) }; }
+
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
 
 	// The critical step of one mesh's elements over the DOFs the integrator moves (kept on the mesh).
@@ -275,7 +277,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 	// ones: a plain step's trapezoid half, or a substepped step's kicks after its whole step; and
 	// this step's trailing half kicks), those of this step's leading half kicks and fast steps at
 	// the next whole step (pendingDissipation, pendingBoundaryWork).
-	fdem::arrays::KickWorks<Real> booked, pending;
+	fdem::KickWorks<Real> booked, pending;
 	booked.dissipation = dt / 2 * prevViscousPower + pendingDissipation;
 	booked.boundary    = dt / 2 * prevBoundaryPower + pendingBoundaryWork;
 	bool anyFast       = false;
@@ -286,7 +288,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 		const Real wA = (mesh.fastClock ? h : dt) / 2, wB = (fast ? h : dt) / 2; // the two half kicks' weights
 		const auto* load = mesh.loads();
 		const long  N    = mesh.nodeCount();
-		fdem::arrays::KickWorks<Real> trail;
+		fdem::KickWorks<Real> trail;
 		trailMean.resize(N);
 		leadMean.resize(N);
 		for (long i = 0; i < N; ++i) {
@@ -298,8 +300,8 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 			if (startNow) // the given velocity is the whole step's: start where the trailing half kick lands on it
 				for (int d = 0; d < 2; ++d)
 					if (!(held & (1 << d))) before[d] -= wA * F[d] / mi;
-			const Vector2r whole = fdem::arrays::kickNode<Real>(before, wA * F, wA * loadI, mi, held, trail);
-			const Vector2r after = fdem::arrays::kickNode<Real>(whole, wB * F, wB * loadI, mi, held, pending);
+			const Vector2r whole = fdem::kickNode<Real>(before, wA * F, wA * loadI, mi, heldDofs(held), trail);
+			const Vector2r after = fdem::kickNode<Real>(whole, wB * F, wB * loadI, mi, heldDofs(held), pending);
 			trailMean[i]         = (before + whole) / 2;
 			leadMean[i]          = (whole + after) / 2;
 			t.kinetic += mi * whole.squaredNorm() / 2;
@@ -345,7 +347,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 // One more step of h of a body on the fast clock at its current positions: its elements and the
 // contact forces of the pass just made, every free DOF kicked by h and drifted by h. Its outputs
 // (forces, stresses) stay the whole step's.
-void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::arrays::KickWorks<Real>& works)
+void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::KickWorks<Real>& works)
 {
 	FDemMesh&  mesh = *m.shape;
 	const long N    = mesh.nodeCount();
@@ -363,7 +365,7 @@ void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::ar
 	for (long i = 0; i < N; ++i) {
 		const Real     mi    = mesh.mass[i];
 		const Vector2r J     = h * (fastForce[i] + mi * g);
-		const Vector2r after = fdem::arrays::kickNode<Real>(mesh.vel[i], J, load ? Vector2r(h * (*load)[i]) : Vector2r::Zero(), mi, mesh.prescribed[i], works);
+		const Vector2r after = fdem::kickNode<Real>(mesh.vel[i], J, load ? Vector2r(h * (*load)[i]) : Vector2r::Zero(), mi, heldDofs(mesh.prescribed[i]), works);
 		leadMean[i]          = (mesh.vel[i] + after) / 2;
 		mesh.vel[i]          = after;
 		mesh.pos[i] += h * after;

@@ -53,7 +53,7 @@ private:
 	// substeps > 1 (arrays/Substeps.hpp): the step with the contact zone on the fast clock.
 	void                    checkSubstepsApply(const NewtonIntegrator* integrator) const;
 	void                    stepSubstepped(const fdem::Vec2<Real>& g, bool startNow);
-	void                    fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::arrays::KickWorks<Real>& works);
+	void                    fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::KickWorks<Real>& works);
 	// the scheme's scratch (not saved): the nodes' mean velocities of the two half kicks, and a fast
 	// step's element outputs and nodal forces (a mesh's own stay those of the whole step)
 	std::vector<Vector2r>              trailMean, leadMean, fastForce;

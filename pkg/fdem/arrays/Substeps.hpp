@@ -16,34 +16,14 @@
 //   by h (fast) or dt (slow); a fast body then takes k - 1 more plain steps of h.
 // - The ledger: kinetic energy at the whole-step velocity v_n = v + w_A F / m, and the works of the
 //   viscous forces, the prescribed DOFs' reactions and the nodal loads booked per kick as
-//   impulse . (velocity before + velocity after) / 2, which telescopes with the kinetic energy
-//   exactly (it changes by that much in each kick and not in a drift); what is left is the
-//   potentials' own O(dt^2) and O(h^2) against their work.
+//   impulse . (velocity before + velocity after) / 2 (kernels/Ledger.hpp, kickNode), which
+//   telescopes with the kinetic energy exactly (it changes by that much in each kick and not in a
+//   drift); what is left is the potentials' own O(dt^2) and O(h^2) against their work.
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
 
 namespace fdem::arrays {
-
-// The works of the kicks, booked as impulse . mean velocity (see the conventions).
-template <class R> struct KickWorks {
-	R dissipation = 0; // by the elements' viscous forces (positive while they dissipate)
-	R boundary    = 0; // by the prescribed DOFs' reactions and the nodal loads
-};
-
-// A node's kick of impulse J (all its forces', gravity's included) from velocity v: on a free DOF
-// the new velocity, on a prescribed one the reaction's work -J v booked; the nodal load's impulse
-// Jload (part of J) does its work on every DOF.
-template <class R> Vec2<R> kickNode(const Vec2<R>& v, const Vec2<R>& J, const Vec2<R>& Jload, R mass, int prescribed, KickWorks<R>& w)
-{
-	Vec2<R> after = v;
-	for (int d = 0; d < 2; ++d) {
-		if (prescribed & (1 << d)) w.boundary -= J[d] * v[d];
-		else after[d] = v[d] + J[d] / mass;
-	}
-	w.boundary += Jload.dot((v + after) / 2);
-	return after;
-}
 
 // The work the elements' viscous corner forces (3 per element) do in a kick of `weight` [s] at the
 // nodes' mean velocities of the kick (positive while they dissipate).

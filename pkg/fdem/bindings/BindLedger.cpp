@@ -60,6 +60,18 @@ void bindLedger(py::module_& m)
 	        "viscous_power", [](const Nodes& f, const Nodes& v) { return viscousPower<double>(toTri(f), toTri(v)); }, py::arg("viscous_forces"),
 	        py::arg("whole_velocities"), "-sum_i f_i . v_i over an element's three nodes (3 x 2 arrays).");
 	m.def(
+	        "kick",
+	        [](double mass, const Vec2<double>& velocity, const Vec2<double>& impulse, const Vec2<double>& loadImpulse, std::array<bool, 2> prescribed) {
+		        if (!(mass > 0)) throw py::value_error("mass = " + std::to_string(mass) + " must be positive");
+		        KickWorks<double> w;
+		        const Vec2<double> after = kickNode<double>(velocity, impulse, loadImpulse, mass, prescribed, w);
+		        return py::make_tuple(after, w.boundary);
+	        },
+	        py::arg("mass"), py::arg("velocity"), py::arg("impulse"), py::arg("load_impulse") = Vec2<double>::Zero(),
+	        py::arg("prescribed") = std::array<bool, 2> { false, false },
+	        "(velocity after, boundary work) of a node's kick of `impulse` (the load's part `load_impulse`): v + J/m on the free DOFs, "
+	        "the reaction's -J v on the prescribed ones, the load's J_load . (v + v')/2.");
+	m.def(
 	        "work_increments",
 	        [](double prevViscous, double prevBoundary, double viscous, double boundary, double dt) {
 		        requireStep(dt);

@@ -96,6 +96,29 @@ template <class R> WorkIncrements<R> workIncrements(const LedgerPowers<R>& previ
 	return { dt / 2 * (previous.viscous + now.viscous), dt / 2 * (previous.boundary + now.boundary) };
 }
 
+// The ledger of a kick (the multi-rate scheme of arrays/Substeps.hpp books every kick so): a node of
+// mass m kicked by impulse J (all its forces', gravity's m g too, over the kick's weight) from
+// velocity v to v' = v + J/m on a free DOF changes its kinetic energy by J . (v + v')/2 exactly, so a
+// force's part of J does the work (its impulse) . (v + v')/2; a prescribed DOF keeps v, and the
+// reaction that holds it does -J v. A nodal load's impulse Jload (part of J) does Jload . (v + v')/2
+// on every DOF (on a prescribed one it cancels its share of the reaction's).
+template <class R> struct KickWorks {
+	R dissipation = 0; // by the viscous forces (positive while they dissipate; the caller books them)
+	R boundary    = 0; // by the prescribed DOFs' reactions and the nodal loads
+};
+
+// The node's velocity after the kick, its boundary work added to w.boundary.
+template <class R> Vec2<R> kickNode(const Vec2<R>& v, const Vec2<R>& J, const Vec2<R>& Jload, R mass, std::array<bool, 2> prescribed, KickWorks<R>& w)
+{
+	Vec2<R> after = v;
+	for (int d = 0; d < 2; ++d) {
+		if (prescribed[d]) w.boundary -= J[d] * v[d];
+		else after[d] = v[d] + J[d] / mass;
+	}
+	w.boundary += Jload.dot((v + after) / 2);
+	return after;
+}
+
 // A force that switches on at step n (the contact of a pair whose joint breaks, doc/notes/ledger.md
 // section 5) enters the leapfrog's balance at the half step: over step n the nodes feel it with
 // weight 1/2, so the energy its potential starts with is phi(x_n) + f_n . (x_n - x_{n-1})/2, the
