@@ -13,6 +13,12 @@ kinetic energy, for the leapfrog at dt = factor x its critical step with the con
   rest every step (a zone of the whole bars is global dt/k);
 - global dt/k: every force at the small step (what the sub-stepping would at best reach).
 
+With a dashpot in each element (DAMPINGS: its coefficient, the damping ratio of the top mode; the
+step then a factor of the damped critical step), the energy is the kinetic and elastic energy plus
+the dashpots' work, booked per kick as impulse . mean velocity (kernels/Ledger.hpp, kickNode): the
+element zone then gains little on the plain step until it spans the bars (doc/notes/ledger.md
+section 12), which is why FDemMeshStep.substeps puts whole bodies on the fast clock.
+
 The error is the mean of the energy over the last 30 % of the run (the bars apart, the contact open),
 less the initial energy: the leapfrog's bounded oscillation of the smooth vibration averages out,
 the impact's net error stays. It depends on where in a step the bars first touch, so it is taken
@@ -34,6 +40,8 @@ FACTORS = (0.9, 0.7, 0.5, 0.25, 0.125)
 SUBSTEPS = (2, 4, 8)
 ZONE_RADII = (1, 2, 4)  # elements on each side of the contact on its clock (the zone variant)
 ZONE_SUBSTEPS = 4
+DAMPINGS = (0.3, 1.0)  # the dashpot variant's coefficients (damping ratio of the top mode)
+DAMPED_SUBSTEPS, DAMPED_RADII = 8, (1, 4, 8)
 PHASES = 16  # first-contact phases within a step (the error of one impact depends on it)
 
 
@@ -42,14 +50,18 @@ def springs(n=N_NODES):
     return np.array([i for i in range(2 * n - 1) if i != n - 1])
 
 
-def critical_step(n=N_NODES, kc_over_ke=KC_OVER_KE):
-    """The leapfrog's critical step 2 / omega_max with the contact closed (unit masses)."""
+def critical_step(n=N_NODES, kc_over_ke=KC_OVER_KE, damping=0.0):
+    """The leapfrog's critical step with the contact closed (unit masses): 2 / omega_max, and with
+    the dashpots (damping ratio z = damping omega_max / 2 of the top mode) 2 / omega_max (sqrt(1 +
+    z^2) - z)."""
     K = np.zeros((2 * n, 2 * n))
     for i, k in [(i, 1.0) for i in springs(n)] + [(n - 1, kc_over_ke)]:
         K[[i, i + 1], [i, i + 1]] += k
         K[i, i + 1] -= k
         K[i + 1, i] -= k
-    return 2 / np.sqrt(np.linalg.eigvalsh(K).max())
+    w = np.sqrt(np.linalg.eigvalsh(K).max())
+    z = damping * w / 2
+    return 2 / w * (np.sqrt(1 + z * z) - z)
 
 
 def initial_state(phases, dt, n=N_NODES):
@@ -70,44 +82,64 @@ def spring_forces(x, a):
     return f
 
 
-def impact_error(factor, substeps=1, global_step=False, zone=0, phases=PHASES, n=N_NODES, kc=KC_OVER_KE):
+def dashpot_forces(v, a, damping):
+    """Nodal forces of dashpots `damping` (v_{i+1} - v_i) on the elements with left ends a."""
+    rate = damping * (v[:, a + 1] - v[:, a])
+    f = np.zeros_like(v)
+    f[:, a] += rate
+    f[:, a + 1] -= rate
+    return f
+
+
+def impact_error(factor, substeps=1, global_step=False, zone=0, phases=PHASES, n=N_NODES, kc=KC_OVER_KE, damping=0.0):
     """The impact's net energy error / initial kinetic energy, root mean square over `phases`
     first-contact phases (see the module docstring); `zone`: the elements on each side of the
-    contact that kick with it every dt/substeps."""
-    dt = factor * critical_step(n, kc) / (substeps if global_step else 1)
+    contact that kick with it every dt/substeps; `damping`: the elements' dashpots, whose work the
+    energy includes."""
+    dt = factor * critical_step(n, kc, damping) / (substeps if global_step else 1)
     inner = 1 if global_step else substeps
     h = dt / inner
     x, v = initial_state(phases, dt, n)
     a = springs(n)
     near = (a >= n - 1 - zone) & (a <= n - 1 + zone)  # the gap's zone elements on each side
     a_slow, a_fast = a[~near], a[near]
+    work = np.zeros(phases)  # the dashpots', booked per kick
 
-    def slow(x):
-        return spring_forces(x, a_slow)
+    def slow(x, v):
+        viscous = dashpot_forces(v, a_slow, damping)
+        return spring_forces(x, a_slow) + viscous, viscous
 
-    def fast(x):
+    def fast(x, v):
         pen = np.maximum(x[:, n - 1] - x[:, n], 0.0)
-        f = spring_forces(x, a_fast)
+        viscous = dashpot_forces(v, a_fast, damping)
+        f = spring_forces(x, a_fast) + viscous
         f[:, n - 1] -= kc * pen
         f[:, n] += kc * pen
-        return f
+        return f, viscous
+
+    def kick(v, weight, forces):
+        f, viscous = forces
+        after = v + weight * f
+        if damping:
+            work[:] -= (weight * viscous * (v + after) / 2).sum(1)
+        return after
 
     def energy(x, v):
         ext = (x[:, a + 1] - x[:, a]) - 1.0
-        return 0.5 * (v * v).sum(1) + 0.5 * (ext * ext).sum(1) + 0.5 * kc * np.maximum(x[:, n - 1] - x[:, n], 0.0) ** 2
+        return 0.5 * (v * v).sum(1) + 0.5 * (ext * ext).sum(1) + 0.5 * kc * np.maximum(x[:, n - 1] - x[:, n], 0.0) ** 2 + work
 
     e0, k0 = energy(x, v), 0.5 * (v[0] @ v[0])
     steps = int((0.9 * n + 20.0) / dt)
-    fs, ff, tail = slow(x), fast(x), np.zeros(phases)
+    fs, ff, tail = slow(x, v), fast(x, v), np.zeros(phases)
     for step in range(steps):
-        v += dt / 2 * fs
+        v = kick(v, dt / 2, fs)
         for _ in range(inner):
-            v += h / 2 * ff
+            v = kick(v, h / 2, ff)
             x += h * v
-            ff = fast(x)
-            v += h / 2 * ff
-        fs = slow(x)
-        v += dt / 2 * fs
+            ff = fast(x, v)
+            v = kick(v, h / 2, ff)
+        fs = slow(x, v)
+        v = kick(v, dt / 2, fs)
         if step > 0.7 * steps:
             tail += energy(x, v)
     if not np.all(x[:, n] > x[:, n - 1]):
@@ -132,10 +164,18 @@ def main():
         zones.append({"factor": f, "substeps": ZONE_SUBSTEPS, "plain": plain, "zone": {str(r): e for r, e in errs.items()}})
         rows.append((f"dt = {f:g} dt_crit, k = {ZONE_SUBSTEPS}: contact zone of " + " / ".join(map(str, ZONE_RADII)) + " elements",
                      " / ".join(f"{e:.2e}" for e in errs.values()), "", f"|plain| / |zone {ZONE_RADII[-1]}| = {abs(plain / errs[ZONE_RADII[-1]]):.1f}"))
+    damped = []
+    for c in DAMPINGS[-1:] if args.quick else DAMPINGS:
+        f, k = 0.7, DAMPED_SUBSTEPS
+        plain, glob = impact_error(f, damping=c), impact_error(f, k, global_step=True, damping=c)
+        errs = {r: impact_error(f, k, zone=r, damping=c) for r in DAMPED_RADII}
+        damped.append({"damping": c, "factor": f, "substeps": k, "plain": plain, "global": glob, "zone": {str(r): e for r, e in errs.items()}})
+        rows.append((f"dashpots {c:g}, dt = {f:g} dt_crit, k = {k}: plain / zone of " + " / ".join(map(str, DAMPED_RADII)) + " / global",
+                     " / ".join(f"{e:.2e}" for e in (plain, *errs.values(), glob)), "", "the zone gains little until it spans the bars"))
     harness.report("Impact error of a 1D bar collision, the contact (and its zone) sub-stepped", rows)
     path = harness.write_json(os.path.join(args.out, "contact_substeps_1d.json"),
                               {"n_nodes": N_NODES, "kc_over_ke": KC_OVER_KE, "trials": table, "zone_trials": zones,
-                               "command": harness.command_line()})
+                               "damped_trials": damped, "command": harness.command_line()})
     print(f"wrote {path}")
 
 
