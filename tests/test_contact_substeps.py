@@ -157,3 +157,24 @@ def test_the_fast_clock_does_not_depend_on_the_number_of_threads():
     one, two = (run_with_threads(body, n) for n in (1, 2))
     assert one["x"] == two["x"] and one["v"] == two["v"]
     assert one["energy"] == two["energy"]
+
+
+@pytest.mark.parametrize("half_step_start", [True, False])
+def test_a_body_on_the_slow_clock_falls_as_the_plain_leapfrog_moves_it(half_step_start):
+    # alone (no pair within the margin) the block takes the substepped step's slow clock: s(t) =
+    # g t^2/2 with the half-step start, g t (t + dt)/2 with YADE's, the kinetic energy of the whole
+    # step before the last, and kinetic + gravity constant (test_energy_ledger's figures for k = 1)
+    from yade import O
+    g = 9.81
+    soft = fdem.material(young=1e6, poisson=0.25, density=1000)
+    block = fdem.add_body(fdem.mesh.rectangle(0.01, 0.01, 0.005), soft)
+    O.engines = fdem.engines(contact="energy", gravity=(0, -g), dt="auto", half_step_start=half_step_start, substeps=4)
+    y0, M, dt, N = block.centroid()[1], block.mass(), O.dt, 400
+    totals = []
+    fdem.run(N, 1, lambda: totals.append(fdem.energy()["total"]))
+    t = N * dt
+    assert not block.shape.fastClock
+    assert y0 - block.centroid()[1] == pytest.approx(g * t * t / 2 if half_step_start else g * t * (t + dt) / 2, rel=1e-11, abs=0)
+    v_whole = g * ((N - 1) * dt + (0 if half_step_start else dt / 2))
+    assert fdem.energy()["kinetic"] == pytest.approx(M * v_whole ** 2 / 2, rel=1e-10, abs=0)
+    assert np.ptp(totals) <= 1e-9 * M * g * (y0 - block.centroid()[1])
