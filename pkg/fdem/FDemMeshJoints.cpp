@@ -145,12 +145,12 @@ FDemMeshJoints::PassTotals FDemMeshJoints::stepJoints(bool fastOnly)
 		if (!fdemRanks::ownedHere(*scene, *m.body)) continue; // a mirror (fdem.mpi): its joints are its owner's
 		FDemMesh& mesh = *m.shape;
 		if (fastOnly && !mesh.fastClock) continue;
-		const auto r = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut, scene->trackEnergy);
+		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
+		const auto r = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut,
+		                                             mesh.jointTopology().colorJoints, mesh.interactionForce, scene->trackEnergy);
 		if (r.nonFinite >= 0)
 			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
 			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");
-		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
-		fdem::arrays::addJointForces<Real>(mesh.jointTopology().nodeSlots, mesh.jointOut.slotForce, mesh.interactionForce);
 		if (!r.broken.empty()) breakJoints(m, r.broken);
 		t.stored += r.stored;
 		t.dissipated += r.dissipated;

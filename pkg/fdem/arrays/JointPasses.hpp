@@ -9,9 +9,12 @@
 //   0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (3 faces 0, 2 faces 1).
 // - elementVertex[3 k + c]: the vertex of the original (conforming) mesh that corner c of
 //   element k is a copy of. Elements that share an original vertex are neighbours there.
-// - Forces reach the nodes without races and in a fixed order: each joint writes its four forces
-//   to its own slots, then each node sums its slots in increasing joint order (NodeCorners over
-//   the flat joint-node array), the order a serial loop over the joints adds them in.
+// - Forces reach the nodes without races and in a fixed order: the joints are coloured so that no
+//   two of a colour share a node (jointColors), and each joint adds its four forces to the nodes,
+//   one colour after the other, in parallel within a colour. A fracturable mesh's node is on at most
+//   two joints (the two edges of its element at it), and a sum of two is the same in either order:
+//   the forces are, bit for bit, those a serial loop over the joints adds (a mesh whose nodes carry
+//   three or more joints gets the colours' fixed order, the same for any number of threads).
 // - Contact inside the body (doc: fdem.fracture's module docstring): a pair of elements held by
 //   an intact joint is the joint's, not contact's; so is a pair that shares only an original
 //   vertex while every joint at that vertex is intact (the vertex is "closed"). The first joint
@@ -24,6 +27,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -57,9 +62,33 @@ inline Rows rowsOf(int count, const std::vector<std::pair<int, int>>& keyItem)
 	return r;
 }
 
+// The joints by colour (row c: the joints of colour c, increasing): a greedy colouring in joint
+// order, each joint the lowest colour no joint before it on one of its nodes has.
+inline Rows jointColors(const std::vector<int>& joints, int nodeCount)
+{
+	const long                       nj = (long)joints.size() / 4;
+	std::vector<unsigned long long>  used(nodeCount, 0); // per node, the colours of its joints so far
+	std::vector<std::pair<int, int>> colorJoint;
+	colorJoint.reserve(nj);
+	int colors = 0;
+	for (long j = 0; j < nj; ++j) {
+		unsigned long long taken = 0;
+		for (int i = 0; i < 4; ++i)
+			taken |= used[joints[4 * j + i]];
+		if (~taken == 0)
+			throw std::invalid_argument("joint " + std::to_string(j) + " shares its nodes with joints of 64 colours: more joints on one node than a mesh can have");
+		const int c = __builtin_ctzll(~taken);
+		for (int i = 0; i < 4; ++i)
+			used[joints[4 * j + i]] |= 1ULL << c;
+		colorJoint.emplace_back(c, (int)j);
+		colors = std::max(colors, c + 1);
+	}
+	return rowsOf(colors, colorJoint);
+}
+
 // What the joint passes derive from the joint and element arrays (rebuilt when they change).
 struct JointTopology {
-	NodeCorners nodeSlots;      // per node, its slots 4 j + i in increasing joint order
+	Rows        colorJoints;    // the joints by colour (jointColors)
 	Rows        elementJoints;  // per element, its joints
 	Rows        vertexJoints;   // per original vertex, the joints with an end at it
 	Rows        vertexElements; // per original vertex, the elements with a corner at it
@@ -81,7 +110,7 @@ inline JointTopology jointTopology(const std::vector<int>& triangles, const std:
 {
 	JointTopology t;
 	const long    nj = (long)jointElements.size() / 2, ne = (long)triangles.size() / 3;
-	t.nodeSlots = nodeCorners(joints, nodeCount);
+	t.colorJoints = jointColors(joints, nodeCount);
 	std::vector<std::pair<int, int>> elementJoint, vertexJoint, vertexElement;
 	for (long j = 0; j < nj; ++j) {
 		elementJoint.emplace_back(jointElements[2 * j], (int)j);
@@ -143,14 +172,12 @@ bool selfContactAllowed(const JointTopology& t, const std::vector<JointElementSt
 
 // What the joint pass writes per joint.
 template <class R> struct JointOutputs {
-	Vec2s<R>       slotForce; // 4 per joint
 	std::vector<R> stored, dissipated, friction, booked;
 	std::vector<char> brokeNow; // 1 where the joint broke in this step
 	// energy: whether the pass writes the energies (a scene that keeps the ledger); without, they
 	// hold nothing (no stale values, no memory)
 	void resize(size_t joints, bool energy)
 	{
-		slotForce.resize(4 * joints);
 		brokeNow.resize(joints);
 		for (std::vector<R>* v : { &stored, &dissipated, &friction, &booked })
 			if (energy) v->resize(joints);
@@ -165,10 +192,11 @@ template <class R> struct JointPassResult {
 	long             nonFinite = -1;                           // the first joint with a non-finite force
 };
 
-// One step of joint j (see jointPass); false where a force is not finite. Flattened: GCC at -O2
-// leaves most of the kernel's small functions (and Eigen's) as calls, a fifth of the pass.
+// One step of joint j (see jointPass), its forces added to f; false where a force is not finite.
+// Flattened: GCC at -O2 leaves most of the kernel's small functions (and Eigen's) as calls, a
+// fifth of the pass.
 template <class R, bool energy>
-[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out)
+[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out, Vec2s<R>& f)
 {
 	const bool wasBroken = st.broken;
 	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R, energy>(p, u, length, st, jointNodes<R>(x, joints, j));
@@ -182,34 +210,40 @@ template <class R, bool energy>
 	R zeroIfFinite = 0; // sum of f * 0: 0 where every component is finite, NaN otherwise (no branch per component)
 #pragma GCC unroll 4
 	for (int i = 0; i < 4; ++i) {
-		out.slotForce[4 * j + i] = r.force[i];
+		f[joints[4 * j + i]] += r.force[i];
 		zeroIfFinite += r.force[i].x() * 0 + r.force[i].y() * 0;
 	}
 	return zeroIfFinite == 0;
 }
 
-// One step of every joint at nodes x: intact ones advance (kernels/Joint.hpp) and write their
-// forces; broken ones give none and keep their whole work as dissipation. energy = false (a scene
-// without an energy ledger): the same forces and history without the works (kernels/Joint.hpp),
-// the result's energies 0.
+// One step of every joint at nodes x, colour by colour (colors: jointColors): intact ones advance
+// (kernels/Joint.hpp) and add their forces to f; broken ones give none and keep their whole work
+// as dissipation. energy = false (a scene without an energy ledger): the same forces and history
+// without the works (kernels/Joint.hpp), the result's energies 0.
 template <class R, bool energy>
-long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out)
+long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f)
 {
-	const long              n = (long)states.size();
-	const JointLawScales<R> u = jointLawScales<R>(p);
+	const JointLawScales<R> u   = jointLawScales<R>(p);
 	long                    bad = std::numeric_limits<long>::max();
+	for (size_t c = 0; c + 1 < colors.begin.size(); ++c) {
+		const long first = colors.begin[c], last = colors.begin[c + 1];
 #pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : bad)
-	for (long j = 0; j < n; ++j)
-		if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], j, out)) bad = std::min(bad, j);
+		for (long e = first; e < last; ++e) {
+			const long j = colors.items[e];
+			if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], j, out, f)) bad = std::min(bad, j);
+		}
+	}
 	return bad;
 }
 
+// The joint pass: every joint's step (jointSteps), its forces added to f (a node's force per node),
+// then the step's sums in joint order.
 template <class R>
-JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, bool energy = true)
+JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f, bool energy = true)
 {
 	const long n = (long)states.size();
 	out.resize(n, energy);
-	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, out) : jointSteps<R, false>(p, lengths, joints, x, states, out);
+	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, out, colors, f) : jointSteps<R, false>(p, lengths, joints, x, states, out, colors, f);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {
@@ -223,20 +257,6 @@ JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& leng
 	}
 	if (bad != std::numeric_limits<long>::max()) res.nonFinite = bad;
 	return res;
-}
-
-// f_i += the joint forces at node i, in increasing joint order.
-template <class R> void addJointForces(const NodeCorners& slots, const Vec2s<R>& slotForce, Vec2s<R>& f)
-{
-	const long n = (long)f.size();
-#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
-	for (long i = 0; i < n; ++i) {
-		if (slots.begin[i] == slots.begin[i + 1]) continue;
-		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
-		for (int e = slots.begin[i]; e < slots.begin[i + 1]; ++e)
-			sum += slotForce[slots.corners[e]];
-		f[i] += sum;
-	}
 }
 
 // The joints' critical step over the nodes the integrator moves (a joint's
