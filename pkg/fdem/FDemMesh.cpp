@@ -184,7 +184,8 @@ void FDemMesh::carryJointHistory(const std::vector<int>& previous)
 void FDemMesh::rebuildDerived()
 {
 	refs            = fdem::arrays::elementReferences<Real>(refPos, triangles);
-	nodeCornerIndex = fdem::arrays::nodeCorners(triangles, (int)nodeCount());
+	ownNodes        = fdem::arrays::nodesOwnedByOneElement(triangles, nodeCount());
+	nodeCornerIndex = ownNodes ? fdem::arrays::NodeCorners {} : fdem::arrays::nodeCorners(triangles, (int)nodeCount());
 	topology        = fdem::arrays::jointTopology(triangles, elementVertex, joints, jointElements, (int)nodeCount());
 	openVertex      = fdem::arrays::openVertices<Real>(topology, jointStates);
 	derivedValid    = true;
@@ -196,10 +197,10 @@ const std::vector<fdem::CstReference<Real>>& FDemMesh::references()
 	return refs;
 }
 
-const fdem::arrays::NodeCorners& FDemMesh::corners()
+const fdem::arrays::NodeCorners* FDemMesh::sharedCorners()
 {
 	if (!derivedValid) rebuildDerived();
-	return nodeCornerIndex;
+	return ownNodes ? nullptr : &nodeCornerIndex;
 }
 
 const fdem::arrays::JointTopology& FDemMesh::jointTopology()

@@ -59,7 +59,9 @@ public:
 	// Derived data (element references, node corners, the joints' topology and open vertices),
 	// rebuilt when the arrays they come from change.
 	const std::vector<fdem::CstReference<Real>>& references();
-	const fdem::arrays::NodeCorners&              corners();
+	// Node i's element corners, or null where every node is the corner of one element (a fracturable
+	// mesh's: the element pass writes its forces to the nodes, arrays/MeshPasses.hpp elementForces).
+	const fdem::arrays::NodeCorners*              sharedCorners();
 	const fdem::arrays::JointTopology&            jointTopology();
 	std::vector<char>&                            openVertices(); // FDemMeshJoints opens a vertex when a joint at it breaks
 	// Any array assigned (from Python or a load): the derived data and the engine's checks start again.
@@ -164,7 +166,8 @@ public:
 private:
 	bool                                  derivedValid = false;
 	std::vector<fdem::CstReference<Real>> refs;
-	fdem::arrays::NodeCorners             nodeCornerIndex;
+	fdem::arrays::NodeCorners             nodeCornerIndex; // empty where ownNodes
+	bool                                  ownNodes = false;
 	fdem::arrays::JointTopology           topology;
 	std::vector<char>                     openVertex;
 	void                                  rebuildDerived();

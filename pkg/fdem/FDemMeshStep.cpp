@@ -121,13 +121,13 @@ Real FDemMeshStep::criticalTimeStep()
 void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 {
 	FDemMesh& mesh = *m.shape;
-	mesh.elementOut.resize(mesh.elementCount(), ledger);
-	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, mesh.elementOut);
-	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
+	const auto* corners = mesh.sharedCorners();
+	mesh.elementOut.resize(mesh.elementCount(), ledger, corners != nullptr);
 	// with this step's joint and contact forces, then cleared for the next, and the nodal loads
-	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), mesh.elementOut.cornerForce, mesh.force,
-	                                       mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr,
-	                                       mesh.loads());
+	const auto r = fdem::arrays::elementForces<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, corners,
+	                                                 mesh.elementOut, mesh.force,
+	                                                 mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr, mesh.loads());
+	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
 }
@@ -355,11 +355,12 @@ void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::Ki
 	// joint in the fast passes
 	if (!mesh.fastClock) return;
 	const bool ledger = trackEnergy;
-	fastOut.resize(mesh.elementCount(), ledger);
-	const auto r = fdem::arrays::elementPass<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, fastOut);
-	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
+	const auto* corners = mesh.sharedCorners();
+	fastOut.resize(mesh.elementCount(), ledger, corners != nullptr);
 	fastForce.resize(N);
-	fdem::arrays::gatherCornerForces<Real>(mesh.corners(), fastOut.cornerForce, fastForce, &mesh.interactionForce, mesh.loads());
+	const auto r = fdem::arrays::elementForces<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, corners, fastOut,
+	                                                 fastForce, &mesh.interactionForce, mesh.loads());
+	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
 	const auto* load = mesh.loads();
 	leadMean.resize(N);
 	for (long i = 0; i < N; ++i) {

@@ -11,7 +11,9 @@
 // - Forces reach the nodes without races and in a fixed order: each element writes its three
 //   corner forces to its own slots, then each node sums the slots of its corners in increasing
 //   element order (NodeCorners). The result does not depend on the number of threads, and equals,
-//   bit for bit, the sum a serial loop over the elements would make.
+//   bit for bit, the sum a serial loop over the elements would make. Where every node is the corner
+//   of one element (a fracturable mesh's), the element writes its corner forces to its nodes
+//   directly: the same forces, without the slots (elementForces).
 // - The passes' main loops (elements, joints, gathers, leapfrog) hand out their iterations in
 //   dynamic chunks (ompChunk): every iteration writes its own outputs and their reductions are
 //   minima, so the split changes nothing, and a thread on a slower core (a shared machine's) takes
@@ -59,6 +61,19 @@ inline NodeCorners nodeCorners(const std::vector<int>& triangles, int nodeCount)
 	return nc;
 }
 
+// Whether every node is the corner of exactly one element (a fracturable mesh gives each element
+// its own three nodes): then the corners need no slots.
+inline bool nodesOwnedByOneElement(const std::vector<int>& triangles, long nodeCount)
+{
+	if ((long)triangles.size() != nodeCount) return false;
+	std::vector<char> seen(nodeCount, 0);
+	for (int n : triangles) {
+		if (seen[n]) return false;
+		seen[n] = 1;
+	}
+	return true;
+}
+
 template <class R> Tri2<R> cornerValues(const Vec2s<R>& values, const std::vector<int>& triangles, long k)
 {
 	return { values[triangles[3 * k]], values[triangles[3 * k + 1]], values[triangles[3 * k + 2]] };
@@ -79,9 +94,11 @@ template <class R> struct ElementOutputs {
 	std::vector<R>    stress;             // sxx, syy, sxy per element
 	std::vector<R>    strainEnergy;
 	std::vector<R>    jacobian;
-	void              resize(size_t elements, bool ledger)
+	// cornerSlots false: the element pass writes its forces to the nodes (nodesOwnedByOneElement)
+	void              resize(size_t elements, bool ledger, bool cornerSlots = true)
 	{
-		cornerForce.resize(3 * elements);
+		if (cornerSlots) cornerForce.resize(3 * elements);
+		else Vec2s<R>().swap(cornerForce);
 		cornerViscousForce.resize(ledger ? 3 * elements : 0);
 		stress.resize(3 * elements);
 		strainEnergy.resize(elements);
@@ -96,10 +113,11 @@ template <class R> struct ElementPassResult {
 };
 
 // Element k of elementPass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
-// written then), else cstRespond's J and the element's outputs written. Flattened: GCC at -O2
+// written then), else cstRespond's J and the element's outputs written (its corner forces to its
+// nodes' entries of nodeForce where given, else to its corner slots). Flattened: GCC at -O2
 // leaves Eigen's small functions (asserts inside) as calls through the PLT.
 template <class R>
-[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out)
+[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out, Vec2s<R>* nodeForce = nullptr)
 {
 	const Tri2<R> xk = cornerValues<R>(x, triangles, k);
 	const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * ref.area);
@@ -107,7 +125,8 @@ template <class R>
 	const auto r = cstRespond<R>(ref, lame, eta, xk, cornerValues<R>(v, triangles, k));
 #pragma GCC unroll 3
 	for (int c = 0; c < 3; ++c) {
-		out.cornerForce[3 * k + c] = r.force[c];
+		if (nodeForce) (*nodeForce)[triangles[3 * k + c]] = r.force[c];
+		else out.cornerForce[3 * k + c] = r.force[c];
 		if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
 	}
 	out.stress[3 * k]     = r.sigma(0, 0);
@@ -118,7 +137,8 @@ template <class R>
 	return r.J;
 }
 
-// The element law on every element: corner forces, stress, strain energy and J.
+// The element law on every element: corner forces (to nodeForce's nodes where given: see
+// elementStep), stress, strain energy and J.
 template <class R>
 ElementPassResult<R> elementPass(
         const std::vector<CstReference<R>>& refs,
@@ -127,7 +147,8 @@ ElementPassResult<R> elementPass(
         const Vec2s<R>&                     x,
         const Vec2s<R>&                     v,
         const std::vector<int>&             triangles,
-        ElementOutputs<R>&                  out)
+        ElementOutputs<R>&                  out,
+        Vec2s<R>*                           nodeForce = nullptr)
 {
 	const long n      = (long)refs.size();
 	const bool ledger = !out.cornerViscousForce.empty();
@@ -135,7 +156,7 @@ ElementPassResult<R> elementPass(
 	long       bad    = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
-		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out);
+		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nodeForce);
 		if (!(J > 0)) bad = std::min(bad, k);
 		minJ = std::min(minJ, J);
 	}
@@ -166,6 +187,37 @@ void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2
 		}
 		if (load) f[i] += (*load)[i];
 	}
+}
+
+// f_i += extra_i (then cleared) and load_i where given: gatherCornerForces's last part, for the
+// forces an element pass wrote to the nodes.
+template <class R> void addNodalExtras(Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load)
+{
+	if (!extra && !load) return;
+	const long n = (long)f.size();
+#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
+	for (long i = 0; i < n; ++i) {
+		if (extra) {
+			f[i] += (*extra)[i];
+			(*extra)[i].setZero();
+		}
+		if (load) f[i] += (*load)[i];
+	}
+}
+
+// The element pass with its nodal forces f (and extra, load as gatherCornerForces adds them):
+// through the corner slots and their gather (nc), or, where nc is null (every node the corner of one
+// element, nodesOwnedByOneElement), written to the nodes. Nothing is gathered past a bad element.
+template <class R>
+ElementPassResult<R> elementForces(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v,
+                                   const std::vector<int>& triangles, const NodeCorners* nc, ElementOutputs<R>& out, Vec2s<R>& f, Vec2s<R>* extra,
+                                   const Vec2s<R>* load)
+{
+	const auto r = elementPass<R>(refs, lame, eta, x, v, triangles, out, nc ? nullptr : &f);
+	if (r.badElement >= 0) return r;
+	if (nc) gatherCornerForces<R>(*nc, out.cornerForce, f, extra, load);
+	else addNodalExtras<R>(f, extra, load);
+	return r;
 }
 
 template <class R> LedgerNode<R> ledgerNode(R mass, const Vec2<R>& x, const Vec2<R>& v, const Vec2<R>& f, int prescribed)
