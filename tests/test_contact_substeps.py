@@ -54,7 +54,7 @@ def test_bodies_on_the_fast_clock_move_as_the_whole_scene_at_dt_over_k():
     assert fast_friction == pytest.approx(fdem.energy()["friction"], rel=1e-10)
     assert fast_friction > 0
     fdem.run(k - 1)
-    np.testing.assert_allclose(fast, positions(s), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(fast, positions(s), rtol=0, atol=1e-14)
 
 
 def test_the_fast_clock_closes_the_frictional_collisions_ledger_below_1e_4_and_converges():
@@ -130,7 +130,7 @@ def test_the_engine_refuses_what_its_fast_clock_does_not_take():
 
 def test_the_fast_clock_closes_the_fracturing_collisions_ledger_as_the_whole_scene_at_dt_over_k():
     # Issue 21's scene: fracturable blocks, friction 0.5, ~90 of 245 joints breaking. The plain step
-    # leaves 2.9e-4 of E0; substeps 8 2.6e-6, what the whole scene at dt/8 leaves (2.6e-6), and the
+    # leaves 2.9e-4 of E0; substeps 8 2.56e-6, what the whole scene at dt/8 leaves (2.62e-6), and the
     # joints' fracture and the friction works are the whole scene's at dt/8 to 5 digits (their
     # breakage and hand-over to contact happen in the fast steps too).
     runs = {}
@@ -140,7 +140,7 @@ def test_the_fast_clock_closes_the_fracturing_collisions_ledger_as_the_whole_sce
         runs[k, dt] = ledger_error(s, s.info["steps"])
     (plain, _), (fast, e), (whole, e8) = runs[1, 1.0], runs[8, 1.0], runs[1, 1 / 8]
     assert plain > 1e-4
-    assert fast < 1e-5 and fast < 1.5 * whole
+    assert fast < 1e-5 and abs(fast - whole) < 0.1 * whole
     assert e["fracture"] == pytest.approx(e8["fracture"], rel=1e-5)
     assert e["friction"] == pytest.approx(e8["friction"], rel=1e-5)
     assert e["fracture"] > 0.1 * e["kinetic"]

@@ -16,8 +16,6 @@ YADE_PLUGIN((FDemMeshStep));
 CREATE_LOGGER(FDemMeshStep);
 
 namespace {
-	std::array<bool, 2> heldDofs(int prescribed) { return { bool(prescribed & 1), bool(prescribed & 2) }; }
-
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
 
 	// The critical step of one mesh's elements over the DOFs the integrator moves (kept on the mesh).
@@ -286,36 +284,19 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 		evaluateElements(m, track, t);
 		const bool fast = mesh.contactNear;
 		const Real wA = (mesh.fastClock ? h : dt) / 2, wB = (fast ? h : dt) / 2; // the two half kicks' weights
-		const auto* load = mesh.loads();
-		const long  N    = mesh.nodeCount();
-		fdem::KickWorks<Real> trail;
-		trailMean.resize(N);
-		leadMean.resize(N);
-		for (long i = 0; i < N; ++i) {
-			const Real     mi    = mesh.mass[i];
-			const int      held  = mesh.prescribed[i];
-			const Vector2r F     = mesh.force[i] + mi * g;
-			const Vector2r loadI = load ? (*load)[i] : Vector2r::Zero();
-			Vector2r       before = mesh.vel[i];
-			if (startNow) // the given velocity is the whole step's: start where the trailing half kick lands on it
-				for (int d = 0; d < 2; ++d)
-					if (!(held & (1 << d))) before[d] -= wA * F[d] / mi;
-			const Vector2r whole = fdem::kickNode<Real>(before, wA * F, wA * loadI, mi, heldDofs(held), trail);
-			const Vector2r after = fdem::kickNode<Real>(whole, wB * F, wB * loadI, mi, heldDofs(held), pending);
-			trailMean[i]         = (before + whole) / 2;
-			leadMean[i]          = (whole + after) / 2;
-			t.kinetic += mi * whole.squaredNorm() / 2;
-			t.gravity -= mi * g.dot(mesh.pos[i]);
-			mesh.vel[i] = after;
-			mesh.pos[i] += (fast ? h : dt) * after;
-		}
+		auto       k  = fdem::arrays::wholeStepKicks<Real>(mesh.mass, mesh.force, mesh.prescribed, mesh.loads(), g, wA, wB, fast ? h : dt, startNow, mesh.vel,
+                                                        mesh.pos, trailMean, leadMean);
+		t.kinetic += k.kinetic;
+		t.gravity += k.gravity;
 		if (track && !mesh.elementOut.cornerViscousForce.empty()) {
-			trail.dissipation += fdem::arrays::viscousKickWork<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, wA, trailMean);
-			pending.dissipation += fdem::arrays::viscousKickWork<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, wB, leadMean);
+			k.trail.dissipation += wA * fdem::arrays::elementsViscousPower<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, trailMean);
+			k.lead.dissipation += wB * fdem::arrays::elementsViscousPower<Real>(mesh.elementOut.cornerViscousForce, mesh.triangles, leadMean);
 		}
+		pending.dissipation += k.lead.dissipation;
+		pending.boundary += k.lead.boundary;
 		if (afterStep) {
-			booked.dissipation += trail.dissipation;
-			booked.boundary += trail.boundary;
+			booked.dissipation += k.trail.dissipation;
+			booked.boundary += k.trail.boundary;
 		}
 		mesh.fastClock = fast;
 		anyFast        = anyFast || fast;
@@ -361,17 +342,8 @@ void FDemMeshStep::fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::Ki
 	const auto r = fdem::arrays::elementForces<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, corners, fastOut,
 	                                                 fastForce, &mesh.interactionForce, mesh.loads());
 	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
-	const auto* load = mesh.loads();
-	leadMean.resize(N);
-	for (long i = 0; i < N; ++i) {
-		const Real     mi    = mesh.mass[i];
-		const Vector2r J     = h * (fastForce[i] + mi * g);
-		const Vector2r after = fdem::kickNode<Real>(mesh.vel[i], J, load ? Vector2r(h * (*load)[i]) : Vector2r::Zero(), mi, heldDofs(mesh.prescribed[i]), works);
-		leadMean[i]          = (mesh.vel[i] + after) / 2;
-		mesh.vel[i]          = after;
-		mesh.pos[i] += h * after;
-	}
-	if (ledger) works.dissipation += fdem::arrays::viscousKickWork<Real>(fastOut.cornerViscousForce, mesh.triangles, h, leadMean);
+	fdem::arrays::fastKicks<Real>(mesh.mass, fastForce, mesh.prescribed, mesh.loads(), g, h, mesh.vel, mesh.pos, leadMean, works);
+	if (ledger) works.dissipation += h * fdem::arrays::elementsViscousPower<Real>(fastOut.cornerViscousForce, mesh.triangles, leadMean);
 }
 
 void FDemMeshStep::evaluateLedger()

@@ -50,7 +50,7 @@ private:
 	void                    addLedger(Mesh& m, const fdem::Vec2<Real>& g, bool velocitiesAreWholeStep, Totals& t);
 	void                    bookLedger(const Totals& t);
 	[[noreturn]] void       throwInverted(const Mesh& m, long element, Real J) const;
-	// substeps > 1 (arrays/Substeps.hpp): the step with the contact zone on the fast clock.
+	// substeps > 1 (arrays/Substeps.hpp): the step with the bodies in contact on the fast clock.
 	void                    checkSubstepsApply(const NewtonIntegrator* integrator) const;
 	void                    stepSubstepped(const fdem::Vec2<Real>& g, bool startNow);
 	void                    fastStep(Mesh& m, const fdem::Vec2<Real>& g, Real h, fdem::KickWorks<Real>& works);

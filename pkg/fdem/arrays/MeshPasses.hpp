@@ -26,6 +26,7 @@
 #include "kernels/Ledger.hpp"
 #include "kernels/Types.hpp"
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <vector>
 
@@ -220,9 +221,22 @@ ElementPassResult<R> elementForces(const std::vector<CstReference<R>>& refs, con
 	return r;
 }
 
+// The kernels' prescribed DOFs (x, y) of a node's `prescribed` bits.
+inline std::array<bool, 2> prescribedDofs(int prescribed) { return { bool(prescribed & prescribedX), bool(prescribed & prescribedY) }; }
+
 template <class R> LedgerNode<R> ledgerNode(R mass, const Vec2<R>& x, const Vec2<R>& v, const Vec2<R>& f, int prescribed)
 {
-	return { mass, x, v, f, { bool(prescribed & prescribedX), bool(prescribed & prescribedY) } };
+	return { mass, x, v, f, prescribedDofs(prescribed) };
+}
+
+// The power the elements' viscous corner forces (3 per element) dissipate at the nodes' velocities
+// v, summed in element order.
+template <class R> R elementsViscousPower(const Vec2s<R>& cornerViscousForce, const std::vector<int>& triangles, const Vec2s<R>& v)
+{
+	R p = 0;
+	for (size_t k = 0; k < triangles.size() / 3; ++k)
+		p += viscousPower<R>({ cornerViscousForce[3 * k], cornerViscousForce[3 * k + 1], cornerViscousForce[3 * k + 2] }, cornerValues<R>(v, triangles, k));
+	return p;
 }
 
 template <class R> struct LedgerSums {
@@ -262,11 +276,7 @@ LedgerSums<R> ledgerSums(
 		s.powers.boundary += e.boundaryPower;
 		if (load) s.powers.boundary += (*load)[i].dot(wholeV[i]);
 	}
-	if (!cornerViscousForce.empty())
-		for (size_t k = 0; k < triangles.size() / 3; ++k)
-			s.powers.viscous += viscousPower<R>(
-			        { cornerViscousForce[3 * k], cornerViscousForce[3 * k + 1], cornerViscousForce[3 * k + 2] },
-			        cornerValues<R>(wholeV, triangles, k));
+	if (!cornerViscousForce.empty()) s.powers.viscous += elementsViscousPower<R>(cornerViscousForce, triangles, wholeV);
 	return s;
 }
 

@@ -22,17 +22,67 @@
 // SPDX-License-Identifier: GPL-2.0-or-later
 #pragma once
 #include "arrays/MeshPasses.hpp"
+#include "kernels/Ledger.hpp"
+#include <array>
+#include <vector>
 
 namespace fdem::arrays {
 
-// The work the elements' viscous corner forces (3 per element) do in a kick of `weight` [s] at the
-// nodes' mean velocities of the kick (positive while they dissipate).
-template <class R> R viscousKickWork(const Vec2s<R>& viscous, const std::vector<int>& triangles, R weight, const Vec2s<R>& mean)
+// What the whole step's two half kicks of a mesh give: the works of each (the trailing one's are
+// the step before's), and the kinetic and gravity energy at the whole step.
+template <class R> struct HalfKicks {
+	KickWorks<R> trail, lead;
+	R            kinetic = 0, gravity = 0;
+};
+
+// The whole step's kicks of a mesh's nodes (see the conventions): the trailing half kick of weight
+// wA and the leading one of wB of the total force f + m g (load: the nodal loads' part of f), then
+// the drift; trailMean and leadMean get each kick's mean velocities (the viscous works'). startNow:
+// the given velocities are the whole step's (a half-step start).
+template <class R>
+HalfKicks<R> wholeStepKicks(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2s<R>* load, const Vec2<R>& g, R wA,
+                            R wB, R drift, bool startNow, Vec2s<R>& v, Vec2s<R>& x, Vec2s<R>& trailMean, Vec2s<R>& leadMean)
 {
-	R w = 0;
-	for (size_t k = 0; k < triangles.size() / 3; ++k)
-		w += viscousPower<R>({ viscous[3 * k], viscous[3 * k + 1], viscous[3 * k + 2] }, cornerValues<R>(mean, triangles, k));
-	return weight * w;
+	HalfKicks<R> k;
+	const long   n = (long)x.size();
+	trailMean.resize(n);
+	leadMean.resize(n);
+	for (long i = 0; i < n; ++i) {
+		const R                   mi    = mass[i];
+		const std::array<bool, 2> held  = prescribedDofs(prescribed[i]);
+		const Vec2<R>             F     = f[i] + mi * g;
+		const Vec2<R>             loadI = load ? (*load)[i] : Vec2<R>::Zero();
+		Vec2<R>                   before = v[i];
+		if (startNow) // start where the trailing half kick lands on the given velocity
+			for (int d = 0; d < 2; ++d)
+				if (!held[d]) before[d] -= wA * F[d] / mi;
+		const Vec2<R> whole = kickNode<R>(before, wA * F, wA * loadI, mi, held, k.trail);
+		const Vec2<R> after = kickNode<R>(whole, wB * F, wB * loadI, mi, held, k.lead);
+		trailMean[i]        = (before + whole) / 2;
+		leadMean[i]         = (whole + after) / 2;
+		k.kinetic += mi * whole.squaredNorm() / 2;
+		k.gravity -= mi * g.dot(x[i]);
+		v[i] = after;
+		x[i] += drift * after;
+	}
+	return k;
+}
+
+// A fast step's kicks of weight h of the total force f + m g and drifts by h; mean gets each
+// kick's mean velocities, works the boundary work.
+template <class R>
+void fastKicks(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2s<R>* load, const Vec2<R>& g, R h, Vec2s<R>& v,
+               Vec2s<R>& x, Vec2s<R>& mean, KickWorks<R>& works)
+{
+	const long n = (long)x.size();
+	mean.resize(n);
+	for (long i = 0; i < n; ++i) {
+		const Vec2<R> after = kickNode<R>(v[i], h * (f[i] + mass[i] * g), load ? Vec2<R>(h * (*load)[i]) : Vec2<R>::Zero(), mass[i],
+		                                  prescribedDofs(prescribed[i]), works);
+		mean[i]             = (v[i] + after) / 2;
+		v[i]                = after;
+		x[i] += h * after;
+	}
 }
 
 } // namespace fdem::arrays
