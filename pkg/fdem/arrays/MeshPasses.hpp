@@ -113,12 +113,21 @@ template <class R> struct ElementPassResult {
 	long badElement   = -1; // the first element with J <= 0 (or NaN), -1 if none
 };
 
+// Where an element pass writes its forces to the nodes (every node the corner of one element): the
+// nodes' total forces f, each its corner's force plus extra (then cleared) and load where given, as
+// gatherCornerForces sums them.
+template <class R> struct NodeForces {
+	Vec2s<R>&       f;
+	Vec2s<R>*       extra;
+	const Vec2s<R>* load;
+};
+
 // Element k of elementPass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
 // written then), else cstRespond's J and the element's outputs written (its corner forces to its
-// nodes' entries of nodeForce where given, else to its corner slots). Flattened: GCC at -O2
-// leaves Eigen's small functions (asserts inside) as calls through the PLT.
+// nodes where `nodes` is given, else to its corner slots). Flattened: GCC at -O2 leaves Eigen's
+// small functions (asserts inside) as calls through the PLT.
 template <class R>
-[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out, Vec2s<R>* nodeForce = nullptr)
+[[gnu::flatten]] R elementStep(const CstReference<R>& ref, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v, const std::vector<int>& triangles, long k, bool ledger, ElementOutputs<R>& out, const NodeForces<R>* nodes = nullptr)
 {
 	const Tri2<R> xk = cornerValues<R>(x, triangles, k);
 	const R       J  = twiceSignedArea<R>(xk[0], xk[1], xk[2]) / (2 * ref.area);
@@ -126,8 +135,16 @@ template <class R>
 	const auto r = cstRespond<R>(ref, lame, eta, xk, cornerValues<R>(v, triangles, k));
 #pragma GCC unroll 3
 	for (int c = 0; c < 3; ++c) {
-		if (nodeForce) (*nodeForce)[triangles[3 * k + c]] = r.force[c];
-		else out.cornerForce[3 * k + c] = r.force[c];
+		if (nodes) {
+			const int n   = triangles[3 * k + c];
+			Vec2<R>   sum = r.force[c];
+			if (nodes->extra) {
+				sum += (*nodes->extra)[n];
+				(*nodes->extra)[n].setZero();
+			}
+			if (nodes->load) sum += (*nodes->load)[n];
+			nodes->f[n] = sum;
+		} else out.cornerForce[3 * k + c] = r.force[c];
 		if (ledger) out.cornerViscousForce[3 * k + c] = r.viscousForce[c];
 	}
 	out.stress[3 * k]     = r.sigma(0, 0);
@@ -138,7 +155,7 @@ template <class R>
 	return r.J;
 }
 
-// The element law on every element: corner forces (to nodeForce's nodes where given: see
+// The element law on every element: corner forces (to the nodes where `nodes` is given: see
 // elementStep), stress, strain energy and J.
 template <class R>
 ElementPassResult<R> elementPass(
@@ -149,7 +166,7 @@ ElementPassResult<R> elementPass(
         const Vec2s<R>&                     v,
         const std::vector<int>&             triangles,
         ElementOutputs<R>&                  out,
-        Vec2s<R>*                           nodeForce = nullptr)
+        const NodeForces<R>*                nodes = nullptr)
 {
 	const long n      = (long)refs.size();
 	const bool ledger = !out.cornerViscousForce.empty();
@@ -157,7 +174,7 @@ ElementPassResult<R> elementPass(
 	long       bad    = std::numeric_limits<long>::max();
 #pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
-		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nodeForce);
+		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nodes);
 		if (!(J > 0)) bad = std::min(bad, k);
 		minJ = std::min(minJ, J);
 	}
@@ -190,34 +207,18 @@ void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2
 	}
 }
 
-// f_i += extra_i (then cleared) and load_i where given: gatherCornerForces's last part, for the
-// forces an element pass wrote to the nodes.
-template <class R> void addNodalExtras(Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load)
-{
-	if (!extra && !load) return;
-	const long n = (long)f.size();
-#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
-	for (long i = 0; i < n; ++i) {
-		if (extra) {
-			f[i] += (*extra)[i];
-			(*extra)[i].setZero();
-		}
-		if (load) f[i] += (*load)[i];
-	}
-}
-
 // The element pass with its nodal forces f (and extra, load as gatherCornerForces adds them):
 // through the corner slots and their gather (nc), or, where nc is null (every node the corner of one
-// element, nodesOwnedByOneElement), written to the nodes. Nothing is gathered past a bad element.
+// element, nodesOwnedByOneElement), written to the nodes by the elements. Nothing is gathered past
+// a bad element (the run stops).
 template <class R>
 ElementPassResult<R> elementForces(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v,
                                    const std::vector<int>& triangles, const NodeCorners* nc, ElementOutputs<R>& out, Vec2s<R>& f, Vec2s<R>* extra,
                                    const Vec2s<R>* load)
 {
-	const auto r = elementPass<R>(refs, lame, eta, x, v, triangles, out, nc ? nullptr : &f);
-	if (r.badElement >= 0) return r;
-	if (nc) gatherCornerForces<R>(*nc, out.cornerForce, f, extra, load);
-	else addNodalExtras<R>(f, extra, load);
+	const NodeForces<R> nodes { f, extra, load };
+	const auto          r = elementPass<R>(refs, lame, eta, x, v, triangles, out, nc ? nullptr : &nodes);
+	if (nc && r.badElement < 0) gatherCornerForces<R>(*nc, out.cornerForce, f, extra, load);
 	return r;
 }
 
