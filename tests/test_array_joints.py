@@ -91,6 +91,45 @@ def test_joints_move_the_same_without_the_energy_ledger(scene, contact):
     assert untracked["cracks"] == tracked["cracks"]
 
 
+def joint_works(bodies):
+    """The joints' works so far (the energy ledger's, kernels/Joint.hpp JointElementWorks)."""
+    return {"ledger": np.concatenate([b.joint_ledger_work() for b in bodies]),
+            "law": np.concatenate([b.joint_work() for b in bodies]),
+            "released": np.concatenate([b._array("jointReleased") for b in bodies]),
+            "broken": np.concatenate([b.joint_broken() for b in bodies])}
+
+
+def test_a_ledger_started_mid_run_books_the_joints_works_from_then_on(scene):
+    # A scene without the ledger keeps no joint works; when O.trackEnergy comes on they start from
+    # the tractions of the joints' history (arrays/JointPasses.hpp, restartJointWorks), so from then
+    # on every joint's ledger work, law work and released energy grow by what a run tracked from
+    # the start adds over the same steps, to rounding.
+    half = COLLISION_STEPS // 2
+    a, b = collision(track_energy=True)
+    fdem.run(half)
+    start = joint_works((a, b))
+    fdem.run(COLLISION_STEPS - half)
+    tracked = joint_works((a, b))
+    O.reset()
+    a, b = collision(track_energy=False)
+    fdem.run(half)
+    untracked = joint_works((a, b))
+    assert not (untracked["ledger"].any() or untracked["law"].any() or untracked["released"].any())  # none kept
+    with pytest.raises(ValueError, match="jointNormalStress"):
+        a.shape.getArray("jointNormalStress")  # the last tractions: kept with the ledger only
+    O.trackEnergy = True
+    fdem.run(COLLISION_STEPS - half)
+    late = joint_works((a, b))
+    np.testing.assert_array_equal(late["broken"], tracked["broken"])
+    assert (tracked["broken"] & ~start["broken"]).sum() >= 5  # joints broke after the switch
+    assert np.count_nonzero(start["ledger"]) > 0.9 * len(start["ledger"])  # and nearly all were loaded at it
+    for key in ("ledger", "law", "released"):
+        grown = tracked[key] - start[key]
+        assert np.abs(grown).max() > 0, key
+        np.testing.assert_allclose(late[key], grown, rtol=0, atol=1e-12 * np.abs(tracked[key]).max(), err_msg=key)
+    assert a.shape.getArray("jointNormalStress")  # kept again
+
+
 def test_array_joints_do_not_depend_on_the_number_of_threads(scene):
     body = ("import fdem, test_array_joints as t\n"
             "a, b = t.collision()\nfdem.run(t.COLLISION_STEPS)\n"

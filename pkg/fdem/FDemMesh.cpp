@@ -126,11 +126,11 @@ void FDemMesh::validateJoints() const
 	if (joints.empty() && jointElements.empty() && jointLength.empty() && jointStates.empty()) return;
 	const auto jointName = [](long j) { return "FDemMesh: joint " + std::to_string(j); };
 	if ((long)joints.size() != 4 * nj || (long)jointLength.size() != nj || (long)jointElements.size() != 2 * nj || (long)jointStates.size() != nj || (long)jointBrokenAt.size() != nj
-	    || (long)jointModes.size() != 2 * nj)
+	    || (long)jointModes.size() != 2 * nj || !(jointWorks.empty() || (long)jointWorks.size() == nj))
 		throw std::invalid_argument(
 		        "FDemMesh: the joint arrays differ in length (joints " + std::to_string(joints.size()) + " = 4 per joint, jointElements "
 		        + std::to_string(jointElements.size()) + " = 2 per joint, jointLength " + std::to_string(jointLength.size()) + ", states "
-		        + std::to_string(jointStates.size()) + ")");
+		        + std::to_string(jointStates.size()) + ", works " + std::to_string(jointWorks.size()) + " = 0 or 1 per joint)");
 	if (!jointLaw) throw std::invalid_argument("FDemMesh: " + std::to_string(nj) + " joints but no jointLaw");
 	jointLaw->validate();
 	if ((long)elementVertex.size() != 3 * elementCount())
@@ -161,22 +161,26 @@ void FDemMesh::carryJointHistory(const std::vector<int>& previous)
 	// history (broken stays broken), a new one starts intact.
 	const size_t                        n = joints.size() / 4, before = previous.size() / 4;
 	const bool                          had = jointStates.size() == before && jointBrokenAt.size() == before && jointModes.size() == 2 * before;
+	const bool                          works = had && !jointWorks.empty() && jointWorks.size() == before; // kept works: a new joint's zero, as its history
 	std::map<std::array<int, 4>, size_t> wasAt;
 	if (had)
 		for (size_t j = 0; j < before; ++j)
 			wasAt.emplace(std::array<int, 4> { previous[4 * j], previous[4 * j + 1], previous[4 * j + 2], previous[4 * j + 3] }, j);
 	std::vector<fdem::JointElementState<Real>> states(n);
+	std::vector<fdem::JointElementWorks<Real>> carriedWorks(works ? n : 0);
 	std::vector<int>                           brokenAt(n, -1);
 	std::vector<Real>                          modes(2 * n, 0);
 	for (size_t j = 0; j < n && !wasAt.empty(); ++j) {
 		const auto old = wasAt.find({ joints[4 * j], joints[4 * j + 1], joints[4 * j + 2], joints[4 * j + 3] });
 		if (old == wasAt.end()) continue;
 		states[j]        = jointStates[old->second];
+		if (works) carriedWorks[j] = jointWorks[old->second];
 		brokenAt[j]      = jointBrokenAt[old->second];
 		modes[2 * j]     = jointModes[2 * old->second];
 		modes[2 * j + 1] = jointModes[2 * old->second + 1];
 	}
 	jointStates.swap(states);
+	jointWorks.swap(carriedWorks);
 	jointBrokenAt.swap(brokenAt);
 	jointModes.swap(modes);
 }
@@ -216,13 +220,13 @@ std::vector<char>& FDemMesh::openVertices()
 }
 
 namespace {
-	// A per-point (3 per joint) field of the joint states.
-	template <class Field> std::vector<Real> pointField(const std::vector<fdem::JointElementState<Real>>& states, Field field)
+	// A per-point (3 per joint) field of the joint states (or works).
+	template <class Record, class Field> std::vector<Real> pointField(const std::vector<Record>& records, Field field)
 	{
 		std::vector<Real> out;
-		out.reserve(3 * states.size());
-		for (const auto& st : states)
-			for (const auto& p : st.points)
+		out.reserve(3 * records.size());
+		for (const auto& r : records)
+			for (const auto& p : r.points)
 				out.push_back(field(p));
 		return out;
 	}
@@ -237,29 +241,34 @@ namespace {
 boost::python::object FDemMesh::getArray(const std::string& name) const
 {
 	using P = fdem::JointPointState<Real>;
+	using W = fdem::JointPointWorks<Real>;
 	if (name == "jointDamage") return bytesObject(pointField(jointStates, [](const P& p) { return p.maxDamage; }));
 	if (name == "jointOpening") return bytesObject(pointField(jointStates, [](const P& p) { return p.opening; }));
 	if (name == "jointSlip") return bytesObject(pointField(jointStates, [](const P& p) { return p.slip; }));
-	if (name == "jointNormalStress") return bytesObject(pointField(jointStates, [](const P& p) { return p.normalStress; }));
-	if (name == "jointShearStress") return bytesObject(pointField(jointStates, [](const P& p) { return p.shearStress; }));
-	if (name == "jointWork") return bytesObject(pointField(jointStates, [](const P& p) { return p.work; }));
-	if (name == "jointReleased") {
-		std::vector<Real> released;
-		for (const auto& st : jointStates)
-			released.push_back(st.released);
-		return bytesObject(released);
+	if (name == "jointNormalStress" || name == "jointShearStress") {
+		// The works keep the last tractions; a scene without the ledger keeps none (memory).
+		if (!jointWorksCurrent || jointWorks.size() != jointStates.size())
+			throw std::invalid_argument("FDemMesh.getArray('" + name + "'): the joints' last tractions are kept with the energy ledger only (O.trackEnergy, fdem.engines(track_energy=True)), and this mesh's last step kept none");
+		std::vector<Real> out = name == "jointNormalStress" ? pointField(jointWorks, [](const W& w) { return w.normalStress; }) : pointField(jointWorks, [](const W& w) { return w.shearStress; });
+		for (size_t j = 0; j < jointStates.size(); ++j)
+			if (jointStates[j].broken) std::fill_n(out.begin() + 3 * j, 3, Real(0)); // no force
+		return bytesObject(out);
 	}
-	if (name == "jointLedgerWork") {
-		std::vector<Real> work;
-		for (const auto& st : jointStates)
-			work.push_back(st.ledgerWork);
-		return bytesObject(work);
-	}
+	// The works so far: zeros where none were kept.
+	const auto perJoint = [&](auto field) {
+		std::vector<Real> out(jointStates.size(), 0);
+		for (size_t j = 0; j < jointWorks.size(); ++j)
+			out[j] = field(jointWorks[j]);
+		return bytesObject(out);
+	};
+	if (name == "jointWork") return jointWorks.empty() ? bytesObject(std::vector<Real>(3 * jointStates.size(), 0)) : bytesObject(pointField(jointWorks, [](const W& w) { return w.work; }));
+	if (name == "jointReleased") return perJoint([](const fdem::JointElementWorks<Real>& w) { return w.released; });
+	if (name == "jointLedgerWork") return perJoint([](const fdem::JointElementWorks<Real>& w) { return w.ledgerWork; });
 	if (name == "jointFailed") {
 		std::vector<int> failed;
 		for (const auto& st : jointStates)
 			for (const auto& p : st.points)
-				failed.push_back(p.failed ? 1 : 0);
+				failed.push_back(p.failed() ? 1 : 0);
 		return bytesObject(failed);
 	}
 	if (name == "vertexOpen") { // the derived flags FDemMeshJoints keeps (contact between the elements at an open vertex)

@@ -13,21 +13,29 @@
 #include <boost/serialization/nvp.hpp>
 
 namespace fdem {
-// The joints' history in O.save/O.load (boost finds these by argument-dependent lookup).
+// The joints' history and works in O.save/O.load (boost finds these by argument-dependent lookup).
 template <class Archive> void serialize(Archive& ar, JointPointState<double>& p, const unsigned int)
 {
 	using boost::serialization::make_nvp;
 	ar& make_nvp("maxDamage", p.maxDamage) & make_nvp("normalSecant", p.normalSecant) & make_nvp("shearSecant", p.shearSecant);
-	ar& make_nvp("failed", p.failed) & make_nvp("branch", p.branch);
-	ar& make_nvp("opening", p.opening) & make_nvp("slip", p.slip) & make_nvp("normalStress", p.normalStress);
-	ar& make_nvp("shearStress", p.shearStress) & make_nvp("work", p.work);
-	ar& make_nvp("frictionSlip", p.frictionSlip) & make_nvp("frictionStress", p.frictionStress) & make_nvp("frictionWork", p.frictionWork);
+	ar& make_nvp("opening", p.opening) & make_nvp("slip", p.slip) & make_nvp("frictionSlip", p.frictionSlip);
 }
 template <class Archive> void serialize(Archive& ar, JointElementState<double>& st, const unsigned int)
 {
 	using boost::serialization::make_nvp;
-	ar& make_nvp("end0", st.points[0]) & make_nvp("middle", st.points[1]) & make_nvp("end1", st.points[2]);
-	ar& make_nvp("broken", st.broken) & make_nvp("released", st.released) & make_nvp("ledgerWork", st.ledgerWork);
+	ar& make_nvp("end0", st.points[0]) & make_nvp("middle", st.points[1]) & make_nvp("end1", st.points[2]) & make_nvp("broken", st.broken);
+}
+template <class Archive> void serialize(Archive& ar, JointPointWorks<double>& p, const unsigned int)
+{
+	using boost::serialization::make_nvp;
+	ar& make_nvp("normalStress", p.normalStress) & make_nvp("shearStress", p.shearStress) & make_nvp("frictionStress", p.frictionStress);
+	ar& make_nvp("work", p.work) & make_nvp("frictionWork", p.frictionWork);
+}
+template <class Archive> void serialize(Archive& ar, JointElementWorks<double>& w, const unsigned int)
+{
+	using boost::serialization::make_nvp;
+	ar& make_nvp("end0", w.points[0]) & make_nvp("middle", w.points[1]) & make_nvp("end1", w.points[2]);
+	ar& make_nvp("released", w.released) & make_nvp("ledgerWork", w.ledgerWork);
 }
 } // namespace fdem
 
@@ -122,6 +130,8 @@ public:
 		((vector<int>, jointElements, , Attr::triggerPostLoad, "Elements A and B of each joint (2 per joint)."))
 		((vector<Real>, jointLength, , Attr::triggerPostLoad, "Reference length h0 of each joint [m]."))
 		((vector<fdem::JointElementState<Real>>, jointStates, , Attr::hidden, "Per joint, the history of its three Simpson points and whether it broke (kernels/Joint.hpp); numpy views through getArray."))
+		((vector<fdem::JointElementWorks<Real>>, jointWorks, , Attr::hidden, "Per joint, the works of its points and what the ledger books (kernels/Joint.hpp, JointElementWorks), advanced by the steps with :yref:`Omega.trackEnergy` on: empty in a scene that never tracked energy (the first step with it starts them from the history); numpy views through getArray."))
+		((bool, jointWorksCurrent, false, Attr::hidden, "Whether :yref:`jointWorks<FDemMesh.jointWorks>` holds the tractions of the last step (its joint pass kept the ledger); otherwise the next pass with the ledger restarts them from the history, the works so far kept."))
 		((bool, vertexRule, true, Attr::triggerPostLoad, "The vertex rule of a fracturable body's self contact: a pair of elements that share only one vertex of the original mesh takes no contact while every joint at that vertex is intact (doc/notes/fracture.md section 6). False: such pairs are contact candidates from the start, as any pair that shares no joint (what the rule leaves out, scripts/bench/joints.py)."))
 		((vector<int>, jointBrokenAt, , Attr::readonly, "Iteration at which each joint broke (-1: intact)."))
 		((vector<Real>, jointModes, , Attr::readonly, "Per joint, the sums over its points of the mode I and II damage components at breakage (2 per joint)."))
@@ -139,9 +149,9 @@ public:
 		     "'mass' (1 per node), 'prescribed' (int32 per node), 'triangles' (int32, 3 per element), 'stress' (sxx, syy, sxy per element), "
 		     "'strainEnergy', 'jacobian' (1 per element); joints: 'joints' (int32, 4 per joint), 'jointElements' (int32, 2), "
 		     "'elementPiece' (int32 per element, a group body's), 'elementContact' (int32 per element, or empty), 'elementVertex' (int32, 3 per element), 'jointLength', 'jointBroken' (int32), 'jointBrokenAt' (int32), 'jointModes' (2 per joint), 'jointReleased' (recoverable energy at breakage), "
-		     "'jointLedgerWork' (the work the nodes did on each joint so far, what the ledger books), 'vertexOpen' (int32 per vertex of the original mesh: 1 where a joint at it has broken), "
+		     "'jointLedgerWork' (the work the nodes did on each joint so far, what the ledger books; this, 'jointReleased' and 'jointWork' count the steps with :yref:`Omega.trackEnergy` on, zeros without), 'vertexOpen' (int32 per vertex of the original mesh: 1 where a joint at it has broken), "
 		     "'jointStored', 'jointDissipated' (1 per joint, of the last step), and per point (3 per joint) 'jointDamage' (D_max), "
-		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress', 'jointWork', 'jointFailed' (int32). Per-element and per-joint outputs and 'force' are those of "
+		     "'jointOpening', 'jointSlip', 'jointNormalStress', 'jointShearStress' (the law at the last separation, 0 on a broken joint), 'jointWork', 'jointFailed' (int32). Per-element and per-joint outputs and 'force' are those of "
 		     "the last step (zeros before it).")
 		.def("setArray", &FDemMesh::setArray, (boost::python::arg("name"), boost::python::arg("buffer")), "Replace 'pos', 'vel', 'refPos' (doubles, 2 per node), "
 		     "'mass', 'jointLength' (doubles) or 'prescribed', 'triangles', 'elementPiece', 'elementContact', 'elementVertex', 'jointElements', 'joints' (int32; a joint given by 'joints' keeps the history, broken or damaged, of the joint before it with the same four nodes, and a new one starts intact) by the contents of a buffer (a C-contiguous numpy array of float64 or int32); "

@@ -146,8 +146,11 @@ FDemMeshJoints::PassTotals FDemMeshJoints::stepJoints(bool fastOnly)
 		FDemMesh& mesh = *m.shape;
 		if (fastOnly && !mesh.fastClock) continue;
 		if (mesh.interactionForce.size() != mesh.pos.size()) mesh.interactionForce.assign(mesh.pos.size(), Vector2r::Zero());
-		const auto r = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointOut,
-		                                             mesh.jointTopology().colorJoints, mesh.interactionForce, scene->trackEnergy);
+		// The works' tractions start from the history where the last step kept none.
+		if (scene->trackEnergy && !mesh.jointWorksCurrent) fdem::arrays::restartJointWorks<Real>(m.params, mesh.jointLength, mesh.jointStates, mesh.jointWorks);
+		mesh.jointWorksCurrent = scene->trackEnergy;
+		const auto r           = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointWorks, mesh.jointOut,
+                                                     mesh.jointTopology().colorJoints, mesh.interactionForce, scene->trackEnergy);
 		if (r.nonFinite >= 0)
 			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
 			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");

@@ -196,10 +196,10 @@ template <class R> struct JointPassResult {
 // Flattened: GCC at -O2 leaves most of the kernel's small functions (and Eigen's) as calls, a
 // fifth of the pass.
 template <class R, bool energy>
-[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, long j, JointOutputs<R>& out, Vec2s<R>& f)
+[[gnu::flatten]] bool jointStep(const JointParams<R>& p, const JointLawScales<R>& u, R length, const std::vector<int>& joints, const Vec2s<R>& x, JointElementState<R>& st, JointElementWorks<R>* wk, long j, JointOutputs<R>& out, Vec2s<R>& f)
 {
 	const bool wasBroken = st.broken;
-	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, jointNodes<R>(x, joints, j)) : jointElementAdvance<R, energy>(p, u, length, st, jointNodes<R>(x, joints, j));
+	const auto r         = wasBroken ? jointElementForces<R>(p, length, st, wk, jointNodes<R>(x, joints, j)) : jointElementAdvance<R, energy>(p, u, length, st, wk, jointNodes<R>(x, joints, j));
 	if (energy) {
 		out.stored[j]     = r.broken ? R(0) : r.storedEnergy;
 		out.dissipated[j] = r.dissipated;
@@ -218,10 +218,10 @@ template <class R, bool energy>
 
 // One step of every joint at nodes x, colour by colour (colors: jointColors): intact ones advance
 // (kernels/Joint.hpp) and add their forces to f; broken ones give none and keep their whole work
-// as dissipation. energy = false (a scene without an energy ledger): the same forces and history
-// without the works (kernels/Joint.hpp), the result's energies 0.
+// as dissipation. energy: the works advanced too (one per joint); energy = false (a scene without
+// an energy ledger, works unread): the same forces and history, the result's energies 0.
 template <class R, bool energy>
-long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f)
+long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, std::vector<JointElementWorks<R>>& works, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f)
 {
 	const JointLawScales<R> u   = jointLawScales<R>(p);
 	long                    bad = std::numeric_limits<long>::max();
@@ -230,20 +230,38 @@ long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const st
 #pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : bad)
 		for (long e = first; e < last; ++e) {
 			const long j = colors.items[e];
-			if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], j, out, f)) bad = std::min(bad, j);
+			if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], energy ? &works[j] : nullptr, j, out, f)) bad = std::min(bad, j);
 		}
 	}
 	return bad;
 }
 
+// The works of a scene that starts keeping the energy ledger, or keeps it again: their tractions
+// from the history (jointElementWorksAt), their works so far kept (zero where there were none).
+template <class R> void restartJointWorks(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<JointElementState<R>>& states, std::vector<JointElementWorks<R>>& works)
+{
+	works.resize(states.size());
+	for (size_t j = 0; j < states.size(); ++j) {
+		const JointElementWorks<R> start = jointElementWorksAt<R>(p, lengths[j], states[j]);
+		for (int k = 0; k < jointPoints; ++k) {
+			JointPointWorks<R>& w = works[j].points[k];
+			w.normalStress        = start.points[k].normalStress;
+			w.shearStress         = start.points[k].shearStress;
+			w.frictionStress      = start.points[k].frictionStress;
+		}
+	}
+}
+
 // The joint pass: every joint's step (jointSteps), its forces added to f (a node's force per node),
-// then the step's sums in joint order.
+// then the step's sums in joint order. energy: with the works (one per joint, their tractions
+// those of the last step: restartJointWorks where they are not).
 template <class R>
-JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f, bool energy = true)
+JointPassResult<R> jointPass(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, std::vector<JointElementWorks<R>>& works, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f, bool energy = true)
 {
 	const long n = (long)states.size();
 	out.resize(n, energy);
-	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, out, colors, f) : jointSteps<R, false>(p, lengths, joints, x, states, out, colors, f);
+	if (energy && works.size() != states.size()) throw std::logic_error("jointPass: " + std::to_string(works.size()) + " joint works for " + std::to_string(states.size()) + " joints");
+	const long bad = energy ? jointSteps<R, true>(p, lengths, joints, x, states, works, out, colors, f) : jointSteps<R, false>(p, lengths, joints, x, states, works, out, colors, f);
 	JointPassResult<R> res;
 	const std::vector<char>& broke = out.brokeNow;
 	for (long j = 0; j < n; ++j) {

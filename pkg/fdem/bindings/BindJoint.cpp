@@ -13,8 +13,16 @@ namespace py = pybind11;
 namespace fdem::bindings {
 namespace {
 	using Params     = JointParams<double>;
-	using PointState = JointPointState<double>;
-	using ElemState  = JointElementState<double>;
+	// A point's and a joint's history with their works, one Python object each (the glue keeps the
+	// works apart, kept with the energy ledger only; here every step keeps them).
+	struct PointState {
+		JointPointState<double> state;
+		JointPointWorks<double> works;
+	};
+	struct ElemState {
+		JointElementState<double> state;
+		JointElementWorks<double> works;
+	};
 	using QuadNodes  = Eigen::Matrix<double, 4, 2, Eigen::RowMajor>;
 
 	JointSoftening softeningFromName(const std::string& name)
@@ -136,24 +144,29 @@ void bindJoint(py::module_& m)
 
 	py::class_<PointState>(m, "JointPointState", "History of one joint integration point.")
 	        .def(py::init<>())
-	        .def_readonly("max_damage", &PointState::maxDamage)
-	        .def_readonly("normal_secant", &PointState::normalSecant)
-	        .def_readonly("shear_secant", &PointState::shearSecant)
-	        .def_readonly("failed", &PointState::failed)
-	        .def_property_readonly("branch", [](const PointState& s) { return branchName(s.branch); })
-	        .def_readonly("opening", &PointState::opening)
-	        .def_readonly("slip", &PointState::slip)
-	        .def_readonly("work", &PointState::work)
-	        .def_readonly("friction_slip", &PointState::frictionSlip)
-	        .def_readonly("friction_stress", &PointState::frictionStress)
-	        .def_readonly("friction_work", &PointState::frictionWork);
+	        .def_property_readonly("max_damage", [](const PointState& s) { return s.state.maxDamage; })
+	        .def_property_readonly("normal_secant", [](const PointState& s) { return s.state.normalSecant; })
+	        .def_property_readonly("shear_secant", [](const PointState& s) { return s.state.shearSecant; })
+	        .def_property_readonly("failed", [](const PointState& s) { return s.state.failed(); })
+	        .def_property_readonly("opening", [](const PointState& s) { return s.state.opening; })
+	        .def_property_readonly("slip", [](const PointState& s) { return s.state.slip; })
+	        .def_property_readonly("friction_slip", [](const PointState& s) { return s.state.frictionSlip; })
+	        .def_property_readonly("work", [](const PointState& s) { return s.works.work; })
+	        .def_property_readonly("friction_stress", [](const PointState& s) { return s.works.frictionStress; })
+	        .def_property_readonly("friction_work", [](const PointState& s) { return s.works.frictionWork; });
 
 	py::class_<ElemState>(m, "JointElementState", "History of one 4-node joint: three point states, broken flag, energy released at breakage.")
 	        .def(py::init<>())
-	        .def_property_readonly("points", [](const ElemState& s) { return std::vector<PointState>(s.points.begin(), s.points.end()); })
-	        .def_readonly("broken", &ElemState::broken)
-	        .def_readonly("released", &ElemState::released)
-	        .def_readonly("ledger_work", &ElemState::ledgerWork);
+	        .def_property_readonly("points",
+	                               [](const ElemState& s) {
+		                               std::vector<PointState> points;
+		                               for (int k = 0; k < jointPoints; ++k)
+			                               points.push_back({ s.state.points[k], s.works.points[k] });
+		                               return points;
+	                               })
+	        .def_property_readonly("broken", [](const ElemState& s) { return s.state.broken; })
+	        .def_property_readonly("released", [](const ElemState& s) { return s.works.released; })
+	        .def_property_readonly("ledger_work", [](const ElemState& s) { return s.works.ledgerWork; });
 
 	m.def("joint_limits",
 	      [](const Params& p, double h0, double o) {
@@ -164,17 +177,17 @@ void bindJoint(py::module_& m)
 	m.def("joint_traction",
 	      [](const Params& p, double h0, double o, double s, const PointState* st) {
 		      requireLength(h0);
-		      return pointDict(jointTraction<double>(p, h0, st ? *st : PointState {}, o, s), p, h0, o);
+		      return pointDict(jointTraction<double>(p, h0, st ? st->state : JointPointState<double> {}, o, s), p, h0, o);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("opening"), py::arg("slip"), py::arg("state") = nullptr,
 	      "The law at (o, s) for a point with history `state` (default: virgin), without changing it.");
 	m.def("joint_point_advance",
 	      [](const Params& p, double h0, PointState& st, double o, double s, bool simpson) {
 		      requireLength(h0);
-		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st, o, s, simpson), p, h0, o);
-		      d["work"]       = st.work;
-		      d["dissipated"] = st.work - d["stored_energy"].cast<double>();
-		      d["friction_work"] = st.frictionWork;
+		      py::dict d      = pointDict(jointPointAdvance<double>(p, h0, st.state, st.works, o, s, simpson), p, h0, o);
+		      d["work"]       = st.works.work;
+		      d["dissipated"] = st.works.work - d["stored_energy"].cast<double>();
+		      d["friction_work"] = st.works.frictionWork;
 		      return d;
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("opening"), py::arg("slip"), py::arg("simpson") = false,
@@ -183,14 +196,14 @@ void bindJoint(py::module_& m)
 	m.def("joint_forces",
 	      [](const Params& p, double h0, const QuadNodes& x, const ElemState* st) {
 		      requireLength(h0);
-		      return elementDict(jointElementForces<double>(p, h0, st ? *st : ElemState {}, toQuad(x)), p, h0);
+		      return elementDict(st ? jointElementForces<double>(p, h0, st->state, &st->works, toQuad(x)) : jointElementForces<double>(p, h0, {}, nullptr, toQuad(x)), p, h0);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("x"), py::arg("state") = nullptr,
 	      "Forces (4x2) and energies of a 4-node joint at nodes x (rows 0..3), reference length h0, without changing the state.");
 	m.def("joint_element_advance",
 	      [](const Params& p, double h0, ElemState& st, const QuadNodes& x) {
 		      requireLength(h0);
-		      return elementDict(jointElementAdvance<double>(p, h0, st, toQuad(x)), p, h0);
+		      return elementDict(jointElementAdvance<double>(p, h0, st.state, st.works, toQuad(x)), p, h0);
 	      },
 	      py::arg("params"), py::arg("length"), py::arg("state"), py::arg("x"), "One step of a 4-node joint to nodes x; changes `state` (damage, breakage).");
 }

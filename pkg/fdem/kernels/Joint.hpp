@@ -63,10 +63,17 @@ template <class R> void jointGeometryAt(JointGeometry<R>& g, const Quad2<R>& x)
 // Simpson weights of the three points, for reference length h0.
 template <class R> std::array<R, jointPoints> jointWeights(R h0) { return { h0 / 6, 2 * h0 / 3, h0 / 6 }; }
 
+// History of one joint: its points' (the law's) and whether it broke.
 template <class R> struct JointElementState {
 	std::array<JointPointState<R>, jointPoints> points;
-	bool                                       broken   = false;
-	R                                          released = 0; // recoverable energy lost at breakage (J/m)
+	bool                                        broken = false;
+};
+
+// The works of one joint (a scene with the energy ledger; kept apart from the history, so that a
+// scene without holds none).
+template <class R> struct JointElementWorks {
+	std::array<JointPointWorks<R>, jointPoints> points;
+	R                                           released = 0; // recoverable energy lost at breakage (J/m)
 	// The work of the tractions as the leapfrog's nodes receive it (J/m): per step the trapezoid
 	// sum_k w_k ((sigma_{n-1} + sigma_n)/2 do + (tau_{n-1} + tau_n)/2 ds), and in the step the element
 	// breaks (no force) the half trapezoid of the last tractions. It telescopes with the nodes'
@@ -119,8 +126,8 @@ template <class R> void jointNodalForces(Quad2<R>& f, const JointGeometry<R>& g,
 
 namespace detail {
 	// The sums of out (its points' responses set) and its forces at geometry out.geometry; w the
-	// jointWeights. energy = false: the forces alone (the energies stay 0).
-	template <class R, bool energy = true> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementState<R>& st)
+	// jointWeights, wk the works. energy = false: the forces alone (the energies stay 0, wk unread).
+	template <class R, bool energy> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementWorks<R>& wk)
 	{
 		std::array<R, jointPoints> sigma, tau;
 #pragma GCC unroll 4
@@ -130,31 +137,33 @@ namespace detail {
 			tau[k]                         = q.tau;
 			if (!energy) continue;
 			out.storedEnergy += w[k] * q.storedEnergy;
-			out.work += w[k] * st.points[k].work;
-			out.frictionDissipated += w[k] * st.points[k].frictionWork;
-			out.pointDissipated[k] = st.points[k].work - q.storedEnergy;
+			out.work += w[k] * wk.points[k].work;
+			out.frictionDissipated += w[k] * wk.points[k].frictionWork;
+			out.pointDissipated[k] = wk.points[k].work - q.storedEnergy;
 		}
 		jointNodalForces<R>(out.force, out.geometry, w, sigma, tau);
 		if (!energy) return;
 		out.dissipated       = out.work - out.storedEnergy;
-		out.ledgerDissipated = st.ledgerWork - out.storedEnergy;
+		out.ledgerDissipated = wk.ledgerWork - out.storedEnergy;
 	}
 
-	// out (its geometry set) as the response of broken element st: no force, no stored energy.
-	template <class R> void brokenResponse(JointElementResponse<R>& out, R h0, const JointElementState<R>& st)
+	// out (its geometry set) as the response of a broken element with works wk (null: none kept, 0):
+	// no force, no stored energy.
+	template <class R> void brokenResponse(JointElementResponse<R>& out, R h0, const JointElementWorks<R>* wk)
 	{
 		const auto w = jointWeights<R>(h0);
 		for (int i = 0; i < 4; ++i)
 			out.force[i] = Vec2<R>::Zero();
 		for (int k = 0; k < jointPoints; ++k) {
 			out.points[k] = JointPointResponse<R> {};
-			out.work += w[k] * st.points[k].work;
-			out.frictionDissipated += w[k] * st.points[k].frictionWork;
-			out.pointDissipated[k] = st.points[k].work;
+			if (!wk) continue;
+			out.work += w[k] * wk->points[k].work;
+			out.frictionDissipated += w[k] * wk->points[k].frictionWork;
+			out.pointDissipated[k] = wk->points[k].work;
 		}
 		out.storedEnergy     = 0;
 		out.dissipated       = out.work;
-		out.ledgerDissipated = st.ledgerWork;
+		out.ledgerDissipated = wk ? wk->ledgerWork : R(0);
 		out.broken           = true;
 	}
 
@@ -179,34 +188,35 @@ namespace detail {
 	}
 }
 
-// Forces and energies of the element at nodes x with history st, changing nothing.
-template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const Quad2<R>& x)
+// Forces and energies of the element at nodes x with history st and works wk (null: none kept, the
+// works 0), changing nothing.
+template <class R> JointElementResponse<R> jointElementForces(const JointParams<R>& p, R h0, const JointElementState<R>& st, const JointElementWorks<R>* wk, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
 	jointGeometryAt<R>(out.geometry, x);
 	if (st.broken) {
-		detail::brokenResponse<R>(out, h0, st);
+		detail::brokenResponse<R>(out, h0, wk);
 		return out;
 	}
 	const JointLimits<R> base = jointBaseLimits<R>(p, h0); // once for the three points
 	for (int k = 0; k < jointPoints; ++k)
 		out.points[k] = jointTractionAt<R>(p, base, st.points[k], out.geometry.opening[k], out.geometry.slip[k]);
-	detail::assemble<R>(out, jointWeights<R>(h0), st);
+	detail::assemble<R, true>(out, jointWeights<R>(h0), wk ? *wk : JointElementWorks<R> {});
 	return out;
 }
 
 // One step to nodes x: every point advances along its straight path (jointPointAdvance), then the
 // element breaks if 2 of the 3 points have failed. u: jointLawScales(p), computed once for a pass.
-// energy = false (a scene without an energy ledger): the same forces and history, bit for bit,
-// without the works, the released energy and the response's energies (ledgerWork, released and the
-// points' work and frictionWork stay as they were; storedEnergy, work, dissipated 0).
-template <class R, bool energy = true> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, const JointLawScales<R>& u, R h0, JointElementState<R>& st, const Quad2<R>& x)
+// energy: the works wk advanced too (the ledgerWork's trapezoid, the points' works, the released
+// energy). energy = false (a scene without an energy ledger; wk null): the same forces and history,
+// bit for bit, without the works and the response's energies (storedEnergy, work, dissipated 0).
+template <class R, bool energy> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, const JointLawScales<R>& u, R h0, JointElementState<R>& st, JointElementWorks<R>* wk, const Quad2<R>& x)
 {
 	JointElementResponse<R> out;
 	jointGeometryAt<R>(out.geometry, x);
 	const JointGeometry<R>& g = out.geometry;
 	if (st.broken) {
-		detail::brokenResponse<R>(out, h0, st);
+		detail::brokenResponse<R>(out, h0, wk);
 		return out;
 	}
 	std::array<detail::JointPointStart<R>, jointPoints> before;
@@ -214,15 +224,15 @@ template <class R, bool energy = true> JointElementResponse<R> jointElementAdvan
 #pragma GCC unroll 4
 		for (int k = 0; k < jointPoints; ++k) {
 			const JointPointState<R>& q = st.points[k];
-			before[k]                   = { q.opening, q.slip, q.normalStress, q.shearStress };
+			before[k]                   = { q.opening, q.slip, wk->points[k].normalStress, wk->points[k].shearStress };
 		}
 	const JointLimits<R>             base   = jointBaseLimits<R>(p, u, h0); // once for the three points
 	const std::array<R, jointPoints> w      = jointWeights<R>(h0);
 	int                              failed = 0;
 #pragma GCC unroll 4
 	for (int k = 0; k < jointPoints; ++k) {
-		out.points[k] = jointPointAdvanceAt<R, energy>(p, base, st.points[k], g.opening[k], g.slip[k]);
-		failed += st.points[k].failed ? 1 : 0;
+		out.points[k] = jointPointAdvanceAt<R, energy>(p, base, st.points[k], energy ? &wk->points[k] : nullptr, g.opening[k], g.slip[k]);
+		failed += st.points[k].failed() ? 1 : 0;
 	}
 	if (failed >= 2) {
 		st.broken = true;
@@ -232,20 +242,33 @@ template <class R, bool energy = true> JointElementResponse<R> jointElementAdvan
 			R stored = 0;
 			for (int k = 0; k < jointPoints; ++k)
 				stored += w[k] * out.points[k].storedEnergy;
-			st.released = stored;
-			st.ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
+			wk->released = stored;
+			wk->ledgerWork += detail::trapezoidWork<R>(before, g, w, nullptr);
 		}
-		detail::brokenResponse<R>(out, h0, st);
+		detail::brokenResponse<R>(out, h0, energy ? wk : nullptr);
 		return out;
 	}
-	if (energy) st.ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
-	detail::assemble<R, energy>(out, w, st);
+	if (energy) {
+		wk->ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
+		detail::assemble<R, true>(out, w, *wk);
+	} else
+		detail::assemble<R, false>(out, w, JointElementWorks<R> {});
 	return out;
 }
 
-template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, const Quad2<R>& x)
+template <class R> JointElementResponse<R> jointElementAdvance(const JointParams<R>& p, R h0, JointElementState<R>& st, JointElementWorks<R>& wk, const Quad2<R>& x)
 {
-	return jointElementAdvance<R>(p, jointLawScales<R>(p), h0, st, x);
+	return jointElementAdvance<R, true>(p, jointLawScales<R>(p), h0, st, &wk, x);
+}
+
+// The works a joint with history st starts from when the ledger starts (jointPointWorksAt per point).
+template <class R> JointElementWorks<R> jointElementWorksAt(const JointParams<R>& p, R h0, const JointElementState<R>& st)
+{
+	const JointLimits<R> base = jointBaseLimits<R>(p, h0);
+	JointElementWorks<R> wk;
+	for (int k = 0; k < jointPoints; ++k)
+		wk.points[k] = jointPointWorksAt<R>(p, base, st.points[k]);
+	return wk;
 }
 
 // The mode of a breakage: the sums over the points of the damage components D_I, D_II of their

@@ -27,7 +27,7 @@
 // broken interface carries, mu |sigma_n|, with the same stiffness. Only the cohesion softens: the
 // peak c + tan(phi) |sigma_c|, the residual mu |sigma_c|. The slider is a return mapping per
 // evaluation (s_f moves only when the cap binds); its stored energy tau_f^2/(2 k_f), its
-// dissipation tau_f ds_f >= 0 (JointPointState::frictionWork), booked per evaluation as
+// dissipation tau_f ds_f >= 0 (JointPointWorks::frictionWork), booked per evaluation as
 // dpsi_f + tau_f ds_f (the integral of tau_f ds wherever the cap does not move in it). The cohesive part depends on
 // (o, s) only through its own history, so it has a potential on every elastic branch: with the
 // slider the law never creates energy (the cycle slip, compress, unslip, release of the former
@@ -242,7 +242,7 @@ template <class R> JointLimits<R> jointBaseLimits(const JointParams<R>& p, R h0)
 
 template <class R> JointLimits<R> jointLimits(const JointParams<R>& p, R h0, R o) { return jointLimitsAt<R>(jointBaseLimits<R>(p, h0), o); }
 
-// Which part of the law a point is on (the glue serializes it with the state).
+// Which part of the law an evaluation is on.
 enum class JointBranch {
 	Intact,  // never damaged: the envelope at D = 0
 	Loading, // on the envelope with growing damage
@@ -250,19 +250,23 @@ enum class JointBranch {
 	Failed,  // D_max >= 1: no tension or shear left, only the compression penalty
 };
 
-// History of one integration point.
+// History of one integration point: what the law reads, all a scene without the energy ledger
+// keeps. The point has failed (no tension or shear left) once D_max >= 1.
 template <class R> struct JointPointState {
-	R           maxDamage    = 0; // largest D reached (irreversible)
-	R           normalSecant = 0; // k_n = sigma/o of the last envelope state (Pa/m)
-	R           shearSecant  = 0; // k_s = tau/s of the last envelope state (Pa/m)
-	bool        failed       = false;
-	JointBranch branch       = JointBranch::Intact;
-	// The last separation and tractions, and the work of the tractions so far (J/m^2): what the
-	// step-by-step work integral of jointPointAdvance needs.
-	R opening = 0, slip = 0, normalStress = 0, shearStress = 0, work = 0;
-	// The slider: its slip s_f, traction tau_f (part of shearStress) and dissipation so far (J/m^2,
-	// part of work).
-	R frictionSlip = 0, frictionStress = 0, frictionWork = 0;
+	R maxDamage    = 0; // largest D reached (irreversible)
+	R normalSecant = 0; // k_n = sigma/o of the last envelope state (Pa/m)
+	R shearSecant  = 0; // k_s = tau/s of the last envelope state (Pa/m)
+	R opening = 0, slip = 0; // the last separation, where the next step's straight path starts
+	R frictionSlip = 0; // the slider's slip s_f
+	bool failed() const { return maxDamage >= 1; }
+};
+
+// What the works of jointPointAdvance need on top of the history (a scene with the energy ledger):
+// the last tractions, and the work of the tractions so far (J/m^2) with the slider's dissipation
+// (part of work). Apart from the state, so that a scene without the ledger holds none of it.
+template <class R> struct JointPointWorks {
+	R normalStress = 0, shearStress = 0, frictionStress = 0; // tau_f is part of shearStress
+	R work = 0, frictionWork = 0;
 };
 
 // No default values: the law sets every field of each evaluation's response (zeroing it first cost
@@ -341,7 +345,7 @@ namespace detail {
 		const R sigmaComp     = o < 0 ? l.stiffness * o : R(0);
 		const R oT            = max(o, R(0)), sAbs = abs(s);
 		const R sign          = s < 0 ? R(-1) : R(1);
-		const bool onEnvelope = r.damage > state.maxDamage || (state.maxDamage == 0 && !state.failed);
+		const bool onEnvelope = r.damage > state.maxDamage || state.maxDamage == 0;
 		if (onEnvelope) {
 			r.maxDamage = r.damage;
 			r.z         = evansMaratheZ<R>(r.damage);
@@ -383,7 +387,7 @@ namespace detail {
 		r.sigma        = o < 0 ? sigmaComp : state.normalSecant * o;
 		r.tau          = state.shearSecant * s;
 		if (full) r.storedEnergy = detail::secantEnergy<R>(l, state.normalSecant, state.shearSecant, o, s);
-		r.branch = state.failed ? JointBranch::Failed : JointBranch::Elastic;
+		r.branch = state.failed() ? JointBranch::Failed : JointBranch::Elastic;
 		return r;
 	}
 }
@@ -441,30 +445,30 @@ template <class R> JointPointResponse<R> jointTraction(const JointParams<R>& p, 
 }
 
 namespace detail {
-	template <class R> void commit(JointPointState<R>& st, const JointPointResponse<R>& r, R o, R s)
+	// The history after evaluation r at (o, s); energy: the tractions the next works start from too.
+	template <bool energy, class R> void commit(JointPointState<R>& st, JointPointWorks<R>* wk, const JointPointResponse<R>& r, R o, R s)
 	{
 		st.maxDamage    = r.maxDamage;
 		st.normalSecant = r.normalSecant;
 		st.shearSecant  = r.shearSecant;
-		st.failed       = r.maxDamage >= 1;
-		st.branch       = r.branch;
 		st.opening      = o;
 		st.slip         = s;
-		st.normalStress   = r.sigma;
-		st.shearStress    = r.tau;
-		st.frictionSlip   = r.frictionSlip;
-		st.frictionStress = r.frictionStress;
+		st.frictionSlip = r.frictionSlip;
+		if (!energy) return;
+		wk->normalStress   = r.sigma;
+		wk->shearStress    = r.tau;
+		wk->frictionStress = r.frictionStress;
 	}
 
 	// The slider's work from the committed state to r, stored energy change plus dissipation
 	// tau_f ds_f (exact for the return mapping: the elastic part is the trapezoid of a linear
-	// spring); adds the dissipation to st.frictionWork. Call before commit.
-	template <class R> R frictionWorkStep(JointPointState<R>& st, const JointPointResponse<R>& r, const JointLimits<R>& l)
+	// spring); adds the dissipation to wk.frictionWork. Call before commit.
+	template <class R> R frictionWorkStep(const JointPointState<R>& st, JointPointWorks<R>& wk, const JointPointResponse<R>& r, const JointLimits<R>& l)
 	{
 		if (!(l.frictionStiffness > 0)) return 0;
 		const R dissipated = r.frictionStress * (r.frictionSlip - st.frictionSlip);
-		st.frictionWork += dissipated;
-		return (r.frictionStress * r.frictionStress - st.frictionStress * st.frictionStress) * l.invFrictionStiffness / 2 + dissipated;
+		wk.frictionWork += dissipated;
+		return (r.frictionStress * r.frictionStress - wk.frictionStress * wk.frictionStress) * l.invFrictionStiffness / 2 + dissipated;
 	}
 
 	// Whether the law is a potential's gradient on the whole leg from the committed (o, s) to (o1, s1)
@@ -480,24 +484,24 @@ namespace detail {
 		const R k = l.frictionStiffness, compression = compressionAt<R>(l, om);
 		if (!(k > 0)) return true;
 		if (!(compression > 0)) return !(st.opening < 0) && !(o1 < 0);
-		const R z = st.maxDamage == 0 && !st.failed ? R(1) : evansMaratheZ<R>(st.maxDamage); // the law's z at the midpoint
+		const R z = st.maxDamage == 0 ? R(1) : evansMaratheZ<R>(st.maxDamage); // the law's z at the midpoint
 		return !(abs(k * (sm - st.frictionSlip)) > jointFrictionCoefficient<R>(p, l, z) * compression);
 	}
 
 	// The cohesive energy of st's law at (o, s) inside the peaks.
 	template <class R> R insideEnergy(const JointParams<R>& p, const JointLimits<R>& l, const JointPointState<R>& st, R o, R s)
 	{
-		return st.maxDamage == 0 && !st.failed ? intactEnergy<R>(p, l, o, s) : secantEnergy<R>(l, st.normalSecant, st.shearSecant, o, s);
+		return st.maxDamage == 0 ? intactEnergy<R>(p, l, o, s) : secantEnergy<R>(l, st.normalSecant, st.shearSecant, o, s);
 	}
 
 	// One leg of jointPointAdvance, from the committed (o, s) to (o1, s1); full: the response at
 	// (o1, s1) complete (the step's last leg), see cohesiveTraction. simpson: always the two
-	// evaluations (the reference for the potential legs' single one). energy = false: the works
-	// (work, frictionWork) are not advanced, and nothing else changes.
-	template <bool full, bool energy, class R> JointPointResponse<R> advanceLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, bool simpson)
+	// evaluations (the reference for the potential legs' single one). energy: the works wk advanced
+	// too; without (wk null), nothing else changes.
+	template <bool full, bool energy, class R> JointPointResponse<R> advanceLeg(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, JointPointWorks<R>* wk, R o1, R s1, bool simpson)
 	{
 		// Simpson integrates sigma and tau_c; the slider's work is booked per return mapping.
-		const R o0 = st.opening, s0 = st.slip, sigma0 = st.normalStress, tau0 = st.shearStress - st.frictionStress;
+		const R o0 = st.opening, s0 = st.slip;
 		const R om = (o0 + o1) / 2, sm = (s0 + s1) / 2;
 		if (!simpson && potentialLeg<R>(p, l, st, o1, s1, om, sm)) {
 			// Simpson is exact there: its midpoint changes nothing the end reads (the slider's cap does
@@ -506,27 +510,28 @@ namespace detail {
 			JointPointResponse<R> end = cohesiveTraction<full || energy, R>(p, l, st, o1, s1); // its stored energy: insideEnergy's
 			if (!energy) {
 				addSlider<full, R>(p, l, st, o1, s1, end);
-				commit<R>(st, end, o1, s1);
+				commit<false, R>(st, wk, end, o1, s1);
 				return end;
 			}
 			const R work = end.storedEnergy - insideEnergy<R>(p, l, st, o0, s0);
 			addSlider<full, R>(p, l, st, o1, s1, end);
-			const R friction = frictionWorkStep<R>(st, end, l);
-			commit<R>(st, end, o1, s1);
-			st.work += work + friction;
+			const R friction = frictionWorkStep<R>(st, *wk, end, l);
+			commit<true, R>(st, wk, end, o1, s1);
+			wk->work += work + friction;
 			return end;
 		}
+		const R sigma0 = energy ? wk->normalStress : R(0), tau0 = energy ? wk->shearStress - wk->frictionStress : R(0);
 		const JointPointResponse<R> mid = tractionAt<false, R>(p, l, st, om, sm);
-		R                           friction = energy ? frictionWorkStep<R>(st, mid, l) : R(0);
-		commit<R>(st, mid, om, sm);
+		R                           friction = energy ? frictionWorkStep<R>(st, *wk, mid, l) : R(0);
+		commit<energy, R>(st, wk, mid, om, sm);
 		const JointPointResponse<R> end = tractionAt<full, R>(p, l, st, o1, s1);
 		if (!energy) {
-			commit<R>(st, end, o1, s1);
+			commit<false, R>(st, wk, end, o1, s1);
 			return end;
 		}
-		friction += frictionWorkStep<R>(st, end, l);
-		commit<R>(st, end, o1, s1);
-		st.work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
+		friction += frictionWorkStep<R>(st, *wk, end, l);
+		commit<true, R>(st, wk, end, o1, s1);
+		wk->work += ((o1 - o0) * (sigma0 + 4 * mid.sigma + end.sigma) + (s1 - s0) * (tau0 + 4 * mid.cohesiveShear + end.cohesiveShear)) / 6 + friction;
 		return end;
 	}
 }
@@ -536,13 +541,13 @@ namespace detail {
 	// leg (potentialLeg; then it crosses no peak either): advanceLeg's single evaluation with what an
 	// intact point's law knows, D = 0 and z = 1, the same arithmetic without the envelope's damage and
 	// z (the common step of a joint before its peak). False, st unchanged, for any other step.
-	// energy = false: no stored energy (0) and no works.
-	template <bool energy, class R> bool intactPotentialAdvance(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o1, R s1, JointPointResponse<R>& r)
+	// energy = false (wk null): no stored energy (0) and no works.
+	template <bool energy, class R> bool intactPotentialAdvance(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, JointPointWorks<R>* wk, R o1, R s1, JointPointResponse<R>& r)
 	{
 		using std::abs;
 		using std::max;
 		const R o0 = st.opening, s0 = st.slip;
-		if (!(st.maxDamage == 0 && !st.failed) || o0 * o1 < 0 || s0 * s1 < 0) return false;
+		if (!(st.maxDamage == 0) || o0 * o1 < 0 || s0 * s1 < 0) return false;
 		if (!potentialLeg<R>(p, l, st, o1, s1, (o0 + o1) / 2, (s0 + s1) / 2)) return false;
 		const R oT = max(o1, R(0)), sAbs = abs(s1);
 		r.damage = r.maxDamage = 0;
@@ -555,15 +560,15 @@ namespace detail {
 		if (!energy) {
 			r.storedEnergy = 0;
 			addSlider<false, R>(p, l, st, o1, s1, r);
-			commit<R>(st, r, o1, s1);
+			commit<false, R>(st, wk, r, o1, s1);
 			return true;
 		}
 		r.storedEnergy = intactEnergy<R>(p, l, o1, s1);
 		const R work   = r.storedEnergy - intactEnergy<R>(p, l, o0, s0);
 		addSlider<true, R>(p, l, st, o1, s1, r);
-		const R friction = frictionWorkStep<R>(st, r, l);
-		commit<R>(st, r, o1, s1);
-		st.work += work + friction;
+		const R friction = frictionWorkStep<R>(st, *wk, r, l);
+		commit<true, R>(st, wk, r, o1, s1);
+		wk->work += work + friction;
 		return true;
 	}
 }
@@ -578,14 +583,14 @@ namespace detail {
 // binding at the midpoint or 0 on the whole leg: potentialLeg) takes one evaluation, at its end, and its work is the
 // potential's difference, what Simpson gives there to rounding (simpson = true: two evaluations on
 // every leg, the reference the tests compare with).
-// Dissipated energy so far: state.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
-// energy = false (a scene that keeps no energy ledger): the same tractions and history, bit for bit,
-// without the works (state.work, frictionWork stay) and with storedEnergy left out (0) where it
-// would be computed for them alone.
-template <class R, bool energy = true> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, R o, R s, bool simpson = false)
+// Dissipated energy so far: wk.work - response.storedEnergy. `l`: the joint's jointBaseLimits.
+// energy = false (a scene that keeps no energy ledger; wk null): the same tractions and history, bit
+// for bit, without the works and with storedEnergy left out (0) where it would be computed for them
+// alone.
+template <class R, bool energy> JointPointResponse<R> jointPointAdvanceAt(const JointParams<R>& p, const JointLimits<R>& l, JointPointState<R>& st, JointPointWorks<R>* wk, R o, R s, bool simpson = false)
 {
 	JointPointResponse<R> r;
-	if (!simpson && detail::intactPotentialAdvance<energy, R>(p, l, st, o, s, r)) return r;
+	if (!simpson && detail::intactPotentialAdvance<energy, R>(p, l, st, wk, o, s, r)) return r;
 	const R              o0 = st.opening, s0 = st.slip;
 	std::array<R, 6>     cut;
 	int                  n = 0;
@@ -601,13 +606,22 @@ template <class R, bool energy = true> JointPointResponse<R> jointPointAdvanceAt
 		for (int k = i; k > 0 && cut[k] < cut[k - 1]; --k)
 			std::swap(cut[k], cut[k - 1]);
 	for (int i = 0; i < n; ++i)
-		detail::advanceLeg<false, energy, R>(p, l, st, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
-	return detail::advanceLeg<true, energy, R>(p, l, st, o, s, simpson);
+		detail::advanceLeg<false, energy, R>(p, l, st, wk, o0 + cut[i] * (o - o0), s0 + cut[i] * (s - s0), simpson);
+	return detail::advanceLeg<true, energy, R>(p, l, st, wk, o, s, simpson);
 }
 
-template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, R o, R s, bool simpson = false)
+template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>& p, R h0, JointPointState<R>& st, JointPointWorks<R>& wk, R o, R s, bool simpson = false)
 {
-	return jointPointAdvanceAt<R>(p, jointBaseLimits<R>(p, h0), st, o, s, simpson);
+	return jointPointAdvanceAt<R, true>(p, jointBaseLimits<R>(p, h0), st, &wk, o, s, simpson);
+}
+
+// The works' starting tractions of a point with history st at its last separation (the works of a
+// scene that starts keeping the ledger: to rounding those the step that committed st gave), and
+// no work so far.
+template <class R> JointPointWorks<R> jointPointWorksAt(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& st)
+{
+	const JointPointResponse<R> r = jointTractionAt<R>(p, base, st, st.opening, st.slip);
+	return { r.sigma, r.tau, r.frictionStress, R(0), R(0) };
 }
 
 } // namespace fdem
