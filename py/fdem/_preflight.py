@@ -17,6 +17,8 @@ import numpy as np
 from yade import O
 from yade.wrapper import FDemJointMat, FDemMesh, FDemMeshContact, FDemMeshJoints, FDemMeshStep, NewtonIntegrator
 
+from ._engine_scheme import ENGINE_LABELS
+
 _MATERIAL_TAG = "fdem.material.{}"
 _COUNTS_TAG = "fdem.elementCounts"
 _OVERLAP_TAG = "fdem.initialOverlap"
@@ -124,7 +126,6 @@ def _position(engines, cls):
 
 
 def _check_engines(meshes):
-    from .simulation import ENGINE_LABELS
     engines = list(O.engines)
     fdem_labels = set(ENGINE_LABELS.values()) | {"fdemMeshJoints"}
     if not any(e.label in fdem_labels for e in engines):

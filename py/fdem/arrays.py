@@ -26,7 +26,8 @@ from yade.wrapper import Body, FDemMesh, FDemMeshPair
 from . import _preflight
 
 from .body import LumpedNodes, pair_table
-from .scene import ELEMENT_MASK, _finite_number
+from ._engine_scheme import ELEMENT_MASK, engine
+from ._numbers import finite_number as _finite_number
 
 PRESCRIBED_X, PRESCRIBED_Y = 1, 2
 _AXES = {"x": PRESCRIBED_X, "y": PRESCRIBED_Y, "xy": PRESCRIBED_X | PRESCRIBED_Y}
@@ -235,7 +236,6 @@ class ArrayBody(LumpedNodes):  # follows fdem.body.Body
         :func:`fdem.body.pair_table` describes.
         Needs the records of :attr:`FDemMeshContact.recordPairs` (:func:`fdem.record_pairs`):
         RuntimeError without them."""
-        from .simulation import engine
         if other.body_id == self.body_id:
             raise ValueError(f"{self!r}.contact_pairs: other is this body (the pairs inside one body are in its FDemMesh.selfContact)")
         contact = engine("mesh_contact")

@@ -41,7 +41,7 @@ the master; the contacts of a body on the master are evaluated on the workers, s
 """
 import numpy as np
 from yade import O
-from .scene import ELEMENT_MASK
+from ._engine_scheme import ELEMENT_MASK
 
 MASTER = 0
 _NODE_STATES_TAG, _NODE_FORCES_TAG = 171, 172  # mpy's own tags are 11..22

@@ -41,7 +41,8 @@ from yade.wrapper import (Body, Bo1_Polyhedra_Aabb, ForceResetter, Ig2_Polyhedra
 from yade.minieigenHP import Vector3
 
 from .mesh import Mesh
-from .scene import _finite_number as _finite, elastic_parameters
+from ._numbers import finite_number as _finite
+from .scene import elastic_parameters
 from .simulation import ENGINE_LABELS, engine, run  # noqa: F401  (run: the same stepping loop as fdem.run)
 
 # CGAL's intersection ignores overlaps thinner than this (Polyhedra_support.cpp:22) [m]

@@ -1,33 +1,15 @@
 """Building FDEM scenes: materials and discrete deformable bodies."""
-import math
-
 import numpy as np
 from yade import O
 from yade.wrapper import FDemMat, FDemMesh
 
 from . import _preflight
+from . import arrays
+from ._engine_scheme import ELEMENT_MASK, NEWTON_MASK  # noqa: F401 (the scheme of fdem.scene)
+from ._numbers import finite_number as _finite_number
 from .mesh import Mesh
 
-# groupMask scheme: a mesh body has ELEMENT_MASK (bit 29) only, which every mesh body shares, so the
-# collider pairs any two of them (the contact inside one mesh body is its own table's:
-# FDemMesh.selfContact); NewtonIntegrator moves the bodies with bit 0 (YADE's default groupMask:
-# spheres, facets) and visits the mesh bodies without moving them (massless, every DOF blocked;
-# FDemMeshStep moves their nodes): seeing them at rest is what lets the collider skip the steps in
-# which no node has left its body's bound (InsertionSortCollider runs every step when NewtonIntegrator
-# visits no body; FDemMeshStep asks for a run when a node leaves the bound).
-ELEMENT_MASK = 1 << 29
-NEWTON_MASK = 1 | ELEMENT_MASK
 _NEXT_BODY_TAG = "fdem.nextBody"
-
-
-def _finite_number(name, value):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name} = {value} is not finite")
-    return value
 
 
 def elastic_parameters(young, poisson, density, friction):
@@ -153,7 +135,6 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
     touchable = None  # every triangle
     if contact_elements == "boundary":
         touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
-    from . import arrays
     body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles,
                         in_contact=touchable)
     body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}

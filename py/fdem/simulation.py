@@ -13,24 +13,12 @@ from . import _preflight
 from . import arrays as _arrays
 from . import depth as _depth
 from . import fracture as _fracture
-from .scene import NEWTON_MASK
+from ._engine_scheme import ENGINE_LABELS, NEWTON_MASK, engine  # noqa: F401 (engine: fdem.engine)
 from .progress import reporter as progress_reporter
 
 CONTACT_MODELS = (None, "energy", "munjiza")
 DISTRIBUTIONS = ("paper", "variational")
 POTENTIALS = ("pair", "body", "depth")
-
-#: The labels of the engines :func:`engines` makes (and :func:`fdem.polyhedra.engines` too, where it
-#: has them), by the names :func:`engine` takes.
-ENGINE_LABELS = {
-    "collider": "collider",
-    "interactions": "fdemInteractions",
-    "contact_law": "fdemContactLaw",
-    "mesh_contact": "fdemMeshContact",
-    "mesh_step": "fdemMeshStep",
-    "newton": "fdemNewton",
-}
-
 
 ElementGeometry = collections.namedtuple("ElementGeometry", "edges areas density young normal_penalty moves owner")
 
@@ -338,24 +326,6 @@ def _set_time_step(dt, potential=None, depth_length=None):
     O.dt = dt
 
 
-def engine(name):
-    """The engine (or contact-law functor) of ``O.engines`` that :func:`engines` labelled ``name``,
-    one of :data:`ENGINE_LABELS`: 'collider', 'interactions', 'contact_law' (the polyhedra's),
-    'mesh_contact', 'mesh_step', 'newton'. RuntimeError if the scene has none (O.engines not made by
-    fdem.engines or fdem.polyhedra.engines, or the model has no such part)."""
-    if name not in ENGINE_LABELS:
-        raise ValueError(f"engine name {name!r} is not one of {tuple(ENGINE_LABELS)}")
-    label = ENGINE_LABELS[name]
-    for e in O.engines:
-        if e.label == label:
-            return e
-        if isinstance(e, InteractionLoop):
-            for f in e.lawDispatcher.functors:
-                if f.label == label:
-                    return f
-    raise RuntimeError(f"no engine labelled {label!r} ({name}) in O.engines: use O.engines = fdem.engines(...)")
-
-
 def record_pairs(on=True):
     """Whether the contact of the meshes keeps, per element pair in contact, the last step's forces
     and overlap (:attr:`FDemMeshContact.recordPairs`, off by default: no cost), which
@@ -477,6 +447,16 @@ def _contained_error(laws):
         "fdem.run(..., allow_contained=True) to run on with no force on such pairs (counted in the laws' containedPairs)")
 
 
+def _energy_balance():
+    """total + dissipated - boundary work of :func:`energy` (what fdem.run's progress shows), None
+    without an FDEM ledger."""
+    try:
+        e = energy()
+    except RuntimeError:  # no FDEM elasticity engine, or energy tracking off
+        return None
+    return e["total"] + e["dissipated"] - e["boundary_work"]
+
+
 def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_contained=False):
     """Advance the simulation in the calling thread, the one stepping loop of the paper scripts and
     benchmarks: ``steps`` time steps, calling ``callback()`` after every ``every`` steps (and after
@@ -510,7 +490,7 @@ def run(steps=None, every=0, callback=None, chunks=None, progress=None, allow_co
             raise ValueError(f"chunks = {chunks} must be >= 0 each")
         if steps is not None and int(steps) != sum(chunks):
             raise ValueError(f"steps = {steps} but the chunks add up to {sum(chunks)}")
-    report = progress_reporter(progress, sum(chunks))
+    report = progress_reporter(progress, sum(chunks), _energy_balance)
     step = O.step
     laws = [] if allow_contained else _contained_laws()
     contained = _contained_count(laws)

@@ -3,7 +3,7 @@
 paper 3.2's 10 mm block, from rest under gravity on a fixed support, with 3.2's material."""
 from .. import models
 from . import Scene
-from .incline import DT, E, ETA, G, NU, PN, PS, RHO, SIDE, SOFT_PENETRATION_FACTOR
+from ._section32 import DT, E, ETA, G, NU, PN, PS, RHO, SIDE, SOFT_PENETRATION_FACTOR
 
 
 def build_fdem(model, block_mesh, support_mesh, support, dt, penalty, mu, track_energy, h):

@@ -27,13 +27,13 @@ import math
 import numpy as np
 
 from .. import models
+from . import _block_on_support as support
 from . import check_model
+from ._section32 import DT, E, ETA, G, NU, PN, PS, RHO, SIDE, SOFT_PENETRATION_FACTOR  # noqa: F401 (the case's constants)
 
 SECTION = "3.2"
-SIDE, SIZE = 0.01, 0.0025           # Block-1's side, the element size [m]
+SIZE = 0.0025                       # the element size [m]
 PSI = math.radians(30.0)
-G = 9.8
-E, NU, RHO, PN, PS, ETA, DT = 30e9, 0.2, 2700.0, 300e9, 300e9, 1.8e4, 6e-8
 MU = 0.2                            # the friction of Fig. 6a, the default of build()
 HEIGHT, HEIGHT_QUICK = 0.06, 0.01   # vertical leg of Block-2 [m]
 BAND, CORE = 2 * SIZE, 0.02         # fine band under the incline, coarse rest of Block-2 [m]
@@ -41,8 +41,6 @@ START = SIZE                        # Block-1's up-slope lower corner below Bloc
 DURATION = 0.18
 PAPER_TRIANGLES = 1352
 LAYOUTS = ("banded", "uniform")
-# polyhedra/soft: kn giving a static penetration of SOFT_PENETRATION_FACTOR x CGAL's DISTANCE_LIMIT
-SOFT_PENETRATION_FACTOR = 100
 
 TANGENT = np.array([math.cos(PSI), -math.sin(PSI)])  # down-slope unit vector along the incline
 NORMAL = np.array([math.sin(PSI), math.cos(PSI)])    # outward normal of the incline
@@ -162,7 +160,6 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, height=HEIGHT, layout="ba
     from yade import O
     O.reset()
     h = SIZE * mesh
-    from . import _block_on_support as support  # (it takes this module's constants)
     if models.is_polyhedra(model):
         ell = None if model == "polyhedra/soft" else penalty_length(height, h, layout)
         return support.build_polyhedra(model, [(0, 0), (height / math.tan(PSI), 0), (0, height)], start_corner(height),

@@ -10,6 +10,7 @@ rigid prism of the polyhedra models at the stock contact's static penetration (a
 import numpy as np
 
 from .. import models
+from . import _block_on_support as support
 from . import check_model
 from .incline import G, MU, RHO, SIDE, SIZE
 
@@ -56,7 +57,6 @@ def build(model, dt=1.0, penalty=1.0, mesh=1.0, mu=MU, track_energy=True):
     O.reset()
     h = SIZE * mesh
     block_mesh, slab_mesh = meshes(h)
-    from . import _block_on_support as support
     if models.is_polyhedra(model):
         from .. import polyhedra
         ell = None if model == "polyhedra/soft" else polyhedra.mesh_penalty_length(
