@@ -209,8 +209,11 @@ def test_joints_given_again_keep_their_history(scene):
     joint before it (a broken joint stays broken: nothing heals); only a new joint starts intact."""
     a, b = collision()
     fdem.run(COLLISION_STEPS // 2)
-    before = {"broken": a.joint_broken(), "damage": a.joint_damage(), "work": a.joint_ledger_work()}
+    before = {"broken": a.joint_broken(), "damage": a.joint_damage(), "work": a.joint_ledger_work(),
+              "at": a._array("jointBrokenAt", dtype=np.int32), "modes": a._array("jointModes", columns=2),
+              "cracks": sorted((c["iteration"], c["mode"]) for c in a.cracks())}
     assert before["broken"].any() and (before["damage"] > 0).sum() > before["broken"].sum()
+    assert ((before["at"] >= 0) == before["broken"]).all() and (before["modes"][before["broken"]].sum(axis=1) > 0).all()
     order = np.arange(a.joint_count)[::-1]  # the same joints, listed backwards
     nodes, elements, lengths = a.joint_nodes(), a.joint_elements(), a.joint_lengths()
     a.shape.setArray("jointElements", _flat(elements[order]))
@@ -219,11 +222,16 @@ def test_joints_given_again_keep_their_history(scene):
     np.testing.assert_array_equal(a.joint_broken(), before["broken"][order])
     np.testing.assert_array_equal(a.joint_damage(), before["damage"][order])
     np.testing.assert_array_equal(a.joint_ledger_work(), before["work"][order])
+    np.testing.assert_array_equal(a._array("jointBrokenAt", dtype=np.int32), before["at"][order])  # the crack records follow
+    np.testing.assert_array_equal(a._array("jointModes", columns=2), before["modes"][order])
+    assert sorted((c["iteration"], c["mode"]) for c in a.cracks()) == before["cracks"]
     renamed = nodes[order].copy()
     renamed[0] = renamed[0][[1, 0, 3, 2]]  # joint 0's nodes in another order: not a joint before
     a.shape.setArray("joints", _flat(renamed))
     assert not a.joint_broken()[0] and (a.joint_damage()[0] == 0).all()
     np.testing.assert_array_equal(a.joint_broken()[1:], before["broken"][order][1:])
+    assert a._array("jointBrokenAt", dtype=np.int32)[0] == -1 and (a._array("jointModes", columns=2)[0] == 0).all()
+    np.testing.assert_array_equal(a._array("jointBrokenAt", dtype=np.int32)[1:], before["at"][order][1:])
 
 
 def test_without_the_vertex_rule_elements_sharing_a_vertex_are_contact_candidates(scene):

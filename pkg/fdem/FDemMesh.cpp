@@ -125,12 +125,20 @@ void FDemMesh::validateJoints() const
 	const long nj = jointCount();
 	if (joints.empty() && jointElements.empty() && jointLength.empty() && jointStates.empty()) return;
 	const auto jointName = [](long j) { return "FDemMesh: joint " + std::to_string(j); };
-	if ((long)joints.size() != 4 * nj || (long)jointLength.size() != nj || (long)jointElements.size() != 2 * nj || (long)jointStates.size() != nj || (long)jointBrokenAt.size() != nj
-	    || (long)jointModes.size() != 2 * nj || !(jointWorks.empty() || (long)jointWorks.size() == nj))
+	if ((long)joints.size() != 4 * nj || (long)jointLength.size() != nj || (long)jointElements.size() != 2 * nj || (long)jointStates.size() != nj
+	    || !(jointWorks.empty() || (long)jointWorks.size() == nj))
 		throw std::invalid_argument(
 		        "FDemMesh: the joint arrays differ in length (joints " + std::to_string(joints.size()) + " = 4 per joint, jointElements "
 		        + std::to_string(jointElements.size()) + " = 2 per joint, jointLength " + std::to_string(jointLength.size()) + ", states "
 		        + std::to_string(jointStates.size()) + ", works " + std::to_string(jointWorks.size()) + " = 0 or 1 per joint)");
+	if (crackIterations.size() != crackJoints.size() || crackModes.size() != 2 * crackJoints.size())
+		throw std::invalid_argument("FDemMesh: the crack records differ in length (crackJoints " + std::to_string(crackJoints.size()) + ", crackIterations "
+		                            + std::to_string(crackIterations.size()) + ", crackModes " + std::to_string(crackModes.size()) + " = 2 per crack)");
+	std::vector<char> cracked(nj, 0);
+	for (int j : crackJoints) {
+		if (j < 0 || j >= nj) throw std::invalid_argument("FDemMesh: a crack record names joint " + std::to_string(j) + " of " + std::to_string(nj));
+		if (cracked[j]++) throw std::invalid_argument("FDemMesh: joint " + std::to_string(j) + " has two crack records");
+	}
 	if (!jointLaw) throw std::invalid_argument("FDemMesh: " + std::to_string(nj) + " joints but no jointLaw");
 	jointLaw->validate();
 	if ((long)elementVertex.size() != 3 * elementCount())
@@ -160,7 +168,7 @@ void FDemMesh::carryJointHistory(const std::vector<int>& previous)
 	// A joint is its four nodes: one whose nodes are those of a joint before keeps that joint's
 	// history (broken stays broken), a new one starts intact.
 	const size_t                        n = joints.size() / 4, before = previous.size() / 4;
-	const bool                          had = jointStates.size() == before && jointBrokenAt.size() == before && jointModes.size() == 2 * before;
+	const bool                          had = jointStates.size() == before;
 	const bool                          works = had && !jointWorks.empty() && jointWorks.size() == before; // kept works: a new joint's zero, as its history
 	std::map<std::array<int, 4>, size_t> wasAt;
 	if (had)
@@ -168,21 +176,29 @@ void FDemMesh::carryJointHistory(const std::vector<int>& previous)
 			wasAt.emplace(std::array<int, 4> { previous[4 * j], previous[4 * j + 1], previous[4 * j + 2], previous[4 * j + 3] }, j);
 	std::vector<fdem::JointElementState<Real>> states(n);
 	std::vector<fdem::JointElementWorks<Real>> carriedWorks(works ? n : 0);
-	std::vector<int>                           brokenAt(n, -1);
-	std::vector<Real>                          modes(2 * n, 0);
+	std::vector<long>                          movedTo(before, -1); // per joint before, its index now (-1: gone)
 	for (size_t j = 0; j < n && !wasAt.empty(); ++j) {
 		const auto old = wasAt.find({ joints[4 * j], joints[4 * j + 1], joints[4 * j + 2], joints[4 * j + 3] });
 		if (old == wasAt.end()) continue;
 		states[j]        = jointStates[old->second];
 		if (works) carriedWorks[j] = jointWorks[old->second];
-		brokenAt[j]      = jointBrokenAt[old->second];
-		modes[2 * j]     = jointModes[2 * old->second];
-		modes[2 * j + 1] = jointModes[2 * old->second + 1];
+		movedTo[old->second] = (long)j;
 	}
 	jointStates.swap(states);
 	jointWorks.swap(carriedWorks);
-	jointBrokenAt.swap(brokenAt);
-	jointModes.swap(modes);
+	// the cracks of the joints kept, in their order, renumbered
+	std::vector<int>  crackedJoints, iterations;
+	std::vector<Real> modes;
+	for (size_t c = 0; c < crackJoints.size() && had; ++c) {
+		const int j = crackJoints[c];
+		if (j < 0 || (size_t)j >= before || movedTo[j] < 0) continue;
+		crackedJoints.push_back((int)movedTo[j]);
+		iterations.push_back(crackIterations[c]);
+		modes.insert(modes.end(), { crackModes[2 * c], crackModes[2 * c + 1] });
+	}
+	crackJoints.swap(crackedJoints);
+	crackIterations.swap(iterations);
+	crackModes.swap(modes);
 }
 
 void FDemMesh::rebuildDerived()
@@ -264,6 +280,15 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	if (name == "jointWork") return jointWorks.empty() ? bytesObject(std::vector<Real>(3 * jointStates.size(), 0)) : bytesObject(pointField(jointWorks, [](const W& w) { return w.work; }));
 	if (name == "jointReleased") return perJoint([](const fdem::JointElementWorks<Real>& w) { return w.released; });
 	if (name == "jointLedgerWork") return perJoint([](const fdem::JointElementWorks<Real>& w) { return w.ledgerWork; });
+	if (name == "jointBrokenAt" || name == "jointModes") { // per joint, from the crack records
+		const bool        at = name == "jointBrokenAt";
+		std::vector<int>  iteration(at ? jointStates.size() : 0, -1);
+		std::vector<Real> modes(at ? 0 : 2 * jointStates.size(), 0);
+		for (size_t c = 0; c < crackJoints.size(); ++c)
+			if (at) iteration[crackJoints[c]] = crackIterations[c];
+			else std::copy_n(crackModes.begin() + 2 * c, 2, modes.begin() + 2 * crackJoints[c]);
+		return at ? bytesObject(iteration) : bytesObject(modes);
+	}
 	if (name == "jointFailed") {
 		std::vector<int> failed;
 		for (const auto& st : jointStates)
@@ -299,8 +324,6 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	else if (name == "joints") b = bytesOf(joints);
 	else if (name == "jointElements") b = bytesOf(jointElements);
 	else if (name == "jointLength") b = bytesOf(jointLength);
-	else if (name == "jointBrokenAt") b = bytesOf(jointBrokenAt);
-	else if (name == "jointModes") b = bytesOf(jointModes);
 	else if (name == "jointStored") b = bytesOf(jointOut.stored);
 	else if (name == "jointDissipated") b = bytesOf(jointOut.dissipated);
 	else throw std::invalid_argument("FDemMesh.getArray: no array named '" + name + "'");

@@ -115,10 +115,10 @@ void FDemMeshJoints::breakJoints(Mesh& m, const std::vector<int>& broken)
 	const auto& topo = mesh.jointTopology();
 	auto&       open = mesh.openVertices();
 	for (int j : broken) {
-		mesh.jointBrokenAt[j] = (int)scene->iter;
-		const auto modes      = fdem::jointBreakageModes<Real>(m.params, mesh.jointLength[j], mesh.jointStates[j]);
-		mesh.jointModes[2 * j]     = modes[0];
-		mesh.jointModes[2 * j + 1] = modes[1];
+		const auto modes = fdem::jointBreakageModes<Real>(m.params, mesh.jointLength[j], mesh.jointStates[j]);
+		mesh.crackJoints.push_back(j);
+		mesh.crackIterations.push_back((int)scene->iter);
+		mesh.crackModes.insert(mesh.crackModes.end(), { modes[0], modes[1] });
 		const int a = mesh.jointElements[2 * j], b = mesh.jointElements[2 * j + 1];
 		handoverEnergy += contactPotential(m, std::min(a, b), std::max(a, b));
 		++brokenJoints;

@@ -81,23 +81,29 @@ def separate_triangles(nodes, triangles):
 
 def interior_edges(triangles):
     """The edges shared by two triangles, as rows (tA, iA, tB, iB): edge iA of triangle tA (from
-    its local node iA to iA + 1, counter-clockwise) is edge iB of tB, run the other way.
+    its local node iA to iA + 1, counter-clockwise) is edge iB of tB, run the other way; in the
+    order of the edges' first appearance in (triangle, local edge) order, (tA, iA) the first.
     ValueError if an edge has more than two triangles or two triangles run it the same way."""
-    by_edge = {}
-    for t, tri in enumerate(np.asarray(triangles)):
-        for i in range(3):
-            a, b = int(tri[i]), int(tri[(i + 1) % 3])
-            by_edge.setdefault((min(a, b), max(a, b)), []).append((t, i, a))
-    out = []
-    for (a, b), sides in by_edge.items():
-        if len(sides) > 2:
-            raise ValueError(f"edge ({a}, {b}) is shared by {len(sides)} triangles")
-        if len(sides) == 2:
-            (tA, iA, startA), (tB, iB, startB) = sides
-            if startA == startB:
-                raise ValueError(f"triangles {tA} and {tB} run edge ({a}, {b}) the same way: inconsistent orientation")
-            out.append((tA, iA, tB, iB))
-    return np.array(out, dtype=int).reshape(-1, 4)
+    tri = np.asarray(triangles).reshape(-1, 3)
+    start, end = tri.ravel(), np.roll(tri, -1, axis=1).ravel()  # edge 3 t + i runs tri[t, i] -> tri[t, i + 1]
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    order = np.lexsort((np.arange(len(lo)), hi, lo))  # the sides of each edge together, in appearance order
+    lo, hi = lo[order], hi[order]
+    same = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])  # sides k and k + 1 of the sorted order share an edge
+    if (same[1:] & same[:-1]).any():
+        k = np.flatnonzero(same[1:] & same[:-1])
+        k = k[np.argmin(order[k])]  # the first such edge to appear
+        n = int(np.count_nonzero((lo == lo[k]) & (hi == hi[k])))
+        raise ValueError(f"edge ({lo[k]}, {hi[k]}) is shared by {n} triangles")
+    first, second = order[:-1][same], order[1:][same]
+    by_appearance = np.argsort(first, kind="stable")
+    first, second = first[by_appearance], second[by_appearance]
+    wrong = np.flatnonzero(start[first] == start[second])
+    if len(wrong):
+        j = wrong[0]
+        a, b = sorted((int(start[first[j]]), int(end[first[j]])))
+        raise ValueError(f"triangles {first[j] // 3} and {second[j] // 3} run edge ({a}, {b}) the same way: inconsistent orientation")
+    return np.stack([first // 3, first % 3, second // 3, second % 3], axis=1).astype(int)
 
 
 def _has_mesh_joints():

@@ -80,6 +80,22 @@ def _next_body_index():
 CONTACT_ELEMENTS = ("all", "boundary")
 
 
+def node_copies(triangles, node_count):
+    """For a fracturable body (:func:`fdem.fracture.separate_triangles`: its node 3 t + c is the
+    mesh's node triangles[t, c]): the function giving, for mesh nodes ``ids``, their body nodes as a
+    list, node by node in the order of ``ids``, each node's copies in increasing order."""
+    source = np.asarray(triangles).ravel()
+    order = np.argsort(source, kind="stable")  # the copies, mesh node by mesh node
+    bounds = np.searchsorted(source[order], np.arange(node_count + 1))
+
+    def copies(ids):
+        ids = np.asarray(ids, dtype=int)
+        first, count = bounds[ids], bounds[ids + 1] - bounds[ids]
+        within = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        return order[np.repeat(first, count) + within].tolist()
+    return copies
+
+
 def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnected=False, fracture=None,
              contact_elements="all"):
     """Add a deformable discrete body meshed by ``mesh`` (an :class:`fdem.mesh.Mesh` or any object
@@ -126,18 +142,13 @@ def add_body(mesh, material, velocity=(0.0, 0.0), fixed=False, allow_disconnecte
 
     lumped = lumped_masses(nodes, tris, material.density * areas)
 
-    # node i of the mesh is node copies[i] of the body (a fracturable body has several copies of it)
-    copies = [[i] for i in range(len(mesh.nodes))]
-    if fracture is not None:
-        copies = [[] for _ in range(len(mesh.nodes))]
-        for j, i in enumerate(mesh.triangles.ravel()):  # separate_triangles: node 3 t + c is triangles[t, c]
-            copies[i].append(j)
     touchable = None  # every triangle
     if contact_elements == "boundary":
         touchable = np.isin(tris, mesh.boundary_edges()).any(axis=1)
     body = arrays.build(k, nodes, tris, lumped, material, (vx, vy), fixed, fracture, mesh.triangles,
                         in_contact=touchable)
-    body.node_sets = {name: [j for i in ids for j in copies[i]] for name, ids in mesh.node_sets.items()}
+    copies = node_copies(mesh.triangles, len(mesh.nodes)) if fracture is not None else None
+    body.node_sets = {name: (np.asarray(ids, dtype=int).tolist() if copies is None else copies(ids)) for name, ids in mesh.node_sets.items()}
     return body
 
 

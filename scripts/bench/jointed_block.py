@@ -10,8 +10,10 @@ edge; --quick: 20 x 26 cells; one FDemMesh body, its joints stepped by FDemMeshJ
 ``--warmup`` steps, then times ``--steps`` steps with :func:`fdem.run`. Reported: ns per
 triangle-step from the wall time and from the process's CPU time (every thread), the resident
 memory the build added per triangle, the memory the scene holds running (after the steps, less
-before the build, both with the heap trimmed: :func:`fdem.harness.bench.trimmed_resident_bytes`)
-and the process's resident memory per triangle after the steps, the build time, each engine's
+before the build, both with the heap trimmed: :func:`fdem.harness.bench.trimmed_resident_bytes`;
+the worker first builds and steps a 4 x 4 block and resets, so that what a first build pays once,
+the modules it imports and YADE's first allocations, is not counted per triangle), the
+process's resident memory per triangle after the steps, the build time, each engine's
 share of a further timed run, and for each model the speed-up of each thread count over one
 thread. With ``--rounds N`` the whole set of workers runs N
 times, the cases taking turns, and each case's fastest round counts (the table shows every round's
@@ -60,6 +62,9 @@ def worker(a):
     import fdem
     from yade import O
 
+    jointed_block.build(a.model, 4, 4)  # the one-time costs of a first build and step
+    fdem.run(2)
+    O.reset()
     rss0 = bench.trimmed_resident_bytes()  # the baseline of both figures below
     t = time.perf_counter()
     scene = jointed_block.build(a.model, *(QUICK_CELLS if a.quick else (jointed_block.NX, jointed_block.NY)))
