@@ -12,8 +12,10 @@ triangle-step from the wall time and from the process's CPU time (every thread),
 memory the build added per triangle, the memory the scene holds running (after the steps, less
 before the build, both with the heap trimmed: :func:`fdem.harness.bench.trimmed_resident_bytes`;
 the worker first builds and steps a 4 x 4 block and resets, so that what a first build pays once,
-the modules it imports and YADE's first allocations, is not counted per triangle), the
-process's resident memory per triangle after the steps, the build time, each engine's
+the modules it imports and YADE's first allocations, is not counted per triangle), the C heap the
+scene holds in use running (:func:`fdem.harness.bench.heap_bytes`: to the byte, where the resident
+figures move by ~+-50 bytes per triangle with what the allocator keeps), the process's resident
+memory per triangle after the steps, the build time, each engine's
 share of a further timed run, and for each model the speed-up of each thread count over one
 thread. With ``--rounds N`` the whole set of workers runs N
 times, the cases taking turns, and each case's fastest round counts (the table shows every round's
@@ -66,6 +68,7 @@ def worker(a):
     fdem.run(2)
     O.reset()
     rss0 = bench.trimmed_resident_bytes()  # the baseline of both figures below
+    heap0 = bench.heap_bytes()
     t = time.perf_counter()
     scene = jointed_block.build(a.model, *(QUICK_CELLS if a.quick else (jointed_block.NX, jointed_block.NY)))
     build_s = time.perf_counter() - t
@@ -83,6 +86,8 @@ def worker(a):
     fdem.run(a.steps)
     O.timingEnabled = False
     running = bench.trimmed_resident_bytes() - rss0
+    heap = bench.heap_bytes()
+    heap_running = None if heap is None or heap0 is None else heap - heap0
     engines = bench.engine_times()
     total = sum(e["time_s"] for e in engines)
     for e in engines:
@@ -90,7 +95,7 @@ def worker(a):
     bench.emit({"model": a.model, "threads": O.numThreads, **scene.info, "dt": O.dt, "build_s": build_s,
                 "steps": a.steps, "wall_s": best[0], "cpu_s": best[1],
                 "ns_wall": best[0] / a.steps / n * 1e9, "ns_cpu": best[1] / a.steps / n * 1e9,
-                "rss_build_bytes": rss1 - rss0, "rss_running_bytes": running, "rss_bytes": bench.resident_bytes(),
+                "rss_build_bytes": rss1 - rss0, "rss_running_bytes": running, "heap_running_bytes": heap_running, "rss_bytes": bench.resident_bytes(),
                 "engines": engines})
 
 
@@ -101,11 +106,12 @@ def report(records):
         rows.append([r["model"], r["threads"], f"{r['triangles']:,}", f"{r['joints']:,}", f"{r['ns_wall']:.0f}",
                      f"{r['ns_cpu']:.0f}", f"{r['rss_build_bytes'] / r['triangles']:.0f}",
                      f"{r['rss_running_bytes'] / r['triangles']:.0f}",
+                     "-" if r.get("heap_running_bytes") is None else f"{r['heap_running_bytes'] / r['triangles']:.0f}",
                      f"{r['rss_bytes'] / r['triangles']:.0f}", f"{r['build_s']:.1f}",
                      ", ".join(f"{e['name']} {harness.fmt_pct(e['share'])}" for e in top), f"{r['loadavg'][0]:.1f}",
                      ", ".join(f"{ns:.0f}" for ns in r["round_ns_wall"])])
     return harness.markdown_table(["model", "threads", "triangles", "joints", "ns/triangle-step (wall)", "CPU ns (all threads)",
-                                   "build bytes/triangle", "running bytes/triangle", "process bytes/triangle", "build s", "largest shares", "load",
+                                   "build bytes/triangle", "running bytes/triangle", "heap bytes/triangle (running)", "process bytes/triangle", "build s", "largest shares", "load",
                                    "each round's ns (wall)"], rows)
 
 

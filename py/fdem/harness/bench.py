@@ -196,6 +196,27 @@ def resident_bytes():
     return None
 
 
+def heap_bytes():
+    """Bytes the C heap holds in use (glibc's ``mallinfo2``: in-use arena chunks plus mmapped
+    ones), after a garbage collection; None without glibc. Unlike the resident size it does not
+    move with what the allocator keeps of freed memory, so the memory of two scenes compares to the
+    byte; it leaves out Python's own small-object arenas (what Python objects hold, not the arrays)."""
+    import ctypes
+    import gc
+
+    class MallInfo2(ctypes.Structure):
+        _fields_ = [(name, ctypes.c_size_t) for name in ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks",
+                                                           "fsmblks", "uordblks", "fordblks", "keepcost")]
+
+    gc.collect()
+    process = ctypes.CDLL(None)
+    if not hasattr(process, "mallinfo2"):
+        return None
+    process.mallinfo2.restype = MallInfo2
+    info = process.mallinfo2()
+    return info.uordblks + info.hblkhd
+
+
 def trimmed_resident_bytes():
     """:func:`resident_bytes` after a garbage collection and glibc's ``malloc_trim(0)`` (where there
     is one), so that heap a build freed but kept does not count as the scene's memory."""
