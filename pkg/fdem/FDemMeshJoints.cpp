@@ -150,7 +150,7 @@ FDemMeshJoints::PassTotals FDemMeshJoints::stepJoints(bool fastOnly)
 		if (scene->trackEnergy && !mesh.jointWorksCurrent) fdem::arrays::restartJointWorks<Real>(m.params, mesh.jointLength, mesh.jointStates, mesh.jointWorks);
 		mesh.jointWorksCurrent = scene->trackEnergy;
 		const auto r           = fdem::arrays::jointPass<Real>(m.params, mesh.jointLength, mesh.joints, mesh.pos, mesh.jointStates, mesh.jointWorks, mesh.jointOut,
-                                                     mesh.jointTopology().colorJoints, mesh.interactionForce, scene->trackEnergy);
+                                                     mesh.jointTopology().colorChunks, mesh.interactionForce, scene->trackEnergy);
 		if (r.nonFinite >= 0)
 			throw std::runtime_error("FDemMeshJoints: non-finite force of joint " + std::to_string(r.nonFinite) + " of mesh body #" + std::to_string(m.body->id)
 			                         + " at iteration " + std::to_string(scene->iter) + ": the run went unstable.");

@@ -9,12 +9,15 @@
 //   0 -> 1 counter-clockwise, then B's facing nodes 2, 3 (3 faces 0, 2 faces 1).
 // - elementVertex[3 k + c]: the vertex of the original (conforming) mesh that corner c of
 //   element k is a copy of. Elements that share an original vertex are neighbours there.
-// - Forces reach the nodes without races and in a fixed order: the joints are coloured so that no
-//   two of a colour share a node (jointColors), and each joint adds its four forces to the nodes,
-//   one colour after the other, in parallel within a colour. A fracturable mesh's node is on at most
-//   two joints (the two edges of its element at it), and a sum of two is the same in either order:
-//   the forces are, bit for bit, those a serial loop over the joints adds (a mesh whose nodes carry
-//   three or more joints gets the colours' fixed order, the same for any number of threads).
+// - Forces reach the nodes without races and in a fixed order: the joints go in chunks of
+//   jointChunk consecutive joints, the chunks are coloured so that no two of a colour share a node
+//   (jointChunkColors), and each joint adds its four forces to the nodes, one colour after the
+//   other, the chunks of a colour in parallel, each chunk's joints in order (a sweep over
+//   contiguous states and nearby nodes: colouring single joints strided every pass over the whole
+//   history, 14 % slower). A fracturable mesh's node is on at most two joints (the two edges of its
+//   element at it), and a sum of two is the same in either order: the forces are, bit for bit,
+//   those a serial loop over the joints adds (a mesh whose nodes carry three or more joints gets
+//   the colours' fixed order, the same for any number of threads).
 // - Contact inside the body (doc: fdem.fracture's module docstring): a pair of elements held by
 //   an intact joint is the joint's, not contact's; so is a pair that shares only an original
 //   vertex while every joint at that vertex is intact (the vertex is "closed"). The first joint
@@ -62,33 +65,37 @@ inline Rows rowsOf(int count, const std::vector<std::pair<int, int>>& keyItem)
 	return r;
 }
 
-// The joints by colour (row c: the joints of colour c, increasing): a greedy colouring in joint
-// order, each joint the lowest colour no joint before it on one of its nodes has.
-inline Rows jointColors(const std::vector<int>& joints, int nodeCount)
+// Joints per chunk of the joint pass: chunk k holds joints [k jointChunk, (k + 1) jointChunk).
+constexpr int jointChunk = 512;
+
+// The chunks of joints by colour (row c: the chunks of colour c, increasing): a greedy colouring
+// in chunk order, each chunk the lowest colour no chunk before it on one of its nodes has.
+inline Rows jointChunkColors(const std::vector<int>& joints, int nodeCount)
 {
-	const long                       nj = (long)joints.size() / 4;
-	std::vector<unsigned long long>  used(nodeCount, 0); // per node, the colours of its joints so far
-	std::vector<std::pair<int, int>> colorJoint;
-	colorJoint.reserve(nj);
+	const long                       nj = (long)joints.size() / 4, chunks = (nj + jointChunk - 1) / jointChunk;
+	std::vector<unsigned long long>  used(nodeCount, 0); // per node, the colours of its chunks so far
+	std::vector<std::pair<int, int>> colorChunk;
+	colorChunk.reserve(chunks);
 	int colors = 0;
-	for (long j = 0; j < nj; ++j) {
+	for (long k = 0; k < chunks; ++k) {
+		const long         first = k * jointChunk, last = std::min(nj, first + jointChunk);
 		unsigned long long taken = 0;
-		for (int i = 0; i < 4; ++i)
-			taken |= used[joints[4 * j + i]];
+		for (long n = 4 * first; n < 4 * last; ++n)
+			taken |= used[joints[n]];
 		if (~taken == 0)
-			throw std::invalid_argument("joint " + std::to_string(j) + " shares its nodes with joints of 64 colours: more joints on one node than a mesh can have");
+			throw std::invalid_argument("joints " + std::to_string(first) + " to " + std::to_string(last - 1) + " share their nodes with joints of 64 colours: more joints on one node than a mesh can have");
 		const int c = __builtin_ctzll(~taken);
-		for (int i = 0; i < 4; ++i)
-			used[joints[4 * j + i]] |= 1ULL << c;
-		colorJoint.emplace_back(c, (int)j);
+		for (long n = 4 * first; n < 4 * last; ++n)
+			used[joints[n]] |= 1ULL << c;
+		colorChunk.emplace_back(c, (int)k);
 		colors = std::max(colors, c + 1);
 	}
-	return rowsOf(colors, colorJoint);
+	return rowsOf(colors, colorChunk);
 }
 
 // What the joint passes derive from the joint and element arrays (rebuilt when they change).
 struct JointTopology {
-	Rows        colorJoints;    // the joints by colour (jointColors)
+	Rows        colorChunks;    // the chunks of joints by colour (jointChunkColors)
 	Rows        elementJoints;  // per element, its joints
 	Rows        vertexJoints;   // per original vertex, the joints with an end at it
 	Rows        vertexElements; // per original vertex, the elements with a corner at it
@@ -110,7 +117,7 @@ inline JointTopology jointTopology(const std::vector<int>& triangles, const std:
 {
 	JointTopology t;
 	const long    nj = (long)jointElements.size() / 2, ne = (long)triangles.size() / 3;
-	t.colorJoints = jointColors(joints, nodeCount);
+	t.colorChunks = jointChunkColors(joints, nodeCount);
 	std::vector<std::pair<int, int>> elementJoint, vertexJoint, vertexElement;
 	for (long j = 0; j < nj; ++j) {
 		elementJoint.emplace_back(jointElements[2 * j], (int)j);
@@ -216,21 +223,24 @@ template <class R, bool energy>
 	return zeroIfFinite == 0;
 }
 
-// One step of every joint at nodes x, colour by colour (colors: jointColors): intact ones advance
-// (kernels/Joint.hpp) and add their forces to f; broken ones give none and keep their whole work
-// as dissipation. energy: the works advanced too (one per joint); energy = false (a scene without
-// an energy ledger, works unread): the same forces and history, the result's energies 0.
+// One step of every joint at nodes x, colour by colour (colors: jointChunkColors), a chunk's joints
+// in order: intact ones advance (kernels/Joint.hpp) and add their forces to f; broken ones give none
+// and keep their whole work as dissipation. energy: the works advanced too (one per joint); energy =
+// false (a scene without an energy ledger, works unread): the same forces and history, the result's
+// energies 0.
 template <class R, bool energy>
 long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<int>& joints, const Vec2s<R>& x, std::vector<JointElementState<R>>& states, std::vector<JointElementWorks<R>>& works, JointOutputs<R>& out, const Rows& colors, Vec2s<R>& f)
 {
 	const JointLawScales<R> u   = jointLawScales<R>(p);
+	const long              nj  = (long)states.size();
 	long                    bad = std::numeric_limits<long>::max();
 	for (size_t c = 0; c + 1 < colors.begin.size(); ++c) {
 		const long first = colors.begin[c], last = colors.begin[c + 1];
-#pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : bad)
+#pragma omp parallel for schedule(dynamic, 1) reduction(min : bad)
 		for (long e = first; e < last; ++e) {
-			const long j = colors.items[e];
-			if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], energy ? &works[j] : nullptr, j, out, f)) bad = std::min(bad, j);
+			const long begin = (long)colors.items[e] * jointChunk, end = std::min(nj, begin + jointChunk);
+			for (long j = begin; j < end; ++j)
+				if (!jointStep<R, energy>(p, u, lengths[j], joints, x, states[j], energy ? &works[j] : nullptr, j, out, f)) bad = std::min(bad, j);
 		}
 	}
 	return bad;
