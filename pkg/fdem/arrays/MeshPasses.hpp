@@ -14,10 +14,15 @@
 //   bit for bit, the sum a serial loop over the elements would make. Where every node is the corner
 //   of one element (a fracturable mesh's), the element writes its corner forces to its nodes
 //   directly: the same forces, without the slots (elementForces).
-// - The passes' main loops (elements, joints, gathers, leapfrog) hand out their iterations in
-//   dynamic chunks (ompChunk): every iteration writes its own outputs and their reductions are
-//   minima, so the split changes nothing, and a thread on a slower core (a shared machine's) takes
-//   fewer chunks instead of holding the others at the loop's end.
+// - Every iteration of the passes' loops writes its own outputs and their reductions are minima, so
+//   no split of them changes a bit. The joints' and the gathers' loops hand out dynamic chunks
+//   (ompChunk): a thread on a slower core (a shared machine's) takes fewer of them instead of holding
+//   the others at the loop's end. The element pass and the leapfrog split statically, in equal
+//   contiguous ranges: where every node is one element's (node 3 t + c of element t, a fracturable
+//   mesh's), a thread's elements and its nodes are then the same, and the leapfrog reads the forces
+//   its own core wrote (with dynamic chunks, half of them came from the other core's cache: the
+//   leapfrog 12.4 % of the jointed block's samples at two threads, 5.7 % static, the barrier's
+//   wait 3.1 -> 6.7 %).
 // - The leapfrog is YADE's NewtonIntegrator's, operation for operation (a = f/m + g on a free DOF,
 //   v += dt a, x += v dt), so a mesh's nodes move exactly as YADE bodies of the same masses would.
 // SPDX-License-Identifier: GPL-2.0-or-later
@@ -172,7 +177,7 @@ ElementPassResult<R> elementPass(
 	const bool ledger = !out.cornerViscousForce.empty();
 	R          minJ   = std::numeric_limits<R>::infinity();
 	long       bad    = std::numeric_limits<long>::max();
-#pragma omp parallel for schedule(dynamic, ompChunk) reduction(min : minJ, bad)
+#pragma omp parallel for schedule(static) reduction(min : minJ, bad)
 	for (long k = 0; k < n; ++k) {
 		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nodes);
 		if (!(J > 0)) bad = std::min(bad, k);
@@ -311,7 +316,7 @@ void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<i
 	const long n      = (long)x.size();
 	const R    c      = damping.damping;
 	const bool damped = c != 0;
-#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
+#pragma omp parallel for schedule(static)
 	for (long i = 0; i < n; ++i) {
 		for (int d = 0; d < 2; ++d) {
 			const bool held = prescribed[i] & (1 << d);
