@@ -126,8 +126,9 @@ template <class R> void jointNodalForces(Quad2<R>& f, const JointGeometry<R>& g,
 
 namespace detail {
 	// The sums of out (its points' responses set) and its forces at geometry out.geometry; w the
-	// jointWeights, wk the works. energy = false: the forces alone (the energies stay 0, wk unread).
-	template <class R, bool energy> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementWorks<R>& wk)
+	// jointWeights, wk the works (null: none kept, the works 0). energy = false: the forces alone (the
+	// energies stay 0, wk unread).
+	template <class R, bool energy> void assemble(JointElementResponse<R>& out, const std::array<R, jointPoints>& w, const JointElementWorks<R>* wk)
 	{
 		std::array<R, jointPoints> sigma, tau;
 #pragma GCC unroll 4
@@ -136,15 +137,16 @@ namespace detail {
 			sigma[k]                       = q.sigma;
 			tau[k]                         = q.tau;
 			if (!energy) continue;
+			const R work = wk ? wk->points[k].work : R(0);
 			out.storedEnergy += w[k] * q.storedEnergy;
-			out.work += w[k] * wk.points[k].work;
-			out.frictionDissipated += w[k] * wk.points[k].frictionWork;
-			out.pointDissipated[k] = wk.points[k].work - q.storedEnergy;
+			out.work += w[k] * work;
+			out.frictionDissipated += w[k] * (wk ? wk->points[k].frictionWork : R(0));
+			out.pointDissipated[k] = work - q.storedEnergy;
 		}
 		jointNodalForces<R>(out.force, out.geometry, w, sigma, tau);
 		if (!energy) return;
 		out.dissipated       = out.work - out.storedEnergy;
-		out.ledgerDissipated = wk.ledgerWork - out.storedEnergy;
+		out.ledgerDissipated = (wk ? wk->ledgerWork : R(0)) - out.storedEnergy;
 	}
 
 	// out (its geometry set) as the response of a broken element with works wk (null: none kept, 0):
@@ -201,7 +203,7 @@ template <class R> JointElementResponse<R> jointElementForces(const JointParams<
 	const JointLimits<R> base = jointBaseLimits<R>(p, h0); // once for the three points
 	for (int k = 0; k < jointPoints; ++k)
 		out.points[k] = jointTractionAt<R>(p, base, st.points[k], out.geometry.opening[k], out.geometry.slip[k]);
-	detail::assemble<R, true>(out, jointWeights<R>(h0), wk ? *wk : JointElementWorks<R> {});
+	detail::assemble<R, true>(out, jointWeights<R>(h0), wk);
 	return out;
 }
 
@@ -248,11 +250,8 @@ template <class R, bool energy> JointElementResponse<R> jointElementAdvance(cons
 		detail::brokenResponse<R>(out, h0, energy ? wk : nullptr);
 		return out;
 	}
-	if (energy) {
-		wk->ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
-		detail::assemble<R, true>(out, w, *wk);
-	} else
-		detail::assemble<R, false>(out, w, JointElementWorks<R> {});
+	if (energy) wk->ledgerWork += detail::trapezoidWork<R>(before, g, w, &out.points);
+	detail::assemble<R, energy>(out, w, wk);
 	return out;
 }
 
