@@ -273,7 +273,7 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 	// The works so far: zeros where none were kept.
 	const auto perJoint = [&](auto field) {
 		std::vector<Real> out(jointStates.size(), 0);
-		for (size_t j = 0; j < jointWorks.size(); ++j)
+		for (size_t j = 0; j < std::min(jointWorks.size(), out.size()); ++j) // sizes differ only in arrays validate rejects
 			out[j] = field(jointWorks[j]);
 		return bytesObject(out);
 	};
@@ -284,9 +284,12 @@ boost::python::object FDemMesh::getArray(const std::string& name) const
 		const bool        at = name == "jointBrokenAt";
 		std::vector<int>  iteration(at ? jointStates.size() : 0, -1);
 		std::vector<Real> modes(at ? 0 : 2 * jointStates.size(), 0);
-		for (size_t c = 0; c < crackJoints.size(); ++c)
-			if (at) iteration[crackJoints[c]] = crackIterations[c];
-			else std::copy_n(crackModes.begin() + 2 * c, 2, modes.begin() + 2 * crackJoints[c]);
+		for (size_t c = 0; c < std::min({ crackJoints.size(), crackIterations.size(), crackModes.size() / 2 }); ++c) {
+			const int j = crackJoints[c];
+			if (j < 0 || (size_t)j >= jointStates.size()) continue; // a record validate rejects
+			if (at) iteration[j] = crackIterations[c];
+			else std::copy_n(crackModes.begin() + 2 * c, 2, modes.begin() + 2 * j);
+		}
 		return at ? bytesObject(iteration) : bytesObject(modes);
 	}
 	if (name == "jointFailed") {
