@@ -20,13 +20,15 @@ share of a further timed run, and for each model the speed-up of each thread cou
 thread. With ``--rounds N`` the whole set of workers runs N
 times, the cases taking turns, and each case's fastest round counts (the table shows every round's
 ns): this machine's speed changes by up to 2x within minutes, so a ratio is fair only between cases
-that each had a chance at the same speed.
+that each had a chance at the same speed. The speed-ups are given of the fastest rounds and round by
+round (a model's thread counts follow each other in a round), with the rounds' median.
 
 Writes DIR/jointed_block.json (default results/bench) and prints a markdown table.
 """
 import argparse
 import os
 import resource
+import statistics
 import sys
 import time
 
@@ -134,14 +136,24 @@ def parent(a):
     print()
     print(report(records))
     for r in speedups:
-        print(f"{r['model']}, {r['threads']} threads: {r['wall_speedup']:.2f}x the wall speed of one thread")
+        print(f"{r['model']}, {r['threads']} threads: {r['wall_speedup']:.2f}x the wall speed of one thread (fastest rounds); "
+              f"round by round {', '.join(f'{x:.2f}' for x in r['round_speedups'])}x, median {r['median_round_speedup']:.2f}x")
 
 
 def _speedups(records):
-    """One thread's wall time / T threads', per model and thread count T > 1, where one thread ran."""
+    """One thread's wall time / T threads', per model and thread count T > 1, where one thread ran:
+    of the fastest rounds, and round by round (a model's thread counts run one after the other in a
+    round, so a round's ratio is the one least touched by this machine's changes of speed), with
+    their median."""
     by = {(r["model"], r["threads"]): r for r in records}
-    return [{"model": model, "threads": threads, "wall_speedup": by[(model, 1)]["wall_s"] / r["wall_s"]}
-            for (model, threads), r in by.items() if threads != 1 and (model, 1) in by]
+    out = []
+    for (model, threads), r in by.items():
+        if threads == 1 or (model, 1) not in by:
+            continue
+        rounds = [one / many for one, many in zip(by[(model, 1)]["round_ns_wall"], r["round_ns_wall"])]
+        out.append({"model": model, "threads": threads, "wall_speedup": by[(model, 1)]["wall_s"] / r["wall_s"],
+                    "round_speedups": rounds, "median_round_speedup": statistics.median(rounds)})
+    return out
 
 
 def main(argv):
