@@ -234,9 +234,12 @@ long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const st
 	const JointLawScales<R> u   = jointLawScales<R>(p);
 	const long              nj  = (long)states.size();
 	long                    bad = std::numeric_limits<long>::max();
+	// One parallel region for every colour (the loop's barrier between them): an idle thread that
+	// sleeps (a low GOMP_SPINCOUNT) is woken once per pass, not once per colour.
+#pragma omp parallel
 	for (size_t c = 0; c + 1 < colors.begin.size(); ++c) {
 		const long first = colors.begin[c], last = colors.begin[c + 1];
-#pragma omp parallel for schedule(dynamic, 1) reduction(min : bad)
+#pragma omp for schedule(dynamic, 1) reduction(min : bad)
 		for (long e = first; e < last; ++e) {
 			const long begin = (long)colors.items[e] * jointChunk, end = std::min(nj, begin + jointChunk);
 			for (long j = begin; j < end; ++j)
