@@ -2,7 +2,7 @@
 """The jointed block of issue 19: ns per triangle-step and memory per triangle, both contacts.
 
     scripts/yade-fdem scripts/bench/jointed_block.py [--quick] [--out DIR] [--threads 1,2]
-        [--models energy/paper,munjiza] [--warmup 20] [--steps 300] [--repeats 1] [--rounds 1]
+        [--models energy/paper,munjiza] [--cells 100x130,...] [--warmup 20] [--steps 300] [--repeats 1] [--rounds 1]
 
 For each model and thread count, one worker process (``scripts/yade-fdem -jT``) builds
 :func:`fdem.cases.jointed_block.build` (100 x 130 cells, 26,000 triangles, a joint on every interior
@@ -47,14 +47,29 @@ def _args(argv):
     p.add_argument("--steps", type=int, default=300, help="timed steps (default 300)")
     p.add_argument("--repeats", type=int, default=1, help="timed runs per case; the fastest counts")
     p.add_argument("--rounds", type=int, default=1, help="runs of every case, taking turns; the fastest round counts")
+    p.add_argument("--cells", help="comma-separated block sizes NXxNY in cells (default the issue's 100x130; --quick: 20x26), "
+                   "e.g. 71x71,100x130,632x791 for the memory from 1e4 to 1e6 triangles")
     p.add_argument("--model", help=argparse.SUPPRESS)
     a = bench.parse_bench_args(bench.add_worker_options(p), argv)
     a.models = [m.strip() for m in a.models.split(",") if m.strip()]
     for m in a.models:
         jointed_block.check_model(m, jointed_block.MODELS)
+    default = QUICK_CELLS if a.quick else (jointed_block.NX, jointed_block.NY)
+    a.cells = [_cells(c) for c in a.cells.split(",") if c.strip()] if a.cells else [default]
     if a.warmup < 0 or a.steps < 1 or a.rounds < 1:
         raise SystemExit(f"--warmup {a.warmup} must be >= 0, --steps {a.steps} >= 1 and --rounds {a.rounds} >= 1")
     return a
+
+
+def _cells(text):
+    """(nx, ny) of 'NXxNY'; SystemExit naming the text otherwise."""
+    try:
+        nx, ny = (int(v) for v in text.strip().lower().split("x"))
+    except ValueError:
+        raise SystemExit(f"--cells {text!r}: give NXxNY, e.g. 100x130") from None
+    if nx < 1 or ny < 1:
+        raise SystemExit(f"--cells {text!r}: both counts must be >= 1")
+    return nx, ny
 
 
 def _cpu_s():
@@ -72,7 +87,7 @@ def worker(a):
     rss0 = bench.trimmed_resident_bytes()  # the baseline of both figures below
     heap0 = bench.heap_bytes()
     t = time.perf_counter()
-    scene = jointed_block.build(a.model, *(QUICK_CELLS if a.quick else (jointed_block.NX, jointed_block.NY)))
+    scene = jointed_block.build(a.model, *a.cells[0])
     build_s = time.perf_counter() - t
     rss1 = bench.resident_bytes()
     n = scene.info["triangles"]
@@ -120,11 +135,11 @@ def report(records):
 def parent(a):
     extra = ["--out", a.out, "--warmup", a.warmup, "--steps", a.steps, "--repeats", a.repeats] + (["--quick"] if a.quick else [])
     info = harness.machine_info()
-    rounds = {(model, j): [] for model in a.models for j in a.threads}
+    rounds = {(cells, model, j): [] for cells in a.cells for model in a.models for j in a.threads}
     t_all = time.perf_counter()
     for _ in range(a.rounds):
-        for (model, j), runs in rounds.items():
-            rec = bench.run_worker(SCRIPT, ["--worker", "--model", model, *extra], j, timeout=3600)
+        for (cells, model, j), runs in rounds.items():
+            rec = bench.run_worker(SCRIPT, ["--worker", "--model", model, "--cells", "%dx%d" % cells, *extra], j, timeout=3600)
             runs.append(rec)
             print(f"{model:>13} threads {j}: {rec['ns_wall']:7.0f} ns wall, {rec['ns_cpu']:7.0f} ns CPU per "
                   f"triangle-step ({rec['worker_wall_s']:.1f} s)", flush=True)
@@ -132,11 +147,11 @@ def parent(a):
     speedups = _speedups(records)
     bench.write_results(a.out, "jointed_block", "ns per triangle-step and memory per triangle of the issue-19 jointed block",
                         {"quick": a.quick, "models": a.models, "threads": a.threads, "warmup": a.warmup, "steps": a.steps,
-                         "repeats": a.repeats, "rounds": a.rounds}, info, t_all, records, speedups=speedups)
+                         "repeats": a.repeats, "rounds": a.rounds, "cells": a.cells}, info, t_all, records, speedups=speedups)
     print()
     print(report(records))
     for r in speedups:
-        print(f"{r['model']}, {r['threads']} threads: {r['wall_speedup']:.2f}x the wall speed of one thread (fastest rounds); "
+        print(f"{r['model']}, {r['triangles']:,} triangles, {r['threads']} threads: {r['wall_speedup']:.2f}x the wall speed of one thread (fastest rounds); "
               f"round by round {', '.join(f'{x:.2f}' for x in r['round_speedups'])}x, median {r['median_round_speedup']:.2f}x")
 
 
@@ -145,13 +160,14 @@ def _speedups(records):
     of the fastest rounds, and round by round (a model's thread counts run one after the other in a
     round, so a round's ratio is the one least touched by this machine's changes of speed), with
     their median."""
-    by = {(r["model"], r["threads"]): r for r in records}
+    by = {(r["triangles"], r["model"], r["threads"]): r for r in records}
     out = []
-    for (model, threads), r in by.items():
-        if threads == 1 or (model, 1) not in by:
+    for (triangles, model, threads), r in by.items():
+        one = by.get((triangles, model, 1))
+        if threads == 1 or one is None:
             continue
-        rounds = [one / many for one, many in zip(by[(model, 1)]["round_ns_wall"], r["round_ns_wall"])]
-        out.append({"model": model, "threads": threads, "wall_speedup": by[(model, 1)]["wall_s"] / r["wall_s"],
+        rounds = [a / b for a, b in zip(one["round_ns_wall"], r["round_ns_wall"])]
+        out.append({"model": model, "triangles": triangles, "threads": threads, "wall_speedup": one["wall_s"] / r["wall_s"],
                     "round_speedups": rounds, "median_round_speedup": statistics.median(rounds)})
     return out
 
