@@ -249,20 +249,13 @@ long jointSteps(const JointParams<R>& p, const std::vector<R>& lengths, const st
 	return bad;
 }
 
-// The works of a scene that starts keeping the energy ledger, or keeps it again: their tractions
-// from the history (jointElementWorksAt), their works so far kept (zero where there were none).
+// The works of a scene that starts keeping the energy ledger, or keeps it again: one per joint
+// (zero where there were none), their tractions restarted at the history (kernels/Joint.hpp).
 template <class R> void restartJointWorks(const JointParams<R>& p, const std::vector<R>& lengths, const std::vector<JointElementState<R>>& states, std::vector<JointElementWorks<R>>& works)
 {
 	works.resize(states.size());
-	for (size_t j = 0; j < states.size(); ++j) {
-		const JointElementWorks<R> start = jointElementWorksAt<R>(p, lengths[j], states[j]);
-		for (int k = 0; k < jointPoints; ++k) {
-			JointPointWorks<R>& w = works[j].points[k];
-			w.normalStress        = start.points[k].normalStress;
-			w.shearStress         = start.points[k].shearStress;
-			w.frictionStress      = start.points[k].frictionStress;
-		}
-	}
+	for (size_t j = 0; j < states.size(); ++j)
+		fdem::restartJointWorks<R>(p, lengths[j], states[j], works[j]);
 }
 
 // The joint pass: every joint's step (jointSteps), its forces added to f (a node's force per node),

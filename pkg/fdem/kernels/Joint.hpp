@@ -260,14 +260,12 @@ template <class R> JointElementResponse<R> jointElementAdvance(const JointParams
 	return jointElementAdvance<R, true>(p, jointLawScales<R>(p), h0, st, &wk, x);
 }
 
-// The works a joint with history st starts from when the ledger starts (jointPointWorksAt per point).
-template <class R> JointElementWorks<R> jointElementWorksAt(const JointParams<R>& p, R h0, const JointElementState<R>& st)
+// A joint's works restarted at its history st (restartPointWorks per point).
+template <class R> void restartJointWorks(const JointParams<R>& p, R h0, const JointElementState<R>& st, JointElementWorks<R>& wk)
 {
 	const JointLimits<R> base = jointBaseLimits<R>(p, h0);
-	JointElementWorks<R> wk;
 	for (int k = 0; k < jointPoints; ++k)
-		wk.points[k] = jointPointWorksAt<R>(p, base, st.points[k]);
-	return wk;
+		restartPointWorks<R>(p, base, st.points[k], wk.points[k]);
 }
 
 // The mode of a breakage: the sums over the points of the damage components D_I, D_II of their

@@ -615,13 +615,15 @@ template <class R> JointPointResponse<R> jointPointAdvance(const JointParams<R>&
 	return jointPointAdvanceAt<R, true>(p, jointBaseLimits<R>(p, h0), st, &wk, o, s, simpson);
 }
 
-// The works' starting tractions of a point with history st at its last separation (the works of a
-// scene that starts keeping the ledger: to rounding those the step that committed st gave), and
-// no work so far.
-template <class R> JointPointWorks<R> jointPointWorksAt(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& st)
+// A point's works restarted at its history st (a scene that keeps the ledger again, or starts to):
+// the tractions the next step's works start from, the law at st's last separation (to rounding
+// those of the step that committed st); the works so far stay.
+template <class R> void restartPointWorks(const JointParams<R>& p, const JointLimits<R>& base, const JointPointState<R>& st, JointPointWorks<R>& wk)
 {
 	const JointPointResponse<R> r = jointTractionAt<R>(p, base, st, st.opening, st.slip);
-	return { r.sigma, r.tau, r.frictionStress, R(0), R(0) };
+	wk.normalStress               = r.sigma;
+	wk.shearStress                = r.tau;
+	wk.frictionStress             = r.frictionStress;
 }
 
 } // namespace fdem
