@@ -7,6 +7,7 @@
 #include <core/Scene.hpp>
 #include <pkg/dem/NewtonIntegrator.hpp>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,6 +18,16 @@ CREATE_LOGGER(FDemMeshStep);
 
 namespace {
 	fdem::Lame<Real> lameOf(const FDemMat& m) { return fdem::lameConstants<Real>(m.young, m.poisson, m.planeStress); }
+
+	// The joints' and contacts' forces of the step, where the mesh has them (cleared by the element pass).
+	std::vector<Vector2r>* interactionForces(FDemMesh& mesh) { return mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr; }
+
+	// A body's bound in the plane; none before the collider's first run.
+	std::optional<fdem::arrays::Box<Real>> boundBox(const Body& b)
+	{
+		if (!b.bound) return std::nullopt;
+		return fdem::arrays::Box<Real> { b.bound->min.head<2>(), b.bound->max.head<2>() };
+	}
 
 	// The critical step of one mesh's elements over the DOFs the integrator moves (kept on the mesh).
 	Real meshCriticalDt(FDemMesh& mesh, const FDemMat& mat)
@@ -123,8 +134,7 @@ void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
 	mesh.elementOut.resize(mesh.elementCount(), ledger, corners != nullptr);
 	// with this step's joint and contact forces, then cleared for the next, and the nodal loads
 	const auto r = fdem::arrays::elementForces<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, corners,
-	                                                 mesh.elementOut, mesh.force,
-	                                                 mesh.interactionForce.size() == mesh.force.size() ? &mesh.interactionForce : nullptr, mesh.loads());
+	                                                 mesh.elementOut, mesh.force, interactionForces(mesh), mesh.loads());
 	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
 	t.strain += r.strainEnergy;
 	minJacobian = std::min(minJacobian, r.minJacobian);
@@ -224,18 +234,29 @@ void FDemMeshStep::action()
 			takeMirrorForces(mesh);
 			continue;
 		}
-		evaluateElements(m, track, t);
 		mesh.fastClock = false; // a plain step after substepped ones
-		if (track) addLedger(m, g, startNow, t);
-		if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
-		if (damping.damping != 0 && scene->trackEnergy)
-			scene->energy->add(fdem::arrays::numericalDampingWork<Real>(mesh.mass, mesh.force, mesh.vel, g, scene->dt, damping.damping), "nonviscDamp",
-			                   nonviscDampIndex, /*cumulative*/ false);
-		fdem::arrays::leapfrog<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel, mesh.pos, damping);
+		// the ledger's sums and the half-step start read the forces before the kick
+		const bool dampingWork = damping.damping != 0 && scene->trackEnergy;
+		const auto beforeKick  = [&] {
+			if (track) addLedger(m, g, startNow, t);
+			if (startNow) fdem::arrays::startAtHalfStep<Real>(mesh.mass, mesh.force, mesh.prescribed, g, scene->dt, mesh.vel);
+			if (dampingWork)
+				scene->energy->add(fdem::arrays::numericalDampingWork<Real>(mesh.mass, mesh.force, mesh.vel, g, scene->dt, damping.damping), "nonviscDamp",
+				                   nonviscDampIndex, /*cumulative*/ false);
+		};
 		// A node out of its body's (swept) bound: the collider must run before the next contact pass,
 		// which it would not do by itself (NewtonIntegrator sees the mesh body at rest, not its nodes).
-		if (m.body->bound && !fdem::arrays::insideBox<Real>(mesh.pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))
-			scene->doSort = true;
+		const auto box = boundBox(*m.body);
+		const auto* corners = mesh.sharedCorners();
+		mesh.elementOut.resize(mesh.elementCount(), track, corners != nullptr);
+		const auto r = fdem::arrays::meshStep<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.triangles, corners,
+		                                            { mesh.mass, mesh.prescribed, g, scene->dt, damping }, box ? &*box : nullptr, mesh.pos, mesh.vel, mesh.force,
+		                                            interactionForces(mesh), mesh.loads(), mesh.elementOut,
+		                                            track || startNow || dampingWork ? &beforeKick : nullptr);
+		if (r.elements.badElement >= 0) throwInverted(m, r.elements.badElement, r.elements.minJacobian);
+		t.strain += r.elements.strainEnergy;
+		minJacobian = std::min(minJacobian, r.elements.minJacobian);
+		if (!r.inside) scene->doSort = true;
 	}
 	strainEnergy = t.strain;
 	if (track) bookLedger(t);
@@ -308,8 +329,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 			fastStep(m, g, h, pending);
 	}
 	for (Mesh& m : meshes) // the collider's run, as the plain step asks for it
-		if (m.body->bound && !fdem::arrays::insideBox<Real>(m.shape->pos, m.body->bound->min.head<2>(), m.body->bound->max.head<2>()))
-			scene->doSort = true;
+		if (const auto box = boundBox(*m.body); box && !fdem::arrays::insideBox<Real>(m.shape->pos, *box)) scene->doSort = true;
 	strainEnergy = t.strain;
 	if (track) {
 		viscousDissipation += booked.dissipation;

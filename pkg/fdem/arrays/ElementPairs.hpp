@@ -22,11 +22,6 @@
 
 namespace fdem::arrays {
 
-template <class R> struct Box {
-	Vec2<R> lo, hi;
-	bool    overlaps(const Box& o) const { return lo.x() <= o.hi.x() && o.lo.x() <= hi.x() && lo.y() <= o.hi.y() && o.lo.y() <= hi.y(); }
-};
-
 // The box of element k, enlarged by `margin` on every side.
 template <class R> Box<R> elementBox(const Vec2s<R>& x, const std::vector<int>& triangles, long k, R margin)
 {

@@ -32,6 +32,7 @@
 #include "kernels/Types.hpp"
 #include <algorithm>
 #include <array>
+#include <exception>
 #include <limits>
 #include <vector>
 
@@ -190,6 +191,20 @@ ElementPassResult<R> elementPass(
 	return { strain, minJ, -1 };
 }
 
+// Node i of gatherCornerForces (inlined in its loops: a call per node through the PLT otherwise).
+template <class R> [[gnu::always_inline]] inline void gatherNode(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load, long i)
+{
+	Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
+	for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
+		sum += cornerForce[nc.corners[e]];
+	f[i] = sum;
+	if (extra) {
+		f[i] += (*extra)[i];
+		(*extra)[i].setZero();
+	}
+	if (load) f[i] += (*load)[i];
+}
+
 // f_i = sum of the corner forces at node i, in increasing element order; then f_i += extra_i where
 // extra is given (the joints' and contacts' forces of the step), which is cleared for the next step
 // (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part);
@@ -199,17 +214,8 @@ void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2
 {
 	const long n = (long)f.size();
 #pragma omp parallel for schedule(dynamic, 8 * ompChunk)
-	for (long i = 0; i < n; ++i) {
-		Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
-		for (int e = nc.begin[i]; e < nc.begin[i + 1]; ++e)
-			sum += cornerForce[nc.corners[e]];
-		f[i] = sum;
-		if (extra) {
-			f[i] += (*extra)[i];
-			(*extra)[i].setZero();
-		}
-		if (load) f[i] += (*load)[i];
-	}
+	for (long i = 0; i < n; ++i)
+		gatherNode<R>(nc, cornerForce, f, extra, load, i);
 }
 
 // The element pass with its nodal forces f (and extra, load as gatherCornerForces adds them):
@@ -307,27 +313,99 @@ template <class R> R cundallDamped(R a, R v, R dt, R damping)
 	return a * (1 - damping * R((R(0) < s) - (s < R(0))));
 }
 
-// Central differences, as NewtonIntegrator: a = f/m + g on each free DOF (0 on a prescribed
-// one, which keeps its velocity), damped as its numerical damping does, v += dt a, x += v dt.
+// Central differences at node i, as NewtonIntegrator: a = f/m + g on each free DOF (0 on a
+// prescribed one, which keeps its velocity), damped as its numerical damping does, v += dt a,
+// x += v dt. Inlined in its loop (GCC at -O2 left a call per node through the PLT).
 template <class R>
-void leapfrog(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, Vec2s<R>& v, Vec2s<R>& x,
-              const NumericalDamping<R>& damping = {})
+[[gnu::always_inline]] inline void leapfrogNode(const std::vector<R>& mass, const Vec2s<R>& f, const std::vector<int>& prescribed, const Vec2<R>& gravity, R dt, const NumericalDamping<R>& damping, Vec2s<R>& v, Vec2s<R>& x, long i)
 {
-	const long n      = (long)x.size();
-	const R    c      = damping.damping;
-	const bool damped = c != 0;
-#pragma omp parallel for schedule(static)
-	for (long i = 0; i < n; ++i) {
-		for (int d = 0; d < 2; ++d) {
-			const bool held = prescribed[i] & (1 << d);
-			R          a;
-			if (!damped) a = held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d];
-			else if (damping.dampGravity) a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d], v[i][d], dt, c);
-			else a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i], v[i][d], dt, c) + (held ? R(0) : gravity[d]);
-			v[i][d] += dt * a;
-			x[i][d] += v[i][d] * dt; // per component: v[i] * dt is a call per node (as Zero() above)
+	const R c = damping.damping;
+	for (int d = 0; d < 2; ++d) {
+		const bool held = prescribed[i] & (1 << d);
+		R          a;
+		if (c == 0) a = held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d];
+		else if (damping.dampGravity) a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i] + gravity[d], v[i][d], dt, c);
+		else a = cundallDamped<R>(held ? R(0) : R(0) + f[i][d] / mass[i], v[i][d], dt, c) + (held ? R(0) : gravity[d]);
+		v[i][d] += dt * a;
+		x[i][d] += v[i][d] * dt; // per component: v[i] * dt is a call per node (as Zero() above)
+	}
+}
+
+// An axis-aligned box [lo, hi] (a body's bound, an element's).
+template <class R> struct Box {
+	Vec2<R> lo, hi;
+	bool    contains(const Vec2<R>& p) const { return p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y(); }
+	bool    overlaps(const Box& o) const { return lo.x() <= o.hi.x() && o.lo.x() <= hi.x() && lo.y() <= o.hi.y() && o.lo.y() <= hi.y(); }
+};
+
+template <class R> struct MeshStepResult {
+	ElementPassResult<R> elements;
+	bool                 inside = true; // every node in the box after the step (true without a box)
+};
+
+// The motion of a plain step: the masses, fixities, gravity and step the leapfrog takes.
+template <class R> struct NodeMotion {
+	const std::vector<R>&   mass;
+	const std::vector<int>& prescribed;
+	Vec2<R>                 gravity;
+	R                       dt;
+	NumericalDamping<R>     damping;
+};
+
+// The plain step of one mesh, in one parallel region: the element pass with its nodal forces (as
+// elementForces: f, with extra cleared and load added), then `*between` where given (once, by the
+// calling thread, before the kick: the ledger's sums, which read the forces and the half-step velocities),
+// then the leapfrog of every node (leapfrogNode), which tells whether every node stays in `box`
+// (where given). Nothing after a bad element (the run stops). One region where there were three:
+// an idle OpenMP thread that sleeps (a low GOMP_SPINCOUNT) is woken once, not three times a step.
+template <class R, class Between>
+MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const std::vector<int>& triangles, const NodeCorners* nc,
+                           const NodeMotion<R>& motion, const Box<R>* box, Vec2s<R>& x, Vec2s<R>& v, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load,
+                           ElementOutputs<R>& out, const Between* between)
+{
+	const long          n      = (long)refs.size(), nodes = (long)x.size();
+	const bool          ledger = !out.cornerViscousForce.empty();
+	const NodeForces<R> direct { f, extra, load };
+	R                   minJ   = std::numeric_limits<R>::infinity();
+	long                bad    = std::numeric_limits<long>::max();
+	bool                inside = true;
+	std::exception_ptr  failed;
+#pragma omp parallel
+	{
+#pragma omp for schedule(static) reduction(min : minJ, bad)
+		for (long k = 0; k < n; ++k) {
+			const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nc ? nullptr : &direct);
+			if (!(J > 0)) bad = std::min(bad, k);
+			minJ = std::min(minJ, J);
+		}
+		if (bad == std::numeric_limits<long>::max()) { // the same for every thread: read after the loop's barrier
+			if (nc) {
+#pragma omp for schedule(dynamic, 8 * ompChunk)
+				for (long i = 0; i < nodes; ++i)
+					gatherNode<R>(*nc, out.cornerForce, f, extra, load, i);
+			}
+			if (between) {
+#pragma omp master // the calling thread, as a serial call (YADE's per-thread accumulators)
+				try {
+					(*between)();
+				} catch (...) { // not out of the region (std::terminate): after it
+					failed = std::current_exception();
+				}
+#pragma omp barrier
+			}
+#pragma omp for schedule(static) reduction(&& : inside)
+			for (long i = 0; i < nodes; ++i) {
+				leapfrogNode<R>(motion.mass, f, motion.prescribed, motion.gravity, motion.dt, motion.damping, v, x, i);
+				if (box) inside = inside && box->contains(x[i]);
+			}
 		}
 	}
+	if (failed) std::rethrow_exception(failed);
+	if (bad != std::numeric_limits<long>::max()) return { { 0, minJ, bad }, true };
+	R strain = 0; // summed in element order: the same total for any number of threads
+	for (long k = 0; k < n; ++k)
+		strain += out.strainEnergy[k];
+	return { { strain, minJ, -1 }, inside };
 }
 
 // The energy NewtonIntegrator books as 'nonviscDamp' in one step: sum |v_i| |f_i + m g_i| c dt over
@@ -340,14 +418,14 @@ template <class R> R numericalDampingWork(const std::vector<R>& mass, const Vec2
 	return w;
 }
 
-// Whether every point of x lies in the box [lo, hi].
-template <class R> bool insideBox(const Vec2s<R>& x, const Vec2<R>& lo, const Vec2<R>& hi)
+// Whether every point of x lies in the box.
+template <class R> bool insideBox(const Vec2s<R>& x, const Box<R>& box)
 {
 	const long n      = (long)x.size();
 	bool       inside = true;
 #pragma omp parallel for schedule(static) reduction(&& : inside)
 	for (long i = 0; i < n; ++i)
-		inside = inside && x[i].x() >= lo.x() && x[i].y() >= lo.y() && x[i].x() <= hi.x() && x[i].y() <= hi.y();
+		inside = inside && box.contains(x[i]);
 	return inside;
 }
 
