@@ -113,8 +113,6 @@ namespace {
 		return { m.pos, m.triangles, m.depthFreeEdges, m.depthNeighbours, m.depthKinds, m.depthNodalDepths };
 	}
 
-	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
-	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
 	// An energy-conserving or depth pair's forces (kernels' Fs, con, tar, slipWork, sliding) into its result.
 	template <class Forces> void takeForces(PairResult& r, const Forces& f, bool contained, Real energy, const Vector2r& normalOn2)
 	{
@@ -127,6 +125,22 @@ namespace {
 		r.sliding    = f.sliding;
 		r.normalOn2  = normalOn2;
 	}
+
+	// A depth-potential pair in contact (a of A, b of B at their overlap): its forces into r, its
+	// normal terms into `normals`. Not inlined into evaluateElementPair: the depth fields' and their
+	// clipper's arrays made that function's stack frame 100 KB for every candidate of every law.
+	[[gnu::noinline, gnu::flatten]] void depthPair(const FDemMesh& A, int a, const FDemMesh& B, int b, const fdem::OverlapRecord<Real>& overlap,
+	                                               const fdem::Tri2<Real>& va, const fdem::Tri2<Real>& vb, const FDemContactParameters& c, const PairLaw& law,
+	                                               Real Fs0, FDemMeshContact::DepthNormals& normals, PairResult& r)
+	{
+		const auto f = fdem::arrays::depthPairForces<Real>(depthMesh(A), a, depthMesh(B), b, overlap, va, vb, c.normalPenalty / law.depthLength, c.shearPenalty,
+		                                                   c.friction, Fs0, law.dt);
+		normals = { f.dphiDnA, f.dphiDnB };
+		takeForces(r, f, overlap.contained, f.phi + f.shearEnergy, -f.depthOnA); // the whole depth force on body 2
+	}
+
+	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
+	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
 
 	// The potentials' scratch: the pass's body-pair sums (candidate number `candidate` there) and the
 	// depth potential's normal terms (`inBlock`: the pair's slot in the block). Flattened: GCC at -O2
@@ -177,13 +191,8 @@ namespace {
 			const fdem::Tri2<Real>     va = fdem::arrays::cornerValues<Real>(A.vel, A.triangles, a);
 			const fdem::Tri2<Real>     vb = fdem::arrays::cornerValues<Real>(B.vel, B.triangles, b);
 			const Real                 Fs0 = prev ? *prev : Real(0);
-			if (law.potential == Potential::Depth) {
-				const auto f = fdem::arrays::depthPairForces<Real>(depthMesh(A), a, depthMesh(B), b, overlap, va, vb, c.normalPenalty / law.depthLength,
-				                                                   c.shearPenalty, c.friction, Fs0, law.dt);
-				scratch.depthNormals[inBlock] = { f.dphiDnA, f.dphiDnB };
-				// the whole depth force on body 2
-				takeForces(r, f, overlap.contained, f.phi + f.shearEnergy, -f.depthOnA);
-			} else {
+			if (law.potential == Potential::Depth) depthPair(A, a, B, b, overlap, va, vb, c, law, Fs0, scratch.depthNormals[inBlock], r);
+			else {
 				const fdem::EcParams<Real> params { c.normalPenalty, c.shearPenalty, c.friction, (refsA[a].area + refsB[b].area) / 2 };
 				const auto                 dist = law.variational ? fdem::EcDistribution::Variational : fdem::EcDistribution::Paper;
 				// body level: the body pair's phi' (its potential is the pass's, not the element pair's)
