@@ -356,7 +356,8 @@ template <class R> struct NodeMotion {
 // elementForces: f, with extra cleared and load added), then `*between` where given (once, by the
 // calling thread, before the kick: the ledger's sums, which read the forces and the half-step velocities),
 // then the leapfrog of every node (leapfrogNode), which tells whether every node stays in `box`
-// (where given). Nothing after a bad element (the run stops). One region where there were three:
+// (where given). Nothing after a bad element (the run stops) or an exception of `between`
+// (rethrown). One region where there were three:
 // an idle OpenMP thread that sleeps (a low GOMP_SPINCOUNT) is woken once, not three times a step.
 template <class R, class Between>
 MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const std::vector<int>& triangles, const NodeCorners* nc,
@@ -393,10 +394,12 @@ MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<
 				}
 #pragma omp barrier
 			}
+			if (!failed) { // the same for every thread: read after the barrier; no kick after a failure, as a serial step
 #pragma omp for schedule(static) reduction(&& : inside)
-			for (long i = 0; i < nodes; ++i) {
-				leapfrogNode<R>(motion.mass, f, motion.prescribed, motion.gravity, motion.dt, motion.damping, v, x, i);
-				if (box) inside = inside && box->contains(x[i]);
+				for (long i = 0; i < nodes; ++i) {
+					leapfrogNode<R>(motion.mass, f, motion.prescribed, motion.gravity, motion.dt, motion.damping, v, x, i);
+					if (box) inside = inside && box->contains(x[i]);
+				}
 			}
 		}
 	}
