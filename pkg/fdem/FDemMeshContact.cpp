@@ -141,7 +141,6 @@ namespace {
 
 	// One candidate pair (a of A the contactor, b of B), changing nothing: whether it is in contact
 	// and, if so, its forces, new history (prev: the last step's, null if new), energies and record.
-
 	// The potentials' scratch: the pass's body-pair sums (candidate number `candidate` there) and the
 	// depth potential's normal terms (`inBlock`: the pair's slot in the block). Flattened: GCC at -O2
 	// leaves the kernels' small functions (and Eigen's) as calls.
