@@ -68,7 +68,7 @@ public:
 	// rebuilt when the arrays they come from change.
 	const std::vector<fdem::CstReference<Real>>& references();
 	// Node i's element corners, or null where every node is the corner of one element (a fracturable
-	// mesh's: the element pass writes its forces to the nodes, arrays/MeshPasses.hpp elementForces).
+	// mesh's: the element pass writes its forces to the nodes, arrays/MeshPasses.hpp meshStep).
 	const fdem::arrays::NodeCorners*              sharedCorners();
 	const fdem::arrays::JointTopology&            jointTopology();
 	std::vector<char>&                            openVertices(); // FDemMeshJoints opens a vertex when a joint at it breaks

@@ -127,17 +127,22 @@ Real FDemMeshStep::criticalTimeStep()
 	return criticalDt;
 }
 
-void FDemMeshStep::evaluateElements(Mesh& m, bool ledger, Totals& t)
+template <class BeforeKick>
+void FDemMeshStep::stepElements(Mesh& m, bool ledger, Totals& t, const fdem::arrays::NodeMotion<Real>* motion, const BeforeKick* beforeKick)
 {
-	FDemMesh& mesh = *m.shape;
+	FDemMesh&   mesh    = *m.shape;
 	const auto* corners = mesh.sharedCorners();
 	mesh.elementOut.resize(mesh.elementCount(), ledger, corners != nullptr);
+	const auto box = motion ? boundBox(*m.body) : std::nullopt;
 	// with this step's joint and contact forces, then cleared for the next, and the nodal loads
-	const auto r = fdem::arrays::elementForces<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.pos, mesh.vel, mesh.triangles, corners,
-	                                                 mesh.elementOut, mesh.force, interactionForces(mesh), mesh.loads());
-	if (r.badElement >= 0) throwInverted(m, r.badElement, r.minJacobian);
-	t.strain += r.strainEnergy;
-	minJacobian = std::min(minJacobian, r.minJacobian);
+	const auto r = fdem::arrays::meshStep<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.triangles, corners, motion, box ? &*box : nullptr,
+	                                            mesh.pos, mesh.vel, mesh.force, interactionForces(mesh), mesh.loads(), mesh.elementOut, beforeKick);
+	if (r.elements.badElement >= 0) throwInverted(m, r.elements.badElement, r.elements.minJacobian);
+	t.strain += r.elements.strainEnergy;
+	minJacobian = std::min(minJacobian, r.elements.minJacobian);
+	// A node out of its body's (swept) bound: the collider must run before the next contact pass,
+	// which it would not do by itself (NewtonIntegrator sees the mesh body at rest, not its nodes).
+	if (!r.inside) scene->doSort = true;
 }
 
 void FDemMeshStep::throwInverted(const Mesh& m, long k, Real J) const
@@ -244,19 +249,8 @@ void FDemMeshStep::action()
 				scene->energy->add(fdem::arrays::numericalDampingWork<Real>(mesh.mass, mesh.force, mesh.vel, g, scene->dt, damping.damping), "nonviscDamp",
 				                   nonviscDampIndex, /*cumulative*/ false);
 		};
-		// A node out of its body's (swept) bound: the collider must run before the next contact pass,
-		// which it would not do by itself (NewtonIntegrator sees the mesh body at rest, not its nodes).
-		const auto box = boundBox(*m.body);
-		const auto* corners = mesh.sharedCorners();
-		mesh.elementOut.resize(mesh.elementCount(), track, corners != nullptr);
-		const auto r = fdem::arrays::meshStep<Real>(mesh.references(), lameOf(*m.mat), m.mat->damping, mesh.triangles, corners,
-		                                            { mesh.mass, mesh.prescribed, g, scene->dt, damping }, box ? &*box : nullptr, mesh.pos, mesh.vel, mesh.force,
-		                                            interactionForces(mesh), mesh.loads(), mesh.elementOut,
-		                                            track || startNow || dampingWork ? &beforeKick : nullptr);
-		if (r.elements.badElement >= 0) throwInverted(m, r.elements.badElement, r.elements.minJacobian);
-		t.strain += r.elements.strainEnergy;
-		minJacobian = std::min(minJacobian, r.elements.minJacobian);
-		if (!r.inside) scene->doSort = true;
+		const fdem::arrays::NodeMotion<Real> motion { mesh.mass, mesh.prescribed, g, scene->dt, damping };
+		stepElements(m, track, t, &motion, track || startNow || dampingWork ? &beforeKick : nullptr);
 	}
 	strainEnergy = t.strain;
 	if (track) bookLedger(t);
@@ -302,7 +296,7 @@ void FDemMeshStep::stepSubstepped(const fdem::Vec2<Real>& g, bool startNow)
 	bool anyFast       = false;
 	for (Mesh& m : meshes) {
 		FDemMesh& mesh = *m.shape;
-		evaluateElements(m, track, t);
+		stepElements(m, track, t);
 		const bool fast = mesh.contactNear;
 		const Real wA = (mesh.fastClock ? h : dt) / 2, wB = (fast ? h : dt) / 2; // the two half kicks' weights
 		auto       k  = fdem::arrays::wholeStepKicks<Real>(mesh.mass, mesh.force, mesh.prescribed, mesh.loads(), g, wA, wB, fast ? h : dt, startNow, mesh.vel,
@@ -379,7 +373,7 @@ void FDemMeshStep::evaluateLedger()
 	for (Mesh& m : meshes) {
 		if (!fdemRanks::ownedHere(*scene, *m.body)) continue;
 		refresh(m);
-		evaluateElements(m, false, t); // no viscous power: the works start with the first step
+		stepElements(m, false, t); // no viscous power: the works start with the first step
 		addLedger(m, g, halfStepStart, t);
 	}
 	strainEnergy  = t.strain;

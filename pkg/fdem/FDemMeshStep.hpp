@@ -43,7 +43,11 @@ private:
 	static void             requireIntegratorMoves(const Body& b, int mask); // throws naming a body no engine would move
 	void                    refresh(Mesh& m); // validate and recompute the critical step after an array change
 	const NewtonIntegrator* newton() const;
-	void                    evaluateElements(Mesh& m, bool ledger, Totals& t);
+	// The element pass of mesh m with its nodal forces and strain energy (into t), and where `motion`
+	// is given the kick and drift after `*beforeKick` (null: nothing before it), in one parallel
+	// region (arrays/MeshPasses.hpp meshStep); a node out of the body's bound asks for the collider.
+	template <class BeforeKick = fdem::arrays::NothingBeforeKick>
+	void stepElements(Mesh& m, bool ledger, Totals& t, const fdem::arrays::NodeMotion<Real>* motion = nullptr, const BeforeKick* beforeKick = nullptr);
 	// A mirror of another rank's mesh (fdem.mpi): 'force' becomes the contact forces this rank's
 	// pairs put on it this step (what a master's body gets back), not integrated here.
 	static void             takeMirrorForces(FDemMesh& mesh);

@@ -13,7 +13,7 @@
 //   element order (NodeCorners). The result does not depend on the number of threads, and equals,
 //   bit for bit, the sum a serial loop over the elements would make. Where every node is the corner
 //   of one element (a fracturable mesh's), the element writes its corner forces to its nodes
-//   directly: the same forces, without the slots (elementForces).
+//   directly: the same forces, without the slots (meshStep).
 // - Every iteration of the passes' loops writes its own outputs and their reductions are minima, so
 //   no split of them changes a bit. The joints' and the gathers' loops hand out dynamic chunks
 //   (ompChunk): a thread on a slower core (a shared machine's) takes fewer of them instead of holding
@@ -121,14 +121,14 @@ template <class R> struct ElementPassResult {
 
 // Where an element pass writes its forces to the nodes (every node the corner of one element): the
 // nodes' total forces f, each its corner's force plus extra (then cleared) and load where given, as
-// gatherCornerForces sums them.
+// gatherNode sums them.
 template <class R> struct NodeForces {
 	Vec2s<R>&       f;
 	Vec2s<R>*       extra;
 	const Vec2s<R>* load;
 };
 
-// Element k of elementPass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
+// Element k of meshStep's element pass: its J (the caller stops the run where J <= 0 or NaN: nothing else is
 // written then), else cstRespond's J and the element's outputs written (its corner forces to its
 // nodes where `nodes` is given, else to its corner slots). Flattened: GCC at -O2 leaves Eigen's
 // small functions (asserts inside) as calls through the PLT.
@@ -161,37 +161,10 @@ template <class R>
 	return r.J;
 }
 
-// The element law on every element: corner forces (to the nodes where `nodes` is given: see
-// elementStep), stress, strain energy and J.
-template <class R>
-ElementPassResult<R> elementPass(
-        const std::vector<CstReference<R>>& refs,
-        const Lame<R>&                      lame,
-        R                                   eta,
-        const Vec2s<R>&                     x,
-        const Vec2s<R>&                     v,
-        const std::vector<int>&             triangles,
-        ElementOutputs<R>&                  out,
-        const NodeForces<R>*                nodes = nullptr)
-{
-	const long n      = (long)refs.size();
-	const bool ledger = !out.cornerViscousForce.empty();
-	R          minJ   = std::numeric_limits<R>::infinity();
-	long       bad    = std::numeric_limits<long>::max();
-#pragma omp parallel for schedule(static) reduction(min : minJ, bad)
-	for (long k = 0; k < n; ++k) {
-		const R J = elementStep<R>(refs[k], lame, eta, x, v, triangles, k, ledger, out, nodes);
-		if (!(J > 0)) bad = std::min(bad, k);
-		minJ = std::min(minJ, J);
-	}
-	if (bad != std::numeric_limits<long>::max()) return { 0, minJ, bad };
-	R strain = 0; // summed in element order: the same total for any number of threads
-	for (long k = 0; k < n; ++k)
-		strain += out.strainEnergy[k];
-	return { strain, minJ, -1 };
-}
-
-// Node i of gatherCornerForces (inlined in its loops: a call per node through the PLT otherwise).
+// f_i = the sum of the corner forces at node i, in increasing element order; then f_i += extra_i
+// where extra is given (the joints' and contacts' forces of the step), which is cleared for the
+// next step; then f_i += load_i where given (the permanent nodal loads, kept). Inlined in its loop
+// (a call per node through the PLT otherwise).
 template <class R> [[gnu::always_inline]] inline void gatherNode(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load, long i)
 {
 	Vec2<R> sum(0, 0); // not Zero(): GCC at -O2 calls Eigen's constant expression through the PLT
@@ -203,34 +176,6 @@ template <class R> [[gnu::always_inline]] inline void gatherNode(const NodeCorne
 		(*extra)[i].setZero();
 	}
 	if (load) f[i] += (*load)[i];
-}
-
-// f_i = sum of the corner forces at node i, in increasing element order; then f_i += extra_i where
-// extra is given (the joints' and contacts' forces of the step), which is cleared for the next step
-// (in the same parallel loop: a serial one over the nodes was a tenth of the step's serial part);
-// then f_i += load_i where given (the permanent nodal loads, kept).
-template <class R>
-void gatherCornerForces(const NodeCorners& nc, const Vec2s<R>& cornerForce, Vec2s<R>& f, Vec2s<R>* extra = nullptr, const Vec2s<R>* load = nullptr)
-{
-	const long n = (long)f.size();
-#pragma omp parallel for schedule(dynamic, 8 * ompChunk)
-	for (long i = 0; i < n; ++i)
-		gatherNode<R>(nc, cornerForce, f, extra, load, i);
-}
-
-// The element pass with its nodal forces f (and extra, load as gatherCornerForces adds them):
-// through the corner slots and their gather (nc), or, where nc is null (every node the corner of one
-// element, nodesOwnedByOneElement), written to the nodes by the elements. Nothing is gathered past
-// a bad element (the run stops).
-template <class R>
-ElementPassResult<R> elementForces(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const Vec2s<R>& x, const Vec2s<R>& v,
-                                   const std::vector<int>& triangles, const NodeCorners* nc, ElementOutputs<R>& out, Vec2s<R>& f, Vec2s<R>* extra,
-                                   const Vec2s<R>* load)
-{
-	const NodeForces<R> nodes { f, extra, load };
-	const auto          r = elementPass<R>(refs, lame, eta, x, v, triangles, out, nc ? nullptr : &nodes);
-	if (nc && r.badElement < 0) gatherCornerForces<R>(*nc, out.cornerForce, f, extra, load);
-	return r;
 }
 
 // The kernels' prescribed DOFs (x, y) of a node's `prescribed` bits.
@@ -352,16 +297,18 @@ template <class R> struct NodeMotion {
 	NumericalDamping<R>     damping;
 };
 
-// The plain step of one mesh, in one parallel region: the element pass with its nodal forces (as
-// elementForces: f, with extra cleared and load added), then `*between` where given (once, by the
-// calling thread, before the kick: the ledger's sums, which read the forces and the half-step velocities),
-// then the leapfrog of every node (leapfrogNode), which tells whether every node stays in `box`
-// (where given). Nothing after a bad element (the run stops) or an exception of `between`
-// (rethrown). One region where there were three:
-// an idle OpenMP thread that sleeps (a low GOMP_SPINCOUNT) is woken once, not three times a step.
+// The step of one mesh, in one parallel region: the element law on every element (elementStep:
+// stress, strain energy, J) with its nodal forces f (extra cleared and load added, gatherNode):
+// through the corner slots and their gather (nc), or, where nc is null (every node the corner of
+// one element, nodesOwnedByOneElement), written to the nodes by the elements; then `*between`
+// where given (once, by the calling thread, before the kick: the ledger's sums, which read the
+// forces and the half-step velocities); then, where `motion` is given, the leapfrog of every node
+// (leapfrogNode), which tells whether every node stays in `box` (where given). Nothing after a bad
+// element (the run stops) or an exception of `between` (rethrown). One region where there were
+// three: an idle OpenMP thread that sleeps (a low GOMP_SPINCOUNT) is woken once, not three times.
 template <class R, class Between>
 MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, const std::vector<int>& triangles, const NodeCorners* nc,
-                           const NodeMotion<R>& motion, const Box<R>* box, Vec2s<R>& x, Vec2s<R>& v, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load,
+                           const NodeMotion<R>* motion, const Box<R>* box, Vec2s<R>& x, Vec2s<R>& v, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load,
                            ElementOutputs<R>& out, const Between* between)
 {
 	const long          n      = (long)refs.size(), nodes = (long)x.size();
@@ -394,10 +341,10 @@ MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<
 				}
 #pragma omp barrier
 			}
-			if (!failed) { // the same for every thread: read after the barrier; no kick after a failure, as a serial step
+			if (motion && !failed) { // `failed` the same for every thread: read after the barrier; no kick after it, as a serial step
 #pragma omp for schedule(static) reduction(&& : inside)
 				for (long i = 0; i < nodes; ++i) {
-					leapfrogNode<R>(motion.mass, f, motion.prescribed, motion.gravity, motion.dt, motion.damping, v, x, i);
+					leapfrogNode<R>(motion->mass, f, motion->prescribed, motion->gravity, motion->dt, motion->damping, v, x, i);
 					if (box) inside = inside && box->contains(x[i]);
 				}
 			}
@@ -409,6 +356,19 @@ MeshStepResult<R> meshStep(const std::vector<CstReference<R>>& refs, const Lame<
 	for (long k = 0; k < n; ++k)
 		strain += out.strainEnergy[k];
 	return { { strain, minJ, -1 }, inside };
+}
+
+// What meshStep runs before the kick where nothing is to run.
+struct NothingBeforeKick {
+	void operator()() const {}
+};
+
+// The element pass with its nodal forces alone (meshStep without the kick).
+template <class R>
+ElementPassResult<R> elementForces(const std::vector<CstReference<R>>& refs, const Lame<R>& lame, R eta, Vec2s<R>& x, Vec2s<R>& v, const std::vector<int>& triangles,
+                                   const NodeCorners* nc, ElementOutputs<R>& out, Vec2s<R>& f, Vec2s<R>* extra, const Vec2s<R>* load)
+{
+	return meshStep<R, NothingBeforeKick>(refs, lame, eta, triangles, nc, nullptr, nullptr, x, v, f, extra, load, out, nullptr).elements;
 }
 
 // The energy NewtonIntegrator books as 'nonviscDamp' in one step: sum |v_i| |f_i + m g_i| c dt over
